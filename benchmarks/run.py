@@ -1,0 +1,83 @@
+"""Run the benchmarks: ``python benchmarks/run.py [--json FILE] [NAME ...]``.
+
+Each ``benchmarks/bench_*.py`` defines ``BENCHMARKS = {name: callable}``; a callable returns
+at least ``median_s``, ``baseline`` (what the baseline is) and ``baseline_median_s``, both
+timed in the same run on the same machine, and this script adds ``ratio`` (ours / baseline:
+below 1 is faster than the baseline). Targets are checked here, never in tests.
+"""
+
+from __future__ import annotations
+
+import argparse
+import importlib
+import json
+import sys
+import traceback
+from collections.abc import Callable
+from pathlib import Path
+from typing import Any
+
+ROOT = Path(__file__).resolve().parent.parent
+
+
+def discover() -> dict[str, Callable[[], dict[str, Any]]]:
+    """All benchmarks by name, from every ``benchmarks/bench_*.py``."""
+    sys.path.insert(0, str(ROOT))
+    found: dict[str, Callable[[], dict[str, Any]]] = {}
+    for path in sorted((ROOT / "benchmarks").glob("bench_*.py")):
+        module = importlib.import_module(f"benchmarks.{path.stem}")
+        for name, fn in getattr(module, "BENCHMARKS", {}).items():
+            if name in found:
+                raise SystemExit(f"benchmark {name!r} is defined twice")
+            found[name] = fn
+    return found
+
+
+def _fmt(seconds: float) -> str:
+    for unit, scale in (("s", 1.0), ("ms", 1e-3), ("us", 1e-6)):
+        if seconds >= scale:
+            return f"{seconds / scale:8.2f} {unit}"
+    return f"{seconds / 1e-9:8.1f} ns"
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("names", nargs="*", help="benchmarks to run (default: all)")
+    parser.add_argument("--json", type=Path, help="also write the results to this JSON file")
+    args = parser.parse_args(argv)
+    available = discover()
+    unknown = [n for n in args.names if n not in available]
+    if unknown:
+        print(f"unknown benchmark(s) {unknown}; available: {sorted(available)}", file=sys.stderr)
+        return 2
+    results: dict[str, dict[str, Any]] = {}
+    failed = False
+    for name in args.names or sorted(available):
+        print(f"running {name} ...", file=sys.stderr, flush=True)
+        try:
+            res = dict(available[name]())
+        except Exception:
+            traceback.print_exc()
+            results[name] = {"error": traceback.format_exc(limit=3)}
+            failed = True
+            continue
+        res["ratio"] = res["median_s"] / res["baseline_median_s"]
+        results[name] = res
+        extra = ", ".join(
+            f"{k}={v:.4g}" if isinstance(v, float) else f"{k}={v}"
+            for k, v in res.items()
+            if k not in {"median_s", "baseline", "baseline_median_s", "ratio"}
+        )
+        print(
+            f"{name:<22} {_fmt(res['median_s'])}   baseline {_fmt(res['baseline_median_s'])}"
+            f" ({res['baseline']})   ratio {res['ratio']:.3g}"
+            + (f"\n{'':<24}{extra}" if extra else ""),
+            flush=True,
+        )
+    if args.json:
+        args.json.write_text(json.dumps(results, indent=2, default=float) + "\n")
+    return 1 if failed else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

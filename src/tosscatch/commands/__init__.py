@@ -1,0 +1,1 @@
+"""Subcommands of the ``tosscatch`` CLI, one module each (imported lazily by ``cli``)."""
