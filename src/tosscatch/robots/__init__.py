@@ -1,0 +1,49 @@
+"""Robots: a :class:`Robot` wrapping a Pinocchio model and data, and the papers' robots.
+
+- :class:`Robot` — built from screws (product of exponentials, Satici eq. (4)) or from URDF;
+  forward kinematics, body Jacobian and its derivative, ``M``, ``C``, ``N``, inverse and
+  forward dynamics, :class:`DynamicsTerms` for control loops.
+- :func:`rodyman_right_arm` — the 7-DoF S-R-S arm of Satici Sec. VII (assumed lengths and
+  masses in :data:`RODYMAN_PARAMS`), :func:`rodyman_home_configuration` (palm up).
+- :func:`planar_2r` — the vertically mounted 2R arm of Schill and Buss (Table I), optionally
+  with the virtual nonprehensile prismatic joint; closed-form planar helpers.
+- :func:`dynamic_manipulability` and its gradient (Satici Sec. VI).
+- :func:`inverse_kinematics` — damped least squares on SE(3).
+"""
+
+from tosscatch.robots.ik import IKResult, inverse_kinematics
+from tosscatch.robots.manipulability import (
+    dynamic_manipulability,
+    dynamic_manipulability_gradient,
+)
+from tosscatch.robots.planar import (
+    TABLE_I,
+    planar_2r,
+    planar_2r_jacobian,
+    planar_2r_jacobian_dot,
+    planar_2r_position,
+)
+from tosscatch.robots.robot import DynamicsTerms, LinkInertia, Robot
+from tosscatch.robots.rodyman import (
+    RODYMAN_PARAMS,
+    rodyman_home_configuration,
+    rodyman_right_arm,
+)
+
+__all__ = [
+    "RODYMAN_PARAMS",
+    "TABLE_I",
+    "DynamicsTerms",
+    "IKResult",
+    "LinkInertia",
+    "Robot",
+    "dynamic_manipulability",
+    "dynamic_manipulability_gradient",
+    "inverse_kinematics",
+    "planar_2r",
+    "planar_2r_jacobian",
+    "planar_2r_jacobian_dot",
+    "planar_2r_position",
+    "rodyman_home_configuration",
+    "rodyman_right_arm",
+]

@@ -1,0 +1,131 @@
+"""Damped least-squares inverse kinematics on SE(3).
+
+Iteration (Levenberg-Marquardt on the body error, Murray-Li-Sastry conventions)::
+
+    e   = log(g_st(q)^-1 T_target)^vee          body twist to the target, [v; w]
+    dq  = J_b^T (J_b J_b^T + lambda^2 I)^-1 e     J_b the body Jacobian at q
+    q  <- q + dq (step scaled down to at most ``max_step`` rad), clipped to the joint limits
+
+To first order ``g_st(q + dq) = g_st(q) exp(J_b dq)``, so a full-rank step with
+``lambda -> 0`` removes the error ``e``. Success is decided from the position and rotation
+residuals recomputed with a fresh forward kinematics call after the loop, not from the loop
+exit.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any, Literal
+
+import numpy as np
+import pinocchio as pin
+
+from tosscatch import _validate as v
+from tosscatch._validate import Array
+from tosscatch.errors import RobotError
+from tosscatch.robots.robot import Robot
+
+__all__ = ["IKResult", "inverse_kinematics"]
+
+
+@dataclass(frozen=True)
+class IKResult:
+    """Outcome of :func:`inverse_kinematics`.
+
+    Attributes:
+        q: final joint positions, shape (n,) [rad or m].
+        status: ``"converged"`` when both residuals are within tolerance, else
+            ``"max_iterations"``.
+        position_error: ``|p(q) - p_target|`` [m], recomputed after the loop.
+        rotation_error: ``|log(R(q)^T R_target)|`` [rad], recomputed after the loop.
+        iterations: iterations used.
+    """
+
+    q: Array
+    status: Literal["converged", "max_iterations"]
+    position_error: float
+    rotation_error: float
+    iterations: int
+
+    @property
+    def converged(self) -> bool:
+        """Whether the residuals are within the requested tolerances."""
+        return self.status == "converged"
+
+
+def inverse_kinematics(
+    robot: Robot,
+    T_target: Any,
+    q0: Any,
+    *,
+    frame: str = "tool",
+    tol_position: float = 1e-9,
+    tol_rotation: float = 1e-9,
+    max_iterations: int = 200,
+    damping: float = 1e-4,
+    max_step: float = 0.5,
+) -> IKResult:
+    """Find ``q`` with ``fk(q, frame) = T_target`` by damped least squares from ``q0``.
+
+    Args:
+        robot: the robot.
+        T_target: target pose of ``frame`` in the base frame, shape (4, 4).
+        q0: initial guess, shape (n,); for a redundant arm the solution stays near it.
+        frame: frame to place.
+        tol_position: position tolerance [m], > 0.
+        tol_rotation: rotation tolerance [rad], > 0.
+        max_iterations: iteration budget, >= 1.
+        damping: ``lambda`` [-], >= 0 (small: near-Newton steps; larger: robust near
+            singularities).
+        max_step: largest joint step per iteration (infinity norm) [rad], > 0.
+
+    Returns:
+        An :class:`IKResult` (an unreachable target is ``"max_iterations"``, not an error).
+
+    Raises:
+        RobotError: naming the offending argument.
+    """
+    T_t = v.transform(T_target, "T_target", RobotError)
+    q = v.vector(q0, robot.n, "q0", RobotError)
+    fid = robot.frame_id(frame)
+    tol_p = v.positive(tol_position, "tol_position", RobotError)
+    tol_r = v.positive(tol_rotation, "tol_rotation", RobotError)
+    lam = v.nonnegative(damping, "damping", RobotError)
+    step_max = v.positive(max_step, "max_step", RobotError)
+    if (
+        isinstance(max_iterations, bool)
+        or not isinstance(max_iterations, int)
+        or max_iterations < 1
+    ):
+        raise RobotError("max_iterations", f"must be an integer >= 1, got {max_iterations!r}")
+    lower, upper = robot.joint_limits
+    q = np.clip(q, lower, upper)
+    target = pin.SE3(T_t[:3, :3], T_t[:3, 3])
+    model, data = robot.model, robot.data
+    iterations = 0
+    for iterations in range(1, max_iterations + 1):  # noqa: B007 - the count is reported
+        pin.forwardKinematics(model, data, q)
+        current = pin.updateFramePlacement(model, data, fid)
+        p_err = float(np.linalg.norm(current.translation - target.translation))
+        r_err = float(np.linalg.norm(pin.log3(current.rotation.T @ target.rotation)))
+        if p_err <= tol_p and r_err <= tol_r:
+            break
+        # Pinocchio's log6 is the fast path; tosscatch.lie.log_se3 validates and is slower.
+        err = pin.log6(current.actInv(target)).vector  # body twist to the target, [v; w]
+        J = pin.computeFrameJacobian(model, data, q, fid, pin.ReferenceFrame.LOCAL)
+        dq = J.T @ np.linalg.solve(J @ J.T + lam**2 * np.eye(6), err)
+        largest = float(np.max(np.abs(dq)))
+        if largest > step_max:
+            dq *= step_max / largest
+        q = np.clip(q + dq, lower, upper)
+    T_final = robot.fk(q, frame)
+    p_err = float(np.linalg.norm(T_final[:3, 3] - T_t[:3, 3]))
+    r_err = float(np.linalg.norm(pin.log3(T_final[:3, :3].T @ T_t[:3, :3])))
+    ok = p_err <= tol_p and r_err <= tol_r
+    return IKResult(
+        q=q,
+        status="converged" if ok else "max_iterations",
+        position_error=p_err,
+        rotation_error=r_err,
+        iterations=iterations,
+    )

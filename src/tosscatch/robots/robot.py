@@ -1,0 +1,618 @@
+"""The :class:`Robot`: one Pinocchio model and its data, with the quantities the papers use.
+
+Conventions (Murray, Li and Sastry, *A Mathematical Introduction to Robotic Manipulation*,
+which both papers follow, and Pinocchio agree on them):
+
+- twists are 6-vectors ``[v; w]`` (linear first);
+- ``g_st(q)`` is the 4x4 pose of the tool frame ``t`` in the base frame ``s``;
+- the *body* Jacobian ``J_body`` gives the body twist of the tool,
+  ``V_st^b = (g_st^-1 g_st_dot)^vee = J_body(q) qdot`` (Satici Sec. III). Pinocchio's
+  ``LOCAL`` frame Jacobian is exactly this matrix (rows ``[v; w]`` in tool coordinates);
+  the tests check it against finite differences of ``fk`` through the SE(3) log map;
+- the spatial screw of joint ``i`` at ``q = 0`` is ``xi_i = [-w_i x q_i; w_i]`` (Satici
+  Sec. III), equal to column ``i`` of Pinocchio's ``WORLD`` joint Jacobian at ``q = 0``;
+- the joint-space dynamics are ``M(q) qddot + C(q, qdot) qdot + N(q) = tau``
+  (Satici eq. (8), Schill eq. (2)), with Pinocchio's Coriolis matrix, which satisfies
+  ``Mdot = C + C^T`` (so ``Mdot - 2 C`` is skew-symmetric) and equals the
+  Christoffel-symbol matrix (the tests compare it with an independent NumPy implementation).
+
+Construction from screws (:meth:`Robot.from_screws`) places each revolute joint frame at the
+point ``q_i`` with its z-axis along ``w_i`` (a prismatic joint: z-axis along the direction
+of travel). With joint ``i`` placed relative to joint ``i - 1`` by
+``X_i = T_{i-1}(0)^-1 T_i(0)``, induction on ``i`` gives
+``T_i(q) = e^{xi_1 q_1} ... e^{xi_i q_i} T_i(0)`` because
+``e^{xi_i q_i} = T_i(0) Rz(q_i) T_i(0)^-1``; the operational frame ``"tool"`` is attached to
+the last joint at ``T_n(0)^-1 g_st(0)``, so ``fk`` reproduces Satici eq. (4) exactly.
+
+Hot loops (the 1 kHz pizza controller) call :meth:`Robot.dynamics_terms`, which validates its
+two inputs once and then calls the documented fast path :meth:`Robot.dynamics_terms_unchecked`.
+"""
+
+from __future__ import annotations
+
+import logging
+import types
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pinocchio as pin
+
+from tosscatch import _validate as v
+from tosscatch._validate import Array
+from tosscatch.errors import RobotError
+
+__all__ = ["DynamicsTerms", "LinkInertia", "Robot"]
+
+log = logging.getLogger(__name__)
+
+_LOCAL = pin.ReferenceFrame.LOCAL
+_WORLD = pin.ReferenceFrame.WORLD
+_UNIT_AXIS_TOL = 1e-6  # [-] allowed | |w| - 1 | for joint axes given by the user
+_DEFAULT_GRAVITY = (0.0, 0.0, -9.81)  # [m/s^2] world z up
+
+
+@dataclass(frozen=True)
+class LinkInertia:
+    """Mass properties of one link, given in the *base* frame at ``q = 0``.
+
+    Attributes:
+        mass: link mass [kg], > 0.
+        com: centre of mass in base coordinates at ``q = 0``, shape (3,) [m].
+        inertia: rotational inertia about the centre of mass, in base axes at ``q = 0``,
+            shape (3, 3) [kg m^2], symmetric positive definite.
+    """
+
+    mass: float
+    com: Array
+    inertia: Array
+
+
+@dataclass(frozen=True)
+class DynamicsTerms:
+    """Everything a controller step needs, computed together (see :meth:`Robot.dynamics_terms`).
+
+    Units are for revolute joints (prismatic-joint entries use m instead of rad).
+
+    Attributes:
+        g_st: tool pose in the base frame, shape (4, 4) [-, m].
+        J_body: body Jacobian of the tool, rows ``[v; w]``, shape (6, n) [m/rad; -].
+        Jdot_body: its time derivative along ``qdot``, shape (6, n) [m/(rad s); 1/s].
+        M: joint-space mass matrix ``M_r`` of Satici eq. (8), shape (n, n) [kg m^2].
+        C: Coriolis matrix ``C_r`` (Christoffel form, ``Mdot - 2 C`` skew-symmetric),
+            shape (n, n) [kg m^2/s].
+        N: generalised gravity ``N(q)``, shape (n,) [N m].
+    """
+
+    g_st: Array
+    J_body: Array
+    Jdot_body: Array
+    M: Array
+    C: Array
+    N: Array
+
+
+def _frame_with_z(axis: Array) -> Array:
+    """A rotation whose third column is the unit vector ``axis`` (first column chosen freely)."""
+    helper = np.array([1.0, 0.0, 0.0]) if abs(axis[0]) < 0.9 else np.array([0.0, 1.0, 0.0])
+    x = helper - axis * float(axis @ helper)
+    x /= np.linalg.norm(x)
+    y = np.cross(axis, x)
+    return np.column_stack((x, y, axis))
+
+
+def _se3(T: Any) -> pin.SE3:
+    return pin.SE3(np.ascontiguousarray(T[:3, :3]), np.ascontiguousarray(T[:3, 3]))
+
+
+def _as_link_inertia(item: Any, field: str) -> LinkInertia | None:
+    """Validate one entry of ``inertias``: a LinkInertia, a (mass, com, inertia) triple, or None."""
+    if item is None:
+        return None
+    if isinstance(item, LinkInertia):
+        mass, com, inertia = item.mass, item.com, item.inertia
+    else:
+        try:
+            mass, com, inertia = item
+        except (TypeError, ValueError) as err:
+            raise RobotError(
+                field, "must be a LinkInertia, a (mass, com, inertia) triple or None"
+            ) from err
+    return LinkInertia(
+        mass=v.positive(mass, f"{field}.mass", RobotError),
+        com=v.vector(com, 3, f"{field}.com", RobotError),
+        inertia=v.spd(inertia, f"{field}.inertia", RobotError),
+    )
+
+
+class Robot:
+    """A serial robot: a Pinocchio model, its data, and named frames.
+
+    This is the one stateful holder of a robot (STYLE.md item 2): every method writes into the
+    same Pinocchio ``data``, so a ``Robot`` must not be shared between threads. Methods take
+    the joint state explicitly and never depend on a previous call.
+
+    Build one with :meth:`from_screws`, :meth:`from_urdf` or a catalog function
+    (:func:`~tosscatch.robots.rodyman_right_arm`, :func:`~tosscatch.robots.planar_2r`).
+
+    Attributes:
+        n: number of joints (= ``model.nq`` = ``model.nv``).
+        model: the Pinocchio model (treat as read-only).
+        data: the Pinocchio data written by every call.
+        name: a label.
+    """
+
+    def __init__(
+        self,
+        model: pin.Model,
+        *,
+        tool_frame: str = "tool",
+        params: Mapping[str, Any] | None = None,
+        name: str = "robot",
+    ) -> None:
+        """Wrap a Pinocchio model whose joints are all 1-DoF (revolute or prismatic).
+
+        Raises:
+            RobotError: a joint with ``nq != 1`` or ``nv != 1``; ``tool_frame`` not in the model.
+        """
+        for jid in range(1, model.njoints):
+            joint = model.joints[jid]
+            if joint.nq != 1 or joint.nv != 1:
+                raise RobotError(
+                    "model",
+                    f"joint '{model.names[jid]}' ({joint.shortname()}) has nq={joint.nq}, "
+                    f"nv={joint.nv}; only 1-DoF revolute or prismatic joints are supported",
+                )
+        self.model: pin.Model = model
+        self.data: pin.Data = model.createData()
+        self.n: int = int(model.nv)
+        self.name = name
+        self._params: Mapping[str, Any] = types.MappingProxyType(dict(params or {}))
+        self._frame_ids: dict[str, int] = {}
+        for fid, frame in enumerate(model.frames):
+            self._frame_ids.setdefault(frame.name, fid)
+        if tool_frame not in self._frame_ids:
+            raise RobotError("tool_frame", self._unknown_frame_message(tool_frame))
+        self._tool_id = self._frame_ids[tool_frame]
+        self.tool_frame = tool_frame
+        # Joint frames in the order of the chain, for drawing the arm.
+        self._joint_ids = list(range(1, model.njoints))
+        rows, cols = np.triu_indices(self.n, 1)
+        self._upper_flat = rows * self.n + cols  # flat indices of the strict upper triangle
+        self._lower_flat = cols * self.n + rows
+
+    # ------------------------------------------------------------------ builders
+
+    @classmethod
+    def from_screws(
+        cls,
+        omegas: Any,
+        points: Any,
+        home_pose: Any,
+        inertias: Sequence[Any],
+        *,
+        joint_types: Sequence[str] | None = None,
+        joint_names: Sequence[str] | None = None,
+        joint_limits: tuple[Any, Any] | None = None,
+        extra_frames: Mapping[str, tuple[int, Any]] | None = None,
+        gravity: Any = _DEFAULT_GRAVITY,
+        params: Mapping[str, Any] | None = None,
+        name: str = "screw_robot",
+    ) -> Robot:
+        """Build a serial robot from its product-of-exponentials description (Satici eq. (4)).
+
+        Args:
+            omegas: joint axes ``w_i`` in the base frame at ``q = 0``, shape (n, 3), unit norm.
+                For a prismatic joint, the unit direction of travel.
+            points: a point ``q_i`` on each axis in the base frame at ``q = 0``, shape (n, 3)
+                [m]. For a prismatic joint it only places the joint frame (for drawing).
+            home_pose: the tool pose ``g_st(0)``, shape (4, 4).
+            inertias: per link ``i`` (the body moved by joint ``i``): a :class:`LinkInertia`,
+                a ``(mass [kg], com (3,) [m], inertia (3, 3) [kg m^2])`` triple in base
+                coordinates at ``q = 0`` (inertia about the centre of mass, base axes), or
+                ``None`` for a massless link.
+            joint_types: ``"revolute"`` (default) or ``"prismatic"`` per joint.
+            joint_names: names of the joints (default ``joint1..jointn``).
+            joint_limits: ``(lower, upper)`` position limits, each shape (n,) [rad or m];
+                default unlimited (``-inf``, ``inf``).
+            extra_frames: more operational frames, ``name -> (k, T)``: rigidly attached to
+                the body moved by joint ``k`` (1..n; 0 = the base), with pose ``T`` (4, 4)
+                in the base frame at ``q = 0``.
+            gravity: gravity acceleration in the base frame, shape (3,) [m/s^2].
+            params: documented model parameters exposed read-only as :attr:`params`.
+            name: a label.
+
+        Returns:
+            A robot with frames ``joint{i}`` (or the given names), ``link{i}`` and ``tool``.
+
+        Raises:
+            RobotError: naming the offending field (shapes, non-unit axis, mass <= 0,
+                inertia not SPD, non-rigid home pose, unknown joint type, limits).
+        """
+        W = v.matrix(omegas, (None, 3), "omegas", RobotError)
+        n = W.shape[0]
+        if n == 0:
+            raise RobotError("omegas", "must hold at least one joint axis, got shape (0, 3)")
+        P = v.matrix(points, (n, 3), "points", RobotError)
+        g0 = v.transform(home_pose, "home_pose", RobotError)
+        if len(inertias) != n:
+            raise RobotError(
+                "inertias", f"must have {n} entries (one per link), got {len(inertias)}"
+            )
+        links = [_as_link_inertia(item, f"inertias[{i}]") for i, item in enumerate(inertias)]
+        types_ = list(joint_types) if joint_types is not None else ["revolute"] * n
+        if len(types_) != n:
+            raise RobotError("joint_types", f"must have {n} entries, got {len(types_)}")
+        for i, kind in enumerate(types_):
+            if kind not in ("revolute", "prismatic"):
+                raise RobotError(
+                    f"joint_types[{i}]", f"must be 'revolute' or 'prismatic', got {kind!r}"
+                )
+        for i in range(n):
+            norm = float(np.linalg.norm(W[i]))
+            if abs(norm - 1.0) > _UNIT_AXIS_TOL:
+                raise RobotError(f"omegas[{i}]", f"must be a unit vector, got norm {norm:.9g}")
+        names = (
+            list(joint_names) if joint_names is not None else [f"joint{i + 1}" for i in range(n)]
+        )
+        if len(names) != n or len(set(names)) != n or "tool" in names:
+            raise RobotError("joint_names", f"must be {n} distinct names other than 'tool'")
+        if joint_limits is None:
+            lower, upper = np.full(n, -np.inf), np.full(n, np.inf)
+        else:
+            lower = np.array(joint_limits[0], dtype=float)
+            upper = np.array(joint_limits[1], dtype=float)
+            if (
+                lower.shape != (n,)
+                or upper.shape != (n,)
+                or np.isnan(lower).any()
+                or np.isnan(upper).any()
+            ):
+                raise RobotError("joint_limits", f"must be (lower, upper), each shape ({n},)")
+            if np.any(lower > upper):
+                raise RobotError("joint_limits", "lower must be <= upper for every joint")
+        grav = v.vector(gravity, 3, "gravity", RobotError)
+
+        model = pin.Model()
+        model.name = name
+        model.gravity = pin.Motion(grav, np.zeros(3))
+        T_prev = np.eye(4)
+        joint_poses = [T_prev]  # T_k(0) for k = 0 (base) .. n
+        parent = 0
+        prev_frame = 0
+        for i in range(n):
+            T_i = np.eye(4)
+            T_i[:3, :3] = _frame_with_z(W[i] / np.linalg.norm(W[i]))
+            T_i[:3, 3] = P[i]
+            X_i = np.linalg.solve(T_prev, T_i)  # T_{i-1}(0)^-1 T_i(0)
+            joint = pin.JointModelRZ() if types_[i] == "revolute" else pin.JointModelPZ()
+            jid = model.addJoint(
+                parent,
+                joint,
+                _se3(X_i),
+                names[i],
+                np.full(1, np.inf),  # max effort [N m]
+                np.full(1, np.inf),  # max velocity [rad/s]
+                lower[i : i + 1],
+                upper[i : i + 1],
+            )
+            joint_frame = model.addJointFrame(jid, prev_frame)
+            link = links[i]
+            if link is not None:
+                R_i, p_i = T_i[:3, :3], T_i[:3, 3]
+                inertia = pin.Inertia(
+                    link.mass, R_i.T @ (link.com - p_i), R_i.T @ link.inertia @ R_i
+                )
+                model.appendBodyToJoint(jid, inertia, pin.SE3.Identity())
+            prev_frame = model.addBodyFrame(f"link{i + 1}", jid, pin.SE3.Identity(), joint_frame)
+            T_prev, parent = T_i, jid
+            joint_poses.append(T_i)
+        tool = pin.Frame(
+            "tool", parent, prev_frame, _se3(np.linalg.solve(T_prev, g0)), pin.OP_FRAME
+        )
+        model.addFrame(tool)
+        for frame_name, (k, T) in (extra_frames or {}).items():
+            field = f"extra_frames[{frame_name!r}]"
+            if model.existFrame(frame_name):
+                raise RobotError(field, "name already used by another frame")
+            if isinstance(k, bool) or not isinstance(k, (int, np.integer)) or not 0 <= k <= n:
+                raise RobotError(f"{field}[0]", f"must be a joint index in [0, {n}], got {k!r}")
+            T_f = v.transform(T, f"{field}[1]", RobotError)
+            T_k = joint_poses[int(k)]
+            model.addFrame(
+                pin.Frame(frame_name, int(k), 0, _se3(np.linalg.solve(T_k, T_f)), pin.OP_FRAME)
+            )
+        return cls(model, tool_frame="tool", params=params, name=name)
+
+    @classmethod
+    def from_urdf(
+        cls,
+        path: str | Path,
+        tool_frame: str,
+        *,
+        gravity: Any = _DEFAULT_GRAVITY,
+        params: Mapping[str, Any] | None = None,
+    ) -> Robot:
+        """Load a serial robot from a URDF file (fixed base).
+
+        Args:
+            path: the ``.urdf`` file.
+            tool_frame: name of the URDF link (or joint) whose frame is the tool ``t``; an
+                operational frame ``"tool"`` is added at the same place unless it is already
+                called ``"tool"``.
+            gravity: gravity in the base frame, shape (3,) [m/s^2].
+            params: documented parameters exposed as :attr:`params`.
+
+        Raises:
+            RobotError: ``path`` missing or unparsable; ``tool_frame`` unknown (the message
+                lists the available frames); joints that are not 1-DoF.
+        """
+        file = Path(path)
+        if not file.is_file():
+            raise RobotError("path", f"URDF file '{file}' does not exist")
+        if not isinstance(tool_frame, str):
+            raise RobotError("tool_frame", f"must be a frame name, got {type(tool_frame).__name__}")
+        grav = v.vector(gravity, 3, "gravity", RobotError)
+        try:
+            model = pin.buildModelFromUrdf(str(file))
+        except (RuntimeError, ValueError) as err:
+            raise RobotError("path", f"cannot parse URDF '{file}': {err}") from err
+        model.gravity = pin.Motion(grav, np.zeros(3))
+        if not model.existFrame(tool_frame):
+            names = [f.name for f in model.frames]
+            raise RobotError(
+                "tool_frame", f"frame '{tool_frame}' does not exist; available frames: {names}"
+            )
+        if tool_frame != "tool" and model.existFrame("tool"):
+            raise RobotError(
+                "tool_frame", "the URDF already has a frame named 'tool'; pass tool_frame='tool'"
+            )
+        if tool_frame != "tool":
+            src = model.frames[model.getFrameId(tool_frame)]
+            model.addFrame(
+                pin.Frame(
+                    "tool",
+                    src.parentJoint,
+                    model.getFrameId(tool_frame),
+                    src.placement,
+                    pin.OP_FRAME,
+                )
+            )
+        return cls(model, tool_frame="tool", params=params, name=model.name or file.stem)
+
+    def with_gravity(self, gravity: Any) -> Robot:
+        """A copy of this robot with another gravity vector (e.g. zeros for energy tests).
+
+        Args:
+            gravity: gravity acceleration in the base frame, shape (3,) [m/s^2].
+        """
+        grav = v.vector(gravity, 3, "gravity", RobotError)
+        model = self.model.copy()
+        model.gravity = pin.Motion(grav, np.zeros(3))
+        return Robot(model, tool_frame=self.tool_frame, params=self._params, name=self.name)
+
+    # ------------------------------------------------------------------ descriptors
+
+    @property
+    def params(self) -> Mapping[str, Any]:
+        """Documented model parameters (read-only mapping; catalog robots state their sources)."""
+        return self._params
+
+    @property
+    def frame_names(self) -> list[str]:
+        """Names of all frames, in model order (``"universe"``, joints, links, ``"tool"``...)."""
+        return list(self._frame_ids)
+
+    @property
+    def joint_names(self) -> list[str]:
+        """Names of the joints in the order of ``q``."""
+        return [self.model.names[j] for j in self._joint_ids]
+
+    @property
+    def gravity_vector(self) -> Array:
+        """Gravity acceleration in the base frame, shape (3,) [m/s^2]."""
+        return np.array(self.model.gravity.linear, dtype=float)
+
+    @property
+    def joint_limits(self) -> tuple[Array, Array]:
+        """``(lower, upper)`` joint position limits, each shape (n,) [rad or m] (+-inf: none)."""
+        return (
+            np.array(self.model.lowerPositionLimit, dtype=float),
+            np.array(self.model.upperPositionLimit, dtype=float),
+        )
+
+    @property
+    def screws(self) -> Array:
+        """Spatial screw axes ``xi_i = [-w_i x q_i; w_i]`` at ``q = 0``, shape (n, 6).
+
+        Read off the model as the columns of the spatial (``WORLD``) Jacobian at ``q = 0``,
+        so it holds for robots loaded from URDF too (prismatic joints give ``[v_i; 0]``).
+        """
+        pin.computeJointJacobians(self.model, self.data, np.zeros(self.n))
+        return np.array(self.data.J.T)  # column i: joint i's spatial axis in the base frame
+
+    @property
+    def home_pose(self) -> Array:
+        """Tool pose at ``q = 0``, ``g_st(0)``, shape (4, 4)."""
+        return self.fk(np.zeros(self.n))
+
+    # ------------------------------------------------------------------ validation
+
+    def _unknown_frame_message(self, frame: str) -> str:
+        return f"frame '{frame}' does not exist; available frames: {list(self._frame_ids)}"
+
+    def frame_id(self, frame: str) -> int:
+        """Pinocchio index of a named frame.
+
+        Raises:
+            RobotError: unknown name (the message lists the available frames).
+        """
+        try:
+            return self._frame_ids[frame]
+        except (KeyError, TypeError):
+            raise RobotError("frame", self._unknown_frame_message(str(frame))) from None
+
+    def _symmetric_from_upper(self, upper: Array) -> Array:
+        """A fresh symmetric copy of a matrix of which Pinocchio filled the upper triangle only
+        (``crba``, ``computeMinverse``)."""
+        out = np.array(upper, dtype=float)  # C-contiguous copy, so reshape is a view
+        flat = out.reshape(-1)
+        flat[self._lower_flat] = flat[self._upper_flat]
+        return out
+
+    def _q(self, q: Any, field: str = "q") -> Array:
+        return v.vector(q, self.n, field, RobotError)
+
+    def _q_fast(self, q: Any, field: str) -> Array:
+        """Cheap check for hot loops: a finite float64 (n,) array passes through uncopied."""
+        if (
+            isinstance(q, np.ndarray)
+            and q.dtype == np.float64
+            and q.shape == (self.n,)
+            and np.isfinite(q).all()
+        ):
+            return q
+        return v.vector(q, self.n, field, RobotError)  # raises with the field name, or converts
+
+    # ------------------------------------------------------------------ kinematics
+
+    def fk(self, q: Any, frame: str = "tool") -> Array:
+        """Pose of ``frame`` in the base frame, ``g_st(q)`` for the tool, shape (4, 4).
+
+        Args:
+            q: joint positions, shape (n,) [rad or m].
+            frame: a name from :attr:`frame_names`.
+        """
+        fid = self.frame_id(frame)
+        qv = self._q(q)
+        pin.forwardKinematics(self.model, self.data, qv)
+        return np.array(pin.updateFramePlacement(self.model, self.data, fid).homogeneous)
+
+    def joint_origins_world(self, q: Any) -> Array:
+        """Base origin, every joint origin, and the tool origin, shape (n + 2, 3) [m].
+
+        A polyline for drawing the arm (coincident joints, as in a spherical shoulder, repeat
+        the same point).
+        """
+        qv = self._q(q)
+        pin.forwardKinematics(self.model, self.data, qv)
+        tool = pin.updateFramePlacement(self.model, self.data, self._tool_id).translation
+        pts = [np.zeros(3)] + [self.data.oMi[j].translation for j in self._joint_ids] + [tool]
+        return np.array(pts, dtype=float)
+
+    def body_jacobian(self, q: Any, frame: str = "tool") -> Array:
+        """Body Jacobian of ``frame``: ``V^b = J qdot``, shape (6, n), rows ``[v; w]``.
+
+        Murray-Li-Sastry's body manipulator Jacobian (Satici Sec. III); Pinocchio ``LOCAL``.
+        """
+        fid = self.frame_id(frame)
+        qv = self._q(q)
+        return np.array(pin.computeFrameJacobian(self.model, self.data, qv, fid, _LOCAL))
+
+    def spatial_jacobian(self, q: Any, frame: str = "tool") -> Array:
+        """Spatial Jacobian: ``V^s = J^s qdot`` (``V^s = Ad_g V^b``), shape (6, n).
+
+        Independent of ``frame`` for a rigid attachment; the argument selects the chain.
+        """
+        fid = self.frame_id(frame)
+        qv = self._q(q)
+        return np.array(pin.computeFrameJacobian(self.model, self.data, qv, fid, _WORLD))
+
+    def body_jacobian_dot(self, q: Any, qdot: Any, frame: str = "tool") -> Array:
+        """Time derivative of :meth:`body_jacobian` along ``qdot``, shape (6, n).
+
+        ``d/dt J_body(q(t))`` with ``q_dot = qdot``; it gives the body acceleration
+        ``Vdot^b = J qddot + Jdot qdot``.
+        """
+        fid = self.frame_id(frame)
+        qv = self._q(q)
+        dq = self._q(qdot, "qdot")
+        pin.computeJointJacobiansTimeVariation(self.model, self.data, qv, dq)
+        pin.updateFramePlacement(self.model, self.data, fid)
+        return np.array(pin.getFrameJacobianTimeVariation(self.model, self.data, fid, _LOCAL))
+
+    # ------------------------------------------------------------------ dynamics
+
+    def mass_matrix(self, q: Any) -> Array:
+        """Joint-space mass matrix ``M_r(q)`` (Satici eq. (8)), symmetric, shape (n, n)."""
+        qv = self._q(q)
+        return self._symmetric_from_upper(pin.crba(self.model, self.data, qv, pin.Convention.WORLD))
+
+    def coriolis_matrix(self, q: Any, qdot: Any) -> Array:
+        """Coriolis matrix ``C_r(q, qdot)`` with ``Mdot - 2 C`` skew-symmetric, shape (n, n)."""
+        qv = self._q(q)
+        dq = self._q(qdot, "qdot")
+        return np.array(pin.computeCoriolisMatrix(self.model, self.data, qv, dq))
+
+    def gravity(self, q: Any) -> Array:
+        """Generalised gravity ``N(q) = dU/dq``, shape (n,) [N m or N]."""
+        qv = self._q(q)
+        return np.array(pin.computeGeneralizedGravity(self.model, self.data, qv))
+
+    def inverse_dynamics(self, q: Any, qdot: Any, qddot: Any) -> Array:
+        """Joint torques ``tau = M qddot + C qdot + N``, shape (n,) (RNEA)."""
+        qv = self._q(q)
+        dq = self._q(qdot, "qdot")
+        ddq = self._q(qddot, "qddot")
+        return np.array(pin.rnea(self.model, self.data, qv, dq, ddq))
+
+    def forward_dynamics(self, q: Any, qdot: Any, tau: Any) -> Array:
+        """Joint accelerations ``qddot = M^-1 (tau - C qdot - N)``, shape (n,) (ABA).
+
+        Raises:
+            RobotError: ``tau`` when the mass matrix is singular (a robot with massless
+                virtual joints has no forward dynamics).
+        """
+        qv = self._q(q)
+        dq = self._q(qdot, "qdot")
+        tv = self._q(tau, "tau")
+        ddq = np.array(pin.aba(self.model, self.data, qv, dq, tv))
+        if not np.all(np.isfinite(ddq)):
+            raise RobotError(
+                "tau",
+                "forward dynamics undefined: the mass matrix is singular "
+                "(massless joints have no inertia to accelerate)",
+            )
+        return ddq
+
+    def kinetic_energy(self, q: Any, qdot: Any) -> float:
+        """``T = 1/2 qdot^T M(q) qdot`` [J]."""
+        qv = self._q(q)
+        dq = self._q(qdot, "qdot")
+        return float(pin.computeKineticEnergy(self.model, self.data, qv, dq))
+
+    def potential_energy(self, q: Any) -> float:
+        """Gravitational potential ``U(q) = -sum_i m_i g . c_i(q)`` [J] (``N = dU/dq``)."""
+        qv = self._q(q)
+        return float(pin.computePotentialEnergy(self.model, self.data, qv))
+
+    def dynamics_terms(self, q: Any, qdot: Any) -> DynamicsTerms:
+        """``g_st``, ``J_body``, ``Jdot_body``, ``M``, ``C``, ``N`` at one state, for the tool.
+
+        Validates ``q`` and ``qdot`` (shape and finiteness) and calls
+        :meth:`dynamics_terms_unchecked`.
+        """
+        return self.dynamics_terms_unchecked(self._q_fast(q, "q"), self._q_fast(qdot, "qdot"))
+
+    def dynamics_terms_unchecked(self, q: Array, qdot: Array) -> DynamicsTerms:
+        """Fast path of :meth:`dynamics_terms`: no input checks.
+
+        For internal hot loops only: ``q`` and ``qdot`` must already be finite float64
+        arrays of shape (n,). Three Pinocchio passes (CRBA, generalised gravity, the Coriolis
+        matrix, which also leaves the joint Jacobians and their time variation in ``data``),
+        then three cheap frame read-outs.
+        """
+        model, data, fid = self.model, self.data, self._tool_id
+        M = self._symmetric_from_upper(pin.crba(model, data, q, pin.Convention.WORLD))
+        N = pin.computeGeneralizedGravity(model, data, q).copy()
+        # Last: computeCoriolisMatrix also leaves the kinematics, data.J and data.dJ for (q, qdot).
+        C = pin.computeCoriolisMatrix(model, data, q, qdot).copy()
+        g_st = pin.updateFramePlacement(model, data, fid).homogeneous
+        J = pin.getFrameJacobian(model, data, fid, _LOCAL)
+        Jdot = pin.getFrameJacobianTimeVariation(model, data, fid, _LOCAL)
+        return DynamicsTerms(g_st=g_st, J_body=J, Jdot_body=Jdot, M=M, C=C, N=N)
+
+    def __repr__(self) -> str:
+        return f"Robot(name={self.name!r}, n={self.n}, frames={len(self._frame_ids)})"
