@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import argparse
 import importlib
+import importlib.metadata
 import json
 import platform
 
@@ -21,7 +22,13 @@ def _version(module: str) -> str:
         mod = importlib.import_module(module)
     except ImportError:
         return "not installed"
-    return str(getattr(mod, "__version__", "unknown"))
+    version = getattr(mod, "__version__", None)
+    if version is None:
+        try:
+            version = importlib.metadata.version(module)
+        except importlib.metadata.PackageNotFoundError:
+            version = "unknown"
+    return str(version)
 
 
 def run(args: argparse.Namespace) -> int:
@@ -54,7 +61,7 @@ def run(args: argparse.Namespace) -> int:
         for name, model in models.items():
             print(f"model {name}: {model['joints']} joints")
             for key, value in model["params"].items():
-                print(f"  {key:<8} {value}")
+                print(f"  {key:<14} {value}")
     else:
         print(f"models {models}")
     return 0
