@@ -25,7 +25,11 @@ def discover() -> dict[str, Callable[[], dict[str, Any]]]:
     sys.path.insert(0, str(ROOT))
     found: dict[str, Callable[[], dict[str, Any]]] = {}
     for path in sorted((ROOT / "benchmarks").glob("bench_*.py")):
-        module = importlib.import_module(f"benchmarks.{path.stem}")
+        try:
+            module = importlib.import_module(f"benchmarks.{path.stem}")
+        except Exception as err:  # one broken file must not hide the other benchmarks
+            print(f"cannot import {path.name}: {type(err).__name__}: {err}", file=sys.stderr)
+            continue
         for name, fn in getattr(module, "BENCHMARKS", {}).items():
             if name in found:
                 raise SystemExit(f"benchmark {name!r} is defined twice")
