@@ -1,0 +1,120 @@
+"""``tosscatch toss``: the toss phase of the pizza scenario alone (Satici Secs. VI-A, VII).
+
+Runs :func:`tosscatch.scenarios.toss.run_toss` with the defaults of
+:class:`~tosscatch.scenarios.pizza_params.PizzaParams` (overridden by ``--config``), lets the
+released dough fly back to its release height, and writes a run folder: ``summary.json``
+(``status``, the ``toss`` object, the flight, every parameter), ``trajectories.npz``,
+``figures/fig2a_toss.png`` (Satici Fig. 2a) and ``animation.html``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+HELP = "the toss phase of the pizza scenario alone"
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument(
+        "--config", metavar="FILE.toml", help="override the default parameters (PizzaParams)"
+    )
+    parser.add_argument(
+        "--out", metavar="DIR", default="runs/toss", help="run folder (default: runs/toss)"
+    )
+    parser.add_argument("--no-animation", action="store_true", help="do not build animation.html")
+
+
+def run(args: argparse.Namespace) -> int:
+    from tosscatch.cli_progress import Progress
+    from tosscatch.config import apply_overrides, load_toml
+    from tosscatch.io.run_folder import check_writable, write_run
+    from tosscatch.scenarios.pizza_params import PizzaParams
+    from tosscatch.scenarios.toss import (
+        check_toss_config,
+        fly_after_release,
+        run_toss,
+        toss_trajectories,
+    )
+
+    config = PizzaParams()
+    if args.config:
+        config = apply_overrides(config, load_toml(args.config))
+    check_toss_config(config)
+    out = check_writable(args.out)
+    with Progress("toss", total=config.toss.max_duration) as bar:
+        result = run_toss(config, progress=bar.update)
+    flight = fly_after_release(config, result)
+    trajectories, series = toss_trajectories(config, result, flight)
+
+    def figures(folder: Path) -> None:
+        from tosscatch.viz.pizza_figures import fig2a_toss
+
+        toss = result.summary()
+        targets = None
+        if toss["commanded_twist"] is not None:
+            targets = (float(toss["commanded_twist"][2]), float(toss["commanded_twist"][5]))
+        fig2a_toss(
+            folder / "fig2a_toss.png",
+            series["t"],
+            series["v_z"],
+            series["z"],
+            series["yaw_rate"],
+            series["yaw_angle"],
+            release_time=toss["release_time"],
+            targets=targets,
+        )
+
+    toss = result.summary()
+    summary: dict[str, Any] = {
+        "status": result.status,
+        "toss": toss,
+        "flight": flight.summary if flight is not None else None,
+        "parameters": config.as_dict(),
+        "figures": ["figures/fig2a_toss.png"],
+    }
+    path = write_run(
+        out,
+        scenario="toss",
+        summary=summary,
+        trajectories=trajectories,
+        figures=figures,
+        animation=not args.no_animation,
+    )
+    _print_table(toss, path)
+    if result.status not in ("ok",):
+        print(f"toss status: {result.status}", file=sys.stderr)
+    return 0
+
+
+def _fmt(x: Any) -> str:
+    if x is None:
+        return "-"
+    if isinstance(x, (list, tuple, np.ndarray)):
+        return "[" + ", ".join(f"{float(e):.5g}" for e in x) + "]"
+    if isinstance(x, float):
+        return f"{x:.6g}"
+    return str(x)
+
+
+def _print_table(toss: dict[str, Any], path: Path) -> None:
+    rows = (
+        ("status", "status", ""),
+        ("commanded twist", "commanded_twist", "[m/s, rad/s]"),
+        ("release twist", "release_twist", "[m/s, rad/s]"),
+        ("release time", "release_time", "[s]"),
+        ("release position", "release_position", "[m]"),
+        ("max constraint residual", "max_constraint_residual", ""),
+        ("min normal force", "min_normal_force", "[N]"),
+        ("friction ok (mu)", "friction_ok", f"(mu = {toss['mu']})"),
+        ("required |f_t|/f_n", "max_tangential_to_normal_ratio", ""),
+        ("mu lower bound", "friction_mu_lower_bound", ""),
+        ("peak joint torque", "peak_joint_torque", "[N m]"),
+    )
+    for label, key, unit in rows:
+        print(f"{label:<26} {_fmt(toss[key])} {unit}".rstrip())
+    print(f"{'run folder':<26} {path}")

@@ -1,0 +1,105 @@
+"""The toss controller of Satici Sec. VI-A: exponential convergence to the release twist.
+
+Contact-force law (Satici eq. (15)). Choose the fingers' wrench on the dough as
+
+    F_o = sum_i Ad^T B_c lambda_i = -M_o K_d (V_so - V_so,d) + phi_o,
+
+so that the object dynamics ``M_o Vdot_so + phi_o = F_o`` (eq. (9)) become
+``Vdot_so = -K_d (V_so - V_so,d)``: the body twist converges exponentially with rates given
+by the eigenvalues of the symmetric positive-definite ``K_d`` (phi_o includes the
+variable-inertia terms, so the convergence is exact for a changing shape too).
+
+Joint torques (Satici eq. (16), signs derived here from eq. (11) rather than copied). From
+``M Vdot + Phi = T + A^T Lambda`` and ``A Vdot + chi = 0`` with ``T = [0; tau]``:
+
+    A M^-1 T = A M^-1 Phi - A M^-1 A^T Lambda - chi,
+
+and ``A M^-1 T = A_r M_r^-1 tau =: G tau`` with the arm block
+``A_r = -B_c^T [Ad_{g_ct_1} J; ...; Ad_{g_ct_k} J]`` (the paper's ``Ad^-1_{g_tc}``), i.e.
+``G = -B_c^T [Ad_{g_ct_i}]_i J M_r^-1``. Using the 6 independent rows, ``G`` is 6 x 7 of rank
+6 and ``tau = G^+ (A M^-1 Phi - A M^-1 A^T Lambda - chi)`` is the minimum-norm torque that
+produces the multipliers ``Lambda``. ``Lambda`` (6 independent-row multipliers) is the unique
+solution of ``A_o^T Lambda = F_o`` with the invertible 6 x 6 object block ``A_o``; any other
+solution of the underdetermined eq. (15) over all 4k finger components differs by internal
+forces that leave ``A^T Lambda`` and hence ``tau`` unchanged. How the fingers share the
+wrench is :func:`tosscatch.grasp.forces.distribute_wrench`.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from tosscatch import _validate as v
+from tosscatch._validate import Array
+from tosscatch.errors import ControlError
+from tosscatch.grasp.dynamics import SystemTerms
+
+__all__ = ["TossCommand", "TossController"]
+
+
+@dataclass(frozen=True)
+class TossCommand:
+    """One evaluation of the toss law.
+
+    Attributes:
+        tau: joint torques, (n,) [N m] (Satici eq. (16)).
+        F_o: commanded body wrench of the fingers on the dough, (6,) [N, N m] (eq. (15)).
+        Lambda: independent-row multipliers behind ``F_o``, (6,).
+        twist_error: ``V_so - V_so,d``, (6,) [m/s, rad/s], body frame.
+        torque_residual: ``|G tau - rhs|`` of eq. (16) (0 up to rounding when the arm can
+            produce the required hand acceleration).
+    """
+
+    tau: Array
+    F_o: Array
+    Lambda: Array
+    twist_error: Array
+    torque_residual: float
+
+
+class TossController:
+    """Satici eqs. (15)-(16) for a desired body release twist.
+
+    Args:
+        K_d: convergence gain, (6, 6), symmetric positive definite [1/s].
+        V_d: desired body twist of the dough at release ``[v; w]``, (6,) [m/s, rad/s].
+
+    Raises:
+        ControlError: ``K_d`` not symmetric positive definite or ``V_d`` malformed.
+    """
+
+    def __init__(self, K_d: Any, V_d: Any) -> None:
+        self.K_d = v.spd(K_d, "K_d", ControlError)
+        if self.K_d.shape != (6, 6):
+            raise ControlError("K_d", f"must have shape (6, 6), got {self.K_d.shape}")
+        self.V_d = v.vector(V_d, 6, "V_d", ControlError)
+
+    def desired_wrench(self, M_o: Array, phi_o: Array, V_so: Array) -> Array:
+        """``-M_o K_d (V_so - V_so,d) + phi_o`` (Satici eq. (15)), (6,) [N, N m]."""
+        return -M_o @ (self.K_d @ (V_so - self.V_d)) + phi_o
+
+    def command(self, terms: SystemTerms, V_so: Array) -> TossCommand:
+        """Torques of Satici eq. (16) at the state that produced ``terms``.
+
+        Args:
+            terms: :meth:`~tosscatch.grasp.GraspedSystem.terms` at the current state.
+            V_so: the dough body twist of that state, (6,).
+        """
+        F_o = self.desired_wrench(terms.M_o, terms.phi_o, V_so)
+        A, M = terms.A, terms.M
+        Lam = np.asarray(np.linalg.solve(A[:, :6].T, F_o), dtype=np.float64)
+        Mi_Phi = np.linalg.solve(M, terms.Phi)
+        Mi_AtL = np.linalg.solve(M, A.T @ Lam)
+        rhs = A @ Mi_Phi - A @ Mi_AtL - terms.chi
+        G = A[:, 6:] @ np.linalg.inv(terms.arm.M)
+        tau = np.asarray(np.linalg.lstsq(G, rhs, rcond=None)[0], dtype=np.float64)
+        return TossCommand(
+            tau=tau,
+            F_o=F_o,
+            Lambda=Lam,
+            twist_error=V_so - self.V_d,
+            torque_residual=float(np.linalg.norm(G @ tau - rhs)),
+        )

@@ -1,0 +1,43 @@
+"""Soft-finger grasp of the dough and the combined arm + dough dynamics (Satici Secs. II, IV).
+
+- :mod:`~tosscatch.grasp.contacts`: ``B_c``, the Pfaffian ``A``, ``chi`` and row selection;
+- :mod:`~tosscatch.grasp.dynamics`: the DAE of Satici eq. (11), RKMK4 with projection;
+- :mod:`~tosscatch.grasp.forces`: finger forces behind a wrench, friction check.
+"""
+
+from tosscatch.grasp.contacts import (
+    SOFT_FINGER_BASIS,
+    Grasp,
+    constraint_bias,
+    constraint_matrix,
+    contact_frames_under_disc,
+    make_grasp,
+    object_contact_map,
+    select_independent_rows,
+)
+from tosscatch.grasp.dynamics import (
+    ContactSolution,
+    GraspedSystem,
+    GraspState,
+    StepReport,
+    SystemTerms,
+)
+from tosscatch.grasp.forces import FingerForces, distribute_wrench
+
+__all__ = [
+    "SOFT_FINGER_BASIS",
+    "ContactSolution",
+    "FingerForces",
+    "Grasp",
+    "GraspState",
+    "GraspedSystem",
+    "StepReport",
+    "SystemTerms",
+    "constraint_bias",
+    "constraint_matrix",
+    "contact_frames_under_disc",
+    "distribute_wrench",
+    "make_grasp",
+    "object_contact_map",
+    "select_independent_rows",
+]

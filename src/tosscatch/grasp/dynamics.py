@@ -1,0 +1,414 @@
+"""The arm holding the dough: the combined differential-algebraic system of Satici Sec. IV-D.
+
+Object (Satici eq. (9)): ``M_o Vdot_so + phi_o = F_o`` with ``F_o = D^T Lambda`` (see
+:mod:`tosscatch.grasp.contacts`). Arm: ``M_r qddot + C_r qdot + N = tau + A_r^T Lambda``,
+where ``A_r^T Lambda = -J^T sum Ad_{g_ct_i}^T B_c lambda_i`` is the reaction of the fingers
+(Newton's third law, mapped to the tool and then to the joints). Stacked with
+``V = [V_so; qdot]``, ``M = diag(M_o, M_r)``, ``Phi = [phi_o; C_r qdot + N]``,
+``T = [0; tau]`` (Satici eq. (11)):
+
+    [[M, -A^T], [-A, 0]] [Vdot; Lambda] + [Phi; 0] = [T; chi]
+
+i.e. ``M Vdot + Phi = T + A^T Lambda`` and ``A Vdot + chi = 0``. Eliminating ``Vdot`` gives
+Satici eq. (10): ``Lambda = (A M^-1 A^T)^-1 (A M^-1 (Phi - T) - chi)``. Only the 6
+independent rows ``grasp.rows`` enter ``A`` (4k rows of rank 6 would make the KKT matrix
+singular); the finger forces behind the resulting wrench are distributed afterwards by
+:func:`tosscatch.grasp.forces.distribute_wrench`, which does not change the motion.
+
+Integration: state ``(g_so, V_so, q, qdot)`` on SE(3) x R^6 x R^n x R^n, classical RK4 in
+the Munthe-Kaas form (RKMK4) for ``g_so`` (``dexp^-1_{-xi}`` truncated after the ``ad^2`` term,
+enough for order 4 because the Bernoulli number ``B_3`` vanishes), RK4 for the vector part,
+joint torques held constant over a step (zero-order hold).
+
+Constraint stabilisation: post-step projection of the dough onto the hand. Because the
+rank-6 constraint ``A V = D (V_so - Ad_{g_ot} J qdot) = 0`` with ``D`` of full column rank
+is equivalent to a rigid attachment, the projection sets ``g_so = g_st(q) g_to`` and
+``V_so = Ad_{g_to}^-1 J qdot`` exactly; the arm state is not touched. The drift removed at
+each step (before projection) is reported so that it can be judged.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+import pinocchio as pin
+
+from tosscatch import _validate as v
+from tosscatch._validate import Array
+from tosscatch.bodies.dough import Dough
+from tosscatch.errors import GraspError
+from tosscatch.grasp.contacts import (
+    Grasp,
+    _adj,
+    _bracket,
+    _cross,
+    _inv,
+    constraint_matrix,
+)
+from tosscatch.robots.robot import DynamicsTerms, Robot
+
+__all__ = ["ContactSolution", "GraspState", "GraspedSystem", "StepReport", "SystemTerms"]
+
+
+@dataclass(frozen=True)
+class GraspState:
+    """State of the arm with the grasped dough.
+
+    Attributes:
+        g_so: dough pose in the world frame, (4, 4).
+        V_so: dough body twist ``[v; w]``, (6,) [m/s, rad/s].
+        q: joint angles, (n,) [rad]. qdot: joint rates, (n,) [rad/s].
+        t: time on the scenario clock [s] (the dough's shape law reads it).
+    """
+
+    g_so: Array
+    V_so: Array
+    q: Array
+    qdot: Array
+    t: float = 0.0
+
+
+@dataclass(frozen=True)
+class SystemTerms:
+    """Everything of Satici eq. (11) at one state, for the independent rows only.
+
+    Attributes:
+        arm: the arm's :class:`~tosscatch.robots.robot.DynamicsTerms`.
+        M: ``diag(M_o, M_r)``, (6 + n, 6 + n). Phi: ``[phi_o; C qdot + N]``, (6 + n,).
+        A: the independent constraint rows, (6, 6 + n). chi: their ``chi``, (6,).
+        M_o: dough mass matrix (6, 6). phi_o: dough bias wrench (6,) [N, N m].
+    """
+
+    arm: DynamicsTerms
+    M: Array
+    Phi: Array
+    A: Array
+    chi: Array
+    M_o: Array
+    phi_o: Array
+
+
+@dataclass(frozen=True)
+class ContactSolution:
+    """Solution of Satici eq. (11) for given torques.
+
+    Attributes:
+        Vdot: ``[Vdot_so; qddot]``, (6 + n,) [m/s^2, rad/s^2].
+        Lambda: multipliers of the independent rows, (6,) [N, N m].
+        F_o: body wrench of the fingers on the dough, ``A_o^T Lambda``, (6,) [N, N m].
+    """
+
+    Vdot: Array
+    Lambda: Array
+    F_o: Array
+
+
+@dataclass(frozen=True)
+class StepReport:
+    """What one integration step removed by projection.
+
+    Attributes:
+        velocity_drift: ``|A V|`` before projection [m/s, rad/s].
+        pose_drift: ``|log(g_to^-1 g_st^-1 g_so)|`` before projection [m, rad].
+    """
+
+    velocity_drift: float
+    pose_drift: float
+
+
+def _exp6(xi: Array) -> Array:
+    # Pinocchio's exponential directly: this is the inner loop of the integrator.
+    return np.asarray(pin.exp6(pin.Motion(xi)).homogeneous)
+
+
+def _dexpinv(xi: Array, V: Array) -> Array:
+    """xi' for ``g = g0 exp(xi)`` with body velocity ``V``: ``dexp^-1_{-xi}(V)``.
+
+    ``d/dt exp(xi) = exp(xi) dexp_{-xi}(xi')`` for the body (left-trivialised) velocity, so
+    ``xi' = V + [xi, V]/2 + [xi, [xi, V]]/12 + O(|xi|^4)`` (note the + sign of the first
+    bracket, opposite to the spatial form ``y' = A y``).
+    """
+    b1 = _bracket(xi, V)
+    return V + 0.5 * b1 + _bracket(xi, b1) / 12.0
+
+
+class GraspedSystem:
+    """The arm and the grasped dough as one constrained mechanical system.
+
+    Args:
+        robot: the arm (its model's gravity must match ``gravity``).
+        dough: the dough.
+        grasp: the grasp (finger frames and the fixed offset ``g_to``).
+        gravity: gamma [m/s^2] acting on the dough along ``-e3`` (world z up).
+
+    Raises:
+        GraspError: ``gravity`` negative or inconsistent with the robot's gravity vector.
+    """
+
+    def __init__(self, robot: Robot, dough: Dough, grasp: Grasp, gravity: float = 9.81) -> None:
+        g = v.nonnegative(gravity, "gravity", GraspError)
+        robot_g = robot.gravity_vector
+        if not np.allclose(robot_g, [0.0, 0.0, -g], atol=1e-9):
+            raise GraspError(
+                "gravity",
+                f"dough gravity {g} m/s^2 along -z differs from the robot's {robot_g.tolist()}",
+            )
+        self.robot = robot
+        self.dough = dough
+        self.grasp = grasp
+        self.gravity = g
+        self.n = robot.n
+        self._rows = list(grasp.rows)
+        self._D_sel = np.ascontiguousarray(grasp.D[self._rows])
+        self._rigid_M_o: Array | None = None
+        if dough.is_rigid:
+            self._rigid_M_o = dough.mass_matrix(0.0)
+            self._rigid_M_o.setflags(write=False)
+        self._Ad_ot = _adj(_inv(grasp.g_to))
+        self._cache: tuple[tuple[bytes, bytes], DynamicsTerms] | None = None
+        self._terms_cache: tuple[tuple[bytes, bytes, bytes, float], SystemTerms] | None = None
+
+    # ------------------------------------------------------------------ states
+
+    def initial_state(self, q: Any, qdot: Any = None, t: float = 0.0) -> GraspState:
+        """The dough resting in the hand: ``g_so = g_st(q) g_to``, ``V_so = Ad_{g_to}^-1 J qdot``.
+
+        Args:
+            q: joint angles (n,) [rad]. qdot: joint rates (n,) [rad/s], default zero.
+            t: scenario time [s].
+        """
+        qv = v.vector(q, self.n, "q", GraspError)
+        dq = np.zeros(self.n) if qdot is None else v.vector(qdot, self.n, "qdot", GraspError)
+        tt = v.scalar(t, "t", GraspError)
+        return self._attach(qv, dq, tt)
+
+    def _attach(self, q: Array, qdot: Array, t: float) -> GraspState:
+        g_st = self.robot.fk(q)
+        J = self.robot.body_jacobian(q)
+        g_so = g_st @ self.grasp.g_to
+        V_so = self._Ad_ot @ (J @ qdot)
+        return GraspState(g_so=g_so, V_so=V_so, q=q.copy(), qdot=qdot.copy(), t=t)
+
+    # ------------------------------------------------------------------ equations
+
+    def _dough_terms(self, g_so: Array, V_so: Array, t: float) -> tuple[Array, Array]:
+        """M_o and phi_o (Satici eq. (9)); torque part ``dI/dt w + w x I w`` (see bodies)."""
+        dough = self.dough
+        m = dough.mass
+        vel, w = V_so[:3], V_so[3:]
+        if self._rigid_M_o is not None:
+            M_o, I, I_dot = self._rigid_M_o, self._rigid_M_o[3:, 3:], None
+        else:
+            I, I_dot = dough.inertia(t), dough.inertia_rate(t)
+            M_o = np.zeros((6, 6))
+            M_o[0, 0] = M_o[1, 1] = M_o[2, 2] = m
+            M_o[3:, 3:] = I
+        phi_o = np.empty(6)
+        phi_o[:3] = m * _cross(w, vel) + (m * self.gravity) * g_so[2, :3]
+        phi_o[3:] = _cross(w, I @ w) if I_dot is None else I_dot @ w + _cross(w, I @ w)
+        return M_o, phi_o
+
+    def _arm_terms(self, q: Array, qdot: Array) -> DynamicsTerms:
+        """Arm terms, reusing the last evaluation when ``(q, qdot)`` is the same state."""
+        key = (q.tobytes(), qdot.tobytes())
+        if self._cache is not None and self._cache[0] == key:
+            return self._cache[1]
+        arm = self.robot.dynamics_terms_unchecked(q, qdot)
+        self._cache = (key, arm)
+        return arm
+
+    def terms(self, state: GraspState) -> SystemTerms:
+        """Assemble Satici eq. (11) at ``state`` (independent rows only)."""
+        arm = self._arm_terms(state.q, state.qdot)
+        return self._terms(state.g_so, state.V_so, state.qdot, state.t, arm)
+
+    def _terms(
+        self, g_so: Array, V_so: Array, qdot: Array, t: float, arm: DynamicsTerms
+    ) -> SystemTerms:
+        # One-entry cache: a control tick asks for the terms of the same state several times
+        # (the law, its look-ahead, the force report, the first integrator stage).
+        key = (g_so.tobytes(), V_so.tobytes(), qdot.tobytes(), t)
+        cached = self._terms_cache
+        if cached is not None and cached[0] == key and cached[1].arm is arm:
+            return cached[1]
+        terms = self._assemble(g_so, V_so, qdot, t, arm)
+        self._terms_cache = (key, terms)
+        return terms
+
+    def _assemble(
+        self, g_so: Array, V_so: Array, qdot: Array, t: float, arm: DynamicsTerms
+    ) -> SystemTerms:
+        n = self.n
+        M_o, phi_o = self._dough_terms(g_so, V_so, t)
+        M = np.zeros((6 + n, 6 + n))
+        M[:6, :6] = M_o
+        M[6:, 6:] = arm.M
+        Phi = np.concatenate((phi_o, arm.C @ qdot + arm.N))
+        # constraint_matrix / constraint_bias on the independent rows, sharing Ad_{g_ot}
+        Ad_ot = _adj(_inv(g_so) @ arm.g_st)
+        J = arm.J_body
+        A = np.empty((6, 6 + n))
+        A[:, :6] = self._D_sel
+        A[:, 6:] = -self._D_sel @ (Ad_ot @ J)
+        chi = self._D_sel @ (_bracket(V_so, Ad_ot @ (J @ qdot)) - Ad_ot @ (arm.Jdot_body @ qdot))
+        return SystemTerms(arm=arm, M=M, Phi=Phi, A=A, chi=chi, M_o=M_o, phi_o=phi_o)
+
+    def solve(self, terms: SystemTerms, tau: Array) -> ContactSolution:
+        """Accelerations and multipliers from one linear solve of Satici eq. (11)."""
+        n = self.n
+        m = terms.A.shape[0]
+        K = np.zeros((6 + n + m, 6 + n + m))
+        K[: 6 + n, : 6 + n] = terms.M
+        K[: 6 + n, 6 + n :] = -terms.A.T
+        K[6 + n :, : 6 + n] = -terms.A
+        rhs = np.concatenate((np.concatenate((np.zeros(6), tau)) - terms.Phi, terms.chi))
+        sol = np.asarray(np.linalg.solve(K, rhs), dtype=np.float64)
+        Lam = sol[6 + n :]
+        return ContactSolution(Vdot=sol[: 6 + n], Lambda=Lam, F_o=terms.A[:, :6].T @ Lam)
+
+    def contact_forces_eq10(self, terms: SystemTerms, tau: Array) -> Array:
+        """``Lambda = (A M^-1 A^T)^-1 (A M^-1 (Phi - T) - chi)`` (Satici eq. (10)), (6,)."""
+        A = terms.A
+        T = np.concatenate((np.zeros(6), tau))
+        MiAt = np.linalg.solve(terms.M, A.T)
+        lam = np.linalg.solve(A @ MiAt, A @ np.linalg.solve(terms.M, terms.Phi - T) - terms.chi)
+        return np.asarray(lam, dtype=np.float64)
+
+    # ------------------------------------------------------------------ integration
+
+    def _rates(self, g_so: Array, y: Array, t: float, tau: Array) -> tuple[Array, ContactSolution]:
+        n = self.n
+        V_so, q, qdot = y[:6], y[6 : 6 + n], y[6 + n :]
+        arm = self._arm_terms(q, qdot)
+        sol = self.solve(self._terms(g_so, V_so, qdot, t, arm), tau)
+        return np.concatenate((sol.Vdot[:6], qdot, sol.Vdot[6:])), sol
+
+    def step(
+        self, state: GraspState, tau: Array, dt: float, *, project: bool = True
+    ) -> tuple[GraspState, StepReport]:
+        """One RKMK4 step of length ``dt`` [s] with constant torques ``tau`` (n,) [N m].
+
+        Args:
+            state: current state.
+            tau: joint torques held over the step.
+            dt: step [s].
+            project: apply the post-step projection (module docstring); without it the
+                drift accumulates and shows what the integrator alone does.
+
+        Returns:
+            The new state and the drift that the projection removed. A step that stops
+            being finite returns a non-finite state (``g_so`` all NaN) and infinite drift
+            instead of raising; callers stop with a failure status.
+        """
+        n = self.n
+        h = dt
+        g0 = state.g_so
+        y0 = np.concatenate((state.V_so, state.q, state.qdot))
+        t0 = state.t
+        F1, _ = self._rates(g0, y0, t0, tau)
+        K1 = y0[:6]
+        xi2 = 0.5 * h * K1
+        y2 = y0 + 0.5 * h * F1
+        F2, _ = self._rates(g0 @ _exp6(xi2), y2, t0 + 0.5 * h, tau)
+        K2 = _dexpinv(xi2, y2[:6])
+        xi3 = 0.5 * h * K2
+        y3 = y0 + 0.5 * h * F2
+        F3, _ = self._rates(g0 @ _exp6(xi3), y3, t0 + 0.5 * h, tau)
+        K3 = _dexpinv(xi3, y3[:6])
+        xi4 = h * K3
+        y4 = y0 + h * F3
+        F4, _ = self._rates(g0 @ _exp6(xi4), y4, t0 + h, tau)
+        K4 = _dexpinv(xi4, y4[:6])
+        xi = h / 6.0 * (K1 + 2.0 * K2 + 2.0 * K3 + K4)
+        y1 = y0 + h / 6.0 * (F1 + 2.0 * F2 + 2.0 * F3 + F4)
+        g_raw = g0 @ _exp6(xi) if np.all(np.isfinite(xi)) else np.full((4, 4), np.nan)
+        if not (np.all(np.isfinite(g_raw)) and np.all(np.isfinite(y1))):
+            bad = GraspState(
+                g_so=np.full((4, 4), np.nan),
+                V_so=y1[:6],
+                q=y1[6 : 6 + n],
+                qdot=y1[6 + n :],
+                t=t0 + h,
+            )
+            return bad, StepReport(velocity_drift=math.inf, pose_drift=math.inf)
+        g1 = g_raw  # exp6 is a rigid motion to rounding; the projection resets g_so anyway
+        new = GraspState(g_so=g1, V_so=y1[:6], q=y1[6 : 6 + n], qdot=y1[6 + n :], t=t0 + h)
+        arm = self._arm_terms(new.q, new.qdot)
+        vel, pose = self._residuals(new, arm.g_st, arm.J_body)
+        if project:
+            g_so = arm.g_st @ self.grasp.g_to
+            V_so = self._Ad_ot @ (arm.J_body @ new.qdot)
+            new = GraspState(g_so=g_so, V_so=V_so, q=new.q, qdot=new.qdot, t=new.t)
+        return new, StepReport(velocity_drift=vel, pose_drift=pose)
+
+    def predict_euler(self, state: GraspState, tau: Array, h: float) -> GraspState:
+        """One explicit Euler step of length ``h`` [s] on SE(3) x R^20 (no projection).
+
+        A cheap first-order look-ahead (used to evaluate a sampled controller at the middle
+        of its hold interval), not an integrator.
+        """
+        n = self.n
+        sol = self.solve(self.terms(state), tau)
+        return GraspState(
+            g_so=state.g_so @ _exp6(h * state.V_so),
+            V_so=state.V_so + h * sol.Vdot[:6],
+            q=state.q + h * state.qdot,
+            qdot=state.qdot + h * sol.Vdot[6 : 6 + n],
+            t=state.t + h,
+        )
+
+    def clear_cache(self) -> None:
+        """Forget the cached arm and system terms (for timing a full evaluation)."""
+        self._cache = None
+        self._terms_cache = None
+
+    # ------------------------------------------------------------------ diagnostics
+
+    def residuals(self, state: GraspState, arm: DynamicsTerms | None = None) -> tuple[float, float]:
+        """Constraint residuals ``(|A V| [m/s, rad/s], |log(g_to^-1 g_st^-1 g_so)| [m, rad])``.
+
+        ``A`` holds all 4k rows here (not only the independent ones).
+
+        Args:
+            state: the state.
+            arm: the arm terms at ``state`` if already computed (saves a Pinocchio pass).
+        """
+        if arm is not None:
+            return self._residuals(state, arm.g_st, arm.J_body)
+        return self._residuals(state, self.robot.fk(state.q), self.robot.body_jacobian(state.q))
+
+    def _residuals(self, state: GraspState, g_st: Array, J: Array) -> tuple[float, float]:
+        A = constraint_matrix(self.grasp, state.g_so, g_st, J)
+        vel = float(np.linalg.norm(A @ np.concatenate((state.V_so, state.qdot))))
+        err = _inv(self.grasp.g_to) @ _inv(g_st) @ state.g_so
+        pose = float(np.linalg.norm(pin.log6(pin.SE3(err)).vector))
+        return vel, pose
+
+    def energy(self, state: GraspState) -> float:
+        """Total mechanical energy of arm and dough [J] (dough potential ``m gamma z``)."""
+        M_o, _ = self._dough_terms(state.g_so, state.V_so, state.t)
+        kin_o = 0.5 * float(state.V_so @ M_o @ state.V_so)
+        pot_o = self.dough.mass * self.gravity * float(state.g_so[2, 3])
+        return (
+            kin_o
+            + pot_o
+            + self.robot.kinetic_energy(state.q, state.qdot)
+            + self.robot.potential_energy(state.q)
+        )
+
+    def holding_torques(self, state: GraspState) -> Array:
+        """Torques that compensate the gravity of arm and dough: ``N(q) + J^T Ad_{g_ot}^T w_g``.
+
+        ``w_g = [m gamma R_so^T e3; 0]`` is the body wrench the fingers must supply against
+        gravity; the arm carries its reaction. At rest these torques keep the system at rest.
+        """
+        g_st = self.robot.fk(state.q)
+        J = self.robot.body_jacobian(state.q)
+        N = self.robot.gravity(state.q)
+        w_g = np.zeros(6)
+        w_g[:3] = self.dough.mass * self.gravity * state.g_so[2, :3]
+        g_ot = _inv(state.g_so) @ g_st
+        return N + J.T @ _adj(g_ot).T @ w_g

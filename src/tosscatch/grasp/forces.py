@@ -1,0 +1,101 @@
+"""Finger forces behind a wrench on the dough, and the soft-finger friction check.
+
+The motion fixes only the net body wrench ``F_o = D^T Lambda`` that the fingers apply to the
+dough (Satici eqs. (9)-(11)); ``D^T`` is 6 x 4k, so for k = 3 a 6-dimensional family of
+internal forces does not change the motion. Which member the fingers realise is a choice.
+We take the one that spreads friction use evenly: the weighted minimum-norm solution
+
+    min  sum_i |f_t,i|^2 / (mu n_i)^2 + f_n,i^2 / n_i^2 + m_z,i^2 / (gamma n_i)^2
+    s.t. D^T Lambda = F_o,
+
+with ``n_i`` the normal force of the previous iterate (iteratively reweighted least squares,
+three rounds from the uniform guess ``F_z / k``). Each round is a closed-form weighted
+pseudo-inverse. With every finger under the dough (normals parallel) the normal forces are
+essentially fixed by ``F_o`` (net force along the normal and the two tilting moments), so no
+choice can turn a pulling finger into a pushing one: a negative normal force is a physical
+failure of the toss, reported as such.
+
+Soft-finger friction model (Murray, Li and Sastry, Sec. 5.2): with ``lambda_i = [f_x, f_y,
+f_z, m_z]`` in the contact frame (z = normal into the dough),
+``sqrt(f_x^2 + f_y^2) <= mu f_z``, ``|m_z| <= gamma f_z``, ``f_z >= 0``; ``gamma`` [m] is
+the torsional coefficient of the contact patch.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from tosscatch._validate import Array
+from tosscatch.grasp.contacts import Grasp
+
+__all__ = ["FingerForces", "distribute_wrench"]
+
+_ROUNDS = 3  # IRLS rounds; the weights settle after two on the toss of Satici Sec. VII
+_MIN_NORMAL_SCALE = 1e-3  # [-] floor of n_i relative to the mean normal force in the weights
+
+
+@dataclass(frozen=True)
+class FingerForces:
+    """Contact forces of each finger on the dough.
+
+    Attributes:
+        lam: per finger ``[f_x, f_y, f_z, m_z]`` in its contact frame, (k, 4) [N, N, N, N m].
+        normal: normal forces ``f_z``, (k,) [N]; > 0 pushes (compressive).
+        tangential_ratio: ``|f_t| / f_z`` per finger (inf where ``f_z <= 0``), (k,).
+        torsion_ratio: ``|m_z| / f_z`` per finger [m] (inf where ``f_z <= 0``), (k,).
+        wrench_residual: ``|D^T Lambda - F_o|`` [N, N m] (checks the distribution).
+    """
+
+    lam: Array
+    normal: Array
+    tangential_ratio: Array
+    torsion_ratio: Array
+    wrench_residual: float
+
+    def friction_ok(self, mu: float, gamma: float) -> bool:
+        """True when every finger pushes and stays inside its soft-finger friction cone."""
+        return bool(
+            np.all(self.normal > 0.0)
+            and np.all(self.tangential_ratio <= mu)
+            and np.all(self.torsion_ratio <= gamma)
+        )
+
+
+def distribute_wrench(grasp: Grasp, F_o: Array, mu: float, gamma: float) -> FingerForces:
+    """Finger forces that realise the body wrench ``F_o`` (6,) [N, N m] (module docstring).
+
+    Args:
+        grasp: the grasp (its matrix ``D``).
+        F_o: body wrench of the fingers on the dough, (6,).
+        mu: Coulomb coefficient (> 0) used in the weights.
+        gamma: torsional coefficient [m] (> 0) used in the weights.
+    """
+    k = grasp.k
+    Dt = grasp.D.T  # (6, 4k)
+    mean_normal = max(abs(float(F_o[2])) / k, 1e-9)
+    normals = np.full(k, mean_normal)
+    lam = np.zeros(4 * k)
+    for _ in range(_ROUNDS):
+        scale = np.maximum(np.abs(normals), _MIN_NORMAL_SCALE * mean_normal)
+        w_inv = np.empty(4 * k)  # inverse weights W^-1
+        w_inv[0::4] = (mu * scale) ** 2
+        w_inv[1::4] = (mu * scale) ** 2
+        w_inv[2::4] = scale**2
+        w_inv[3::4] = (gamma * scale) ** 2
+        DW = Dt * w_inv  # D^T W^-1
+        lam = w_inv * (Dt.T @ np.linalg.solve(DW @ Dt.T, F_o))
+        normals = lam[2::4]
+    per = lam.reshape(k, 4)
+    n = per[:, 2]
+    with np.errstate(divide="ignore", invalid="ignore"):
+        tang = np.where(n > 0.0, np.hypot(per[:, 0], per[:, 1]) / n, np.inf)
+        tors = np.where(n > 0.0, np.abs(per[:, 3]) / n, np.inf)
+    return FingerForces(
+        lam=per,
+        normal=n.copy(),
+        tangential_ratio=tang,
+        torsion_ratio=tors,
+        wrench_residual=float(np.linalg.norm(Dt @ lam - F_o)),
+    )

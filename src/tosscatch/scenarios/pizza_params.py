@@ -1,0 +1,235 @@
+"""Shared defaults of the pizza scenario (Satici Sec. VII) and its toss phase.
+
+Every value the paper does not give is an assumption, stated here with its reasoning and
+written into every run summary (``dataclasses.asdict``). A TOML file overrides any subset
+by the same names (:func:`tosscatch.config.apply_overrides`), e.g.::
+
+    gravity = 9.81
+    [dough]
+    mass = 0.3
+    [toss]
+    h_d = 0.6
+    release_tolerance = 0.02
+
+==========================  ======================  ==========================================
+field                       default                 source / reasoning
+==========================  ======================  ==========================================
+gravity                     9.81 m/s^2              Satici eq. (7), gamma ~ 9.81
+l_h                         0.025 m                 assumed: tool origin (palm) to the dough's
+                                                    centre of mass along the tool z-axis:
+                                                    fingertips 0.02 m above the palm plus half
+                                                    the dough thickness; the catch planner
+                                                    uses the same value (Satici Sec. V-B)
+q0                          IK, see below           assumed toss start, palm up
+dough.mass                  0.4 kg                  assumed: a pizza dough ball (~400 g)
+dough.radius                0.15 m                  assumed: a 30 cm pizza
+dough.thickness             0.01 m                  assumed: 1 cm disc
+dough.shape                 "spin_stretch"          :class:`~tosscatch.bodies.shape.
+                                                    SpinStretchShape` from the release on
+                                                    (held constant in the hand); or "constant"
+dough.stretch               1.1                     r_inf / r0 of the stretch law (assumed)
+dough.stretch_time          0.5 s                   its time constant (assumed)
+fingers.count               3                       Satici Sec. VII: k = 3
+fingers.radius_fraction     0.6                     assumed: contacts at 0.6 r under the dough
+fingers.phase_deg           90 deg                  finger 1 on the dough's +y axis (assumed)
+fingers.mu                  0.8                     assumed Coulomb coefficient, dough on a
+                                                    hand (floury dough on skin: 0.5-1)
+fingers.torsional_friction  0.005 m                 assumed: (2/3) mu a for a contact patch of
+                                                    radius a ~ 1 cm (soft finger)
+toss.h_d                    0.5 m                   Satici Sec. VII
+toss.n_d                    5                       Satici Sec. VII
+toss.twist_perturbation     [0.1, -0.1, 0, 0.75,    Satici Sec. VII: the commanded twist is the
+                            -0.5, 0]                desired one plus this (body, [v; w])
+toss.K_d                    95 I6 [1/s]             chosen so that the toss lasts 0.080 s, as
+                                                    in Satici Sec. VII, with the tolerance below
+toss.release_tolerance      0.025                   release when |V_so - V_so,d| (2-norm of
+                                                    [m/s; rad/s]) is below it: 0.05 % of the
+                                                    largest entry 49.199 rad/s
+toss.control_rate           1000 Hz                 1 kHz control (DESIGN.md)
+toss.substeps               2                       RKMK4 steps per control period: keeps
+                                                    the drift of one step below 1e-8
+toss.max_duration           0.5 s                   give up (status ``not_released``) after it
+toss.hold_compensation      true                    evaluate eq. (16) at the state predicted
+                                                    half a control period ahead (see
+                                                    :mod:`tosscatch.scenarios.toss`)
+==========================  ======================  ==========================================
+
+Initial arm configuration ``q0``: the arm of :func:`~tosscatch.robots.rodyman_right_arm`
+palm up (tool z-axis vertical) with the tool origin at ``[0.33, -0.25, 1.40]`` m, found by
+damped least squares from the robot's home configuration; the toss lifts the hand by about
+0.2 m, so the dough is released near ``[0.33, -0.25, 1.63]`` m, close to where the paper
+catches it (``p_d(t_f) = [0.313, -0.263, 1.679]`` m).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from tosscatch import _validate as v
+from tosscatch._validate import Array
+from tosscatch.bodies.dough import Dough
+from tosscatch.bodies.shape import SpinStretchShape
+from tosscatch.errors import ConfigError
+
+__all__ = [
+    "DEFAULT_Q0",
+    "DoughParams",
+    "FingerParams",
+    "PizzaParams",
+    "TossParams",
+    "make_dough",
+]
+
+#: Toss start (see the module docstring): tool at [0.33, -0.25, 1.40] m, tool z up [rad].
+DEFAULT_Q0: tuple[float, ...] = (
+    0.176027418840,
+    -0.109882848673,
+    0.096992309378,
+    1.880406638453,
+    -0.120100845779,
+    1.014395099008,
+    -0.040743193004,
+)
+
+
+def _eye6(scale: float) -> tuple[tuple[float, ...], ...]:
+    return tuple(tuple(scale if i == j else 0.0 for j in range(6)) for i in range(6))
+
+
+@dataclass(frozen=True)
+class DoughParams:
+    """Dough mass and shape (module docstring table)."""
+
+    mass: float = 0.4  # [kg]
+    radius: float = 0.15  # [m]
+    thickness: float = 0.01  # [m]
+    shape: str = "spin_stretch"  # "spin_stretch" | "constant"
+    stretch: float = 1.1  # [-] r_inf / r0
+    stretch_time: float = 0.5  # [s]
+
+
+@dataclass(frozen=True)
+class FingerParams:
+    """Finger layout under the dough and the friction model (module docstring table)."""
+
+    count: int = 3
+    radius_fraction: float = 0.6  # [-] of the dough radius
+    phase_deg: float = 90.0  # [deg] angle of finger 1 from the dough x-axis
+    mu: float = 0.8  # [-] Coulomb
+    torsional_friction: float = 0.005  # [m] soft-finger torsion coefficient
+
+
+@dataclass(frozen=True)
+class TossParams:
+    """The toss phase (Satici Sec. VI-A, VII)."""
+
+    h_d: float = 0.5  # [m]
+    n_d: float = 5.0  # [-]
+    twist_perturbation: tuple[float, float, float, float, float, float] = (
+        0.1,
+        -0.1,
+        0.0,
+        0.75,
+        -0.5,
+        0.0,
+    )  # [m/s, rad/s] body
+    K_d: tuple[tuple[float, ...], ...] = field(default_factory=lambda: _eye6(95.0))  # [1/s]
+    release_tolerance: float = 0.025  # [m/s, rad/s] 2-norm
+    control_rate: float = 1000.0  # [Hz]
+    substeps: int = 2
+    max_duration: float = 0.5  # [s]
+    hold_compensation: bool = True
+
+    @property
+    def K_d_matrix(self) -> Array:
+        """``K_d`` as a (6, 6) array."""
+        return np.array(self.K_d, dtype=float)
+
+
+@dataclass(frozen=True)
+class PizzaParams:
+    """Shared defaults of the pizza scenario; see the module docstring for every value."""
+
+    gravity: float = 9.81  # [m/s^2]
+    l_h: float = 0.025  # [m]
+    q0: tuple[float, ...] = DEFAULT_Q0  # [rad]
+    dough: DoughParams = field(default_factory=DoughParams)
+    fingers: FingerParams = field(default_factory=FingerParams)
+    toss: TossParams = field(default_factory=TossParams)
+
+    def validate(self) -> PizzaParams:
+        """Check every range; returns ``self``.
+
+        Raises:
+            ConfigError: naming the dotted field and the valid range.
+        """
+        v.positive(self.gravity, "gravity", ConfigError)
+        v.positive(self.l_h, "l_h", ConfigError)
+        v.vector(self.q0, 7, "q0", ConfigError)
+        d = self.dough
+        v.positive(d.mass, "dough.mass", ConfigError)
+        v.positive(d.radius, "dough.radius", ConfigError)
+        v.positive(d.thickness, "dough.thickness", ConfigError)
+        if d.shape not in ("spin_stretch", "constant"):
+            raise ConfigError(
+                "dough.shape", f"must be 'spin_stretch' or 'constant', got {d.shape!r}"
+            )
+        v.positive(d.stretch, "dough.stretch", ConfigError)
+        v.positive(d.stretch_time, "dough.stretch_time", ConfigError)
+        f = self.fingers
+        if isinstance(f.count, bool) or not isinstance(f.count, int) or f.count < 1:
+            raise ConfigError("fingers.count", f"must be an integer >= 1, got {f.count!r}")
+        rho = v.scalar(f.radius_fraction, "fingers.radius_fraction", ConfigError)
+        if rho <= 0.0:
+            raise ConfigError("fingers.radius_fraction", f"must be > 0, got {rho}")
+        if rho > 1.0:
+            raise ConfigError(
+                "fingers.radius_fraction",
+                f"must be <= 1: fingers at {rho} x the radius lie outside the dough",
+            )
+        v.scalar(f.phase_deg, "fingers.phase_deg", ConfigError)
+        v.positive(f.mu, "fingers.mu", ConfigError)
+        v.positive(f.torsional_friction, "fingers.torsional_friction", ConfigError)
+        t = self.toss
+        if not (isinstance(t.h_d, (int, float)) and math.isfinite(t.h_d) and t.h_d > 0.0):
+            raise ConfigError("toss.h_d", f"must be > 0 [m], got {t.h_d}")
+        if not (isinstance(t.n_d, (int, float)) and math.isfinite(t.n_d) and t.n_d >= 0.0):
+            raise ConfigError("toss.n_d", f"must be >= 0, got {t.n_d}")
+        v.vector(t.twist_perturbation, 6, "toss.twist_perturbation", ConfigError)
+        K = v.matrix(t.K_d, (6, 6), "toss.K_d", ConfigError)
+        v.spd(K, "toss.K_d", ConfigError)
+        v.positive(t.release_tolerance, "toss.release_tolerance", ConfigError)
+        v.positive(t.control_rate, "toss.control_rate", ConfigError)
+        if isinstance(t.substeps, bool) or not isinstance(t.substeps, int) or t.substeps < 1:
+            raise ConfigError("toss.substeps", f"must be an integer >= 1, got {t.substeps!r}")
+        v.positive(t.max_duration, "toss.max_duration", ConfigError)
+        return self
+
+    def as_dict(self) -> dict[str, object]:
+        """All parameters as plain data (for ``summary.json``)."""
+        return dataclasses.asdict(self)
+
+
+def make_dough(params: DoughParams, stretch_start: float | None = None) -> Dough:
+    """The :class:`~tosscatch.bodies.dough.Dough` of ``params``.
+
+    Args:
+        params: dough parameters.
+        stretch_start: scenario time [s] from which the ``"spin_stretch"`` law acts (the
+            release); ``None`` or ``shape == "constant"`` gives a constant shape (the dough
+            held in the hand).
+    """
+    if params.shape == "constant" or stretch_start is None:
+        return Dough(mass=params.mass, radius=params.radius, thickness=params.thickness)
+    shape = SpinStretchShape(
+        r0=params.radius,
+        h0=params.thickness,
+        r_inf=params.stretch * params.radius,
+        tau=params.stretch_time,
+        t0=stretch_start,
+    )
+    return Dough(mass=params.mass, shape=shape)

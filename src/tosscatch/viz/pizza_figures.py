@@ -1,0 +1,177 @@
+"""Figures of the pizza paper (Satici Fig. 2), as plain functions writing PNG files.
+
+matplotlib is imported inside the functions (Agg back end), never at module import.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from tosscatch._validate import Array
+from tosscatch.errors import VizError
+
+__all__ = ["fig2a_toss"]
+
+
+def _series(x: Any, n: int, field: str) -> Array:
+    arr = np.asarray(x, dtype=float)
+    if arr.shape != (n,) or not np.all(np.isfinite(arr)):
+        raise VizError(field, f"must be a finite array of shape ({n},), got {arr.shape}")
+    return arr
+
+
+def fig2a_toss(
+    path: str | Path,
+    t: Any,
+    v_z: Any,
+    z: Any,
+    yaw_rate: Any,
+    yaw_angle: Any,
+    *,
+    release_time: float | None = None,
+    targets: tuple[float, float] | None = None,
+) -> Path:
+    """Satici Fig. 2a: vertical velocity and position, yaw velocity and angle against time.
+
+    Layout as in the paper: top-left vertical velocity, top-right vertical position,
+    bottom-left yaw velocity, bottom-right yaw angle (in revolutions on the right axis).
+
+    Args:
+        path: PNG file to write.
+        t: time (N,) [s] from the start of the toss.
+        v_z: world-z velocity of the dough's centre of mass (N,) [m/s].
+        z: world-z position of the centre of mass (N,) [m].
+        yaw_rate: body angular velocity about the dough normal (N,) [rad/s].
+        yaw_angle: accumulated rotation about the normal (N,) [rad].
+        release_time: marked with a vertical line [s].
+        targets: commanded ``(v_z, yaw_rate)`` at release, drawn dashed.
+
+    Returns:
+        The written path.
+
+    Raises:
+        VizError: arrays of different lengths or non-finite values.
+    """
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    tt = np.asarray(t, dtype=float)
+    if tt.ndim != 1 or tt.size < 2:
+        raise VizError("t", f"must be a 1-D array of at least 2 times, got shape {tt.shape}")
+    n = tt.size
+    series = {
+        "v_z": _series(v_z, n, "v_z"),
+        "z": _series(z, n, "z"),
+        "yaw_rate": _series(yaw_rate, n, "yaw_rate"),
+        "yaw_angle": _series(yaw_angle, n, "yaw_angle"),
+    }
+    fig, axes = plt.subplots(2, 2, figsize=(10, 6.5), sharex=True)
+    panels = (
+        (axes[0, 0], "v_z", "vertical velocity [m/s]", 0),
+        (axes[0, 1], "z", "vertical position [m]", None),
+        (axes[1, 0], "yaw_rate", "yaw velocity [rad/s]", 1),
+        (axes[1, 1], "yaw_angle", "yaw angle [rad]", None),
+    )
+    for ax, key, label, target_index in panels:
+        ax.plot(tt, series[key], color="C0", lw=1.6)
+        ax.set_ylabel(label)
+        ax.grid(True, alpha=0.3)
+        if release_time is not None:
+            ax.axvline(release_time, color="0.4", ls=":", lw=1.0, label="release")
+        if targets is not None and target_index is not None:
+            ax.axhline(targets[target_index], color="C3", ls="--", lw=1.0, label="commanded")
+    rev = axes[1, 1].twinx()
+    lo, hi = axes[1, 1].get_ylim()
+    rev.set_ylim(lo / (2.0 * np.pi), hi / (2.0 * np.pi))
+    rev.set_ylabel("revolutions")
+    for ax in axes[1]:
+        ax.set_xlabel("time [s]")
+    axes[0, 0].legend(loc="lower right", fontsize=8)
+    fig.suptitle("Toss and flight of the dough (Satici et al., Fig. 2a)")
+    fig.tight_layout()
+    out = Path(path)
+    fig.savefig(out, dpi=120)
+    plt.close(fig)
+    return out
+
+
+def fig2b_catch(
+    path: str | Path,
+    t: Any,
+    rotation_error: Any,
+    position_error: Any,
+    torque_norm: Any,
+    manipulability: Any,
+    *,
+    release_time: float | None = None,
+    catch_time: float | None = None,
+) -> Path:
+    """Satici Fig. 2b: tracking errors, torque norm and dynamic manipulability against time.
+
+    Layout as in the paper: top-left the rotation error ``|(I - R*^T R) e3|`` and top-right
+    the position error ``|p - p*|`` of the tool against the current catch plan (their sum
+    bounds the potential Psi of Satici eq. (17) from above and below); bottom-left the
+    Euclidean norm of the joint torques; bottom-right the dynamic manipulability index
+    ``sqrt(det(J M^-1 (J M^-1)^T))``.
+
+    Args:
+        path: PNG file to write.
+        t: time (N,) [s] from the start of the toss.
+        rotation_error: (N,) [-]; NaN where no plan exists (the toss), not drawn.
+        position_error: (N,) [m]; NaN where no plan exists.
+        torque_norm: (N,) [N m].
+        manipulability: (N,) [-].
+        release_time: marked with a vertical line [s].
+        catch_time: marked with a vertical line [s].
+
+    Returns:
+        The written path.
+
+    Raises:
+        VizError: arrays of different lengths, or non-finite torque/manipulability values.
+    """
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    tt = np.asarray(t, dtype=float)
+    if tt.ndim != 1 or tt.size < 2:
+        raise VizError("t", f"must be a 1-D array of at least 2 times, got shape {tt.shape}")
+    n = tt.size
+    rot = np.asarray(rotation_error, dtype=float)
+    pos = np.asarray(position_error, dtype=float)
+    for name, arr in (("rotation_error", rot), ("position_error", pos)):
+        if arr.shape != (n,):
+            raise VizError(name, f"must have shape ({n},), got {arr.shape}")
+    tau = _series(torque_norm, n, "torque_norm")
+    w = _series(manipulability, n, "manipulability")
+    fig, axes = plt.subplots(2, 2, figsize=(10, 6.5), sharex=True)
+    panels = (
+        (axes[0, 0], rot, "rotation error |(I - R*ᵀR) e3|"),
+        (axes[0, 1], 1e3 * pos, "position error |p - p*| [mm]"),
+        (axes[1, 0], tau, "torque norm |τ| [N m]"),
+        (axes[1, 1], w, "dynamic manipulability"),
+    )
+    for ax, data, label in panels:
+        ax.plot(tt, data, color="C0", lw=1.4)
+        ax.set_ylabel(label)
+        ax.grid(True, alpha=0.3)
+        if release_time is not None:
+            ax.axvline(release_time, color="0.4", ls=":", lw=1.0, label="release")
+        if catch_time is not None:
+            ax.axvline(catch_time, color="C3", ls="--", lw=1.0, label="catch")
+    for ax in axes[1]:
+        ax.set_xlabel("time [s]")
+    axes[0, 1].legend(loc="upper right", fontsize=8)
+    fig.suptitle("Catching: tracking errors, torque and manipulability (Satici et al., Fig. 2b)")
+    fig.tight_layout()
+    out = Path(path)
+    fig.savefig(out, dpi=120)
+    plt.close(fig)
+    return out
