@@ -28,7 +28,7 @@ class _Config:
 
 def test_overrides_nested_and_coerced(tmp_path: Path) -> None:
     path = tmp_path / "c.toml"
-    path.write_text('steps = 3\ntwist = [1, 2, 3]\nlimit = 4\n[gains]\nk_d = 5\n')
+    path.write_text("steps = 3\ntwist = [1, 2, 3]\nlimit = 4\n[gains]\nk_d = 5\n")
     cfg = apply_overrides(_Config(), load_toml(path))
     assert cfg.steps == 3
     assert cfg.twist == (1.0, 2.0, 3.0) and all(isinstance(v, float) for v in cfg.twist)

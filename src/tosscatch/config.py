@@ -68,14 +68,13 @@ def _coerce(value: Any, annotation: Any, key: str) -> Any:
     if origin is tuple:
         if not isinstance(value, (list, tuple)):
             raise ConfigError(key, f"must be a list, got {value!r}")
-        args = typing.get_args(annotation)
-        if len(args) == 2 and args[1] is Ellipsis:
-            return tuple(_coerce(v, args[0], f"{key}[{i}]") for i, v in enumerate(value))
-        if args and len(args) != len(value):
-            raise ConfigError(key, f"must have {len(args)} entries, got {len(value)}")
-        return tuple(
-            _coerce(v, a, f"{key}[{i}]") for i, (v, a) in enumerate(zip(value, args, strict=True))
-        )
+        entry_types = typing.get_args(annotation)
+        if len(entry_types) == 2 and entry_types[1] is Ellipsis:
+            return tuple(_coerce(v, entry_types[0], f"{key}[{i}]") for i, v in enumerate(value))
+        if entry_types and len(entry_types) != len(value):
+            raise ConfigError(key, f"must have {len(entry_types)} entries, got {len(value)}")
+        pairs = zip(value, entry_types, strict=True)
+        return tuple(_coerce(v, a, f"{key}[{i}]") for i, (v, a) in enumerate(pairs))
     return value
 
 
@@ -106,7 +105,7 @@ def apply_overrides(defaults: T, overrides: Mapping[str, Any], prefix: str = "")
             changes[key] = apply_overrides(current, value, prefix=f"{dotted}.")
         else:
             changes[key] = _coerce(value, hints[key], dotted)
-    return dataclasses.replace(defaults, **changes)  # type: ignore[type-var]
+    return dataclasses.replace(defaults, **changes)
 
 
 def to_dict(config: Any) -> dict[str, Any]:

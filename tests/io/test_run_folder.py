@@ -36,7 +36,8 @@ def test_complete_run_folder(tmp_path: Path) -> None:
 
 def test_failure_keeps_the_old_run_and_leaves_nothing_half_written(tmp_path: Path) -> None:
     out = tmp_path / "run"
-    write_run(out, scenario="demo", summary={"status": "ok", "n": 1}, trajectories={}, animation=False)
+    summary = {"status": "ok", "n": 1}
+    write_run(out, scenario="demo", summary=summary, trajectories={}, animation=False)
 
     def broken(folder: Path) -> None:
         (folder / "half.png").write_bytes(b"")

@@ -135,12 +135,9 @@ def test_so3_jacobians_against_finite_differences() -> None:
         for k in range(3):
             e = np.zeros(3)
             e[k] = h
-            fd_r = (lie.log_so3(R.T @ lie.exp_so3(w + e)) - lie.log_so3(R.T @ lie.exp_so3(w - e))) / (
-                2 * h
-            )
-            fd_l = (lie.log_so3(lie.exp_so3(w + e) @ R.T) - lie.log_so3(lie.exp_so3(w - e) @ R.T)) / (
-                2 * h
-            )
+            plus, minus = lie.exp_so3(w + e), lie.exp_so3(w - e)
+            fd_r = (lie.log_so3(R.T @ plus) - lie.log_so3(R.T @ minus)) / (2 * h)
+            fd_l = (lie.log_so3(plus @ R.T) - lie.log_so3(minus @ R.T)) / (2 * h)
             assert np.allclose(fd_r, Jr[:, k], atol=1e-7)
             assert np.allclose(fd_l, Jl[:, k], atol=1e-7)
         assert np.allclose(lie.right_jacobian_inv_so3(w) @ Jr, np.eye(3), atol=1e-9)

@@ -108,9 +108,8 @@ def write_run(
     out.parent.mkdir(parents=True, exist_ok=True)
     tmp = Path(tempfile.mkdtemp(prefix=f".{out.name}.partial-", dir=out.parent))
     try:
-        np.savez_compressed(
-            tmp / "trajectories.npz", **{k: np.asarray(v) for k, v in trajectories.items()}
-        )
+        arrays: dict[str, Any] = {k: np.asarray(v) for k, v in trajectories.items()}
+        np.savez_compressed(tmp / "trajectories.npz", **arrays)
         full = dict(summary)
         full["scenario"] = scenario
         full["package_version"] = __version__
