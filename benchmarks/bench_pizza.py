@@ -1,0 +1,51 @@
+"""Benchmark ``pizza_scenario``: the full default pizza run (toss, flight, replanning, catch).
+
+Baseline: real time, i.e. the simulated duration of the run (toss start to the catch). So
+``ratio = wall time / simulated time = 1 / real_time_factor``; the DESIGN.md target is a
+real-time factor of at least 20 (ratio <= 0.05). The entry also reports how the wall time
+splits into planning (catch planning and plan sampling), control (catch controller and the
+manipulability gradient), dynamics (``dynamics_terms`` and the arm integration), the toss
+phase (its own controller and DAE), the true flight and sensing (camera and estimator).
+"""
+
+from __future__ import annotations
+
+import statistics
+import time
+from typing import Any
+
+from tosscatch.scenarios.pizza import PizzaConfig, PizzaResult, run_pizza
+
+
+def bench_pizza_scenario(repeat: int = 3) -> dict[str, Any]:
+    config = PizzaConfig()
+    run_pizza(config)  # warm: imports, caches
+    walls: list[float] = []
+    last: PizzaResult | None = None
+    for _ in range(repeat):
+        t0 = time.perf_counter()
+        last = run_pizza(config)
+        walls.append(time.perf_counter() - t0)
+    assert last is not None
+    median = statistics.median(walls)
+    simulated = float(last.timing["simulated_s"])
+    shares = last.timing["shares"]
+    return {
+        "median_s": median,
+        "baseline": "real time (simulated duration of the run)",
+        "baseline_median_s": simulated,
+        "real_time_factor": simulated / median,
+        "target_real_time_factor": 20.0,
+        "status": last.status,
+        "share_planning": shares.get("planning", 0.0),
+        "share_control": shares.get("control", 0.0),
+        "share_dynamics": shares.get("dynamics", 0.0),
+        "share_toss": shares.get("toss", 0.0),
+        "share_flight": shares.get("flight", 0.0),
+        "share_sensing": shares.get("sensing", 0.0),
+        "share_other": shares.get("other", 0.0),
+        "control_steps": round((simulated - last.catch.get("t_release", 0.0)) * 1000.0),
+    }
+
+
+BENCHMARKS = {"pizza_scenario": bench_pizza_scenario}

@@ -1,0 +1,31 @@
+"""``tosscatch animate RUN_DIR``: rebuild a run folder's ``animation.html``."""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+
+HELP = "rebuild animation.html of a run folder"
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument(
+        "run_dir",
+        metavar="RUN_DIR",
+        type=Path,
+        help="a run folder written by a scenario (holds summary.json and trajectories.npz)",
+    )
+    parser.add_argument(
+        "--fps",
+        type=float,
+        default=60.0,
+        help="animation frames per second of simulated time (default: 60)",
+    )
+
+
+def run(args: argparse.Namespace) -> int:
+    from tosscatch.viz.animation import write_animation
+
+    path = write_animation(args.run_dir, fps=args.fps)
+    print(path)
+    return 0

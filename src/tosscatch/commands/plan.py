@@ -1,0 +1,187 @@
+"""``tosscatch plan FILE``: plan a catch from a JSON problem and print the plan as JSON.
+
+The format is documented in ``docs/plan_format.md``. Exit codes: 0 a verified plan, 1 a
+valid problem without a plan (the ``status`` says why), 2 an input error (one line on stderr
+naming the JSON field, e.g. ``error: tool.R: must be orthonormal ...``).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import sys
+from typing import Any
+
+HELP = "plan a catch trajectory from a JSON problem (file or - for stdin)"
+
+_TOP_KEYS = ("tool", "dough", "alpha", "beta", "l_h", "gravity", "workspace", "t_min", "t_max")
+_REQUIRED = ("tool", "dough", "alpha", "beta", "l_h", "gravity")
+_TOOL_KEYS = ("p", "v", "a", "R", "omega", "omega_dot")
+_DOUGH_KEYS = ("p", "v", "R", "omega", "radius", "thickness", "mass")
+_WORKSPACE_KEYS = ("center", "radius")
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("file", metavar="FILE", help="catch problem as JSON, or - for stdin")
+    parser.add_argument(
+        "--samples",
+        type=int,
+        default=0,
+        metavar="N",
+        help="also print N >= 2 samples of the planned tool motion (default: none)",
+    )
+    parser.add_argument("--indent", type=int, default=2, help="JSON indentation (default 2)")
+
+
+def _error(field: str, message: str) -> Exception:
+    from tosscatch.errors import PlanningError
+
+    return PlanningError(field, message)
+
+
+def _read(path: str) -> Any:
+    from tosscatch.errors import InputError
+
+    try:
+        text = sys.stdin.read() if path == "-" else open(path, encoding="utf-8").read()  # noqa: SIM115
+    except OSError as err:
+        raise InputError("FILE", f"cannot read {path!r}: {err.strerror or err}") from err
+    except UnicodeDecodeError as err:
+        raise InputError("FILE", f"{path!r} is not UTF-8 text") from err
+    try:
+        return json.loads(text)
+    except json.JSONDecodeError as err:
+        raise InputError(
+            "FILE", f"invalid JSON at line {err.lineno} column {err.colno}: {err.msg}"
+        ) from err
+
+
+def _object(data: Any, field: str, keys: tuple[str, ...], required: tuple[str, ...]) -> dict:
+    if not isinstance(data, dict):
+        raise _error(field or "problem", f"must be a JSON object, got {type(data).__name__}")
+    prefix = f"{field}." if field else ""
+    for key in data:
+        if key not in keys:
+            raise _error(f"{prefix}{key}", f"unknown key; valid keys: {', '.join(keys)}")
+    for key in required:
+        if key not in data:
+            raise _error(f"{prefix}{key}", "is required")
+    return data
+
+
+def _numeric(x: Any, field: str) -> Any:
+    """Reject strings, booleans and nulls anywhere in a (nested) list of numbers."""
+    if isinstance(x, list):
+        for i, item in enumerate(x):
+            _numeric(item, f"{field}[{i}]")
+        return x
+    if isinstance(x, bool) or not isinstance(x, (int, float)):
+        raise _error(field, f"must be a number, got {json.dumps(x)}")
+    if not math.isfinite(float(x)):
+        raise _error(field, "must be finite")
+    return x
+
+
+def _vector(data: dict, key: str, field: str) -> Any:
+    from tosscatch._validate import vector
+    from tosscatch.errors import PlanningError
+
+    return vector(_numeric(data[key], field), 3, field, PlanningError)
+
+
+def _rotation(data: dict, key: str, field: str) -> Any:
+    from tosscatch._validate import matrix, rotation
+    from tosscatch.errors import PlanningError
+
+    value = _numeric(data[key], field)
+    matrix(value, (3, 3), field, PlanningError)
+    return rotation(value, field, PlanningError)
+
+
+def _number(data: dict, key: str, field: str) -> float:
+    return float(_numeric(data[key], field))
+
+
+def build_problem(data: Any) -> Any:
+    """A :class:`~tosscatch.planning.CatchProblem` from the decoded JSON (docs/plan_format.md).
+
+    Raises:
+        PlanningError: naming the JSON field path of the first bad value.
+    """
+    from tosscatch._validate import nonnegative, positive
+    from tosscatch.bodies import Dough, DoughState
+    from tosscatch.errors import PlanningError
+    from tosscatch.planning.catch_flight import FlightPrediction, ToolState, Workspace
+    from tosscatch.planning.catch_plan import CatchProblem
+
+    top = _object(data, "", _TOP_KEYS, _REQUIRED)
+    tool_d = _object(top["tool"], "tool", _TOOL_KEYS, _TOOL_KEYS)
+    tool = ToolState(
+        _vector(tool_d, "p", "tool.p"),
+        _vector(tool_d, "v", "tool.v"),
+        _vector(tool_d, "a", "tool.a"),
+        _rotation(tool_d, "R", "tool.R"),
+        _vector(tool_d, "omega", "tool.omega"),
+        _vector(tool_d, "omega_dot", "tool.omega_dot"),
+    )
+    dough_d = _object(top["dough"], "dough", _DOUGH_KEYS, _DOUGH_KEYS)
+    mass = positive(_number(dough_d, "mass", "dough.mass"), "dough.mass", PlanningError)
+    radius = positive(_number(dough_d, "radius", "dough.radius"), "dough.radius", PlanningError)
+    thickness = positive(
+        _number(dough_d, "thickness", "dough.thickness"), "dough.thickness", PlanningError
+    )
+    state = DoughState(
+        _vector(dough_d, "p", "dough.p"),
+        _vector(dough_d, "v", "dough.v"),
+        _rotation(dough_d, "R", "dough.R"),
+        _vector(dough_d, "omega", "dough.omega"),
+    )
+    gravity = nonnegative(_number(top, "gravity", "gravity"), "gravity", PlanningError)
+    flight = FlightPrediction.from_dough(Dough(mass, radius, thickness), state, gravity)
+    workspace = None
+    if top.get("workspace") is not None:
+        ws = _object(top["workspace"], "workspace", _WORKSPACE_KEYS, _WORKSPACE_KEYS)
+        workspace = Workspace(
+            _vector(ws, "center", "workspace.center"),
+            _number(ws, "radius", "workspace.radius"),
+        )
+    extra = {k: _number(top, k, k) for k in ("t_min", "t_max") if k in top}
+    return CatchProblem(
+        tool,
+        flight,
+        _number(top, "alpha", "alpha"),
+        _number(top, "beta", "beta"),
+        _number(top, "l_h", "l_h"),
+        workspace,
+        **extra,
+    )
+
+
+def run(args: argparse.Namespace) -> int:
+    import numpy as np
+
+    from tosscatch.errors import InputError
+    from tosscatch.planning.catch_plan import plan_catch
+
+    if args.samples != 0 and args.samples < 2:
+        raise InputError("--samples", f"must be 0 or >= 2, got {args.samples}")
+    problem = build_problem(_read(args.file))
+    plan = plan_catch(problem)
+    out = plan.to_dict()
+    if args.samples and plan.ok:
+        samples = []
+        for t in np.linspace(0.0, plan.t_f, args.samples):
+            s = plan.sample(float(t))
+            samples.append(
+                {
+                    "t": float(t),
+                    "p": s.T_world_tool[:3, 3].tolist(),
+                    "R": s.T_world_tool[:3, :3].tolist(),
+                    "V_body": s.V_body.tolist(),
+                    "dV_body": s.dV_body.tolist(),
+                }
+            )
+        out["samples"] = samples
+    sys.stdout.write(json.dumps(out, indent=args.indent) + "\n")
+    return 0 if plan.ok else 1

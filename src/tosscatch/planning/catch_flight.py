@@ -1,0 +1,250 @@
+"""Inputs of the catch planner: the dough's flight prediction, the tool state, the workspace.
+
+The planner never simulates (STYLE.md item 8): it takes a :class:`FlightPrediction`, a closed
+form of the dough's free flight on the plan's clock (``t = 0`` is the moment the plan is made).
+
+- Centre of mass (Satici Sec. V-B): ``p_d(t) = p0 + v0 t - gamma t^2 e3 / 2``.
+- Orientation: an axisymmetric rigid body ``I = diag(a, a, c)`` without torque. The spatial
+  momentum ``pi = R0 diag(a, a, c) omega0`` is conserved and (see
+  :mod:`tosscatch.bodies.flight` for the derivation)
+  ``R(t) = exp(t pi^ / a) R0 exp((1/c - 1/a) t L3 e3^)`` with ``L3 = c omega0_z``. The body
+  z-axis, the dough's normal, therefore precesses about ``pi`` at the rate ``|pi| / a``:
+  ``n(t) = R(t) e3 = exp(t pi^ / a) n0`` and ``n'(t) = (pi / a) x n(t)``. The catch planner
+  only needs ``n``, ``n'`` (translation) and ``n(t_f)`` (rotation), which are a few flops.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+import pinocchio as pin
+
+from tosscatch._validate import Array, nonnegative, positive, rotation, vector
+from tosscatch.errors import PlanningError
+
+__all__ = ["FlightPrediction", "ToolState", "Workspace"]
+
+_E3 = np.array([0.0, 0.0, 1.0])
+
+
+def _frozen_array(x: Array) -> Array:
+    x.flags.writeable = False
+    return x
+
+
+@dataclass(frozen=True)
+class FlightPrediction:
+    """Closed-form free flight of a rigid axisymmetric dough, on the plan's clock.
+
+    Attributes:
+        p0: centre of mass at t = 0 (3,) [m], world.
+        v0: centre-of-mass velocity at t = 0 (3,) [m/s], world.
+        R0: rotation body-to-world at t = 0 (3, 3).
+        omega0: body angular velocity at t = 0 (3,) [rad/s].
+        gravity: gamma [m/s^2] >= 0; gravity is ``-gamma e3`` in the world frame.
+        inertia_xy: principal moment about the body x and y axes, ``a`` [kg m^2] > 0.
+        inertia_z: principal moment about the body z axis (the normal), ``c`` [kg m^2] > 0.
+
+    Raises:
+        PlanningError: a field of the wrong shape, non-finite, ``R0`` not a rotation,
+            negative gravity or non-positive inertia.
+    """
+
+    p0: Array
+    v0: Array
+    R0: Array
+    omega0: Array
+    gravity: float = 9.81
+    inertia_xy: float = 1.0
+    inertia_z: float = 2.0
+
+    def __post_init__(self) -> None:
+        set_ = object.__setattr__
+        set_(self, "p0", _frozen_array(vector(self.p0, 3, "dough.p", PlanningError)))
+        set_(self, "v0", _frozen_array(vector(self.v0, 3, "dough.v", PlanningError)))
+        set_(self, "R0", _frozen_array(rotation(self.R0, "dough.R", PlanningError)))
+        set_(self, "omega0", _frozen_array(vector(self.omega0, 3, "dough.omega", PlanningError)))
+        set_(self, "gravity", nonnegative(self.gravity, "gravity", PlanningError))
+        set_(self, "inertia_xy", positive(self.inertia_xy, "inertia_xy", PlanningError))
+        set_(self, "inertia_z", positive(self.inertia_z, "inertia_z", PlanningError))
+
+    @classmethod
+    def from_dough(cls, dough: Any, state: Any, gravity: float = 9.81) -> FlightPrediction:
+        """The prediction of a :class:`tosscatch.bodies.Dough` of constant shape.
+
+        Args:
+            dough: a ``tosscatch.bodies.Dough`` (its inertia at ``state.t`` is used).
+            state: a ``tosscatch.bodies.DoughState``; the plan's ``t = 0`` is ``state.t``.
+            gravity: gamma [m/s^2].
+
+        Raises:
+            PlanningError: the dough's shape is not constant (the closed form above needs a
+                constant inertia), or the inertia is not axisymmetric.
+        """
+        if not getattr(dough, "is_rigid", False):
+            raise PlanningError(
+                "dough", "the catch planner needs a dough of constant shape (a rigid disc)"
+            )
+        inertia = np.asarray(dough.inertia(state.t), dtype=float)
+        a, c = float(inertia[0, 0]), float(inertia[2, 2])
+        if abs(float(inertia[1, 1]) - a) > 1e-12 * a:
+            raise PlanningError("dough", "inertia must be axisymmetric about the body z-axis")
+        return cls(state.p, state.v, state.R, state.omega, gravity, a, c)
+
+    # -- derived constants -------------------------------------------------------------
+
+    @property
+    def momentum(self) -> Array:
+        """Spatial angular momentum pi (3,) [kg m^2/s] (conserved)."""
+        w = self.omega0
+        L = np.array([self.inertia_xy * w[0], self.inertia_xy * w[1], self.inertia_z * w[2]])
+        return self.R0 @ L
+
+    @property
+    def precession(self) -> Array:
+        """Precession velocity of the normal, ``pi / a`` (3,) [rad/s], world."""
+        return self.momentum / self.inertia_xy
+
+    def apex_time(self) -> float:
+        """Time [s] at which the vertical velocity changes sign (inf if it never does)."""
+        vz = float(self.v0[2])
+        if self.gravity == 0.0:
+            return -math.inf if vz <= 0.0 else math.inf
+        return vz / self.gravity
+
+    # -- evaluation --------------------------------------------------------------------
+
+    def p(self, t: float) -> Array:
+        """Centre of mass p_d(t) (3,) [m], world."""
+        out = self.p0 + t * self.v0
+        out[2] -= 0.5 * self.gravity * t * t  # Satici Sec. V-B
+        return out
+
+    def v(self, t: float) -> Array:
+        """Velocity p_d'(t) (3,) [m/s], world."""
+        out = self.v0.copy()
+        out[2] -= self.gravity * t
+        return out
+
+    def R(self, t: float) -> Array:
+        """Rotation body-to-world R_d(t) (3, 3)."""
+        a, c = self.inertia_xy, self.inertia_z
+        L3 = c * float(self.omega0[2])
+        beta = (1.0 / c - 1.0 / a) * t * L3
+        cb, sb = math.cos(beta), math.sin(beta)
+        Rz = np.array([[cb, -sb, 0.0], [sb, cb, 0.0], [0.0, 0.0, 1.0]])
+        # pin.exp3: unchecked C++ exponential (hot path of sampling).
+        return np.asarray(pin.exp3(t * self.precession) @ self.R0 @ Rz)
+
+    def omega(self, t: float) -> Array:
+        """Body angular velocity omega_d(t) (3,) [rad/s]."""
+        a, c = self.inertia_xy, self.inertia_z
+        w = self.omega0
+        beta = (1.0 / c - 1.0 / a) * t * c * float(w[2])
+        cb, sb = math.cos(beta), math.sin(beta)
+        # body momentum turns by -beta about body z; omega = I^-1 L
+        return np.array([cb * w[0] + sb * w[1], cb * w[1] - sb * w[0], w[2]])
+
+    def normal(self, t: float) -> Array:
+        """The dough's normal n(t) = R_d(t) e3 (3,), world."""
+        return np.asarray(pin.exp3(t * self.precession) @ (self.R0 @ _E3))
+
+    def normal_rate(self, t: float) -> Array:
+        """n'(t) = (pi / a) x n(t) (3,) [1/s], world."""
+        return np.cross(self.precession, self.normal(t))
+
+    def p_many(self, times: Array) -> Array:
+        """p_d at many times (N, 3) [m]."""
+        tt = np.asarray(times, dtype=float)
+        out = self.p0[None, :] + tt[:, None] * self.v0[None, :]
+        out[:, 2] -= 0.5 * self.gravity * tt * tt
+        return out
+
+    def R_many(self, times: Array) -> Array:
+        """R_d at many times (N, 3, 3)."""
+        return np.stack([self.R(float(t)) for t in np.asarray(times, dtype=float)])
+
+    def _catch_target(self, l_h: float) -> tuple[tuple[float, ...], ...]:
+        """Constants of the catch point g(t) = p_d(t) - l_h n(t) for the fast planner.
+
+        Returns ``(p0, v0, (gamma,), n_par, n_perp, n_cross, (rate,))`` as float tuples:
+        ``n(t) = n_par + n_perp cos(rate t) + n_cross sin(rate t)`` (Rodrigues about pi).
+        """
+        n0 = self.R0 @ _E3
+        w = self.precession
+        rate = float(np.linalg.norm(w))
+        if rate > 0.0:
+            u = w / rate
+            n_par = u * float(u @ n0)
+            n_perp = n0 - n_par
+            n_cross = np.cross(u, n0)
+        else:
+            n_par, n_perp, n_cross = n0.copy(), np.zeros(3), np.zeros(3)
+        return (
+            tuple(float(x) for x in self.p0),
+            tuple(float(x) for x in self.v0),
+            (float(self.gravity),),
+            tuple(float(x) for x in l_h * n_par),
+            tuple(float(x) for x in l_h * n_perp),
+            tuple(float(x) for x in l_h * n_cross),
+            (rate,),
+        )
+
+
+@dataclass(frozen=True)
+class ToolState:
+    """The tool (end-effector) state at the plan's t = 0.
+
+    Attributes:
+        p: tool origin (3,) [m], world.
+        v: tool origin velocity (3,) [m/s], world.
+        a: tool origin acceleration (3,) [m/s^2], world.
+        R: rotation tool-to-world R_st (3, 3).
+        omega: body angular velocity (3,) [rad/s].
+        omega_dot: body angular acceleration d(omega)/dt (3,) [rad/s^2].
+
+    Raises:
+        PlanningError: naming ``tool.<field>`` for a wrong shape, a non-finite value or a
+            non-orthonormal ``R``.
+    """
+
+    p: Array
+    v: Array
+    a: Array
+    R: Array
+    omega: Array
+    omega_dot: Array
+
+    def __post_init__(self) -> None:
+        for name in ("p", "v", "a", "omega", "omega_dot"):
+            arr = vector(getattr(self, name), 3, f"tool.{name}", PlanningError)
+            object.__setattr__(self, name, _frozen_array(arr))
+        R = rotation(self.R, "tool.R", PlanningError)
+        object.__setattr__(self, "R", _frozen_array(R))
+
+    @classmethod
+    def at_rest(cls, p: Any, R: Any) -> ToolState:
+        """A tool at rest at position ``p`` [m] with orientation ``R``."""
+        z = np.zeros(3)
+        return cls(p, z, z, R, z, z)
+
+
+@dataclass(frozen=True)
+class Workspace:
+    """A ball the catch point must lie in (a reach constraint on the catch time).
+
+    Attributes:
+        center: centre (3,) [m], world.
+        radius: radius [m] > 0.
+    """
+
+    center: Array
+    radius: float
+
+    def __post_init__(self) -> None:
+        c = vector(self.center, 3, "workspace.center", PlanningError)
+        object.__setattr__(self, "center", _frozen_array(c))
+        object.__setattr__(self, "radius", positive(self.radius, "workspace.radius", PlanningError))

@@ -1,0 +1,76 @@
+"""Virtual nonprehensile joints and optimised redundancy resolution (Schill and Buss).
+
+- :class:`AugmentedPlanarArm` — planar 2R kinematics augmented with a virtual prismatic
+  joint along the paddle (Schill Sec. II-A).
+- :func:`weighted_pseudo_inverse`, :func:`gradient_projection_rates`,
+  :func:`null_space_projector` — Schill eqs. (5)-(7).
+- :class:`ConstraintLimits`, :func:`inverse_distance`, :func:`inverse_dynamics` — the
+  constraint vector of Schill eqs. (1)-(3) and the barrier of eq. (9).
+- :class:`PaddleTask`, :func:`resolve`, :func:`simulate_batch` — S1, S2, S3 joint
+  trajectories with their constraint evaluation (Schill Sec. IV-B).
+- :func:`optimise_redundancy` — the offline optimisation of Schill eq. (10).
+- :func:`feasible_interval`, :func:`bisect_boundary` — flexibility studies (Sec. IV-C).
+"""
+
+from tosscatch.redundancy.augmented_kinematics import AugmentedPlanarArm
+from tosscatch.redundancy.constraints import (
+    ArmDynamics,
+    ConstraintLimits,
+    ReflectedInertia,
+    differentiate,
+    extended_inverse_distance,
+    inverse_distance,
+    inverse_dynamics,
+    range_centring_objective,
+)
+from tosscatch.redundancy.flexibility import (
+    Boundary,
+    FeasibleInterval,
+    bisect_boundary,
+    feasible_interval,
+)
+from tosscatch.redundancy.optimisation import OptimisationResult, optimise_redundancy
+from tosscatch.redundancy.pseudo_inverse import (
+    gradient_projection_rates,
+    null_space_projector,
+    weighted_pseudo_inverse,
+)
+from tosscatch.redundancy.resolution import (
+    METHODS,
+    BatchSimulation,
+    JointTrajectory,
+    PaddleTask,
+    RedundancyParameters,
+    decoupled_workspace_error,
+    resolve,
+    simulate_batch,
+)
+
+__all__ = [
+    "METHODS",
+    "ArmDynamics",
+    "AugmentedPlanarArm",
+    "BatchSimulation",
+    "Boundary",
+    "ConstraintLimits",
+    "FeasibleInterval",
+    "JointTrajectory",
+    "OptimisationResult",
+    "PaddleTask",
+    "RedundancyParameters",
+    "ReflectedInertia",
+    "bisect_boundary",
+    "decoupled_workspace_error",
+    "differentiate",
+    "extended_inverse_distance",
+    "feasible_interval",
+    "gradient_projection_rates",
+    "inverse_distance",
+    "inverse_dynamics",
+    "null_space_projector",
+    "optimise_redundancy",
+    "range_centring_objective",
+    "resolve",
+    "simulate_batch",
+    "weighted_pseudo_inverse",
+]

@@ -1,0 +1,8 @@
+"""tosscatch.scenarios."""
+
+from tosscatch.scenarios.paddle import PaddleConfig as PaddleConfig
+from tosscatch.scenarios.paddle import PaddleRun as PaddleRun
+from tosscatch.scenarios.paddle import run_paddle as run_paddle
+from tosscatch.scenarios.pizza_params import PizzaParams as PizzaParams
+from tosscatch.scenarios.toss import TossResult as TossResult
+from tosscatch.scenarios.toss import run_toss as run_toss

@@ -1,0 +1,5 @@
+"""tosscatch.viz."""
+
+from tosscatch.viz.animation import write_animation as write_animation
+from tosscatch.viz.paddle_figures import write_paddle_figures as write_paddle_figures
+from tosscatch.viz.pizza_figures import fig2a_toss as fig2a_toss

@@ -1,0 +1,137 @@
+"""Figures of the paddle paper (Schill and Buss Figs. 4, 5 and 8) from ``trajectories.npz``.
+
+Each function takes the mapping written by
+:func:`tosscatch.scenarios.paddle.paddle_trajectories` (or the loaded ``trajectories.npz``)
+and writes one PNG. matplotlib is imported inside the functions (Agg back end).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from tosscatch._validate import Array
+from tosscatch.errors import VizError
+
+__all__ = ["fig4_methods", "fig5_gamma_sweep", "fig8_joint_errors", "write_paddle_figures"]
+
+
+def _get(traj: Mapping[str, Any], key: str) -> Array:
+    if key not in traj:
+        raise VizError(key, "missing from the paddle trajectories (run `tosscatch paddle` again)")
+    return np.asarray(traj[key], dtype=float)
+
+
+def _pyplot() -> Any:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    return plt
+
+
+def fig4_methods(path: str | Path, traj: Mapping[str, Any]) -> Path:
+    """Schill Fig. 4: joint velocities (top) and torques (bottom) of S1, S2, S3.
+
+    Solid lines: case a (``Q3 = q3_max_cases[0]``); dashed: case b. Joint 1 blue, joint 2
+    orange; horizontal lines mark the limits.
+    """
+    plt = _pyplot()
+    t = 1e3 * _get(traj, "fig4_t")
+    vlim, tlim = _get(traj, "limits_qdot"), _get(traj, "limits_tau")
+    q3m = _get(traj, "q3_max_cases")
+    fig, axes = plt.subplots(2, 3, figsize=(12, 6), sharex=True, sharey="row")
+    colors = ("tab:blue", "tab:orange")
+    for col, method in enumerate(("S1", "S2", "S3")):
+        for case, style in (("a", "-"), ("b", "--")):
+            qd = _get(traj, f"fig4_{method}{case}_qdot")
+            tau = _get(traj, f"fig4_{method}{case}_tau")
+            for j in range(2):
+                label = f"joint {j + 1}, Q3 = {100 * q3m['ab'.index(case)]:.1f} cm"
+                axes[0, col].plot(t, qd[:, j], style, color=colors[j], label=label)
+                axes[1, col].plot(t, tau[:, j], style, color=colors[j])
+        for row, lim in ((0, vlim), (1, tlim)):
+            for v in lim:
+                axes[row, col].axhline(v, color="k", lw=0.8)
+        axes[0, col].set_title(method)
+        axes[1, col].set_xlabel("t [ms]")
+    axes[0, 0].set_ylabel("joint velocity [rad/s]")
+    axes[1, 0].set_ylabel("joint torque [N m]")
+    axes[0, 0].legend(fontsize=7, loc="lower left")
+    fig.tight_layout()
+    out = Path(path)
+    fig.savefig(out, dpi=120)
+    plt.close(fig)
+    return out
+
+
+def fig5_gamma_sweep(path: str | Path, traj: Mapping[str, Any]) -> Path:
+    """Schill Fig. 5: ``q3`` and ``tau1`` of S2a for constant ``gamma_rel`` in {-g, ..., 6g}."""
+    plt = _pyplot()
+    t = 1e3 * _get(traj, "fig5_t")
+    gam = _get(traj, "fig5_gamma_g")
+    q3, tau1 = _get(traj, "fig5_q3"), _get(traj, "fig5_tau1")
+    q3max = _get(traj, "q3_max_cases")[0]
+    tlim = _get(traj, "limits_tau")
+    fig, (ax1, ax2) = plt.subplots(2, 1, figsize=(7, 6), sharex=True)
+    cmap = plt.get_cmap("viridis")
+    for i, gg in enumerate(gam):
+        c = cmap(i / max(1, len(gam) - 1))
+        ax1.plot(t, 100 * q3[i], color=c, label=f"{gg:g} g")
+        ax2.plot(t, tau1[i], color=c)
+    for v in (0.0, 100 * q3max):
+        ax1.axhline(v, color="k", lw=0.8)
+    for v in tlim:
+        ax2.axhline(v, color="k", lw=0.8)
+    ax1.set_ylabel("q3 [cm]")
+    ax2.set_ylabel("tau1 [N m]")
+    ax2.set_xlabel("t [ms]")
+    ax1.legend(title="gamma_rel", fontsize=7, ncol=4)
+    ax1.set_title("S2a: relative acceleration gamma_rel (Schill Fig. 5)")
+    fig.tight_layout()
+    out = Path(path)
+    fig.savefig(out, dpi=120)
+    plt.close(fig)
+    return out
+
+
+def fig8_joint_errors(path: str | Path, traj: Mapping[str, Any]) -> Path:
+    """Schill Fig. 8: mean joint errors over the trials with two-standard-deviation bands."""
+    plt = _pyplot()
+    t = 1e3 * _get(traj, "fig8_t")
+    mean, std = _get(traj, "fig8_mean"), _get(traj, "fig8_std")
+    n_trials = _get(traj, "fig8_error").shape[0]
+    fig, ax = plt.subplots(figsize=(7, 4))
+    for j, c in enumerate(("tab:blue", "tab:orange")):
+        ax.plot(t, 1e3 * mean[:, j], color=c, label=f"e{j + 1}")
+        ax.fill_between(
+            t,
+            1e3 * (mean[:, j] - 2 * std[:, j]),
+            1e3 * (mean[:, j] + 2 * std[:, j]),
+            color=c,
+            alpha=0.25,
+        )
+    ws = _get(traj, "fig8_workspace_error")
+    ax.set_title(f"{n_trials} trials, worst workspace error {1e3 * float(np.max(ws)):.2f} mm")
+    ax.set_xlabel("t [ms]")
+    ax.set_ylabel("joint error [mrad]")
+    ax.legend()
+    fig.tight_layout()
+    out = Path(path)
+    fig.savefig(out, dpi=120)
+    plt.close(fig)
+    return out
+
+
+def write_paddle_figures(folder: str | Path, traj: Mapping[str, Any]) -> list[Path]:
+    """Write Figs. 4, 5 and 8 into ``folder``; returns the paths."""
+    folder = Path(folder)
+    return [
+        fig4_methods(folder / "fig4_methods.png", traj),
+        fig5_gamma_sweep(folder / "fig5_gamma_sweep.png", traj),
+        fig8_joint_errors(folder / "fig8_joint_errors.png", traj),
+    ]

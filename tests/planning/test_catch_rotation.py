@@ -1,0 +1,251 @@
+"""Catch rotation on SO(3): the Euler-Lagrange equation, the BVP solver and its optimality."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pinocchio as pin
+import pytest
+from numpy.polynomial.legendre import leg2poly, leggauss
+from scipy.optimize import minimize
+
+from tosscatch.planning import solve_rotation
+from tosscatch.planning.catch_rotation import (
+    _bilinear_structure,
+    el_residual,
+    el_residual_paper,
+    rotation_rhs,
+    solve_rotation_bvp,
+)
+
+E3 = np.array([0.0, 0.0, 1.0])
+
+
+def _case(seed: int, scale: float = 1.0):
+    rng = np.random.default_rng(seed)
+    R0 = np.asarray(pin.exp3(rng.normal(size=3) * 0.5))
+    n = np.asarray(pin.exp3(rng.normal(size=3) * 0.4 * scale) @ (R0 @ E3))
+    w0 = rng.normal(size=3) * scale
+    dw0 = rng.normal(size=3) * 2 * scale
+    T = float(rng.uniform(0.4, 0.9))
+    alpha = float(rng.uniform(0.1, 0.9))
+    return R0, w0, dw0, n, T, alpha, 1.0 - alpha
+
+
+def test_ours_and_the_papers_equation_agree_on_random_jets():
+    # the two fifth-order operators in w are equal up to the overall sign (Jacobi identity)
+    rng = np.random.default_rng(0)
+    for _ in range(200):
+        jet = rng.normal(size=(6, 3)) * rng.uniform(0.1, 10.0, size=(6, 1))
+        alpha = rng.uniform(0.01, 1.0)
+        ours = el_residual(jet, alpha, 1 - alpha)
+        paper = el_residual_paper(jet, alpha, 1 - alpha)
+        scale = np.max(np.abs(jet)) ** 4 + np.max(np.abs(jet))
+        assert np.max(np.abs(ours + paper)) <= 1e-12 * scale
+
+
+def test_expanded_operator_is_z_dot_plus_w_cross_z():
+    # el_residual (expanded by hand) equals z' + w x z built from the definitions of b, y, z,
+    # differentiated along a random polynomial curve w(t) by exact polynomial calculus
+    rng = np.random.default_rng(1)
+    alpha, beta = 0.3, 0.7
+    P = np.polynomial.Polynomial
+    w = [P(rng.normal(size=8)) for _ in range(3)]
+
+    def cross(u, v):
+        return [u[1] * v[2] - u[2] * v[1], u[2] * v[0] - u[0] * v[2], u[0] * v[1] - u[1] * v[0]]
+
+    def d(u):
+        return [c.deriv() for c in u]
+
+    def add(*terms):
+        return [sum(parts[i] for parts in terms) for i in range(3)]
+
+    def mul(s, u):
+        return [s * c for c in u]
+
+    a = d(w)
+    b = add(d(a), mul(0.5, cross(w, a)))
+    Db = add(d(b), mul(0.5, cross(w, b)))
+    y = add(mul(beta, a), mul(-alpha, Db))
+    z = add(mul(-1.0, d(y)), mul(0.5 * alpha, cross(a, b)))
+    E = add(d(z), cross(w, z))
+    for t in (0.0, 0.3, 0.9):
+        jet = np.array([[c.deriv(j)(t) if j else c(t) for c in w] for j in range(6)])
+        assert np.allclose(el_residual(jet, alpha, beta), [c(t) for c in E], rtol=1e-10, atol=1e-9)
+
+
+def test_bilinear_table_matches_the_written_out_system():
+    rng = np.random.default_rng(2)
+    S, ia, ib = _bilinear_structure(0.37, 0.63)
+    for _ in range(20):
+        X = rng.normal(size=(21, 1))
+        X[20] = 1.0
+        fast = S @ (X[ia] * X[ib])
+        assert np.allclose(fast[:, 0], rotation_rhs(X[:20], 0.37, 0.63)[:, 0], atol=1e-12)
+
+
+@pytest.mark.parametrize("seed", range(6))
+def test_boundary_conditions_and_ode_residual(seed):
+    R0, w0, dw0, n, T, alpha, beta = _case(seed)
+    sol = solve_rotation(R0, w0, dw0, n, T, alpha, beta)
+    assert sol.status == "ok"
+    X = sol.states(np.array([0.0, T]))
+    R = sol.rotation(np.array([0.0, T]))
+    assert np.max(np.abs(R[0] - R0)) <= 1e-12
+    assert np.max(np.abs(X[0, 0:3] - w0)) <= 1e-12
+    assert np.max(np.abs(X[0, 3:6] - dw0)) <= 1e-12
+    assert np.linalg.norm(R[1][:, 2] - n) <= 1e-9
+    assert np.max(np.abs(X[1, 0:6])) <= 1e-9
+    assert abs(sol.mu @ n) <= 1e-12 * max(1.0, np.linalg.norm(sol.mu))  # free yaw
+    # ODE residual of the dense output on a fine grid, and the paper's equation along it
+    t = np.linspace(0.0, T, 101)
+    f = rotation_rhs(sol.states(t).T, alpha, beta).T
+    dX = sol.states(t, derivative=1)
+    assert np.max(np.abs(dX - f)) <= 1e-8 * np.max(np.abs(dX))
+    for tk in t[5:-5:10]:
+        jet = sol.omega_derivatives(float(tk))
+        scale = alpha * np.max(np.abs(jet[5])) + beta * np.max(np.abs(jet[3])) + 1.0
+        assert np.max(np.abs(el_residual_paper(jet, alpha, beta))) <= 1e-7 * scale
+    # Noether: mu = R z with z from the dense output (z = m) is constant
+    Rg = sol.rotation(t)
+    mu_t = np.einsum("nij,nj->ni", Rg, sol.states(t)[:, 12:15])
+    assert np.max(np.abs(mu_t - sol.mu)) <= 1e-8 * max(1.0, np.linalg.norm(sol.mu))
+
+
+@pytest.mark.parametrize("seed", range(3))
+def test_agrees_with_solve_bvp(seed):
+    R0, w0, dw0, n, T, alpha, beta = _case(seed, scale=0.5)
+    sol = solve_rotation(R0, w0, dw0, n, T, alpha, beta)
+    ok, _, ref = solve_rotation_bvp(R0, w0, dw0, n, T, alpha, beta, tol=1e-6)
+    assert ok
+    t = np.linspace(0.0, T, 31)
+    ours = sol.states(t)[:, 0:3]
+    theirs = ref.sol(t)[0:3].T
+    assert np.max(np.abs(ours - theirs)) <= 1e-5 * max(1.0, np.max(np.abs(ours)))
+
+
+def _hermite_start(t, T, w0, dw0):
+    """Cubic with w(0) = w0, w'(0) = dw0, w(T) = w'(T) = 0: value, 1st and 2nd derivative."""
+    s = t / T
+    h00 = 1 - 3 * s**2 + 2 * s**3
+    h10 = (s - 2 * s**2 + s**3) * T
+    d00 = (-6 * s + 6 * s**2) / T
+    d10 = 1 - 4 * s + 3 * s**2
+    dd00 = (-6 + 12 * s) / T**2
+    dd10 = (-4 + 6 * s) / T
+    return (
+        np.outer(h00, w0) + np.outer(h10, dw0),
+        np.outer(d00, w0) + np.outer(d10, dw0),
+        np.outer(dd00, w0) + np.outer(dd10, dw0),
+    )
+
+
+def test_direct_minimisation_of_the_discretised_functional_on_so3():
+    """SLSQP on w(t) = Hermite start + sum_j c_j s^2 (1-s)^2 P_j(2s-1) (18 parameters), with
+    R(T) e3 = n by a fourth-order Magnus integrator, reaches the BVP's cost from above and
+    the same angular velocity (the BVP from the paper's / our equation is the minimiser)."""
+    R0, w0, dw0, n, T, alpha, beta = _case(11, scale=0.6)
+    sol = solve_rotation(R0, w0, dw0, n, T, alpha, beta)
+    m = 6
+    xq, wq = leggauss(48)
+    tq = 0.5 * T * (xq + 1)
+    steps = 200
+    h = T / steps
+    g = 0.5 - math.sqrt(3) / 6
+    tg = np.concatenate([(np.arange(steps) + g) * h, (np.arange(steps) + 1 - g) * h])
+    P = np.polynomial.Polynomial
+    bump = P([0, 0, 1]) * P([1, -1]) ** 2  # s^2 (1 - s)^2
+    basis = [bump * P(leg2poly(np.eye(m)[j]))(P([-1.0, 2.0])) for j in range(m)]
+    helper = np.cross(n, [1.0, 0.0, 0.0] if abs(n[0]) < 0.9 else [0.0, 1.0, 0.0])
+    e1 = helper / np.linalg.norm(helper)
+    e2 = np.cross(n, e1)
+
+    def omega(t, c, order):
+        out = list(_hermite_start(t, T, w0, dw0))
+        s = t / T
+        for j, phi in enumerate(basis):
+            for k in range(order + 1):
+                out[k] = out[k] + np.outer(phi.deriv(k)(s) / T**k, c[3 * j : 3 * j + 3])
+        return out[: order + 1]
+
+    def cost(c):
+        w, w1, w2 = omega(tq, c, 2)
+        b = w2 + 0.5 * np.cross(w, w1)
+        return 0.5 * T * (wq @ (alpha * np.sum(b * b, 1) + beta * np.sum(w1 * w1, 1)))
+
+    def end_normal(c):
+        (w,) = omega(tg, c, 0)
+        w_a, w_b = w[:steps], w[steps:]
+        incr = 0.5 * h * (w_a + w_b) + math.sqrt(3) / 12 * h * h * np.cross(w_a, w_b)
+        R = R0.copy()
+        for v in incr:
+            R = R @ pin.exp3(v)
+        return R[:, 2]
+
+    cons = {"type": "eq", "fun": lambda c: [e1 @ end_normal(c), e2 @ end_normal(c)]}
+    res = minimize(cost, np.zeros(3 * m), method="SLSQP", constraints=[cons],
+                   options={"ftol": 1e-14, "maxiter": 500})  # fmt: skip
+    assert res.success, res.message
+    J_direct = float(res.fun)
+    assert J_direct >= sol.cost * (1 - 1e-6)
+    assert (J_direct - sol.cost) / sol.cost <= 2e-3
+    t = np.linspace(0, T, 41)
+    w_direct = omega(t, res.x, 0)[0]
+    w_bvp = sol.states(t)[:, 0:3]
+    assert np.max(np.abs(w_direct - w_bvp)) <= 2e-2 * np.max(np.abs(w_bvp))
+
+
+def _perturbed_cost(sol, eta, deta, eps, t):
+    """J of R(t) exp(eps eta(t)^) from its body velocity, by finite differences in t."""
+    w = sol.states(t)[:, 0:3]
+    we = np.empty_like(w)
+    for i in range(t.size):
+        xi = eps * eta[i]
+        E = np.asarray(pin.exp3(xi))
+        we[i] = E.T @ w[i] + np.asarray(pin.Jexp3(xi)) @ (eps * deta[i])
+    a = np.gradient(we, t, axis=0, edge_order=2)
+    da = np.gradient(a, t, axis=0, edge_order=2)
+    b = da + 0.5 * np.cross(we, a)
+    f = sol.alpha * np.sum(b * b, 1) + sol.beta * np.sum(a * a, 1)
+    return float(np.sum(0.5 * (f[1:] + f[:-1]) * np.diff(t)))
+
+
+def test_admissible_variations_on_so3_raise_the_cost():
+    # eta(0) = eta'(0) = eta''(0) = 0, eta(T) = phi e3 (free yaw), eta'(T) = eta''(T) = 0
+    R0, w0, dw0, n, T, alpha, beta = _case(5, scale=0.7)
+    sol = solve_rotation(R0, w0, dw0, n, T, alpha, beta)
+    t = np.linspace(0.0, T, 3001)
+    s = t / T
+    bump = (s * (1 - s)) ** 3
+    dbump = 3 * (s * (1 - s)) ** 2 * (1 - 2 * s) / T
+    step = 10 * s**3 - 15 * s**4 + 6 * s**5
+    dstep = (30 * s**2 - 60 * s**3 + 30 * s**4) / T
+    J0 = _perturbed_cost(sol, np.zeros((t.size, 3)), np.zeros((t.size, 3)), 0.0, t)
+    assert pytest.approx(sol.cost, rel=1e-4) == J0
+    rng = np.random.default_rng(3)
+    for v, phi in ((rng.normal(size=3), 0.0), (np.zeros(3), 1.0), (rng.normal(size=3), -0.7)):
+        eta = np.outer(bump, v) * 20 + np.outer(step, phi * E3)
+        deta = np.outer(dbump, v) * 20 + np.outer(dstep, phi * E3)
+        Jp = _perturbed_cost(sol, eta, deta, 1e-2, t)
+        Jm = _perturbed_cost(sol, eta, deta, -1e-2, t)
+        assert Jp > J0 and Jm > J0
+        second = 0.5 * (Jp + Jm) - J0
+        first = 0.5 * (Jp - Jm)
+        assert abs(first) <= 0.05 * second  # the first variation vanishes (incl. free yaw)
+        for eps in (0.1, -0.1):
+            assert _perturbed_cost(sol, eta, deta, eps, t) > J0
+
+
+def test_large_rotation_and_warm_start():
+    R0 = np.eye(3)
+    n = np.array([math.sin(2.5), 0.0, math.cos(2.5)])  # 143 degrees away
+    sol = solve_rotation(R0, np.array([0.0, 3.0, 1.0]), np.zeros(3), n, 0.8, 0.5, 0.5)
+    assert sol.status == "ok"
+    assert sol.rotation(0.8)[0][:, 2] @ n == pytest.approx(1.0, abs=1e-12)
+    warm = solve_rotation(
+        R0, np.array([0.0, 3.0, 1.0]), np.zeros(3), n, 0.8, 0.5, 0.5, warm_unknowns=sol.unknowns
+    )
+    assert warm.status == "ok" and warm.iterations <= 2
+    assert warm.cost == pytest.approx(sol.cost, rel=1e-10)

@@ -1,0 +1,138 @@
+"""The paddle scenario: configuration checks and an end-to-end run of ``tosscatch paddle``."""
+
+from __future__ import annotations
+
+import json
+import math
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from tosscatch.cli import main
+from tosscatch.config import apply_overrides
+from tosscatch.errors import ConfigError
+from tosscatch.redundancy.resolution import RedundancyParameters, resolve
+from tosscatch.scenarios.paddle import PaddleConfig, fast_config, make_tasks
+
+FAST_TOML = """
+[optimisation]
+starts = 1
+[flexibility]
+fig5_gamma_g = [-1, 0, 2, 6]
+gamma_search_g = [-4, 14, 1]
+gamma_tol_g = 0.05
+v0_search = [1, 8, 1]
+v0_tol = 0.05
+d_search = [0, 0.3, 0.02]
+d_tol = 0.001
+[experiment]
+trials = 2
+"""
+
+
+def test_defaults_are_valid_and_match_the_paper() -> None:
+    cfg = PaddleConfig()
+    cfg.validate()
+    fast_config().validate()
+    assert cfg.task.x0 == (0.13, 0.56) and cfg.task.v0 == 4.2 and cfg.task.heading_deg == -39.0
+    assert cfg.task.q3_max == (0.015, 0.05) and cfg.experiment.kp == 12000.0
+
+
+@pytest.mark.parametrize(
+    ("overrides", "field"),
+    [
+        ({"task": {"q3_max": [0.0, 0.05]}}, "task.q3_max[0]"),
+        ({"task": {"q3_max": [0.015, -0.01]}}, "task.q3_max[1]"),
+        ({"task": {"qdot_limits": [6.0, -6.0]}}, "task.qdot_limits"),
+        ({"task": {"tau_limits": [50.0, 50.0]}}, "task.tau_limits"),
+        ({"task": {"x0": [0.9, 0.5]}}, "task.x0"),
+        ({"task": {"x0": [0.0, 0.001]}}, "task.x0"),
+        ({"experiment": {"case": "S1a"}}, "experiment.case"),
+        ({"flexibility": {"v0_search": [0.0, 5.0, 0.5]}}, "flexibility.v0_search"),
+    ],
+)
+def test_bad_config_names_the_field(overrides: dict, field: str) -> None:
+    cfg = apply_overrides(PaddleConfig(), overrides)
+    with pytest.raises(ConfigError) as info:
+        cfg.validate()
+    assert info.value.field == field
+
+
+def test_unknown_key() -> None:
+    with pytest.raises(ConfigError) as info:
+        apply_overrides(PaddleConfig(), {"task": {"q3max": 0.01}})
+    assert info.value.field == "task.q3max"
+
+
+def test_cli_bad_input_writes_nothing(tmp_path: Path, capsys) -> None:
+    cfg = tmp_path / "bad.toml"
+    out = tmp_path / "run"
+    for text in (
+        "[task]\nq3_max = [-0.01, 0.05]\n",
+        "[task]\nx0 = [2.0, 0.0]\n",
+        "[nope]\na = 1\n",
+    ):
+        cfg.write_text(text)
+        assert main(["paddle", "--config", str(cfg), "--out", str(out)]) == 2
+        assert not out.exists()
+        assert "error:" in capsys.readouterr().err
+
+
+@pytest.fixture(scope="module")
+def run_dir(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    base = tmp_path_factory.mktemp("paddle")
+    cfg = base / "fast.toml"
+    cfg.write_text(FAST_TOML)
+    out = base / "run"
+    assert main(["paddle", "--config", str(cfg), "--out", str(out)]) == 0
+    return out
+
+
+def test_run_folder_contract(run_dir: Path) -> None:
+    s = json.loads((run_dir / "summary.json").read_text())
+    assert s["scenario"] == "paddle" and "status" in s
+    for case in ("S1a", "S1b", "S2a", "S2b", "S3a", "S3b"):
+        e = s["cases"][case]
+        for key in ("feasible", "min_joint_velocity", "max_abs_torque", "q3_range"):
+            assert key in e
+        assert len(e["min_joint_velocity"]) == 2 and len(e["max_abs_torque"]) == 2
+        if case[:2] != "S1":
+            assert len(e["c"]) == (5 if case[:2] == "S3" else 4)
+            assert e["weights_normalized"][0] == 1.0 and len(e["q0"]) == 3
+    assert not s["cases"]["S1a"]["feasible"] and not s["cases"]["S1b"]["feasible"]
+    assert s["cases"]["S2b"]["feasible"]
+    assert set(s["gamma_rel_feasible_g"]) == {"S2a", "S2b"}
+    assert set(s["v0_feasible_max"]) == {"S2a", "S2b"}
+    assert set(s["x0_line_feasible_d"]) == {"S2a", "S2b"}
+    assert s["experiment"]["trials"] == 2 and s["experiment"]["worst_workspace_error_m"] > 0
+    for name in ("fig4_methods", "fig5_gamma_sweep", "fig8_joint_errors"):
+        assert (run_dir / "figures" / f"{name}.png").stat().st_size > 1000
+    assert (run_dir / "animation.html").exists()
+    with np.load(run_dir / "trajectories.npz") as tr:
+        n = tr["t"].shape[0]
+        assert tr["arm_points_world"].shape == (n, 3, 3)
+        assert tr["paddle_segment_world"].shape == (n, 2, 3)
+        assert tr["ball_world"].shape == (n, 3) and tr["ee_world"].shape == (n, 3)
+        assert tr["ballistic_path_world"].shape[1] == 3
+        assert np.all(tr["arm_points_world"][:, :, 1] == 0.0)  # the x-z plane
+        # The paddle segment has the exploitable length of the experiment case.
+        seg = np.linalg.norm(np.diff(tr["paddle_segment_world"], axis=1)[:, 0], axis=-1)
+        assert np.allclose(seg, 0.015)
+
+
+def test_summary_intervals_bracket_the_boundary(run_dir: Path) -> None:
+    s = json.loads((run_dir / "summary.json").read_text())
+    task = make_tasks(PaddleConfig())["b"]
+    c = s["cases"]["S2b"]["c"]
+    params = RedundancyParameters(c[0], (c[1], c[2], c[3]))
+    study = s["gamma_rel_study"]["S2b"]
+    assert study["contains_nominal"]
+    for side in ("lower_bracket", "upper_bracket"):
+        b = study[side]
+        assert resolve(task, "S2", params, gamma_rel=b["inside"] * 9.81).feasible
+        if b["outside"] is not None:
+            assert not resolve(task, "S2", params, gamma_rel=b["outside"] * 9.81).feasible
+            assert abs(b["outside"] - b["inside"]) <= 0.05
+    lo, hi = s["gamma_rel_feasible_g"]["S2b"]
+    assert lo < 0 < hi and math.isfinite(lo)

@@ -1,0 +1,164 @@
+"""The full pizza scenario (Satici Sec. VII): the default run catches the dough.
+
+Contracts: with estimation noise on, the tool reaches the true catch point (``l_h`` under
+the true dough) within 5 mm and aligns its z-axis with the dough's within 1 degree at t_f;
+the run is reproducible from its seed; the trajectories follow the run-folder contract; a
+throw that leaves the workspace ends with a failure status and a reason; bad configuration
+raises a ConfigError naming the field.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+
+import numpy as np
+import pytest
+
+from tosscatch.errors import ConfigError
+from tosscatch.scenarios.pizza import PizzaConfig, PizzaResult, run_pizza
+
+
+@pytest.fixture(scope="module")
+def default_run() -> PizzaResult:
+    return run_pizza(PizzaConfig())
+
+
+def test_default_run_catches_the_dough_within_the_targets(default_run: PizzaResult) -> None:
+    res = default_run
+    assert res.config.camera.noise
+    assert res.status == "caught", res.reason
+    c = res.catch
+    assert c["z_axis_angle_deg"] < 1.0
+    assert c["position_error_m"] < 0.005
+    # recompute the two numbers from the reported poses (independently of the run's code)
+    R_tool, R_dough = np.array(c["R_tool"]), np.array(c["R_dough"])
+    angle = math.degrees(math.acos(np.clip(R_tool[:, 2] @ R_dough[:, 2], -1.0, 1.0)))
+    assert angle == pytest.approx(c["z_axis_angle_deg"], abs=1e-9)
+    p_catch = np.array(c["p_dough"]) - res.config.l_h * R_dough[:, 2]
+    err = float(np.linalg.norm(np.array(c["p_tool"]) - p_catch))
+    assert err == pytest.approx(c["position_error_m"], abs=1e-12)
+    # the catch is in the dough's descent, after the release
+    assert c["t_f"] > c["t_release"] > 0.0
+    assert c["replans"] > 5
+    assert c["revolutions"] > 0.0
+
+
+def test_manipulability_dips_during_the_toss(default_run: PizzaResult) -> None:
+    w = default_run.catch["manipulability"]
+    assert w["min"] < w["start"]
+    assert w["min"] <= w["end"]
+
+
+def test_trajectories_follow_the_run_folder_contract(default_run: PizzaResult) -> None:
+    tr = default_run.trajectories
+    t = tr["t"]
+    n = t.size
+    assert np.all(np.diff(t) > 0.0)
+    assert t[-1] == pytest.approx(default_run.catch["t_f"], abs=1e-12)
+    assert tr["q"].shape == (n, 7)
+    assert tr["arm_points_world"].shape[0] == n and tr["arm_points_world"].shape[2] == 3
+    for key in ("T_world_tool", "T_world_dough"):
+        assert tr[key].shape == (n, 4, 4)
+        assert np.allclose(tr[key][:, 3], [0.0, 0.0, 0.0, 1.0])
+    assert tr["finger_points_world"].shape == (n, 3, 3)
+    assert tr["dough_radius"].shape == (n,) and tr["dough_thickness"].shape == (n,)
+    assert tr["phase"].dtype == np.int8
+    assert set(np.unique(tr["phase"])) == {0, 1, 2} and tr["phase"][-1] == 2
+    assert np.all(np.diff(tr["phase"]) >= 0)
+    assert tr["T_world_tool_catch"].shape == (4, 4)
+    for value in tr.values():
+        assert np.all(np.isfinite(value))
+    # the logged tool pose is the forward kinematics of the logged joints
+    from tosscatch.robots import rodyman_right_arm
+
+    robot = rodyman_right_arm()
+    for k in (0, n // 2, n - 1):
+        assert np.allclose(robot.fk(tr["q"][k]), tr["T_world_tool"][k], atol=1e-9)
+
+
+def test_summary_has_the_contract_keys(default_run: PizzaResult) -> None:
+    s = default_run.summary()
+    assert {"status", "toss", "catch", "params", "seed", "paper", "timing"} <= set(s)
+    assert s["toss"] == default_run.toss
+    for key in (
+        "t_f",
+        "p_dough",
+        "R_dough",
+        "p_tool",
+        "R_tool",
+        "z_axis_angle_deg",
+        "position_error_m",
+        "revolutions",
+        "manipulability",
+    ):
+        assert key in s["catch"]
+    assert set(s["catch"]["manipulability"]) == {"start", "min", "end"}
+    assert np.array(s["catch"]["R_tool"]).shape == (3, 3)
+    shares = s["timing"]["shares"]
+    assert {"planning", "control", "dynamics"} <= set(shares)
+    assert sum(shares.values()) == pytest.approx(1.0, abs=1e-9)
+
+
+def test_a_throw_out_of_the_workspace_fails_with_a_reason() -> None:
+    base = PizzaConfig()
+    toss = dataclasses.replace(base.toss, twist_perturbation=(2.5, -0.1, 0.0, 0.75, -0.5, 0.0))
+    res = run_pizza(dataclasses.replace(base, toss=toss))
+    assert res.status in ("unreachable", "no_catch"), res.reason
+    assert res.reason
+    assert not res.ok
+
+
+@pytest.mark.parametrize(
+    ("change", "field"),
+    [
+        ({"camera": {"rate": -1.0}}, "camera.rate"),
+        ({"catch": {"alpha": 1.5}}, "catch.alpha"),
+        ({"catch": {"integrator": "verlet"}}, "catch.integrator"),
+        ({"seed": -3}, "seed"),
+    ],
+)
+def test_out_of_range_values_name_the_field(change: dict, field: str) -> None:
+    from tosscatch.config import apply_overrides
+
+    with pytest.raises(ConfigError, match=field.replace(".", r"\.")):
+        apply_overrides(PizzaConfig(), change).validate()
+
+
+def test_unknown_key_names_it() -> None:
+    from tosscatch.config import apply_overrides
+
+    with pytest.raises(ConfigError, match=r"camera\.fps"):
+        apply_overrides(PizzaConfig(), {"camera": {"fps": 100}})
+
+
+def test_a_toss_that_never_releases_ends_with_toss_failed() -> None:
+    base = PizzaConfig()
+    toss = dataclasses.replace(base.toss, max_duration=0.01)
+    res = run_pizza(dataclasses.replace(base, toss=toss))
+    assert res.status == "toss_failed"
+    assert "not_released" in res.reason
+    assert res.catch == {}
+    assert res.trajectories["t"].size == res.toss["ticks"] + 1
+
+
+def test_a_non_finite_torque_stops_the_run_with_an_explicit_status(
+    monkeypatch: pytest.MonkeyPatch,
+) -> None:
+    from tosscatch.scenarios import pizza
+
+    real = pizza.catch_torque_unchecked
+    calls = {"n": 0}
+
+    def poisoned(*args, **kwargs):  # type: ignore[no-untyped-def]
+        cmd = real(*args, **kwargs)
+        calls["n"] += 1
+        if calls["n"] == 20:
+            return dataclasses.replace(cmd, tau=np.full_like(cmd.tau, np.nan))
+        return cmd
+
+    monkeypatch.setattr(pizza, "catch_torque_unchecked", poisoned)
+    res = run_pizza(PizzaConfig())
+    assert res.status == "non_finite"
+    assert "torque" in res.reason
+    assert np.all(np.isfinite(res.trajectories["q"]))
