@@ -19,7 +19,7 @@ def _quick_start_commands() -> list[str]:
 def test_quick_start_has_two_commands() -> None:
     commands = _quick_start_commands()
     assert len(commands) == 2
-    assert "tosscatch" in commands[0]
+    assert "tosscatch pizza" in commands[0], "the main job is the pizza scenario"
     assert "pytest" in commands[1]
 
 

@@ -1,4 +1,4 @@
-"""tosscatch.planning."""
+"""Planning: the optimal catch (Satici Sec. V) and the ballistic-path task planner (Schill)."""
 
 from tosscatch.planning.ballistic_path import BallisticPath as BallisticPath
 from tosscatch.planning.ballistic_path import BallisticPathPlan as BallisticPathPlan

@@ -201,9 +201,7 @@ def _asset(name: str) -> str:
 def _meshcat_dir() -> Path:
     spec = importlib.util.find_spec("meshcat")
     if spec is None or not spec.submodule_search_locations:
-        raise VizError(
-            "meshcat", "not installed; the animation needs it: pip install 'tosscatch[viz]'"
-        )
+        raise VizError("meshcat", "not installed; the animation needs it: pip install meshcat")
     return Path(next(iter(spec.submodule_search_locations)))
 
 
@@ -250,9 +248,7 @@ def _commands(scene: Scene) -> list[bytes]:
             from meshcat.commands import SetObject, SetProperty, SetTransform
             from meshcat.path import Path as MeshcatPath
     except ImportError as err:
-        raise VizError(
-            "meshcat", f"cannot be imported ({err}); pip install 'tosscatch[viz]'"
-        ) from err
+        raise VizError("meshcat", f"cannot be imported ({err}); pip install meshcat") from err
 
     def mpath(path: str) -> Any:
         return MeshcatPath((*ROOT, *path.split("/")))
