@@ -50,6 +50,15 @@ def test_manipulability_dips_during_the_toss(default_run: PizzaResult) -> None:
     assert w["min"] <= w["end"]
 
 
+def test_our_catch_time_costs_no_more_than_the_papers(default_run: PizzaResult) -> None:
+    """On the release plan's problem, J at our t_f is at most J at the paper's t_f."""
+    cmp = default_run.catch["first_plan_cost_at_paper_t_f"]
+    assert cmp["paper_time_admissible"] == 1.0
+    assert cmp["cost_ours"] <= cmp["cost_paper_t_f"]
+    notes = default_run.summary()["differences_from_paper"]
+    assert any(note.startswith("Catch time:") for note in notes)
+
+
 def test_trajectories_follow_the_run_folder_contract(default_run: PizzaResult) -> None:
     tr = default_run.trajectories
     t = tr["t"]

@@ -17,6 +17,7 @@ from __future__ import annotations
 import argparse
 import dataclasses
 import sys
+import textwrap
 from pathlib import Path
 from typing import Any
 
@@ -145,6 +146,8 @@ def print_table(summary: dict[str, Any]) -> None:
         print(f"{label:<28} {_fmt(ours):<44} {_fmt(theirs):<40} {unit}".rstrip())
     if summary.get("reason"):
         print(f"{'reason':<28} {summary['reason']}")
+    for note in summary.get("differences_from_paper", []):
+        print(textwrap.fill(note, width=100, initial_indent="note: ", subsequent_indent="  "))
 
 
 def _zaxis(R: Any) -> Any:

@@ -213,6 +213,8 @@ class PizzaResult:
         series: extra time series for the figures (``t``, ``rotation_error``,
             ``position_error``, ``torque_norm``, ``manipulability``, ``phase``).
         timing: wall time, simulated time, real-time factor and shares per section.
+        differences: sentences saying where and why this run's numbers differ from the
+            paper's (``summary.json``'s ``"differences_from_paper"``).
     """
 
     status: str
@@ -223,6 +225,7 @@ class PizzaResult:
     trajectories: dict[str, Array]
     series: dict[str, Array]
     timing: dict[str, Any]
+    differences: list[str] = field(default_factory=list)
 
     @property
     def ok(self) -> bool:
@@ -239,6 +242,7 @@ class PizzaResult:
             "params": self.config.as_dict(),
             "seed": self.config.seed,
             "paper": PAPER,
+            "differences_from_paper": self.differences,
             "timing": self.timing,
         }
 
@@ -460,6 +464,7 @@ class _CatchPhase:
         self.log = _Log(n_max, robot.n)
         self.flight: dict[str, list[Any]] = {"t": [], "p": [], "v": [], "R": [], "omega": []}
         self.plan: Any = None
+        self.first_plan: Any = None  # the plan made at the release (for the paper comparison)
         self.plan_t0 = self.t_r
         self.prediction: FlightPrediction | None = None
         self.rot_err: list[float] = []
@@ -524,6 +529,8 @@ class _CatchPhase:
             return False
         if self.plan is not None:
             out.replans += 1
+        else:
+            self.first_plan = plan
         self.plan, self.plan_t0, self.prediction = plan, t_now, prediction
         out.plans += 1
         out.t_f = t_now + float(plan.t_f)
@@ -712,6 +719,97 @@ class _CatchPhase:
 # -- assembling the result --------------------------------------------------------------
 
 
+def _cost_at_paper_t_f(plan: Any, t_release: float) -> dict[str, float] | None:
+    """J of the release plan at its own t_f and at the paper's t_f (same problem).
+
+    The paper's catch time is not the minimiser of its functional on our model; this makes
+    that checkable: both costs come from :func:`translation_cost` on the first plan's problem.
+    """
+    from tosscatch.planning.catch_translation import translation_cost
+
+    if plan is None or not plan.ok:
+        return None
+    prob, T_paper = plan.problem, float(PAPER["t_f_s"]) - t_release
+    window = [list(w) for w in plan.translation.window]
+    inside = any(lo <= T_paper <= hi for lo, hi in window)
+    flight, tool, l_h = prob.flight, prob.tool, prob.l_h
+
+    def cost(T: float) -> float:
+        g = flight.p(T) - l_h * flight.normal(T)
+        dg = flight.v(T) - l_h * flight.normal_rate(T)
+        return float(translation_cost(T, prob.alpha, prob.beta, tool.p, tool.v, tool.a, g, dg)[0])
+
+    return {
+        "flight_time_ours": float(plan.t_f),
+        "flight_time_paper": T_paper,
+        "paper_time_admissible": float(inside),
+        "cost_ours": cost(float(plan.t_f)),
+        "cost_paper_t_f": cost(T_paper),
+    }
+
+
+def _differences(
+    toss: dict[str, Any], catch: dict[str, Any], t_min_manipulability: float | None
+) -> list[str]:
+    """Where this run differs from Satici Sec. VII, and why (from the run's own numbers)."""
+    notes = [
+        "Robot: the RoDyMan arm's link lengths, masses and inertias are not in the paper; ours "
+        "are stated assumptions (tosscatch.robots.rodyman), so torques and the manipulability "
+        "index (its absolute value) are ours, not the paper's.",
+        "Dough: mass 0.4 kg, radius 0.15 m, thickness 0.01 m, the fingers' layout and the "
+        "radius growing 10 % over 0.5 s after the release are assumptions (params.dough, "
+        "params.fingers); the spin slows as the radius grows (angular momentum conserved).",
+    ]
+    if toss.get("friction_ok") is False:
+        notes.append(
+            "Toss: the paper's bilateral contact model is simulated; with mu = "
+            f"{toss.get('mu')} the fingers would slip (tangential/normal up to "
+            f"{toss.get('max_tangential_to_normal_ratio', float('nan')):.2f}; this toss needs "
+            f"mu >= {toss.get('friction_mu_lower_bound', float('nan')):.2f}), reported as toss "
+            "status 'friction_exceeded'."
+        )
+    cmp = catch.get("first_plan_cost_at_paper_t_f")
+    if cmp:
+        where = "inside" if cmp["paper_time_admissible"] else "outside"
+        notes.append(
+            f"Catch time: ours is the minimiser of J over the admissible window (flight time "
+            f"{cmp['flight_time_ours']:.4f} s after the release); the paper's t_f (flight time "
+            f"{cmp['flight_time_paper']:.4f} s, {where} our window) costs "
+            f"J = {cmp['cost_paper_t_f']:.4g} against our {cmp['cost_ours']:.4g} on the same "
+            "problem. The paper's free-final-time condition is garbled and its printed sign is "
+            "wrong (tosscatch.planning.catch_translation), so its t_f is not J's minimiser here; "
+            "catching earlier also means fewer revolutions and a higher catch point."
+        )
+    if catch.get("R_dough") is not None:
+        tilt = math.degrees(math.acos(min(1.0, abs(float(catch["R_dough"][2][2])))))
+        paper_tilt = math.degrees(math.acos(float(PAPER["R_dough"][2][2])))
+        notes.append(
+            f"Dough orientation: our dough's normal is {tilt:.2f} deg from vertical at t_f, the "
+            f"paper's {paper_tilt:.1f} deg. For a thin disc (I_z ~ 2 I_xy) spinning at 49 rad/s "
+            "the perturbation [0.75, -0.5] rad/s tilts the spin axis by well under 1 deg in "
+            "torque-free flight; the tilt comes from the toss itself. The paper's larger tilt "
+            "needs an inertia or initial orientation it does not state."
+        )
+    w = catch.get("manipulability")
+    if w and t_min_manipulability is not None:
+        after = t_min_manipulability - catch["t_release"]
+        when = "during the toss" if after <= 0.0 else f"{after:.3f} s after the release"
+        notes.append(
+            f"Manipulability: ours is lowest {when} and ends "
+            f"{w['end'] / w['start']:.2f} times its start (paper: dips during the toss, ends "
+            "slightly above its start)."
+        )
+    if catch.get("p_dough") is not None:
+        gap = float(np.linalg.norm(np.subtract(PAPER["p_tool_m"], PAPER["p_dough_m"])))
+        notes.append(
+            f"Tool pose: the paper's tool position at t_f is {gap:.3f} m from its dough "
+            "position, so its 'tool' point is not the catch point l_h below the dough that its "
+            "Sec. V-B prescribes (or its l_h is unstated); ours is the catch point, "
+            "l_h = 0.025 m below the dough along its normal."
+        )
+    return notes
+
+
 def _rows(R: Array) -> list[list[float]]:
     return [[float(x) for x in row] for row in np.asarray(R)]
 
@@ -824,6 +922,7 @@ def _finish(
                 "camera_frames": out.frames,
                 "camera_frames_accepted": out.accepted,
                 "effective_camera_rate": config.catch.control_rate / phase.steps_per_frame,
+                "first_plan_cost_at_paper_t_f": _cost_at_paper_t_f(phase.first_plan, phase.t_r),
             }
     t_all = np.concatenate(t_parts)
     q_all = np.concatenate(q_parts)
@@ -867,6 +966,9 @@ def _finish(
         "manipulability": np.concatenate(manip),
         "phase": np.concatenate(series_phase),
     }
+    t_min_manipulability = None
+    if series["manipulability"].size:
+        t_min_manipulability = float(series["t"][int(np.argmin(series["manipulability"]))])
     sim_time = float(t_all[-1] - t_all[0])
     shares = clock.shares()
     timing = {
@@ -884,6 +986,7 @@ def _finish(
         config=config,
         toss=toss_summary,
         catch=catch,
+        differences=_differences(toss_summary, catch, t_min_manipulability),
         trajectories=trajectories,
         series=series,
         timing=timing,
