@@ -749,16 +749,21 @@ def _cost_at_paper_t_f(plan: Any, t_release: float) -> dict[str, float] | None:
 
 
 def _differences(
-    toss: dict[str, Any], catch: dict[str, Any], t_min_manipulability: float | None
+    config: PizzaConfig,
+    toss: dict[str, Any],
+    catch: dict[str, Any],
+    t_min_manipulability: float | None,
 ) -> list[str]:
     """Where this run differs from Satici Sec. VII, and why (from the run's own numbers)."""
+    dough = config.dough
     notes = [
         "Robot: the RoDyMan arm's link lengths, masses and inertias are not in the paper; ours "
         "are stated assumptions (tosscatch.robots.rodyman), so torques and the manipulability "
         "index (its absolute value) are ours, not the paper's.",
-        "Dough: mass 0.4 kg, radius 0.15 m, thickness 0.01 m, the fingers' layout and the "
-        "radius growing 10 % over 0.5 s after the release are assumptions (params.dough, "
-        "params.fingers); the spin slows as the radius grows (angular momentum conserved).",
+        f"Dough: mass {dough.mass:g} kg, radius {dough.radius:g} m, thickness "
+        f"{dough.thickness:g} m, shape law {dough.shape!r} and the fingers' layout are "
+        "assumptions (params.dough, params.fingers); with a growing radius the spin slows "
+        "(angular momentum is conserved).",
     ]
     if toss.get("friction_ok") is False:
         notes.append(
@@ -805,7 +810,7 @@ def _differences(
             f"Tool pose: the paper's tool position at t_f is {gap:.3f} m from its dough "
             "position, so its 'tool' point is not the catch point l_h below the dough that its "
             "Sec. V-B prescribes (or its l_h is unstated); ours is the catch point, "
-            "l_h = 0.025 m below the dough along its normal."
+            f"l_h = {config.l_h:g} m below the dough along its normal."
         )
     return notes
 
@@ -986,7 +991,7 @@ def _finish(
         config=config,
         toss=toss_summary,
         catch=catch,
-        differences=_differences(toss_summary, catch, t_min_manipulability),
+        differences=_differences(config, toss_summary, catch, t_min_manipulability),
         trajectories=trajectories,
         series=series,
         timing=timing,

@@ -1,0 +1,26 @@
+"""06 — The whole pizza scenario from Python: toss, estimated flight, replanning, catch.
+
+The same run as ``tosscatch pizza``, without writing a run folder: change parameters with
+``dataclasses.replace`` (here a slower camera), run, and read the numbers.
+
+    python examples/06_pizza_scenario.py
+"""
+
+import dataclasses
+
+from tosscatch.scenarios import PizzaConfig, run_pizza
+
+config = PizzaConfig()
+config = dataclasses.replace(config, camera=dataclasses.replace(config.camera, rate=100.0))
+result = run_pizza(config)
+catch = result.catch
+print("status:", result.status, "-", result.reason)
+print(f"toss status: {result.toss['status']}, release after {result.toss['release_time']:.3f} s")
+print(f"catch at t_f = {catch['t_f']:.4f} s (paper 0.729 s), {catch['replans']} replans")
+print(
+    f"z-axis angle {catch['z_axis_angle_deg']:.3f} deg, position error "
+    f"{1e3 * catch['position_error_m']:.2f} mm"
+)
+print(f"real-time factor {result.timing['real_time_factor']:.2f}")
+for note in result.differences:
+    print("-", note)
