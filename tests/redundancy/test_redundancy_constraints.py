@@ -92,3 +92,33 @@ def test_limits_layout_and_errors() -> None:
     with pytest.raises(RedundancyError) as info:
         ConstraintLimits((-inf, -inf, 0), (inf, inf, 0.01), (7, -6), (6, 6), (-50, -50), (50, 50))
     assert info.value.field == "qdot_lower[0]"
+
+
+def test_violation_report_finds_the_worst_excess_and_its_times() -> None:
+    lim = ConstraintLimits.symmetric(0.015, [6, 6], [50, 50])
+    t = np.linspace(0.0, 0.06, 61)
+    h = np.zeros((61, 7))
+    h[:, 2] = 0.0075 - 0.01 * np.sin(np.pi * t / 0.06)  # dips below 0 in the middle
+    h[:, 4] = -5.0 - 2.0 * t / 0.06  # crosses -6 at t = 30 ms, ends at -7
+    h[:, 5] = 49.0
+    rep = lim.violation_report(h, t)
+    assert set(rep) == {"q3", "qdot2"}
+    q3 = rep["q3"]
+    assert q3["side"] == "lower" and q3["limit"] == 0.0
+    assert q3["worst"] == pytest.approx(h[:, 2].min()) and q3["t_worst"] == pytest.approx(0.03)
+    assert q3["excess"] == pytest.approx(0.0025)
+    assert q3["excess_normalized"] == pytest.approx(0.0025 / 0.015)
+    # Brute force: the first and last samples below the limit.
+    below = t[h[:, 2] < 0.0]
+    assert (q3["t_first"], q3["t_last"]) == (below[0], below[-1])
+    qd = rep["qdot2"]
+    assert qd["side"] == "lower" and qd["excess"] == pytest.approx(1.0)
+    assert qd["excess_normalized"] == pytest.approx(1.0 / 12.0) and qd["t_last"] == 0.06
+    assert qd["t_first"] == pytest.approx(t[h[:, 4] < -6.0][0])
+    h[10, 5] = np.nan
+    assert lim.violation_report(h, t)["tau1"]["side"] == "non-finite"
+    inside = np.zeros((61, 7))
+    inside[:, 2] = 0.01
+    assert lim.violation_report(inside, t) == {}
+    with pytest.raises(RedundancyError):
+        lim.violation_report(h[:, :5], t)

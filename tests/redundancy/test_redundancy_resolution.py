@@ -109,3 +109,27 @@ def test_bad_method_and_parameters() -> None:
     with pytest.raises(RedundancyError, match="weights"):
         RedundancyParameters(0.01, (1.0, 0.0, 1.0))
     assert nominal_path().v0 == 4.2
+
+
+def test_s2_joint_path_is_rate_independent() -> None:
+    """Eq. (5) is linear in xdot: q(x1) is the same for every speed profile on one path."""
+    from scipy.interpolate import CubicSpline
+
+    task = make_task(0.015)
+    params = RedundancyParameters(0.0149, (31.0, 21.6, 177.7), k=0.1)  # Schill c*_S2a (+k)
+    ramp = lambda t: 4 * 9.81 * max(t - 0.03, 0.0) / 0.03  # noqa: E731 (Schill Sec. V)
+
+    def deviation(method: str) -> float:
+        ref = resolve(task, method, params)
+        worst = 0.0
+        for gamma in (3 * 9.81, -9.81, ramp):
+            other = resolve(task, method, params, gamma_rel=gamma)
+            x1 = other.x_planned[:, 0]
+            inside = x1 <= ref.x_planned[-1, 0]
+            spline = CubicSpline(ref.x_planned[:, 0], ref.q)
+            worst = max(worst, float(np.max(np.abs(spline(x1[inside]) - other.q[inside]))))
+        return worst
+
+    # The S3 null-space term acts per unit time, so it must fail the same comparison.
+    assert deviation("S2") < 1e-7
+    assert deviation("S3") > 1e-5

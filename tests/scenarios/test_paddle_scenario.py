@@ -136,3 +136,53 @@ def test_summary_intervals_bracket_the_boundary(run_dir: Path) -> None:
             assert abs(b["outside"] - b["inside"]) <= 0.05
     lo, hi = s["gamma_rel_feasible_g"]["S2b"]
     assert lo < 0 < hi and math.isfinite(lo)
+
+
+def test_violations_agree_with_the_reported_ranges(run_dir: Path) -> None:
+    s = json.loads((run_dir / "summary.json").read_text())
+    for case, e in s["cases"].items():
+        assert set(e["violations"]) == set(e["violated"]), case
+        q3 = e["violations"].get("q3")
+        if q3 is not None:  # the worst q3 is the end of the reported range beyond the limit
+            lo, hi = e["q3_range"]
+            assert q3["worst"] == (lo if q3["side"] == "lower" else hi)
+            assert q3["excess"] == pytest.approx(abs(q3["worst"] - q3["limit"]))
+        for name in ("qdot1", "qdot2"):
+            r = e["violations"].get(name)
+            if r is not None and r["side"] == "lower":
+                assert r["worst"] == pytest.approx(e["min_joint_velocity"][int(name[-1]) - 1])
+    limiting = s["study_limiting_constraints"]
+    assert set(limiting) == {"gamma", "v0", "d"}
+    assert set(limiting["gamma"]) == {"S2a", "S2b"}
+    cons = s["paper_consistency"]
+    assert cons["best_heading"]["rms_error"] <= cons["configured_heading"]["rms_error"]
+    # Re-simulate the paper's c*_S2b at the best heading independently of the scan.
+    best = cons["best_heading"]["heading_deg"]
+    task = make_tasks(apply_overrides(PaddleConfig(), {"task": {"heading_deg": best}}))["b"]
+    traj = resolve(task, "S2", RedundancyParameters(0.041, (81.2, 65.7, 163.5)))
+    ours = cons["best_heading"]["min_joint_velocity"]
+    assert traj.min_joint_velocity[0] == pytest.approx(ours["S2b.qdot1"], abs=1e-9)
+    assert traj.min_joint_velocity[1] == pytest.approx(ours["S2b.qdot2"], abs=1e-9)
+
+
+def test_consistency_scan_recovers_a_planted_heading(monkeypatch: pytest.MonkeyPatch) -> None:
+    """Velocity minima simulated at a known heading must lead the scan back to it."""
+    import copy
+
+    from tosscatch.scenarios import paddle
+
+    planted = -37.5
+    task = make_tasks(apply_overrides(PaddleConfig(), {"task": {"heading_deg": planted}}))
+    fake = copy.deepcopy(paddle.PAPER)
+    for case, joints in fake["min_joint_velocity"].items():
+        c = fake["c"][case]
+        params = RedundancyParameters(c[0], (c[1], c[2], c[3]), c[4] if len(c) > 4 else 0.0)
+        qmin = resolve(task[case[2]], case[:2], params).min_joint_velocity
+        for name in joints:
+            joints[name] = float(qmin[int(name[-1]) - 1])
+    monkeypatch.setattr(paddle, "PAPER", fake)
+    out = paddle.paper_consistency(PaddleConfig())
+    assert out["best_heading"]["heading_deg"] == pytest.approx(planted, abs=1e-9)
+    assert out["best_heading"]["rms_error"] < 1e-9
+    assert out["configured_heading"]["heading_deg"] == -39.0
+    assert out["configured_heading"]["rms_error"] > 0.01

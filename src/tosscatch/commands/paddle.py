@@ -106,10 +106,17 @@ def print_table(s: dict[str, Any]) -> None:
             if study[f"{side}_bracket"] is not None and study[f"{side}_bracket"]["outside"] is None
         ]
         ends = f" (no boundary found beyond the search grid at the {'/'.join(open_ends)} end)"
+        lim = s["study_limiting_constraints"]["gamma"][case]
+        limited = (
+            f" (ends set by {'/'.join(lim['lower'] or ['-'])} and "
+            f"{'/'.join(lim['upper'] or ['-'])})"
+            if s["gamma_rel_feasible_g"][case] is not None
+            else ""
+        )
         print(
-            f"{case}: gamma_rel feasible {_f(s['gamma_rel_feasible_g'][case])} g"
+            f"{case}: gamma_rel feasible {_f(s['gamma_rel_feasible_g'][case])} g{limited}"
             f"{ends if open_ends else ''} "
-            f"(paper {_f(paper['gamma_rel_feasible_g'][case])} g); "
+            f"(paper {_f(paper['gamma_rel_feasible_g'][case])} g, ends set by q3 and tau1); "
             f"v0 feasible up to {_f(s['v0_feasible_max'][case])} m/s, all lower v0 "
             f"{_f(s['v0_all_below_nominal_feasible'][case])} (paper: every v0 < 4.2 m/s); "
             f"d in {_f(s['x0_line_feasible_d'][case])} m "
@@ -125,6 +132,14 @@ def print_table(s: dict[str, Any]) -> None:
         f"RK4 at 1 ms: planner {pl['rk4_vs_free_flight_m']:.2g} m from free flight; workspace "
         f"error {pl['experiment_coupled_rk4_workspace_error_m']:.2g} m coupled, "
         f"{pl['experiment_decoupled_rk4_workspace_error_m']:.2g} m decoupled (paper: ~1e-6 m)"
+    )
+    cons = s["paper_consistency"]
+    cfg_h, best = cons["configured_heading"], cons["best_heading"]
+    print(
+        f"paper's c* vs its published min qdot: RMS {cfg_h['rms_error']:.3f} rad/s at heading "
+        f"{cfg_h['heading_deg']:.1f} deg (Table I), {best['rms_error']:.3f} rad/s at "
+        f"{best['heading_deg']:.2f} deg (best of the scan; paper's c*_S2a feasible there: "
+        f"{_f(cons['paper_c_at_best_heading']['S2a']['feasible'])})"
     )
     print(f"status: {s['status']}")
     for note in s["notes"]:

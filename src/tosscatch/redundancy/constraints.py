@@ -23,6 +23,7 @@ minimiser, this is the form the garbled eq. (9) suggests.)
 
 from __future__ import annotations
 
+import math
 from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import Protocol
@@ -181,6 +182,61 @@ class ConstraintLimits:
     def violation(self, h: Array) -> Array:
         """Amount by which each component leaves its range (0 inside), shape like ``h``."""
         return np.maximum(self.lower - h, 0.0) + np.maximum(h - self.upper, 0.0)
+
+    def violation_report(self, h: Array, t: Array) -> dict[str, dict[str, float | str]]:
+        """Which components of ``h`` leave their range, by how much and when.
+
+        Args:
+            h: constraint vectors at the samples, shape (N, 7).
+            t: sample times [s], shape (N,).
+
+        Returns:
+            For each violated component (by name): ``side`` (``"lower"`` or ``"upper"``, the
+            limit with the largest excess), ``limit``, ``worst`` (the value farthest beyond
+            it), ``excess`` (``|worst - limit|``, in the unit of the component),
+            ``excess_normalized`` (``excess / (upper - lower)``, the margin used by the
+            optimisation), ``t_worst``, and ``t_first``/``t_last`` (first and last sample
+            outside the range) [s]. Components whose samples are not all finite are
+            reported with ``side = "non-finite"`` and infinite excess.
+        """
+        h = np.asarray(h, dtype=float)
+        t = np.asarray(t, dtype=float)
+        if h.ndim != 2 or h.shape[1] != len(self.names) or t.shape != (h.shape[0],):
+            raise RedundancyError(
+                "h", f"must have shape (N, 7) with t of shape (N,), got {h.shape}"
+            )
+        lower, upper = self.lower, self.upper
+        report: dict[str, dict[str, float | str]] = {}
+        for i, name in enumerate(self.names):
+            col = h[:, i]
+            if not np.all(np.isfinite(col)):
+                bad = np.flatnonzero(~np.isfinite(col))
+                report[name] = {
+                    "side": "non-finite",
+                    "excess": math.inf,
+                    "t_first": float(t[bad[0]]),
+                    "t_last": float(t[bad[-1]]),
+                }
+                continue
+            below, above = lower[i] - col, col - upper[i]
+            outside = np.flatnonzero((below > 0) | (above > 0))
+            if outside.size == 0:
+                continue
+            use_lower = below.max() >= above.max()
+            excess = below if use_lower else above
+            j = int(np.argmax(excess))
+            span = upper[i] - lower[i]
+            report[name] = {
+                "side": "lower" if use_lower else "upper",
+                "limit": float(lower[i] if use_lower else upper[i]),
+                "worst": float(col[j]),
+                "excess": float(excess[j]),
+                "excess_normalized": float(excess[j] / span) if math.isfinite(span) else math.nan,
+                "t_worst": float(t[j]),
+                "t_first": float(t[outside[0]]),
+                "t_last": float(t[outside[-1]]),
+            }
+        return report
 
 
 def inverse_distance(h: Array, lower: Array, upper: Array) -> Array:

@@ -15,6 +15,14 @@ accelerations come from numerical differentiation of the sampled joint velocitie
 (:func:`~tosscatch.redundancy.constraints.differentiate`), torques from Schill eq. (2), and
 the constraint vector ``h`` of Schill eq. (3) is checked at every sample (1 ms by default).
 
+Rate independence of S2. Eq. (5) is linear in ``xdot``; with any path parameter ``s``,
+``dq/ds = J_W(q) dx/ds``, so the joint path of S2 as a function of the position on the task
+path (e.g. ``q(x1)``) depends only on the geometry of the path, ``c`` and the kinematics, not on
+the speed along it. The input ``gamma_rel`` (which keeps the geometry) only changes how far
+along that joint path the arm gets within ``t_f``: velocities and torques change, the
+virtual-joint excursion at a given ``x1`` does not. S3 is not rate independent (its null-space
+term acts per unit time).
+
 Everything is vectorised over a batch of parameter sets, paths and inputs
 (:func:`simulate_batch`), which makes finite-difference gradients and parameter sweeps cost
 about one simulation.

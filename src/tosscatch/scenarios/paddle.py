@@ -8,7 +8,11 @@
 2. the paper's own ``c*`` re-simulated on our model, for comparison;
 3. the ``gamma_rel`` sweep of Schill Fig. 5 and the feasible ``gamma_rel`` intervals;
 4. the initial-speed sweep and the initial-position line sweep (Schill Sec. IV-C);
-5. the simulated tracking experiment of Schill Sec. V (Fig. 8).
+5. the simulated tracking experiment of Schill Sec. V (Fig. 8);
+6. a consistency check of the paper's own numbers (:func:`paper_consistency`): on the
+   Table I task the paper's ``c*`` does not give its published joint-velocity minima, and
+   S2a/S3a have no feasible ``c`` at all (every violated constraint, by how much and when,
+   is in ``summary.json``); a scan of the initial heading shows which task they fit.
 
 The robot (link lengths, masses, inertias) is ``tosscatch.robots.planar_2r()`` with the
 values of Schill Table I (``tosscatch.robots.TABLE_I``); every other number is a field of
@@ -33,6 +37,7 @@ from tosscatch.redundancy.constraints import ArmDynamics, ConstraintLimits, Refl
 from tosscatch.redundancy.flexibility import FeasibleInterval, feasible_interval
 from tosscatch.redundancy.optimisation import OptimisationResult, optimise_redundancy
 from tosscatch.redundancy.resolution import (
+    BatchSimulation,
     JointTrajectory,
     PaddleTask,
     RedundancyParameters,
@@ -52,6 +57,7 @@ __all__ = [
     "PaddleRun",
     "TaskConfig",
     "fast_config",
+    "paper_consistency",
     "run_paddle",
 ]
 
@@ -87,7 +93,9 @@ class TaskConfig:
     Attributes:
         x0: nominal start point ``x0*`` [m] (Table I: [0.13, 0.56]).
         v0: initial part and end-effector speed [m/s] (Table I: 4.2).
-        heading_deg: initial heading ``alpha0`` [deg] (Table I: -39).
+        heading_deg: initial heading ``alpha0`` [deg] (Table I: -39). The paper's published
+            S2/S3 velocity minima fit a shallower heading on our model (about -36 deg, see
+            :func:`paper_consistency`); the default keeps Table I.
         g: gravitational acceleration of the part [m/s^2] (Table I: 9.81).
         t_f: tracking duration [s] (Schill: 60 ms).
         dt: RK4 step and constraint sampling period [s] (Schill: 1 ms).
@@ -370,6 +378,9 @@ class PaddleRun:
         paper_c: the paper's ``c*`` re-simulated on our model, per S2/S3 case.
         fig5: ``gamma_rel`` [g] -> S2a trajectory with that constant input (Schill Fig. 5).
         gamma_intervals, v0_intervals, d_intervals: feasible intervals per S2 case.
+        study_limiting: study (``"gamma"``, ``"v0"``, ``"d"``) -> case -> the constraints
+            violated just beyond the lower and upper end of its interval.
+        consistency: the heading scan of :func:`paper_consistency`.
         experiment: the simulated experiment.
         experiment_reference: the joint reference tracked in the experiment.
         planner_error: RK4 accuracy numbers of the task planner [m].
@@ -384,6 +395,8 @@ class PaddleRun:
     gamma_intervals: dict[str, FeasibleInterval]
     v0_intervals: dict[str, FeasibleInterval]
     d_intervals: dict[str, FeasibleInterval]
+    study_limiting: dict[str, dict[str, dict[str, list[str] | None]]]
+    consistency: dict[str, Any]
     experiment: ExperimentResult
     experiment_reference: JointTrajectory
     planner_error: dict[str, float]
@@ -398,13 +411,18 @@ def _paper_params(case: str) -> RedundancyParameters:
     return RedundancyParameters(c[0], (c[1], c[2], c[3]), c[4] if len(c) > 4 else 0.0)
 
 
-def _feasible_fn(
+def _study_sim(
     task: PaddleTask, case: str, params: RedundancyParameters, kind: str, g: float
-) -> Callable[[Array], Array]:
+) -> Callable[[Array], BatchSimulation]:
+    """Batch simulation of one flexibility study (Schill Sec. IV-C) at the given values.
+
+    ``kind``: ``"gamma"`` (``gamma_rel`` [g]), ``"v0"`` (initial speed [m/s]) or ``"d"`` (start
+    point on the line ``x2 = x2*(0) + (d - x1*(0))`` [m], Schill Fig. 3).
+    """
     method = case[:2]
     t0 = task.path
 
-    def fn(values: Array) -> Array:
+    def fn(values: Array) -> BatchSimulation:
         values = np.atleast_1d(values)
         B = len(values)
         paths = None
@@ -418,7 +436,7 @@ def _feasible_fn(
                 BallisticPath((float(d), t0.x0[1] + float(d) - t0.x0[0]), t0.v0, t0.heading, t0.g)
                 for d in values
             ]
-        sim = simulate_batch(
+        return simulate_batch(
             task,
             method,
             np.full(B, params.q3_0),
@@ -427,9 +445,128 @@ def _feasible_fn(
             paths=paths,
             gammas=gammas,
         )
-        return sim.feasible(task.limits)
 
     return fn
+
+
+def _feasible_fn(
+    task: PaddleTask, case: str, params: RedundancyParameters, kind: str, g: float
+) -> Callable[[Array], Array]:
+    sim_fn = _study_sim(task, case, params, kind, g)
+    return lambda values: sim_fn(values).feasible(task.limits)
+
+
+def _limiting(
+    task: PaddleTask,
+    case: str,
+    params: RedundancyParameters,
+    kind: str,
+    g: float,
+    fi: FeasibleInterval,
+) -> dict[str, list[str] | None]:
+    """The constraints violated just outside each end of a feasible interval.
+
+    Schill Sec. IV-C names them (``gamma_rel``: ``T1 bar`` above, ``Q3 bar`` below), so this
+    is what the comparison needs besides the numbers.
+    """
+    out: dict[str, list[str] | None] = {"lower": None, "upper": None}
+    sim_fn = _study_sim(task, case, params, kind, g)
+    for side, b in (("lower", fi.lower), ("upper", fi.upper)):
+        if b is not None and b.outside is not None:
+            out[side] = list(sim_fn(np.array([b.outside])).violated(task.limits)[0])
+    return out
+
+
+#: Half-width and step of the heading scan of :func:`paper_consistency` [deg].
+_HEADING_SCAN_DEG = (8.0, 0.05)
+
+
+def _reported_minima() -> list[tuple[str, int, float]]:
+    """``(case, joint index, value)`` of the lowest joint velocities the paper reports."""
+    return [
+        (case, int(name[-1]) - 1, float(value))
+        for case, joints in PAPER["min_joint_velocity"].items()
+        for name, value in joints.items()
+    ]
+
+
+def paper_consistency(config: PaddleConfig, robot: ArmDynamics | None = None) -> dict[str, Any]:
+    """Which initial heading lets the paper's own ``c*`` reproduce its velocity minima.
+
+    Schill Sec. IV-B reports, for its ``c*``, the lowest joint velocities of S2a (``qdot2``),
+    S2b (``qdot1``, ``qdot2``) and S3b (``qdot1``). These depend on kinematics only (no
+    masses, no torque model) and on the task geometry. This diagnostic re-simulates the
+    paper's ``c*`` on a fine scan of the initial heading ``alpha0`` around
+    ``task.heading_deg`` (``x0``, ``v0`` and everything else fixed), and reports the heading
+    whose minima are closest (RMS) to the published ones, with the feasibility of every
+    paper ``c*`` there. It changes no default: it locates the discrepancy between Table I and
+    the published results.
+
+    Returns:
+        Plain data: the reported values, ours at the configured heading and at the best
+        heading of the scan (with RMS errors [rad/s]), and the paper's ``c*`` re-simulated
+        at the best heading.
+    """
+    t = config.task
+    tasks = make_tasks(config, robot)
+    half, step = _HEADING_SCAN_DEG
+    lo, hi = max(t.heading_deg - half, -89.0), min(t.heading_deg + half, 89.0)
+    n = round((hi - lo) / step)
+    headings = np.union1d(np.linspace(lo, lo + n * step, n + 1), [t.heading_deg])
+    paths = [BallisticPath(t.x0, t.v0, math.radians(float(h)), t.g) for h in headings]
+    reported = _reported_minima()
+    B = len(headings)
+    values = np.full((B, len(reported)), np.nan)
+    for case in sorted({r[0] for r in reported}):
+        p, method = _paper_params(case), case[:2]
+        sim = simulate_batch(
+            tasks[case[2]],
+            method,
+            np.full(B, p.q3_0),
+            np.tile(p.weights, (B, 1)),
+            np.full(B, p.k if method == "S3" else 0.0),
+            paths=paths,
+        )
+        for j, (c, joint, _) in enumerate(reported):
+            if c == case:
+                values[:, j] = np.where(sim.finite, sim.qdot[:, :, joint].min(axis=1), np.nan)
+    target = np.array([r[2] for r in reported])
+    with np.errstate(invalid="ignore"):
+        rms = np.sqrt(np.mean((values - target) ** 2, axis=1))
+    rms = np.where(np.isfinite(rms), rms, np.inf)
+    i_cfg = int(np.argmin(np.abs(headings - t.heading_deg)))
+    i_best = int(np.argmin(rms))
+    best_tasks = make_tasks(
+        replace(config, task=replace(t, heading_deg=float(headings[i_best]))), robot
+    )
+    paper_c = {}
+    for case in PAPER["c"]:
+        tr = resolve(best_tasks[case[2]], case[:2], _paper_params(case))
+        paper_c[case] = {
+            "feasible": tr.feasible,
+            "violated": list(tr.violated),
+            "q3_range": list(tr.q3_range),
+            "min_joint_velocity": tr.min_joint_velocity,
+        }
+    labels = [f"{c}.qdot{j + 1}" for c, j, _ in reported]
+
+    def at(i: int) -> dict[str, Any]:
+        return {
+            "heading_deg": float(headings[i]),
+            "min_joint_velocity": dict(zip(labels, values[i].tolist(), strict=True)),
+            "rms_error": float(rms[i]),
+        }
+
+    return {
+        "meaning": "diagnostic only (no default changed): the paper's c* re-simulated on a "
+        "scan of the initial heading alpha0; the published lowest joint velocities [rad/s] "
+        "are compared with ours",
+        "reported_min_joint_velocity": dict(zip(labels, target.tolist(), strict=True)),
+        "configured_heading": at(i_cfg),
+        "best_heading": at(i_best),
+        "paper_c_at_best_heading": paper_c,
+        "scan_deg": [float(headings[0]), float(headings[-1]), step],
+    }
 
 
 def _grid(search: tuple[float, float, float]) -> Array:
@@ -454,7 +591,7 @@ def _interval_summary(fi: FeasibleInterval) -> dict[str, Any]:
     }
 
 
-def _case_summary(traj: JointTrajectory) -> dict[str, Any]:
+def _case_summary(traj: JointTrajectory, limits: ConstraintLimits) -> dict[str, Any]:
     return {
         "feasible": traj.feasible,
         "status": traj.status,
@@ -466,6 +603,7 @@ def _case_summary(traj: JointTrajectory) -> dict[str, Any]:
         "q0": traj.q[0],
         "barrier_integral": traj.barrier_integral,
         "workspace_error_max_m": traj.workspace_error_max,
+        "violations": limits.violation_report(traj.h, traj.t),
     }
 
 
@@ -540,6 +678,11 @@ def run_paddle(config: PaddleConfig, progress: ProgressFn | None = None) -> Padd
     gamma_intervals: dict[str, FeasibleInterval] = {}
     v0_intervals: dict[str, FeasibleInterval] = {}
     d_intervals: dict[str, FeasibleInterval] = {}
+    study_limiting: dict[str, dict[str, dict[str, list[str] | None]]] = {
+        "gamma": {},
+        "v0": {},
+        "d": {},
+    }
     for i, case in enumerate(("S2a", "S2b")):
         task, params = tasks[case[2]], optimisations[case].params
         report(0.55 + 0.1 * i, f"flexibility {case}")
@@ -555,6 +698,14 @@ def run_paddle(config: PaddleConfig, progress: ProgressFn | None = None) -> Padd
         d_intervals[case] = feasible_interval(
             _feasible_fn(task, case, params, "d", g), _grid(f.d_search), t.x0[0], f.d_tol
         )
+        for kind, fi in (
+            ("gamma", gamma_intervals[case]),
+            ("v0", v0_intervals[case]),
+            ("d", d_intervals[case]),
+        ):
+            study_limiting[kind][case] = _limiting(task, case, params, kind, g, fi)
+    report(0.75, "consistency check (heading scan)")
+    consistency = paper_consistency(config, robot)
 
     # The experiment of Schill Sec. V.
     report(0.8, "experiment")
@@ -603,6 +754,8 @@ def run_paddle(config: PaddleConfig, progress: ProgressFn | None = None) -> Padd
         gamma_intervals=gamma_intervals,
         v0_intervals=v0_intervals,
         d_intervals=d_intervals,
+        study_limiting=study_limiting,
+        consistency=consistency,
         experiment=experiment,
         experiment_reference=reference,
         planner_error=planner_error,
@@ -615,9 +768,11 @@ def run_paddle(config: PaddleConfig, progress: ProgressFn | None = None) -> Padd
 
 def _summary(run: PaddleRun) -> dict[str, Any]:
     cases: dict[str, Any] = {}
+    tasks = make_tasks(run.config)
     for case in CASES:
         traj = run.trajectories[case]
-        entry = _case_summary(traj)
+        limits = tasks[case[2]].limits
+        entry = _case_summary(traj, limits)
         if case in run.optimisations:
             res = run.optimisations[case]
             entry.update(
@@ -639,7 +794,7 @@ def _summary(run: PaddleRun) -> dict[str, Any]:
             entry["paper"] = {
                 "c": pc,
                 "weights_normalized": pc[1:4] / pc[1],
-                "c_in_our_model": _case_summary(paper_traj),
+                "c_in_our_model": _case_summary(paper_traj, limits),
             }
         cases[case] = entry
     gamma = {c: fi.interval for c, fi in run.gamma_intervals.items()}
@@ -679,6 +834,8 @@ def _summary(run: PaddleRun) -> dict[str, Any]:
         "v0_study": {c: _interval_summary(fi) for c, fi in run.v0_intervals.items()},
         "x0_line_feasible_d": d_int,
         "x0_line_study": {c: _interval_summary(fi) for c, fi in run.d_intervals.items()},
+        "study_limiting_constraints": run.study_limiting,
+        "paper_consistency": run.consistency,
         "experiment": {
             "case": run.config.experiment.case,
             "trials": int(ex.error.shape[0]),
@@ -698,25 +855,93 @@ def _summary(run: PaddleRun) -> dict[str, Any]:
     }
 
 
+_UNITS = {"q3": ("cm", 100.0), "qdot1": ("rad/s", 1.0), "qdot2": ("rad/s", 1.0)}
+
+
+def _violation_text(violations: dict[str, Any]) -> str:
+    """One clause per violated constraint: worst value, limit, excess and when."""
+    parts = []
+    for name, r in violations.items():
+        if r["side"] == "non-finite":
+            parts.append(f"{name} not finite")
+            continue
+        unit, scale = _UNITS.get(name, ("N m" if name.startswith("tau") else "rad", 1.0))
+        parts.append(
+            f"{name} reaches {scale * r['worst']:.3g} {unit} against its {r['side']} limit "
+            f"{scale * r['limit']:.3g} {unit} (by {scale * r['excess']:.2g} {unit} = "
+            f"{100 * r['excess_normalized']:.1f} % of its range; outside for t in "
+            f"[{1e3 * r['t_first']:.0f}, {1e3 * r['t_last']:.0f}] ms)"
+        )
+    return "; ".join(parts) if parts else "none"
+
+
 def _differences(run: PaddleRun, cases: dict[str, Any]) -> list[str]:
+    t = run.config.task
     notes = [
         "W is only defined up to scale (J_W(sW) = J_W(W)); c is reported with W11 = 1 and the "
         "paper's c is compared through its normalised weights.",
-        "Interpretations: virtual joint along link 2 (psi = "
-        f"{run.config.task.virtual_joint_angle_deg} deg), overarm branch q2 < 0, xi_1 = -v, "
-        "Zghal's barrier (u-l)^2/(4(u-h)(h-l)) for the garbled eq. (9), constraints sampled "
-        "every dt.",
+        "Interpretations: the task is the paddle contact point, a virtual prismatic joint "
+        f"q3 in [0, Q3max] along link 2 (psi = {t.virtual_joint_angle_deg} deg); c[0] = "
+        "q3(t0) and q_m(t0) is the overarm (q2 < 0) inverse kinematics of x0 at q3(t0); "
+        "xi_1 = -v; Zghal's barrier (u-l)^2/(4(u-h)(h-l)) for the garbled eq. (9); "
+        "constraints checked at every dt sample.",
     ]
+    fig5_q3 = [tr.q3_range[0] for tr in run.fig5.values()]
     for case in ("S2a", "S2b", "S3a", "S3b"):
-        if not cases[case]["feasible"]:
-            notes.append(
-                f"{case}: no feasible parameters found on our model (least-infeasible c "
-                f"reported, min normalised margin {cases[case]['min_margin']:.3g}, violated "
-                f"{cases[case]['violated']}); the paper reports a feasible solution. The "
-                "paper's own c* on our model: feasible="
-                f"{cases[case]['paper']['c_in_our_model']['feasible']}, violated "
-                f"{cases[case]['paper']['c_in_our_model']['violated']}."
+        e = cases[case]
+        if e["feasible"]:
+            continue
+        pc = e["paper"]["c_in_our_model"]
+        tau = float(np.max(e["max_abs_torque"]))
+        text = (
+            f"{case}: no feasible c on our model. The optimisation ({e['optimiser']['starts']} "
+            "SLSQP starts, then the least-infeasible search) ends at min normalised margin "
+            f"{e['min_margin']:.3g}: {_violation_text(e['violations'])}. The paper's own c* "
+            f"on our model: {_violation_text(pc['violations'])}. The failure is kinematic: "
+            f"the torques stay below {tau:.0f} N m, so no torque model or drive-train inertia "
+            "changes it"
+        )
+        if case[:2] == "S2":
+            text += (
+                "; and S2 is rate independent (q(x1) is fixed by the path geometry), so the "
+                "q3 excursion is the same for every gamma_rel"
             )
+            if case == "S2a":  # the Fig. 5 sweep uses the S2a solution
+                text += (
+                    f" (Fig. 5 sweep: lowest q3 {100 * min(fig5_q3):.3g} to "
+                    f"{100 * max(fig5_q3):.3g} cm)"
+                )
+            text += "."
+            empty = [
+                name
+                for name, intervals in (
+                    ("gamma_rel", run.gamma_intervals),
+                    ("v0", run.v0_intervals),
+                    ("d", run.d_intervals),
+                )
+                if case in intervals and intervals[case].interval is None
+            ]
+            if empty:
+                text += f" The {', '.join(empty)} studies of {case} find no feasible grid point."
+        else:
+            text += f"; the gradient term does not help (optimised k = {e['k']:.3g})."
+        notes.append(text)
+    cons = run.consistency
+    cfg_h, best = cons["configured_heading"], cons["best_heading"]
+    s2a = cons["paper_c_at_best_heading"]["S2a"]
+    notes.append(
+        "Consistency with the paper (diagnostic, no default changed): with the paper's own c*, "
+        f"our lowest joint velocities differ from the published ones ({cons['scan_deg'][0]:.0f}"
+        f" to {cons['scan_deg'][1]:.0f} deg heading scan) by {cfg_h['rms_error']:.2f} rad/s "
+        f"RMS at the Table I heading {cfg_h['heading_deg']:.1f} deg, but by only "
+        f"{best['rms_error']:.3f} rad/s at {best['heading_deg']:.2f} deg, where the paper's "
+        f"c*_S2a is {'feasible' if s2a['feasible'] else 'still infeasible'} (q3 in "
+        f"[{100 * s2a['q3_range'][0]:.3g}, {100 * s2a['q3_range'][1]:.3g}] cm). The published "
+        "S2/S3 numbers thus fit a path about "
+        f"{abs(cfg_h['heading_deg'] - best['heading_deg']):.1f} deg shallower at x0 than "
+        "Table I states (or another unreported difference in the task geometry) rather than "
+        "the Table I task, on which S2a and S3a have no feasible c."
+    )
     s1 = [
         c
         for c in ("S1a", "S1b")
@@ -732,12 +957,19 @@ def _differences(run: PaddleRun, cases: dict[str, Any]) -> list[str]:
             + ") stay below the torque limit, whereas the paper's Fig. 4 shows torque violations."
         )
     gi = run.gamma_intervals.get("S2b")
-    if gi is not None and gi.upper is not None:
-        bound = "beyond the search grid" if gi.upper.outside is None else f"{gi.upper.inside:.2f} g"
+    if gi is not None and gi.interval is not None:
+        lim = run.study_limiting["gamma"]["S2b"]
+
+        def by(side: str) -> str:
+            names = lim[side]
+            return "the search grid end" if names is None else "/".join(names) or "none"
+
         notes.append(
-            f"S2b gamma_rel upper bound: {bound} (paper 5 g, set by tau1 in both). The Table I "
-            "torques of our model are lower than the paper's (see also S1); Table I lists link "
-            "data only, and a drive-train inertia (task.rotor_inertia) raises them."
+            f"S2b gamma_rel interval [{gi.interval[0]:.2f}, {gi.interval[1]:.2f}] g (paper "
+            f"[-1.1, 5] g): the upper end is set by {by('upper')} (paper: tau1), the lower end "
+            f"by {by('lower')} (paper: q3). The Table I torques of our model are lower than "
+            "the paper's (see also S1); Table I lists link data only, and a drive-train "
+            "inertia (task.rotor_inertia) raises them."
         )
     pe = run.planner_error
     notes.append(
