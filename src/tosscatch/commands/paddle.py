@@ -15,17 +15,13 @@ from typing import Any
 
 import numpy as np
 
+from tosscatch.commands import add_run_arguments
+
 HELP = "the virtual nonprehensile joint study with a planar 2R paddle"
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument(
-        "--config", metavar="FILE.toml", help="override the default parameters (PaddleConfig)"
-    )
-    parser.add_argument(
-        "--out", metavar="DIR", default="runs/paddle", help="run folder (default: runs/paddle)"
-    )
-    parser.add_argument("--no-animation", action="store_true", help="do not build animation.html")
+    add_run_arguments(parser, config="PaddleConfig", out="runs/paddle")
 
 
 def run(args: argparse.Namespace) -> int:

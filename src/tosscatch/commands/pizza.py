@@ -23,20 +23,16 @@ from typing import Any
 
 import numpy as np
 
+from tosscatch.commands import add_run_arguments
+
 HELP = "the full pizza scenario: toss, camera-tracked flight with replanning, catch"
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument(
-        "--config", metavar="FILE.toml", help="override the default parameters (PizzaConfig)"
-    )
-    parser.add_argument(
-        "--out", metavar="DIR", default="runs/pizza", help="run folder (default: runs/pizza)"
-    )
+    add_run_arguments(parser, config="PizzaConfig", out="runs/pizza")
     parser.add_argument(
         "--seed", type=int, default=None, help="seed of the camera noise (default: config seed, 0)"
     )
-    parser.add_argument("--no-animation", action="store_true", help="do not build animation.html")
 
 
 def run(args: argparse.Namespace) -> int:

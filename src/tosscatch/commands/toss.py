@@ -16,17 +16,13 @@ from typing import Any
 
 import numpy as np
 
+from tosscatch.commands import add_run_arguments
+
 HELP = "the toss phase of the pizza scenario alone"
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument(
-        "--config", metavar="FILE.toml", help="override the default parameters (PizzaParams)"
-    )
-    parser.add_argument(
-        "--out", metavar="DIR", default="runs/toss", help="run folder (default: runs/toss)"
-    )
-    parser.add_argument("--no-animation", action="store_true", help="do not build animation.html")
+    add_run_arguments(parser, config="PizzaParams", out="runs/toss")
 
 
 def run(args: argparse.Namespace) -> int:
