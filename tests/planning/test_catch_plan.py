@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import math
 import os
+import warnings
 
 import numpy as np
 import pinocchio as pin
@@ -235,3 +236,52 @@ def test_soak_se3_problems():
     n = int(os.environ.get("TOSSCATCH_SOAK_SE3", "1000000"))
     bad, _ = _check_random(n, seed=32)
     assert bad == []
+
+
+def test_failed_rotation_is_an_explicit_status_without_nan_warnings():
+    # k T ~ 35: the rotational shooting cannot integrate; the plan reports it, its rotation
+    # residuals are nan (nothing to recompute them from) and nothing divides by zero
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        result = plan_catch(_problem(alpha=3e-4))
+        summary = result.to_dict()
+    assert result.status == "solver_failed"
+    assert not result.rotation.has_trajectory
+    assert math.isnan(result.residuals["ode_rotation"])
+    assert math.isnan(result.residuals["bcf_normal"])
+    assert result.residuals["bcf_p"] <= 1e-9  # the translation is still verified
+    assert summary["tool_pose_f"] is None
+    with pytest.raises(PlanningError, match="plan"):
+        result.sample(0.1)
+
+
+def test_replan_along_the_plan_converges_at_once(plan):
+    # the Bellman shift of the previous solution is the exact warm start of the remainder
+    d = 0.1
+    flight = plan.problem.flight
+    shifted = FlightPrediction(
+        flight.p(d), flight.v(d), flight.R(d), flight.omega(d), flight.gravity,
+        flight.inertia_xy, flight.inertia_z,
+    )  # fmt: skip
+    D = plan.translation.derivatives(d, order=2)[:, 0]
+    X = plan.rotation.states(d)[0]
+    tool = ToolState(D[0], D[1], D[2], plan.rotation.rotation(d)[0], X[0:3], X[3:6])
+    warm = plan.replan(shifted, tool, elapsed=d)
+    assert warm.ok
+    assert warm.iterations["rotation_newton"] <= 2
+    assert warm.iterations["translation_evaluations"] <= 12
+    assert warm.cost_rotation == pytest.approx(plan.cost_rotation - X[19], rel=1e-8)
+
+
+def test_sample_matches_the_batch_evaluations(plan):
+    for t in np.linspace(0.0, plan.t_f, 17)[:-1]:  # at t_f the tool rests (zero twist)
+        s = plan.sample(float(t))
+        D = plan.translation.derivatives(t, order=2)[:, 0]
+        X = plan.rotation.states(t)[0]
+        R = plan.rotation.rotation(t)[0]
+        assert np.allclose(s.T_world_tool[:3, 3], D[0], rtol=1e-13, atol=1e-13)
+        assert np.allclose(s.T_world_tool[:3, :3], R, rtol=1e-13, atol=1e-13)
+        v_body = R.T @ D[1]
+        assert np.allclose(s.V_body, np.concatenate([v_body, X[0:3]]), rtol=1e-12, atol=1e-12)
+        dv = R.T @ D[2] - np.cross(X[0:3], v_body)
+        assert np.allclose(s.dV_body, np.concatenate([dv, X[3:6]]), rtol=1e-12, atol=1e-12)

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+import warnings
 
 import numpy as np
 import pinocchio as pin
@@ -10,12 +11,17 @@ import pytest
 from numpy.polynomial.legendre import leg2poly, leggauss
 from scipy.optimize import minimize
 
+from tosscatch.errors import PlanningError
 from tosscatch.planning import solve_rotation
 from tosscatch.planning.catch_rotation import (
     _bilinear_structure,
+    _evaluate,
+    _linear_guess,
+    _setup,
     el_residual,
     el_residual_paper,
     rotation_rhs,
+    shifted_unknowns,
     solve_rotation_bvp,
 )
 
@@ -249,3 +255,83 @@ def test_large_rotation_and_warm_start():
     )
     assert warm.status == "ok" and warm.iterations <= 2
     assert warm.cost == pytest.approx(sol.cost, rel=1e-10)
+
+
+def test_shooting_jacobian_matches_central_differences():
+    # the dual (variational) integration against central differences of the end residual
+    R0, w0, dw0, n, T, alpha, beta = _case(7)
+    P = _setup(R0, w0, dw0, n, T, alpha, beta)
+    u = _linear_guess(P)
+    E = _evaluate(P, u, 1e-13, jacobian=True)
+    plain = _evaluate(P, u, 1e-13, jacobian=False)
+    assert np.max(np.abs(E.F - plain.F)) <= 1e-10 * max(1.0, np.max(np.abs(E.F)))
+    h = 1e-6
+    fd = np.empty((8, 8))
+    for j in range(8):
+        du = np.zeros(8)
+        du[j] = h
+        fp = _evaluate(P, u + du, 1e-13, jacobian=False).F
+        fm = _evaluate(P, u - du, 1e-13, jacobian=False).F
+        fd[:, j] = (fp - fm) / (2 * h)
+    assert np.max(np.abs(E.jacobian - fd)) <= 1e-6 * np.max(np.abs(fd))
+
+
+def test_cost_row_is_the_integral_of_the_lagrangian():
+    # J(T) filled in after the integration equals a Gauss-Legendre quadrature of
+    # alpha |b|^2 + beta |a|^2 on the dense output
+    R0, w0, dw0, n, T, alpha, beta = _case(8)
+    sol = solve_rotation(R0, w0, dw0, n, T, alpha, beta)
+    x, wq = leggauss(40)
+    total = 0.0
+    for t0, h in zip(sol.t_steps, sol.h_steps, strict=True):
+        t = t0 + 0.5 * h * (x + 1)
+        X = sol.states(t)
+        total += (
+            0.5 * h * (wq @ (alpha * np.sum(X[:, 6:9] ** 2, 1) + beta * np.sum(X[:, 3:6] ** 2, 1)))
+        )
+    assert sol.cost == pytest.approx(total, rel=1e-11)
+    assert sol.states(T)[0, 19] == pytest.approx(sol.cost, rel=1e-14)
+
+
+def test_single_time_sampling_matches_the_batch_methods():
+    R0, w0, dw0, n, T, alpha, beta = _case(9)
+    sol = solve_rotation(R0, w0, dw0, n, T, alpha, beta)
+    for t in np.linspace(0.0, T, 23):
+        X, R = sol.state_and_rotation(float(t))
+        assert np.allclose(X, sol.states(t)[0], rtol=1e-13, atol=1e-13)
+        assert np.allclose(R, sol.rotation(t)[0], rtol=0, atol=1e-13)
+
+
+def test_bellman_shift_is_an_exact_warm_start():
+    # the remainder of a solution after d solves the problem from its own state at d: the
+    # shifted unknowns converge at once; a changed problem still converges
+    R0, w0, dw0, n, T, alpha, beta = _case(10)
+    sol = solve_rotation(R0, w0, dw0, n, T, alpha, beta)
+    d = 0.1
+    X, R = sol.state_and_rotation(d)
+    u = shifted_unknowns(sol, d, R, X[0:3], X[3:6], n, T - d, alpha, beta)
+    rest = solve_rotation(R, X[0:3], X[3:6], n, T - d, alpha, beta, warm_unknowns=u)
+    assert rest.status == "ok" and rest.iterations == 1
+    assert rest.cost == pytest.approx(sol.cost - sol.states(d)[0, 19], rel=1e-9)
+    n2 = np.asarray(pin.exp3(np.array([0.05, -0.03, 0.0])) @ n)
+    u2 = shifted_unknowns(sol, d, R, X[0:3], 0.9 * X[3:6], n2, T - d + 0.02, alpha, beta)
+    moved = solve_rotation(R, X[0:3], 0.9 * X[3:6], n2, T - d + 0.02, alpha, beta, u2)
+    cold = solve_rotation(R, X[0:3], 0.9 * X[3:6], n2, T - d + 0.02, alpha, beta)
+    assert moved.status == "ok" and cold.status == "ok"
+    assert np.allclose(moved.unknowns, cold.unknowns, rtol=1e-8, atol=1e-9)
+    assert shifted_unknowns(sol, T + 0.1, R, X[0:3], X[3:6], n, 0.5, alpha, beta) is None
+    assert shifted_unknowns(sol, d, R, X[0:3], X[3:6], n, T - d, 0.5, 0.5) is None or alpha == 0.5
+
+
+def test_failed_integration_has_no_trajectory():
+    # k T ~ 45: single shooting cannot integrate the exp(k t) modes; the solution says so
+    # without a fake trajectory (sampling raises, no NaN from normalising a zero quaternion)
+    R0, w0, dw0, n, _, _, _ = _case(12)
+    alpha = 3e-4
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        sol = solve_rotation(R0, w0, dw0, n, 0.8, alpha, 1.0 - alpha)
+    assert sol.status == "solver_failed"
+    assert not sol.has_trajectory and math.isnan(sol.cost)
+    with pytest.raises(PlanningError, match="rotation"):
+        sol.states(0.1)

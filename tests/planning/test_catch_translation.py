@@ -10,7 +10,7 @@ import pytest
 from catch_cases import random_problem, reference_coefficients, reference_cost
 from scipy.optimize import minimize_scalar
 
-from tosscatch.planning import FlightPrediction, solve_translation
+from tosscatch.planning import CatchProblem, FlightPrediction, solve_translation
 from tosscatch.planning.catch_translation import _target, admissible_window, translation_cost
 
 ALPHAS = [1.0, 0.9, 0.5, 0.1, 0.02]
@@ -281,3 +281,43 @@ def test_soak_translational_problems():
     """10^6 problems (TOSSCATCH_SOAK_N overrides): ``pytest -m soak tests/planning``."""
     n = int(os.environ.get("TOSSCATCH_SOAK_N", "1000000"))
     assert _random_translation_problems(n, seed=7) == []
+
+
+def test_jet_matches_derivatives_in_both_regimes():
+    rng = np.random.default_rng(12)
+    regimes = set()
+    for alpha in (0.9, 0.3, 0.02, 1e-3):
+        problem = random_problem(rng)
+        problem = CatchProblem(problem.tool, problem.flight, alpha, 1.0 - alpha, problem.l_h)
+        sol = _solve(problem)
+        regimes.add(sol.regime)
+        for t in np.linspace(0.0, sol.t_f, 9):
+            D = sol.derivatives(t, order=2)[:, 0]
+            assert np.allclose(sol.jet(float(t)), D, rtol=1e-13, atol=1e-13)
+    assert regimes == {0, 1}
+
+
+def test_warm_start_at_a_window_end_finds_the_same_time():
+    rng = np.random.default_rng(13)
+    checked = 0
+    while checked < 10:
+        problem = random_problem(rng, workspace=True)
+        ws = problem.workspace
+        tool = problem.tool
+
+        def solve(warm, problem=problem, ws=ws, tool=tool):
+            return solve_translation(
+                problem.alpha, problem.beta, tool.p, tool.v, tool.a, _consts(problem),
+                problem.t_min, problem.t_max, (tuple(ws.center), ws.radius), warm_t_f=warm,
+            )  # fmt: skip
+
+        cold = solve(None)
+        if cold.status != "ok" or cold.active_bound == "" or len(cold.window) != 1:
+            continue
+        outside = 0.95 if cold.active_bound == "lower" else 1.05  # the end moved
+        for guess in (cold.t_f, cold.t_f * outside):
+            warm = solve(guess)
+            assert warm.t_f == cold.t_f and warm.active_bound == cold.active_bound
+            assert warm.cost == pytest.approx(cold.cost, rel=1e-12)
+            assert warm.evaluations < cold.evaluations
+        checked += 1

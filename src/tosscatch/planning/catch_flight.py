@@ -173,23 +173,33 @@ class FlightPrediction:
         Returns ``(p0, v0, (gamma,), n_par, n_perp, n_cross, (rate,))`` as float tuples:
         ``n(t) = n_par + n_perp cos(rate t) + n_cross sin(rate t)`` (Rodrigues about pi).
         """
-        n0 = self.R0 @ _E3
-        w = self.precession
-        rate = float(np.linalg.norm(w))
+        R = self.R0.tolist()
+        n0 = (R[0][2], R[1][2], R[2][2])
+        a, c = self.inertia_xy, self.inertia_z
+        w0, w1, w2 = self.omega0.tolist()
+        L = (a * w0, a * w1, c * w2)  # body momentum
+        # precession pi / a with pi = R0 L (written out: a hot path of every replan)
+        w = [(R[i][0] * L[0] + R[i][1] * L[1] + R[i][2] * L[2]) / a for i in range(3)]
+        rate = math.sqrt(w[0] * w[0] + w[1] * w[1] + w[2] * w[2])
         if rate > 0.0:
-            u = w / rate
-            n_par = u * float(u @ n0)
-            n_perp = n0 - n_par
-            n_cross = np.cross(u, n0)
+            u = (w[0] / rate, w[1] / rate, w[2] / rate)
+            un = u[0] * n0[0] + u[1] * n0[1] + u[2] * n0[2]
+            n_par = (u[0] * un, u[1] * un, u[2] * un)
+            n_perp = (n0[0] - n_par[0], n0[1] - n_par[1], n0[2] - n_par[2])
+            n_cross = (
+                u[1] * n0[2] - u[2] * n0[1],
+                u[2] * n0[0] - u[0] * n0[2],
+                u[0] * n0[1] - u[1] * n0[0],
+            )
         else:
-            n_par, n_perp, n_cross = n0.copy(), np.zeros(3), np.zeros(3)
+            n_par, n_perp, n_cross = n0, (0.0, 0.0, 0.0), (0.0, 0.0, 0.0)
         return (
-            tuple(float(x) for x in self.p0),
-            tuple(float(x) for x in self.v0),
+            tuple(self.p0.tolist()),
+            tuple(self.v0.tolist()),
             (float(self.gravity),),
-            tuple(float(x) for x in l_h * n_par),
-            tuple(float(x) for x in l_h * n_perp),
-            tuple(float(x) for x in l_h * n_cross),
+            (l_h * n_par[0], l_h * n_par[1], l_h * n_par[2]),
+            (l_h * n_perp[0], l_h * n_perp[1], l_h * n_perp[2]),
+            (l_h * n_cross[0], l_h * n_cross[1], l_h * n_cross[2]),
             (rate,),
         )
 

@@ -26,7 +26,10 @@ from tosscatch.errors import PlanningError
 from tosscatch.planning.catch_flight import FlightPrediction, ToolState, Workspace
 from tosscatch.planning.catch_rotation import (
     RotationSolution,
+    _cross3,
+    _quat_to_R,
     rotation_rhs,
+    shifted_unknowns,
     solve_rotation,
 )
 from tosscatch.planning.catch_translation import TranslationSolution, solve_translation
@@ -170,22 +173,24 @@ class CatchPlan:
         tt = scalar(t, "t", PlanningError)
         if tt < 0.0:
             raise PlanningError("t", f"must be >= 0 [s], got {tt}")
-        if self.rotation is None or not math.isfinite(self.t_f):
+        if self.rotation is None or not self.rotation.has_trajectory or not math.isfinite(self.t_f):
             raise PlanningError("plan", f"has no trajectory (status {self.status!r})")
         rest = tt >= self.t_f
         tc = min(tt, self.t_f)
-        D = self.translation.derivatives(tc, order=2)[:, 0]  # (3, 3): p, p', p''
-        X = self.rotation.states(tc)[0]
-        R = self.rotation.rotation(tc)[0]
+        D = self.translation.jet(tc)  # (3, 3): p, p', p''
+        X, R = self.rotation.state_and_rotation(tc)
         T = np.eye(4)
         T[:3, :3] = R
         T[:3, 3] = D[0]
         if rest:
             return PlanSample(tt, T, np.zeros(6), np.zeros(6))
-        w = X[0:3]
-        v_body = R.T @ D[1]
-        V = np.concatenate([v_body, w])
-        dV = np.concatenate([R.T @ D[2] - np.cross(w, v_body), X[3:6]])
+        V = np.empty(6)
+        dV = np.empty(6)
+        v_body = D[1] @ R  # R^T p'
+        V[:3] = v_body
+        V[3:] = X[0:3]
+        dV[:3] = D[2] @ R - _cross3(X[0:3], v_body)
+        dV[3:] = X[3:6]
         return PlanSample(tt, T, V, dV)
 
     def sample_many(self, times: Array) -> list[PlanSample]:
@@ -195,7 +200,7 @@ class CatchPlan:
     @property
     def tool_pose_f(self) -> Array:
         """Tool pose at the catch (4, 4) (nan without a plan)."""
-        if self.rotation is None:
+        if self.rotation is None or not self.rotation.has_trajectory:
             return np.full((4, 4), math.nan)
         return self.sample(self.t_f).T_world_tool
 
@@ -287,7 +292,7 @@ def plan_catch(
             raise PlanningError("warm_start", "must be a CatchPlan or None")
         if warm_start.ok and warm_start.rotation is not None:
             warm_t = warm_start.t_f - el
-            warm_rot = _shift_unknowns(warm_start.rotation, el, tool, problem, warm_t)
+            warm_rot = warm_start.rotation
     trans = solve_translation(
         problem.alpha,
         problem.beta,
@@ -308,11 +313,16 @@ def plan_catch(
         )  # fmt: skip
     t_f = trans.t_f
     n = flight.normal(t_f)
+    warm_u = None
+    if warm_rot is not None:
+        warm_u = shifted_unknowns(
+            warm_rot, el, tool.R, tool.omega, tool.omega_dot, n, t_f, problem.alpha, problem.beta
+        )
     rot = solve_rotation(
         tool.R, tool.omega, tool.omega_dot, n, t_f, problem.alpha, problem.beta,
-        warm_unknowns=warm_rot,
+        warm_unknowns=warm_u,
     )  # fmt: skip
-    if rot.status != "ok" and warm_rot is not None:
+    if rot.status != "ok" and warm_u is not None:
         rot = solve_rotation(
             tool.R, tool.omega, tool.omega_dot, n, t_f, problem.alpha, problem.beta
         )
@@ -328,32 +338,26 @@ def plan_catch(
     return replace(plan, status=status, residuals=MappingProxyType(residuals))
 
 
-def _shift_unknowns(
-    rot: RotationSolution, el: float, tool: ToolState, problem: CatchProblem, warm_t: float
-) -> Array | None:
-    """Rotational unknowns (b, y, m in the new plane) of a previous plan at t = elapsed."""
-    if not 0.0 <= el < rot.T or not warm_t > 0.0:
-        return None
-    X = rot.states(el)[0]
-    n = problem.flight.normal(warm_t)
-    q0 = tool.R.T @ n
-    q0 = q0 / np.linalg.norm(q0)
-    helper = np.array([0.0, 0.0, 1.0]) if abs(q0[2]) < 0.9 else np.array([1.0, 0.0, 0.0])
-    e1 = np.cross(q0, helper)
-    e1 /= np.linalg.norm(e1)
-    e2 = np.cross(q0, e1)
-    m = X[12:15]
-    return np.concatenate([X[6:9], X[9:12], [e1 @ m, e2 @ m]])
+_ROTATION_KEYS = (
+    "bc0_R", "bc0_omega", "bc0_omega_dot", "bcf_normal", "bcf_omega", "bcf_omega_dot",
+    "natural_yaw", "ode_rotation", "quaternion_norm",
+)  # fmt: skip
+_BLOCKS = np.array([0, 3, 6, 9, 12, 15, 19])  # w, a, b, y, m, q, J
+_DENSE = np.linspace(0.0, 1.0, 8)  # sampling points per integration step
 
 
 def plan_residuals(plan: CatchPlan) -> dict[str, float]:
-    """Recompute the residuals of a plan from its sampled trajectory (see :func:`plan_catch`)."""
+    """Recompute the residuals of a plan from its sampled trajectory (see :func:`plan_catch`).
+
+    A rotation without a trajectory (its integration failed) has nan rotation residuals.
+    """
     problem, trans, rot = plan.problem, plan.translation, plan.rotation
     tool = problem.tool
     alpha, beta, T = problem.alpha, problem.beta, plan.t_f
     out: dict[str, float] = {}
-    # -- translation: boundary conditions from the sampled polynomial/exponential form
-    D = trans.derivatives(np.array([0.0, T]), order=2)
+    # -- translation: boundary conditions from the sampled polynomial/exponential form, and
+    # the ODE residual -alpha p^(6) + beta p^(4) on 33 points (one basis evaluation)
+    D = trans.derivatives(np.concatenate([[0.0, T], np.linspace(0.0, T, 33)]), order=6)
     g = problem.catch_point(T)  # from the prediction's own methods, not the solver's constants
     out["bc0_p"] = _norm(D[0, 0] - tool.p)
     out["bc0_v"] = _norm(D[1, 0] - tool.v)
@@ -361,10 +365,9 @@ def plan_residuals(plan: CatchPlan) -> dict[str, float]:
     out["bcf_p"] = _norm(D[0, 1] - g)
     out["bcf_v"] = _norm(D[1, 1])
     out["bcf_a"] = _norm(D[2, 1])
-    grid = np.linspace(0.0, T, 33)
-    D6 = trans.derivatives(grid, order=6)
-    scale = max(float(np.max(np.abs(beta * D6[4]))), float(np.max(np.abs(alpha * D6[6]))), 1e-300)
-    out["ode_translation"] = float(np.max(np.abs(-alpha * D6[6] + beta * D6[4]))) / scale
+    D4, D6 = beta * D[4, 2:], alpha * D[6, 2:]
+    scale = max(float(np.max(np.abs(D4))), float(np.max(np.abs(D6))), 1e-300)
+    out["ode_translation"] = float(np.max(np.abs(D4 - D6))) / scale
     # -- free final time: dJ/dT by its closed form, and the window end conditions
     slope, cost = trans.slope, trans.cost
     if trans.active_bound == "":
@@ -375,42 +378,48 @@ def plan_residuals(plan: CatchPlan) -> dict[str, float]:
         out["stationarity"] = 0.0 if slope <= 0.0 else abs(slope) * T / max(abs(cost), 1e-300)
     if rot is None:
         return out
-    # -- rotation
-    X = rot.states(np.array([0.0, T]))
-    dX = rot.states(np.array([T]), derivative=1)[0]
-    R = rot.rotation(np.array([0.0, T]))
-    out["bc0_R"] = float(np.linalg.norm(R[0] - tool.R))
+    if not rot.has_trajectory:
+        out.update(dict.fromkeys(_ROTATION_KEYS, math.nan))
+        return out
+    # -- rotation: the ends, then 8 points per step of the dense output
+    tt = (rot.t_steps[:, None] + rot.h_steps[:, None] * _DENSE[None, :]).ravel()
+    Xa, dXa = rot.states_and_rates(np.concatenate([[0.0, T], tt]))
+    X, dX = Xa[:2], dXa[1]
+    R = rot.R0[None] @ _quat_to_R(Xa[:2, 15:19].T)  # as RotationSolution.rotation
+    dR = (R[0] - tool.R).ravel()
+    out["bc0_R"] = _norm(dR)  # Frobenius
     out["bc0_omega"] = _norm(X[0, 0:3] - tool.omega)
     out["bc0_omega_dot"] = _norm(X[0, 3:6] - tool.omega_dot)
     n = problem.flight.normal(T)
-    out["bcf_normal"] = float(np.arctan2(np.linalg.norm(np.cross(R[1][:, 2], n)), R[1][:, 2] @ n))
+    z_tool = R[1][:, 2]
+    out["bcf_normal"] = math.atan2(_norm(_cross3(z_tool, n)), float(z_tool @ n))
     out["bcf_omega"] = _norm(X[1, 0:3])
     out["bcf_omega_dot"] = _norm(X[1, 3:6])
     # natural condition: z(T) . e3 = 0 with z = -y' + alpha/2 a x b (y' from the dense output)
     a, b = X[1, 3:6], X[1, 6:9]
-    z = -dX[9:12] + 0.5 * alpha * np.cross(a, b)
-    zs = max(
-        float(np.linalg.norm(z)), float(np.linalg.norm(rot.mu)), float(np.linalg.norm(dX[9:12]))
-    )
+    z = -dX[9:12] + 0.5 * alpha * _cross3(a, b)
+    zs = max(_norm(z), _norm(rot.mu), _norm(dX[9:12]))
     out["natural_yaw"] = abs(float(z[2])) / max(zs, 1e-300) if zs > 0.0 else 0.0
-    # ODE residual of the dense output on 8 points per step, with the np.cross right-hand side
-    tt = (rot.t_steps[:, None] + rot.h_steps[:, None] * np.linspace(0.0, 1.0, 8)[None, :]).ravel()
-    Xg = rot.states(tt)
-    dXg = rot.states(tt, derivative=1)
+    # ODE residual of the dense output with the written-out right-hand side, per block
+    # (w, a, b, y, m, q, J) relative to max(|X'|, |X| / T) of the block
+    Xg, dXg = Xa[2:], dXa[2:]
     f = rotation_rhs(Xg.T, alpha, beta).T
-    worst = 0.0
-    for lo, hi in ((0, 3), (3, 6), (6, 9), (9, 12), (12, 15), (15, 19), (19, 20)):
-        # per block (w, a, b, y, m, q, J): relative to max(|X'|, |X| / T) of the block
-        block = max(float(np.max(np.abs(dXg[:, lo:hi]))), float(np.max(np.abs(Xg[:, lo:hi]))) / T)
-        err = float(np.max(np.abs(dXg[:, lo:hi] - f[:, lo:hi])))
-        worst = max(worst, err / block if block > 0.0 else err)
-    out["ode_rotation"] = worst
-    out["quaternion_norm"] = float(np.max(np.abs(np.sum(Xg[:, 15:19] ** 2, axis=1) - 1.0)))
+    block = np.maximum(
+        np.maximum.reduceat(np.max(np.abs(dXg), axis=0), _BLOCKS),
+        np.maximum.reduceat(np.max(np.abs(Xg), axis=0), _BLOCKS) / T,
+    )
+    err = np.maximum.reduceat(np.max(np.abs(dXg - f), axis=0), _BLOCKS)
+    out["ode_rotation"] = float(
+        np.max(np.where(block > 0.0, err / np.where(block > 0.0, block, 1.0), err))
+    )
+    q = Xg[:, 15:19]
+    out["quaternion_norm"] = float(np.max(np.abs(np.sum(q * q, axis=1) - 1.0)))
     return out
 
 
 def _norm(x: Array) -> float:
-    return float(np.linalg.norm(x))
+    """Euclidean norm of a vector (np.linalg.norm's overhead is large at this size)."""
+    return math.sqrt(float(x @ x))
 
 
 def _verified(res: Mapping[str, float], problem: CatchProblem, trans: TranslationSolution) -> bool:

@@ -50,15 +50,20 @@ unknowns are ``b(0)``, ``y(0)`` and ``m(0)`` in the plane normal to ``q0`` (8 nu
 end conditions ``w(T) = a(T) = 0`` and the two tangential components of ``R(T) e3 - n`` are 8
 equations. We solve them by Newton's method (single shooting) with
 
-- an adaptive-step Taylor series integrator of order 16: for a quadratic ODE the Taylor
+- an adaptive-step Taylor series integrator of order 20: for a quadratic ODE the Taylor
   coefficients follow from the recursion ``X_(k+1) = (L X_k + S sum_i X_i[A] * X_(k-i)[B]) /
   (k + 1)`` (a Cauchy product), vectorised with numpy. Its polynomials are also the dense
-  output used for sampling and the ODE-residual check;
-- the Jacobian by the complex step (the eight unknown directions are integrated in one
-  complex batch; exact to rounding because the system is polynomial);
+  output used for sampling and the ODE-residual check; the cost ``J`` is filled in afterwards
+  from ``a`` and ``b`` (it feeds back into nothing);
+- the Jacobian from the same integration of the dual state (the solution and its
+  derivatives along the eight unknowns: the variational equations, which for a quadratic
+  system follow the same recursion with the product rule), exact to rounding;
 - the initial guess from the linearised problem (the same functional per axis of the
-  rotation vector, solved in closed form by :mod:`.catch_translation`);
-- a backtracking line search on the scaled end residual.
+  rotation vector, solved in closed form by :mod:`.catch_translation`), or from a previous
+  plan (:func:`shifted_unknowns`, Bellman's principle);
+- inexact Newton steps (a looser step tolerance while the residual is large, a residual-only
+  integration where the step is expected to converge) and a backtracking line search on the
+  scaled end residual. Only full-accuracy evaluations declare convergence.
 
 Single shooting is limited by the ``exp(k t)`` modes (``k = sqrt(beta/alpha)``): the status
 is ``"solver_failed"`` when Newton does not converge (typically ``k T`` beyond ~30).
@@ -68,6 +73,7 @@ counterpart of MATLAB's bvp4c used in the paper) as the reference of tests and b
 
 from __future__ import annotations
 
+import functools
 import logging
 import math
 from dataclasses import dataclass
@@ -76,6 +82,7 @@ import numpy as np
 import numpy.typing as npt
 
 from tosscatch._validate import Array
+from tosscatch.errors import PlanningError
 from tosscatch.planning.catch_translation import initial_jet
 
 __all__ = [
@@ -83,6 +90,7 @@ __all__ = [
     "el_residual",
     "el_residual_paper",
     "rotation_rhs",
+    "shifted_unknowns",
     "solve_rotation",
     "solve_rotation_bvp",
 ]
@@ -104,7 +112,8 @@ _W, _A, _B, _Y, _M, _Q, _J = (
 _ORDER = 20  # Taylor order
 _EPS = 1e-12  # local truncation tolerance (relative to the state's size) of the step control
 _MAX_STEPS = 400
-_H_CS = 1e-30  # complex-step size (exact derivatives: the system is polynomial)
+_H_CS = 1e-30  # complex-step size of the end map's derivative (exact to rounding)
+_POWERS = np.arange(_ORDER + 1, dtype=float)
 _E3 = np.array([0.0, 0.0, 1.0])
 
 
@@ -149,19 +158,40 @@ def _bilinear_structure(alpha: float, beta: float) -> tuple[Array, IntArray, Int
 
 
 def rotation_rhs(X: Array, alpha: float, beta: float) -> Array:
-    """The first-order system written out with ``np.cross`` (independent of the bilinear
+    """The first-order system written out with cross products (independent of the bilinear
     table; used to check it). X: (20, ...) states, returns X' of the same shape."""
     w, a, b, y, m, q = X[_W], X[_A], X[_B], X[_Y], X[_M], X[_Q]
     out = np.empty_like(X)
     out[_W] = a
-    out[_A] = b - 0.5 * np.cross(w, a, axis=0)
-    out[_B] = (beta * a - y) / alpha - 0.5 * np.cross(w, b, axis=0)
-    out[_Y] = 0.5 * alpha * np.cross(a, b, axis=0) - m
-    out[_M] = -np.cross(w, m, axis=0)
-    out[15] = -0.5 * np.sum(q[1:] * w, axis=0)
-    out[16:19] = 0.5 * (q[0] * w + np.cross(q[1:], w, axis=0))
-    out[_J] = alpha * np.sum(b * b, axis=0) + beta * np.sum(a * a, axis=0)
+    _cross_into(out[_A], w, a, -0.5)
+    out[_A] += b
+    _cross_into(out[_B], w, b, -0.5)
+    out[_B] += (beta * a - y) / alpha
+    _cross_into(out[_Y], a, b, 0.5 * alpha)
+    out[_Y] -= m
+    _cross_into(out[_M], w, m, -1.0)
+    out[15] = -0.5 * (q[1] * w[0] + q[2] * w[1] + q[3] * w[2])
+    _cross_into(out[16:19], q[1:], w, 0.5)
+    out[16:19] += 0.5 * q[0] * w
+    out[_J] = alpha * (b[0] * b[0] + b[1] * b[1] + b[2] * b[2]) + beta * (
+        a[0] * a[0] + a[1] * a[1] + a[2] * a[2]
+    )
     return out
+
+
+def _cross_into(out: Array, u: Array, v: Array, scale: float) -> None:
+    """out = scale (u x v) along axis 0 ((3, ...) arrays), written out (np.cross is slow on
+    small arrays)."""
+    np.multiply(u[1] * v[2] - u[2] * v[1], scale, out=out[0])
+    np.multiply(u[2] * v[0] - u[0] * v[2], scale, out=out[1])
+    np.multiply(u[0] * v[1] - u[1] * v[0], scale, out=out[2])
+
+
+def _cross3(u: Array, v: Array) -> Array:
+    """u x v of two 3-vectors (a few flops; np.cross costs microseconds of overhead)."""
+    u0, u1, u2 = float(u[0]), float(u[1]), float(u[2])
+    v0, v1, v2 = float(v[0]), float(v[1]), float(v[2])
+    return np.array([u1 * v2 - u2 * v1, u2 * v0 - u0 * v2, u0 * v1 - u1 * v0])
 
 
 def _quat_z_axis(q: Array) -> Array:
@@ -181,17 +211,81 @@ def _quat_z_axis(q: Array) -> Array:
 
 
 def _quat_to_R(q: Array) -> Array:
-    """Rotation matrices (..., 3, 3) of quaternions q (4, ...) (normalised first)."""
+    """Rotation matrices (N, 3, 3) of quaternions q (4, N) (normalised first)."""
     q = q / np.sqrt(np.sum(q * q, axis=0))
     w, x, y, z = q[0], q[1], q[2], q[3]
-    R = np.stack(
-        [
-            np.stack([1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)]),
-            np.stack([2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)]),
-            np.stack([2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)]),
-        ]
+    R = np.empty((q.shape[1], 3, 3))
+    R[:, 0, 0] = 1 - 2 * (y * y + z * z)
+    R[:, 0, 1] = 2 * (x * y - w * z)
+    R[:, 0, 2] = 2 * (x * z + w * y)
+    R[:, 1, 0] = 2 * (x * y + w * z)
+    R[:, 1, 1] = 1 - 2 * (x * x + z * z)
+    R[:, 1, 2] = 2 * (y * z - w * x)
+    R[:, 2, 0] = 2 * (x * z - w * y)
+    R[:, 2, 1] = 2 * (y * z + w * x)
+    R[:, 2, 2] = 1 - 2 * (x * x + y * y)
+    return R
+
+
+_KD = 9  # columns of a dual state: the nominal solution and its 8 directional derivatives
+
+
+@dataclass(frozen=True)
+class _Recursion:
+    """Per-order matrices and gather indices of the Taylor recursion (see
+    :func:`_recursion_matrices`)."""
+
+    M: tuple[Array, ...]  # [S_q, L] / (k + 1) (20, r + 20)
+    idx: IntArray  # concatenate(ia_q, ib_q)
+    r: int  # quadratic products
+    M_dual: tuple[Array, ...]  # [S_q, S_q, L] / (k + 1) (20, 2 r + 20)
+    flat_a: IntArray  # (2 r,) flat indices of the nominal factors, table (ia, ib) + (ib, ia)
+    flat_b: IntArray  # (2 r, 9) flat indices of the other factor's columns
+
+
+@functools.lru_cache(maxsize=64)
+def _recursion_matrices(alpha: float, beta: float) -> _Recursion:
+    """The Taylor recursion of the system, from the bilinear table (cached per weights).
+
+    The table's linear terms (products with the constant) become a matrix ``L`` acting on the
+    order-k coefficients directly, and the cost row ``J`` is left out of the recursion (it
+    feeds back into nothing; :func:`_cost_coefficients` adds it afterwards), so only the 36
+    genuinely quadratic products are convolved: ``X_(k+1) = (S_q sum_i X_i[ia] X_(k-i)[ib] +
+    L X_k) / (k + 1)``.
+
+    Dual form (the Jacobian of the shooting map): a state of 9 columns, the nominal solution
+    ``x`` and its derivatives ``dx_j`` along the 8 unknowns, obeys the same recursion with the
+    product rule ``(a b)_j = a db_j + da_j b``. With the table doubled, ``(ia,
+    ib)`` then ``(ib, ia)``, and the nominal factor on the left, the first half gives ``a b``
+    and ``a db_j``, the second ``b da_j``; the nominal column of the second half reads a zero
+    (a zero row after the state) so that ``a b`` is counted once. One real einsum per
+    order, about half the multiplications of the complex step on the same 8 directions.
+    """
+    S, ia, ib = _bilinear_structure(alpha, beta)
+    rows = np.argmax(S != 0.0, axis=0)  # each table column feeds exactly one state
+    linear = ib == _N
+    quad = ~linear & (rows != _J)
+    L = np.zeros((_N, _N))
+    for r in np.flatnonzero(linear):
+        L[rows[r], ia[r]] += S[rows[r], r]
+    Sq = S[:, quad]
+    M = np.hstack([Sq, L])
+    M_dual = np.hstack([Sq, Sq, L])
+    a, b = ia[quad], ib[quad]
+    rq = int(np.count_nonzero(quad))
+    first = np.concatenate([a, b])
+    second = np.concatenate([b, a])
+    offset = 2 * rq  # the state follows the 2 r convolutions in each order's storage
+    flat_b = (offset + second[:, None]) * _KD + np.arange(_KD)[None, :]
+    flat_b[rq:, 0] = (offset + _N) * _KD  # the zero row after the state
+    return _Recursion(
+        M=tuple(M / (k + 1) for k in range(_ORDER)),
+        idx=np.concatenate([a, b]),
+        r=rq,
+        M_dual=tuple(M_dual / (k + 1) for k in range(_ORDER)),
+        flat_a=(offset + first) * _KD,
+        flat_b=flat_b,
     )
-    return np.moveaxis(R, (0, 1), (-2, -1))
 
 
 @dataclass(frozen=True)
@@ -206,38 +300,73 @@ class _Problem:
     q0: Array  # R0^T n
     e1: Array  # orthonormal basis of the plane normal to q0 (body frame at t = 0)
     e2: Array
-    S_k: list[Array]  # S / (k + 1), complex, k = 0..ORDER-1
-    ia: IntArray
-    ib: IntArray
-    idx: IntArray  # concatenate(ia, ib)
+    rec: _Recursion
 
 
 def _taylor_coefficients(P: _Problem, X0: Array) -> Array:
-    """Taylor coefficients (ORDER + 1, 21, K) of the solution through X0 (21, K).
+    """Taylor coefficients (ORDER + 1, 20, 1) of the solution through X0 (20, 1).
 
-    Row 20 is the constant 1 (coefficients 1, 0, 0, ...), which turns the linear terms into
-    products, so that one Cauchy product and one matrix product give each order.
+    Per order: one gather of the factors, the Cauchy products as one batched matrix product
+    (the factors' coefficients are stored by product, the right ones in reverse order, so that
+    ``sum_i a_i b_(k-i)`` is a dot product of two contiguous slices), and one matrix product
+    (see :func:`_recursion_matrices`) from ``Z_k = [conv_k; X_k]``, stored so that it needs no
+    copy. The cost row stays 0 (see :func:`_cost_coefficients`).
     """
     p = _ORDER
-    C = np.zeros((p + 1, *X0.shape), dtype=X0.dtype)
-    G = np.empty((p + 1, P.idx.size, *X0.shape[1:]), dtype=X0.dtype)
+    rec = P.rec
+    r = rec.r
+    Z = np.zeros((p + 1, r + _N, 1))  # [order, (conv, state), 1]
+    C = Z[:, r:]
+    GA = np.empty((r, 1, p + 1))  # [product, 1, order]
+    GB = np.empty((r, p + 1, 1))  # [product, p - order, 1]
     C[0] = X0
-    r = P.ia.size
+    ia, ib = rec.idx[:r], rec.idx[r:]
+    M = rec.M
     for k in range(p):
-        G[k] = C[k][P.idx]
-        conv = np.einsum("irk,irk->rk", G[: k + 1, :r], G[k::-1, r:])
-        np.matmul(P.S_k[k], conv, out=C[k + 1, :_N])
+        Zk = Z[k]
+        ck = Zk[r:, 0]
+        GA[:, 0, k] = ck[ia]
+        GB[:, p - k, 0] = ck[ib]
+        np.matmul(GA[:, :, : k + 1], GB[:, p - k :], out=Zk[:r].reshape(r, 1, 1))
+        np.matmul(M[k], Zk, out=C[k + 1])
     return C
 
 
-def _step_size(C: Array) -> float:
-    """Jorba-Zou step control from the last two Taylor coefficients (nominal = real part)."""
-    scale = max(1.0, float(np.max(np.abs(C[0].real))))
+def _taylor_dual(P: _Problem, Y0: Array) -> Array:
+    """Taylor coefficients (ORDER + 1, 20, 9) of the dual state through Y0 (20, 9): the
+    nominal solution (column 0) and its derivatives along the unknowns (see
+    :func:`_recursion_matrices`; storage as in :func:`_taylor_coefficients`, with a zero row
+    after the state for the gather)."""
+    p = _ORDER
+    rec = P.rec
+    r2 = 2 * rec.r
+    Z = np.zeros((p + 1, r2 + _N + 1, _KD))  # [order, (conv, state, zero), column]
+    C = Z[:, r2 : r2 + _N]
+    GA = np.empty((r2, 1, p + 1))  # nominal factors [product, 1, order]
+    GB = np.empty((r2, p + 1, _KD))  # dual factors [product, p - order, column]
+    C[0] = Y0
+    fa, fb = rec.flat_a, rec.flat_b
+    M = rec.M_dual
+    for k in range(p):
+        Zk = Z[k]
+        fk = Zk.reshape(-1)
+        GA[:, 0, k] = fk[fa]
+        GB[:, p - k] = fk[fb]
+        np.matmul(GA[:, :, : k + 1], GB[:, p - k :], out=Zk[:r2].reshape(r2, 1, _KD))
+        np.matmul(M[k], Zk[: r2 + _N], out=C[k + 1])
+    return C
+
+
+def _step_size(C: Array, eps: float) -> float:
+    """Jorba-Zou step control from the last two Taylor coefficients of the nominal solution
+    (column 0)."""
+    p = _ORDER
+    scale = max(1.0, float(np.max(np.abs(C[0, :, 0]))))
+    tail = np.max(np.abs(C[p - 1 :, :, 0]), axis=1) / scale
     h = math.inf
-    for k in (_ORDER - 1, _ORDER):
-        ck = float(np.max(np.abs(C[k].real))) / scale
+    for k, ck in ((p - 1, float(tail[0])), (p, float(tail[1]))):
         if ck > 0.0:
-            h = min(h, (_EPS / ck) ** (1.0 / k))
+            h = min(h, (eps / ck) ** (1.0 / k))
     return h
 
 
@@ -245,46 +374,80 @@ def _step_size(C: Array) -> float:
 class _Trajectory:
     t: Array  # step starts (S,)
     h: Array  # step lengths (S,)
-    C: Array  # Taylor coefficients (S, ORDER + 1, 20), real
+    C: Array  # Taylor coefficients (S, ORDER + 1, 20) of the nominal (real) solution
     X_end: Array  # (20, K)
 
 
-def _integrate(P: _Problem, X0: Array, keep: bool) -> _Trajectory | None:
-    """Integrate from 0 to T; None when the step budget is exhausted or a value blows up."""
+def _integrate(P: _Problem, X0: Array, eps: float = _EPS) -> _Trajectory | None:
+    """Integrate from 0 to T; None when the step budget is exhausted or a value blows up.
+
+    X0: (20, 1) a state, or (20, 9) a dual state (:func:`_taylor_dual`). The Taylor
+    coefficients of the nominal solution (column 0) of every step are kept: they are its dense
+    output (the last Newton iterate needs no second integration).
+    """
+    taylor = _taylor_dual if X0.shape[1] == _KD else _taylor_coefficients
     t = 0.0
     X = X0
     ts: list[float] = []
     hs: list[float] = []
     Cs: list[Array] = []
-    powers = np.arange(_ORDER + 1, dtype=float)
+    shape = X0.shape
     for _ in range(_MAX_STEPS):
-        C = _taylor_coefficients(P, X)
-        h = min(_step_size(C), P.T - t)
+        C = taylor(P, X)
+        h = min(_step_size(C, eps), P.T - t)
         if not (0.0 < h < math.inf):
             return None
-        if keep:
-            ts.append(t)
-            hs.append(h)
-            Cs.append(C[:, :, 0].real.copy())
-        X = np.tensordot(h**powers, C, axes=(0, 0))
-        if not np.all(np.isfinite(X)):
+        ts.append(t)
+        hs.append(h)
+        Cs.append(C[:, :, 0].copy())
+        X = (h**_POWERS @ C.reshape(_ORDER + 1, -1)).reshape(shape)
+        if not math.isfinite(float(X.sum())):  # inf or nan when any entry is (or overflows)
             return None
         t += h
         if t >= P.T * (1.0 - 1e-15):
-            return _Trajectory(np.array(ts), np.array(hs), np.array(Cs) if keep else np.empty(0), X)
+            return _Trajectory(np.array(ts), np.array(hs), np.array(Cs), X)
     return None
+
+
+def _cost_coefficients(P: _Problem, traj: _Trajectory) -> float:
+    """Fill the cost row ``J' = alpha |b|^2 + beta |a|^2`` of the kept coefficients; J(T).
+
+    The same truncated Cauchy product the recursion would form (so the dense output of J is
+    unchanged), done for all steps and orders at once.
+    """
+    C = traj.C
+    p = _ORDER
+    A = C[:, :p, _A]  # orders 0..p-1
+    B = C[:, :p, _B]
+    Q = P.alpha * np.einsum("sic,sjc->sij", B, B) + P.beta * np.einsum("sic,sjc->sij", A, A)
+    conv = Q.reshape(len(C), -1) @ _ANTIDIAGONAL  # (S, p): sum over i + j = k
+    C[:, 1:, _J] = conv / np.arange(1, p + 1)
+    increments = (traj.h[:, None] ** np.arange(p + 1)[None, :] * C[:, :, _J]).sum(axis=1)
+    starts = np.concatenate([[0.0], np.cumsum(increments)[:-1]])
+    C[:, 0, _J] = starts
+    return float(starts[-1] + increments[-1])
+
+
+def _antidiagonal(p: int) -> Array:
+    H = np.zeros((p, p, p))
+    for i in range(p):
+        for j in range(p - i):
+            H[i, j, i + j] = 1.0
+    return H.reshape(p * p, p)
+
+
+_ANTIDIAGONAL = _antidiagonal(_ORDER)
 
 
 def _initial_state(P: _Problem, u: Array) -> Array:
     """X(0) (20,) for the unknowns u = (b0, y0, s1, s2)."""
-    X0 = np.zeros(_N + 1, dtype=u.dtype)
+    X0 = np.zeros(_N, dtype=u.dtype)
     X0[_W] = P.w0
     X0[_A] = P.dw0
     X0[_B] = u[0:3]
     X0[_Y] = u[3:6]
     X0[_M] = u[6] * P.e1 + u[7] * P.e2
     X0[15] = 1.0
-    X0[_N] = 1.0  # the constant
     return X0
 
 
@@ -304,21 +467,49 @@ def _end_residual(P: _Problem, X: Array) -> Array:
     )
 
 
-def _residual_and_jacobian(P: _Problem, u: Array) -> tuple[Array, Array] | None:
-    """F(u) (8,) and dF/du (8, 8) by the complex step on one batched integration."""
-    U = u[:, None] + 1j * _H_CS * np.eye(8)
-    X0 = np.stack([_initial_state(P, U[:, j]) for j in range(8)], axis=1)
-    traj = _integrate(P, X0, keep=False)
+@dataclass(frozen=True)
+class _Evaluation:
+    F: Array  # scaled end residual (8,)
+    jacobian: Array | None  # dF/du (8, 8), None for a residual-only evaluation
+    traj: _Trajectory  # u's trajectory (its dense output)
+    eps: float  # step tolerance used
+
+    @property
+    def residual(self) -> float:
+        return float(np.max(np.abs(self.F)))
+
+
+def _evaluate(P: _Problem, u: Array, eps: float, jacobian: bool) -> _Evaluation | None:
+    """F(u) and, if asked, dF/du from one integration of the dual state (the derivatives along
+    the 8 unknowns); None when the integration fails."""
+    K = _KD if jacobian else 1
+    X0 = np.zeros((_N, K))
+    X0[_W, 0] = P.w0
+    X0[_A, 0] = P.dw0
+    X0[_B, 0] = u[0:3]
+    X0[_Y, 0] = u[3:6]
+    X0[_M, 0] = u[6] * P.e1 + u[7] * P.e2
+    X0[15, 0] = 1.0
+    if jacobian:  # d X0 / d u
+        X0[_B, 1:4] = np.eye(3)
+        X0[_Y, 4:7] = np.eye(3)
+        X0[_M, 7] = P.e1
+        X0[_M, 8] = P.e2
+    traj = _integrate(P, X0, eps)
     if traj is None:
         return None
-    F = _end_residual(P, traj.X_end)
-    return F[:, 0].real.copy(), F.imag / _H_CS
+    X = traj.X_end
+    if not jacobian:
+        return _Evaluation(_end_residual(P, X)[:, 0], None, traj, eps)
+    # the end map is analytic: its derivative by the complex step (exact to rounding)
+    F = _end_residual(P, X[:, :1] + 1j * _H_CS * X[:, 1:])
+    return _Evaluation(F[:, 0].real.copy(), F.imag / _H_CS, traj, eps)
 
 
 def _linear_guess(P: _Problem) -> Array:
     """Unknowns from the linearised problem (rotation vector per axis, closed form)."""
     c = float(np.clip(P.q0[2], -1.0, 1.0))
-    axis = np.cross(_E3, P.q0)
+    axis = _cross3(_E3, P.q0)
     s = float(np.linalg.norm(axis))
     angle = math.atan2(s, c)
     axis = axis / s if s > 1e-12 else np.array([1.0, 0.0, 0.0])
@@ -326,15 +517,15 @@ def _linear_guess(P: _Problem) -> Array:
     w, w1 = P.w0, P.dw0
     w2, w3, w4 = initial_jet(P.T, P.alpha, P.beta, np.zeros(3), w, w1, theta_f)
     al, be = P.alpha, P.beta
-    b0 = w2 + 0.5 * np.cross(w, w1)
-    Db = w3 + np.cross(w, w2) + 0.25 * np.cross(w, np.cross(w, w1))
+    b0 = w2 + 0.5 * _cross3(w, w1)
+    Db = w3 + _cross3(w, w2) + 0.25 * _cross3(w, _cross3(w, w1))
     y0 = be * w1 - al * Db
     m0 = -be * w2 + al * (
         w4
-        + np.cross(w, w3)
-        + 1.5 * np.cross(w1, w2)
-        + 0.5 * np.cross(w1, np.cross(w, w1))
-        + 0.25 * np.cross(w, np.cross(w, w2))
+        + _cross3(w, w3)
+        + 1.5 * _cross3(w1, w2)
+        + 0.5 * _cross3(w1, _cross3(w, w1))
+        + 0.25 * _cross3(w, _cross3(w, w2))
     )
     return np.concatenate([b0, y0, [P.e1 @ m0, P.e2 @ m0]])
 
@@ -355,7 +546,8 @@ class RotationSolution:
         cost: J_rot [rad^2/s^5 weighted].
         iterations: Newton iterations.
         end_residual: max scaled end residual of the last Newton iterate.
-        t_steps, h_steps: step starts and lengths [s] (S,).
+        t_steps, h_steps: step starts and lengths [s] (S,); S = 0 when the integration
+            failed (no trajectory, see :attr:`has_trajectory`).
         coefficients: Taylor coefficients (S, ORDER + 1, 20) of the states per step.
     """
 
@@ -374,21 +566,67 @@ class RotationSolution:
     h_steps: Array
     coefficients: Array
 
+    @property
+    def has_trajectory(self) -> bool:
+        """False when the integration failed (no dense output: nothing to sample)."""
+        return len(self.t_steps) > 0
+
     def _locate(self, t: Array) -> tuple[IntArray, Array]:
+        if not self.has_trajectory:
+            raise PlanningError("rotation", f"has no trajectory (status {self.status!r})")
         idx = np.clip(np.searchsorted(self.t_steps, t, side="right") - 1, 0, len(self.t_steps) - 1)
         return idx, t - self.t_steps[idx]
 
     def states(self, t: Array | float, derivative: int = 0) -> Array:
-        """d^j X / dt^j (j = derivative) at times t in [0, T], (N, 20) from the dense output."""
+        """d^j X / dt^j (j = derivative) at times t in [0, T], (N, 20) from the dense output.
+
+        Raises:
+            PlanningError: the solution has no trajectory (see :attr:`has_trajectory`).
+        """
         tt = np.atleast_1d(np.asarray(t, dtype=float))
         idx, tau = self._locate(tt)
-        k = np.arange(_ORDER + 1)
-        fac = np.ones(_ORDER + 1)
-        for i in range(derivative):
-            fac = fac * np.maximum(k - i, 0)
-        expo = np.maximum(k - derivative, 0)
-        weights = fac[None, :] * tau[:, None] ** expo[None, :]
-        return np.einsum("nk,nkj->nj", weights, self.coefficients[idx, :, :_N])
+        return np.einsum("nk,nkj->nj", _weights(tau, derivative), self.coefficients[idx])
+
+    def states_and_rates(self, t: Array) -> tuple[Array, Array]:
+        """(X, X') at times t (each (N, 20)), sharing one step lookup (hot path of checks)."""
+        tt = np.asarray(t, dtype=float)
+        idx, tau = self._locate(tt)
+        Cn = self.coefficients[idx]
+        powers = tau[:, None] ** _POWERS[None, :]
+        X = np.einsum("nk,nkj->nj", powers, Cn)
+        dX = np.einsum("nk,nkj->nj", powers[:, :-1] * _POWERS[None, 1:], Cn[:, 1:])
+        return X, dX
+
+    def state_and_rotation(self, t: float) -> tuple[Array, Array]:
+        """(X(t) (20,), R(t) (3, 3)) at one time t in [0, T] (the hot path of sampling at the
+        control rate: the same dense output as :meth:`states` and :meth:`rotation`)."""
+        if not self.has_trajectory:
+            raise PlanningError("rotation", f"has no trajectory (status {self.status!r})")
+        starts = self.t_steps
+        i = min(max(int(np.searchsorted(starts, t, side="right")) - 1, 0), len(starts) - 1)
+        X = (t - float(starts[i])) ** _POWERS @ self.coefficients[i]
+        w, x, y, z = X[15:19].tolist()
+        s = 1.0 / (w * w + x * x + y * y + z * z)
+        Rq = np.array(
+            [
+                [
+                    1.0 - 2.0 * s * (y * y + z * z),
+                    2.0 * s * (x * y - w * z),
+                    2.0 * s * (x * z + w * y),
+                ],
+                [
+                    2.0 * s * (x * y + w * z),
+                    1.0 - 2.0 * s * (x * x + z * z),
+                    2.0 * s * (y * z - w * x),
+                ],
+                [
+                    2.0 * s * (x * z - w * y),
+                    2.0 * s * (y * z + w * x),
+                    1.0 - 2.0 * s * (x * x + y * y),
+                ],
+            ]
+        )
+        return X, self.R0 @ Rq
 
     def rotation(self, t: Array | float) -> Array:
         """R(t) tool-to-world (N, 3, 3)."""
@@ -400,21 +638,27 @@ class RotationSolution:
         return np.stack([self.states(t, j)[0, _W] for j in range(order + 1)])
 
 
+def _weights(tau: Array, derivative: int) -> Array:
+    """(N, ORDER + 1) weights of the Taylor coefficients for the j-th derivative at tau."""
+    k = np.arange(_ORDER + 1)
+    fac = np.ones(_ORDER + 1)
+    for i in range(derivative):
+        fac = fac * np.maximum(k - i, 0)
+    expo = np.maximum(k - derivative, 0)
+    return fac[None, :] * tau[:, None] ** expo[None, :]
+
+
 def _setup(
     R0: Array, w0: Array, dw0: Array, n: Array, T: float, alpha: float, beta: float
 ) -> _Problem:
     q0 = R0.T @ n
-    q0 = q0 / np.linalg.norm(q0)
+    q0 = q0 / math.sqrt(float(q0 @ q0))
     helper = _E3 if abs(q0[2]) < 0.9 else np.array([1.0, 0.0, 0.0])
-    e1 = np.cross(q0, helper)
-    e1 /= np.linalg.norm(e1)
-    e2 = np.cross(q0, e1)
-    S, ia, ib = _bilinear_structure(alpha, beta)
-    S_k = [(S / (k + 1)).astype(complex) for k in range(_ORDER)]
-    return _Problem(
-        R0, w0, dw0, n, T, alpha, beta, q0, e1, e2,
-        S_k, ia, ib, np.concatenate([ia, ib]),
-    )  # fmt: skip
+    e1 = _cross3(q0, helper)
+    e1 /= math.sqrt(float(e1 @ e1))
+    e2 = _cross3(q0, e1)
+    rec = _recursion_matrices(float(alpha), float(beta))
+    return _Problem(R0, w0, dw0, n, T, alpha, beta, q0, e1, e2, rec)
 
 
 def solve_rotation(
@@ -446,16 +690,56 @@ def solve_rotation(
     """
     P = _setup(R0, omega0, omega_dot0, n, T, alpha, beta)
     u = _linear_guess(P) if warm_unknowns is None else np.asarray(warm_unknowns, float).copy()
-    u, status, it, res = _newton(P, u, tol, max_iter)
+    u, status, it, res, traj = _newton(P, u, tol, max_iter, cold=warm_unknowns is None)
     if status != "ok":
         # continuation: scale the initial rates and the alignment angle from 0 to 1
         logger.debug("rotation: Newton failed from the initial guess, trying continuation")
-        u, status, it2, res = _continuation(P, tol, max_iter)
+        u, status, it2, res, traj = _continuation(P, tol, max_iter)
         it += it2
-    return _finish(P, u, status, it, res)
+    return _finish(P, u, status, it, res, traj)
 
 
-def _continuation(P: _Problem, tol: float, max_iter: int) -> tuple[Array, str, int, float]:
+def shifted_unknowns(
+    prev: RotationSolution,
+    elapsed: float,
+    R0: Array,
+    omega0: Array,
+    omega_dot0: Array,
+    n: Array,
+    T: float,
+    alpha: float,
+    beta: float,
+) -> Array | None:
+    """Warm-start unknowns (8,) for a new problem from a solution planned ``elapsed`` s ago.
+
+    By Bellman's principle the remainder of ``prev`` after ``elapsed`` solves the problem
+    that starts from its own state there (same normal, catch time ``prev.T - elapsed``), so its
+    state at ``elapsed`` gives that problem's unknowns exactly. The new problem differs (a new
+    flight estimate moves the catch time and the normal; the tool state is measured): the
+    change is taken from the linearised problem, ``u = u_prev(elapsed) + lin(new) -
+    lin(remainder)``, which follows the first-order dependence on T, n and the initial rates.
+    None when ``prev`` cannot seed this problem (other weights, no trajectory, elapsed outside
+    [0, T)).
+    """
+    if not prev.has_trajectory or prev.alpha != alpha or not 0.0 <= elapsed < prev.T or not T > 0.0:
+        return None
+    X, R_el = prev.state_and_rotation(elapsed)
+    old = _setup(R_el, X[_W], X[_A], prev.n, prev.T - elapsed, alpha, beta)
+    new = _setup(R0, omega0, omega_dot0, n, T, alpha, beta)
+    lin_old = _linear_guess(old)
+    lin_new = _linear_guess(new)
+    R_rel = R0.T @ R_el  # previous body frame to the new one (body vectors b, y, m)
+    b = R_rel @ (X[_B] - lin_old[0:3]) + lin_new[0:3]
+    y = R_rel @ (X[_Y] - lin_old[3:6]) + lin_new[3:6]
+    m_old = X[_M] - lin_old[6] * old.e1 - lin_old[7] * old.e2
+    m = R_rel @ m_old + lin_new[6] * new.e1 + lin_new[7] * new.e2
+    u = np.concatenate([b, y, [new.e1 @ m, new.e2 @ m]])
+    return u if np.all(np.isfinite(u)) else None
+
+
+def _continuation(
+    P: _Problem, tol: float, max_iter: int
+) -> tuple[Array, str, int, float, _Trajectory | None]:
     """Solve the problem family lambda in (0, 1]: rates lambda w0, lambda w0', target normal
     rotated from the initial z-axis by lambda times the alignment angle."""
     c = float(np.clip(P.q0[2], -1.0, 1.0))
@@ -465,17 +749,20 @@ def _continuation(P: _Problem, tol: float, max_iter: int) -> tuple[Array, str, i
     angle = math.atan2(s, c)
     total = 0
     u: Array | None = None
+    prev = P
     status, res = "solver_failed", math.inf
     for lam in (0.125, 0.25, 0.375, 0.5, 0.625, 0.75, 0.875, 1.0):
         n_lam = P.R0 @ _rodrigues(axis, lam * angle, _E3)
         Q = _setup(P.R0, lam * P.w0, lam * P.dw0, n_lam, P.T, P.alpha, P.beta)
-        guess = _linear_guess(Q) if u is None else _rebase(u, P, Q)
-        u, status, it, res = _newton(Q, guess, tol, max_iter)
+        guess = _linear_guess(Q) if u is None else _rebase(u, prev, Q)
+        u, status, it, res, _ = _newton(Q, guess, tol, max_iter)
+        prev = Q
         total += it
         if status != "ok":
             break
     assert u is not None
-    return _rebase(u, Q, P), status, total, res
+    # the trajectory is recomputed for P itself (n_lam = n up to rounding at lambda = 1)
+    return _rebase(u, prev, P), status, total, res, None
 
 
 def _rodrigues(axis: Array, angle: float, v: Array) -> Array:
@@ -492,47 +779,96 @@ def _rebase(u: Array, P: _Problem, Q: _Problem) -> Array:
     return np.concatenate([u[:6], [Q.e1 @ m, Q.e2 @ m]])
 
 
-def _newton(P: _Problem, u: Array, tol: float, max_iter: int) -> tuple[Array, str, int, float]:
-    """Damped Newton on the end residual; (u, status, iterations, residual)."""
+_EPS_LOOSE = 1e-9  # step tolerance where the residual is expected above 1e-3 (inexact Newton)
+
+
+def _newton(
+    P: _Problem, u: Array, tol: float, max_iter: int, cold: bool = True
+) -> tuple[Array, str, int, float, _Trajectory | None]:
+    """Damped Newton on the end residual; (u, status, iterations, residual, trajectory of u).
+
+    Inexact Newton, to integrate less:
+
+    - an evaluation whose residual is expected above 1e-3 (the first from the linearised
+      guess, ``cold``; then from the observed quadratic rate ``res_new ~ c res^2``) uses a
+      looser step tolerance: its error only has to be small against that residual;
+    - where a Newton step is expected to land below 1e-6, the trials are residual-only (real)
+      integrations, under half the cost of the dual one, and the next steps are chord steps
+      with that Jacobian while each contracts the residual at least a hundredfold (at that
+      distance a Jacobian from a point 1e-6 away is accurate to about 1e-6);
+    - otherwise (a chord step that contracts less, a residual-only point after backtracking)
+      the Jacobian is evaluated afresh.
+
+    Convergence is declared only on a full-accuracy evaluation. The backtracking trials after
+    a rejected full step are residual-only.
+    """
     status = "solver_failed"
     res = math.inf
     it = 0
-    FJ = _residual_and_jacobian(P, u)
+    traj: _Trajectory | None = None
+    rate: float | None = None  # c in res_new ~ c res^2 (from full Newton steps)
+    jac: Array | None = None  # the Jacobian of the latest dual evaluation
+    chord = False  # the latest accepted step contracted enough to keep its Jacobian
+    E = _evaluate(P, u, _EPS_LOOSE if cold else _EPS, True)
     for it in range(1, max_iter + 1):  # noqa: B007 (iterations are reported)
-        if FJ is None:
+        if E is None:
             break
-        F, Jac = FJ
-        res = float(np.max(np.abs(F)))
-        if res <= tol:
+        traj = E.traj
+        res = E.residual
+        if res <= tol and E.eps == _EPS:
             status = "ok"
             break
+        newton = E.jacobian is not None
+        if newton:
+            jac = E.jacobian
+        elif not chord or jac is None:
+            E = _evaluate(P, u, _EPS, True)  # a fresh Jacobian at u
+            continue
+        assert jac is not None
         try:
-            du = np.linalg.solve(Jac, -F)
+            du = np.linalg.solve(jac, -E.F)
         except np.linalg.LinAlgError:
-            du = np.linalg.lstsq(Jac, -F, rcond=None)[0]
+            du = np.linalg.lstsq(jac, -E.F, rcond=None)[0]
+        predicted = (1.0 if rate is None else rate) * res * res
+        eps = _EPS if predicted < 1e-3 or not newton else _EPS_LOOSE
+        with_jacobian = newton and predicted > 1e-6
         lam = 1.0
         for _ in range(10):
-            trial = _residual_and_jacobian(P, u + lam * du)
-            if trial is not None and float(np.max(np.abs(trial[0]))) < (1.0 - 1e-4 * lam) * res:
+            trial = _evaluate(P, u + lam * du, eps, with_jacobian)
+            if trial is not None and trial.residual < (1.0 - 1e-4 * lam) * res:
+                if lam == 1.0 and newton and res > 0.0:
+                    rate = trial.residual / (res * res)
+                chord = lam == 1.0 and trial.residual <= 1e-2 * res
                 u = u + lam * du
-                FJ = trial
+                E = trial
                 break
             lam *= 0.5
+            # the step model failed: full-accuracy residual-only trials (the Jacobian is
+            # then evaluated at the accepted point only)
+            eps, with_jacobian = _EPS, False
         else:
             break
-    return u, status, it, res
+    return u, status, it, res, traj
 
 
-def _finish(P: _Problem, u: Array, status: str, iterations: int, res: float) -> RotationSolution:
-    X0 = _initial_state(P, u.astype(complex))[:, None]
-    traj = _integrate(P, X0, keep=True)
+def _finish(
+    P: _Problem,
+    u: Array,
+    status: str,
+    iterations: int,
+    res: float,
+    traj: _Trajectory | None = None,
+) -> RotationSolution:
+    """The solution of unknowns u; ``traj`` is u's trajectory when the caller has it."""
+    if traj is None:
+        traj = _integrate(P, _initial_state(P, np.asarray(u, dtype=float))[:, None])
     if traj is None:
         status = "solver_failed"
-        t_steps, h_steps, C = np.zeros(1), np.array([P.T]), np.zeros((1, _ORDER + 1, _N))
+        t_steps, h_steps, C = np.zeros(0), np.zeros(0), np.zeros((0, _ORDER + 1, _N))
         cost = math.nan
     else:
         t_steps, h_steps, C = traj.t, traj.h, traj.C
-        cost = float(traj.X_end[_J, 0].real)
+        cost = _cost_coefficients(P, traj)
         # the z-axis must be aligned, not anti-aligned, with the normal
         if float(P.q0 @ _quat_z_axis(traj.X_end[_Q, 0].real)) <= 0.0:
             status = "solver_failed"
@@ -619,7 +955,7 @@ def solve_rotation_bvp(
     u = _linear_guess(P)
     t_mesh = np.linspace(0.0, T, nodes)
     guess = _finish(P, u, "ok", 0, math.nan)
-    Y0 = guess.states(t_mesh).T[:19].copy()
+    Y0 = guess.states(t_mesh).T[:19].copy() if guess.has_trajectory else np.full((19, 1), np.nan)
     if not np.all(np.isfinite(Y0)):
         Y0 = np.zeros((19, nodes))
         Y0[15] = 1.0

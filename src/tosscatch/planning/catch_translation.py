@@ -191,8 +191,7 @@ def _axis(
     return cost, slope, u3, u4, u5
 
 
-def _cost_slope(
-    T: float,
+def _cost_slope_fn(
     k: float,
     alpha: float,
     beta: float,
@@ -200,51 +199,56 @@ def _cost_slope(
     v0: tuple[float, ...],
     a0: tuple[float, ...],
     consts: tuple[tuple[float, ...], ...],
-) -> tuple[float, float]:
-    """J(T) and dJ/dT for the catch point of ``consts``.
+) -> Callable[[float], tuple[float, float]]:
+    """T -> (J(T), dJ/dT) for the catch point of ``consts``.
 
     The hot path of the planner: the same algebra as :func:`_target`, :func:`_matrix` and
-    :func:`_axis`, inlined on plain floats (function calls and tuples dominate in CPython).
+    :func:`_axis`, inlined on plain floats (function calls and tuples dominate in CPython),
+    with the per-axis constants gathered once per problem.
     """
     pp, vv, (gam,), npar, nperp, ncross, (rate,) = consts
-    ct = math.cos(rate * T)
-    st = math.sin(rate * T)
-    i11, i12, i13, i21, i22, i23, i31, i32, i33, g1, g2, q = _matrix(k * T)
-    T2 = T * T
-    T3 = T2 * T
-    cost = 0.0
-    slope = 0.0
+    axes = tuple(
+        (pp[i] - npar[i] - p0[i], vv[i], nperp[i], ncross[i], v0[i], a0[i], gam if i == 2 else 0.0)
+        for i in range(3)
+    )
     k3 = k * k * k
-    for i in (0, 1, 2):
-        g = pp[i] + vv[i] * T - npar[i] - nperp[i] * ct - ncross[i] * st
-        dg = vv[i] - rate * (ncross[i] * ct - nperp[i] * st)
-        if i == 2:
-            g -= 0.5 * gam * T2
-            dg -= gam * T
-        p0i = p0[i]
-        v0i = v0[i]
-        a0i = a0[i]
-        d = g - p0i
-        r0 = d - v0i * T - 0.5 * a0i * T2
-        r1 = -T * (v0i + a0i * T)
-        r2 = -T2 * a0i
-        u3 = i11 * r0 + i12 * r1 + i13 * r2
-        u4 = i21 * r0 + i22 * r1 + i23 * r2
-        u5 = i31 * r0 + i32 * r1 + i33 * r2
-        if q < 0.0:
-            p3_0 = 6.0 * u3 / T3
-            p4_0 = u4 / (T3 * T)
-            p5_0 = u5 / (T3 * T2)
-            p3_T = (6.0 * u3 + u4 * g1 + u5 * g2) / T3
-        else:
-            p3_0 = 6.0 * u3 / T3 - k3 * (u4 - q * u5)
-            p4_0 = k3 * k * (u4 + q * u5)
-            p5_0 = k3 * k * k * (q * u5 - u4)
-            p3_T = 6.0 * u3 / T3 + k3 * (u5 - q * u4)
-        c = beta * p3_0 - alpha * p5_0
-        cost += -c * d - alpha * p3_0 * a0i - (beta * a0i - alpha * p4_0) * v0i
-        slope += -2.0 * c * dg - alpha * p3_T * p3_T
-    return cost, slope
+    k4 = k3 * k
+    k5 = k4 * k
+
+    def f(T: float) -> tuple[float, float]:
+        ct = math.cos(rate * T)
+        st = math.sin(rate * T)
+        i11, i12, i13, i21, i22, i23, i31, i32, i33, g1, g2, q = _matrix(k * T)
+        T2 = T * T
+        T3 = T2 * T
+        poly = q < 0.0
+        cost = 0.0
+        slope = 0.0
+        for c0, vi, nperp_i, ncross_i, v0i, a0i, gi in axes:
+            d = c0 + vi * T - nperp_i * ct - ncross_i * st - 0.5 * gi * T2  # g(T) - p0
+            dg = vi - rate * (ncross_i * ct - nperp_i * st) - gi * T
+            r0 = d - v0i * T - 0.5 * a0i * T2
+            r1 = -T * (v0i + a0i * T)
+            r2 = -T2 * a0i
+            u3 = i11 * r0 + i12 * r1 + i13 * r2
+            u4 = i21 * r0 + i22 * r1 + i23 * r2
+            u5 = i31 * r0 + i32 * r1 + i33 * r2
+            if poly:
+                p3_0 = 6.0 * u3 / T3
+                p4_0 = u4 / (T3 * T)
+                p5_0 = u5 / (T3 * T2)
+                p3_T = (6.0 * u3 + u4 * g1 + u5 * g2) / T3
+            else:
+                p3_0 = 6.0 * u3 / T3 - k3 * (u4 - q * u5)
+                p4_0 = k4 * (u4 + q * u5)
+                p5_0 = k5 * (q * u5 - u4)
+                p3_T = 6.0 * u3 / T3 + k3 * (u5 - q * u4)
+            c = beta * p3_0 - alpha * p5_0
+            cost += -c * d - alpha * p3_0 * a0i - (beta * a0i - alpha * p4_0) * v0i
+            slope += -2.0 * c * dg - alpha * p3_T * p3_T
+        return cost, slope
+
+    return f
 
 
 def _target(
@@ -308,35 +312,83 @@ class TranslationSolution:
         basis = _basis(tt, self.t_f, self.k, self.regime, order)  # (order+1, N, 6)
         return np.einsum("jnb,ib->jni", basis, self.coefficients)
 
+    def jet(self, t: float) -> Array:
+        """(p, p', p'') at one time t in [0, t_f] (3, 3) [m, m/s, m/s^2].
+
+        The same basis as :meth:`derivatives` on plain floats (the hot path of sampling at
+        the control rate).
+        """
+        k, T = self.k, self.t_f
+        t2 = t * t
+        x = k * t
+        if self.regime == 0:
+            _, g2, g3, g4, g5 = _g_functions(x)
+            b4 = (t2 * t2 * g4, t2 * t * g3, t2 * g2)
+            b5 = (t2 * t2 * t * g5, b4[0], b4[1])
+        else:
+            e1 = math.exp(-x)
+            e2 = math.exp(-k * (T - t))
+            qT = math.exp(-k * T)
+            kk = k * k
+            b4 = (e1 - 1.0 + x - 0.5 * x * x, k * (1.0 - x - e1), kk * (e1 - 1.0))
+            b5 = (
+                e2 - qT * (1.0 + x + 0.5 * x * x),
+                k * (e2 - qT * (1.0 + x)),
+                kk * (e2 - qT),
+            )
+        B = np.array(
+            [
+                [1.0, t, t2, t2 * t, b4[0], b5[0]],
+                [0.0, 1.0, 2.0 * t, 3.0 * t2, b4[1], b5[1]],
+                [0.0, 0.0, 2.0, 6.0 * t, b4[2], b5[2]],
+            ]
+        )
+        return B @ self.coefficients.T
+
+
+_POLY_EXPO = np.maximum(np.arange(4)[None, :] - np.arange(7)[:, None], 0)  # (7, 4)
+_POLY_COEF = np.array(
+    [[float(math.perm(m, j)) if m >= j else 0.0 for m in range(4)] for j in range(7)]
+)  # d^j/dt^j t^m = m!/(m-j)! t^(m-j)
+_G4_SERIES = np.array(F[4:24:2])  # G4(x) = sum_m x^(2m) / (2m + 4)!, m < 10
+_G5_SERIES = np.array(F[5:24:2])
+
 
 def _basis(t: Array, T: float, k: float, regime: int, order: int) -> Array:
     """Derivatives 0..order (<= 6) of the six basis functions at times t (order+1, N, 6)."""
     n = t.size
-    out = np.zeros((order + 1, n, 6))
-    for j in range(order + 1):  # polynomial part: d^j/dt^j t^m = m!/(m-j)! t^(m-j)
-        for m in range(j, 4):
-            out[j, :, m] = math.factorial(m) / math.factorial(m - j) * t ** (m - j)
+    out = np.empty((order + 1, n, 6))
+    powers = t[:, None] ** np.arange(4)[None, :]  # (N, 4)
+    expo, coef = _POLY_EXPO[: order + 1], _POLY_COEF[: order + 1]
+    out[:, :, :4] = coef[:, None, :] * np.moveaxis(powers[:, expo], 0, 1)
     x = k * t
     if regime == 0:
         # B4 = t^4 G4(kt), B5 = t^5 G5(kt): B4' = t^3 G3, B4'' = t^2 G2, B4''' = t G1,
-        # B4'''' = cosh(kt), ...; B5' = B4, so B5^(j) = B4^(j-1).
-        G = np.array([_g_functions(float(xi)) for xi in x]).reshape(n, 5)
-        chain4 = [t**4 * G[:, 3], t**3 * G[:, 2], t**2 * G[:, 1], t * G[:, 0], np.cosh(x)]
-        chain4 += [k * np.sinh(x), k * k * np.cosh(x)]
-        b5 = t**5 * G[:, 4]
-        for j in range(order + 1):
-            out[j, :, 4] = chain4[j]
-            out[j, :, 5] = b5 if j == 0 else chain4[j - 1]
+        # B4'''' = cosh(kt), ...; B5' = B4, so B5^(j) = B4^(j-1). G as in _g_functions.
+        y = x * x
+        V = y[:, None] ** np.arange(10)[None, :]
+        g4, g5 = V @ _G4_SERIES, V @ _G5_SERIES
+        g3 = F[3] + y * g5
+        g2 = F[2] + y * g4
+        g1 = 1.0 + y * g3
+        ch = np.cosh(x)
+        chain = np.stack(
+            [t**5 * g5, t**4 * g4, t**3 * g3, t * t * g2, t * g1, ch, k * np.sinh(x), k * k * ch]
+        )  # B5, then B4 and its derivatives
+        out[:, :, 4] = chain[1 : order + 2]
+        out[:, :, 5] = chain[: order + 1]
     else:
         e1 = np.exp(-x)
         e2 = np.exp(-k * (T - t))
         qT = math.exp(-k * T)
+        kj = k ** np.arange(order + 1)
+        out[:, :, 4] = (kj * (-1.0) ** np.arange(order + 1))[:, None] * e1[None, :]
+        out[:, :, 5] = kj[:, None] * e2[None, :]
         poly1 = [-1.0 + x - 0.5 * x * x, k * (1.0 - x), np.full(n, -k * k)]
         poly2 = [1.0 + x + 0.5 * x * x, k * (1.0 + x), np.full(n, k * k)]
-        for j in range(order + 1):
-            kj = k**j
-            out[j, :, 4] = (-1.0) ** j * kj * e1 + (poly1[j] if j < 3 else 0.0)
-            out[j, :, 5] = kj * e2 - (qT * poly2[j] if j < 3 else 0.0)
+        for j in range(min(order + 1, 3)):
+            out[j, :, 4] += poly1[j]
+            out[j, :, 5] -= qT * poly2[j]
     return out
 
 
@@ -391,35 +443,62 @@ def _reach_intervals(
     r2: float,
     n: int = 48,
 ) -> list[tuple[float, float]]:
-    """Sub-intervals of [lo, hi] where |g(t) - center|^2 <= r2 (grid + bisection)."""
+    """Sub-intervals of [lo, hi] where |g(t) - center|^2 <= r2.
+
+    The sign of ``r2 - |g - center|^2`` on a grid of n + 1 points (one vectorised evaluation),
+    then each sign change refined by the Illinois method (bracketed, superlinear) to a
+    bracket of 1e-13 relative.
+    """
+    pp, vv, (gam,), npar, nperp, ncross, (rate,) = consts
 
     def inside(t: float) -> float:
         gg, _ = _target(consts, t)
         d0, d1, d2 = gg[0] - center[0], gg[1] - center[1], gg[2] - center[2]
         return r2 - (d0 * d0 + d1 * d1 + d2 * d2)
 
-    def edge(a: float, b: float, fa: float) -> float:
-        for _ in range(60):
-            m = 0.5 * (a + b)
+    def edge(a: float, b: float, fa: float, fb: float) -> float:
+        """The sign change of inside() in [a, b] (fa, fb of opposite signs): the end of the
+        final bracket on the inside (inside() >= 0)."""
+        side = 0
+        for _ in range(100):
+            if b - a <= 1e-13 * max(1.0, abs(b)):
+                break
+            m = (a * fb - b * fa) / (fb - fa)
+            if not a < m < b:
+                m = 0.5 * (a + b)
             fm = inside(m)
+            if fm == 0.0:
+                return m
             if (fm >= 0.0) == (fa >= 0.0):
                 a, fa = m, fm
+                if side == -1:
+                    fb *= 0.5
+                side = -1
             else:
-                b = m
-            if b - a < 1e-13 * max(1.0, abs(b)):
-                break
-        return b if fa < 0.0 else a
+                b, fb = m, fm
+                if side == 1:
+                    fa *= 0.5
+                side = 1
+        return a if fa >= 0.0 else b
 
-    ts = [lo + (hi - lo) * i / n for i in range(n + 1)]
-    fs = [inside(t) for t in ts]
+    ts = np.linspace(lo, hi, n + 1)
+    c, s_ = np.cos(rate * ts), np.sin(rate * ts)
+    dist2 = np.zeros(n + 1)
+    for i in range(3):
+        gi = pp[i] + vv[i] * ts - npar[i] - nperp[i] * c - ncross[i] * s_
+        if i == 2:
+            gi -= 0.5 * gam * ts * ts
+        dist2 += (gi - center[i]) ** 2
+    fs = (r2 - dist2).tolist()
+    tl = ts.tolist()
     out: list[tuple[float, float]] = []
     start = lo if fs[0] >= 0.0 else None
     for i in range(n):
         f0, f1 = fs[i], fs[i + 1]
         if f0 < 0.0 <= f1:
-            start = edge(ts[i], ts[i + 1], f0)
+            start = edge(tl[i], tl[i + 1], f0, f1)
         elif f0 >= 0.0 > f1 and start is not None:
-            end = edge(ts[i], ts[i + 1], f0)
+            end = edge(tl[i], tl[i + 1], f0, f1)
             if end > start:
                 out.append((start, end))
             start = None
@@ -521,17 +600,35 @@ def _scan_interval(
 
 def _warm(
     f: Callable[[float], _Eval], window: list[tuple[float, float]], t_guess: float
-) -> _Eval | None:
-    """Local secant solution of dJ/dT = 0 from a previous catch time; None asks for a scan.
+) -> tuple[_Eval, str] | None:
+    """Local solution from a previous catch time; None asks for the global scan.
 
-    Accepted only when it brackets a - to + sign change of dJ/dT (a local minimiser) inside
-    a single window interval and beats both interval ends.
+    Inside a single window interval: secant steps on dJ/dT from the guess until they bracket a
+    - to + sign change (a local minimiser), refined and accepted if it beats both interval
+    ends; a secant step out of the interval asks for the scan (its extrapolation may have
+    jumped over the minimiser). When the guess is outside, on or within 2 % of an end (the
+    previous plan caught at a window end, e.g. where the catch point enters the reach ball,
+    and the end has moved a little), an end is accepted first if it is a local minimiser
+    there (dJ/dT >= 0 at the lower end, <= 0 at the upper) and beats the other end.
     """
     if len(window) != 1:
         return None
     lo, hi = window[0]
-    if not lo < t_guess < hi:
+
+    def end() -> tuple[_Eval, str] | None:
+        e_lo, e_hi = f(lo), f(hi)
+        if e_lo[2] >= 0.0 and e_lo[1] <= e_hi[1]:
+            return e_lo, "lower"
+        if e_hi[2] <= 0.0 and e_hi[1] <= e_lo[1]:
+            return e_hi, "upper"
         return None
+
+    if not lo < t_guess < hi:
+        return end()
+    if min(t_guess - lo, hi - t_guess) <= 0.02 * t_guess:  # near an end: most likely caught there
+        at_end = end()
+        if at_end is not None:
+            return at_end
     h = 1e-3 * t_guess
     e0 = f(max(t_guess - h, lo))
     e1 = f(min(t_guess + h, hi))
@@ -555,7 +652,7 @@ def _warm(
         return None
     best = _refine_root(f, e0, e1, lo, hi)
     if best[1] <= f(lo)[1] and best[1] <= f(hi)[1]:
-        return best
+        return best, ""
     return None
 
 
@@ -580,10 +677,10 @@ def solve_translation(
         consts: catch-point constants from ``FlightPrediction._catch_target(l_h)``.
         t_min, t_max: time limits [s].
         workspace: ``(center, radius)`` reach ball or None.
-        warm_t_f: previous catch time [s] on this plan's clock: refine locally from it, and
-            fall back to the global scan unless the result is a local minimiser that beats
-            the window ends (a distinct, better interior minimum would be missed: the cold
-            plan is the global one).
+        warm_t_f: previous catch time [s] on this plan's clock: refine locally from it (see
+            :func:`_warm`), and fall back to the global scan unless the result is a local
+            minimiser that beats the window ends (a distinct, better interior minimum would be
+            missed: the cold plan is the global one).
         n_scan: grid points per window interval of the global scan.
 
     Returns:
@@ -595,19 +692,21 @@ def solve_translation(
     aa = (float(a0[0]), float(a0[1]), float(a0[2]))
     status, window = admissible_window(consts, t_min, t_max, workspace)
     count = [0]
+    cost_slope = _cost_slope_fn(k, alpha, beta, pp, vv, aa, consts)
 
     def f(T: float) -> _Eval:
         count[0] += 1
-        cost, slope = _cost_slope(T, k, alpha, beta, pp, vv, aa, consts)
+        cost, slope = cost_slope(T)
         return T, cost, slope
 
     if status != "ok":
         return _solution(status, math.nan, k, alpha, beta, pp, vv, aa, consts, window, "", 0)
-    best = f_warm = None
+    best: _Eval | None = None
     bound = ""
     if warm_t_f is not None and math.isfinite(warm_t_f):
-        f_warm = _warm(f, window, warm_t_f)
-        best = f_warm
+        warm = _warm(f, window, warm_t_f)
+        if warm is not None:
+            best, bound = warm
     if best is None:
         for lo, hi in window:
             cand, cand_bound = _scan_interval(f, lo, hi, n_scan)
