@@ -473,16 +473,20 @@ class _CatchPhase:
 
     # -- planning ----------------------------------------------------------------------
 
-    def _make_plan(self, state: DoughState, tool: dict[str, Array], out: _Outcome) -> bool:
+    def _make_plan(
+        self, state: DoughState, tool: dict[str, Array], out: _Outcome, from_plan: bool = False
+    ) -> bool:
         """(Re)plan from a dough state; False (with ``out`` set) when the run must end.
 
         The first plan must succeed. A replan that fails (no admissible time, unreachable,
         solver failure, e.g. from a poor early estimate) keeps the previous plan and is
         counted; the final evaluation against the true dough judges the catch.
+        ``from_plan``: ``tool`` is the current plan's own state (its spin about z already
+        follows the choice below, and keeping it exact makes the warm start exact).
         """
         t_start = self.clock.now()
         prediction = _prediction(self.dough, state, self.config.gravity)
-        if not self.config.catch.plan_yaw_rate:
+        if not self.config.catch.plan_yaw_rate and not from_plan:
             # The catch is invariant to yaw about the tool's own z-axis (Psi and the end
             # condition ignore it): leave the tool's spin about z out of the plan's initial
             # conditions; the velocity loop brakes it at the rate k_d.
@@ -609,12 +613,13 @@ class _CatchPhase:
                     and fused >= cc.min_frames
                     and (out.t_f - t > cc.replan_cutoff)
                 ):
-                    if cc.replan_from == "plan":
+                    from_plan = cc.replan_from == "plan"
+                    if from_plan:
                         ps = self.plan.sample(t - self.plan_t0)
                         tool = _tool_state_world(ps.T_world_tool, ps.V_body, ps.dV_body)
                     else:
                         tool = _tool_state_world(d.g_st, V, Vdot)
-                    if not self._make_plan(self.estimator.state, tool, out):
+                    if not self._make_plan(self.estimator.state, tool, out, from_plan):
                         return
             if t >= out.t_f - 1e-12:
                 break
