@@ -44,6 +44,15 @@ def test_default_run_catches_the_dough_within_the_targets(default_run: PizzaResu
     assert c["revolutions"] > 0.0
 
 
+@pytest.mark.parametrize("seed", [2, 3, 4])
+def test_other_noise_seeds_catch_within_the_targets(seed: int) -> None:
+    """The targets hold for other camera-noise draws, not only the default seed."""
+    res = run_pizza(dataclasses.replace(PizzaConfig(), seed=seed))
+    assert res.status == "caught", res.reason
+    assert res.catch["z_axis_angle_deg"] < 1.0
+    assert res.catch["position_error_m"] < 0.005
+
+
 def test_manipulability_dips_during_the_toss(default_run: PizzaResult) -> None:
     w = default_run.catch["manipulability"]
     assert w["min"] < w["start"]
