@@ -21,6 +21,11 @@ ball and t_max = 2 s, rounded to four digits.
   same rotational problem (rotation alone). ``replan_median_s``: the warm-started
   :meth:`CatchPlan.replan` 5 ms later from the plan's own state (as the scenario's
   ``replan_from = "plan"`` does, the spin about the tool's z-axis left out).
+- ``plan_first_call``: the first :func:`plan_catch` of a fresh process with an empty numba
+  cache (``NUMBA_CACHE_DIR`` a new temporary folder): the one-time compilation of the
+  planner's kernels (:mod:`tosscatch.planning._kernels`) that the first ``tosscatch plan`` or
+  ``tosscatch pizza`` pays. Baseline: the same first call in a second fresh process, which
+  loads the kernels from that cache. Import time is excluded from both.
 - ``ruckig_reference``: Ruckig (optional, ``pip install tosscatch[bench]``) computing one
   fixed-target 3-DoF jerk-limited trajectory from the same tool state to the catch point at
   rest (no free final time, no moving target). Baseline: our ``plan_translation`` time.
@@ -29,6 +34,11 @@ ball and t_max = 2 s, rounded to four digits.
 from __future__ import annotations
 
 import math
+import os
+import subprocess
+import sys
+import tempfile
+from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -206,6 +216,41 @@ def bench_plan_se3() -> dict[str, Any]:
     }
 
 
+_FIRST_CALL = """
+import time
+from benchmarks.bench_plan import PROBLEM
+from tosscatch.planning import plan_catch
+t0 = time.perf_counter()
+plan = plan_catch(PROBLEM)
+print(time.perf_counter() - t0, plan.status)
+"""
+
+
+def _first_call(cache: str) -> float:
+    env = dict(os.environ, NUMBA_CACHE_DIR=cache)
+    root = Path(__file__).resolve().parent.parent
+    out = subprocess.run(
+        [sys.executable, "-c", _FIRST_CALL], cwd=root, env=env, capture_output=True, text=True,
+        check=True,
+    )  # fmt: skip
+    seconds, status = out.stdout.split()
+    if status != "ok":
+        raise RuntimeError(f"the first plan of a fresh process failed: {status}")
+    return float(seconds)
+
+
+def bench_plan_first_call() -> dict[str, Any]:
+    with tempfile.TemporaryDirectory() as cache:
+        cold = _first_call(cache)
+        warm = _first_call(cache)
+    return {
+        "median_s": cold,
+        "baseline": "the first plan of a fresh process with the kernels cached",
+        "baseline_median_s": warm,
+        "compile_s": cold - warm,
+    }
+
+
 def bench_ruckig_reference() -> dict[str, Any]:
     try:
         import ruckig
@@ -246,5 +291,6 @@ def bench_ruckig_reference() -> dict[str, Any]:
 BENCHMARKS = {
     "plan_translation": bench_plan_translation,
     "plan_se3": bench_plan_se3,
+    "plan_first_call": bench_plan_first_call,
     "ruckig_reference": bench_ruckig_reference,
 }

@@ -8,7 +8,10 @@ and its residuals, and replans warm-started from a new flight prediction and too
 Success is decided by residuals recomputed from the sampled plan, never by a solver flag:
 boundary conditions at both ends, the ODE residuals of both parts on a fine grid, the
 stationarity of J(t_f) (or the sign of dJ/dt_f at an active window end) and the natural
-(free-yaw) boundary condition of the rotation.
+(free-yaw) boundary condition of the rotation. The ODE residuals are compiled
+(:func:`._kernels.translation_check`, :func:`._kernels.rotation_check`) from code that shares
+nothing with the solvers: the translation's basis from its definition, the rotation's
+right-hand side written out with cross products (not the solver's bilinear table).
 """
 
 from __future__ import annotations
@@ -23,12 +26,11 @@ import numpy as np
 
 from tosscatch._validate import Array, in_range, nonnegative, positive, scalar
 from tosscatch.errors import PlanningError
+from tosscatch.planning._kernels import dense_rotation, rotation_check, translation_check
 from tosscatch.planning.catch_flight import FlightPrediction, ToolState, Workspace
 from tosscatch.planning.catch_rotation import (
     RotationSolution,
     _cross3,
-    _quat_to_R,
-    rotation_rhs,
     shifted_unknowns,
     solve_rotation,
 )
@@ -342,7 +344,6 @@ _ROTATION_KEYS = (
     "bc0_R", "bc0_omega", "bc0_omega_dot", "bcf_normal", "bcf_omega", "bcf_omega_dot",
     "natural_yaw", "ode_rotation", "quaternion_norm",
 )  # fmt: skip
-_BLOCKS = np.array([0, 3, 6, 9, 12, 15, 19])  # w, a, b, y, m, q, J
 _DENSE = np.linspace(0.0, 1.0, 8)  # sampling points per integration step
 
 
@@ -356,18 +357,19 @@ def plan_residuals(plan: CatchPlan) -> dict[str, float]:
     alpha, beta, T = problem.alpha, problem.beta, plan.t_f
     out: dict[str, float] = {}
     # -- translation: boundary conditions from the sampled polynomial/exponential form, and
-    # the ODE residual -alpha p^(6) + beta p^(4) on 33 points (one basis evaluation)
-    D = trans.derivatives(np.concatenate([[0.0, T], np.linspace(0.0, T, 33)]), order=6)
+    # the ODE residual -alpha p^(6) + beta p^(4) on 33 points (compiled, from the basis'
+    # definition: independent of the solver's end-condition algebra)
+    D0, DT, ode_translation = translation_check(
+        trans.coefficients, T, trans.k, trans.regime, alpha, beta, 33
+    )
     g = problem.catch_point(T)  # from the prediction's own methods, not the solver's constants
-    out["bc0_p"] = _norm(D[0, 0] - tool.p)
-    out["bc0_v"] = _norm(D[1, 0] - tool.v)
-    out["bc0_a"] = _norm(D[2, 0] - tool.a)
-    out["bcf_p"] = _norm(D[0, 1] - g)
-    out["bcf_v"] = _norm(D[1, 1])
-    out["bcf_a"] = _norm(D[2, 1])
-    D4, D6 = beta * D[4, 2:], alpha * D[6, 2:]
-    scale = max(float(np.max(np.abs(D4))), float(np.max(np.abs(D6))), 1e-300)
-    out["ode_translation"] = float(np.max(np.abs(D4 - D6))) / scale
+    out["bc0_p"] = _norm(D0[0] - tool.p)
+    out["bc0_v"] = _norm(D0[1] - tool.v)
+    out["bc0_a"] = _norm(D0[2] - tool.a)
+    out["bcf_p"] = _norm(DT[0] - g)
+    out["bcf_v"] = _norm(DT[1])
+    out["bcf_a"] = _norm(DT[2])
+    out["ode_translation"] = float(ode_translation)
     # -- free final time: dJ/dT by its closed form, and the window end conditions
     slope, cost = trans.slope, trans.cost
     if trans.active_bound == "":
@@ -382,39 +384,45 @@ def plan_residuals(plan: CatchPlan) -> dict[str, float]:
         out.update(dict.fromkeys(_ROTATION_KEYS, math.nan))
         return out
     # -- rotation: the ends, then 8 points per step of the dense output
-    tt = (rot.t_steps[:, None] + rot.h_steps[:, None] * _DENSE[None, :]).ravel()
-    Xa, dXa = rot.states_and_rates(np.concatenate([[0.0, T], tt]))
-    X, dX = Xa[:2], dXa[1]
-    R = rot.R0[None] @ _quat_to_R(Xa[:2, 15:19].T)  # as RotationSolution.rotation
+    C, t_steps = rot.coefficients, rot.t_steps
+    X0, _ = dense_rotation(C, t_steps, 0.0)
+    XT, dXT = dense_rotation(C, t_steps, T)
+    R = (rot.R0 @ _quat_rotation(X0[15:19]), rot.R0 @ _quat_rotation(XT[15:19]))
     dR = (R[0] - tool.R).ravel()
     out["bc0_R"] = _norm(dR)  # Frobenius
-    out["bc0_omega"] = _norm(X[0, 0:3] - tool.omega)
-    out["bc0_omega_dot"] = _norm(X[0, 3:6] - tool.omega_dot)
+    out["bc0_omega"] = _norm(X0[0:3] - tool.omega)
+    out["bc0_omega_dot"] = _norm(X0[3:6] - tool.omega_dot)
     n = problem.flight.normal(T)
     z_tool = R[1][:, 2]
     out["bcf_normal"] = math.atan2(_norm(_cross3(z_tool, n)), float(z_tool @ n))
-    out["bcf_omega"] = _norm(X[1, 0:3])
-    out["bcf_omega_dot"] = _norm(X[1, 3:6])
+    out["bcf_omega"] = _norm(XT[0:3])
+    out["bcf_omega_dot"] = _norm(XT[3:6])
     # natural condition: z(T) . e3 = 0 with z = -y' + alpha/2 a x b (y' from the dense output)
-    a, b = X[1, 3:6], X[1, 6:9]
-    z = -dX[9:12] + 0.5 * alpha * _cross3(a, b)
-    zs = max(_norm(z), _norm(rot.mu), _norm(dX[9:12]))
+    a, b = XT[3:6], XT[6:9]
+    z = -dXT[9:12] + 0.5 * alpha * _cross3(a, b)
+    zs = max(_norm(z), _norm(rot.mu), _norm(dXT[9:12]))
     out["natural_yaw"] = abs(float(z[2])) / max(zs, 1e-300) if zs > 0.0 else 0.0
     # ODE residual of the dense output with the written-out right-hand side, per block
-    # (w, a, b, y, m, q, J) relative to max(|X'|, |X| / T) of the block
-    Xg, dXg = Xa[2:], dXa[2:]
-    f = rotation_rhs(Xg.T, alpha, beta).T
-    block = np.maximum(
-        np.maximum.reduceat(np.max(np.abs(dXg), axis=0), _BLOCKS),
-        np.maximum.reduceat(np.max(np.abs(Xg), axis=0), _BLOCKS) / T,
-    )
-    err = np.maximum.reduceat(np.max(np.abs(dXg - f), axis=0), _BLOCKS)
-    out["ode_rotation"] = float(
-        np.max(np.where(block > 0.0, err / np.where(block > 0.0, block, 1.0), err))
-    )
-    q = Xg[:, 15:19]
-    out["quaternion_norm"] = float(np.max(np.abs(np.sum(q * q, axis=1) - 1.0)))
+    # (w, a, b, y, m, q, J) relative to max(|X'|, |X| / T) of the block, and the quaternion
+    # norm (compiled: :func:`._kernels.rotation_check`)
+    ode_rotation, quaternion_norm = rotation_check(C, t_steps, rot.h_steps, _DENSE, T, alpha, beta)
+    out["ode_rotation"] = float(ode_rotation)
+    out["quaternion_norm"] = float(quaternion_norm)
     return out
+
+
+def _quat_rotation(q: Array) -> Array:
+    """Rotation matrix (3, 3) of the quaternion q = (w, x, y, z) (normalised first)."""
+    w, x, y, z = q.tolist()
+    s = 1.0 / math.sqrt(w * w + x * x + y * y + z * z)
+    w, x, y, z = w * s, x * s, y * s, z * s
+    return np.array(
+        [
+            [1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)],
+            [2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)],
+            [2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)],
+        ]
+    )
 
 
 def _norm(x: Array) -> float:

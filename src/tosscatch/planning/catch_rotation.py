@@ -52,7 +52,7 @@ equations. We solve them by Newton's method (single shooting) with
 
 - an adaptive-step Taylor series integrator of order 20: for a quadratic ODE the Taylor
   coefficients follow from the recursion ``X_(k+1) = (L X_k + S sum_i X_i[A] * X_(k-i)[B]) /
-  (k + 1)`` (a Cauchy product), vectorised with numpy. Its polynomials are also the dense
+  (k + 1)`` (a Cauchy product), compiled (:mod:`._kernels`). Its polynomials are also the dense
   output used for sampling and the ODE-residual check; the cost ``J`` is filled in afterwards
   from ``a`` and ``b`` (it feeds back into nothing);
 - the Jacobian from the same integration of the dual state (the solution and its
@@ -83,7 +83,8 @@ import numpy.typing as npt
 
 from tosscatch._validate import Array
 from tosscatch.errors import PlanningError
-from tosscatch.planning.catch_translation import initial_jet
+from tosscatch.planning._kernels import fill_cost_row, linear_guess, shoot_rotation
+from tosscatch.planning.catch_translation import _X_SWITCH
 
 __all__ = [
     "RotationSolution",
@@ -112,7 +113,6 @@ _W, _A, _B, _Y, _M, _Q, _J = (
 _ORDER = 20  # Taylor order
 _EPS = 1e-12  # local truncation tolerance (relative to the state's size) of the step control
 _MAX_STEPS = 400
-_H_CS = 1e-30  # complex-step size of the end map's derivative (exact to rounding)
 _POWERS = np.arange(_ORDER + 1, dtype=float)
 _E3 = np.array([0.0, 0.0, 1.0])
 
@@ -227,64 +227,41 @@ def _quat_to_R(q: Array) -> Array:
     return R
 
 
-_KD = 9  # columns of a dual state: the nominal solution and its 8 directional derivatives
-
-
 @dataclass(frozen=True)
 class _Recursion:
-    """Per-order matrices and gather indices of the Taylor recursion (see
-    :func:`_recursion_matrices`)."""
+    """The bilinear table in the form of the compiled Taylor recursion (see
+    :func:`_recursion_table` and :mod:`._kernels`)."""
 
-    M: tuple[Array, ...]  # [S_q, L] / (k + 1) (20, r + 20)
-    idx: IntArray  # concatenate(ia_q, ib_q)
-    r: int  # quadratic products
-    M_dual: tuple[Array, ...]  # [S_q, S_q, L] / (k + 1) (20, 2 r + 20)
-    flat_a: IntArray  # (2 r,) flat indices of the nominal factors, table (ia, ib) + (ib, ia)
-    flat_b: IntArray  # (2 r, 9) flat indices of the other factor's columns
+    quad: IntArray  # (R, 3) (state row, factor a, factor b) of the quadratic products
+    quad_coef: Array  # (R,)
+    lin: IntArray  # (L, 2) (state row, state column) of the linear terms
+    lin_coef: Array  # (L,)
 
 
 @functools.lru_cache(maxsize=64)
-def _recursion_matrices(alpha: float, beta: float) -> _Recursion:
+def _recursion_table(alpha: float, beta: float) -> _Recursion:
     """The Taylor recursion of the system, from the bilinear table (cached per weights).
 
-    The table's linear terms (products with the constant) become a matrix ``L`` acting on the
-    order-k coefficients directly, and the cost row ``J`` is left out of the recursion (it
-    feeds back into nothing; :func:`_cost_coefficients` adds it afterwards), so only the 36
-    genuinely quadratic products are convolved: ``X_(k+1) = (S_q sum_i X_i[ia] X_(k-i)[ib] +
-    L X_k) / (k + 1)``.
+    The table's linear terms (products with the constant) act on the order-k coefficients
+    directly, and the cost row ``J`` is left out of the recursion (it feeds back into nothing;
+    :func:`_cost_coefficients` adds it afterwards), so only the 36 genuinely quadratic products
+    are convolved: ``X_(k+1) = (S_q sum_i X_i[ia] X_(k-i)[ib] + L X_k) / (k + 1)``.
 
     Dual form (the Jacobian of the shooting map): a state of 9 columns, the nominal solution
     ``x`` and its derivatives ``dx_j`` along the 8 unknowns, obeys the same recursion with the
-    product rule ``(a b)_j = a db_j + da_j b``. With the table doubled, ``(ia,
-    ib)`` then ``(ib, ia)``, and the nominal factor on the left, the first half gives ``a b``
-    and ``a db_j``, the second ``b da_j``; the nominal column of the second half reads a zero
-    (a zero row after the state) so that ``a b`` is counted once. One real einsum per
-    order, about half the multiplications of the complex step on the same 8 directions.
+    product rule ``(a b)_j = a db_j + da_j b`` (:func:`._kernels.taylor_rotation`), exact to
+    rounding and about half the multiplications of a complex step on the same 8 directions.
     """
     S, ia, ib = _bilinear_structure(alpha, beta)
     rows = np.argmax(S != 0.0, axis=0)  # each table column feeds exactly one state
+    coef = S[rows, np.arange(S.shape[1])]
     linear = ib == _N
     quad = ~linear & (rows != _J)
-    L = np.zeros((_N, _N))
-    for r in np.flatnonzero(linear):
-        L[rows[r], ia[r]] += S[rows[r], r]
-    Sq = S[:, quad]
-    M = np.hstack([Sq, L])
-    M_dual = np.hstack([Sq, Sq, L])
-    a, b = ia[quad], ib[quad]
-    rq = int(np.count_nonzero(quad))
-    first = np.concatenate([a, b])
-    second = np.concatenate([b, a])
-    offset = 2 * rq  # the state follows the 2 r convolutions in each order's storage
-    flat_b = (offset + second[:, None]) * _KD + np.arange(_KD)[None, :]
-    flat_b[rq:, 0] = (offset + _N) * _KD  # the zero row after the state
     return _Recursion(
-        M=tuple(M / (k + 1) for k in range(_ORDER)),
-        idx=np.concatenate([a, b]),
-        r=rq,
-        M_dual=tuple(M_dual / (k + 1) for k in range(_ORDER)),
-        flat_a=(offset + first) * _KD,
-        flat_b=flat_b,
+        quad=np.ascontiguousarray(np.stack([rows[quad], ia[quad], ib[quad]], axis=1), np.int64),
+        quad_coef=np.ascontiguousarray(coef[quad]),
+        lin=np.ascontiguousarray(np.stack([rows[linear], ia[linear]], axis=1), np.int64),
+        lin_coef=np.ascontiguousarray(coef[linear]),
     )
 
 
@@ -303,73 +280,6 @@ class _Problem:
     rec: _Recursion
 
 
-def _taylor_coefficients(P: _Problem, X0: Array) -> Array:
-    """Taylor coefficients (ORDER + 1, 20, 1) of the solution through X0 (20, 1).
-
-    Per order: one gather of the factors, the Cauchy products as one batched matrix product
-    (the factors' coefficients are stored by product, the right ones in reverse order, so that
-    ``sum_i a_i b_(k-i)`` is a dot product of two contiguous slices), and one matrix product
-    (see :func:`_recursion_matrices`) from ``Z_k = [conv_k; X_k]``, stored so that it needs no
-    copy. The cost row stays 0 (see :func:`_cost_coefficients`).
-    """
-    p = _ORDER
-    rec = P.rec
-    r = rec.r
-    Z = np.zeros((p + 1, r + _N, 1))  # [order, (conv, state), 1]
-    C = Z[:, r:]
-    GA = np.empty((r, 1, p + 1))  # [product, 1, order]
-    GB = np.empty((r, p + 1, 1))  # [product, p - order, 1]
-    C[0] = X0
-    ia, ib = rec.idx[:r], rec.idx[r:]
-    M = rec.M
-    for k in range(p):
-        Zk = Z[k]
-        ck = Zk[r:, 0]
-        GA[:, 0, k] = ck[ia]
-        GB[:, p - k, 0] = ck[ib]
-        np.matmul(GA[:, :, : k + 1], GB[:, p - k :], out=Zk[:r].reshape(r, 1, 1))
-        np.matmul(M[k], Zk, out=C[k + 1])
-    return C
-
-
-def _taylor_dual(P: _Problem, Y0: Array) -> Array:
-    """Taylor coefficients (ORDER + 1, 20, 9) of the dual state through Y0 (20, 9): the
-    nominal solution (column 0) and its derivatives along the unknowns (see
-    :func:`_recursion_matrices`; storage as in :func:`_taylor_coefficients`, with a zero row
-    after the state for the gather)."""
-    p = _ORDER
-    rec = P.rec
-    r2 = 2 * rec.r
-    Z = np.zeros((p + 1, r2 + _N + 1, _KD))  # [order, (conv, state, zero), column]
-    C = Z[:, r2 : r2 + _N]
-    GA = np.empty((r2, 1, p + 1))  # nominal factors [product, 1, order]
-    GB = np.empty((r2, p + 1, _KD))  # dual factors [product, p - order, column]
-    C[0] = Y0
-    fa, fb = rec.flat_a, rec.flat_b
-    M = rec.M_dual
-    for k in range(p):
-        Zk = Z[k]
-        fk = Zk.reshape(-1)
-        GA[:, 0, k] = fk[fa]
-        GB[:, p - k] = fk[fb]
-        np.matmul(GA[:, :, : k + 1], GB[:, p - k :], out=Zk[:r2].reshape(r2, 1, _KD))
-        np.matmul(M[k], Zk[: r2 + _N], out=C[k + 1])
-    return C
-
-
-def _step_size(C: Array, eps: float) -> float:
-    """Jorba-Zou step control from the last two Taylor coefficients of the nominal solution
-    (column 0)."""
-    p = _ORDER
-    scale = max(1.0, float(np.max(np.abs(C[0, :, 0]))))
-    tail = np.max(np.abs(C[p - 1 :, :, 0]), axis=1) / scale
-    h = math.inf
-    for k, ck in ((p - 1, float(tail[0])), (p, float(tail[1]))):
-        if ck > 0.0:
-            h = min(h, (eps / ck) ** (1.0 / k))
-    return h
-
-
 @dataclass(frozen=True)
 class _Trajectory:
     t: Array  # step starts (S,)
@@ -378,93 +288,13 @@ class _Trajectory:
     X_end: Array  # (20, K)
 
 
-def _integrate(P: _Problem, X0: Array, eps: float = _EPS) -> _Trajectory | None:
-    """Integrate from 0 to T; None when the step budget is exhausted or a value blows up.
-
-    X0: (20, 1) a state, or (20, 9) a dual state (:func:`_taylor_dual`). The Taylor
-    coefficients of the nominal solution (column 0) of every step are kept: they are its dense
-    output (the last Newton iterate needs no second integration).
-    """
-    taylor = _taylor_dual if X0.shape[1] == _KD else _taylor_coefficients
-    t = 0.0
-    X = X0
-    ts: list[float] = []
-    hs: list[float] = []
-    Cs: list[Array] = []
-    shape = X0.shape
-    for _ in range(_MAX_STEPS):
-        C = taylor(P, X)
-        h = min(_step_size(C, eps), P.T - t)
-        if not (0.0 < h < math.inf):
-            return None
-        ts.append(t)
-        hs.append(h)
-        Cs.append(C[:, :, 0].copy())
-        X = (h**_POWERS @ C.reshape(_ORDER + 1, -1)).reshape(shape)
-        if not math.isfinite(float(X.sum())):  # inf or nan when any entry is (or overflows)
-            return None
-        t += h
-        if t >= P.T * (1.0 - 1e-15):
-            return _Trajectory(np.array(ts), np.array(hs), np.array(Cs), X)
-    return None
-
-
 def _cost_coefficients(P: _Problem, traj: _Trajectory) -> float:
     """Fill the cost row ``J' = alpha |b|^2 + beta |a|^2`` of the kept coefficients; J(T).
 
     The same truncated Cauchy product the recursion would form (so the dense output of J is
-    unchanged), done for all steps and orders at once.
+    unchanged), compiled (:func:`._kernels.fill_cost_row`).
     """
-    C = traj.C
-    p = _ORDER
-    A = C[:, :p, _A]  # orders 0..p-1
-    B = C[:, :p, _B]
-    Q = P.alpha * np.einsum("sic,sjc->sij", B, B) + P.beta * np.einsum("sic,sjc->sij", A, A)
-    conv = Q.reshape(len(C), -1) @ _ANTIDIAGONAL  # (S, p): sum over i + j = k
-    C[:, 1:, _J] = conv / np.arange(1, p + 1)
-    increments = (traj.h[:, None] ** np.arange(p + 1)[None, :] * C[:, :, _J]).sum(axis=1)
-    starts = np.concatenate([[0.0], np.cumsum(increments)[:-1]])
-    C[:, 0, _J] = starts
-    return float(starts[-1] + increments[-1])
-
-
-def _antidiagonal(p: int) -> Array:
-    H = np.zeros((p, p, p))
-    for i in range(p):
-        for j in range(p - i):
-            H[i, j, i + j] = 1.0
-    return H.reshape(p * p, p)
-
-
-_ANTIDIAGONAL = _antidiagonal(_ORDER)
-
-
-def _initial_state(P: _Problem, u: Array) -> Array:
-    """X(0) (20,) for the unknowns u = (b0, y0, s1, s2)."""
-    X0 = np.zeros(_N, dtype=u.dtype)
-    X0[_W] = P.w0
-    X0[_A] = P.dw0
-    X0[_B] = u[0:3]
-    X0[_Y] = u[3:6]
-    X0[_M] = u[6] * P.e1 + u[7] * P.e2
-    X0[15] = 1.0
-    return X0
-
-
-def _end_residual(P: _Problem, X: Array) -> Array:
-    """Scaled end conditions (8, K): T w(T), T^2 a(T), tangential parts of R(T) e3 - n."""
-    z = _quat_z_axis(X[_Q])  # R0^T R(T) e3
-    # stereographic chart from -q0: zero only at z = q0 (the tangential components alone
-    # also vanish at the anti-aligned z = -q0, a spurious root)
-    chart = 2.0 / (1.0 + P.q0 @ z)
-    return np.concatenate(
-        [
-            P.T * X[_W],
-            P.T * P.T * X[_A],
-            (chart * (P.e1 @ z))[None],
-            (chart * (P.e2 @ z))[None],
-        ]
-    )
+    return float(fill_cost_row(traj.C, traj.h, float(P.alpha), float(P.beta), 3, 6, _J))
 
 
 @dataclass(frozen=True)
@@ -473,61 +303,37 @@ class _Evaluation:
     jacobian: Array | None  # dF/du (8, 8), None for a residual-only evaluation
     traj: _Trajectory  # u's trajectory (its dense output)
     eps: float  # step tolerance used
-
-    @property
-    def residual(self) -> float:
-        return float(np.max(np.abs(self.F)))
+    residual: float  # max |F|
 
 
 def _evaluate(P: _Problem, u: Array, eps: float, jacobian: bool) -> _Evaluation | None:
     """F(u) and, if asked, dF/du from one integration of the dual state (the derivatives along
-    the 8 unknowns); None when the integration fails."""
-    K = _KD if jacobian else 1
-    X0 = np.zeros((_N, K))
-    X0[_W, 0] = P.w0
-    X0[_A, 0] = P.dw0
-    X0[_B, 0] = u[0:3]
-    X0[_Y, 0] = u[3:6]
-    X0[_M, 0] = u[6] * P.e1 + u[7] * P.e2
-    X0[15, 0] = 1.0
-    if jacobian:  # d X0 / d u
-        X0[_B, 1:4] = np.eye(3)
-        X0[_Y, 4:7] = np.eye(3)
-        X0[_M, 7] = P.e1
-        X0[_M, 8] = P.e2
-    traj = _integrate(P, X0, eps)
-    if traj is None:
+    the 8 unknowns); None when the integration fails.
+
+    F are the scaled end conditions ``T w(T), T^2 a(T)`` and the tangential parts of ``R(T) e3
+    - n`` in the stereographic chart from ``-q0`` (zero only at ``z = q0``: the tangential
+    components alone also vanish at the anti-aligned ``z = -q0``, a spurious root). The end map
+    is analytic: its derivative is taken in forward mode (exact to rounding; checked against
+    the complex step in the tests). Initial state, integration and end map are one compiled
+    call (:func:`._kernels.shoot_rotation`).
+    """
+    rec = P.rec
+    steps, ts, hs, Cs, X, F, J = shoot_rotation(
+        np.ascontiguousarray(u, dtype=float), P.w0, P.dw0, P.q0, P.e1, P.e2, float(P.T), float(eps),
+        jacobian, _ORDER, _MAX_STEPS, rec.quad, rec.quad_coef, rec.lin, rec.lin_coef,
+    )  # fmt: skip
+    if steps == 0:
         return None
-    X = traj.X_end
-    if not jacobian:
-        return _Evaluation(_end_residual(P, X)[:, 0], None, traj, eps)
-    # the end map is analytic: its derivative by the complex step (exact to rounding)
-    F = _end_residual(P, X[:, :1] + 1j * _H_CS * X[:, 1:])
-    return _Evaluation(F[:, 0].real.copy(), F.imag / _H_CS, traj, eps)
+    residual = float(np.max(np.abs(F)))
+    return _Evaluation(F, J if jacobian else None, _Trajectory(ts, hs, Cs, X), eps, residual)
 
 
 def _linear_guess(P: _Problem) -> Array:
-    """Unknowns from the linearised problem (rotation vector per axis, closed form)."""
-    c = float(np.clip(P.q0[2], -1.0, 1.0))
-    axis = _cross3(_E3, P.q0)
-    s = float(np.linalg.norm(axis))
-    angle = math.atan2(s, c)
-    axis = axis / s if s > 1e-12 else np.array([1.0, 0.0, 0.0])
-    theta_f = angle * axis
-    w, w1 = P.w0, P.dw0
-    w2, w3, w4 = initial_jet(P.T, P.alpha, P.beta, np.zeros(3), w, w1, theta_f)
-    al, be = P.alpha, P.beta
-    b0 = w2 + 0.5 * _cross3(w, w1)
-    Db = w3 + _cross3(w, w2) + 0.25 * _cross3(w, _cross3(w, w1))
-    y0 = be * w1 - al * Db
-    m0 = -be * w2 + al * (
-        w4
-        + _cross3(w, w3)
-        + 1.5 * _cross3(w1, w2)
-        + 0.5 * _cross3(w1, _cross3(w, w1))
-        + 0.25 * _cross3(w, _cross3(w, w2))
+    """Unknowns from the linearised problem (the translation's closed form per axis of the
+    rotation vector), compiled (:func:`._kernels.linear_guess`)."""
+    return linear_guess(
+        P.q0, P.w0, P.dw0, P.e1, P.e2, float(P.T), float(P.alpha), float(P.beta), _X_SWITCH
     )
-    return np.concatenate([b0, y0, [P.e1 @ m0, P.e2 @ m0]])
 
 
 @dataclass(frozen=True)
@@ -657,7 +463,11 @@ def _setup(
     e1 = _cross3(q0, helper)
     e1 /= math.sqrt(float(e1 @ e1))
     e2 = _cross3(q0, e1)
-    rec = _recursion_matrices(float(alpha), float(beta))
+    rec = _recursion_table(float(alpha), float(beta))
+    # fresh contiguous float arrays: the compiled kernels take one array type (no read-only
+    # or strided variants to compile)
+    w0 = np.array(w0, dtype=float)
+    dw0 = np.array(dw0, dtype=float)
     return _Problem(R0, w0, dw0, n, T, alpha, beta, q0, e1, e2, rec)
 
 
@@ -861,7 +671,8 @@ def _finish(
 ) -> RotationSolution:
     """The solution of unknowns u; ``traj`` is u's trajectory when the caller has it."""
     if traj is None:
-        traj = _integrate(P, _initial_state(P, np.asarray(u, dtype=float))[:, None])
+        E = _evaluate(P, u, _EPS, False)
+        traj = None if E is None else E.traj
     if traj is None:
         status = "solver_failed"
         t_steps, h_steps, C = np.zeros(0), np.zeros(0), np.zeros((0, _ORDER + 1, _N))

@@ -53,18 +53,31 @@ Final time. ``t_f`` is the minimiser of J over the admissible window (see
 sign change with a safeguarded secant (Illinois) method, compare J at those points and at the
 interval ends. Window ends are legitimate minimisers (then dJ/dT != 0 there and
 ``active_bound`` says which end).
+
+Implementation. The cost and slope, the scan, the refinement, the reach intervals and the
+assembly of the solution are compiled (:mod:`._kernels`: plain loops over the formulas above,
+each checked against a plain-float implementation in the tests); this module keeps the
+problem set-up, the warm start and the vectorised basis used for sampling and verification.
 """
 
 from __future__ import annotations
 
-import itertools
 import math
-from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
 
 from tosscatch._validate import Array
+from tosscatch.planning._kernels import (
+    axis_solution,
+    cost_slope,
+    end_matrix,
+    g_functions,
+    reach_intervals,
+    refine_root,
+    scan_interval,
+    translation_solution,
+)
 
 __all__ = [
     "TranslationSolution",
@@ -76,39 +89,6 @@ __all__ = [
 _X_SWITCH = 1.5  # k T above which the exponential basis is used (conditioning, see above)
 
 
-def _g_functions(x: float) -> tuple[float, float, float, float, float]:
-    """(G1, ..., G5)(x) for 0 <= x <= 1.5: series for G4 and G5 (Horner in x^2, truncation
-    < 1e-17 relative for x^2 <= 2.25), then the stable recursion G_j = 1/j! + x^2 G_(j+2)."""
-    y = x * x
-    g4 = F[4] + y * (
-        F[6]
-        + y
-        * (
-            F[8]
-            + y
-            * (
-                F[10]
-                + y * (F[12] + y * (F[14] + y * (F[16] + y * (F[18] + y * (F[20] + y * F[22])))))
-            )
-        )
-    )
-    g5 = F[5] + y * (
-        F[7]
-        + y
-        * (
-            F[9]
-            + y
-            * (
-                F[11]
-                + y * (F[13] + y * (F[15] + y * (F[17] + y * (F[19] + y * (F[21] + y * F[23])))))
-            )
-        )
-    )
-    g3 = F[3] + y * g5
-    g2 = F[2] + y * g4
-    return 1.0 + y * g3, g2, g3, g4, g5
-
-
 F = [1.0 / math.factorial(n) for n in range(24)]  # 1/n!
 
 
@@ -116,139 +96,28 @@ def _matrix(x: float) -> tuple[float, ...]:
     """Inverse of the 3x3 end-condition matrix (row-major) and (G1, G2, q) for x = k T.
 
     Rows are (value, T velocity, T^2 acceleration) at T of the basis functions 3..5 in the
-    scaled unknowns ``u3 = c3 T^3`` and ``u4 = c4 T^4, u5 = c5 T^5`` (G basis) or
-    ``u4 = c4, u5 = c5`` (exponential basis).
+    scaled unknowns ``u3 = c3 T^3`` and ``u4 = c4 T^4, u5 = c5 T^5`` (G basis, ``q = -1``) or
+    ``u4 = c4, u5 = c5`` (exponential basis, ``q = exp(-x)``); the first column is (1, 3, 6)
+    and the inverse is explicit (cofactors). Compiled (:func:`._kernels.end_matrix`).
     """
-    if x <= _X_SWITCH:
-        g1, g2, g3, g4, g5 = _g_functions(x)
-        q = -1.0  # marks the G basis
-        m12, m13, m22, m23, m32, m33 = g4, g5, g3, g4, g2, g3
-    else:
-        g1 = g2 = 0.0
-        q = math.exp(-x)
-        x2 = x * x
-        m12, m13 = q - 1.0 + x - 0.5 * x2, 1.0 - q * (1.0 + x + 0.5 * x2)
-        m22, m23 = x * (1.0 - q - x), x * (1.0 - q * (1.0 + x))
-        m32, m33 = x2 * (q - 1.0), x2 * (1.0 - q)
-    # first column is (1, 3, 6); explicit inverse by cofactors
-    c11 = m22 * m33 - m23 * m32
-    c12 = m23 * 6.0 - 3.0 * m33
-    c13 = 3.0 * m32 - m22 * 6.0
-    inv = 1.0 / (c11 + m12 * c12 + m13 * c13)
-    return (
-        c11 * inv,
-        (m13 * m32 - m12 * m33) * inv,
-        (m12 * m23 - m13 * m22) * inv,
-        c12 * inv,
-        (m33 - m13 * 6.0) * inv,
-        (m13 * 3.0 - m23) * inv,
-        c13 * inv,
-        (m12 * 6.0 - m32) * inv,
-        (m22 - m12 * 3.0) * inv,
-        g1,
-        g2,
-        q,
-    )
+    return end_matrix(x, _X_SWITCH)
 
 
-def _axis(
-    T: float,
-    k: float,
-    alpha: float,
-    beta: float,
-    mi: tuple[float, ...],
-    p0: float,
-    v0: float,
-    a0: float,
-    g: float,
-    dg: float,
-) -> tuple[float, float, float, float, float]:
-    """One axis at fixed T: (cost, slope, u3, u4, u5)."""
-    i11, i12, i13, i21, i22, i23, i31, i32, i33, g1, g2, q = mi
-    T2 = T * T
-    T3 = T2 * T
-    d = g - p0
-    r0 = d - v0 * T - 0.5 * a0 * T2
-    r1 = -T * (v0 + a0 * T)
-    r2 = -T2 * a0
-    u3 = i11 * r0 + i12 * r1 + i13 * r2
-    u4 = i21 * r0 + i22 * r1 + i23 * r2
-    u5 = i31 * r0 + i32 * r1 + i33 * r2
-    if q < 0.0:
-        p3_0 = 6.0 * u3 / T3
-        p4_0 = u4 / (T3 * T)
-        p5_0 = u5 / (T3 * T2)
-        p3_T = (6.0 * u3 + u4 * g1 + u5 * g2) / T3
-    else:
-        k3 = k * k * k
-        p3_0 = 6.0 * u3 / T3 - k3 * (u4 - q * u5)
-        p4_0 = k3 * k * (u4 + q * u5)
-        p5_0 = k3 * k * k * (q * u5 - u4)
-        p3_T = 6.0 * u3 / T3 + k3 * (u5 - q * u4)
-    c = beta * p3_0 - alpha * p5_0  # conserved along the extremal: beta p''' - alpha p^(5)
-    cost = -c * d - alpha * p3_0 * a0 - (beta * a0 - alpha * p4_0) * v0
-    slope = -2.0 * c * dg - alpha * p3_T * p3_T
-    return cost, slope, u3, u4, u5
-
-
-def _cost_slope_fn(
-    k: float,
-    alpha: float,
-    beta: float,
-    p0: tuple[float, ...],
-    v0: tuple[float, ...],
-    a0: tuple[float, ...],
+def _axes(
+    p0: tuple[float, ...], v0: tuple[float, ...], a0: tuple[float, ...],
     consts: tuple[tuple[float, ...], ...],
-) -> Callable[[float], tuple[float, float]]:
-    """T -> (J(T), dJ/dT) for the catch point of ``consts``.
-
-    The hot path of the planner: the same algebra as :func:`_target`, :func:`_matrix` and
-    :func:`_axis`, inlined on plain floats (function calls and tuples dominate in CPython),
-    with the per-axis constants gathered once per problem.
-    """
-    pp, vv, (gam,), npar, nperp, ncross, (rate,) = consts
-    axes = tuple(
-        (pp[i] - npar[i] - p0[i], vv[i], nperp[i], ncross[i], v0[i], a0[i], gam if i == 2 else 0.0)
-        for i in range(3)
-    )
-    k3 = k * k * k
-    k4 = k3 * k
-    k5 = k4 * k
-
-    def f(T: float) -> tuple[float, float]:
-        ct = math.cos(rate * T)
-        st = math.sin(rate * T)
-        i11, i12, i13, i21, i22, i23, i31, i32, i33, g1, g2, q = _matrix(k * T)
-        T2 = T * T
-        T3 = T2 * T
-        poly = q < 0.0
-        cost = 0.0
-        slope = 0.0
-        for c0, vi, nperp_i, ncross_i, v0i, a0i, gi in axes:
-            d = c0 + vi * T - nperp_i * ct - ncross_i * st - 0.5 * gi * T2  # g(T) - p0
-            dg = vi - rate * (ncross_i * ct - nperp_i * st) - gi * T
-            r0 = d - v0i * T - 0.5 * a0i * T2
-            r1 = -T * (v0i + a0i * T)
-            r2 = -T2 * a0i
-            u3 = i11 * r0 + i12 * r1 + i13 * r2
-            u4 = i21 * r0 + i22 * r1 + i23 * r2
-            u5 = i31 * r0 + i32 * r1 + i33 * r2
-            if poly:
-                p3_0 = 6.0 * u3 / T3
-                p4_0 = u4 / (T3 * T)
-                p5_0 = u5 / (T3 * T2)
-                p3_T = (6.0 * u3 + u4 * g1 + u5 * g2) / T3
-            else:
-                p3_0 = 6.0 * u3 / T3 - k3 * (u4 - q * u5)
-                p4_0 = k4 * (u4 + q * u5)
-                p5_0 = k5 * (q * u5 - u4)
-                p3_T = 6.0 * u3 / T3 + k3 * (u5 - q * u4)
-            c = beta * p3_0 - alpha * p5_0
-            cost += -c * d - alpha * p3_0 * a0i - (beta * a0i - alpha * p4_0) * v0i
-            slope += -2.0 * c * dg - alpha * p3_T * p3_T
-        return cost, slope
-
-    return f
+) -> Array:  # fmt: skip
+    """Per-axis constants (3, 8) of the compiled cost (:func:`._kernels.cost_slope`): ``(p_d0 -
+    l_h n_par - p0, v_d0, n_perp, n_cross, v0, a0, gamma or 0, p0)``, gathered once per
+    problem."""
+    pp, vv, (gam,), npar, nperp, ncross, _ = consts
+    return np.array(
+        [
+            (pp[i] - npar[i] - p0[i], vv[i], nperp[i], ncross[i], v0[i], a0[i],
+             gam if i == 2 else 0.0, p0[i])
+            for i in range(3)
+        ]
+    )  # fmt: skip
 
 
 def _target(
@@ -322,7 +191,7 @@ class TranslationSolution:
         t2 = t * t
         x = k * t
         if self.regime == 0:
-            _, g2, g3, g4, g5 = _g_functions(x)
+            _, g2, g3, g4, g5 = g_functions(x)
             b4 = (t2 * t2 * g4, t2 * t * g3, t2 * g2)
             b5 = (t2 * t2 * t * g5, b4[0], b4[1])
         else:
@@ -364,7 +233,7 @@ def _basis(t: Array, T: float, k: float, regime: int, order: int) -> Array:
     x = k * t
     if regime == 0:
         # B4 = t^4 G4(kt), B5 = t^5 G5(kt): B4' = t^3 G3, B4'' = t^2 G2, B4''' = t G1,
-        # B4'''' = cosh(kt), ...; B5' = B4, so B5^(j) = B4^(j-1). G as in _g_functions.
+        # B4'''' = cosh(kt), ...; B5' = B4, so B5^(j) = B4^(j-1). G as in g_functions.
         y = x * x
         V = y[:, None] ** np.arange(10)[None, :]
         g4, g5 = V @ _G4_SERIES, V @ _G5_SERIES
@@ -418,7 +287,7 @@ def translation_cost(
     mi = _matrix(k * T)
     cost = slope = 0.0
     for i in range(3):
-        c, s, *_ = _axis(
+        c, s, *_ = axis_solution(
             float(T),
             k,
             alpha,
@@ -445,66 +314,17 @@ def _reach_intervals(
 ) -> list[tuple[float, float]]:
     """Sub-intervals of [lo, hi] where |g(t) - center|^2 <= r2.
 
-    The sign of ``r2 - |g - center|^2`` on a grid of n + 1 points (one vectorised evaluation),
-    then each sign change refined by the Illinois method (bracketed, superlinear) to a
-    bracket of 1e-13 relative.
+    The sign of ``r2 - |g - center|^2`` on a grid of n + 1 points, then each sign change
+    refined by the Illinois method (bracketed, superlinear) to a bracket of 1e-13 relative
+    (compiled: :func:`._kernels.reach_intervals`).
     """
     pp, vv, (gam,), npar, nperp, ncross, (rate,) = consts
-
-    def inside(t: float) -> float:
-        gg, _ = _target(consts, t)
-        d0, d1, d2 = gg[0] - center[0], gg[1] - center[1], gg[2] - center[2]
-        return r2 - (d0 * d0 + d1 * d1 + d2 * d2)
-
-    def edge(a: float, b: float, fa: float, fb: float) -> float:
-        """The sign change of inside() in [a, b] (fa, fb of opposite signs): the end of the
-        final bracket on the inside (inside() >= 0)."""
-        side = 0
-        for _ in range(100):
-            if b - a <= 1e-13 * max(1.0, abs(b)):
-                break
-            m = (a * fb - b * fa) / (fb - fa)
-            if not a < m < b:
-                m = 0.5 * (a + b)
-            fm = inside(m)
-            if fm == 0.0:
-                return m
-            if (fm >= 0.0) == (fa >= 0.0):
-                a, fa = m, fm
-                if side == -1:
-                    fb *= 0.5
-                side = -1
-            else:
-                b, fb = m, fm
-                if side == 1:
-                    fa *= 0.5
-                side = 1
-        return a if fa >= 0.0 else b
-
-    ts = np.linspace(lo, hi, n + 1)
-    c, s_ = np.cos(rate * ts), np.sin(rate * ts)
-    dist2 = np.zeros(n + 1)
-    for i in range(3):
-        gi = pp[i] + vv[i] * ts - npar[i] - nperp[i] * c - ncross[i] * s_
-        if i == 2:
-            gi -= 0.5 * gam * ts * ts
-        dist2 += (gi - center[i]) ** 2
-    fs = (r2 - dist2).tolist()
-    tl = ts.tolist()
-    out: list[tuple[float, float]] = []
-    start = lo if fs[0] >= 0.0 else None
-    for i in range(n):
-        f0, f1 = fs[i], fs[i + 1]
-        if f0 < 0.0 <= f1:
-            start = edge(tl[i], tl[i + 1], f0, f1)
-        elif f0 >= 0.0 > f1 and start is not None:
-            end = edge(tl[i], tl[i + 1], f0, f1)
-            if end > start:
-                out.append((start, end))
-            start = None
-    if start is not None:
-        out.append((start, hi))
-    return out
+    tgt = np.array([pp, vv, npar, nperp, ncross], dtype=float)
+    parts = reach_intervals(
+        tgt, float(gam), float(rate), float(lo), float(hi), np.array(center, dtype=float),
+        float(r2), n,
+    )  # fmt: skip
+    return [(float(a), float(b)) for a, b in parts.tolist()]
 
 
 def admissible_window(
@@ -543,64 +363,41 @@ def admissible_window(
 _Eval = tuple[float, float, float]  # (T, J(T), dJ/dT)
 
 
-def _refine_root(f: Callable[[float], _Eval], a: _Eval, b: _Eval, lo: float, hi: float) -> _Eval:
-    """Stationary point of J between a and b with slope(a) < 0 <= slope(b).
-
-    Illinois-modified regula falsi (superlinear, always bracketed) on dJ/dT.
-    """
-    ta, fa = a[0], a[2]
-    tb, fb = b[0], b[2]
-    side = 0
-    best = b
-    t_prev = math.inf
-    for _ in range(80):
-        t = (ta * fb - tb * fa) / (fb - fa)
-        if not ta < t < tb:
-            t = 0.5 * (ta + tb)
-        e = f(t)
-        best = e
-        fe = e[2]
-        if fe < 0.0:
-            ta, fa = t, fe
-            if side == -1:
-                fb *= 0.5
-            side = -1
-        elif fe > 0.0:
-            tb, fb = t, fe
-            if side == 1:
-                fa *= 0.5
-            side = 1
-        else:
-            break
-        if tb - ta <= 1e-13 * tb or abs(t - t_prev) <= 1e-14 * t:
-            break
-        t_prev = t
-    return best
+_BOUNDS = ("", "lower", "upper")  # bound codes of :func:`._kernels.scan_interval`
 
 
-def _scan_interval(
-    f: Callable[[float], _Eval], lo: float, hi: float, n_scan: int
-) -> tuple[_Eval, str]:
-    """Global minimiser of J on [lo, hi]: scan dJ/dT, refine each - to + sign change, and
-    compare with the interval ends."""
-    if hi - lo <= 1e-12 * max(1.0, hi):
-        return f(lo), "lower"
-    # denser near lo, where J varies fastest (J ~ T^-5 for small T)
-    evals = [f(lo + (hi - lo) * (i / n_scan) ** 2) for i in range(n_scan)] + [f(hi)]
-    best, bound = evals[0], "lower"
-    if evals[-1][1] < best[1]:
-        best, bound = evals[-1], "upper"
-    for e0, e1 in itertools.pairwise(evals):
-        if e0[2] < 0.0 <= e1[2]:
-            cand = _refine_root(f, e0, e1, lo, hi)
-            if cand[1] < best[1]:
-                best, bound = cand, ""
-    return best, bound
+class _Cost:
+    """T -> (T, J(T), dJ/dT) of one problem (compiled: :func:`._kernels.cost_slope`), with the
+    scan and the root refinement of the free final time, counting the evaluations."""
+
+    __slots__ = ("args", "count")
+
+    def __init__(self, k: float, alpha: float, beta: float, axes: Array, rate: float) -> None:
+        self.args = (k, alpha, beta, axes, rate, _X_SWITCH)
+        self.count = 0
+
+    def __call__(self, T: float) -> _Eval:
+        self.count += 1
+        cost, slope = cost_slope(T, *self.args)
+        return T, cost, slope
+
+    def refine(self, a: _Eval, b: _Eval) -> _Eval:
+        """Stationary point of J between a and b with slope(a) < 0 <= slope(b):
+        Illinois-modified regula falsi on dJ/dT (superlinear, always bracketed)."""
+        t, c, s, n = refine_root(a[0], a[1], a[2], b[0], b[1], b[2], *self.args)
+        self.count += n
+        return t, c, s
+
+    def scan(self, lo: float, hi: float, n_scan: int) -> tuple[_Eval, str]:
+        """Global minimiser of J on [lo, hi]: scan dJ/dT on n_scan + 1 points (denser near lo,
+        where J varies fastest: J ~ T^-5 for small T), refine each - to + sign change, and
+        compare with the interval ends."""
+        t, c, s, bound, n = scan_interval(lo, hi, n_scan, *self.args)
+        self.count += n
+        return (t, c, s), _BOUNDS[bound]
 
 
-def _warm(
-    f: Callable[[float], _Eval], window: list[tuple[float, float]], t_guess: float
-) -> tuple[_Eval, str] | None:
+def _warm(f: _Cost, window: list[tuple[float, float]], t_guess: float) -> tuple[_Eval, str] | None:
     """Local solution from a previous catch time; None asks for the global scan.
 
     Inside a single window interval: secant steps on dJ/dT from the guess until they bracket a
@@ -650,7 +447,7 @@ def _warm(
             e0, e1 = (e1, e2) if e1[0] < e2[0] else (e2, e1)
     else:
         return None
-    best = _refine_root(f, e0, e1, lo, hi)
+    best = f.refine(e0, e1)
     if best[1] <= f(lo)[1] and best[1] <= f(hi)[1]:
         return best, ""
     return None
@@ -691,16 +488,9 @@ def solve_translation(
     vv = (float(v0[0]), float(v0[1]), float(v0[2]))
     aa = (float(a0[0]), float(a0[1]), float(a0[2]))
     status, window = admissible_window(consts, t_min, t_max, workspace)
-    count = [0]
-    cost_slope = _cost_slope_fn(k, alpha, beta, pp, vv, aa, consts)
-
-    def f(T: float) -> _Eval:
-        count[0] += 1
-        cost, slope = cost_slope(T)
-        return T, cost, slope
-
     if status != "ok":
-        return _solution(status, math.nan, k, alpha, beta, pp, vv, aa, consts, window, "", 0)
+        return _solution(status, math.nan, k, alpha, beta, None, window, "", 0)
+    f = _Cost(k, alpha, beta, _axes(pp, vv, aa, consts), consts[6][0])
     best: _Eval | None = None
     bound = ""
     if warm_t_f is not None and math.isfinite(warm_t_f):
@@ -709,11 +499,11 @@ def solve_translation(
             best, bound = warm
     if best is None:
         for lo, hi in window:
-            cand, cand_bound = _scan_interval(f, lo, hi, n_scan)
+            cand, cand_bound = f.scan(lo, hi, n_scan)
             if best is None or cand[1] < best[1]:
                 best, bound = cand, cand_bound
     assert best is not None
-    return _solution("ok", best[0], k, alpha, beta, pp, vv, aa, consts, window, bound, count[0])
+    return _solution("ok", best[0], k, alpha, beta, f, window, bound, f.count)
 
 
 def _solution(
@@ -722,32 +512,19 @@ def _solution(
     k: float,
     alpha: float,
     beta: float,
-    pp: tuple[float, ...],
-    vv: tuple[float, ...],
-    aa: tuple[float, ...],
-    consts: tuple[tuple[float, ...], ...],
+    f: _Cost | None,
     window: list[tuple[float, float]],
     bound: str,
     evaluations: int,
 ) -> TranslationSolution:
-    """Assemble the solution at catch time T (coefficients, cost, slope)."""
+    """Assemble the solution at catch time T (coefficients, cost, slope) of the problem of
+    ``f`` (compiled: :func:`._kernels.translation_solution`)."""
     coeffs = np.full((3, 6), math.nan)
     cost = slope = math.nan
     regime = 0
-    if status == "ok":
-        g, dg = _target(consts, T)
-        mi = _matrix(k * T)
-        regime = 0 if mi[-1] < 0.0 else 1
-        cost = slope = 0.0
-        for i in range(3):
-            c, s, u3, u4, u5 = _axis(T, k, alpha, beta, mi, pp[i], vv[i], aa[i], g[i], dg[i])
-            cost += c
-            slope += s
-            if regime == 0:
-                coeffs[i] = (pp[i], vv[i], 0.5 * aa[i], u3 / T**3, u4 / T**4, u5 / T**5)
-            else:
-                coeffs[i] = (pp[i], vv[i], 0.5 * aa[i], u3 / T**3, u4, u5)
-        if not (math.isfinite(cost) and math.isfinite(slope) and np.all(np.isfinite(coeffs))):
+    if status == "ok" and f is not None:
+        coeffs, cost, slope, regime, finite = translation_solution(T, *f.args)
+        if not finite:
             status = "solver_failed"
     return TranslationSolution(
         status=status,
@@ -763,31 +540,3 @@ def _solution(
         active_bound=bound,
         evaluations=evaluations,
     )
-
-
-def initial_jet(
-    T: float, alpha: float, beta: float, p0: Array, v0: Array, a0: Array, pf: Array
-) -> Array:
-    """(p''', p^(4), p^(5)) at t = 0 (3, 3) of the fixed-time extremal to a rest at ``pf``.
-
-    Used as the linearised initial guess of the rotational problem (per axis, the same
-    functional without the cross-product terms).
-    """
-    k = math.sqrt(beta / alpha)
-    mi = _matrix(k * T)
-    q = mi[-1]
-    out = np.empty((3, 3))
-    T3 = T**3
-    for i in range(3):
-        *_, u3, u4, u5 = _axis(
-            T, k, alpha, beta, mi, float(p0[i]), float(v0[i]), float(a0[i]), float(pf[i]), 0.0
-        )
-        if q < 0.0:
-            out[:, i] = (6.0 * u3 / T3, u4 / (T3 * T), u5 / (T3 * T * T))
-        else:
-            out[:, i] = (
-                6.0 * u3 / T3 - k**3 * (u4 - q * u5),
-                k**4 * (u4 + q * u5),
-                k**5 * (q * u5 - u4),
-            )
-    return out
