@@ -49,18 +49,15 @@ def run(args: argparse.Namespace) -> int:
     config.validate()
     out = check_writable(args.out)
     with Progress("pizza", total=1.0) as bar:
-        result = run_pizza(config, progress=lambda share, note: bar.update(min(share, 1.0), note))
+        result = run_pizza(config, progress=bar.update)
     series = result.series
     summary = result.summary()
     summary["figures"] = ["figures/fig2a_toss.png", "figures/fig2b_catch.png"]
 
     def figures(folder: Path) -> None:
-        from tosscatch.viz.pizza_figures import fig2a_toss, fig2b_catch
+        from tosscatch.viz.pizza_figures import commanded_targets, fig2a_toss, fig2b_catch
 
         toss = result.toss
-        targets = None
-        if toss.get("commanded_twist") is not None:
-            targets = (float(toss["commanded_twist"][2]), float(toss["commanded_twist"][5]))
         fig2a_toss(
             folder / "fig2a_toss.png",
             series["fig2a_t"],
@@ -69,7 +66,7 @@ def run(args: argparse.Namespace) -> int:
             series["fig2a_yaw_rate"],
             series["fig2a_yaw_angle"],
             release_time=toss.get("release_time"),
-            targets=targets,
+            targets=commanded_targets(toss),
         )
         fig2b_catch(
             folder / "fig2b_catch.png",

@@ -47,13 +47,11 @@ def run(args: argparse.Namespace) -> int:
     flight = fly_after_release(config, result)
     trajectories, series = toss_trajectories(config, result, flight)
 
-    def figures(folder: Path) -> None:
-        from tosscatch.viz.pizza_figures import fig2a_toss
+    toss = result.summary()
 
-        toss = result.summary()
-        targets = None
-        if toss["commanded_twist"] is not None:
-            targets = (float(toss["commanded_twist"][2]), float(toss["commanded_twist"][5]))
+    def figures(folder: Path) -> None:
+        from tosscatch.viz.pizza_figures import commanded_targets, fig2a_toss
+
         fig2a_toss(
             folder / "fig2a_toss.png",
             series["t"],
@@ -62,10 +60,9 @@ def run(args: argparse.Namespace) -> int:
             series["yaw_rate"],
             series["yaw_angle"],
             release_time=toss["release_time"],
-            targets=targets,
+            targets=commanded_targets(toss),
         )
 
-    toss = result.summary()
     summary: dict[str, Any] = {
         "status": result.status,
         "toss": toss,

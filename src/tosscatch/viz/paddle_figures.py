@@ -15,6 +15,7 @@ import numpy as np
 
 from tosscatch._validate import Array
 from tosscatch.errors import VizError
+from tosscatch.viz._figures import pyplot, save
 
 __all__ = ["fig4_methods", "fig5_gamma_sweep", "fig8_joint_errors", "write_paddle_figures"]
 
@@ -25,22 +26,13 @@ def _get(traj: Mapping[str, Any], key: str) -> Array:
     return np.asarray(traj[key], dtype=float)
 
 
-def _pyplot() -> Any:
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    return plt
-
-
 def fig4_methods(path: str | Path, traj: Mapping[str, Any]) -> Path:
     """Schill Fig. 4: joint velocities (top) and torques (bottom) of S1, S2, S3.
 
     Solid lines: case a (``Q3 = q3_max_cases[0]``); dashed: case b. Joint 1 blue, joint 2
     orange; horizontal lines mark the limits.
     """
-    plt = _pyplot()
+    plt = pyplot()
     t = 1e3 * _get(traj, "fig4_t")
     vlim, tlim = _get(traj, "limits_qdot"), _get(traj, "limits_tau")
     q3m = _get(traj, "q3_max_cases")
@@ -62,16 +54,12 @@ def fig4_methods(path: str | Path, traj: Mapping[str, Any]) -> Path:
     axes[0, 0].set_ylabel("joint velocity [rad/s]")
     axes[1, 0].set_ylabel("joint torque [N m]")
     axes[0, 0].legend(fontsize=7, loc="lower left")
-    fig.tight_layout()
-    out = Path(path)
-    fig.savefig(out, dpi=120)
-    plt.close(fig)
-    return out
+    return save(fig, path)
 
 
 def fig5_gamma_sweep(path: str | Path, traj: Mapping[str, Any]) -> Path:
     """Schill Fig. 5: ``q3`` and ``tau1`` of S2a for constant ``gamma_rel`` in {-g, ..., 6g}."""
-    plt = _pyplot()
+    plt = pyplot()
     t = 1e3 * _get(traj, "fig5_t")
     gam = _get(traj, "fig5_gamma_g")
     q3, tau1 = _get(traj, "fig5_q3"), _get(traj, "fig5_tau1")
@@ -92,16 +80,12 @@ def fig5_gamma_sweep(path: str | Path, traj: Mapping[str, Any]) -> Path:
     ax2.set_xlabel("t [ms]")
     ax1.legend(title="gamma_rel", fontsize=7, ncol=4)
     ax1.set_title("S2a: relative acceleration gamma_rel (Schill Fig. 5)")
-    fig.tight_layout()
-    out = Path(path)
-    fig.savefig(out, dpi=120)
-    plt.close(fig)
-    return out
+    return save(fig, path)
 
 
 def fig8_joint_errors(path: str | Path, traj: Mapping[str, Any]) -> Path:
     """Schill Fig. 8: mean joint errors over the trials with two-standard-deviation bands."""
-    plt = _pyplot()
+    plt = pyplot()
     t = 1e3 * _get(traj, "fig8_t")
     mean, std = _get(traj, "fig8_mean"), _get(traj, "fig8_std")
     n_trials = _get(traj, "fig8_error").shape[0]
@@ -120,11 +104,7 @@ def fig8_joint_errors(path: str | Path, traj: Mapping[str, Any]) -> Path:
     ax.set_xlabel("t [ms]")
     ax.set_ylabel("joint error [mrad]")
     ax.legend()
-    fig.tight_layout()
-    out = Path(path)
-    fig.savefig(out, dpi=120)
-    plt.close(fig)
-    return out
+    return save(fig, path)
 
 
 def write_paddle_figures(folder: str | Path, traj: Mapping[str, Any]) -> list[Path]:

@@ -12,8 +12,9 @@ import numpy as np
 
 from tosscatch._validate import Array
 from tosscatch.errors import VizError
+from tosscatch.viz._figures import pyplot, save
 
-__all__ = ["fig2a_toss"]
+__all__ = ["commanded_targets", "fig2a_toss", "fig2b_catch"]
 
 
 def _series(x: Any, n: int, field: str) -> Array:
@@ -21,6 +22,14 @@ def _series(x: Any, n: int, field: str) -> Array:
     if arr.shape != (n,) or not np.all(np.isfinite(arr)):
         raise VizError(field, f"must be a finite array of shape ({n},), got {arr.shape}")
     return arr
+
+
+def commanded_targets(toss: dict[str, Any]) -> tuple[float, float] | None:
+    """The commanded ``(v_z, yaw_rate)`` of a toss summary, drawn dashed in Fig. 2a."""
+    twist = toss.get("commanded_twist")
+    if twist is None:
+        return None
+    return float(twist[2]), float(twist[5])
 
 
 def fig2a_toss(
@@ -55,10 +64,7 @@ def fig2a_toss(
     Raises:
         VizError: arrays of different lengths or non-finite values.
     """
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    plt = pyplot()
 
     tt = np.asarray(t, dtype=float)
     if tt.ndim != 1 or tt.size < 2:
@@ -93,11 +99,7 @@ def fig2a_toss(
         ax.set_xlabel("time [s]")
     axes[0, 0].legend(loc="lower right", fontsize=8)
     fig.suptitle("Toss and flight of the dough (Satici et al., Fig. 2a)")
-    fig.tight_layout()
-    out = Path(path)
-    fig.savefig(out, dpi=120)
-    plt.close(fig)
-    return out
+    return save(fig, path)
 
 
 def fig2b_catch(
@@ -135,10 +137,7 @@ def fig2b_catch(
     Raises:
         VizError: arrays of different lengths, or non-finite torque/manipulability values.
     """
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    plt = pyplot()
 
     tt = np.asarray(t, dtype=float)
     if tt.ndim != 1 or tt.size < 2:
@@ -170,8 +169,4 @@ def fig2b_catch(
         ax.set_xlabel("time [s]")
     axes[0, 1].legend(loc="upper right", fontsize=8)
     fig.suptitle("Catching: tracking errors, torque and manipulability (Satici et al., Fig. 2b)")
-    fig.tight_layout()
-    out = Path(path)
-    fig.savefig(out, dpi=120)
-    plt.close(fig)
-    return out
+    return save(fig, path)
