@@ -899,3 +899,20 @@ def test_translation_solution_matches_the_plain_float_assembly():
         assert np.max(np.abs(coeffs - ref)) <= 1e-13 * np.max(np.abs(ref))
         assert cost == pytest.approx(ref_cost, rel=1e-13)
         assert slope == pytest.approx(ref_slope, rel=1e-11, abs=1e-12 * abs(ref_cost) / T)
+
+
+def test_end_matrix_inverts_the_basis_at_the_end_time():
+    """Independent of the cofactor code: invert the end conditions built from ``_basis``.
+
+    Rows are value, T x velocity and T^2 x acceleration at T of basis functions 3..5, in the
+    scaled unknowns (c3 T^3, c4 T^4, c5 T^5 in the G basis; c3 T^3, c4, c5 in the exponential).
+    """
+    rng = np.random.default_rng(23)
+    for x in np.concatenate([[1e-9, 1.5, 1.5 + 1e-9, 60.0], rng.uniform(0.0, 60.0, 200)]):
+        T = float(rng.uniform(0.05, 2.0))
+        regime = 0 if x <= _X_SWITCH else 1
+        B = _basis(np.array([T]), T, x / T, regime, 2)[:, 0, 3:]  # (derivative, function)
+        powers = (3, 4, 5) if regime == 0 else (3, 0, 0)
+        M = np.array([[T**r * B[r, j] / T ** powers[j] for j in range(3)] for r in range(3)])
+        inverse = np.array(kern.end_matrix(float(x), _X_SWITCH)[:9]).reshape(3, 3)
+        assert np.max(np.abs(inverse @ M - np.eye(3))) <= 1e-10
