@@ -45,13 +45,8 @@ for t in np.linspace(0.0, plan.t_f, 5):
 
 # 5 ms later, from the plan's own state and the flight prediction at that time.
 dt = 0.005
-s = plan.sample(dt)
-R = s.T_world_tool[:3, :3]
-v_world = R @ s.V_body[:3]
-a_world = R @ (s.dV_body[:3] + np.cross(s.V_body[3:], s.V_body[:3]))
-tool_now = ToolState(
-    p=s.T_world_tool[:3, 3], v=v_world, a=a_world, R=R, omega=s.V_body[3:], omega_dot=s.dV_body[3:]
-)
+now = plan.sample(dt)
+tool_now = ToolState.from_body_twist(now.T_world_tool, now.V_body, now.dV_body)
 flight_now = FlightPrediction(
     flight.p(dt),
     flight.v(dt),

@@ -71,6 +71,21 @@ def test_sample_at_zero_is_the_tool_state(plan):
     assert np.allclose(s.dV_body, np.concatenate([dv, tool.omega_dot]), atol=1e-12)
 
 
+def test_tool_state_from_the_body_twist_is_the_world_derivative(plan):
+    # ToolState.from_body_twist against central differences of the sampled world position
+    h = 1e-5
+    for t in np.linspace(0.05, plan.t_f - 0.05, 5):
+        s0, sp, sm = plan.sample(t), plan.sample(t + h), plan.sample(t - h)
+        tool = ToolState.from_body_twist(s0.T_world_tool, s0.V_body, s0.dV_body)
+        p0, pp, pm = (s.T_world_tool[:3, 3] for s in (s0, sp, sm))
+        assert np.allclose(tool.p, p0)
+        assert np.allclose(tool.v, (pp - pm) / (2 * h), rtol=1e-6, atol=1e-6)
+        assert np.allclose(tool.a, (pp - 2 * p0 + pm) / (h * h), rtol=1e-4, atol=1e-3)
+        assert np.allclose(tool.omega, s0.V_body[3:]) and np.allclose(
+            tool.R, s0.T_world_tool[:3, :3]
+        )
+
+
 def test_sampled_twist_is_the_derivative_of_the_sampled_pose(plan):
     # on the manifold: log(T(t)^-1 T(t + h)) / h -> V_body; (V(t + h) - V(t - h)) / 2h -> dV
     h = 1e-6

@@ -236,6 +236,20 @@ class ToolState:
         object.__setattr__(self, "R", _frozen_array(R))
 
     @classmethod
+    def from_body_twist(cls, T_world_tool: Any, V_body: Any, dV_body: Any) -> ToolState:
+        """The tool state of a pose (4, 4), its body twist ``[v; w]`` and the twist's derivative.
+
+        The inverse of what :meth:`CatchPlan.sample` reports: ``p' = R v`` and
+        ``p'' = R (v' + w x v)``; the angular velocity and acceleration stay in the body frame.
+        """
+        T = np.asarray(T_world_tool, dtype=float)
+        V = np.asarray(V_body, dtype=float)
+        dV = np.asarray(dV_body, dtype=float)
+        R = T[:3, :3]
+        v, w = V[:3], V[3:]
+        return cls(T[:3, 3], R @ v, R @ (dV[:3] + np.cross(w, v)), R, w, dV[3:])
+
+    @classmethod
     def at_rest(cls, p: Any, R: Any) -> ToolState:
         """A tool at rest at position ``p`` [m] with orientation ``R``."""
         z = np.zeros(3)

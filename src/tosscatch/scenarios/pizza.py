@@ -50,7 +50,12 @@ import pinocchio as pin
 from tosscatch import _validate as v
 from tosscatch._validate import Array
 from tosscatch.bodies import Dough, DoughState, ShapeLaw, simulate_flight
-from tosscatch.control.catch import CatchGains, CatchReference, catch_torque_unchecked
+from tosscatch.control.catch import (
+    CatchGains,
+    CatchReference,
+    catch_torque_unchecked,
+    z_axis_angle,
+)
 from tosscatch.errors import ConfigError
 from tosscatch.estimation import FlightEstimator
 from tosscatch.planning.catch_flight import FlightPrediction, ToolState, Workspace
@@ -267,29 +272,6 @@ def _reach_ball(robot: Any, fraction: float) -> tuple[Array, float]:
     return centre, float(fraction * (p["l1"] + p["l2"]))
 
 
-def _z_angle(R_a: Array, R_b: Array) -> float:
-    """Angle between the z-axes of two rotations [rad]."""
-    return math.acos(max(-1.0, min(1.0, float(R_a[:, 2] @ R_b[:, 2]))))
-
-
-def _tool_state_world(T: Array, V_body: Array, Vdot_body: Array) -> dict[str, Array]:
-    """Tool state for the planner from the pose and the body twist and its derivative.
-
-    ``p' = R v`` and ``p'' = R (v' + w x v)`` for the body twist ``[v; w]``; the angular
-    velocity and acceleration stay in the body frame.
-    """
-    R = T[:3, :3]
-    v, w = V_body[:3], V_body[3:]
-    return {
-        "p": T[:3, 3].copy(),
-        "v": R @ v,
-        "a": R @ (Vdot_body[:3] + np.cross(w, v)),
-        "R": R.copy(),
-        "omega": w.copy(),
-        "omega_dot": Vdot_body[3:].copy(),
-    }
-
-
 class _Log:
     """Preallocated per-step arrays of the flight/catch phase."""
 
@@ -474,7 +456,7 @@ class _CatchPhase:
     # -- planning ----------------------------------------------------------------------
 
     def _make_plan(
-        self, state: DoughState, tool: dict[str, Array], out: _Outcome, from_plan: bool = False
+        self, state: DoughState, tool: ToolState, out: _Outcome, from_plan: bool = False
     ) -> bool:
         """(Re)plan from a dough state; False (with ``out`` set) when the run must end.
 
@@ -490,15 +472,16 @@ class _CatchPhase:
             # The catch is invariant to yaw about the tool's own z-axis (Psi and the end
             # condition ignore it): leave the tool's spin about z out of the plan's initial
             # conditions; the velocity loop brakes it at the rate k_d.
-            tool = dict(tool)
-            tool["omega"] = np.array([tool["omega"][0], tool["omega"][1], 0.0])
-            tool["omega_dot"] = np.array([tool["omega_dot"][0], tool["omega_dot"][1], 0.0])
-        tool_state = ToolState(**tool)
+            tool = dataclasses.replace(
+                tool,
+                omega=np.array([tool.omega[0], tool.omega[1], 0.0]),
+                omega_dot=np.array([tool.omega_dot[0], tool.omega_dot[1], 0.0]),
+            )
         t_now = float(state.t)
         if self.plan is None:
             alpha = self.config.catch.alpha
             problem = CatchProblem(
-                tool=tool_state,
+                tool=tool,
                 flight=prediction,
                 alpha=alpha,
                 beta=1.0 - alpha,
@@ -508,7 +491,7 @@ class _CatchPhase:
             )
             plan = plan_catch(problem)
         else:
-            plan = self.plan.replan(prediction, tool_state, elapsed=t_now - self.plan_t0)
+            plan = self.plan.replan(prediction, tool, elapsed=t_now - self.plan_t0)
         self.clock.add("planning", t_start)
         out.newton.append(int(plan.iterations.get("rotation_newton", 0)))
         out.plan_statuses[plan.status] = out.plan_statuses.get(plan.status, 0) + 1
@@ -584,7 +567,7 @@ class _CatchPhase:
         else:
             Vdot = np.zeros(6)
         tau = np.array(self.toss.tau[-1], dtype=float)
-        if not self._make_plan(self.release, _tool_state_world(d.g_st, V, Vdot), out):
+        if not self._make_plan(self.release, ToolState.from_body_twist(d.g_st, V, Vdot), out):
             return
         grad = np.zeros(robot.n)
         fused = 0
@@ -616,9 +599,9 @@ class _CatchPhase:
                     from_plan = cc.replan_from == "plan"
                     if from_plan:
                         ps = self.plan.sample(t - self.plan_t0)
-                        tool = _tool_state_world(ps.T_world_tool, ps.V_body, ps.dV_body)
+                        tool = ToolState.from_body_twist(ps.T_world_tool, ps.V_body, ps.dV_body)
                     else:
-                        tool = _tool_state_world(d.g_st, V, Vdot)
+                        tool = ToolState.from_body_twist(d.g_st, V, Vdot)
                     if not self._make_plan(self.estimator.state, tool, out, from_plan):
                         return
             if t >= out.t_f - 1e-12:
@@ -693,7 +676,7 @@ class _CatchPhase:
         self.log.add(t, q, T_tool, ref.T_world_ref, tau, w)
         p_catch = p_d - self.config.l_h * R_d[:, 2]  # Satici Sec. V-B: under the dough
         err = float(np.linalg.norm(T_tool[:3, 3] - p_catch))
-        angle = math.degrees(_z_angle(T_tool[:3, :3], R_d))
+        angle = math.degrees(z_axis_angle(T_tool[:3, :3], R_d))
         ft = np.array(self.flight["t"])
         wz = np.array(self.flight["omega"])[:, 2]
         revolutions = float(np.trapezoid(wz, ft)) / (2.0 * math.pi)
