@@ -707,7 +707,7 @@ class _CatchPhase:
 # -- assembling the result --------------------------------------------------------------
 
 
-def _cost_at_paper_t_f(plan: Any, t_release: float) -> dict[str, float] | None:
+def _cost_at_paper_t_f(plan: Any, t_release: float) -> dict[str, Any] | None:
     """J of the release plan at its own t_f and at the paper's t_f (same problem).
 
     The paper's catch time is not the minimiser of its functional on our model; this makes
@@ -730,7 +730,7 @@ def _cost_at_paper_t_f(plan: Any, t_release: float) -> dict[str, float] | None:
     return {
         "flight_time_ours": float(plan.t_f),
         "flight_time_paper": T_paper,
-        "paper_time_admissible": float(inside),
+        "paper_time_admissible": inside,
         "cost_ours": cost(float(plan.t_f)),
         "cost_paper_t_f": cost(T_paper),
     }
