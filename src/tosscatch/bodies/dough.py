@@ -41,9 +41,9 @@ from typing import Any
 import numpy as np
 
 from tosscatch._validate import Array, matrix, positive, rotation, scalar, vector
-from tosscatch.bodies import _fast
 from tosscatch.bodies.shape import ConstantShape, ShapeLaw
 from tosscatch.errors import BodyError
+from tosscatch.lie import fast
 
 GRAVITY = 9.81
 """Default gravitational acceleration gamma [m/s^2] (Satici eq. (7): gamma ~ 9.81)."""
@@ -235,7 +235,7 @@ class Dough:
         I_dot = self.inertia_rate(t)
         v, w = V[:3], V[3:]
         m = self.mass
-        force = m * _fast.cross(w, v) + m * g * R[2, :]  # R^T e3 is the third row of R
+        force = m * fast.cross(w, v) + m * g * R[2, :]  # R^T e3 is the third row of R
         torque = euler_poincare_lhs(I, I_dot, w, np.zeros(3))
         return np.concatenate([force, torque])
 
@@ -374,23 +374,23 @@ def euler_poincare_lhs(I: Any, I_dot: Any, omega: Any, omega_dot: Any) -> Array:
 
 
 def _ep_lhs(I: Array, I_dot: Array, w: Array, w_dot: Array) -> Array:
-    S = _fast.inv3(I) @ I_dot
-    W = _fast.hat(w)
+    S = fast.inv3(I) @ I_dot
+    W = fast.hat(w)
     M = W @ S + S.T @ W  # = w^ I^-1 dI/dt + dI/dt I^-1 w^  (I, dI/dt symmetric)
     M_vee = np.array([M[2, 1], M[0, 2], M[1, 0]])
     Iw = I @ w
-    return I @ w_dot - I @ M_vee + np.trace(S) * Iw + _fast.cross(w, Iw)
+    return I @ w_dot - I @ M_vee + np.trace(S) * Iw + fast.cross(w, Iw)
 
 
 def _angular_acceleration(I: Array, I_dot: Array, w: Array, torque: Array) -> Array:
     """Solve Satici eq. (6) as written for w' (3,) [rad/s^2], unchecked."""
-    I_inv = _fast.inv3(I)
+    I_inv = fast.inv3(I)
     S = I_inv @ I_dot
-    W = _fast.hat(w)
+    W = fast.hat(w)
     M = W @ S + S.T @ W
     M_vee = np.array([M[2, 1], M[0, 2], M[1, 0]])
     # I w' = Upsilon + I (w^ S + S^T w^)^v - tr(S) I w - w x I w   -- Satici eq. (6)
-    return I_inv @ (torque - _fast.cross(w, I @ w)) + M_vee - np.trace(S) * w
+    return I_inv @ (torque - fast.cross(w, I @ w)) + M_vee - np.trace(S) * w
 
 
 def _linear_acceleration(
@@ -398,7 +398,7 @@ def _linear_acceleration(
 ) -> Array:
     """Solve Satici eq. (7) for v' (3,) [m/s^2], body frame, unchecked."""
     # m v' + w x m v + m gamma R^T e3 = f   -- Satici eq. (7)
-    return force / mass - _fast.cross(w, v_body) - gravity * R[2, :]
+    return force / mass - fast.cross(w, v_body) - gravity * R[2, :]
 
 
 def body_dynamics(

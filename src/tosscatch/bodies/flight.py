@@ -43,7 +43,6 @@ import numpy as np
 import pinocchio as pin
 
 from tosscatch._validate import Array, positive, scalar, vector
-from tosscatch.bodies import _fast
 from tosscatch.bodies.dough import (
     GRAVITY,
     Dough,
@@ -54,6 +53,7 @@ from tosscatch.bodies.dough import (
     _state_unchecked,
 )
 from tosscatch.errors import BodyError
+from tosscatch.lie import fast
 
 logger = logging.getLogger(__name__)
 
@@ -224,7 +224,7 @@ def predict_many(
     Rz[:, 1, 0] = sb
     Rz[:, 1, 1] = cb
     Rz[:, 2, 2] = 1.0
-    R = _fast.exp_so3_batch(A[:, None] * pi[None, :]) @ state.R @ Rz
+    R = fast.exp_so3_batch(A[:, None] * pi[None, :]) @ state.R @ Rz
     omega = np.stack([(cb * L[0] + sb * L[1]) / a1, (cb * L[1] - sb * L[0]) / a1, L[2] / c1], 1)
     return FlightSamples(t=t0 + tau, p=p, v=v, R=R, omega=omega)
 

@@ -110,11 +110,11 @@ import numpy as np
 import pinocchio as pin
 
 from tosscatch._validate import Array, in_range, matrix, nonnegative, positive, scalar, vector
-from tosscatch.bodies import _fast
 from tosscatch.bodies.aero import DiscAerodynamics, force_terms_unchecked, force_unchecked
 from tosscatch.bodies.dough import GRAVITY, Dough, DoughState, _state_unchecked
 from tosscatch.bodies.flight import _predict
 from tosscatch.errors import EstimationError
+from tosscatch.lie import fast
 
 _ROT_TOL = 1e-6  # orthonormality tolerance |R^T R - 1|_max for measured rotations
 
@@ -401,7 +401,7 @@ class FlightEstimator:
         I_inv = np.diag(1.0 / np.diag(self.dough.inertia(self._t)))
         T = np.zeros((6, 6))
         T[:3, :3] = np.eye(3)
-        T[3:, :3] = I_inv @ self._R.T @ _fast.hat(self._pi)
+        T[3:, :3] = I_inv @ self._R.T @ fast.hat(self._pi)
         T[3:, 3:] = I_inv @ self._R.T
         P = np.zeros((12, 12))
         P[:6, :6] = self._P_t[:6, :6]
@@ -583,10 +583,10 @@ class FlightEstimator:
         R_prior, Pr = self._propagate_rotation(dt)
         # -- gates, one per part
         r_p = p - x[:3]
-        S_p_inv = _fast.inv3(Pt[:3, :3] + self._R_meas_p)
+        S_p_inv = fast.inv3(Pt[:3, :3] + self._R_meas_p)
         nis_p = float(r_p @ S_p_inv @ r_p)
         r_th = pin.log3(R @ R_prior.T)
-        S_th_inv = _fast.inv3(Pr[:3, :3] + self._R_meas_th)
+        S_th_inv = fast.inv3(Pr[:3, :3] + self._R_meas_th)
         nis_th = float(r_th @ S_th_inv @ r_th)
         ok_p = nis_p <= self.gate  # NaN-safe: a NaN nis is rejected
         ok_th = nis_th <= self.gate
@@ -685,7 +685,7 @@ class FlightEstimator:
         self._pi = state.R @ I @ state.omega
         T = np.zeros((6, 6))  # [dtheta; domega] -> [dtheta; dpi]
         T[:3, :3] = np.eye(3)
-        T[3:, :3] = -_fast.hat(self._pi)
+        T[3:, :3] = -fast.hat(self._pi)
         T[3:, 3:] = state.R @ I
         Pr = T @ P[6:, 6:] @ T.T
         self._P_r = 0.5 * (Pr + Pr.T)

@@ -1,12 +1,13 @@
-"""Unchecked small-matrix helpers for hot loops (no validation; callers own the inputs).
+"""The unchecked Lie/linear-algebra layer for hot loops (no validation; callers own the inputs).
+
+The checked public layer is :mod:`tosscatch.lie.so3` / :mod:`tosscatch.lie.se3`; every hot
+loop in the library uses these instead of writing its own copy.
 
 ``numpy.linalg`` carries ~20-30 us of dispatch overhead per 3x3 call, more than the algebra;
 these closed forms on Python floats are an order of magnitude cheaper.
 """
 
 from __future__ import annotations
-
-import math
 
 import numpy as np
 
@@ -40,13 +41,6 @@ def inv3(M: Array) -> Array:
             [C * s, (b * g - a * h) * s, (a * e - b * d) * s],
         ]
     )
-
-
-def rot_z(angle: float) -> Array:
-    """Rotation by ``angle`` [rad] about the z axis."""
-    c = math.cos(angle)
-    s = math.sin(angle)
-    return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
 
 
 def exp_so3_batch(w: Array) -> Array:
