@@ -208,3 +208,23 @@ def test_a_swallowed_interrupt_does_not_commit(tmp_path: Path) -> None:
     assert swallowed and info.value.exit_code == 143
     assert json.loads((out / "summary.json").read_text())["n"] == 1
     assert sorted(p.name for p in tmp_path.iterdir()) == ["run"]
+
+
+@pytest.mark.parametrize("mask", [0o022, 0o077, 0o002])
+def test_run_folders_get_the_permissions_of_the_users_umask(tmp_path: Path, mask: int) -> None:
+    old = os.umask(mask)
+    try:
+        out = write_run(
+            tmp_path / "run",
+            scenario="demo",
+            summary={"status": "ok"},
+            trajectories={"t": np.zeros(2)},
+            figures=_figures,
+            animation=False,
+        )
+        plain = tmp_path / "plain"
+        plain.mkdir()  # what the user's own mkdir gives
+    finally:
+        os.umask(old)
+    assert out.stat().st_mode & 0o777 == plain.stat().st_mode & 0o777 == 0o777 & ~mask
+    assert (out / "figures").stat().st_mode & 0o777 == 0o777 & ~mask

@@ -34,7 +34,7 @@ import pyarrow.parquet as pq
 from tosscatch.campaigns.runs import METRICS, TIMING_COLUMNS
 from tosscatch.campaigns.spec import CampaignSpec
 from tosscatch.errors import CampaignError, OutputError
-from tosscatch.io.run_folder import check_writable, to_jsonable
+from tosscatch.io.run_folder import check_writable, make_staging_dir, to_jsonable
 
 __all__ = ["KIND", "TABLE", "CampaignFolder", "row_schema"]
 
@@ -214,7 +214,7 @@ class CampaignFolder:
             raise CampaignError("runs", f"{table.num_rows} rows recorded, {self.spec.runs} due")
         if not _is_campaign_folder(self.out) and self.out.exists() and any(self.out.iterdir()):
             raise OutputError("--out", f"{self.out} now holds files that are not a campaign")
-        tmp = Path(tempfile.mkdtemp(prefix=f".{self.out.name}.partial-", dir=self.out.parent))
+        tmp = make_staging_dir(self.out.parent, f".{self.out.name}.partial-")
         try:
             pq.write_table(table, tmp / TABLE)
             self._write_json(tmp / "spec.json", self._spec_record())

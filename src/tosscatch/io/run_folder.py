@@ -226,6 +226,24 @@ def check_writable(
     return out
 
 
+def _umask() -> int:
+    """The process's file-creation mask (read by setting it and putting it back)."""
+    mask = os.umask(0o022)
+    os.umask(mask)
+    return mask
+
+
+def make_staging_dir(parent: Path, prefix: str) -> Path:
+    """A new hidden folder in ``parent`` with the permissions the user's umask gives folders.
+
+    ``tempfile.mkdtemp`` creates mode 0700 whatever the umask, and the staging folder becomes
+    the run folder by a rename; a run folder must be as readable as any folder the user makes.
+    """
+    path = Path(tempfile.mkdtemp(prefix=prefix, dir=parent))
+    os.chmod(path, 0o777 & ~_umask())
+    return path
+
+
 def to_jsonable(value: Any) -> Any:
     """Convert numpy arrays and scalars (recursively) to plain JSON types; NaN/Inf -> None."""
     if isinstance(value, Mapping):
@@ -293,9 +311,7 @@ def write_run(
     try:
         out.parent.mkdir(parents=True, exist_ok=True)
         with signals_deferred():  # created and registered for cleanup in one step
-            tmp = Path(
-                tempfile.mkdtemp(prefix=f"{_partial_prefix(out)}{os.getpid()}-", dir=out.parent)
-            )
+            tmp = make_staging_dir(out.parent, f"{_partial_prefix(out)}{os.getpid()}-")
     except OSError as err:
         raise OutputError("--out", f"cannot write {out}: {err.strerror or err}") from err
     try:
