@@ -3,10 +3,11 @@
 The dough flies in air (drag, lift and moment of a thin spinning disc,
 :mod:`tosscatch.bodies.aero`); its true face-on drag coefficient is 15 % above the model's.
 A simulated camera sees it at 100 Hz with 2 mm and 1 degree noise, drops 20 % of the frames
-and sends a gross outlier in 5 %. The error-state EKF starts from the release state the arm
-knows (with its uncertainty), estimates the drag and lift coefficients, rejects the outliers
-(position and orientation gated separately), and its prediction of the catch position
-sharpens as frames accumulate, its 1-sigma telling the size of its error.
+and, at three frames, sends a gross outlier (30 cm or 30 degrees off). The error-state EKF
+starts from the release state the arm knows (with its uncertainty), estimates the drag and
+lift coefficients, rejects the outliers (position and orientation gated separately), and its
+prediction of the catch position sharpens as frames accumulate, its 1-sigma telling the size
+of its error.
 
     python examples/03_flight_estimation.py
 """
@@ -39,6 +40,8 @@ truth = simulate_flight(dough, release, t_catch, 0.01, wrench=aero_wrench(true_a
 start_std = np.array([1e-3] * 3 + [0.02] * 3 + [np.radians(0.5)] * 3 + [0.5] * 3)
 estimator = FlightEstimator(dough, sigma_p=0.002, sigma_theta=np.radians(1.0), aero=model)
 estimator.start(release, np.diag(start_std**2))
+OUTLIER_FRAMES = {7: "position", 14: "orientation", 22: "position"}  # injected gross errors
+injected = 0
 print(" t [s]  fused  rejected  catch-position error [mm]  predicted 1-sigma [mm]  C_D90")
 for k in range(31):
     if rng.random() < 0.2:
@@ -46,8 +49,12 @@ for k in range(31):
     true = truth.state(k)
     p_meas = true.p + rng.normal(scale=0.002, size=3)
     R_meas = true.R @ lie.exp_so3(rng.normal(scale=np.radians(1.0), size=3))
-    if k > 0 and rng.random() < 0.05:
-        p_meas = p_meas + rng.normal(scale=0.3, size=3)  # gross outlier
+    if OUTLIER_FRAMES.get(k) == "position":
+        p_meas = p_meas + 0.3 * rng.normal(size=3) / np.sqrt(3.0)
+        injected += 1
+    elif OUTLIER_FRAMES.get(k) == "orientation":
+        R_meas = R_meas @ lie.exp_so3([0.0, np.radians(30.0), 0.0])
+        injected += 1
     estimator.update(true.t, p_meas, R_meas)
     if k % 5 == 0:
         pred = estimator.predict(release.t + t_catch)
@@ -59,4 +66,5 @@ for k in range(31):
             f" {true.t:4.2f}  {estimator.accepted_count:5d}  {estimator.rejected_count:8d}"
             f"  {err:25.2f}  {sigma:22.2f}  {c_d90:5.3f}"
         )
+print(f"outliers injected {injected}, rejected by the gates {estimator.rejected_count}")
 print(f"true C_D90 = {true_air.c_d90:.3f}, the model's {model.c_d90:.3f}")

@@ -25,3 +25,15 @@ def test_example_runs(script: Path, tmp_path: Path) -> None:
     )
     assert res.returncode == 0, res.stderr[-2000:]
     assert res.stdout.strip(), "an example must show its result"
+
+
+def test_example_03_shows_the_outlier_gates_working(tmp_path: Path) -> None:
+    """Every injected gross outlier is rejected and no good frame is (the line it prints)."""
+    script = next(p for p in EXAMPLES if p.stem.startswith("03_"))
+    res = subprocess.run(
+        [sys.executable, str(script)], cwd=tmp_path, capture_output=True, text=True, timeout=300
+    )
+    assert res.returncode == 0, res.stderr[-2000:]
+    line = next(s for s in res.stdout.splitlines() if s.startswith("outliers injected"))
+    injected, rejected = (int(w.strip(",")) for w in line.split() if w.strip(",").isdigit())
+    assert injected >= 2 and rejected == injected
