@@ -7,8 +7,9 @@ The public surface is organised by concept; import from the subpackages:
 - :mod:`tosscatch.bodies` — the variable-inertia dough and its free flight.
 - :mod:`tosscatch.estimation` — flight estimation from noisy pose measurements.
 - :mod:`tosscatch.grasp` — soft-finger grasp constraints and the combined DAE.
-- :mod:`tosscatch.planning` — catch trajectories and the paddle task planner.
-- :mod:`tosscatch.redundancy` — virtual nonprehensile joints and redundancy resolution.
+- :mod:`tosscatch.planning` — catch trajectories.
+- :mod:`tosscatch.redundancy` — virtual nonprehensile joints, the paddle's ballistic task
+  planner and redundancy resolution.
 - :mod:`tosscatch.control` — toss and catch controllers.
 - :mod:`tosscatch.scenarios` — the papers' scenarios, defaults as data.
 - :mod:`tosscatch.validation` — a finished run replayed in MuJoCo (optional ``mujoco``).

@@ -6,7 +6,7 @@ import math
 
 import numpy as np
 
-from tosscatch.planning.ballistic_path import BallisticPath
+from tosscatch.redundancy.ballistic_path import BallisticPath
 from tosscatch.redundancy.augmented_kinematics import AugmentedPlanarArm
 from tosscatch.redundancy.constraints import ConstraintLimits
 from tosscatch.redundancy.resolution import PaddleTask

@@ -7,7 +7,7 @@ import pytest
 from redundancy_support import ClosedForm2R, make_task, nominal_path
 
 from tosscatch.errors import RedundancyError
-from tosscatch.planning.ballistic_path import BallisticPath
+from tosscatch.redundancy.ballistic_path import BallisticPath
 from tosscatch.redundancy.constraints import inverse_dynamics
 from tosscatch.redundancy.resolution import RedundancyParameters, resolve, simulate_batch
 

@@ -1,9 +1,5 @@
-"""Planning: the optimal catch (Satici Sec. V) and the ballistic-path task planner (Schill)."""
+"""Planning: the optimal catch (Satici Sec. V)."""
 
-from tosscatch.planning.ballistic_path import BallisticPath as BallisticPath
-from tosscatch.planning.ballistic_path import BallisticPathPlan as BallisticPathPlan
-from tosscatch.planning.ballistic_path import ballistic_path_step as ballistic_path_step
-from tosscatch.planning.ballistic_path import plan_ballistic_path as plan_ballistic_path
 from tosscatch.planning.catch_flight import FlightPrediction as FlightPrediction
 from tosscatch.planning.catch_flight import ToolState as ToolState
 from tosscatch.planning.catch_flight import Workspace as Workspace

@@ -2,6 +2,8 @@
 
 - :class:`AugmentedPlanarArm` — planar 2R kinematics augmented with a virtual prismatic
   joint along the paddle (Schill Sec. II-A).
+- :class:`BallisticPath`, :func:`plan_ballistic_path` — the dynamical-system task planner on a
+  ballistic path (Schill Sec. IV-A, eqs. (11)-(14)).
 - :func:`weighted_pseudo_inverse`, :func:`gradient_projection_rates`,
   :func:`null_space_projector` — Schill eqs. (5)-(7).
 - :class:`ConstraintLimits`, :func:`inverse_distance`, :func:`inverse_dynamics` — the
@@ -13,6 +15,12 @@
 """
 
 from tosscatch.redundancy.augmented_kinematics import AugmentedPlanarArm
+from tosscatch.redundancy.ballistic_path import (
+    BallisticPath,
+    BallisticPathPlan,
+    ballistic_path_step,
+    plan_ballistic_path,
+)
 from tosscatch.redundancy.constraints import (
     ArmDynamics,
     ConstraintLimits,
@@ -50,6 +58,8 @@ __all__ = [
     "METHODS",
     "ArmDynamics",
     "AugmentedPlanarArm",
+    "BallisticPath",
+    "BallisticPathPlan",
     "BatchSimulation",
     "Boundary",
     "ConstraintLimits",
@@ -59,6 +69,7 @@ __all__ = [
     "PaddleTask",
     "RedundancyParameters",
     "ReflectedInertia",
+    "ballistic_path_step",
     "bisect_boundary",
     "decoupled_workspace_error",
     "differentiate",
@@ -69,6 +80,7 @@ __all__ = [
     "inverse_dynamics",
     "null_space_projector",
     "optimise_redundancy",
+    "plan_ballistic_path",
     "range_centring_objective",
     "resolve",
     "simulate_batch",

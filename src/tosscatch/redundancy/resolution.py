@@ -38,7 +38,7 @@ import numpy as np
 from tosscatch import _validate as v
 from tosscatch._validate import Array
 from tosscatch.errors import RedundancyError
-from tosscatch.planning.ballistic_path import (
+from tosscatch.redundancy.ballistic_path import (
     BallisticPath,
     GammaInput,
     ballistic_ds_rhs,

@@ -32,7 +32,7 @@ import numpy as np
 from tosscatch._validate import Array
 from tosscatch.config import changed_key
 from tosscatch.errors import ConfigError
-from tosscatch.planning.ballistic_path import BallisticPath, plan_ballistic_path
+from tosscatch.redundancy.ballistic_path import BallisticPath, plan_ballistic_path
 from tosscatch.redundancy.augmented_kinematics import AugmentedPlanarArm
 from tosscatch.redundancy.constraints import ArmDynamics, ConstraintLimits, ReflectedInertia
 from tosscatch.redundancy.flexibility import FeasibleInterval, feasible_interval

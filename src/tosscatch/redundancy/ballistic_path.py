@@ -6,7 +6,7 @@ starts at ``x0`` with speed ``v0`` and heading ``alpha0`` (angle of the velocity
 horizontal). The planner moves the end-effector *along that path* with a speed whose rate of
 change can be modified in real time by the relative acceleration ``gamma_rel``.
 
-Derivation (checked numerically in ``tests/planning/test_paddle_ballistic_path.py``):
+Derivation (checked numerically in ``tests/redundancy/test_ballistic_path.py``):
 
 - Schill eqs. (11)-(12): with ``u = v0 cos(alpha0)`` the horizontal part velocity is
   constant, so the part's vertical velocity as a function of the horizontal position is

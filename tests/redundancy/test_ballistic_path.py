@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from tosscatch.errors import PlanningError
-from tosscatch.planning.ballistic_path import (
+from tosscatch.redundancy.ballistic_path import (
     BallisticPath,
     ballistic_path_step,
     plan_ballistic_path,
