@@ -1,4 +1,4 @@
-"""Simulated version of the tracking experiment of Schill Sec. V.
+"""The simulated tracking trials of the experiment of Schill Sec. V.
 
 The robot is the rigid-body 2R arm of Table I (``tosscatch.robots.planar_2r()``), driven by
 the joint PD law ``tau = K_P e + K_D edot`` (Schill Sec. V: ``K_P = 12000``, ``K_D = 100``)
@@ -25,11 +25,11 @@ from tosscatch.redundancy.augmented_kinematics import AugmentedPlanarArm
 from tosscatch.redundancy.constraints import ArmDynamics
 from tosscatch.robots import Robot
 
-__all__ = ["ExperimentResult", "simulate_tracking"]
+__all__ = ["TrackingResult", "simulate_tracking"]
 
 
 @dataclass(frozen=True)
-class ExperimentResult:
+class TrackingResult:
     """Joint errors of repeated tracking trials.
 
     Attributes:
@@ -100,7 +100,7 @@ def simulate_tracking(
     substeps: int,
     trials: int,
     seed: int,
-) -> ExperimentResult:
+) -> TrackingResult:
     """Run ``trials`` seeded PD tracking trials of a sampled joint reference.
 
     Args:
@@ -166,4 +166,4 @@ def simulate_tracking(
     error = q_ref[None, :, :2] - q_all
     q_full = np.concatenate([q_all, np.broadcast_to(q_ref[None, :, 2:3], (trials, n, 1))], axis=-1)
     ws = np.linalg.norm(arm.position(q_full) - arm.position(q_ref)[None], axis=-1)
-    return ExperimentResult(t, q_ref, q_all, error, tau_all, ws, seed, finite)
+    return TrackingResult(t, q_ref, q_all, error, tau_all, ws, seed, finite)
