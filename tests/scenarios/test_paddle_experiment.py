@@ -10,7 +10,7 @@ from tosscatch.redundancy.constraints import ReflectedInertia, inverse_dynamics
 from tosscatch.redundancy.resolution import RedundancyParameters, decoupled_workspace_error, resolve
 from tosscatch.robots import planar_2r
 from tosscatch.scenarios.paddle import PaddleConfig, make_tasks
-from tosscatch.scenarios.paddle_experiment import simulate_tracking
+from tosscatch.scenarios.paddle.tracking import simulate_tracking
 
 PARAMS = RedundancyParameters(0.0471, (1.0, 0.833, 1.80))
 

@@ -13,7 +13,15 @@ from tosscatch.cli import main
 from tosscatch.config import apply_overrides
 from tosscatch.errors import ConfigError
 from tosscatch.redundancy.resolution import RedundancyParameters, resolve
-from tosscatch.scenarios.paddle import PaddleConfig, fast_config, make_tasks
+from tosscatch.scenarios.paddle import (
+    PaddleConfig,
+    TaskConfig,
+    fast_config,
+    make_tasks,
+    paper_consistency,
+    run_paddle,
+)
+from tosscatch.scenarios.paddle.paper import paper_params, reported_minima
 
 FAST_TOML = """
 [optimisation]
@@ -57,6 +65,14 @@ def test_bad_config_names_the_field(overrides: dict, field: str) -> None:
     with pytest.raises(ConfigError) as info:
         cfg.validate()
     assert info.value.field == field
+
+
+@pytest.mark.parametrize("wrong", [TaskConfig(), {"task": {}}, "defaults"])
+def test_run_paddle_rejects_a_wrong_type_before_any_work(wrong: object) -> None:
+    with pytest.raises(ConfigError) as info:
+        run_paddle(wrong)  # type: ignore[arg-type]
+    assert info.value.field == "config"
+    assert "PaddleConfig" in str(info.value) and type(wrong).__name__ in str(info.value)
 
 
 def test_unknown_key() -> None:
@@ -155,7 +171,6 @@ def test_violations_agree_with_the_reported_ranges(run_dir: Path) -> None:
     assert set(limiting) == {"gamma", "v0", "d"}
     assert set(limiting["gamma"]) == {"S2a", "S2b"}
     cons = s["paper_consistency"]
-    assert cons["best_heading"]["rms_error"] <= cons["configured_heading"]["rms_error"]
     # Re-simulate the paper's c*_S2b at the best heading independently of the scan.
     best = cons["best_heading"]["heading_deg"]
     task = make_tasks(apply_overrides(PaddleConfig(), {"task": {"heading_deg": best}}))["b"]
@@ -165,24 +180,53 @@ def test_violations_agree_with_the_reported_ranges(run_dir: Path) -> None:
     assert traj.min_joint_velocity[1] == pytest.approx(ours["S2b.qdot2"], abs=1e-9)
 
 
+def _rms_at(heading_deg: float) -> float:
+    """RMS distance of the paper's c* minima to the published ones, one resolve per case."""
+    tasks = make_tasks(apply_overrides(PaddleConfig(), {"task": {"heading_deg": heading_deg}}))
+    errors = []
+    for case, joint, value in reported_minima():
+        qmin = resolve(tasks[case[2]], case[:2], paper_params(case)).min_joint_velocity
+        errors.append(float(qmin[joint]) - value)
+    return math.sqrt(float(np.mean(np.square(errors))))
+
+
+def test_consistency_best_heading_is_the_minimum_of_an_independent_search() -> None:
+    """The scan's best heading must be where an off-grid search finds the least RMS error.
+
+    The scan's headings lie on a 0.05 deg grid; these lie between its points (a different
+    grid, one resolution per heading instead of the batch), so a wrong argmin, a misaligned
+    grid or a mislabelled heading fails: the coarse search must land within one of its steps
+    of the scan's best, the fine one within one scan step.
+    """
+    cons = paper_consistency(PaddleConfig())
+    best, step = cons.best.heading_deg, cons.scan_deg[2]
+    assert _rms_at(best) == pytest.approx(cons.best.rms_error, abs=1e-12)
+    coarse = np.arange(cons.scan_deg[0] + 0.17, cons.scan_deg[1], 0.5)
+    coarse_rms = [_rms_at(float(h)) for h in coarse]
+    assert abs(coarse[int(np.argmin(coarse_rms))] - best) <= 0.5
+    fine = best + step * (np.arange(-20, 21) / 10 + 0.037)
+    fine_rms = [_rms_at(float(h)) for h in fine]
+    assert abs(fine[int(np.argmin(fine_rms))] - best) <= step
+
+
 def test_consistency_scan_recovers_a_planted_heading(monkeypatch: pytest.MonkeyPatch) -> None:
     """Velocity minima simulated at a known heading must lead the scan back to it."""
     import copy
 
-    from tosscatch.scenarios import paddle
+    from tosscatch.scenarios.paddle import paper
 
     planted = -37.5
     task = make_tasks(apply_overrides(PaddleConfig(), {"task": {"heading_deg": planted}}))
-    fake = copy.deepcopy(paddle.PAPER)
+    fake = copy.deepcopy(paper.PAPER)
     for case, joints in fake["min_joint_velocity"].items():
         c = fake["c"][case]
         params = RedundancyParameters(c[0], (c[1], c[2], c[3]), c[4] if len(c) > 4 else 0.0)
         qmin = resolve(task[case[2]], case[:2], params).min_joint_velocity
         for name in joints:
             joints[name] = float(qmin[int(name[-1]) - 1])
-    monkeypatch.setattr(paddle, "PAPER", fake)
-    out = paddle.paper_consistency(PaddleConfig())
-    assert out["best_heading"]["heading_deg"] == pytest.approx(planted, abs=1e-9)
-    assert out["best_heading"]["rms_error"] < 1e-9
-    assert out["configured_heading"]["heading_deg"] == -39.0
-    assert out["configured_heading"]["rms_error"] > 0.01
+    monkeypatch.setattr(paper, "PAPER", fake)
+    out = paper_consistency(PaddleConfig())
+    assert out.best.heading_deg == pytest.approx(planted, abs=1e-9)
+    assert out.best.rms_error < 1e-9
+    assert out.configured.heading_deg == -39.0
+    assert out.configured.rms_error > 0.01
