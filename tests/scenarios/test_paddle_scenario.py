@@ -230,3 +230,56 @@ def test_consistency_scan_recovers_a_planted_heading(monkeypatch: pytest.MonkeyP
     assert out.best.rms_error < 1e-9
     assert out.configured.heading_deg == -39.0
     assert out.configured.rms_error > 0.01
+
+
+def _trajectories(run_dir: Path) -> dict[str, np.ndarray]:
+    with np.load(run_dir / "trajectories.npz", allow_pickle=False) as npz:
+        return {k: npz[k] for k in npz.files}
+
+
+def test_fig4_shows_q3_of_every_case(run_dir: Path) -> None:
+    from tosscatch.viz.paddle_figures import fig4_methods_figure
+
+    traj = _trajectories(run_dir)
+    fig = fig4_methods_figure(traj)
+    lines = {line.get_label(): line for ax in fig.axes for line in ax.get_lines()}
+    for case in ("S1a", "S1b", "S2a", "S2b", "S3a", "S3b"):
+        q3 = lines[f"{case} q3"]  # the series exists, in cm, and is the case's q3(t)
+        np.testing.assert_allclose(q3.get_ydata(), 100 * traj[f"fig4_{case}_q"][:, 2])
+        np.testing.assert_allclose(q3.get_xdata(), 1e3 * traj["fig4_t"])
+        for name in ("qdot1", "qdot2", "tau1", "tau2"):
+            assert f"{case} {name}" in lines
+    assert any("q3" in ax.get_ylabel() for ax in fig.axes)
+
+
+def test_fig8_names_its_case_and_its_band(run_dir: Path) -> None:
+    from matplotlib.collections import PolyCollection
+
+    from tosscatch.viz.paddle_figures import fig8_joint_errors_figure
+
+    s = json.loads((run_dir / "summary.json").read_text())
+    traj = _trajectories(run_dir)
+    fig = fig8_joint_errors_figure(traj)
+    (ax,) = fig.axes
+    assert s["experiment"]["case"] in ax.get_title()
+    bands = [c for c in ax.collections if isinstance(c, PolyCollection)]
+    assert len(bands) == 2
+    for j, band in enumerate(bands):
+        assert band.get_label() == f"e{j + 1} mean +- 2 std (2 trials)"
+        y = band.get_paths()[0].vertices[:, 1]
+        mean, std = traj["fig8_mean"][:, j], traj["fig8_std"][:, j]
+        assert y.min() == pytest.approx(1e3 * np.min(mean - 2 * std))
+        assert y.max() == pytest.approx(1e3 * np.max(mean + 2 * std))
+    legend = [t.get_text() for t in ax.get_legend().get_texts()]
+    assert legend == [
+        "e1 mean",
+        "e1 mean +- 2 std (2 trials)",
+        "e2 mean",
+        "e2 mean +- 2 std (2 trials)",
+    ]
+
+
+def test_animation_legend_names_its_case(run_dir: Path) -> None:
+    s = json.loads((run_dir / "summary.json").read_text())
+    page = (run_dir / "animation.html").read_text()
+    assert f"arm links: case {s['experiment']['case']}, experiment trial 1" in page

@@ -40,6 +40,7 @@ import warnings
 import zipfile
 import zlib
 from collections.abc import Mapping
+from dataclasses import replace
 from importlib import resources
 from pathlib import Path
 from typing import Any
@@ -47,7 +48,7 @@ from typing import Any
 import numpy as np
 
 from tosscatch.errors import OutputError, VizError
-from tosscatch.viz.scene import DEFAULT_FPS, Scene, Shape, scene_from_run
+from tosscatch.viz.scene import COLOR_LINK, DEFAULT_FPS, Scene, Shape, scene_from_run
 
 log = logging.getLogger(__name__)
 
@@ -80,7 +81,7 @@ def write_animation(run_dir: str | Path, *, fps: float = DEFAULT_FPS) -> Path:
     """
     run = Path(run_dir)
     trajectories, summary = read_run(run)
-    scene = scene_from_run(trajectories, summary, fps=fps)
+    scene = paddle_case_legend(scene_from_run(trajectories, summary, fps=fps), trajectories)
     page = render_html(scene, version=str(summary.get("package_version", "")))
     out = run / "animation.html"
     part = run / f".animation.html.{os.getpid()}.part"  # open() honours the umask; mkstemp: 0600
@@ -93,6 +94,21 @@ def write_animation(run_dir: str | Path, *, fps: float = DEFAULT_FPS) -> Path:
         raise OutputError(str(out), f"cannot write the animation: {err}") from err
     log.debug("wrote %s (%d bytes, %d frames)", out, len(page), scene.times.shape[0])
     return out
+
+
+def paddle_case_legend(scene: Scene, trajectories: Mapping[str, Any]) -> Scene:
+    """The paddle scene with its legend naming the animated case (from ``case``).
+
+    The paddle animation shows trial 1 of the simulated experiment of Schill Sec. V, which
+    tracks one case (``experiment.case``); the arm's legend entry says which. Other scenes,
+    and paddle folders written before ``case`` was recorded, are returned unchanged.
+    """
+    if scene.scenario != "paddle" or "case" not in trajectories:
+        return scene
+    case = str(np.asarray(trajectories["case"]))
+    label = f"arm links: case {case}, experiment trial 1"
+    legend = tuple((label if color == COLOR_LINK else text, color) for text, color in scene.legend)
+    return replace(scene, legend=legend)
 
 
 def read_run(run_dir: Path) -> tuple[dict[str, np.ndarray], dict[str, Any]]:
