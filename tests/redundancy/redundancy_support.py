@@ -6,8 +6,8 @@ import math
 
 import numpy as np
 
-from tosscatch.redundancy.ballistic_path import BallisticPath
 from tosscatch.redundancy.augmented_kinematics import AugmentedPlanarArm
+from tosscatch.redundancy.ballistic_path import BallisticPath
 from tosscatch.redundancy.constraints import ConstraintLimits
 from tosscatch.redundancy.resolution import PaddleTask
 from tosscatch.robots import planar_2r

@@ -38,13 +38,13 @@ import numpy as np
 from tosscatch import _validate as v
 from tosscatch._validate import Array
 from tosscatch.errors import RedundancyError
+from tosscatch.redundancy.augmented_kinematics import AugmentedPlanarArm
 from tosscatch.redundancy.ballistic_path import (
     BallisticPath,
     GammaInput,
     ballistic_ds_rhs,
     plan_ballistic_path,
 )
-from tosscatch.redundancy.augmented_kinematics import AugmentedPlanarArm
 from tosscatch.redundancy.constraints import (
     ArmDynamics,
     ConstraintLimits,

@@ -140,7 +140,8 @@ def fig8_joint_errors_figure(traj: Mapping[str, Any]) -> Any:
     ws = _get(traj, "fig8_workspace_error")
     ax.set_title(
         f"{_case(traj)} tracked, {n_trials} trials: joint error e = q_ref - q; worst "
-        f"workspace error {1e3 * float(np.max(ws)):.2f} mm"
+        f"workspace error {1e3 * float(np.max(ws)):.2f} mm",
+        fontsize=10,
     )
     ax.set_xlabel("t [ms]")
     ax.set_ylabel("joint error [mrad]")

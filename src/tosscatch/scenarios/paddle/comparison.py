@@ -118,7 +118,7 @@ def comparison_facts(run: PaddleRun) -> ComparisonFacts:
             paper_violations=c.paper_violations,
         )
     studies = run.flexibility.studies
-    empty = {
+    empty: dict[str, list[str]] = {
         case: [_STUDY_NAMES[k] for k in STUDIES if studies[k][case].interval.interval is None]
         for case in STUDY_CASES
     }

@@ -164,7 +164,7 @@ def paper_consistency(config: PaddleConfig, robot: ArmDynamics | None = None) ->
         params = paper_numbers.paper_params(case, paper_numbers.PAPER)
         tr = resolve(best_tasks[case[2]], case[:2], params)
         paper_c[case] = PaperCase(
-            tr.feasible, tuple(tr.violated), tuple(tr.q3_range), tr.min_joint_velocity
+            tr.feasible, tuple(tr.violated), tr.q3_range, tr.min_joint_velocity
         )
     labels = [f"{c}.qdot{j + 1}" for c, j, _ in reported]
 

@@ -158,7 +158,7 @@ def resolve_methods(
         )
         paper = resolve(task, case[:2], paper_params(case))
         cases[case] = CaseResult(case, res.trajectory, task.limits, res, paper)
-    errors = {}
+    errors: dict[str, WorkspaceError] = {}
     for case in STUDY_CASES:
         opt = cases[case].optimisation
         assert opt is not None  # S2 cases are optimised above

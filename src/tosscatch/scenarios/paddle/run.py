@@ -105,13 +105,15 @@ def run_paddle(config: PaddleConfig | None = None, progress: ProgressFn | None =
     tasks = make_tasks(config, robot)
     planner = planner_accuracy(tasks["a"])
     report(0.02, "S1")
-    order = {case: i for i, case in enumerate(OPTIMISED_CASES)}
+    order: dict[str, int] = {case: i for i, case in enumerate(OPTIMISED_CASES)}
     methods = resolve_methods(
         tasks,
         config.optimisation,
         lambda case: report(0.05 + 0.1 * order[case], f"optimising {case}"),
     )
-    optimum = {case: _optimum(methods, case) for case in OPTIMISED_CASES}
+    optimum: dict[str, RedundancyParameters] = {
+        case: _optimum(methods, case) for case in OPTIMISED_CASES
+    }
     report(0.5, "gamma_rel sweep (Fig. 5)")
     flexibility = study_flexibility(
         tasks,
