@@ -85,6 +85,20 @@ def _forward_fn(dynamics: ArmDynamics) -> Callable[[Array, Array, Array], Array]
     return generic
 
 
+def _rk4(
+    forward: Callable[[Array, Array, Array], Array], q: Array, qd: Array, tau: Array, h: float
+) -> tuple[Array, Array]:
+    """One RK4 step of ``qddot = forward(q, qdot, tau)`` with the torque held [s]."""
+    a1 = forward(q, qd, tau)
+    a2 = forward(q + 0.5 * h * qd, qd + 0.5 * h * a1, tau)
+    v2 = qd + 0.5 * h * a1
+    a3 = forward(q + 0.5 * h * v2, qd + 0.5 * h * a2, tau)
+    v3 = qd + 0.5 * h * a2
+    a4 = forward(q + h * v3, qd + h * a3, tau)
+    v4 = qd + h * a3
+    return q + h / 6.0 * (qd + 2 * v2 + 2 * v3 + v4), qd + h / 6.0 * (a1 + 2 * a2 + 2 * a3 + a4)
+
+
 def simulate_tracking(
     dynamics: ArmDynamics,
     arm: AugmentedPlanarArm,
@@ -149,15 +163,7 @@ def simulate_tracking(
             if k == n - 1:
                 break
             for _ in range(substeps):  # RK4 of the rigid-body dynamics, torque held
-                a1 = forward(q, qd, tau)
-                a2 = forward(q + 0.5 * h * qd, qd + 0.5 * h * a1, tau)
-                v2 = qd + 0.5 * h * a1
-                a3 = forward(q + 0.5 * h * v2, qd + 0.5 * h * a2, tau)
-                v3 = qd + 0.5 * h * a2
-                a4 = forward(q + h * v3, qd + h * a3, tau)
-                v4 = qd + h * a3
-                q = q + h / 6.0 * (qd + 2 * v2 + 2 * v3 + v4)
-                qd = qd + h / 6.0 * (a1 + 2 * a2 + 2 * a3 + a4)
+                q, qd = _rk4(forward, q, qd, tau, h)
             if not (np.all(np.isfinite(q)) and np.all(np.isfinite(qd))):
                 finite = False
                 q_all[trial, k + 1 :] = np.nan
