@@ -37,7 +37,11 @@ from tosscatch.redundancy.flexibility import (
     bisect_boundary,
     feasible_interval,
 )
-from tosscatch.redundancy.optimisation import OptimisationResult, optimise_redundancy
+from tosscatch.redundancy.optimisation import (
+    OptimisationResult,
+    OptimiserStatus,
+    optimise_redundancy,
+)
 from tosscatch.redundancy.pseudo_inverse import (
     gradient_projection_rates,
     null_space_projector,
@@ -49,6 +53,7 @@ from tosscatch.redundancy.resolution import (
     JointTrajectory,
     PaddleTask,
     RedundancyParameters,
+    TrajectoryStatus,
     decoupled_workspace_error,
     resolve,
     simulate_batch,
@@ -66,9 +71,11 @@ __all__ = [
     "FeasibleInterval",
     "JointTrajectory",
     "OptimisationResult",
+    "OptimiserStatus",
     "PaddleTask",
     "RedundancyParameters",
     "ReflectedInertia",
+    "TrajectoryStatus",
     "ballistic_path_step",
     "bisect_boundary",
     "decoupled_workspace_error",

@@ -32,6 +32,7 @@ from __future__ import annotations
 import logging
 import math
 from dataclasses import dataclass
+from typing import Literal
 
 import numpy as np
 from scipy.optimize import minimize
@@ -47,7 +48,10 @@ from tosscatch.redundancy.resolution import (
     simulate_batch,
 )
 
-__all__ = ["OptimisationResult", "optimise_redundancy"]
+__all__ = ["OptimisationResult", "OptimiserStatus", "optimise_redundancy"]
+
+#: Outcome of :func:`optimise_redundancy` (see :class:`OptimisationResult`).
+OptimiserStatus = Literal["optimal", "feasible", "infeasible"]
 
 log = logging.getLogger(__name__)
 
@@ -85,7 +89,7 @@ class OptimisationResult:
     trajectory: JointTrajectory
     feasible: bool
     min_margin: float
-    status: str
+    status: OptimiserStatus
     solver_message: str
     iterations: int
     evaluations: int
@@ -263,7 +267,9 @@ def optimise_redundancy(
     hi = task.limits.upper[task.limits.constrained]
     min_margin = float(np.min(np.minimum(hb - lo, hi - hb) / (hi - lo)))
     success = bool(getattr(res, "success", False))
-    status = ("optimal" if success else "feasible") if traj.feasible else "infeasible"
+    status: OptimiserStatus = (
+        ("optimal" if success else "feasible") if traj.feasible else "infeasible"
+    )
     return OptimisationResult(
         method=method,
         params=params,

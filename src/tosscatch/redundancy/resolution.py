@@ -32,6 +32,7 @@ from __future__ import annotations
 
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field, replace
+from typing import Literal
 
 import numpy as np
 
@@ -56,12 +57,16 @@ from tosscatch.redundancy.constraints import (
 )
 from tosscatch.redundancy.pseudo_inverse import gradient_projection_rates_fast
 
+#: Outcome of one resolved trajectory (see :class:`JointTrajectory`).
+TrajectoryStatus = Literal["feasible", "limits_violated", "unreachable"]
+
 __all__ = [
     "METHODS",
     "BatchSimulation",
     "JointTrajectory",
     "PaddleTask",
     "RedundancyParameters",
+    "TrajectoryStatus",
     "decoupled_workspace_error",
     "resolve",
     "simulate_batch",
@@ -184,7 +189,7 @@ class JointTrajectory:
     x_joint: Array
     gamma_rel: Array
     feasible: bool
-    status: str
+    status: TrajectoryStatus
     violated: tuple[str, ...]
     workspace_error_max: float
     barrier_integral: float
@@ -382,7 +387,9 @@ def _trajectory_from_batch(
     finite = bool(sim.finite[0])
     feasible = bool(sim.feasible(task.limits)[0])
     err = float(np.max(np.linalg.norm(sim.x_joint[0] - x_planned, axis=-1))) if finite else np.inf
-    status = "feasible" if feasible else ("limits_violated" if finite else "unreachable")
+    status: TrajectoryStatus = (
+        "feasible" if feasible else ("limits_violated" if finite else "unreachable")
+    )
     return JointTrajectory(
         method=method,
         t=sim.t,

@@ -3,12 +3,16 @@
 A case is a method (Schill Sec. IV-B: S1 non-redundant, S2 weighted pseudo-inverse, S3
 gradient projection) and an exploitable paddle length (a: ``task.q3_max[0]``, b:
 ``task.q3_max[1]``). The statuses of the phases below them are those of
-:mod:`tosscatch.redundancy` (``JointTrajectory.status``, ``OptimisationResult.status``).
+:mod:`tosscatch.redundancy`, re-exported here: :data:`TrajectoryStatus` (each case's
+trajectory, ``cases.*.status``) and :data:`OptimiserStatus` (``cases.*.optimiser.status``).
 """
 
 from __future__ import annotations
 
 from typing import Final, Literal
+
+from tosscatch.redundancy.optimisation import OptimiserStatus
+from tosscatch.redundancy.resolution import TrajectoryStatus
 
 __all__ = [
     "CASES",
@@ -16,10 +20,13 @@ __all__ = [
     "PADDLE_STATUSES",
     "STATUS_MEANING",
     "STUDIES",
+    "STUDY_CASES",
     "CaseName",
     "OptimisedCase",
+    "OptimiserStatus",
     "PaddleStatus",
     "StudyKind",
+    "TrajectoryStatus",
     "paddle_status",
 ]
 
