@@ -148,6 +148,8 @@ def comparison_facts(run: PaddleRun) -> ComparisonFacts:
 
 def _join(names: Sequence[str]) -> str:
     names = list(names)
+    if not names:
+        return "none"
     return names[0] if len(names) == 1 else ", ".join(names[:-1]) + " and " + names[-1]
 
 
@@ -237,9 +239,9 @@ def _infeasible_note(facts: ComparisonFacts, case: CaseFacts) -> str:
     margin = case.min_margin if case.min_margin is not None else float("nan")
     text = (
         f"{case.name}: no feasible c on our model. The optimisation ({case.starts} SLSQP "
-        "starts, then the least-infeasible search) ends at min normalised margin "
-        f"{margin:.3g}: {violation_text(case.violations)}. The paper's own c* on our "
-        f"model: {paper}. {_cause(case, facts.tau_limit_Nm)}"
+        f"start{'' if case.starts == 1 else 's'}, then the least-infeasible search) ends at "
+        f"min normalised margin {margin:.3g}: {violation_text(case.violations)}. The paper's "
+        f"own c* on our model: {paper}. {_cause(case, facts.tau_limit_Nm)}"
     )
     if case.name == "S2a":  # the Fig. 5 sweep uses the S2a solution
         text += _rate_clause(facts)

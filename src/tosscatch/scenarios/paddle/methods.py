@@ -35,9 +35,6 @@ __all__ = [
     "resolve_methods",
 ]
 
-#: One constraint's report (``ConstraintLimits.violation_report``): side, limit, worst, ...
-Violation = Mapping[str, float | str]
-
 
 @dataclass(frozen=True)
 class PlannerAccuracy:
