@@ -2,6 +2,8 @@
 
 - :class:`AugmentedPlanarArm` — planar 2R kinematics augmented with a virtual prismatic
   joint along the paddle (Schill Sec. II-A).
+- :class:`BallisticPath`, :func:`plan_ballistic_path` — the dynamical-system task planner on a
+  ballistic path (Schill Sec. IV-A, eqs. (11)-(14)).
 - :func:`weighted_pseudo_inverse`, :func:`gradient_projection_rates`,
   :func:`null_space_projector` — Schill eqs. (5)-(7).
 - :class:`ConstraintLimits`, :func:`inverse_distance`, :func:`inverse_dynamics` — the
@@ -13,6 +15,12 @@
 """
 
 from tosscatch.redundancy.augmented_kinematics import AugmentedPlanarArm
+from tosscatch.redundancy.ballistic_path import (
+    BallisticPath,
+    BallisticPathPlan,
+    ballistic_path_step,
+    plan_ballistic_path,
+)
 from tosscatch.redundancy.constraints import (
     ArmDynamics,
     ConstraintLimits,
@@ -29,7 +37,11 @@ from tosscatch.redundancy.flexibility import (
     bisect_boundary,
     feasible_interval,
 )
-from tosscatch.redundancy.optimisation import OptimisationResult, optimise_redundancy
+from tosscatch.redundancy.optimisation import (
+    OptimisationResult,
+    OptimiserStatus,
+    optimise_redundancy,
+)
 from tosscatch.redundancy.pseudo_inverse import (
     gradient_projection_rates,
     null_space_projector,
@@ -41,6 +53,7 @@ from tosscatch.redundancy.resolution import (
     JointTrajectory,
     PaddleTask,
     RedundancyParameters,
+    TrajectoryStatus,
     decoupled_workspace_error,
     resolve,
     simulate_batch,
@@ -50,15 +63,20 @@ __all__ = [
     "METHODS",
     "ArmDynamics",
     "AugmentedPlanarArm",
+    "BallisticPath",
+    "BallisticPathPlan",
     "BatchSimulation",
     "Boundary",
     "ConstraintLimits",
     "FeasibleInterval",
     "JointTrajectory",
     "OptimisationResult",
+    "OptimiserStatus",
     "PaddleTask",
     "RedundancyParameters",
     "ReflectedInertia",
+    "TrajectoryStatus",
+    "ballistic_path_step",
     "bisect_boundary",
     "decoupled_workspace_error",
     "differentiate",
@@ -69,6 +87,7 @@ __all__ = [
     "inverse_dynamics",
     "null_space_projector",
     "optimise_redundancy",
+    "plan_ballistic_path",
     "range_centring_objective",
     "resolve",
     "simulate_batch",

@@ -1,4 +1,4 @@
-"""Simulated version of the tracking experiment of Schill Sec. V.
+"""The simulated tracking trials of the experiment of Schill Sec. V.
 
 The robot is the rigid-body 2R arm of Table I (``tosscatch.robots.planar_2r()``), driven by
 the joint PD law ``tau = K_P e + K_D edot`` (Schill Sec. V: ``K_P = 12000``, ``K_D = 100``)
@@ -25,11 +25,11 @@ from tosscatch.redundancy.augmented_kinematics import AugmentedPlanarArm
 from tosscatch.redundancy.constraints import ArmDynamics
 from tosscatch.robots import Robot
 
-__all__ = ["ExperimentResult", "simulate_tracking"]
+__all__ = ["TrackingResult", "simulate_tracking"]
 
 
 @dataclass(frozen=True)
-class ExperimentResult:
+class TrackingResult:
     """Joint errors of repeated tracking trials.
 
     Attributes:
@@ -85,6 +85,20 @@ def _forward_fn(dynamics: ArmDynamics) -> Callable[[Array, Array, Array], Array]
     return generic
 
 
+def _rk4(
+    forward: Callable[[Array, Array, Array], Array], q: Array, qd: Array, tau: Array, h: float
+) -> tuple[Array, Array]:
+    """One RK4 step of ``qddot = forward(q, qdot, tau)`` with the torque held [s]."""
+    a1 = forward(q, qd, tau)
+    a2 = forward(q + 0.5 * h * qd, qd + 0.5 * h * a1, tau)
+    v2 = qd + 0.5 * h * a1
+    a3 = forward(q + 0.5 * h * v2, qd + 0.5 * h * a2, tau)
+    v3 = qd + 0.5 * h * a2
+    a4 = forward(q + h * v3, qd + h * a3, tau)
+    v4 = qd + h * a3
+    return q + h / 6.0 * (qd + 2 * v2 + 2 * v3 + v4), qd + h / 6.0 * (a1 + 2 * a2 + 2 * a3 + a4)
+
+
 def simulate_tracking(
     dynamics: ArmDynamics,
     arm: AugmentedPlanarArm,
@@ -100,7 +114,7 @@ def simulate_tracking(
     substeps: int,
     trials: int,
     seed: int,
-) -> ExperimentResult:
+) -> TrackingResult:
     """Run ``trials`` seeded PD tracking trials of a sampled joint reference.
 
     Args:
@@ -149,15 +163,7 @@ def simulate_tracking(
             if k == n - 1:
                 break
             for _ in range(substeps):  # RK4 of the rigid-body dynamics, torque held
-                a1 = forward(q, qd, tau)
-                a2 = forward(q + 0.5 * h * qd, qd + 0.5 * h * a1, tau)
-                v2 = qd + 0.5 * h * a1
-                a3 = forward(q + 0.5 * h * v2, qd + 0.5 * h * a2, tau)
-                v3 = qd + 0.5 * h * a2
-                a4 = forward(q + h * v3, qd + h * a3, tau)
-                v4 = qd + h * a3
-                q = q + h / 6.0 * (qd + 2 * v2 + 2 * v3 + v4)
-                qd = qd + h / 6.0 * (a1 + 2 * a2 + 2 * a3 + a4)
+                q, qd = _rk4(forward, q, qd, tau, h)
             if not (np.all(np.isfinite(q)) and np.all(np.isfinite(qd))):
                 finite = False
                 q_all[trial, k + 1 :] = np.nan
@@ -166,4 +172,4 @@ def simulate_tracking(
     error = q_ref[None, :, :2] - q_all
     q_full = np.concatenate([q_all, np.broadcast_to(q_ref[None, :, 2:3], (trials, n, 1))], axis=-1)
     ws = np.linalg.norm(arm.position(q_full) - arm.position(q_ref)[None], axis=-1)
-    return ExperimentResult(t, q_ref, q_all, error, tau_all, ws, seed, finite)
+    return TrackingResult(t, q_ref, q_all, error, tau_all, ws, seed, finite)
