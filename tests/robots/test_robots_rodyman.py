@@ -55,8 +55,35 @@ def test_overrides_change_the_lengths_and_unknown_keys_raise() -> None:
     )
     with pytest.raises(RobotError, match="valid keys"):
         rodyman_right_arm(l9=0.1)
-    with pytest.raises(RobotError, match="mass"):
-        rodyman_right_arm(m_hand=-1.0)
+
+
+@pytest.mark.parametrize(
+    ("overrides", "field"),
+    [
+        ({"l1": -0.3}, "l1"),
+        ({"l1": 0.0}, "l1"),
+        ({"l1": "0.3"}, "l1"),
+        ({"l2": float("nan")}, "l2"),
+        ({"m_hand": -1.0}, "m_hand"),
+        ({"m_upper_arm": True}, "m_upper_arm"),
+        ({"com_hand": 1.5}, "com_hand"),
+        ({"gravity": -9.81}, "gravity"),
+        ({"wrist_roll_speed_limit": 0.0}, "wrist_roll_speed_limit"),
+    ],
+)
+def test_builder_parameters_are_validated_under_the_names_passed(
+    overrides: dict[str, object], field: str
+) -> None:
+    with pytest.raises(RobotError) as info:
+        rodyman_right_arm(**overrides)  # type: ignore[arg-type]
+    assert info.value.field == field
+    assert str(info.value).startswith(f"{field}: ")
+
+
+def test_boundary_values_of_the_builder_ranges_are_accepted() -> None:
+    robot = rodyman_right_arm(gravity=0.0, com_hand=1.0, l0y=-0.3)
+    assert np.allclose(robot.gravity_vector, 0.0)
+    assert robot.params["l0y"] == -0.3
 
 
 def test_paper_catch_pose_is_reachable_away_from_singularities() -> None:

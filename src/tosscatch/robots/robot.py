@@ -50,6 +50,7 @@ log = logging.getLogger(__name__)
 
 _LOCAL = pin.ReferenceFrame.LOCAL
 _WORLD = pin.ReferenceFrame.WORLD
+_WORLD_ALIGNED = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
 _UNIT_AXIS_TOL = 1e-6  # [-] allowed | |w| - 1 | for joint axes given by the user
 _DEFAULT_GRAVITY = (0.0, 0.0, -9.81)  # [m/s^2] world z up
 
@@ -134,6 +135,129 @@ def _as_link_inertia(item: Any, field: str) -> LinkInertia | None:
     )
 
 
+def _screw_geometry(omegas: Any, points: Any, home_pose: Any) -> tuple[Array, Array, Array]:
+    """Validated unit axes (n, 3), points (n, 3) [m] and home pose (4, 4) of :meth:`from_screws`."""
+    W = v.matrix(omegas, (None, 3), "omegas", RobotError)
+    n = W.shape[0]
+    if n == 0:
+        raise RobotError("omegas", "must hold at least one joint axis, got shape (0, 3)")
+    P = v.matrix(points, (n, 3), "points", RobotError)
+    g0 = v.transform(home_pose, "home_pose", RobotError)
+    for i in range(n):
+        norm = float(np.linalg.norm(W[i]))
+        if abs(norm - 1.0) > _UNIT_AXIS_TOL:
+            raise RobotError(f"omegas[{i}]", f"must be a unit vector, got norm {norm:.9g}")
+    return W / np.linalg.norm(W, axis=1, keepdims=True), P, g0
+
+
+def _link_inertias(inertias: Sequence[Any], n: int) -> list[LinkInertia | None]:
+    if len(inertias) != n:
+        raise RobotError("inertias", f"must have {n} entries (one per link), got {len(inertias)}")
+    return [_as_link_inertia(item, f"inertias[{i}]") for i, item in enumerate(inertias)]
+
+
+def _joint_types(joint_types: Sequence[str] | None, n: int) -> list[str]:
+    types_ = list(joint_types) if joint_types is not None else ["revolute"] * n
+    if len(types_) != n:
+        raise RobotError("joint_types", f"must have {n} entries, got {len(types_)}")
+    for i, kind in enumerate(types_):
+        if kind not in ("revolute", "prismatic"):
+            raise RobotError(
+                f"joint_types[{i}]", f"must be 'revolute' or 'prismatic', got {kind!r}"
+            )
+    return types_
+
+
+def _joint_names(joint_names: Sequence[str] | None, n: int) -> list[str]:
+    names = list(joint_names) if joint_names is not None else [f"joint{i + 1}" for i in range(n)]
+    if len(names) != n or len(set(names)) != n or "tool" in names:
+        raise RobotError("joint_names", f"must be {n} distinct names other than 'tool'")
+    return names
+
+
+def _position_limits(joint_limits: tuple[Any, Any] | None, n: int) -> tuple[Array, Array]:
+    """``(lower, upper)`` [rad or m]; unlimited (+-inf) when not given."""
+    if joint_limits is None:
+        return np.full(n, -np.inf), np.full(n, np.inf)
+    lower = np.array(joint_limits[0], dtype=float)
+    upper = np.array(joint_limits[1], dtype=float)
+    if lower.shape != (n,) or upper.shape != (n,) or np.isnan(lower).any() or np.isnan(upper).any():
+        raise RobotError("joint_limits", f"must be (lower, upper), each shape ({n},)")
+    if np.any(lower > upper):
+        raise RobotError("joint_limits", "lower must be <= upper for every joint")
+    return lower, upper
+
+
+def _rate_limits(given: Any, n: int, field: str) -> Array:
+    """Speed or torque limits, shape (n,), > 0 (inf: none; the default)."""
+    if given is None:
+        return np.full(n, np.inf)
+    try:
+        limit = np.array(given, dtype=float)
+    except (TypeError, ValueError) as err:
+        raise RobotError(field, f"must be numeric, got {type(given).__name__}") from err
+    if limit.shape != (n,):
+        raise RobotError(field, f"must have shape ({n},), got {limit.shape}")
+    if np.any(np.isnan(limit)) or np.any(limit <= 0.0):
+        raise RobotError(field, f"must be > 0 for every joint, got {limit.tolist()}")
+    return limit
+
+
+def _add_screw_chain(
+    model: pin.Model,
+    W: Array,
+    P: Array,
+    links: Sequence[LinkInertia | None],
+    types_: Sequence[str],
+    names: Sequence[str],
+    limits: tuple[Array, Array, Array, Array],
+) -> list[Array]:
+    """Append the joints, bodies and ``link{i}`` frames (module docstring); ``T_k(0)``, k = 0..n.
+
+    ``limits`` is ``(lower, upper, speed_max, torque_max)``, each shape (n,).
+    """
+    lower, upper, speed_max, torque_max = limits
+    joint_poses = [np.eye(4)]  # T_k(0) for k = 0 (base) .. n
+    prev_frame = 0
+    for i, (axis, point) in enumerate(zip(W, P, strict=True)):
+        T_i = np.eye(4)
+        T_i[:3, :3] = _frame_with_z(axis)
+        T_i[:3, 3] = point
+        X_i = np.linalg.solve(joint_poses[-1], T_i)  # T_{i-1}(0)^-1 T_i(0)
+        joint = pin.JointModelRZ() if types_[i] == "revolute" else pin.JointModelPZ()
+        sl = slice(i, i + 1)
+        jid = model.addJoint(
+            i, joint, _se3(X_i), names[i], torque_max[sl], speed_max[sl], lower[sl], upper[sl]
+        )  # parent i: the previous joint (0 = the base); effort [N m], velocity [rad/s]
+        joint_frame = model.addJointFrame(jid, prev_frame)
+        link = links[i]
+        if link is not None:
+            R_i, p_i = T_i[:3, :3], T_i[:3, 3]
+            inertia = pin.Inertia(link.mass, R_i.T @ (link.com - p_i), R_i.T @ link.inertia @ R_i)
+            model.appendBodyToJoint(jid, inertia, pin.SE3.Identity())
+        prev_frame = model.addBodyFrame(f"link{i + 1}", jid, pin.SE3.Identity(), joint_frame)
+        joint_poses.append(T_i)
+    return joint_poses
+
+
+def _add_extra_frames(
+    model: pin.Model, extra_frames: Mapping[str, tuple[int, Any]], joint_poses: Sequence[Array]
+) -> None:
+    """Operational frames ``name -> (k, T)``, ``T`` in the base frame at ``q = 0``."""
+    n = len(joint_poses) - 1
+    for frame_name, (k, T) in extra_frames.items():
+        field = f"extra_frames[{frame_name!r}]"
+        if model.existFrame(frame_name):
+            raise RobotError(field, "name already used by another frame")
+        if isinstance(k, bool) or not isinstance(k, (int, np.integer)) or not 0 <= k <= n:
+            raise RobotError(f"{field}[0]", f"must be a joint index in [0, {n}], got {k!r}")
+        T_f = v.transform(T, f"{field}[1]", RobotError)
+        T_k = joint_poses[int(k)]
+        model.addFrame(
+            pin.Frame(frame_name, int(k), 0, _se3(np.linalg.solve(T_k, T_f)), pin.OP_FRAME)
+        )
+
+
 class Robot:
     """A serial robot: a Pinocchio model, its data, and named frames.
 
@@ -158,11 +282,27 @@ class Robot:
         tool_frame: str = "tool",
         params: Mapping[str, Any] | None = None,
         name: str = "robot",
+        home_configuration: Any = None,
+        fingertips_tool: Any = None,
+        T_world_base: Any = None,
     ) -> None:
         """Wrap a Pinocchio model whose joints are all 1-DoF (revolute or prismatic).
 
+        Args:
+            model: the Pinocchio model; its base frame is the world frame of every method.
+            tool_frame: the frame called the tool ``t``.
+            params: documented parameters, exposed read-only as :attr:`params`.
+            name: a label.
+            home_configuration: the arm's home ``q``, shape (n,) [rad or m] (default zeros).
+            fingertips_tool: fingertip positions of the hand in the tool frame, shape (k, 3)
+                [m], or ``None`` for an arm without a hand.
+            T_world_base: the mounting pose of the arm's URDF base in the world, shape (4, 4),
+                recorded only: it must already be part of ``model`` (as
+                :func:`~tosscatch.robots.load_robot` does), default the identity.
+
         Raises:
-            RobotError: a joint with ``nq != 1`` or ``nv != 1``; ``tool_frame`` not in the model.
+            RobotError: a joint with ``nq != 1`` or ``nv != 1``; ``tool_frame`` not in the model;
+                a malformed ``home_configuration``, ``fingertips_tool`` or ``T_world_base``.
         """
         for jid in range(1, model.njoints):
             joint = model.joints[jid]
@@ -184,6 +324,21 @@ class Robot:
             raise RobotError("tool_frame", self._unknown_frame_message(tool_frame))
         self._tool_id = self._frame_ids[tool_frame]
         self.tool_frame = tool_frame
+        self.home_configuration: Array = (
+            np.zeros(self.n)
+            if home_configuration is None
+            else v.vector(home_configuration, self.n, "home_configuration", RobotError)
+        )
+        self.fingertips_tool: Array | None = (
+            None
+            if fingertips_tool is None
+            else v.matrix(fingertips_tool, (None, 3), "fingertips_tool", RobotError)
+        )
+        self.T_world_base: Array = (
+            np.eye(4)
+            if T_world_base is None
+            else v.transform(T_world_base, "T_world_base", RobotError)
+        )
         # Joint frames in the order of the chain, for drawing the arm.
         self._joint_ids = list(range(1, model.njoints))
         rows, cols = np.triu_indices(self.n, 1)
@@ -209,6 +364,8 @@ class Robot:
         gravity: Any = _DEFAULT_GRAVITY,
         params: Mapping[str, Any] | None = None,
         name: str = "screw_robot",
+        home_configuration: Any = None,
+        fingertips_tool: Any = None,
     ) -> Robot:
         """Build a serial robot from its product-of-exponentials description (Satici eq. (4)).
 
@@ -236,6 +393,8 @@ class Robot:
             gravity: gravity acceleration in the base frame, shape (3,) [m/s^2].
             params: documented model parameters exposed read-only as :attr:`params`.
             name: a label.
+            home_configuration: the home ``q``, shape (n,) (default zeros; see :class:`Robot`).
+            fingertips_tool: the hand's fingertips in the tool frame, shape (k, 3) [m], or None.
 
         Returns:
             A robot with frames ``joint{i}`` (or the given names), ``link{i}`` and ``tool``.
@@ -244,110 +403,38 @@ class Robot:
             RobotError: naming the offending field (shapes, non-unit axis, mass <= 0,
                 inertia not SPD, non-rigid home pose, unknown joint type, limits).
         """
-        W = v.matrix(omegas, (None, 3), "omegas", RobotError)
+        W, P, g0 = _screw_geometry(omegas, points, home_pose)
         n = W.shape[0]
-        if n == 0:
-            raise RobotError("omegas", "must hold at least one joint axis, got shape (0, 3)")
-        P = v.matrix(points, (n, 3), "points", RobotError)
-        g0 = v.transform(home_pose, "home_pose", RobotError)
-        if len(inertias) != n:
-            raise RobotError(
-                "inertias", f"must have {n} entries (one per link), got {len(inertias)}"
-            )
-        links = [_as_link_inertia(item, f"inertias[{i}]") for i, item in enumerate(inertias)]
-        types_ = list(joint_types) if joint_types is not None else ["revolute"] * n
-        if len(types_) != n:
-            raise RobotError("joint_types", f"must have {n} entries, got {len(types_)}")
-        for i, kind in enumerate(types_):
-            if kind not in ("revolute", "prismatic"):
-                raise RobotError(
-                    f"joint_types[{i}]", f"must be 'revolute' or 'prismatic', got {kind!r}"
-                )
-        for i in range(n):
-            norm = float(np.linalg.norm(W[i]))
-            if abs(norm - 1.0) > _UNIT_AXIS_TOL:
-                raise RobotError(f"omegas[{i}]", f"must be a unit vector, got norm {norm:.9g}")
-        names = (
-            list(joint_names) if joint_names is not None else [f"joint{i + 1}" for i in range(n)]
-        )
-        if len(names) != n or len(set(names)) != n or "tool" in names:
-            raise RobotError("joint_names", f"must be {n} distinct names other than 'tool'")
-        if joint_limits is None:
-            lower, upper = np.full(n, -np.inf), np.full(n, np.inf)
-        else:
-            lower = np.array(joint_limits[0], dtype=float)
-            upper = np.array(joint_limits[1], dtype=float)
-            if (
-                lower.shape != (n,)
-                or upper.shape != (n,)
-                or np.isnan(lower).any()
-                or np.isnan(upper).any()
-            ):
-                raise RobotError("joint_limits", f"must be (lower, upper), each shape ({n},)")
-            if np.any(lower > upper):
-                raise RobotError("joint_limits", "lower must be <= upper for every joint")
-        rate_limits = []
-        for field, given in (
-            ("velocity_limits", velocity_limits),
-            ("torque_limits", torque_limits),
-        ):
-            limit = np.full(n, np.inf) if given is None else v.vector(given, n, field, RobotError)
-            if np.any(np.isnan(limit)) or np.any(limit <= 0.0):
-                raise RobotError(field, f"must be > 0 for every joint, got {limit.tolist()}")
-            rate_limits.append(limit)
-        speed_max, torque_max = rate_limits
+        links = _link_inertias(inertias, n)
+        types_ = _joint_types(joint_types, n)
+        names = _joint_names(joint_names, n)
+        lower, upper = _position_limits(joint_limits, n)
+        speed_max = _rate_limits(velocity_limits, n, "velocity_limits")
+        torque_max = _rate_limits(torque_limits, n, "torque_limits")
         grav = v.vector(gravity, 3, "gravity", RobotError)
-
         model = pin.Model()
         model.name = name
         model.gravity = pin.Motion(grav, np.zeros(3))
-        T_prev = np.eye(4)
-        joint_poses = [T_prev]  # T_k(0) for k = 0 (base) .. n
-        parent = 0
-        prev_frame = 0
-        for i in range(n):
-            T_i = np.eye(4)
-            T_i[:3, :3] = _frame_with_z(W[i] / np.linalg.norm(W[i]))
-            T_i[:3, 3] = P[i]
-            X_i = np.linalg.solve(T_prev, T_i)  # T_{i-1}(0)^-1 T_i(0)
-            joint = pin.JointModelRZ() if types_[i] == "revolute" else pin.JointModelPZ()
-            jid = model.addJoint(
-                parent,
-                joint,
-                _se3(X_i),
-                names[i],
-                torque_max[i : i + 1],  # max effort [N m]
-                speed_max[i : i + 1],  # max velocity [rad/s]
-                lower[i : i + 1],
-                upper[i : i + 1],
-            )
-            joint_frame = model.addJointFrame(jid, prev_frame)
-            link = links[i]
-            if link is not None:
-                R_i, p_i = T_i[:3, :3], T_i[:3, 3]
-                inertia = pin.Inertia(
-                    link.mass, R_i.T @ (link.com - p_i), R_i.T @ link.inertia @ R_i
-                )
-                model.appendBodyToJoint(jid, inertia, pin.SE3.Identity())
-            prev_frame = model.addBodyFrame(f"link{i + 1}", jid, pin.SE3.Identity(), joint_frame)
-            T_prev, parent = T_i, jid
-            joint_poses.append(T_i)
+        joint_poses = _add_screw_chain(
+            model, W, P, links, types_, names, (lower, upper, speed_max, torque_max)
+        )
         tool = pin.Frame(
-            "tool", parent, prev_frame, _se3(np.linalg.solve(T_prev, g0)), pin.OP_FRAME
+            "tool",
+            n,
+            model.getFrameId(f"link{n}"),
+            _se3(np.linalg.solve(joint_poses[n], g0)),
+            pin.OP_FRAME,
         )
         model.addFrame(tool)
-        for frame_name, (k, T) in (extra_frames or {}).items():
-            field = f"extra_frames[{frame_name!r}]"
-            if model.existFrame(frame_name):
-                raise RobotError(field, "name already used by another frame")
-            if isinstance(k, bool) or not isinstance(k, (int, np.integer)) or not 0 <= k <= n:
-                raise RobotError(f"{field}[0]", f"must be a joint index in [0, {n}], got {k!r}")
-            T_f = v.transform(T, f"{field}[1]", RobotError)
-            T_k = joint_poses[int(k)]
-            model.addFrame(
-                pin.Frame(frame_name, int(k), 0, _se3(np.linalg.solve(T_k, T_f)), pin.OP_FRAME)
-            )
-        return cls(model, tool_frame="tool", params=params, name=name)
+        _add_extra_frames(model, extra_frames or {}, joint_poses)
+        return cls(
+            model,
+            tool_frame="tool",
+            params=params,
+            name=name,
+            home_configuration=home_configuration,
+            fingertips_tool=fingertips_tool,
+        )
 
     @classmethod
     def from_urdf(
@@ -414,7 +501,15 @@ class Robot:
         grav = v.vector(gravity, 3, "gravity", RobotError)
         model = self.model.copy()
         model.gravity = pin.Motion(grav, np.zeros(3))
-        return Robot(model, tool_frame=self.tool_frame, params=self._params, name=self.name)
+        return Robot(
+            model,
+            tool_frame=self.tool_frame,
+            params=self._params,
+            name=self.name,
+            home_configuration=self.home_configuration,
+            fingertips_tool=self.fingertips_tool,
+            T_world_base=self.T_world_base,
+        )
 
     # ------------------------------------------------------------------ descriptors
 
@@ -455,6 +550,17 @@ class Robot:
             np.array(self.model.lowerPositionLimit, dtype=float),
             np.array(self.model.upperPositionLimit, dtype=float),
         )
+
+    @property
+    def position_limits(self) -> tuple[Array, Array]:
+        """The same as :attr:`joint_limits`, named beside :attr:`velocity_limits` and
+        :attr:`torque_limits`."""
+        return self.joint_limits
+
+    @property
+    def tool_frame_id(self) -> int:
+        """Pinocchio index of the tool frame (for the ``*_unchecked`` hot-loop functions)."""
+        return self._tool_id
 
     @property
     def screws(self) -> Array:
@@ -552,6 +658,17 @@ class Robot:
         fid = self.frame_id(frame)
         qv = self._q(q)
         return np.array(pin.computeFrameJacobian(self.model, self.data, qv, fid, _WORLD))
+
+    def world_aligned_jacobian(self, q: Any, frame: str = "tool") -> Array:
+        """Jacobian of ``frame`` in world-aligned axes, shape (6, n), rows ``[v; w]``.
+
+        ``v`` is the velocity of the frame's origin and ``w`` its angular velocity, both in
+        base (world) coordinates: Pinocchio's ``LOCAL_WORLD_ALIGNED``, the Jacobian mink and
+        pink use. It equals ``blockdiag(R, R) J_body`` with ``R`` the frame's rotation.
+        """
+        fid = self.frame_id(frame)
+        qv = self._q(q)
+        return np.array(pin.computeFrameJacobian(self.model, self.data, qv, fid, _WORLD_ALIGNED))
 
     def body_jacobian_dot(self, q: Any, qdot: Any, frame: str = "tool") -> Array:
         """Time derivative of :meth:`body_jacobian` along ``qdot``, shape (6, n).

@@ -66,8 +66,10 @@ import math
 
 import numpy as np
 
+from tosscatch import _validate as v
 from tosscatch._validate import Array
 from tosscatch.errors import RobotError
+from tosscatch.robots.hand import TOSSING_HAND_FINGERTIPS_TOOL
 from tosscatch.robots.robot import LinkInertia, Robot
 
 __all__ = ["RODYMAN_LIMITS", "RODYMAN_PARAMS", "rodyman_home_configuration", "rodyman_right_arm"]
@@ -123,6 +125,39 @@ def _rod_down(
     return LinkInertia(mass, com, np.diag([transverse, transverse, axial]))
 
 
+#: Valid range of each parameter, ``(lo, hi, lo_open)`` (``lo_open``: ``lo`` excluded).
+_RANGES: dict[str, tuple[float, float, bool]] = {
+    "l0y": (-math.inf, math.inf, False),  # [m] either side of the torso
+    "l0z": (-math.inf, math.inf, False),  # [m]
+    "com_upper_arm": (0.0, 1.0, False),  # [-] fractions of a segment
+    "com_forearm": (0.0, 1.0, False),
+    "com_hand": (0.0, 1.0, False),
+    "gravity": (0.0, math.inf, False),  # [m/s^2] 0: no gravity
+}
+_POSITIVE = (0.0, math.inf, True)  # lengths, masses, radii, radii of gyration, speed
+
+
+def _validated_params(overrides: dict[str, float]) -> dict[str, float]:
+    """:data:`RODYMAN_PARAMS` with ``overrides``, each checked under the name the caller used.
+
+    Raises:
+        RobotError: unknown key, a value that is not a real number, or out of its range.
+    """
+    p = dict(RODYMAN_PARAMS)
+    for key, value in overrides.items():
+        if key not in p:
+            raise RobotError(key, f"unknown RoDyMan parameter; valid keys: {sorted(p)}")
+        x = v.scalar(value, key, RobotError)  # rejects strings and bools, NaN and inf
+        lo, hi, lo_open = _RANGES.get(key, _POSITIVE)
+        if lo_open and x <= lo:
+            raise RobotError(key, f"must be > {lo:g}, got {x:g}")
+        if x < lo or x > hi:
+            bounds = f">= {lo:g}" if math.isinf(hi) else f"in [{lo:g}, {hi:g}]"
+            raise RobotError(key, f"must be {bounds}, got {x:g}")
+        p[key] = x
+    return p
+
+
 def rodyman_right_arm(**overrides: float) -> Robot:
     """The RoDyMan right arm of Satici Sec. VII with the assumed parameters.
 
@@ -136,13 +171,11 @@ def rodyman_right_arm(**overrides: float) -> Robot:
         ``g_st(0)``; ``params`` holds the parameter table.
 
     Raises:
-        RobotError: unknown override key or invalid resulting mass properties.
+        RobotError: an unknown key, or a value that is not a real number or is out of range
+            (lengths ``l1, l2, l3``, masses, radii, ``rho_*`` and the roll speed limit > 0;
+            ``com_*`` in [0, 1]; ``gravity`` >= 0), named as passed (``l1``, ``m_hand``).
     """
-    p = dict(RODYMAN_PARAMS)
-    for key, value in overrides.items():
-        if key not in p:
-            raise RobotError(key, f"unknown RoDyMan parameter; valid keys: {sorted(p)}")
-        p[key] = float(value)
+    p = _validated_params(overrides)
     l0y, l0z, l1, l2, l3 = p["l0y"], p["l0z"], p["l1"], p["l2"], p["l3"]
     s60, c60 = math.sin(math.pi / 3.0), math.cos(math.pi / 3.0)
     omegas = np.array(
@@ -202,6 +235,8 @@ def rodyman_right_arm(**overrides: float) -> Robot:
         gravity=(0.0, 0.0, -p["gravity"]),
         params=p,
         name="rodyman_right_arm",
+        home_configuration=rodyman_home_configuration(),
+        fingertips_tool=TOSSING_HAND_FINGERTIPS_TOOL,
     )
 
 
