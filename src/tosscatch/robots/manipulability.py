@@ -39,7 +39,11 @@ from tosscatch._validate import Array
 from tosscatch.errors import RobotError
 from tosscatch.robots.robot import Robot
 
-__all__ = ["dynamic_manipulability", "dynamic_manipulability_gradient"]
+__all__ = [
+    "dynamic_manipulability",
+    "dynamic_manipulability_gradient",
+    "dynamic_manipulability_unchecked",
+]
 
 _LOCAL = pin.ReferenceFrame.LOCAL
 
@@ -86,6 +90,17 @@ def dynamic_manipulability(
     fid = robot.frame_id(frame)
     qv = v.vector(q, robot.n, "q", RobotError)
     J, Minv = _j_minv(robot, qv, fid, _rows(rows))
+    return _index(J @ Minv)[0]
+
+
+def dynamic_manipulability_unchecked(robot: Robot, q: Array, frame_id: int) -> float:
+    """Fast path of :func:`dynamic_manipulability` (all six rows): no input checks.
+
+    For hot loops only: ``q`` must be a finite float64 array of shape (n,) and ``frame_id`` a
+    valid Pinocchio frame index (:attr:`Robot.tool_frame_id` for the tool). Same value as
+    :func:`dynamic_manipulability` (the tests compare them).
+    """
+    J, Minv = _j_minv(robot, q, frame_id, slice(None))
     return _index(J @ Minv)[0]
 
 
