@@ -6,6 +6,10 @@ Iteration (Levenberg-Marquardt on the body error, Murray-Li-Sastry conventions):
     dq  = J_b^T (J_b J_b^T + lambda^2 I)^-1 e     J_b the body Jacobian at q
     q  <- q + dq (step scaled down to at most ``max_step`` rad), clipped to the joint limits
 
+Clipping can stall a descent against a limit far from any solution; then up to ``restarts``
+more descents start from seeded random configurations inside the limits. Nothing assumes a
+number of joints (6-DoF arms have one solution branch per start, redundant ones a family).
+
 To first order ``g_st(q + dq) = g_st(q) exp(J_b dq)``, so a full-rank step with
 ``lambda -> 0`` removes the error ``e``. Success is decided from the position and rotation
 residuals recomputed with a fresh forward kinematics call after the loop, not from the loop
@@ -14,6 +18,7 @@ exit.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from typing import Any, Literal
 
@@ -38,7 +43,8 @@ class IKResult:
             ``"max_iterations"``.
         position_error: ``|p(q) - p_target|`` [m], recomputed after the loop.
         rotation_error: ``|log(R(q)^T R_target)|`` [rad], recomputed after the loop.
-        iterations: iterations used.
+        iterations: iterations used, over every descent.
+        restarts_used: random restarts made before the returned solution (0: from ``q0``).
     """
 
     q: Array
@@ -46,11 +52,53 @@ class IKResult:
     position_error: float
     rotation_error: float
     iterations: int
+    restarts_used: int = 0
 
     @property
     def converged(self) -> bool:
         """Whether the residuals are within the requested tolerances."""
         return self.status == "converged"
+
+
+_UNBOUNDED_START = math.pi  # [rad] random restarts of unlimited joints: in [-pi, pi]
+
+
+def _random_start(rng: np.random.Generator, lower: Array, upper: Array) -> Array:
+    lo = np.where(np.isfinite(lower), lower, -_UNBOUNDED_START)
+    hi = np.where(np.isfinite(upper), upper, _UNBOUNDED_START)
+    return rng.uniform(lo, hi)
+
+
+def _dls(
+    robot: Robot, target: pin.SE3, q: Array, settings: tuple[int, float, float, int, float, float]
+) -> tuple[Array, int, float]:
+    """One damped least-squares descent (module docstring) from ``q``, inside the limits.
+
+    Returns ``(q, iterations, excess)`` with ``excess`` the largest residual over its
+    tolerance, relative (0 when both are within).
+    """
+    fid, tol_p, tol_r, max_iterations, lam, step_max = settings
+    lower, upper = robot.joint_limits
+    model, data = robot.model, robot.data
+    iterations = 0
+    excess = math.inf
+    for iterations in range(1, max_iterations + 1):  # noqa: B007 - the count is reported
+        pin.forwardKinematics(model, data, q)
+        current = pin.updateFramePlacement(model, data, fid)
+        p_err = float(np.linalg.norm(current.translation - target.translation))
+        r_err = float(np.linalg.norm(pin.log3(current.rotation.T @ target.rotation)))
+        excess = max(p_err / tol_p - 1.0, r_err / tol_r - 1.0, 0.0)
+        if excess <= 0.0:
+            break
+        # Pinocchio's log6 is the fast path; tosscatch.lie.log_se3 validates and is slower.
+        err = pin.log6(current.actInv(target)).vector  # body twist to the target, [v; w]
+        J = pin.computeFrameJacobian(model, data, q, fid, pin.ReferenceFrame.LOCAL)
+        dq = J.T @ np.linalg.solve(J @ J.T + lam**2 * np.eye(6), err)
+        largest = float(np.max(np.abs(dq)))
+        if largest > step_max:
+            dq *= step_max / largest
+        q = np.clip(q + dq, lower, upper)
+    return q, iterations, excess
 
 
 def inverse_kinematics(
@@ -64,6 +112,8 @@ def inverse_kinematics(
     max_iterations: int = 200,
     damping: float = 1e-4,
     max_step: float = 0.5,
+    restarts: int = 16,
+    seed: int = 0,
 ) -> IKResult:
     """Find ``q`` with ``fk(q, frame) = T_target`` by damped least squares from ``q0``.
 
@@ -78,6 +128,10 @@ def inverse_kinematics(
         damping: ``lambda`` [-], >= 0 (small: near-Newton steps; larger: robust near
             singularities).
         max_step: largest joint step per iteration (infinity norm) [rad], > 0.
+        restarts: further descents, each from a seeded random configuration inside the
+            limits (unlimited joints in [-pi, pi]), tried only while no earlier one converged;
+            the best is returned.
+        seed: seed of those starts (same inputs, same result).
 
     Returns:
         An :class:`IKResult` (an unreachable target is ``"max_iterations"``, not an error).
@@ -99,25 +153,23 @@ def inverse_kinematics(
     ):
         raise RobotError("max_iterations", f"must be an integer >= 1, got {max_iterations!r}")
     lower, upper = robot.joint_limits
-    q = np.clip(q, lower, upper)
+    if isinstance(restarts, bool) or not isinstance(restarts, int) or restarts < 0:
+        raise RobotError("restarts", f"must be an integer >= 0, got {restarts!r}")
     target = pin.SE3(T_t[:3, :3], T_t[:3, 3])
-    model, data = robot.model, robot.data
+    settings = (fid, tol_p, tol_r, max_iterations, lam, step_max)
+    rng = np.random.default_rng(seed)
+    best: tuple[float, Array, int] | None = None
     iterations = 0
-    for iterations in range(1, max_iterations + 1):  # noqa: B007 - the count is reported
-        pin.forwardKinematics(model, data, q)
-        current = pin.updateFramePlacement(model, data, fid)
-        p_err = float(np.linalg.norm(current.translation - target.translation))
-        r_err = float(np.linalg.norm(pin.log3(current.rotation.T @ target.rotation)))
-        if p_err <= tol_p and r_err <= tol_r:
+    for attempt in range(restarts + 1):
+        start = q if attempt == 0 else _random_start(rng, lower, upper)
+        q_try, used, err = _dls(robot, target, np.clip(start, lower, upper), settings)
+        iterations += used
+        if best is None or err < best[0]:
+            best = (err, q_try, attempt)
+        if err <= 0.0:  # both residuals within tolerance
             break
-        # Pinocchio's log6 is the fast path; tosscatch.lie.log_se3 validates and is slower.
-        err = pin.log6(current.actInv(target)).vector  # body twist to the target, [v; w]
-        J = pin.computeFrameJacobian(model, data, q, fid, pin.ReferenceFrame.LOCAL)
-        dq = J.T @ np.linalg.solve(J @ J.T + lam**2 * np.eye(6), err)
-        largest = float(np.max(np.abs(dq)))
-        if largest > step_max:
-            dq *= step_max / largest
-        q = np.clip(q + dq, lower, upper)
+    assert best is not None  # at least one attempt
+    q = best[1]
     T_final = robot.fk(q, frame)
     p_err = float(np.linalg.norm(T_final[:3, 3] - T_t[:3, 3]))
     r_err = float(np.linalg.norm(pin.log3(T_final[:3, :3].T @ T_t[:3, :3])))
@@ -128,4 +180,5 @@ def inverse_kinematics(
         position_error=p_err,
         rotation_error=r_err,
         iterations=iterations,
+        restarts_used=best[2],
     )
