@@ -119,18 +119,25 @@ def read_joint_limits(path: str | Path) -> dict[str, UrdfJoint]:
 
 
 def _model_from_text(file: Path, root: ET.Element) -> pin.Model:
-    """Pinocchio's model of the file with continuous joints read as revolute ones."""
+    """Pinocchio's model of the file, continuous joints read as revolute ones.
+
+    urdfdom refuses a moving joint whose ``<limit>`` lacks an attribute; those are filled
+    with placeholders here so that :func:`_joint_limits` can name what the file lacks (or
+    take the caller's value). The placeholders never reach the returned robot.
+    """
     for joint in root.iter("joint"):
-        if joint.get("type") == "continuous":
+        kind = joint.get("type")
+        if kind not in _MOVING:
+            continue
+        limit = joint.find("limit")
+        if limit is None:
+            limit = ET.SubElement(joint, "limit")
+        if kind == "continuous":
             joint.set("type", "revolute")
-            limit = joint.find("limit")
-            if limit is None:
-                limit = ET.SubElement(joint, "limit")
-            # Placeholders: the position limits are set to +-inf afterwards.
-            limit.set("lower", str(-math.pi))
+            limit.set("lower", str(-math.pi))  # set to -inf, inf afterwards
             limit.set("upper", str(math.pi))
-            for key in ("velocity", "effort"):
-                limit.set(key, limit.get(key, "0"))
+        for key in ("lower", "upper", "velocity", "effort"):
+            limit.set(key, limit.get(key, "0"))
     try:
         return pin.buildModelFromXML(ET.tostring(root, encoding="unicode"))
     except (RuntimeError, ValueError) as err:
