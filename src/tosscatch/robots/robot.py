@@ -9,6 +9,9 @@ which both papers follow, and Pinocchio agree on them):
   ``V_st^b = (g_st^-1 g_st_dot)^vee = J_body(q) qdot`` (Satici Sec. III). Pinocchio's
   ``LOCAL`` frame Jacobian is exactly this matrix (rows ``[v; w]`` in tool coordinates);
   the tests check it against finite differences of ``fk`` through the SE(3) log map;
+- the *world-aligned* Jacobian (Pinocchio's ``LOCAL_WORLD_ALIGNED``, what mink and pink use)
+  gives the tool origin's velocity and the angular velocity, both in base coordinates:
+  ``blockdiag(R_st, R_st) J_body``;
 - the spatial screw of joint ``i`` at ``q = 0`` is ``xi_i = [-w_i x q_i; w_i]`` (Satici
   Sec. III), equal to column ``i`` of Pinocchio's ``WORLD`` joint Jacobian at ``q = 0``;
 - the joint-space dynamics are ``M(q) qddot + C(q, qdot) qdot + N(q) = tau``
