@@ -248,7 +248,8 @@ def load_robot(
             (or to replace its own): ``(lower, upper)`` [rad or m], [rad/s or m/s], [N m or N].
         gravity: standard gravity [m/s^2] >= 0, along the world's -z.
 
-    Any argument given replaces the catalogue entry's choice. ``rodyman`` is the arm of
+    Any argument given replaces the catalogue entry's choice (an ``ee_frame`` of the caller's
+    takes ``T_ee_tool`` as given, default the identity). ``rodyman`` is the arm of
     :func:`~tosscatch.robots.rodyman_right_arm` and takes only ``gravity``.
 
     Raises:
@@ -260,21 +261,12 @@ def load_robot(
     g = v.nonnegative(gravity, "gravity", RobotError)
     if isinstance(robot, str) and robot == "rodyman":
         return _rodyman(g, locals())
-    entry = CATALOGUE.get(robot) if isinstance(robot, str) else None
-    if entry is None:
-        path = Path(robot)
-        if path.suffix.lower() != ".urdf":
-            raise RobotError(
-                "robot", f"unknown robot {str(robot)!r}; use one of {robot_names()} or a .urdf path"
-            )
-        if ee_frame is None:
-            raise RobotError("ee_frame", f"required with a URDF path ('{path.name}')")
-    else:
-        path = example_robot_data_dir() / entry.urdf
+    entry, path = _locate(robot, ee_frame)
     built = arm_model(
         path,
         ee_frame if ee_frame is not None else entry.ee_frame,  # type: ignore[union-attr]
-        T_ee_tool=_pick(T_ee_tool, entry, "T_ee_tool"),
+        # Another ee_frame than the entry's carries the tool at its origin unless told.
+        T_ee_tool=T_ee_tool if ee_frame is not None else _pick(T_ee_tool, entry, "T_ee_tool"),
         joints=joints if joints is not None else (entry.joints if entry else None),
         locked=_mapping(locked, "locked") if locked is not None else _pick(None, entry, "locked"),
         position_limits=_mapping(position_limits, "position_limits"),
@@ -290,7 +282,7 @@ def load_robot(
     params = {
         "robot": entry.name if entry else str(path),
         "urdf": str(path),
-        "ee_frame": ee_frame if ee_frame is not None else entry.ee_frame,  # type: ignore[union-attr]
+        "ee_frame": model.frames[model.frames[model.getFrameId("tool")].parentFrame].name,
         "joints": list(built.joints),
         "locked": dict(built.locked),
         "continuous_joints": list(built.continuous),
@@ -309,6 +301,21 @@ def load_robot(
         ),
         T_world_base=_pick(T_world_base, entry, "T_world_base"),
     )
+
+
+def _locate(robot: str | Path, ee_frame: str | None) -> tuple[CatalogueArm | None, Path]:
+    """The catalogue entry (None for a path) and the URDF file of ``robot``."""
+    entry = CATALOGUE.get(robot) if isinstance(robot, str) else None
+    if entry is not None:
+        return entry, example_robot_data_dir() / entry.urdf
+    path = Path(robot)
+    if path.suffix.lower() != ".urdf":
+        raise RobotError(
+            "robot", f"unknown robot {str(robot)!r}; use one of {robot_names()} or a .urdf path"
+        )
+    if ee_frame is None:
+        raise RobotError("ee_frame", f"required with a URDF path ('{path.name}')")
+    return None, path
 
 
 def _pick(given: Any, entry: CatalogueArm | None, key: str) -> Any:
