@@ -92,6 +92,26 @@ def test_fk_and_jacobians_equal_pinocchios_model_of_the_whole_urdf(name: str) ->
         np.testing.assert_allclose(robot.world_aligned_jacobian(q), J_aligned, atol=1e-10)
 
 
+@needs_erd
+@pytest.mark.parametrize("name", URDF_ARMS)
+def test_dynamics_equal_the_whole_models_with_the_locked_joints_at_rest(name: str) -> None:
+    # Locked joints never move, so the reduced M and N are the whole model's arm block
+    # (the mounting is a pure translation, so gravity keeps its direction).
+    robot = load_robot(name)
+    full, entry, _ = _reference(name)
+    data = full.createData()
+    cols = [full.joints[full.getJointId(j)].idx_v for j in robot.joint_names]
+    rng = np.random.default_rng(5)
+    for _ in range(5):
+        q = _random_q(robot, rng)
+        qf = _full_q(full, robot, entry, q)
+        M = pin.crba(full, data, qf)
+        M = np.triu(M) + np.triu(M, 1).T
+        np.testing.assert_allclose(robot.mass_matrix(q), M[np.ix_(cols, cols)], atol=1e-10)
+        N = pin.computeGeneralizedGravity(full, data, qf)
+        np.testing.assert_allclose(robot.gravity(q), N[cols], atol=1e-9)
+
+
 def _file_limits(path: Path) -> dict[str, dict[str, float]]:
     out = {}
     for joint in ET.parse(path).getroot().iter("joint"):
