@@ -66,12 +66,8 @@ def _translation(x: float, y: float, z: float) -> Array:
     return T
 
 
-def _rot_x_pi_then(z: float) -> Array:
-    """``Trans(0, 0, -z) Rx(pi)``: flip a frame whose z-axis points back into the arm, then
-    move ``z`` out of the flange (along the new z)."""
-    T = np.diag([1.0, -1.0, -1.0, 1.0])
-    T[2, 3] = -z
-    return T
+#: A half turn about x: flips a frame whose z-axis points back into the arm.
+_ROT_X_PI: Array = np.diag([1.0, -1.0, -1.0, 1.0])
 
 
 @dataclass(frozen=True)
@@ -143,7 +139,7 @@ CATALOGUE: dict[str, CatalogueArm] = {
         # the base, placed at HOME_PALM_WORLD.
         T_world_base=_translation(-0.17, -0.05, 1.10),
         # Palm up at (0.5, -0.2, 0.3) m from the base, IK seeded from a grid search that
-        # maximised the smallest distance to a limit (18 % of its range, joint 2) and the
+        # maximised the smallest distance to a limit (18 % of the joint's range) and the
         # Jacobian's smallest singular value.
         home=(0.468455, 1.097327, -0.745891, -1.993448, -1.810676, 0.671007, -1.15782),
     ),
@@ -158,7 +154,7 @@ CATALOGUE: dict[str, CatalogueArm] = {
         locked={},
         # On a 1.15 m pedestal: home palm (0.45, 0.11, 0.25) m from the base.
         T_world_base=_translation(-0.12, -0.36, 1.15),
-        # Palm up, elbow up, wrist 2 at -pi/2 (the wrist-3 axis vertical), IK seeded from
+        # Palm up, wrist 2 at -pi/2 (the wrist-3 axis vertical), IK seeded from
         # (0, -1.0, 1.5, 1.0, -1.57, 0); every joint at least 23 % of its range from a limit.
         home=(0.001888, -0.931771, 1.665256, 0.837311, -1.570796, -1.572685),
     ),
@@ -169,14 +165,15 @@ CATALOGUE: dict[str, CatalogueArm] = {
         # gripper_left_base_link: where the gripper meets the wrist's force-torque sensor;
         # its z-axis points back up the arm, so the tool is turned by pi about x.
         ee_frame="gripper_left_base_link",
-        T_ee_tool=_rot_x_pi_then(0.0),
+        T_ee_tool=_ROT_X_PI,
         joints=tuple(f"arm_left_{i}_joint" for i in range(1, 8)),
         locked=_TALOS_HALF_SITTING,
-        # Pelvis (base_link) 0.90 m above the floor, 0.12 m below half-sitting's 1.019 m
-        # (knees bent further): the fixed-base arm sees only this pose.
+        # The pelvis (base_link) 0.90 m up, 0.12 m lower than half-sitting's 1.019 m, so
+        # that the home palm is at HOME_PALM_WORLD; in this fixed-base model the locked
+        # legs carry nothing, so only this pose matters to the arm.
         T_world_base=_translation(-0.07, -0.65, 0.90),
-        # Palm up at (0.4, 0.4, 0.5) m from the pelvis; IK seeded from the
-        # grid search as for the Panda (smallest distance to a limit 17 % of its range).
+        # Palm up at (0.4, 0.4, 0.5) m from the pelvis; IK seeded from a grid search as
+        # for the Panda (smallest distance to a limit 17 % of the joint's range).
         home=(-0.886154, 0.810824, 1.354127, -1.946223, 0.550136, -0.07289, -0.425438),
     ),
 }
