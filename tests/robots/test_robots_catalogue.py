@@ -336,6 +336,11 @@ def test_bad_robot_arguments_name_the_field(tmp_path: Path) -> None:
             "> 0",
         ),
         (lambda: load_robot(path, ee_frame="hand", home=[0.0]), "home_configuration", "shape"),
+        (
+            lambda: load_robot(path, ee_frame="l1", locked={"j2": 2.5}),
+            "locked['j2']",
+            "must be in [-2, 2]",
+        ),
     ]
     for call, field, text in cases:
         with pytest.raises(RobotError) as info:

@@ -178,8 +178,13 @@ def _kept_and_locked(
             value = v.scalar(locked.get(name, 0.0), f"locked[{name!r}]", RobotError)
             info = urdf.get(name)
             lo, hi = (info.lower, info.upper) if info is not None else (None, None)
-            if name not in locked and lo is not None and hi is not None:
-                value = min(max(value, lo), hi)  # the default 0 moved into the joint's range
+            if lo is not None and hi is not None and lo < hi:
+                if name not in locked:
+                    value = min(max(value, lo), hi)  # the default 0 moved into the range
+                elif not lo <= value <= hi:
+                    raise RobotError(
+                        f"locked[{name!r}]", f"must be in [{lo:g}, {hi:g}], got {value:g}"
+                    )
             q_ref[joint.idx_q] = value
             values[name] = value
         lock_ids.append(jid)
