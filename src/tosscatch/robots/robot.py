@@ -214,8 +214,10 @@ def _add_screw_chain(
     types_: Sequence[str],
     names: Sequence[str],
     limits: tuple[Array, Array, Array, Array],
-) -> list[Array]:
-    """Append the joints, bodies and ``link{i}`` frames (module docstring); ``T_k(0)``, k = 0..n.
+) -> tuple[list[Array], int]:
+    """Append the joints, bodies and ``link{i}`` frames (module docstring).
+
+    Returns ``T_k(0)`` for k = 0 (base) .. n and the index of the last body frame.
 
     ``limits`` is ``(lower, upper, speed_max, torque_max)``, each shape (n,).
     """
@@ -240,7 +242,7 @@ def _add_screw_chain(
             model.appendBodyToJoint(jid, inertia, pin.SE3.Identity())
         prev_frame = model.addBodyFrame(f"link{i + 1}", jid, pin.SE3.Identity(), joint_frame)
         joint_poses.append(T_i)
-    return joint_poses
+    return joint_poses, prev_frame
 
 
 def _add_extra_frames(
@@ -418,13 +420,13 @@ class Robot:
         model = pin.Model()
         model.name = name
         model.gravity = pin.Motion(grav, np.zeros(3))
-        joint_poses = _add_screw_chain(
+        joint_poses, last_frame = _add_screw_chain(
             model, W, P, links, types_, names, (lower, upper, speed_max, torque_max)
         )
         tool = pin.Frame(
             "tool",
             n,
-            model.getFrameId(f"link{n}"),
+            last_frame,
             _se3(np.linalg.solve(joint_poses[n], g0)),
             pin.OP_FRAME,
         )
