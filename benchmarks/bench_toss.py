@@ -24,8 +24,8 @@ from benchmarks._timing import median_time
 from tosscatch.grasp import SOFT_FINGER_BASIS, GraspedSystem, GraspState
 from tosscatch.lie import adjoint_inv, bracket
 from tosscatch.robots import rodyman_right_arm
-from tosscatch.scenarios.pizza_params import DEFAULT_Q0, PizzaParams, make_dough
-from tosscatch.scenarios.toss import make_toss_grasp, run_toss
+from tosscatch.scenarios.pizza.config import DEFAULT_Q0, PizzaParams, make_dough
+from tosscatch.scenarios.pizza.toss import make_toss_grasp, run_toss
 
 
 def _system() -> tuple[GraspedSystem, GraspState, np.ndarray]:

@@ -8,9 +8,9 @@ import math
 import pytest
 
 from tosscatch.errors import ConfigError
-from tosscatch.scenarios import pizza_params
+from tosscatch.scenarios.pizza import config as pizza_params
 from tosscatch.scenarios.pizza import PizzaConfig
-from tosscatch.scenarios.pizza_params import MAX_CATCH_STEPS, MAX_TOSS_STEPS, RANGES
+from tosscatch.scenarios.pizza.config import MAX_CATCH_STEPS, MAX_TOSS_STEPS, RANGES
 
 
 def _replace(config: object, key: str, value: object) -> object:

@@ -29,21 +29,24 @@ def default_run() -> PizzaResult:
 def test_default_run_catches_the_dough_within_the_targets(default_run: PizzaResult) -> None:
     res = default_run
     assert res.config.camera.noise
-    assert res.status == "caught", res.reason
     c = res.catch
-    assert c["z_axis_angle_deg"] < 1.0
-    assert c["position_error_m"] < 0.005
+    assert c is not None and c.status == "caught", res.reason
+    # the default toss needs more friction than the fingers have: the headline says so
+    assert res.toss.status == "friction_exceeded"
+    assert res.status == "toss_friction_exceeded" and not res.ok
+    assert c.z_axis_angle_deg < 1.0
+    assert c.position_error_m < 0.005
     # recompute the two numbers from the reported poses (independently of the run's code)
-    R_tool, R_dough = np.array(c["R_tool"]), np.array(c["R_dough"])
+    R_tool, R_dough = np.array(c.R_tool), np.array(c.R_dough)
     angle = math.degrees(math.acos(np.clip(R_tool[:, 2] @ R_dough[:, 2], -1.0, 1.0)))
-    assert angle == pytest.approx(c["z_axis_angle_deg"], abs=1e-9)
-    p_catch = np.array(c["p_dough"]) - res.config.l_h * R_dough[:, 2]
-    err = float(np.linalg.norm(np.array(c["p_tool"]) - p_catch))
-    assert err == pytest.approx(c["position_error_m"], abs=1e-12)
+    assert angle == pytest.approx(c.z_axis_angle_deg, abs=1e-9)
+    p_catch = np.array(c.p_dough) - res.config.l_h * R_dough[:, 2]
+    err = float(np.linalg.norm(np.array(c.p_tool) - p_catch))
+    assert err == pytest.approx(c.position_error_m, abs=1e-12)
     # the catch is in the dough's descent, after the release
-    assert c["t_f"] > c["t_release"] > 0.0
-    assert c["replans"] > 5
-    assert c["revolutions"] > 0.0
+    assert c.t_f > c.t_release > 0.0
+    assert c.replans > 5
+    assert c.revolutions > 0.0
 
 
 @pytest.mark.parametrize("seed", range(1, 10))
@@ -51,40 +54,42 @@ def test_other_noise_seeds_catch_within_the_targets(seed: int) -> None:
     """The targets hold in air for other camera-noise draws, not only the default seed."""
     res = run_pizza(dataclasses.replace(PizzaConfig(), seed=seed))
     assert res.config.aero.enabled
-    assert res.status == "caught", res.reason
-    assert res.catch["z_axis_angle_deg"] < 1.0
-    assert res.catch["position_error_m"] < 0.005
+    assert res.catch is not None and res.catch.status == "caught", res.reason
+    assert res.catch.z_axis_angle_deg < 1.0
+    assert res.catch.position_error_m < 0.005
 
 
 def test_the_air_moves_the_dough_away_from_the_vacuum_flight(default_run: PizzaResult) -> None:
     """The summary's vacuum flight is the closed form from the release; drag lowers the dough."""
     from tosscatch.bodies import DoughState, predict
-    from tosscatch.scenarios.pizza_params import make_dough
+    from tosscatch.scenarios.pizza import make_dough
 
     c = default_run.catch
-    air = c["flight_vs_vacuum"]
-    assert air["air"]
-    toss = default_run.toss
-    t_r = toss["release_time"]
+    assert c is not None
+    air = c.flight_vs_vacuum
+    assert air.air
+    toss = default_run.toss.report
+    t_r = toss.release_time
     # the release state from the toss summary, flown in a vacuum by the closed form
-    R_r = np.array(default_run.trajectories["T_world_dough"][toss["ticks"]][:3, :3])
-    V = np.array(toss["release_twist"])
+    R_r = np.array(default_run.trajectories["T_world_dough"][toss.ticks][:3, :3])
+    V = np.array(toss.release_twist)
     release = DoughState(
-        p=toss["release_position"], v=toss["release_velocity_world"], R=R_r, omega=V[3:], t=t_r
+        p=toss.release_position, v=toss.release_velocity_world, R=R_r, omega=V[3:], t=t_r
     )
     dough = make_dough(default_run.config.dough, stretch_start=t_r)
-    vacuum = predict(dough, release, c["t_f"] - t_r, default_run.config.gravity)
-    assert np.allclose(air["p_vacuum"], vacuum.p, atol=1e-6)
-    gap = np.linalg.norm(np.array(c["p_dough"]) - vacuum.p)
-    assert air["position_m"] == pytest.approx(gap, abs=1e-6)
+    vacuum = predict(dough, release, c.t_f - t_r, default_run.config.gravity)
+    assert np.allclose(air.p_vacuum, vacuum.p, atol=1e-6)
+    gap = np.linalg.norm(np.array(c.p_dough) - vacuum.p)
+    assert air.position_m == pytest.approx(gap, abs=1e-6)
     # drag on a face-on disc (about 1 m/s^2 at 3 m/s) over ~0.45 s: centimetres, downwards
-    assert 0.01 < air["position_m"] < 0.2
-    assert air["height_m"] < -0.01
+    assert 0.01 < air.position_m < 0.2
+    assert air.height_m < -0.01
     # the estimator's drag coefficient moved towards the truth (the model's value) from its
     # prior, and its reported std shrank below the prior's 20 %
-    k = c["aero_coefficients"]
-    assert k["std"][1] < 0.2 * k["true"][1]
-    assert abs(k["estimated"][1] - k["true"][1]) < 3.0 * k["std"][1]
+    k = c.aero_coefficients
+    assert k is not None and k.true is not None
+    assert k.std[1] < 0.2 * k.true[1]
+    assert abs(k.estimated[1] - k.true[1]) < 3.0 * k.std[1]
     assert any(note.startswith("Flight: ours flies in air") for note in default_run.differences)
 
 
@@ -97,26 +102,29 @@ def test_the_paper_vacuum_still_catches() -> None:
     preset = Path(__file__).resolve().parents[2] / "examples" / "pizza_vacuum.toml"
     res = run_pizza(apply_overrides(PizzaConfig(), load_toml(preset)))
     assert not res.config.aero.enabled
-    assert res.status == "caught", res.reason
-    assert res.catch["z_axis_angle_deg"] < 1.0
-    assert res.catch["position_error_m"] < 0.005
-    air = res.catch["flight_vs_vacuum"]
-    assert not air["air"] and res.catch["aero_coefficients"] is None
-    assert air["position_m"] < 5e-5  # RKMK4 at 5 ms against the closed form
+    assert res.catch is not None and res.catch.status == "caught", res.reason
+    assert res.catch.z_axis_angle_deg < 1.0
+    assert res.catch.position_error_m < 0.005
+    air = res.catch.flight_vs_vacuum
+    assert not air.air and res.catch.aero_coefficients is None
+    assert air.position_m < 5e-5  # RKMK4 at 5 ms against the closed form
     assert not any(note.startswith("Flight:") for note in res.differences)
 
 
 def test_manipulability_dips_during_the_toss(default_run: PizzaResult) -> None:
-    w = default_run.catch["manipulability"]
-    assert w["min"] < w["start"]
-    assert w["min"] <= w["end"]
+    assert default_run.catch is not None
+    w = default_run.catch.manipulability
+    assert w.min < w.start
+    assert w.min <= w.end
 
 
 def test_our_catch_time_costs_no_more_than_the_papers(default_run: PizzaResult) -> None:
     """On the release plan's problem, J at our t_f is at most J at the paper's t_f."""
-    cmp = default_run.catch["first_plan_cost_at_paper_t_f"]
-    assert cmp["paper_time_admissible"] == 1.0
-    assert cmp["cost_ours"] <= cmp["cost_paper_t_f"]
+    assert default_run.catch is not None
+    cmp = default_run.catch.first_plan_cost_at_paper_t_f
+    assert cmp is not None
+    assert cmp.paper_time_admissible is True
+    assert cmp.cost_ours <= cmp.cost_paper_t_f
     notes = default_run.summary()["differences_from_paper"]
     assert any(note.startswith("Catch time:") for note in notes)
 
@@ -126,7 +134,8 @@ def test_trajectories_follow_the_run_folder_contract(default_run: PizzaResult) -
     t = tr["t"]
     n = t.size
     assert np.all(np.diff(t) > 0.0)
-    assert t[-1] == pytest.approx(default_run.catch["t_f"], abs=1e-12)
+    assert default_run.catch is not None
+    assert t[-1] == pytest.approx(default_run.catch.t_f, abs=1e-12)
     assert tr["q"].shape == (n, 7)
     assert tr["arm_points_world"].shape[0] == n and tr["arm_points_world"].shape[2] == 3
     for key in ("T_world_tool", "T_world_dough"):
@@ -151,7 +160,8 @@ def test_trajectories_follow_the_run_folder_contract(default_run: PizzaResult) -
 def test_summary_has_the_contract_keys(default_run: PizzaResult) -> None:
     s = default_run.summary()
     assert {"status", "toss", "catch", "params", "seed", "paper", "timing"} <= set(s)
-    assert s["toss"] == default_run.toss
+    assert s["toss"] == default_run.toss.summary()
+    assert s["catch"]["status"] == "caught" and s["status"] == "toss_friction_exceeded"
     for key in (
         "t_f",
         "p_dough",
@@ -175,8 +185,12 @@ def test_a_throw_out_of_the_workspace_fails_with_a_reason() -> None:
     base = PizzaConfig()
     toss = dataclasses.replace(base.toss, twist_perturbation=(2.5, -0.1, 0.0, 0.75, -0.5, 0.0))
     res = run_pizza(dataclasses.replace(base, toss=toss))
-    assert res.status in ("unreachable", "no_catch"), res.reason
-    assert res.reason
+    assert res.flight is not None and res.catch is None
+    assert res.flight.status in ("unreachable", "no_catch"), res.flight.reason
+    # the headline is the first phase that failed; the flight's failure is in the reason
+    expected = res.flight.status if res.toss.status == "ok" else f"toss_{res.toss.status}"
+    assert res.status == expected
+    assert res.flight.status in res.reason
     assert not res.ok
 
 
@@ -212,16 +226,17 @@ def test_a_toss_that_never_releases_ends_with_toss_failed() -> None:
     res = run_pizza(dataclasses.replace(base, toss=toss))
     assert res.status == "toss_failed"
     assert "not_released" in res.reason
-    assert res.catch == {}
-    assert res.trajectories["t"].size == res.toss["ticks"] + 1
+    assert res.catch is None and res.flight is None
+    assert res.summary()["catch"] == {}
+    assert res.trajectories["t"].size == res.toss.report.ticks + 1
 
 
 def test_a_non_finite_torque_stops_the_run_with_an_explicit_status(
     monkeypatch: pytest.MonkeyPatch,
 ) -> None:
-    from tosscatch.scenarios import pizza
+    from tosscatch.scenarios.pizza import flight
 
-    real = pizza.catch_torque_unchecked
+    real = flight.catch_torque
     calls = {"n": 0}
 
     def poisoned(*args, **kwargs):  # type: ignore[no-untyped-def]
@@ -231,25 +246,27 @@ def test_a_non_finite_torque_stops_the_run_with_an_explicit_status(
             return dataclasses.replace(cmd, tau=np.full_like(cmd.tau, np.nan))
         return cmd
 
-    monkeypatch.setattr(pizza, "catch_torque_unchecked", poisoned)
+    monkeypatch.setattr(flight, "catch_torque", poisoned)
     res = run_pizza(PizzaConfig())
-    assert res.status == "non_finite"
-    assert "torque" in res.reason
+    assert res.flight is not None and res.flight.status == "non_finite"
+    assert "torque" in res.flight.reason and "non_finite" in res.reason
+    assert res.catch is None and not res.ok
     assert np.all(np.isfinite(res.trajectories["q"]))
 
 
 def test_hand_clearance_is_recomputed_from_the_run_folder(default_run: PizzaResult) -> None:
     # each fingertip's and the palm's depth below the dough's lower face, by plain loops over
     # the logged flight samples, against the summary's minimum
-    tr, clear = default_run.trajectories, default_run.catch["hand_clearance"]
-    t_f = default_run.catch["t_f"]
+    assert default_run.catch is not None
+    tr, clear = default_run.trajectories, default_run.catch.hand_clearance
+    t_f = default_run.catch.t_f
     best = math.inf
-    for k in np.flatnonzero((tr["phase"] == 1) & (tr["t"] < t_f - clear["window_before_t_f_s"])):
+    for k in np.flatnonzero((tr["phase"] == 1) & (tr["t"] < t_f - clear.window_before_t_f_s)):
         T = tr["T_world_dough"][k]
         n, c = T[:3, 2], T[:3, 3]
         for p in [*tr["finger_points_world"][k], tr["T_world_tool"][k][:3, 3]]:
             depth = float(n @ (c - p)) - 0.5 * tr["dough_thickness"][k]
             if np.linalg.norm((c - p) - (n @ (c - p)) * n) <= tr["dough_radius"][k]:
                 best = min(best, depth)
-    assert clear["min_clearance_before_contact_m"] == pytest.approx(best, abs=1e-12)
-    assert abs(clear["fingertips_at_t_f_m"]) < 5e-3  # the fingertips meet the lower face
+    assert clear.min_clearance_before_contact_m == pytest.approx(best, abs=1e-12)
+    assert abs(clear.fingertips_at_t_f_m) < 5e-3  # the fingertips meet the lower face

@@ -11,8 +11,8 @@ from tosscatch.bodies.projectile import desired_release_twist
 from tosscatch.config import apply_overrides
 from tosscatch.errors import ConfigError, GraspError
 from tosscatch.robots import rodyman_right_arm
-from tosscatch.scenarios.pizza_params import DEFAULT_Q0, PizzaParams
-from tosscatch.scenarios.toss import fly_after_release, run_toss, toss_trajectories
+from tosscatch.scenarios.pizza.config import DEFAULT_Q0, PizzaParams
+from tosscatch.scenarios.pizza.toss import fly_after_release, run_toss, toss_trajectories
 
 TOSS_KEYS = (
     "desired_twist_unperturbed",

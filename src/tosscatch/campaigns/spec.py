@@ -276,10 +276,9 @@ def check_scenario_config(name: str, config: Any) -> None:
         InputError: naming the configuration's field.
     """
     if name == "pizza":
-        from tosscatch.scenarios.toss import check_toss_config
+        from tosscatch.scenarios.pizza.toss import check_toss_config
 
-        config.validate()
-        check_toss_config(config)
+        check_toss_config(config)  # validates the whole configuration, then the grasp
 
 
 # -- parameter keys -------------------------------------------------------------------------

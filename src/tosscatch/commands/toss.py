@@ -1,7 +1,7 @@
 """``tosscatch toss``: the toss phase of the pizza scenario alone (Satici Secs. VI-A, VII).
 
-Runs :func:`tosscatch.scenarios.toss.run_toss` with the defaults of
-:class:`~tosscatch.scenarios.pizza_params.PizzaParams` (overridden by ``--config``), lets the
+Runs :func:`tosscatch.scenarios.pizza.toss.run_toss` with the defaults of
+:class:`~tosscatch.scenarios.pizza.config.PizzaParams` (overridden by ``--config``), lets the
 released dough fly back to its release height, and writes a run folder: ``summary.json``
 (``status``, the ``toss`` object, the flight, every parameter), ``trajectories.npz``,
 ``figures/fig2a_toss.png`` (Satici Fig. 2a) and ``animation.html``.
@@ -35,8 +35,8 @@ def run(args: argparse.Namespace) -> int:
     from tosscatch.cli_progress import Progress
     from tosscatch.config import apply_overrides, load_toml
     from tosscatch.io.run_folder import check_writable, write_run
-    from tosscatch.scenarios.pizza_params import PizzaParams
-    from tosscatch.scenarios.toss import (
+    from tosscatch.scenarios.pizza.config import PizzaParams
+    from tosscatch.scenarios.pizza.toss import (
         check_toss_config,
         fly_after_release,
         run_toss,

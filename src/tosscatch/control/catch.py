@@ -100,6 +100,8 @@ from scipy.linalg.lapack import dpotrs as _dpotrs
 
 from tosscatch._validate import Array, matrix, nonnegative, positive, transform, vector
 from tosscatch.errors import ControlError
+from tosscatch.lie.fast import Vec3, cross3, matvec3
+from tosscatch.robots import DynamicsTerms, task_manipulability
 
 logger = logging.getLogger(__name__)
 
@@ -182,33 +184,6 @@ class CatchCommand:
     manipulability: float
 
 
-Vec3 = tuple[float, float, float]
-
-
-# The field below is evaluated every control period (1 kHz); on 3-vectors plain Python floats
-# are several times faster than numpy's per-call overhead, so it is written out by hand.
-def _cx(a: Vec3, b: Vec3) -> Vec3:
-    return (a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0])
-
-
-def _mv(R: list[list[float]], x: Vec3) -> Vec3:
-    r0, r1, r2 = R
-    return (
-        r0[0] * x[0] + r0[1] * x[1] + r0[2] * x[2],
-        r1[0] * x[0] + r1[1] * x[1] + r1[2] * x[2],
-        r2[0] * x[0] + r2[1] * x[1] + r2[2] * x[2],
-    )
-
-
-def _mtv(R: list[list[float]], x: Vec3) -> Vec3:
-    r0, r1, r2 = R
-    return (
-        r0[0] * x[0] + r1[0] * x[1] + r2[0] * x[2],
-        r0[1] * x[0] + r1[1] * x[1] + r2[1] * x[2],
-        r0[2] * x[0] + r1[2] * x[1] + r2[2] * x[2],
-    )
-
-
 def _potential(R: Array, p: Array, R_ref: Array, p_ref: Array, k_R: float, k_p: float) -> float:
     d = _E3 - R_ref.T @ R[:, 2]  # (I - R*^T R) e3
     e = p - p_ref
@@ -248,22 +223,22 @@ def _desired_twist(
     w: Vec3 = (Vl[3], Vl[4], Vl[5])
     p_h: Vec3 = (-e_b[0], -e_b[1], -e_b[2])
     # feed-forward V_ff = Ad_h V*
-    w_ff = _mv(R_h, w_s)
-    Rv = _mv(R_h, v_s)
-    c = _cx(p_h, w_ff)
+    w_ff = matvec3(R_h, w_s)
+    Rv = matvec3(R_h, v_s)
+    c = cross3(p_h, w_ff)
     v_ff = (Rv[0] + c[0], Rv[1] + c[1], Rv[2] + c[2])
     # d/dt V_ff = Ad_h V*' + ad(V_ff) V
-    wd = _mv(R_h, (Vsd[3], Vsd[4], Vsd[5]))
-    Rvd = _mv(R_h, (Vsd[0], Vsd[1], Vsd[2]))
-    c = _cx(p_h, wd)
-    c1, c2, c3 = _cx(w_ff, v), _cx(v_ff, w), _cx(w_ff, w)
+    wd = matvec3(R_h, (Vsd[3], Vsd[4], Vsd[5]))
+    Rvd = matvec3(R_h, (Vsd[0], Vsd[1], Vsd[2]))
+    c = cross3(p_h, wd)
+    c1, c2, c3 = cross3(w_ff, v), cross3(v_ff, w), cross3(w_ff, w)
     dv_ff = [Rvd[i] + c[i] + c1[i] + c2[i] for i in range(3)]
     dw_ff = [wd[i] + c3[i] for i in range(3)]
     # G and d/dt G
-    c = _cx(w, e_b)
+    c = cross3(w, e_b)
     dG_lin = [k_p * (v[i] - c[i] - Rv[i]) for i in range(3)]
-    c = _cx(w, a)
-    b = _mv(R_h, _cx(w_s, (0.0, 0.0, 1.0)))
+    c = cross3(w, a)
+    b = matvec3(R_h, cross3(w_s, (0.0, 0.0, 1.0)))
     da = (b[0] - c[0], b[1] - c[1])
     kr2 = 2.0 * k_R
     V_des = np.array(
@@ -350,22 +325,15 @@ def _checked_reference(reference: CatchReference) -> CatchReference:
     )
 
 
-def catch_torque_unchecked(
-    g_st: Array,
-    J: Array,
-    Jdot: Array,
-    M: Array,
-    C: Array,
-    N: Array,
+def _torque(
+    terms: DynamicsTerms,
     qdot: Array,
     reference: CatchReference,
     gains: CatchGains,
-    grad_manipulability: Array | None = None,
+    grad_manipulability: Array | None,
 ) -> CatchCommand:
-    """:func:`catch_torque` without input validation, for the 1 kHz loop.
-
-    The caller guarantees shapes, finiteness and a validated ``gains``.
-    """
+    """The law of :func:`catch_torque` on checked inputs."""
+    g_st, J, Jdot, M, C, N = terms.g_st, terms.J_body, terms.Jdot_body, terms.M, terms.C, terms.N
     V = J @ qdot
     V_des, dV_des, psi = _desired_twist(g_st, V, reference, gains.k_R, gains.k_p)
     a_des = -gains.k_d * (V - V_des) + dV_des
@@ -392,17 +360,12 @@ def catch_torque_unchecked(
         if info_L != 0:
             tau_null = np.full(qdot.shape[0], np.nan)
     tau = C @ qdot + N + tau_task + tau_null
-    w = float(np.prod(np.diag(L_A)))  # sqrt(det(Jt Jt^T)) = det(L_A)
+    w = task_manipulability(Jt)  # the index of robots.manipulability, from this Jt
     return CatchCommand(tau, tau_task, tau_null, V, V_des, a_des, psi, w)
 
 
 def catch_torque(
-    g_st: Any,
-    J_body: Any,
-    Jdot_body: Any,
-    M: Any,
-    C: Any,
-    N: Any,
+    terms: DynamicsTerms,
     qdot: Any,
     reference: CatchReference,
     gains: CatchGains,
@@ -413,11 +376,12 @@ def catch_torque(
     ``tau = C qd + N + Jt^+ (a_des - J' qd) + (I - Jt^+ Jt) eta`` with ``Jt = J M^-1``,
     ``a_des = -k_d (V - V_des) + V_des'`` and
     ``eta = N_M^T (k_n grad_q w - k_v M qd)``; see the module docstring for the derivation.
+    A singular task Jacobian gives NaN torques (the caller's loop stops on them).
 
     Args:
-        g_st: tool pose (4, 4), world.
-        J_body: body Jacobian (6, n); Jdot_body: its time derivative (6, n).
-        M: mass matrix (n, n) SPD; C: Coriolis matrix (n, n); N: gravity torques (n,).
+        terms: the arm's dynamics at the current state
+            (:meth:`~tosscatch.robots.Robot.dynamics_terms`): tool pose, body Jacobian and
+            its rate, ``M``, ``C``, ``N``; shapes are the robot's, so they are not checked.
         qdot: joint velocities (n,) [rad/s].
         reference: the plan sample.
         gains: controller gains.
@@ -428,29 +392,14 @@ def catch_torque(
     Raises:
         ControlError: on malformed inputs.
     """
-    qd = np.asarray(qdot, dtype=np.float64)
-    if qd.ndim != 1:
-        raise ControlError("qdot", f"must be a vector, got shape {qd.shape}")
-    n = qd.shape[0]
-    qd = vector(qd, n, "qdot", ControlError)
+    if not isinstance(terms, DynamicsTerms):
+        raise ControlError("terms", f"must be a DynamicsTerms, got {type(terms).__name__}")
+    n = terms.M.shape[0]
+    qd = vector(qdot, n, "qdot", ControlError)
     grad = None
     if grad_manipulability is not None:
         grad = vector(grad_manipulability, n, "grad_manipulability", ControlError)
-    cmd = catch_torque_unchecked(
-        transform(g_st, "g_st", ControlError),
-        matrix(J_body, (6, n), "J_body", ControlError),
-        matrix(Jdot_body, (6, n), "Jdot_body", ControlError),
-        matrix(M, (n, n), "M", ControlError),
-        matrix(C, (n, n), "C", ControlError),
-        vector(N, n, "N", ControlError),
-        qd,
-        _checked_reference(reference),
-        gains.validate(),
-        grad,
-    )
-    if not np.all(np.isfinite(cmd.tau)):
-        raise ControlError("M", "the task Jacobian J M^-1 is singular: no finite torque")
-    return cmd
+    return _torque(terms, qd, _checked_reference(reference), gains.validate(), grad)
 
 
 def z_axis_angle(R_a: Any, R_b: Any) -> float:

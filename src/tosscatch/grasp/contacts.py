@@ -47,6 +47,7 @@ import numpy as np
 import scipy.linalg
 
 from tosscatch import _validate as v
+from tosscatch.lie.fast import adjoint_transform, bracket, inverse_se3
 from tosscatch._validate import Array
 from tosscatch.errors import GraspError
 
@@ -70,51 +71,6 @@ SOFT_FINGER_BASIS.setflags(write=False)
 _RANK_TOL = 1e-9  # [-] relative to the largest pivot of the QR of D^T
 
 
-def _hat(w: Array) -> Array:
-    return np.array([[0.0, -w[2], w[1]], [w[2], 0.0, -w[0]], [-w[1], w[0], 0.0]])
-
-
-def _adj(T: Array) -> Array:
-    """Ad_T (no validation: hot-loop helper on already checked transforms)."""
-    R, p = T[:3, :3], T[:3, 3]
-    A = np.zeros((6, 6))
-    A[:3, :3] = R
-    A[3:, 3:] = R
-    A[:3, 3:] = _hat(p) @ R
-    return A
-
-
-def _inv(T: Array) -> Array:
-    R, p = T[:3, :3], T[:3, 3]
-    Ti = np.eye(4)
-    Ti[:3, :3] = R.T
-    Ti[:3, 3] = -R.T @ p
-    return Ti
-
-
-def _cross(a: Array, b: Array) -> Array:
-    # np.cross costs ~10 us of dispatch; this is the inner loop of the integrator.
-    a0, a1, a2 = a.tolist()
-    b0, b1, b2 = b.tolist()
-    return np.array([a1 * b2 - a2 * b1, a2 * b0 - a0 * b2, a0 * b1 - a1 * b0])
-
-
-def _bracket(x: Array, y: Array) -> Array:
-    """[x, y] = ad(x) y = [w x u + v x z; w x z] for twists x = [v; w], y = [u; z]."""
-    v0, v1, v2, w0, w1, w2 = x.tolist()
-    u0, u1, u2, z0, z1, z2 = y.tolist()
-    return np.array(
-        [
-            w1 * u2 - w2 * u1 + v1 * z2 - v2 * z1,
-            w2 * u0 - w0 * u2 + v2 * z0 - v0 * z2,
-            w0 * u1 - w1 * u0 + v0 * z1 - v1 * z0,
-            w1 * z2 - w2 * z1,
-            w2 * z0 - w0 * z2,
-            w0 * z1 - w1 * z0,
-        ]
-    )
-
-
 def object_contact_map(g_oc: Array) -> Array:
     """The constant matrix ``D`` (4k x 6): rows ``B_c^T Ad_{g_oc_i}^-1`` stacked.
 
@@ -124,7 +80,7 @@ def object_contact_map(g_oc: Array) -> Array:
     k = g_oc.shape[0]
     D = np.zeros((4 * k, 6))
     for i in range(k):
-        D[4 * i : 4 * i + 4] = SOFT_FINGER_BASIS.T @ _adj(_inv(g_oc[i]))
+        D[4 * i : 4 * i + 4] = SOFT_FINGER_BASIS.T @ adjoint_transform(inverse_se3(g_oc[i]))
     return D
 
 
@@ -290,7 +246,7 @@ def constraint_matrix(grasp: Grasp, g_so: Array, g_st: Array, J_body: Array) -> 
     n = J_body.shape[1]
     A = np.empty((grasp.D.shape[0], 6 + n))
     A[:, :6] = grasp.D
-    A[:, 6:] = -grasp.D @ (_adj(_inv(g_so) @ g_st) @ J_body)
+    A[:, 6:] = -grasp.D @ (adjoint_transform(inverse_se3(g_so) @ g_st) @ J_body)
     return A
 
 
@@ -308,5 +264,5 @@ def constraint_bias(
         g_st: tool pose, (4, 4). V_st: tool body twist ``J qdot``, (6,).
         Jdot_qdot: ``Jdot_body qdot``, (6,) [m/s^2, rad/s^2].
     """
-    Ad_ot = _adj(_inv(g_so) @ g_st)
-    return grasp.D @ (_bracket(V_so, Ad_ot @ V_st) - Ad_ot @ Jdot_qdot)
+    Ad_ot = adjoint_transform(inverse_se3(g_so) @ g_st)
+    return grasp.D @ (bracket(V_so, Ad_ot @ V_st) - Ad_ot @ Jdot_qdot)

@@ -40,14 +40,8 @@ from tosscatch import _validate as v
 from tosscatch._validate import Array
 from tosscatch.bodies.dough import Dough
 from tosscatch.errors import GraspError
-from tosscatch.grasp.contacts import (
-    Grasp,
-    _adj,
-    _bracket,
-    _cross,
-    _inv,
-    constraint_matrix,
-)
+from tosscatch.grasp.contacts import Grasp, constraint_matrix
+from tosscatch.lie.fast import adjoint_transform, bracket, cross, inverse_se3
 from tosscatch.robots.robot import DynamicsTerms, Robot
 
 __all__ = ["ContactSolution", "GraspState", "GraspedSystem", "StepReport", "SystemTerms"]
@@ -131,8 +125,8 @@ def _dexpinv(xi: Array, V: Array) -> Array:
     ``xi' = V + [xi, V]/2 + [xi, [xi, V]]/12 + O(|xi|^4)`` (note the + sign of the first
     bracket, opposite to the spatial form ``y' = A y``).
     """
-    b1 = _bracket(xi, V)
-    return V + 0.5 * b1 + _bracket(xi, b1) / 12.0
+    b1 = bracket(xi, V)
+    return V + 0.5 * b1 + bracket(xi, b1) / 12.0
 
 
 class GraspedSystem:
@@ -167,7 +161,7 @@ class GraspedSystem:
         if dough.is_rigid:
             self._rigid_M_o = dough.mass_matrix(0.0)
             self._rigid_M_o.setflags(write=False)
-        self._Ad_ot = _adj(_inv(grasp.g_to))
+        self._Ad_ot = adjoint_transform(inverse_se3(grasp.g_to))
         self._cache: tuple[tuple[bytes, bytes], DynamicsTerms] | None = None
         self._terms_cache: tuple[tuple[bytes, bytes, bytes, float], SystemTerms] | None = None
 
@@ -207,8 +201,8 @@ class GraspedSystem:
             M_o[0, 0] = M_o[1, 1] = M_o[2, 2] = m
             M_o[3:, 3:] = I
         phi_o = np.empty(6)
-        phi_o[:3] = m * _cross(w, vel) + (m * self.gravity) * g_so[2, :3]
-        phi_o[3:] = _cross(w, I @ w) if I_dot is None else I_dot @ w + _cross(w, I @ w)
+        phi_o[:3] = m * cross(w, vel) + (m * self.gravity) * g_so[2, :3]
+        phi_o[3:] = cross(w, I @ w) if I_dot is None else I_dot @ w + cross(w, I @ w)
         return M_o, phi_o
 
     def _arm_terms(self, q: Array, qdot: Array) -> DynamicsTerms:
@@ -248,12 +242,12 @@ class GraspedSystem:
         M[6:, 6:] = arm.M
         Phi = np.concatenate((phi_o, arm.C @ qdot + arm.N))
         # constraint_matrix / constraint_bias on the independent rows, sharing Ad_{g_ot}
-        Ad_ot = _adj(_inv(g_so) @ arm.g_st)
+        Ad_ot = adjoint_transform(inverse_se3(g_so) @ arm.g_st)
         J = arm.J_body
         A = np.empty((6, 6 + n))
         A[:, :6] = self._D_sel
         A[:, 6:] = -self._D_sel @ (Ad_ot @ J)
-        chi = self._D_sel @ (_bracket(V_so, Ad_ot @ (J @ qdot)) - Ad_ot @ (arm.Jdot_body @ qdot))
+        chi = self._D_sel @ (bracket(V_so, Ad_ot @ (J @ qdot)) - Ad_ot @ (arm.Jdot_body @ qdot))
         return SystemTerms(arm=arm, M=M, Phi=Phi, A=A, chi=chi, M_o=M_o, phi_o=phi_o)
 
     def solve(self, terms: SystemTerms, tau: Array) -> ContactSolution:
@@ -383,7 +377,7 @@ class GraspedSystem:
     def _residuals(self, state: GraspState, g_st: Array, J: Array) -> tuple[float, float]:
         A = constraint_matrix(self.grasp, state.g_so, g_st, J)
         vel = float(np.linalg.norm(A @ np.concatenate((state.V_so, state.qdot))))
-        err = _inv(self.grasp.g_to) @ _inv(g_st) @ state.g_so
+        err = inverse_se3(self.grasp.g_to) @ inverse_se3(g_st) @ state.g_so
         pose = float(np.linalg.norm(pin.log6(pin.SE3(err)).vector))
         return vel, pose
 
@@ -410,5 +404,5 @@ class GraspedSystem:
         N = self.robot.gravity(state.q)
         w_g = np.zeros(6)
         w_g[:3] = self.dough.mass * self.gravity * state.g_so[2, :3]
-        g_ot = _inv(state.g_so) @ g_st
-        return N + J.T @ _adj(g_ot).T @ w_g
+        g_ot = inverse_se3(state.g_so) @ g_st
+        return N + J.T @ adjoint_transform(g_ot).T @ w_g

@@ -9,6 +9,8 @@ these closed forms on Python floats are an order of magnitude cheaper.
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 from tosscatch._validate import Array
@@ -69,3 +71,74 @@ def exp_so3_batch(w: Array) -> Array:
     out[:, 1, 1] += 1.0
     out[:, 2, 2] += 1.0
     return out
+
+
+Vec3 = tuple[float, float, float]
+
+
+def cross3(a: Vec3, b: Vec3) -> Vec3:
+    """``a x b`` on plain float triples (the 1 kHz control field works on tuples)."""
+    return (a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0])
+
+
+def matvec3(R: list[list[float]], x: Vec3) -> Vec3:
+    """``R @ x`` for a 3x3 matrix given as row lists and a float triple."""
+    r0, r1, r2 = R
+    return (
+        r0[0] * x[0] + r0[1] * x[1] + r0[2] * x[2],
+        r1[0] * x[0] + r1[1] * x[1] + r1[2] * x[2],
+        r2[0] * x[0] + r2[1] * x[1] + r2[2] * x[2],
+    )
+
+
+def adjoint(R: Array, p: Array) -> Array:
+    """6x6 ``Ad_T = [[R, hat(p) R], [0, R]]`` of ``T = (R, p)``, twists ``[v; w]``."""
+    A = np.zeros((6, 6))
+    A[:3, :3] = R
+    A[3:, 3:] = R
+    A[:3, 3:] = hat(p) @ R
+    return A
+
+
+def adjoint_transform(T: Array) -> Array:
+    """:func:`adjoint` of a 4x4 homogeneous transform."""
+    return adjoint(T[:3, :3], T[:3, 3])
+
+
+def inverse_se3(T: Array) -> Array:
+    """Inverse transform ``[[R^T, -R^T p], [0, 1]]`` of a 4x4 ``T``."""
+    R, p = T[:3, :3], T[:3, 3]
+    Ti = np.eye(4)
+    Ti[:3, :3] = R.T
+    Ti[:3, 3] = -R.T @ p
+    return Ti
+
+
+def bracket(x: Array, y: Array) -> Array:
+    """``[x, y] = ad(x) y = [w x u + v x z; w x z]`` for twists ``x = [v; w]``, ``y = [u; z]``."""
+    v0, v1, v2, w0, w1, w2 = x.tolist()
+    u0, u1, u2, z0, z1, z2 = y.tolist()
+    return np.array(
+        [
+            w1 * u2 - w2 * u1 + v1 * z2 - v2 * z1,
+            w2 * u0 - w0 * u2 + v2 * z0 - v0 * z2,
+            w0 * u1 - w1 * u0 + v0 * z1 - v1 * z0,
+            w1 * z2 - w2 * z1,
+            w2 * z0 - w0 * z2,
+            w0 * z1 - w1 * z0,
+        ]
+    )
+
+
+def quat_to_matrix(q: Array) -> Array:
+    """Rotation matrix (3, 3) of the quaternion ``q = (w, x, y, z)``, normalised first."""
+    w, x, y, z = (float(e) for e in q)
+    s = 1.0 / math.sqrt(w * w + x * x + y * y + z * z)
+    w, x, y, z = w * s, x * s, y * s, z * s
+    return np.array(
+        [
+            [1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)],
+            [2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)],
+            [2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)],
+        ]
+    )

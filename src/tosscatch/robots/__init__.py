@@ -16,6 +16,7 @@ from tosscatch.robots.limits import LimitUsage, limit_usage
 from tosscatch.robots.manipulability import (
     dynamic_manipulability,
     dynamic_manipulability_gradient,
+    task_manipulability,
 )
 from tosscatch.robots.planar import (
     TABLE_I,
@@ -43,6 +44,7 @@ __all__ = [
     "Robot",
     "dynamic_manipulability",
     "dynamic_manipulability_gradient",
+    "task_manipulability",
     "inverse_kinematics",
     "limit_usage",
     "planar_2r",

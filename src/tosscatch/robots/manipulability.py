@@ -39,7 +39,7 @@ from tosscatch._validate import Array
 from tosscatch.errors import RobotError
 from tosscatch.robots.robot import Robot
 
-__all__ = ["dynamic_manipulability", "dynamic_manipulability_gradient"]
+__all__ = ["dynamic_manipulability", "dynamic_manipulability_gradient", "task_manipulability"]
 
 _LOCAL = pin.ReferenceFrame.LOCAL
 
@@ -69,6 +69,15 @@ def _index(Jt: Array) -> tuple[float, Array | None]:
     return math.sqrt(det), A
 
 
+def task_manipulability(Jt: Array) -> float:
+    """``w = sqrt(det(Jt Jt^T))`` of a task Jacobian ``Jt = J M^-1`` already at hand (>= 0).
+
+    The index of :func:`dynamic_manipulability` for callers that have ``Jt`` (a control
+    loop); no input checks.
+    """
+    return _index(Jt)[0]
+
+
 def dynamic_manipulability(
     robot: Robot, q: Any, *, frame: str = "tool", rows: Sequence[int] | None = None
 ) -> float:
@@ -86,7 +95,7 @@ def dynamic_manipulability(
     fid = robot.frame_id(frame)
     qv = v.vector(q, robot.n, "q", RobotError)
     J, Minv = _j_minv(robot, qv, fid, _rows(rows))
-    return _index(J @ Minv)[0]
+    return task_manipulability(J @ Minv)
 
 
 def dynamic_manipulability_gradient(

@@ -384,7 +384,7 @@ class _AirState:
 
 def _air_wrench(record: RunRecord) -> Any:
     """Our air's body wrench ``f(t, state)`` of the run, or ``None`` in a vacuum."""
-    from tosscatch.scenarios.pizza_params import AeroParams, DoughParams, make_dough
+    from tosscatch.scenarios.pizza.config import AeroParams, DoughParams, make_dough
 
     p = record.params
     air = dict(p.get("aero", {}))

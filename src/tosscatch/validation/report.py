@@ -414,7 +414,9 @@ def validate_run(
         phases["flight"] = flight_verdict(flight, cone, thresholds)
         note("catch")
         catch = replay_catch(record, params, mu_used)
-        phases["catch"] = catch_verdict(catch, str(record.summary.get("status")), thresholds)
+        # the geometric catch of ours (catch.status); the headline may name a failed toss
+        catch_status = (record.summary.get("catch") or {}).get("status", record.summary.get("status"))
+        phases["catch"] = catch_verdict(catch, str(catch_status), thresholds)
     sweep_toss = sweep_catch = None
     if sweep_mu:
         note("sweep (toss)")

@@ -1,4 +1,4 @@
-"""Shared defaults of the pizza scenario (Satici Sec. VII) and its toss phase.
+"""Configuration of the pizza scenario (Satici Sec. VII): defaults, ranges, validation.
 
 Every value the paper does not give is an assumption, stated here with its reasoning and
 written into every run summary (``dataclasses.asdict``). A TOML file overrides any subset
@@ -53,7 +53,7 @@ toss.substeps               2                       RKMK4 steps per control peri
 toss.max_duration           0.5 s                   give up (status ``not_released``) after it
 toss.hold_compensation      true                    evaluate eq. (16) at the state predicted
                                                     half a control period ahead (see
-                                                    :mod:`tosscatch.scenarios.toss`)
+                                                    :mod:`tosscatch.scenarios.pizza.toss`)
 aero.enabled                true                    the true flight in air; false: the
                                                     paper's vacuum (Satici Sec. V-B)
 aero.air_density            1.225 kg/m^3            ISA sea level, 15 C
@@ -192,12 +192,17 @@ __all__ = [
     "MAX_TOSS_STEPS",
     "RANGES",
     "AeroParams",
+    "CameraParams",
+    "CatchParams",
     "DoughParams",
     "FingerParams",
+    "PizzaConfig",
     "PizzaParams",
     "ReleaseParams",
     "TossParams",
+    "TossSetup",
     "check_pizza_ranges",
+    "ensure_config",
     "make_dough",
 ]
 
@@ -214,8 +219,8 @@ DEFAULT_Q0: tuple[float, ...] = (
 
 
 #: Valid ranges ``(lo, hi, unit)`` by dotted key (module docstring). ``int`` bounds mark
-#: integer keys. Keys of ``camera`` and ``catch`` belong to
-#: :class:`~tosscatch.scenarios.pizza.PizzaConfig`, checked by :func:`check_pizza_ranges`.
+#: integer keys. Keys of ``camera`` and ``catch`` (and ``seed``) belong to
+#: :class:`PizzaConfig` only, checked by :func:`check_pizza_ranges`.
 RANGES: dict[str, tuple[float, float, str]] = {
     "gravity": (0.1, 100.0, "m/s^2"),
     "l_h": (1e-3, 0.5, "m"),
@@ -298,7 +303,7 @@ def check_pizza_ranges(config: object, prefixes: tuple[str, ...]) -> None:
     """Check the :data:`RANGES` of the keys under ``prefixes`` and the step budgets.
 
     Args:
-        config: a :class:`PizzaParams` (or :class:`~tosscatch.scenarios.pizza.PizzaConfig`).
+        config: a :class:`PizzaParams` or a :class:`PizzaConfig`.
         prefixes: groups to check (``"dough"``, ``"camera"``, ...; ``""`` for the top-level
             keys the config has).
 
@@ -451,84 +456,172 @@ class PizzaParams:
         Raises:
             ConfigError: naming the dotted field and the valid range.
         """
-        v.positive(self.gravity, "gravity", ConfigError)
-        v.positive(self.l_h, "l_h", ConfigError)
-        v.vector(self.q0, 7, "q0", ConfigError)
-        check_pizza_ranges(self, ("", "dough", "fingers", "toss", "aero", "release"))
-        d = self.dough
-        v.positive(d.mass, "dough.mass", ConfigError)
-        v.positive(d.radius, "dough.radius", ConfigError)
-        v.positive(d.thickness, "dough.thickness", ConfigError)
-        if d.shape not in ("spin_stretch", "constant"):
-            raise ConfigError(
-                "dough.shape", f"must be 'spin_stretch' or 'constant', got {d.shape!r}"
-            )
-        v.positive(d.stretch, "dough.stretch", ConfigError)
-        v.positive(d.stretch_time, "dough.stretch_time", ConfigError)
-        f = self.fingers
-        if isinstance(f.count, bool) or not isinstance(f.count, int) or f.count < 1:
-            raise ConfigError("fingers.count", f"must be an integer >= 1, got {f.count!r}")
-        rho = v.scalar(f.radius_fraction, "fingers.radius_fraction", ConfigError)
-        if rho <= 0.0:
-            raise ConfigError("fingers.radius_fraction", f"must be > 0, got {rho}")
-        if rho > 1.0:
-            raise ConfigError(
-                "fingers.radius_fraction",
-                f"must be <= 1: fingers at {rho} x the radius lie outside the dough",
-            )
-        v.scalar(f.phase_deg, "fingers.phase_deg", ConfigError)
-        v.positive(f.mu, "fingers.mu", ConfigError)
-        v.positive(f.torsional_friction, "fingers.torsional_friction", ConfigError)
-        v.nonnegative(f.min_normal_force, "fingers.min_normal_force", ConfigError)
-        t = self.toss
-        if not (isinstance(t.h_d, (int, float)) and math.isfinite(t.h_d) and t.h_d > 0.0):
-            raise ConfigError("toss.h_d", f"must be > 0 [m], got {t.h_d}")
-        if not (isinstance(t.n_d, (int, float)) and math.isfinite(t.n_d) and t.n_d >= 0.0):
-            raise ConfigError("toss.n_d", f"must be >= 0, got {t.n_d}")
-        v.vector(t.twist_perturbation, 6, "toss.twist_perturbation", ConfigError)
-        K = v.matrix(t.K_d, (6, 6), "toss.K_d", ConfigError)
-        v.spd(K, "toss.K_d", ConfigError)
-        v.positive(t.release_tolerance, "toss.release_tolerance", ConfigError)
-        v.positive(t.control_rate, "toss.control_rate", ConfigError)
-        if isinstance(t.substeps, bool) or not isinstance(t.substeps, int) or t.substeps < 1:
-            raise ConfigError("toss.substeps", f"must be an integer >= 1, got {t.substeps!r}")
-        v.positive(t.max_duration, "toss.max_duration", ConfigError)
-        a = self.aero
-        if not isinstance(a.enabled, bool):
-            raise ConfigError("aero.enabled", f"must be true or false, got {a.enabled!r}")
-        for name in ("air_density", "c_d0", "c_d90", "coefficient_std"):
-            v.nonnegative(getattr(a, name), f"aero.{name}", ConfigError)
-        for name in ("c_l_alpha", "c_m_alpha", "c_m_q", "c_n_r"):
-            v.scalar(getattr(a, name), f"aero.{name}", ConfigError)
-        if a.c_d90 < a.c_d0:
-            raise ConfigError("aero.c_d90", f"must be >= aero.c_d0 = {a.c_d0}, got {a.c_d90}")
-        v.vector(a.wind, 3, "aero.wind", ConfigError)
-        r = self.release
-        for name in ("sigma_p", "sigma_v", "sigma_deg", "sigma_omega"):
-            v.positive(getattr(r, name), f"release.{name}", ConfigError)
-        if d.thickness > d.radius:
-            raise ConfigError(
-                changed_key(self, ("dough.thickness", "dough.radius")),
-                f"dough.thickness = {d.thickness:g} m must not exceed dough.radius = "
-                f"{d.radius:g} m (a disc)",
-            )
-        k_max = float(np.linalg.eigvalsh(K).max())
-        if k_max > _K_D_MAX:
-            raise ConfigError("toss.K_d", f"eigenvalues must be <= {_K_D_MAX:g} 1/s, got {k_max:g}")
-        ticks = math.ceil(t.max_duration * t.control_rate - 1e-9)
-        if ticks * t.substeps > MAX_TOSS_STEPS:
-            raise ConfigError(
-                changed_key(self, ("toss.max_duration", "toss.control_rate", "toss.substeps")),
-                f"a toss of up to toss.max_duration = {t.max_duration:g} s at toss.control_rate "
-                f"= {t.control_rate:g} Hz with toss.substeps = {t.substeps} is "
-                f"{ticks * t.substeps} integration steps, more than the limit {MAX_TOSS_STEPS}; "
-                "lower one of them",
-            )
+        _check_shared(self)
         return self
+
+    def toss_setup(self) -> TossSetup:
+        """What the toss phase reads of these parameters."""
+        return TossSetup(self.gravity, self.l_h, self.q0, self.dough, self.fingers, self.toss)
 
     def as_dict(self) -> dict[str, object]:
         """All parameters as plain data (for ``summary.json``)."""
         return dataclasses.asdict(self)
+
+
+@dataclass(frozen=True)
+class CameraParams:
+    """The simulated camera (assumed: a 200 Hz tracker, 2 mm / 1 degree noise)."""
+
+    rate: float = 200.0  # [Hz]
+    sigma_p: float = 0.002  # [m] per axis
+    sigma_deg: float = 1.0  # [deg] per axis
+    sigma_radius: float = 0.002  # [m]
+    noise: bool = True  # False: exact measurements (the estimator still runs)
+
+
+@dataclass(frozen=True)
+class CatchParams:
+    """Catch planning and control (assumed values; the paper gives no gains)."""
+
+    k_R: float = 15.0  # [1/s] rotational potential gain
+    k_p: float = 25.0  # [1/s] translational potential gain
+    k_d: float = 80.0  # [1/s] velocity-error rate
+    k_n: float = 2.0  # [N m] null-space manipulability ascent (on grad log w)
+    k_v: float = 2.0  # [1/s] null-space damping
+    alpha: float = 0.01  # [-] jerk weight of the catch cost (beta = 1 - alpha)
+    plan_yaw_rate: bool = False  # give the planner the tool's spin about its own z-axis
+    control_rate: float = 1000.0  # [Hz]
+    integrator: str = "rk4"  # "rk4" | "euler"
+    gradient_period: float = 0.01  # [s] refresh of the manipulability gradient
+    replan: bool = True
+    replan_from: str = "plan"  # "plan": the plan's state now; "tool": the measured tool state
+    min_frames: int = 3  # camera frames fused before the first camera-based replan
+    replan_cutoff: float = 0.02  # [s] no replanning this close to the catch
+    max_flight_time: float = 2.0  # [s] after the release: give up (timeout)
+    reach_fraction: float = 0.9  # [-] catch point within this share of the arm's reach
+    position_tolerance: float = 0.005  # [m] success: tool within this of the catch point
+    angle_tolerance_deg: float = 1.0  # [deg] success: z-axes within this angle
+
+
+@dataclass(frozen=True)
+class TossSetup:
+    """What the toss phase reads: the arm's start, the dough in the hand, the fingers, the law.
+
+    Built by :meth:`PizzaParams.toss_setup` or :meth:`PizzaConfig.toss_setup` from a
+    validated configuration; the phase does not validate it again.
+    """
+
+    gravity: float  # [m/s^2]
+    l_h: float  # [m] palm to the dough's centre along the tool z-axis
+    q0: tuple[float, ...]  # [rad] the arm at the start of the toss
+    dough: DoughParams
+    fingers: FingerParams
+    toss: TossParams
+
+
+@dataclass(frozen=True)
+class PizzaConfig:
+    """All parameters of a pizza run: the toss's, the flight's, the camera's and the catch's.
+
+    TOML files override any subset by the same names, e.g. ``seed = 3``, ``[camera]``
+    ``rate = 100``, ``[catch]`` ``k_p = 30``, ``[toss]`` ``h_d = 0.6``. The keys shared
+    with :class:`PizzaParams` (the toss scenario's) have the same defaults and checks.
+    """
+
+    gravity: float = 9.81  # [m/s^2]
+    l_h: float = 0.025  # [m]
+    q0: tuple[float, ...] = DEFAULT_Q0  # [rad]
+    dough: DoughParams = field(default_factory=DoughParams)
+    fingers: FingerParams = field(default_factory=FingerParams)
+    toss: TossParams = field(default_factory=TossParams)
+    aero: AeroParams = field(default_factory=AeroParams)
+    release: ReleaseParams = field(default_factory=ReleaseParams)
+    camera: CameraParams = field(default_factory=CameraParams)
+    catch: CatchParams = field(default_factory=CatchParams)
+    seed: int = 0
+
+    def validate(self) -> PizzaConfig:
+        """Check every range; returns ``self``.
+
+        Raises:
+            ConfigError: naming the dotted field and the valid range.
+        """
+        _check_shared(self)
+        _check_camera(self.camera)
+        _check_catch(self.catch, self.camera)
+        if isinstance(self.seed, bool) or not isinstance(self.seed, int) or self.seed < 0:
+            raise ConfigError("seed", f"must be an integer >= 0, got {self.seed!r}")
+        check_pizza_ranges(self, ("camera", "catch"))  # ranges and step budget
+        return self
+
+    def toss_setup(self) -> TossSetup:
+        """What the toss phase reads of this configuration."""
+        return TossSetup(self.gravity, self.l_h, self.q0, self.dough, self.fingers, self.toss)
+
+    def as_dict(self) -> dict[str, object]:
+        """All parameters as plain data (for ``summary.json``)."""
+        return dataclasses.asdict(self)
+
+
+def ensure_config(config: object) -> PizzaConfig:
+    """The boundary check of :func:`~tosscatch.scenarios.pizza.run_pizza`: a validated config.
+
+    ``None`` gives the defaults. Anything but a :class:`PizzaConfig` is refused with a
+    message that names what was passed (a :class:`PizzaParams` holds only the toss's keys).
+
+    Raises:
+        ConfigError: ``config`` of the wrong type, or a value out of range.
+    """
+    if config is None:
+        return PizzaConfig().validate()
+    if not isinstance(config, PizzaConfig):
+        hint = (
+            "; PizzaParams holds only the toss scenario's keys (use PizzaConfig, or run_toss)"
+            if isinstance(config, PizzaParams)
+            else ""
+        )
+        raise ConfigError(
+            "config", f"must be a PizzaConfig, got {type(config).__name__}{hint}"
+        )
+    return config.validate()
+
+
+def _check_camera(c: CameraParams) -> None:
+    v.positive(c.rate, "camera.rate", ConfigError)
+    v.positive(c.sigma_p, "camera.sigma_p", ConfigError)
+    v.positive(c.sigma_deg, "camera.sigma_deg", ConfigError)
+    v.positive(c.sigma_radius, "camera.sigma_radius", ConfigError)
+
+
+def _check_catch(k: CatchParams, camera: CameraParams) -> None:
+    for name in ("k_R", "k_p", "k_d"):
+        v.positive(getattr(k, name), f"catch.{name}", ConfigError)
+    v.nonnegative(k.k_n, "catch.k_n", ConfigError)
+    v.nonnegative(k.k_v, "catch.k_v", ConfigError)
+    alpha = v.scalar(k.alpha, "catch.alpha", ConfigError)
+    if not 0.0 < alpha < 1.0:
+        raise ConfigError("catch.alpha", f"must be in (0, 1), got {alpha}")
+    rate = v.positive(k.control_rate, "catch.control_rate", ConfigError)
+    if rate < 100.0:
+        raise ConfigError("catch.control_rate", f"must be >= 100 Hz, got {rate}")
+    if camera.rate > rate:
+        raise ConfigError(
+            "camera.rate", f"must not exceed catch.control_rate ({rate} Hz), got {camera.rate}"
+        )
+    if k.replan_from not in ("plan", "tool"):
+        raise ConfigError("catch.replan_from", f"must be 'plan' or 'tool', got {k.replan_from!r}")
+    if k.integrator not in ("rk4", "euler"):
+        raise ConfigError("catch.integrator", f"must be 'rk4' or 'euler', got {k.integrator!r}")
+    v.positive(k.gradient_period, "catch.gradient_period", ConfigError)
+    if isinstance(k.min_frames, bool) or not isinstance(k.min_frames, int) or k.min_frames < 2:
+        raise ConfigError("catch.min_frames", f"must be an integer >= 2, got {k.min_frames!r}")
+    v.nonnegative(k.replan_cutoff, "catch.replan_cutoff", ConfigError)
+    v.positive(k.max_flight_time, "catch.max_flight_time", ConfigError)
+    reach = v.scalar(k.reach_fraction, "catch.reach_fraction", ConfigError)
+    if not 0.0 < reach <= 1.0:
+        raise ConfigError("catch.reach_fraction", f"must be in (0, 1], got {reach}")
+    v.positive(k.position_tolerance, "catch.position_tolerance", ConfigError)
+    v.positive(k.angle_tolerance_deg, "catch.angle_tolerance_deg", ConfigError)
 
 
 def make_dough(params: DoughParams, stretch_start: float | None = None) -> Dough:
@@ -550,3 +643,84 @@ def make_dough(params: DoughParams, stretch_start: float | None = None) -> Dough
         t0=stretch_start,
     )
     return Dough(mass=params.mass, shape=shape)
+
+
+def _check_shared(config: PizzaParams | PizzaConfig) -> None:
+    """The checks of the keys :class:`PizzaParams` and :class:`PizzaConfig` share.
+
+    Raises:
+        ConfigError: naming the dotted field and the valid range.
+    """
+    v.positive(config.gravity, "gravity", ConfigError)
+    v.positive(config.l_h, "l_h", ConfigError)
+    v.vector(config.q0, 7, "q0", ConfigError)
+    check_pizza_ranges(config, ("", "dough", "fingers", "toss", "aero", "release"))
+    d = config.dough
+    v.positive(d.mass, "dough.mass", ConfigError)
+    v.positive(d.radius, "dough.radius", ConfigError)
+    v.positive(d.thickness, "dough.thickness", ConfigError)
+    if d.shape not in ("spin_stretch", "constant"):
+        raise ConfigError(
+            "dough.shape", f"must be 'spin_stretch' or 'constant', got {d.shape!r}"
+        )
+    v.positive(d.stretch, "dough.stretch", ConfigError)
+    v.positive(d.stretch_time, "dough.stretch_time", ConfigError)
+    f = config.fingers
+    if isinstance(f.count, bool) or not isinstance(f.count, int) or f.count < 1:
+        raise ConfigError("fingers.count", f"must be an integer >= 1, got {f.count!r}")
+    rho = v.scalar(f.radius_fraction, "fingers.radius_fraction", ConfigError)
+    if rho <= 0.0:
+        raise ConfigError("fingers.radius_fraction", f"must be > 0, got {rho}")
+    if rho > 1.0:
+        raise ConfigError(
+            "fingers.radius_fraction",
+            f"must be <= 1: fingers at {rho} x the radius lie outside the dough",
+        )
+    v.scalar(f.phase_deg, "fingers.phase_deg", ConfigError)
+    v.positive(f.mu, "fingers.mu", ConfigError)
+    v.positive(f.torsional_friction, "fingers.torsional_friction", ConfigError)
+    v.nonnegative(f.min_normal_force, "fingers.min_normal_force", ConfigError)
+    t = config.toss
+    if not (isinstance(t.h_d, (int, float)) and math.isfinite(t.h_d) and t.h_d > 0.0):
+        raise ConfigError("toss.h_d", f"must be > 0 [m], got {t.h_d}")
+    if not (isinstance(t.n_d, (int, float)) and math.isfinite(t.n_d) and t.n_d >= 0.0):
+        raise ConfigError("toss.n_d", f"must be >= 0, got {t.n_d}")
+    v.vector(t.twist_perturbation, 6, "toss.twist_perturbation", ConfigError)
+    K = v.matrix(t.K_d, (6, 6), "toss.K_d", ConfigError)
+    v.spd(K, "toss.K_d", ConfigError)
+    v.positive(t.release_tolerance, "toss.release_tolerance", ConfigError)
+    v.positive(t.control_rate, "toss.control_rate", ConfigError)
+    if isinstance(t.substeps, bool) or not isinstance(t.substeps, int) or t.substeps < 1:
+        raise ConfigError("toss.substeps", f"must be an integer >= 1, got {t.substeps!r}")
+    v.positive(t.max_duration, "toss.max_duration", ConfigError)
+    a = config.aero
+    if not isinstance(a.enabled, bool):
+        raise ConfigError("aero.enabled", f"must be true or false, got {a.enabled!r}")
+    for name in ("air_density", "c_d0", "c_d90", "coefficient_std"):
+        v.nonnegative(getattr(a, name), f"aero.{name}", ConfigError)
+    for name in ("c_l_alpha", "c_m_alpha", "c_m_q", "c_n_r"):
+        v.scalar(getattr(a, name), f"aero.{name}", ConfigError)
+    if a.c_d90 < a.c_d0:
+        raise ConfigError("aero.c_d90", f"must be >= aero.c_d0 = {a.c_d0}, got {a.c_d90}")
+    v.vector(a.wind, 3, "aero.wind", ConfigError)
+    r = config.release
+    for name in ("sigma_p", "sigma_v", "sigma_deg", "sigma_omega"):
+        v.positive(getattr(r, name), f"release.{name}", ConfigError)
+    if d.thickness > d.radius:
+        raise ConfigError(
+            changed_key(config, ("dough.thickness", "dough.radius")),
+            f"dough.thickness = {d.thickness:g} m must not exceed dough.radius = "
+            f"{d.radius:g} m (a disc)",
+        )
+    k_max = float(np.linalg.eigvalsh(K).max())
+    if k_max > _K_D_MAX:
+        raise ConfigError("toss.K_d", f"eigenvalues must be <= {_K_D_MAX:g} 1/s, got {k_max:g}")
+    ticks = math.ceil(t.max_duration * t.control_rate - 1e-9)
+    if ticks * t.substeps > MAX_TOSS_STEPS:
+        raise ConfigError(
+            changed_key(config, ("toss.max_duration", "toss.control_rate", "toss.substeps")),
+            f"a toss of up to toss.max_duration = {t.max_duration:g} s at toss.control_rate "
+            f"= {t.control_rate:g} Hz with toss.substeps = {t.substeps} is "
+            f"{ticks * t.substeps} integration steps, more than the limit {MAX_TOSS_STEPS}; "
+            "lower one of them",
+        )

@@ -1,6 +1,7 @@
 """The toss phase of the pizza scenario (Satici Secs. VI-A, VII), reusable by the full scenario.
 
-:func:`run_toss` simulates the arm holding the dough (the DAE of
+:func:`toss_phase` (unchecked, for the pipeline) and :func:`run_toss` (the toss scenario's
+entry point: it validates its parameters first) simulate the arm holding the dough (the DAE of
 :class:`~tosscatch.grasp.GraspedSystem`) under the toss law of
 :class:`~tosscatch.control.toss.TossController` at ``toss.control_rate`` (torques held
 between ticks), and releases the dough at the first tick where
@@ -45,7 +46,7 @@ from __future__ import annotations
 import logging
 import math
 from collections.abc import Callable
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
@@ -57,6 +58,7 @@ from tosscatch.bodies.projectile import desired_release_twist
 from tosscatch.control.toss import TossCommand, TossController
 from tosscatch.errors import ConfigError
 from tosscatch.grasp import (
+    FrictionRequirement,
     Grasp,
     GraspedSystem,
     GraspState,
@@ -65,16 +67,20 @@ from tosscatch.grasp import (
     make_grasp,
     min_friction_along,
 )
-from tosscatch.robots import Robot, limit_usage, rodyman_right_arm
-from tosscatch.scenarios.pizza_params import PizzaParams, make_dough
+from tosscatch.robots import LimitUsage, Robot, limit_usage, rodyman_right_arm
+from tosscatch.scenarios.pizza.config import PizzaConfig, PizzaParams, TossSetup, make_dough
+from tosscatch.scenarios.pizza.plain import plain
+from tosscatch.scenarios.pizza.statuses import TossStatus
 
 __all__ = [
     "FlightSegment",
+    "TossReport",
     "TossResult",
     "check_toss_config",
     "fly_after_release",
     "make_toss_grasp",
     "run_toss",
+    "toss_phase",
     "toss_trajectories",
 ]
 
@@ -82,10 +88,60 @@ log = logging.getLogger(__name__)
 
 _SINGULAR_SIGMA = 0.01  # [m/s or rad/s per rad/s] smallest singular value of J_body accepted
 
+#: Anything that carries the toss's keys (a validated configuration or its toss setup).
+TossKeys = TossSetup | PizzaParams | PizzaConfig
+
+
+@dataclass(frozen=True)
+class TossReport:
+    """The toss's numbers: ``summary.json``'s ``"toss"`` object, one field per key.
+
+    Twists are body twists ``[v; w]`` [m/s, rad/s]; times on the toss's clock [s from its
+    start]; ``None`` where the toss ended before the quantity existed.
+    """
+
+    status: TossStatus
+    desired_twist_unperturbed: Array  # (6,) Satici Table I
+    commanded_twist: Array  # (6,) desired plus the perturbation
+    release_time: float | None  # [s]
+    release_twist: Array | None  # (6,)
+    release_position: Array | None  # (3,) [m] centre of mass, world
+    release_velocity_world: Array | None  # (3,) [m/s]
+    release_twist_error_norm: float  # |V_end - V_cmd|
+    release_twist_error_relative: float  # largest entry error / largest commanded entry [-]
+    max_constraint_residual: float
+    max_constraint_drift_per_step: float
+    constraint_stabilisation: str
+    integrator: str
+    hold_compensation: bool
+    min_normal_force: float | None  # [N] of the distributed forces
+    friction_ok: bool  # the exact requirement is met
+    mu: float  # [-] the fingers' Coulomb coefficient
+    torsional_friction: float  # [m]
+    max_tangential_to_normal_ratio: float  # of the distributed forces [-]
+    max_torsion_to_normal_ratio: float  # [m]
+    friction_mu_lower_bound: float  # controller-independent bound (module docstring)
+    mu_required: float | None  # the least mu any finger forces need (None: none suffice)
+    mu_required_time: float | None  # [s] where it is needed
+    min_normal_force_allowed: float  # [N]
+    limit_usage: LimitUsage  # peak per-joint |value| / limit along the executed ticks
+    peak_joint_torque: float  # [N m]
+    peak_joint_torques: Array  # (n,) [N m]
+    max_torque_residual: float
+    max_wrench_distribution_residual: float
+    K_d: Array  # (6, 6) [1/s]
+    release_tolerance: float  # [m/s, rad/s]
+    control_rate: float  # [Hz]
+    substeps: int
+    ticks: int
+    l_h: float  # [m]
+    finger_positions_dough: Array  # (k, 3) [m]
+    constraint_rows: list[int] = field(default_factory=list)
+
 
 @dataclass(frozen=True)
 class TossResult:
-    """Outcome of :func:`run_toss`; arrays are sampled at the control ticks, release last.
+    """Outcome of :func:`toss_phase`; arrays are sampled at the control ticks, release last.
 
     Attributes:
         status: see the module docstring.
@@ -103,12 +159,13 @@ class TossResult:
         constraint_residual: ``max(|A V|, pose error)`` after each step's projection (N,).
         constraint_drift: the same before projection, i.e. what one step drifts (N,).
         release: the dough's free-flight state at the release (``t`` on the scenario clock);
-            ``None`` only when ``status`` is ``not_released`` or ``non_finite``.
+            ``None`` only when ``status`` is ``not_released``, ``arm_singular`` or
+            ``non_finite``.
         q_release, qdot_release: arm state at the release (n,) (the last sample otherwise).
-        summary_data: the ``"toss"`` summary object (see :meth:`summary`).
+        report: the toss's numbers (:class:`TossReport`).
     """
 
-    status: str
+    status: TossStatus
     t: Array
     q: Array
     qdot: Array
@@ -124,7 +181,7 @@ class TossResult:
     release: DoughState | None
     q_release: Array
     qdot_release: Array
-    summary_data: dict[str, Any]
+    report: TossReport
 
     @property
     def released(self) -> bool:
@@ -132,18 +189,12 @@ class TossResult:
         return self.release is not None
 
     def summary(self) -> dict[str, Any]:
-        """The ``"toss"`` object of ``summary.json`` (a fresh copy).
-
-        Keys: ``status``, ``desired_twist_unperturbed``, ``commanded_twist``,
-        ``release_time`` [s from the start of the toss], ``release_twist`` (body ``[v; w]``),
-        ``release_position`` and ``release_velocity_world`` (centre of mass, world),
-        ``max_constraint_residual``, ``min_normal_force`` [N], ``friction_ok``,
-        ``peak_joint_torque`` [N m], and the supporting numbers documented inline.
-        """
-        return dict(self.summary_data)
+        """The ``"toss"`` object of ``summary.json`` (plain data, a fresh copy)."""
+        out: dict[str, Any] = plain(self.report)
+        return out
 
 
-def make_toss_grasp(config: PizzaParams, dough: Dough) -> Grasp:
+def make_toss_grasp(config: TossKeys, dough: Dough) -> Grasp:
     """The grasp of ``config``: fingers under the dough, the dough ``l_h`` above the tool.
 
     Raises:
@@ -179,7 +230,7 @@ def _midpoint_command(
     return controller.command(system.terms(mid), mid.V_so)
 
 
-def check_toss_config(config: PizzaParams) -> None:
+def check_toss_config(config: PizzaParams | PizzaConfig) -> None:
     """Every check :func:`run_toss` makes before simulating, without simulating.
 
     Raises:
@@ -188,29 +239,44 @@ def check_toss_config(config: PizzaParams) -> None:
     """
     config.validate()
     make_toss_grasp(config, make_dough(config.dough))
+    commanded_twist(config.toss_setup())
 
 
-def _friction_bound(config: PizzaParams, dough: Dough, grasp: Grasp, V: Array, T: float) -> float:
+def _friction_bound(setup: TossSetup, dough: Dough, grasp: Grasp, V: Array, T: float) -> float:
     """Controller-independent lower bound on mu (module docstring)."""
     I_zz = float(dough.inertia(0.0)[2, 2])
-    impulse = dough.mass * (abs(float(V[2])) + config.gravity * T)
+    impulse = dough.mass * (abs(float(V[2])) + setup.gravity * T)
     rho = float(np.max(np.linalg.norm(grasp.g_oc[:, :2, 3], axis=1)))
     needed = I_zz * abs(float(V[5])) / max(impulse, 1e-12)
-    return max(0.0, (needed - config.fingers.torsional_friction) / rho)
+    return max(0.0, (needed - setup.fingers.torsional_friction) / rho)
+
+
+def commanded_twist(setup: TossSetup) -> tuple[Array, Array]:
+    """``(V_d0, V_cmd)``: the desired release twist of Table I and it plus the perturbation.
+
+    Raises:
+        ConfigError: ``toss.h_d`` / ``toss.n_d`` give no release twist.
+    """
+    tp = setup.toss
+    try:
+        V_d0 = desired_release_twist(tp.h_d, tp.n_d, setup.gravity)
+    except ValueError as err:  # BodyError naming h_d / n_d
+        raise ConfigError(f"toss.{getattr(err, 'field', 'h_d')}", str(err)) from err
+    return V_d0, V_d0 + np.asarray(tp.twist_perturbation, dtype=float)
 
 
 def run_toss(
-    config: PizzaParams,
+    config: PizzaParams | PizzaConfig,
     robot: Robot | None = None,
     dough: Dough | None = None,
     *,
     t0: float = 0.0,
     progress: Callable[[float], None] | None = None,
 ) -> TossResult:
-    """Simulate the toss phase from rest in the hand to the release.
+    """Simulate the toss phase from rest in the hand to the release (the toss scenario).
 
     Args:
-        config: scenario parameters (validated here).
+        config: scenario parameters (validated here, the API boundary).
         robot: the arm (default :func:`~tosscatch.robots.rodyman_right_arm` with the
             config's gravity).
         dough: the dough in the hand (default: ``config.dough`` with its shape held).
@@ -221,106 +287,113 @@ def run_toss(
         A :class:`TossResult` (expected failures are statuses, not exceptions).
 
     Raises:
-        ConfigError: a parameter out of range (naming the dotted field).
+        ConfigError: a parameter out of range (naming the dotted field), or ``config`` of
+            the wrong type.
         GraspError: a finger layout that does not fix the dough, or fingers outside it.
     """
+    if not isinstance(config, (PizzaParams, PizzaConfig)):
+        raise ConfigError(
+            "config", f"must be a PizzaParams or a PizzaConfig, got {type(config).__name__}"
+        )
     config.validate()
-    tp = config.toss
-    try:
-        V_d0 = desired_release_twist(tp.h_d, tp.n_d, config.gravity)
-    except ValueError as err:  # BodyError naming h_d / n_d
-        raise ConfigError(f"toss.{getattr(err, 'field', 'h_d')}", str(err)) from err
-    V_cmd = V_d0 + np.asarray(tp.twist_perturbation, dtype=float)
+    setup = config.toss_setup()
     if robot is None:
-        robot = rodyman_right_arm(gravity=config.gravity)
+        robot = rodyman_right_arm(gravity=setup.gravity)
     if dough is None:
-        dough = make_dough(config.dough)
-    grasp = make_toss_grasp(config, dough)
-    system = GraspedSystem(robot, dough, grasp, config.gravity)
+        dough = make_dough(setup.dough)
+    return toss_phase(setup, robot, dough, t0=t0, progress=progress)
+
+
+class _TossLog:
+    """Per-tick rows and running extremes of the toss loop."""
+
+    KEYS = ("t", "q", "qdot", "tau", "g_so", "g_st", "V_so", "err", "lam", "fingers", "res")
+
+    def __init__(self) -> None:
+        self.rows: dict[str, list[Any]] = {k: [] for k in (*self.KEYS, "drift")}
+        self.tangential_max = self.torsion_max = 0.0
+        self.min_normal = math.inf
+        self.torque_residual = self.wrench_residual = 0.0
+        self.wrenches: list[Array] = []  # the fingers' body wrench on the dough, per tick
+
+    def state(self, state: GraspState, g_st: Array, err: float, res: float, drift: float,
+              fingers: Array) -> None:  # fmt: skip
+        r = self.rows
+        r["t"].append(state.t)
+        r["q"].append(state.q)
+        r["qdot"].append(state.qdot)
+        r["g_so"].append(state.g_so)
+        r["g_st"].append(g_st.copy())
+        r["V_so"].append(state.V_so)
+        r["err"].append(err)
+        r["res"].append(res)
+        r["drift"].append(drift)
+        r["fingers"].append(fingers)
+
+    def end(self, tau: Array, lam: Array) -> None:
+        self.rows["tau"].append(tau)
+        self.rows["lam"].append(lam)
+
+    def arrays(self) -> dict[str, Array]:
+        return {k: np.array(v_, dtype=float) for k, v_ in self.rows.items()}
+
+
+def _stop_status(state: GraspState, J_body: Array, err: float, tolerance: float) -> str | None:
+    """Why the toss stops at this tick before commanding (None: it goes on)."""
+    if not (np.all(np.isfinite(state.V_so)) and np.all(np.isfinite(state.qdot))):
+        return "non_finite"
+    if float(np.linalg.svd(J_body, compute_uv=False)[-1]) < _SINGULAR_SIGMA:
+        return "arm_singular"
+    if err < tolerance:
+        return "released"
+    return None
+
+
+def _simulate(
+    setup: TossSetup,
+    system: GraspedSystem,
+    V_cmd: Array,
+    t0: float,
+    progress: Callable[[float], None] | None,
+) -> tuple[str, GraspState, _TossLog]:
+    """The toss loop: ``(loop status, final state, log)``; status ``released`` or a failure."""
+    tp, grasp = setup.toss, system.grasp
     controller = TossController(tp.K_d_matrix, V_cmd)
     dt = 1.0 / tp.control_rate
     h = dt / tp.substeps
     max_ticks = math.ceil(tp.max_duration / dt - 1e-9)
-    mu, gamma = config.fingers.mu, config.fingers.torsional_friction
-
-    state: GraspState = system.initial_state(np.asarray(config.q0, dtype=float), t=t0)
-    rows: dict[str, list[Any]] = {
-        k: []
-        for k in (
-            "t",
-            "q",
-            "qdot",
-            "tau",
-            "g_so",
-            "g_st",
-            "V_so",
-            "err",
-            "lam",
-            "fingers",
-            "res",
-            "drift",
-        )
-    }
-    status = "not_released"
-    tau = np.zeros(robot.n)
+    mu, gamma = setup.fingers.mu, setup.fingers.torsional_friction
+    state: GraspState = system.initial_state(np.asarray(setup.q0, dtype=float), t=t0)
+    book = _TossLog()
+    tau = np.zeros(system.robot.n)
     drift = 0.0
-    tangential_max = torsion_max = 0.0
-    min_normal = math.inf
-    torque_residual = 0.0
-    wrench_residual = 0.0
     g_oc_points = grasp.g_oc[:, :, 3]  # homogeneous contact points in the dough frame
-    wrenches: list[Array] = []  # the fingers' body wrench on the dough, per tick
-
     for tick in range(max_ticks + 1):
         terms = system.terms(state)
         err_norm = float(np.linalg.norm(state.V_so - V_cmd))
         vel_res, pose_res = system.residuals(state, terms.arm)
-        rows["t"].append(state.t)
-        rows["q"].append(state.q)
-        rows["qdot"].append(state.qdot)
-        rows["g_so"].append(state.g_so)
-        rows["g_st"].append(terms.arm.g_st.copy())
-        rows["V_so"].append(state.V_so)
-        rows["err"].append(err_norm)
-        rows["res"].append(max(vel_res, pose_res))
-        rows["drift"].append(drift)
-        rows["fingers"].append((state.g_so @ g_oc_points.T).T[:, :3])
-        if not (np.all(np.isfinite(state.V_so)) and np.all(np.isfinite(state.qdot))):
-            status = "non_finite"
-            rows["tau"].append(tau)
-            rows["lam"].append(np.full((grasp.k, 4), np.nan))
-            break
-        sigma_min = float(np.linalg.svd(terms.arm.J_body, compute_uv=False)[-1])
-        if sigma_min < _SINGULAR_SIGMA:
-            status = "arm_singular"
-            rows["tau"].append(tau)
-            rows["lam"].append(np.full((grasp.k, 4), np.nan))
-            break
-        if err_norm < tp.release_tolerance:
-            status = "released"
-            rows["tau"].append(tau)
-            rows["lam"].append(np.zeros((grasp.k, 4)))  # the fingers open
-            break
-        if tick == max_ticks:
-            rows["tau"].append(tau)
-            rows["lam"].append(np.full((grasp.k, 4), np.nan))
-            break
+        fingers = (state.g_so @ g_oc_points.T).T[:, :3]
+        book.state(state, terms.arm.g_st, err_norm, max(vel_res, pose_res), drift, fingers)
+        stop = _stop_status(state, terms.arm.J_body, err_norm, tp.release_tolerance)
+        if stop is not None or tick == max_ticks:
+            opened = stop == "released"  # the fingers open
+            book.end(tau, np.zeros((grasp.k, 4)) if opened else np.full((grasp.k, 4), np.nan))
+            return stop or "not_released", state, book
         with np.errstate(all="ignore"):
             cmd = controller.command(terms, state.V_so)
             if tp.hold_compensation:
                 cmd = _midpoint_command(system, controller, state, cmd.tau, dt)
         tau = cmd.tau
-        torque_residual = max(torque_residual, cmd.torque_residual)
+        book.torque_residual = max(book.torque_residual, cmd.torque_residual)
         # the wrench the fingers actually apply at this tick under the applied torques
         F_o = system.solve(terms, tau).F_o
-        wrenches.append(F_o)
+        book.wrenches.append(F_o)
         forces = distribute_wrench(grasp, F_o, mu, gamma)
-        wrench_residual = max(wrench_residual, forces.wrench_residual)
-        min_normal = min(min_normal, float(np.min(forces.normal)))
-        tangential_max = max(tangential_max, float(np.max(forces.tangential_ratio)))
-        torsion_max = max(torsion_max, float(np.max(forces.torsion_ratio)))
-        rows["tau"].append(tau)
-        rows["lam"].append(forces.lam)
+        book.wrench_residual = max(book.wrench_residual, forces.wrench_residual)
+        book.min_normal = min(book.min_normal, float(np.min(forces.normal)))
+        book.tangential_max = max(book.tangential_max, float(np.max(forces.tangential_ratio)))
+        book.torsion_max = max(book.torsion_max, float(np.max(forces.torsion_ratio)))
+        book.end(tau, forces.lam)
         drift = 0.0
         for _ in range(tp.substeps):
             with np.errstate(all="ignore"):
@@ -329,106 +402,151 @@ def run_toss(
             if not math.isfinite(drift):
                 break
         if not math.isfinite(drift) or not np.all(np.isfinite(tau)):
-            status = "non_finite"
-            break
+            return "non_finite", state, book
         if progress is not None:
             progress(state.t - t0)
+    raise AssertionError("unreachable: the last tick returns")  # pragma: no cover
 
-    arr = {k: np.array(v_, dtype=float) for k, v_ in rows.items()}
-    release: DoughState | None = None
+
+def _release_state(state: GraspState) -> DoughState:
+    R = state.g_so[:3, :3]
+    return DoughState(
+        p=state.g_so[:3, 3].copy(), v=R @ state.V_so[:3], R=R.copy(),
+        omega=state.V_so[3:].copy(), t=state.t,
+    )  # fmt: skip
+
+
+def _toss_status(loop: str, setup: TossSetup, mu_status: str, mu: float, within: bool) -> TossStatus:
+    """The toss's status once released: the exact friction requirement decides first."""
+    if loop == "non_finite":
+        return "non_finite"
+    if loop == "arm_singular":
+        return "arm_singular"
+    if loop != "released":
+        return "not_released"
+    if mu_status == "infeasible":  # no finger forces, whatever mu
+        return "below_min_normal_force" if setup.fingers.min_normal_force > 0.0 else "pulling_finger"
+    if mu > setup.fingers.mu:
+        return "friction_exceeded"
+    return "ok" if within else "limits_exceeded"
+
+
+def toss_phase(
+    setup: TossSetup,
+    robot: Robot,
+    dough: Dough,
+    *,
+    t0: float = 0.0,
+    progress: Callable[[float], None] | None = None,
+) -> TossResult:
+    """The toss phase of the pipeline (unchecked: ``setup`` comes from a validated config).
+
+    Args:
+        setup: the toss's keys (:meth:`PizzaConfig.toss_setup`).
+        robot: the arm.
+        dough: the dough in the hand (its shape held).
+        t0: scenario time at the start of the toss [s].
+        progress: called with the elapsed toss time [s] after each tick.
+
+    Raises:
+        ConfigError: ``toss.h_d`` / ``toss.n_d`` give no release twist.
+        GraspError: a finger layout that does not fix the dough, or fingers outside it.
+    """
+    V_d0, V_cmd = commanded_twist(setup)
+    grasp = make_toss_grasp(setup, dough)
+    system = GraspedSystem(robot, dough, grasp, setup.gravity)
+    loop, state, book = _simulate(setup, system, V_cmd, t0, progress)
+    arr = book.arrays()
+    gamma = setup.fingers.torsional_friction
     usage = limit_usage(robot, arr["t"], arr["q"], arr["qdot"], arr["tau"])
-    requirement = min_friction_along(
-        grasp,
-        np.array(wrenches) if wrenches else np.zeros((0, 6)),
-        gamma,
-        config.fingers.min_normal_force,
-    )
-    if status == "released":
-        R = state.g_so[:3, :3]
-        release = DoughState(
-            p=state.g_so[:3, 3].copy(),
-            v=R @ state.V_so[:3],
-            R=R.copy(),
-            omega=state.V_so[3:].copy(),
-            t=state.t,
-        )
-        # the exact requirement decides (the distribution above is one choice of forces)
-        if requirement.status == "infeasible":  # no finger forces, whatever mu
-            preload = config.fingers.min_normal_force > 0.0
-            status = "below_min_normal_force" if preload else "pulling_finger"
-        elif requirement.mu > mu:
-            status = "friction_exceeded"
-        elif not usage.within:
-            status = "limits_exceeded"
-        else:
-            status = "ok"
+    wrenches = np.array(book.wrenches) if book.wrenches else np.zeros((0, 6))
+    requirement = min_friction_along(grasp, wrenches, gamma, setup.fingers.min_normal_force)
+    release = _release_state(state) if loop == "released" else None
+    status = _toss_status(loop, setup, requirement.status, requirement.mu, usage.within)
     duration = float(state.t - t0)
-    tau_arr = arr["tau"]
-    peak_per_joint = np.max(np.abs(tau_arr), axis=0) if len(tau_arr) else np.zeros(robot.n)
-    V_end = state.V_so
-    summary: dict[str, Any] = {
-        "status": status,
-        "desired_twist_unperturbed": V_d0,
-        "commanded_twist": V_cmd,
-        "release_time": duration if release is not None else None,
-        "release_twist": V_end if release is not None else None,
-        "release_position": release.p if release is not None else None,
-        "release_velocity_world": release.v if release is not None else None,
-        "release_twist_error_norm": float(np.linalg.norm(V_end - V_cmd)),
-        # largest entry error relative to the largest commanded entry [-]
-        "release_twist_error_relative": float(
-            np.max(np.abs(V_end - V_cmd)) / np.max(np.abs(V_cmd))
-        ),
-        "max_constraint_residual": float(np.max(arr["res"])),
-        "max_constraint_drift_per_step": float(np.max(arr["drift"])),
-        "constraint_stabilisation": "post-step projection of the dough onto the hand",
-        "integrator": "RKMK4 on SE(3) x R^20, torques held over each control period",
-        "hold_compensation": tp.hold_compensation,
-        "min_normal_force": min_normal if math.isfinite(min_normal) else None,
-        "friction_ok": bool(requirement.status == "ok" and requirement.mu <= mu),
-        "mu": mu,
-        "torsional_friction": gamma,
-        "max_tangential_to_normal_ratio": tangential_max,
-        "max_torsion_to_normal_ratio": torsion_max,
-        "friction_mu_lower_bound": _friction_bound(config, dough, grasp, V_cmd, duration),
-        # the least mu with which any finger forces realise every tick's wrench (exact)
-        "mu_required": requirement.mu if math.isfinite(requirement.mu) else None,
-        "mu_required_time": (float(arr["t"][requirement.index]) - t0 if len(wrenches) else None),
-        "min_normal_force_allowed": config.fingers.min_normal_force,
-        # peak per-joint |value| / limit along the executed ticks (robots.limits)
-        "limit_usage": usage.to_dict(),
-        "peak_joint_torque": float(np.max(peak_per_joint)),
-        "peak_joint_torques": peak_per_joint,
-        "max_torque_residual": torque_residual,
-        "max_wrench_distribution_residual": wrench_residual,
-        "K_d": tp.K_d_matrix,
-        "release_tolerance": tp.release_tolerance,
-        "control_rate": tp.control_rate,
-        "substeps": tp.substeps,
-        "ticks": len(arr["t"]) - 1,
-        "l_h": config.l_h,
-        "finger_positions_dough": grasp.g_oc[:, :3, 3],
-        "constraint_rows": list(grasp.rows),
-    }
     log.info("toss %s after %.4f s", status, duration)
+    ended = _Ended(status, state, release, arr, book, usage, requirement)
+    report = _report(setup, ended, (V_d0, V_cmd), dough, grasp, t0)
     return TossResult(
+        status=status, t=arr["t"], q=arr["q"], qdot=arr["qdot"], tau=arr["tau"],
+        g_so=arr["g_so"], g_st=arr["g_st"], V_so=arr["V_so"], twist_error=arr["err"],
+        finger_forces=arr["lam"], finger_points_world=arr["fingers"],
+        constraint_residual=arr["res"], constraint_drift=arr["drift"], release=release,
+        q_release=state.q.copy(), qdot_release=state.qdot.copy(), report=report,
+    )  # fmt: skip
+
+
+@dataclass(frozen=True)
+class _Ended:
+    """How the toss loop ended and what it logged."""
+
+    status: TossStatus
+    state: GraspState
+    release: DoughState | None
+    arr: dict[str, Array]
+    book: _TossLog
+    usage: LimitUsage
+    requirement: FrictionRequirement
+
+
+def _report(
+    setup: TossSetup,
+    ended: _Ended,
+    twists: tuple[Array, Array],
+    dough: Dough,
+    grasp: Grasp,
+    t0: float,
+) -> TossReport:
+    """The toss's numbers from the loop's log (see :class:`TossReport`)."""
+    tp, fingers = setup.toss, setup.fingers
+    status, state, release, arr = ended.status, ended.state, ended.release, ended.arr
+    book, usage, requirement = ended.book, ended.usage, ended.requirement
+    V_d0, V_cmd = twists
+    duration = float(state.t - t0)
+    tau = arr["tau"]
+    peak = np.max(np.abs(tau), axis=0) if len(tau) else np.zeros(arr["q"].shape[-1])
+    V_end = state.V_so
+    released = release is not None
+    return TossReport(
         status=status,
-        t=arr["t"],
-        q=arr["q"],
-        qdot=arr["qdot"],
-        tau=tau_arr,
-        g_so=arr["g_so"],
-        g_st=arr["g_st"],
-        V_so=arr["V_so"],
-        twist_error=arr["err"],
-        finger_forces=arr["lam"],
-        finger_points_world=arr["fingers"],
-        constraint_residual=arr["res"],
-        constraint_drift=arr["drift"],
-        release=release,
-        q_release=state.q.copy(),
-        qdot_release=state.qdot.copy(),
-        summary_data=summary,
+        desired_twist_unperturbed=V_d0,
+        commanded_twist=V_cmd,
+        release_time=duration if released else None,
+        release_twist=V_end if released else None,
+        release_position=release.p if release is not None else None,
+        release_velocity_world=release.v if release is not None else None,
+        release_twist_error_norm=float(np.linalg.norm(V_end - V_cmd)),
+        release_twist_error_relative=float(np.max(np.abs(V_end - V_cmd)) / np.max(np.abs(V_cmd))),
+        max_constraint_residual=float(np.max(arr["res"])),
+        max_constraint_drift_per_step=float(np.max(arr["drift"])),
+        constraint_stabilisation="post-step projection of the dough onto the hand",
+        integrator="RKMK4 on SE(3) x R^20, torques held over each control period",
+        hold_compensation=tp.hold_compensation,
+        min_normal_force=book.min_normal if math.isfinite(book.min_normal) else None,
+        friction_ok=bool(requirement.status == "ok" and requirement.mu <= fingers.mu),
+        mu=fingers.mu,
+        torsional_friction=fingers.torsional_friction,
+        max_tangential_to_normal_ratio=book.tangential_max,
+        max_torsion_to_normal_ratio=book.torsion_max,
+        friction_mu_lower_bound=_friction_bound(setup, dough, grasp, V_cmd, duration),
+        mu_required=requirement.mu if math.isfinite(requirement.mu) else None,
+        mu_required_time=(
+            float(arr["t"][requirement.index]) - t0 if len(book.wrenches) else None
+        ),
+        min_normal_force_allowed=fingers.min_normal_force,
+        limit_usage=usage,
+        peak_joint_torque=float(np.max(peak)),
+        peak_joint_torques=peak,
+        max_torque_residual=book.torque_residual,
+        max_wrench_distribution_residual=book.wrench_residual,
+        K_d=tp.K_d_matrix,
+        release_tolerance=tp.release_tolerance,
+        control_rate=tp.control_rate,
+        substeps=tp.substeps,
+        ticks=len(arr["t"]) - 1,
+        l_h=setup.l_h,
+        finger_positions_dough=grasp.g_oc[:, :3, 3],
+        constraint_rows=list(grasp.rows),
     )
 
 
@@ -449,7 +567,7 @@ class FlightSegment:
 
 
 def fly_after_release(
-    config: PizzaParams, result: TossResult, *, dt: float | None = None
+    config: TossKeys, result: TossResult, *, dt: float | None = None
 ) -> FlightSegment | None:
     """Let the released dough fly until it is back at its release height.
 
@@ -481,7 +599,7 @@ def fly_after_release(
 
 
 def toss_trajectories(
-    config: PizzaParams,
+    config: TossKeys,
     result: TossResult,
     flight: FlightSegment | None,
     robot: Robot | None = None,

@@ -1,0 +1,666 @@
+"""The flight phase of the pizza scenario: true flight, sensing, estimation, replanning, control.
+
+From the release (``t_r``) to the plan's catch time ``t_f``, on the scenario clock:
+
+1. **Flight** (true state): the dough flies from its release state with its variable
+   inertia, integrated by :func:`tosscatch.bodies.simulate_flight` (RKMK4, Satici eqs.
+   (6)-(7)), in air (drag, lift and moment of :mod:`tosscatch.bodies.aero`, parameters
+   ``aero``) or, with ``aero.enabled = false``, in the paper's vacuum.
+2. **Sensing**: a simulated camera (:class:`tosscatch.sim.camera.Camera`) measures the
+   dough's pose (and radius) at ``camera.rate`` with ``camera.sigma_p`` / ``camera.sigma_deg``
+   noise from a seeded generator; the flight estimator
+   (:class:`tosscatch.estimation.FlightEstimator`) fuses each frame. Its track starts from
+   the release state known to the arm, with the uncertainty ``release``; in air it
+   estimates the drag and lift coefficients from the prior ``aero.coefficient_std``.
+3. **Planning**: the first catch plan is made at the release from the release state known
+   to the arm (the dough is held until then, so its state is the hand's); from the
+   ``catch.min_frames``-th camera frame on, the plan is replanned (warm-started) at every
+   frame from the estimator's prediction and the tool's current state, except in the last
+   ``catch.replan_cutoff`` seconds before the catch. The planner's closed-form flight is
+   the osculating one (:meth:`FlightPrediction.rebased`): ballistic and torque-free through
+   the estimator's predicted state at the current plan's catch time, so that the catch
+   point, the normal and their rates there include the modelled air forces.
+4. **Control**: the catching controller (:mod:`tosscatch.control.catch`) tracks the current
+   plan at ``catch.control_rate`` on the full arm dynamics: one ``dynamics_terms`` call per
+   period, torque held over the period, the arm integrated by RK4 with Pinocchio's ABA
+   (``catch.integrator = "rk4"``) or by semi-implicit Euler (``"euler"``). The null-space
+   manipulability gradient is refreshed every ``catch.gradient_period`` seconds and held in
+   between (it costs seven Coriolis evaluations).
+5. **End** at the plan's catch time ``t_f``: the last control period is shortened to end
+   exactly there, and the true dough is integrated to ``t_f``
+   (:mod:`tosscatch.scenarios.pizza.catch` judges the catch).
+
+Every step checks the arm and dough states for NaN/Inf and stops with status
+``"non_finite"``. Statuses (:data:`~tosscatch.scenarios.pizza.statuses.FlightStatus`):
+``"reached_t_f"``, ``"no_catch"`` (no admissible catch plan), ``"unreachable"`` (the catch
+point is beyond the arm's reach), ``"timeout"``, ``"non_finite"``.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import logging
+import math
+from collections.abc import Callable
+from dataclasses import dataclass, field
+
+import numpy as np
+import pinocchio as pin
+
+from tosscatch._validate import Array
+from tosscatch.bodies import (
+    DiscAerodynamics,
+    Dough,
+    DoughState,
+    FlightSamples,
+    ShapeLaw,
+    aero_wrench,
+    simulate_flight,
+)
+from tosscatch.control.catch import CatchGains, CatchReference, catch_torque
+from tosscatch.estimation import FlightEstimator
+from tosscatch.planning import CatchPlan, CatchProblem, FlightPrediction, ToolState, Workspace, plan_catch
+from tosscatch.robots import Robot, dynamic_manipulability, dynamic_manipulability_gradient
+from tosscatch.scenarios.pizza.config import (
+    AeroParams,
+    CameraParams,
+    CatchParams,
+    DoughParams,
+    PizzaConfig,
+    ReleaseParams,
+    make_dough,
+)
+from tosscatch.scenarios.pizza.statuses import FlightStatus
+from tosscatch.scenarios.pizza.toss import TossResult
+from tosscatch.sim.arm import step_euler, step_rk4
+from tosscatch.sim.camera import Camera
+from tosscatch.sim.profiling import SectionClock
+
+logger = logging.getLogger(__name__)
+
+__all__ = ["ArmSamples", "FlightResult", "FlightSetup", "PlanCounts", "flight_phase", "reach_ball"]
+
+ProgressFn = Callable[[float, str], None]
+
+_BLOCK = 8  # camera periods of true flight integrated per simulate_flight call
+
+
+@dataclass(frozen=True)
+class FlightSetup:
+    """What the flight phase reads of a validated :class:`PizzaConfig`."""
+
+    gravity: float  # [m/s^2]
+    l_h: float  # [m] the catch point is l_h below the dough along its normal
+    seed: int  # of the camera noise
+    dough: DoughParams
+    aero: AeroParams
+    release: ReleaseParams
+    camera: CameraParams
+    catch: CatchParams
+
+    @staticmethod
+    def of(config: PizzaConfig) -> FlightSetup:
+        """The flight's keys of ``config``."""
+        c = config
+        return FlightSetup(c.gravity, c.l_h, c.seed, c.dough, c.aero, c.release, c.camera, c.catch)
+
+
+@dataclass(frozen=True)
+class ArmSamples:
+    """The arm at every control tick from the release to t_f (the last sample at t_f).
+
+    Attributes:
+        t: scenario time (N,) [s]. q, qdot: joints (N, n) [rad, rad/s].
+        T_tool: tool poses (N, 4, 4), world. T_ref: the plan's reference poses (N, 4, 4).
+        tau: joint torques held from each tick on (N, n) [N m].
+        w: dynamic manipulability (N,) [-]. V_tool: tool body twists ``[v; w]`` (N, 6).
+    """
+
+    t: Array
+    q: Array
+    qdot: Array
+    T_tool: Array
+    T_ref: Array
+    tau: Array
+    w: Array
+    V_tool: Array
+
+
+@dataclass(frozen=True)
+class PlanCounts:
+    """How often the catch was planned and from how many camera frames."""
+
+    plans: int = 0
+    replans: int = 0
+    replan_failures: int = 0
+    plan_statuses: dict[str, int] = field(default_factory=dict)
+    newton: tuple[int, ...] = ()  # rotation Newton iterations of every (re)plan
+    camera_frames: int = 0
+    camera_frames_accepted: int = 0
+
+
+@dataclass(frozen=True)
+class FlightResult:
+    """Outcome of :func:`flight_phase`.
+
+    Attributes:
+        status: ``"reached_t_f"`` or why the flight ended earlier (module docstring).
+        reason: a sentence (empty when t_f was reached).
+        t_release: the release time [s]. t_f: the final catch time [s] (NaN without a plan).
+        arm: the arm's samples (empty before the first tick).
+        dough_true: the true dough at the arm's sample instants (one type for every dough
+            trajectory, :class:`~tosscatch.bodies.FlightSamples`).
+        truth_at_t_f: the true dough at t_f (None when t_f was not reached).
+        counts: planning and sensing counters.
+        first_plan: the plan made at the release (None when none was admissible).
+        plan, prediction: the last plan and the flight prediction it was made on.
+        dough: the flying dough (its shape law starts at the release).
+        aero: the true air model (None in a vacuum).
+        aero_estimate: the estimator's ``(mean (3,), covariance (3, 3))`` of
+            ``c_d0, c_d90, c_l_alpha`` (None in a vacuum).
+        steps_per_frame: control periods per camera frame.
+    """
+
+    status: FlightStatus
+    reason: str
+    t_release: float
+    t_f: float
+    arm: ArmSamples
+    dough_true: FlightSamples
+    truth_at_t_f: DoughState | None
+    counts: PlanCounts
+    first_plan: CatchPlan | None
+    plan: CatchPlan | None
+    prediction: FlightPrediction | None
+    dough: Dough
+    aero: DiscAerodynamics | None
+    aero_estimate: tuple[Array, Array] | None
+    steps_per_frame: int
+
+    @property
+    def shape(self) -> ShapeLaw:
+        """The flying dough's shape law."""
+        shape = self.dough.shape
+        assert shape is not None  # Dough.__post_init__ always resolves its shape law
+        return shape
+
+
+def reach_ball(robot: Robot, fraction: float) -> tuple[Array, float]:
+    """Centre (3,) [m] and radius [m] of the ball the catch point must lie in.
+
+    With the tool z-axis near vertical at the catch (it is along the dough's normal), the
+    wrist centre is ``l3`` below the tool origin, and the wrist can be at most ``l1 + l2``
+    from the shoulder. The ball is therefore centred ``l3`` above the shoulder, with radius
+    ``fraction (l1 + l2)``: ``fraction < 1`` keeps the elbow away from its stretched-out
+    singularity (at 0.9 the elbow is still bent by about 50 degrees).
+    """
+    p = robot.params
+    centre = np.array([0.0, -p["l0y"], p["l0z"] + p["l3"]])
+    return centre, float(fraction * (p["l1"] + p["l2"]))
+
+
+def flight_phase(
+    setup: FlightSetup,
+    robot: Robot,
+    toss: TossResult,
+    clock: SectionClock,
+    progress: ProgressFn,
+    expected: float,
+) -> FlightResult:
+    """Fly, sense, replan and control from the release to t_f (module docstring).
+
+    Args:
+        setup: the flight's keys of a validated configuration.
+        robot: the arm.
+        toss: a toss that released the dough (``toss.release`` is not None).
+        clock: wall-clock accounting by section.
+        progress: called as ``progress(fraction, note)``.
+        expected: the expected simulated time of the whole run [s] (for ``progress``).
+    """
+    loop = _FlightLoop(setup, robot, toss, clock, progress, expected)
+    try:
+        loop.run()
+    except _Blowup as err:
+        loop.status, loop.reason = "non_finite", str(err)
+    return loop.result()
+
+
+class _Log:
+    """Preallocated per-step arrays of the flight/catch phase."""
+
+    def __init__(self, n_max: int, n_joints: int) -> None:
+        self.k = 0
+        self.t = np.empty(n_max)
+        self.q = np.empty((n_max, n_joints))
+        self.qdot = np.empty((n_max, n_joints))
+        self.T_tool = np.empty((n_max, 4, 4))
+        self.T_ref = np.empty((n_max, 4, 4))
+        self.tau = np.empty((n_max, n_joints))
+        self.w = np.empty(n_max)
+
+    def add(
+        self, t: float, q: Array, qdot: Array, T_tool: Array, T_ref: Array, tau: Array, w: float
+    ) -> None:
+        k = self.k
+        self.t[k] = t
+        self.q[k] = q
+        self.qdot[k] = qdot
+        self.T_tool[k] = T_tool
+        self.T_ref[k] = T_ref
+        self.tau[k] = tau
+        self.w[k] = w
+        self.k = k + 1
+
+    def arrays(self) -> dict[str, Array]:
+        k = self.k
+        return {
+            "t": self.t[:k],
+            "q": self.q[:k],
+            "qdot": self.qdot[:k],
+            "T_tool": self.T_tool[:k],
+            "T_ref": self.T_ref[:k],
+            "tau": self.tau[:k],
+            "w": self.w[:k],
+        }
+
+
+def _reference(plan: CatchPlan, t_plan: float) -> CatchReference:
+    """The plan's sample at plan time ``t_plan`` as a controller reference."""
+    s = plan.sample(t_plan)
+    return CatchReference(s.T_world_tool, s.V_body, s.dV_body)
+
+
+class _Blowup(Exception):
+    """Internal: the true flight became non-finite."""
+
+
+def _between(state: DoughState, s: float, gravity: float) -> tuple[Array, Array, Array]:
+    """The dough pose ``s`` seconds after ``state``, for drawing between camera instants.
+
+    The position is ballistic (exact in a vacuum; in air off by ``|a_air| s^2 / 2``, below
+    20 um for a camera period); the orientation is ``R exp(s omega)``, first order in ``s``
+    (error ~1e-4 rad). Used only for the logged samples.
+    """
+    p = state.p + s * state.v
+    p[2] -= 0.5 * gravity * s * s
+    v = state.v.copy()
+    v[2] -= gravity * s
+    return p, v, state.R @ np.asarray(pin.exp3(s * state.omega))
+
+
+class _FlightLoop:
+    """State and loop of the flight phase (one instance per run)."""
+
+    def __init__(
+        self,
+        setup: FlightSetup,
+        robot: Robot,
+        toss: TossResult,
+        clock: SectionClock,
+        report: ProgressFn,
+        expected: float,
+    ) -> None:
+        cc, cam = setup.catch, setup.camera
+        self.config, self.robot, self.toss, self.clock = setup, robot, toss, clock
+        self.report, self.expected = report, expected
+        assert toss.release is not None  # the pipeline runs this phase after a release only
+        self.release: DoughState = toss.release
+        self.status: FlightStatus = "reached_t_f"
+        self.reason = ""
+        self.t_f = math.nan
+        self.counts: dict[str, int] = dict.fromkeys(
+            ("plans", "replans", "replan_failures", "frames", "accepted"), 0
+        )
+        self.newton: list[int] = []
+        self.plan_statuses: dict[str, int] = {}
+        self.truth_at_t_f: DoughState | None = None
+        self.t_r = float(self.release.t)
+        self.dt = 1.0 / cc.control_rate
+        self.steps_per_frame = max(1, round(cc.control_rate / cam.rate))
+        self.gradient_steps = max(1, round(cc.gradient_period * cc.control_rate))
+        self.gains = CatchGains(cc.k_R, cc.k_p, cc.k_d, cc.k_n, cc.k_v).validate()
+        self.dough = make_dough(setup.dough, stretch_start=self.t_r)
+        shape = self.dough.shape
+        assert shape is not None  # Dough.__post_init__ always resolves its shape law
+        self.shape: ShapeLaw = shape
+        rng = np.random.default_rng(setup.seed)
+        self.camera = Camera(
+            cam.rate,
+            cam.sigma_p if cam.noise else 0.0,
+            math.radians(cam.sigma_deg) if cam.noise else 0.0,
+            rng,
+        )
+        self.sigma_radius = cam.sigma_radius if cam.noise else 0.0
+        air = setup.aero
+        self.aero = air.model() if air.enabled else None
+        self.wrench = None if self.aero is None else aero_wrench(self.aero, self.shape)
+        self.estimator = FlightEstimator(
+            self.dough,
+            gravity=setup.gravity,
+            sigma_p=cam.sigma_p,
+            sigma_theta=math.radians(cam.sigma_deg),
+            sigma_radius=cam.sigma_radius,
+            aero=self.aero,
+            aero_coefficient_std=(
+                None if self.aero is None else air.coefficient_std * np.abs(self.aero.coefficients)
+            ),
+        )
+        # the dough is held until the release: its state is the hand's, known to the arm
+        self.estimator.start(self.release, setup.release.covariance())
+        self.reach_centre, self.reach = reach_ball(robot, cc.reach_fraction)
+        self._truth_states: list[DoughState] = [self.release]
+        n_max = math.ceil(cc.max_flight_time * cc.control_rate) + 2
+        self.log = _Log(n_max, robot.n)
+        self.flight: dict[str, list[Array | float]] = {k: [] for k in ("t", "p", "v", "R", "omega")}
+        self.plan: CatchPlan | None = None
+        self.first_plan: CatchPlan | None = None  # the plan made at the release
+        self.plan_t0 = self.t_r
+        self.prediction: FlightPrediction | None = None
+        self.V_tool: list[Array] = []  # tool body twists [v; w] at the logged samples
+
+    # -- planning ----------------------------------------------------------------------
+
+    def _prediction(self, t_now: float, t_catch: float) -> FlightPrediction:
+        """The planner's flight: osculating the estimator's prediction at ``t_catch`` [s].
+
+        The closed form (a rigid disc, ballistic and torque-free) passes through the
+        estimator's predicted state at ``t_catch`` (with the modelled air forces), with the
+        inertia frozen at its value there (:meth:`FlightPrediction.rebased`); its ``t = 0``
+        is ``t_now``.
+        """
+        pred = self.estimator.predict(t_catch)
+        a, c = self.dough.principal_inertia(t_catch)
+        at_catch = FlightPrediction(pred.p, pred.v, pred.R, pred.omega, self.config.gravity, a, c)
+        return at_catch.rebased(t_now - t_catch)
+
+    def _make_plan(
+        self, t_now: float, tool: ToolState, from_plan: bool = False
+    ) -> bool:
+        """(Re)plan from the estimate at ``t_now``; False (status set) when the flight must end.
+
+        The first plan must succeed. A replan that fails (no admissible time, unreachable,
+        solver failure, e.g. from a poor early estimate) keeps the previous plan and is
+        counted; the final evaluation against the true dough judges the catch.
+        ``from_plan``: ``tool`` is the current plan's own state (its spin about z already
+        follows the choice below, and keeping it exact makes the warm start exact).
+        """
+        t_start = self.clock.now()
+        if not self.config.catch.plan_yaw_rate and not from_plan:
+            # The catch is invariant to yaw about the tool's own z-axis (Psi and the end
+            # condition ignore it): leave the tool's spin about z out of the plan's initial
+            # conditions; the velocity loop brakes it at the rate k_d.
+            tool = dataclasses.replace(
+                tool,
+                omega=np.array([tool.omega[0], tool.omega[1], 0.0]),
+                omega_dot=np.array([tool.omega_dot[0], tool.omega_dot[1], 0.0]),
+            )
+        if self.plan is None:
+            alpha = self.config.catch.alpha
+            prediction = self._prediction(t_now, t_now)
+            problem = CatchProblem(
+                tool=tool,
+                flight=prediction,
+                alpha=alpha,
+                beta=1.0 - alpha,
+                l_h=self.config.l_h,
+                workspace=Workspace(self.reach_centre, self.reach),
+                t_max=self.config.catch.max_flight_time,
+            )
+            plan = plan_catch(problem)
+            for _ in range(3):  # osculate at the plan's own catch time, until it settles
+                if not plan.ok:
+                    break
+                t_catch = t_now + float(plan.t_f)
+                prediction = self._prediction(t_now, t_catch)
+                plan_c = plan_catch(dataclasses.replace(problem, flight=prediction))
+                settled = plan_c.ok and abs(float(plan_c.t_f) - float(plan.t_f)) < 1e-4
+                plan = plan_c
+                if settled:
+                    break
+        else:
+            prediction = self._prediction(t_now, self.t_f)
+            plan = self.plan.replan(prediction, tool, elapsed=t_now - self.plan_t0)
+        self.clock.add("planning", t_start)
+        self.newton.append(int(plan.iterations.get("rotation_newton", 0)))
+        self.plan_statuses[plan.status] = self.plan_statuses.get(plan.status, 0) + 1
+        if not plan.ok:
+            if self.plan is not None:
+                self.counts["replan_failures"] += 1
+                logger.info(
+                    "replan at t = %.4f s failed (%s); keeping the plan", t_now, plan.status
+                )
+                return True
+            self.status = "unreachable" if plan.status == "unreachable" else "no_catch"
+            self.reason = (
+                f"no admissible catch plan at the release (t = {t_now:.4f} s): planner status "
+                f"{plan.status!r}"
+            )
+            if plan.status == "unreachable":
+                self.reason += (
+                    f"; the dough never comes within {self.reach:.3f} m of the point "
+                    f"{np.round(self.reach_centre, 3).tolist()} m (l3 above the shoulder), the "
+                    "reachable ball of the wrist"
+                )
+            return False
+        if self.plan is not None:
+            self.counts["replans"] += 1
+        else:
+            self.first_plan = plan
+        self.plan, self.plan_t0, self.prediction = plan, t_now, prediction
+        self.counts["plans"] += 1
+        self.t_f = t_now + float(plan.t_f)
+        return True
+
+    def _truth(self, m: int) -> DoughState:
+        """The true dough state at the ``m``-th camera instant ``t_r + m / rate``.
+
+        Integrated by RKMK4 (:func:`tosscatch.bodies.simulate_flight`) with one step per
+        camera period, in blocks of ``_BLOCK`` periods, with the air's wrench when
+        ``aero.enabled``; in a vacuum, at 5 ms steps, its error against the closed-form flight
+        is below 4 um and 6 urad after 0.65 s.
+        """
+        while m >= len(self._truth_states):
+            t0 = self.clock.now()
+            last = self._truth_states[-1]
+            h = self.steps_per_frame * self.dt
+            traj = simulate_flight(
+                self.dough, last, _BLOCK * h, h, wrench=self.wrench, gravity=self.config.gravity
+            )
+            self.clock.add("flight", t0)
+            if not traj.ok:
+                raise _Blowup(f"the dough's flight blew up at t = {traj.t[-1]:.4f} s")
+            self._truth_states.extend(traj.state(i) for i in range(1, len(traj.t)))
+        return self._truth_states[m]
+
+    def _release_tool(self) -> ToolState:
+        """The tool's state at the release, as the first plan's initial condition.
+
+        The acceleration is the change of the tool's body twist over the last toss period
+        (the dough is still held, so this is the motion the toss produced).
+        """
+        robot, toss = self.robot, self.toss
+        q, qd = toss.q_release, toss.qdot_release
+        d = robot.dynamics_terms(q, qd)
+        V = d.J_body @ qd
+        if len(toss.t) >= 2:
+            V_prev = robot.body_jacobian(toss.q[-2]) @ toss.qdot[-2]
+            Vdot = (V - V_prev) / float(toss.t[-1] - toss.t[-2])
+        else:
+            Vdot = np.zeros(6)
+        self._tool_now = (d.g_st, V, Vdot)
+        return ToolState.from_body_twist(d.g_st, V, Vdot)
+
+    def _frame(self, t: float, truth: DoughState, fused: int) -> tuple[int, bool]:
+        """One camera frame: measure, estimate, maybe replan; ``(fused, go on)``."""
+        cc, clock = self.config.catch, self.clock
+        t0 = clock.now()
+        meas = self.camera.measure_unchecked(t, truth.p, truth.R)
+        radius = float(self.shape.radius(t)) + self.camera.noise(self.sigma_radius)
+        result = self.estimator.update(t, meas.p, meas.R, radius)
+        self.counts["frames"] += 1
+        self.counts["accepted"] += int(result.accepted)
+        clock.add("sensing", t0)
+        # frames fused since the track (re)started
+        if result.reason in ("initialized", "reinitialized"):
+            fused = 1
+        elif result.accepted:
+            fused += 1
+        replan = cc.replan and result.accepted and fused >= cc.min_frames
+        if not replan or self.t_f - t <= cc.replan_cutoff:
+            return fused, True
+        from_plan = cc.replan_from == "plan"
+        if from_plan:
+            assert self.plan is not None  # the first plan exists before the first frame
+            ps = self.plan.sample(t - self.plan_t0)
+            tool = ToolState.from_body_twist(ps.T_world_tool, ps.V_body, ps.dV_body)
+        else:
+            tool = ToolState.from_body_twist(*self._tool_now)
+        return fused, self._make_plan(t, tool, from_plan)
+
+    def _control(self, k: int, t: float, q: Array, qd: Array, grad: Array) -> tuple[Array, Array]:
+        """One control period's torque ``(tau, grad)``, logged with the state at ``t``."""
+        robot, clock = self.robot, self.clock
+        assert self.plan is not None
+        t0 = clock.now()
+        ref = _reference(self.plan, t - self.plan_t0)
+        t0 = clock.add("planning", t0)
+        d = robot.dynamics_terms_unchecked(q, qd)
+        t0 = clock.add("dynamics", t0)
+        if k % self.gradient_steps == 0:
+            w_now = dynamic_manipulability(robot, q)
+            if w_now > 0.0:
+                grad = dynamic_manipulability_gradient(robot, q) / w_now
+        cmd = catch_torque(d, qd, ref, self.gains, grad)
+        clock.add("control", t0)
+        if not np.all(np.isfinite(cmd.tau)):
+            return cmd.tau, grad
+        self._tool_now = (d.g_st, cmd.V_body, cmd.a_des_body)
+        self._dynamics = d
+        self.log.add(t, q, qd, d.g_st, ref.T_world_ref, cmd.tau, cmd.manipulability)
+        self.V_tool.append(cmd.V_body)
+        return cmd.tau, grad
+
+    def _step(self, q: Array, qd: Array, tau: Array, h: float) -> tuple[Array, Array]:
+        """The arm over ``h`` seconds under the held torque ``tau``."""
+        t0 = self.clock.now()
+        if self.config.catch.integrator == "rk4":
+            q, qd = step_rk4(self.robot, q, qd, tau, h)
+        else:
+            d = self._dynamics
+            q, qd = step_euler(d.M, d.C, d.N, q, qd, tau, h)
+        self.clock.add("dynamics", t0)
+        return q, qd
+
+    def run(self) -> None:
+        """Fly, sense, replan and control until the catch time (or a failure)."""
+        cc, dt, spf, g = self.config.catch, self.dt, self.steps_per_frame, self.config.gravity
+        q = np.array(self.toss.q_release, dtype=float)
+        qd = np.array(self.toss.qdot_release, dtype=float)
+        tau = np.array(self.toss.tau[-1], dtype=float)
+        if not self._make_plan(self.t_r, self._release_tool()):
+            return
+        grad = np.zeros(self.robot.n)
+        fused, k = 0, 0
+        t_limit = self.t_r + cc.max_flight_time
+        while True:
+            t = self.t_r + k * dt
+            m, i = divmod(k, spf)
+            truth = self._truth(m)
+            if i == 0:  # camera frame, estimate, replan
+                fused, go_on = self._frame(t, truth, fused)
+                if not go_on:
+                    return
+            if t >= self.t_f - 1e-12:
+                break
+            if t > t_limit:
+                self.status = "timeout"
+                self.reason = f"no catch within catch.max_flight_time = {cc.max_flight_time} s"
+                return
+            tau, grad = self._control(k, t, q, qd, grad)
+            if not np.all(np.isfinite(tau)):
+                self.status, self.reason = "non_finite", f"non-finite joint torque at t = {t:.4f} s"
+                return
+            self._log_dough(t, *_between(truth, i * dt, g), truth.omega)
+            h = min(dt, self.t_f - t)
+            q, qd = self._step(q, qd, tau, h)
+            if not (np.all(np.isfinite(q)) and np.all(np.isfinite(qd))):
+                self.status, self.reason = "non_finite", f"the arm state blew up at t = {t:.4f} s"
+                return
+            k += 1
+            if h < dt:  # the shortened last period ends exactly at t_f
+                t = self.t_f
+                break
+            if k % 50 == 0:
+                self.report(t / self.expected, "catch")
+        self._finish_at(q, qd, tau, t, self._truth_at(t, self._truth(m)))
+
+    def _truth_at(self, t: float, truth: DoughState) -> DoughState:
+        """The true dough at ``t``, one RKMK4 step from the last camera instant."""
+        if t - truth.t <= 1e-12:
+            return truth
+        t0 = self.clock.now()
+        span = t - truth.t
+        final = simulate_flight(
+            self.dough, truth, span, span, wrench=self.wrench, gravity=self.config.gravity
+        ).final
+        self.clock.add("flight", t0)
+        return final
+
+    def _finish_at(self, q: Array, qd: Array, tau: Array, t: float, dough: DoughState) -> None:
+        """Log the final sample at ``t`` (= t_f): the arm and the true dough."""
+        assert self.plan is not None
+        self.t_f = t
+        self.truth_at_t_f = dough
+        T_tool = self.robot.fk(q)
+        self._log_dough(t, dough.p, dough.v, dough.R, dough.omega)
+        ref = _reference(self.plan, t - self.plan_t0)
+        d = self.robot.dynamics_terms(q, qd)
+        w = dynamic_manipulability(self.robot, q)
+        self.log.add(t, q, qd, T_tool, ref.T_world_ref, tau, w)
+        self.V_tool.append(d.J_body @ qd)
+
+    def result(self) -> FlightResult:
+        """The frozen result of the loop as it ended."""
+        a = self.log.arrays()
+        n = self.robot.n
+        V_tool = np.array(self.V_tool) if self.V_tool else np.zeros((0, 6))
+        f = self.flight
+        dough_true = FlightSamples(
+            t=np.array(f["t"], dtype=float),
+            p=np.array(f["p"], dtype=float).reshape(-1, 3),
+            v=np.array(f["v"], dtype=float).reshape(-1, 3),
+            R=np.array(f["R"], dtype=float).reshape(-1, 3, 3),
+            omega=np.array(f["omega"], dtype=float).reshape(-1, 3),
+        )
+        c = self.counts
+        coefficients = self.estimator.aero_coefficients
+        return FlightResult(
+            status=self.status,
+            reason=self.reason,
+            t_release=self.t_r,
+            t_f=self.t_f,
+            arm=ArmSamples(a["t"], a["q"].reshape(-1, n), a["qdot"].reshape(-1, n), a["T_tool"],
+                           a["T_ref"], a["tau"].reshape(-1, n), a["w"], V_tool),  # fmt: skip
+            dough_true=dough_true,
+            truth_at_t_f=self.truth_at_t_f,
+            counts=PlanCounts(
+                plans=c["plans"], replans=c["replans"], replan_failures=c["replan_failures"],
+                plan_statuses=dict(self.plan_statuses), newton=tuple(self.newton),
+                camera_frames=c["frames"], camera_frames_accepted=c["accepted"],
+            ),  # fmt: skip
+            first_plan=self.first_plan,
+            plan=self.plan,
+            prediction=self.prediction,
+            dough=self.dough,
+            aero=self.aero,
+            aero_estimate=None if coefficients is None else (coefficients[0], coefficients[1]),
+            steps_per_frame=self.steps_per_frame,
+        )
+
+    def _log_dough(self, t: float, p: Array, v: Array, R: Array, omega: Array) -> None:
+        self.flight["t"].append(t)
+        self.flight["p"].append(p)
+        self.flight["v"].append(v)
+        self.flight["R"].append(R)
+        self.flight["omega"].append(omega)
+

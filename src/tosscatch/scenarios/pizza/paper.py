@@ -1,0 +1,246 @@
+"""The comparison with the paper (Satici Sec. VII): its reference values and the notes.
+
+:data:`PAPER` holds the paper's numbers a run is compared against; :func:`differences`
+writes ``summary.json``'s ``"differences_from_paper"``: each note is built from the run's
+own results (a note whose condition the run does not meet is left out).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+
+from tosscatch.planning import CatchPlan
+from tosscatch.robots import LimitUsage
+from tosscatch.scenarios.pizza.config import PizzaConfig
+from tosscatch.scenarios.pizza.toss import TossReport
+
+if TYPE_CHECKING:
+    from tosscatch.scenarios.pizza.catch import CatchResult
+
+__all__ = ["PAPER", "PaperTimeCost", "cost_at_paper_t_f", "differences"]
+
+#: The paper's reference values (Satici Sec. VII) that a run is compared against.
+PAPER: dict[str, Any] = {
+    "release_twist_body": [0.1, -0.1, 3.1321, 0.75, -0.5, 49.199],
+    "toss_duration_s": 0.08,
+    "t_f_s": 0.729,
+    "p_dough_m": [0.31331, -0.26305, 1.6793],
+    "R_dough": [
+        [-0.3925, 0.84341, -0.36686],
+        [-0.91162, -0.30383, 0.27684],
+        [0.12203, 0.4431, 0.88813],
+    ],
+    "p_tool_m": [0.48, -0.38, 1.46],
+    "R_tool": [
+        [0.77963, -0.50743, -0.36686],
+        [0.61235, 0.74053, 0.27684],
+        [0.13116, -0.44048, 0.88813],
+    ],
+    "revolutions": 5.0,
+    "manipulability": "dips during the toss, ends slightly above its start",
+}
+
+
+@dataclass(frozen=True)
+class PaperTimeCost:
+    """J of the release plan at its own t_f and at the paper's t_f, on the same problem.
+
+    Flight times [s] after the release; ``paper_time_admissible``: the paper's inside our
+    admissible window.
+    """
+
+    flight_time_ours: float
+    flight_time_paper: float
+    paper_time_admissible: bool
+    cost_ours: float
+    cost_paper_t_f: float
+
+
+def cost_at_paper_t_f(plan: CatchPlan | None, t_release: float) -> PaperTimeCost | None:
+    """J of the release plan at its own t_f and at the paper's t_f (same problem).
+
+    The paper's catch time is not the minimiser of its functional on our model; this makes
+    that checkable: both costs come from :func:`translation_cost` on the first plan's problem.
+    """
+    from tosscatch.planning.catch_translation import translation_cost
+
+    if plan is None or not plan.ok:
+        return None
+    prob, T_paper = plan.problem, float(PAPER["t_f_s"]) - t_release
+    window = [list(w) for w in plan.translation.window]
+    inside = any(lo <= T_paper <= hi for lo, hi in window)
+    flight, tool, l_h = prob.flight, prob.tool, prob.l_h
+
+    def cost(T: float) -> float:
+        g = flight.p(T) - l_h * flight.normal(T)
+        dg = flight.v(T) - l_h * flight.normal_rate(T)
+        return float(translation_cost(T, prob.alpha, prob.beta, tool.p, tool.v, tool.a, g, dg)[0])
+
+    return PaperTimeCost(
+        flight_time_ours=float(plan.t_f),
+        flight_time_paper=T_paper,
+        paper_time_admissible=inside,
+        cost_ours=cost(float(plan.t_f)),
+        cost_paper_t_f=cost(T_paper),
+    )
+
+
+def _mu_text(mu: float | None) -> str:
+    """A friction requirement for a sentence (None: no coefficient suffices)."""
+    return "inf (a finger would have to pull or twist beyond gamma)" if mu is None else f"{mu:.2f}"
+
+
+def _assumptions(config: PizzaConfig) -> list[str]:
+    dough = config.dough
+    return [
+        "Robot: the RoDyMan arm's link lengths, masses and inertias are not in the paper; ours "
+        "are stated assumptions (tosscatch.robots.rodyman), so torques and the manipulability "
+        "index (its absolute value) are ours, not the paper's.",
+        f"Dough: mass {dough.mass:g} kg, radius {dough.radius:g} m, thickness "
+        f"{dough.thickness:g} m, shape law {dough.shape!r} and the fingers' layout are "
+        "assumptions (params.dough, params.fingers); with a growing radius the spin slows "
+        "(angular momentum is conserved).",
+    ]
+
+
+def _toss_note(toss: TossReport) -> list[str]:
+    if toss.friction_ok:
+        return []
+    return [
+        "Toss: the paper's bilateral contact model is simulated; with mu = "
+        f"{toss.mu} the fingers would slip: whatever the finger forces, this toss "
+        f"needs mu >= {_mu_text(toss.mu_required)} (the exact conic requirement; our "
+        "distribution of the forces uses up to "
+        f"{toss.max_tangential_to_normal_ratio:.2f}), reported as "
+        f"toss status {toss.status!r}."
+    ]
+
+
+def _limits_note(phase_name: str, limits: LimitUsage | None) -> list[str]:
+    if limits is None:
+        return []
+    usage: dict[str, Any] = limits.to_dict()
+    if usage["within_limits"]:
+        return []
+    worst = max(usage["peak"], key=usage["peak"].get)
+    joint = int(np.argmax(usage[worst])) + 1
+    return [
+        f"Limits: the {phase_name} exceeds the arm's assumed joint limits "
+        f"(tosscatch.robots.rodyman): its largest use is {usage['peak'][worst]:.2f} times "
+        f"the {worst} limit of joint {joint} at t = {usage['peak_time'][worst]:.3f} s "
+        f"(peaks: position {usage['peak']['position']:.2f}, velocity "
+        f"{usage['peak']['velocity']:.2f}, torque {usage['peak']['torque']:.2f})."
+    ]
+
+
+def _clearance_note(catch: CatchResult) -> list[str]:
+    clear = catch.hand_clearance
+    if clear.samples_inside_dough <= 0 or clear.min_clearance_before_contact_m is None:
+        return []
+    return [
+        f"Clearance: after the release the hand moves into the dough's path: "
+        f"{clear.point} is {-1e3 * clear.min_clearance_before_contact_m:.1f} mm inside "
+        f"the dough's lower face at t = {clear.time_s:.3f} s, and some point of the hand "
+        f"is inside it at {clear.samples_inside_dough} control ticks before the catch "
+        "(neither the toss's release nor the catch plan keeps the hand below the dough); a "
+        "real hand would hit the dough again."
+    ]
+
+
+def _air_note(catch: CatchResult) -> list[str]:
+    air = catch.flight_vs_vacuum
+    if not air.air:
+        return []
+    return [
+        "Flight: ours flies in air (params.aero: drag, lift and moment of a thin disc, "
+        "tosscatch.bodies.aero), the paper's in a vacuum. At t_f the true dough is "
+        f"{1e3 * air.position_m:.1f} mm from the vacuum flight from the same release "
+        f"({1e3 * air.height_m:+.1f} mm in height, {1e3 * air.lateral_m:.1f} mm "
+        f"sideways), its velocity differs by {air.velocity_m_s:.3f} m/s and its normal by "
+        f"{air.normal_deg:.3f} deg. The estimator models the same forces with uncertain "
+        "coefficients (params.aero.coefficient_std)."
+    ]
+
+
+def _catch_time_note(catch: CatchResult) -> list[str]:
+    cmp = catch.first_plan_cost_at_paper_t_f
+    if cmp is None:
+        return []
+    where = "inside" if cmp.paper_time_admissible else "outside"
+    cheaper = "more" if cmp.cost_paper_t_f > cmp.cost_ours else "less"
+    return [
+        f"Catch time: ours is the minimiser of J over the admissible window (flight time "
+        f"{cmp.flight_time_ours:.4f} s after the release); the paper's t_f (flight time "
+        f"{cmp.flight_time_paper:.4f} s, {where} our window) costs "
+        f"J = {cmp.cost_paper_t_f:.4g} against our {cmp.cost_ours:.4g} on the same "
+        f"problem ({cheaper} than ours). The paper's free-final-time condition is garbled and "
+        "its printed sign is wrong (tosscatch.planning.catch_translation), so its t_f is not "
+        "J's minimiser here."
+    ]
+
+
+def _orientation_note(catch: CatchResult) -> list[str]:
+    tilt = math.degrees(math.acos(min(1.0, abs(float(catch.R_dough[2][2])))))
+    paper_tilt = math.degrees(math.acos(float(PAPER["R_dough"][2][2])))
+    by_flight = catch.flight_vs_vacuum.normal_deg  # what the air changed of the normal
+    cause = (
+        "the flight changes it little, so the tilt is set at the release (by the toss)"
+        if by_flight < 0.25 * tilt
+        else "a large share of the tilt comes from the air during the flight"
+    )
+    return [
+        f"Dough orientation: our dough's normal is {tilt:.2f} deg from vertical at t_f, the "
+        f"paper's {paper_tilt:.1f} deg; it is {by_flight:.3f} deg from the normal of the "
+        f"vacuum flight from the same release: {cause}. The paper's tilt needs an inertia or "
+        "initial orientation it does not state."
+    ]
+
+
+def _manipulability_note(catch: CatchResult, t_min: float | None) -> list[str]:
+    if t_min is None:
+        return []
+    w = catch.manipulability
+    after = t_min - catch.t_release
+    when = "during the toss" if after <= 0.0 else f"{after:.3f} s after the release"
+    return [
+        f"Manipulability: ours is lowest {when} and ends "
+        f"{w.end / w.start:.2f} times its start (paper: dips during the toss, ends "
+        "slightly above its start)."
+    ]
+
+
+def _tool_pose_note(config: PizzaConfig) -> list[str]:
+    gap = float(np.linalg.norm(np.subtract(PAPER["p_tool_m"], PAPER["p_dough_m"])))
+    return [
+        f"Tool pose: the paper's tool position at t_f is {gap:.3f} m from its dough "
+        f"position, {gap / config.l_h:.1f} times our l_h = {config.l_h:g} m, so its 'tool' "
+        "point is not the catch point l_h below the dough that its Sec. V-B prescribes (or "
+        "its l_h is unstated); ours is the catch point, l_h below the dough along its normal."
+    ]
+
+
+def differences(
+    config: PizzaConfig,
+    toss: TossReport,
+    catch: CatchResult | None,
+    t_min_manipulability: float | None,
+) -> list[str]:
+    """Where this run differs from Satici Sec. VII, and why (from the run's own numbers).
+
+    Args:
+        config: the run's configuration.
+        toss: the toss's numbers.
+        catch: the catch's (None when the run ended before t_f).
+        t_min_manipulability: when the manipulability was lowest [s] (None: no samples).
+    """
+    notes = _assumptions(config) + _toss_note(toss) + _limits_note("toss", toss.limit_usage)
+    if catch is None:
+        return notes
+    notes += _limits_note("catch", catch.limit_usage)
+    notes += _clearance_note(catch) + _air_note(catch) + _catch_time_note(catch)
+    notes += _orientation_note(catch) + _manipulability_note(catch, t_min_manipulability)
+    return notes + _tool_pose_note(config)

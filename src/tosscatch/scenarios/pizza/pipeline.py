@@ -1,0 +1,121 @@
+"""The pizza scenario as a pipeline of phases (Satici Sec. VII), on one clock from the toss.
+
+::
+
+    PizzaConfig ──validate once──► toss_phase(TossSetup) ──TossResult──┐
+                                                                      ▼ release
+                          flight_phase(FlightSetup, TossResult) ──FlightResult──┐
+                                                                               ▼ t_f
+                          catch_phase(CatchSetup, TossResult, FlightResult) ──CatchResult
+                                                                               ▼
+                      PizzaResult (headline status, statuses.py) ──► serialise ──► run folder
+
+A phase that cannot run (no release, no t_f) ends the pipeline; the headline status is the
+first failed phase's (:func:`~tosscatch.scenarios.pizza.statuses.headline_status`). A new
+phase is a function from a frozen input to a frozen result, added to :func:`run_pizza`.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+
+from tosscatch.robots import Robot, rodyman_right_arm
+from tosscatch.scenarios.pizza.catch import CatchResult, CatchSetup, catch_phase
+from tosscatch.scenarios.pizza.config import PizzaConfig, ensure_config, make_dough
+from tosscatch.scenarios.pizza.flight import FlightResult, FlightSetup, flight_phase
+from tosscatch.scenarios.pizza.result import PizzaResult, Timing
+from tosscatch.scenarios.pizza.statuses import (
+    TOSS_MODEL_FAILURES,
+    CatchStatus,
+    RunStatus,
+    headline_status,
+)
+from tosscatch.scenarios.pizza.toss import TossResult, toss_phase
+from tosscatch.sim.profiling import SectionClock
+
+__all__ = ["ProgressFn", "run_pizza"]
+
+ProgressFn = Callable[[float, str], None]
+
+_SECTIONS = ["toss", "flight", "sensing", "planning", "control", "dynamics"]
+
+
+def run_pizza(config: object = None, *, progress: ProgressFn | None = None) -> PizzaResult:
+    """Run the full pizza scenario (module docstring) and return its result.
+
+    Args:
+        config: a :class:`PizzaConfig` (validated here, the API boundary); ``None`` runs
+            the defaults.
+        progress: called as ``progress(fraction, note)`` with the share of the expected
+            simulated time done.
+
+    Returns:
+        A :class:`PizzaResult`; a dough that cannot be caught is a status, not an exception.
+
+    Raises:
+        ConfigError: ``config`` is not a :class:`PizzaConfig`, or a parameter is out of
+            range (naming the dotted field).
+    """
+    cfg = ensure_config(config)
+    clock = SectionClock(_SECTIONS)
+    report = progress if progress is not None else (lambda fraction, note: None)
+    robot = rodyman_right_arm(gravity=cfg.gravity)
+    expected = 0.08 + 2.0 * math.sqrt(2.0 * cfg.toss.h_d / cfg.gravity)  # [s]
+
+    t0 = clock.now()
+    toss = toss_phase(
+        cfg.toss_setup(), robot, make_dough(cfg.dough), progress=lambda t: report(t / expected, "toss")
+    )
+    clock.add("toss", t0)
+    if toss.release is None:
+        reason = f"the toss ended with status {toss.status!r}"
+        return _result(cfg, robot, clock, (toss, None, None), ("toss_failed", reason))
+    flight = flight_phase(FlightSetup.of(cfg), robot, toss, clock, report, expected)
+    catch = None
+    if flight.status == "reached_t_f":
+        catch = catch_phase(CatchSetup.of(cfg), robot, toss, flight)
+    return _result(cfg, robot, clock, (toss, flight, catch), _headline(toss, flight, catch))
+
+
+def _headline(toss: TossResult, flight: FlightResult, catch: CatchResult | None) -> tuple[RunStatus, str]:
+    """The run's status and reason from its phases' (:mod:`.statuses`)."""
+    if catch is not None:
+        later: CatchStatus = catch.status
+        reason = catch.reason
+    else:
+        assert flight.status != "reached_t_f"
+        later, reason = flight.status, flight.reason
+    status = headline_status(toss.status, later)
+    if toss.status in TOSS_MODEL_FAILURES:
+        reason = (
+            f"the toss released the dough outside its model (toss status {toss.status!r}); "
+            f"the flight and catch ran on: {later}: {reason}"
+        )
+    return status, reason
+
+
+def _result(
+    config: PizzaConfig,
+    robot: Robot,
+    clock: SectionClock,
+    phases: tuple[TossResult, FlightResult | None, CatchResult | None],
+    headline: tuple[RunStatus, str],
+) -> PizzaResult:
+    toss, flight, catch = phases
+    wall = clock.total()
+    t_end = float(flight.arm.t[-1]) if flight is not None and flight.arm.t.size else float(toss.t[-1])
+    sim_time = t_end - float(toss.t[0])
+    timing = Timing(
+        wall_s=wall,
+        simulated_s=sim_time,
+        real_time_factor=sim_time / wall if wall > 0 else math.inf,
+        seconds=dict(clock.seconds),
+        shares=clock.shares(),
+        control_rate_hz=config.catch.control_rate,
+        integrator=config.catch.integrator,
+    )
+    return PizzaResult(
+        status=headline[0], reason=headline[1], config=config, robot=robot, toss=toss,
+        flight=flight, catch=catch, timing=timing,
+    )  # fmt: skip

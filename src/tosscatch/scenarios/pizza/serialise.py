@@ -1,0 +1,277 @@
+"""The one serialiser of a pizza run: ``summary.json``, ``trajectories.npz``, figures, table.
+
+Everything a run folder holds is written from the phases' frozen results
+(:class:`~tosscatch.scenarios.pizza.result.PizzaResult`): the summary's ``"toss"`` and
+``"catch"`` objects are those results' fields (:func:`~tosscatch.scenarios.pizza.plain.plain`),
+the trajectories are the run-folder contract (``docs/architecture.md``), and the printed
+table (:func:`table_rows`) and the figures (:func:`write_figures`) read the summary and the
+series. The animation reads ``trajectories.npz``.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+
+from tosscatch._validate import Array
+from tosscatch.scenarios.pizza.paper import PAPER, differences
+from tosscatch.scenarios.pizza.plain import plain
+from tosscatch.scenarios.pizza.samples import after_release, fingers_in_tool
+
+if TYPE_CHECKING:
+    from tosscatch.scenarios.pizza.result import PizzaResult
+
+__all__ = [
+    "REQUIRED_KEYS",
+    "OPTIONAL_KEYS",
+    "differences_of",
+    "figure_names",
+    "series_of",
+    "summary_of",
+    "table_rows",
+    "trajectories_of",
+    "write_figures",
+]
+
+#: Trajectory keys every pizza (and toss) run folder has: what the animation needs.
+REQUIRED_KEYS: tuple[str, ...] = (
+    "t",
+    "arm_points_world",
+    "T_world_tool",
+    "T_world_dough",
+    "dough_radius",
+    "dough_thickness",
+    "finger_points_world",
+    "phase",
+)
+#: Trajectory keys a pizza run folder has when a catch was planned.
+OPTIONAL_KEYS: tuple[str, ...] = ("dough_path_predicted", "tool_path_planned", "T_world_tool_catch")
+
+
+def _t_min_manipulability(result: PizzaResult) -> float | None:
+    s = result.series
+    if not s["manipulability"].size:
+        return None
+    return float(s["t"][int(np.argmin(s["manipulability"]))])
+
+
+def differences_of(result: PizzaResult) -> list[str]:
+    """``summary.json``'s ``"differences_from_paper"``."""
+    t_min = _t_min_manipulability(result)
+    return differences(result.config, result.toss.report, result.catch, t_min)
+
+
+def summary_of(result: PizzaResult) -> dict[str, Any]:
+    """The ``summary.json`` content (without the fields the run-folder writer adds)."""
+    return {
+        "status": result.status,
+        "reason": result.reason,
+        "toss": result.toss.summary(),
+        "catch": {} if result.catch is None else plain(result.catch),
+        "params": result.config.as_dict(),
+        "seed": result.config.seed,
+        "paper": PAPER,
+        "differences_from_paper": differences_of(result),
+        "timing": plain(result.timing),
+    }
+
+
+def _catch_phases(result: PizzaResult, n: int) -> Array:
+    ph = np.ones(n, dtype=np.int8)
+    if result.catch is not None and n:
+        ph[-1] = 2  # the catch sample (caught or missed)
+    return ph
+
+
+def _replay_arrays(result: PizzaResult, fingers_tool: Array, phases: Array) -> dict[str, Array]:
+    """What a replay in another contact simulator needs (:mod:`tosscatch.validation`).
+
+    ``V_tool_body`` and ``V_dough_body`` (n, 6): body twists ``[v; w]`` [m/s, rad/s] of the
+    tool and the dough at every sample; ``release_index``: the sample of the release (the
+    toss's last); ``contact_index``: the sample where the dough reaches the hand (the
+    catch time t_f, phase 2), -1 when the run ended before; ``finger_points_tool`` (k, 3) [m]:
+    the fingertips' contact points in the tool frame (contact normal the tool z-axis);
+    ``palm_centre_tool`` (3,) [m]: the palm, the tool origin (its plane is the tool's
+    xy-plane, ``l_h`` below the dough's centre).
+    """
+    toss, flight, robot = result.toss, result.flight, result.robot
+    V_tool = [np.array([robot.body_jacobian(q) @ qd for q, qd in zip(toss.q, toss.qdot, strict=True)])]
+    V_dough = [np.asarray(toss.V_so, dtype=float)]
+    if flight is not None and len(flight.arm.V_tool) > 1:
+        V_tool.append(flight.arm.V_tool[1:])
+        d = flight.dough_true
+        v_body = np.einsum("nji,nj->ni", d.R[1:], d.v[1:])
+        V_dough.append(np.concatenate((v_body, d.omega[1:]), axis=1))
+    contact = np.flatnonzero(phases == 2)
+    return {
+        "V_tool_body": np.concatenate(V_tool),
+        "V_dough_body": np.concatenate(V_dough),
+        "release_index": np.array(len(toss.t) - 1),
+        "contact_index": np.array(int(contact[0]) if contact.size else -1),
+        "finger_points_tool": np.asarray(fingers_tool, dtype=float),
+        "palm_centre_tool": np.zeros(3),
+    }
+
+
+def _planned_paths(result: PizzaResult) -> dict[str, Array]:
+    flight = result.flight
+    if flight is None or flight.plan is None or flight.prediction is None:
+        return {}
+    plan = flight.plan
+    ts = np.linspace(0.0, float(plan.t_f), 60)
+    return {
+        "tool_path_planned": np.array(
+            [np.asarray(plan.sample(float(s)).T_world_tool)[:3, 3] for s in ts]
+        ),
+        "dough_path_predicted": flight.prediction.p_many(ts),
+        "T_world_tool_catch": np.asarray(plan.tool_pose_f),
+    }
+
+
+def trajectories_of(result: PizzaResult) -> dict[str, Array]:
+    """The run folder's ``trajectories.npz`` (contract: ``docs/architecture.md``)."""
+    toss, flight, config = result.toss, result.flight, result.config
+    n_toss = len(toss.t)
+    fingers_tool = fingers_in_tool(toss)
+    parts: dict[str, list[Array]] = {
+        "t": [toss.t],
+        "q": [toss.q],
+        "T_world_tool": [toss.g_st],
+        "T_world_dough": [toss.g_so],
+        "dough_radius": [np.full(n_toss, config.dough.radius)],
+        "dough_thickness": [np.full(n_toss, config.dough.thickness)],
+        "finger_points_world": [toss.finger_points_world],
+        "phase": [np.zeros(n_toss, dtype=np.int8)],
+    }
+    optional: dict[str, Array] = {}
+    if flight is not None and flight.arm.t.size > 0:
+        s = after_release(flight, fingers_tool)
+        for key, value in (
+            ("t", s.t), ("q", flight.arm.q[1:]), ("T_world_tool", s.T_tool),
+            ("T_world_dough", s.T_dough), ("dough_radius", s.radius),
+            ("dough_thickness", s.thickness), ("finger_points_world", s.fingers),
+            ("phase", _catch_phases(result, s.t.size)),
+        ):  # fmt: skip
+            parts[key].append(value)
+        optional = _planned_paths(result)
+    out = {key: np.concatenate(value) for key, value in parts.items()}
+    out["arm_points_world"] = np.array([result.robot.joint_origins_world(q) for q in out["q"]])
+    out.update(optional)
+    out.update(_replay_arrays(result, fingers_tool, out["phase"]))
+    return out
+
+
+def _fig2a(result: PizzaResult) -> dict[str, Array]:
+    """Satici Fig. 2a: the dough's vertical motion and yaw over the toss and the flight."""
+    toss, flight = result.toss, result.flight
+    v_world_toss = np.einsum("nij,nj->ni", toss.g_so[:, :3, :3], toss.V_so[:, :3])
+    t, v_z, z, w_z = [toss.t], [v_world_toss[:, 2]], [toss.g_so[:, 2, 3]], [toss.V_so[:, 5]]
+    if flight is not None and len(flight.dough_true.t) > 1:
+        d = flight.dough_true
+        t.append(d.t[1:])
+        v_z.append(d.v[1:, 2])
+        z.append(d.p[1:, 2])
+        w_z.append(d.omega[1:, 2])
+    yaw_t, yaw_rate = np.concatenate(t), np.concatenate(w_z)
+    yaw = np.concatenate(([0.0], np.cumsum(0.5 * (yaw_rate[1:] + yaw_rate[:-1]) * np.diff(yaw_t))))
+    return {
+        "fig2a_t": yaw_t,
+        "fig2a_v_z": np.concatenate(v_z),
+        "fig2a_z": np.concatenate(z),
+        "fig2a_yaw_rate": yaw_rate,
+        "fig2a_yaw_angle": yaw,
+    }
+
+
+def series_of(result: PizzaResult) -> dict[str, Array]:
+    """The figures' series: Fig. 2a's (``fig2a_*``) and Fig. 2b's errors, torque, manipulability."""
+    toss, flight, robot = result.toss, result.flight, result.robot
+    from tosscatch.robots import dynamic_manipulability
+
+    n = len(toss.t)
+    t, rot, pos = [toss.t], [np.full(n, np.nan)], [np.full(n, np.nan)]
+    torque = [np.linalg.norm(toss.tau, axis=1)]
+    manip = [np.array([dynamic_manipulability(robot, q) for q in toss.q])]
+    phase = [np.zeros(n, dtype=np.int8)]
+    if flight is not None and flight.arm.t.size > 0:
+        a = flight.arm
+        R, R_ref = a.T_tool[:, :3, :3], a.T_ref[:, :3, :3]
+        z_err = np.array([0.0, 0.0, 1.0]) - np.einsum("nji,nj->ni", R_ref, R[:, :, 2])
+        t.append(a.t)
+        rot.append(np.linalg.norm(z_err, axis=1))  # |(I - R*^T R) e3|
+        pos.append(np.linalg.norm(a.T_tool[:, :3, 3] - a.T_ref[:, :3, 3], axis=1))
+        torque.append(np.linalg.norm(a.tau, axis=1))
+        manip.append(a.w)
+        phase.append(np.ones(a.t.size, dtype=np.int8))
+    return {
+        **_fig2a(result),
+        "t": np.concatenate(t),
+        "rotation_error": np.concatenate(rot),
+        "position_error": np.concatenate(pos),
+        "torque_norm": np.concatenate(torque),
+        "manipulability": np.concatenate(manip),
+        "phase": np.concatenate(phase),
+    }
+
+
+def figure_names(result: PizzaResult) -> list[str]:
+    """The figures a run folder of ``result`` holds (a run without curves draws none)."""
+    s = result.series
+    drawn = (("figures/fig2a_toss.png", len(s["fig2a_t"]) >= 2), ("figures/fig2b_catch.png", len(s["t"]) >= 2))
+    return [name for name, ok in drawn if ok]
+
+
+def write_figures(result: PizzaResult, folder: Path) -> None:
+    """Satici Fig. 2a and 2b of ``result`` into ``folder`` (the names of :func:`figure_names`)."""
+    from tosscatch.viz.pizza_figures import commanded_targets, fig2a_toss, fig2b_catch
+
+    s, toss = result.series, result.toss.summary()
+    names = figure_names(result)
+    if "figures/fig2a_toss.png" in names:
+        fig2a_toss(
+            folder / "fig2a_toss.png", s["fig2a_t"], s["fig2a_v_z"], s["fig2a_z"],
+            s["fig2a_yaw_rate"], s["fig2a_yaw_angle"], release_time=toss.get("release_time"),
+            targets=commanded_targets(toss),
+        )  # fmt: skip
+    if "figures/fig2b_catch.png" in names:
+        fig2b_catch(
+            folder / "fig2b_catch.png", s["t"], s["rotation_error"], s["position_error"],
+            s["torque_norm"], s["manipulability"], release_time=toss.get("release_time"),
+            catch_time=None if result.catch is None else result.catch.t_f,
+        )  # fmt: skip
+
+
+def _zaxis(R: Any) -> Any:
+    return None if R is None else np.asarray(R, dtype=float)[:, 2]
+
+
+def _mm(x: Any) -> Any:
+    return None if x is None else 1e3 * float(x)
+
+
+def table_rows(summary: dict[str, Any]) -> list[tuple[str, Any, Any, str]]:
+    """``(quantity, ours, paper's, unit)`` rows of the printed table, from a summary."""
+    paper, toss, catch = summary["paper"], summary["toss"], summary["catch"]
+    w = catch.get("manipulability", {})
+    return [
+        ("status", summary["status"], "-", ""),
+        ("toss status", toss.get("status"), "-", ""),
+        ("catch status", catch.get("status"), "-", ""),
+        ("release twist (body)", toss.get("release_twist"), paper["release_twist_body"], "m/s, rad/s"),
+        ("release time", toss.get("release_time"), paper["toss_duration_s"], "s"),
+        ("t_f (from toss start)", catch.get("t_f"), paper["t_f_s"], "s"),
+        ("dough p at t_f", catch.get("p_dough"), paper["p_dough_m"], "m"),
+        ("dough z-axis at t_f", _zaxis(catch.get("R_dough")), _zaxis(paper["R_dough"]), ""),
+        ("tool p at t_f", catch.get("p_tool"), paper["p_tool_m"], "m"),
+        ("tool z-axis at t_f", _zaxis(catch.get("R_tool")), _zaxis(paper["R_tool"]), ""),
+        ("z-axis angle at t_f", catch.get("z_axis_angle_deg"), "~0", "deg"),
+        ("position error at t_f", _mm(catch.get("position_error_m")), "-", "mm"),
+        ("revolutions at t_f", catch.get("revolutions"), paper["revolutions"], ""),
+        ("max torque norm", catch.get("torque_norm_max"), "-", "N m"),
+        ("manipulability start", w.get("start"), "-", ""),
+        ("manipulability min", w.get("min"), "dips (toss)", ""),
+        ("manipulability end", w.get("end"), "> start", ""),
+        ("real-time factor", summary["timing"].get("real_time_factor"), "-", ""),
+    ]

@@ -1,0 +1,91 @@
+"""Every status of the pizza scenario, by phase, and the rule that makes the headline.
+
+Each phase reports a status of its own ``Literal`` type; the run's headline
+(:data:`RunStatus`, ``summary.json``'s ``"status"``) never hides a failed phase: it is
+``"caught"`` only when every phase stayed within its model's assumptions (toss ``"ok"``,
+flight and catch ``"caught"``); otherwise it is the status of the first phase, in pipeline
+order, that did not:
+
+- a toss that did not release the dough: ``"toss_failed"`` (the toss status says why);
+- a toss that released the dough outside its model (friction, limits, a pulling finger):
+  ``"toss_"`` + the toss status, e.g. ``"toss_friction_exceeded"``, while the flight and
+  catch still run and their result stays under ``summary.json``'s ``"catch"``
+  (``catch.status``, the geometric catch);
+- a flight/catch failure: its own status (``"no_catch"``, ``"unreachable"``,
+  ``"timeout"``, ``"non_finite"``, ``"missed"``).
+"""
+
+from __future__ import annotations
+
+from typing import Literal, get_args
+
+__all__ = [
+    "CATCH_FAILURES",
+    "TOSS_MODEL_FAILURES",
+    "CatchStatus",
+    "FlightStatus",
+    "RunStatus",
+    "TossStatus",
+    "headline_status",
+]
+
+#: The toss phase (:mod:`tosscatch.scenarios.pizza.toss`).
+TossStatus = Literal[
+    "ok",
+    "friction_exceeded",
+    "pulling_finger",
+    "below_min_normal_force",
+    "limits_exceeded",
+    "not_released",
+    "arm_singular",
+    "non_finite",
+]
+
+#: The flight phase (:mod:`~tosscatch.scenarios.pizza.flight`): it reached the plan's catch
+#: time, or why it ended earlier.
+FlightStatus = Literal["reached_t_f", "no_catch", "unreachable", "timeout", "non_finite"]
+
+#: The flight and catch phases (:mod:`~tosscatch.scenarios.pizza.flight`,
+#: :mod:`~tosscatch.scenarios.pizza.catch`): the geometric catch at t_f, or why none.
+CatchStatus = Literal["caught", "missed", "no_catch", "unreachable", "timeout", "non_finite"]
+
+#: The headline of a run (module docstring).
+RunStatus = Literal[
+    "caught",
+    "missed",
+    "no_catch",
+    "unreachable",
+    "timeout",
+    "non_finite",
+    "toss_failed",
+    "toss_friction_exceeded",
+    "toss_pulling_finger",
+    "toss_below_min_normal_force",
+    "toss_limits_exceeded",
+]
+
+#: Toss statuses of a released dough whose toss broke the model's assumptions.
+TOSS_MODEL_FAILURES: tuple[TossStatus, ...] = (
+    "friction_exceeded",
+    "pulling_finger",
+    "below_min_normal_force",
+    "limits_exceeded",
+)
+#: Catch statuses other than ``"caught"``.
+CATCH_FAILURES: tuple[CatchStatus, ...] = tuple(s for s in get_args(CatchStatus) if s != "caught")
+
+_TOSS_HEADLINE: dict[TossStatus, RunStatus] = {
+    "friction_exceeded": "toss_friction_exceeded",
+    "pulling_finger": "toss_pulling_finger",
+    "below_min_normal_force": "toss_below_min_normal_force",
+    "limits_exceeded": "toss_limits_exceeded",
+}
+
+
+def headline_status(toss: TossStatus, catch: CatchStatus | None) -> RunStatus:
+    """The run's status from its phases' (module docstring); ``catch`` None: not reached."""
+    if catch is None or toss not in ("ok", *TOSS_MODEL_FAILURES):
+        return "toss_failed"
+    if toss != "ok":
+        return _TOSS_HEADLINE[toss]
+    return catch

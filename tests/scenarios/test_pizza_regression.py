@@ -1,0 +1,92 @@
+"""The default pizza run reproduces the stored summary of the run before the phase redesign.
+
+``tests/data/pizza_default_summary.json`` is the ``summary.json`` of ``tosscatch pizza`` with
+the defaults on the commit before the scenario became a pipeline of phases, with the fields
+that differ between two executions removed (``timing``, ``created_utc``, ``package``,
+``package_version``). Every numeric leaf of today's summary must equal the stored one to
+1e-9 (relative or absolute) and every stored key must still exist.
+
+Deliberate exceptions, each with its reason:
+
+- ``status`` and ``reason``: the headline status no longer hides a failed phase (issue 12):
+  the default toss needs more friction than the fingers have (toss status
+  ``friction_exceeded``), so the headline is ``toss_friction_exceeded`` while
+  ``catch.status`` keeps the geometric result ``caught``. The stored file keeps the old
+  headline; this test checks the new one against the phases' statuses instead.
+
+Later changes of the default run by design (a planned toss, an absorbing catch, ...) replace
+the stored file and state their reason in the commit that does so.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from pathlib import Path
+from typing import Any
+
+import pytest
+
+from tosscatch.io.run_folder import to_jsonable
+from tosscatch.scenarios.pizza import PizzaConfig, run_pizza, summary_of
+
+BASELINE = Path(__file__).resolve().parents[1] / "data" / "pizza_default_summary.json"
+TOLERANCE = 1e-9
+CHANGED_BY_DESIGN = {"status", "reason"}
+ADDED_BY_WRITER = {"figures", "scenario"}  # written by tosscatch pizza, not by the scenario
+
+
+def _leaves(value: Any, path: str = "") -> dict[str, Any]:
+    """Every leaf of a JSON tree by its dotted path (list entries as ``[i]``)."""
+    if isinstance(value, dict):
+        out: dict[str, Any] = {}
+        for key, item in value.items():
+            out.update(_leaves(item, f"{path}.{key}" if path else key))
+        return out
+    if isinstance(value, list):
+        out = {}
+        for i, item in enumerate(value):
+            out.update(_leaves(item, f"{path}[{i}]"))
+        return out
+    return {path: value}
+
+
+@pytest.fixture(scope="module")
+def summaries() -> tuple[dict[str, Any], dict[str, Any]]:
+    stored = json.loads(BASELINE.read_text())
+    result = run_pizza(PizzaConfig())
+    now = to_jsonable(summary_of(result))
+    now.pop("timing")
+    return stored, now
+
+
+def test_every_stored_number_is_reproduced(
+    summaries: tuple[dict[str, Any], dict[str, Any]],
+) -> None:
+    stored, now = summaries
+    old, new = _leaves(stored), _leaves(now)
+    checked = 0
+    for path, value in old.items():
+        top = path.split(".")[0].split("[")[0]
+        if top in CHANGED_BY_DESIGN or top in ADDED_BY_WRITER:
+            continue
+        assert path in new, f"summary key {path} disappeared"
+        if isinstance(value, bool) or not isinstance(value, (int, float)):
+            if not isinstance(value, str):  # sentences may quote new wording; numbers may not
+                assert new[path] == value, path
+            continue
+        got = new[path]
+        assert isinstance(got, (int, float)) and not isinstance(got, bool), path
+        assert math.isclose(got, value, rel_tol=TOLERANCE, abs_tol=TOLERANCE), (path, got, value)
+        checked += 1
+    assert checked > 200  # the comparison really walked the summary
+
+
+def test_the_headline_reports_the_first_failed_phase(
+    summaries: tuple[dict[str, Any], dict[str, Any]],
+) -> None:
+    stored, now = summaries
+    assert stored["status"] == "caught" and stored["toss"]["status"] == "friction_exceeded"
+    assert now["toss"]["status"] == "friction_exceeded"
+    assert now["catch"]["status"] == "caught"
+    assert now["status"] == "toss_friction_exceeded"
