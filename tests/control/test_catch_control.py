@@ -10,14 +10,13 @@ manipulability while the tool stays where it is.
 from __future__ import annotations
 
 import numpy as np
-import pinocchio as pin
 import pytest
 
+from manifold_support import exp_twist as _exp
 from tosscatch.control.catch import (
     CatchGains,
     CatchReference,
     catch_torque,
-    catch_torque_unchecked,
 )
 from tosscatch.errors import ControlError
 from tosscatch.robots import rodyman_home_configuration, rodyman_right_arm
@@ -39,10 +38,6 @@ def _q0() -> np.ndarray:
     return rodyman_home_configuration() + np.array([0.1, -0.2, 0.1, 0.1, 0.2, -0.1, 0.1])
 
 
-def _exp(xi: np.ndarray) -> np.ndarray:
-    return np.asarray(pin.exp6(pin.Motion(xi)).homogeneous)
-
-
 def _simulate(robot, q, qd, ref, gains, steps, null_space=False):  # type: ignore[no-untyped-def]
     psis, ws, poses = [], [], []
     for _ in range(steps):
@@ -52,9 +47,7 @@ def _simulate(robot, q, qd, ref, gains, steps, null_space=False):  # type: ignor
             w = dynamic_manipulability(robot, q)
             grad = dynamic_manipulability_gradient(robot, q) / w
             ws.append(w)
-        cmd = catch_torque_unchecked(
-            d.g_st, d.J_body, d.Jdot_body, d.M, d.C, d.N, qd, ref, gains, grad
-        )
+        cmd = catch_torque(d, qd, ref, gains, grad)
         psis.append(cmd.psi)
         poses.append(np.array(d.g_st))
         q, qd = step_rk4(robot, q, qd, cmd.tau, DT)
@@ -92,7 +85,7 @@ def test_null_space_term_leaves_the_task_acceleration_unchanged(robot) -> None: 
             (CatchGains(k_n=5.0, k_v=20.0), grad),
             (CatchGains(k_n=50.0, k_v=0.0), rng.normal(size=7)),
         ]:
-            cmd = catch_torque(d.g_st, d.J_body, d.Jdot_body, d.M, d.C, d.N, qd, ref, gains, g)
+            cmd = catch_torque(d, qd, ref, gains, g)
             qdd = robot.forward_dynamics(q, qd, cmd.tau)
             Vdot = d.J_body @ qdd + d.Jdot_body @ qd
             scale = float(np.max(np.abs(cmd.a_des_body)))
@@ -125,17 +118,13 @@ def test_bad_inputs_raise_control_errors(robot) -> None:  # type: ignore[no-unty
     d = robot.dynamics_terms(q, np.zeros(7))
     ref = CatchReference.fixed(d.g_st)
     with pytest.raises(ControlError, match="qdot"):
-        catch_torque(
-            d.g_st, d.J_body, d.Jdot_body, d.M, d.C, d.N, np.full(7, np.nan), ref, CatchGains()
-        )
-    with pytest.raises(ControlError, match="M"):
-        catch_torque(
-            d.g_st, d.J_body, d.Jdot_body, d.M[:6], d.C, d.N, np.zeros(7), ref, CatchGains()
-        )
+        catch_torque(d, np.full(7, np.nan), ref, CatchGains())
+    with pytest.raises(ControlError, match="terms"):
+        catch_torque(d.M, np.zeros(7), ref, CatchGains())  # type: ignore[arg-type]
+    with pytest.raises(ControlError, match="qdot"):
+        catch_torque(d, np.zeros(6), ref, CatchGains())
     with pytest.raises(ControlError, match="k_p"):
-        catch_torque(
-            d.g_st, d.J_body, d.Jdot_body, d.M, d.C, d.N, np.zeros(7), ref, CatchGains(k_p=-1)
-        )
+        catch_torque(d, np.zeros(7), ref, CatchGains(k_p=-1))
 
 
 def test_manipulability_by_product_agrees_with_the_robot_module(robot) -> None:  # type: ignore[no-untyped-def]
@@ -143,8 +132,5 @@ def test_manipulability_by_product_agrees_with_the_robot_module(robot) -> None: 
     for _ in range(3):
         q = _q0() + rng.normal(scale=0.3, size=7)
         d = robot.dynamics_terms(q, np.zeros(7))
-        cmd = catch_torque(
-            d.g_st, d.J_body, d.Jdot_body, d.M, d.C, d.N, np.zeros(7),
-            CatchReference.fixed(d.g_st), CatchGains(),
-        )  # fmt: skip
+        cmd = catch_torque(d, np.zeros(7), CatchReference.fixed(d.g_st), CatchGains())
         assert cmd.manipulability == pytest.approx(dynamic_manipulability(robot, q), rel=1e-9)

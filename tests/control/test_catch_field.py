@@ -11,6 +11,9 @@ import numpy as np
 import pinocchio as pin
 import pytest
 
+from manifold_support import exp_twist as _exp
+from manifold_support import fd_se3
+from manifold_support import random_pose as _random_pose
 from tosscatch.control.catch import (
     CatchGains,
     CatchReference,
@@ -21,31 +24,14 @@ from tosscatch.control.catch import (
 from tosscatch.errors import ControlError
 
 
-def _exp(xi: np.ndarray) -> np.ndarray:
-    return np.asarray(pin.exp6(pin.Motion(xi)).homogeneous)
-
-
-def _random_pose(rng: np.random.Generator) -> np.ndarray:
-    T = np.eye(4)
-    T[:3, :3] = np.asarray(pin.exp3(rng.normal(size=3) * 1.5))
-    T[:3, 3] = rng.normal(size=3)
-    return T
-
-
 @pytest.mark.parametrize("seed", range(5))
 def test_gradient_matches_finite_differences_on_the_manifold(seed: int) -> None:
     rng = np.random.default_rng(seed)
     T, Tr = _random_pose(rng), _random_pose(rng)
     k_R, k_p = 3.0, 7.0
     G = potential_gradient(T, Tr, k_R, k_p)
-    h = 1e-6
-    for i in range(6):
-        xi = np.zeros(6)
-        xi[i] = h
-        fd = (potential(T @ _exp(xi), Tr, k_R, k_p) - potential(T @ _exp(-xi), Tr, k_R, k_p)) / (
-            2 * h
-        )
-        assert abs(fd - G[i]) < 1e-7 * max(1.0, abs(G[i]))
+    fd = fd_se3(lambda X: potential(X, Tr, k_R, k_p), T)[0]
+    assert np.allclose(fd, G, atol=1e-7 * max(1.0, float(np.max(np.abs(G)))))
 
 
 def test_potential_is_zero_exactly_on_the_plan_up_to_yaw() -> None:

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from manifold_support import exp_twist
 from tosscatch.bodies.dough import Dough
 from tosscatch.bodies.shape import SpinStretchShape
 from tosscatch.grasp import GraspedSystem, contact_frames_under_disc, make_grasp
@@ -40,6 +41,5 @@ def random_arm_state(rng: np.random.Generator, speed: float = 1.0) -> tuple[np.n
 
 
 def random_pose(rng: np.random.Generator) -> np.ndarray:
-    import pinocchio as pin
-
-    return np.asarray(pin.exp6(pin.Motion(rng.normal(size=6))).homogeneous)
+    """A random transform: the exponential of a Gaussian twist."""
+    return exp_twist(rng.normal(size=6))

@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 import scipy.linalg
 
+from manifold_support import random_rotation
 from tosscatch import lie
 from tosscatch.errors import InputError, LieError
 
@@ -13,21 +14,7 @@ RNG_SEED = 20261214
 
 
 def _random_rotations(rng: np.random.Generator, n: int) -> list[np.ndarray]:
-    out = []
-    for _ in range(n):
-        q = rng.normal(size=4)
-        q /= np.linalg.norm(q)
-        w, x, y, z = q
-        out.append(
-            np.array(
-                [
-                    [1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
-                    [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
-                    [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)],
-                ]
-            )
-        )
-    return out
+    return [random_rotation(rng) for _ in range(n)]
 
 
 def _hard_rotation_vectors(rng: np.random.Generator) -> list[np.ndarray]:

@@ -8,8 +8,8 @@ import math
 import pytest
 
 from tosscatch.errors import ConfigError
-from tosscatch.scenarios.pizza import config as pizza_params
 from tosscatch.scenarios.pizza import PizzaConfig
+from tosscatch.scenarios.pizza import config as pizza_params
 from tosscatch.scenarios.pizza.config import MAX_CATCH_STEPS, MAX_TOSS_STEPS, RANGES
 
 

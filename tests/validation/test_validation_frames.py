@@ -14,6 +14,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from manifold_support import random_pose as _random_pose
 from tosscatch.lie import log_so3
 from tosscatch.validation.frames import (
     body_twist_from_free_qvel,
@@ -41,17 +42,6 @@ def _model(
     xml = _XML.format(h=h, g=g, ipos=ipos, iquat=iquat, integrator=integrator)
     m = mujoco.MjModel.from_xml_string(xml)
     return m, mujoco.MjData(m)
-
-
-def _random_pose(rng: np.random.Generator) -> np.ndarray:
-    q = rng.normal(size=4)
-    q /= np.linalg.norm(q)
-    T = np.eye(4)
-    R = np.empty(9)
-    mujoco.mju_quat2Mat(R, q)
-    T[:3, :3] = R.reshape(3, 3)
-    T[:3, 3] = rng.normal(size=3)
-    return T
 
 
 @pytest.mark.parametrize("seed", range(5))

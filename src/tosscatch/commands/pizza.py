@@ -9,8 +9,8 @@ paper's.
 
 Exit codes: 0 when every phase succeeded and the dough is caught within the tolerances, 1
 when the run completed with a failure status (a toss outside its model, e.g.
-``toss_friction_exceeded``, or a dough not caught; the summary says why), 2 on bad input (unknown config key, value
-out of range, unwritable ``--out``): then nothing is written.
+``toss_friction_exceeded``, or a dough not caught; the summary says why), 2 on bad input
+(unknown config key, value out of range, unwritable ``--out``): then nothing is written.
 """
 
 from __future__ import annotations
@@ -19,7 +19,6 @@ import argparse
 import dataclasses
 import sys
 import textwrap
-from pathlib import Path
 from typing import Any
 
 import numpy as np

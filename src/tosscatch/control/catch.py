@@ -98,7 +98,7 @@ from scipy.linalg.lapack import dposv as _dposv
 from scipy.linalg.lapack import dpotrf as _dpotrf
 from scipy.linalg.lapack import dpotrs as _dpotrs
 
-from tosscatch._validate import Array, matrix, nonnegative, positive, transform, vector
+from tosscatch._validate import Array, nonnegative, positive, transform, vector
 from tosscatch.errors import ControlError
 from tosscatch.lie.fast import Vec3, cross3, matvec3
 from tosscatch.robots import DynamicsTerms, task_manipulability

@@ -47,9 +47,9 @@ import numpy as np
 import scipy.linalg
 
 from tosscatch import _validate as v
-from tosscatch.lie.fast import adjoint_transform, bracket, inverse_se3
 from tosscatch._validate import Array
 from tosscatch.errors import GraspError
+from tosscatch.lie.fast import adjoint_transform, bracket, inverse_se3
 
 __all__ = [
     "SOFT_FINGER_BASIS",

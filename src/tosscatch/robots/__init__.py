@@ -44,7 +44,6 @@ __all__ = [
     "Robot",
     "dynamic_manipulability",
     "dynamic_manipulability_gradient",
-    "task_manipulability",
     "inverse_kinematics",
     "limit_usage",
     "planar_2r",
@@ -53,4 +52,5 @@ __all__ = [
     "planar_2r_position",
     "rodyman_home_configuration",
     "rodyman_right_arm",
+    "task_manipulability",
 ]

@@ -415,7 +415,9 @@ def validate_run(
         note("catch")
         catch = replay_catch(record, params, mu_used)
         # the geometric catch of ours (catch.status); the headline may name a failed toss
-        catch_status = (record.summary.get("catch") or {}).get("status", record.summary.get("status"))
+        catch_status = (record.summary.get("catch") or {}).get(
+            "status", record.summary.get("status")
+        )
         phases["catch"] = catch_verdict(catch, str(catch_status), thresholds)
     sweep_toss = sweep_catch = None
     if sweep_mu:

@@ -170,7 +170,9 @@ def _clearance(s: AfterRelease, t_f: float) -> HandClearance:
     )
 
 
-def _vacuum(flight: FlightResult, release: DoughState, truth: DoughState, g: float) -> FlightVsVacuum:
+def _vacuum(
+    flight: FlightResult, release: DoughState, truth: DoughState, g: float
+) -> FlightVsVacuum:
     vacuum = predict(flight.dough, release, flight.t_f - flight.t_release, g)
     return FlightVsVacuum(
         air=flight.aero is not None,
@@ -203,10 +205,15 @@ def _verdict(setup: CatchSetup, err: float, angle: float) -> tuple[CatchStatus, 
             f"{angle:.3f} deg from the dough's (tolerances {1e3 * setup.position_tolerance:g} "
             f"mm, {setup.angle_tolerance_deg:g} deg)"
         )
-    return "caught", f"tool within {1e3 * err:.2f} mm of the catch point, z-axes {angle:.3f} deg apart"
+    return (
+        "caught",
+        f"tool within {1e3 * err:.2f} mm of the catch point, z-axes {angle:.3f} deg apart",
+    )
 
 
-def catch_phase(setup: CatchSetup, robot: Robot, toss: TossResult, flight: FlightResult) -> CatchResult:
+def catch_phase(
+    setup: CatchSetup, robot: Robot, toss: TossResult, flight: FlightResult
+) -> CatchResult:
     """Judge the catch at t_f (module docstring); ``flight`` must have reached t_f."""
     truth = flight.truth_at_t_f
     assert truth is not None and toss.release is not None  # the pipeline's precondition

@@ -580,9 +580,7 @@ def ensure_config(config: object) -> PizzaConfig:
             if isinstance(config, PizzaParams)
             else ""
         )
-        raise ConfigError(
-            "config", f"must be a PizzaConfig, got {type(config).__name__}{hint}"
-        )
+        raise ConfigError("config", f"must be a PizzaConfig, got {type(config).__name__}{hint}")
     return config.validate()
 
 
@@ -660,9 +658,7 @@ def _check_shared(config: PizzaParams | PizzaConfig) -> None:
     v.positive(d.radius, "dough.radius", ConfigError)
     v.positive(d.thickness, "dough.thickness", ConfigError)
     if d.shape not in ("spin_stretch", "constant"):
-        raise ConfigError(
-            "dough.shape", f"must be 'spin_stretch' or 'constant', got {d.shape!r}"
-        )
+        raise ConfigError("dough.shape", f"must be 'spin_stretch' or 'constant', got {d.shape!r}")
     v.positive(d.stretch, "dough.stretch", ConfigError)
     v.positive(d.stretch_time, "dough.stretch_time", ConfigError)
     f = config.fingers

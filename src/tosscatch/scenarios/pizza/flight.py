@@ -59,7 +59,14 @@ from tosscatch.bodies import (
 )
 from tosscatch.control.catch import CatchGains, CatchReference, catch_torque
 from tosscatch.estimation import FlightEstimator
-from tosscatch.planning import CatchPlan, CatchProblem, FlightPrediction, ToolState, Workspace, plan_catch
+from tosscatch.planning import (
+    CatchPlan,
+    CatchProblem,
+    FlightPrediction,
+    ToolState,
+    Workspace,
+    plan_catch,
+)
 from tosscatch.robots import Robot, dynamic_manipulability, dynamic_manipulability_gradient
 from tosscatch.scenarios.pizza.config import (
     AeroParams,
@@ -373,9 +380,7 @@ class _FlightLoop:
         at_catch = FlightPrediction(pred.p, pred.v, pred.R, pred.omega, self.config.gravity, a, c)
         return at_catch.rebased(t_now - t_catch)
 
-    def _make_plan(
-        self, t_now: float, tool: ToolState, from_plan: bool = False
-    ) -> bool:
+    def _make_plan(self, t_now: float, tool: ToolState, from_plan: bool = False) -> bool:
         """(Re)plan from the estimate at ``t_now``; False (status set) when the flight must end.
 
         The first plan must succeed. A replan that fails (no admissible time, unreachable,
@@ -639,15 +644,27 @@ class _FlightLoop:
             reason=self.reason,
             t_release=self.t_r,
             t_f=self.t_f,
-            arm=ArmSamples(a["t"], a["q"].reshape(-1, n), a["qdot"].reshape(-1, n), a["T_tool"],
-                           a["T_ref"], a["tau"].reshape(-1, n), a["w"], V_tool),  # fmt: skip
+            arm=ArmSamples(
+                a["t"],
+                a["q"].reshape(-1, n),
+                a["qdot"].reshape(-1, n),
+                a["T_tool"],
+                a["T_ref"],
+                a["tau"].reshape(-1, n),
+                a["w"],
+                V_tool,
+            ),
             dough_true=dough_true,
             truth_at_t_f=self.truth_at_t_f,
             counts=PlanCounts(
-                plans=c["plans"], replans=c["replans"], replan_failures=c["replan_failures"],
-                plan_statuses=dict(self.plan_statuses), newton=tuple(self.newton),
-                camera_frames=c["frames"], camera_frames_accepted=c["accepted"],
-            ),  # fmt: skip
+                plans=c["plans"],
+                replans=c["replans"],
+                replan_failures=c["replan_failures"],
+                plan_statuses=dict(self.plan_statuses),
+                newton=tuple(self.newton),
+                camera_frames=c["frames"],
+                camera_frames_accepted=c["accepted"],
+            ),
             first_plan=self.first_plan,
             plan=self.plan,
             prediction=self.prediction,
@@ -663,4 +680,3 @@ class _FlightLoop:
         self.flight["v"].append(v)
         self.flight["R"].append(R)
         self.flight["omega"].append(omega)
-

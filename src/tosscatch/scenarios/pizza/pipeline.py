@@ -65,7 +65,10 @@ def run_pizza(config: object = None, *, progress: ProgressFn | None = None) -> P
 
     t0 = clock.now()
     toss = toss_phase(
-        cfg.toss_setup(), robot, make_dough(cfg.dough), progress=lambda t: report(t / expected, "toss")
+        cfg.toss_setup(),
+        robot,
+        make_dough(cfg.dough),
+        progress=lambda t: report(t / expected, "toss"),
     )
     clock.add("toss", t0)
     if toss.release is None:
@@ -78,7 +81,9 @@ def run_pizza(config: object = None, *, progress: ProgressFn | None = None) -> P
     return _result(cfg, robot, clock, (toss, flight, catch), _headline(toss, flight, catch))
 
 
-def _headline(toss: TossResult, flight: FlightResult, catch: CatchResult | None) -> tuple[RunStatus, str]:
+def _headline(
+    toss: TossResult, flight: FlightResult, catch: CatchResult | None
+) -> tuple[RunStatus, str]:
     """The run's status and reason from its phases' (:mod:`.statuses`)."""
     if catch is not None:
         later: CatchStatus = catch.status
@@ -104,7 +109,9 @@ def _result(
 ) -> PizzaResult:
     toss, flight, catch = phases
     wall = clock.total()
-    t_end = float(flight.arm.t[-1]) if flight is not None and flight.arm.t.size else float(toss.t[-1])
+    t_end = (
+        float(flight.arm.t[-1]) if flight is not None and flight.arm.t.size else float(toss.t[-1])
+    )
     sim_time = t_end - float(toss.t[0])
     timing = Timing(
         wall_s=wall,

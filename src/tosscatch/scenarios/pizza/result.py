@@ -11,7 +11,12 @@ from tosscatch.robots import Robot
 from tosscatch.scenarios.pizza.catch import CatchResult
 from tosscatch.scenarios.pizza.config import PizzaConfig
 from tosscatch.scenarios.pizza.flight import FlightResult
-from tosscatch.scenarios.pizza.serialise import differences_of, series_of, summary_of, trajectories_of
+from tosscatch.scenarios.pizza.serialise import (
+    differences_of,
+    series_of,
+    summary_of,
+    trajectories_of,
+)
 from tosscatch.scenarios.pizza.statuses import RunStatus
 from tosscatch.scenarios.pizza.toss import TossResult
 

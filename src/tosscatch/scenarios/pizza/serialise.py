@@ -14,6 +14,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
+import numpy.typing as npt
 
 from tosscatch._validate import Array
 from tosscatch.scenarios.pizza.paper import PAPER, differences
@@ -24,8 +25,8 @@ if TYPE_CHECKING:
     from tosscatch.scenarios.pizza.result import PizzaResult
 
 __all__ = [
-    "REQUIRED_KEYS",
     "OPTIONAL_KEYS",
+    "REQUIRED_KEYS",
     "differences_of",
     "figure_names",
     "series_of",
@@ -78,7 +79,7 @@ def summary_of(result: PizzaResult) -> dict[str, Any]:
     }
 
 
-def _catch_phases(result: PizzaResult, n: int) -> Array:
+def _catch_phases(result: PizzaResult, n: int) -> npt.NDArray[np.int8]:
     ph = np.ones(n, dtype=np.int8)
     if result.catch is not None and n:
         ph[-1] = 2  # the catch sample (caught or missed)
@@ -97,7 +98,9 @@ def _replay_arrays(result: PizzaResult, fingers_tool: Array, phases: Array) -> d
     xy-plane, ``l_h`` below the dough's centre).
     """
     toss, flight, robot = result.toss, result.flight, result.robot
-    V_tool = [np.array([robot.body_jacobian(q) @ qd for q, qd in zip(toss.q, toss.qdot, strict=True)])]
+    V_tool = [
+        np.array([robot.body_jacobian(q) @ qd for q, qd in zip(toss.q, toss.qdot, strict=True)])
+    ]
     V_dough = [np.asarray(toss.V_so, dtype=float)]
     if flight is not None and len(flight.arm.V_tool) > 1:
         V_tool.append(flight.arm.V_tool[1:])
@@ -135,7 +138,7 @@ def trajectories_of(result: PizzaResult) -> dict[str, Array]:
     toss, flight, config = result.toss, result.flight, result.config
     n_toss = len(toss.t)
     fingers_tool = fingers_in_tool(toss)
-    parts: dict[str, list[Array]] = {
+    parts: dict[str, list[npt.NDArray[np.generic]]] = {
         "t": [toss.t],
         "q": [toss.q],
         "T_world_tool": [toss.g_st],
@@ -219,7 +222,10 @@ def series_of(result: PizzaResult) -> dict[str, Array]:
 def figure_names(result: PizzaResult) -> list[str]:
     """The figures a run folder of ``result`` holds (a run without curves draws none)."""
     s = result.series
-    drawn = (("figures/fig2a_toss.png", len(s["fig2a_t"]) >= 2), ("figures/fig2b_catch.png", len(s["t"]) >= 2))
+    drawn = (
+        ("figures/fig2a_toss.png", len(s["fig2a_t"]) >= 2),
+        ("figures/fig2b_catch.png", len(s["t"]) >= 2),
+    )
     return [name for name, ok in drawn if ok]
 
 
@@ -259,7 +265,12 @@ def table_rows(summary: dict[str, Any]) -> list[tuple[str, Any, Any, str]]:
         ("status", summary["status"], "-", ""),
         ("toss status", toss.get("status"), "-", ""),
         ("catch status", catch.get("status"), "-", ""),
-        ("release twist (body)", toss.get("release_twist"), paper["release_twist_body"], "m/s, rad/s"),
+        (
+            "release twist (body)",
+            toss.get("release_twist"),
+            paper["release_twist_body"],
+            "m/s, rad/s",
+        ),
         ("release time", toss.get("release_time"), paper["toss_duration_s"], "s"),
         ("t_f (from toss start)", catch.get("t_f"), paper["t_f_s"], "s"),
         ("dough p at t_f", catch.get("p_dough"), paper["p_dough_m"], "m"),

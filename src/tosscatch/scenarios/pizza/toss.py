@@ -416,7 +416,9 @@ def _release_state(state: GraspState) -> DoughState:
     )  # fmt: skip
 
 
-def _toss_status(loop: str, setup: TossSetup, mu_status: str, mu: float, within: bool) -> TossStatus:
+def _toss_status(
+    loop: str, setup: TossSetup, mu_status: str, mu: float, within: bool
+) -> TossStatus:
     """The toss's status once released: the exact friction requirement decides first."""
     if loop == "non_finite":
         return "non_finite"
@@ -425,7 +427,9 @@ def _toss_status(loop: str, setup: TossSetup, mu_status: str, mu: float, within:
     if loop != "released":
         return "not_released"
     if mu_status == "infeasible":  # no finger forces, whatever mu
-        return "below_min_normal_force" if setup.fingers.min_normal_force > 0.0 else "pulling_finger"
+        return (
+            "below_min_normal_force" if setup.fingers.min_normal_force > 0.0 else "pulling_finger"
+        )
     if mu > setup.fingers.mu:
         return "friction_exceeded"
     return "ok" if within else "limits_exceeded"
@@ -530,9 +534,7 @@ def _report(
         max_torsion_to_normal_ratio=book.torsion_max,
         friction_mu_lower_bound=_friction_bound(setup, dough, grasp, V_cmd, duration),
         mu_required=requirement.mu if math.isfinite(requirement.mu) else None,
-        mu_required_time=(
-            float(arr["t"][requirement.index]) - t0 if len(book.wrenches) else None
-        ),
+        mu_required_time=(float(arr["t"][requirement.index]) - t0 if len(book.wrenches) else None),
         min_normal_force_allowed=fingers.min_normal_force,
         limit_usage=usage,
         peak_joint_torque=float(np.max(peak)),
