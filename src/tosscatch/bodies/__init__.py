@@ -26,6 +26,7 @@ from tosscatch.bodies.flight import (
     InertialBody,
     predict,
     predict_many,
+    predict_unchecked,
     simulate_flight,
 )
 from tosscatch.bodies.projectile import (
@@ -55,6 +56,7 @@ __all__ = [
     "euler_poincare_lhs",
     "predict",
     "predict_many",
+    "predict_unchecked",
     "revolutions",
     "simulate_flight",
     "time_of_flight",

@@ -167,6 +167,14 @@ class Dough:
         assert self.shape is not None
         return self._principal_of(float(self.shape.radius(t)), float(self.shape.thickness(t)))
 
+    def principal_inertia_unchecked(self, t: float) -> tuple[float, float]:
+        """:meth:`principal_inertia` without input checks, for hot loops (``t`` a float [s])."""
+        return self._principal(t)
+
+    def inverse_inertia_integrals_unchecked(self, t0: float, t1: float) -> tuple[float, float]:
+        """:meth:`inverse_inertia_integrals` without input checks, for hot loops."""
+        return self._integrals(t0, t1)
+
     def _principal_rate(self, t: float) -> tuple[float, float]:
         """(dI_xx/dt, dI_zz/dt) [kg m^2/s] at time ``t`` [s], unchecked."""
         if self._rigid is not None:
@@ -306,6 +314,14 @@ class DoughState:
             arr.flags.writeable = False
             object.__setattr__(self, name, arr)
         object.__setattr__(self, "t", scalar(self.t, "t", BodyError))
+
+    @staticmethod
+    def unchecked(p: Array, v: Array, R: Array, omega: Array, t: float) -> DoughState:
+        """A state from arrays the caller owns and knows to be valid (hot paths; no checks).
+
+        The arrays are made read-only and kept, not copied.
+        """
+        return _state_unchecked(p, v, R, omega, t)
 
     @property
     def v_body(self) -> Array:

@@ -103,10 +103,11 @@ def predict(dough: Dough, state: DoughState, t: float, gravity: float = GRAVITY)
         raise BodyError("state", f"must be a DoughState, got {type(state).__name__}")
     dt = scalar(t, "t", BodyError)
     g = gravity if gravity == GRAVITY else _gravity(gravity)
-    return _predict(dough, state, dt, g)
+    return predict_unchecked(dough, state, dt, g)
 
 
-def _predict(dough: Dough, state: DoughState, dt: float, g: float) -> DoughState:
+def predict_unchecked(dough: Dough, state: DoughState, dt: float, g: float) -> DoughState:
+    """:func:`predict` without input checks, for hot loops (``dt`` [s], ``g`` [m/s^2] floats)."""
     # Scalar arithmetic on Python floats: each numpy call on a 3-vector costs ~1 us, which
     # would dominate this function.
     t0 = state.t
@@ -115,12 +116,12 @@ def _predict(dough: Dough, state: DoughState, dt: float, g: float) -> DoughState
     vx, vy, vz = state.v.tolist()
     p = np.array([px + vx * dt, py + vy * dt, pz + vz * dt - 0.5 * g * dt * dt])  # Sec. V-B
     v = np.array([vx, vy, vz - g * dt])
-    a0, c0 = dough._principal(t0)
+    a0, c0 = dough.principal_inertia_unchecked(t0)
     w0, w1, w2 = state.omega.tolist()
     L0, L1, L2 = a0 * w0, a0 * w1, c0 * w2  # body angular momentum I w
     R0 = state.R
     (r00, r01, r02), (r10, r11, r12), (r20, r21, r22) = R0.tolist()
-    A, C = dough._integrals(t0, t1)
+    A, C = dough.inverse_inertia_integrals_unchecked(t0, t1)
     # A * pi, with pi = R0 L the conserved spatial angular momentum
     rot = np.array(
         [
@@ -141,7 +142,7 @@ def _predict(dough: Dough, state: DoughState, dt: float, g: float) -> DoughState
             [cb * m20 + sb * m21, cb * m21 - sb * m20, m22],
         ]
     )
-    a1, c1 = dough._principal(t1)
+    a1, c1 = dough.principal_inertia_unchecked(t1)
     omega1 = np.array([(cb * L0 + sb * L1) / a1, (cb * L1 - sb * L0) / a1, L2 / c1])
     return _state_unchecked(p, v, R1, omega1, t1)
 
@@ -203,7 +204,7 @@ def predict_many(
     p = state.p[None, :] + tau[:, None] * state.v[None, :] - 0.5 * g * (tau**2)[:, None] * e3
     v = state.v[None, :] - g * tau[:, None] * e3
     t0 = state.t
-    a0, c0 = dough._principal(t0)
+    a0, c0 = dough.principal_inertia_unchecked(t0)
     w = state.omega
     L = np.array([a0 * w[0], a0 * w[1], c0 * w[2]])
     pi = state.R @ L
@@ -213,8 +214,8 @@ def predict_many(
     a1 = np.empty(n)
     c1 = np.empty(n)
     for k in range(n):  # quadratures are per horizon; closed form for a rigid dough
-        A[k], C[k] = dough._integrals(t0, t0 + float(tau[k]))
-        a1[k], c1[k] = dough._principal(t0 + float(tau[k]))
+        A[k], C[k] = dough.inverse_inertia_integrals_unchecked(t0, t0 + float(tau[k]))
+        a1[k], c1[k] = dough.principal_inertia_unchecked(t0 + float(tau[k]))
     beta = (C - A) * L[2]
     cb = np.cos(beta)
     sb = np.sin(beta)

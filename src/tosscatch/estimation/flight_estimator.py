@@ -111,8 +111,8 @@ import pinocchio as pin
 
 from tosscatch._validate import Array, in_range, matrix, nonnegative, positive, scalar, vector
 from tosscatch.bodies.aero import DiscAerodynamics, force_terms_unchecked, force_unchecked
-from tosscatch.bodies.dough import GRAVITY, Dough, DoughState, _state_unchecked
-from tosscatch.bodies.flight import _predict
+from tosscatch.bodies.dough import GRAVITY, Dough, DoughState
+from tosscatch.bodies.flight import predict_unchecked
 from tosscatch.errors import EstimationError
 from tosscatch.lie import fast
 
@@ -130,7 +130,7 @@ def _rotation_flow(
     """
     if F is None:
         F = np.eye(6)
-    A, C = dough._integrals(t0, t0 + dt)
+    A, C = dough.inverse_inertia_integrals_unchecked(t0, t0 + dt)
     # Scalar arithmetic on Python floats: numpy's per-call overhead on 3x3 blocks would
     # dominate this function (it runs once per camera frame).
     p0, p1, p2 = pi.tolist()
@@ -382,10 +382,10 @@ class FlightEstimator:
     def state(self) -> DoughState:
         """The current estimate as a :class:`DoughState` at time :attr:`t`."""
         self._require_track()
-        a, c = self.dough._principal(self._t)
+        a, c = self.dough.principal_inertia_unchecked(self._t)
         L = self._R.T @ self._pi
         omega = np.array([L[0] / a, L[1] / a, L[2] / c])
-        return _state_unchecked(
+        return DoughState.unchecked(
             self._x_t[:3].copy(), self._x_t[3:6].copy(), self._R.copy(), omega, self._t
         )
 
@@ -466,7 +466,7 @@ class FlightEstimator:
         G, I9 = self._G, self._I9
 
         def normal(t: float) -> Array:
-            A, _ = dough._integrals(t0, t)
+            A, _ = dough.inverse_inertia_integrals_unchecked(t0, t)
             return np.asarray(pin.exp3(A * pi)) @ n0
 
         def accel(v: list[float], n: Array, ra: float) -> tuple[float, float, float]:
@@ -517,7 +517,7 @@ class FlightEstimator:
         t0 = self._t
         R_new, F = _rotation_flow(self.dough, self._R, self._pi, t0, dt, self._F_buffer)
         Pr = F @ self._P_r @ F.T
-        a, _ = self.dough._principal(t0)
+        a, _ = self.dough.principal_inertia_unchecked(t0)
         q_pi = (a * self.angular_accel_noise) ** 2  # [kg m^2/s^2]^2 / Hz
         adt = abs(dt)
         # Integrated white torque noise: pi random walk, theta ~ its integral over a.
@@ -771,7 +771,7 @@ class FlightEstimator:
         dt = tf - self._t
         x, Pt = self._propagate_translation(dt)
         R, Pr = self._propagate_rotation(dt)
-        mean = _predict(self.dough, self.state, dt, self.gravity)
+        mean = predict_unchecked(self.dough, self.state, dt, self.gravity)
         return PosePrediction(
             t=tf,
             p=x[:3],
