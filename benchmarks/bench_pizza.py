@@ -28,8 +28,8 @@ def bench_pizza_scenario(repeat: int = 3) -> dict[str, Any]:
         walls.append(time.perf_counter() - t0)
     assert last is not None
     median = statistics.median(walls)
-    simulated = float(last.timing["simulated_s"])
-    shares = last.timing["shares"]
+    simulated = float(last.timing.simulated_s)
+    shares = last.timing.shares
     return {
         "median_s": median,
         "baseline": "real time (simulated duration of the run)",

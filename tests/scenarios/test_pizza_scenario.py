@@ -270,3 +270,11 @@ def test_hand_clearance_is_recomputed_from_the_run_folder(default_run: PizzaResu
                 best = min(best, depth)
     assert clear.min_clearance_before_contact_m == pytest.approx(best, abs=1e-12)
     assert abs(clear.fingertips_at_t_f_m) < 5e-3  # the fingertips meet the lower face
+
+
+def test_trajectories_hold_exactly_the_contract_keys(default_run: PizzaResult) -> None:
+    """The serialiser writes the keys of ``tosscatch.io.contract`` and nothing else."""
+    from tosscatch.io.contract import PIZZA_KEYS, PIZZA_OPTIONAL_KEYS, PIZZA_REPLAY_KEYS
+
+    expected = {"q", *PIZZA_KEYS, *PIZZA_OPTIONAL_KEYS, *PIZZA_REPLAY_KEYS}
+    assert set(default_run.trajectories) == expected

@@ -21,7 +21,7 @@ from tosscatch.bodies.dough import (
     euler_poincare_lhs,
 )
 from tosscatch.bodies.flight import (
-    FlightSamples,
+    DoughTrajectory,
     FlightTrajectory,
     InertialBody,
     predict,
@@ -43,7 +43,7 @@ __all__ = [
     "DiscAerodynamics",
     "Dough",
     "DoughState",
-    "FlightSamples",
+    "DoughTrajectory",
     "FlightTrajectory",
     "InertialBody",
     "MeasuredShape",

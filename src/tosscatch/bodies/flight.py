@@ -148,8 +148,11 @@ def predict_unchecked(dough: Dough, state: DoughState, dt: float, g: float) -> D
 
 
 @dataclass(frozen=True, eq=False)
-class FlightSamples:
-    """Predicted free-flight states at several times (vectorised :func:`predict`).
+class DoughTrajectory:
+    """The dough's states at several times: the one trajectory type of the library.
+
+    Predicted (:func:`predict_many`), simulated (:class:`FlightTrajectory`, which adds the
+    integrator's report) or logged by a scenario.
 
     Attributes:
         t: absolute times (N,) [s] on the scenario clock.
@@ -166,7 +169,7 @@ class FlightSamples:
     omega: Array
 
     def state(self, k: int) -> DoughState:
-        """The k-th predicted state."""
+        """The k-th sample as a :class:`DoughState`."""
         return _state_unchecked(
             self.p[k].copy(),
             self.v[k].copy(),
@@ -175,10 +178,15 @@ class FlightSamples:
             float(self.t[k]),
         )
 
+    @property
+    def final(self) -> DoughState:
+        """The last sample."""
+        return self.state(len(self.t) - 1)
+
 
 def predict_many(
     dough: Dough, state: DoughState, times: Any, gravity: float = GRAVITY
-) -> FlightSamples:
+) -> DoughTrajectory:
     """:func:`predict` at many horizons at once.
 
     Args:
@@ -188,7 +196,7 @@ def predict_many(
         gravity: gamma [m/s^2].
 
     Returns:
-        A :class:`FlightSamples` at absolute times ``state.t + times``.
+        A :class:`DoughTrajectory` at absolute times ``state.t + times``.
     """
     if not isinstance(dough, Dough):
         raise BodyError("dough", f"must be a Dough, got {type(dough).__name__}")
@@ -227,33 +235,24 @@ def predict_many(
     Rz[:, 2, 2] = 1.0
     R = fast.exp_so3_batch(A[:, None] * pi[None, :]) @ state.R @ Rz
     omega = np.stack([(cb * L[0] + sb * L[1]) / a1, (cb * L[1] - sb * L[0]) / a1, L[2] / c1], 1)
-    return FlightSamples(t=t0 + tau, p=p, v=v, R=R, omega=omega)
+    return DoughTrajectory(t=t0 + tau, p=p, v=v, R=R, omega=omega)
 
 
 # -- numerical simulation ---------------------------------------------------------------
 
 
 @dataclass(frozen=True, eq=False)
-class FlightTrajectory:
-    """A simulated flight, sampled at every integrator step.
+class FlightTrajectory(DoughTrajectory):
+    """A simulated flight, sampled at every integrator step (a :class:`DoughTrajectory`).
 
     Attributes:
-        t: times (N,) [s] on the scenario clock.
-        p: centre of mass (N, 3) [m], world.
-        v: velocity (N, 3) [m/s], world.
-        R: rotations body-to-world (N, 3, 3).
-        omega: body angular velocity (N, 3) [rad/s].
+        t, p, v, R, omega: the samples (:class:`DoughTrajectory`).
         status: ``"ok"`` or ``"non_finite"`` (the state stopped being finite; the arrays
             end at the last finite sample).
         steps: number of integrator steps taken.
         dt: the step used [s] (``duration / ceil(duration / dt_requested)``).
     """
 
-    t: Array
-    p: Array
-    v: Array
-    R: Array
-    omega: Array
     status: str
     steps: int
     dt: float
@@ -262,21 +261,6 @@ class FlightTrajectory:
     def ok(self) -> bool:
         """True when the whole duration was integrated."""
         return self.status == "ok"
-
-    def state(self, k: int) -> DoughState:
-        """The k-th sample as a :class:`DoughState`."""
-        return _state_unchecked(
-            self.p[k].copy(),
-            self.v[k].copy(),
-            self.R[k].copy(),
-            self.omega[k].copy(),
-            float(self.t[k]),
-        )
-
-    @property
-    def final(self) -> DoughState:
-        """The last sample."""
-        return self.state(len(self.t) - 1)
 
 
 def simulate_flight(

@@ -33,29 +33,13 @@ import numpy.typing as npt
 
 from tosscatch._validate import Array
 from tosscatch.errors import VizError
+from tosscatch.io.contract import PIZZA_KEYS as PIZZA_KEYS  # the run folder's contract
+from tosscatch.io.contract import PIZZA_OPTIONAL_KEYS as PIZZA_OPTIONAL_KEYS
 
 ShapeKind = Literal["cylinder", "sphere", "box", "line", "segments", "points", "triad"]
 
 SCENARIOS: tuple[str, ...] = ("paddle", "pizza", "toss")
 """Scenario names a run folder's ``summary.json`` may carry."""
-
-PIZZA_KEYS: tuple[str, ...] = (
-    "t",
-    "arm_points_world",
-    "T_world_tool",
-    "T_world_dough",
-    "dough_radius",
-    "dough_thickness",
-    "finger_points_world",
-    "phase",
-)
-"""Trajectory keys the pizza/toss animation needs (the contract also has ``q``, unused here)."""
-
-PIZZA_OPTIONAL_KEYS: tuple[str, ...] = (
-    "dough_path_predicted",
-    "tool_path_planned",
-    "T_world_tool_catch",
-)
 
 PADDLE_KEYS: tuple[str, ...] = (
     "t",

@@ -52,7 +52,7 @@ from tosscatch.bodies import (
     DiscAerodynamics,
     Dough,
     DoughState,
-    FlightSamples,
+    DoughTrajectory,
     ShapeLaw,
     aero_wrench,
     simulate_flight,
@@ -156,7 +156,7 @@ class FlightResult:
         t_release: the release time [s]. t_f: the final catch time [s] (NaN without a plan).
         arm: the arm's samples (empty before the first tick).
         dough_true: the true dough at the arm's sample instants (one type for every dough
-            trajectory, :class:`~tosscatch.bodies.FlightSamples`).
+            trajectory, :class:`~tosscatch.bodies.DoughTrajectory`).
         truth_at_t_f: the true dough at t_f (None when t_f was not reached).
         counts: planning and sensing counters.
         first_plan: the plan made at the release (None when none was admissible).
@@ -173,7 +173,7 @@ class FlightResult:
     t_release: float
     t_f: float
     arm: ArmSamples
-    dough_true: FlightSamples
+    dough_true: DoughTrajectory
     truth_at_t_f: DoughState | None
     counts: PlanCounts
     first_plan: CatchPlan | None
@@ -630,7 +630,7 @@ class _FlightLoop:
         n = self.robot.n
         V_tool = np.array(self.V_tool) if self.V_tool else np.zeros((0, 6))
         f = self.flight
-        dough_true = FlightSamples(
+        dough_true = DoughTrajectory(
             t=np.array(f["t"], dtype=float),
             p=np.array(f["p"], dtype=float).reshape(-1, 3),
             v=np.array(f["v"], dtype=float).reshape(-1, 3),

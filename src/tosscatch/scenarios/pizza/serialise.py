@@ -25,8 +25,6 @@ if TYPE_CHECKING:
     from tosscatch.scenarios.pizza.result import PizzaResult
 
 __all__ = [
-    "OPTIONAL_KEYS",
-    "REQUIRED_KEYS",
     "differences_of",
     "figure_names",
     "series_of",
@@ -35,20 +33,6 @@ __all__ = [
     "trajectories_of",
     "write_figures",
 ]
-
-#: Trajectory keys every pizza (and toss) run folder has: what the animation needs.
-REQUIRED_KEYS: tuple[str, ...] = (
-    "t",
-    "arm_points_world",
-    "T_world_tool",
-    "T_world_dough",
-    "dough_radius",
-    "dough_thickness",
-    "finger_points_world",
-    "phase",
-)
-#: Trajectory keys a pizza run folder has when a catch was planned.
-OPTIONAL_KEYS: tuple[str, ...] = ("dough_path_predicted", "tool_path_planned", "T_world_tool_catch")
 
 
 def _t_min_manipulability(result: PizzaResult) -> float | None:

@@ -50,6 +50,7 @@ from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
+import numpy.typing as npt
 
 from tosscatch._validate import Array
 from tosscatch.bodies.dough import Dough, DoughState
@@ -600,6 +601,32 @@ def fly_after_release(
     return FlightSegment(trajectory=traj, dough=dough, summary=summary)
 
 
+def _flight_parts(
+    result: TossResult, flight: FlightSegment, grasp: Grasp
+) -> dict[str, npt.NDArray[np.generic]]:
+    """The flight samples after the release, the arm frozen at its release configuration."""
+    tr = flight.trajectory
+    m = tr.t.size - 1  # the first flight sample is the release, already stored
+    g = np.tile(np.eye(4), (m, 1, 1))
+    g[:, :3, :3] = tr.R[1:]
+    g[:, :3, 3] = tr.p[1:]
+    tips = (result.g_st[-1] @ np.einsum("ab,kb->ka", grasp.g_to, grasp.g_oc[:, :, 3]).T).T
+    v_b = np.einsum("nji,nj->ni", tr.R[1:], tr.v[1:])
+    shape = flight.dough.shape
+    assert shape is not None  # Dough.__post_init__ always resolves its shape law
+    return {
+        "t": tr.t[1:],
+        "q": np.tile(result.q_release, (m, 1)),
+        "T_tool": np.tile(result.g_st[-1], (m, 1, 1)),
+        "T_dough": g,
+        "fingers": np.tile(tips[:, :3], (m, 1, 1)),
+        "V_body": np.concatenate((v_b, tr.omega[1:]), axis=1),
+        "radius": np.asarray(shape.radius(tr.t[1:]), dtype=float),
+        "thickness": np.asarray(shape.thickness(tr.t[1:]), dtype=float),
+        "phase": np.ones(m, dtype=np.int8),
+    }
+
+
 def toss_trajectories(
     config: TossKeys,
     result: TossResult,
@@ -623,34 +650,25 @@ def toss_trajectories(
     hand_dough = make_dough(config.dough)
     grasp = make_toss_grasp(config, hand_dough)
     n_t = result.t.size
-    t = [result.t]
-    q = [result.q]
-    T_tool = [result.g_st]
-    T_dough = [result.g_so]
-    fingers = [result.finger_points_world]
-    V_body = [result.V_so]
-    radius = [np.full(n_t, hand_dough.radius)]
-    thickness = [np.full(n_t, hand_dough.thickness)]
-    phase = [np.zeros(n_t, dtype=np.int8)]
+    parts: dict[str, list[npt.NDArray[np.generic]]] = {
+        "t": [result.t],
+        "q": [result.q],
+        "T_tool": [result.g_st],
+        "T_dough": [result.g_so],
+        "fingers": [result.finger_points_world],
+        "V_body": [result.V_so],
+        "radius": [np.full(n_t, hand_dough.radius)],
+        "thickness": [np.full(n_t, hand_dough.thickness)],
+        "phase": [np.zeros(n_t, dtype=np.int8)],
+    }
     extra: dict[str, Array] = {}
     if flight is not None:
-        tr = flight.trajectory
-        m = tr.t.size - 1  # the first flight sample is the release, already stored
-        t.append(tr.t[1:])
-        q.append(np.tile(result.q_release, (m, 1)))
-        T_tool.append(np.tile(result.g_st[-1], (m, 1, 1)))
-        g = np.tile(np.eye(4), (m, 1, 1))
-        g[:, :3, :3] = tr.R[1:]
-        g[:, :3, 3] = tr.p[1:]
-        T_dough.append(g)
-        tips = (result.g_st[-1] @ np.einsum("ab,kb->ka", grasp.g_to, grasp.g_oc[:, :, 3]).T).T
-        fingers.append(np.tile(tips[:, :3], (m, 1, 1)))
-        v_b = np.einsum("nji,nj->ni", tr.R[1:], tr.v[1:])
-        V_body.append(np.concatenate((v_b, tr.omega[1:]), axis=1))
-        radius.append(np.asarray(flight.dough.shape.radius(tr.t[1:]), dtype=float))  # type: ignore[union-attr]
-        thickness.append(np.asarray(flight.dough.shape.thickness(tr.t[1:]), dtype=float))  # type: ignore[union-attr]
-        phase.append(np.ones(m, dtype=np.int8))
-        extra["dough_path_predicted"] = tr.p
+        for key, value in _flight_parts(result, flight, grasp).items():
+            parts[key].append(value)
+        extra["dough_path_predicted"] = flight.trajectory.p
+    t, q, T_tool, T_dough = parts["t"], parts["q"], parts["T_tool"], parts["T_dough"]
+    fingers, V_body, radius = parts["fingers"], parts["V_body"], parts["radius"]
+    thickness, phase = parts["thickness"], parts["phase"]
     q_all = np.concatenate(q)
     n = q_all.shape[0]
     arm = np.array([robot.joint_origins_world(q_all[i]) for i in range(n)])

@@ -1,0 +1,39 @@
+"""The pizza run folder's trajectory contract: the keys of ``trajectories.npz``, in one place.
+
+Written by :mod:`tosscatch.scenarios.pizza.serialise` (and the toss scenario), read by the
+animation (:mod:`tosscatch.viz.scene`) and the replay (:mod:`tosscatch.validation`); the
+shapes and frames of each key are in ``docs/architecture.md``.
+"""
+
+from __future__ import annotations
+
+__all__ = ["PIZZA_KEYS", "PIZZA_OPTIONAL_KEYS", "PIZZA_REPLAY_KEYS"]
+
+#: Keys every pizza (and toss) run folder has; the animation needs them (``q`` as well).
+PIZZA_KEYS: tuple[str, ...] = (
+    "t",
+    "arm_points_world",
+    "T_world_tool",
+    "T_world_dough",
+    "dough_radius",
+    "dough_thickness",
+    "finger_points_world",
+    "phase",
+)
+
+#: Keys a pizza run folder has when a catch was planned.
+PIZZA_OPTIONAL_KEYS: tuple[str, ...] = (
+    "dough_path_predicted",
+    "tool_path_planned",
+    "T_world_tool_catch",
+)
+
+#: Keys a replay in another contact simulator needs (pizza runs).
+PIZZA_REPLAY_KEYS: tuple[str, ...] = (
+    "V_tool_body",
+    "V_dough_body",
+    "release_index",
+    "contact_index",
+    "finger_points_tool",
+    "palm_centre_tool",
+)
