@@ -1,6 +1,6 @@
 """The exception hierarchy: one root, one misuse class per subpackage.
 
-Policy (see STYLE.md): exceptions are for misuse — bad input, an unwritable folder, a solver
+Policy: exceptions are for misuse — bad input, an unwritable folder, a solver
 that cannot even be set up. Expected outcomes of a well-posed request (no admissible catch
 time, limits violated, a dough that cannot be caught) are statuses inside result objects.
 Errors raised by third-party back ends are re-raised as ours with ``from err``.

@@ -16,6 +16,7 @@ import time
 import tomllib
 from collections.abc import Iterator
 from pathlib import Path
+from typing import get_args
 
 import psutil
 import pyarrow as pa
@@ -32,6 +33,7 @@ from tosscatch.campaigns import (
 from tosscatch.campaigns.engine import local_cluster
 from tosscatch.cli import main
 from tosscatch.errors import CampaignError, OutputError
+from tosscatch.scenarios.pizza import RunStatus
 
 RUNS = 4
 
@@ -76,7 +78,11 @@ def test_reference_folder(reference: Path) -> None:
     assert summary["kind"] == "tosscatch-campaign"
     assert sum(summary["counts"].values()) == RUNS
     statuses = set(table.column("status").to_pylist())
-    assert "error" not in statuses and "caught" in statuses
+    assert "error" not in statuses
+    # success counts the headline, which names a failed toss (the short spec's tosses need
+    # more friction than mu = 0.8): the geometric catch is its own column
+    assert statuses <= set(get_args(RunStatus))
+    assert "caught" in set(table.column("catch_status").to_pylist())
     assert len(summary["figures"]) == 0  # no figures callback given to run_campaign
     assert not (reference.parent / ".campaign.campaign-partial").exists()
 

@@ -34,7 +34,10 @@ __all__ = [
     "warm_up",
 ]
 
-#: The status of a successful pizza run.
+#: The status of a successful pizza run: the headline, ``"caught"`` only when every phase
+#: stayed within its model (:mod:`tosscatch.scenarios.pizza.statuses`); a run whose toss
+#: needs more friction than the fingers have is a failure even when the dough is caught
+#: (its ``catch_status`` column says so).
 SUCCESS_STATUS = "caught"
 
 #: The status of a run that raised or whose worker died ``retries + 1`` times.
@@ -43,6 +46,7 @@ ERROR_STATUS = "error"
 #: Metrics of a pizza row: column name -> (type, where it comes from, unit/meaning).
 METRICS: dict[str, tuple[str, str]] = {
     "toss_status": ("str", "toss.status"),
+    "catch_status": ("str", "catch.status: the geometric catch at t_f (caught | missed)"),
     "friction_ok": ("bool", "toss.friction_ok"),
     "mu_required": ("float", "toss.mu_required: the least mu of any finger forces [-]"),
     "mu_lower_bound": ("float", "toss.friction_mu_lower_bound: a controller-free bound [-]"),
@@ -90,6 +94,7 @@ def pizza_metrics(summary: Mapping[str, Any]) -> dict[str, Any]:
     catch_peak = (catch.get("limit_usage") or {}).get("peak", {})
     out: dict[str, Any] = {
         "toss_status": toss.get("status"),
+        "catch_status": catch.get("status"),
         "friction_ok": toss.get("friction_ok"),
         "mu_required": toss.get("mu_required"),
         "mu_lower_bound": toss.get("friction_mu_lower_bound"),

@@ -30,7 +30,7 @@ spec is loaded, and every run's sampled configuration is checked by the scenario
 validation (the one ``tosscatch pizza --config`` applies) before any run starts, so an
 invalid draw is a spec error naming the parameter, never a crashed run.
 
-Seeds (DESIGN.md): run ``i`` owns the ``i``-th child of ``numpy.random.SeedSequence(seed)``
+Seeds: run ``i`` owns the ``i``-th child of ``numpy.random.SeedSequence(seed)``
 (``.spawn(runs)``); that child spawns two: the first draws the run's parameters (in the
 order the spec lists them), the second gives the run's scenario seed (a 32-bit integer, the
 pizza's ``seed``). Run ``i`` therefore depends only on the campaign seed, ``i`` and the

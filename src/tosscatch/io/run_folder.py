@@ -1,6 +1,6 @@
 """Run folders: ``summary.json``, ``trajectories.npz``, ``figures/*.png``, ``animation.html``.
 
-Writing is atomic (DESIGN.md, "Outputs"): everything goes into a hidden temporary
+Writing is atomic: everything goes into a hidden temporary
 sibling folder first and is renamed into place only once complete, with ``summary.json``
 written last. A failure or an interrupt leaves no folder that looks complete and no
 temporary sibling, and an older run at the same path survives until the new one is whole;

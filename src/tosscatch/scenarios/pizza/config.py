@@ -47,7 +47,7 @@ toss.K_d                    95 I6 [1/s]             chosen so that the toss last
 toss.release_tolerance      0.025                   release when |V_so - V_so,d| (2-norm of
                                                     [m/s; rad/s]) is below it: 0.05 % of the
                                                     largest entry 49.199 rad/s
-toss.control_rate           1000 Hz                 1 kHz control (DESIGN.md)
+toss.control_rate           1000 Hz                 1 kHz control (assumed: a typical torque loop)
 toss.substeps               2                       RKMK4 steps per control period: keeps
                                                     the drift of one step below 1e-8
 toss.max_duration           0.5 s                   give up (status ``not_released``) after it
