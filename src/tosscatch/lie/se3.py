@@ -15,6 +15,7 @@ import pinocchio as pin
 
 from tosscatch._validate import Array, matrix, transform, vector
 from tosscatch.errors import LieError
+from tosscatch.lie import fast
 from tosscatch.lie.so3 import hat
 
 
@@ -51,33 +52,20 @@ def log_se3(T: Any) -> Array:
 
 def inverse_se3(T: Any) -> Array:
     """Inverse transform ``[[R^T, -R^T p], [0, 1]]``."""
-    T = transform(T, "T", LieError)
-    R, p = T[:3, :3], T[:3, 3]
-    Ti = np.eye(4)
-    Ti[:3, :3] = R.T
-    Ti[:3, 3] = -R.T @ p
-    return Ti
-
-
-def _adjoint_unchecked(R: Array, p: Array) -> Array:
-    A = np.zeros((6, 6))
-    A[:3, :3] = R
-    A[3:, 3:] = R
-    A[:3, 3:] = hat(p) @ R
-    return A
+    return fast.inverse_se3(transform(T, "T", LieError))
 
 
 def adjoint(T: Any) -> Array:
     """6x6 adjoint ``Ad_T = [[R, hat(p) R], [0, R]]`` of ``T = (R, p)``."""
     T = transform(T, "T", LieError)
-    return _adjoint_unchecked(T[:3, :3], T[:3, 3])
+    return fast.adjoint(T[:3, :3], T[:3, 3])
 
 
 def adjoint_inv(T: Any) -> Array:
     """6x6 ``Ad_{T^-1} = [[R^T, -R^T hat(p)], [0, R^T]]``."""
     T = transform(T, "T", LieError)
     R, p = T[:3, :3], T[:3, 3]
-    return _adjoint_unchecked(R.T, -R.T @ p)
+    return fast.adjoint(R.T, -R.T @ p)
 
 
 def ad(xi: Any) -> Array:
