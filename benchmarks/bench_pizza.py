@@ -44,7 +44,9 @@ def bench_pizza_scenario(repeat: int = 3) -> dict[str, Any]:
         "share_flight": shares.get("flight", 0.0),
         "share_sensing": shares.get("sensing", 0.0),
         "share_other": shares.get("other", 0.0),
-        "control_steps": round((simulated - last.catch.get("t_release", 0.0)) * 1000.0),
+        "control_steps": round(
+            (simulated - (last.catch.t_release if last.catch else 0.0)) * 1000.0
+        ),
     }
 
 
