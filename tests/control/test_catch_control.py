@@ -17,6 +17,7 @@ from tosscatch.control.catch import (
     CatchGains,
     CatchReference,
     catch_torque,
+    catch_torque_unchecked,
 )
 from tosscatch.errors import ControlError
 from tosscatch.robots import rodyman_home_configuration, rodyman_right_arm
@@ -47,7 +48,7 @@ def _simulate(robot, q, qd, ref, gains, steps, null_space=False):  # type: ignor
             w = dynamic_manipulability(robot, q)
             grad = dynamic_manipulability_gradient(robot, q) / w
             ws.append(w)
-        cmd = catch_torque(d, qd, ref, gains, grad)
+        cmd = catch_torque_unchecked(d, qd, ref, gains, grad)
         psis.append(cmd.psi)
         poses.append(np.array(d.g_st))
         q, qd = step_rk4(robot, q, qd, cmd.tau, DT)

@@ -236,7 +236,7 @@ def test_a_non_finite_torque_stops_the_run_with_an_explicit_status(
 ) -> None:
     from tosscatch.scenarios.pizza import flight
 
-    real = flight.catch_torque
+    real = flight.catch_torque_unchecked
     calls = {"n": 0}
 
     def poisoned(*args, **kwargs):  # type: ignore[no-untyped-def]
@@ -246,7 +246,7 @@ def test_a_non_finite_torque_stops_the_run_with_an_explicit_status(
             return dataclasses.replace(cmd, tau=np.full_like(cmd.tau, np.nan))
         return cmd
 
-    monkeypatch.setattr(flight, "catch_torque", poisoned)
+    monkeypatch.setattr(flight, "catch_torque_unchecked", poisoned)
     res = run_pizza(PizzaConfig())
     assert res.flight is not None and res.flight.status == "non_finite"
     assert "torque" in res.flight.reason and "non_finite" in res.reason

@@ -325,14 +325,18 @@ def _checked_reference(reference: CatchReference) -> CatchReference:
     )
 
 
-def _torque(
+def catch_torque_unchecked(
     terms: DynamicsTerms,
     qdot: Array,
     reference: CatchReference,
     gains: CatchGains,
-    grad_manipulability: Array | None,
+    grad_manipulability: Array | None = None,
 ) -> CatchCommand:
-    """The law of :func:`catch_torque` on checked inputs."""
+    """:func:`catch_torque` without input checks, for the 1 kHz loop.
+
+    The caller guarantees ``qdot`` (n,) finite float64, a reference with a valid pose and
+    a validated ``gains`` (the checks cost about twice the law itself).
+    """
     g_st, J, Jdot, M, C, N = terms.g_st, terms.J_body, terms.Jdot_body, terms.M, terms.C, terms.N
     V = J @ qdot
     V_des, dV_des, psi = _desired_twist(g_st, V, reference, gains.k_R, gains.k_p)
@@ -399,7 +403,7 @@ def catch_torque(
     grad = None
     if grad_manipulability is not None:
         grad = vector(grad_manipulability, n, "grad_manipulability", ControlError)
-    return _torque(terms, qd, _checked_reference(reference), gains.validate(), grad)
+    return catch_torque_unchecked(terms, qd, _checked_reference(reference), gains.validate(), grad)
 
 
 def z_axis_angle(R_a: Any, R_b: Any) -> float:

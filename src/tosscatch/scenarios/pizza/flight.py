@@ -57,7 +57,7 @@ from tosscatch.bodies import (
     aero_wrench,
     simulate_flight,
 )
-from tosscatch.control.catch import CatchGains, CatchReference, catch_torque
+from tosscatch.control.catch import CatchGains, CatchReference, catch_torque_unchecked
 from tosscatch.estimation import FlightEstimator
 from tosscatch.planning import (
     CatchPlan,
@@ -535,7 +535,7 @@ class _FlightLoop:
             w_now = dynamic_manipulability(robot, q)
             if w_now > 0.0:
                 grad = dynamic_manipulability_gradient(robot, q) / w_now
-        cmd = catch_torque(d, qd, ref, self.gains, grad)
+        cmd = catch_torque_unchecked(d, qd, ref, self.gains, grad)
         clock.add("control", t0)
         if not np.all(np.isfinite(cmd.tau)):
             return cmd.tau, grad
