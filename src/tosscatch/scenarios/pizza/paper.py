@@ -58,6 +58,8 @@ class PaperTimeCost:
     paper_time_admissible: bool
     cost_ours: float
     cost_paper_t_f: float
+    window_s: list[list[float]]  # the admissible flight-time intervals [s]
+    ours_on_window_edge: str  # "lower" | "upper" | "none": ours sits on an interval's end
 
 
 def cost_at_paper_t_f(plan: CatchPlan | None, t_release: float) -> PaperTimeCost | None:
@@ -80,7 +82,16 @@ def cost_at_paper_t_f(plan: CatchPlan | None, t_release: float) -> PaperTimeCost
         dg = flight.v(T) - l_h * flight.normal_rate(T)
         return float(translation_cost(T, prob.alpha, prob.beta, tool.p, tool.v, tool.a, g, dg)[0])
 
+    T_ours = float(plan.t_f)
+    edge = "none"
+    for lo, hi in window:
+        if abs(T_ours - lo) <= 1e-9 * max(1.0, lo):
+            edge = "lower"
+        elif abs(T_ours - hi) <= 1e-9 * max(1.0, hi):
+            edge = "upper"
     return PaperTimeCost(
+        window_s=window,
+        ours_on_window_edge=edge,
         flight_time_ours=float(plan.t_f),
         flight_time_paper=T_paper,
         paper_time_admissible=inside,
@@ -171,15 +182,18 @@ def _catch_time_note(catch: CatchResult) -> list[str]:
     if cmp is None:
         return []
     where = "inside" if cmp.paper_time_admissible else "outside"
-    cheaper = "more" if cmp.cost_paper_t_f > cmp.cost_ours else "less"
+    cheaper = "more" if cmp.cost_paper_t_f > cmp.cost_ours else "no more"
+    if cmp.ours_on_window_edge == "none":
+        ours = "J's stationary point inside the admissible window"
+    else:
+        edge = cmp.ours_on_window_edge
+        ours = f"on the {edge} edge of the admissible window (a constraint, not J, sets it)"
     return [
-        f"Catch time: ours is the minimiser of J over the admissible window (flight time "
-        f"{cmp.flight_time_ours:.4f} s after the release); the paper's t_f (flight time "
-        f"{cmp.flight_time_paper:.4f} s, {where} our window) costs "
-        f"J = {cmp.cost_paper_t_f:.4g} against our {cmp.cost_ours:.4g} on the same "
-        f"problem ({cheaper} than ours). The paper's free-final-time condition is garbled and "
-        "its printed sign is wrong (tosscatch.planning.catch_translation), so its t_f is not "
-        "J's minimiser here."
+        f"Catch time: ours (flight time {cmp.flight_time_ours:.4f} s after the release) is "
+        f"{ours}; "
+        f"the paper's t_f (flight time {cmp.flight_time_paper:.4f} s, {where} our window) costs "
+        f"J = {cmp.cost_paper_t_f:.4g} against our {cmp.cost_ours:.4g} on the same problem "
+        f"({cheaper} than ours)."
     ]
 
 
