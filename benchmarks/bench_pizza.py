@@ -28,8 +28,8 @@ def bench_pizza_scenario(repeat: int = 3) -> dict[str, Any]:
         walls.append(time.perf_counter() - t0)
     assert last is not None
     median = statistics.median(walls)
-    simulated = float(last.timing["simulated_s"])
-    shares = last.timing["shares"]
+    simulated = float(last.timing.simulated_s)
+    shares = last.timing.shares
     return {
         "median_s": median,
         "baseline": "real time (simulated duration of the run)",
@@ -44,7 +44,9 @@ def bench_pizza_scenario(repeat: int = 3) -> dict[str, Any]:
         "share_flight": shares.get("flight", 0.0),
         "share_sensing": shares.get("sensing", 0.0),
         "share_other": shares.get("other", 0.0),
-        "control_steps": round((simulated - last.catch.get("t_release", 0.0)) * 1000.0),
+        "control_steps": round(
+            (simulated - (last.catch.t_release if last.catch else 0.0)) * 1000.0
+        ),
     }
 
 

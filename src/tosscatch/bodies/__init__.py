@@ -21,11 +21,12 @@ from tosscatch.bodies.dough import (
     euler_poincare_lhs,
 )
 from tosscatch.bodies.flight import (
-    FlightSamples,
+    DoughTrajectory,
     FlightTrajectory,
     InertialBody,
     predict,
     predict_many,
+    predict_unchecked,
     simulate_flight,
 )
 from tosscatch.bodies.projectile import (
@@ -42,7 +43,7 @@ __all__ = [
     "DiscAerodynamics",
     "Dough",
     "DoughState",
-    "FlightSamples",
+    "DoughTrajectory",
     "FlightTrajectory",
     "InertialBody",
     "MeasuredShape",
@@ -55,6 +56,7 @@ __all__ = [
     "euler_poincare_lhs",
     "predict",
     "predict_many",
+    "predict_unchecked",
     "revolutions",
     "simulate_flight",
     "time_of_flight",

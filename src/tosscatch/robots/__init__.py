@@ -29,6 +29,7 @@ from tosscatch.robots.manipulability import (
     dynamic_manipulability,
     dynamic_manipulability_gradient,
     dynamic_manipulability_unchecked,
+    task_manipulability,
 )
 from tosscatch.robots.planar import (
     TABLE_I,
@@ -73,4 +74,5 @@ __all__ = [
     "robot_names",
     "rodyman_home_configuration",
     "rodyman_right_arm",
+    "task_manipulability",
 ]

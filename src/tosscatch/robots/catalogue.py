@@ -19,7 +19,7 @@ Choices shared by the catalogue's URDF arms (each entry states its own below):
   fingertip layout (:data:`~tosscatch.robots.hand.TOSSING_HAND_FINGERTIPS_TOOL`); the mass of
   the shipped hand or gripper stays in the model (its joints locked) as the hand's mass;
 - base: upright (z up, no rotation), placed so that the home palm is at
-  :data:`HOME_PALM_WORLD`, where the RoDyMan toss starts (``scenarios.pizza_params``), so the
+  :data:`HOME_PALM_WORLD`, where the RoDyMan toss starts (``scenarios.pizza.config``), so the
   scenario's camera and targets stay where they are;
 - home: palm up with the RoDyMan home orientation ``R_world_tool = diag(-1, -1, 1)``, found by
   damped least squares from the seed stated in the entry and rounded; the tests check that it
