@@ -23,6 +23,16 @@ solution of ``A_o^T Lambda = F_o`` with the invertible 6 x 6 object block ``A_o`
 solution of the underdetermined eq. (15) over all 4k finger components differs by internal
 forces that leave ``A^T Lambda`` and hence ``tau`` unchanged. How the fingers share the
 wrench is :func:`tosscatch.grasp.forces.distribute_wrench`.
+
+Planned feed-forward (beyond the paper). Along a planned toss
+(:func:`tosscatch.planning.toss.plan_toss`) the desired twist is a function of time with a
+known rate; eq. (15) becomes ``F_o = M_o (Vdot_so,d - K_d (V_so - V_so,d)) + phi_o``, so the
+error obeys ``edot = -K_d e`` while the dough follows the plan instead of converging to a
+constant twist from rest. On a redundant arm the torques of eq. (16) are fixed only up to the
+null space of ``G``; with a reference torque ``tau_ref`` (the plan's, plus a joint-space
+correction towards the plan's joint motion) the command is the torque closest to it that
+produces the multipliers, ``tau = tau_ref + G^+ (rhs - G tau_ref)``, so that the arm's
+self-motion follows the plan too.
 """
 
 from __future__ import annotations
@@ -77,29 +87,52 @@ class TossController:
             raise ControlError("K_d", f"must have shape (6, 6), got {self.K_d.shape}")
         self.V_d = v.vector(V_d, 6, "V_d", ControlError)
 
-    def desired_wrench(self, M_o: Array, phi_o: Array, V_so: Array) -> Array:
-        """``-M_o K_d (V_so - V_so,d) + phi_o`` (Satici eq. (15)), (6,) [N, N m]."""
-        return -M_o @ (self.K_d @ (V_so - self.V_d)) + phi_o
+    def desired_wrench(
+        self, M_o: Array, phi_o: Array, V_so: Array, V_d: Array | None = None,
+        Vdot_d: Array | None = None,
+    ) -> Array:  # fmt: skip
+        """``M_o (Vdot_d - K_d (V_so - V_d)) + phi_o`` (Satici eq. (15) with feed-forward
+        ``Vdot_d``, default 0 and ``V_d`` the constant release twist), (6,) [N, N m]."""
+        target = self.V_d if V_d is None else V_d
+        accel = -(self.K_d @ (V_so - target))
+        if Vdot_d is not None:
+            accel = accel + Vdot_d
+        return M_o @ accel + phi_o
 
-    def command(self, terms: SystemTerms, V_so: Array) -> TossCommand:
+    def command(
+        self,
+        terms: SystemTerms,
+        V_so: Array,
+        *,
+        V_d: Array | None = None,
+        Vdot_d: Array | None = None,
+        tau_ref: Array | None = None,
+    ) -> TossCommand:
         """Torques of Satici eq. (16) at the state that produced ``terms``.
 
         Args:
             terms: :meth:`~tosscatch.grasp.GraspedSystem.terms` at the current state.
             V_so: the dough body twist of that state, (6,).
+            V_d, Vdot_d: the planned twist and its rate at this time (6,) (default: the
+                constant release twist, zero rate).
+            tau_ref: a reference torque (n,) [N m] that fixes the null-space part (module
+                docstring); default: the minimum-norm torque.
         """
-        F_o = self.desired_wrench(terms.M_o, terms.phi_o, V_so)
+        target = self.V_d if V_d is None else V_d
+        F_o = self.desired_wrench(terms.M_o, terms.phi_o, V_so, target, Vdot_d)
         A, M = terms.A, terms.M
         Lam = np.asarray(np.linalg.solve(A[:, :6].T, F_o), dtype=np.float64)
         Mi_Phi = np.linalg.solve(M, terms.Phi)
         Mi_AtL = np.linalg.solve(M, A.T @ Lam)
         rhs = A @ Mi_Phi - A @ Mi_AtL - terms.chi
         G = A[:, 6:] @ np.linalg.inv(terms.arm.M)
-        tau = np.asarray(np.linalg.lstsq(G, rhs, rcond=None)[0], dtype=np.float64)
+        base = np.zeros(G.shape[1]) if tau_ref is None else np.asarray(tau_ref, dtype=float)
+        step = np.linalg.lstsq(G, rhs - G @ base, rcond=None)[0]
+        tau = np.asarray(base + step, dtype=np.float64)
         return TossCommand(
             tau=tau,
             F_o=F_o,
             Lambda=Lam,
-            twist_error=V_so - self.V_d,
+            twist_error=V_so - target,
             torque_residual=float(np.linalg.norm(G @ tau - rhs)),
         )

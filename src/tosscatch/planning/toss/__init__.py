@@ -1,0 +1,35 @@
+"""The planned toss: from rest in the grasp to the release twist within friction and limits.
+
+- :mod:`.profile`: the dough's twist (yaw spin-up, launch) with free durations;
+- :mod:`.joint_motion`: weighted resolved rates and RNEA with the dough's load;
+- :mod:`.release`: the brake after the release, the fingers opening, the clearance;
+- :mod:`.plan`: the duration search and the :class:`TossPlan`;
+- :mod:`.tracking`: the plan tracked on the arm + grasp DAE at 1 kHz;
+- :mod:`.feasibility_map`: what an arm can toss over height and revolutions.
+"""
+
+from tosscatch.planning.toss.joint_motion import JointMotion as JointMotion
+from tosscatch.planning.toss.joint_motion import resolve_motion as resolve_motion
+from tosscatch.planning.toss.plan import CONSTRAINTS as CONSTRAINTS
+from tosscatch.planning.toss.plan import STATUSES as STATUSES
+from tosscatch.planning.toss.plan import TossPlan as TossPlan
+from tosscatch.planning.toss.plan import plan_toss as plan_toss
+from tosscatch.planning.toss.problem import TossProblem as TossProblem
+from tosscatch.planning.toss.profile import TwistProfile as TwistProfile
+from tosscatch.planning.toss.release import BRAKE_MARGIN as BRAKE_MARGIN
+from tosscatch.planning.toss.release import FINGER_OPENING_TIME as FINGER_OPENING_TIME
+from tosscatch.planning.toss.release import Release as Release
+
+__all__ = [
+    "BRAKE_MARGIN",
+    "CONSTRAINTS",
+    "FINGER_OPENING_TIME",
+    "STATUSES",
+    "JointMotion",
+    "Release",
+    "TossPlan",
+    "TossProblem",
+    "TwistProfile",
+    "plan_toss",
+    "resolve_motion",
+]

@@ -1,0 +1,118 @@
+"""The dough's planned twist: a yaw spin-up, then a launch to the release twist, then a brake.
+
+Phases on the toss clock (``t = 0`` at rest in the grasp):
+
+- **spin-up** ``[0, T_s]``: the dough spins up about its normal, ``w_z = w_f S(t / T_s)``,
+  at rest otherwise (the fingers hold the weight while they apply the yaw torque);
+- **launch** ``[T_s, T_r]``, ``T_r = T_s + T_l``: the remaining body angular velocity
+  ``w_xy = w_xy,f S(tau)`` and the world linear velocity ``v = v_f S(tau)``,
+  ``tau = (t - T_s) / T_l``, with ``v_f = R(T_r) v_f,body`` so that the body twist at ``T_r``
+  is the release twist exactly.
+
+``S(x) = 10 x^3 - 15 x^4 + 6 x^5`` (the quintic smooth step: zero rate and acceleration at
+both ends, peak rate ``15/8``), so the twist, its rate and hence the torques are continuous
+inside the toss. The yaw comes first because its torque must pass through friction at the
+fingertips: while the hand holds the dough at rest each finger's normal force is only its
+share of ``m g`` and the launch has no yaw torque to add (pizza makers spin the dough, then
+throw it).
+
+The body rotation ``R(t)`` that the launch needs for ``v_f`` is integrated from the body
+angular velocity with the fourth-order Magnus step (two Gauss points), which is exact for the
+spin-up (commuting rotations) and converges as ``h^4`` in the launch.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+import pinocchio as pin
+
+from tosscatch._validate import Array
+
+__all__ = ["TwistProfile", "smooth_step"]
+
+_G1, _G2 = 0.5 - math.sqrt(3.0) / 6.0, 0.5 + math.sqrt(3.0) / 6.0  # Gauss points on [0, 1]
+
+
+def smooth_step(x: float) -> tuple[float, float, float]:
+    """``S, S', S''`` of the quintic smooth step at ``x`` (clamped to ``[0, 1]``)."""
+    if x <= 0.0:
+        return 0.0, 0.0, 0.0
+    if x >= 1.0:
+        return 1.0, 0.0, 0.0
+    x2 = x * x
+    return (
+        x2 * x * (10.0 - 15.0 * x + 6.0 * x2),
+        30.0 * x2 * (1.0 - 2.0 * x + x2),
+        60.0 * x * (1.0 - 3.0 * x + 2.0 * x2),
+    )
+
+
+@dataclass(frozen=True)
+class TwistProfile:
+    """The planned body angular velocity and world linear velocity of the dough.
+
+    Attributes:
+        V_release: body release twist ``[v; w]`` (6,) [m/s, rad/s].
+        R0: the dough's orientation at rest (3, 3), body to world.
+        spin_duration: ``T_s`` [s] > 0. launch_duration: ``T_l`` [s] > 0.
+        v_final_world: ``R(T_r) v_f,body`` (3,) [m/s] (see :meth:`build`).
+    """
+
+    V_release: Array
+    R0: Array
+    spin_duration: float
+    launch_duration: float
+    v_final_world: Array
+
+    @property
+    def release_time(self) -> float:
+        """``T_r = T_s + T_l`` [s]."""
+        return self.spin_duration + self.launch_duration
+
+    @classmethod
+    def build(
+        cls, V_release: Array, R0: Array, spin_duration: float, launch_duration: float
+    ) -> TwistProfile:
+        """The profile, with ``R(T_r)`` from the Magnus integration of the angular part."""
+        draft = cls(V_release, R0, spin_duration, launch_duration, np.zeros(3))
+        R_release = draft.rotation_at_release()
+        return cls(V_release, R0, spin_duration, launch_duration, R_release @ V_release[:3])
+
+    def angular(self, t: float) -> tuple[Array, Array]:
+        """Body angular velocity and its rate (3,), (3,) [rad/s, rad/s^2] at ``t``."""
+        w_f = self.V_release[3:]
+        s, ds, _ = smooth_step(t / self.spin_duration)
+        a, da, _ = smooth_step((t - self.spin_duration) / self.launch_duration)
+        w = np.array([w_f[0] * a, w_f[1] * a, w_f[2] * s])
+        w_dot = np.array(
+            [
+                w_f[0] * da / self.launch_duration,
+                w_f[1] * da / self.launch_duration,
+                w_f[2] * ds / self.spin_duration,
+            ]
+        )
+        return w, w_dot
+
+    def linear_world(self, t: float) -> tuple[Array, Array, Array]:
+        """World linear velocity, acceleration and jerk (3,) each at ``t`` [m/s, /s^2, /s^3]."""
+        T_l = self.launch_duration
+        a, da, dda = smooth_step((t - self.spin_duration) / T_l)
+        v = self.v_final_world
+        return v * a, v * (da / T_l), v * (dda / T_l**2)
+
+    def rotation_at_release(self, steps: int = 400) -> Array:
+        """``R(T_r)`` (3, 3): spin-up in closed form, launch by fourth-order Magnus steps."""
+        # spin-up: w = [0, 0, w_z(t)], commuting, so R = R0 Rz(int w_z) with int S = 1/2
+        yaw = 0.5 * float(self.V_release[5]) * self.spin_duration
+        R = self.R0 @ np.asarray(pin.exp3(np.array([0.0, 0.0, yaw])))
+        h = self.launch_duration / steps
+        for k in range(steps):
+            t0 = self.spin_duration + k * h
+            w1, _ = self.angular(t0 + _G1 * h)
+            w2, _ = self.angular(t0 + _G2 * h)
+            omega = 0.5 * h * (w1 + w2) + (math.sqrt(3.0) / 12.0) * h * h * np.cross(w1, w2)
+            R = R @ np.asarray(pin.exp3(omega))
+        return R

@@ -1,0 +1,182 @@
+"""The planned toss executed: the toss law with the plan as feed-forward on the arm + grasp DAE.
+
+A loop at the plan's sample rate (1 kHz by default): at each tick the controller (Satici
+eqs. (15)-(16) with feed-forward, :class:`tosscatch.control.toss.TossController`, passed in so
+that this room does not import the control room) is evaluated half a period ahead (the state
+predicted by one Euler step, as :mod:`tosscatch.scenarios.toss` does, which makes the
+zero-order hold second order) with the plan interpolated at that time; its torques are held
+over ``substeps`` RKMK4 steps of :class:`~tosscatch.grasp.GraspedSystem`. The reference torque
+that fixes the redundant arm's null space is the plan's torque plus a joint-space PD towards
+the plan's joint motion (``joint_gains``), scaled by the mass matrix.
+
+The dough is released at the plan's release tick. Everything the result reports is
+recomputed from the logged states: the wrench the fingers really apply at each tick (the
+DAE's multipliers under the applied torques) goes through
+:func:`~tosscatch.grasp.min_friction_along`, and the logged ``q, qdot, tau`` through
+:func:`~tosscatch.robots.limit_usage`.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any, Literal, Protocol
+
+import numpy as np
+
+from tosscatch._validate import Array
+from tosscatch.bodies.dough import DoughState
+from tosscatch.grasp import GraspedSystem, GraspState, SystemTerms, min_friction_along
+from tosscatch.planning.toss.plan import TossPlan, _friction_order
+from tosscatch.planning.toss.problem import TossProblem
+from tosscatch.robots import LimitUsage, limit_usage
+
+__all__ = ["ExecutedToss", "PlanController", "track_plan"]
+
+
+class PlanController(Protocol):
+    """What :func:`track_plan` needs of a toss controller (eqs. (15)-(16) with feed-forward)."""
+
+    def command(
+        self,
+        terms: SystemTerms,
+        V_so: Array,
+        *,
+        V_d: Array | None = None,
+        Vdot_d: Array | None = None,
+        tau_ref: Array | None = None,
+    ) -> Any:
+        """An object with the torques ``tau`` (n,) [N m]."""
+        ...
+
+
+@dataclass(frozen=True)
+class ExecutedToss:
+    """The toss as executed, at the control ticks (release last).
+
+    Attributes:
+        status: ``ok`` (friction and limits hold on the executed ticks), ``friction_exceeded``,
+            ``pulling_finger``, ``limits_exceeded`` or ``non_finite``.
+        t, q, qdot, tau: (N,), (N, n) each [s, rad, rad/s, N m].
+        V_so: dough body twists (N, 6). F_o: the fingers' wrench per tick (N - 1, 6).
+        release_twist_error: ``|V_so - V_release|`` at the release tick.
+        twist_error_to_plan: per tick ``|V_so - V_so,plan|`` (N,).
+        mu_required: exact least mu for the executed wrenches [-].
+        limit_usage: per-joint peak usage of the executed ticks.
+        release_state: the dough's state at the release (toss clock).
+    """
+
+    status: Literal["ok", "friction_exceeded", "pulling_finger", "limits_exceeded", "non_finite"]
+    t: Array
+    q: Array
+    qdot: Array
+    tau: Array
+    V_so: Array
+    F_o: Array
+    release_twist_error: float
+    twist_error_to_plan: Array
+    mu_required: float
+    limit_usage: LimitUsage
+    release_state: DoughState | None
+
+
+def _at(plan: TossPlan, i: int, frac: float) -> dict[str, Array]:
+    """The plan's samples ``i`` and ``i + 1`` interpolated linearly at ``frac`` in [0, 1]."""
+    T = plan.toss
+    j = min(i + 1, len(T.t) - 1)
+    return {
+        k: (1.0 - frac) * getattr(T, k)[i] + frac * getattr(T, k)[j]
+        for k in ("V_so", "Vdot_so", "tau", "q", "qdot")
+    }
+
+
+def track_plan(
+    problem: TossProblem,
+    plan: TossPlan,
+    controller: PlanController,
+    *,
+    substeps: int = 2,
+    joint_gains: tuple[float, float] = (400.0, 40.0),
+) -> ExecutedToss:
+    """Execute ``plan`` on the arm + grasp DAE (module docstring).
+
+    Args:
+        problem: the problem the plan solves (robot, dough, grasp, friction).
+        plan: the plan; its sample period is the control period.
+        controller: the toss law (e.g. ``TossController(K_d, problem.V_release)``).
+        substeps: RKMK4 steps per control period.
+        joint_gains: ``(K_p [1/s^2], K_v [1/s])`` of the null-space reference.
+    """
+    system = GraspedSystem(problem.robot, problem.dough, problem.grasp, problem.gravity)
+    T = plan.toss
+    dt = float(T.t[1] - T.t[0])
+    kp, kv = joint_gains
+    state: GraspState = system.initial_state(T.q[0], T.qdot[0], t=float(T.t[0]))
+    log: dict[str, list[Array]] = {k: [] for k in ("q", "qdot", "tau", "V", "F")}
+    status = "ok"
+    tau = T.tau[0]
+    for i in range(len(T.t)):
+        log["q"].append(state.q)
+        log["qdot"].append(state.qdot)
+        log["V"].append(state.V_so)
+        if not (np.all(np.isfinite(state.V_so)) and np.all(np.isfinite(state.qdot))):
+            status = "non_finite"
+            break
+        if i == len(T.t) - 1:
+            log["tau"].append(tau)
+            break
+        terms = system.terms(state)
+        mid = system.predict_euler(state, tau, 0.5 * dt)
+        mid_terms = system.terms(mid)
+        ref = _at(plan, i, 0.5)
+        tau_ref = ref["tau"] + mid_terms.arm.M @ (kp * (ref["q"] - mid.q) + kv * (ref["qdot"] - mid.qdot))
+        cmd = controller.command(
+            mid_terms, mid.V_so, V_d=ref["V_so"], Vdot_d=ref["Vdot_so"], tau_ref=tau_ref
+        )
+        tau = np.asarray(cmd.tau, dtype=float)
+        log["tau"].append(tau)
+        log["F"].append(system.solve(terms, tau).F_o)
+        for _ in range(substeps):
+            state, _ = system.step(state, tau, dt / substeps)
+    return _result(problem, plan, status, log, state)
+
+
+def _result(
+    problem: TossProblem, plan: TossPlan, status: str, log: dict[str, list[Array]], state: GraspState
+) -> ExecutedToss:
+    n = len(log["q"])
+    t = plan.toss.t[:n]
+    q, qdot, V = (np.array(log[k]) for k in ("q", "qdot", "V"))
+    tau = np.array(log["tau"][:n]) if log["tau"] else np.zeros_like(q)
+    if len(tau) < n:
+        tau = np.vstack((tau, np.repeat(tau[-1:], n - len(tau), axis=0)))
+    F = np.array(log["F"]) if log["F"] else np.zeros((0, 6))
+    usage = limit_usage(problem.robot, t, q, qdot, tau)
+    req = min_friction_along(
+        problem.grasp, F[_friction_order(problem, F)] if len(F) else F,
+        problem.torsional_friction, problem.min_normal_force,
+    )  # fmt: skip
+    final: str = status
+    release: DoughState | None = None
+    if status == "ok":
+        if req.status == "infeasible":
+            final = "pulling_finger"
+        elif req.mu > problem.mu:
+            final = "friction_exceeded"
+        elif not usage.within:
+            final = "limits_exceeded"
+        R = state.g_so[:3, :3]
+        release = DoughState(p=state.g_so[:3, 3], v=R @ state.V_so[:3], R=R, omega=state.V_so[3:], t=state.t)
+    return ExecutedToss(
+        status=final,  # type: ignore[arg-type]
+        t=t,
+        q=q,
+        qdot=qdot,
+        tau=tau,
+        V_so=V,
+        F_o=F,
+        release_twist_error=float(np.linalg.norm(V[-1] - problem.V_release)),
+        twist_error_to_plan=np.linalg.norm(V - plan.toss.V_so[:n], axis=1),
+        mu_required=req.mu,
+        limit_usage=usage,
+        release_state=release,
+    )
