@@ -8,6 +8,8 @@
 - :mod:`.feasibility_map`: what an arm can toss over height and revolutions.
 """
 
+from tosscatch.planning.toss.feasibility_map import MapRow as MapRow
+from tosscatch.planning.toss.feasibility_map import toss_feasibility_map as toss_feasibility_map
 from tosscatch.planning.toss.joint_motion import JointMotion as JointMotion
 from tosscatch.planning.toss.joint_motion import resolve_motion as resolve_motion
 from tosscatch.planning.toss.plan import CONSTRAINTS as CONSTRAINTS
@@ -19,17 +21,23 @@ from tosscatch.planning.toss.profile import TwistProfile as TwistProfile
 from tosscatch.planning.toss.release import BRAKE_MARGIN as BRAKE_MARGIN
 from tosscatch.planning.toss.release import FINGER_OPENING_TIME as FINGER_OPENING_TIME
 from tosscatch.planning.toss.release import Release as Release
+from tosscatch.planning.toss.tracking import ExecutedToss as ExecutedToss
+from tosscatch.planning.toss.tracking import track_plan as track_plan
 
 __all__ = [
     "BRAKE_MARGIN",
     "CONSTRAINTS",
     "FINGER_OPENING_TIME",
     "STATUSES",
+    "ExecutedToss",
     "JointMotion",
+    "MapRow",
     "Release",
     "TossPlan",
     "TossProblem",
     "TwistProfile",
     "plan_toss",
     "resolve_motion",
+    "toss_feasibility_map",
+    "track_plan",
 ]

@@ -115,7 +115,9 @@ def resolve_motion(
     def rates(q: Array, time: float) -> Array:
         R_so = robot.fk(q)[:3, :3] @ R_to
         V_so, _ = twist(time, R_so)
-        return weighted_rates(robot.body_jacobian(q), W_inv, Ad_to @ V_so)[0]
+        J = robot.body_jacobian(q)
+        JW = J * W_inv
+        return JW.T @ np.linalg.solve(JW @ J.T, Ad_to @ V_so)
 
     N, n = len(t), robot.n
     out = {k: np.zeros((N, n)) for k in ("q", "qdot", "qddot", "tau")}

@@ -36,6 +36,7 @@ import numpy as np
 from tosscatch._validate import Array
 from tosscatch.bodies.dough import DoughState
 from tosscatch.grasp import min_friction_along
+from tosscatch.lie import fast
 from tosscatch.planning.toss.joint_motion import JointMotion, resolve_motion
 from tosscatch.planning.toss.problem import TossProblem
 from tosscatch.planning.toss.profile import TwistProfile
@@ -121,7 +122,7 @@ def _toss_motion(problem: TossProblem, profile: TwistProfile, t: Array, q0: Arra
         w, w_dot = profile.angular(time)
         v, a, _ = profile.linear_world(time)
         v_body = R_so.T @ v
-        Vdot = np.concatenate((R_so.T @ a - np.cross(w, v_body), w_dot))
+        Vdot = np.concatenate((R_so.T @ a - fast.cross(w, v_body), w_dot))
         return np.concatenate((v_body, w)), Vdot
 
     return resolve_motion(
@@ -341,8 +342,9 @@ def plan_toss(problem: TossProblem, *, warm_start: TossPlan | None = None) -> To
 
     Returns:
         A :class:`TossPlan`; an infeasible target gives a failing ``status`` and its
-        ``limiting`` constraint (never an exception): the plan at the longest spin-up when
-        no spin-up is feasible, else the searched launch whose worst usage is least.
+        ``limiting`` constraint (never an exception): the longest spin-up with a launch of
+        the geometric mean of ``launch_bounds`` when no spin-up is feasible, else the
+        searched launch whose worst usage is least.
     """
     R0 = problem.robot.fk(problem.q0)[:3, :3] @ problem.grasp.g_to[:3, :3]
     m = problem.search_samples
@@ -364,8 +366,8 @@ def plan_toss(problem: TossProblem, *, warm_start: TossPlan | None = None) -> To
     lo, hi = problem.spin_bounds
     guess = warm_start.spin_duration if warm_start is not None else None
     T_s = _min_feasible(spin_ok, lo, hi, problem.duration_rtol, guess)
-    if T_s is None:
-        return _build(problem, hi, problem.launch_bounds[1], count[0])
+    if T_s is None:  # report a mid-range launch: the longest would add its own failures
+        return _build(problem, hi, math.sqrt(math.prod(problem.launch_bounds)), count[0])
     spin_ok(T_s)
     q_s = spin_end[T_s]
 

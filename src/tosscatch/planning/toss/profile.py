@@ -30,6 +30,7 @@ import numpy as np
 import pinocchio as pin
 
 from tosscatch._validate import Array
+from tosscatch.lie import fast
 
 __all__ = ["TwistProfile", "smooth_step"]
 
@@ -113,6 +114,6 @@ class TwistProfile:
             t0 = self.spin_duration + k * h
             w1, _ = self.angular(t0 + _G1 * h)
             w2, _ = self.angular(t0 + _G2 * h)
-            omega = 0.5 * h * (w1 + w2) + (math.sqrt(3.0) / 12.0) * h * h * np.cross(w1, w2)
+            omega = 0.5 * h * (w1 + w2) + (math.sqrt(3.0) / 12.0) * h * h * fast.cross(w1, w2)
             R = R @ np.asarray(pin.exp3(omega))
         return R

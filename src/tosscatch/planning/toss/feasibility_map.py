@@ -1,0 +1,122 @@
+"""What can this arm toss? The planned toss over a grid of apex heights and revolutions.
+
+Each cell plans the toss to ``desired_release_twist(h_d, n_d) + perturbation``
+(:func:`~tosscatch.bodies.projectile.desired_release_twist`) with :func:`~.plan.plan_toss`
+and records its verdict: feasible (status ``ok``) or not, ``mu_required``, the limiting
+constraint and the planned duration. Cells are visited row by row along the revolutions
+(snake order), each warm-started from the previous cell's durations, and planned at a reduced
+sample rate (``rate``, default 250 Hz; every constraint is still checked at every sample):
+the verdict of a cell near its boundary can change with the rate, which the tests check on
+two cells against a direct plan at the full rate.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass
+from typing import Any
+
+from tosscatch import _validate as v
+from tosscatch.bodies.dough import Dough
+from tosscatch.bodies.projectile import desired_release_twist
+from tosscatch.errors import PlanningError
+from tosscatch.grasp import Grasp
+from tosscatch.planning.toss.plan import TossPlan, plan_toss
+from tosscatch.planning.toss.problem import TossProblem
+from tosscatch.robots import Robot
+
+__all__ = ["MapRow", "toss_feasibility_map"]
+
+_MAX_CELLS = 400  # a bound on the map's run time (each cell is a plan of a few tenths of a second)
+
+
+@dataclass(frozen=True)
+class MapRow:
+    """One cell of the map.
+
+    Attributes:
+        h_d: apex height above the release [m]. n_d: revolutions [-].
+        feasible: the plan's status is ``ok``. status: the plan's status.
+        limiting: the constraint nearest to (or beyond) its limit.
+        mu_required: [-] (None when no finger forces exist).
+        duration: planned toss duration [s]. spin_duration, launch_duration: [s].
+        usage_friction, usage_position, usage_velocity, usage_torque: peak ratios [-].
+        min_clearance_after_release: [m].
+    """
+
+    h_d: float
+    n_d: float
+    feasible: bool
+    status: str
+    limiting: str
+    mu_required: float | None
+    duration: float
+    spin_duration: float
+    launch_duration: float
+    usage_friction: float
+    usage_position: float
+    usage_velocity: float
+    usage_torque: float
+    min_clearance_after_release: float
+
+    @classmethod
+    def of(cls, h_d: float, n_d: float, plan: TossPlan) -> MapRow:
+        u = plan.usage
+        mu = plan.mu_required
+        return cls(
+            h_d=h_d, n_d=n_d, feasible=plan.status == "ok", status=plan.status,
+            limiting=plan.limiting, mu_required=mu if math.isfinite(mu) else None,
+            duration=plan.duration, spin_duration=plan.spin_duration,
+            launch_duration=plan.launch_duration, usage_friction=u["friction"],
+            usage_position=u["position"], usage_velocity=u["velocity"],
+            usage_torque=u["torque"],
+            min_clearance_after_release=plan.release.min_clearance_after_release,
+        )  # fmt: skip
+
+
+def toss_feasibility_map(
+    robot: Robot,
+    heights: Sequence[float],
+    revolutions: Sequence[float],
+    *,
+    dough: Dough,
+    grasp: Grasp,
+    q0: Any,
+    mu: float,
+    torsional_friction: float,
+    perturbation: Any = (0.0,) * 6,
+    min_normal_force: float = 0.0,
+    gravity: float = 9.81,
+    rate: float = 250.0,
+    search_samples: int = 40,
+) -> list[MapRow]:
+    """Plan the toss at every ``(h_d, n_d)`` (module docstring); rows in grid order.
+
+    Raises:
+        PlanningError: an empty grid, more than 400 cells, a height <= 0 or revolutions < 0,
+            or any problem field out of range (named as in :class:`~.problem.TossProblem`).
+    """
+    hs = [v.positive(h, "heights", PlanningError) for h in heights]
+    ns = [v.nonnegative(n, "revolutions", PlanningError) for n in revolutions]
+    if not hs or not ns or len(hs) * len(ns) > _MAX_CELLS:
+        raise PlanningError("heights", f"and revolutions must give 1-{_MAX_CELLS} cells, got {len(hs) * len(ns)}")
+    dV = v.vector(perturbation, 6, "perturbation", PlanningError)
+    base = TossProblem(
+        robot, dough, grasp, q0, desired_release_twist(hs[0], ns[0], gravity) + dV, mu=mu,
+        torsional_friction=torsional_friction, min_normal_force=min_normal_force,
+        gravity=gravity, rate=rate, search_samples=search_samples,
+    )  # fmt: skip
+    rows: dict[tuple[int, int], MapRow] = {}
+    previous: TossPlan | None = None
+    for i, h in enumerate(hs):
+        order = range(len(ns)) if i % 2 == 0 else range(len(ns) - 1, -1, -1)
+        for j in order:
+            V = desired_release_twist(h, ns[j], gravity) + dV
+            problem = dataclasses.replace(base, V_release=V)
+            warm = previous if previous is not None and previous.status == "ok" else None
+            plan = plan_toss(problem, warm_start=warm)
+            rows[(i, j)] = MapRow.of(h, ns[j], plan)
+            previous = plan
+    return [rows[(i, j)] for i in range(len(hs)) for j in range(len(ns))]
