@@ -55,8 +55,12 @@ def test_limit_usage_recomputed_from_the_joint_samples(problem, plan) -> None:
     l, u = lo[finite], hi[finite]
     pos[finite] = np.max(np.abs(q[:, finite] - 0.5 * (l + u)) / (0.5 * (u - l)), axis=0)
     np.testing.assert_allclose(plan.limit_usage.position, pos, rtol=1e-12)
-    np.testing.assert_allclose(plan.limit_usage.velocity, np.max(np.abs(qd) / robot.velocity_limits, axis=0), rtol=1e-12)
-    np.testing.assert_allclose(plan.limit_usage.torque, np.max(np.abs(tau) / robot.torque_limits, axis=0), rtol=1e-12)
+    np.testing.assert_allclose(
+        plan.limit_usage.velocity, np.max(np.abs(qd) / robot.velocity_limits, axis=0), rtol=1e-12
+    )
+    np.testing.assert_allclose(
+        plan.limit_usage.torque, np.max(np.abs(tau) / robot.torque_limits, axis=0), rtol=1e-12
+    )
     assert plan.status == "ok" and plan.limit_usage.within
 
 
@@ -82,7 +86,9 @@ def test_peak_dough_acceleration_from_finite_differences(plan) -> None:
     T = plan.toss
     v = np.einsum("nij,nj->ni", T.g_so[:, :3, :3], T.V_so[:, :3])
     a = np.gradient(v, T.t, axis=0)
-    assert plan.peak_dough_acceleration == pytest.approx(np.max(np.linalg.norm(a, axis=1)), rel=2e-2)
+    assert plan.peak_dough_acceleration == pytest.approx(
+        np.max(np.linalg.norm(a, axis=1)), rel=2e-2
+    )
 
 
 def test_the_paper_target_is_beyond_rodyman_joint_speeds() -> None:

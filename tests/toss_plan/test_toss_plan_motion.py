@@ -13,9 +13,13 @@ from tosscatch.planning.toss.profile import smooth_step
 def test_smooth_step_derivatives_match_finite_differences() -> None:
     h = 1e-6
     for x in np.linspace(0.01, 0.99, 23):
-        s, ds, dds = smooth_step(x)
-        assert ds == pytest.approx((smooth_step(x + h)[0] - smooth_step(x - h)[0]) / (2 * h), abs=1e-6)
-        assert dds == pytest.approx((smooth_step(x + h)[1] - smooth_step(x - h)[1]) / (2 * h), abs=1e-5)
+        _, ds, dds = smooth_step(x)
+        assert ds == pytest.approx(
+            (smooth_step(x + h)[0] - smooth_step(x - h)[0]) / (2 * h), abs=1e-6
+        )
+        assert dds == pytest.approx(
+            (smooth_step(x + h)[1] - smooth_step(x - h)[1]) / (2 * h), abs=1e-5
+        )
 
 
 def test_analytic_qddot_matches_central_differences_of_qdot(plan) -> None:
@@ -35,8 +39,12 @@ def test_planned_torques_reproduce_the_planned_accelerations_on_the_dae(problem,
     for i in np.linspace(0, len(T.t) - 1, 9).astype(int):
         state = GraspState(g_so=T.g_so[i], V_so=T.V_so[i], q=T.q[i], qdot=T.qdot[i], t=0.0)
         sol = system.solve(system.terms(state), T.tau[i])
-        np.testing.assert_allclose(sol.Vdot[6:], T.qddot[i], atol=1e-6 * (1 + np.abs(T.qddot[i]).max()))
-        np.testing.assert_allclose(sol.Vdot[:6], T.Vdot_so[i], atol=1e-6 * (1 + np.abs(T.Vdot_so[i]).max()))
+        np.testing.assert_allclose(
+            sol.Vdot[6:], T.qddot[i], atol=1e-6 * (1 + np.abs(T.qddot[i]).max())
+        )
+        np.testing.assert_allclose(
+            sol.Vdot[:6], T.Vdot_so[i], atol=1e-6 * (1 + np.abs(T.Vdot_so[i]).max())
+        )
         np.testing.assert_allclose(sol.F_o, T.F_o[i], atol=1e-6 * (1 + np.abs(T.F_o[i]).max()))
 
 

@@ -33,8 +33,12 @@ def test_friction_on_the_executed_ticks(problem, plan, executed) -> None:
 
 def test_executed_limit_usage_from_the_logged_joint_states(problem, executed) -> None:
     r = problem.robot
-    np.testing.assert_allclose(executed.limit_usage.velocity, np.max(np.abs(executed.qdot) / r.velocity_limits, axis=0))
-    np.testing.assert_allclose(executed.limit_usage.torque, np.max(np.abs(executed.tau) / r.torque_limits, axis=0))
+    np.testing.assert_allclose(
+        executed.limit_usage.velocity, np.max(np.abs(executed.qdot) / r.velocity_limits, axis=0)
+    )
+    np.testing.assert_allclose(
+        executed.limit_usage.torque, np.max(np.abs(executed.tau) / r.torque_limits, axis=0)
+    )
     assert executed.limit_usage.within
 
 
@@ -49,9 +53,17 @@ def test_feed_forward_law_gives_the_planned_error_dynamics(problem, plan) -> Non
     terms = system.terms(state)
     V_d, Vdot_d = T.V_so[i], T.Vdot_so[i]
     tau_ref = rng.normal(size=7)
-    cmd = TossController(K_D, problem.V_release).command(terms, state.V_so, V_d=V_d, Vdot_d=Vdot_d, tau_ref=tau_ref)
+    cmd = TossController(K_D, problem.V_release).command(
+        terms, state.V_so, V_d=V_d, Vdot_d=Vdot_d, tau_ref=tau_ref
+    )
     Vdot = system.solve(terms, cmd.tau).Vdot[:6]
-    np.testing.assert_allclose(Vdot, Vdot_d - K_D @ (state.V_so - V_d), atol=1e-7 * (1 + np.abs(Vdot_d).max()))
-    other = TossController(K_D, problem.V_release).command(terms, state.V_so, V_d=V_d, Vdot_d=Vdot_d)
-    np.testing.assert_allclose(system.solve(terms, other.tau).Vdot[:6], Vdot, atol=1e-7 * (1 + np.abs(Vdot).max()))
+    np.testing.assert_allclose(
+        Vdot, Vdot_d - K_D @ (state.V_so - V_d), atol=1e-7 * (1 + np.abs(Vdot_d).max())
+    )
+    other = TossController(K_D, problem.V_release).command(
+        terms, state.V_so, V_d=V_d, Vdot_d=Vdot_d
+    )
+    np.testing.assert_allclose(
+        system.solve(terms, other.tau).Vdot[:6], Vdot, atol=1e-7 * (1 + np.abs(Vdot).max())
+    )
     assert np.linalg.norm(cmd.tau - tau_ref) <= np.linalg.norm(other.tau - tau_ref) + 1e-9

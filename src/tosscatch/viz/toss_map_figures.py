@@ -26,14 +26,18 @@ __all__ = ["toss_map_figure", "write_toss_map"]
 _LETTER = {"friction": "F", "position": "P", "velocity": "V", "torque": "T", "singularity": "S"}
 
 
-def _grid(rows: Sequence[MapRow]) -> tuple[np.ndarray, np.ndarray, dict[tuple[float, float], MapRow]]:
+def _grid(
+    rows: Sequence[MapRow],
+) -> tuple[np.ndarray, np.ndarray, dict[tuple[float, float], MapRow]]:
     if not rows:
         raise VizError("rows", "the map has no cells")
     cells = {(r.h_d, r.n_d): r for r in rows}
     return np.unique([r.h_d for r in rows]), np.unique([r.n_d for r in rows]), cells
 
 
-def toss_map_figure(rows: Sequence[MapRow], *, paper_target: tuple[float, float] = (0.5, 5.0)) -> Any:
+def toss_map_figure(
+    rows: Sequence[MapRow], *, paper_target: tuple[float, float] = (0.5, 5.0)
+) -> Any:
     """The map figure (a matplotlib Figure; the caller saves or closes it).
 
     Green cells are feasible; the colour of the others is grey. Contours: ``mu_required``
@@ -43,9 +47,19 @@ def toss_map_figure(rows: Sequence[MapRow], *, paper_target: tuple[float, float]
     hs, ns, cells = _grid(rows)
     plt = pyplot()
     feasible = np.array([[float(cells[(h, n)].feasible) for n in ns] for h in hs])
-    mu = np.array([[cells[(h, n)].mu_required if cells[(h, n)].mu_required is not None else math.nan for n in ns] for h in hs])
+    mu = np.array(
+        [
+            [
+                cells[(h, n)].mu_required if cells[(h, n)].mu_required is not None else math.nan
+                for n in ns
+            ]
+            for h in hs
+        ]
+    )
     fig, ax = plt.subplots(figsize=(7.5, 5.5))
-    ax.pcolormesh(ns, hs, feasible, shading="nearest", cmap="RdYlGn", vmin=-0.5, vmax=1.5, alpha=0.6)
+    ax.pcolormesh(
+        ns, hs, feasible, shading="nearest", cmap="RdYlGn", vmin=-0.5, vmax=1.5, alpha=0.6
+    )
     if len(hs) > 1 and len(ns) > 1 and np.isfinite(mu).sum() > 3:
         cs = ax.contour(ns, hs, mu, colors="k", linewidths=0.8)
         ax.clabel(cs, fmt="mu=%.2f", fontsize=7)
@@ -64,7 +78,9 @@ def toss_map_figure(rows: Sequence[MapRow], *, paper_target: tuple[float, float]
     return fig
 
 
-def write_toss_map(rows: Sequence[MapRow], folder: Path | str, *, figure: bool = True) -> dict[str, Path]:
+def write_toss_map(
+    rows: Sequence[MapRow], folder: Path | str, *, figure: bool = True
+) -> dict[str, Path]:
     """Write ``map.json`` (``{"kind": "tosscatch-toss-map", "rows": [...]}``), ``map.csv``
     (one row per cell, the :class:`MapRow` fields) and ``figures/toss_map.png``.
 

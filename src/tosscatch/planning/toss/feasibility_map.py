@@ -101,7 +101,9 @@ def toss_feasibility_map(
     hs = [v.positive(h, "heights", PlanningError) for h in heights]
     ns = [v.nonnegative(n, "revolutions", PlanningError) for n in revolutions]
     if not hs or not ns or len(hs) * len(ns) > _MAX_CELLS:
-        raise PlanningError("heights", f"and revolutions must give 1-{_MAX_CELLS} cells, got {len(hs) * len(ns)}")
+        raise PlanningError(
+            "heights", f"and revolutions must give 1-{_MAX_CELLS} cells, got {len(hs) * len(ns)}"
+        )
     dV = v.vector(perturbation, 6, "perturbation", PlanningError)
     base = TossProblem(
         robot, dough, grasp, q0, desired_release_twist(hs[0], ns[0], gravity) + dV, mu=mu,

@@ -79,7 +79,7 @@ def weighted_rates(J: Array, W_inv: Array, V: Array) -> tuple[Array, Array, Arra
     JW = J * W_inv  # J W^-1
     lam = np.linalg.solve(JW @ J.T, V)
     pinv = JW.T @ np.linalg.inv(JW @ J.T)
-    return JW.T @ lam, pinv, lam
+    return np.asarray(JW.T @ lam), np.asarray(pinv), np.asarray(lam, dtype=np.float64)
 
 
 def dough_wrench(dough: Dough, R_so: Array, V_so: Array, Vdot_so: Array, gravity: float) -> Array:

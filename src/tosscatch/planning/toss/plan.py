@@ -32,6 +32,7 @@ from dataclasses import dataclass
 from typing import Any, Literal
 
 import numpy as np
+from numpy.typing import NDArray
 
 from tosscatch._validate import Array
 from tosscatch.bodies.dough import DoughState
@@ -78,7 +79,7 @@ class Usage:
         return max(self.ratios, key=lambda k: self.ratios[k])
 
 
-def _friction_order(problem: TossProblem, F_o: Array) -> Array:
+def _friction_order(problem: TossProblem, F_o: Array) -> NDArray[np.intp]:
     """Samples by a cheap estimate of their friction demand, highest first.
 
     :func:`~tosscatch.grasp.min_friction_along` bisects only at a sample that the running
@@ -86,7 +87,9 @@ def _friction_order(problem: TossProblem, F_o: Array) -> Array:
     each of the others; the order changes the cost, never the result.
     """
     rho = float(np.mean(np.linalg.norm(problem.grasp.g_oc[:, :2, 3], axis=1)))
-    demand = np.hypot(F_o[:, 0], F_o[:, 1]) + (np.abs(F_o[:, 5]) + np.hypot(F_o[:, 3], F_o[:, 4])) / rho
+    demand = (
+        np.hypot(F_o[:, 0], F_o[:, 1]) + (np.abs(F_o[:, 5]) + np.hypot(F_o[:, 3], F_o[:, 4])) / rho
+    )
     return np.argsort(-demand / np.maximum(F_o[:, 2], 1e-9))
 
 

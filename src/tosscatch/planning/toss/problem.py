@@ -76,9 +76,16 @@ class TossProblem:
         for name in ("spin_bounds", "launch_bounds"):
             lo, hi = (float(x) for x in getattr(self, name))
             if not (0.01 <= lo < hi <= 20.0):
-                raise PlanningError(name, f"must be (min, max) with 0.01 <= min < max <= 20 s, got {(lo, hi)}")
+                raise PlanningError(
+                    name, f"must be (min, max) with 0.01 <= min < max <= 20 s, got {(lo, hi)}"
+                )
         g = v.positive(self.gravity, "gravity", PlanningError)
         if not np.allclose(self.robot.gravity_vector, [0.0, 0.0, -g], atol=1e-9):
-            raise PlanningError("gravity", f"{g} m/s^2 differs from the robot's {self.robot.gravity_vector.tolist()}")
+            raise PlanningError(
+                "gravity",
+                f"{g} m/s^2 differs from the robot's {self.robot.gravity_vector.tolist()}",
+            )
         if float(self.V_release[2]) <= 0.0:
-            raise PlanningError("V_release", "the release velocity along the dough's normal must be > 0")
+            raise PlanningError(
+                "V_release", "the release velocity along the dough's normal must be > 0"
+            )

@@ -14,10 +14,12 @@ gap along the normal opens as ``margin g s^2 / 2``. The hand's rotation follows 
 dough's (torque-free, :func:`~tosscatch.bodies.flight.predict`), scaled down to rest: a
 spinning dough with a tilt rate wobbles (its axis cones about the angular momentum at about
 ``I_zz w_z / I_xx``, twice the spin for a disc), and a hand that kept its own axis would see
-the rim dip towards a fingertip faster than the margin opens the gap. The default margin is 0.2 (a 20 % excess
-over gravity: it absorbs a tracking error of 2 m/s^2 in the hand's acceleration, about the
-error of a 1 kHz computed-torque loop at these speeds, and it is small enough that the brake
-stays within the torque limits that carried the launch). The torques jump at the release (the
+the rim dip towards a fingertip faster than the margin opens the gap.
+
+The default margin is 0.2 (assumed: a 20 % excess over gravity leaves 2 m/s^2 for errors in
+the executed hand acceleration, and it is small enough that the brake stays within the
+torque limits that carried the launch; the planned toss's torques are checked on the brake's
+samples). The torques jump at the release (the
 load vanishes and the acceleration changes sign): a step of torque, within the limits.
 
 The fingers open over :data:`FINGER_OPENING_TIME` (assumed: 0.02 s, a few millimetres of

@@ -128,7 +128,9 @@ def track_plan(
         mid = system.predict_euler(state, tau, 0.5 * dt)
         mid_terms = system.terms(mid)
         ref = _at(plan, i, 0.5)
-        tau_ref = ref["tau"] + mid_terms.arm.M @ (kp * (ref["q"] - mid.q) + kv * (ref["qdot"] - mid.qdot))
+        tau_ref = ref["tau"] + mid_terms.arm.M @ (
+            kp * (ref["q"] - mid.q) + kv * (ref["qdot"] - mid.qdot)
+        )
         cmd = controller.command(
             mid_terms, mid.V_so, V_d=ref["V_so"], Vdot_d=ref["Vdot_so"], tau_ref=tau_ref
         )
@@ -141,7 +143,11 @@ def track_plan(
 
 
 def _result(
-    problem: TossProblem, plan: TossPlan, status: str, log: dict[str, list[Array]], state: GraspState
+    problem: TossProblem,
+    plan: TossPlan,
+    status: str,
+    log: dict[str, list[Array]],
+    state: GraspState,
 ) -> ExecutedToss:
     n = len(log["q"])
     t = plan.toss.t[:n]
@@ -165,7 +171,9 @@ def _result(
         elif not usage.within:
             final = "limits_exceeded"
         R = state.g_so[:3, :3]
-        release = DoughState(p=state.g_so[:3, 3], v=R @ state.V_so[:3], R=R, omega=state.V_so[3:], t=state.t)
+        release = DoughState(
+            p=state.g_so[:3, 3], v=R @ state.V_so[:3], R=R, omega=state.V_so[3:], t=state.t
+        )
     return ExecutedToss(
         status=final,  # type: ignore[arg-type]
         t=t,
