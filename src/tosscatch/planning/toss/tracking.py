@@ -58,6 +58,7 @@ class ExecutedToss:
             ``pulling_finger``, ``limits_exceeded`` or ``non_finite``.
         t, q, qdot, tau: (N,), (N, n) each [s, rad, rad/s, N m].
         V_so: dough body twists (N, 6). F_o: the fingers' wrench per tick (N - 1, 6).
+        g_so: dough poses (N, 4, 4). g_st: tool poses (N, 4, 4).
         release_twist_error: ``|V_so - V_release|`` at the release tick.
         twist_error_to_plan: per tick ``|V_so - V_so,plan|`` (N,).
         mu_required: exact least mu for the executed wrenches [-].
@@ -72,6 +73,8 @@ class ExecutedToss:
     tau: Array
     V_so: Array
     F_o: Array
+    g_so: Array
+    g_st: Array
     release_twist_error: float
     twist_error_to_plan: Array
     mu_required: float
@@ -111,13 +114,15 @@ def track_plan(
     dt = float(T.t[1] - T.t[0])
     kp, kv = joint_gains
     state: GraspState = system.initial_state(T.q[0], T.qdot[0], t=float(T.t[0]))
-    log: dict[str, list[Array]] = {k: [] for k in ("q", "qdot", "tau", "V", "F")}
+    log: dict[str, list[Array]] = {k: [] for k in ("q", "qdot", "tau", "V", "F", "g_so", "g_st")}
     status = "ok"
     tau = T.tau[0]
     for i in range(len(T.t)):
         log["q"].append(state.q)
         log["qdot"].append(state.qdot)
         log["V"].append(state.V_so)
+        log["g_so"].append(state.g_so)
+        log["g_st"].append(problem.robot.fk(state.q))
         if not (np.all(np.isfinite(state.V_so)) and np.all(np.isfinite(state.qdot))):
             status = "non_finite"
             break
@@ -182,6 +187,8 @@ def _result(
         tau=tau,
         V_so=V,
         F_o=F,
+        g_so=np.array(log["g_so"]),
+        g_st=np.array(log["g_st"]),
         release_twist_error=float(np.linalg.norm(V[-1] - problem.V_release)),
         twist_error_to_plan=np.linalg.norm(V - plan.toss.V_so[:n], axis=1),
         mu_required=req.mu,
