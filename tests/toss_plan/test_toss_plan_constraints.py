@@ -34,14 +34,16 @@ def _polygon_feasible(grasp, F_o, mu, gamma, sides, inscribed) -> bool:
 
 
 def test_mu_required_is_bracketed_by_polyhedral_cones(problem, plan) -> None:
-    """Inscribed 64-gons at mu_required (1 + 1/cos) hold every sample; circumscribed ones at
-    slightly below mu_required fail at some sample: the exact requirement lies between."""
+    """Inscribed 64-gons at mu_required (1 + 1e-5) / cos(pi/64) hold every sample (checked on
+    every third); circumscribed 256-gons at 0.999 mu_required fail at some sample: the exact
+    requirement lies within 0.1 % below mu_required."""
     mu, sides = plan.mu_required, 64
     grasp, gamma, F = problem.grasp, problem.torsional_friction, plan.toss.F_o
     above = mu * (1.0 + 1e-5) / math.cos(math.pi / sides)
     assert all(_polygon_feasible(grasp, f, above, gamma, sides, True) for f in F[::3])
+    # a circumscribed 256-gon needs at least cos(pi/256) = 0.99992 of the exact mu
     below = mu * (1.0 - 1e-3)
-    assert not all(_polygon_feasible(grasp, f, below, gamma, sides, False) for f in F)
+    assert not all(_polygon_feasible(grasp, f, below, gamma, 256, False) for f in F)
 
 
 def test_limit_usage_recomputed_from_the_joint_samples(problem, plan) -> None:
