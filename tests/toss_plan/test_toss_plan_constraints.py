@@ -106,3 +106,18 @@ def test_the_paper_target_is_beyond_rodyman_joint_speeds() -> None:
 def test_bad_input_names_the_field(field, options) -> None:
     with pytest.raises(PlanningError, match=field):
         make_problem(0.02, 0.5, **options)
+
+
+def test_usage_series_peaks_are_the_limit_usage_and_bound_friction(problem, plan) -> None:
+    from tosscatch.planning.toss import friction_use_over_time, limit_usage_over_time
+
+    T = plan.toss
+    series = limit_usage_over_time(problem.robot, T.q, T.qdot, T.tau)
+    own = plan.limit_usage  # over the toss and the brake: the toss alone peaks no higher
+    for kind in ("position", "velocity", "torque"):
+        assert np.max(series[kind]) <= np.max(getattr(own, kind)) * (1 + 1e-12)
+    friction = friction_use_over_time(
+        problem.grasp, T.F_o, problem.mu, problem.torsional_friction
+    )
+    # one distribution of forces: never below the exact requirement at the worst sample
+    assert np.max(friction) >= plan.mu_required / problem.mu * (1 - 1e-6)

@@ -5,7 +5,8 @@
 - :mod:`.release`: the brake after the release, the fingers opening, the clearance;
 - :mod:`.plan`: the duration search and the :class:`TossPlan`;
 - :mod:`.tracking`: the plan tracked on the arm + grasp DAE at 1 kHz;
-- :mod:`.feasibility_map`: what an arm can toss over height and revolutions.
+- :mod:`.feasibility_map`: what an arm can toss over height and revolutions;
+- :mod:`.series`: limit and friction use per sample (Fig. 2a's new panels).
 """
 
 from tosscatch.planning.toss.feasibility_map import MapRow as MapRow
@@ -21,6 +22,8 @@ from tosscatch.planning.toss.profile import TwistProfile as TwistProfile
 from tosscatch.planning.toss.release import BRAKE_MARGIN as BRAKE_MARGIN
 from tosscatch.planning.toss.release import FINGER_OPENING_TIME as FINGER_OPENING_TIME
 from tosscatch.planning.toss.release import Release as Release
+from tosscatch.planning.toss.series import friction_use_over_time as friction_use_over_time
+from tosscatch.planning.toss.series import limit_usage_over_time as limit_usage_over_time
 from tosscatch.planning.toss.tracking import ExecutedToss as ExecutedToss
 from tosscatch.planning.toss.tracking import track_plan as track_plan
 
@@ -36,6 +39,8 @@ __all__ = [
     "TossPlan",
     "TossProblem",
     "TwistProfile",
+    "friction_use_over_time",
+    "limit_usage_over_time",
     "plan_toss",
     "resolve_motion",
     "toss_feasibility_map",
