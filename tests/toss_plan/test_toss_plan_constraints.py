@@ -116,8 +116,6 @@ def test_usage_series_peaks_are_the_limit_usage_and_bound_friction(problem, plan
     own = plan.limit_usage  # over the toss and the brake: the toss alone peaks no higher
     for kind in ("position", "velocity", "torque"):
         assert np.max(series[kind]) <= np.max(getattr(own, kind)) * (1 + 1e-12)
-    friction = friction_use_over_time(
-        problem.grasp, T.F_o, problem.mu, problem.torsional_friction
-    )
+    friction = friction_use_over_time(problem.grasp, T.F_o, problem.mu, problem.torsional_friction)
     # one distribution of forces: never below the exact requirement at the worst sample
     assert np.max(friction) >= plan.mu_required / problem.mu * (1 - 1e-6)
