@@ -142,8 +142,10 @@ def _brake_motion(
         _release_state(toss), problem.dough, problem.gravity, problem.brake_margin,
         problem.finger_opening_time,
     )  # fmt: skip
-    count = samples if samples is not None else math.ceil(brake.duration * problem.rate)
-    t = t_r + np.linspace(0.0, brake.duration, count + 1)
+    if samples is None:  # on the plan's ticks, the last at or after the brake's end
+        t = t_r + np.arange(math.ceil(brake.duration * problem.rate - 1e-9) + 1) / problem.rate
+    else:
+        t = t_r + np.linspace(0.0, brake.duration, samples + 1)
     motion = resolve_motion(
         problem.robot, toss.q[-1], problem.grasp.g_to, brake, t, dough=None,
         gravity=problem.gravity,
@@ -302,9 +304,11 @@ def _peak_acceleration(toss: JointMotion) -> float:
 
 def _build(problem: TossProblem, T_s: float, T_l: float, evaluations: int) -> TossPlan:
     R0 = problem.robot.fk(problem.q0)[:3, :3] @ problem.grasp.g_to[:3, :3]
+    # the launch is stretched (by less than a period) to end on a tick of the stated rate
+    count = max(2, math.ceil((T_s + T_l) * problem.rate - 1e-9))
+    T_l = count / problem.rate - T_s
     profile = TwistProfile.build(problem.V_release, R0, T_s, T_l)
-    count = max(2, math.ceil(profile.release_time * problem.rate))
-    t = np.linspace(0.0, profile.release_time, count + 1)
+    t = np.arange(count + 1) / problem.rate
     toss = _toss_motion(problem, profile, t, problem.q0)
     brake_profile, brake = _brake_motion(problem, toss, None)
     usage = _usage(problem, toss, brake)
