@@ -10,7 +10,6 @@ from __future__ import annotations
 import csv
 import dataclasses
 import json
-import math
 from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
@@ -40,41 +39,33 @@ def toss_map_figure(
 ) -> Any:
     """The map figure (a matplotlib Figure; the caller saves or closes it).
 
-    Green cells are feasible; the colour of the others is grey. Contours: ``mu_required``
-    (where finger forces exist). Letters: the limiting constraint (F friction, P position,
-    V velocity, T torque, S singularity). The star marks the paper's target.
+    Green cells are feasible, with their ``mu_required`` printed (not contoured: the plan is
+    the shortest toss, so friction is used up to mu wherever the spin-up limits it, and
+    contours of a near-constant field are noise); red ones are not. Letters: the limiting
+    constraint (F friction, P position, V velocity, T torque, S singularity), ``*`` when
+    feasible. The star marks the paper's target.
     """
     hs, ns, cells = _grid(rows)
     plt = pyplot()
     feasible = np.array([[float(cells[(h, n)].feasible) for n in ns] for h in hs])
-    mu = np.array(
-        [
-            [
-                cells[(h, n)].mu_required if cells[(h, n)].mu_required is not None else math.nan
-                for n in ns
-            ]
-            for h in hs
-        ]
-    )
     fig, ax = plt.subplots(figsize=(7.5, 5.5))
     ax.pcolormesh(
         ns, hs, feasible, shading="nearest", cmap="RdYlGn", vmin=-0.5, vmax=1.5, alpha=0.6
     )
-    if len(hs) > 1 and len(ns) > 1 and np.isfinite(mu).sum() > 3:
-        cs = ax.contour(ns, hs, mu, colors="k", linewidths=0.8)
-        ax.clabel(cs, fmt="mu=%.2f", fontsize=7)
     for h in hs:
         for n in ns:
             r = cells[(h, n)]
-            ax.text(n, h, _LETTER.get(r.limiting, "?") + ("" if not r.feasible else "*"),
-                    ha="center", va="center", fontsize=8)  # fmt: skip
+            label = _LETTER.get(r.limiting, "?") + ("*" if r.feasible else "")
+            if r.feasible and r.mu_required is not None:
+                label += f"\n{r.mu_required:.2f}"
+            ax.text(n, h, label, ha="center", va="center", fontsize=8)
     ax.plot([paper_target[1]], [paper_target[0]], marker="*", color="tab:blue", markersize=12,
             linestyle="none", label="paper's target")  # fmt: skip
     ax.set_yscale("log")
     ax.set_xlabel("revolutions n_d [-]")
     ax.set_ylabel("apex height above release h_d [m]")
     ax.set_title("Planned toss: feasible (green), limiting constraint per cell (* = ok)")
-    ax.legend(loc="upper left", fontsize=8)
+    ax.legend(loc="lower right", fontsize=8)
     return fig
 
 
