@@ -29,8 +29,8 @@ from tosscatch.grasp import contact_frames_under_disc, make_grasp
 from tosscatch.planning.toss import TossProblem, plan_toss, toss_feasibility_map
 from tosscatch.robots import rodyman_right_arm
 from tosscatch.robots.rodyman import rodyman_home_configuration
-from tosscatch.scenarios.pizza_params import PizzaParams
-from tosscatch.scenarios.toss import run_toss
+from tosscatch.scenarios.pizza.config import PizzaParams
+from tosscatch.scenarios.pizza.toss import run_toss
 
 _PERTURBATION = np.array([0.1, -0.1, 0.0, 0.75, -0.5, 0.0])  # the paper's, body [m/s, rad/s]
 
