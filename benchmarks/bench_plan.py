@@ -11,7 +11,7 @@ ball and t_max = 2 s, rounded to four digits.
   system (18 coefficients of the per-axis general solution ``{1, t, t^2, t^3, cosh kt, sinh
   kt}`` and t_f; 9 initial conditions, 9 rest-catch end conditions at the moving catch
   point, and the corrected transversality condition ``(alpha p^(5) - beta p''') . g' -
-  alpha / 2 |p'''|^2 = 0`` at t_f, see :mod:`tosscatch.planning.catch_translation`). Its
+  alpha / 2 |p'''|^2 = 0`` at t_f, see :mod:`tosscatch.planning.catch.translation`). Its
   initial guess: t_f = 1.5 v_z / gamma (the apex time plus half the fall back to the release
   height) and the coefficients of the tool's Taylor polynomial ``p0 + v0 t + a0 t^2 / 2`` (no
   exponentials); from 2 v_z / gamma (the dough back at its release height) fsolve does not
@@ -23,7 +23,7 @@ ball and t_max = 2 s, rounded to four digits.
   ``replan_from = "plan"`` does, the spin about the tool's z-axis left out).
 - ``plan_first_call``: the first :func:`plan_catch` of a fresh process with an empty numba
   cache (``NUMBA_CACHE_DIR`` a new temporary folder): the one-time compilation of the
-  planner's kernels (:mod:`tosscatch.planning._kernels`) that the first ``tosscatch plan`` or
+  planner's kernels (:mod:`tosscatch.planning.catch._kernels`) that the first ``tosscatch plan`` or
   ``tosscatch pizza`` pays. Baseline: the same first call in a second fresh process, which
   loads the kernels from that cache. Import time is excluded from both.
 - ``plan_rotation_envelope``: :func:`solve_rotation` on 200 seeded problems drawn across
@@ -57,8 +57,13 @@ from tosscatch.planning import (
     Workspace,
     plan_catch,
 )
-from tosscatch.planning.catch_rotation import sample_envelope, solve_rotation, solve_rotation_bvp
-from tosscatch.planning.catch_translation import solve_translation
+from tosscatch.planning.catch import (
+    RotationProblem,
+    sample_envelope,
+    solve_rotation,
+    solve_rotation_bvp,
+    solve_translation,
+)
 
 FLIGHT = FlightPrediction(
     p0=[0.3242, -0.2502, 1.6426],
@@ -85,7 +90,7 @@ PROBLEM = CatchProblem(
 
 
 def _translation() -> Any:
-    consts = FLIGHT._catch_target(L_H)
+    consts = FLIGHT.catch_target(L_H)
     return solve_translation(
         ALPHA, 1.0 - ALPHA, TOOL.p, TOOL.v, TOOL.a, consts, PROBLEM.t_min, PROBLEM.t_max, None
     )
@@ -136,7 +141,7 @@ def _fsolve_translation() -> tuple[float, bool]:
 def bench_plan_translation() -> dict[str, Any]:
     ours = _translation()
     t_ref, converged = _fsolve_translation()
-    consts = FLIGHT._catch_target(L_H)
+    consts = FLIGHT.catch_target(L_H)
     ws = (tuple(float(c) for c in PROBLEM.workspace.center), PROBLEM.workspace.radius)
 
     def with_reach() -> Any:
@@ -191,10 +196,10 @@ def bench_plan_se3() -> dict[str, Any]:
 
     def bvp() -> Any:
         return solve_rotation_bvp(
-            TOOL.R, TOOL.omega, TOOL.omega_dot, n, plan.t_f, ALPHA, 1.0 - ALPHA
+            RotationProblem(TOOL.R, TOOL.omega, TOOL.omega_dot, n, plan.t_f, ALPHA, 1.0 - ALPHA)
         )
 
-    ok_bvp, _, result = bvp()
+    ok_bvp, result = bvp()
     y_end = result.sol(plan.t_f)
     d = 5e-3
     shifted, tool = _replan_inputs(plan, d)
@@ -300,14 +305,14 @@ def bench_plan_rotation_envelope() -> dict[str, Any]:
     times, ok, continued = [], 0, 0
     for args in problems:
         t0 = time.perf_counter()
-        sol = solve_rotation(*args)
+        sol = solve_rotation(args)
         times.append(time.perf_counter() - t0)
         ok += sol.status == "ok"
         continued += sol.stage != "newton"
     bvp_times, bvp_ok = [], 0
     for args in problems[:5]:
         t0 = time.perf_counter()
-        success, _, _ = solve_rotation_bvp(*args)
+        success, _ = solve_rotation_bvp(args)
         bvp_times.append(time.perf_counter() - t0)
         bvp_ok += success
     return {

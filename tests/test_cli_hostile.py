@@ -618,7 +618,7 @@ def test_a_signal_mid_run_removes_the_partial_folder_and_keeps_the_earlier_run(
 _KERNEL_DRIVER = """
 import sys
 import numba
-import tosscatch.planning.catch_plan as catch_plan
+import tosscatch.planning as catch_plan
 from tosscatch.cli import main
 
 @numba.njit(cache=False)
@@ -666,7 +666,7 @@ def test_a_dispatcher_system_error_caused_by_an_interrupt_is_an_interrupt(
                 "CPUDispatcher(<function shoot_rotation>) returned a result with an exception set"
             ) from err
 
-    monkeypatch.setattr("tosscatch.planning.catch_plan.plan_catch", plan_catch)
+    monkeypatch.setattr("tosscatch.planning.plan_catch", plan_catch)
     code, out, err = _cli(capsys, "plan", str(EXAMPLE))
     assert code == 130 and err == "interrupted\n" and out == ""
 
@@ -675,7 +675,7 @@ def test_an_interrupt_swallowed_on_the_way_still_ends_the_command(
     monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]
 ) -> None:
     """As when the exception surfaces inside a weakref callback ("Exception ignored")."""
-    from tosscatch.planning import catch_plan
+    import tosscatch.planning as catch_plan
 
     real = catch_plan.plan_catch
 

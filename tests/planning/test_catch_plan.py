@@ -22,7 +22,7 @@ from tosscatch.planning import (
     Workspace,
     plan_catch,
 )
-from tosscatch.planning.catch_plan import BC_TOL, ODE_TOL, STATIONARITY_TOL
+from tosscatch.planning.catch.residuals import BC_TOL, ODE_TOL, STATIONARITY_TOL
 
 
 def _problem(alpha=0.4, **kw):

@@ -12,18 +12,12 @@ from direct_so3 import DirectProblem
 from numpy.polynomial.legendre import leggauss
 
 from tosscatch.errors import PlanningError
-from tosscatch.planning import solve_rotation
-from tosscatch.planning.catch_rotation import (
-    _bilinear_structure,
-    _evaluate,
-    _linear_guess,
-    _setup,
-    el_residual,
-    el_residual_paper,
-    rotation_rhs,
-    shifted_unknowns,
-    solve_rotation_bvp,
-)
+from tosscatch.planning import RotationProblem, solve_rotation
+from tosscatch.planning.catch import solve_rotation_bvp
+from tosscatch.planning.catch.rotation import shifted_unknowns
+from tosscatch.planning.catch.rotation_reference import el_residual, el_residual_paper
+from tosscatch.planning.catch.rotation_shooting import evaluate, initial_guess, setup_problem
+from tosscatch.planning.catch.rotation_system import _bilinear_structure, rotation_rhs
 
 E3 = np.array([0.0, 0.0, 1.0])
 
@@ -95,7 +89,7 @@ def test_bilinear_table_matches_the_written_out_system():
 @pytest.mark.parametrize("seed", range(6))
 def test_boundary_conditions_and_ode_residual(seed):
     R0, w0, dw0, n, T, alpha, beta = _case(seed)
-    sol = solve_rotation(R0, w0, dw0, n, T, alpha, beta)
+    sol = solve_rotation(RotationProblem(R0, w0, dw0, n, T, alpha, beta))
     assert sol.status == "ok"
     X = sol.states(np.array([0.0, T]))
     R = sol.rotation(np.array([0.0, T]))
@@ -123,8 +117,8 @@ def test_boundary_conditions_and_ode_residual(seed):
 @pytest.mark.parametrize("seed", range(3))
 def test_agrees_with_solve_bvp(seed):
     R0, w0, dw0, n, T, alpha, beta = _case(seed, scale=0.5)
-    sol = solve_rotation(R0, w0, dw0, n, T, alpha, beta)
-    ok, _, ref = solve_rotation_bvp(R0, w0, dw0, n, T, alpha, beta, tol=1e-6)
+    sol = solve_rotation(RotationProblem(R0, w0, dw0, n, T, alpha, beta))
+    ok, ref = solve_rotation_bvp(RotationProblem(R0, w0, dw0, n, T, alpha, beta), tol=1e-6)
     assert ok
     t = np.linspace(0.0, T, 31)
     ours = sol.states(t)[:, 0:3]
@@ -137,7 +131,7 @@ def test_direct_minimisation_of_the_discretised_functional_on_so3():
     R(T) e3 = n by a fourth-order Magnus integrator (:mod:`direct_so3`), reaches the BVP's
     cost from above and the same angular velocity (the BVP is the minimiser)."""
     R0, w0, dw0, n, T, alpha, beta = _case(11, scale=0.6)
-    sol = solve_rotation(R0, w0, dw0, n, T, alpha, beta)
+    sol = solve_rotation(RotationProblem(R0, w0, dw0, n, T, alpha, beta))
     direct = DirectProblem(R0, w0, dw0, n, T, alpha, beta, m=6, steps=200)
     J_direct, c, success, angle = direct.minimise(np.zeros(18))
     assert success and angle <= 1e-9
@@ -167,7 +161,7 @@ def _perturbed_cost(sol, eta, deta, eps, t):
 def test_admissible_variations_on_so3_raise_the_cost():
     # eta(0) = eta'(0) = eta''(0) = 0, eta(T) = phi e3 (free yaw), eta'(T) = eta''(T) = 0
     R0, w0, dw0, n, T, alpha, beta = _case(5, scale=0.7)
-    sol = solve_rotation(R0, w0, dw0, n, T, alpha, beta)
+    sol = solve_rotation(RotationProblem(R0, w0, dw0, n, T, alpha, beta))
     t = np.linspace(0.0, T, 3001)
     s = t / T
     bump = (s * (1 - s)) ** 3
@@ -193,11 +187,14 @@ def test_admissible_variations_on_so3_raise_the_cost():
 def test_large_rotation_and_warm_start():
     R0 = np.eye(3)
     n = np.array([math.sin(2.5), 0.0, math.cos(2.5)])  # 143 degrees away
-    sol = solve_rotation(R0, np.array([0.0, 3.0, 1.0]), np.zeros(3), n, 0.8, 0.5, 0.5)
+    sol = solve_rotation(
+        RotationProblem(R0, np.array([0.0, 3.0, 1.0]), np.zeros(3), n, 0.8, 0.5, 0.5)
+    )
     assert sol.status == "ok"
     assert sol.rotation(0.8)[0][:, 2] @ n == pytest.approx(1.0, abs=1e-12)
     warm = solve_rotation(
-        R0, np.array([0.0, 3.0, 1.0]), np.zeros(3), n, 0.8, 0.5, 0.5, warm_unknowns=sol.unknowns
+        RotationProblem(R0, np.array([0.0, 3.0, 1.0]), np.zeros(3), n, 0.8, 0.5, 0.5),
+        warm_unknowns=sol.unknowns,
     )
     assert warm.status == "ok" and warm.iterations <= 2
     assert warm.cost == pytest.approx(sol.cost, rel=1e-10)
@@ -206,18 +203,18 @@ def test_large_rotation_and_warm_start():
 def test_shooting_jacobian_matches_central_differences():
     # the dual (variational) integration against central differences of the end residual
     R0, w0, dw0, n, T, alpha, beta = _case(7)
-    P = _setup(R0, w0, dw0, n, T, alpha, beta)
-    u = _linear_guess(P)
-    E = _evaluate(P, u, 1e-13, jacobian=True)
-    plain = _evaluate(P, u, 1e-13, jacobian=False)
+    P = setup_problem(RotationProblem(R0, w0, dw0, n, T, alpha, beta))
+    u = initial_guess(P)
+    E = evaluate(P, u, 1e-13, jacobian=True)
+    plain = evaluate(P, u, 1e-13, jacobian=False)
     assert np.max(np.abs(E.F - plain.F)) <= 1e-10 * max(1.0, np.max(np.abs(E.F)))
     h = 1e-6
     fd = np.empty((8, 8))
     for j in range(8):
         du = np.zeros(8)
         du[j] = h
-        fp = _evaluate(P, u + du, 1e-13, jacobian=False).F
-        fm = _evaluate(P, u - du, 1e-13, jacobian=False).F
+        fp = evaluate(P, u + du, 1e-13, jacobian=False).F
+        fm = evaluate(P, u - du, 1e-13, jacobian=False).F
         fd[:, j] = (fp - fm) / (2 * h)
     assert np.max(np.abs(E.jacobian - fd)) <= 1e-6 * np.max(np.abs(fd))
 
@@ -226,7 +223,7 @@ def test_cost_row_is_the_integral_of_the_lagrangian():
     # J(T) filled in after the integration equals a Gauss-Legendre quadrature of
     # alpha |b|^2 + beta |a|^2 on the dense output
     R0, w0, dw0, n, T, alpha, beta = _case(8)
-    sol = solve_rotation(R0, w0, dw0, n, T, alpha, beta)
+    sol = solve_rotation(RotationProblem(R0, w0, dw0, n, T, alpha, beta))
     x, wq = leggauss(40)
     total = 0.0
     for t0, h in zip(sol.t_steps, sol.h_steps, strict=True):
@@ -241,7 +238,7 @@ def test_cost_row_is_the_integral_of_the_lagrangian():
 
 def test_single_time_sampling_matches_the_batch_methods():
     R0, w0, dw0, n, T, alpha, beta = _case(9)
-    sol = solve_rotation(R0, w0, dw0, n, T, alpha, beta)
+    sol = solve_rotation(RotationProblem(R0, w0, dw0, n, T, alpha, beta))
     for t in np.linspace(0.0, T, 23):
         X, R = sol.state_and_rotation(float(t))
         assert np.allclose(X, sol.states(t)[0], rtol=1e-13, atol=1e-13)
@@ -252,21 +249,33 @@ def test_bellman_shift_is_an_exact_warm_start():
     # the remainder of a solution after d solves the problem from its own state at d: the
     # shifted unknowns converge at once; a changed problem still converges
     R0, w0, dw0, n, T, alpha, beta = _case(10)
-    sol = solve_rotation(R0, w0, dw0, n, T, alpha, beta)
+    sol = solve_rotation(RotationProblem(R0, w0, dw0, n, T, alpha, beta))
     d = 0.1
     X, R = sol.state_and_rotation(d)
-    u = shifted_unknowns(sol, d, R, X[0:3], X[3:6], n, T - d, alpha, beta)
-    rest = solve_rotation(R, X[0:3], X[3:6], n, T - d, alpha, beta, warm_unknowns=u)
+    u = shifted_unknowns(sol, d, RotationProblem(R, X[0:3], X[3:6], n, T - d, alpha, beta))
+    rest = solve_rotation(
+        RotationProblem(R, X[0:3], X[3:6], n, T - d, alpha, beta), warm_unknowns=u
+    )
     assert rest.status == "ok" and rest.iterations == 1
     assert rest.cost == pytest.approx(sol.cost - sol.states(d)[0, 19], rel=1e-9)
     n2 = np.asarray(pin.exp3(np.array([0.05, -0.03, 0.0])) @ n)
-    u2 = shifted_unknowns(sol, d, R, X[0:3], 0.9 * X[3:6], n2, T - d + 0.02, alpha, beta)
-    moved = solve_rotation(R, X[0:3], 0.9 * X[3:6], n2, T - d + 0.02, alpha, beta, u2)
-    cold = solve_rotation(R, X[0:3], 0.9 * X[3:6], n2, T - d + 0.02, alpha, beta)
+    u2 = shifted_unknowns(
+        sol, d, RotationProblem(R, X[0:3], 0.9 * X[3:6], n2, T - d + 0.02, alpha, beta)
+    )
+    moved = solve_rotation(
+        RotationProblem(R, X[0:3], 0.9 * X[3:6], n2, T - d + 0.02, alpha, beta), warm_unknowns=u2
+    )
+    cold = solve_rotation(RotationProblem(R, X[0:3], 0.9 * X[3:6], n2, T - d + 0.02, alpha, beta))
     assert moved.status == "ok" and cold.status == "ok"
     assert np.allclose(moved.unknowns, cold.unknowns, rtol=1e-8, atol=1e-9)
-    assert shifted_unknowns(sol, T + 0.1, R, X[0:3], X[3:6], n, 0.5, alpha, beta) is None
-    assert shifted_unknowns(sol, d, R, X[0:3], X[3:6], n, T - d, 0.5, 0.5) is None or alpha == 0.5
+    assert (
+        shifted_unknowns(sol, T + 0.1, RotationProblem(R, X[0:3], X[3:6], n, 0.5, alpha, beta))
+        is None
+    )
+    assert (
+        shifted_unknowns(sol, d, RotationProblem(R, X[0:3], X[3:6], n, T - d, 0.5, 0.5)) is None
+        or alpha == 0.5
+    )
 
 
 def test_failed_integration_has_no_trajectory():
@@ -276,7 +285,7 @@ def test_failed_integration_has_no_trajectory():
     alpha = 3e-4
     with warnings.catch_warnings():
         warnings.simplefilter("error")
-        sol = solve_rotation(R0, w0, dw0, n, 0.8, alpha, 1.0 - alpha)
+        sol = solve_rotation(RotationProblem(R0, w0, dw0, n, 0.8, alpha, 1.0 - alpha))
     assert sol.status == "outside_envelope" and "kT = " in sol.envelope_violation
     assert not sol.has_trajectory and math.isnan(sol.cost)
     with pytest.raises(PlanningError, match="rotation"):

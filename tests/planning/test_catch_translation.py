@@ -11,13 +11,13 @@ from catch_cases import random_problem, reference_coefficients, reference_cost
 from scipy.optimize import minimize_scalar
 
 from tosscatch.planning import CatchProblem, FlightPrediction, solve_translation
-from tosscatch.planning.catch_translation import _target, admissible_window, translation_cost
+from tosscatch.planning.catch.translation import _target, admissible_window, translation_cost
 
 ALPHAS = [1.0, 0.9, 0.5, 0.1, 0.02]
 
 
 def _consts(problem):
-    return problem.flight._catch_target(problem.l_h)
+    return problem.flight.catch_target(problem.l_h)
 
 
 def _solve(problem, **kw):
@@ -230,14 +230,14 @@ def test_warm_start_finds_the_same_time():
 def test_window_statuses():
     R = np.eye(3)
     up = FlightPrediction([0, 0, 1], [0, 0, 2.0], R, [0, 0, 0], gravity=0.0)
-    status, _ = admissible_window(up._catch_target(0.0), 1e-3, 3.0, None)
+    status, _ = admissible_window(up.catch_target(0.0), 1e-3, 3.0, None)
     assert status == "no_admissible_time"
     late = FlightPrediction([0, 0, 1], [0, 0, 40.0], R, [0, 0, 0])  # apex after t_max = 3 s
-    assert admissible_window(late._catch_target(0.0), 1e-3, 3.0, None)[0] == "no_admissible_time"
+    assert admissible_window(late.catch_target(0.0), 1e-3, 3.0, None)[0] == "no_admissible_time"
     toss = FlightPrediction([0, 0, 1], [0, 0, 3.0], R, [0, 0, 0])
     far = ((10.0, 0.0, 0.0), 0.5)
-    assert admissible_window(toss._catch_target(0.0), 1e-3, 3.0, far)[0] == "unreachable"
-    status, window = admissible_window(toss._catch_target(0.0), 1e-3, 3.0, None)
+    assert admissible_window(toss.catch_target(0.0), 1e-3, 3.0, far)[0] == "unreachable"
+    status, window = admissible_window(toss.catch_target(0.0), 1e-3, 3.0, None)
     assert status == "ok" and window[0][0] == pytest.approx(3.0 / 9.81)
 
 

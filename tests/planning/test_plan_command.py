@@ -122,3 +122,19 @@ def test_missing_field_and_bad_json(tmp_path: Path, capsys: pytest.CaptureFixtur
     assert "invalid JSON" in capsys.readouterr().err
     assert main(["plan", str(tmp_path / "missing.json")]) == 2
     assert "cannot read" in capsys.readouterr().err
+
+
+def test_beta_may_be_left_out_and_a_failure_carries_its_reason(
+    capsys: pytest.CaptureFixture[str],
+) -> None:
+    data = _problem()
+    code, full, _ = _plan(data, capsys)
+    del data["beta"]
+    code2, short, _ = _plan(data, capsys)
+    assert code == code2 == 0 and short["t_f"] == full["t_f"] and short["beta"] == full["beta"]
+    assert full["reason"] is None and full["t_f_bound"]["side"] in ("none", "lower", "upper")
+    data["t_max"] = 0.01  # before the dough descends
+    code, failed, _ = _plan(data, capsys)
+    assert code == 1 and failed["status"] == "no_admissible_time"
+    assert failed["reason"]["check"] == "descends"
+    assert failed["reason"]["value"] > failed["reason"]["tolerance"] == 0.01

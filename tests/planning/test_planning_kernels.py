@@ -12,22 +12,28 @@ from __future__ import annotations
 import itertools
 import math
 from collections.abc import Callable
+from types import SimpleNamespace
 
 import numpy as np
 import pytest
 from catch_cases import random_problem
 
-from tosscatch.planning import _kernels as kern
-from tosscatch.planning import plan_catch
-from tosscatch.planning.catch_plan import plan_residuals
-from tosscatch.planning.catch_rotation import (
+from tosscatch.lie.fast import quat_to_rotation_batch
+from tosscatch.planning import RotationProblem, plan_catch
+from tosscatch.planning.catch import CatchTarget, plan_residuals
+from tosscatch.planning.catch._kernels import checks, rotation, translation
+from tosscatch.planning.catch.rotation_shooting import setup_problem
+from tosscatch.planning.catch.rotation_system import (
     _bilinear_structure,
-    _quat_to_R,
-    _recursion_table,
-    _setup,
+    recursion_table,
     rotation_rhs,
 )
-from tosscatch.planning.catch_translation import _axes, _basis, _target
+from tosscatch.planning.catch.translation import _axes, _basis, _target
+
+# the three kernel modules as one namespace (each name is defined in exactly one of them)
+kern = SimpleNamespace(
+    **{name: getattr(m, name) for m in (checks, rotation, translation) for name in m.__all__}
+)
 
 E3 = np.array([0.0, 0.0, 1.0])
 ORDER = 20
@@ -188,7 +194,7 @@ def _random_state(rng: np.random.Generator, K: int) -> np.ndarray:
 
 
 def _table(alpha: float):
-    rec = _recursion_table(alpha, 1.0 - alpha)
+    rec = recursion_table(alpha, 1.0 - alpha)
     return rec.quad, rec.quad_coef, rec.lin, rec.lin_coef
 
 
@@ -271,7 +277,9 @@ def test_end_map_and_its_complex_step_derivative():
         R0 *= np.sign(np.linalg.det(R0))
         n = rng.normal(size=3)
         n /= np.linalg.norm(n)
-        P = _setup(R0, rng.normal(size=3), rng.normal(size=3), n, 0.6, 0.4, 0.6)
+        P = setup_problem(
+            RotationProblem(R0, rng.normal(size=3), rng.normal(size=3), n, 0.6, 0.4, 0.6)
+        )
         X = _random_state(rng, KD)
         X[15:19, 0] = rng.normal(size=4)
         T = float(rng.uniform(0.1, 2.0))
@@ -291,7 +299,9 @@ def test_shooting_state_and_map_match_their_parts():
     n = R0 @ (E3 + 0.3 * rng.normal(size=3))
     n /= np.linalg.norm(n)
     alpha = 0.2
-    P = _setup(R0, rng.normal(size=3), rng.normal(size=3), n, 0.7, alpha, 1 - alpha)
+    P = setup_problem(
+        RotationProblem(R0, rng.normal(size=3), rng.normal(size=3), n, 0.7, alpha, 1 - alpha)
+    )
     u = rng.normal(size=8)
     ref = _reference_matrices(alpha, 1 - alpha)
 
@@ -461,13 +471,13 @@ def ref_cost_slope_fn(
     p0: tuple[float, ...],
     v0: tuple[float, ...],
     a0: tuple[float, ...],
-    consts: tuple[tuple[float, ...], ...],
+    consts: CatchTarget,
 ) -> Callable[[float], tuple[float, float]]:
     """T -> (J(T), dJ/dT) for the catch point of ``consts``.
 
     The same algebra as :func:`ref_matrix` and :func:`ref_axis`, inlined on plain floats.
     """
-    pp, vv, (gam,), npar, nperp, ncross, (rate,) = consts
+    pp, vv, gam, npar, nperp, ncross, rate = consts
     axes = tuple(
         (pp[i] - npar[i] - p0[i], vv[i], nperp[i], ncross[i], v0[i], a0[i], gam if i == 2 else 0.0)
         for i in range(3)
@@ -513,7 +523,7 @@ def ref_cost_slope_fn(
 
 
 def ref_reach_intervals(
-    consts: tuple[tuple[float, ...], ...],
+    consts: CatchTarget,
     lo: float,
     hi: float,
     center: tuple[float, ...],
@@ -526,7 +536,7 @@ def ref_reach_intervals(
     then each sign change refined by the Illinois method (bracketed, superlinear) to a
     bracket of 1e-13 relative.
     """
-    pp, vv, (gam,), npar, nperp, ncross, (rate,) = consts
+    pp, vv, gam, npar, nperp, ncross, rate = consts
 
     def inside(t: float) -> float:
         gg, _ = _target(consts, t)
@@ -667,10 +677,10 @@ def _translation_inputs(rng: np.random.Generator):
     problem = random_problem(rng)
     alpha = float(rng.choice([1.0, 0.5, 0.1, 0.02, 2e-3]))
     tool = problem.tool
-    consts = problem.flight._catch_target(problem.l_h)
+    consts = problem.flight.catch_target(problem.l_h)
     pp, vv, aa = (tuple(float(x) for x in v) for v in (tool.p, tool.v, tool.a))
     k = math.sqrt((1.0 - alpha) / alpha)
-    args = (k, alpha, 1.0 - alpha, _axes(pp, vv, aa, consts), consts[6][0], _X_SWITCH)
+    args = (k, alpha, 1.0 - alpha, _axes(pp, vv, aa, consts), consts.rate, _X_SWITCH)
     ref = ref_cost_slope_fn(k, alpha, 1.0 - alpha, pp, vv, aa, consts)
     return consts, args, ref
 
@@ -714,8 +724,8 @@ def test_reach_intervals_match_the_plain_float_code():
     found = 0
     for _ in range(200):
         problem = random_problem(rng)
-        consts = problem.flight._catch_target(problem.l_h)
-        pp, vv, (gam,), npar, nperp, ncross, (rate,) = consts
+        consts = problem.flight.catch_target(problem.l_h)
+        pp, vv, gam, npar, nperp, ncross, rate = consts
         lo, hi = 0.01, float(rng.uniform(0.3, 1.5))
         g, _ = _target(consts, float(rng.uniform(lo, hi)))
         center = np.asarray(g) + rng.normal(size=3) * 0.3
@@ -761,7 +771,7 @@ def reference_plan_residuals(plan) -> dict[str, float]:
     tt = (rot.t_steps[:, None] + rot.h_steps[:, None] * _DENSE[None, :]).ravel()
     Xa, dXa = rot.states_and_rates(np.concatenate([[0.0, T], tt]))
     X, dX = Xa[:2], dXa[1]
-    R = rot.R0[None] @ _quat_to_R(Xa[:2, 15:19].T)
+    R = rot.R0[None] @ quat_to_rotation_batch(Xa[:2, 15:19].T)
     out["bc0_R"] = _norm((R[0] - tool.R).ravel())
     out["bc0_omega"] = _norm(X[0, 0:3] - tool.omega)
     out["bc0_omega_dot"] = _norm(X[0, 3:6] - tool.omega_dot)
@@ -927,7 +937,9 @@ def test_linear_guess_matches_the_numpy_code():
         n /= np.linalg.norm(n)
         alpha = float(rng.choice([1.0, rng.uniform(1e-3, 1.0)]))
         T = float(rng.uniform(0.05, 2.0))
-        P = _setup(R0, rng.normal(size=3), rng.normal(size=3) * 3, n, T, alpha, 1 - alpha)
+        P = setup_problem(
+            RotationProblem(R0, rng.normal(size=3), rng.normal(size=3) * 3, n, T, alpha, 1 - alpha)
+        )
         ours = kern.linear_guess(P.q0, P.w0, P.dw0, P.e1, P.e2, T, alpha, 1 - alpha, _X_SWITCH)
         theirs = reference_linear_guess(P)
         assert np.max(np.abs(ours - theirs)) <= 1e-12 * np.max(np.abs(theirs))

@@ -1,4 +1,4 @@
-"""The rotational catch plan over its documented envelope (``catch_rotation.ENVELOPE``).
+"""The rotational catch plan over its documented envelope (``tosscatch.planning.catch.ENVELOPE``).
 
 Every problem inside the envelope must solve, and each solution is re-checked here from its
 dense output (end conditions and ODE residual by the independent compiled check), not by the
@@ -22,9 +22,9 @@ import pytest
 from direct_so3 import DirectProblem
 
 from tosscatch.commands.plan import build_problem
-from tosscatch.planning import plan_catch, solve_rotation
-from tosscatch.planning._kernels import rotation_check
-from tosscatch.planning.catch_rotation import envelope_violation, sample_envelope
+from tosscatch.planning import RotationProblem, plan_catch, solve_rotation
+from tosscatch.planning.catch import envelope_violation, sample_envelope
+from tosscatch.planning.catch._kernels.checks import rotation_check
 
 EXAMPLE = json.loads((Path(__file__).parents[2] / "examples" / "catch_problem.json").read_text())
 E3 = np.array([0.0, 0.0, 1.0])
@@ -73,15 +73,17 @@ def test_direct_minimisation_agrees_on_fast_spin(case):
     if case == "tilt_25_spin_49":
         plan = plan_catch(build_problem(_example(25)))
         tool, n = plan.problem.tool, plan.problem.flight.normal(plan.t_f)
-        args = (tool.R, tool.omega, tool.omega_dot, n, plan.t_f, 0.01, 0.99)
+        problem = RotationProblem(tool.R, tool.omega, tool.omega_dot, n, plan.t_f, 0.01, 0.99)
         m = 12
     else:
         rng = np.random.default_rng(int(case[-1]))
-        args = sample_envelope(rng)
-        while args[4] > 0.6:
-            args = sample_envelope(rng)
+        problem = sample_envelope(rng)
+        while problem.T > 0.6:
+            problem = sample_envelope(rng)
         m = 8
-    sol = solve_rotation(*args)
+    sol = solve_rotation(problem)
+    p = problem
+    args = (p.R0, p.omega0, p.omega_dot0, p.n, p.T, p.alpha, p.beta)
     assert sol.status == "ok"
     J, _, success, angle = DirectProblem(*args, m=m, steps=1000).minimise(np.zeros(3 * m))
     assert success and angle <= 1e-9
@@ -116,7 +118,9 @@ def test_near_identity_random_problems():
         R0 = np.asarray(pin.exp3(rng.normal(size=3)))
         n = R0 @ np.asarray(pin.exp3(np.array([tilt, 0.0, 0.0]))) @ E3
         w0 = np.array([*(rng.normal(size=2) * rng.choice([0.0, 1.0])), spin])
-        sol = solve_rotation(R0, w0, np.zeros(3), n, rng.uniform(0.2, 0.6), 0.01, 0.99)
+        sol = solve_rotation(
+            RotationProblem(R0, w0, np.zeros(3), n, rng.uniform(0.2, 0.6), 0.01, 0.99)
+        )
         _assert_verified(sol, R0, w0, np.zeros(3), n, i)
 
 
@@ -140,8 +144,8 @@ def _assert_verified(sol, R0, w0, dw0, n, label) -> None:
 def _check_envelope(n: int, seed: int) -> None:
     rng = np.random.default_rng(seed)
     for i in range(n):
-        args = sample_envelope(rng)
-        _assert_verified(solve_rotation(*args), *args[:4], i)
+        p = sample_envelope(rng)
+        _assert_verified(solve_rotation(p), p.R0, p.omega0, p.omega_dot0, p.n, i)
 
 
 def test_random_problems_across_the_envelope():
@@ -159,7 +163,12 @@ def test_outside_the_envelope_the_status_names_the_quantity():
     # k T ~ 45: single shooting cannot integrate the exp(k t) modes
     R0 = np.eye(3)
     n = np.asarray(pin.exp3(np.array([0.3, 0.0, 0.0]))) @ E3
-    sol = solve_rotation(R0, np.array([0.5, 0.2, 3.0]), np.zeros(3), n, 0.8, 3e-4, 1 - 3e-4)
+    sol = solve_rotation(
+        RotationProblem(R0, np.array([0.5, 0.2, 3.0]), np.zeros(3), n, 0.8, 3e-4, 1 - 3e-4)
+    )
     assert sol.status == "outside_envelope"
     assert "kT = " in sol.envelope_violation and "tilt" not in sol.envelope_violation
-    assert envelope_violation(R0, np.zeros(3), np.zeros(3), R0 @ E3, 0.5, 0.5, 0.5) == ""
+    assert (
+        envelope_violation(RotationProblem(R0, np.zeros(3), np.zeros(3), R0 @ E3, 0.5, 0.5, 0.5))
+        == ""
+    )

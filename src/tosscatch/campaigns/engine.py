@@ -12,7 +12,7 @@ must have joined, within ``connect_timeout`` seconds, or the campaign stops with
 
 **Compiled kernels.** Before the first task every worker runs
 :func:`~tosscatch.campaigns.runs.warm_up` once, which loads the planner's numba kernels
-from numba's on-disk cache (``__pycache__`` beside ``tosscatch/planning/_kernels.py``, or
+from numba's on-disk cache (``__pycache__`` beside ``tosscatch/planning/catch/_kernels/``, or
 ``NUMBA_CACHE_DIR``): the first process to need them on a machine compiles them (about
 6 s) and writes the cache, every other worker process of that machine loads them from it
 (well under a second). A worker restarted after a crash loads them in its first run.

@@ -21,7 +21,7 @@ from typing import Any
 HELP = "plan a catch trajectory from a JSON problem (file or - for stdin)"
 
 _TOP_KEYS = ("tool", "dough", "alpha", "beta", "l_h", "gravity", "workspace", "t_min", "t_max")
-_REQUIRED = ("tool", "dough", "alpha", "beta", "l_h", "gravity")
+_REQUIRED = ("tool", "dough", "alpha", "l_h", "gravity")  # beta: 1 - alpha by default
 _TOOL_KEYS = ("p", "v", "a", "R", "omega", "omega_dot")
 _DOUGH_KEYS = ("p", "v", "R", "omega", "radius", "thickness", "mass")
 _WORKSPACE_KEYS = ("center", "radius")
@@ -187,8 +187,7 @@ def build_problem(data: Any) -> Any:
     from tosscatch._validate import nonnegative, positive
     from tosscatch.bodies import Dough, DoughState
     from tosscatch.errors import PlanningError
-    from tosscatch.planning.catch_flight import FlightPrediction, ToolState, Workspace
-    from tosscatch.planning.catch_plan import CatchProblem
+    from tosscatch.planning import CatchProblem, FlightPrediction, ToolState, Workspace
 
     top = _object(data, "", _TOP_KEYS, _REQUIRED)
     tool_d = _object(top["tool"], "tool", _TOOL_KEYS, _TOOL_KEYS)
@@ -226,7 +225,7 @@ def build_problem(data: Any) -> Any:
         tool,
         flight,
         _number(top, "alpha", "alpha"),
-        _number(top, "beta", "beta"),
+        _number(top, "beta", "beta") if top.get("beta") is not None else None,
         _number(top, "l_h", "l_h"),
         workspace,
         **extra,
@@ -237,7 +236,7 @@ def run(args: argparse.Namespace) -> int:
     import numpy as np
 
     from tosscatch.errors import InputError
-    from tosscatch.planning.catch_plan import plan_catch
+    from tosscatch.planning import plan_catch
 
     if args.samples != 0 and not 2 <= args.samples <= MAX_SAMPLES:
         raise InputError("--samples", f"must be 0 or in [2, {MAX_SAMPLES}], got {args.samples}")
@@ -247,18 +246,16 @@ def run(args: argparse.Namespace) -> int:
     plan = plan_catch(problem)
     out = plan.to_dict()
     if args.samples and plan.ok:
-        samples = []
-        for t in np.linspace(0.0, plan.t_f, args.samples):
-            s = plan.sample(float(t))
-            samples.append(
-                {
-                    "t": float(t),
-                    "p": s.T_world_tool[:3, 3].tolist(),
-                    "R": s.T_world_tool[:3, :3].tolist(),
-                    "V_body": s.V_body.tolist(),
-                    "dV_body": s.dV_body.tolist(),
-                }
-            )
-        out["samples"] = samples
+        s = plan.sample_many(np.linspace(0.0, plan.t_f, args.samples))
+        out["samples"] = [
+            {
+                "t": float(s.t[i]),
+                "p": s.p_world[i].tolist(),
+                "R": s.R_world_tool[i].tolist(),
+                "V_body": s.V_body[i].tolist(),
+                "dV_body": s.dV_body[i].tolist(),
+            }
+            for i in range(len(s.t))
+        ]
     sys.stdout.write(json.dumps(out, indent=args.indent) + "\n")
     return 0 if plan.ok else 1

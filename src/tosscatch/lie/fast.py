@@ -4,12 +4,17 @@ The checked public layer is :mod:`tosscatch.lie.so3` / :mod:`tosscatch.lie.se3`;
 loop in the library uses these instead of writing its own copy.
 
 ``numpy.linalg`` carries ~20-30 us of dispatch overhead per 3x3 call, more than the algebra;
-these closed forms on Python floats are an order of magnitude cheaper.
+these closed forms on Python floats are an order of magnitude cheaper. Functions marked
+*compiled* are numba functions (``cache=True``) that compiled kernels call; from Python they
+work as well (at a dispatch cost of about a microsecond).
+
+Quaternions are ``(w, x, y, z)`` (scalar first), as in the planner's rotational state.
 """
 
 from __future__ import annotations
 
 import numpy as np
+from numba import njit
 
 from tosscatch._validate import Array
 
@@ -24,6 +29,65 @@ def cross(a: Array, b: Array) -> Array:
     a0, a1, a2 = float(a[0]), float(a[1]), float(a[2])
     b0, b1, b2 = float(b[0]), float(b[1]), float(b[2])
     return np.array([a1 * b2 - a2 * b1, a2 * b0 - a0 * b2, a0 * b1 - a1 * b0])
+
+
+@njit(cache=True)
+def cross_xyz(
+    u0: float, u1: float, u2: float, v0: float, v1: float, v2: float
+) -> tuple[float, float, float]:  # fmt: skip
+    """``u x v`` on six scalars, as a tuple (compiled; array expressions cost compilation
+    time inside kernels)."""
+    return u1 * v2 - u2 * v1, u2 * v0 - u0 * v2, u0 * v1 - u1 * v0
+
+
+def quat_to_rotation(q: Array) -> Array:
+    """Rotation matrix (3, 3) of the quaternion ``q = (w, x, y, z)`` of any norm > 0.
+
+    ``1 - 2 s (y^2 + z^2), ...`` with ``s = 1 / |q|^2``: the unit quaternion's formula without
+    normalising first (one division instead of a square root and four products).
+    """
+    w, x, y, z = (float(c) for c in q[:4])
+    s = 1.0 / (w * w + x * x + y * y + z * z)
+    return np.array(
+        [
+            [1.0 - 2.0 * s * (y * y + z * z), 2.0 * s * (x * y - w * z), 2.0 * s * (x * z + w * y)],
+            [2.0 * s * (x * y + w * z), 1.0 - 2.0 * s * (x * x + z * z), 2.0 * s * (y * z - w * x)],
+            [2.0 * s * (x * z - w * y), 2.0 * s * (y * z + w * x), 1.0 - 2.0 * s * (x * x + y * y)],
+        ]
+    )
+
+
+def quat_to_rotation_batch(q: Array) -> Array:
+    """Rotation matrices (N, 3, 3) of quaternions ``q`` (4, N) (normalised first)."""
+    q = q / np.sqrt(np.sum(q * q, axis=0))
+    w, x, y, z = q[0], q[1], q[2], q[3]
+    R = np.empty((q.shape[1], 3, 3))
+    R[:, 0, 0] = 1 - 2 * (y * y + z * z)
+    R[:, 0, 1] = 2 * (x * y - w * z)
+    R[:, 0, 2] = 2 * (x * z + w * y)
+    R[:, 1, 0] = 2 * (x * y + w * z)
+    R[:, 1, 1] = 1 - 2 * (x * x + z * z)
+    R[:, 1, 2] = 2 * (y * z - w * x)
+    R[:, 2, 0] = 2 * (x * z - w * y)
+    R[:, 2, 1] = 2 * (y * z + w * x)
+    R[:, 2, 2] = 1 - 2 * (x * x + y * y)
+    return R
+
+
+def quat_z_axis(q: Array) -> Array:
+    """Third column (3, ...) of the rotation of quaternions ``q`` (4, ...) (any norm > 0)."""
+    qw, qx, qy, qz = q[0], q[1], q[2], q[3]
+    s = qw * qw + qx * qx + qy * qy + qz * qz
+    return (
+        np.stack(
+            [
+                2.0 * (qx * qz + qw * qy),
+                2.0 * (qy * qz - qw * qx),
+                qw * qw - qx * qx - qy * qy + qz * qz,
+            ]
+        )
+        / s
+    )
 
 
 def inv3(M: Array) -> Array:

@@ -1,18 +1,24 @@
-"""Planning: the optimal catch (Satici Sec. V) and the ballistic-path task planner (Schill)."""
+"""Planning: the optimal catch (Satici Sec. V, :mod:`.catch`) and the ballistic-path task
+planner (Schill)."""
 
 from tosscatch.planning.ballistic_path import BallisticPath as BallisticPath
 from tosscatch.planning.ballistic_path import BallisticPathPlan as BallisticPathPlan
 from tosscatch.planning.ballistic_path import ballistic_path_step as ballistic_path_step
 from tosscatch.planning.ballistic_path import plan_ballistic_path as plan_ballistic_path
-from tosscatch.planning.catch_flight import FlightPrediction as FlightPrediction
-from tosscatch.planning.catch_flight import ToolState as ToolState
-from tosscatch.planning.catch_flight import Workspace as Workspace
-from tosscatch.planning.catch_plan import STATUSES as STATUSES
-from tosscatch.planning.catch_plan import CatchPlan as CatchPlan
-from tosscatch.planning.catch_plan import CatchProblem as CatchProblem
-from tosscatch.planning.catch_plan import PlanSample as PlanSample
-from tosscatch.planning.catch_plan import plan_catch as plan_catch
-from tosscatch.planning.catch_rotation import RotationSolution as RotationSolution
-from tosscatch.planning.catch_rotation import solve_rotation as solve_rotation
-from tosscatch.planning.catch_translation import TranslationSolution as TranslationSolution
-from tosscatch.planning.catch_translation import solve_translation as solve_translation
+from tosscatch.planning.catch import STATUSES as STATUSES
+from tosscatch.planning.catch import CatchPlan as CatchPlan
+from tosscatch.planning.catch import CatchProblem as CatchProblem
+from tosscatch.planning.catch import FailedCheck as FailedCheck
+from tosscatch.planning.catch import FlightPrediction as FlightPrediction
+from tosscatch.planning.catch import PlanSample as PlanSample
+from tosscatch.planning.catch import PlanSamples as PlanSamples
+from tosscatch.planning.catch import RotationProblem as RotationProblem
+from tosscatch.planning.catch import RotationSolution as RotationSolution
+from tosscatch.planning.catch import TfBound as TfBound
+from tosscatch.planning.catch import ToolState as ToolState
+from tosscatch.planning.catch import TranslationSolution as TranslationSolution
+from tosscatch.planning.catch import Workspace as Workspace
+from tosscatch.planning.catch import plan_catch as plan_catch
+from tosscatch.planning.catch import solve_rotation as solve_rotation
+from tosscatch.planning.catch import solve_translation as solve_translation
+from tosscatch.planning.catch import translation_cost as translation_cost

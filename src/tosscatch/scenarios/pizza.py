@@ -66,8 +66,7 @@ from tosscatch.control.catch import (
 from tosscatch.errors import ConfigError
 from tosscatch.estimation import FlightEstimator
 from tosscatch.grasp import hand_clearance
-from tosscatch.planning.catch_flight import FlightPrediction, ToolState, Workspace
-from tosscatch.planning.catch_plan import CatchProblem, plan_catch
+from tosscatch.planning import CatchProblem, FlightPrediction, ToolState, Workspace, plan_catch
 from tosscatch.robots import limit_usage, rodyman_right_arm
 from tosscatch.robots.manipulability import (
     dynamic_manipulability,
@@ -782,7 +781,7 @@ def _cost_at_paper_t_f(plan: Any, t_release: float) -> dict[str, Any] | None:
     The paper's catch time is not the minimiser of its functional on our model; this makes
     that checkable: both costs come from :func:`translation_cost` on the first plan's problem.
     """
-    from tosscatch.planning.catch_translation import translation_cost
+    from tosscatch.planning import translation_cost
 
     if plan is None or not plan.ok:
         return None
@@ -907,7 +906,7 @@ def _differences(
             f"{cmp['flight_time_paper']:.4f} s, {where} our window) costs "
             f"J = {cmp['cost_paper_t_f']:.4g} against our {cmp['cost_ours']:.4g} on the same "
             "problem. The paper's free-final-time condition is garbled and its printed sign is "
-            "wrong (tosscatch.planning.catch_translation), so its t_f is not J's minimiser here; "
+            "wrong (tosscatch.planning.catch.translation), so its t_f is not J's minimiser here; "
             "catching earlier also means fewer revolutions and a higher catch point."
         )
     if catch.get("R_dough") is not None:

@@ -1,7 +1,8 @@
 """Inputs of the catch planner: the dough's flight prediction, the tool state, the workspace.
 
-The planner never simulates (STYLE.md item 8): it takes a :class:`FlightPrediction`, a closed
-form of the dough's free flight on the plan's clock (``t = 0`` is the moment the plan is made).
+The planner never simulates (physics is injected: a prediction, not a simulator): it takes a
+:class:`FlightPrediction`, a closed form of the dough's free flight on the plan's clock
+(``t = 0`` is the moment the plan is made).
 
 - Centre of mass (Satici Sec. V-B): ``p_d(t) = p0 + v0 t - gamma t^2 e3 / 2``.
 - Orientation: an axisymmetric rigid body ``I = diag(a, a, c)`` without torque. The spatial
@@ -17,7 +18,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from typing import Any
+from typing import Any, NamedTuple
 
 import numpy as np
 import pinocchio as pin
@@ -25,7 +26,7 @@ import pinocchio as pin
 from tosscatch._validate import Array, nonnegative, positive, rotation, scalar, vector
 from tosscatch.errors import PlanningError
 
-__all__ = ["FlightPrediction", "ToolState", "Workspace"]
+__all__ = ["CatchTarget", "FlightPrediction", "ToolState", "Workspace"]
 
 _E3 = np.array([0.0, 0.0, 1.0])
 
@@ -44,6 +45,31 @@ def _nearest_rotation(R: Array) -> Array:
     """
     U, _, Vt = np.linalg.svd(R)
     return U @ Vt
+
+
+class CatchTarget(NamedTuple):
+    """Constants of the catch point ``g(t) = p_d(t) - l_h n(t)`` for the compiled planner.
+
+    ``g(t) = p0 + v0 t - gravity t^2 e3 / 2 - n_par - n_perp cos(rate t) - n_cross sin(rate t)``
+    (Rodrigues about the precession axis; the ``n_*`` already carry the factor ``l_h``).
+    Float tuples: the translation's hot path reads them as plain floats.
+
+    Attributes:
+        p0: dough centre of mass at t = 0 (3,) [m], world.
+        v0: its velocity (3,) [m/s], world.
+        gravity: gamma [m/s^2].
+        n_par, n_perp, n_cross: ``l_h`` times the parts of ``n(0)`` along the precession
+            axis, normal to it, and the axis cross ``n(0)`` (3,) [m].
+        rate: the precession rate ``|pi| / a`` [rad/s].
+    """
+
+    p0: tuple[float, float, float]
+    v0: tuple[float, float, float]
+    gravity: float
+    n_par: tuple[float, float, float]
+    n_perp: tuple[float, float, float]
+    n_cross: tuple[float, float, float]
+    rate: float
 
 
 @dataclass(frozen=True)
@@ -87,6 +113,39 @@ class FlightPrediction:
         set_(self, "inertia_z", positive(self.inertia_z, "inertia_z", PlanningError))
 
     @classmethod
+    def from_state(cls, state: Any, inertia_body: Any, gravity: float = 9.81) -> FlightPrediction:
+        """The prediction through a dough state with its inertia frozen at ``inertia_body``.
+
+        The closed form needs a constant, axisymmetric inertia; a dough whose shape changes
+        gets the osculating prediction this way (its inertia at one instant, e.g. the catch
+        time). The plan's ``t = 0`` is the state's time.
+
+        Args:
+            state: anything with ``p``, ``v`` (3,) [m, m/s] world, ``R`` (3, 3) body-to-world
+                and ``omega`` (3,) [rad/s] body (a ``tosscatch.bodies.DoughState``, an
+                estimator's prediction).
+            inertia_body: the body inertia (3, 3) [kg m^2] about the centre of mass, diagonal
+                with ``I_xx = I_yy`` (the body z-axis is the normal).
+            gravity: gamma [m/s^2] >= 0.
+
+        Raises:
+            PlanningError: ``inertia_body`` not a (3, 3) diagonal axisymmetric matrix with
+                positive entries, or a bad state field (named ``dough.<field>``).
+        """
+        inertia = np.asarray(inertia_body, dtype=float)
+        if inertia.shape != (3, 3) or not np.all(np.isfinite(inertia)):
+            raise PlanningError(
+                "inertia_body", f"must be a finite (3, 3) matrix, got {inertia.shape}"
+            )
+        a, c = float(inertia[0, 0]), float(inertia[2, 2])
+        off = float(np.max(np.abs(inertia - np.diag(np.diag(inertia)))))
+        if off > 1e-12 * max(a, c) or abs(float(inertia[1, 1]) - a) > 1e-12 * a:
+            raise PlanningError(
+                "inertia_body", "must be diagonal and axisymmetric about the body z-axis"
+            )
+        return cls(state.p, state.v, state.R, state.omega, gravity, a, c)
+
+    @classmethod
     def from_dough(cls, dough: Any, state: Any, gravity: float = 9.81) -> FlightPrediction:
         """The prediction of a :class:`tosscatch.bodies.Dough` of constant shape.
 
@@ -96,18 +155,17 @@ class FlightPrediction:
             gravity: gamma [m/s^2].
 
         Raises:
-            PlanningError: the dough's shape is not constant (the closed form above needs a
-                constant inertia), or the inertia is not axisymmetric.
+            PlanningError: the dough's shape is not constant (for a dough whose shape changes,
+                freeze its inertia with :meth:`from_state`), or the inertia is not
+                axisymmetric.
         """
         if not getattr(dough, "is_rigid", False):
             raise PlanningError(
-                "dough", "the catch planner needs a dough of constant shape (a rigid disc)"
+                "dough",
+                "the catch planner needs a dough of constant shape (a rigid disc); freeze "
+                "the inertia of a changing one with FlightPrediction.from_state",
             )
-        inertia = np.asarray(dough.inertia(state.t), dtype=float)
-        a, c = float(inertia[0, 0]), float(inertia[2, 2])
-        if abs(float(inertia[1, 1]) - a) > 1e-12 * a:
-            raise PlanningError("dough", "inertia must be axisymmetric about the body z-axis")
-        return cls(state.p, state.v, state.R, state.omega, gravity, a, c)
+        return cls.from_state(state, dough.inertia(state.t), gravity)
 
     def rebased(self, t: float) -> FlightPrediction:
         """The same flight with its ``t = 0`` moved to ``t`` [s] (any sign).
@@ -150,13 +208,6 @@ class FlightPrediction:
     def precession(self) -> Array:
         """Precession velocity of the normal, ``pi / a`` (3,) [rad/s], world."""
         return self.momentum / self.inertia_xy
-
-    def apex_time(self) -> float:
-        """Time [s] at which the vertical velocity changes sign (inf if it never does)."""
-        vz = float(self.v0[2])
-        if self.gravity == 0.0:
-            return -math.inf if vz <= 0.0 else math.inf
-        return vz / self.gravity
 
     # -- evaluation --------------------------------------------------------------------
 
@@ -206,16 +257,9 @@ class FlightPrediction:
         out[:, 2] -= 0.5 * self.gravity * tt * tt
         return out
 
-    def R_many(self, times: Array) -> Array:
-        """R_d at many times (N, 3, 3)."""
-        return np.stack([self.R(float(t)) for t in np.asarray(times, dtype=float)])
-
-    def _catch_target(self, l_h: float) -> tuple[tuple[float, ...], ...]:
-        """Constants of the catch point g(t) = p_d(t) - l_h n(t) for the fast planner.
-
-        Returns ``(p0, v0, (gamma,), n_par, n_perp, n_cross, (rate,))`` as float tuples:
-        ``n(t) = n_par + n_perp cos(rate t) + n_cross sin(rate t)`` (Rodrigues about pi).
-        """
+    def catch_target(self, l_h: float) -> CatchTarget:
+        """Constants of the catch point ``g(t) = p_d(t) - l_h n(t)`` for the compiled planner,
+        ``l_h`` [m] below the centre of mass along the normal (see :class:`CatchTarget`)."""
         R = self.R0.tolist()
         n0 = (R[0][2], R[1][2], R[2][2])
         a, c = self.inertia_xy, self.inertia_z
@@ -236,14 +280,15 @@ class FlightPrediction:
             )
         else:
             n_par, n_perp, n_cross = n0, (0.0, 0.0, 0.0), (0.0, 0.0, 0.0)
-        return (
-            tuple(self.p0.tolist()),
-            tuple(self.v0.tolist()),
-            (float(self.gravity),),
+        p0, v0 = self.p0.tolist(), self.v0.tolist()
+        return CatchTarget(
+            (p0[0], p0[1], p0[2]),
+            (v0[0], v0[1], v0[2]),
+            float(self.gravity),
             (l_h * n_par[0], l_h * n_par[1], l_h * n_par[2]),
             (l_h * n_perp[0], l_h * n_perp[1], l_h * n_perp[2]),
             (l_h * n_cross[0], l_h * n_cross[1], l_h * n_cross[2]),
-            (rate,),
+            rate,
         )
 
 
@@ -291,12 +336,6 @@ class ToolState:
         R = T[:3, :3]
         v, w = V[:3], V[3:]
         return cls(T[:3, 3], R @ v, R @ (dV[:3] + np.cross(w, v)), R, w, dV[3:])
-
-    @classmethod
-    def at_rest(cls, p: Any, R: Any) -> ToolState:
-        """A tool at rest at position ``p`` [m] with orientation ``R``."""
-        z = np.zeros(3)
-        return cls(p, z, z, R, z, z)
 
 
 @dataclass(frozen=True)

@@ -55,20 +55,22 @@ interval ends. Window ends are legitimate minimisers (then dJ/dT != 0 there and
 ``active_bound`` says which end).
 
 Implementation. The cost and slope, the scan, the refinement, the reach intervals and the
-assembly of the solution are compiled (:mod:`._kernels`: plain loops over the formulas above,
-each checked against a plain-float implementation in the tests); this module keeps the
+assembly of the solution are compiled (:mod:`._kernels.translation`: plain loops over the
+formulas above, each checked against a plain-float implementation in the tests); this module
+keeps the
 problem set-up, the warm start and the vectorised basis used for sampling and verification.
 """
 
 from __future__ import annotations
 
+import itertools
 import math
 from dataclasses import dataclass
 
 import numpy as np
 
 from tosscatch._validate import Array
-from tosscatch.planning._kernels import (
+from tosscatch.planning.catch._kernels.translation import (
     axis_solution,
     cost_slope,
     end_matrix,
@@ -78,15 +80,17 @@ from tosscatch.planning._kernels import (
     scan_interval,
     translation_solution,
 )
+from tosscatch.planning.catch.flight import CatchTarget
 
 __all__ = [
+    "X_SWITCH",
     "TranslationSolution",
     "admissible_window",
     "solve_translation",
     "translation_cost",
 ]
 
-_X_SWITCH = 1.5  # k T above which the exponential basis is used (conditioning, see above)
+X_SWITCH = 1.5  # k T above which the exponential basis is used (conditioning, see above)
 
 
 F = [1.0 / math.factorial(n) for n in range(24)]  # 1/n!
@@ -98,19 +102,19 @@ def _matrix(x: float) -> tuple[float, ...]:
     Rows are (value, T velocity, T^2 acceleration) at T of the basis functions 3..5 in the
     scaled unknowns ``u3 = c3 T^3`` and ``u4 = c4 T^4, u5 = c5 T^5`` (G basis, ``q = -1``) or
     ``u4 = c4, u5 = c5`` (exponential basis, ``q = exp(-x)``); the first column is (1, 3, 6)
-    and the inverse is explicit (cofactors). Compiled (:func:`._kernels.end_matrix`).
+    and the inverse is explicit (cofactors). Compiled (:func:`._kernels.translation.end_matrix`).
     """
-    return end_matrix(x, _X_SWITCH)
+    return end_matrix(x, X_SWITCH)
 
 
 def _axes(
     p0: tuple[float, ...], v0: tuple[float, ...], a0: tuple[float, ...],
-    consts: tuple[tuple[float, ...], ...],
+    consts: CatchTarget,
 ) -> Array:  # fmt: skip
-    """Per-axis constants (3, 8) of the compiled cost (:func:`._kernels.cost_slope`): ``(p_d0 -
-    l_h n_par - p0, v_d0, n_perp, n_cross, v0, a0, gamma or 0, p0)``, gathered once per
-    problem."""
-    pp, vv, (gam,), npar, nperp, ncross, _ = consts
+    """Per-axis constants (3, 8) of the compiled cost (:func:`._kernels.translation.cost_slope`):
+    ``(p_d0 - l_h n_par - p0, v_d0, n_perp, n_cross, v0, a0, gamma or 0, p0)``, gathered once
+    per problem."""
+    pp, vv, gam, npar, nperp, ncross, _ = consts
     return np.array(
         [
             (pp[i] - npar[i] - p0[i], vv[i], nperp[i], ncross[i], v0[i], a0[i],
@@ -120,11 +124,9 @@ def _axes(
     )  # fmt: skip
 
 
-def _target(
-    consts: tuple[tuple[float, ...], ...], t: float
-) -> tuple[tuple[float, ...], tuple[float, ...]]:
-    """Catch point g(t) and g'(t) from :meth:`FlightPrediction._catch_target` constants."""
-    pp, vv, (gam,), npar, nperp, ncross, (rate,) = consts
+def _target(consts: CatchTarget, t: float) -> tuple[tuple[float, ...], tuple[float, ...]]:
+    """Catch point g(t) and g'(t) from :meth:`FlightPrediction.catch_target` constants."""
+    pp, vv, gam, npar, nperp, ncross, rate = consts
     ct = math.cos(rate * t)
     st = math.sin(rate * t)
     g = (
@@ -305,7 +307,7 @@ def translation_cost(
 
 
 def _reach_intervals(
-    consts: tuple[tuple[float, ...], ...],
+    consts: CatchTarget,
     lo: float,
     hi: float,
     center: tuple[float, ...],
@@ -316,9 +318,9 @@ def _reach_intervals(
 
     The sign of ``r2 - |g - center|^2`` on a grid of n + 1 points, then each sign change
     refined by the Illinois method (bracketed, superlinear) to a bracket of 1e-13 relative
-    (compiled: :func:`._kernels.reach_intervals`).
+    (compiled: :func:`._kernels.translation.reach_intervals`).
     """
-    pp, vv, (gam,), npar, nperp, ncross, (rate,) = consts
+    pp, vv, gam, npar, nperp, ncross, rate = consts
     tgt = np.array([pp, vv, npar, nperp, ncross], dtype=float)
     parts = reach_intervals(
         tgt, float(gam), float(rate), float(lo), float(hi), np.array(center, dtype=float),
@@ -328,7 +330,7 @@ def _reach_intervals(
 
 
 def admissible_window(
-    consts: tuple[tuple[float, ...], ...],
+    consts: CatchTarget,
     t_min: float,
     t_max: float,
     workspace: tuple[tuple[float, ...], float] | None,
@@ -343,7 +345,7 @@ def admissible_window(
         ``(status, intervals)`` with status ``"ok"``, ``"no_admissible_time"`` or
         ``"unreachable"``.
     """
-    _, vv, (gam,), *_ = consts
+    vv, gam = consts.v0, consts.gravity
     vz = vv[2]
     if gam > 0.0:
         lo = max(t_min, vz / gam)
@@ -363,17 +365,18 @@ def admissible_window(
 _Eval = tuple[float, float, float]  # (T, J(T), dJ/dT)
 
 
-_BOUNDS = ("", "lower", "upper")  # bound codes of :func:`._kernels.scan_interval`
+_BOUNDS = ("", "lower", "upper")  # bound codes of :func:`._kernels.translation.scan_interval`
 
 
 class _Cost:
-    """T -> (T, J(T), dJ/dT) of one problem (compiled: :func:`._kernels.cost_slope`), with the
-    scan and the root refinement of the free final time, counting the evaluations."""
+    """T -> (T, J(T), dJ/dT) of one problem (compiled:
+    :func:`._kernels.translation.cost_slope`), with the scan and the root refinement of the
+    free final time, counting the evaluations."""
 
     __slots__ = ("args", "count")
 
     def __init__(self, k: float, alpha: float, beta: float, axes: Array, rate: float) -> None:
-        self.args = (k, alpha, beta, axes, rate, _X_SWITCH)
+        self.args = (k, alpha, beta, axes, rate, X_SWITCH)
         self.count = 0
 
     def __call__(self, T: float) -> _Eval:
@@ -459,7 +462,7 @@ def solve_translation(
     p0: Array,
     v0: Array,
     a0: Array,
-    consts: tuple[tuple[float, ...], ...],
+    consts: CatchTarget,
     t_min: float = 1e-3,
     t_max: float = 3.0,
     workspace: tuple[tuple[float, ...], float] | None = None,
@@ -471,7 +474,7 @@ def solve_translation(
     Args:
         alpha, beta: weights, alpha > 0, beta >= 0, alpha + beta = 1.
         p0, v0, a0: tool position [m], velocity [m/s], acceleration [m/s^2] at t = 0 (3,).
-        consts: catch-point constants from ``FlightPrediction._catch_target(l_h)``.
+        consts: catch-point constants from ``FlightPrediction.catch_target(l_h)``.
         t_min, t_max: time limits [s].
         workspace: ``(center, radius)`` reach ball or None.
         warm_t_f: previous catch time [s] on this plan's clock: refine locally from it (see
@@ -490,7 +493,7 @@ def solve_translation(
     status, window = admissible_window(consts, t_min, t_max, workspace)
     if status != "ok":
         return _solution(status, math.nan, k, alpha, beta, None, window, "", 0)
-    f = _Cost(k, alpha, beta, _axes(pp, vv, aa, consts), consts[6][0])
+    f = _Cost(k, alpha, beta, _axes(pp, vv, aa, consts), consts.rate)
     best: _Eval | None = None
     bound = ""
     if warm_t_f is not None and math.isfinite(warm_t_f):
@@ -518,7 +521,7 @@ def _solution(
     evaluations: int,
 ) -> TranslationSolution:
     """Assemble the solution at catch time T (coefficients, cost, slope) of the problem of
-    ``f`` (compiled: :func:`._kernels.translation_solution`)."""
+    ``f`` (compiled: :func:`._kernels.translation.translation_solution`)."""
     coeffs = np.full((3, 6), math.nan)
     cost = slope = math.nan
     regime = 0
@@ -540,3 +543,37 @@ def _solution(
         active_bound=bound,
         evaluations=evaluations,
     )
+
+
+def stationary_t_f(
+    alpha: float,
+    beta: float,
+    p0: Array,
+    v0: Array,
+    a0: Array,
+    consts: CatchTarget,
+    t_min: float,
+    t_max: float,
+    n_scan: int = 64,
+) -> float:
+    """The catch time [s] where J(T) is stationary (a local minimum of lowest J) on [t_min,
+    t_max], with the descent and reach constraints of the window left out; nan when dJ/dT has
+    no - to + sign change there.
+
+    A scan of dJ/dT on n_scan + 1 points (denser near t_min, as :meth:`_Cost.scan`), each sign
+    change refined by the same bracketed root finder as the planner's.
+    """
+    k = math.sqrt(beta / alpha)
+    pp = (float(p0[0]), float(p0[1]), float(p0[2]))
+    vv = (float(v0[0]), float(v0[1]), float(v0[2]))
+    aa = (float(a0[0]), float(a0[1]), float(a0[2]))
+    f = _Cost(k, alpha, beta, _axes(pp, vv, aa, consts), consts.rate)
+    grid = [t_min + (t_max - t_min) * (i / n_scan) ** 2 for i in range(n_scan + 1)]
+    evals = [f(t) for t in grid]
+    best: _Eval | None = None
+    for a, b in itertools.pairwise(evals):
+        if a[2] < 0.0 <= b[2]:
+            root = f.refine(a, b)
+            if best is None or root[1] < best[1]:
+                best = root
+    return math.nan if best is None else best[0]

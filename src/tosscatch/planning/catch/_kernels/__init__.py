@@ -1,0 +1,21 @@
+r"""Compiled hot loops of the catch planner (numba, ``cache=True``), by concept.
+
+- :mod:`.rotation`: the Taylor recursion and shooting map of the rotational BVP;
+- :mod:`.translation`: the closed-form cost, slope and window of the free final time;
+- :mod:`.checks`: the residual checks of a plan, written independently of the two above.
+
+The planner's inner loops are many small floating-point operations on a few dozen numbers
+(a Taylor recursion of order 20 on 20 states, a cost evaluation on 3 axes): in NumPy each
+operation costs microseconds of call overhead, which is what these kernels remove. They are
+plain loops over the same maths as the modules that call them; each has an independent NumPy
+implementation in ``tests/planning/test_planning_kernels.py`` that it is checked against on
+random inputs to rounding.
+
+Compilation happens on the first call of each kernel in a fresh environment (about 6 s for
+all of them on the reference machine, paid once by the first ``tosscatch plan`` or ``tosscatch
+pizza``; ``benchmarks/bench_plan.py`` measures it) and is cached on disk next to the kernel's
+file (``__pycache__``, or numba's user-wide cache where that is not writable), so later
+processes only load it (a fraction of a second). Writing style that keeps compilation short:
+element loops rather than slice assignments or array expressions, no formatted exception
+messages.
+"""

@@ -1,0 +1,458 @@
+r"""Compiled kernels of the rotational catch plan (numba, ``cache=True``; see :mod:`..rotation`).
+
+The quadratic system ``X' = L X + S_q (X[ia] * X[ib])`` (20 states; the cost row is filled in
+afterwards) has the Taylor recursion
+
+    X_(k+1) = (L X_k + sum_r S_q[row_r, r] sum_(i <= k) X_i[ia_r] X_(k-i)[ib_r]) / (k + 1).
+
+A dual state has K = 9 columns: the nominal solution (column 0) and its derivatives along
+the 8 shooting unknowns. Those obey the same recursion with the product rule ``(a b)_j =
+a db_j + da_j b`` (the nominal column is the plain product). :func:`integrate_rotation`
+runs the adaptive Taylor integrator (Jorba-Zou step control on the last two coefficients of
+the nominal column) from 0 to T entirely in compiled code; :func:`shoot_rotation` is one
+evaluation of the shooting map (initial state, integration, end conditions and their
+Jacobian), :func:`fill_cost_row` the cost row, :func:`linear_guess` the initial guess.
+
+Compilation and caching: see :mod:`tosscatch.planning.catch._kernels`.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import numpy.typing as npt
+from numba import njit
+
+from tosscatch._validate import Array
+from tosscatch.lie.fast import cross_xyz
+from tosscatch.planning.catch._kernels.translation import axis_solution, end_matrix
+
+IntArray = npt.NDArray[np.intp]
+
+__all__ = [
+    "end_residual",
+    "fill_cost_row",
+    "free_axis_jet",
+    "integrate_rotation",
+    "linear_guess",
+    "shoot_rotation",
+    "taylor_rotation",
+]
+
+
+@njit(cache=True, fastmath={"contract"})
+def taylor_rotation(
+    X0: Array,
+    order: int,
+    quad: IntArray,
+    quad_coef: Array,
+    lin: IntArray,
+    lin_coef: Array,
+) -> Array:
+    """Taylor coefficients (order + 1, N, K) of the solution through X0 (N, K).
+
+    Args:
+        X0: state (N, K), K = 1 (the plain solution) or K = 9 (column 0 the nominal solution,
+            columns 1..8 its directional derivatives).
+        order: Taylor order p.
+        quad: (R, 3) int64 rows (state row, factor a, factor b) of the quadratic products.
+        quad_coef: (R,) their coefficients.
+        lin: (L, 2) int64 rows (state row, state column) of the linear terms.
+        lin_coef: (L,) their coefficients.
+
+    Fused multiply-adds are allowed (``fastmath={"contract"}``: rounding only, no assumption
+    on non-finite values).
+    """
+    n, K = X0.shape  # K = 1 or 9 (the callers' contract: no message formatting to compile)
+    C = np.zeros((order + 1, n, K))
+    for s in range(n):  # (element loops: a slice assignment costs seconds of compilation)
+        for j in range(K):
+            C[0, s, j] = X0[s, j]
+    for k in range(order):
+        nxt = C[k + 1]
+        for r in range(quad.shape[0]):
+            row, ia, ib = quad[r, 0], quad[r, 1], quad[r, 2]
+            c = quad_coef[r]
+            s0 = 0.0
+            if K == 1:
+                for i in range(k + 1):
+                    s0 += C[i, ia, 0] * C[k - i, ib, 0]
+                nxt[row, 0] += c * s0
+                continue
+            # product rule, the 8 derivative columns unrolled (kept in registers)
+            s1 = s2 = s3 = s4 = s5 = s6 = s7 = s8 = 0.0
+            for i in range(k + 1):
+                a = C[i, ia]
+                b = C[k - i, ib]
+                a0 = a[0]
+                b0 = b[0]
+                s0 += a0 * b0
+                s1 += a0 * b[1] + a[1] * b0
+                s2 += a0 * b[2] + a[2] * b0
+                s3 += a0 * b[3] + a[3] * b0
+                s4 += a0 * b[4] + a[4] * b0
+                s5 += a0 * b[5] + a[5] * b0
+                s6 += a0 * b[6] + a[6] * b0
+                s7 += a0 * b[7] + a[7] * b0
+                s8 += a0 * b[8] + a[8] * b0
+            out = nxt[row]
+            out[0] += c * s0
+            out[1] += c * s1
+            out[2] += c * s2
+            out[3] += c * s3
+            out[4] += c * s4
+            out[5] += c * s5
+            out[6] += c * s6
+            out[7] += c * s7
+            out[8] += c * s8
+        for r in range(lin.shape[0]):
+            row, col = lin[r, 0], lin[r, 1]
+            c = lin_coef[r]
+            for j in range(K):
+                nxt[row, j] += c * C[k, col, j]
+        inv = 1.0 / (k + 1)
+        for s in range(n):
+            for j in range(K):
+                nxt[s, j] *= inv
+    return C
+
+
+_BLOCKS = (0, 3, 6, 9, 12, 15, 19)  # w, a, b, y, m, q (the cost row 19 is not integrated)
+
+
+@njit(cache=True)
+def _step_size(C: Array, eps: float, T: float) -> float:
+    """Jorba-Zou step from the last two Taylor coefficients of the nominal column, block by
+    block (w, a, b, y, m, q, and the squares that feed the cost row).
+
+    Each block's error is controlled relative to its own size over the horizon, ``max(|C_0|,
+    |C_1| T, |C_2| T^2)`` (which stays meaningful where the block passes through zero, as w
+    does at T). One scale for the whole state let a block much smaller than the unit
+    quaternion (a rotation of 1e-5 rad) be integrated to an absolute 1e-12, a relative 1e-6.
+    A block that is identically zero sets no limit. The cost row, filled in afterwards from
+    ``|a|^2`` and ``|b|^2``, varies twice as fast as a and b (``exp(2 k t)`` against ``exp(k
+    t)``), so the series of ``|a|^2 + |b|^2`` limits the step too.
+    """
+    p = C.shape[0] - 1
+    h = math.inf
+    for b in range(len(_BLOCKS) + 1):
+        ck_pair = np.zeros(2)
+        scale = 0.0
+        if b < len(_BLOCKS) - 1:
+            lo, hi = _BLOCKS[b], _BLOCKS[b + 1]
+            Tk = 1.0
+            for k in range(3):
+                for s in range(lo, hi):
+                    scale = max(scale, abs(C[k, s, 0]) * Tk)
+                Tk *= T
+            for j in range(2):
+                for s in range(lo, hi):
+                    ck_pair[j] = max(ck_pair[j], abs(C[p - 1 + j, s, 0]))
+        elif b == len(_BLOCKS) - 1:  # coefficients k + 1 of |a|^2 + |b|^2 (Cauchy products)
+            Tk = T
+            for j, k in enumerate((0, 1, p - 1, p)):
+                total = 0.0
+                for i in range(k + 1):
+                    for s in range(3, 9):
+                        total += C[i, s, 0] * C[k - i, s, 0]
+                total = abs(total) / (k + 1)
+                if j < 2:
+                    scale = max(scale, total * Tk)
+                    Tk *= T
+                else:
+                    ck_pair[j - 2] = total
+        else:
+            break
+        if scale == 0.0:
+            continue
+        top = p if b == len(_BLOCKS) - 1 else p - 1  # the squares' pair is of order p, p + 1
+        for j in range(2):
+            ck = ck_pair[j] / scale
+            if ck > 0.0:
+                h = min(h, (eps / ck) ** (1.0 / (top + j)))
+    return h
+
+
+@njit(cache=True)
+def integrate_rotation(
+    X0: Array,
+    T: float,
+    eps: float,
+    order: int,
+    max_steps: int,
+    quad: IntArray,
+    quad_coef: Array,
+    lin: IntArray,
+    lin_coef: Array,
+) -> tuple[int, Array, Array, Array, Array]:
+    """Adaptive Taylor integration of X0 (N, K) from 0 to T.
+
+    Returns:
+        ``(steps, t, h, C, X_end)``: the number of steps S (0 when the step budget is
+        exhausted or a value is not finite), the step starts and lengths (S,), the Taylor
+        coefficients of the nominal column per step (S, order + 1, N) and the end state
+        (N, K).
+    """
+    n, K = X0.shape
+    ts = np.empty(max_steps)
+    hs = np.empty(max_steps)
+    Cs = np.empty((max_steps, order + 1, n))
+    X = X0.copy()
+    t = 0.0
+    for step in range(max_steps):
+        C = taylor_rotation(X, order, quad, quad_coef, lin, lin_coef)
+        h = min(_step_size(C, eps, T), T - t)
+        if not (0.0 < h < math.inf):
+            break
+        ts[step] = t
+        hs[step] = h
+        for k in range(order + 1):
+            for s in range(n):
+                Cs[step, k, s] = C[k, s, 0]
+        # X(t + h) = sum_k h^k C_k (Horner)
+        total = 0.0
+        for s in range(n):
+            for j in range(K):
+                v = C[order, s, j]
+                for k in range(order - 1, -1, -1):
+                    v = v * h + C[k, s, j]
+                X[s, j] = v
+                total += v
+        if not math.isfinite(total):  # inf or nan when any entry is (or overflows)
+            break
+        t += h
+        if t >= T * (1.0 - 1e-15):
+            m = step + 1
+            return m, ts[:m].copy(), hs[:m].copy(), Cs[:m].copy(), X
+    return 0, ts[:0].copy(), hs[:0].copy(), Cs[:0].copy(), X
+
+
+@njit(cache=True)
+def end_residual(X: Array, T: float, q0: Array, e1: Array, e2: Array) -> tuple[Array, Array]:
+    """Scaled end conditions F (8,) of the shooting map and dF/dX . X[:, 1:] (8, K - 1).
+
+    ``F = (T w(T), T^2 a(T), chart e1 . z, chart e2 . z)`` with the states X (20, K) at T
+    (quaternion q in rows 15..18): ``z = N(q) / |q|^2`` is the third column of the rotation of
+    q (the body z-axis at T in the frame at 0), ``N = (2 (qx qz + qw qy), 2 (qy qz - qw qx),
+    qw^2 - qx^2 - qy^2 + qz^2)``, and the chart factor ``2 / (1 + q0 . z)`` (stereographic
+    chart from -q0) makes the residual vanish only at ``z = q0``, not at the anti-aligned
+    ``-q0``. The derivative is forward mode on these formulas (``dz = (dN - z d|q|^2) /
+    |q|^2``, ``d chart = -chart (q0 . dz) / (1 + q0 . z)``): exact to rounding.
+    """
+    K = X.shape[1]
+    F = np.empty(8)
+    J = np.empty((8, K - 1))
+    T2 = T * T
+    for i in range(3):
+        F[i] = T * X[i, 0]
+        F[3 + i] = T2 * X[3 + i, 0]
+        for j in range(1, K):
+            J[i, j - 1] = T * X[i, j]
+            J[3 + i, j - 1] = T2 * X[3 + i, j]
+    qw, qx, qy, qz = X[15, 0], X[16, 0], X[17, 0], X[18, 0]
+    s = qw * qw + qx * qx + qy * qy + qz * qz
+    z0 = 2.0 * (qx * qz + qw * qy) / s
+    z1 = 2.0 * (qy * qz - qw * qx) / s
+    z2 = (qw * qw - qx * qx - qy * qy + qz * qz) / s
+    den = 1.0 + q0[0] * z0 + q0[1] * z1 + q0[2] * z2
+    chart = 2.0 / den
+    t1 = e1[0] * z0 + e1[1] * z1 + e1[2] * z2
+    t2 = e2[0] * z0 + e2[1] * z1 + e2[2] * z2
+    F[6] = chart * t1
+    F[7] = chart * t2
+    for j in range(1, K):
+        dw, dx, dy, dz = X[15, j], X[16, j], X[17, j], X[18, j]
+        ds = 2.0 * (qw * dw + qx * dx + qy * dy + qz * dz)
+        dz0 = (2.0 * (dx * qz + qx * dz + dw * qy + qw * dy) - z0 * ds) / s
+        dz1 = (2.0 * (dy * qz + qy * dz - dw * qx - qw * dx) - z1 * ds) / s
+        dz2 = (2.0 * (qw * dw - qx * dx - qy * dy + qz * dz) - z2 * ds) / s
+        dchart = -chart * (q0[0] * dz0 + q0[1] * dz1 + q0[2] * dz2) / den
+        J[6, j - 1] = dchart * t1 + chart * (e1[0] * dz0 + e1[1] * dz1 + e1[2] * dz2)
+        J[7, j - 1] = dchart * t2 + chart * (e2[0] * dz0 + e2[1] * dz1 + e2[2] * dz2)
+    return F, J
+
+
+@njit(cache=True)
+def shoot_rotation(
+    u: Array,
+    w0: Array,
+    dw0: Array,
+    q0: Array,
+    e1: Array,
+    e2: Array,
+    T: float,
+    eps: float,
+    jacobian: bool,
+    order: int,
+    max_steps: int,
+    quad: IntArray,
+    quad_coef: Array,
+    lin: IntArray,
+    lin_coef: Array,
+) -> tuple[int, Array, Array, Array, Array, Array, Array]:
+    """One evaluation of the shooting map at the unknowns u = (b0, y0, s1, s2) (8,).
+
+    The initial state ``(w0, w0', b0, y0, s1 e1 + s2 e2, q = 1, J = 0)`` (with its derivatives
+    along u as 8 more columns when ``jacobian``), integrated to T
+    (:func:`integrate_rotation`), and the end conditions (:func:`end_residual`).
+
+    Returns:
+        ``(steps, t, h, C, X_end, F, dF/du)`` (steps = 0: the integration failed; dF/du is
+        (8, 0) without ``jacobian``).
+    """
+    K = 9 if jacobian else 1
+    X0 = np.zeros((20, K))
+    for i in range(3):
+        X0[i, 0] = w0[i]
+        X0[3 + i, 0] = dw0[i]
+        X0[6 + i, 0] = u[i]
+        X0[9 + i, 0] = u[3 + i]
+        X0[12 + i, 0] = u[6] * e1[i] + u[7] * e2[i]
+    X0[15, 0] = 1.0
+    if jacobian:  # d X0 / d u
+        for i in range(3):
+            X0[6 + i, 1 + i] = 1.0
+            X0[9 + i, 4 + i] = 1.0
+            X0[12 + i, 7] = e1[i]
+            X0[12 + i, 8] = e2[i]
+    steps, ts, hs, Cs, X = integrate_rotation(
+        X0, T, eps, order, max_steps, quad, quad_coef, lin, lin_coef
+    )
+    if steps == 0:
+        F = np.empty(8)
+        for i in range(8):
+            F[i] = np.nan
+        return steps, ts, hs, Cs, X, F, np.zeros((8, K - 1))
+    F, J = end_residual(X, T, q0, e1, e2)
+    return steps, ts, hs, Cs, X, F, J
+
+
+@njit(cache=True)
+def fill_cost_row(C: Array, h: Array, alpha: float, beta: float, a0: int, b0: int, j: int) -> float:
+    """Fill the cost row ``J' = alpha |b|^2 + beta |a|^2`` of the Taylor coefficients; J(T).
+
+    C: (S, p + 1, N) per-step coefficients with ``a`` in rows a0..a0+2, ``b`` in b0..b0+2 and
+    the cost in row j (overwritten); h: (S,) step lengths. Order k + 1 of ``J`` is the
+    truncated Cauchy product ``sum_(i + l = k) (alpha b_i . b_l + beta a_i . a_l) / (k + 1)``
+    (what the recursion would form), order 0 the cost accumulated over the previous steps.
+    """
+    S, p1, _ = C.shape
+    total = 0.0
+    for s in range(S):
+        C[s, 0, j] = total
+        incr = 0.0
+        hk = 1.0
+        for k in range(p1 - 1):
+            acc = 0.0
+            for i in range(k + 1):
+                m = k - i
+                for c in range(3):
+                    acc += alpha * C[s, i, b0 + c] * C[s, m, b0 + c]
+                    acc += beta * C[s, i, a0 + c] * C[s, m, a0 + c]
+            C[s, k + 1, j] = acc / (k + 1)
+            hk *= h[s]
+            incr += hk * C[s, k + 1, j]
+        total += incr
+    return total
+
+
+@njit(cache=True)
+def free_axis_jet(T: float, k: float, w0: float, w1: float) -> tuple[float, float, float]:
+    """(w''(0), w'''(0), w''''(0)) of one axis whose end angle is free: w(0) = w0,
+    w'(0) = w1, w(T) = w'(T) = 0 and the natural condition ``beta w'' = alpha w''''``
+    (k^2 = beta / alpha; ``c = 0`` in the translation's notation).
+
+    ``w = w0 + w1 t + c2 g2(t) + c3 g3(t)`` with ``g2 = (cosh kt - 1) / k^2`` and ``g3 =
+    (sinh kt - kt) / k^3`` (t^2/2 and t^3/6 as k -> 0). With ``x = kT``, ``C2 = c2 T^2`` and
+    ``C3 = c3 T^3`` the end conditions read ``G2 C2 + G3 C3 = -(w0 + w1 T)`` and ``S1 C2 + G2
+    C3 = -w1 T``, where ``G2 = (cosh x - 1) / x^2``, ``G3 = (sinh x - x) / x^3``, ``S1 = sinh x
+    / x`` and the determinant is ``G2^2 - G3 S1 = (x sinh x - 2 cosh x + 2) / x^4``. Below
+    x = 1 the four are summed as series (the closed forms cancel there); ``w'''' = k^2 w''``.
+    """
+    x = k * T
+    x2 = x * x
+    if x < 1.0:
+        G2 = 0.0
+        G3 = 0.0
+        S1 = 1.0
+        det = 0.0
+        xn = 1.0  # x^(2n - 2)
+        xd = 1.0 / x2 if x2 > 0.0 else 0.0  # x^(2n - 4) (its n = 1 term has weight 0)
+        f = 1.0  # (2n - 1)!
+        for n in range(1, 12):
+            f2 = f * (2 * n)  # (2n)!
+            f3 = f2 * (2 * n + 1)  # (2n + 1)!
+            G2 += xn / f2
+            G3 += xn / f3
+            S1 += xn * x2 / f3
+            if n >= 2:
+                det += (2 * n - 2) * xd / f2
+            xd = xn
+            xn *= x2
+            f = f3
+    else:
+        ch = math.cosh(x)
+        sh = math.sinh(x)
+        G2 = (ch - 1.0) / x2
+        G3 = (sh - x) / (x2 * x)
+        S1 = sh / x
+        det = (x * sh - 2.0 * ch + 2.0) / (x2 * x2)
+    r0 = -(w0 + w1 * T)
+    r1 = -w1 * T
+    c2 = (r0 * G2 - G3 * r1) / det / (T * T)
+    c3 = (G2 * r1 - S1 * r0) / det / (T * T * T)
+    return c2, c3, k * k * c2
+
+
+@njit(cache=True)
+def linear_guess(
+    q0: Array, w0: Array, dw0: Array, e1: Array, e2: Array, T: float, alpha: float, beta: float,
+    x_switch: float,
+) -> Array:  # fmt: skip
+    """Shooting unknowns (b0, y0, s1, s2) (8,) from the linearised rotation problem.
+
+    The same functional per axis of the rotation vector. Its x and y components go from 0 to
+    those of ``angle(e3, q0) axis`` (the translation's closed form, :func:`axis_solution`,
+    with the jet ``w'' .. w''''`` at 0); the z component, the yaw about the normal, has a free
+    end and its natural condition (:func:`free_axis_jet`), so that a spinning tool is guessed
+    to spin down, not to unwind its yaw (which the linearisation used to ask for: the source
+    of most cold-start failures at 50 rad/s). The jet is mapped to ``b = w'' + w x w' / 2``,
+    ``y = beta w' - alpha D(b)`` and ``m = z`` by their definitions (see ``catch_rotation``).
+    """
+    c = min(max(q0[2], -1.0), 1.0)
+    s = math.sqrt(q0[0] * q0[0] + q0[1] * q0[1])  # |e3 x q0|, e3 x q0 = (-q0y, q0x, 0)
+    angle = math.atan2(s, c)
+    ax = (-q0[1] / s, q0[0] / s, 0.0) if s > 1e-12 else (1.0, 0.0, 0.0)
+    k = math.sqrt(beta / alpha)
+    mi = end_matrix(k * T, x_switch)
+    w2 = np.empty(3)
+    w3 = np.empty(3)
+    w4 = np.empty(3)
+    for i in range(2):
+        out = axis_solution(T, k, alpha, beta, mi, 0.0, w0[i], dw0[i], angle * ax[i], 0.0)
+        w2[i], w3[i], w4[i] = out[5], out[6], out[7]
+    w2[2], w3[2], w4[2] = free_axis_jet(T, k, w0[2], dw0[2])
+    u = np.empty(8)
+    m0 = np.empty(3)
+    w = (w0[0], w0[1], w0[2])
+    w1 = (dw0[0], dw0[1], dw0[2])
+    v2 = (w2[0], w2[1], w2[2])
+    v3 = (w3[0], w3[1], w3[2])
+    ww1 = cross_xyz(*w, *w1)
+    ww2 = cross_xyz(*w, *v2)
+    w_ww1 = cross_xyz(*w, *ww1)
+    w_ww2 = cross_xyz(*w, *ww2)
+    ww3 = cross_xyz(*w, *v3)
+    w1w2 = cross_xyz(*w1, *v2)
+    w1_ww1 = cross_xyz(*w1, *ww1)
+    for i in range(3):
+        u[i] = v2[i] + 0.5 * ww1[i]  # b0 = w'' + w x w' / 2
+        Db = v3[i] + ww2[i] + 0.25 * w_ww1[i]
+        u[3 + i] = beta * w1[i] - alpha * Db  # y0 = beta w' - alpha D(b)
+        m0[i] = -beta * v2[i] + alpha * (
+            w4[i] + ww3[i] + 1.5 * w1w2[i] + 0.5 * w1_ww1[i] + 0.25 * w_ww2[i]
+        )
+    u[6] = e1[0] * m0[0] + e1[1] * m0[1] + e1[2] * m0[2]
+    u[7] = e2[0] * m0[0] + e2[1] * m0[1] + e2[2] * m0[2]
+    return u

@@ -1,0 +1,385 @@
+r"""Compiled kernels of the translational catch plan (numba, ``cache=True``; :mod:`..translation`).
+
+The closed-form cost and slope of the free final time (:func:`cost_slope`), its scan and
+refinement (:func:`scan_interval`, :func:`refine_root`), the reach intervals of the
+admissible window (:func:`reach_intervals`) and the solution's coefficients
+(:func:`translation_solution`).
+
+Compilation and caching: see :mod:`tosscatch.planning.catch._kernels`.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit
+
+from tosscatch._validate import Array
+
+__all__ = [
+    "axis_solution",
+    "cost_slope",
+    "end_matrix",
+    "g_functions",
+    "reach_intervals",
+    "refine_root",
+    "scan_interval",
+    "translation_solution",
+]
+
+_INV_FACTORIAL = np.array([1.0 / math.factorial(n) for n in range(24)])  # 1/n!
+
+
+@njit(cache=True)
+def g_functions(x: float) -> tuple[float, float, float, float, float]:
+    """(G1, ..., G5)(x) for 0 <= x <= 1.5, ``G_j(x) = sum_m x^(2m) / (2m + j)!``: series for
+    G4 and G5 (Horner in x^2, truncation < 1e-17 relative for x^2 <= 2.25), then the stable
+    recursion ``G_j = 1/j! + x^2 G_(j+2)``."""
+    F = _INV_FACTORIAL
+    y = x * x
+    g4 = F[22]
+    g5 = F[23]
+    for m in range(20, 2, -2):  # F[20], F[18], ..., F[4] (and the odd ones for G5)
+        g4 = F[m] + y * g4
+        g5 = F[m + 1] + y * g5
+    g3 = F[3] + y * g5
+    g2 = F[2] + y * g4
+    return 1.0 + y * g3, g2, g3, g4, g5
+
+
+@njit(cache=True)
+def end_matrix(x: float, x_switch: float) -> tuple[float, ...]:
+    """Inverse of the 3x3 end-condition matrix (row-major) and (G1, G2, q) for x = k T
+    (see ``catch_translation._matrix``; q = -1 marks the G basis, used for x <= x_switch)."""
+    if x <= x_switch:
+        g1, g2, g3, g4, g5 = g_functions(x)
+        q = -1.0
+        m12, m13, m22, m23, m32, m33 = g4, g5, g3, g4, g2, g3
+    else:
+        g1 = g2 = 0.0
+        q = math.exp(-x)
+        x2 = x * x
+        m12, m13 = q - 1.0 + x - 0.5 * x2, 1.0 - q * (1.0 + x + 0.5 * x2)
+        m22, m23 = x * (1.0 - q - x), x * (1.0 - q * (1.0 + x))
+        m32, m33 = x2 * (q - 1.0), x2 * (1.0 - q)
+    # first column is (1, 3, 6); explicit inverse by cofactors
+    c11 = m22 * m33 - m23 * m32
+    c12 = m23 * 6.0 - 3.0 * m33
+    c13 = 3.0 * m32 - m22 * 6.0
+    inv = 1.0 / (c11 + m12 * c12 + m13 * c13)
+    return (
+        c11 * inv,
+        (m13 * m32 - m12 * m33) * inv,
+        (m12 * m23 - m13 * m22) * inv,
+        c12 * inv,
+        (m33 - m13 * 6.0) * inv,
+        (m13 * 3.0 - m23) * inv,
+        c13 * inv,
+        (m12 * 6.0 - m32) * inv,
+        (m22 - m12 * 3.0) * inv,
+        g1,
+        g2,
+        q,
+    )
+
+
+@njit(cache=True)
+def axis_solution(
+    T: float,
+    k: float,
+    alpha: float,
+    beta: float,
+    mi: tuple[float, ...],
+    p0: float,
+    v0: float,
+    a0: float,
+    g: float,
+    dg: float,
+) -> tuple[float, float, float, float, float, float, float, float]:
+    """One axis at fixed T: (cost, slope, u3, u4, u5, p'''(0), p^(4)(0), p^(5)(0)).
+
+    ``mi`` from :func:`end_matrix`; cost and slope by the closed forms of
+    ``catch_translation`` (``J = -c d - alpha p'''(0) a0 - (beta a0 - alpha p^(4)(0)) v0``,
+    ``dJ/dT = -2 c g' - alpha p'''(T)^2`` with ``c = beta p''' - alpha p^(5)``).
+    """
+    i11, i12, i13, i21, i22, i23, i31, i32, i33, g1, g2, q = mi
+    T2 = T * T
+    T3 = T2 * T
+    d = g - p0
+    r0 = d - v0 * T - 0.5 * a0 * T2
+    r1 = -T * (v0 + a0 * T)
+    r2 = -T2 * a0
+    u3 = i11 * r0 + i12 * r1 + i13 * r2
+    u4 = i21 * r0 + i22 * r1 + i23 * r2
+    u5 = i31 * r0 + i32 * r1 + i33 * r2
+    if q < 0.0:
+        p3_0 = 6.0 * u3 / T3
+        p4_0 = u4 / (T3 * T)
+        p5_0 = u5 / (T3 * T2)
+        p3_T = (6.0 * u3 + u4 * g1 + u5 * g2) / T3
+    else:
+        k3 = k * k * k
+        p3_0 = 6.0 * u3 / T3 - k3 * (u4 - q * u5)
+        p4_0 = k3 * k * (u4 + q * u5)
+        p5_0 = k3 * k * k * (q * u5 - u4)
+        p3_T = 6.0 * u3 / T3 + k3 * (u5 - q * u4)
+    c = beta * p3_0 - alpha * p5_0  # conserved along the extremal: beta p''' - alpha p^(5)
+    cost = -c * d - alpha * p3_0 * a0 - (beta * a0 - alpha * p4_0) * v0
+    slope = -2.0 * c * dg - alpha * p3_T * p3_T
+    return cost, slope, u3, u4, u5, p3_0, p4_0, p5_0
+
+
+@njit(cache=True)
+def cost_slope(
+    T: float, k: float, alpha: float, beta: float, axes: Array, rate: float, x_switch: float
+) -> tuple[float, float]:
+    """(J(T), dJ/dT) summed over the three axes for the moving catch point.
+
+    axes: (3, 8) per axis ``(p_d0 - l_h n_par - p0, v_d0, n_perp, n_cross, v0, a0, gamma or
+    0, p0)``, so that ``g(T) - p0 = c0 + v T - n_perp cos(rate T) - n_cross sin(rate T) - gamma
+    T^2 / 2`` and ``g'(T)`` its derivative (the catch-point constants of the flight).
+    """
+    ct = math.cos(rate * T)
+    st = math.sin(rate * T)
+    mi = end_matrix(k * T, x_switch)
+    cost = 0.0
+    slope = 0.0
+    for i in range(3):
+        c0, vi, nperp, ncross = axes[i, 0], axes[i, 1], axes[i, 2], axes[i, 3]
+        v0, a0, gi = axes[i, 4], axes[i, 5], axes[i, 6]
+        d = c0 + vi * T - nperp * ct - ncross * st - 0.5 * gi * T * T  # g(T) - p0
+        dg = vi - rate * (ncross * ct - nperp * st) - gi * T
+        out = axis_solution(T, k, alpha, beta, mi, 0.0, v0, a0, d, dg)
+        cost += out[0]
+        slope += out[1]
+    return cost, slope
+
+
+@njit(cache=True)
+def refine_root(
+    ta: float,
+    ca: float,
+    fa: float,
+    tb: float,
+    cb: float,
+    fb: float,
+    k: float,
+    alpha: float,
+    beta: float,
+    axes: Array,
+    rate: float,
+    x_switch: float,
+) -> tuple[float, float, float, int]:
+    """Stationary point of J between ta and tb with slope fa < 0 <= fb: Illinois-modified
+    regula falsi on dJ/dT (superlinear, always bracketed).
+
+    Returns:
+        ``(T, J(T), dJ/dT(T), evaluations)`` of the last evaluated point.
+    """
+    side = 0
+    best_t, best_c, best_f = tb, cb, fb
+    t_prev = math.inf
+    count = 0
+    for _ in range(80):
+        t = (ta * fb - tb * fa) / (fb - fa)
+        if not ta < t < tb:
+            t = 0.5 * (ta + tb)
+        c, fe = cost_slope(t, k, alpha, beta, axes, rate, x_switch)
+        count += 1
+        best_t, best_c, best_f = t, c, fe
+        if fe < 0.0:
+            ta, fa = t, fe
+            if side == -1:
+                fb *= 0.5
+            side = -1
+        elif fe > 0.0:
+            tb, fb = t, fe
+            if side == 1:
+                fa *= 0.5
+            side = 1
+        else:
+            break
+        if tb - ta <= 1e-13 * tb or abs(t - t_prev) <= 1e-14 * t:
+            break
+        t_prev = t
+    return best_t, best_c, best_f, count
+
+
+@njit(cache=True)
+def scan_interval(
+    lo: float,
+    hi: float,
+    n_scan: int,
+    k: float,
+    alpha: float,
+    beta: float,
+    axes: Array,
+    rate: float,
+    x_switch: float,
+) -> tuple[float, float, float, int, int]:
+    """Global minimiser of J on [lo, hi]: scan dJ/dT on a grid (denser near lo, where J varies
+    fastest: J ~ T^-5 for small T), refine each - to + sign change (:func:`refine_root`) and
+    compare with the interval ends.
+
+    Returns:
+        ``(T, J, dJ/dT, bound, evaluations)``, bound 1 for the lower end, 2 for the upper end,
+        0 for an interior minimiser.
+    """
+    if hi - lo <= 1e-12 * max(1.0, hi):
+        c, s = cost_slope(lo, k, alpha, beta, axes, rate, x_switch)
+        return lo, c, s, 1, 1
+    ts = np.empty(n_scan + 1)
+    cs = np.empty(n_scan + 1)
+    ss = np.empty(n_scan + 1)
+    for i in range(n_scan):
+        r = i / n_scan
+        ts[i] = lo + (hi - lo) * r * r
+    ts[n_scan] = hi
+    for i in range(n_scan + 1):
+        cs[i], ss[i] = cost_slope(ts[i], k, alpha, beta, axes, rate, x_switch)
+    count = n_scan + 1
+    best_t, best_c, best_s, bound = ts[0], cs[0], ss[0], 1
+    if cs[n_scan] < best_c:
+        best_t, best_c, best_s, bound = ts[n_scan], cs[n_scan], ss[n_scan], 2
+    for i in range(n_scan):
+        if ss[i] < 0.0 <= ss[i + 1]:
+            t, c, s, n = refine_root(
+                ts[i], cs[i], ss[i], ts[i + 1], cs[i + 1], ss[i + 1],
+                k, alpha, beta, axes, rate, x_switch,
+            )  # fmt: skip
+            count += n
+            if c < best_c:
+                best_t, best_c, best_s, bound = t, c, s, 0
+    return best_t, best_c, best_s, bound, count
+
+
+@njit(cache=True)
+def _inside(
+    tgt: Array, gam: float, rate: float, center: Array, r2: float, t: float
+) -> float:  # fmt: skip
+    """``r2 - |g(t) - center|^2`` of the catch point (see :func:`reach_intervals`)."""
+    ct = math.cos(rate * t)
+    st = math.sin(rate * t)
+    total = r2
+    for i in range(3):
+        g = tgt[0, i] + tgt[1, i] * t
+        if i == 2:
+            g -= 0.5 * gam * t * t
+        g = g - tgt[2, i] - tgt[3, i] * ct - tgt[4, i] * st
+        d = g - center[i]
+        total -= d * d
+    return total
+
+
+@njit(cache=True)
+def _edge(
+    a: float, b: float, fa: float, fb: float,
+    tgt: Array, gam: float, rate: float, center: Array, r2: float,
+) -> float:  # fmt: skip
+    """The sign change of :func:`_inside` in [a, b] (fa, fb of opposite signs) by the Illinois
+    method to a bracket of 1e-13 relative: the end of the final bracket on the inside."""
+    side = 0
+    for _ in range(100):
+        if b - a <= 1e-13 * max(1.0, abs(b)):
+            break
+        m = (a * fb - b * fa) / (fb - fa)
+        if not a < m < b:
+            m = 0.5 * (a + b)
+        fm = _inside(tgt, gam, rate, center, r2, m)
+        if fm == 0.0:
+            return m
+        if (fm >= 0.0) == (fa >= 0.0):
+            a, fa = m, fm
+            if side == -1:
+                fb *= 0.5
+            side = -1
+        else:
+            b, fb = m, fm
+            if side == 1:
+                fa *= 0.5
+            side = 1
+    return a if fa >= 0.0 else b
+
+
+@njit(cache=True)
+def reach_intervals(
+    tgt: Array, gam: float, rate: float, lo: float, hi: float, center: Array, r2: float, n: int
+) -> Array:
+    """Sub-intervals (m, 2) of [lo, hi] where the catch point is in the ball ``|g(t) -
+    center|^2 <= r2``: the sign of ``r2 - |g - center|^2`` on a grid of n + 1 points, each
+    sign change refined by the Illinois method (bracketed, superlinear).
+
+    tgt: (5, 3) rows ``p_d0, v_d0, l_h n_par, l_h n_perp, l_h n_cross`` of the catch point
+    ``g(t) = p_d0 + v_d0 t - gam t^2 e3 / 2 - n_par - n_perp cos(rate t) - n_cross sin(rate
+    t)``.
+    """
+    out = np.empty((n + 1, 2))
+    m = 0
+    ts = np.empty(n + 1)
+    fs = np.empty(n + 1)
+    for j in range(n + 1):
+        ts[j] = lo + (hi - lo) * j / n if j < n else hi
+        fs[j] = _inside(tgt, gam, rate, center, r2, ts[j])
+    inside = fs[0] >= 0.0
+    start = lo
+    for j in range(n):
+        f0, f1 = fs[j], fs[j + 1]
+        if f0 < 0.0 <= f1:
+            start = _edge(ts[j], ts[j + 1], f0, f1, tgt, gam, rate, center, r2)
+            inside = True
+        elif f0 >= 0.0 > f1 and inside:
+            end = _edge(ts[j], ts[j + 1], f0, f1, tgt, gam, rate, center, r2)
+            if end > start:
+                out[m, 0] = start
+                out[m, 1] = end
+                m += 1
+            inside = False
+    if inside:
+        out[m, 0] = start
+        out[m, 1] = hi
+        m += 1
+    return out[:m]
+
+
+@njit(cache=True)
+def translation_solution(
+    T: float, k: float, alpha: float, beta: float, axes: Array, rate: float, x_switch: float
+) -> tuple[Array, float, float, int, bool]:
+    """The solution at catch time T: coefficients (3, 6) of ``{1, t, t^2, t^3, B4, B5}``
+    (``B4, B5`` of the regime's basis, see ``catch_translation``), J(T), dJ/dT, the regime
+    (0: G basis, 1: exponential basis) and whether all of them are finite.
+
+    axes: (3, 8) as :func:`cost_slope`'s.
+    """
+    ct = math.cos(rate * T)
+    st = math.sin(rate * T)
+    mi = end_matrix(k * T, x_switch)
+    regime = 0 if mi[11] < 0.0 else 1
+    coeffs = np.empty((3, 6))
+    cost = 0.0
+    slope = 0.0
+    T3 = T * T * T
+    for i in range(3):
+        c0, vi, nperp, ncross = axes[i, 0], axes[i, 1], axes[i, 2], axes[i, 3]
+        v0, a0, gi, p0 = axes[i, 4], axes[i, 5], axes[i, 6], axes[i, 7]
+        d = c0 + vi * T - nperp * ct - ncross * st - 0.5 * gi * T * T  # g(T) - p0
+        dg = vi - rate * (ncross * ct - nperp * st) - gi * T
+        out = axis_solution(T, k, alpha, beta, mi, 0.0, v0, a0, d, dg)
+        cost += out[0]
+        slope += out[1]
+        coeffs[i, 0] = p0
+        coeffs[i, 1] = v0
+        coeffs[i, 2] = 0.5 * a0
+        coeffs[i, 3] = out[2] / T3
+        if regime == 0:
+            coeffs[i, 4] = out[3] / (T3 * T)
+            coeffs[i, 5] = out[4] / (T3 * T * T)
+        else:
+            coeffs[i, 4] = out[3]
+            coeffs[i, 5] = out[4]
+    finite = math.isfinite(cost) and math.isfinite(slope)
+    for i in range(3):
+        for j in range(6):
+            finite = finite and math.isfinite(coeffs[i, j])
+    return coeffs, cost, slope, regime, finite

@@ -1,0 +1,466 @@
+"""The catch plan: build a :class:`CatchProblem`, solve it with :func:`plan_catch`.
+
+The plan follows Satici Sec. V-B: the translation with free final time first (closed form,
+:mod:`.translation`), then the rotation at that catch time (a BVP on SO(3), :mod:`.rotation`).
+A :class:`CatchPlan` can be sampled at any time, reports its costs, its residuals
+(:mod:`.residuals`: success is decided by residuals recomputed from the sampled plan, never
+by a solver flag), why it failed (:attr:`CatchPlan.reason`) and which constraint holds its
+catch time (:attr:`CatchPlan.t_f_bound`), and replans warm-started from a new flight
+prediction and tool state.
+
+End conditions (``stop`` mode, Satici's): at t_f the tool is at the catch point ``g(t_f) =
+p_d(t_f) - l_h n(t_f)``, at rest (``p' = p'' = 0``, ``omega = omega' = 0``), its z-axis along
+the dough's normal, its yaw about it free. The dough arrives moving: the plan reports the
+relative velocity and spin at t_f (:attr:`CatchPlan.end_relative_velocity`,
+:attr:`CatchPlan.end_relative_spin`).
+"""
+
+from __future__ import annotations
+
+import functools
+import math
+from collections.abc import Mapping
+from dataclasses import dataclass, field, replace
+from types import MappingProxyType
+from typing import Any, cast
+
+import numpy as np
+
+from tosscatch._validate import Array, nonnegative, scalar
+from tosscatch.errors import PlanningError
+from tosscatch.lie.fast import cross, quat_to_rotation_batch
+from tosscatch.planning.catch.flight import CatchTarget, FlightPrediction, ToolState
+from tosscatch.planning.catch.problem import (
+    STATUSES,
+    CatchProblem,
+    FailedCheck,
+    PlanStatus,
+    TfBound,
+)
+from tosscatch.planning.catch.residuals import first_failure, plan_residuals
+from tosscatch.planning.catch.rotation import (
+    RotationProblem,
+    RotationSolution,
+    shifted_unknowns,
+    solve_rotation,
+)
+from tosscatch.planning.catch.translation import (
+    TranslationSolution,
+    solve_translation,
+    stationary_t_f,
+)
+
+__all__ = [
+    "STATUSES",
+    "CatchPlan",
+    "CatchProblem",
+    "PlanSample",
+    "PlanSamples",
+    "plan_catch",
+]
+
+_ROTATION_TOL = 1e-10  # Newton tolerance of the rotation (scaled end residual, rad)
+
+
+@dataclass(frozen=True)
+class PlanSample:
+    """The planned tool motion at one time.
+
+    Attributes:
+        t: time [s] on the plan's clock.
+        T_world_tool: tool pose g_st (4, 4).
+        V_body: body twist of the tool [R^T p'; omega] (6,) [m/s, rad/s].
+        dV_body: its time derivative [R^T p'' - omega x R^T p'; omega'] (6,) [m/s^2, rad/s^2].
+    """
+
+    t: float
+    T_world_tool: Array
+    V_body: Array
+    dV_body: Array
+
+
+@dataclass(frozen=True)
+class PlanSamples:
+    """The planned tool motion at N times, as arrays (:meth:`CatchPlan.sample_many`).
+
+    Attributes:
+        t: times [s] (N,) on the plan's clock.
+        p_world: tool origin (N, 3) [m], world.
+        R_world_tool: tool rotation (N, 3, 3), tool-to-world.
+        v_world: tool origin velocity (N, 3) [m/s], world.
+        a_world: its acceleration (N, 3) [m/s^2], world.
+        omega_body: body angular velocity (N, 3) [rad/s].
+        omega_dot_body: its derivative (N, 3) [rad/s^2].
+        V_body: body twists ``[R^T p'; omega]`` (N, 6), as :attr:`PlanSample.V_body`.
+        dV_body: their derivatives (N, 6), as :attr:`PlanSample.dV_body`.
+    """
+
+    t: Array
+    p_world: Array
+    R_world_tool: Array
+    v_world: Array
+    a_world: Array
+    omega_body: Array
+    omega_dot_body: Array
+    V_body: Array
+    dV_body: Array
+
+    @property
+    def T_world_tool(self) -> Array:
+        """Tool poses (N, 4, 4)."""
+        T = np.zeros((len(self.t), 4, 4))
+        T[:, :3, :3] = self.R_world_tool
+        T[:, :3, 3] = self.p_world
+        T[:, 3, 3] = 1.0
+        return T
+
+
+@dataclass(frozen=True)
+class CatchPlan:
+    """An optimal catch trajectory (or the reason why there is none).
+
+    Attributes:
+        status: one of :data:`STATUSES`.
+        t_f: catch time [s] (nan without a plan).
+        problem: the problem that was solved.
+        translation: the translational solution.
+        rotation: the rotational solution (None when there is no catch time).
+        cost_translation: J_trans [m^2/s^5 weighted] (nan without a plan).
+        cost_rotation: J_rot [rad^2/s^5 weighted] (nan without a plan).
+        residuals: recomputed residuals (see :func:`plan_catch`).
+        iterations: ``translation_evaluations`` (J(T) evaluations) and ``rotation_newton``.
+        reason: why the plan failed (None when ``ok``): the check, its value and tolerance.
+    """
+
+    status: PlanStatus
+    t_f: float
+    problem: CatchProblem
+    translation: TranslationSolution
+    rotation: RotationSolution | None
+    cost_translation: float
+    cost_rotation: float
+    residuals: Mapping[str, float] = field(default_factory=dict)
+    iterations: Mapping[str, int] = field(default_factory=dict)
+    reason: FailedCheck | None = None
+
+    @property
+    def ok(self) -> bool:
+        """True when the plan is a verified success."""
+        return self.status == "ok"
+
+    def _require_trajectory(self) -> RotationSolution:
+        if not self.ok:
+            raise PlanningError(
+                "plan", f"failed (status {self.status!r}: {self.reason}); it cannot be sampled"
+            )
+        assert self.rotation is not None
+        return self.rotation
+
+    def sample(self, t: float) -> PlanSample:
+        """The planned tool pose, body twist and its derivative at time t [s] >= 0.
+
+        After t_f the tool rests at the catch pose.
+
+        Raises:
+            PlanningError: t negative or non-finite, or the plan failed (its status and
+                :attr:`reason` in the message).
+        """
+        tt = scalar(t, "t", PlanningError)
+        if tt < 0.0:
+            raise PlanningError("t", f"must be >= 0 [s], got {tt}")
+        return self._sample(self._require_trajectory(), tt)
+
+    def _sample(self, rotation: RotationSolution, tt: float) -> PlanSample:
+        rest = tt >= self.t_f
+        tc = min(tt, self.t_f)
+        D = self.translation.jet(tc)  # (3, 3): p, p', p''
+        X, R = rotation.state_and_rotation(tc)
+        T = np.eye(4)
+        T[:3, :3] = R
+        T[:3, 3] = D[0]
+        if rest:
+            return PlanSample(tt, T, np.zeros(6), np.zeros(6))
+        V = np.empty(6)
+        dV = np.empty(6)
+        v_body = D[1] @ R  # R^T p'
+        V[:3] = v_body
+        V[3:] = X[0:3]
+        dV[:3] = D[2] @ R - cross(X[0:3], v_body)
+        dV[3:] = X[3:6]
+        return PlanSample(tt, T, V, dV)
+
+    def sample_many(self, times: Array) -> PlanSamples:
+        """:meth:`sample` at many times (N,) [s] >= 0, as arrays (vectorised).
+
+        Raises:
+            PlanningError: a time negative or non-finite, or the plan failed.
+        """
+        tt = np.asarray(times, dtype=float).reshape(-1)
+        if not np.all(np.isfinite(tt)) or np.any(tt < 0.0):
+            raise PlanningError("times", "must be finite and >= 0 [s]")
+        rotation = self._require_trajectory()
+        tc = np.minimum(tt, self.t_f)
+        moving = (tt < self.t_f)[:, None]
+        D = self.translation.derivatives(tc, 2)  # (3, N, 3): p, p', p''
+        X, _ = rotation.states_and_rates(tc)
+        R = rotation.R0[None] @ quat_to_rotation_batch(X[:, 15:19].T)
+        v, a = D[1] * moving, D[2] * moving
+        w, dw = X[:, 0:3] * moving, X[:, 3:6] * moving
+        v_body = np.einsum("nji,nj->ni", R, v)
+        a_body = np.einsum("nji,nj->ni", R, a)
+        V = np.concatenate([v_body, w], axis=1)
+        dV = np.concatenate([a_body - np.cross(w, v_body), dw], axis=1)
+        return PlanSamples(tt, D[0], R, v, a, w, dw, V, dV)
+
+    @property
+    def tool_pose_f(self) -> Array:
+        """Tool pose at the catch (4, 4) (nan without a trajectory)."""
+        if self.rotation is None or not self.rotation.has_trajectory:
+            return np.full((4, 4), math.nan)
+        return self._sample(self.rotation, self.t_f).T_world_tool
+
+    @property
+    def dough_pose_f(self) -> Array:
+        """Predicted dough pose at the catch (4, 4) (nan without a catch time)."""
+        if not math.isfinite(self.t_f):
+            return np.full((4, 4), math.nan)
+        T = np.eye(4)
+        T[:3, :3] = self.problem.flight.R(self.t_f)
+        T[:3, 3] = self.problem.flight.p(self.t_f)
+        return T
+
+    @property
+    def end_relative_velocity(self) -> Array:
+        """Tool velocity minus the velocity of the dough's point at the tool, at t_f (3,)
+        [m/s], world (nan without a catch time). In ``stop`` mode that is ``-g'(t_f)``."""
+        if not math.isfinite(self.t_f):
+            return np.full(3, math.nan)
+        v_tool = np.zeros(3) if self.rotation is None else self.translation.jet(self.t_f)[1]
+        return v_tool - self.problem.catch_velocity(self.t_f)
+
+    @property
+    def end_relative_spin(self) -> float:
+        """Tool angular velocity about the dough's normal minus the dough's, at t_f [rad/s]
+        (nan without a trajectory)."""
+        if self.rotation is None or not self.rotation.has_trajectory:
+            return math.nan
+        X, R = self.rotation.state_and_rotation(self.t_f)
+        flight = self.problem.flight
+        n = flight.normal(self.t_f)
+        spin_dough = float(flight.R(self.t_f) @ flight.omega(self.t_f) @ n)
+        return float((R @ X[0:3]) @ n) - spin_dough
+
+    @functools.cached_property
+    def t_f_bound(self) -> TfBound:
+        """Which constraint holds t_f at a window edge (computed on first access)."""
+        return _tf_bound(self)
+
+    def replan(
+        self, prediction: FlightPrediction, tool_state: ToolState, elapsed: float = 0.0
+    ) -> CatchPlan:
+        """Plan again from a new prediction and tool state, warm-started from this plan.
+
+        Args:
+            prediction: the new flight prediction (t = 0 is now).
+            tool_state: the tool state now.
+            elapsed: time [s] >= 0 since this plan's t = 0 (shifts the warm start).
+        """
+        problem = replace(self.problem, flight=prediction, tool=tool_state)
+        return plan_catch(problem, warm_start=self, elapsed=elapsed)
+
+    def to_dict(self) -> dict[str, Any]:
+        """JSON-ready summary (see docs/plan_format.md)."""
+        return _plan_dict(self)
+
+
+def _num(x: float) -> float | None:
+    return float(x) if math.isfinite(x) else None
+
+
+def _plan_dict(plan: CatchPlan) -> dict[str, Any]:
+    def pose(T: Array) -> dict[str, Any] | None:
+        if not np.all(np.isfinite(T)):
+            return None
+        return {"p": T[:3, 3].tolist(), "R": T[:3, :3].tolist()}
+
+    rel_v = plan.end_relative_velocity
+    reason = plan.reason
+    return {
+        "status": plan.status,
+        "reason": None
+        if reason is None
+        else {
+            "check": reason.check,
+            "value": _num(reason.value),
+            "tolerance": _num(reason.tolerance),
+            "detail": reason.detail,
+        },
+        "envelope_violation": (
+            plan.rotation.envelope_violation if plan.rotation is not None else ""
+        ),
+        "t_f": _num(plan.t_f),
+        "cost_translation": _num(plan.cost_translation),
+        "cost_rotation": _num(plan.cost_rotation),
+        "tool_pose_f": pose(plan.tool_pose_f),
+        "dough_pose_f": pose(plan.dough_pose_f),
+        "end_relative_velocity": None if not np.all(np.isfinite(rel_v)) else rel_v.tolist(),
+        "end_relative_spin": _num(plan.end_relative_spin),
+        "active_bound": plan.translation.active_bound or None,
+        "t_f_bound": plan.t_f_bound.to_dict() if math.isfinite(plan.t_f) else None,
+        "window": [list(w) for w in plan.translation.window],
+        "residuals": {k: _num(v) for k, v in plan.residuals.items()},
+        "iterations": dict(plan.iterations),
+        "alpha": plan.problem.alpha,
+        "beta": plan.problem.weights[1],
+        "l_h": plan.problem.l_h,
+    }
+
+
+def plan_catch(
+    problem: CatchProblem, warm_start: CatchPlan | None = None, elapsed: float = 0.0
+) -> CatchPlan:
+    """Solve a catch problem (Satici Sec. V-B: translation, then rotation at its t_f).
+
+    Args:
+        problem: the problem.
+        warm_start: a previous plan of the same catch; its catch time (shifted by
+            ``elapsed``) seeds the translation and its rotational state at ``elapsed``
+            seeds the rotational Newton iteration.
+        elapsed: time [s] since ``warm_start`` was planned.
+
+    Returns:
+        A :class:`CatchPlan`. Residual keys: ``bc0_p, bc0_v, bc0_a, bcf_p, bcf_v, bcf_a``
+        (translation), ``ode_translation``, ``stationarity`` (|dJ/dt_f| t_f / J at an interior
+        t_f, 0 at a window end where the sign is right), ``bc0_R, bc0_omega, bc0_omega_dot,
+        bcf_normal`` (angle [rad] between the tool z-axis and the dough normal),
+        ``bcf_omega, bcf_omega_dot, natural_yaw`` (free-yaw condition, relative),
+        ``ode_rotation`` (relative), ``quaternion_norm``.
+
+    Raises:
+        PlanningError: ``problem`` is not a CatchProblem, or ``elapsed`` is negative.
+    """
+    if not isinstance(problem, CatchProblem):
+        raise PlanningError("problem", f"must be a CatchProblem, got {type(problem).__name__}")
+    el = nonnegative(elapsed, "elapsed", PlanningError)
+    if warm_start is not None and not isinstance(warm_start, CatchPlan):
+        raise PlanningError("warm_start", "must be a CatchPlan or None")
+    warm = warm_start if warm_start is not None and warm_start.ok else None
+    target = problem.flight.catch_target(problem.l_h)
+    trans = _translation(problem, target, None if warm is None else warm.t_f - el)
+    iterations = {"translation_evaluations": trans.evaluations, "rotation_newton": 0}
+    if trans.status != "ok":
+        return CatchPlan(
+            cast(PlanStatus, trans.status), math.nan, problem, trans, None, math.nan, math.nan,
+            MappingProxyType({}), MappingProxyType(iterations),
+            _translation_failure(problem, target, trans),
+        )  # fmt: skip
+    rot = _rotation(problem, trans.t_f, None if warm is None else warm.rotation, el)
+    iterations["rotation_newton"] = rot.iterations
+    plan = CatchPlan(
+        cast(PlanStatus, rot.status), trans.t_f, problem, trans, rot, trans.cost, rot.cost,
+        MappingProxyType({}), MappingProxyType(iterations),
+    )  # fmt: skip
+    residuals = plan_residuals(plan)
+    if rot.status != "ok":
+        reason: FailedCheck | None = _rotation_failure(rot)
+    else:
+        reason = first_failure(residuals, problem, trans)
+    status = plan.status if reason is None or rot.status != "ok" else "solver_failed"
+    return replace(plan, status=status, residuals=MappingProxyType(residuals), reason=reason)
+
+
+def _translation(
+    problem: CatchProblem, target: CatchTarget, warm_t_f: float | None
+) -> TranslationSolution:
+    tool = problem.tool
+    ws = None
+    if problem.workspace is not None:
+        ws = (tuple(float(x) for x in problem.workspace.center), problem.workspace.radius)
+    alpha, beta = problem.weights
+    return solve_translation(
+        alpha, beta, tool.p, tool.v, tool.a, target, problem.t_min, problem.t_max, ws,
+        warm_t_f=warm_t_f,
+    )  # fmt: skip
+
+
+def _rotation(
+    problem: CatchProblem, t_f: float, warm: RotationSolution | None, elapsed: float
+) -> RotationSolution:
+    tool = problem.tool
+    alpha, beta = problem.weights
+    rp = RotationProblem(
+        tool.R, tool.omega, tool.omega_dot, problem.flight.normal(t_f), t_f, alpha, beta
+    )
+    warm_u = None if warm is None else shifted_unknowns(warm, elapsed, rp)
+    rot = solve_rotation(rp, warm_unknowns=warm_u, tol=_ROTATION_TOL)
+    if rot.status != "ok" and warm_u is not None:
+        rot = solve_rotation(rp, tol=_ROTATION_TOL)
+    return rot
+
+
+def _translation_failure(
+    problem: CatchProblem, target: CatchTarget, trans: TranslationSolution
+) -> FailedCheck:
+    """The check behind a translation status other than ``ok``."""
+    if trans.status == "no_admissible_time":
+        vz, gam = target.v0[2], target.gravity
+        t_desc = vz / gam if gam > 0.0 else (math.inf if vz > 0.0 else 0.0)
+        return FailedCheck(
+            "descends", t_desc, problem.t_max,
+            f"the dough descends only from t = {t_desc:.4g} s, after t_max = "
+            f"{problem.t_max:.4g} s",
+        )  # fmt: skip
+    if trans.status == "unreachable" and problem.workspace is not None:
+        ws = problem.workspace
+        vz, gam = target.v0[2], target.gravity
+        lo = max(problem.t_min, vz / gam) if gam > 0.0 else problem.t_min
+        times = np.linspace(lo, problem.t_max, 257)
+        dist = min(float(np.linalg.norm(problem.catch_point(t) - ws.center)) for t in times)
+        return FailedCheck(
+            "workspace", dist, ws.radius,
+            f"the catch point comes no closer than {dist:.4g} m to the workspace centre "
+            f"while the dough descends (radius {ws.radius:.4g} m)",
+        )  # fmt: skip
+    return FailedCheck(
+        "translation_finite", math.nan, math.nan,
+        "the translation's closed form is not finite at the catch time",
+    )  # fmt: skip
+
+
+def _rotation_failure(rot: RotationSolution) -> FailedCheck:
+    detail = (
+        f"the rotation's Newton iteration ended at a scaled end residual of "
+        f"{rot.end_residual:.3g} rad (tolerance {_ROTATION_TOL:g}) after {rot.iterations} "
+        f"iterations (stage {rot.stage})"
+    )
+    if rot.envelope_violation:
+        detail += f"; outside the solver's envelope: {rot.envelope_violation}"
+    return FailedCheck("rotation_end_residual", rot.end_residual, _ROTATION_TOL, detail)
+
+
+def _tf_bound(plan: CatchPlan) -> TfBound:
+    """The active edge of t_f, the constraint that sets it and J's stationary point."""
+    trans, problem = plan.translation, plan.problem
+    if not math.isfinite(plan.t_f):
+        return TfBound("none", "", math.nan)
+    side = trans.active_bound
+    if side == "":
+        return TfBound("none", "", plan.t_f)
+    target = problem.flight.catch_target(problem.l_h)
+    vz, gam = target.v0[2], target.gravity
+    t_f = plan.t_f
+    if side == "lower":
+        if t_f == problem.t_min:
+            constraint = "t_min"
+        elif gam > 0.0 and t_f == max(problem.t_min, vz / gam):
+            constraint = "descends"
+        else:
+            constraint = "workspace"
+    else:
+        constraint = "t_max" if t_f == problem.t_max else "workspace"
+    tool = problem.tool
+    alpha, beta = problem.weights
+    t_star = stationary_t_f(
+        alpha, beta, tool.p, tool.v, tool.a, target, problem.t_min, problem.t_max
+    )
+    return TfBound("lower" if side == "lower" else "upper", constraint, t_star)

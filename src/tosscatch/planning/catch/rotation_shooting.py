@@ -1,0 +1,224 @@
+r"""Single shooting for the rotational catch plan: the shooting map, its initial guess, Newton.
+
+The unknowns are ``b(0)``, ``y(0)`` and ``m(0)`` in the plane normal to ``q0 = R0^T n`` (8
+numbers); the end conditions ``w(T) = a(T) = 0`` and the two tangential components of
+``R(T) e3 - n`` are 8 equations (see :mod:`.rotation`). One evaluation of the map is one
+compiled integration of the dual state (:func:`._kernels.rotation.shoot_rotation`).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from tosscatch._validate import Array
+from tosscatch.lie.fast import cross
+from tosscatch.planning.catch._kernels.rotation import fill_cost_row, linear_guess, shoot_rotation
+from tosscatch.planning.catch.rotation_problem import RotationProblem
+from tosscatch.planning.catch.rotation_system import (
+    _EPS,
+    _J,
+    _MAX_STEPS,
+    _ORDER,
+    Recursion,
+    recursion_table,
+)
+from tosscatch.planning.catch.translation import X_SWITCH
+
+__all__ = [
+    "Evaluation",
+    "ShootingProblem",
+    "Trajectory",
+    "cost_coefficients",
+    "evaluate",
+    "initial_guess",
+    "newton",
+    "rebase",
+    "setup_problem",
+]
+
+_E3 = np.array([0.0, 0.0, 1.0])
+
+
+@dataclass(frozen=True)
+class ShootingProblem:
+    R0: Array
+    w0: Array
+    dw0: Array
+    n: Array  # target normal, world
+    T: float
+    alpha: float
+    beta: float
+    q0: Array  # R0^T n
+    e1: Array  # orthonormal basis of the plane normal to q0 (body frame at t = 0)
+    e2: Array
+    rec: Recursion
+
+
+@dataclass(frozen=True)
+class Trajectory:
+    t: Array  # step starts (S,)
+    h: Array  # step lengths (S,)
+    C: Array  # Taylor coefficients (S, ORDER + 1, 20) of the nominal (real) solution
+    X_end: Array  # (20, K)
+
+
+def cost_coefficients(P: ShootingProblem, traj: Trajectory) -> float:
+    """Fill the cost row ``J' = alpha |b|^2 + beta |a|^2`` of the kept coefficients; J(T).
+
+    The same truncated Cauchy product the recursion would form (so the dense output of J is
+    unchanged), compiled (:func:`._kernels.fill_cost_row`).
+    """
+    return float(fill_cost_row(traj.C, traj.h, float(P.alpha), float(P.beta), 3, 6, _J))
+
+
+@dataclass(frozen=True)
+class Evaluation:
+    F: Array  # scaled end residual (8,)
+    jacobian: Array | None  # dF/du (8, 8), None for a residual-only evaluation
+    traj: Trajectory  # u's trajectory (its dense output)
+    eps: float  # step tolerance used
+    residual: float  # max |F|
+
+
+def evaluate(P: ShootingProblem, u: Array, eps: float, jacobian: bool) -> Evaluation | None:
+    """F(u) and, if asked, dF/du from one integration of the dual state (the derivatives along
+    the 8 unknowns); None when the integration fails.
+
+    F are the scaled end conditions ``T w(T), T^2 a(T)`` and the tangential parts of ``R(T) e3
+    - n`` in the stereographic chart from ``-q0`` (zero only at ``z = q0``: the tangential
+    components alone also vanish at the anti-aligned ``z = -q0``, a spurious root). The end map
+    is analytic: its derivative is taken in forward mode (exact to rounding; checked against
+    the complex step in the tests). Initial state, integration and end map are one compiled
+    call (:func:`._kernels.shoot_rotation`).
+    """
+    rec = P.rec
+    steps, ts, hs, Cs, X, F, J = shoot_rotation(
+        np.ascontiguousarray(u, dtype=float), P.w0, P.dw0, P.q0, P.e1, P.e2, float(P.T), float(eps),
+        jacobian, _ORDER, _MAX_STEPS, rec.quad, rec.quad_coef, rec.lin, rec.lin_coef,
+    )  # fmt: skip
+    if steps == 0:
+        return None
+    residual = float(np.max(np.abs(F)))
+    return Evaluation(F, J if jacobian else None, Trajectory(ts, hs, Cs, X), eps, residual)
+
+
+def initial_guess(P: ShootingProblem) -> Array:
+    """Unknowns from the linearised problem (the translation's closed form per axis of the
+    rotation vector), compiled (:func:`._kernels.linear_guess`)."""
+    return linear_guess(
+        P.q0, P.w0, P.dw0, P.e1, P.e2, float(P.T), float(P.alpha), float(P.beta), X_SWITCH
+    )
+
+
+def setup_problem(problem: RotationProblem, e1: Array | None = None) -> ShootingProblem:
+    """The problem with its plane basis (e1, e2) normal to ``q0 = R0^T n``; ``e1`` may be
+    given (a unit vector normal to q0), so that a family of problems keeps a smooth basis."""
+    R0, n, T = problem.R0, problem.n, problem.T
+    alpha, beta = problem.alpha, problem.beta
+    q0 = R0.T @ n
+    q0 = q0 / math.sqrt(float(q0 @ q0))
+    if e1 is None:
+        helper = _E3 if abs(q0[2]) < 0.9 else np.array([1.0, 0.0, 0.0])
+        e1 = cross(q0, helper)
+        e1 /= math.sqrt(float(e1 @ e1))
+    e2 = cross(q0, e1)
+    rec = recursion_table(float(alpha), float(beta))
+    # fresh contiguous float arrays: the compiled kernels take one array type (no read-only
+    # or strided variants to compile)
+    w0 = np.array(problem.omega0, dtype=float)
+    dw0 = np.array(problem.omega_dot0, dtype=float)
+    return ShootingProblem(R0, w0, dw0, n, T, alpha, beta, q0, e1, e2, rec)
+
+
+def rebase(u: Array, P: ShootingProblem, Q: ShootingProblem) -> Array:
+    """Unknowns of problem P expressed in the (e1, e2) plane basis of problem Q."""
+    m = u[6] * P.e1 + u[7] * P.e2
+    return np.concatenate([u[:6], [Q.e1 @ m, Q.e2 @ m]])
+
+
+_EPS_LOOSE = 1e-9  # step tolerance where the residual is expected above 1e-3 (inexact Newton)
+_STALL_TOL = 1e-9  # a Newton iteration stalled below this x min(1, T) has converged
+_STAGNATION = 5  # iterations that must together halve the residual, else Newton gives up
+
+
+def newton(
+    P: ShootingProblem, u: Array, tol: float, max_iter: int, cold: bool = True
+) -> tuple[Array, str, int, float, Trajectory | None]:
+    """Damped Newton on the end residual; (u, status, iterations, residual, trajectory of u).
+
+    Inexact Newton, to integrate less:
+
+    - an evaluation whose residual is expected above 1e-3 (the first from the linearised
+      guess, ``cold``; then from the observed quadratic rate ``res_new ~ c res^2``) uses a
+      looser step tolerance: its error only has to be small against that residual;
+    - where a Newton step is expected to land below 1e-6, the trials are residual-only (real)
+      integrations, under half the cost of the dual one, and the next steps are chord steps
+      with that Jacobian while each contracts the residual at least a hundredfold (at that
+      distance a Jacobian from a point 1e-6 away is accurate to about 1e-6);
+    - otherwise (a chord step that contracts less, a residual-only point after backtracking)
+      the Jacobian is evaluated afresh.
+
+    Convergence is declared only on a full-accuracy evaluation. The backtracking trials after
+    a rejected full step are residual-only.
+    """
+    status = "solver_failed"
+    res = math.inf
+    it = 0
+    traj: Trajectory | None = None
+    rate: float | None = None  # c in res_new ~ c res^2 (from full Newton steps)
+    jac: Array | None = None  # the Jacobian of the latest dual evaluation
+    chord = False  # the latest accepted step contracted enough to keep its Jacobian
+    E = evaluate(P, u, _EPS_LOOSE if cold else _EPS, True)
+    history: list[float] = []
+    for it in range(1, max_iter + 1):  # noqa: B007 (iterations are reported)
+        if E is None:
+            break
+        traj = E.traj
+        res = E.residual
+        history.append(res)
+        if len(history) > _STAGNATION and res > 0.5 * history[-1 - _STAGNATION]:
+            break  # damped steps that barely move: outside the basin (the caller continues)
+        if res <= tol:
+            if E.eps == _EPS:
+                status = "ok"
+                break
+            E = evaluate(P, u, _EPS, True)  # converged on a loose evaluation: confirm it
+            continue
+        newton = E.jacobian is not None
+        if newton:
+            jac = E.jacobian
+        elif not chord or jac is None:
+            E = evaluate(P, u, _EPS, True)  # a fresh Jacobian at u
+            continue
+        assert jac is not None
+        try:
+            du = np.linalg.solve(jac, -E.F)
+        except np.linalg.LinAlgError:
+            du = np.linalg.lstsq(jac, -E.F, rcond=None)[0]
+        predicted = (1.0 if rate is None else rate) * res * res
+        eps = _EPS if predicted < 1e-3 or not newton else _EPS_LOOSE
+        with_jacobian = newton and predicted > 1e-6
+        lam = 1.0
+        for _ in range(10):
+            trial = evaluate(P, u + lam * du, eps, with_jacobian)
+            if trial is not None and trial.residual < (1.0 - 1e-4 * lam) * res:
+                if lam == 1.0 and newton and res > 0.0:
+                    rate = trial.residual / (res * res)
+                chord = lam == 1.0 and trial.residual <= 1e-2 * res
+                u = u + lam * du
+                E = trial
+                break
+            lam *= 0.5
+            # the step model failed: full-accuracy residual-only trials (the Jacobian is
+            # then evaluated at the accepted point only)
+            eps, with_jacobian = _EPS, False
+        else:
+            # no decrease: at the integration's noise floor (the end map amplifies rounding
+            # by up to exp(k T)) a residual below the plan's tolerance is a solution
+            if E.eps == _EPS and res <= _STALL_TOL * min(1.0, P.T):
+                status = "ok"
+            break
+    return u, status, it, res, traj
