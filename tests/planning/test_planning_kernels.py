@@ -154,8 +154,9 @@ def _reference_integrate(rec: dict, X0: np.ndarray, T: float, eps: float, max_st
     return None
 
 
-def _reference_end_residual(q0, e1, e2, T, X):
-    """F (8, K) of states X (20, K), real or complex, with NumPy arrays."""
+def _reference_end_residual(q0, e1, e2, T, X, w_end=None):
+    """F (8, K) of states X (20, K), real or complex, with NumPy arrays (end rate w_end)."""
+    w_end = np.zeros(3) if w_end is None else w_end
     q = X[15:19]
     qw, qx, qy, qz = q[0], q[1], q[2], q[3]
     s = qw * qw + qx * qx + qy * qy + qz * qz
@@ -163,7 +164,12 @@ def _reference_end_residual(q0, e1, e2, T, X):
     z = z / s
     chart = 2.0 / (1.0 + q0 @ z)
     return np.concatenate(
-        [T * X[0:3], T * T * X[3:6], (chart * (e1 @ z))[None], (chart * (e2 @ z))[None]]
+        [
+            T * (X[0:3] - w_end[:, None]),
+            T * T * X[3:6],
+            (chart * (e1 @ z))[None],
+            (chart * (e2 @ z))[None],
+        ]
     )
 
 
@@ -283,8 +289,10 @@ def test_end_map_and_its_complex_step_derivative():
         X = _random_state(rng, KD)
         X[15:19, 0] = rng.normal(size=4)
         T = float(rng.uniform(0.1, 2.0))
-        F, J = kern.end_residual(X, T, P.q0, P.e1, P.e2)
-        Fc = _reference_end_residual(P.q0, P.e1, P.e2, T, X[:, :1] + 1j * 1e-30 * X[:, 1:])
+        w_end = np.array([0.0, 0.0, rng.uniform(-50.0, 50.0)])  # a matched catch's end spin
+        F, J = kern.end_residual(X, T, P.q0, P.e1, P.e2, w_end)
+        Xc = X[:, :1] + 1j * 1e-30 * X[:, 1:]
+        Fc = _reference_end_residual(P.q0, P.e1, P.e2, T, Xc, w_end)
         scale = max(1.0, float(np.max(np.abs(Fc.real))))
         assert np.max(np.abs(F - Fc[:, 0].real)) <= 1e-13 * scale
         np.testing.assert_allclose(J, Fc.imag / 1e-30, rtol=1e-12, atol=1e-12 * scale)
@@ -315,9 +323,12 @@ def test_shooting_state_and_map_match_their_parts():
         return _reference_end_residual(P.q0, P.e1, P.e2, P.T, out[3])[:, 0]
 
     args = (ORDER, 400, *_table(alpha))
-    steps, *_, F, J = kern.shoot_rotation(u, P.w0, P.dw0, P.q0, P.e1, P.e2, P.T, 1e-13, True, *args)
+    w = P.w_end
+    steps, *_, F, J = kern.shoot_rotation(
+        u, P.w0, P.dw0, P.q0, P.e1, P.e2, w, P.T, 1e-13, True, *args
+    )
     steps1, *_, F1, J1 = kern.shoot_rotation(
-        u, P.w0, P.dw0, P.q0, P.e1, P.e2, P.T, 1e-13, False, *args
+        u, P.w0, P.dw0, P.q0, P.e1, P.e2, w, P.T, 1e-13, False, *args
     )
     assert steps > 0 and steps1 > 0 and J1.shape == (8, 0)
     F_ref = reference_F(u)
@@ -680,7 +691,7 @@ def _translation_inputs(rng: np.random.Generator):
     consts = problem.flight.catch_target(problem.l_h)
     pp, vv, aa = (tuple(float(x) for x in v) for v in (tool.p, tool.v, tool.a))
     k = math.sqrt((1.0 - alpha) / alpha)
-    args = (k, alpha, 1.0 - alpha, _axes(pp, vv, aa, consts), consts.rate, _X_SWITCH)
+    args = (k, alpha, 1.0 - alpha, _axes(pp, vv, aa, consts), consts.rate, _X_SWITCH, False)
     ref = ref_cost_slope_fn(k, alpha, 1.0 - alpha, pp, vv, aa, consts)
     return consts, args, ref
 

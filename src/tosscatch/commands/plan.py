@@ -20,7 +20,9 @@ from typing import Any
 
 HELP = "plan a catch trajectory from a JSON problem (file or - for stdin)"
 
-_TOP_KEYS = ("tool", "dough", "alpha", "beta", "l_h", "gravity", "workspace", "t_min", "t_max")
+_TOP_KEYS = (
+    "tool", "dough", "alpha", "beta", "l_h", "gravity", "workspace", "t_min", "t_max", "mode",
+)  # fmt: skip
 _REQUIRED = ("tool", "dough", "alpha", "l_h", "gravity")  # beta: 1 - alpha by default
 _TOOL_KEYS = ("p", "v", "a", "R", "omega", "omega_dot")
 _DOUGH_KEYS = ("p", "v", "R", "omega", "radius", "thickness", "mass")
@@ -220,7 +222,9 @@ def build_problem(data: Any) -> Any:
             _vector(ws, "center", "workspace.center"),
             _number(ws, "radius", "workspace.radius"),
         )
-    extra = {k: _number(top, k, k) for k in ("t_min", "t_max") if k in top}
+    mode = top.get("mode", "stop")
+    if mode not in ("stop", "matched"):
+        raise PlanningError("mode", f"must be 'stop' or 'matched', got {_short(mode)}")
     return CatchProblem(
         tool,
         flight,
@@ -228,7 +232,9 @@ def build_problem(data: Any) -> Any:
         _number(top, "beta", "beta") if top.get("beta") is not None else None,
         _number(top, "l_h", "l_h"),
         workspace,
-        **extra,
+        t_min=_number(top, "t_min", "t_min") if "t_min" in top else CatchProblem.t_min,
+        t_max=_number(top, "t_max", "t_max") if "t_max" in top else CatchProblem.t_max,
+        mode=mode,
     )
 
 

@@ -5,7 +5,11 @@ from tosscatch.planning.ballistic_path import BallisticPath as BallisticPath
 from tosscatch.planning.ballistic_path import BallisticPathPlan as BallisticPathPlan
 from tosscatch.planning.ballistic_path import ballistic_path_step as ballistic_path_step
 from tosscatch.planning.ballistic_path import plan_ballistic_path as plan_ballistic_path
+from tosscatch.planning.catch import CATCH_MODES as CATCH_MODES
 from tosscatch.planning.catch import STATUSES as STATUSES
+from tosscatch.planning.catch import Approach as Approach
+from tosscatch.planning.catch import ApproachClearance as ApproachClearance
+from tosscatch.planning.catch import CatchMode as CatchMode
 from tosscatch.planning.catch import CatchPlan as CatchPlan
 from tosscatch.planning.catch import CatchProblem as CatchProblem
 from tosscatch.planning.catch import FailedCheck as FailedCheck

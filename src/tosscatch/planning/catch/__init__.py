@@ -7,6 +7,9 @@ the :class:`CatchPlan`. The two parts can be solved on their own:
 :class:`RotationProblem`, Taylor-series shooting).
 """
 
+from tosscatch.planning.catch.approach import Approach as Approach
+from tosscatch.planning.catch.approach import ApproachClearance as ApproachClearance
+from tosscatch.planning.catch.approach import approach_clearance as approach_clearance
 from tosscatch.planning.catch.flight import CatchTarget as CatchTarget
 from tosscatch.planning.catch.flight import FlightPrediction as FlightPrediction
 from tosscatch.planning.catch.flight import ToolState as ToolState
@@ -15,8 +18,10 @@ from tosscatch.planning.catch.plan import CatchPlan as CatchPlan
 from tosscatch.planning.catch.plan import PlanSample as PlanSample
 from tosscatch.planning.catch.plan import PlanSamples as PlanSamples
 from tosscatch.planning.catch.plan import plan_catch as plan_catch
+from tosscatch.planning.catch.problem import CATCH_MODES as CATCH_MODES
 from tosscatch.planning.catch.problem import STATUSES as STATUSES
 from tosscatch.planning.catch.problem import BoundSide as BoundSide
+from tosscatch.planning.catch.problem import CatchMode as CatchMode
 from tosscatch.planning.catch.problem import CatchProblem as CatchProblem
 from tosscatch.planning.catch.problem import FailedCheck as FailedCheck
 from tosscatch.planning.catch.problem import PlanStatus as PlanStatus

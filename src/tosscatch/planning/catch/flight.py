@@ -250,6 +250,10 @@ class FlightPrediction:
         """n'(t) = (pi / a) x n(t) (3,) [1/s], world."""
         return np.cross(self.precession, self.normal(t))
 
+    def normal_acceleration(self, t: float) -> Array:
+        """n''(t) = (pi / a) x n'(t) (3,) [1/s^2], world (the precession rate is constant)."""
+        return np.cross(self.precession, self.normal_rate(t))
+
     def p_many(self, times: Array) -> Array:
         """p_d at many times (N, 3) [m]."""
         tt = np.asarray(times, dtype=float)

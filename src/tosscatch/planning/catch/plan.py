@@ -12,7 +12,11 @@ End conditions (``stop`` mode, Satici's): at t_f the tool is at the catch point 
 p_d(t_f) - l_h n(t_f)``, at rest (``p' = p'' = 0``, ``omega = omega' = 0``), its z-axis along
 the dough's normal, its yaw about it free. The dough arrives moving: the plan reports the
 relative velocity and spin at t_f (:attr:`CatchPlan.end_relative_velocity`,
-:attr:`CatchPlan.end_relative_spin`).
+:attr:`CatchPlan.end_relative_spin`). In ``matched`` mode the tool moves with the dough's point
+at t_f instead (``p' = g', p'' = g''``, the spin about the normal the dough's, tilt rates and
+``omega'`` zero; derivations in :mod:`.translation` and :mod:`.rotation`): the relative
+velocity and spin are zero to the plan's tolerance. With an ``approach`` the plan also reports
+its hand's clearance below the dough before contact (:mod:`.approach`).
 """
 
 from __future__ import annotations
@@ -29,6 +33,7 @@ import numpy as np
 from tosscatch._validate import Array, nonnegative, scalar
 from tosscatch.errors import PlanningError
 from tosscatch.lie.fast import cross, quat_to_rotation_batch
+from tosscatch.planning.catch.approach import Approach, ApproachClearance, approach_clearance
 from tosscatch.planning.catch.flight import CatchTarget, FlightPrediction, ToolState
 from tosscatch.planning.catch.problem import (
     STATUSES,
@@ -130,6 +135,9 @@ class CatchPlan:
         residuals: recomputed residuals (see :func:`plan_catch`).
         iterations: ``translation_evaluations`` (J(T) evaluations) and ``rotation_newton``.
         reason: why the plan failed (None when ``ok``): the check, its value and tolerance.
+        clearance: the approach's clearance (None when the problem has no ``approach``).
+        t_f_constraint: ``"clearance"`` when the approach check moved t_f off J's minimiser
+            over the window, else ``""`` (see :attr:`t_f_bound`).
     """
 
     status: PlanStatus
@@ -142,6 +150,8 @@ class CatchPlan:
     residuals: Mapping[str, float] = field(default_factory=dict)
     iterations: Mapping[str, int] = field(default_factory=dict)
     reason: FailedCheck | None = None
+    clearance: ApproachClearance | None = None
+    t_f_constraint: str = ""
 
     @property
     def ok(self) -> bool:
@@ -159,19 +169,28 @@ class CatchPlan:
     def sample(self, t: float) -> PlanSample:
         """The planned tool pose, body twist and its derivative at time t [s] >= 0.
 
-        After t_f the tool rests at the catch pose.
+        After t_f the tool rests at the catch pose in ``stop`` mode; a ``matched`` plan ends at
+        t_f (contact: what follows is another phase's).
 
         Raises:
-            PlanningError: t negative or non-finite, or the plan failed (its status and
-                :attr:`reason` in the message).
+            PlanningError: t negative or non-finite, after t_f in ``matched`` mode, or the plan
+                failed (its status and :attr:`reason` in the message).
         """
         tt = scalar(t, "t", PlanningError)
         if tt < 0.0:
             raise PlanningError("t", f"must be >= 0 [s], got {tt}")
-        return self._sample(self._require_trajectory(), tt)
+        rotation = self._require_trajectory()
+        self._check_end(tt)
+        return self._sample(rotation, tt)
+
+    def _check_end(self, t_last: float) -> None:
+        if self.problem.mode == "matched" and t_last > self.t_f:
+            raise PlanningError(
+                "t", f"must be <= t_f = {self.t_f:.6g} s in matched mode (the plan ends at contact)"
+            )
 
     def _sample(self, rotation: RotationSolution, tt: float) -> PlanSample:
-        rest = tt >= self.t_f
+        rest = tt >= self.t_f and self.problem.mode == "stop"
         tc = min(tt, self.t_f)
         D = self.translation.jet(tc)  # (3, 3): p, p', p''
         X, R = rotation.state_and_rotation(tc)
@@ -199,8 +218,10 @@ class CatchPlan:
         if not np.all(np.isfinite(tt)) or np.any(tt < 0.0):
             raise PlanningError("times", "must be finite and >= 0 [s]")
         rotation = self._require_trajectory()
+        if len(tt):
+            self._check_end(float(np.max(tt)))
         tc = np.minimum(tt, self.t_f)
-        moving = (tt < self.t_f)[:, None]
+        moving = ((tt < self.t_f) | (self.problem.mode == "matched"))[:, None]
         D = self.translation.derivatives(tc, 2)  # (3, N, 3): p, p', p''
         X, _ = rotation.states_and_rates(tc)
         R = rotation.R0[None] @ quat_to_rotation_batch(X[:, 15:19].T)
@@ -237,6 +258,16 @@ class CatchPlan:
             return np.full(3, math.nan)
         v_tool = np.zeros(3) if self.rotation is None else self.translation.jet(self.t_f)[1]
         return v_tool - self.problem.catch_velocity(self.t_f)
+
+    @property
+    def end_relative_angular_velocity(self) -> Array:
+        """Tool angular velocity minus the dough's at t_f (3,) [rad/s], world (nan without a
+        trajectory): about the normal the relative spin, across it the tilt-rate difference."""
+        if self.rotation is None or not self.rotation.has_trajectory:
+            return np.full(3, math.nan)
+        X, R = self.rotation.state_and_rotation(self.t_f)
+        flight = self.problem.flight
+        return np.asarray(R @ X[0:3] - flight.R(self.t_f) @ flight.omega(self.t_f))
 
     @property
     def end_relative_spin(self) -> float:
@@ -284,9 +315,11 @@ def _plan_dict(plan: CatchPlan) -> dict[str, Any]:
         return {"p": T[:3, 3].tolist(), "R": T[:3, :3].tolist()}
 
     rel_v = plan.end_relative_velocity
+    rel_w = plan.end_relative_angular_velocity
     reason = plan.reason
     return {
         "status": plan.status,
+        "mode": plan.problem.mode,
         "reason": None
         if reason is None
         else {
@@ -305,6 +338,10 @@ def _plan_dict(plan: CatchPlan) -> dict[str, Any]:
         "dough_pose_f": pose(plan.dough_pose_f),
         "end_relative_velocity": None if not np.all(np.isfinite(rel_v)) else rel_v.tolist(),
         "end_relative_spin": _num(plan.end_relative_spin),
+        "end_relative_angular_velocity": (
+            None if not np.all(np.isfinite(rel_w)) else rel_w.tolist()
+        ),
+        "clearance": None if plan.clearance is None else plan.clearance.to_dict(),
         "active_bound": plan.translation.active_bound or None,
         "t_f_bound": plan.t_f_bound.to_dict() if math.isfinite(plan.t_f) else None,
         "window": [list(w) for w in plan.translation.window],
@@ -346,7 +383,22 @@ def plan_catch(
         raise PlanningError("warm_start", "must be a CatchPlan or None")
     warm = warm_start if warm_start is not None and warm_start.ok else None
     target = problem.flight.catch_target(problem.l_h)
-    trans = _translation(problem, target, None if warm is None else warm.t_f - el)
+    plan = _solve(problem, target, warm, el)
+    if plan.ok and problem.approach is not None:
+        return _keep_clear(plan, problem.approach, target)
+    return plan
+
+
+def _solve(
+    problem: CatchProblem,
+    target: CatchTarget,
+    warm: CatchPlan | None,
+    elapsed: float,
+    fixed_t_f: tuple[float, str] | None = None,
+) -> CatchPlan:
+    """The verified plan: translation (free t_f, or ``fixed_t_f`` = (t_f, bound)), rotation."""
+    warm_t = None if warm is None else warm.t_f - elapsed
+    trans = _translation(problem, target, warm_t, fixed_t_f)
     iterations = {"translation_evaluations": trans.evaluations, "rotation_newton": 0}
     if trans.status != "ok":
         return CatchPlan(
@@ -354,7 +406,7 @@ def plan_catch(
             MappingProxyType({}), MappingProxyType(iterations),
             _translation_failure(problem, target, trans),
         )  # fmt: skip
-    rot = _rotation(problem, trans.t_f, None if warm is None else warm.rotation, el)
+    rot = _rotation(problem, trans.t_f, None if warm is None else warm.rotation, elapsed)
     iterations["rotation_newton"] = rot.iterations
     plan = CatchPlan(
         cast(PlanStatus, rot.status), trans.t_f, problem, trans, rot, trans.cost, rot.cost,
@@ -369,8 +421,63 @@ def plan_catch(
     return replace(plan, status=status, residuals=MappingProxyType(residuals), reason=reason)
 
 
+_CLEARANCE_GRID = 24  # candidate catch times per window interval when the approach collides
+_CLEARANCE_BISECTIONS = 24  # bisection steps on the edge of the clearance (about 1e-8 t_f)
+
+
+def _keep_clear(plan: CatchPlan, approach: Approach, target: CatchTarget) -> CatchPlan:
+    """The plan if its approach keeps the margin, else the admissible t_f of least J_trans
+    whose approach does (on a grid per window interval, then bisected to the edge of the
+    clearance towards the unconstrained choice), else status ``"approach_collides"``."""
+    clear = approach_clearance(plan, approach)
+    if clear.ok:
+        return replace(plan, clearance=clear)
+    problem = plan.problem
+    t_0 = plan.t_f
+
+    def fixed(T: float) -> tuple[CatchPlan, ApproachClearance | None]:
+        side = "lower" if t_0 < T else "upper"
+        p = _solve(problem, target, None, 0.0, (T, side))
+        return p, (approach_clearance(p, approach) if p.ok else None)
+
+    grid = [
+        float(T) for lo, hi in plan.translation.window for T in np.linspace(lo, hi, _CLEARANCE_GRID)
+    ]
+    tried = [(T, *fixed(T)) for T in grid]
+    good = [(T, p, c) for T, p, c in tried if c is not None and c.ok]
+    ok_at = {T for T, _, _ in good}
+    if not good:
+        best = max((c.minimum for _, _, c in tried if c is not None), default=clear.minimum)
+        return replace(
+            plan, status="approach_collides", clearance=clear,
+            reason=FailedCheck(
+                "clearance", best, approach.margin,
+                f"the hand comes within {clear.minimum:.4g} m of the dough's lower face before "
+                f"contact at t_f = {t_0:.4g} s, and at best {best:.4g} m at the other "
+                f"admissible catch times (margin {approach.margin:.4g} m)",
+            ),
+        )  # fmt: skip
+    T_ok, p_ok, c_ok = min(good, key=lambda g: g[1].cost_translation)
+    assert c_ok is not None
+    i = grid.index(T_ok)
+    j = i - 1 if T_ok > t_0 else i + 1  # the neighbour towards the unconstrained choice
+    if 0 <= j < len(grid) and grid[j] not in ok_at:
+        T_bad = grid[j]
+        for _ in range(_CLEARANCE_BISECTIONS):
+            T_mid = 0.5 * (T_ok + T_bad)
+            p_mid, c_mid = fixed(T_mid)
+            if c_mid is not None and c_mid.ok:
+                T_ok, p_ok, c_ok = T_mid, p_mid, c_mid
+            else:
+                T_bad = T_mid
+    return replace(p_ok, clearance=c_ok, t_f_constraint="clearance")
+
+
 def _translation(
-    problem: CatchProblem, target: CatchTarget, warm_t_f: float | None
+    problem: CatchProblem,
+    target: CatchTarget,
+    warm_t_f: float | None,
+    fixed_t_f: tuple[float, str] | None = None,
 ) -> TranslationSolution:
     tool = problem.tool
     ws = None
@@ -379,7 +486,7 @@ def _translation(
     alpha, beta = problem.weights
     return solve_translation(
         alpha, beta, tool.p, tool.v, tool.a, target, problem.t_min, problem.t_max, ws,
-        warm_t_f=warm_t_f,
+        warm_t_f=warm_t_f, matched=problem.mode == "matched", fixed_t_f=fixed_t_f,
     )  # fmt: skip
 
 
@@ -388,8 +495,9 @@ def _rotation(
 ) -> RotationSolution:
     tool = problem.tool
     alpha, beta = problem.weights
+    spin = problem.end_spin(t_f) if problem.mode == "matched" else 0.0
     rp = RotationProblem(
-        tool.R, tool.omega, tool.omega_dot, problem.flight.normal(t_f), t_f, alpha, beta
+        tool.R, tool.omega, tool.omega_dot, problem.flight.normal(t_f), t_f, alpha, beta, spin
     )
     warm_u = None if warm is None else shifted_unknowns(warm, elapsed, rp)
     rot = solve_rotation(rp, warm_unknowns=warm_u, tol=_ROTATION_TOL)
@@ -449,7 +557,9 @@ def _tf_bound(plan: CatchPlan) -> TfBound:
     target = problem.flight.catch_target(problem.l_h)
     vz, gam = target.v0[2], target.gravity
     t_f = plan.t_f
-    if side == "lower":
+    if plan.t_f_constraint:
+        constraint = plan.t_f_constraint
+    elif side == "lower":
         if t_f == problem.t_min:
             constraint = "t_min"
         elif gam > 0.0 and t_f == max(problem.t_min, vz / gam):
@@ -461,6 +571,7 @@ def _tf_bound(plan: CatchPlan) -> TfBound:
     tool = problem.tool
     alpha, beta = problem.weights
     t_star = stationary_t_f(
-        alpha, beta, tool.p, tool.v, tool.a, target, problem.t_min, problem.t_max
-    )
+        alpha, beta, tool.p, tool.v, tool.a, target, problem.t_min, problem.t_max,
+        matched=problem.mode == "matched",
+    )  # fmt: skip
     return TfBound("lower" if side == "lower" else "upper", constraint, t_star)

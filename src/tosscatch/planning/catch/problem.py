@@ -8,28 +8,43 @@ from typing import Literal
 
 from tosscatch._validate import Array, in_range, nonnegative, positive, scalar
 from tosscatch.errors import PlanningError
+from tosscatch.planning.catch.approach import Approach
 from tosscatch.planning.catch.flight import FlightPrediction, ToolState, Workspace
 
 __all__ = [
+    "CATCH_MODES",
     "STATUSES",
     "BoundSide",
+    "CatchMode",
     "CatchProblem",
     "FailedCheck",
     "PlanStatus",
     "TfBound",
 ]
 
-PlanStatus = Literal["ok", "no_admissible_time", "unreachable", "solver_failed", "outside_envelope"]
+PlanStatus = Literal[
+    "ok",
+    "no_admissible_time",
+    "unreachable",
+    "solver_failed",
+    "outside_envelope",
+    "approach_collides",
+]
 STATUSES: tuple[PlanStatus, ...] = (
     "ok",
     "no_admissible_time",
     "unreachable",
     "solver_failed",
     "outside_envelope",
+    "approach_collides",
 )
 """Possible values of :attr:`CatchPlan.status`."""
 
 BoundSide = Literal["none", "lower", "upper"]
+CatchMode = Literal["stop", "matched"]
+CATCH_MODES: tuple[CatchMode, ...] = ("stop", "matched")
+"""``stop``: the tool at rest at t_f (Satici's). ``matched``: at t_f the palm moves with the
+dough (velocity and acceleration of the dough's point at the tool, spin about the normal)."""
 
 
 @dataclass(frozen=True)
@@ -47,6 +62,9 @@ class CatchProblem:
         workspace: optional reach ball for the catch point (None: no reach constraint).
         t_min: earliest catch time [s] > 0.
         t_max: latest catch time [s] > t_min.
+        mode: the end conditions at t_f, ``"stop"`` or ``"matched"`` (:data:`CATCH_MODES`).
+        approach: the hand and margin of the collision check of the approach (None: not
+            checked; see :mod:`.approach`).
 
     Raises:
         PlanningError: naming the field (``alpha``, ``beta``, ``l_h``, ``t_min``, ...).
@@ -60,6 +78,8 @@ class CatchProblem:
     workspace: Workspace | None = None
     t_min: float = 1e-3
     t_max: float = 3.0
+    mode: CatchMode = "stop"
+    approach: Approach | None = None
 
     def __post_init__(self) -> None:
         if not isinstance(self.tool, ToolState):
@@ -88,6 +108,10 @@ class CatchProblem:
             raise PlanningError("t_max", f"must be > t_min = {t_min}, got {t_max}")
         object.__setattr__(self, "t_min", t_min)
         object.__setattr__(self, "t_max", t_max)
+        if self.mode not in CATCH_MODES:
+            raise PlanningError("mode", f"must be one of {list(CATCH_MODES)}, got {self.mode!r}")
+        if self.approach is not None and not isinstance(self.approach, Approach):
+            raise PlanningError("approach", "must be an Approach or None")
 
     @property
     def weights(self) -> tuple[float, float]:
@@ -102,6 +126,16 @@ class CatchProblem:
         """g'(t) (3,) [m/s], world."""
         return self.flight.v(t) - self.l_h * self.flight.normal_rate(t)
 
+    def catch_acceleration(self, t: float) -> Array:
+        """g''(t) (3,) [m/s^2], world."""
+        out = -self.l_h * self.flight.normal_acceleration(t)
+        out[2] -= self.flight.gravity
+        return out
+
+    def end_spin(self, t: float) -> float:
+        """The dough's angular velocity about its normal at t [rad/s] (its body z-rate)."""
+        return float(self.flight.omega(t)[2])
+
 
 @dataclass(frozen=True)
 class FailedCheck:
@@ -109,7 +143,8 @@ class FailedCheck:
 
     Attributes:
         check: the check's name (a residual key of :func:`plan_catch`, or ``"descends"``,
-            ``"workspace"``, ``"rotation_end_residual"``, ``"translation_finite"``).
+            ``"workspace"``, ``"rotation_end_residual"``, ``"translation_finite"``,
+            ``"clearance"``).
         value: what was found (units of the check; nan when not a number).
         tolerance: the limit it had to meet (same units).
         detail: one sentence with both, in words.
@@ -133,7 +168,9 @@ class TfBound:
             ``"upper"`` (t_f is that edge of its window interval).
         constraint: what sets that edge: ``"t_min"``, ``"descends"`` (the dough's vertical
             velocity changes sign: before it the dough rises), ``"workspace"`` (the catch point
-            crosses the reach ball's surface), ``"t_max"``; ``""`` for ``"none"``.
+            crosses the reach ball's surface), ``"t_max"``, ``"clearance"`` (the approach's
+            collision check, :mod:`.approach`, cuts off the times beyond); ``""`` for
+            ``"none"``.
         t_f_stationary: the stationary point [s] of J(t_f) on [t_min, t_max] with the descent
             and reach constraints left out (equal to t_f for ``"none"``; nan when J has no
             stationary minimum there).

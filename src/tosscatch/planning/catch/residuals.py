@@ -66,8 +66,12 @@ def plan_residuals(plan: CatchPlan) -> dict[str, float]:
     out["bc0_v"] = _norm(D0[1] - tool.v)
     out["bc0_a"] = _norm(D0[2] - tool.a)
     out["bcf_p"] = _norm(DT[0] - g)
-    out["bcf_v"] = _norm(DT[1])
-    out["bcf_a"] = _norm(DT[2])
+    if problem.mode == "matched":  # the dough's point's velocity and acceleration
+        out["bcf_v"] = _norm(DT[1] - problem.catch_velocity(T))
+        out["bcf_a"] = _norm(DT[2] - problem.catch_acceleration(T))
+    else:
+        out["bcf_v"] = _norm(DT[1])
+        out["bcf_a"] = _norm(DT[2])
     out["ode_translation"] = float(ode_translation)
     # -- free final time: dJ/dT by its closed form, and the window end conditions
     slope, cost = trans.slope, trans.cost
@@ -94,7 +98,11 @@ def plan_residuals(plan: CatchPlan) -> dict[str, float]:
     n = problem.flight.normal(T)
     z_tool = R[1][:, 2]
     out["bcf_normal"] = math.atan2(_norm(cross(z_tool, n)), float(z_tool @ n))
-    out["bcf_omega"] = _norm(XT[0:3])
+    if problem.mode == "matched":  # the dough's spin about the normal, from the prediction
+        w_end = np.array([0.0, 0.0, problem.end_spin(T)])
+        out["bcf_omega"] = _norm(XT[0:3] - w_end)
+    else:
+        out["bcf_omega"] = _norm(XT[0:3])
     out["bcf_omega_dot"] = _norm(XT[3:6])
     # natural condition: z(T) . e3 = 0 with z = -y' + alpha/2 a x b (y' from the dense output)
     a, b = XT[3:6], XT[6:9]
@@ -124,6 +132,11 @@ def first_failure(
     scale_p = max(1.0, _norm(tool.p), _norm(problem.catch_point(trans.t_f)))
     scale_v = max(1.0, _norm(tool.v), _norm(tool.a) * trans.t_f)
     scale_w = max(1.0, _norm(tool.omega), _norm(tool.omega_dot) * trans.t_f)
+    if problem.mode == "matched":
+        T = trans.t_f
+        g1, g2 = problem.catch_velocity(T), problem.catch_acceleration(T)
+        scale_v = max(scale_v, _norm(g1), _norm(g2) * T)
+        scale_w = max(scale_w, abs(problem.end_spin(T)))
     limits = {
         "bc0_p": scale_p, "bcf_p": scale_p, "bc0_v": scale_v, "bcf_v": scale_v,
         "bc0_a": scale_v / trans.t_f, "bcf_a": scale_v / trans.t_f,

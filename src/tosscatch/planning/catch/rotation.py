@@ -37,6 +37,19 @@ and the yaw about the normal is free: the admissible ``eta(T)`` are multiples of
 boundary term gives the natural condition ``z(T) . e3 = mu . n = 0``. T is the catch time of
 the translation (the paper's split, Sec. V-B: translation first, then rotation at that T).
 
+Matched catch (``RotationProblem.omega_end_z = s``, the dough's spin about its normal). The
+end angular velocity becomes ``w(T) = s e3`` (body): the tool spins about the normal with the
+dough, its tilt rates end at zero, ``w'(T) = 0`` (the dough's spin is constant in torque-free
+flight). ``R(T) w(T) = s n`` does not depend on the free yaw, so a yaw variation ``eta(T) =
+eps e3`` leaves ``delta w(T) = delta a(T) = 0`` and the boundary term gives the same natural
+condition ``z(T) . e3 = 0``: the shooting unknowns and the initial condition ``m(0) . q0 = 0``
+stay, only the end residual ``T (w(T) - s e3)`` changes (and the linearised guess of the yaw
+rate ends at s). Matching the tilt rates as well (``R(T) w(T) = omega_d(T)`` in full) would
+give ``delta w(T) = w(T) x eta(T)``, hence the natural condition ``z(T) . e3 + y(T) . (w(T) x
+e3) = 0`` at T, no longer an initial condition: a different shooting problem, left out (the
+tilt-rate difference is reported by the plan). The catch time is still the translation's
+(the split above).
+
 First-order form and solver ("own fast method"). With ``m = R^T mu`` (so ``m' = -w x m``)
 and the quaternion ``q`` of ``R0^T R``, the system in ``X = (w, a, b, y, m, q, J)`` (20 states)
 is *quadratic*:
@@ -163,6 +176,8 @@ class RotationSolution:
             quantities outside it (e.g. ``"tumble = 14.2 rad/s > 10 rad/s"``).
         stage: the solver stage that produced it (:func:`solve_rotation`): ``"newton"``,
             ``"continuation"`` or ``"arclength"`` (for a failure: the last one tried).
+        omega_end_z: the end angular velocity about the tool's z-axis [rad/s] (see
+            :class:`RotationProblem`).
     """
 
     status: str
@@ -181,6 +196,7 @@ class RotationSolution:
     coefficients: Array
     envelope_violation: str = ""
     stage: str = "newton"
+    omega_end_z: float = 0.0
 
     @property
     def has_trajectory(self) -> bool:
@@ -308,7 +324,9 @@ def shifted_unknowns(
     if not prev.has_trajectory or prev.alpha != alpha or not 0.0 <= elapsed < prev.T:
         return None
     X, R_el = prev.state_and_rotation(elapsed)
-    rest = RotationProblem(R_el, X[_W], X[_A], prev.n, prev.T - elapsed, alpha, beta)
+    rest = RotationProblem(
+        R_el, X[_W], X[_A], prev.n, prev.T - elapsed, alpha, beta, prev.omega_end_z
+    )  # fmt: skip
     old = setup_problem(rest)
     new = setup_problem(problem)
     R0 = problem.R0
@@ -367,4 +385,5 @@ def finish(
         h_steps=h_steps,
         coefficients=C,
         envelope_violation=violation,
+        omega_end_z=float(P.w_end[2]),
     )

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -34,6 +35,9 @@ class RotationProblem:
         T: catch time [s] > 0.
         alpha: jerk weight, 0 < alpha <= 1.
         beta: acceleration weight [1/s^2 relative to alpha], beta = 1 - alpha.
+        omega_end_z: the tool's body angular velocity about its z-axis at T [rad/s]: 0 stops
+            the tool (``stop`` mode), the dough's spin about its normal matches it
+            (``matched``); the tilt rates end at zero in both.
 
     Raises:
         PlanningError: a wrong shape (``rotation.<field>``), T <= 0 or alpha outside (0, 1].
@@ -46,6 +50,7 @@ class RotationProblem:
     T: float
     alpha: float
     beta: float
+    omega_end_z: float = 0.0
 
     def __post_init__(self) -> None:
         set_ = object.__setattr__
@@ -60,3 +65,6 @@ class RotationProblem:
         set_(self, "T", float(self.T))
         set_(self, "alpha", float(self.alpha))
         set_(self, "beta", float(self.beta))
+        set_(self, "omega_end_z", float(self.omega_end_z))
+        if not math.isfinite(self.omega_end_z):
+            raise PlanningError("rotation.omega_end_z", f"must be finite, got {self.omega_end_z}")

@@ -55,6 +55,7 @@ class ShootingProblem:
     e1: Array  # orthonormal basis of the plane normal to q0 (body frame at t = 0)
     e2: Array
     rec: Recursion
+    w_end: Array  # end angular velocity (0, 0, omega_end_z), body
 
 
 @dataclass(frozen=True)
@@ -92,11 +93,12 @@ def evaluate(P: ShootingProblem, u: Array, eps: float, jacobian: bool) -> Evalua
     components alone also vanish at the anti-aligned ``z = -q0``, a spurious root). The end map
     is analytic: its derivative is taken in forward mode (exact to rounding; checked against
     the complex step in the tests). Initial state, integration and end map are one compiled
-    call (:func:`._kernels.shoot_rotation`).
+    call (:func:`._kernels.rotation.shoot_rotation`).
     """
     rec = P.rec
     steps, ts, hs, Cs, X, F, J = shoot_rotation(
-        np.ascontiguousarray(u, dtype=float), P.w0, P.dw0, P.q0, P.e1, P.e2, float(P.T), float(eps),
+        np.ascontiguousarray(u, dtype=float), P.w0, P.dw0, P.q0, P.e1, P.e2, P.w_end,
+        float(P.T), float(eps),
         jacobian, _ORDER, _MAX_STEPS, rec.quad, rec.quad_coef, rec.lin, rec.lin_coef,
     )  # fmt: skip
     if steps == 0:
@@ -107,10 +109,11 @@ def evaluate(P: ShootingProblem, u: Array, eps: float, jacobian: bool) -> Evalua
 
 def initial_guess(P: ShootingProblem) -> Array:
     """Unknowns from the linearised problem (the translation's closed form per axis of the
-    rotation vector), compiled (:func:`._kernels.linear_guess`)."""
+    rotation vector), compiled (:func:`._kernels.rotation.linear_guess`)."""
     return linear_guess(
-        P.q0, P.w0, P.dw0, P.e1, P.e2, float(P.T), float(P.alpha), float(P.beta), X_SWITCH
-    )
+        P.q0, P.w0, P.dw0, P.e1, P.e2, float(P.T), float(P.alpha), float(P.beta), X_SWITCH,
+        float(P.w_end[2]),
+    )  # fmt: skip
 
 
 def setup_problem(problem: RotationProblem, e1: Array | None = None) -> ShootingProblem:
@@ -130,7 +133,8 @@ def setup_problem(problem: RotationProblem, e1: Array | None = None) -> Shooting
     # or strided variants to compile)
     w0 = np.array(problem.omega0, dtype=float)
     dw0 = np.array(problem.omega_dot0, dtype=float)
-    return ShootingProblem(R0, w0, dw0, n, T, alpha, beta, q0, e1, e2, rec)
+    w_end = np.array([0.0, 0.0, problem.omega_end_z])
+    return ShootingProblem(R0, w0, dw0, n, T, alpha, beta, q0, e1, e2, rec, w_end)
 
 
 def rebase(u: Array, P: ShootingProblem, Q: ShootingProblem) -> Array:

@@ -2,8 +2,9 @@ r"""Optimal catch translation with free final time, in closed form (Satici Sec. 
 
 Problem. Minimise ``J = int_0^T alpha |p'''|^2 + beta |p''|^2 dt`` (``alpha + beta = 1``,
 ``alpha > 0``) from the tool's ``p(0) = p0, p'(0) = v0, p''(0) = a0`` to a rest catch
-``p(T) = g(T), p'(T) = p''(T) = 0`` at the catch point ``g(t) = p_d(t) - l_h n(t)`` (``l_h``
-below the dough along its normal ``n = R_d e3``), with ``T`` free in an admissible window.
+``p(T) = g(T), p'(T) = p''(T) = 0`` (``stop`` mode; the matched catch below) at the catch
+point ``g(t) = p_d(t) - l_h n(t)`` (``l_h`` below the dough along its normal ``n = R_d e3``),
+with ``T`` free in an admissible window.
 
 Fixed T (per axis, all three axes share one matrix). The Euler-Lagrange equation of
 ``alpha p'''^2 + beta p''^2`` is ``-alpha p^(6) + beta p^(4) = 0`` (Satici Sec. V-B,
@@ -48,6 +49,41 @@ dimensionally inconsistent ([m^2/s] + [m^2/s^6]) and not invariant under a trans
 world frame. Both claims are checked numerically in ``tests/planning/test_catch_translation.py``
 (finite differences of J(T), brute-force minimisation of J(T)).
 
+Matched catch (``matched=True``, the palm moving with the dough at contact). The end
+conditions become ``p(T) = g(T), p'(T) = g'(T), p''(T) = g''(T)``: the tool moves with the
+dough's material point ``g`` (``l_h`` below the centre of mass along the normal; as ``l_h n``
+is fixed in the dough, ``g' = v_d + omega_d x (-l_h n)`` is that point's velocity) to second
+order, so that velocity and acceleration relative to the dough are zero at contact (no impact,
+and no jump of the contact force). Derived here; the paper treats only the rest catch.
+
+- Fixed T: the same basis and 3x3 end matrix, with the right-hand side ``(g - p0 - v0 T -
+  a0 T^2/2, T (g' - v0 - a0 T), T^2 (g'' - a0))``.
+- Cost: the same integration by parts with the end terms kept,
+  ``J = -c.(g - p0) + alpha p'''(T).g'' + (beta g'' - alpha p^(4)(T)).g'
+  - alpha p'''(0).a0 - (beta a0 - alpha p^(4)(0)).v0``.
+- Free final time. With the state ``x = (p, p', p'')`` and the value function ``J(x_T, T)`` of
+  the fixed-T problem, ``dJ/dx_T = (P1, P2, P3)`` (the momenta above) and ``dJ/dT|x_T =
+  -H(T)``. Now all three end states move with T along the target: ``d x_T/dT = (g', g'',
+  g''')``, so
+
+      dJ/dT = -H(T) + P1.g' + P2.g'' + P3.g'''.
+
+  At the end ``p' = g'`` and ``p'' = g''``, hence ``H = P1.g' + P2.g'' + P3.p''' - L`` and the
+  P1, P2 terms cancel: ``dJ/dT = L(T) - P3.(p''' - g''')`` with ``L(T) = alpha |p'''|^2 +
+  beta |g''|^2``, ``P3 = 2 alpha p'''``:
+
+      dJ/dT = beta |g''(T)|^2 - alpha |p'''(T)|^2 + 2 alpha p'''(T).g'''(T).
+
+  The transversality condition ``dJ/dT = 0`` therefore asks for the tool's jerk at contact
+  ``alpha |p'''|^2 - 2 alpha p'''.g''' = beta |g''|^2`` (about ``|p'''(T)| = k gamma`` for a
+  small ``l_h`` n''' term). The target terms are ``g'' = -gamma e3 - l_h n''`` and ``g''' =
+  -l_h n'''`` with ``n' = Omega x n``, ``Omega = pi / a`` constant. The stop mode's formula
+  is the special case of end states that do not move (``d x_T / dT = (g', 0, 0)``, ``p' =
+  p'' = 0``). Checked in ``tests/planning/test_matched_catch.py``: J against an independent
+  fixed-T solution (a 6x6 linear solve in ``{1, t, t^2, t^3, cosh kt, sinh kt}`` and Gauss
+  quadrature of the integrand), dJ/dT against finite differences of it, and t_f against
+  brute-force minimisation of it over T.
+
 Final time. ``t_f`` is the minimiser of J over the admissible window (see
 :func:`admissible_window`): scan dJ/dT on a grid per window interval, refine every - to +
 sign change with a safeguarded secant (Illinois) method, compare J at those points and at the
@@ -57,8 +93,8 @@ interval ends. Window ends are legitimate minimisers (then dJ/dT != 0 there and
 Implementation. The cost and slope, the scan, the refinement, the reach intervals and the
 assembly of the solution are compiled (:mod:`._kernels.translation`: plain loops over the
 formulas above, each checked against a plain-float implementation in the tests); this module
-keeps the
-problem set-up, the warm start and the vectorised basis used for sampling and verification.
+keeps the problem set-up, the warm start and the vectorised basis used for sampling and
+verification.
 """
 
 from __future__ import annotations
@@ -72,6 +108,7 @@ import numpy as np
 from tosscatch._validate import Array
 from tosscatch.planning.catch._kernels.translation import (
     axis_solution,
+    axis_solution_matched,
     cost_slope,
     end_matrix,
     g_functions,
@@ -272,14 +309,19 @@ def translation_cost(
     a0: Array,
     g: Array,
     dg: Array | None = None,
+    ddg: Array | None = None,
+    dddg: Array | None = None,
+    mode: str = "stop",
 ) -> tuple[float, float]:
-    """J(T) and dJ/dT of the optimal transfer to a rest at the end point ``g`` at time T.
+    """J(T) and dJ/dT of the optimal transfer to the end point ``g`` at time T.
 
     Args:
         T: final time [s] > 0.
         alpha, beta: weights (alpha > 0, beta >= 0).
         p0, v0, a0: initial position [m], velocity [m/s], acceleration [m/s^2] (3,).
-        g: end point (3,) [m]; dg: its velocity (3,) [m/s] (zero if omitted).
+        g: end point (3,) [m]; dg, ddg, dddg: its velocity (3,) [m/s], acceleration [m/s^2]
+            and jerk [m/s^3] (zero if omitted).
+        mode: ``"stop"`` (at rest at g) or ``"matched"`` (``p' = g', p'' = g''`` at T).
 
     Returns:
         (J, dJ/dT), dJ/dT including the motion of the end point (the transversality term).
@@ -288,6 +330,17 @@ def translation_cost(
     dgv = np.zeros(3) if dg is None else np.asarray(dg, dtype=float)
     mi = _matrix(k * T)
     cost = slope = 0.0
+    if mode == "matched":
+        ddgv = np.zeros(3) if ddg is None else np.asarray(ddg, dtype=float)
+        dddgv = np.zeros(3) if dddg is None else np.asarray(dddg, dtype=float)
+        for i in range(3):
+            c, s, *_ = axis_solution_matched(
+                float(T), k, alpha, beta, mi, float(v0[i]), float(a0[i]), float(g[i] - p0[i]),
+                float(dgv[i]), float(ddgv[i]), float(dddgv[i]),
+            )  # fmt: skip
+            cost += c
+            slope += s
+        return cost, slope
     for i in range(3):
         c, s, *_ = axis_solution(
             float(T),
@@ -375,8 +428,10 @@ class _Cost:
 
     __slots__ = ("args", "count")
 
-    def __init__(self, k: float, alpha: float, beta: float, axes: Array, rate: float) -> None:
-        self.args = (k, alpha, beta, axes, rate, X_SWITCH)
+    def __init__(
+        self, k: float, alpha: float, beta: float, axes: Array, rate: float, matched: bool
+    ) -> None:
+        self.args = (k, alpha, beta, axes, rate, X_SWITCH, matched)
         self.count = 0
 
     def __call__(self, T: float) -> _Eval:
@@ -468,6 +523,8 @@ def solve_translation(
     workspace: tuple[tuple[float, ...], float] | None = None,
     warm_t_f: float | None = None,
     n_scan: int = 16,
+    matched: bool = False,
+    fixed_t_f: tuple[float, str] | None = None,
 ) -> TranslationSolution:
     """The optimal translation with free final time (inputs assumed validated).
 
@@ -482,6 +539,10 @@ def solve_translation(
             minimiser that beats the window ends (a distinct, better interior minimum would be
             missed: the cold plan is the global one).
         n_scan: grid points per window interval of the global scan.
+        matched: the matched catch's end conditions (``p' = g', p'' = g''`` at t_f; see the
+            module docstring), else the rest of ``stop``.
+        fixed_t_f: ``(t_f, bound)``: the solution at that catch time (inside the window), with
+            ``active_bound`` ``bound`` (the caller's constraint holds it there), no search.
 
     Returns:
         A :class:`TranslationSolution` (its status says whether there is a plan).
@@ -493,7 +554,9 @@ def solve_translation(
     status, window = admissible_window(consts, t_min, t_max, workspace)
     if status != "ok":
         return _solution(status, math.nan, k, alpha, beta, None, window, "", 0)
-    f = _Cost(k, alpha, beta, _axes(pp, vv, aa, consts), consts.rate)
+    f = _Cost(k, alpha, beta, _axes(pp, vv, aa, consts), consts.rate, matched)
+    if fixed_t_f is not None:
+        return _solution("ok", fixed_t_f[0], k, alpha, beta, f, window, fixed_t_f[1], 0)
     best: _Eval | None = None
     bound = ""
     if warm_t_f is not None and math.isfinite(warm_t_f):
@@ -555,6 +618,7 @@ def stationary_t_f(
     t_min: float,
     t_max: float,
     n_scan: int = 64,
+    matched: bool = False,
 ) -> float:
     """The catch time [s] where J(T) is stationary (a local minimum of lowest J) on [t_min,
     t_max], with the descent and reach constraints of the window left out; nan when dJ/dT has
@@ -567,7 +631,7 @@ def stationary_t_f(
     pp = (float(p0[0]), float(p0[1]), float(p0[2]))
     vv = (float(v0[0]), float(v0[1]), float(v0[2]))
     aa = (float(a0[0]), float(a0[1]), float(a0[2]))
-    f = _Cost(k, alpha, beta, _axes(pp, vv, aa, consts), consts.rate)
+    f = _Cost(k, alpha, beta, _axes(pp, vv, aa, consts), consts.rate, matched)
     grid = [t_min + (t_max - t_min) * (i / n_scan) ** 2 for i in range(n_scan + 1)]
     evals = [f(t) for t in grid]
     best: _Eval | None = None

@@ -229,10 +229,14 @@ def integrate_rotation(
 
 
 @njit(cache=True)
-def end_residual(X: Array, T: float, q0: Array, e1: Array, e2: Array) -> tuple[Array, Array]:
+def end_residual(
+    X: Array, T: float, q0: Array, e1: Array, e2: Array, w_end: Array
+) -> tuple[Array, Array]:
     """Scaled end conditions F (8,) of the shooting map and dF/dX . X[:, 1:] (8, K - 1).
 
-    ``F = (T w(T), T^2 a(T), chart e1 . z, chart e2 . z)`` with the states X (20, K) at T
+    ``F = (T (w(T) - w_end), T^2 a(T), chart e1 . z, chart e2 . z)`` (``w_end`` (3,) the end
+    angular velocity, body: zero to stop, the dough's spin about e3 to match) with the states
+    X (20, K) at T
     (quaternion q in rows 15..18): ``z = N(q) / |q|^2`` is the third column of the rotation of
     q (the body z-axis at T in the frame at 0), ``N = (2 (qx qz + qw qy), 2 (qy qz - qw qx),
     qw^2 - qx^2 - qy^2 + qz^2)``, and the chart factor ``2 / (1 + q0 . z)`` (stereographic
@@ -245,7 +249,7 @@ def end_residual(X: Array, T: float, q0: Array, e1: Array, e2: Array) -> tuple[A
     J = np.empty((8, K - 1))
     T2 = T * T
     for i in range(3):
-        F[i] = T * X[i, 0]
+        F[i] = T * (X[i, 0] - w_end[i])
         F[3 + i] = T2 * X[3 + i, 0]
         for j in range(1, K):
             J[i, j - 1] = T * X[i, j]
@@ -281,6 +285,7 @@ def shoot_rotation(
     q0: Array,
     e1: Array,
     e2: Array,
+    w_end: Array,
     T: float,
     eps: float,
     jacobian: bool,
@@ -324,7 +329,7 @@ def shoot_rotation(
         for i in range(8):
             F[i] = np.nan
         return steps, ts, hs, Cs, X, F, np.zeros((8, K - 1))
-    F, J = end_residual(X, T, q0, e1, e2)
+    F, J = end_residual(X, T, q0, e1, e2, w_end)
     return steps, ts, hs, Cs, X, F, J
 
 
@@ -358,9 +363,11 @@ def fill_cost_row(C: Array, h: Array, alpha: float, beta: float, a0: int, b0: in
 
 
 @njit(cache=True)
-def free_axis_jet(T: float, k: float, w0: float, w1: float) -> tuple[float, float, float]:
+def free_axis_jet(
+    T: float, k: float, w0: float, w1: float, w_end: float = 0.0
+) -> tuple[float, float, float]:
     """(w''(0), w'''(0), w''''(0)) of one axis whose end angle is free: w(0) = w0,
-    w'(0) = w1, w(T) = w'(T) = 0 and the natural condition ``beta w'' = alpha w''''``
+    w'(0) = w1, w(T) = w_end, w'(T) = 0 and the natural condition ``beta w'' = alpha w''''``
     (k^2 = beta / alpha; ``c = 0`` in the translation's notation).
 
     ``w = w0 + w1 t + c2 g2(t) + c3 g3(t)`` with ``g2 = (cosh kt - 1) / k^2`` and ``g3 =
@@ -399,6 +406,8 @@ def free_axis_jet(T: float, k: float, w0: float, w1: float) -> tuple[float, floa
         S1 = sh / x
         det = (x * sh - 2.0 * ch + 2.0) / (x2 * x2)
     r0 = -(w0 + w1 * T)
+    if w_end != 0.0:  # (kept apart: the rest end's arithmetic stays as it was)
+        r0 = r0 + w_end
     r1 = -w1 * T
     c2 = (r0 * G2 - G3 * r1) / det / (T * T)
     c3 = (G2 * r1 - S1 * r0) / det / (T * T * T)
@@ -408,14 +417,15 @@ def free_axis_jet(T: float, k: float, w0: float, w1: float) -> tuple[float, floa
 @njit(cache=True)
 def linear_guess(
     q0: Array, w0: Array, dw0: Array, e1: Array, e2: Array, T: float, alpha: float, beta: float,
-    x_switch: float,
+    x_switch: float, w_end_z: float = 0.0,
 ) -> Array:  # fmt: skip
     """Shooting unknowns (b0, y0, s1, s2) (8,) from the linearised rotation problem.
 
     The same functional per axis of the rotation vector. Its x and y components go from 0 to
     those of ``angle(e3, q0) axis`` (the translation's closed form, :func:`axis_solution`,
     with the jet ``w'' .. w''''`` at 0); the z component, the yaw about the normal, has a free
-    end and its natural condition (:func:`free_axis_jet`), so that a spinning tool is guessed
+    end (its rate ``w_end_z`` at T) and its natural condition (:func:`free_axis_jet`), so that
+    a spinning tool is guessed
     to spin down, not to unwind its yaw (which the linearisation used to ask for: the source
     of most cold-start failures at 50 rad/s). The jet is mapped to ``b = w'' + w x w' / 2``,
     ``y = beta w' - alpha D(b)`` and ``m = z`` by their definitions (see ``catch_rotation``).
@@ -432,7 +442,7 @@ def linear_guess(
     for i in range(2):
         out = axis_solution(T, k, alpha, beta, mi, 0.0, w0[i], dw0[i], angle * ax[i], 0.0)
         w2[i], w3[i], w4[i] = out[5], out[6], out[7]
-    w2[2], w3[2], w4[2] = free_axis_jet(T, k, w0[2], dw0[2])
+    w2[2], w3[2], w4[2] = free_axis_jet(T, k, w0[2], dw0[2], w_end_z)
     u = np.empty(8)
     m0 = np.empty(3)
     w = (w0[0], w0[1], w0[2])

@@ -19,6 +19,7 @@ from tosscatch._validate import Array
 
 __all__ = [
     "axis_solution",
+    "axis_solution_matched",
     "cost_slope",
     "end_matrix",
     "g_functions",
@@ -131,14 +132,105 @@ def axis_solution(
 
 
 @njit(cache=True)
+def axis_solution_matched(
+    T: float,
+    k: float,
+    alpha: float,
+    beta: float,
+    mi: tuple[float, ...],
+    v0: float,
+    a0: float,
+    d: float,
+    dg: float,
+    ddg: float,
+    dddg: float,
+) -> tuple[float, float, float, float, float, float, float, float]:
+    """One axis at fixed T, matched end (``p(T) = g, p'(T) = g', p''(T) = g''``): (cost,
+    slope, u3, u4, u5, p'''(0), p^(4)(0), p^(5)(0)); ``d = g(T) - p(0)``.
+
+    Cost and slope by the closed forms of ``catch.translation`` (matched mode): ``J = -c d +
+    alpha p'''(T) g'' + (beta g'' - alpha p^(4)(T)) g' - alpha p'''(0) a0 - (beta a0 - alpha
+    p^(4)(0)) v0`` and ``dJ/dT = beta g''^2 - alpha p'''(T)^2 + 2 alpha p'''(T) g'''``.
+    """
+    i11, i12, i13, i21, i22, i23, i31, i32, i33, g1, g2, q = mi
+    T2 = T * T
+    T3 = T2 * T
+    r0 = d - v0 * T - 0.5 * a0 * T2
+    r1 = T * (dg - v0 - a0 * T)
+    r2 = T2 * (ddg - a0)
+    u3 = i11 * r0 + i12 * r1 + i13 * r2
+    u4 = i21 * r0 + i22 * r1 + i23 * r2
+    u5 = i31 * r0 + i32 * r1 + i33 * r2
+    if q < 0.0:
+        x = k * T
+        p3_0 = 6.0 * u3 / T3
+        p4_0 = u4 / (T3 * T)
+        p5_0 = u5 / (T3 * T2)
+        p3_T = (6.0 * u3 + u4 * g1 + u5 * g2) / T3
+        p4_T = (u4 * (1.0 + x * x * g2) + u5 * g1) / (T3 * T)  # cosh x = 1 + x^2 G2(x)
+    else:
+        k3 = k * k * k
+        p3_0 = 6.0 * u3 / T3 - k3 * (u4 - q * u5)
+        p4_0 = k3 * k * (u4 + q * u5)
+        p5_0 = k3 * k * k * (q * u5 - u4)
+        p3_T = 6.0 * u3 / T3 + k3 * (u5 - q * u4)
+        p4_T = k3 * k * (q * u4 + u5)
+    c = beta * p3_0 - alpha * p5_0
+    cost = (
+        -c * d
+        + alpha * p3_T * ddg
+        + (beta * ddg - alpha * p4_T) * dg
+        - alpha * p3_0 * a0
+        - (beta * a0 - alpha * p4_0) * v0
+    )
+    slope = beta * ddg * ddg - alpha * p3_T * p3_T + 2.0 * alpha * p3_T * dddg
+    return cost, slope, u3, u4, u5, p3_0, p4_0, p5_0
+
+
+@njit(cache=True)
+def _axis(
+    T: float,
+    k: float,
+    alpha: float,
+    beta: float,
+    mi: tuple[float, ...],
+    ax: Array,
+    ct: float,
+    st: float,
+    rate: float,
+    matched: bool,
+) -> tuple[float, float, float, float, float, float, float, float]:
+    """One axis of the moving catch point (``ax`` a row of ``axes``, see :func:`cost_slope`)
+    at fixed T: :func:`axis_solution` (stop) or :func:`axis_solution_matched`."""
+    c0, vi, nperp, ncross = ax[0], ax[1], ax[2], ax[3]
+    v0, a0, gi = ax[4], ax[5], ax[6]
+    d = c0 + vi * T - nperp * ct - ncross * st - 0.5 * gi * T * T  # g(T) - p0
+    dg = vi - rate * (ncross * ct - nperp * st) - gi * T
+    if not matched:
+        return axis_solution(T, k, alpha, beta, mi, 0.0, v0, a0, d, dg)
+    r2 = rate * rate
+    ddg = r2 * (nperp * ct + ncross * st) - gi
+    dddg = r2 * rate * (ncross * ct - nperp * st)
+    return axis_solution_matched(T, k, alpha, beta, mi, v0, a0, d, dg, ddg, dddg)
+
+
+@njit(cache=True)
 def cost_slope(
-    T: float, k: float, alpha: float, beta: float, axes: Array, rate: float, x_switch: float
+    T: float,
+    k: float,
+    alpha: float,
+    beta: float,
+    axes: Array,
+    rate: float,
+    x_switch: float,
+    matched: bool,
 ) -> tuple[float, float]:
     """(J(T), dJ/dT) summed over the three axes for the moving catch point.
 
     axes: (3, 8) per axis ``(p_d0 - l_h n_par - p0, v_d0, n_perp, n_cross, v0, a0, gamma or
     0, p0)``, so that ``g(T) - p0 = c0 + v T - n_perp cos(rate T) - n_cross sin(rate T) - gamma
-    T^2 / 2`` and ``g'(T)`` its derivative (the catch-point constants of the flight).
+    T^2 / 2`` and ``g'(T)`` its derivative (the catch-point constants of the flight);
+    ``matched``: the end conditions of the matched catch (else the rest of ``stop``).
     """
     ct = math.cos(rate * T)
     st = math.sin(rate * T)
@@ -146,11 +238,7 @@ def cost_slope(
     cost = 0.0
     slope = 0.0
     for i in range(3):
-        c0, vi, nperp, ncross = axes[i, 0], axes[i, 1], axes[i, 2], axes[i, 3]
-        v0, a0, gi = axes[i, 4], axes[i, 5], axes[i, 6]
-        d = c0 + vi * T - nperp * ct - ncross * st - 0.5 * gi * T * T  # g(T) - p0
-        dg = vi - rate * (ncross * ct - nperp * st) - gi * T
-        out = axis_solution(T, k, alpha, beta, mi, 0.0, v0, a0, d, dg)
+        out = _axis(T, k, alpha, beta, mi, axes[i], ct, st, rate, matched)
         cost += out[0]
         slope += out[1]
     return cost, slope
@@ -170,6 +258,7 @@ def refine_root(
     axes: Array,
     rate: float,
     x_switch: float,
+    matched: bool,
 ) -> tuple[float, float, float, int]:
     """Stationary point of J between ta and tb with slope fa < 0 <= fb: Illinois-modified
     regula falsi on dJ/dT (superlinear, always bracketed).
@@ -185,7 +274,7 @@ def refine_root(
         t = (ta * fb - tb * fa) / (fb - fa)
         if not ta < t < tb:
             t = 0.5 * (ta + tb)
-        c, fe = cost_slope(t, k, alpha, beta, axes, rate, x_switch)
+        c, fe = cost_slope(t, k, alpha, beta, axes, rate, x_switch, matched)
         count += 1
         best_t, best_c, best_f = t, c, fe
         if fe < 0.0:
@@ -217,6 +306,7 @@ def scan_interval(
     axes: Array,
     rate: float,
     x_switch: float,
+    matched: bool,
 ) -> tuple[float, float, float, int, int]:
     """Global minimiser of J on [lo, hi]: scan dJ/dT on a grid (denser near lo, where J varies
     fastest: J ~ T^-5 for small T), refine each - to + sign change (:func:`refine_root`) and
@@ -227,7 +317,7 @@ def scan_interval(
         0 for an interior minimiser.
     """
     if hi - lo <= 1e-12 * max(1.0, hi):
-        c, s = cost_slope(lo, k, alpha, beta, axes, rate, x_switch)
+        c, s = cost_slope(lo, k, alpha, beta, axes, rate, x_switch, matched)
         return lo, c, s, 1, 1
     ts = np.empty(n_scan + 1)
     cs = np.empty(n_scan + 1)
@@ -237,7 +327,7 @@ def scan_interval(
         ts[i] = lo + (hi - lo) * r * r
     ts[n_scan] = hi
     for i in range(n_scan + 1):
-        cs[i], ss[i] = cost_slope(ts[i], k, alpha, beta, axes, rate, x_switch)
+        cs[i], ss[i] = cost_slope(ts[i], k, alpha, beta, axes, rate, x_switch, matched)
     count = n_scan + 1
     best_t, best_c, best_s, bound = ts[0], cs[0], ss[0], 1
     if cs[n_scan] < best_c:
@@ -246,7 +336,7 @@ def scan_interval(
         if ss[i] < 0.0 <= ss[i + 1]:
             t, c, s, n = refine_root(
                 ts[i], cs[i], ss[i], ts[i + 1], cs[i + 1], ss[i + 1],
-                k, alpha, beta, axes, rate, x_switch,
+                k, alpha, beta, axes, rate, x_switch, matched,
             )  # fmt: skip
             count += n
             if c < best_c:
@@ -344,7 +434,14 @@ def reach_intervals(
 
 @njit(cache=True)
 def translation_solution(
-    T: float, k: float, alpha: float, beta: float, axes: Array, rate: float, x_switch: float
+    T: float,
+    k: float,
+    alpha: float,
+    beta: float,
+    axes: Array,
+    rate: float,
+    x_switch: float,
+    matched: bool,
 ) -> tuple[Array, float, float, int, bool]:
     """The solution at catch time T: coefficients (3, 6) of ``{1, t, t^2, t^3, B4, B5}``
     (``B4, B5`` of the regime's basis, see ``catch_translation``), J(T), dJ/dT, the regime
@@ -361,11 +458,8 @@ def translation_solution(
     slope = 0.0
     T3 = T * T * T
     for i in range(3):
-        c0, vi, nperp, ncross = axes[i, 0], axes[i, 1], axes[i, 2], axes[i, 3]
-        v0, a0, gi, p0 = axes[i, 4], axes[i, 5], axes[i, 6], axes[i, 7]
-        d = c0 + vi * T - nperp * ct - ncross * st - 0.5 * gi * T * T  # g(T) - p0
-        dg = vi - rate * (ncross * ct - nperp * st) - gi * T
-        out = axis_solution(T, k, alpha, beta, mi, 0.0, v0, a0, d, dg)
+        v0, a0, p0 = axes[i, 4], axes[i, 5], axes[i, 7]
+        out = _axis(T, k, alpha, beta, mi, axes[i], ct, st, rate, matched)
         cost += out[0]
         slope += out[1]
         coeffs[i, 0] = p0
