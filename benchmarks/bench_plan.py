@@ -21,6 +21,8 @@ ball and t_max = 2 s, rounded to four digits.
   same rotational problem (rotation alone). ``replan_median_s``: the warm-started
   :meth:`CatchPlan.replan` 5 ms later from the plan's own state (as the scenario's
   ``replan_from = "plan"`` does, the spin about the tool's z-axis left out).
+- ``plan_se3_matched``: the same plan in ``matched`` mode (the palm moving with the dough at
+  t_f) and its warm replan 5 ms later from the plan's own state. Baseline: the ``stop`` plan.
 - ``plan_first_call``: the first :func:`plan_catch` of a fresh process with an empty numba
   cache (``NUMBA_CACHE_DIR`` a new temporary folder): the one-time compilation of the
   planner's kernels (:mod:`tosscatch.planning.catch._kernels`) that the first ``tosscatch plan`` or
@@ -42,6 +44,7 @@ import os
 import subprocess
 import sys
 import tempfile
+from dataclasses import replace
 from pathlib import Path
 from typing import Any
 
@@ -225,6 +228,40 @@ def bench_plan_se3() -> dict[str, Any]:
     }
 
 
+def bench_plan_se3_matched() -> dict[str, Any]:
+    """The same problem as ``plan_se3`` in ``matched`` mode (the palm moving with the dough at
+    t_f: velocity, acceleration, spin about the normal); the warm replan 5 ms later keeps the
+    tool's own spin (the plan spins the tool up). Baseline: the ``stop`` plan of
+    ``plan_se3``."""
+    problem = replace(PROBLEM, mode="matched")
+    plan = plan_catch(problem)
+    if not plan.ok:
+        raise RuntimeError(f"the matched benchmark problem has no verified plan: {plan.status}")
+    d = 5e-3
+    f = plan.problem.flight
+    shifted = FlightPrediction(
+        f.p(d), f.v(d), f.R(d), f.omega(d), f.gravity, f.inertia_xy, f.inertia_z
+    )
+    s = plan.sample(d)
+    tool = ToolState.from_body_twist(s.T_world_tool, s.V_body, s.dV_body)
+    again = plan.replan(shifted, tool, elapsed=d)
+    if not again.ok:
+        raise RuntimeError(f"the warm matched replan failed: {again.status}")
+    return {
+        "median_s": median_time(lambda: plan_catch(problem), repeat=5, number=5),
+        "baseline": "the stop-mode plan of the same problem (plan_se3)",
+        "baseline_median_s": median_time(lambda: plan_catch(PROBLEM), repeat=5, number=20),
+        "replan_median_s": median_time(
+            lambda: plan.replan(shifted, tool, elapsed=d), repeat=5, number=20
+        ),
+        "t_f": plan.t_f,
+        "newton_iterations": plan.iterations["rotation_newton"],
+        "replan_newton_iterations": again.iterations["rotation_newton"],
+        "end_relative_speed": float(np.linalg.norm(plan.end_relative_velocity)),
+        "end_relative_spin": plan.end_relative_spin,
+    }
+
+
 _FIRST_CALL = """
 import time
 from benchmarks.bench_plan import PROBLEM
@@ -329,6 +366,7 @@ def bench_plan_rotation_envelope() -> dict[str, Any]:
 BENCHMARKS = {
     "plan_translation": bench_plan_translation,
     "plan_se3": bench_plan_se3,
+    "plan_se3_matched": bench_plan_se3_matched,
     "plan_rotation_envelope": bench_plan_rotation_envelope,
     "plan_first_call": bench_plan_first_call,
     "ruckig_reference": bench_ruckig_reference,

@@ -272,3 +272,29 @@ def test_a_clear_approach_keeps_the_optimal_catch_time():
     assert plan.clearance.minimum == pytest.approx(
         reference_clearance(plan, plan.t_f - 0.02, 101, far.fingertips_tool), abs=2e-4
     )
+
+
+def test_matched_replan_along_the_plan_is_the_rest_of_the_plan():
+    # Bellman: from the planned state at t = d with the flight shifted by d, the optimal plan
+    # (free final time, same end conditions) is the remainder of this one, cold or warm
+    plan = plan_catch(_matched())
+    d = 0.1
+    f = plan.problem.flight
+    shifted = type(f)(f.p(d), f.v(d), f.R(d), f.omega(d), f.gravity, f.inertia_xy, f.inertia_z)
+    s = plan.sample(d)
+    tool = ToolState.from_body_twist(s.T_world_tool, s.V_body, s.dV_body)
+    cold = plan_catch(replace(plan.problem, flight=shifted, tool=tool))
+    warm = plan.replan(shifted, tool, elapsed=d)
+    for new in (cold, warm):
+        assert new.ok, new.reason
+        assert new.t_f == pytest.approx(plan.t_f - d, abs=1e-8)
+        for t in (0.0, 0.1, new.t_f):
+            a, b = new.sample(t), plan.sample(t + d)
+            assert np.allclose(a.T_world_tool, b.T_world_tool, atol=1e-7)
+            assert np.allclose(a.V_body, b.V_body, atol=1e-6)
+    assert warm.iterations["rotation_newton"] <= 2
+
+
+def test_mode_is_validated():
+    with pytest.raises(PlanningError, match=r"^mode: must be one of \['stop', 'matched'\]"):
+        CatchProblem(TOOL, FLIGHT, 0.01, mode="soft")  # type: ignore[arg-type]

@@ -138,3 +138,15 @@ def test_beta_may_be_left_out_and_a_failure_carries_its_reason(
     assert code == 1 and failed["status"] == "no_admissible_time"
     assert failed["reason"]["check"] == "descends"
     assert failed["reason"]["value"] > failed["reason"]["tolerance"] == 0.01
+
+
+def test_the_matched_mode_from_json(capsys: pytest.CaptureFixture[str]) -> None:
+    data = _problem()
+    data["mode"] = "matched"
+    code, plan, _ = _plan(data, capsys)
+    assert code == 0 and plan["mode"] == "matched"
+    assert np.linalg.norm(plan["end_relative_velocity"]) <= 1e-9
+    assert abs(plan["end_relative_spin"]) <= 1e-9
+    data["mode"] = "soft"
+    code, out, err = _plan(data, capsys)
+    assert code == 2 and out is None and err.startswith("error: mode: must be 'stop' or 'matched'")

@@ -184,7 +184,8 @@ class CatchPlan:
         return self._sample(rotation, tt)
 
     def _check_end(self, t_last: float) -> None:
-        if self.problem.mode == "matched" and t_last > self.t_f:
+        # (a rounding's worth beyond t_f is t_f: times summed up to t_f land there)
+        if self.problem.mode == "matched" and t_last > self.t_f + 1e-12 * max(1.0, self.t_f):
             raise PlanningError(
                 "t", f"must be <= t_f = {self.t_f:.6g} s in matched mode (the plan ends at contact)"
             )
