@@ -998,3 +998,34 @@ def test_end_matrix_inverts_the_basis_at_the_end_time():
         M = np.array([[T**r * B[r, j] / T ** powers[j] for j in range(3)] for r in range(3)])
         inverse = np.array(kern.end_matrix(float(x), _X_SWITCH)[:9]).reshape(3, 3)
         assert np.max(np.abs(inverse @ M - np.eye(3))) <= 1e-10
+
+
+def test_co_rotating_tilt_jet_is_the_turned_tilt_rate():
+    # the jet of w_xy(t) = Rz(-psi(t)) nu(t) at 0, against a polynomial fit of that product
+    # evaluated with cos and sin on [-h, h] (psi' = w_z, nu the per-axis tilt solution)
+    rng = np.random.default_rng(31)
+    for _ in range(20):
+        T, alpha = float(rng.uniform(0.2, 1.0)), float(rng.uniform(0.01, 0.9))
+        k = math.sqrt((1 - alpha) / alpha)
+        mi = kern.end_matrix(k * T, _X_SWITCH)
+        w0, dw0 = rng.normal(size=3), rng.normal(size=3) * 3
+        tilt = (float(rng.normal()) * 0.3, float(rng.normal()) * 0.3)
+        wz = tuple(float(x) for x in rng.normal(size=5) * [20, 50, 100, 300, 1000])
+        ours = kern.co_rotating_tilt_jet(T, k, alpha, 1 - alpha, mi, w0, dw0, tilt, wz)
+        nu1 = np.array([dw0[0] - wz[0] * w0[1], dw0[1] + wz[0] * w0[0]])
+        nu_coef = np.zeros((5, 2))
+        for i in range(2):
+            out = kern.axis_solution(T, k, alpha, 1 - alpha, mi, 0.0, w0[i], nu1[i], tilt[i], 0.0)
+            nu_coef[:, i] = [w0[i], nu1[i], out[5] / 2, out[6] / 6, out[7] / 24]
+        psi_coef = [0.0] + [wz[j - 1] / math.factorial(j) for j in range(1, 5)]
+        h = 0.01
+        t = np.linspace(-h, h, 41)
+        nu = np.stack([np.polyval(nu_coef[::-1, i], t) for i in range(2)], axis=1)
+        psi = np.polyval(psi_coef[::-1], t)
+        wx = np.cos(psi) * nu[:, 0] + np.sin(psi) * nu[:, 1]
+        wy = -np.sin(psi) * nu[:, 0] + np.cos(psi) * nu[:, 1]
+        for i, w in enumerate((wx, wy)):
+            fit = np.polynomial.Polynomial.fit(t, w, 10, domain=[-h, h]).convert().coef
+            for n in (2, 3, 4):
+                ref = fit[n] * math.factorial(n)
+                assert ours[n - 2, i] == pytest.approx(ref, rel=1e-4, abs=1e-6 * (1 + abs(ref)))

@@ -29,7 +29,7 @@ _INV_FACTORIAL = np.array([1.0 / math.factorial(n) for n in range(24)])  # 1/n!
 
 @njit(cache=True)
 def rotation_rhs_point(X: Array, alpha: float, beta: float) -> Array:
-    """X' (20,) of the rotation system at one state X (20,) (see ``catch_rotation``):
+    """X' (20,) of the rotation system at one state X (20,) (see ``catch.rotation``):
     ``w' = a, a' = b - w x a / 2, b' = (beta a - y) / alpha - w x b / 2, y' = alpha / 2 a x b
     - m, m' = -w x m, q' = q (0, w) / 2, J' = alpha |b|^2 + beta |a|^2``."""
     out = np.zeros(20)
@@ -117,7 +117,7 @@ def translation_basis(t: float, T: float, k: float, regime: int, order: int) -> 
 
     ``{1, t, t^2, t^3, B4, B5}``; regime 0: ``B4 = t^4 G4(kt)``, ``B5 = t^5 G5(kt)`` (``B5' =
     B4``, ``B4'''' = cosh kt``); regime 1: ``B4 = e^(-kt) - 1 + kt - (kt)^2 / 2``, ``B5 =
-    e^(-k(T-t)) - e^(-kT) (1 + kt + (kt)^2 / 2)`` (see ``catch_translation``).
+    e^(-k(T-t)) - e^(-kT) (1 + kt + (kt)^2 / 2)`` (see ``catch.translation``).
     """
     out = np.zeros((order + 1, 6))
     for j in range(order + 1):

@@ -31,6 +31,7 @@ from tosscatch.planning.catch._kernels.translation import axis_solution, end_mat
 IntArray = npt.NDArray[np.intp]
 
 __all__ = [
+    "co_rotating_tilt_jet",
     "end_residual",
     "fill_cost_row",
     "free_axis_jet",
@@ -415,6 +416,58 @@ def free_axis_jet(
 
 
 @njit(cache=True)
+def co_rotating_tilt_jet(
+    T: float,
+    k: float,
+    alpha: float,
+    beta: float,
+    mi: tuple[float, ...],
+    w0: Array,
+    dw0: Array,
+    tilt: tuple[float, float],
+    wz: tuple[float, float, float, float, float],
+) -> Array:
+    """(w'', w''', w'''') (3, 2) at 0 of the body tilt rates of a tool whose yaw rate follows
+    ``wz = (w_z, w_z', ..., w_z'''')(0)`` while it tilts by ``tilt`` (x, y of the rotation vector).
+
+    The tilt is planned per axis in a frame that does not turn with the yaw (``nu(t)``, the
+    translation's closed form from ``nu(0) = w_xy(0)``, ``nu'(0) = w_xy'(0) + w_z J w_xy(0)``
+    to rest at ``tilt``), and seen in the body frame, turned by the yaw angle ``psi`` with
+    ``psi' = w_z``: ``w_xy(t) = Rz(-psi(t)) nu(t)`` (``J`` the quarter turn). Without this the
+    guess of a tool that spins up (a matched catch: to 49 rad/s) plans the tilt in a frame
+    that turns by about ten radians over the catch. Taylor series to order 4: ``psi_j`` from
+    the yaw jet, ``cos psi, sin psi`` by ``c' = -s psi'``, ``s' = c psi'``, then the product.
+    """
+    nu1 = (dw0[0] - wz[0] * w0[1], dw0[1] + wz[0] * w0[0])  # nu' = w' + w_z J w
+    nu = np.zeros((5, 2))  # Taylor coefficients nu^(j)(0) / j!
+    fact = (1.0, 1.0, 2.0, 6.0, 24.0)
+    for i in range(2):
+        out = axis_solution(T, k, alpha, beta, mi, 0.0, w0[i], nu1[i], tilt[i], 0.0)
+        nu[0, i], nu[1, i] = w0[i], nu1[i]
+        nu[2, i], nu[3, i], nu[4, i] = out[5] / 2.0, out[6] / 6.0, out[7] / 24.0
+    p = np.zeros(5)  # psi_j, psi(0) = 0; psi^(j) = w_z^(j - 1)
+    for j in range(1, 5):
+        p[j] = wz[j - 1] / fact[j]
+    c = np.zeros(5)
+    s = np.zeros(5)
+    c[0] = 1.0
+    for n in range(1, 5):  # n c_n = -sum j psi_j s_(n-j), n s_n = sum j psi_j c_(n-j)
+        for j in range(1, n + 1):
+            c[n] -= j * p[j] * s[n - j] / n
+            s[n] += j * p[j] * c[n - j] / n
+    out2 = np.zeros((3, 2))
+    for n in range(2, 5):
+        wx = 0.0
+        wy = 0.0
+        for j in range(n + 1):  # Rz(-psi) nu = (c nu_x + s nu_y, -s nu_x + c nu_y)
+            wx += c[j] * nu[n - j, 0] + s[j] * nu[n - j, 1]
+            wy += c[j] * nu[n - j, 1] - s[j] * nu[n - j, 0]
+        out2[n - 2, 0] = wx * fact[n]
+        out2[n - 2, 1] = wy * fact[n]
+    return out2
+
+
+@njit(cache=True)
 def linear_guess(
     q0: Array, w0: Array, dw0: Array, e1: Array, e2: Array, T: float, alpha: float, beta: float,
     x_switch: float, w_end_z: float = 0.0,
@@ -427,8 +480,10 @@ def linear_guess(
     end (its rate ``w_end_z`` at T) and its natural condition (:func:`free_axis_jet`), so that
     a spinning tool is guessed
     to spin down, not to unwind its yaw (which the linearisation used to ask for: the source
-    of most cold-start failures at 50 rad/s). The jet is mapped to ``b = w'' + w x w' / 2``,
-    ``y = beta w' - alpha D(b)`` and ``m = z`` by their definitions (see ``catch_rotation``).
+    of most cold-start failures at 50 rad/s). A tool that must spin up (``w_end_z != 0``, a
+    matched catch) gets its tilt planned in a frame that does not turn with the yaw
+    (:func:`co_rotating_tilt_jet`). The jet is mapped to ``b = w'' + w x w' / 2``,
+    ``y = beta w' - alpha D(b)`` and ``m = z`` by their definitions (see ``catch.rotation``).
     """
     c = min(max(q0[2], -1.0), 1.0)
     s = math.sqrt(q0[0] * q0[0] + q0[1] * q0[1])  # |e3 x q0|, e3 x q0 = (-q0y, q0x, 0)
@@ -439,10 +494,18 @@ def linear_guess(
     w2 = np.empty(3)
     w3 = np.empty(3)
     w4 = np.empty(3)
-    for i in range(2):
-        out = axis_solution(T, k, alpha, beta, mi, 0.0, w0[i], dw0[i], angle * ax[i], 0.0)
-        w2[i], w3[i], w4[i] = out[5], out[6], out[7]
     w2[2], w3[2], w4[2] = free_axis_jet(T, k, w0[2], dw0[2], w_end_z)
+    if w_end_z == 0.0:
+        for i in range(2):
+            out = axis_solution(T, k, alpha, beta, mi, 0.0, w0[i], dw0[i], angle * ax[i], 0.0)
+            w2[i], w3[i], w4[i] = out[5], out[6], out[7]
+    else:  # a tool that spins up: the tilt planned in a frame that does not turn with it
+        wz = (w0[2], dw0[2], w2[2], w3[2], w4[2])
+        jet = co_rotating_tilt_jet(
+            T, k, alpha, beta, mi, w0, dw0, (angle * ax[0], angle * ax[1]), wz
+        )  # fmt: skip
+        for i in range(2):
+            w2[i], w3[i], w4[i] = jet[0, i], jet[1, i], jet[2, i]
     u = np.empty(8)
     m0 = np.empty(3)
     w = (w0[0], w0[1], w0[2])

@@ -52,7 +52,7 @@ def g_functions(x: float) -> tuple[float, float, float, float, float]:
 @njit(cache=True)
 def end_matrix(x: float, x_switch: float) -> tuple[float, ...]:
     """Inverse of the 3x3 end-condition matrix (row-major) and (G1, G2, q) for x = k T
-    (see ``catch_translation._matrix``; q = -1 marks the G basis, used for x <= x_switch)."""
+    (see ``catch.translation._matrix``; q = -1 marks the G basis, used for x <= x_switch)."""
     if x <= x_switch:
         g1, g2, g3, g4, g5 = g_functions(x)
         q = -1.0
@@ -101,7 +101,7 @@ def axis_solution(
     """One axis at fixed T: (cost, slope, u3, u4, u5, p'''(0), p^(4)(0), p^(5)(0)).
 
     ``mi`` from :func:`end_matrix`; cost and slope by the closed forms of
-    ``catch_translation`` (``J = -c d - alpha p'''(0) a0 - (beta a0 - alpha p^(4)(0)) v0``,
+    ``catch.translation`` (``J = -c d - alpha p'''(0) a0 - (beta a0 - alpha p^(4)(0)) v0``,
     ``dJ/dT = -2 c g' - alpha p'''(T)^2`` with ``c = beta p''' - alpha p^(5)``).
     """
     i11, i12, i13, i21, i22, i23, i31, i32, i33, g1, g2, q = mi
@@ -444,7 +444,7 @@ def translation_solution(
     matched: bool,
 ) -> tuple[Array, float, float, int, bool]:
     """The solution at catch time T: coefficients (3, 6) of ``{1, t, t^2, t^3, B4, B5}``
-    (``B4, B5`` of the regime's basis, see ``catch_translation``), J(T), dJ/dT, the regime
+    (``B4, B5`` of the regime's basis, see ``catch.translation``), J(T), dJ/dT, the regime
     (0: G basis, 1: exponential basis) and whether all of them are finite.
 
     axes: (3, 8) as :func:`cost_slope`'s.
