@@ -11,7 +11,7 @@ ball and t_max = 2 s, rounded to four digits.
   system (18 coefficients of the per-axis general solution ``{1, t, t^2, t^3, cosh kt, sinh
   kt}`` and t_f; 9 initial conditions, 9 rest-catch end conditions at the moving catch
   point, and the corrected transversality condition ``(alpha p^(5) - beta p''') . g' -
-  alpha / 2 |p'''|^2 = 0`` at t_f, see :mod:`tosscatch.planning.catch_translation`). Its
+  alpha / 2 |p'''|^2 = 0`` at t_f, see :mod:`tosscatch.planning.catch.translation`). Its
   initial guess: t_f = 1.5 v_z / gamma (the apex time plus half the fall back to the release
   height) and the coefficients of the tool's Taylor polynomial ``p0 + v0 t + a0 t^2 / 2`` (no
   exponentials); from 2 v_z / gamma (the dough back at its release height) fsolve does not
@@ -21,9 +21,11 @@ ball and t_max = 2 s, rounded to four digits.
   same rotational problem (rotation alone). ``replan_median_s``: the warm-started
   :meth:`CatchPlan.replan` 5 ms later from the plan's own state (as the scenario's
   ``replan_from = "plan"`` does, the spin about the tool's z-axis left out).
+- ``plan_se3_matched``: the same plan in ``matched`` mode (the palm moving with the dough at
+  t_f) and its warm replan 5 ms later from the plan's own state. Baseline: the ``stop`` plan.
 - ``plan_first_call``: the first :func:`plan_catch` of a fresh process with an empty numba
   cache (``NUMBA_CACHE_DIR`` a new temporary folder): the one-time compilation of the
-  planner's kernels (:mod:`tosscatch.planning._kernels`) that the first ``tosscatch plan`` or
+  planner's kernels (:mod:`tosscatch.planning.catch._kernels`) that the first ``tosscatch plan`` or
   ``tosscatch pizza`` pays. Baseline: the same first call in a second fresh process, which
   loads the kernels from that cache. Import time is excluded from both.
 - ``plan_rotation_envelope``: :func:`solve_rotation` on 200 seeded problems drawn across
@@ -42,6 +44,7 @@ import os
 import subprocess
 import sys
 import tempfile
+from dataclasses import replace
 from pathlib import Path
 from typing import Any
 
@@ -57,8 +60,13 @@ from tosscatch.planning import (
     Workspace,
     plan_catch,
 )
-from tosscatch.planning.catch_rotation import sample_envelope, solve_rotation, solve_rotation_bvp
-from tosscatch.planning.catch_translation import solve_translation
+from tosscatch.planning.catch import (
+    RotationProblem,
+    sample_envelope,
+    solve_rotation,
+    solve_rotation_bvp,
+    solve_translation,
+)
 
 FLIGHT = FlightPrediction(
     p0=[0.3242, -0.2502, 1.6426],
@@ -85,7 +93,7 @@ PROBLEM = CatchProblem(
 
 
 def _translation() -> Any:
-    consts = FLIGHT._catch_target(L_H)
+    consts = FLIGHT.catch_target(L_H)
     return solve_translation(
         ALPHA, 1.0 - ALPHA, TOOL.p, TOOL.v, TOOL.a, consts, PROBLEM.t_min, PROBLEM.t_max, None
     )
@@ -136,7 +144,7 @@ def _fsolve_translation() -> tuple[float, bool]:
 def bench_plan_translation() -> dict[str, Any]:
     ours = _translation()
     t_ref, converged = _fsolve_translation()
-    consts = FLIGHT._catch_target(L_H)
+    consts = FLIGHT.catch_target(L_H)
     ws = (tuple(float(c) for c in PROBLEM.workspace.center), PROBLEM.workspace.radius)
 
     def with_reach() -> Any:
@@ -191,10 +199,10 @@ def bench_plan_se3() -> dict[str, Any]:
 
     def bvp() -> Any:
         return solve_rotation_bvp(
-            TOOL.R, TOOL.omega, TOOL.omega_dot, n, plan.t_f, ALPHA, 1.0 - ALPHA
+            RotationProblem(TOOL.R, TOOL.omega, TOOL.omega_dot, n, plan.t_f, ALPHA, 1.0 - ALPHA)
         )
 
-    ok_bvp, _, result = bvp()
+    ok_bvp, result = bvp()
     y_end = result.sol(plan.t_f)
     d = 5e-3
     shifted, tool = _replan_inputs(plan, d)
@@ -217,6 +225,40 @@ def bench_plan_se3() -> dict[str, Any]:
         "m_end_difference_vs_solve_bvp": float(
             np.linalg.norm(rot.states(plan.t_f)[0, 12:15] - y_end[12:15])
         ),
+    }
+
+
+def bench_plan_se3_matched() -> dict[str, Any]:
+    """The same problem as ``plan_se3`` in ``matched`` mode (the palm moving with the dough at
+    t_f: velocity, acceleration, spin about the normal); the warm replan 5 ms later keeps the
+    tool's own spin (the plan spins the tool up). Baseline: the ``stop`` plan of
+    ``plan_se3``."""
+    problem = replace(PROBLEM, mode="matched")
+    plan = plan_catch(problem)
+    if not plan.ok:
+        raise RuntimeError(f"the matched benchmark problem has no verified plan: {plan.status}")
+    d = 5e-3
+    f = plan.problem.flight
+    shifted = FlightPrediction(
+        f.p(d), f.v(d), f.R(d), f.omega(d), f.gravity, f.inertia_xy, f.inertia_z
+    )
+    s = plan.sample(d)
+    tool = ToolState.from_body_twist(s.T_world_tool, s.V_body, s.dV_body)
+    again = plan.replan(shifted, tool, elapsed=d)
+    if not again.ok:
+        raise RuntimeError(f"the warm matched replan failed: {again.status}")
+    return {
+        "median_s": median_time(lambda: plan_catch(problem), repeat=5, number=5),
+        "baseline": "the stop-mode plan of the same problem (plan_se3)",
+        "baseline_median_s": median_time(lambda: plan_catch(PROBLEM), repeat=5, number=20),
+        "replan_median_s": median_time(
+            lambda: plan.replan(shifted, tool, elapsed=d), repeat=5, number=20
+        ),
+        "t_f": plan.t_f,
+        "newton_iterations": plan.iterations["rotation_newton"],
+        "replan_newton_iterations": again.iterations["rotation_newton"],
+        "end_relative_speed": float(np.linalg.norm(plan.end_relative_velocity)),
+        "end_relative_spin": plan.end_relative_spin,
     }
 
 
@@ -300,14 +342,14 @@ def bench_plan_rotation_envelope() -> dict[str, Any]:
     times, ok, continued = [], 0, 0
     for args in problems:
         t0 = time.perf_counter()
-        sol = solve_rotation(*args)
+        sol = solve_rotation(args)
         times.append(time.perf_counter() - t0)
         ok += sol.status == "ok"
         continued += sol.stage != "newton"
     bvp_times, bvp_ok = [], 0
     for args in problems[:5]:
         t0 = time.perf_counter()
-        success, _, _ = solve_rotation_bvp(*args)
+        success, _ = solve_rotation_bvp(args)
         bvp_times.append(time.perf_counter() - t0)
         bvp_ok += success
     return {
@@ -324,6 +366,7 @@ def bench_plan_rotation_envelope() -> dict[str, Any]:
 BENCHMARKS = {
     "plan_translation": bench_plan_translation,
     "plan_se3": bench_plan_se3,
+    "plan_se3_matched": bench_plan_se3_matched,
     "plan_rotation_envelope": bench_plan_rotation_envelope,
     "plan_first_call": bench_plan_first_call,
     "ruckig_reference": bench_ruckig_reference,

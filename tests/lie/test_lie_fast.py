@@ -48,11 +48,32 @@ def test_quaternion_to_matrix_agrees_with_pinocchio(seed: int) -> None:
     q = rng.normal(size=4) * rng.uniform(0.1, 3.0)  # not normalised on purpose
     w, x, y, z = q / np.linalg.norm(q)
     R_pin = pin.Quaternion(w, x, y, z).toRotationMatrix()  # Eigen order: (w, x, y, z)
-    assert np.allclose(fast.quat_to_matrix(q), R_pin, atol=1e-14)
-    assert np.allclose(fast.quat_to_matrix(-q), R_pin, atol=1e-14)  # q and -q: one rotation
+    assert np.allclose(fast.quat_to_rotation(q), R_pin, atol=1e-14)
+    assert np.allclose(fast.quat_to_rotation(-q), R_pin, atol=1e-14)  # q and -q: one rotation
 
 
 def test_inv3_inverts() -> None:
     rng = np.random.default_rng(7)
     M = rng.normal(size=(3, 3)) + 3.0 * np.eye(3)
     assert np.allclose(fast.inv3(M) @ M, np.eye(3), atol=1e-13)
+
+
+def test_cross_xyz_is_the_cross_product() -> None:
+    rng = np.random.default_rng(3)
+    for _ in range(50):
+        u, v = rng.normal(size=3), rng.normal(size=3)
+        assert np.allclose(fast.cross_xyz(*u, *v), np.cross(u, v), rtol=0, atol=1e-14)
+        assert np.allclose(fast.cross(u, v), np.cross(u, v), rtol=0, atol=1e-14)
+
+
+def test_quaternions_to_rotations_are_pinocchios() -> None:
+    rng = np.random.default_rng(4)
+    qs = rng.normal(size=(4, 40)) * rng.uniform(0.1, 10.0, size=40)  # any norm, (w, x, y, z)
+    batch = fast.quat_to_rotation_batch(qs)
+    for i in range(qs.shape[1]):
+        w, x, y, z = qs[:, i] / np.linalg.norm(qs[:, i])
+        R = pin.Quaternion(w, x, y, z).toRotationMatrix()  # Pinocchio's constructor: (w, x, y, z)
+        assert np.allclose(fast.quat_to_rotation(qs[:, i]), R, atol=1e-14)
+        assert np.allclose(batch[i], R, atol=1e-14)
+        assert np.allclose(fast.quat_z_axis(qs[:, i]), R[:, 2], atol=1e-14)
+    assert np.allclose(fast.quat_z_axis(qs), batch[:, :, 2].T, atol=1e-14)

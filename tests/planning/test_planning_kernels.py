@@ -12,22 +12,28 @@ from __future__ import annotations
 import itertools
 import math
 from collections.abc import Callable
+from types import SimpleNamespace
 
 import numpy as np
 import pytest
 from catch_cases import random_problem
 
-from tosscatch.planning import _kernels as kern
-from tosscatch.planning import plan_catch
-from tosscatch.planning.catch_plan import plan_residuals
-from tosscatch.planning.catch_rotation import (
+from tosscatch.lie.fast import quat_to_rotation_batch
+from tosscatch.planning import RotationProblem, plan_catch
+from tosscatch.planning.catch import CatchTarget, plan_residuals
+from tosscatch.planning.catch._kernels import checks, rotation, translation
+from tosscatch.planning.catch.rotation_shooting import setup_problem
+from tosscatch.planning.catch.rotation_system import (
     _bilinear_structure,
-    _quat_to_R,
-    _recursion_table,
-    _setup,
+    recursion_table,
     rotation_rhs,
 )
-from tosscatch.planning.catch_translation import _axes, _basis, _target
+from tosscatch.planning.catch.translation import _axes, _basis, _target
+
+# the three kernel modules as one namespace (each name is defined in exactly one of them)
+kern = SimpleNamespace(
+    **{name: getattr(m, name) for m in (checks, rotation, translation) for name in m.__all__}
+)
 
 E3 = np.array([0.0, 0.0, 1.0])
 ORDER = 20
@@ -148,8 +154,9 @@ def _reference_integrate(rec: dict, X0: np.ndarray, T: float, eps: float, max_st
     return None
 
 
-def _reference_end_residual(q0, e1, e2, T, X):
-    """F (8, K) of states X (20, K), real or complex, with NumPy arrays."""
+def _reference_end_residual(q0, e1, e2, T, X, w_end=None):
+    """F (8, K) of states X (20, K), real or complex, with NumPy arrays (end rate w_end)."""
+    w_end = np.zeros(3) if w_end is None else w_end
     q = X[15:19]
     qw, qx, qy, qz = q[0], q[1], q[2], q[3]
     s = qw * qw + qx * qx + qy * qy + qz * qz
@@ -157,7 +164,12 @@ def _reference_end_residual(q0, e1, e2, T, X):
     z = z / s
     chart = 2.0 / (1.0 + q0 @ z)
     return np.concatenate(
-        [T * X[0:3], T * T * X[3:6], (chart * (e1 @ z))[None], (chart * (e2 @ z))[None]]
+        [
+            T * (X[0:3] - w_end[:, None]),
+            T * T * X[3:6],
+            (chart * (e1 @ z))[None],
+            (chart * (e2 @ z))[None],
+        ]
     )
 
 
@@ -188,7 +200,7 @@ def _random_state(rng: np.random.Generator, K: int) -> np.ndarray:
 
 
 def _table(alpha: float):
-    rec = _recursion_table(alpha, 1.0 - alpha)
+    rec = recursion_table(alpha, 1.0 - alpha)
     return rec.quad, rec.quad_coef, rec.lin, rec.lin_coef
 
 
@@ -271,12 +283,16 @@ def test_end_map_and_its_complex_step_derivative():
         R0 *= np.sign(np.linalg.det(R0))
         n = rng.normal(size=3)
         n /= np.linalg.norm(n)
-        P = _setup(R0, rng.normal(size=3), rng.normal(size=3), n, 0.6, 0.4, 0.6)
+        P = setup_problem(
+            RotationProblem(R0, rng.normal(size=3), rng.normal(size=3), n, 0.6, 0.4, 0.6)
+        )
         X = _random_state(rng, KD)
         X[15:19, 0] = rng.normal(size=4)
         T = float(rng.uniform(0.1, 2.0))
-        F, J = kern.end_residual(X, T, P.q0, P.e1, P.e2)
-        Fc = _reference_end_residual(P.q0, P.e1, P.e2, T, X[:, :1] + 1j * 1e-30 * X[:, 1:])
+        w_end = np.array([0.0, 0.0, rng.uniform(-50.0, 50.0)])  # a matched catch's end spin
+        F, J = kern.end_residual(X, T, P.q0, P.e1, P.e2, w_end)
+        Xc = X[:, :1] + 1j * 1e-30 * X[:, 1:]
+        Fc = _reference_end_residual(P.q0, P.e1, P.e2, T, Xc, w_end)
         scale = max(1.0, float(np.max(np.abs(Fc.real))))
         assert np.max(np.abs(F - Fc[:, 0].real)) <= 1e-13 * scale
         np.testing.assert_allclose(J, Fc.imag / 1e-30, rtol=1e-12, atol=1e-12 * scale)
@@ -291,7 +307,9 @@ def test_shooting_state_and_map_match_their_parts():
     n = R0 @ (E3 + 0.3 * rng.normal(size=3))
     n /= np.linalg.norm(n)
     alpha = 0.2
-    P = _setup(R0, rng.normal(size=3), rng.normal(size=3), n, 0.7, alpha, 1 - alpha)
+    P = setup_problem(
+        RotationProblem(R0, rng.normal(size=3), rng.normal(size=3), n, 0.7, alpha, 1 - alpha)
+    )
     u = rng.normal(size=8)
     ref = _reference_matrices(alpha, 1 - alpha)
 
@@ -305,9 +323,12 @@ def test_shooting_state_and_map_match_their_parts():
         return _reference_end_residual(P.q0, P.e1, P.e2, P.T, out[3])[:, 0]
 
     args = (ORDER, 400, *_table(alpha))
-    steps, *_, F, J = kern.shoot_rotation(u, P.w0, P.dw0, P.q0, P.e1, P.e2, P.T, 1e-13, True, *args)
+    w = P.w_end
+    steps, *_, F, J = kern.shoot_rotation(
+        u, P.w0, P.dw0, P.q0, P.e1, P.e2, w, P.T, 1e-13, True, *args
+    )
     steps1, *_, F1, J1 = kern.shoot_rotation(
-        u, P.w0, P.dw0, P.q0, P.e1, P.e2, P.T, 1e-13, False, *args
+        u, P.w0, P.dw0, P.q0, P.e1, P.e2, w, P.T, 1e-13, False, *args
     )
     assert steps > 0 and steps1 > 0 and J1.shape == (8, 0)
     F_ref = reference_F(u)
@@ -461,13 +482,13 @@ def ref_cost_slope_fn(
     p0: tuple[float, ...],
     v0: tuple[float, ...],
     a0: tuple[float, ...],
-    consts: tuple[tuple[float, ...], ...],
+    consts: CatchTarget,
 ) -> Callable[[float], tuple[float, float]]:
     """T -> (J(T), dJ/dT) for the catch point of ``consts``.
 
     The same algebra as :func:`ref_matrix` and :func:`ref_axis`, inlined on plain floats.
     """
-    pp, vv, (gam,), npar, nperp, ncross, (rate,) = consts
+    pp, vv, gam, npar, nperp, ncross, rate = consts
     axes = tuple(
         (pp[i] - npar[i] - p0[i], vv[i], nperp[i], ncross[i], v0[i], a0[i], gam if i == 2 else 0.0)
         for i in range(3)
@@ -513,7 +534,7 @@ def ref_cost_slope_fn(
 
 
 def ref_reach_intervals(
-    consts: tuple[tuple[float, ...], ...],
+    consts: CatchTarget,
     lo: float,
     hi: float,
     center: tuple[float, ...],
@@ -526,7 +547,7 @@ def ref_reach_intervals(
     then each sign change refined by the Illinois method (bracketed, superlinear) to a
     bracket of 1e-13 relative.
     """
-    pp, vv, (gam,), npar, nperp, ncross, (rate,) = consts
+    pp, vv, gam, npar, nperp, ncross, rate = consts
 
     def inside(t: float) -> float:
         gg, _ = _target(consts, t)
@@ -667,10 +688,10 @@ def _translation_inputs(rng: np.random.Generator):
     problem = random_problem(rng)
     alpha = float(rng.choice([1.0, 0.5, 0.1, 0.02, 2e-3]))
     tool = problem.tool
-    consts = problem.flight._catch_target(problem.l_h)
+    consts = problem.flight.catch_target(problem.l_h)
     pp, vv, aa = (tuple(float(x) for x in v) for v in (tool.p, tool.v, tool.a))
     k = math.sqrt((1.0 - alpha) / alpha)
-    args = (k, alpha, 1.0 - alpha, _axes(pp, vv, aa, consts), consts[6][0], _X_SWITCH)
+    args = (k, alpha, 1.0 - alpha, _axes(pp, vv, aa, consts), consts.rate, _X_SWITCH, False)
     ref = ref_cost_slope_fn(k, alpha, 1.0 - alpha, pp, vv, aa, consts)
     return consts, args, ref
 
@@ -714,8 +735,8 @@ def test_reach_intervals_match_the_plain_float_code():
     found = 0
     for _ in range(200):
         problem = random_problem(rng)
-        consts = problem.flight._catch_target(problem.l_h)
-        pp, vv, (gam,), npar, nperp, ncross, (rate,) = consts
+        consts = problem.flight.catch_target(problem.l_h)
+        pp, vv, gam, npar, nperp, ncross, rate = consts
         lo, hi = 0.01, float(rng.uniform(0.3, 1.5))
         g, _ = _target(consts, float(rng.uniform(lo, hi)))
         center = np.asarray(g) + rng.normal(size=3) * 0.3
@@ -761,7 +782,7 @@ def reference_plan_residuals(plan) -> dict[str, float]:
     tt = (rot.t_steps[:, None] + rot.h_steps[:, None] * _DENSE[None, :]).ravel()
     Xa, dXa = rot.states_and_rates(np.concatenate([[0.0, T], tt]))
     X, dX = Xa[:2], dXa[1]
-    R = rot.R0[None] @ _quat_to_R(Xa[:2, 15:19].T)
+    R = rot.R0[None] @ quat_to_rotation_batch(Xa[:2, 15:19].T)
     out["bc0_R"] = _norm((R[0] - tool.R).ravel())
     out["bc0_omega"] = _norm(X[0, 0:3] - tool.omega)
     out["bc0_omega_dot"] = _norm(X[0, 3:6] - tool.omega_dot)
@@ -927,7 +948,9 @@ def test_linear_guess_matches_the_numpy_code():
         n /= np.linalg.norm(n)
         alpha = float(rng.choice([1.0, rng.uniform(1e-3, 1.0)]))
         T = float(rng.uniform(0.05, 2.0))
-        P = _setup(R0, rng.normal(size=3), rng.normal(size=3) * 3, n, T, alpha, 1 - alpha)
+        P = setup_problem(
+            RotationProblem(R0, rng.normal(size=3), rng.normal(size=3) * 3, n, T, alpha, 1 - alpha)
+        )
         ours = kern.linear_guess(P.q0, P.w0, P.dw0, P.e1, P.e2, T, alpha, 1 - alpha, _X_SWITCH)
         theirs = reference_linear_guess(P)
         assert np.max(np.abs(ours - theirs)) <= 1e-12 * np.max(np.abs(theirs))
@@ -975,3 +998,34 @@ def test_end_matrix_inverts_the_basis_at_the_end_time():
         M = np.array([[T**r * B[r, j] / T ** powers[j] for j in range(3)] for r in range(3)])
         inverse = np.array(kern.end_matrix(float(x), _X_SWITCH)[:9]).reshape(3, 3)
         assert np.max(np.abs(inverse @ M - np.eye(3))) <= 1e-10
+
+
+def test_co_rotating_tilt_jet_is_the_turned_tilt_rate():
+    # the jet of w_xy(t) = Rz(-psi(t)) nu(t) at 0, against a polynomial fit of that product
+    # evaluated with cos and sin on [-h, h] (psi' = w_z, nu the per-axis tilt solution)
+    rng = np.random.default_rng(31)
+    for _ in range(20):
+        T, alpha = float(rng.uniform(0.2, 1.0)), float(rng.uniform(0.01, 0.9))
+        k = math.sqrt((1 - alpha) / alpha)
+        mi = kern.end_matrix(k * T, _X_SWITCH)
+        w0, dw0 = rng.normal(size=3), rng.normal(size=3) * 3
+        tilt = (float(rng.normal()) * 0.3, float(rng.normal()) * 0.3)
+        wz = tuple(float(x) for x in rng.normal(size=5) * [20, 50, 100, 300, 1000])
+        ours = kern.co_rotating_tilt_jet(T, k, alpha, 1 - alpha, mi, w0, dw0, tilt, wz)
+        nu1 = np.array([dw0[0] - wz[0] * w0[1], dw0[1] + wz[0] * w0[0]])
+        nu_coef = np.zeros((5, 2))
+        for i in range(2):
+            out = kern.axis_solution(T, k, alpha, 1 - alpha, mi, 0.0, w0[i], nu1[i], tilt[i], 0.0)
+            nu_coef[:, i] = [w0[i], nu1[i], out[5] / 2, out[6] / 6, out[7] / 24]
+        psi_coef = [0.0] + [wz[j - 1] / math.factorial(j) for j in range(1, 5)]
+        h = 0.01
+        t = np.linspace(-h, h, 41)
+        nu = np.stack([np.polyval(nu_coef[::-1, i], t) for i in range(2)], axis=1)
+        psi = np.polyval(psi_coef[::-1], t)
+        wx = np.cos(psi) * nu[:, 0] + np.sin(psi) * nu[:, 1]
+        wy = -np.sin(psi) * nu[:, 0] + np.cos(psi) * nu[:, 1]
+        for i, w in enumerate((wx, wy)):
+            fit = np.polynomial.Polynomial.fit(t, w, 10, domain=[-h, h]).convert().coef
+            for n in (2, 3, 4):
+                ref = fit[n] * math.factorial(n)
+                assert ours[n - 2, i] == pytest.approx(ref, rel=1e-4, abs=1e-6 * (1 + abs(ref)))

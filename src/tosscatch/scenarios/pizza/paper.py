@@ -68,7 +68,7 @@ def cost_at_paper_t_f(plan: CatchPlan | None, t_release: float) -> PaperTimeCost
     The paper's catch time is not the minimiser of its functional on our model; this makes
     that checkable: both costs come from :func:`translation_cost` on the first plan's problem.
     """
-    from tosscatch.planning.catch_translation import translation_cost
+    from tosscatch.planning import translation_cost
 
     if plan is None or not plan.ok:
         return None
@@ -77,10 +77,12 @@ def cost_at_paper_t_f(plan: CatchPlan | None, t_release: float) -> PaperTimeCost
     inside = any(lo <= T_paper <= hi for lo, hi in window)
     flight, tool, l_h = prob.flight, prob.tool, prob.l_h
 
+    alpha, beta = prob.weights
+
     def cost(T: float) -> float:
         g = flight.p(T) - l_h * flight.normal(T)
         dg = flight.v(T) - l_h * flight.normal_rate(T)
-        return float(translation_cost(T, prob.alpha, prob.beta, tool.p, tool.v, tool.a, g, dg)[0])
+        return float(translation_cost(T, alpha, beta, tool.p, tool.v, tool.a, g, dg)[0])
 
     T_ours = float(plan.t_f)
     edge = "none"
