@@ -296,13 +296,7 @@ def simulate_flight(
     h_req = positive(dt, "dt", BodyError)
     g = _gravity(gravity)
     m = positive(body.mass, "body.mass", BodyError)
-    user_wrench: WrenchInput | None = None
-    const_wrench = np.zeros(6)
-    if wrench is not None:
-        if callable(wrench):
-            user_wrench = wrench
-        else:
-            const_wrench = vector(wrench, 6, "wrench", BodyError)
+    deriv = _flight_rates(body, m, _wrench_source(wrench), g)
 
     n = max(1, math.ceil(T / h_req - 1e-9))
     h = T / n
@@ -314,55 +308,16 @@ def simulate_flight(
     xs[0, 3:6] = state.R.T @ state.v
     xs[0, 6:] = state.omega
 
-    def deriv(t: float, R: Array, x: Array) -> Array:
-        vb, w = x[3:6], x[6:]
-        if user_wrench is None:
-            F = const_wrench
-        else:
-            s = _state_unchecked(x[:3].copy(), R @ vb, R.copy(), w.copy(), t)
-            F = vector(user_wrench(t, s), 6, "wrench(t, state)", BodyError)
-        I = np.asarray(body.inertia(t), dtype=np.float64)
-        I_dot = np.asarray(body.inertia_rate(t), dtype=np.float64)
-        out = np.empty(9)
-        out[:3] = R @ vb
-        out[3:6] = _linear_acceleration(m, R, vb, w, F[:3], g)  # Satici eq. (7)
-        out[6:] = _angular_acceleration(I, I_dot, w, F[3:])  # Satici eq. (6)
-        return out
-
-    def rot_rate(theta: Array, w: Array) -> Array:
-        # theta' = J_r(theta)^-1 w for R = R_k exp(theta^); pin.Jlog3(exp(theta)) = J_r^-1.
-        return np.asarray(pin.Jlog3(pin.exp3(theta))) @ w
-
     status = "ok"
     last = n
     # Overflow is detected below and reported as a status, not as numpy warnings.
     with np.errstate(over="ignore", invalid="ignore"):
         for k in range(n):
-            t, R, x = float(ts[k]), Rs[k], xs[k]
-            d1 = deriv(t, R, x)
-            K1 = x[6:]
-            th2 = 0.5 * h * K1
-            x2 = x + 0.5 * h * d1
-            R2 = R @ pin.exp3(th2)
-            d2 = deriv(t + 0.5 * h, R2, x2)
-            K2 = rot_rate(th2, x2[6:])
-            th3 = 0.5 * h * K2
-            x3 = x + 0.5 * h * d2
-            R3 = R @ pin.exp3(th3)
-            d3 = deriv(t + 0.5 * h, R3, x3)
-            K3 = rot_rate(th3, x3[6:])
-            th4 = h * K3
-            x4 = x + h * d3
-            R4 = R @ pin.exp3(th4)
-            d4 = deriv(t + h, R4, x4)
-            K4 = rot_rate(th4, x4[6:])
-            theta = (h / 6.0) * (K1 + 2.0 * K2 + 2.0 * K3 + K4)
-            x_new = x + (h / 6.0) * (d1 + 2.0 * d2 + 2.0 * d3 + d4)
-            R_new = R @ pin.exp3(theta)
+            R_new, x_new = _rkmk4_step(deriv, float(ts[k]), Rs[k], xs[k], h)
             if not (np.all(np.isfinite(x_new)) and np.all(np.isfinite(R_new))):
                 status = "non_finite"
                 last = k
-                logger.warning("flight simulation became non-finite at t = %.6g s", t)
+                logger.warning("flight simulation became non-finite at t = %.6g s", ts[k])
                 break
             Rs[k + 1] = R_new
             xs[k + 1] = x_new
@@ -379,3 +334,62 @@ def simulate_flight(
         steps=last,
         dt=h,
     )
+
+
+_Rates = Callable[[float, Array, Array], Array]
+
+
+def _wrench_source(wrench: WrenchInput | Any | None) -> WrenchInput | Array:
+    """The external wrench as a callable, or as a constant (6,) array (zero: free flight)."""
+    if wrench is None:
+        return np.zeros(6)
+    if callable(wrench):
+        return wrench
+    return vector(wrench, 6, "wrench", BodyError)
+
+
+def _flight_rates(body: InertialBody, m: float, wrench: WrenchInput | Array, g: float) -> _Rates:
+    """``x' (t, R, x)`` for ``x = [p (world); v_body; omega (body)]``: Satici eqs. (6)-(7)."""
+
+    def rates(t: float, R: Array, x: Array) -> Array:
+        vb, w = x[3:6], x[6:]
+        if callable(wrench):
+            s = _state_unchecked(x[:3].copy(), R @ vb, R.copy(), w.copy(), t)
+            F = vector(wrench(t, s), 6, "wrench(t, state)", BodyError)
+        else:
+            F = wrench
+        I = np.asarray(body.inertia(t), dtype=np.float64)
+        I_dot = np.asarray(body.inertia_rate(t), dtype=np.float64)
+        out = np.empty(9)
+        out[:3] = R @ vb
+        out[3:6] = _linear_acceleration(m, R, vb, w, F[:3], g)  # Satici eq. (7)
+        out[6:] = _angular_acceleration(I, I_dot, w, F[3:])  # Satici eq. (6)
+        return out
+
+    return rates
+
+
+def _rot_rate(theta: Array, w: Array) -> Array:
+    # theta' = J_r(theta)^-1 w for R = R_k exp(theta^); pin.Jlog3(exp(theta)) = J_r^-1.
+    return np.asarray(pin.Jlog3(pin.exp3(theta))) @ w
+
+
+def _rkmk4_step(rates: _Rates, t: float, R: Array, x: Array, h: float) -> tuple[Array, Array]:
+    """One Runge-Kutta-Munthe-Kaas step of order 4: R in exponential coordinates at R_k."""
+    d1 = rates(t, R, x)
+    K1 = x[6:]
+    th2 = 0.5 * h * K1
+    x2 = x + 0.5 * h * d1
+    d2 = rates(t + 0.5 * h, R @ pin.exp3(th2), x2)
+    K2 = _rot_rate(th2, x2[6:])
+    th3 = 0.5 * h * K2
+    x3 = x + 0.5 * h * d2
+    d3 = rates(t + 0.5 * h, R @ pin.exp3(th3), x3)
+    K3 = _rot_rate(th3, x3[6:])
+    th4 = h * K3
+    x4 = x + h * d3
+    d4 = rates(t + h, R @ pin.exp3(th4), x4)
+    K4 = _rot_rate(th4, x4[6:])
+    theta = (h / 6.0) * (K1 + 2.0 * K2 + 2.0 * K3 + K4)
+    x_new = x + (h / 6.0) * (d1 + 2.0 * d2 + 2.0 * d3 + d4)
+    return R @ pin.exp3(theta), x_new
