@@ -194,16 +194,17 @@ def _axis(
     alpha: float,
     beta: float,
     mi: tuple[float, ...],
-    ax: Array,
+    axes: Array,
+    i: int,
     ct: float,
     st: float,
     rate: float,
     matched: bool,
 ) -> tuple[float, float, float, float, float, float, float, float]:
-    """One axis of the moving catch point (``ax`` a row of ``axes``, see :func:`cost_slope`)
-    at fixed T: :func:`axis_solution` (stop) or :func:`axis_solution_matched`."""
-    c0, vi, nperp, ncross = ax[0], ax[1], ax[2], ax[3]
-    v0, a0, gi = ax[4], ax[5], ax[6]
+    """Axis i of the moving catch point (``axes`` as :func:`cost_slope`'s) at fixed T:
+    :func:`axis_solution` (stop) or :func:`axis_solution_matched`."""
+    c0, vi, nperp, ncross = axes[i, 0], axes[i, 1], axes[i, 2], axes[i, 3]
+    v0, a0, gi = axes[i, 4], axes[i, 5], axes[i, 6]
     d = c0 + vi * T - nperp * ct - ncross * st - 0.5 * gi * T * T  # g(T) - p0
     dg = vi - rate * (ncross * ct - nperp * st) - gi * T
     if not matched:
@@ -237,8 +238,18 @@ def cost_slope(
     mi = end_matrix(k * T, x_switch)
     cost = 0.0
     slope = 0.0
+    if matched:  # (a loop of its own: the stop loop below stays as fast as it was)
+        for i in range(3):
+            out = _axis(T, k, alpha, beta, mi, axes, i, ct, st, rate, True)
+            cost += out[0]
+            slope += out[1]
+        return cost, slope
     for i in range(3):
-        out = _axis(T, k, alpha, beta, mi, axes[i], ct, st, rate, matched)
+        c0, vi, nperp, ncross = axes[i, 0], axes[i, 1], axes[i, 2], axes[i, 3]
+        v0, a0, gi = axes[i, 4], axes[i, 5], axes[i, 6]
+        d = c0 + vi * T - nperp * ct - ncross * st - 0.5 * gi * T * T  # g(T) - p0
+        dg = vi - rate * (ncross * ct - nperp * st) - gi * T
+        out = axis_solution(T, k, alpha, beta, mi, 0.0, v0, a0, d, dg)
         cost += out[0]
         slope += out[1]
     return cost, slope
@@ -459,7 +470,7 @@ def translation_solution(
     T3 = T * T * T
     for i in range(3):
         v0, a0, p0 = axes[i, 4], axes[i, 5], axes[i, 7]
-        out = _axis(T, k, alpha, beta, mi, axes[i], ct, st, rate, matched)
+        out = _axis(T, k, alpha, beta, mi, axes, i, ct, st, rate, matched)
         cost += out[0]
         slope += out[1]
         coeffs[i, 0] = p0
