@@ -195,14 +195,16 @@ def _rising_tool(dz: float, dv: float) -> ToolState:
     return ToolState(FLIGHT.p0 + dz * up, FLIGHT.v0 + dv * up, z, FLIGHT.R0, z, z)
 
 
-def reference_clearance(plan, t_end: float, n: int = 201, tips: np.ndarray = TIPS) -> float:
+def reference_clearance(
+    plan, t_end: float, n: int = 201, tips: np.ndarray = TIPS, t_start: float = 0.0
+) -> float:
     """The least clearance of the fingertips and palm (centre, 12 rim points) below the lower
     face along the normal while under the disc, by a plain loop over plan samples."""
     phi = np.linspace(0.0, 2.0 * np.pi, 12, endpoint=False)
     palm = [np.zeros(3)] + [0.05 * np.array([np.cos(a), np.sin(a), 0.0]) for a in phi]
     points = [*tips, *palm]
     least = math.inf
-    for t in np.linspace(0.0, t_end, n):
+    for t in np.linspace(t_start, t_end, n):
         T_tool = plan.sample(float(t)).T_world_tool
         c, n_dough = FLIGHT.p(float(t)), FLIGHT.normal(float(t))
         for x in points:
@@ -298,3 +300,20 @@ def test_matched_replan_along_the_plan_is_the_rest_of_the_plan():
 def test_mode_is_validated():
     with pytest.raises(PlanningError, match=r"^mode: must be one of \['stop', 'matched'\]"):
         CatchProblem(TOOL, FLIGHT, 0.01, mode="soft")  # type: ignore[arg-type]
+
+
+def test_the_first_seconds_can_be_left_out_of_the_check():
+    # a release: the fingers start on the dough's lower face (clearance 0 at t = 0) and leave it
+    z = np.zeros(3)
+    tool = ToolState(FLIGHT.p0 - 0.025 * FLIGHT.normal(0.0), FLIGHT.v0, z, FLIGHT.R0, z, z)
+    problem = CatchProblem(tool, FLIGHT, 0.01, l_h=0.025, t_max=1.0)
+    plan = plan_catch(problem)
+    assert reference_clearance(plan, 0.0, 2) == pytest.approx(0.0, abs=1e-9)
+    later = replace(APPROACH, start_window=0.05)
+    checked = plan_catch(replace(problem, approach=later))
+    assert checked.clearance is not None and checked.clearance.time >= 0.05
+    ref = reference_clearance(plan, plan.t_f - 0.02, 101, TIPS, 0.05)
+    assert checked.clearance.minimum == pytest.approx(ref, abs=2e-4)
+    # a tool that leaves with the dough and brakes to the catch point rises into it: as in
+    # the pizza run, no catch time keeps this hand clear
+    assert ref < 0.0 and checked.status == "approach_collides"
