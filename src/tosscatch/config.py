@@ -8,7 +8,9 @@ the dotted key and lists the valid ones, so a typo never silently falls back to 
 from __future__ import annotations
 
 import dataclasses
+import json
 import sys
+import textwrap
 import tomllib
 import types
 import typing
@@ -117,7 +119,9 @@ def apply_overrides(defaults: T, overrides: Mapping[str, Any], prefix: str = "")
     """Return a copy of the frozen dataclass ``defaults`` with ``overrides`` applied.
 
     Nested dataclass fields take nested tables. Values are coerced to the annotated field
-    types. Range checks are the dataclass's own ``validate()``, called by the scenario.
+    types. A number where a square gain matrix is expected (``[toss] K_d = 80``) means that
+    number times the identity. Range checks are the dataclass's own ``validate()``, called
+    by the scenario.
 
     Raises:
         ConfigError: an unknown key (the message lists the valid keys) or a value of the
@@ -138,9 +142,29 @@ def apply_overrides(defaults: T, overrides: Mapping[str, Any], prefix: str = "")
             if not isinstance(value, Mapping):
                 raise ConfigError(dotted, "must be a table")
             changes[key] = apply_overrides(current, value, prefix=f"{dotted}.")
+        elif _is_square_matrix(current) and _is_number(value):
+            # a scalar gain means that scalar times identity, as control libraries read it
+            n = len(current)
+            scale = _coerce(value, float, dotted)
+            changes[key] = tuple(
+                tuple(scale if i == j else 0.0 for j in range(n)) for i in range(n)
+            )
         else:
             changes[key] = _coerce(value, hints[key], dotted)
     return dataclasses.replace(defaults, **changes)
+
+
+def _is_number(value: Any) -> bool:
+    return isinstance(value, (int, float)) and not isinstance(value, bool)
+
+
+def _is_square_matrix(value: Any) -> bool:
+    """True for a tuple of equally long tuples (a gain matrix field such as ``toss.K_d``)."""
+    return (
+        isinstance(value, tuple)
+        and len(value) > 0
+        and all(isinstance(row, tuple) and len(row) == len(value) for row in value)
+    )
 
 
 def get_key(config: Any, key: str) -> Any:
@@ -167,3 +191,156 @@ def changed_key(config: Any, keys: tuple[str, ...]) -> str:
 def to_dict(config: Any) -> dict[str, Any]:
     """A JSON-friendly dict of a (nested) dataclass, for ``summary.json``."""
     return dataclasses.asdict(config)
+
+
+def check_sections(config: Any, prefix: str = "") -> None:
+    """Every nested section of ``config`` must be its dataclass, not a dict.
+
+    ``dataclasses.replace(config, toss={"h_d": 0.6})`` puts a dict where a section belongs;
+    without this check the first use of the section fails with a bare ``AttributeError``.
+
+    Raises:
+        ConfigError: naming the section, the type found and the way to override some keys.
+    """
+    for f in dataclasses.fields(config):
+        if not callable(f.default_factory):
+            continue
+        expected = type(f.default_factory())
+        if not dataclasses.is_dataclass(expected):
+            continue
+        value = getattr(config, f.name)
+        dotted = f"{prefix}{f.name}"
+        if not isinstance(value, expected):
+            root = type(config).__name__ if not prefix else "config"
+            raise ConfigError(
+                dotted,
+                f"must be a {expected.__name__}, got {type(value).__name__}; to change some of "
+                f"its keys use apply_overrides({root}(), {{{f.name!r}: {{...}}}})",
+            )
+        check_sections(value, prefix=f"{dotted}.")
+
+
+@dataclasses.dataclass(frozen=True)
+class KeyDoc:
+    """The documentation of one configuration key (one row of a scenario's table).
+
+    Attributes:
+        meaning: what the key sets, in a sentence.
+        unit: its SI unit (``"-"`` for a pure number, ``""`` for a name or a flag).
+        source: the paper's section it comes from, or ``"assumed: <reasoning>"`` (or
+            ``"numerics: ..."`` for a solver setting).
+        range: the valid values, when the scenario's range table does not hold the key.
+    """
+
+    meaning: str
+    unit: str
+    source: str
+    range: str = ""
+
+    @property
+    def assumed(self) -> bool:
+        """True when the paper does not give this value."""
+        return not self.source.startswith(("Satici", "Schill"))
+
+
+def config_keys(config: Any, prefix: str = "") -> list[str]:
+    """The dotted names of every leaf key of a (nested) configuration dataclass."""
+    keys: list[str] = []
+    for f in dataclasses.fields(config):
+        value = getattr(config, f.name)
+        if dataclasses.is_dataclass(value) and not isinstance(value, type):
+            keys += config_keys(value, f"{prefix}{f.name}.")
+        else:
+            keys.append(f"{prefix}{f.name}")
+    return keys
+
+
+def undocumented(config: Any, docs: Mapping[str, KeyDoc]) -> list[str]:
+    """The keys of ``config`` that ``docs`` has no row for (must be empty)."""
+    return [key for key in config_keys(config) if key not in docs]
+
+
+def _toml_value(value: Any) -> str:
+    if isinstance(value, bool):
+        return "true" if value else "false"
+    if isinstance(value, (int, float)):
+        return repr(value)  # Python's shortest round-trip repr is valid TOML (1e-05, -3.4e-05)
+    if isinstance(value, str):
+        return json.dumps(value)  # a TOML basic string
+    if isinstance(value, (tuple, list)):
+        return "[" + ", ".join(_toml_value(v) for v in value) + "]"
+    raise TypeError(f"no TOML form for {type(value).__name__}")
+
+
+def _scalar_gain(value: Any) -> float | None:
+    """``s`` when ``value`` is the square matrix ``s I``, else None."""
+    if not _is_square_matrix(value):
+        return None
+    s = value[0][0]
+    n = len(value)
+    ok = all(value[i][j] == (s if i == j else 0.0) for i in range(n) for j in range(n))
+    return float(s) if ok else None
+
+
+def _comment_lines(key: str, doc: KeyDoc, ranges: Mapping[str, tuple[Any, Any, str]]) -> list[str]:
+    span = doc.range
+    if key in ranges and (not span or span.startswith("and ")):
+        lo, hi, _ = ranges[key]
+        whole = isinstance(lo, int) and isinstance(hi, int)
+        span = (f"{lo} ... {hi}" if whole else f"[{lo:g}, {hi:g}]") + (f" {span}" if span else "")
+    tag = "assumption" if doc.assumed else "paper"
+    text = [
+        doc.meaning + ".",
+        f"unit: {doc.unit or 'none'}; valid: {span or 'see above'}.",
+        f"{tag}; source: {doc.source}.",
+    ]
+    return [
+        line
+        for part in text
+        for line in textwrap.wrap(part, width=96, initial_indent="# ", subsequent_indent="#   ")
+    ]
+
+
+def to_commented_toml(
+    config: Any,
+    docs: Mapping[str, KeyDoc],
+    header: tuple[str, ...] = (),
+    ranges: Mapping[str, tuple[Any, Any, str]] | None = None,
+) -> str:
+    """``config`` as a TOML document, every key preceded by its meaning, unit, range, source.
+
+    Reading the text back with :func:`apply_overrides` onto the defaults gives ``config``
+    again (floats are written in their shortest round-trip form). A square gain matrix equal
+    to ``s I`` is written as the scalar ``s``.
+
+    Raises:
+        KeyError: a key of ``config`` has no row in ``docs``.
+    """
+    missing = undocumented(config, docs)
+    if missing:
+        raise KeyError(f"configuration keys without documentation: {', '.join(missing)}")
+    ranges = ranges or {}
+    lines = [f"# {h}" if h else "#" for h in header]
+
+    def section(obj: Any, prefix: str) -> None:
+        nested = []
+        for f in dataclasses.fields(obj):
+            value = getattr(obj, f.name)
+            if dataclasses.is_dataclass(value) and not isinstance(value, type):
+                nested.append((f.name, value))
+                continue
+            key = f"{prefix}{f.name}"
+            lines.append("")
+            lines.extend(_comment_lines(key, docs[key], ranges))
+            gain = _scalar_gain(value)
+            if gain is not None:
+                lines.append("#   (a number here means that number times the identity)")
+                lines.append(f"{f.name} = {_toml_value(gain)}")
+            else:
+                lines.append(f"{f.name} = {_toml_value(value)}")
+        for name, value in nested:
+            lines.extend(["", f"[{prefix}{name}]"])
+            section(value, f"{prefix}{name}.")
+
+    section(config, "")
+    return "\n".join(lines) + "\n"

@@ -36,6 +36,11 @@ def run(args: argparse.Namespace) -> int:
     if args.config:
         config = apply_overrides(config, load_toml(args.config))
     config = check_config(config)
+    if args.print_config:
+        from tosscatch.commands import print_config
+        from tosscatch.scenarios.paddle.parameters import PADDLE_PARAMETERS
+
+        return print_config(config, PADDLE_PARAMETERS, "paddle")
     out = check_writable(args.out)
     with Progress("paddle", total=1.0) as bar:
         result = run_paddle(config, progress=bar.update)

@@ -53,6 +53,12 @@ def run(args: argparse.Namespace) -> int:
     if args.seed is not None:
         config = dataclasses.replace(config, seed=args.seed)
     config.validate()
+    if args.print_config:
+        from tosscatch.commands import print_config
+        from tosscatch.scenarios.pizza.config import RANGES
+        from tosscatch.scenarios.pizza.parameters import PIZZA_PARAMETERS
+
+        return print_config(config, PIZZA_PARAMETERS, "pizza", RANGES)
     if args.validate:  # fail before the run when MuJoCo is missing
         from tosscatch.validation.scene import import_mujoco
 

@@ -1,7 +1,9 @@
 """``tosscatch toss``: the toss phase of the pizza scenario alone (Satici Secs. VI-A, VII).
 
 Runs :func:`tosscatch.scenarios.pizza.toss.run_toss` with the defaults of
-:class:`~tosscatch.scenarios.pizza.config.PizzaParams` (overridden by ``--config``), lets the
+:class:`~tosscatch.scenarios.pizza.config.PizzaParams` (overridden by ``--config``, which may
+be a ``tosscatch pizza`` configuration: the sections only the full scenario reads are
+ignored, named on stderr), lets the
 released dough fly back to its release height, and writes a run folder: ``summary.json``
 (``status``, the ``toss`` object, the flight, every parameter), ``trajectories.npz``,
 ``figures/fig2a_toss.png`` (Satici Fig. 2a) and ``animation.html``.
@@ -45,8 +47,14 @@ def run(args: argparse.Namespace) -> int:
 
     config = PizzaParams()
     if args.config:
-        config = apply_overrides(config, load_toml(args.config))
+        config = apply_overrides(config, toss_keys(load_toml(args.config)))
     check_toss_config(config)
+    if args.print_config:
+        from tosscatch.commands import print_config
+        from tosscatch.scenarios.pizza.config import RANGES
+        from tosscatch.scenarios.pizza.parameters import PIZZA_PARAMETERS
+
+        return print_config(config, PIZZA_PARAMETERS, "toss", RANGES)
     out = check_writable(args.out)
     with Progress("toss", total=config.toss.max_duration) as bar:
         result = run_toss(config, progress=bar.update)
@@ -93,6 +101,33 @@ def run(args: argparse.Namespace) -> int:
     if result.status != "ok":
         print(f"toss status: {result.status}", file=sys.stderr)
     return 0 if result.release is not None else 1
+
+
+def toss_keys(data: dict[str, Any]) -> dict[str, Any]:
+    """The keys of a pizza configuration file that the toss reads.
+
+    One TOML file serves ``tosscatch pizza`` and ``tosscatch toss``: the whole file is
+    checked as a :class:`~tosscatch.scenarios.pizza.config.PizzaConfig` (so a typo in a
+    section the toss does not read is still an error), and the keys only the full scenario
+    reads (``camera``, ``catch``, ``seed``) are dropped with a one-line note on stderr.
+
+    Raises:
+        ConfigError: an unknown key or a value of the wrong type anywhere in the file.
+    """
+    import dataclasses
+
+    from tosscatch.config import apply_overrides
+    from tosscatch.scenarios.pizza.config import PizzaConfig, PizzaParams
+
+    apply_overrides(PizzaConfig(), data)
+    used = {f.name for f in dataclasses.fields(PizzaParams)}
+    ignored = [key for key in data if key not in used]
+    if ignored:
+        print(
+            f"toss: ignoring what only `tosscatch pizza` reads: {', '.join(ignored)}",
+            file=sys.stderr,
+        )
+    return {key: value for key, value in data.items() if key in used}
 
 
 def _fmt(x: Any) -> str:

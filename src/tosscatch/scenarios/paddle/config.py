@@ -11,7 +11,7 @@ import math
 from dataclasses import asdict, dataclass, field
 from typing import Any
 
-from tosscatch.config import changed_key
+from tosscatch.config import changed_key, check_sections
 from tosscatch.errors import ConfigError
 from tosscatch.robots import TABLE_I
 from tosscatch.scenarios.paddle.status import OPTIMISED_CASES
@@ -197,6 +197,7 @@ class PaddleConfig:
         Returns:
             ``self``, so that ``config = PaddleConfig(...).validate()`` reads as one step.
         """
+        check_sections(self)
         _check_task(self.task)
         _check_reach(self.task)
         _check_optimisation(self.optimisation)

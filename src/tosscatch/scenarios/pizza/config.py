@@ -183,7 +183,7 @@ from tosscatch._validate import Array
 from tosscatch.bodies.aero import DiscAerodynamics
 from tosscatch.bodies.dough import Dough
 from tosscatch.bodies.shape import SpinStretchShape
-from tosscatch.config import changed_key, get_key
+from tosscatch.config import changed_key, check_sections, get_key
 from tosscatch.errors import ConfigError
 
 __all__ = [
@@ -456,6 +456,7 @@ class PizzaParams:
         Raises:
             ConfigError: naming the dotted field and the valid range.
         """
+        check_sections(self)
         _check_shared(self)
         return self
 
@@ -546,6 +547,7 @@ class PizzaConfig:
         Raises:
             ConfigError: naming the dotted field and the valid range.
         """
+        check_sections(self)
         _check_shared(self)
         _check_camera(self.camera)
         _check_catch(self.catch, self.camera)

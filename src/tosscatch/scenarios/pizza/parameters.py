@@ -1,0 +1,245 @@
+"""The documentation table of the pizza scenario's configuration: one row per key.
+
+Every key of :class:`~tosscatch.scenarios.pizza.config.PizzaConfig` has a row here (its
+meaning, unit, source, and its range when :data:`~tosscatch.scenarios.pizza.config.RANGES`
+does not hold it); ``tosscatch pizza --print-config`` prints the defaults with these
+comments, and a test fails when a key has no row. The reasoning behind each assumed value is
+in the module docstring of :mod:`tosscatch.scenarios.pizza.config`.
+"""
+
+from __future__ import annotations
+
+from tosscatch.config import KeyDoc
+
+__all__ = ["PIZZA_PARAMETERS"]
+
+_CFG = "see tosscatch.scenarios.pizza.config"
+
+#: One row per dotted key of :class:`PizzaConfig` (and so of :class:`PizzaParams`).
+PIZZA_PARAMETERS: dict[str, KeyDoc] = {
+    "gravity": KeyDoc(
+        "gravitational acceleration, along -z of the world", "m/s^2", "Satici eq. (7), gamma ~ 9.81"
+    ),
+    "l_h": KeyDoc(
+        "tool origin (palm) to the dough's centre of mass along the tool z-axis; "
+        "the catch point is l_h below the dough",
+        "m",
+        "assumed: fingertips 0.02 m above the palm plus half the dough thickness",
+    ),
+    "q0": KeyDoc(
+        "the arm's joint angles at the start of the toss (7 entries)",
+        "rad",
+        "assumed: palm up with the tool at [0.33, -0.25, 1.40] m, by damped least "
+        "squares from the home configuration",
+    ),
+    "dough.mass": KeyDoc("dough mass", "kg", "assumed: a pizza dough ball (~400 g)"),
+    "dough.radius": KeyDoc("dough radius at the release", "m", "assumed: a 30 cm pizza"),
+    "dough.thickness": KeyDoc(
+        "dough thickness at the release", "m", "assumed: a 1 cm disc", "and at most dough.radius"
+    ),
+    "dough.shape": KeyDoc(
+        "shape law in flight: the spin-stretch law from the release on, or a constant disc",
+        "",
+        "assumed: tosscatch.bodies.shape",
+        '"spin_stretch" or "constant"',
+    ),
+    "dough.stretch": KeyDoc("r_inf / r0 of the spin-stretch law", "-", "assumed"),
+    "dough.stretch_time": KeyDoc("time constant of the spin-stretch law", "s", "assumed"),
+    "fingers.count": KeyDoc("number of fingers under the dough", "-", "Satici Sec. VII: k = 3"),
+    "fingers.radius_fraction": KeyDoc(
+        "finger contacts' distance from the dough's centre, as a fraction of its radius",
+        "-",
+        "assumed: 0.6 r",
+        "(0, 1]",
+    ),
+    "fingers.phase_deg": KeyDoc(
+        "angle of finger 1 from the dough's x-axis",
+        "deg",
+        "assumed: finger 1 on the dough's +y axis",
+    ),
+    "fingers.mu": KeyDoc(
+        "Coulomb friction coefficient, dough on a finger",
+        "-",
+        "assumed: floury dough on skin is 0.5-1",
+    ),
+    "fingers.torsional_friction": KeyDoc(
+        "soft-finger torsional friction coefficient",
+        "m",
+        "assumed: (2/3) mu a for a contact patch a ~ 1 cm",
+    ),
+    "fingers.min_normal_force": KeyDoc(
+        "least normal force a finger may apply (the cones' apex)", "N", "assumed: 0"
+    ),
+    "toss.h_d": KeyDoc("desired apex height of the toss above the release", "m", "Satici Sec. VII"),
+    "toss.n_d": KeyDoc(
+        "desired number of revolutions of the dough in flight", "-", "Satici Sec. VII"
+    ),
+    "toss.twist_perturbation": KeyDoc(
+        "added to the desired release twist (body, [v; w])", "m/s, rad/s", "Satici Sec. VII"
+    ),
+    "toss.K_d": KeyDoc(
+        "gain of the toss law on the twist error (6 x 6, symmetric positive "
+        "definite; a number means that number times I6)",
+        "1/s",
+        "assumed: 95 I6 makes the toss last 0.080 s as in Satici Sec. VII",
+        "SPD, eigenvalues <= 10000",
+    ),
+    "toss.release_tolerance": KeyDoc(
+        "release when the 2-norm of the twist error is below this",
+        "m/s, rad/s",
+        "assumed: 0.05 % of the largest entry, 49.2 rad/s",
+    ),
+    "toss.control_rate": KeyDoc(
+        "rate of the toss controller", "Hz", "assumed: a typical 1 kHz torque loop"
+    ),
+    "toss.substeps": KeyDoc(
+        "RKMK4 integration steps per control period",
+        "-",
+        "numerics: keeps the drift of one step below 1e-8",
+    ),
+    "toss.max_duration": KeyDoc(
+        "give up the toss (status not_released) after this", "s", "assumed"
+    ),
+    "toss.hold_compensation": KeyDoc(
+        "evaluate Satici eq. (16) at the state predicted half a control period ahead",
+        "",
+        f"numerics: {_CFG}",
+        "true or false",
+    ),
+    "aero.enabled": KeyDoc(
+        "the true flight in air (false: the paper's vacuum)",
+        "",
+        "assumed: air; Satici Sec. V-B flies in a vacuum",
+        "true or false",
+    ),
+    "aero.air_density": KeyDoc("air density", "kg/m^3", "assumed: ISA sea level, 15 C"),
+    "aero.c_d0": KeyDoc(
+        "drag coefficient edge-on",
+        "-",
+        "assumed: Hummel and Hubbard (2002), Potts and Crowther (2002)",
+    ),
+    "aero.c_d90": KeyDoc(
+        "drag coefficient face-on",
+        "-",
+        "assumed: Hoerner (1965), Fluid-Dynamic Drag, ch. 3",
+        "[0, 5] and at least aero.c_d0",
+    ),
+    "aero.c_l_alpha": KeyDoc("lift slope", "1/rad", "assumed: pi AR / 2; Hummel (2003)"),
+    "aero.c_m_alpha": KeyDoc(
+        "pitching-moment slope about the centre",
+        "1/rad",
+        "assumed: quarter-chord centre of pressure; Hummel (2003)",
+    ),
+    "aero.c_m_q": KeyDoc(
+        "transverse-rotation damping coefficient", "-", "assumed: order of Hummel (2003)"
+    ),
+    "aero.c_n_r": KeyDoc("spin damping coefficient", "-", "assumed: order of Hummel (2003)"),
+    "aero.wind": KeyDoc("steady wind velocity, world frame", "m/s", "assumed: still air"),
+    "aero.coefficient_std": KeyDoc(
+        "the estimator's prior std of c_d0, c_d90 and c_l_alpha, as a fraction of their values",
+        "-",
+        "assumed: a floppy dough is no wind-tunnel plate",
+    ),
+    "release.sigma_p": KeyDoc(
+        "std per axis of the dough's known release position",
+        "m",
+        "assumed: joint encoders and kinematics",
+    ),
+    "release.sigma_v": KeyDoc(
+        "std per axis of the dough's known release velocity", "m/s", "assumed"
+    ),
+    "release.sigma_deg": KeyDoc(
+        "std per axis of the dough's known release orientation", "deg", "assumed"
+    ),
+    "release.sigma_omega": KeyDoc(
+        "std per axis of the dough's known release angular velocity", "rad/s", "assumed"
+    ),
+    "camera.rate": KeyDoc(
+        "camera frame rate",
+        "Hz",
+        "assumed: a 200 Hz tracker",
+        "[1, 100000] and at most catch.control_rate",
+    ),
+    "camera.sigma_p": KeyDoc("std per axis of a measured dough position", "m", "assumed: 2 mm"),
+    "camera.sigma_deg": KeyDoc(
+        "std per axis of a measured dough orientation", "deg", "assumed: 1 degree"
+    ),
+    "camera.sigma_radius": KeyDoc(
+        "std of a measured dough radius",
+        "m",
+        "assumed: 2 mm",
+        "[1e-06, 0.1] and at most dough.radius / 10",
+    ),
+    "camera.noise": KeyDoc(
+        "add the noise to the measurements (false: exact measurements; the estimator still runs)",
+        "",
+        "assumed",
+        "true or false",
+    ),
+    "catch.k_R": KeyDoc(
+        "rotational potential gain of the SE(3) catch controller",
+        "1/s",
+        "assumed: the paper gives no gains",
+    ),
+    "catch.k_p": KeyDoc(
+        "translational potential gain of the catch controller",
+        "1/s",
+        "assumed: the paper gives no gains",
+    ),
+    "catch.k_d": KeyDoc(
+        "rate at which the body-velocity error decays", "1/s", "assumed: the paper gives no gains"
+    ),
+    "catch.k_n": KeyDoc(
+        "null-space gain of the ascent on grad log w (manipulability)",
+        "N m",
+        "assumed: the paper gives no gains",
+    ),
+    "catch.k_v": KeyDoc(
+        "null-space damping of the joint velocities", "1/s", "assumed: the paper gives no gains"
+    ),
+    "catch.alpha": KeyDoc(
+        "weight of the jerk in the catch cost (the time weight is beta = 1 - alpha)",
+        "-",
+        "assumed: Satici eq. (27) leaves it free",
+    ),
+    "catch.plan_yaw_rate": KeyDoc(
+        "give the planner the tool's spin about its own z-axis", "", "assumed: off", "true or false"
+    ),
+    "catch.control_rate": KeyDoc(
+        "rate of the catch controller", "Hz", "assumed: a typical 1 kHz torque loop"
+    ),
+    "catch.integrator": KeyDoc(
+        "integrator of the arm's dynamics in the catch", "", "numerics", '"rk4" or "euler"'
+    ),
+    "catch.gradient_period": KeyDoc(
+        "period of the manipulability-gradient refresh", "s", "numerics"
+    ),
+    "catch.replan": KeyDoc(
+        "replan the catch from each new estimate", "", "assumed: on", "true or false"
+    ),
+    "catch.replan_from": KeyDoc(
+        "state a replan starts from: the plan's state now, or the measured tool state",
+        "",
+        "assumed: the plan's",
+        '"plan" or "tool"',
+    ),
+    "catch.min_frames": KeyDoc(
+        "camera frames fused before the first camera-based replan", "-", "assumed"
+    ),
+    "catch.replan_cutoff": KeyDoc("no replanning this close to the catch time", "s", "assumed"),
+    "catch.max_flight_time": KeyDoc(
+        "give up (timeout) this long after the release", "s", "assumed"
+    ),
+    "catch.reach_fraction": KeyDoc(
+        "the catch point must lie within this share of the arm's reach (keeps the elbow bent)",
+        "-",
+        "assumed: 0.9 leaves the elbow bent by ~50 deg",
+    ),
+    "catch.position_tolerance": KeyDoc(
+        "success: tool within this distance of the catch point", "m", "assumed: 5 mm"
+    ),
+    "catch.angle_tolerance_deg": KeyDoc(
+        "success: tool and dough z-axes within this angle", "deg", "assumed: 1 degree"
+    ),
+    "seed": KeyDoc("seed of the camera noise", "-", "assumed"),
+}
