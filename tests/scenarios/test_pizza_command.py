@@ -93,3 +93,25 @@ def test_output_path_that_is_a_file_fails_cleanly(
     target.write_text("x")
     assert main(["pizza", "--out", str(target)]) == 2
     assert "--out" in capsys.readouterr().err
+
+
+def test_printed_config_reproduces_the_run(
+    run_dir: Path, tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    assert main(["pizza", "--print-config"]) == 0
+    cfg = tmp_path / "printed.toml"
+    cfg.write_text(capsys.readouterr().out)
+    out = tmp_path / "again"
+    assert main(["pizza", "--config", str(cfg), "--out", str(out), "--seed", "1"]) == 1
+    apart_from_timing = ("timing", "created_utc")
+    first, again = (
+        {k: v for k, v in json.loads((d / "summary.json").read_text()).items()}
+        for d in (run_dir, out)
+    )
+    for key in apart_from_timing:
+        first.pop(key), again.pop(key)
+    assert again == first
+    with np.load(run_dir / "trajectories.npz") as a, np.load(out / "trajectories.npz") as b:
+        assert a.files == b.files
+        for name in a.files:
+            assert np.array_equal(a[name], b[name]), name
