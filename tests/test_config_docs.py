@@ -101,7 +101,7 @@ def test_scalar_gain_is_that_scalar_times_identity(tmp_path: Path) -> None:
 
 
 def test_scalar_gain_where_no_matrix_is_expected_is_still_refused() -> None:
-    with pytest.raises(ConfigError, match="toss.twist_perturbation"):
+    with pytest.raises(ConfigError, match=r"toss\.twist_perturbation"):
         apply_overrides(PizzaParams(), {"toss": {"twist_perturbation": 1.0}})
 
 

@@ -104,10 +104,7 @@ def test_printed_config_reproduces_the_run(
     out = tmp_path / "again"
     assert main(["pizza", "--config", str(cfg), "--out", str(out), "--seed", "1"]) == 1
     apart_from_timing = ("timing", "created_utc")
-    first, again = (
-        {k: v for k, v in json.loads((d / "summary.json").read_text()).items()}
-        for d in (run_dir, out)
-    )
+    first, again = (json.loads((d / "summary.json").read_text()) for d in (run_dir, out))
     for key in apart_from_timing:
         first.pop(key), again.pop(key)
     assert again == first

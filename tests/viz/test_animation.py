@@ -446,3 +446,28 @@ def test_cli_animate_rejects_a_bad_frame_rate(synthetic_run, capsys):
 
     assert main(["animate", str(synthetic_run("paddle")), "--fps", "0"]) == 2
     assert capsys.readouterr().err.startswith("error: --fps: ")
+
+
+def test_cli_animate_honours_an_explicit_rate_on_a_short_run(
+    synthetic_run, make_trajectories, capsys
+):
+    from tosscatch.cli import main
+
+    run = synthetic_run("paddle", make_trajectories("paddle", rate_hz=1000.0, duration=0.6))
+    page = run / "animation.html"
+
+    def frame_times(*fps: str) -> np.ndarray:
+        assert main(["animate", str(run), *fps]) == 0
+        capsys.readouterr()
+        return np.asarray(decode_page_data(page.read_text(encoding="utf-8"))["times"])
+
+    default = frame_times()
+    assert default.size == 120  # no rate given: a short run is raised to 120 frames
+    default_bytes = page.read_bytes()
+    for fps in (10.0, 25.0):
+        times = frame_times("--fps", str(fps))
+        duration = times[-1] - times[0]
+        # one frame per 1/fps of simulated time, plus the first (and the last sample)
+        assert int(np.floor(duration * fps)) + 1 <= times.size <= int(np.floor(duration * fps)) + 2
+        np.testing.assert_allclose(np.diff(times)[:-1], 1.0 / fps, atol=1e-3)
+        assert page.read_bytes() != default_bytes

@@ -18,8 +18,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
         "--fps",
         type=float,
-        default=60.0,
-        help="animation frames per second of simulated time, at most 1000 (default: 60)",
+        default=None,
+        help="animation frames per second of simulated time, at most 1000, kept as given "
+        "(default: 60, raised for a run shorter than 2 s so that it has 120 frames)",
     )
 
 
@@ -30,7 +31,7 @@ def run(args: argparse.Namespace) -> int:
     from tosscatch.errors import InputError
     from tosscatch.viz.animation import write_animation
 
-    if not 0.0 < args.fps <= MAX_FPS:  # also refuses NaN
+    if args.fps is not None and not 0.0 < args.fps <= MAX_FPS:  # also refuses NaN
         raise InputError("--fps", f"must be in (0, {MAX_FPS:g}], got {args.fps}")
 
     path = write_animation(args.run_dir, fps=args.fps)

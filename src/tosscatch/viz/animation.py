@@ -48,7 +48,7 @@ from typing import Any
 import numpy as np
 
 from tosscatch.errors import OutputError, VizError
-from tosscatch.viz.scene import COLOR_LINK, DEFAULT_FPS, Scene, Shape, scene_from_run
+from tosscatch.viz.scene import COLOR_LINK, Scene, Shape, scene_from_run
 
 log = logging.getLogger(__name__)
 
@@ -61,7 +61,7 @@ SPEEDS: tuple[float, ...] = (0.01, 0.02, 0.05, 0.1, 0.25, 0.5, 1.0, 2.0)
 _MIN_WALL_SECONDS = 4.0  # the default speed makes one pass last at least this long [s]
 
 
-def write_animation(run_dir: str | Path, *, fps: float = DEFAULT_FPS) -> Path:
+def write_animation(run_dir: str | Path, *, fps: float | None = None) -> Path:
     """Build ``run_dir/animation.html`` from ``trajectories.npz`` and ``summary.json``.
 
     Only those two files are read, so this works inside a run folder that is still being
@@ -69,7 +69,9 @@ def write_animation(run_dir: str | Path, *, fps: float = DEFAULT_FPS) -> Path:
 
     Args:
         run_dir: a run folder.
-        fps: animation frames per second of simulated time.
+        fps: animation frames per second of simulated time; None: 60, raised for a short
+            run to 120 frames (:func:`~tosscatch.viz.scene.sample_frames`). A given rate is
+            kept.
 
     Returns:
         The path of ``animation.html``.

@@ -189,9 +189,9 @@ class Scene:
 
 def sample_frames(
     t: Array,
-    fps: float = DEFAULT_FPS,
+    fps: float | None = None,
     max_frames: int = MAX_FRAMES,
-    min_frames: int = MIN_FRAMES,
+    min_frames: int | None = None,
 ) -> npt.NDArray[np.int64]:
     """Indices of the samples nearest to a uniform grid of ``fps`` frames per second.
 
@@ -202,14 +202,20 @@ def sample_frames(
 
     Args:
         t: (N,) non-decreasing sample times [s].
-        fps: frames per second of simulated time.
+        fps: frames per second of simulated time; None: :data:`DEFAULT_FPS`, raised for a
+            short run to :data:`MIN_FRAMES` frames. A rate the caller gives is kept (a user's
+            ``--fps`` is not overridden), unless ``min_frames`` is given too.
         max_frames: upper bound on the number of frames returned.
         min_frames: lower bound on the number of grid points (frames returned are fewer
-            only when the run has fewer samples).
+            only when the run has fewer samples); None: :data:`MIN_FRAMES` when ``fps`` is
+            None, else none.
 
     Returns:
         Strictly increasing indices into ``t``.
     """
+    if min_frames is None:
+        min_frames = MIN_FRAMES if fps is None else 2
+    fps = DEFAULT_FPS if fps is None else fps
     n = t.shape[0]
     duration = float(t[-1] - t[0])
     if n == 1 or duration <= 0.0:
@@ -435,7 +441,7 @@ def _optional(traj: Mapping[str, Any], key: str, shape: tuple[int | None, ...]) 
 
 
 def pizza_scene(
-    traj: Mapping[str, Any], scenario: str = "pizza", fps: float = DEFAULT_FPS
+    traj: Mapping[str, Any], scenario: str = "pizza", fps: float | None = None
 ) -> Scene:
     """The pizza (or toss-only) scene: arm, fingers, dough, flight paths, catch pose.
 
@@ -448,7 +454,8 @@ def pizza_scene(
         traj: arrays of the trajectories contract (keys :data:`PIZZA_KEYS`, optional
             :data:`PIZZA_OPTIONAL_KEYS`).
         scenario: ``"pizza"`` or ``"toss"`` (used for the title).
-        fps: animation frames per second of simulated time.
+        fps: animation frames per second of simulated time (None: the default, see
+            :func:`sample_frames`).
 
     Raises:
         VizError: a key is missing, has the wrong shape or holds NaN/Inf.
@@ -582,7 +589,7 @@ def pizza_scene(
     )
 
 
-def paddle_scene(traj: Mapping[str, Any], fps: float = DEFAULT_FPS) -> Scene:
+def paddle_scene(traj: Mapping[str, Any], fps: float | None = None) -> Scene:
     """The planar 2R paddle scene: arm, paddle, virtual joint, ball and its ballistic path.
 
     The motion lies in the world x-z plane (Schill's x1 -> x, x2 -> z). The paddle is a thin
@@ -690,7 +697,7 @@ def paddle_scene(traj: Mapping[str, Any], fps: float = DEFAULT_FPS) -> Scene:
 
 
 def scene_from_run(
-    trajectories: Mapping[str, Any], summary: Mapping[str, Any], fps: float = DEFAULT_FPS
+    trajectories: Mapping[str, Any], summary: Mapping[str, Any], fps: float | None = None
 ) -> Scene:
     """Build the scene of a run from its trajectories and its summary.
 
@@ -698,14 +705,16 @@ def scene_from_run(
         trajectories: the arrays of ``trajectories.npz``.
         summary: the parsed ``summary.json``; its ``"scenario"`` selects the builder, and a
             string ``"status"`` is shown on the page.
-        fps: animation frames per second of simulated time.
+        fps: animation frames per second of simulated time (None: the default, see
+            :func:`sample_frames`).
 
     Raises:
         VizError: unknown scenario, or a missing/malformed trajectory key (named).
     """
-    fps = float(fps)
-    if not np.isfinite(fps) or fps <= 0.0:
-        raise VizError("fps", f"must be > 0 [1/s], got {fps}")
+    if fps is not None:
+        fps = float(fps)
+        if not np.isfinite(fps) or fps <= 0.0:
+            raise VizError("fps", f"must be > 0 [1/s], got {fps}")
     if "scenario" not in summary:
         raise VizError(
             "scenario", f"missing from summary.json; expected one of {', '.join(SCENARIOS)}"
