@@ -4,8 +4,10 @@ The arm tosses the dough, a simulated camera tracks it, the catch is replanned f
 new estimate and the arm catches it. Writes the run folder ``--out`` (default
 ``runs/pizza``): ``summary.json`` (``status``, ``toss``, ``catch``, ``params``, ``seed``,
 ``paper``, ``timing``), ``trajectories.npz``, ``figures/fig2a_toss.png``,
-``figures/fig2b_catch.png`` and ``animation.html``; prints our key numbers beside the
-paper's.
+``figures/fig2b_catch.png``, ``figures/positions.png`` (tool and dough against time),
+``figures/paths_3d.png``, ``figures/estimator_error.png`` (the flight estimator's error with
+its 3-sigma band) and ``animation.html``; prints our key numbers beside the paper's.
+``--print-config`` prints every parameter as commented TOML instead (nothing is run).
 
 Exit codes: 0 when every phase succeeded and the dough is caught within the tolerances, 1
 when the run completed with a failure status (a toss outside its model, e.g.

@@ -85,7 +85,15 @@ from tosscatch.sim.profiling import SectionClock
 
 logger = logging.getLogger(__name__)
 
-__all__ = ["ArmSamples", "FlightResult", "FlightSetup", "PlanCounts", "flight_phase", "reach_ball"]
+__all__ = [
+    "ArmSamples",
+    "EstimateLog",
+    "FlightResult",
+    "FlightSetup",
+    "PlanCounts",
+    "flight_phase",
+    "reach_ball",
+]
 
 ProgressFn = Callable[[float, str], None]
 
@@ -147,6 +155,25 @@ class PlanCounts:
 
 
 @dataclass(frozen=True)
+class EstimateLog:
+    """The flight estimator's position after each camera frame, beside the truth.
+
+    Attributes:
+        t: frame times (F,) [s].
+        p_error_world: estimated minus true dough position (F, 3) [m], world axes.
+        sigma_p_world: the estimator's standard deviation of each position axis (F, 3) [m]
+            (square roots of its covariance's diagonal): a consistent estimator keeps the
+            error inside +-3 sigma on all but a few frames.
+        accepted: whether the frame passed the estimator's gate (F,).
+    """
+
+    t: Array
+    p_error_world: Array
+    sigma_p_world: Array
+    accepted: Array
+
+
+@dataclass(frozen=True)
 class FlightResult:
     """Outcome of :func:`flight_phase`.
 
@@ -166,6 +193,8 @@ class FlightResult:
         aero_estimate: the estimator's ``(mean (3,), covariance (3, 3))`` of
             ``c_d0, c_d90, c_l_alpha`` (None in a vacuum).
         steps_per_frame: control periods per camera frame.
+        estimates: the estimator's position error and its standard deviation at every
+            camera frame (None when there was no frame).
     """
 
     status: FlightStatus
@@ -183,6 +212,7 @@ class FlightResult:
     aero: DiscAerodynamics | None
     aero_estimate: tuple[Array, Array] | None
     steps_per_frame: int
+    estimates: EstimateLog | None = None
 
     @property
     def shape(self) -> ShapeLaw:
@@ -356,6 +386,7 @@ class _FlightLoop:
         self.estimator.start(self.release, setup.release.covariance())
         self.reach_centre, self.reach = reach_ball(robot, cc.reach_fraction)
         self._truth_states: list[DoughState] = [self.release]
+        self._estimates: list[tuple[float, ...]] = []  # t, error (3), sigma (3), accepted
         n_max = math.ceil(cc.max_flight_time * cc.control_rate) + 2
         self.log = _Log(n_max, robot.n)
         self.flight: dict[str, list[Array | float]] = {k: [] for k in ("t", "p", "v", "R", "omega")}
@@ -504,6 +535,11 @@ class _FlightLoop:
         result = self.estimator.update(t, meas.p, meas.R, radius)
         self.counts["frames"] += 1
         self.counts["accepted"] += int(result.accepted)
+        if self.estimator.initialized:
+            sigma = np.sqrt(np.diag(self.estimator.covariance)[:3])
+            self._estimates.append(
+                (t, *(self.estimator.state.p - truth.p), *sigma, result.accepted)
+            )
         clock.add("sensing", t0)
         # frames fused since the track (re)started
         if result.reason in ("initialized", "reinitialized"):
@@ -672,7 +708,14 @@ class _FlightLoop:
             aero=self.aero,
             aero_estimate=None if coefficients is None else (coefficients[0], coefficients[1]),
             steps_per_frame=self.steps_per_frame,
+            estimates=self._estimate_log(),
         )
+
+    def _estimate_log(self) -> EstimateLog | None:
+        if not self._estimates:
+            return None
+        rows = np.array(self._estimates, dtype=float)
+        return EstimateLog(rows[:, 0], rows[:, 1:4], rows[:, 4:7], rows[:, 7].astype(bool))
 
     def _log_dough(self, t: float, p: Array, v: Array, R: Array, omega: Array) -> None:
         self.flight["t"].append(t)

@@ -206,15 +206,22 @@ def series_of(result: PizzaResult) -> dict[str, Array]:
 def figure_names(result: PizzaResult) -> list[str]:
     """The figures a run folder of ``result`` holds (a run without curves draws none)."""
     s = result.series
+    estimates = None if result.flight is None else result.flight.estimates
+    moved = len(result.trajectories["t"]) >= 2
     drawn = (
         ("figures/fig2a_toss.png", len(s["fig2a_t"]) >= 2),
         ("figures/fig2b_catch.png", len(s["t"]) >= 2),
+        ("figures/positions.png", moved),
+        ("figures/paths_3d.png", moved),
+        ("figures/estimator_error.png", estimates is not None and len(estimates.t) >= 2),
     )
     return [name for name, ok in drawn if ok]
 
 
 def write_figures(result: PizzaResult, folder: Path) -> None:
-    """Satici Fig. 2a and 2b of ``result`` into ``folder`` (the names of :func:`figure_names`)."""
+    """Satici Fig. 2a and 2b of ``result``, and the tool and dough positions, their 3D paths
+    and the estimator's error (:mod:`tosscatch.viz.motion_figures`) into ``folder`` (the
+    names of :func:`figure_names`)."""
     from tosscatch.viz.pizza_figures import commanded_targets, fig2a_toss, fig2b_catch
 
     s, toss = result.series, result.toss.summary()
@@ -231,6 +238,13 @@ def write_figures(result: PizzaResult, folder: Path) -> None:
             s["torque_norm"], s["manipulability"], release_time=toss.get("release_time"),
             catch_time=None if result.catch is None else result.catch.t_f,
         )  # fmt: skip
+    from tosscatch.viz.motion_figures import write_motion_figures
+
+    write_motion_figures(
+        folder, result.trajectories, None if result.flight is None else result.flight.estimates,
+        release_time=toss.get("release_time"),
+        catch_time=None if result.catch is None else result.catch.t_f,
+    )  # fmt: skip
 
 
 def _zaxis(R: Any) -> Any:
