@@ -45,9 +45,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 def run(args: argparse.Namespace) -> int:
     from tosscatch.cli_progress import Progress
     from tosscatch.config import apply_overrides, load_toml
-    from tosscatch.io.run_folder import check_writable, write_run
+    from tosscatch.io.run_folder import check_writable
     from tosscatch.scenarios.pizza import PizzaConfig, run_pizza
-    from tosscatch.scenarios.pizza.serialise import figure_names, write_figures
 
     config = PizzaConfig()
     if args.config:
@@ -68,17 +67,8 @@ def run(args: argparse.Namespace) -> int:
     out = check_writable(args.out)
     with Progress("pizza", total=1.0) as bar:
         result = run_pizza(config, progress=bar.update)
-    summary = result.summary()
-    summary["figures"] = figure_names(result)
-    path = write_run(
-        out,
-        scenario="pizza",
-        summary=summary,
-        trajectories=result.trajectories,
-        figures=lambda folder: write_figures(result, folder),
-        animation=not args.no_animation,
-    )
-    print_table(summary)
+    path = result.write(out, animation=not args.no_animation)
+    print_table(result.summary())
     print(f"{'run folder':<28} {path}")
     if args.validate:
         from tosscatch.validation import validate_run, write_validation

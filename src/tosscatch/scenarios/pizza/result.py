@@ -4,6 +4,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 from functools import cached_property
+from pathlib import Path
 from typing import Any
 
 from tosscatch._validate import Array
@@ -57,7 +58,8 @@ class PizzaResult:
         timing: wall time, simulated time, real-time factor and shares per section.
 
     The run folder's content is written from these by :mod:`~tosscatch.scenarios.pizza.serialise`
-    (:meth:`summary`, :attr:`trajectories`, :attr:`series`).
+    (:meth:`summary`, :attr:`trajectories`, :attr:`series`); :meth:`write` writes the folder.
+    :attr:`status` and :attr:`ok` read as on the paddle's result.
     """
 
     status: RunStatus
@@ -87,6 +89,30 @@ class PizzaResult:
     def series(self) -> dict[str, Array]:
         """The figures' time series (Satici Fig. 2a and 2b)."""
         return series_of(self)
+
+    def write(self, folder: str | Path, *, animation: bool = True) -> Path:
+        """Write the run folder (``summary.json``, ``trajectories.npz``, figures, animation).
+
+        Returns:
+            The run folder's path.
+
+        Raises:
+            OutputError: ``folder`` is not writable, or holds files that are not a tosscatch
+                run folder's (they are never replaced).
+        """
+        from tosscatch.io.run_folder import check_writable, write_run
+        from tosscatch.scenarios.pizza.serialise import figure_names, write_figures
+
+        summary = self.summary()
+        summary["figures"] = figure_names(self)
+        return write_run(
+            check_writable(folder, "folder"),
+            scenario="pizza",
+            summary=summary,
+            trajectories=self.trajectories,
+            figures=lambda out: write_figures(self, out),
+            animation=animation,
+        )
 
     @property
     def differences(self) -> list[str]:
