@@ -63,7 +63,11 @@ class CatchSetup:
 
 @dataclass(frozen=True)
 class Manipulability:
-    """The dynamic manipulability over the toss and the catch [-]."""
+    """The dynamic manipulability ``w = sqrt(det(J M^-1 (J M^-1)^T))`` (Satici Sec. VI) at the
+    toss's start, its minimum and at t_f [kg^-6 m^-9]: the product of the singular values of
+    ``J M^-1`` (joint torques [N m] to tool accelerations), whose three linear rows are in
+    1/(kg m) and three angular rows in 1/(kg m^2); compare values as ratios (``end / start``).
+    """
 
     start: float
     min: float
@@ -116,6 +120,27 @@ class CatchResult:
     """Outcome of :func:`catch_phase`; field names are the keys of ``summary.json``'s ``catch``.
 
     Times on the scenario clock [s]; poses world; ``R_*`` as row lists.
+
+    Attributes:
+        status, reason: the phase's outcome and a sentence.
+        t_f: catch time [s] (scenario clock, from the toss's start). t_release: release
+            time [s]. flight_time: ``t_f - t_release`` [s].
+        p_dough, p_tool, p_catch: dough centre, tool origin and catch point (``l_h`` below the
+            dough along its normal) at t_f (3,) [m], world. R_dough, R_tool: orientations at
+            t_f (rows of the 3x3 matrix), world.
+        z_axis_angle_deg: angle between the tool's and the dough's z-axes at t_f [deg].
+        position_error_m: tool origin to the true catch point at t_f [m].
+        revolutions: dough turns about its z-axis from the release to t_f [-].
+        manipulability: :class:`Manipulability` [kg^-6 m^-9].
+        torque_norm_max: largest 2-norm of the joint torques over the toss and catch [N m].
+        hand_clearance: :class:`HandClearance` [m]. limit_usage: joint position, velocity and
+            torque use as fractions of their limits [-] (1 = at the limit).
+        tool_speed_at_t_f: 2-norm of the tool's body twist at t_f [m/s, rad/s].
+        plans, replans, replan_failures: counts; plan_statuses: count per plan status.
+        camera_frames, camera_frames_accepted: counts; effective_camera_rate: [Hz].
+        first_plan_cost_at_paper_t_f: the first plan's cost at the paper's t_f (None without
+            a plan). flight_vs_vacuum: the true flight against a vacuum flight [m, m/s, deg].
+        aero_coefficients: the estimator's drag and lift coefficients [-, -, 1/rad].
     """
 
     status: CatchStatus

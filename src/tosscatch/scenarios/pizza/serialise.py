@@ -255,6 +255,14 @@ def _mm(x: Any) -> Any:
     return None if x is None else 1e3 * float(x)
 
 
+#: Unit of the dynamic manipulability w = sqrt(det(J M^-1 (J M^-1)^T)) of the 7-joint arm:
+#: the product of the singular values of J M^-1 (torques [N m] to tool accelerations): three
+#: linear rows [1/(kg m)] and three angular rows [1/(kg m^2)].
+W_UNIT = "kg^-6 m^-9"
+#: The real-time factor is simulated time over wall time: above 1 the run is faster than real.
+RTF_UNIT = "sim s / wall s"
+
+
 def table_rows(summary: dict[str, Any]) -> list[tuple[str, Any, Any, str]]:
     """``(quantity, ours, paper's, unit)`` rows of the printed table, from a summary."""
     paper, toss, catch = summary["paper"], summary["toss"], summary["catch"]
@@ -279,8 +287,8 @@ def table_rows(summary: dict[str, Any]) -> list[tuple[str, Any, Any, str]]:
         ("position error at t_f", _mm(catch.get("position_error_m")), "-", "mm"),
         ("revolutions at t_f", catch.get("revolutions"), paper["revolutions"], ""),
         ("max torque norm", catch.get("torque_norm_max"), "-", "N m"),
-        ("manipulability start", w.get("start"), "-", ""),
-        ("manipulability min", w.get("min"), "dips (toss)", ""),
-        ("manipulability end", w.get("end"), "> start", ""),
-        ("real-time factor", summary["timing"].get("real_time_factor"), "-", ""),
+        ("manipulability w start", w.get("start"), "-", W_UNIT),
+        ("manipulability w min", w.get("min"), "dips (toss)", W_UNIT),
+        ("manipulability w end", w.get("end"), "> start", W_UNIT),
+        ("real-time factor", summary["timing"].get("real_time_factor"), "-", RTF_UNIT),
     ]

@@ -150,19 +150,22 @@ class TossResult:
         q, qdot: joint angles and rates (N, n) [rad, rad/s].
         tau: joint torques applied from each tick on (N, n) [N m] (the last row, at the
             release, repeats the previous command).
-        g_so: dough poses (N, 4, 4). g_st: tool poses (N, 4, 4).
+        g_so: dough poses in the world ``s`` frame (N, 4, 4) [m]. g_st: tool poses in the
+            world frame (N, 4, 4) [m] (``T_world_tool`` in the run folder).
         V_so: dough body twists ``[v; w]`` (N, 6) [m/s, rad/s].
-        twist_error: ``|V_so - V_so,d|`` (N,).
+        twist_error: ``|V_so - V_so,d|`` (N,) [m/s, rad/s] (2-norm of the stacked twist).
         finger_forces: per finger ``[f_x, f_y, f_z, m_z]`` in its contact frame (N, k, 4)
             [N, N m], sharing the wrench that the applied torques produce at each tick
             (zeros at the release, when the fingers open; NaN when the toss failed).
         finger_points_world: contact points (N, k, 3) [m].
-        constraint_residual: ``max(|A V|, pose error)`` after each step's projection (N,).
+        constraint_residual: ``max(|A V|, pose error)`` after each step's projection (N,)
+            [m/s, rad/s and m, rad, mixed as in the projection].
         constraint_drift: the same before projection, i.e. what one step drifts (N,).
         release: the dough's free-flight state at the release (``t`` on the scenario clock);
             ``None`` only when ``status`` is ``not_released``, ``arm_singular`` or
             ``non_finite``.
-        q_release, qdot_release: arm state at the release (n,) (the last sample otherwise).
+        q_release, qdot_release: arm state at the release (n,) [rad, rad/s] (the last
+            sample otherwise).
         report: the toss's numbers (:class:`TossReport`).
     """
 
