@@ -32,3 +32,16 @@ def test_unknown_option_is_a_usage_error() -> None:
     res = _run("info", "--bogus")
     assert res.returncode == 2
     assert "Traceback" not in res.stderr
+
+
+def test_info_lists_every_model_parameter_with_its_unit() -> None:
+    res = _run("info", "--json")
+    models = json.loads(res.stdout)["models"]
+    for name, model in models.items():
+        assert set(model["units"]) == set(model["params"]), name
+        assert "?" not in model["units"].values(), (name, model["units"])
+    units = models["rodyman_right_arm"]["units"]
+    assert units["l1"] == "m" and units["m_hand"] == "kg" and units["gravity"] == "m/s^2"
+    assert models["planar_2r"]["units"]["I1"] == "kg m^2"
+    text = _run("info").stdout
+    assert "--print-config" in text

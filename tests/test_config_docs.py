@@ -4,6 +4,7 @@ scalar gains; one TOML file for ``tosscatch toss`` and ``tosscatch pizza``."""
 from __future__ import annotations
 
 import dataclasses
+import inspect
 import json
 import tomllib
 from pathlib import Path
@@ -141,3 +142,15 @@ def test_apply_overrides_is_the_way_to_change_a_nested_key() -> None:
     assert config.toss.h_d == 0.6 and config.catch.k_p == 30.0
     assert config.toss.K_d == PizzaConfig().toss.K_d
     assert np.array_equal(config.toss.K_d_matrix, 95.0 * np.eye(6))
+
+
+def test_both_scenario_results_read_alike() -> None:
+    from tosscatch.scenarios.paddle.run import PaddleRun
+    from tosscatch.scenarios.pizza import PizzaResult
+
+    pizza_fields = {f.name for f in dataclasses.fields(PizzaResult)}
+    assert "status" in pizza_fields and isinstance(PizzaResult.ok, property)
+    assert isinstance(PaddleRun.status, property) and isinstance(PaddleRun.ok, property)
+    for cls in (PizzaResult, PaddleRun):
+        assert callable(cls.write)
+        assert list(inspect.signature(cls.write).parameters) == ["self", "folder", "animation"]

@@ -12,6 +12,33 @@ HELP = "models, dependency versions and where things are"
 
 _DEPENDENCIES = ("numpy", "scipy", "pinocchio", "matplotlib", "meshcat")
 
+#: Units of the built-in models' parameters by name (``robots.rodyman``, ``robots.planar``).
+_UNITS = {
+    "gravity": "m/s^2",
+    "g": "m/s^2",
+    "wrist_roll_speed_limit": "rad/s",
+    "q3_max": "m (virtual joint range)",
+    "virtual_joint": "(true: the paddle has the virtual prismatic joint)",
+    "plane": "(the motion's plane in world axes)",
+}
+#: Otherwise by prefix: lengths and radii, masses, fractions of a link length, inertias.
+_PREFIX_UNITS = (
+    ("com_", "- (fraction of the link length)"),
+    ("rho_", "- (radius of gyration / link length)"),
+    ("r_", "m"),
+    ("m", "kg"),
+    ("l", "m"),
+    ("a", "m"),
+    ("I", "kg m^2"),
+)
+
+
+def parameter_unit(name: str) -> str:
+    """The unit of a built-in model parameter (``"?"`` for a name no rule covers)."""
+    if name in _UNITS:
+        return _UNITS[name]
+    return next((unit for prefix, unit in _PREFIX_UNITS if name.startswith(prefix)), "?")
+
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--json", action="store_true", help="print machine-readable JSON")
@@ -45,8 +72,12 @@ def run(args: argparse.Namespace) -> int:
         arm = rodyman_right_arm()
         paddle = planar_2r()
         info["models"] = {
-            "rodyman_right_arm": {"joints": arm.n, "params": dict(arm.params)},
-            "planar_2r": {"joints": paddle.n, "params": dict(paddle.params)},
+            name: {
+                "joints": robot.n,
+                "params": dict(robot.params),
+                "units": {key: parameter_unit(key) for key in robot.params},
+            }
+            for name, robot in (("rodyman_right_arm", arm), ("planar_2r", paddle))
         }
     except ImportError as err:
         info["models"] = f"unavailable: {err}"
@@ -61,7 +92,9 @@ def run(args: argparse.Namespace) -> int:
         for name, model in models.items():
             print(f"model {name}: {model['joints']} joints")
             for key, value in model["params"].items():
-                print(f"  {key:<14} {value}")
+                print(f"  {key:<24} {value!s:<10} {model['units'][key]}")
     else:
         print(f"models {models}")
+    print("scenario parameters, each with meaning, unit, range and source:")
+    print("  tosscatch pizza --print-config (likewise toss, paddle)")
     return 0
