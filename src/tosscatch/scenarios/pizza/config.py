@@ -87,7 +87,10 @@ release.sigma_omega         0.5 rad/s               and of the angular velocity;
                                                     estimator starts from this state
 ==========================  ======================  ==========================================
 
-The aerodynamic model and its derivation are in :mod:`tosscatch.bodies.aero`.
+The aerodynamic model and its derivation are in :mod:`tosscatch.bodies.aero`. The table
+with one row per key (meaning, unit, range, source), which ``--print-config`` prints and the
+tests hold complete, is :data:`tosscatch.scenarios.pizza.parameters.PIZZA_PARAMETERS`; the
+reasoning above is the long form of its sources.
 
 Valid ranges (:data:`RANGES`; ``validate()`` refuses anything else, naming the key). The
 physical ones span a pizza dough, a hand and a throw with a wide margin; the size-like ones,
@@ -482,7 +485,32 @@ class CameraParams:
 
 @dataclass(frozen=True)
 class CatchParams:
-    """Catch planning and control (assumed values; the paper gives no gains)."""
+    """Catch planning and control (assumed values; the paper gives no gains).
+
+    Attributes:
+        k_R: rotational potential gain of the SE(3) catch controller [1/s].
+        k_p: translational potential gain [1/s].
+        k_d: rate at which the body-velocity error decays [1/s].
+        k_n: null-space gain of the ascent on ``grad log w`` (dynamic manipulability) [N m].
+        k_v: null-space damping of the joint velocities [1/s].
+        alpha: weight of the jerk in the catch cost, the time weight being ``1 - alpha`` [-].
+        plan_yaw_rate: give the planner the tool's spin about its own z-axis.
+        control_rate: rate of the catch controller [Hz].
+        integrator: ``"rk4"`` or ``"euler"``, for the arm's dynamics.
+        gradient_period: refresh period of the manipulability gradient [s].
+        replan: replan from each accepted camera estimate.
+        replan_from: ``"plan"``: a replan starts from the current plan's state; ``"tool"``:
+            from the measured tool state.
+        min_frames: camera frames fused before the first camera-based replan [-].
+        replan_cutoff: no replanning this close to the catch time [s].
+        max_flight_time: give up (timeout) this long after the release [s].
+        reach_fraction: the catch point lies within this share of the arm's reach [-].
+        position_tolerance: success: tool within this of the catch point [m].
+        angle_tolerance_deg: success: tool and dough z-axes within this angle [deg].
+
+    Every key's meaning, unit, range and source is also in
+    :data:`tosscatch.scenarios.pizza.parameters.PIZZA_PARAMETERS` (``--print-config``).
+    """
 
     k_R: float = 15.0  # [1/s] rotational potential gain
     k_p: float = 25.0  # [1/s] translational potential gain
