@@ -4,8 +4,10 @@ The arm tosses the dough, a simulated camera tracks it, the catch is replanned f
 new estimate and the arm catches it. Writes the run folder ``--out`` (default
 ``runs/pizza``): ``summary.json`` (``status``, ``toss``, ``catch``, ``params``, ``seed``,
 ``paper``, ``timing``), ``trajectories.npz``, ``figures/fig2a_toss.png``,
-``figures/fig2b_catch.png`` and ``animation.html``; prints our key numbers beside the
-paper's.
+``figures/fig2b_catch.png``, ``figures/positions.png`` (tool and dough against time),
+``figures/paths_3d.png``, ``figures/estimator_error.png`` (the flight estimator's error with
+its 3-sigma band) and ``animation.html``; prints our key numbers beside the paper's.
+``--print-config`` prints every parameter as commented TOML instead (nothing is run).
 
 Exit codes: 0 when every phase succeeded and the dough is caught within the tolerances, 1
 when the run completed with a failure status (a toss outside its model, e.g.
@@ -43,9 +45,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 def run(args: argparse.Namespace) -> int:
     from tosscatch.cli_progress import Progress
     from tosscatch.config import apply_overrides, load_toml
-    from tosscatch.io.run_folder import check_writable, write_run
+    from tosscatch.io.run_folder import check_writable
     from tosscatch.scenarios.pizza import PizzaConfig, run_pizza
-    from tosscatch.scenarios.pizza.serialise import figure_names, write_figures
 
     config = PizzaConfig()
     if args.config:
@@ -53,6 +54,12 @@ def run(args: argparse.Namespace) -> int:
     if args.seed is not None:
         config = dataclasses.replace(config, seed=args.seed)
     config.validate()
+    if args.print_config:
+        from tosscatch.commands import print_config
+        from tosscatch.scenarios.pizza.config import RANGES
+        from tosscatch.scenarios.pizza.parameters import PIZZA_PARAMETERS
+
+        return print_config(config, PIZZA_PARAMETERS, "pizza", RANGES)
     if args.validate:  # fail before the run when MuJoCo is missing
         from tosscatch.validation.scene import import_mujoco
 
@@ -60,17 +67,8 @@ def run(args: argparse.Namespace) -> int:
     out = check_writable(args.out)
     with Progress("pizza", total=1.0) as bar:
         result = run_pizza(config, progress=bar.update)
-    summary = result.summary()
-    summary["figures"] = figure_names(result)
-    path = write_run(
-        out,
-        scenario="pizza",
-        summary=summary,
-        trajectories=result.trajectories,
-        figures=lambda folder: write_figures(result, folder),
-        animation=not args.no_animation,
-    )
-    print_table(summary)
+    path = result.write(out, animation=not args.no_animation)
+    print_table(result.summary())
     print(f"{'run folder':<28} {path}")
     if args.validate:
         from tosscatch.validation import validate_run, write_validation

@@ -206,15 +206,22 @@ def series_of(result: PizzaResult) -> dict[str, Array]:
 def figure_names(result: PizzaResult) -> list[str]:
     """The figures a run folder of ``result`` holds (a run without curves draws none)."""
     s = result.series
+    estimates = None if result.flight is None else result.flight.estimates
+    moved = len(result.trajectories["t"]) >= 2
     drawn = (
         ("figures/fig2a_toss.png", len(s["fig2a_t"]) >= 2),
         ("figures/fig2b_catch.png", len(s["t"]) >= 2),
+        ("figures/positions.png", moved),
+        ("figures/paths_3d.png", moved),
+        ("figures/estimator_error.png", estimates is not None and len(estimates.t) >= 2),
     )
     return [name for name, ok in drawn if ok]
 
 
 def write_figures(result: PizzaResult, folder: Path) -> None:
-    """Satici Fig. 2a and 2b of ``result`` into ``folder`` (the names of :func:`figure_names`)."""
+    """Satici Fig. 2a and 2b of ``result``, and the tool and dough positions, their 3D paths
+    and the estimator's error (:mod:`tosscatch.viz.motion_figures`) into ``folder`` (the
+    names of :func:`figure_names`)."""
     from tosscatch.viz.pizza_figures import commanded_targets, fig2a_toss, fig2b_catch
 
     s, toss = result.series, result.toss.summary()
@@ -231,6 +238,13 @@ def write_figures(result: PizzaResult, folder: Path) -> None:
             s["torque_norm"], s["manipulability"], release_time=toss.get("release_time"),
             catch_time=None if result.catch is None else result.catch.t_f,
         )  # fmt: skip
+    from tosscatch.viz.motion_figures import write_motion_figures
+
+    write_motion_figures(
+        folder, result.trajectories, None if result.flight is None else result.flight.estimates,
+        release_time=toss.get("release_time"),
+        catch_time=None if result.catch is None else result.catch.t_f,
+    )  # fmt: skip
 
 
 def _zaxis(R: Any) -> Any:
@@ -239,6 +253,14 @@ def _zaxis(R: Any) -> Any:
 
 def _mm(x: Any) -> Any:
     return None if x is None else 1e3 * float(x)
+
+
+#: Unit of the dynamic manipulability w = sqrt(det(J M^-1 (J M^-1)^T)) of the 7-joint arm:
+#: the product of the singular values of J M^-1 (torques [N m] to tool accelerations): three
+#: linear rows [1/(kg m)] and three angular rows [1/(kg m^2)].
+W_UNIT = "kg^-6 m^-9"
+#: The real-time factor is simulated time over wall time: above 1 the run is faster than real.
+RTF_UNIT = "sim s / wall s"
 
 
 def table_rows(summary: dict[str, Any]) -> list[tuple[str, Any, Any, str]]:
@@ -265,8 +287,8 @@ def table_rows(summary: dict[str, Any]) -> list[tuple[str, Any, Any, str]]:
         ("position error at t_f", _mm(catch.get("position_error_m")), "-", "mm"),
         ("revolutions at t_f", catch.get("revolutions"), paper["revolutions"], ""),
         ("max torque norm", catch.get("torque_norm_max"), "-", "N m"),
-        ("manipulability start", w.get("start"), "-", ""),
-        ("manipulability min", w.get("min"), "dips (toss)", ""),
-        ("manipulability end", w.get("end"), "> start", ""),
-        ("real-time factor", summary["timing"].get("real_time_factor"), "-", ""),
+        ("manipulability w start", w.get("start"), "-", W_UNIT),
+        ("manipulability w min", w.get("min"), "dips (toss)", W_UNIT),
+        ("manipulability w end", w.get("end"), "> start", W_UNIT),
+        ("real-time factor", summary["timing"].get("real_time_factor"), "-", RTF_UNIT),
     ]
