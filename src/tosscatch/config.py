@@ -116,8 +116,10 @@ def _coerce(value: Any, annotation: Any, key: str) -> Any:
 def apply_overrides(defaults: T, overrides: Mapping[str, Any], prefix: str = "") -> T:
     """Return a copy of the frozen dataclass ``defaults`` with ``overrides`` applied.
 
-    Nested dataclass fields take nested tables. Values are coerced to the annotated field
-    types. Range checks are the dataclass's own ``validate()``, called by the scenario.
+    Nested dataclass fields take nested tables; a dataclass with a ``SHORTHAND`` class
+    attribute also takes a plain value for that one field (``robot = "panda"``). Values are
+    coerced to the annotated field types. Range checks are the dataclass's own
+    ``validate()``, called by the scenario.
 
     Raises:
         ConfigError: an unknown key (the message lists the valid keys) or a value of the
@@ -135,6 +137,9 @@ def apply_overrides(defaults: T, overrides: Mapping[str, Any], prefix: str = "")
             raise ConfigError(dotted, f"unknown key; valid keys here are: {valid}")
         current = getattr(defaults, key)
         if dataclasses.is_dataclass(current) and not isinstance(current, type):
+            shorthand = getattr(current, "SHORTHAND", None)
+            if shorthand is not None and not isinstance(value, Mapping):
+                value = {shorthand: value}  # ``robot = "panda"`` for ``[robot] name = "panda"``
             if not isinstance(value, Mapping):
                 raise ConfigError(dotted, "must be a table")
             changes[key] = apply_overrides(current, value, prefix=f"{dotted}.")

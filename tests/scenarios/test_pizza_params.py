@@ -21,7 +21,7 @@ def _replace(config: object, key: str, value: object) -> object:
 
 
 def _default(key: str) -> object:
-    value: object = PizzaConfig()
+    value: object = PizzaConfig().validate()  # q0 resolved: the arm's toss start
     for part in key.split("."):
         value = getattr(value, part)
     return value

@@ -23,13 +23,14 @@ from typing import Any
 
 import numpy as np
 
-from tosscatch.commands import add_run_arguments
+from tosscatch.commands import add_robot_argument, add_run_arguments, with_robot
 
 HELP = "the full pizza scenario: toss, camera-tracked flight with replanning, catch"
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     add_run_arguments(parser, config="PizzaConfig", out="runs/pizza")
+    add_robot_argument(parser)
     parser.add_argument(
         "--seed", type=int, default=None, help="seed of the camera noise (default: config seed, 0)"
     )
@@ -52,7 +53,7 @@ def run(args: argparse.Namespace) -> int:
         config = apply_overrides(config, load_toml(args.config))
     if args.seed is not None:
         config = dataclasses.replace(config, seed=args.seed)
-    config.validate()
+    config = with_robot(config, args.robot).validate()
     if args.validate:  # fail before the run when MuJoCo is missing
         from tosscatch.validation.scene import import_mujoco
 

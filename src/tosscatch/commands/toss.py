@@ -22,13 +22,14 @@ from typing import Any
 
 import numpy as np
 
-from tosscatch.commands import add_run_arguments
+from tosscatch.commands import add_robot_argument, add_run_arguments, with_robot
 
 HELP = "the toss phase of the pizza scenario alone"
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     add_run_arguments(parser, config="PizzaParams", out="runs/toss")
+    add_robot_argument(parser)
 
 
 def run(args: argparse.Namespace) -> int:
@@ -46,6 +47,7 @@ def run(args: argparse.Namespace) -> int:
     config = PizzaParams()
     if args.config:
         config = apply_overrides(config, load_toml(args.config))
+    config = with_robot(config, args.robot).validate()
     check_toss_config(config)
     out = check_writable(args.out)
     with Progress("toss", total=config.toss.max_duration) as bar:

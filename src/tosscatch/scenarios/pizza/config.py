@@ -174,7 +174,9 @@ from __future__ import annotations
 
 import dataclasses
 import math
+from collections.abc import Mapping
 from dataclasses import dataclass, field
+from typing import ClassVar, TypeVar
 
 import numpy as np
 
@@ -185,6 +187,8 @@ from tosscatch.bodies.dough import Dough
 from tosscatch.bodies.shape import SpinStretchShape
 from tosscatch.config import changed_key, get_key
 from tosscatch.errors import ConfigError
+from tosscatch.robots import Robot
+from tosscatch.scenarios.pizza.arm import RODYMAN_Q0, build_arm, toss_start
 
 __all__ = [
     "DEFAULT_Q0",
@@ -199,6 +203,7 @@ __all__ = [
     "PizzaConfig",
     "PizzaParams",
     "ReleaseParams",
+    "RobotParams",
     "TossParams",
     "TossSetup",
     "check_pizza_ranges",
@@ -206,16 +211,8 @@ __all__ = [
     "make_dough",
 ]
 
-#: Toss start (see the module docstring): tool at [0.33, -0.25, 1.40] m, tool z up [rad].
-DEFAULT_Q0: tuple[float, ...] = (
-    0.176027418840,
-    -0.109882848673,
-    0.096992309378,
-    1.880406638453,
-    -0.120100845779,
-    1.014395099008,
-    -0.040743193004,
-)
+#: RoDyMan's toss start (see the module docstring): tool at [0.33, -0.25, 1.40] m, z up [rad].
+DEFAULT_Q0: tuple[float, ...] = RODYMAN_Q0
 
 
 #: Valid ranges ``(lo, hi, unit)`` by dotted key (module docstring). ``int`` bounds mark
@@ -284,6 +281,8 @@ def _check_range(config: object, key: str) -> None:
     """``RANGES[key]`` for a number or each entry of a tuple of numbers."""
     lo, hi, unit = RANGES[key]
     value = get_key(config, key)
+    if value is None:  # an optional key left to its default (q0: the arm's toss start)
+        return
     integer = isinstance(lo, int) and isinstance(hi, int)
     entries = value if isinstance(value, tuple) else (value,)
     for i, x in enumerate(entries):
@@ -438,12 +437,38 @@ class ReleaseParams:
 
 
 @dataclass(frozen=True)
+class RobotParams:
+    """The arm (:mod:`tosscatch.scenarios.pizza.arm`): ``robot = NAME | FILE.urdf`` or a table.
+
+    ``None`` keeps the catalogue entry's choice (RoDyMan takes none of these; a bare URDF
+    needs ``ee_frame``). Limits are per joint name and only for what the URDF lacks or
+    replaces: ``position_limits`` ``(lower, upper)`` [rad or m], ``velocity_limits``
+    [rad/s or m/s], ``torque_limits`` [N m or N].
+    """
+
+    SHORTHAND: ClassVar[str] = "name"
+
+    name: str = "rodyman"  # rodyman | panda | ur5 | talos_left_arm | path.urdf
+    ee_frame: str | None = None  # the URDF frame that carries the hand
+    base_xyz: tuple[float, float, float] | None = None  # [m] base mounting, world
+    base_rpy: tuple[float, float, float] | None = None  # [rad] URDF roll-pitch-yaw
+    tool_xyz: tuple[float, float, float] | None = None  # [m] palm centre in ee_frame
+    tool_rpy: tuple[float, float, float] | None = None  # [rad] palm normal = tool z
+    fingertips: tuple[tuple[float, float, float], ...] | None = None  # [m] tool frame
+    home: tuple[float, ...] | None = None  # [rad] home configuration
+    position_limits: Mapping[str, tuple[float, float]] = field(default_factory=dict)
+    velocity_limits: Mapping[str, float] = field(default_factory=dict)
+    torque_limits: Mapping[str, float] = field(default_factory=dict)
+
+
+@dataclass(frozen=True)
 class PizzaParams:
     """Shared defaults of the pizza scenario; see the module docstring for every value."""
 
     gravity: float = 9.81  # [m/s^2]
     l_h: float = 0.025  # [m]
-    q0: tuple[float, ...] = DEFAULT_Q0  # [rad]
+    q0: tuple[float, ...] | None = None  # [rad] None: the arm's toss start (arm.toss_start)
+    robot: RobotParams = field(default_factory=RobotParams)
     dough: DoughParams = field(default_factory=DoughParams)
     fingers: FingerParams = field(default_factory=FingerParams)
     toss: TossParams = field(default_factory=TossParams)
@@ -451,17 +476,22 @@ class PizzaParams:
     release: ReleaseParams = field(default_factory=ReleaseParams)
 
     def validate(self) -> PizzaParams:
-        """Check every range; returns ``self``.
+        """Check every range and build the arm; returns ``self`` with ``q0`` resolved.
 
         Raises:
-            ConfigError: naming the dotted field and the valid range.
+            ConfigError: naming the dotted field and the valid range (``robot`` for the arm).
         """
         _check_shared(self)
-        return self
+        return _with_toss_start(self)
+
+    def arm(self) -> Robot:
+        """The arm of ``robot`` (:func:`~tosscatch.scenarios.pizza.arm.build_arm`)."""
+        return build_arm(self.robot, self.gravity)
 
     def toss_setup(self) -> TossSetup:
         """What the toss phase reads of these parameters."""
-        return TossSetup(self.gravity, self.l_h, self.q0, self.dough, self.fingers, self.toss)
+        q0 = toss_start(self.q0, self.arm(), self.robot.name)
+        return TossSetup(self.gravity, self.l_h, q0, self.dough, self.fingers, self.toss)
 
     def as_dict(self) -> dict[str, object]:
         """All parameters as plain data (for ``summary.json``)."""
@@ -530,7 +560,8 @@ class PizzaConfig:
 
     gravity: float = 9.81  # [m/s^2]
     l_h: float = 0.025  # [m]
-    q0: tuple[float, ...] = DEFAULT_Q0  # [rad]
+    q0: tuple[float, ...] | None = None  # [rad] None: the arm's toss start (arm.toss_start)
+    robot: RobotParams = field(default_factory=RobotParams)
     dough: DoughParams = field(default_factory=DoughParams)
     fingers: FingerParams = field(default_factory=FingerParams)
     toss: TossParams = field(default_factory=TossParams)
@@ -541,10 +572,10 @@ class PizzaConfig:
     seed: int = 0
 
     def validate(self) -> PizzaConfig:
-        """Check every range; returns ``self``.
+        """Check every range and build the arm; returns ``self`` with ``q0`` resolved.
 
         Raises:
-            ConfigError: naming the dotted field and the valid range.
+            ConfigError: naming the dotted field and the valid range (``robot`` for the arm).
         """
         _check_shared(self)
         _check_camera(self.camera)
@@ -552,15 +583,33 @@ class PizzaConfig:
         if isinstance(self.seed, bool) or not isinstance(self.seed, int) or self.seed < 0:
             raise ConfigError("seed", f"must be an integer >= 0, got {self.seed!r}")
         check_pizza_ranges(self, ("camera", "catch"))  # ranges and step budget
-        return self
+        return _with_toss_start(self)
+
+    def arm(self) -> Robot:
+        """The arm of ``robot`` (:func:`~tosscatch.scenarios.pizza.arm.build_arm`)."""
+        return build_arm(self.robot, self.gravity)
 
     def toss_setup(self) -> TossSetup:
         """What the toss phase reads of this configuration."""
-        return TossSetup(self.gravity, self.l_h, self.q0, self.dough, self.fingers, self.toss)
+        q0 = toss_start(self.q0, self.arm(), self.robot.name)
+        return TossSetup(self.gravity, self.l_h, q0, self.dough, self.fingers, self.toss)
 
     def as_dict(self) -> dict[str, object]:
         """All parameters as plain data (for ``summary.json``)."""
         return dataclasses.asdict(self)
+
+
+_Config = TypeVar("_Config", PizzaParams, PizzaConfig)
+
+
+def _with_toss_start(config: _Config) -> _Config:
+    """``config`` with ``q0`` the arm's toss start, checked against that arm.
+
+    Raises:
+        ConfigError: ``robot`` (the arm cannot be built) or ``q0`` (length, limits).
+    """
+    q0 = toss_start(config.q0, config.arm(), config.robot.name)
+    return config if q0 == config.q0 else dataclasses.replace(config, q0=q0)
 
 
 def ensure_config(config: object) -> PizzaConfig:
@@ -651,7 +700,6 @@ def _check_shared(config: PizzaParams | PizzaConfig) -> None:
     """
     v.positive(config.gravity, "gravity", ConfigError)
     v.positive(config.l_h, "l_h", ConfigError)
-    v.vector(config.q0, 7, "q0", ConfigError)
     check_pizza_ranges(config, ("", "dough", "fingers", "toss", "aero", "release"))
     d = config.dough
     v.positive(d.mass, "dough.mass", ConfigError)

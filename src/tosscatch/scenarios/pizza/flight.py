@@ -202,8 +202,28 @@ def reach_ball(robot: Robot, fraction: float) -> tuple[Array, float]:
     singularity (at 0.9 the elbow is still bent by about 50 degrees).
     """
     p = robot.params
-    centre = np.array([0.0, -p["l0y"], p["l0z"] + p["l3"]])
-    return centre, float(fraction * (p["l1"] + p["l2"]))
+    if all(key in p for key in ("l0y", "l0z", "l1", "l2", "l3")):  # RoDyMan's screws
+        centre = np.array([0.0, -p["l0y"], p["l0z"] + p["l3"]])
+        return centre, float(fraction * (p["l1"] + p["l2"]))
+    return _reach_ball_of_chain(robot, fraction)
+
+
+def _reach_ball_of_chain(robot: Robot, fraction: float) -> tuple[Array, float]:
+    """The same ball for any serial arm, from its joint origins at the home configuration.
+
+    The shoulder is the second joint's origin (where the first two axes meet or nearly, as
+    on the Panda, the UR5 and Talos' arm), the wrist the last joint's; ``l1 + l2`` is read
+    as the length of the chain of joint origins from shoulder to wrist (an upper bound of
+    the shoulder-wrist distance), ``l3`` as the wrist-to-tool distance.
+    """
+    q = robot.home_configuration
+    origins = robot.joint_origins_world(q)  # (n + 2, 3): base, joints 1..n, tool
+    first = min(2, robot.n)
+    shoulder, wrist, tool = origins[first], origins[robot.n], origins[-1]
+    chain = origins[first : robot.n + 1]
+    l12 = float(np.sum(np.linalg.norm(np.diff(chain, axis=0), axis=1)))
+    l3 = float(np.linalg.norm(tool - wrist))
+    return shoulder + np.array([0.0, 0.0, l3]), fraction * l12
 
 
 def flight_phase(

@@ -109,10 +109,18 @@ def _mu_text(mu: float | None) -> str:
 
 def _assumptions(config: PizzaConfig) -> list[str]:
     dough = config.dough
-    return [
+    arm = config.robot.name
+    robot = (
         "Robot: the RoDyMan arm's link lengths, masses and inertias are not in the paper; ours "
         "are stated assumptions (tosscatch.robots.rodyman), so torques and the manipulability "
-        "index (its absolute value) are ours, not the paper's.",
+        "index (its absolute value) are ours, not the paper's."
+        if arm == "rodyman"
+        else f"Robot: {arm!r} instead of the paper's RoDyMan arm: its kinematics, inertias "
+        "and joint limits are its URDF's (tosscatch.robots.load_robot), so the motion, "
+        "torques and the manipulability index are this arm's, not the paper's."
+    )
+    return [
+        robot,
         f"Dough: mass {dough.mass:g} kg, radius {dough.radius:g} m, thickness "
         f"{dough.thickness:g} m, shape law {dough.shape!r} and the fingers' layout are "
         "assumptions (params.dough, params.fingers); with a growing radius the spin slows "
@@ -133,17 +141,22 @@ def _toss_note(toss: TossReport) -> list[str]:
     ]
 
 
-def _limits_note(phase_name: str, limits: LimitUsage | None) -> list[str]:
+def _limits_note(phase_name: str, limits: LimitUsage | None, arm: str) -> list[str]:
     if limits is None:
         return []
+    source = (
+        "assumed joint limits (tosscatch.robots.rodyman)"
+        if arm == "rodyman"
+        else f"joint limits ({arm}'s URDF)"
+    )
     usage: dict[str, Any] = limits.to_dict()
     if usage["within_limits"]:
         return []
     worst = max(usage["peak"], key=usage["peak"].get)
     joint = int(np.argmax(usage[worst])) + 1
     return [
-        f"Limits: the {phase_name} exceeds the arm's assumed joint limits "
-        f"(tosscatch.robots.rodyman): its largest use is {usage['peak'][worst]:.2f} times "
+        f"Limits: the {phase_name} exceeds the arm's {source}: its largest use is "
+        f"{usage['peak'][worst]:.2f} times "
         f"the {worst} limit of joint {joint} at t = {usage['peak_time'][worst]:.3f} s "
         f"(peaks: position {usage['peak']['position']:.2f}, velocity "
         f"{usage['peak']['velocity']:.2f}, torque {usage['peak']['torque']:.2f})."
@@ -253,10 +266,11 @@ def differences(
         catch: the catch's (None when the run ended before t_f).
         t_min_manipulability: when the manipulability was lowest [s] (None: no samples).
     """
-    notes = _assumptions(config) + _toss_note(toss) + _limits_note("toss", toss.limit_usage)
+    arm = config.robot.name
+    notes = _assumptions(config) + _toss_note(toss) + _limits_note("toss", toss.limit_usage, arm)
     if catch is None:
         return notes
-    notes += _limits_note("catch", catch.limit_usage)
+    notes += _limits_note("catch", catch.limit_usage, arm)
     notes += _clearance_note(catch) + _air_note(catch) + _catch_time_note(catch)
     notes += _orientation_note(catch) + _manipulability_note(catch, t_min_manipulability)
     return notes + _tool_pose_note(config)

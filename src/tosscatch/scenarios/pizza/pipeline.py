@@ -20,7 +20,7 @@ from __future__ import annotations
 import math
 from collections.abc import Callable
 
-from tosscatch.robots import Robot, rodyman_right_arm
+from tosscatch.robots import Robot
 from tosscatch.scenarios.pizza.catch import CatchResult, CatchSetup, catch_phase
 from tosscatch.scenarios.pizza.config import PizzaConfig, ensure_config, make_dough
 from tosscatch.scenarios.pizza.flight import FlightResult, FlightSetup, flight_phase
@@ -60,7 +60,7 @@ def run_pizza(config: object = None, *, progress: ProgressFn | None = None) -> P
     cfg = ensure_config(config)
     clock = SectionClock(_SECTIONS)
     report = progress if progress is not None else (lambda fraction, note: None)
-    robot = rodyman_right_arm(gravity=cfg.gravity)
+    robot = cfg.arm()  # the config's robot (validated above)
     expected = 0.08 + 2.0 * math.sqrt(2.0 * cfg.toss.h_d / cfg.gravity)  # [s]
 
     t0 = clock.now()

@@ -68,7 +68,7 @@ from tosscatch.grasp import (
     make_grasp,
     min_friction_along,
 )
-from tosscatch.robots import LimitUsage, Robot, limit_usage, rodyman_right_arm
+from tosscatch.robots import LimitUsage, Robot, limit_usage
 from tosscatch.scenarios.pizza.config import PizzaConfig, PizzaParams, TossSetup, make_dough
 from tosscatch.scenarios.pizza.plain import plain
 from tosscatch.scenarios.pizza.statuses import TossStatus
@@ -278,8 +278,7 @@ def run_toss(
 
     Args:
         config: scenario parameters (validated here, the API boundary).
-        robot: the arm (default :func:`~tosscatch.robots.rodyman_right_arm` with the
-            config's gravity).
+        robot: the arm (default the config's ``robot``, with its gravity).
         dough: the dough in the hand (default: ``config.dough`` with its shape held).
         t0: scenario time at the start of the toss [s].
         progress: called with the elapsed toss time [s] after each tick.
@@ -296,10 +295,10 @@ def run_toss(
         raise ConfigError(
             "config", f"must be a PizzaParams or a PizzaConfig, got {type(config).__name__}"
         )
-    config.validate()
+    config = config.validate()
     setup = config.toss_setup()
     if robot is None:
-        robot = rodyman_right_arm(gravity=setup.gravity)
+        robot = config.arm()
     if dough is None:
         dough = make_dough(setup.dough)
     return toss_phase(setup, robot, dough, t0=t0, progress=progress)
@@ -646,7 +645,9 @@ def toss_trajectories(
         ``v_z``, ``z``, ``yaw_rate``, ``yaw_angle``.
     """
     if robot is None:
-        robot = rodyman_right_arm(gravity=config.gravity)
+        if isinstance(config, TossSetup):  # a setup does not say which arm it is for
+            raise ConfigError("robot", "toss_trajectories of a TossSetup needs the robot")
+        robot = config.arm()
     hand_dough = make_dough(config.dough)
     grasp = make_toss_grasp(config, hand_dough)
     n_t = result.t.size
