@@ -349,6 +349,12 @@ def _meshcat_object(shape: Shape, path: str) -> Any:
         )
         colors = np.repeat(rgb[:, None], pts.shape[1], axis=1)
         obj = g.Points(g.PointsGeometry(pts, color=colors), g.PointsMaterial(size=size[0]))
+    elif shape.kind == "mesh":
+        import io
+
+        if shape.data is None:
+            raise VizError("shape.data", f"a mesh needs its STL bytes ({path})")
+        obj = g.Mesh(g.StlMeshGeometry.from_stream(io.BytesIO(shape.data)), lambert())
     elif shape.kind == "triad":
         obj = g.triad(size[0])
     else:  # pragma: no cover - Shape.kind is a Literal

@@ -24,9 +24,9 @@ scale. The dough's radius and thickness are the run's physical values.
 
 from __future__ import annotations
 
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field, replace
-from typing import Any, Literal
+from typing import TYPE_CHECKING, Any, Literal
 
 import numpy as np
 import numpy.typing as npt
@@ -36,7 +36,10 @@ from tosscatch.errors import VizError
 from tosscatch.io.contract import PIZZA_KEYS as PIZZA_KEYS  # the run folder's contract
 from tosscatch.io.contract import PIZZA_OPTIONAL_KEYS as PIZZA_OPTIONAL_KEYS
 
-ShapeKind = Literal["cylinder", "sphere", "box", "line", "segments", "points", "triad"]
+if TYPE_CHECKING:
+    from tosscatch.viz.arm_meshes import ArmMesh
+
+ShapeKind = Literal["cylinder", "sphere", "box", "line", "segments", "points", "triad", "mesh"]
 
 SCENARIOS: tuple[str, ...] = ("paddle", "pizza", "toss")
 """Scenario names a run folder's ``summary.json`` may carry."""
@@ -89,7 +92,8 @@ class Shape:
         kind: ``cylinder`` (size = (radius, height), axis on local y), ``sphere`` (radius,),
             ``box`` (x, y, z lengths), ``line`` / ``points`` (polyline or dots through
             ``points``; for points size = (dot size,)), ``segments`` (pairs of ``points``
-            joined by straight lines), ``triad`` (axis length,).
+            joined by straight lines), ``triad`` (axis length,), ``mesh`` (an STL file's
+            bytes in ``data``, scaled by the node's scale).
         color: 0xRRGGBB.
         opacity: 1 is opaque.
         size: see ``kind`` [m].
@@ -104,6 +108,7 @@ class Shape:
     size: tuple[float, ...] = ()
     points: Array | None = None
     on_top: bool = False
+    data: bytes | None = None
 
 
 @dataclass(frozen=True)
@@ -435,7 +440,10 @@ def _optional(traj: Mapping[str, Any], key: str, shape: tuple[int | None, ...]) 
 
 
 def pizza_scene(
-    traj: Mapping[str, Any], scenario: str = "pizza", fps: float = DEFAULT_FPS
+    traj: Mapping[str, Any],
+    scenario: str = "pizza",
+    fps: float = DEFAULT_FPS,
+    meshes: Sequence[ArmMesh] = (),
 ) -> Scene:
     """The pizza (or toss-only) scene: arm, fingers, dough, flight paths, catch pose.
 
@@ -449,6 +457,8 @@ def pizza_scene(
             :data:`PIZZA_OPTIONAL_KEYS`).
         scenario: ``"pizza"`` or ``"toss"`` (used for the title).
         fps: animation frames per second of simulated time.
+        meshes: the arm's meshes posed at every sample (:mod:`tosscatch.viz.arm_meshes`);
+            empty: the arm is drawn as cylinders between its joint origins.
 
     Raises:
         VizError: a key is missing, has the wrong shape or holds NaN/Inf.
@@ -483,11 +493,19 @@ def pizza_scene(
     z_up = np.array([0.0, 0.0, 1.0])
 
     animated: list[AnimatedNode] = []
-    for j in range(P.shape[1] - 1):
-        animated.append(_link_node(f"arm/link_{j}", P[:, j], P[:, j + 1], r_link, COLOR_LINK, z_up))
-    joint = Shape("sphere", color=COLOR_JOINT, size=(1.5 * r_link,))
-    for j in range(P.shape[1]):
-        animated.append(_point_node(f"arm/joint_{j}", P[:, j], joint))
+    if meshes:  # the arm's own meshes, posed by the run's joints
+        for k, mesh in enumerate(meshes):
+            shape = Shape("mesh", color=COLOR_LINK, data=mesh.stl)
+            scale = np.tile(mesh.scale, (idx.size, 1))
+            animated.append(_pose_node(f"arm/mesh_{k}", mesh.T_world_mesh[idx], shape, scale))
+    else:  # simple link shapes between the joint origins
+        for j in range(P.shape[1] - 1):
+            animated.append(
+                _link_node(f"arm/link_{j}", P[:, j], P[:, j + 1], r_link, COLOR_LINK, z_up)
+            )
+        joint = Shape("sphere", color=COLOR_JOINT, size=(1.5 * r_link,))
+        for j in range(P.shape[1]):
+            animated.append(_point_node(f"arm/joint_{j}", P[:, j], joint))
     animated.append(_pose_node("tool", T_tool[idx], Shape("triad", size=(0.12 * L,))))
     tool_origin = P[:, -1]
     tip = Shape("sphere", color=COLOR_FINGER, size=(0.7 * r_link,))
@@ -715,11 +733,14 @@ def scene_from_run(
         raise VizError(
             "scenario", f"unknown scenario {scenario!r}; expected one of {', '.join(SCENARIOS)}"
         )
-    scene = (
-        paddle_scene(trajectories, fps)
-        if scenario == "paddle"
-        else pizza_scene(trajectories, scenario, fps)
-    )
+    if scenario == "paddle":
+        scene = paddle_scene(trajectories, fps)
+    else:
+        from tosscatch.viz.arm_meshes import arm_meshes
+
+        q = trajectories.get("q")
+        meshes = arm_meshes(summary, q) if q is not None else []
+        scene = pizza_scene(trajectories, scenario, fps, meshes)
     info = {"simulated": f"{scene.duration:.3f} s", "frames": str(scene.times.shape[0])}
     status = summary.get("status")
     if isinstance(status, str):
