@@ -115,6 +115,30 @@ def _full_q(full: Any, robot: Any, q: Array) -> Array:
     return qf
 
 
+_STL_FACET = np.dtype(
+    [("normal", "<f4", 3), ("vertices", "<f4", (3, 3)), ("attribute", "<u2")]
+)  # one 50-byte record of a binary STL
+
+
+def _with_facet_normals(data: bytes) -> bytes:
+    """A binary STL with its facet normals recomputed from the vertices (else ``data``).
+
+    Some shipped files (the UR5's collision meshes) carry zero normals, which three.js'
+    loader takes as given: the lit material then draws them black.
+    """
+    if len(data) < 84:
+        return data
+    count = int(np.frombuffer(data, "<u4", 1, 80)[0])
+    if len(data) != 84 + 50 * count:  # an ASCII STL: its normals are left as they are
+        return data
+    facets = np.frombuffer(data, _STL_FACET, count, 84).copy()
+    v = facets["vertices"].astype(np.float64)
+    n = np.cross(v[:, 1] - v[:, 0], v[:, 2] - v[:, 0])
+    norm = np.linalg.norm(n, axis=1, keepdims=True)
+    facets["normal"] = np.divide(n, norm, out=np.zeros_like(n), where=norm > 0.0)
+    return data[:84] + facets.tobytes()
+
+
 def _posed(robot: Any, full: Any, geom: Any, q: Array) -> list[ArmMesh]:
     import pinocchio as pin
 
@@ -124,7 +148,7 @@ def _posed(robot: Any, full: Any, geom: Any, q: Array) -> list[ArmMesh]:
         path = Path(str(obj.meshPath))
         if path.suffix.lower() != ".stl" or not path.is_file():
             continue
-        data = path.read_bytes()
+        data = _with_facet_normals(path.read_bytes())
         total += len(data)
         meshes.append((k, obj.name, data, np.array(obj.meshScale, dtype=float)))
     if not meshes or total > MAX_MESH_BYTES:

@@ -530,8 +530,8 @@ def pizza_scene(
         ),
     ]
     legend: list[tuple[str, int]] = [
-        ("arm links", COLOR_LINK),
-        ("joints", COLOR_JOINT),
+        ("arm links" if not meshes else "arm (its URDF's meshes)", COLOR_LINK),
+        *([] if meshes else [("joints", COLOR_JOINT)]),
         ("fingers", COLOR_FINGER),
         ("dough", COLOR_DOUGH),
     ]
