@@ -209,3 +209,58 @@ def test_a_toss_start_of_the_wrong_arm_is_refused() -> None:
     with pytest.raises(ConfigError) as info:
         cfg.validate()
     assert info.value.field == "q0[5]"
+
+
+# ------------------------------------------------------------------ a run per arm
+
+# A feasible cell of each arm's toss_feasibility_map (README, "Your own arm"), perturbation 0.
+_TARGETS = {"panda": (0.05, 0.05), "ur5": (0.1, 0.1)}
+
+
+def _short_run(name: str):
+    from tosscatch.scenarios.pizza import run_pizza
+
+    h_d, n_d = _TARGETS[name]
+    # Default rates (the catch at 250 Hz diverges on the Panda's light wrist: non_finite);
+    # the run is short anyway, about 0.2 s simulated.
+    table = {"robot": name, "toss": {"h_d": h_d, "n_d": n_d, "twist_perturbation": [0.0] * 6}}
+    return run_pizza(apply_overrides(PizzaConfig(), table))
+
+
+def _usage(robot, q: np.ndarray, qd: np.ndarray, tau: np.ndarray) -> dict[str, np.ndarray]:
+    """Per-joint peak |value| / limit, recomputed here from the logged samples."""
+    lo, hi = robot.position_limits
+    finite = np.isfinite(lo) & np.isfinite(hi)
+    centre = np.where(finite, 0.5 * (lo + hi), 0.0)
+    half = np.where(finite, 0.5 * (hi - lo), np.inf)
+    return {
+        "position": np.max(np.abs(q - centre) / half, axis=0),
+        "velocity": np.max(np.abs(qd) / robot.velocity_limits, axis=0),
+        "torque": np.max(np.abs(tau) / robot.torque_limits, axis=0),
+    }
+
+
+@needs_erd
+@pytest.mark.parametrize("name", sorted(_TARGETS))
+def test_a_short_run_on_the_arm_reports_the_limits_its_samples_use(name: str) -> None:
+    result = _short_run(name)
+    robot, toss, flight = result.robot, result.toss, result.flight
+    assert robot.n == (6 if name == "ur5" else 7) and toss.q.shape[1] == robot.n
+    assert toss.release is not None and flight is not None
+    np.testing.assert_array_equal(toss.q[0], robot.home_configuration)
+    phases = [
+        (toss.report.limit_usage, toss.q, toss.qdot, toss.tau),
+        (result.catch.limit_usage, flight.arm.q, flight.arm.qdot, flight.arm.tau),
+    ]
+    for reported, q, qd, tau in phases:
+        ours = _usage(robot, q, qd, tau)
+        for kind in ("position", "velocity", "torque"):
+            np.testing.assert_allclose(getattr(reported, kind), ours[kind], rtol=1e-12)
+        within = max(float(np.max(u)) for u in ours.values()) <= 1.0
+        assert reported.within == within
+    if result.status == "caught":  # the run says ok only within every limit
+        assert all(p[0].within for p in phases)
+    if toss.report.friction_ok and not toss.report.limit_usage.within:
+        assert toss.status == "limits_exceeded"
+    trajectories = result.trajectories
+    assert trajectories["arm_points_world"].shape[1] == robot.n + 2
