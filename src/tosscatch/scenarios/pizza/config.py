@@ -20,7 +20,15 @@ l_h                         0.025 m                 assumed: tool origin (palm) 
                                                     fingertips 0.02 m above the palm plus half
                                                     the dough thickness; the catch planner
                                                     uses the same value (Satici Sec. V-B)
-q0                          IK, see below           assumed toss start, palm up
+robot                       "rodyman"               the arm: rodyman, panda, ur5,
+                                                    talos_left_arm or a .urdf path, with a
+                                                    ``[robot]`` table for a URDF's ee_frame,
+                                                    mounting, tool, fingertips, home and
+                                                    missing limits (:class:`RobotParams`,
+                                                    :mod:`tosscatch.scenarios.pizza.arm`)
+q0                          the arm's toss start    assumed, palm up: for RoDyMan the IK
+                                                    start below, for a catalogue arm its
+                                                    home configuration
 dough.mass                  0.4 kg                  assumed: a pizza dough ball (~400 g)
 dough.radius                0.15 m                  assumed: a 30 cm pizza
 dough.thickness             0.01 m                  assumed: 1 cm disc
@@ -98,7 +106,8 @@ key                            range                   note
 =============================  ======================  ====================================
 gravity                        [0.1, 100] m/s^2        Moon to 10 g
 l_h                            [0.001, 0.5] m
-q0                             [-2 pi, 2 pi] rad       each of the 7 entries
+q0                             [-2 pi, 2 pi] rad       each of the arm's n entries, and
+                                                       within its position limits
 dough.mass                     [0.001, 10] kg
 dough.radius                   [0.01, 1] m
 dough.thickness                [0.0001, 0.1] m         and at most ``dough.radius``
