@@ -163,7 +163,7 @@ class CatchCommand:
     """Output of one controller evaluation.
 
     Attributes:
-        tau: joint torques (7,) [N m] = ``C qd + N + tau_task + tau_null``.
+        tau: joint torques (n,) [N m] = ``C qd + N + tau_task + tau_null``.
         tau_task: ``Jt^+ (a_des - J' qd)`` (n,) [N m].
         tau_null: ``(I - Jt^+ Jt) eta`` (n,) [N m].
         V_body: the tool's body twist ``J qd`` (6,).
