@@ -6,7 +6,8 @@ this module rebuilds the arm (:func:`~tosscatch.scenarios.pizza.arm.build_arm`),
 URDF's collision geometry with Pinocchio (``pin.buildGeomFromUrdf``, ``package://`` paths
 resolved in the folder that holds the URDF's package, offline) on the model of the whole
 file, and poses every mesh at every sample (the kept joints from ``q``, the locked ones at
-their recorded values, the base at its mounting pose).
+their recorded values, the base at its mounting pose). The meshes of joints beyond the
+arm's last joint (a shipped gripper's fingers) are left out: the tossing hand replaces them.
 
 Only binary or ASCII STL meshes are used (what three.js' STL loader inside meshcat's viewer
 reads; example-robot-data ships its collision meshes as STL: the Panda's 10 files are about
@@ -139,14 +140,32 @@ def _with_facet_normals(data: bytes) -> bytes:
     return data[:84] + facets.tobytes()
 
 
+def _shipped_hand_joints(full: Any, robot: Any) -> set[int]:
+    """Joints beyond the last kept one (the shipped gripper's fingers, locked).
+
+    The tossing hand replaces the gripper (:mod:`tosscatch.robots.catalogue`): drawing the
+    locked fingers would put them through the dough.
+    """
+    last = full.getJointId(robot.joint_names[-1])
+    out = set()
+    for jid in range(1, full.njoints):
+        parent = int(full.parents[jid])
+        while parent > 0 and parent != last:
+            parent = int(full.parents[parent])
+        if parent == last and jid != last:
+            out.add(jid)
+    return out
+
+
 def _posed(robot: Any, full: Any, geom: Any, q: Array) -> list[ArmMesh]:
     import pinocchio as pin
 
     meshes: list[tuple[int, str, bytes, Array]] = []
     total = 0
+    hand = _shipped_hand_joints(full, robot)
     for k, obj in enumerate(geom.geometryObjects):
         path = Path(str(obj.meshPath))
-        if path.suffix.lower() != ".stl" or not path.is_file():
+        if path.suffix.lower() != ".stl" or not path.is_file() or obj.parentJoint in hand:
             continue
         data = _with_facet_normals(path.read_bytes())
         total += len(data)
