@@ -51,24 +51,42 @@ def _printed(capsys: pytest.CaptureFixture[str], *argv: str) -> str:
 
 @pytest.mark.parametrize(
     ("command", "defaults"),
-    [("pizza", PizzaConfig()), ("toss", PizzaParams()), ("paddle", PaddleConfig())],
+    [
+        ("pizza", PizzaConfig().validate()),  # printed resolved: q0 is the arm's toss start
+        ("toss", PizzaParams().validate()),
+        ("paddle", PaddleConfig().validate()),
+    ],
 )
 def test_printed_config_reads_back_to_the_defaults(
     command: str, defaults: object, capsys: pytest.CaptureFixture[str]
 ) -> None:
     text = _printed(capsys, command)
     data = tomllib.loads(text)
-    assert sorted(config_keys(defaults)) == sorted(_dotted(data))  # every key is printed
+    keys = config_keys(defaults)
+    unset = [k for k in keys if _value(defaults, k) is None]  # TOML has no null: commented out
+    assert sorted(set(keys) - set(unset)) == sorted(_dotted(data, leaves=set(keys)))
+    assert all(f"# {k.rsplit('.', 1)[-1]} = (not set)" in text for k in unset)
     assert apply_overrides(type(defaults)(), data) == defaults
     for key in config_keys(defaults):  # each key preceded by its unit line
         assert f"unit: {(PIZZA_PARAMETERS | PADDLE_PARAMETERS)[key].unit or 'none'}" in text
 
 
-def _dotted(data: dict, prefix: str = "") -> list[str]:
+def _dotted(data: dict, prefix: str = "", leaves: set[str] | None = None) -> list[str]:
+    """Dotted keys of a TOML document; a table that is a key's value (a mapping) is a leaf."""
     keys: list[str] = []
     for k, v in data.items():
-        keys += _dotted(v, f"{prefix}{k}.") if isinstance(v, dict) else [f"{prefix}{k}"]
+        key = f"{prefix}{k}"
+        if isinstance(v, dict) and key not in (leaves or set()):
+            keys += _dotted(v, f"{key}.", leaves)
+        else:
+            keys.append(key)
     return keys
+
+
+def _value(config: object, key: str) -> object:
+    for part in key.split("."):
+        config = getattr(config, part)
+    return config
 
 
 def test_printed_config_carries_the_overrides(
@@ -80,7 +98,7 @@ def test_printed_config_carries_the_overrides(
     assert data["catch"]["k_p"] == 31.5 and data["dough"]["mass"] == 0.35
     assert apply_overrides(PizzaConfig(), data) == apply_overrides(
         PizzaConfig(), tomllib.loads(cfg.read_text())
-    )
+    ).validate()  # printed resolved (q0 is the arm's toss start)
 
 
 def _toss_summary(tmp_path: Path, name: str, toml: str) -> dict:

@@ -118,10 +118,11 @@ def _coerce(value: Any, annotation: Any, key: str) -> Any:
 def apply_overrides(defaults: T, overrides: Mapping[str, Any], prefix: str = "") -> T:
     """Return a copy of the frozen dataclass ``defaults`` with ``overrides`` applied.
 
-    Nested dataclass fields take nested tables. Values are coerced to the annotated field
-    types. A number where a square gain matrix is expected (``[toss] K_d = 80``) means that
-    number times the identity. Range checks are the dataclass's own ``validate()``, called
-    by the scenario.
+    Nested dataclass fields take nested tables; a dataclass with a ``SHORTHAND`` class
+    attribute also takes a plain value for that one field (``robot = "panda"``). Values are
+    coerced to the annotated field types. A number where a square gain matrix is expected
+    (``[toss] K_d = 80``) means that number times the identity. Range checks are the
+    dataclass's own ``validate()``, called by the scenario.
 
     Raises:
         ConfigError: an unknown key (the message lists the valid keys) or a value of the
@@ -139,6 +140,9 @@ def apply_overrides(defaults: T, overrides: Mapping[str, Any], prefix: str = "")
             raise ConfigError(dotted, f"unknown key; valid keys here are: {valid}")
         current = getattr(defaults, key)
         if dataclasses.is_dataclass(current) and not isinstance(current, type):
+            shorthand = getattr(current, "SHORTHAND", None)
+            if shorthand is not None and not isinstance(value, Mapping):
+                value = {shorthand: value}  # ``robot = "panda"`` for ``[robot] name = "panda"``
             if not isinstance(value, Mapping):
                 raise ConfigError(dotted, "must be a table")
             changes[key] = apply_overrides(current, value, prefix=f"{dotted}.")
@@ -269,6 +273,9 @@ def _toml_value(value: Any) -> str:
         return json.dumps(value)  # a TOML basic string
     if isinstance(value, (tuple, list)):
         return "[" + ", ".join(_toml_value(v) for v in value) + "]"
+    if isinstance(value, Mapping):  # an inline table, keys quoted (joint names may hold dots)
+        items = ", ".join(f"{json.dumps(str(k))} = {_toml_value(v)}" for k, v in value.items())
+        return "{" + (f" {items} " if items else "") + "}"
     raise TypeError(f"no TOML form for {type(value).__name__}")
 
 
@@ -333,7 +340,9 @@ def to_commented_toml(
             lines.append("")
             lines.extend(_comment_lines(key, docs[key], ranges))
             gain = _scalar_gain(value)
-            if gain is not None:
+            if value is None:  # TOML has no null: left out, the key keeps its default
+                lines.append(f"# {f.name} = (not set)")
+            elif gain is not None:
                 lines.append("#   (a number here means that number times the identity)")
                 lines.append(f"{f.name} = {_toml_value(gain)}")
             else:

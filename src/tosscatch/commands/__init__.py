@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import sys
 from collections.abc import Mapping
 from typing import Any
@@ -45,3 +46,21 @@ def print_config(config: Any, docs: Mapping[str, Any], scenario: str, ranges: An
     )
     sys.stdout.write(to_commented_toml(config, docs, header, ranges))
     return 0
+
+
+def add_robot_argument(parser: argparse.ArgumentParser) -> None:
+    """``--robot NAME|FILE.urdf``: the arm of a pizza or toss run (the config's ``robot``)."""
+    parser.add_argument(
+        "--robot",
+        metavar="NAME|FILE.urdf",
+        default=None,
+        help="the arm: rodyman (default), panda, ur5, talos_left_arm or a URDF file (whose "
+        "[robot] table in --config names its ee_frame); replaces the config's robot",
+    )
+
+
+def with_robot(config: Any, robot: str | None) -> Any:
+    """``config`` with ``robot.name`` set from ``--robot`` (unchanged when it is None)."""
+    if robot is None:
+        return config
+    return dataclasses.replace(config, robot=dataclasses.replace(config.robot, name=robot))

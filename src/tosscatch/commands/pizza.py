@@ -25,13 +25,14 @@ from typing import Any
 
 import numpy as np
 
-from tosscatch.commands import add_run_arguments
+from tosscatch.commands import add_robot_argument, add_run_arguments, with_robot
 
 HELP = "the full pizza scenario: toss, camera-tracked flight with replanning, catch"
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     add_run_arguments(parser, config="PizzaConfig", out="runs/pizza")
+    add_robot_argument(parser)
     parser.add_argument(
         "--seed", type=int, default=None, help="seed of the camera noise (default: config seed, 0)"
     )
@@ -53,7 +54,7 @@ def run(args: argparse.Namespace) -> int:
         config = apply_overrides(config, load_toml(args.config))
     if args.seed is not None:
         config = dataclasses.replace(config, seed=args.seed)
-    config.validate()
+    config = with_robot(config, args.robot).validate()
     if args.print_config:
         from tosscatch.commands import print_config
         from tosscatch.scenarios.pizza.config import RANGES

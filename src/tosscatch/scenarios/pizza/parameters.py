@@ -27,10 +27,74 @@ PIZZA_PARAMETERS: dict[str, KeyDoc] = {
         "assumed: fingertips 0.02 m above the palm plus half the dough thickness",
     ),
     "q0": KeyDoc(
-        "the arm's joint angles at the start of the toss (7 entries)",
+        "the arm's joint angles at the start of the toss (one per joint); left out: "
+        "RoDyMan's toss start, or another arm's home configuration",
         "rad",
         "assumed: palm up with the tool at [0.33, -0.25, 1.40] m, by damped least "
         "squares from the home configuration",
+        "inside the arm's position limits",
+    ),
+    "robot.name": KeyDoc(
+        "the arm: rodyman, a catalogue arm (panda, ur5, talos_left_arm) or a URDF file; "
+        "`robot = NAME` is short for this key",
+        "",
+        "assumed: RoDyMan's geometry from the paper's screws (tosscatch.robots.rodyman); "
+        "catalogue arms from example-robot-data (tosscatch.robots.catalogue)",
+        "a catalogue name or an existing .urdf path",
+    ),
+    "robot.ee_frame": KeyDoc(
+        "the URDF frame that carries the hand (left out: the catalogue entry's)",
+        "",
+        "the URDF",
+        "a frame of the URDF; needed for a bare URDF",
+    ),
+    "robot.base_xyz": KeyDoc(
+        "the arm's base mounting position in the world (left out: the catalogue's)",
+        "m",
+        "assumed: catalogue bases put the home palm where RoDyMan's toss starts",
+    ),
+    "robot.base_rpy": KeyDoc(
+        "the base mounting orientation, URDF roll-pitch-yaw (left out: upright)", "rad", "assumed"
+    ),
+    "robot.tool_xyz": KeyDoc(
+        "the palm's centre in ee_frame (left out: the catalogue's)",
+        "m",
+        "assumed: the hand's palm face (tosscatch.robots.catalogue)",
+    ),
+    "robot.tool_rpy": KeyDoc(
+        "the tool frame's orientation in ee_frame, roll-pitch-yaw; the tool z-axis is the "
+        "palm normal",
+        "rad",
+        "assumed (tosscatch.robots.catalogue)",
+    ),
+    "robot.fingertips": KeyDoc(
+        "fingertip positions in the tool frame (the arm's record; the grasp itself is set "
+        "by [fingers] and l_h)",
+        "m",
+        "assumed: RoDyMan's three-finger layout (tosscatch.robots.hand)",
+    ),
+    "robot.home": KeyDoc(
+        "the arm's home configuration (left out: the catalogue's, palm up at the toss start)",
+        "rad",
+        "assumed: by inverse kinematics (tosscatch.robots.catalogue)",
+    ),
+    "robot.position_limits": KeyDoc(
+        "joint position limits [lower, upper] by joint name, for what the URDF lacks or "
+        "replaces",
+        "rad or m",
+        "the URDF, else the user",
+    ),
+    "robot.velocity_limits": KeyDoc(
+        "joint speed limits by joint name, for what the URDF lacks or replaces",
+        "rad/s or m/s",
+        "the URDF, else the user",
+        "> 0",
+    ),
+    "robot.torque_limits": KeyDoc(
+        "joint torque limits by joint name, for what the URDF lacks or replaces",
+        "N m or N",
+        "the URDF, else the user",
+        "> 0",
     ),
     "dough.mass": KeyDoc("dough mass", "kg", "assumed: a pizza dough ball (~400 g)"),
     "dough.radius": KeyDoc("dough radius at the release", "m", "assumed: a 30 cm pizza"),
