@@ -96,9 +96,10 @@ def test_printed_config_carries_the_overrides(
     cfg.write_text("[catch]\nk_p = 31.5\n[dough]\nmass = 0.35\n")
     data = tomllib.loads(_printed(capsys, "pizza", "--config", str(cfg)))
     assert data["catch"]["k_p"] == 31.5 and data["dough"]["mass"] == 0.35
-    assert apply_overrides(PizzaConfig(), data) == apply_overrides(
-        PizzaConfig(), tomllib.loads(cfg.read_text())
-    ).validate()  # printed resolved (q0 is the arm's toss start)
+    assert (
+        apply_overrides(PizzaConfig(), data)
+        == apply_overrides(PizzaConfig(), tomllib.loads(cfg.read_text())).validate()
+    )  # printed resolved (q0 is the arm's toss start)
 
 
 def _toss_summary(tmp_path: Path, name: str, toml: str) -> dict:

@@ -79,8 +79,7 @@ PIZZA_PARAMETERS: dict[str, KeyDoc] = {
         "assumed: by inverse kinematics (tosscatch.robots.catalogue)",
     ),
     "robot.position_limits": KeyDoc(
-        "joint position limits [lower, upper] by joint name, for what the URDF lacks or "
-        "replaces",
+        "joint position limits [lower, upper] by joint name, for what the URDF lacks or replaces",
         "rad or m",
         "the URDF, else the user",
     ),
