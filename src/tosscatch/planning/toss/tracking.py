@@ -64,6 +64,7 @@ class ExecutedToss:
         mu_required: exact least mu for the executed wrenches [-].
         limit_usage: per-joint peak usage of the executed ticks.
         release_state: the dough's state at the release (toss clock).
+        constraint_residual: per tick the DAE's constraint residual (velocity and pose).
     """
 
     status: Literal["ok", "friction_exceeded", "pulling_finger", "limits_exceeded", "non_finite"]
@@ -80,6 +81,7 @@ class ExecutedToss:
     mu_required: float
     limit_usage: LimitUsage
     release_state: DoughState | None
+    constraint_residual: Array | None = None  # (N,) max(|A V|, pose error) per tick
 
 
 def _at(plan: TossPlan, i: int, frac: float) -> dict[str, Array]:
@@ -114,7 +116,9 @@ def track_plan(
     dt = float(T.t[1] - T.t[0])
     kp, kv = joint_gains
     state: GraspState = system.initial_state(T.q[0], T.qdot[0], t=float(T.t[0]))
-    log: dict[str, list[Array]] = {k: [] for k in ("q", "qdot", "tau", "V", "F", "g_so", "g_st")}
+    log: dict[str, list[Any]] = {
+        k: [] for k in ("q", "qdot", "tau", "V", "F", "g_so", "g_st", "res")
+    }
     status = "ok"
     tau = T.tau[0]
     for i in range(len(T.t)):
@@ -128,8 +132,10 @@ def track_plan(
             break
         if i == len(T.t) - 1:
             log["tau"].append(tau)
+            log["res"].append(max(system.residuals(state)))
             break
         terms = system.terms(state)
+        log["res"].append(max(system.residuals(state, terms.arm)))
         mid = system.predict_euler(state, tau, 0.5 * dt)
         mid_terms = system.terms(mid)
         ref = _at(plan, i, 0.5)
@@ -151,7 +157,7 @@ def _result(
     problem: TossProblem,
     plan: TossPlan,
     status: str,
-    log: dict[str, list[Array]],
+    log: dict[str, list[Any]],
     state: GraspState,
 ) -> ExecutedToss:
     n = len(log["q"])
@@ -194,4 +200,5 @@ def _result(
         mu_required=req.mu,
         limit_usage=usage,
         release_state=release,
+        constraint_residual=np.array(log["res"], dtype=float),
     )

@@ -54,6 +54,15 @@ toss.max_duration           0.5 s                   give up (status ``not_releas
 toss.hold_compensation      true                    evaluate eq. (16) at the state predicted
                                                     half a control period ahead (see
                                                     :mod:`tosscatch.scenarios.pizza.toss`)
+toss.mode                   "planned" (pizza run)   "planned": :func:`~tosscatch.planning.toss.
+                            "paper" (toss, preset)  plan_toss` tracked with the plan as feed-
+                                                    forward, the brake executed; "paper": the
+                                                    paper's law from rest
+toss.h_d, toss.n_d          0.037 m, 1.5 (planned)  the nearest feasible target to the paper's
+                                                    on the feasibility map (PLANNED_TARGET)
+toss.brake_margin           0.2                     :mod:`tosscatch.planning.toss.release`
+toss.finger_opening_time    0.02 s                  :mod:`tosscatch.planning.toss.release`
+preset                      "default"               "paper": the paper's idealised toss
 aero.enabled                true                    the true flight in air; false: the
                                                     paper's vacuum (Satici Sec. V-B)
 aero.air_density            1.225 kg/m^3            ISA sea level, 15 C
@@ -190,6 +199,8 @@ __all__ = [
     "DEFAULT_Q0",
     "MAX_CATCH_STEPS",
     "MAX_TOSS_STEPS",
+    "PLANNED_TARGET",
+    "PRESETS",
     "RANGES",
     "AeroParams",
     "CameraParams",
@@ -204,6 +215,9 @@ __all__ = [
     "check_pizza_ranges",
     "ensure_config",
     "make_dough",
+    "paper_preset",
+    "planned_toss_params",
+    "preset_config",
 ]
 
 #: Toss start (see the module docstring): tool at [0.33, -0.25, 1.40] m, tool z up [rad].
@@ -216,6 +230,15 @@ DEFAULT_Q0: tuple[float, ...] = (
     1.014395099008,
     -0.040743193004,
 )
+
+
+#: The default planned toss's target ``(h_d [m], n_d [-])``: the paper's (0.5 m, 5) is not
+#: feasible for RoDyMan under its stated limits and mu = 0.8 (its release velocity alone needs
+#: 4.75 times the speed limits); the nearest feasible target on the feasibility map
+#: (``tosscatch toss --map``: largest feasible h_d 0.0459 m at n_d = 1, 0.0372 m at 1.5,
+#: none from 1.75 on) inside its boundary.
+PLANNED_TARGET: tuple[float, float] = (0.037, 1.5)
+PRESETS = ("default", "paper")
 
 
 #: Valid ranges ``(lo, hi, unit)`` by dotted key (module docstring). ``int`` bounds mark
@@ -242,6 +265,8 @@ RANGES: dict[str, tuple[float, float, str]] = {
     "toss.control_rate": (100.0, 1e5, "Hz"),
     "toss.substeps": (1, 1000, ""),
     "toss.max_duration": (1e-3, 10.0, "s"),
+    "toss.brake_margin": (0.01, 5.0, ""),
+    "toss.finger_opening_time": (0.0, 0.5, "s"),
     "camera.rate": (1.0, 1e5, "Hz"),
     "camera.sigma_p": (1e-6, 0.1, "m"),
     "camera.sigma_deg": (1e-4, 30.0, "deg"),
@@ -385,6 +410,9 @@ class TossParams:
     substeps: int = 2
     max_duration: float = 0.5  # [s]
     hold_compensation: bool = True
+    mode: str = "paper"  # "planned": plan_toss + track_plan; "paper": eqs. (15)-(16) from rest
+    brake_margin: float = 0.2  # [-] planned mode: the brake's excess over g
+    finger_opening_time: float = 0.02  # [s] planned mode: the fingers open over it
 
     @property
     def K_d_matrix(self) -> Array:
@@ -519,6 +547,11 @@ class TossSetup:
     toss: TossParams
 
 
+def planned_toss_params() -> TossParams:
+    """The default toss of a pizza run: planned, to :data:`PLANNED_TARGET`."""
+    return TossParams(mode="planned", h_d=PLANNED_TARGET[0], n_d=PLANNED_TARGET[1])
+
+
 @dataclass(frozen=True)
 class PizzaConfig:
     """All parameters of a pizza run: the toss's, the flight's, the camera's and the catch's.
@@ -533,12 +566,13 @@ class PizzaConfig:
     q0: tuple[float, ...] = DEFAULT_Q0  # [rad]
     dough: DoughParams = field(default_factory=DoughParams)
     fingers: FingerParams = field(default_factory=FingerParams)
-    toss: TossParams = field(default_factory=TossParams)
+    toss: TossParams = field(default_factory=planned_toss_params)
     aero: AeroParams = field(default_factory=AeroParams)
     release: ReleaseParams = field(default_factory=ReleaseParams)
     camera: CameraParams = field(default_factory=CameraParams)
     catch: CatchParams = field(default_factory=CatchParams)
     seed: int = 0
+    preset: str = "default"  # "paper": the paper's idealised toss (:func:`paper_preset`)
 
     def validate(self) -> PizzaConfig:
         """Check every range; returns ``self``.
@@ -551,6 +585,8 @@ class PizzaConfig:
         _check_catch(self.catch, self.camera)
         if isinstance(self.seed, bool) or not isinstance(self.seed, int) or self.seed < 0:
             raise ConfigError("seed", f"must be an integer >= 0, got {self.seed!r}")
+        if self.preset not in PRESETS:
+            raise ConfigError("preset", f"must be one of {', '.join(PRESETS)}, got {self.preset!r}")
         check_pizza_ranges(self, ("camera", "catch"))  # ranges and step budget
         return self
 
@@ -561,6 +597,23 @@ class PizzaConfig:
     def as_dict(self) -> dict[str, object]:
         """All parameters as plain data (for ``summary.json``)."""
         return dataclasses.asdict(self)
+
+
+def paper_preset() -> PizzaConfig:
+    """The paper's idealised toss (``--preset paper``, TOML ``preset = "paper"``): its law
+    from rest (eqs. (15)-(16)), bilateral contacts, no limits enforced, h_d = 0.5 m, n_d = 5."""
+    return PizzaConfig(preset="paper", toss=TossParams())
+
+
+def preset_config(name: object) -> PizzaConfig:
+    """The defaults of preset ``name`` (:data:`PRESETS`).
+
+    Raises:
+        ConfigError: an unknown preset (field ``preset``).
+    """
+    if name not in PRESETS:
+        raise ConfigError("preset", f"must be one of {', '.join(PRESETS)}, got {name!r}")
+    return paper_preset() if name == "paper" else PizzaConfig()
 
 
 def ensure_config(config: object) -> PizzaConfig:
@@ -689,6 +742,8 @@ def _check_shared(config: PizzaParams | PizzaConfig) -> None:
     if isinstance(t.substeps, bool) or not isinstance(t.substeps, int) or t.substeps < 1:
         raise ConfigError("toss.substeps", f"must be an integer >= 1, got {t.substeps!r}")
     v.positive(t.max_duration, "toss.max_duration", ConfigError)
+    if t.mode not in ("planned", "paper"):
+        raise ConfigError("toss.mode", f"must be 'planned' or 'paper', got {t.mode!r}")
     a = config.aero
     if not isinstance(a.enabled, bool):
         raise ConfigError("aero.enabled", f"must be true or false, got {a.enabled!r}")

@@ -20,10 +20,12 @@ from __future__ import annotations
 import math
 from collections.abc import Callable
 
+from tosscatch.bodies.dough import Dough
 from tosscatch.robots import Robot, rodyman_right_arm
 from tosscatch.scenarios.pizza.catch import CatchResult, CatchSetup, catch_phase
-from tosscatch.scenarios.pizza.config import PizzaConfig, ensure_config, make_dough
+from tosscatch.scenarios.pizza.config import PizzaConfig, TossSetup, ensure_config, make_dough
 from tosscatch.scenarios.pizza.flight import FlightResult, FlightSetup, flight_phase
+from tosscatch.scenarios.pizza.planned_toss import planned_toss_phase
 from tosscatch.scenarios.pizza.result import PizzaResult, Timing
 from tosscatch.scenarios.pizza.statuses import (
     TOSS_MODEL_FAILURES,
@@ -64,7 +66,8 @@ def run_pizza(config: object = None, *, progress: ProgressFn | None = None) -> P
     expected = 0.08 + 2.0 * math.sqrt(2.0 * cfg.toss.h_d / cfg.gravity)  # [s]
 
     t0 = clock.now()
-    toss = toss_phase(
+    toss_fn = planned_phase if cfg.toss.mode == "planned" else toss_phase
+    toss = toss_fn(
         cfg.toss_setup(),
         robot,
         make_dough(cfg.dough),
@@ -79,6 +82,17 @@ def run_pizza(config: object = None, *, progress: ProgressFn | None = None) -> P
     if flight.status == "reached_t_f":
         catch = catch_phase(CatchSetup.of(cfg), robot, toss, flight)
     return _result(cfg, robot, clock, (toss, flight, catch), _headline(toss, flight, catch))
+
+
+def planned_phase(
+    setup: TossSetup,
+    robot: Robot,
+    dough: Dough,
+    *,
+    progress: Callable[[float], None] | None = None,
+) -> TossResult:
+    """The planned toss phase's pipeline result (:mod:`.planned_toss`)."""
+    return planned_toss_phase(setup, robot, dough, progress=progress)[0]
 
 
 def _headline(

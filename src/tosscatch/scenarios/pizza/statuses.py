@@ -7,7 +7,8 @@ flight and catch ``"caught"``); otherwise it is the status of the first phase, i
 order, that did not:
 
 - a toss that did not release the dough: ``"toss_failed"`` (the toss status says why);
-- a toss that released the dough outside its model (friction, limits, a pulling finger):
+- a toss that released the dough outside its model (friction, limits, a pulling finger, a
+  hand that does not clear the dough after the release):
   ``"toss_"`` + the toss status, e.g. ``"toss_friction_exceeded"``, while the flight and
   catch still run and their result stays under ``summary.json``'s ``"catch"``
   (``catch.status``, the geometric catch);
@@ -39,6 +40,7 @@ TossStatus = Literal[
     "not_released",
     "arm_singular",
     "non_finite",
+    "separation_failed",
 ]
 
 #: The flight phase (:mod:`~tosscatch.scenarios.pizza.flight`): it reached the plan's catch
@@ -62,6 +64,7 @@ RunStatus = Literal[
     "toss_pulling_finger",
     "toss_below_min_normal_force",
     "toss_limits_exceeded",
+    "toss_separation_failed",
 ]
 
 #: Toss statuses of a released dough whose toss broke the model's assumptions.
@@ -70,6 +73,7 @@ TOSS_MODEL_FAILURES: tuple[TossStatus, ...] = (
     "pulling_finger",
     "below_min_normal_force",
     "limits_exceeded",
+    "separation_failed",
 )
 #: Catch statuses other than ``"caught"``.
 CATCH_FAILURES: tuple[CatchStatus, ...] = tuple(s for s in get_args(CatchStatus) if s != "caught")
@@ -79,6 +83,7 @@ _TOSS_HEADLINE: dict[TossStatus, RunStatus] = {
     "pulling_finger": "toss_pulling_finger",
     "below_min_normal_force": "toss_below_min_normal_force",
     "limits_exceeded": "toss_limits_exceeded",
+    "separation_failed": "toss_separation_failed",
 }
 
 

@@ -78,7 +78,9 @@ __all__ = [
     "TossReport",
     "TossResult",
     "check_toss_config",
+    "commanded_twist",
     "fly_after_release",
+    "friction_bound",
     "make_toss_grasp",
     "run_toss",
     "toss_phase",
@@ -138,6 +140,13 @@ class TossReport:
     l_h: float  # [m]
     finger_positions_dough: Array  # (k, 3) [m]
     constraint_rows: list[int] = field(default_factory=list)
+    # the planned toss (toss.mode = "planned"; None in the paper's mode)
+    mode: str = "paper"
+    peak_dough_acceleration: float | None = None  # [m/s^2] executed, world
+    duration: dict[str, float] | None = None  # [s] "planned", "executed" (rest to release)
+    release: dict[str, float] | None = None  # the separation, executed (planned_toss)
+    plan: dict[str, Any] | None = None  # the plan's own numbers (TossPlan.summary)
+    paper_target: dict[str, Any] | None = None  # the paper's target against the limits
 
 
 @dataclass(frozen=True)
@@ -243,7 +252,7 @@ def check_toss_config(config: PizzaParams | PizzaConfig) -> None:
     commanded_twist(config.toss_setup())
 
 
-def _friction_bound(setup: TossSetup, dough: Dough, grasp: Grasp, V: Array, T: float) -> float:
+def friction_bound(setup: TossSetup, dough: Dough, grasp: Grasp, V: Array, T: float) -> float:
     """Controller-independent lower bound on mu (module docstring)."""
     I_zz = float(dough.inertia(0.0)[2, 2])
     impulse = dough.mass * (abs(float(V[2])) + setup.gravity * T)
@@ -533,7 +542,7 @@ def _report(
         torsional_friction=fingers.torsional_friction,
         max_tangential_to_normal_ratio=book.tangential_max,
         max_torsion_to_normal_ratio=book.torsion_max,
-        friction_mu_lower_bound=_friction_bound(setup, dough, grasp, V_cmd, duration),
+        friction_mu_lower_bound=friction_bound(setup, dough, grasp, V_cmd, duration),
         mu_required=requirement.mu if math.isfinite(requirement.mu) else None,
         mu_required_time=(float(arr["t"][requirement.index]) - t0 if len(book.wrenches) else None),
         min_normal_force_allowed=fingers.min_normal_force,
