@@ -38,6 +38,7 @@ from tosscatch._validate import Array
 from tosscatch.bodies.dough import DoughState
 from tosscatch.grasp import min_friction_along
 from tosscatch.lie import fast
+from tosscatch.planning.toss.friction_screen import screened_min_friction
 from tosscatch.planning.toss.joint_motion import JointMotion, resolve_motion
 from tosscatch.planning.toss.problem import TossProblem
 from tosscatch.planning.toss.profile import TwistProfile
@@ -115,7 +116,7 @@ def _usage(
         if head.mu > problem.mu:
             ratios["friction"] = head.mu / problem.mu
             return Usage(ratios=ratios, mu_required=head.mu, limits=limits)
-    req = min_friction_along(problem.grasp, toss.F_o[order], gamma, f_min)
+    req = screened_min_friction(problem.grasp, toss.F_o, gamma, f_min, order)
     ratios["friction"] = req.mu / problem.mu
     return Usage(ratios=ratios, mu_required=req.mu, limits=limits)
 

@@ -25,7 +25,8 @@ import numpy as np
 
 from tosscatch._validate import Array
 from tosscatch.bodies.dough import DoughState
-from tosscatch.grasp import GraspedSystem, GraspState, SystemTerms, min_friction_along
+from tosscatch.grasp import GraspedSystem, GraspState, SystemTerms
+from tosscatch.planning.toss.friction_screen import screened_min_friction
 from tosscatch.planning.toss.plan import TossPlan, _friction_order
 from tosscatch.planning.toss.problem import TossProblem
 from tosscatch.robots import LimitUsage, limit_usage
@@ -168,9 +169,9 @@ def _result(
         tau = np.vstack((tau, np.repeat(tau[-1:], n - len(tau), axis=0)))
     F = np.array(log["F"]) if log["F"] else np.zeros((0, 6))
     usage = limit_usage(problem.robot, t, q, qdot, tau)
-    req = min_friction_along(
-        problem.grasp, F[_friction_order(problem, F)] if len(F) else F,
-        problem.torsional_friction, problem.min_normal_force,
+    req = screened_min_friction(
+        problem.grasp, F, problem.torsional_friction, problem.min_normal_force,
+        _friction_order(problem, F) if len(F) else np.zeros(0, dtype=np.intp),
     )  # fmt: skip
     final: str = status
     release: DoughState | None = None
