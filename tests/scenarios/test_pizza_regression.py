@@ -1,13 +1,17 @@
-"""The default pizza run reproduces the stored summary of the run before the phase redesign.
+"""The paper preset reproduces the stored summary of the default run before the phase redesign.
 
 ``tests/data/pizza_default_summary.json`` is the ``summary.json`` of ``tosscatch pizza`` with
-the defaults on the commit before the scenario became a pipeline of phases, with the fields
+the defaults on the commit before the scenario became a pipeline of phases (the defaults then
+were the paper's toss; since the planned toss became the default, the same run is
+``tosscatch pizza --preset paper``, :func:`~tosscatch.scenarios.pizza.paper_preset`), with the fields
 that differ between two executions removed (``timing``, ``created_utc``, ``package``,
 ``package_version``). Every numeric leaf of today's summary must equal the stored one to
 1e-9 (relative or absolute) and every stored key must still exist.
 
 Deliberate exceptions, each with its reason:
 
+- keys added since (``preset``, ``toss.mode``, the planned toss's keys) are not in the
+  stored file; every stored key is still compared.
 - ``status`` and ``reason``: the headline status no longer hides a failed phase (issue 12):
   the default toss needs more friction than the fingers have (toss status
   ``friction_exceeded``), so the headline is ``toss_friction_exceeded`` while
@@ -28,7 +32,7 @@ from typing import Any
 import pytest
 
 from tosscatch.io.run_folder import to_jsonable
-from tosscatch.scenarios.pizza import PizzaConfig, run_pizza, summary_of
+from tosscatch.scenarios.pizza import paper_preset, run_pizza, summary_of
 
 BASELINE = Path(__file__).resolve().parents[1] / "data" / "pizza_default_summary.json"
 TOLERANCE = 1e-9
@@ -54,7 +58,7 @@ def _leaves(value: Any, path: str = "") -> dict[str, Any]:
 @pytest.fixture(scope="module")
 def summaries() -> tuple[dict[str, Any], dict[str, Any]]:
     stored = json.loads(BASELINE.read_text())
-    result = run_pizza(PizzaConfig())
+    result = run_pizza(paper_preset())
     now = to_jsonable(summary_of(result))
     now.pop("timing")
     return stored, now
@@ -90,3 +94,4 @@ def test_the_headline_reports_the_first_failed_phase(
     assert now["toss"]["status"] == "friction_exceeded"
     assert now["catch"]["status"] == "caught"
     assert now["status"] == "toss_friction_exceeded"
+    assert now["params"]["preset"] == "paper" and now["params"]["toss"]["mode"] == "paper"

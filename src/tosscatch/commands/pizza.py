@@ -34,6 +34,14 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         "--seed", type=int, default=None, help="seed of the camera noise (default: config seed, 0)"
     )
     parser.add_argument(
+        "--preset",
+        default=None,
+        metavar="NAME",
+        help="defaults to start from: default (the planned toss) or paper (the paper's "
+        "idealised toss: its law from rest, bilateral contacts, no limits, h_d 0.5 m, n_d 5); "
+        "also TOML preset = \"paper\"",
+    )
+    parser.add_argument(
         "--validate",
         action="store_true",
         help="replay the finished run in MuJoCo (tosscatch validate); exit 1 unless it agrees",
@@ -44,12 +52,15 @@ def run(args: argparse.Namespace) -> int:
     from tosscatch.cli_progress import Progress
     from tosscatch.config import apply_overrides, load_toml
     from tosscatch.io.run_folder import check_writable, write_run
-    from tosscatch.scenarios.pizza import PizzaConfig, run_pizza
+    from tosscatch.scenarios.pizza import run_pizza
+    from tosscatch.scenarios.pizza.config import preset_config
     from tosscatch.scenarios.pizza.serialise import figure_names, write_figures
 
-    config = PizzaConfig()
-    if args.config:
-        config = apply_overrides(config, load_toml(args.config))
+    overrides = load_toml(args.config) if args.config else {}
+    name = args.preset if args.preset is not None else overrides.get("preset", "default")
+    if args.preset is not None:
+        overrides = {**overrides, "preset": args.preset}
+    config = apply_overrides(preset_config(name), overrides)
     if args.seed is not None:
         config = dataclasses.replace(config, seed=args.seed)
     config.validate()
