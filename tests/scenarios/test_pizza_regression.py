@@ -3,8 +3,8 @@
 ``tests/data/pizza_default_summary.json`` is the ``summary.json`` of ``tosscatch pizza`` with
 the defaults on the commit before the scenario became a pipeline of phases (the defaults then
 were the paper's toss; since the planned toss became the default, the same run is
-``tosscatch pizza --preset paper``, :func:`~tosscatch.scenarios.pizza.paper_preset`), with the fields
-that differ between two executions removed (``timing``, ``created_utc``, ``package``,
+``tosscatch pizza --preset paper``, :func:`~tosscatch.scenarios.pizza.paper_preset`), with
+the fields that differ between two executions removed (``timing``, ``created_utc``, ``package``,
 ``package_version``). Every numeric leaf of today's summary must equal the stored one to
 1e-9 (relative or absolute) and every stored key must still exist.
 

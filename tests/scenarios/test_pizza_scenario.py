@@ -18,7 +18,8 @@ import numpy as np
 import pytest
 
 from tosscatch.errors import ConfigError
-from tosscatch.scenarios.pizza import PizzaConfig, PizzaResult, run_pizza
+from tosscatch.scenarios.pizza import PizzaConfig, PizzaResult, paper_preset, run_pizza
+from tosscatch.scenarios.pizza.statuses import headline_status
 
 
 @pytest.fixture(scope="module")
@@ -31,9 +32,9 @@ def test_default_run_catches_the_dough_within_the_targets(default_run: PizzaResu
     assert res.config.camera.noise
     c = res.catch
     assert c is not None and c.status == "caught", res.reason
-    # the default toss needs more friction than the fingers have: the headline says so
-    assert res.toss.status == "friction_exceeded"
-    assert res.status == "toss_friction_exceeded" and not res.ok
+    # the default toss is planned within friction and limits: the headline is the catch's
+    assert res.toss.status == "ok" and res.toss.report.mode == "planned"
+    assert res.status == headline_status(res.toss.status, c.status) == "caught"
     assert c.z_axis_angle_deg < 1.0
     assert c.position_error_m < 0.005
     # recompute the two numbers from the reported poses (independently of the run's code)
@@ -51,18 +52,27 @@ def test_default_run_catches_the_dough_within_the_targets(default_run: PizzaResu
 
 @pytest.mark.parametrize("seed", range(1, 10))
 def test_other_noise_seeds_catch_within_the_targets(seed: int) -> None:
-    """The targets hold in air for other camera-noise draws, not only the default seed."""
-    res = run_pizza(dataclasses.replace(PizzaConfig(), seed=seed))
+    """The targets hold in air for other camera-noise draws, not only the default seed (on the
+    paper's throw, whose toss takes a tenth of the planned one's time to simulate)."""
+    res = run_pizza(dataclasses.replace(paper_preset(), seed=seed))
     assert res.config.aero.enabled
     assert res.catch is not None and res.catch.status == "caught", res.reason
     assert res.catch.z_axis_angle_deg < 1.0
     assert res.catch.position_error_m < 0.005
 
 
-def test_the_air_moves_the_dough_away_from_the_vacuum_flight(default_run: PizzaResult) -> None:
-    """The summary's vacuum flight is the closed form from the release; drag lowers the dough."""
+@pytest.fixture(scope="module")
+def paper_run() -> PizzaResult:
+    return run_pizza(paper_preset())
+
+
+def test_the_air_moves_the_dough_away_from_the_vacuum_flight(paper_run: PizzaResult) -> None:
+    """The summary's vacuum flight is the closed form from the release; drag lowers the dough
+    (on the paper's 0.5 m throw: the default planned toss flies 0.17 s, too short to tell)."""
     from tosscatch.bodies import DoughState, predict
     from tosscatch.scenarios.pizza import make_dough
+
+    default_run = paper_run
 
     c = default_run.catch
     assert c is not None
@@ -100,7 +110,7 @@ def test_the_paper_vacuum_still_catches() -> None:
     from tosscatch.config import apply_overrides, load_toml
 
     preset = Path(__file__).resolve().parents[2] / "examples" / "pizza_vacuum.toml"
-    res = run_pizza(apply_overrides(PizzaConfig(), load_toml(preset)))
+    res = run_pizza(apply_overrides(paper_preset(), load_toml(preset)))
     assert not res.config.aero.enabled
     assert res.catch is not None and res.catch.status == "caught", res.reason
     assert res.catch.z_axis_angle_deg < 1.0
@@ -161,7 +171,7 @@ def test_summary_has_the_contract_keys(default_run: PizzaResult) -> None:
     s = default_run.summary()
     assert {"status", "toss", "catch", "params", "seed", "paper", "timing"} <= set(s)
     assert s["toss"] == default_run.toss.summary()
-    assert s["catch"]["status"] == "caught" and s["status"] == "toss_friction_exceeded"
+    assert s["catch"]["status"] == "caught" and s["status"] == "caught"
     for key in (
         "t_f",
         "p_dough",
@@ -182,7 +192,7 @@ def test_summary_has_the_contract_keys(default_run: PizzaResult) -> None:
 
 
 def test_a_throw_out_of_the_workspace_fails_with_a_reason() -> None:
-    base = PizzaConfig()
+    base = paper_preset()
     toss = dataclasses.replace(base.toss, twist_perturbation=(2.5, -0.1, 0.0, 0.75, -0.5, 0.0))
     res = run_pizza(dataclasses.replace(base, toss=toss))
     assert res.flight is not None and res.catch is None
@@ -221,7 +231,7 @@ def test_unknown_key_names_it() -> None:
 
 
 def test_a_toss_that_never_releases_ends_with_toss_failed() -> None:
-    base = PizzaConfig()
+    base = paper_preset()  # toss.max_duration bounds the paper's law (the plan has its own)
     toss = dataclasses.replace(base.toss, max_duration=0.01)
     res = run_pizza(dataclasses.replace(base, toss=toss))
     assert res.status == "toss_failed"
@@ -247,7 +257,7 @@ def test_a_non_finite_torque_stops_the_run_with_an_explicit_status(
         return cmd
 
     monkeypatch.setattr(flight, "catch_torque_unchecked", poisoned)
-    res = run_pizza(PizzaConfig())
+    res = run_pizza(paper_preset())
     assert res.flight is not None and res.flight.status == "non_finite"
     assert "torque" in res.flight.reason and "non_finite" in res.reason
     assert res.catch is None and not res.ok
@@ -274,7 +284,12 @@ def test_hand_clearance_is_recomputed_from_the_run_folder(default_run: PizzaResu
 
 def test_trajectories_hold_exactly_the_contract_keys(default_run: PizzaResult) -> None:
     """The serialiser writes the keys of ``tosscatch.io.contract`` and nothing else."""
-    from tosscatch.io.contract import PIZZA_KEYS, PIZZA_OPTIONAL_KEYS, PIZZA_REPLAY_KEYS
+    from tosscatch.io.contract import (
+        PIZZA_KEYS,
+        PIZZA_OPTIONAL_KEYS,
+        PIZZA_REPLAY_KEYS,
+        PIZZA_TOSS_KEYS,
+    )
 
-    expected = {"q", *PIZZA_KEYS, *PIZZA_OPTIONAL_KEYS, *PIZZA_REPLAY_KEYS}
+    expected = {"q", *PIZZA_KEYS, *PIZZA_OPTIONAL_KEYS, *PIZZA_REPLAY_KEYS, *PIZZA_TOSS_KEYS}
     assert set(default_run.trajectories) == expected

@@ -39,7 +39,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         metavar="NAME",
         help="defaults to start from: default (the planned toss) or paper (the paper's "
         "idealised toss: its law from rest, bilateral contacts, no limits, h_d 0.5 m, n_d 5); "
-        "also TOML preset = \"paper\"",
+        'also TOML preset = "paper"',
     )
     parser.add_argument(
         "--validate",

@@ -6,6 +6,12 @@ released dough fly back to its release height, and writes a run folder: ``summar
 (``status``, the ``toss`` object, the flight, every parameter), ``trajectories.npz``,
 ``figures/fig2a_toss.png`` (Satici Fig. 2a) and ``animation.html``.
 
+``tosscatch toss --map [--heights H,...] [--revolutions N,...] [--out DIR]``: what can this
+arm toss? Plans the toss (:func:`tosscatch.planning.toss.toss_feasibility_map`) over the grid
+and writes ``map.json``, ``map.csv``, ``figures/toss_map.png`` and ``summary.json`` (per
+revolutions the largest feasible height, the paper's target's verdict) atomically, progress
+on stderr; exit 0, or 2 on bad input before any work.
+
 Exit codes: 0 when the dough was released (status ``ok``, or ``friction_exceeded`` /
 ``pulling_finger`` / ``below_min_normal_force`` / ``limits_exceeded``: released, but the
 fingers' friction or the arm's joint limits do not hold, as on the paper's toss with mu =
@@ -27,8 +33,56 @@ from tosscatch.commands import add_run_arguments
 HELP = "the toss phase of the pizza scenario alone"
 
 
+#: Default grids of ``--map`` (they bracket RoDyMan's feasible region, which ends near
+#: h_d = 0.05 m and n_d = 1.75, and reach the paper's target, 0.5 m and 5 revolutions).
+MAP_HEIGHTS = (0.01, 0.02, 0.04, 0.08, 0.2, 0.5)  # [m]
+MAP_REVOLUTIONS = (0.5, 1.0, 1.5, 2.0, 3.0, 5.0)  # [-]
+
+
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     add_run_arguments(parser, config="PizzaParams", out="runs/toss")
+    parser.add_argument(
+        "--map",
+        action="store_true",
+        help="instead of one toss, plan the toss over a grid of apex heights and revolutions "
+        "and write what this arm can toss: map.json, map.csv, figures/toss_map.png "
+        "(default --out runs/toss_map)",
+    )
+    parser.add_argument(
+        "--heights",
+        default=None,
+        metavar="H1,H2,...",
+        help=f"--map apex heights h_d [m], 0.01-5 (default {','.join(map(str, MAP_HEIGHTS))})",
+    )
+    parser.add_argument(
+        "--revolutions",
+        default=None,
+        metavar="N1,N2,...",
+        help="--map revolutions n_d, 0-50 (default "
+        f"{','.join(map(str, MAP_REVOLUTIONS))}); at most 400 cells",
+    )
+
+
+def _grid(
+    text: str | None, default: tuple[float, ...], field: str, lo: float, hi: float
+) -> list[float]:
+    """A comma-separated grid, each value in [lo, hi], sorted and distinct."""
+    from tosscatch.errors import ConfigError
+
+    if text is None:
+        return list(default)
+    try:
+        values = [float(x) for x in text.split(",") if x.strip()]
+    except ValueError as err:
+        raise ConfigError(field, f"must be comma-separated numbers, got {text!r}") from err
+    if not values:
+        raise ConfigError(field, f"must hold at least one number, got {text!r}")
+    for x in values:
+        if not (lo <= x <= hi):  # also NaN
+            raise ConfigError(field, f"each value must be in [{lo:g}, {hi:g}], got {x:g}")
+    if len(set(values)) != len(values):
+        raise ConfigError(field, f"must not repeat a value, got {text!r}")
+    return sorted(values)
 
 
 def run(args: argparse.Namespace) -> int:
@@ -47,6 +101,13 @@ def run(args: argparse.Namespace) -> int:
     if args.config:
         config = apply_overrides(config, load_toml(args.config))
     check_toss_config(config)
+    if args.map:
+        return _run_map(args, config)
+    if args.heights is not None or args.revolutions is not None:
+        from tosscatch.errors import ConfigError
+
+        field = "--heights" if args.heights is not None else "--revolutions"
+        raise ConfigError(field, "is a grid of --map; add --map")
     out = check_writable(args.out)
     with Progress("toss", total=config.toss.max_duration) as bar:
         result = run_toss(config, progress=bar.update)
@@ -93,6 +154,83 @@ def run(args: argparse.Namespace) -> int:
     if result.status != "ok":
         print(f"toss status: {result.status}", file=sys.stderr)
     return 0 if result.release is not None else 1
+
+
+def _run_map(args: argparse.Namespace, config: Any) -> int:
+    """``--map``: the feasibility map of the configured arm, grasp and friction."""
+    from tosscatch.cli_progress import Progress
+    from tosscatch.errors import ConfigError
+    from tosscatch.io.run_folder import check_writable, write_run
+    from tosscatch.planning.toss import toss_feasibility_map
+    from tosscatch.robots import rodyman_right_arm
+    from tosscatch.scenarios.pizza.config import make_dough
+    from tosscatch.scenarios.pizza.toss import make_toss_grasp
+    from tosscatch.viz.toss_map_figures import write_toss_map
+
+    heights = _grid(args.heights, MAP_HEIGHTS, "--heights", 0.01, 5.0)
+    revolutions = _grid(args.revolutions, MAP_REVOLUTIONS, "--revolutions", 0.0, 50.0)
+    cells = len(heights) * len(revolutions)
+    if cells > 400:
+        raise ConfigError("--revolutions", f"with --heights gives {cells} cells, at most 400")
+    out_arg = args.out if args.out != "runs/toss" else "runs/toss_map"
+    out = check_writable(out_arg)
+    dough = make_dough(config.dough)
+    grasp = make_toss_grasp(config, dough)
+    f = config.fingers
+    with Progress("toss map", total=float(cells)) as bar:
+        rows = toss_feasibility_map(
+            rodyman_right_arm(gravity=config.gravity), heights, revolutions, dough=dough,
+            grasp=grasp, q0=config.q0, mu=f.mu, torsional_friction=f.torsional_friction,
+            perturbation=config.toss.twist_perturbation, min_normal_force=f.min_normal_force,
+            gravity=config.gravity, progress=lambda done, total: bar.update(float(done)),
+        )  # fmt: skip
+    summary = _map_summary(rows, heights, revolutions, config)
+
+    def files(figures: Path) -> None:  # map.json and map.csv beside figures/
+        write_toss_map(rows, figures.parent)
+
+    path = write_run(
+        out, scenario="toss_map", summary=summary, trajectories={}, figures=files,
+        animation=False,
+    )  # fmt: skip
+    for line in _map_lines(summary):
+        print(line)
+    print(f"{'map folder':<26} {path}")
+    return 0
+
+
+def _map_summary(rows: Any, heights: list[float], revolutions: list[float], config: Any) -> dict:
+    """The map's key answers (``summary.json``): per revolutions the largest feasible height."""
+    import dataclasses
+
+    best: dict[str, float | None] = {}
+    for n in revolutions:
+        ok = [r.h_d for r in rows if r.n_d == n and r.feasible]
+        best[f"{n:g}"] = max(ok) if ok else None
+    paper = next((r for r in rows if (r.h_d, r.n_d) == (0.5, 5.0)), None)
+    return {
+        "status": "ok",
+        "heights": heights,
+        "revolutions": revolutions,
+        "cells": len(rows),
+        "feasible_cells": sum(r.feasible for r in rows),
+        "largest_feasible_height_by_revolutions": best,
+        "paper_target": None if paper is None else dataclasses.asdict(paper),
+        "files": ["map.json", "map.csv", "figures/toss_map.png"],
+        "parameters": config.as_dict(),
+    }
+
+
+def _map_lines(summary: dict[str, Any]) -> list[str]:
+    lines = [f"{'feasible cells':<26} {summary['feasible_cells']} of {summary['cells']}"]
+    for n, h in summary["largest_feasible_height_by_revolutions"].items():
+        shown = "none" if h is None else f"{h:g} m"
+        lines.append(f"{'largest h_d at n_d = ' + n:<26} {shown}")
+    paper = summary["paper_target"]
+    if paper is not None:
+        verdict = "feasible" if paper["feasible"] else f"infeasible ({paper['limiting']})"
+        lines.append(f"{'paper target (0.5 m, 5)':<26} {verdict}")
+    return lines
 
 
 def _fmt(x: Any) -> str:

@@ -7,7 +7,7 @@ shapes and frames of each key are in ``docs/architecture.md``.
 
 from __future__ import annotations
 
-__all__ = ["PIZZA_KEYS", "PIZZA_OPTIONAL_KEYS", "PIZZA_REPLAY_KEYS"]
+__all__ = ["PIZZA_KEYS", "PIZZA_OPTIONAL_KEYS", "PIZZA_REPLAY_KEYS", "PIZZA_TOSS_KEYS"]
 
 #: Keys every pizza (and toss) run folder has; the animation needs them (``q`` as well).
 PIZZA_KEYS: tuple[str, ...] = (
@@ -36,4 +36,21 @@ PIZZA_REPLAY_KEYS: tuple[str, ...] = (
     "contact_index",
     "finger_points_tool",
     "palm_centre_tool",
+)
+
+#: Keys of the executed toss's joint motion (every pizza run): ``toss_t`` (N,) [s],
+#: ``toss_q``, ``toss_qdot``, ``toss_tau`` (N, n) [rad, rad/s, N m] at the toss's control
+#: ticks (release last); and, after a planned toss, its brake executed on the bare arm:
+#: ``brake_t`` (M,), ``brake_q``, ``brake_qdot``, ``brake_tau`` (M, n), ``brake_T_world_tool``
+#: (M, 4, 4) (the release first; empty (0, ...) arrays after the paper's toss).
+PIZZA_TOSS_KEYS: tuple[str, ...] = (
+    "toss_t",
+    "toss_q",
+    "toss_qdot",
+    "toss_tau",
+    "brake_t",
+    "brake_q",
+    "brake_qdot",
+    "brake_tau",
+    "brake_T_world_tool",
 )

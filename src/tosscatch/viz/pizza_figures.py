@@ -42,6 +42,8 @@ def fig2a_toss(
     *,
     release_time: float | None = None,
     targets: tuple[float, float] | None = None,
+    usage: dict[str, Any] | None = None,
+    mu_ratio: float | None = None,
 ) -> Path:
     """Satici Fig. 2a: vertical velocity and position, yaw velocity and angle against time.
 
@@ -57,6 +59,12 @@ def fig2a_toss(
         yaw_angle: accumulated rotation about the normal (N,) [rad].
         release_time: marked with a vertical line [s].
         targets: commanded ``(v_z, yaw_rate)`` at release, drawn dashed.
+        usage: a third row beyond the paper: ``friction_t``, ``friction_use`` (per tick the
+            distributed forces' largest tangential-to-normal ratio over mu [-]) and
+            ``usage_t``, ``usage_position``, ``usage_velocity``, ``usage_torque`` (per tick
+            the largest joint-limit ratio of each kind [-]); 1 is the limit.
+        mu_ratio: the exact ``mu_required / mu`` of the toss, drawn dashed on the friction
+            panel (the distributed forces' ratio is an upper bound on it).
 
     Returns:
         The written path.
@@ -76,7 +84,8 @@ def fig2a_toss(
         "yaw_rate": _series(yaw_rate, n, "yaw_rate"),
         "yaw_angle": _series(yaw_angle, n, "yaw_angle"),
     }
-    fig, axes = plt.subplots(2, 2, figsize=(10, 6.5), sharex=True)
+    rows = 2 if usage is None else 3
+    fig, axes = plt.subplots(rows, 2, figsize=(10, 3.25 * rows), sharex=True)
     panels = (
         (axes[0, 0], "v_z", "vertical velocity [m/s]", 0),
         (axes[0, 1], "z", "vertical position [m]", None),
@@ -95,11 +104,39 @@ def fig2a_toss(
     lo, hi = axes[1, 1].get_ylim()
     rev.set_ylim(lo / (2.0 * np.pi), hi / (2.0 * np.pi))
     rev.set_ylabel("revolutions")
-    for ax in axes[1]:
+    if usage is not None:
+        _usage_panels(axes[2], usage, mu_ratio, release_time)
+    for ax in axes[-1]:
         ax.set_xlabel("time [s]")
     axes[0, 0].legend(loc="lower right", fontsize=8)
     fig.suptitle("Toss and flight of the dough (Satici et al., Fig. 2a)")
     return save(fig, path)
+
+
+def _usage_panels(
+    axes: Any, usage: dict[str, Any], mu_ratio: float | None, release_time: float | None
+) -> None:
+    """Friction use (left) and joint-limit usage (right) over time; 1 is the limit."""
+    left, right = axes
+    t_f = np.asarray(usage["friction_t"], dtype=float)
+    use = np.asarray(usage["friction_use"], dtype=float)
+    left.plot(t_f, np.where(np.isfinite(use), use, np.nan), color="C0", lw=1.2,
+              label="distributed forces")  # fmt: skip
+    if mu_ratio is not None:
+        left.axhline(mu_ratio, color="C2", ls="--", lw=1.0, label="exact mu_required / mu")
+    left.set_ylabel("friction use |f_t| / (mu f_n)")
+    t_u = np.asarray(usage["usage_t"], dtype=float)
+    for i, kind in enumerate(("position", "velocity", "torque")):
+        right.plot(t_u, np.asarray(usage[f"usage_{kind}"], float), color=f"C{i}", lw=1.2,
+                   label=kind)  # fmt: skip
+    right.set_ylabel("joint-limit usage [-]")
+    for ax in axes:
+        ax.axhline(1.0, color="C3", lw=1.0)
+        ax.grid(True, alpha=0.3)
+        ax.set_xlim(left=0.0)
+        if release_time is not None:
+            ax.axvline(release_time, color="0.4", ls=":", lw=1.0)
+        ax.legend(loc="upper left", fontsize=8)
 
 
 def fig2b_catch(

@@ -14,7 +14,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from typing import Any
 
@@ -91,8 +91,11 @@ def toss_feasibility_map(
     gravity: float = 9.81,
     rate: float = 250.0,
     search_samples: int = 40,
+    progress: Callable[[int, int], None] | None = None,
 ) -> list[MapRow]:
     """Plan the toss at every ``(h_d, n_d)`` (module docstring); rows in grid order.
+
+    ``progress(done, cells)`` is called after each cell.
 
     Raises:
         PlanningError: an empty grid, more than 400 cells, a height <= 0 or revolutions < 0,
@@ -121,4 +124,6 @@ def toss_feasibility_map(
             plan = plan_toss(problem, warm_start=warm)
             rows[(i, j)] = MapRow.of(h, ns[j], plan)
             previous = plan
+            if progress is not None:
+                progress(len(rows), len(hs) * len(ns))
     return [rows[(i, j)] for i in range(len(hs)) for j in range(len(ns))]

@@ -2,8 +2,9 @@
 
 Modules: :mod:`.config` (parameters, ranges, the one validation), :mod:`.statuses` (every
 status and the headline rule), one module per phase (:mod:`.toss` (the paper's),
-:mod:`.planned_toss` with :mod:`.brake` (the default), :mod:`.flight`, :mod:`.catch`), :mod:`.pipeline` (:func:`run_pizza`), :mod:`.result`, :mod:`.serialise`
-(the run folder) and :mod:`.paper` (the comparison with the paper).
+:mod:`.planned_toss` with :mod:`.brake` (the default), :mod:`.flight`, :mod:`.catch`),
+:mod:`.pipeline` (:func:`run_pizza`), :mod:`.result`, :mod:`.serialise` (the run folder)
+and :mod:`.paper` (the comparison with the paper).
 """
 
 from tosscatch.scenarios.pizza.catch import CatchResult as CatchResult

@@ -120,6 +120,34 @@ def _assumptions(config: PizzaConfig) -> list[str]:
     ]
 
 
+def _target_note(config: PizzaConfig, toss: TossReport) -> list[str]:
+    """The planned toss's target against the paper's (every number from this run)."""
+    bound = toss.paper_target
+    if toss.mode != "planned" or bound is None:
+        return []
+    h, n = config.toss.h_d, config.toss.n_d
+    usage = float(bound["min_velocity_usage_at_release_pose"])
+    if (h, n) == (bound["h_d"], bound["n_d"]):
+        return [f"Toss: planned to the paper's target h_d = {h:g} m, n_d = {n:g}."]
+    verdict = (
+        f"needs at least {usage:.2f} times the joint speed limits at this run's release "
+        "pose, whatever the toss's durations (a linear programme over the joint rates: a "
+        "kinematic lower bound at that pose), so it is not feasible there"
+        if usage > 1.0
+        else f"needs {usage:.2f} of the joint speed limits at this run's release pose (the "
+        "kinematic bound does not rule it out; the feasibility map, tosscatch toss --map, "
+        "decides with friction and torques)"
+    )
+    dur = toss.duration or {}
+    return [
+        f"Toss: the paper's target (h_d = {bound['h_d']:g} m, n_d = {bound['n_d']:g}) "
+        f"{verdict}; this run tosses to h_d = {h:g} m, n_d = {n:g} (params.toss), planned "
+        f"(a spin-up then a launch, {dur.get('planned', math.nan):.3f} s planned, "
+        f"{dur.get('executed', math.nan):.3f} s executed, against the paper's 0.080 s) and "
+        f"tracked with mu_required = {_mu_text(toss.mu_required)} against mu = {toss.mu:g}."
+    ]
+
+
 def _toss_note(toss: TossReport) -> list[str]:
     if toss.friction_ok:
         return []
@@ -253,7 +281,8 @@ def differences(
         catch: the catch's (None when the run ended before t_f).
         t_min_manipulability: when the manipulability was lowest [s] (None: no samples).
     """
-    notes = _assumptions(config) + _toss_note(toss) + _limits_note("toss", toss.limit_usage)
+    notes = _assumptions(config) + _target_note(config, toss) + _toss_note(toss)
+    notes += _limits_note("toss", toss.limit_usage)
     if catch is None:
         return notes
     notes += _limits_note("catch", catch.limit_usage)

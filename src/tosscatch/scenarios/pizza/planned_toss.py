@@ -177,6 +177,7 @@ def _result(
         finger_forces=_finger_forces(forces, grasp.k, n), finger_points_world=fingers,
         constraint_residual=res, constraint_drift=np.full(n, np.nan), release=release,
         q_release=ex.q[-1].copy(), qdot_release=ex.qdot[-1].copy(), report=report,
+        brake=done.brake,
     )  # fmt: skip
 
 

@@ -147,6 +147,25 @@ def trajectories_of(result: PizzaResult) -> dict[str, Array]:
     out["arm_points_world"] = np.array([result.robot.joint_origins_world(q) for q in out["q"]])
     out.update(optional)
     out.update(_replay_arrays(result, fingers_tool, out["phase"]))
+    out.update(_toss_joint_arrays(result))
+    return out
+
+
+def _toss_joint_arrays(result: PizzaResult) -> dict[str, Array]:
+    """The executed toss's and brake's joint motion (``io.contract.PIZZA_TOSS_KEYS``)."""
+    toss, n = result.toss, result.robot.n
+    out: dict[str, Array] = {
+        "toss_t": toss.t, "toss_q": toss.q, "toss_qdot": toss.qdot, "toss_tau": toss.tau,
+    }  # fmt: skip
+    b = toss.brake
+    if b is None:
+        empty = np.zeros((0, n))
+        out.update(brake_t=np.zeros(0), brake_q=empty, brake_qdot=empty, brake_tau=empty,
+                   brake_T_world_tool=np.zeros((0, 4, 4)))  # fmt: skip
+    else:
+        t = b.t - b.t[0] + float(toss.t[-1])  # the scenario clock
+        out.update(brake_t=t, brake_q=b.q, brake_qdot=b.qdot, brake_tau=b.tau,
+                   brake_T_world_tool=b.g_st)  # fmt: skip
     return out
 
 
@@ -169,6 +188,34 @@ def _fig2a(result: PizzaResult) -> dict[str, Array]:
         "fig2a_z": np.concatenate(z),
         "fig2a_yaw_rate": yaw_rate,
         "fig2a_yaw_angle": yaw,
+        **_fig2a_usage(result),
+    }
+
+
+def _fig2a_usage(result: PizzaResult) -> dict[str, Array]:
+    """Fig. 2a's new panels: friction use of the distributed forces (per tick, over mu) and
+    the largest limit usage of each kind over the toss (and the brake) ticks."""
+    from tosscatch.planning.toss import limit_usage_over_time
+
+    toss, mu = result.toss, result.config.fingers.mu
+    lam = np.asarray(toss.finger_forces, dtype=float)[:-1]  # the release row is zeros
+    with np.errstate(divide="ignore", invalid="ignore"):
+        ratio = np.hypot(lam[..., 0], lam[..., 1]) / lam[..., 2]
+    friction = np.where(lam[..., 2] > 0.0, ratio, np.inf).max(axis=1) / mu
+    t, q, qd, tau = [toss.t], [toss.q], [toss.qdot], [toss.tau]
+    if toss.brake is not None:
+        b = toss.brake
+        t.append(b.t[1:] - b.t[0] + float(toss.t[-1]))
+        q.append(b.q[1:])
+        qd.append(b.qdot[1:])
+        tau.append(b.tau[1:])
+    cat = [np.concatenate(x) for x in (t, q, qd, tau)]
+    usage = limit_usage_over_time(result.robot, cat[1], cat[2], cat[3])
+    return {
+        "fig2a_friction_t": np.asarray(toss.t[:-1], dtype=float),
+        "fig2a_friction_use": friction,
+        "fig2a_usage_t": cat[0],
+        **{f"fig2a_usage_{k}": usage[k] for k in ("position", "velocity", "torque")},
     }
 
 
@@ -224,6 +271,9 @@ def write_figures(result: PizzaResult, folder: Path) -> None:
             folder / "fig2a_toss.png", s["fig2a_t"], s["fig2a_v_z"], s["fig2a_z"],
             s["fig2a_yaw_rate"], s["fig2a_yaw_angle"], release_time=toss.get("release_time"),
             targets=commanded_targets(toss),
+            usage={k[len("fig2a_"):]: s[k] for k in s if k.startswith(("fig2a_usage",
+                   "fig2a_friction"))},
+            mu_ratio=(toss["mu_required"] / toss["mu"]) if toss.get("mu_required") else None,
         )  # fmt: skip
     if "figures/fig2b_catch.png" in names:
         fig2b_catch(
@@ -256,6 +306,7 @@ def table_rows(summary: dict[str, Any]) -> list[tuple[str, Any, Any, str]]:
             "m/s, rad/s",
         ),
         ("release time", toss.get("release_time"), paper["toss_duration_s"], "s"),
+        *_planned_rows(summary),
         ("t_f (from toss start)", catch.get("t_f"), paper["t_f_s"], "s"),
         ("dough p at t_f", catch.get("p_dough"), paper["p_dough_m"], "m"),
         ("dough z-axis at t_f", _zaxis(catch.get("R_dough")), _zaxis(paper["R_dough"]), ""),
@@ -270,3 +321,23 @@ def table_rows(summary: dict[str, Any]) -> list[tuple[str, Any, Any, str]]:
         ("manipulability end", w.get("end"), "> start", ""),
         ("real-time factor", summary["timing"].get("real_time_factor"), "-", ""),
     ]
+
+
+def _planned_rows(summary: dict[str, Any]) -> list[tuple[str, Any, Any, str]]:
+    """The planned toss's rows: its target beside the paper's, friction, limits, release."""
+    toss, params = summary["toss"], summary["params"]["toss"]
+    bound = toss.get("paper_target")
+    if toss.get("mode") != "planned" or bound is None:
+        return []
+    rel, peak = toss.get("release") or {}, toss["limit_usage"]["peak"]
+    return [
+        ("toss target h_d, n_d", [params["h_d"], params["n_d"]], [bound["h_d"], bound["n_d"]],
+         "m, -"),
+        ("paper target speed use", bound["min_velocity_usage_at_release_pose"], "-",
+         "(>1: infeasible)"),
+        ("mu required (exact)", toss.get("mu_required"), "-", f"(mu = {toss['mu']:g})"),
+        ("limit use pos/vel/torque", [peak["position"], peak["velocity"], peak["torque"]],
+         "-", ""),
+        ("hand accel. along normal", rel.get("hand_normal_acceleration"), "-", "m/s^2"),
+        ("clearance after release", _mm(rel.get("min_clearance_after_release")), "-", "mm"),
+    ]  # fmt: skip

@@ -69,6 +69,7 @@ from tosscatch.grasp import (
     min_friction_along,
 )
 from tosscatch.robots import LimitUsage, Robot, limit_usage, rodyman_right_arm
+from tosscatch.scenarios.pizza.brake import ExecutedBrake
 from tosscatch.scenarios.pizza.config import PizzaConfig, PizzaParams, TossSetup, make_dough
 from tosscatch.scenarios.pizza.plain import plain
 from tosscatch.scenarios.pizza.statuses import TossStatus
@@ -144,7 +145,7 @@ class TossReport:
     mode: str = "paper"
     peak_dough_acceleration: float | None = None  # [m/s^2] executed, world
     duration: dict[str, float] | None = None  # [s] "planned", "executed" (rest to release)
-    release: dict[str, float] | None = None  # the separation, executed (planned_toss)
+    release: dict[str, Any] | None = None  # the separation, executed (planned_toss)
     plan: dict[str, Any] | None = None  # the plan's own numbers (TossPlan.summary)
     paper_target: dict[str, Any] | None = None  # the paper's target against the limits
 
@@ -173,6 +174,8 @@ class TossResult:
             ``non_finite``.
         q_release, qdot_release: arm state at the release (n,) (the last sample otherwise).
         report: the toss's numbers (:class:`TossReport`).
+        brake: the planned toss's brake executed on the bare arm after the release
+            (:mod:`~tosscatch.scenarios.pizza.brake`; None for the paper's toss).
     """
 
     status: TossStatus
@@ -192,6 +195,7 @@ class TossResult:
     q_release: Array
     qdot_release: Array
     report: TossReport
+    brake: ExecutedBrake | None = None  # the planned toss's executed brake (release first)
 
     @property
     def released(self) -> bool:
