@@ -12,7 +12,6 @@ follows from the reported numbers; the release's hand acceleration is below ``-g
 from __future__ import annotations
 
 import json
-from pathlib import Path
 from typing import Any
 
 import numpy as np
