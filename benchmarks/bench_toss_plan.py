@@ -2,17 +2,20 @@
 
 ``toss_plan``:
 
-- ``median_s``: one :func:`~tosscatch.planning.toss.plan_toss` of a feasible RoDyMan toss
-  (h_d = 0.02 m, n_d = 0.5, the paper's perturbation; durations searched, plan at 1 kHz with
-  every constraint recomputed on it).
-- baseline: the unplanned paper toss, one default ``run_toss`` (eqs. (15)-(16) from rest on
-  the arm + grasp DAE at 1 kHz), timed in the same run.
-- extra keys: the plan's ``duration``, ``mu_required``, ``evaluations``, ``status``.
+- ``median_s``: the pizza pipeline's default toss phase
+  (:func:`~tosscatch.scenarios.pizza.planned_toss.planned_toss_phase`: the plan to the
+  default target h_d = 0.037 m, n_d = 1.5 from the pizza's start, tracked at 1 kHz on the arm
+  + grasp DAE, the brake executed); ``plan_s`` of it is the plan alone.
+- baseline: the paper preset's toss phase (eqs. (15)-(16) from rest on the arm + grasp DAE at
+  1 kHz, 0.08 s), timed in the same run.
+- extra keys: ``plan_s``, the plan's ``duration``, ``mu_required``, ``evaluations``,
+  ``status`` (the executed toss's).
 
 ``toss_map``:
 
 - ``median_s``: a 6 x 6 :func:`~tosscatch.planning.toss.toss_feasibility_map` over
-  h_d 0.01-0.5 m and n_d 0.5-5 (warm-started cells at 250 Hz).
+  h_d 0.01-0.5 m and n_d 0.5-5 (warm-started cells at 250 Hz) from the pizza pipeline's
+  start (the grid of ``tosscatch toss --map``).
 - baseline: one plan at the full rate (the map's cost in plans is ``ratio``).
 - extra keys: ``cells``, ``feasible_cells``, ``seconds_per_cell``.
 """
@@ -28,9 +31,7 @@ from tosscatch.bodies.projectile import desired_release_twist
 from tosscatch.grasp import contact_frames_under_disc, make_grasp
 from tosscatch.planning.toss import TossProblem, plan_toss, toss_feasibility_map
 from tosscatch.robots import rodyman_right_arm
-from tosscatch.robots.rodyman import rodyman_home_configuration
-from tosscatch.scenarios.pizza.config import PizzaParams
-from tosscatch.scenarios.pizza.toss import run_toss
+from tosscatch.scenarios.pizza.config import DEFAULT_Q0
 
 _PERTURBATION = np.array([0.1, -0.1, 0.0, 0.75, -0.5, 0.0])  # the paper's, body [m/s, rad/s]
 
@@ -44,7 +45,7 @@ def _setup() -> dict:
         "robot": rodyman_right_arm(),
         "dough": dough,
         "grasp": make_grasp(g_oc, g_to, dough_radius=0.15),
-        "q0": rodyman_home_configuration(),
+        "q0": np.array(DEFAULT_Q0),  # the pizza pipeline's start
     }
 
 
@@ -55,27 +56,34 @@ def _timed(fn):  # type: ignore[no-untyped-def]
 
 
 def bench_toss_plan() -> dict:
-    s = _setup()
-    V = desired_release_twist(0.02, 0.5) + _PERTURBATION
-    problem = TossProblem(s["robot"], s["dough"], s["grasp"], s["q0"], V, mu=0.8,
-                          torsional_friction=0.005)  # fmt: skip
-    ours, plan = _timed(lambda: plan_toss(problem))
-    base, _ = _timed(lambda: run_toss(PizzaParams()))
+    from tosscatch.scenarios.pizza import PizzaConfig, paper_preset
+    from tosscatch.scenarios.pizza.config import make_dough
+    from tosscatch.scenarios.pizza.planned_toss import planned_toss_phase, toss_problem
+    from tosscatch.scenarios.pizza.toss import make_toss_grasp, toss_phase
+
+    cfg, paper = PizzaConfig(), paper_preset()
+    robot, dough = rodyman_right_arm(), make_dough(cfg.dough)
+    problem = toss_problem(cfg.toss_setup(), robot, dough, make_toss_grasp(cfg, dough))
+    plan_s, _ = _timed(lambda: plan_toss(problem))
+    ours, (result, done) = _timed(lambda: planned_toss_phase(cfg.toss_setup(), robot, dough))
+    base, _ = _timed(lambda: toss_phase(paper.toss_setup(), robot, dough))
     return {
         "median_s": ours,
-        "baseline": "the unplanned paper toss: one default run_toss (eqs. (15)-(16) from rest)",
+        "baseline": "the paper preset's toss phase (eqs. (15)-(16) from rest, 0.08 s)",
         "baseline_median_s": base,
-        "status": plan.status,
-        "duration": plan.duration,
-        "mu_required": plan.mu_required,
-        "evaluations": plan.evaluations,
+        "plan_s": plan_s,
+        "status": result.status,
+        "duration": done.plan.duration,
+        "mu_required": done.executed.mu_required,
+        "evaluations": done.plan.evaluations,
     }
 
 
 def bench_toss_map() -> dict:
     s = _setup()
-    heights = [0.01, 0.02, 0.04, 0.08, 0.2, 0.5]
-    revolutions = [0.5, 1.0, 2.0, 3.0, 4.0, 5.0]
+    from tosscatch.commands.toss import MAP_HEIGHTS, MAP_REVOLUTIONS
+
+    heights, revolutions = list(MAP_HEIGHTS), list(MAP_REVOLUTIONS)
     ours, rows = _timed(
         lambda: toss_feasibility_map(
             s["robot"], heights, revolutions, dough=s["dough"], grasp=s["grasp"], q0=s["q0"],
