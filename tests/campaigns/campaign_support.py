@@ -16,7 +16,7 @@ from tosscatch.campaigns.spec import RunTask
 
 cloudpickle.register_pickle_by_value(sys.modules[__name__])
 
-#: A short pizza campaign: a 0.25 m toss, a 250 Hz loop (about 0.3 s per run), three
+#: A short pizza campaign: a 0.25 m toss by the paper's law, a 250 Hz loop (about 0.3 s per run), three
 #: varied parameters of three kinds and one fixed one.
 SHORT_SPEC = """\
 scenario = "pizza"
@@ -26,6 +26,7 @@ retries = {retries}
 
 [config]
 toss.h_d = 0.25
+toss.mode = "paper"
 catch.control_rate = 250.0
 camera.rate = 125.0
 

@@ -15,9 +15,9 @@ from tosscatch.cli import main
 @pytest.fixture(scope="module")
 def run_dir(tmp_path_factory: pytest.TempPathFactory) -> Path:
     out = tmp_path_factory.mktemp("pizza") / "run"
-    # exit 1: the default toss needs more friction than the fingers have, so the headline
+    # exit 1: the paper's toss needs more friction than the fingers have, so the headline
     # is the toss's failure although the dough is caught (catch.status)
-    assert main(["pizza", "--out", str(out), "--seed", "1"]) == 1
+    assert main(["pizza", "--preset", "paper", "--out", str(out), "--seed", "1"]) == 1
     return out
 
 
@@ -29,6 +29,8 @@ def test_run_folder_contents(run_dir: Path) -> None:
     assert summary["catch"]["status"] == "caught"
     assert summary["seed"] == 1
     assert summary["params"]["seed"] == 1
+    assert summary["params"]["preset"] == "paper" and summary["params"]["toss"]["mode"] == "paper"
+    assert summary["params"]["toss"]["h_d"] == 0.5 and summary["params"]["toss"]["n_d"] == 5.0
     for name in ("fig2a_toss.png", "fig2b_catch.png"):
         assert (run_dir / "figures" / name).stat().st_size > 10_000
     with np.load(run_dir / "trajectories.npz") as npz:
@@ -43,6 +45,41 @@ def test_table_is_printed(run_dir: Path, capsys: pytest.CaptureFixture[str]) -> 
     print_table(json.loads((run_dir / "summary.json").read_text()))
     out = capsys.readouterr().out
     assert "t_f (from toss start)" in out and "0.729" in out
+
+
+def test_a_toml_preset_is_the_cli_preset(tmp_path: Path) -> None:
+    """``preset = "paper"`` in the file selects the same defaults as ``--preset paper``; keys
+    beside it override them; the CLI's preset wins over the file's."""
+    import argparse
+
+    from tosscatch.commands import pizza
+
+    cfg = tmp_path / "p.toml"
+    cfg.write_text('preset = "paper"\n[toss]\nn_d = 4.0\n')
+    seen: dict[str, object] = {}
+
+    def fake_run(config: object, progress: object = None) -> None:
+        seen["config"] = config
+        raise KeyboardInterrupt  # stop before any work
+
+    parser = argparse.ArgumentParser()
+    pizza.add_arguments(parser)
+    import tosscatch.scenarios.pizza as package
+
+    for argv, mode, n_d in (
+        (["--config", str(cfg)], "paper", 4.0),
+        (["--config", str(cfg), "--preset", "default"], "planned", 4.0),
+    ):
+        args = parser.parse_args([*argv, "--out", str(tmp_path / "never"), "--no-animation"])
+        old = package.run_pizza
+        package.run_pizza = fake_run  # type: ignore[assignment]
+        try:
+            with pytest.raises(KeyboardInterrupt):
+                pizza.run(args)
+        finally:
+            package.run_pizza = old
+        config = seen["config"]
+        assert config.toss.mode == mode and config.toss.n_d == n_d  # type: ignore[attr-defined]
 
 
 def _no_summary(path: Path) -> bool:

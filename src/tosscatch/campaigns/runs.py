@@ -190,7 +190,7 @@ def execute(task: RunTask, runner: Runner | None = None) -> dict[str, Any]:
 def warm_up() -> float:
     """Load the planner's compiled kernels in this process; returns the time taken [s].
 
-    A short pizza run (a 0.25 m toss, a 250 Hz loop) calls every numba kernel once: they
+    A short pizza run (a 0.25 m toss by the paper's law, a 250 Hz loop) calls every numba kernel once: they
     are loaded from numba's on-disk cache (compiled into it by the first process that
     needs them), so later runs in this worker pay nothing for them.
     """
@@ -198,6 +198,10 @@ def warm_up() -> float:
     from tosscatch.scenarios.pizza import PizzaConfig, run_pizza
 
     t0 = time.perf_counter()
-    short = {"toss": {"h_d": 0.25}, "catch": {"control_rate": 250.0}, "camera": {"rate": 125.0}}
+    short = {
+        "toss": {"h_d": 0.25, "mode": "paper"},
+        "catch": {"control_rate": 250.0},
+        "camera": {"rate": 125.0},
+    }
     run_pizza(apply_overrides(PizzaConfig(), short))
     return time.perf_counter() - t0

@@ -48,9 +48,16 @@ toss.release_tolerance      0.025                   release when |V_so - V_so,d|
                                                     [m/s; rad/s]) is below it: 0.05 % of the
                                                     largest entry 49.199 rad/s
 toss.control_rate           1000 Hz                 1 kHz control (assumed: a typical torque loop)
-toss.substeps               2                       RKMK4 steps per control period: keeps
-                                                    the drift of one step below 1e-8
+toss.substeps               2 (paper), 1 (planned)  RKMK4 steps per control period: keeps
+                                                    the drift of one step below 1e-8; the
+                                                    planned toss's accelerations are ten
+                                                    times smaller: against 2 substeps, 1
+                                                    moves its release twist by 1e-7 and its
+                                                    limit usage by 4e-8 (measured on the
+                                                    default run) at 3/4 of the cost
 toss.max_duration           0.5 s                   give up (status ``not_released``) after it
+                                                    (the paper's law; a plan has its own
+                                                    duration bounds)
 toss.hold_compensation      true                    evaluate eq. (16) at the state predicted
                                                     half a control period ahead (see
                                                     :mod:`tosscatch.scenarios.pizza.toss`)
@@ -549,7 +556,7 @@ class TossSetup:
 
 def planned_toss_params() -> TossParams:
     """The default toss of a pizza run: planned, to :data:`PLANNED_TARGET`."""
-    return TossParams(mode="planned", h_d=PLANNED_TARGET[0], n_d=PLANNED_TARGET[1])
+    return TossParams(mode="planned", h_d=PLANNED_TARGET[0], n_d=PLANNED_TARGET[1], substeps=1)
 
 
 @dataclass(frozen=True)
