@@ -16,8 +16,8 @@ from tosscatch.campaigns.spec import RunTask
 
 cloudpickle.register_pickle_by_value(sys.modules[__name__])
 
-#: A short pizza campaign: a 0.25 m toss by the paper's law, a 250 Hz loop (about 0.3 s per run), three
-#: varied parameters of three kinds and one fixed one.
+#: A short pizza campaign: a 0.25 m toss by the paper's law, a 250 Hz loop (about 0.3 s per
+#: run), three varied parameters of three kinds and one fixed one.
 SHORT_SPEC = """\
 scenario = "pizza"
 runs = {runs}

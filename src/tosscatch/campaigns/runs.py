@@ -190,9 +190,9 @@ def execute(task: RunTask, runner: Runner | None = None) -> dict[str, Any]:
 def warm_up() -> float:
     """Load the planner's compiled kernels in this process; returns the time taken [s].
 
-    A short pizza run (a 0.25 m toss by the paper's law, a 250 Hz loop) calls every numba kernel once: they
-    are loaded from numba's on-disk cache (compiled into it by the first process that
-    needs them), so later runs in this worker pay nothing for them.
+    A short pizza run (a 0.25 m toss by the paper's law, a 250 Hz loop) calls every numba
+    kernel once: they are loaded from numba's on-disk cache (compiled into it by the first
+    process that needs them), so later runs in this worker pay nothing for them.
     """
     from tosscatch.config import apply_overrides
     from tosscatch.scenarios.pizza import PizzaConfig, run_pizza
