@@ -239,11 +239,14 @@ DEFAULT_Q0: tuple[float, ...] = (
 )
 
 
-#: The default planned toss's target ``(h_d [m], n_d [-])``: the paper's (0.5 m, 5) is not
-#: feasible for RoDyMan under its stated limits and mu = 0.8 (its release velocity alone needs
-#: 4.75 times the speed limits); the nearest feasible target on the feasibility map
-#: (``tosscatch toss --map``: largest feasible h_d 0.0459 m at n_d = 1, 0.0372 m at 1.5,
-#: none from 1.75 on) inside its boundary.
+#: The default planned toss's target ``(h_d [m], n_d [-])``. Source: the feasibility map
+#: (``tosscatch toss --map``, :func:`~tosscatch.planning.toss.toss_feasibility_map`): the
+#: paper's (0.5 m, 5) is not feasible for RoDyMan under its stated limits and mu = 0.8 (its
+#: release twist alone needs more than three times the joint speed limits, a bound every run
+#: recomputes); from the home configuration the largest feasible h_d is 0.0459 m at n_d = 1,
+#: 0.0372 m at 1.5 and none from 1.75 on; the nearest feasible target to the paper's is at the
+#: boundary's corner, about (0.037 m, 1.5), and from this scenario's start ``q0`` it plans
+#: and tracks with status ``ok`` (mu_required 0.79, peak velocity usage 0.98).
 PLANNED_TARGET: tuple[float, float] = (0.037, 1.5)
 PRESETS = ("default", "paper")
 
