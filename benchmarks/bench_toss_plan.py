@@ -66,6 +66,7 @@ def bench_toss_plan() -> dict:
     problem = toss_problem(cfg.toss_setup(), robot, dough, make_toss_grasp(cfg, dough))
     plan_s, _ = _timed(lambda: plan_toss(problem))
     ours, (result, done) = _timed(lambda: planned_toss_phase(cfg.toss_setup(), robot, dough))
+    assert done is not None  # the default start is not singular
     base, _ = _timed(lambda: toss_phase(paper.toss_setup(), robot, dough))
     return {
         "median_s": ours,

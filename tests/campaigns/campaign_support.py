@@ -27,6 +27,8 @@ retries = {retries}
 [config]
 toss.h_d = 0.25
 toss.mode = "paper"
+toss.n_d = 5.0
+toss.substeps = 2
 catch.control_rate = 250.0
 camera.rate = 125.0
 

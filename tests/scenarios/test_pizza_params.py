@@ -56,7 +56,12 @@ def test_defaults_lie_inside_and_values_outside_are_refused_naming_the_key(key: 
 
 
 def test_the_step_budgets_of_the_defaults_and_beyond() -> None:
-    cfg = PizzaConfig().validate()
+    from tosscatch.scenarios.pizza import paper_preset
+
+    # the paper's toss law (the budget bounds its loop; the planned default is 500 x 1 steps)
+    planned = PizzaConfig().toss
+    assert math.ceil(planned.max_duration * planned.control_rate) * planned.substeps == 500
+    cfg = paper_preset().validate()
     toss, catch = cfg.toss, cfg.catch
     assert math.ceil(toss.max_duration * toss.control_rate) * toss.substeps == 1000
     assert math.ceil(catch.max_flight_time * catch.control_rate) == 2000

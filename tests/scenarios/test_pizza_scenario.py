@@ -121,15 +121,19 @@ def test_the_paper_vacuum_still_catches() -> None:
     assert not any(note.startswith("Flight:") for note in res.differences)
 
 
-def test_manipulability_dips_during_the_toss(default_run: PizzaResult) -> None:
+def test_manipulability_dips_during_the_toss(paper_run: PizzaResult) -> None:
+    """On the paper's toss (the planned toss's wrist holds still while the dough spins up)."""
+    default_run = paper_run
     assert default_run.catch is not None
     w = default_run.catch.manipulability
     assert w.min < w.start
     assert w.min <= w.end
 
 
-def test_our_catch_time_costs_no_more_than_the_papers(default_run: PizzaResult) -> None:
-    """On the release plan's problem, J at our t_f is at most J at the paper's t_f."""
+def test_our_catch_time_costs_no_more_than_the_papers(paper_run: PizzaResult) -> None:
+    """On the release plan's problem, J at our t_f is at most J at the paper's t_f (on the
+    paper's toss: after the planned toss's 1.6 s the paper's t_f is before the release)."""
+    default_run = paper_run
     assert default_run.catch is not None
     cmp = default_run.catch.first_plan_cost_at_paper_t_f
     assert cmp is not None

@@ -199,7 +199,7 @@ def warm_up() -> float:
 
     t0 = time.perf_counter()
     short = {
-        "toss": {"h_d": 0.25, "mode": "paper"},
+        "toss": {"h_d": 0.25, "n_d": 5.0, "mode": "paper", "substeps": 2},
         "catch": {"control_rate": 250.0},
         "camera": {"rate": 125.0},
     }

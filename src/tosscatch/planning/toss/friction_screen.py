@@ -32,7 +32,13 @@ HEAD = 4
 
 def _cleared(grasp: Grasp, F_o: Array, mu: float, gamma: float, f_min: float) -> bool:
     """True when the distributed forces certify ``P(mu)`` for ``F_o`` (module docstring)."""
-    forces = distribute_wrench(grasp, F_o, mu, max(gamma, 1e-12))
+    try:
+        with np.errstate(all="ignore"):
+            forces = distribute_wrench(grasp, F_o, mu, max(gamma, 1e-12))
+    except np.linalg.LinAlgError:  # degenerate weights (e.g. mu = 0): no certificate
+        return False
+    if not np.all(np.isfinite(forces.lam)):
+        return False
     scale = max(1.0, float(np.max(np.abs(F_o))))
     lam = forces.lam
     fz = lam[:, 2]

@@ -136,6 +136,10 @@ toss.release_tolerance         [1e-09, 100]            [m/s, rad/s]
 toss.control_rate              [100, 100000] Hz
 toss.substeps                  1 ... 1000              an integer
 toss.max_duration              [0.001, 10] s
+toss.mode                      "planned" | "paper"
+toss.brake_margin              [0.01, 5]
+toss.finger_opening_time       [0, 0.5] s
+preset                         "default" | "paper"
 camera.rate                    [1, 100000] Hz          and at most ``catch.control_rate``
 camera.sigma_p                 [1e-06, 0.1] m
 camera.sigma_deg               [0.0001, 30] deg

@@ -45,6 +45,7 @@ from tosscatch.scenarios.pizza.toss import (
     commanded_twist,
     friction_bound,
     make_toss_grasp,
+    toss_phase,
 )
 
 __all__ = ["PLAN_SEARCH_SAMPLES", "PlannedToss", "planned_toss_phase", "toss_problem"]
@@ -89,10 +90,14 @@ def planned_toss_phase(
     *,
     t0: float = 0.0,
     progress: Callable[[float], None] | None = None,
-) -> tuple[TossResult, PlannedToss]:
-    """Plan, track and brake the toss of ``setup`` (module docstring; unchecked input)."""
+) -> tuple[TossResult, PlannedToss | None]:
+    """Plan, track and brake the toss of ``setup`` (module docstring; unchecked input);
+    ``None`` beside the result when the arm is singular at the start (nothing planned)."""
     grasp = make_toss_grasp(setup, dough)
     problem = toss_problem(setup, robot, dough, grasp)
+    J0 = robot.body_jacobian(problem.q0)
+    if float(np.linalg.svd(J0, compute_uv=False)[-1]) < problem.sigma_min:
+        return _singular_start(setup, robot, dough, t0)
     plan = plan_toss(problem)
     if progress is not None:
         progress(0.0)
@@ -110,6 +115,17 @@ def planned_toss_phase(
     log.info("planned toss %s (plan %s) after %.3f s", status, plan.status, executed.t[-1])
     done = PlannedToss(plan, executed, brake)
     return _result(setup, robot, dough, grasp, done, status, t0), done
+
+
+def _singular_start(
+    setup: TossSetup, robot: Robot, dough: Dough, t0: float
+) -> tuple[TossResult, None]:
+    """A start at which the arm is singular cannot be planned (the weighted rates need a
+    full-rank Jacobian): the phase ends at its first tick with status ``arm_singular``, the
+    same result as the paper's law's own check at that tick (:func:`.toss.toss_phase`)."""
+    result = toss_phase(setup, robot, dough, t0=t0)
+    report = dataclasses.replace(result.report, mode="planned")
+    return dataclasses.replace(result, report=report), None
 
 
 def _status(
