@@ -115,12 +115,12 @@ def test_sigterm_exits_143_without_a_validation_file(tmp_path: Path) -> None:
     assert not (folder / "validation.json").exists()
 
 
-def test_pizza_validate_on_the_default_run(
+def test_pizza_validate_on_the_paper_preset_run(
     tmp_path: Path, capsys: pytest.CaptureFixture[str]
 ) -> None:
-    """The default toss (mu = 0.8; ours needs about 1.9) fails in MuJoCo as in ours."""
+    """The paper's toss (mu = 0.8; ours needs about 1.9) fails in MuJoCo as in ours."""
     out = tmp_path / "run"
-    code = main(["pizza", "--out", str(out), "--no-animation", "--validate"])
+    code = main(["pizza", "--preset", "paper", "--out", str(out), "--no-animation", "--validate"])
     data = json.loads((out / "validation.json").read_text())
     assert code == (0 if data["verdict"] == "agrees" else 1)
     toss = data["phases"]["toss"]
