@@ -240,6 +240,10 @@ def _usage(robot, q: np.ndarray, qd: np.ndarray, tau: np.ndarray) -> dict[str, n
     }
 
 
+def _brake(toss):
+    return toss.brake.q, toss.brake.qdot, toss.brake.tau
+
+
 @needs_erd
 @pytest.mark.parametrize("name", sorted(_TARGETS))
 def test_a_short_run_on_the_arm_reports_the_limits_its_samples_use(name: str) -> None:
@@ -248,8 +252,11 @@ def test_a_short_run_on_the_arm_reports_the_limits_its_samples_use(name: str) ->
     assert robot.n == (6 if name == "ur5" else 7) and toss.q.shape[1] == robot.n
     assert toss.release is not None and flight is not None
     np.testing.assert_array_equal(toss.q[0], robot.home_configuration)
+    q, qd, tau = toss.q, toss.qdot, toss.tau
+    if toss.brake is not None:  # the planned toss's usage covers its executed brake too
+        q, qd, tau = (np.vstack([a, b]) for a, b in zip((q, qd, tau), _brake(toss), strict=True))
     phases = [
-        (toss.report.limit_usage, toss.q, toss.qdot, toss.tau),
+        (toss.report.limit_usage, q, qd, tau),
         (result.catch.limit_usage, flight.arm.q, flight.arm.qdot, flight.arm.tau),
     ]
     for reported, q, qd, tau in phases:

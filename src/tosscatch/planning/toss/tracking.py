@@ -25,7 +25,8 @@ import numpy as np
 
 from tosscatch._validate import Array
 from tosscatch.bodies.dough import DoughState
-from tosscatch.grasp import GraspedSystem, GraspState, SystemTerms, min_friction_along
+from tosscatch.grasp import GraspedSystem, GraspState, SystemTerms
+from tosscatch.planning.toss.friction_screen import screened_min_friction
 from tosscatch.planning.toss.plan import TossPlan, _friction_order
 from tosscatch.planning.toss.problem import TossProblem
 from tosscatch.robots import LimitUsage, limit_usage
@@ -64,6 +65,7 @@ class ExecutedToss:
         mu_required: exact least mu for the executed wrenches [-].
         limit_usage: per-joint peak usage of the executed ticks.
         release_state: the dough's state at the release (toss clock).
+        constraint_residual: per tick the DAE's constraint residual (velocity and pose).
     """
 
     status: Literal["ok", "friction_exceeded", "pulling_finger", "limits_exceeded", "non_finite"]
@@ -80,6 +82,7 @@ class ExecutedToss:
     mu_required: float
     limit_usage: LimitUsage
     release_state: DoughState | None
+    constraint_residual: Array | None = None  # (N,) max(|A V|, pose error) per tick
 
 
 def _at(plan: TossPlan, i: int, frac: float) -> dict[str, Array]:
@@ -114,7 +117,9 @@ def track_plan(
     dt = float(T.t[1] - T.t[0])
     kp, kv = joint_gains
     state: GraspState = system.initial_state(T.q[0], T.qdot[0], t=float(T.t[0]))
-    log: dict[str, list[Array]] = {k: [] for k in ("q", "qdot", "tau", "V", "F", "g_so", "g_st")}
+    log: dict[str, list[Any]] = {
+        k: [] for k in ("q", "qdot", "tau", "V", "F", "g_so", "g_st", "res")
+    }
     status = "ok"
     tau = T.tau[0]
     for i in range(len(T.t)):
@@ -128,8 +133,10 @@ def track_plan(
             break
         if i == len(T.t) - 1:
             log["tau"].append(tau)
+            log["res"].append(max(system.residuals(state)))
             break
         terms = system.terms(state)
+        log["res"].append(max(system.residuals(state, terms.arm)))
         mid = system.predict_euler(state, tau, 0.5 * dt)
         mid_terms = system.terms(mid)
         ref = _at(plan, i, 0.5)
@@ -151,7 +158,7 @@ def _result(
     problem: TossProblem,
     plan: TossPlan,
     status: str,
-    log: dict[str, list[Array]],
+    log: dict[str, list[Any]],
     state: GraspState,
 ) -> ExecutedToss:
     n = len(log["q"])
@@ -162,9 +169,9 @@ def _result(
         tau = np.vstack((tau, np.repeat(tau[-1:], n - len(tau), axis=0)))
     F = np.array(log["F"]) if log["F"] else np.zeros((0, 6))
     usage = limit_usage(problem.robot, t, q, qdot, tau)
-    req = min_friction_along(
-        problem.grasp, F[_friction_order(problem, F)] if len(F) else F,
-        problem.torsional_friction, problem.min_normal_force,
+    req = screened_min_friction(
+        problem.grasp, F, problem.torsional_friction, problem.min_normal_force,
+        _friction_order(problem, F) if len(F) else np.zeros(0, dtype=np.intp),
     )  # fmt: skip
     final: str = status
     release: DoughState | None = None
@@ -194,4 +201,5 @@ def _result(
         mu_required=req.mu,
         limit_usage=usage,
         release_state=release,
+        constraint_residual=np.array(log["res"], dtype=float),
     )

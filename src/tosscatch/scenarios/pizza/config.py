@@ -56,12 +56,28 @@ toss.release_tolerance      0.025                   release when |V_so - V_so,d|
                                                     [m/s; rad/s]) is below it: 0.05 % of the
                                                     largest entry 49.199 rad/s
 toss.control_rate           1000 Hz                 1 kHz control (assumed: a typical torque loop)
-toss.substeps               2                       RKMK4 steps per control period: keeps
-                                                    the drift of one step below 1e-8
+toss.substeps               2 (paper), 1 (planned)  RKMK4 steps per control period: keeps
+                                                    the drift of one step below 1e-8; the
+                                                    planned toss's accelerations are ten
+                                                    times smaller: against 2 substeps, 1
+                                                    moves its release twist by 1e-7 and its
+                                                    limit usage by 4e-8 (measured on the
+                                                    default run) at 3/4 of the cost
 toss.max_duration           0.5 s                   give up (status ``not_released``) after it
+                                                    (the paper's law; a plan has its own
+                                                    duration bounds)
 toss.hold_compensation      true                    evaluate eq. (16) at the state predicted
                                                     half a control period ahead (see
                                                     :mod:`tosscatch.scenarios.pizza.toss`)
+toss.mode                   "planned" (pizza run)   "planned": :func:`~tosscatch.planning.toss.
+                            "paper" (toss, preset)  plan_toss` tracked with the plan as feed-
+                                                    forward, the brake executed; "paper": the
+                                                    paper's law from rest
+toss.h_d, toss.n_d          0.037 m, 1.5 (planned)  the nearest feasible target to the paper's
+                                                    on the feasibility map (PLANNED_TARGET)
+toss.brake_margin           0.2                     :mod:`tosscatch.planning.toss.release`
+toss.finger_opening_time    0.02 s                  :mod:`tosscatch.planning.toss.release`
+preset                      "default"               "paper": the paper's idealised toss
 aero.enabled                true                    the true flight in air; false: the
                                                     paper's vacuum (Satici Sec. V-B)
 aero.air_density            1.225 kg/m^3            ISA sea level, 15 C
@@ -132,6 +148,10 @@ toss.release_tolerance         [1e-09, 100]            [m/s, rad/s]
 toss.control_rate              [100, 100000] Hz
 toss.substeps                  1 ... 1000              an integer
 toss.max_duration              [0.001, 10] s
+toss.mode                      "planned" | "paper"
+toss.brake_margin              [0.01, 5]
+toss.finger_opening_time       [0, 0.5] s
+preset                         "default" | "paper"
 camera.rate                    [1, 100000] Hz          and at most ``catch.control_rate``
 camera.sigma_p                 [1e-06, 0.1] m
 camera.sigma_deg               [0.0001, 30] deg
@@ -206,6 +226,8 @@ __all__ = [
     "DEFAULT_Q0",
     "MAX_CATCH_STEPS",
     "MAX_TOSS_STEPS",
+    "PLANNED_TARGET",
+    "PRESETS",
     "RANGES",
     "AeroParams",
     "CameraParams",
@@ -221,10 +243,25 @@ __all__ = [
     "check_pizza_ranges",
     "ensure_config",
     "make_dough",
+    "paper_preset",
+    "planned_toss_params",
+    "preset_config",
 ]
 
 #: RoDyMan's toss start (see the module docstring): tool at [0.33, -0.25, 1.40] m, z up [rad].
 DEFAULT_Q0: tuple[float, ...] = RODYMAN_Q0
+
+
+#: The default planned toss's target ``(h_d [m], n_d [-])``. Source: the feasibility map
+#: (``tosscatch toss --map``, :func:`~tosscatch.planning.toss.toss_feasibility_map`): the
+#: paper's (0.5 m, 5) is not feasible for RoDyMan under its stated limits and mu = 0.8 (its
+#: release twist alone needs more than three times the joint speed limits, a bound every run
+#: recomputes); from the home configuration the largest feasible h_d is 0.0459 m at n_d = 1,
+#: 0.0372 m at 1.5 and none from 1.75 on; the nearest feasible target to the paper's is at the
+#: boundary's corner, about (0.037 m, 1.5), and from this scenario's start ``q0`` it plans
+#: and tracks with status ``ok`` (mu_required 0.79, peak velocity usage 0.98).
+PLANNED_TARGET: tuple[float, float] = (0.037, 1.5)
+PRESETS = ("default", "paper")
 
 
 #: Valid ranges ``(lo, hi, unit)`` by dotted key (module docstring). ``int`` bounds mark
@@ -251,6 +288,8 @@ RANGES: dict[str, tuple[float, float, str]] = {
     "toss.control_rate": (100.0, 1e5, "Hz"),
     "toss.substeps": (1, 1000, ""),
     "toss.max_duration": (1e-3, 10.0, "s"),
+    "toss.brake_margin": (0.01, 5.0, ""),
+    "toss.finger_opening_time": (0.0, 0.5, "s"),
     "camera.rate": (1.0, 1e5, "Hz"),
     "camera.sigma_p": (1e-6, 0.1, "m"),
     "camera.sigma_deg": (1e-4, 30.0, "deg"),
@@ -396,6 +435,9 @@ class TossParams:
     substeps: int = 2
     max_duration: float = 0.5  # [s]
     hold_compensation: bool = True
+    mode: str = "paper"  # "planned": plan_toss + track_plan; "paper": eqs. (15)-(16) from rest
+    brake_margin: float = 0.2  # [-] planned mode: the brake's excess over g
+    finger_opening_time: float = 0.02  # [s] planned mode: the fingers open over it
 
     @property
     def K_d_matrix(self) -> Array:
@@ -587,6 +629,11 @@ class TossSetup:
     toss: TossParams
 
 
+def planned_toss_params() -> TossParams:
+    """The default toss of a pizza run: planned, to :data:`PLANNED_TARGET`."""
+    return TossParams(mode="planned", h_d=PLANNED_TARGET[0], n_d=PLANNED_TARGET[1], substeps=1)
+
+
 @dataclass(frozen=True)
 class PizzaConfig:
     """All parameters of a pizza run: the toss's, the flight's, the camera's and the catch's.
@@ -602,12 +649,13 @@ class PizzaConfig:
     robot: RobotParams = field(default_factory=RobotParams)
     dough: DoughParams = field(default_factory=DoughParams)
     fingers: FingerParams = field(default_factory=FingerParams)
-    toss: TossParams = field(default_factory=TossParams)
+    toss: TossParams = field(default_factory=planned_toss_params)
     aero: AeroParams = field(default_factory=AeroParams)
     release: ReleaseParams = field(default_factory=ReleaseParams)
     camera: CameraParams = field(default_factory=CameraParams)
     catch: CatchParams = field(default_factory=CatchParams)
     seed: int = 0
+    preset: str = "default"  # "paper": the paper's idealised toss (:func:`paper_preset`)
 
     def validate(self) -> PizzaConfig:
         """Check every range and build the arm; returns ``self`` with ``q0`` resolved.
@@ -621,6 +669,8 @@ class PizzaConfig:
         _check_catch(self.catch, self.camera)
         if isinstance(self.seed, bool) or not isinstance(self.seed, int) or self.seed < 0:
             raise ConfigError("seed", f"must be an integer >= 0, got {self.seed!r}")
+        if self.preset not in PRESETS:
+            raise ConfigError("preset", f"must be one of {', '.join(PRESETS)}, got {self.preset!r}")
         check_pizza_ranges(self, ("camera", "catch"))  # ranges and step budget
         return _with_toss_start(self)
 
@@ -649,6 +699,23 @@ def _with_toss_start(config: _Config) -> _Config:
     """
     q0 = toss_start(config.q0, config.arm(), config.robot.name)
     return config if q0 == config.q0 else dataclasses.replace(config, q0=q0)
+
+
+def paper_preset() -> PizzaConfig:
+    """The paper's idealised toss (``--preset paper``, TOML ``preset = "paper"``): its law
+    from rest (eqs. (15)-(16)), bilateral contacts, no limits enforced, h_d = 0.5 m, n_d = 5."""
+    return PizzaConfig(preset="paper", toss=TossParams())
+
+
+def preset_config(name: object) -> PizzaConfig:
+    """The defaults of preset ``name`` (:data:`PRESETS`).
+
+    Raises:
+        ConfigError: an unknown preset (field ``preset``).
+    """
+    if name not in PRESETS:
+        raise ConfigError("preset", f"must be one of {', '.join(PRESETS)}, got {name!r}")
+    return paper_preset() if name == "paper" else PizzaConfig()
 
 
 def ensure_config(config: object) -> PizzaConfig:
@@ -776,6 +843,8 @@ def _check_shared(config: PizzaParams | PizzaConfig) -> None:
     if isinstance(t.substeps, bool) or not isinstance(t.substeps, int) or t.substeps < 1:
         raise ConfigError("toss.substeps", f"must be an integer >= 1, got {t.substeps!r}")
     v.positive(t.max_duration, "toss.max_duration", ConfigError)
+    if t.mode not in ("planned", "paper"):
+        raise ConfigError("toss.mode", f"must be 'planned' or 'paper', got {t.mode!r}")
     a = config.aero
     if not isinstance(a.enabled, bool):
         raise ConfigError("aero.enabled", f"must be true or false, got {a.enabled!r}")

@@ -147,6 +147,25 @@ PIZZA_PARAMETERS: dict[str, KeyDoc] = {
         "assumed: 95 I6 makes the toss last 0.080 s as in Satici Sec. VII",
         "SPD, eigenvalues <= 10000",
     ),
+    "toss.mode": KeyDoc(
+        "the toss phase: planned (a spin-up and launch planned under the friction cones and "
+        "the joint limits, tracked with eqs. (15)-(16) and its feed-forward, then a brake) or "
+        "paper (the paper's law from rest)",
+        "",
+        "planned: tosscatch.planning.toss; paper: Satici eqs. (15)-(16)",
+        '"planned" or "paper"',
+    ),
+    "toss.brake_margin": KeyDoc(
+        "planned mode: after the release the hand accelerates along the dough's normal at "
+        "-(1 + brake_margin) g, so that the dough leaves it",
+        "-",
+        "assumed: 0.2 (tosscatch.planning.toss.release)",
+    ),
+    "toss.finger_opening_time": KeyDoc(
+        "planned mode: the fingers open over this time after the release",
+        "s",
+        "assumed: 0.02 s (tosscatch.planning.toss.release)",
+    ),
     "toss.release_tolerance": KeyDoc(
         "release when the 2-norm of the twist error is below this",
         "m/s, rad/s",
@@ -305,4 +324,12 @@ PIZZA_PARAMETERS: dict[str, KeyDoc] = {
         "success: tool and dough z-axes within this angle", "deg", "assumed: 1 degree"
     ),
     "seed": KeyDoc("seed of the camera noise", "-", "assumed"),
+    "preset": KeyDoc(
+        "the defaults this configuration starts from: default (the planned toss at the "
+        "nearest feasible target) or paper (the paper's idealised toss: its law from rest, "
+        "bilateral contacts, no limits, h_d 0.5 m, n_d 5)",
+        "",
+        "tosscatch.scenarios.pizza.config (presets)",
+        '"default" or "paper"',
+    ),
 }

@@ -69,6 +69,7 @@ from tosscatch.grasp import (
     min_friction_along,
 )
 from tosscatch.robots import LimitUsage, Robot, limit_usage
+from tosscatch.scenarios.pizza.brake import ExecutedBrake
 from tosscatch.scenarios.pizza.config import PizzaConfig, PizzaParams, TossSetup, make_dough
 from tosscatch.scenarios.pizza.plain import plain
 from tosscatch.scenarios.pizza.statuses import TossStatus
@@ -78,7 +79,9 @@ __all__ = [
     "TossReport",
     "TossResult",
     "check_toss_config",
+    "commanded_twist",
     "fly_after_release",
+    "friction_bound",
     "make_toss_grasp",
     "run_toss",
     "toss_phase",
@@ -138,6 +141,13 @@ class TossReport:
     l_h: float  # [m]
     finger_positions_dough: Array  # (k, 3) [m]
     constraint_rows: list[int] = field(default_factory=list)
+    # the planned toss (toss.mode = "planned"; None in the paper's mode)
+    mode: str = "paper"
+    peak_dough_acceleration: float | None = None  # [m/s^2] executed, world
+    duration: dict[str, float] | None = None  # [s] "planned", "executed" (rest to release)
+    release: dict[str, Any] | None = None  # the separation, executed (planned_toss)
+    plan: dict[str, Any] | None = None  # the plan's own numbers (TossPlan.summary)
+    paper_target: dict[str, Any] | None = None  # the paper's target against the limits
 
 
 @dataclass(frozen=True)
@@ -167,6 +177,8 @@ class TossResult:
         q_release, qdot_release: arm state at the release (n,) [rad, rad/s] (the last
             sample otherwise).
         report: the toss's numbers (:class:`TossReport`).
+        brake: the planned toss's brake executed on the bare arm after the release
+            (:mod:`~tosscatch.scenarios.pizza.brake`; None for the paper's toss).
     """
 
     status: TossStatus
@@ -186,6 +198,7 @@ class TossResult:
     q_release: Array
     qdot_release: Array
     report: TossReport
+    brake: ExecutedBrake | None = None  # the planned toss's executed brake (release first)
 
     @property
     def released(self) -> bool:
@@ -246,7 +259,7 @@ def check_toss_config(config: PizzaParams | PizzaConfig) -> None:
     commanded_twist(config.toss_setup())
 
 
-def _friction_bound(setup: TossSetup, dough: Dough, grasp: Grasp, V: Array, T: float) -> float:
+def friction_bound(setup: TossSetup, dough: Dough, grasp: Grasp, V: Array, T: float) -> float:
     """Controller-independent lower bound on mu (module docstring)."""
     I_zz = float(dough.inertia(0.0)[2, 2])
     impulse = dough.mass * (abs(float(V[2])) + setup.gravity * T)
@@ -535,7 +548,7 @@ def _report(
         torsional_friction=fingers.torsional_friction,
         max_tangential_to_normal_ratio=book.tangential_max,
         max_torsion_to_normal_ratio=book.torsion_max,
-        friction_mu_lower_bound=_friction_bound(setup, dough, grasp, V_cmd, duration),
+        friction_mu_lower_bound=friction_bound(setup, dough, grasp, V_cmd, duration),
         mu_required=requirement.mu if math.isfinite(requirement.mu) else None,
         mu_required_time=(float(arr["t"][requirement.index]) - t0 if len(book.wrenches) else None),
         min_normal_force_allowed=fingers.min_normal_force,
