@@ -135,7 +135,7 @@ def test_output_path_that_is_a_file_fails_cleanly(
 def test_printed_config_reproduces_the_run(
     run_dir: Path, tmp_path: Path, capsys: pytest.CaptureFixture[str]
 ) -> None:
-    assert main(["pizza", "--print-config"]) == 0
+    assert main(["pizza", "--preset", "paper", "--print-config"]) == 0  # as run_dir was run
     cfg = tmp_path / "printed.toml"
     cfg.write_text(capsys.readouterr().out)
     out = tmp_path / "again"
