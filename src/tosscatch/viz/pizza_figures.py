@@ -18,10 +18,12 @@ __all__ = ["commanded_targets", "fig2a_toss", "fig2b_catch"]
 
 
 def _series(x: Any, n: int, field: str) -> Array:
+    """``x`` as a float array of shape (n,); non-finite samples (a run that diverged) are
+    drawn as gaps, so that a failed run still gets its figures."""
     arr = np.asarray(x, dtype=float)
-    if arr.shape != (n,) or not np.all(np.isfinite(arr)):
-        raise VizError(field, f"must be a finite array of shape ({n},), got {arr.shape}")
-    return arr
+    if arr.shape != (n,):
+        raise VizError(field, f"must be an array of shape ({n},), got {arr.shape}")
+    return np.where(np.isfinite(arr), arr, np.nan)
 
 
 def commanded_targets(toss: dict[str, Any]) -> tuple[float, float] | None:
