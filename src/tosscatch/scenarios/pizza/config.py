@@ -140,6 +140,13 @@ catch.max_flight_time          [0.01, 10] s            the planner searches from
 catch.reach_fraction           (0, 1]
 catch.position_tolerance       [1e-06, 1] m
 catch.angle_tolerance_deg      [0.0001, 90] deg
+catch.mode                     matched | stop          matched: the palm moves with the dough
+catch.approach_margin          [0, 0.1] m
+catch.palm_radius              [0, 0.5] m
+catch.finger_close_time        [0, 0.5] s
+catch.absorb_duration          [0.01, 5] s
+catch.hold_time                [0, 5] s
+catch.rest_speed               [1e-06, 1]              [m/s, rad/s]
 aero.air_density               [0, 10] kg/m^3          0: a vacuum (as aero.enabled = false)
 aero.c_d0                      [0, 2]
 aero.c_d90                     [0, 5]                  and at least ``aero.c_d0``
@@ -258,6 +265,12 @@ RANGES: dict[str, tuple[float, float, str]] = {
     "catch.max_flight_time": (0.01, 10.0, "s"),
     "catch.position_tolerance": (1e-6, 1.0, "m"),
     "catch.angle_tolerance_deg": (1e-4, 90.0, "deg"),
+    "catch.approach_margin": (0.0, 0.1, "m"),
+    "catch.palm_radius": (0.0, 0.5, "m"),
+    "catch.finger_close_time": (0.0, 0.5, "s"),
+    "catch.absorb_duration": (0.01, 5.0, "s"),
+    "catch.hold_time": (0.0, 5.0, "s"),
+    "catch.rest_speed": (1e-6, 1.0, "m/s, rad/s"),
     "aero.air_density": (0.0, 10.0, "kg/m^3"),
     "aero.c_d0": (0.0, 2.0, ""),
     "aero.c_d90": (0.0, 5.0, ""),
@@ -501,6 +514,14 @@ class CatchParams:
     reach_fraction: float = 0.9  # [-] catch point within this share of the arm's reach
     position_tolerance: float = 0.005  # [m] success: tool within this of the catch point
     angle_tolerance_deg: float = 1.0  # [deg] success: z-axes within this angle
+    # The catch that holds the dough (assumed values, stated with their reasoning):
+    mode: str = "matched"  # "matched": the palm moves with the dough at contact; "stop": Satici's
+    approach_margin: float = 0.005  # [m] hand below the dough's lower face before contact
+    palm_radius: float = 0.03  # [m] palm disc checked by the approach (a 6 cm palm, assumed)
+    finger_close_time: float = 0.05  # [s] fingers close after contact (as the toss's opening)
+    absorb_duration: float = 0.3  # [s] planned deceleration of the dough to rest on the hand
+    hold_time: float = 0.2  # [s] held at rest after the absorb before the run ends
+    rest_speed: float = 0.01  # [m/s, rad/s] "at rest": |V_dough| below this at the end
 
 
 @dataclass(frozen=True)
@@ -620,6 +641,8 @@ def _check_catch(k: CatchParams, camera: CameraParams) -> None:
         raise ConfigError("catch.reach_fraction", f"must be in (0, 1], got {reach}")
     v.positive(k.position_tolerance, "catch.position_tolerance", ConfigError)
     v.positive(k.angle_tolerance_deg, "catch.angle_tolerance_deg", ConfigError)
+    if k.mode not in ("matched", "stop"):
+        raise ConfigError("catch.mode", f"must be 'matched' or 'stop', got {k.mode!r}")
 
 
 def make_dough(params: DoughParams, stretch_start: float | None = None) -> Dough:

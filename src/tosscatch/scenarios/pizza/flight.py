@@ -60,6 +60,7 @@ from tosscatch.bodies import (
 from tosscatch.control.catch import CatchGains, CatchReference, catch_torque_unchecked
 from tosscatch.estimation import FlightEstimator
 from tosscatch.planning import (
+    Approach,
     CatchPlan,
     CatchProblem,
     FlightPrediction,
@@ -67,6 +68,7 @@ from tosscatch.planning import (
     Workspace,
     plan_catch,
 )
+from tosscatch.planning.toss import BRAKE_MARGIN
 from tosscatch.robots import Robot, dynamic_manipulability, dynamic_manipulability_gradient
 from tosscatch.scenarios.pizza.config import (
     AeroParams,
@@ -77,6 +79,7 @@ from tosscatch.scenarios.pizza.config import (
     ReleaseParams,
     make_dough,
 )
+from tosscatch.scenarios.pizza.samples import fingers_in_tool
 from tosscatch.scenarios.pizza.statuses import FlightStatus
 from tosscatch.scenarios.pizza.toss import TossResult
 from tosscatch.sim.arm import step_euler, step_rk4
@@ -190,6 +193,17 @@ class FlightResult:
         shape = self.dough.shape
         assert shape is not None  # Dough.__post_init__ always resolves its shape law
         return shape
+
+
+def separation_time(margin: float, gravity: float) -> float:
+    """Time [s] for the hand to fall ``margin`` [m] below a just-released dough.
+
+    A toss that brakes the hand at ``(1 + BRAKE_MARGIN) g`` after the release
+    (:mod:`tosscatch.planning.toss.release`) moves away from the ballistic dough at
+    ``BRAKE_MARGIN g``: ``sqrt(2 margin / (BRAKE_MARGIN g))`` (0.071 s for 5 mm). The plan made
+    at the release leaves this out of its approach check; the executed check does not.
+    """
+    return math.sqrt(2.0 * margin / (BRAKE_MARGIN * gravity))
 
 
 def reach_ball(robot: Robot, fraction: float) -> tuple[Array, float]:
@@ -400,7 +414,8 @@ class _FlightLoop:
                 omega_dot=np.array([tool.omega_dot[0], tool.omega_dot[1], 0.0]),
             )
         if self.plan is None:
-            alpha = self.config.catch.alpha
+            cc = self.config.catch
+            alpha = cc.alpha
             prediction = self._prediction(t_now, t_now)
             problem = CatchProblem(
                 tool=tool,
@@ -410,6 +425,8 @@ class _FlightLoop:
                 l_h=self.config.l_h,
                 workspace=Workspace(self.reach_centre, self.reach),
                 t_max=self.config.catch.max_flight_time,
+                mode="stop" if self.config.catch.mode == "stop" else "matched",
+                approach=self._approach(separation_time(cc.approach_margin, self.config.gravity)),
             )
             plan = plan_catch(problem)
             for _ in range(3):  # osculate at the plan's own catch time, until it settles
@@ -424,7 +441,11 @@ class _FlightLoop:
                     break
         else:
             prediction = self._prediction(t_now, self.t_f)
-            plan = self.plan.replan(prediction, tool, elapsed=t_now - self.plan_t0)
+            # a replan's approach is checked from now on (the separation is behind it)
+            problem = dataclasses.replace(
+                self.plan.problem, flight=prediction, tool=tool, approach=self._approach(0.0)
+            )
+            plan = plan_catch(problem, warm_start=self.plan, elapsed=t_now - self.plan_t0)
         self.clock.add("planning", t_start)
         self.newton.append(int(plan.iterations.get("rotation_newton", 0)))
         self.plan_statuses[plan.status] = self.plan_statuses.get(plan.status, 0) + 1
@@ -455,6 +476,25 @@ class _FlightLoop:
         self.counts["plans"] += 1
         self.t_f = t_now + float(plan.t_f)
         return True
+
+    def _approach(self, release_window: float) -> Approach:
+        """The hand and the disc of the planner's approach check (:mod:`tosscatch.planning.catch.approach`),
+        left out for ``release_window`` seconds from the plan's start.
+
+        The disc is the largest it becomes over ``catch.max_flight_time`` (the shape law
+        stretches it in flight), so the check on the plan is not weaker than the one on the
+        executed trajectory against the true disc.
+        """
+        cc = self.config.catch
+        times = self.t_r + np.linspace(0.0, cc.max_flight_time, 41)
+        return Approach(
+            fingertips_tool=fingers_in_tool(self.toss),
+            palm_radius=cc.palm_radius,
+            dough_radius=float(np.max(self.shape.radius(times))),
+            dough_thickness=float(np.max(self.shape.thickness(times))),
+            margin=cc.approach_margin,
+            release_window=release_window,
+        )
 
     def _truth(self, m: int) -> DoughState:
         """The true dough state at the ``m``-th camera instant ``t_r + m / rate``.

@@ -4,12 +4,15 @@ numbers and the serialiser): dough poses, tool poses, fingertips, the dough's si
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from tosscatch._validate import Array
-from tosscatch.scenarios.pizza.flight import FlightResult
 from tosscatch.scenarios.pizza.toss import TossResult
+
+if TYPE_CHECKING:  # the flight phase reads fingers_in_tool: no import cycle at run time
+    from tosscatch.scenarios.pizza.flight import FlightResult
 
 __all__ = ["AfterRelease", "after_release", "fingers_in_tool"]
 
