@@ -22,6 +22,7 @@ from tosscatch.bodies import DoughState, predict
 from tosscatch.control.catch import z_axis_angle
 from tosscatch.grasp import hand_clearance
 from tosscatch.robots import LimitUsage, Robot, dynamic_manipulability, limit_usage
+from tosscatch.scenarios.pizza.absorb import AbsorbResult
 from tosscatch.scenarios.pizza.config import PizzaConfig
 from tosscatch.scenarios.pizza.flight import FlightResult
 from tosscatch.scenarios.pizza.paper import PaperTimeCost, cost_at_paper_t_f
@@ -30,11 +31,13 @@ from tosscatch.scenarios.pizza.statuses import CatchStatus
 from tosscatch.scenarios.pizza.toss import TossResult
 
 __all__ = [
+    "AbsorbSummary",
     "AeroCoefficients",
     "CatchResult",
     "CatchSetup",
     "FlightVsVacuum",
     "HandClearance",
+    "Impact",
     "Manipulability",
     "catch_phase",
 ]
@@ -51,14 +54,19 @@ class CatchSetup:
     position_tolerance: float  # [m]
     angle_tolerance_deg: float  # [deg]
     control_rate: float  # [Hz]
+    mode: str = "matched"  # "matched" | "stop"
+    approach_margin: float = 0.005  # [m]
+    contact_window: float = _CONTACT_WINDOW  # [s]
 
     @staticmethod
     def of(config: PizzaConfig) -> CatchSetup:
         """The catch's keys of ``config``."""
         k = config.catch
         return CatchSetup(
-            config.gravity, config.l_h, k.position_tolerance, k.angle_tolerance_deg, k.control_rate
-        )
+            config.gravity, config.l_h, k.position_tolerance, k.angle_tolerance_deg,
+            k.control_rate, k.mode, k.approach_margin,
+            k.contact_window if k.mode == "matched" else _CONTACT_WINDOW,  # stop: as before
+        )  # fmt: skip
 
 
 @dataclass(frozen=True)
@@ -85,6 +93,40 @@ class HandClearance:
     samples_inside_dough: int
     fingertips_at_t_f_m: float | None
     window_before_t_f_s: float
+
+
+@dataclass(frozen=True)
+class Impact:
+    """The dough against the hand at contact (t_f), from the logged tool and true dough states.
+
+    ``relative_velocity`` [m/s]: ``|v_o - (v_t + w_t x (p_o - p_t))|``, the dough's centre
+    against the hand's point there (world); ``relative_normal_velocity`` [m/s]: its component
+    along the dough's normal (negative: closing); ``relative_spin`` [rad/s]: the dough's spin
+    about its normal minus the hand's (``w_o,z - n . w_t``); ``energy`` [J]: the kinetic
+    energy of the dough relative to the hand, ``V_rel^T M_o V_rel / 2`` with ``M_o`` the
+    dough's body mass matrix at t_f; ``needs_contact_simulation``: in ``stop`` mode the rigid
+    grasp cannot resolve this impact (``tosscatch validate`` replays it in MuJoCo).
+    """
+
+    relative_velocity: float
+    relative_normal_velocity: float
+    relative_spin: float
+    energy: float
+    needs_contact_simulation: bool
+
+
+@dataclass(frozen=True)
+class AbsorbSummary:
+    """The absorb phase's numbers (:class:`~tosscatch.scenarios.pizza.absorb.AbsorbResult`)."""
+
+    status: str
+    duration: float  # [s]
+    mu_required: float  # [-]
+    limit_usage: LimitUsage
+    at_rest: bool
+    slip: bool
+    final_speed: float  # [m/s, rad/s]
+    projected_residual: dict[str, float]
 
 
 @dataclass(frozen=True)
@@ -146,16 +188,22 @@ class CatchResult:
     first_plan_cost_at_paper_t_f: PaperTimeCost | None
     flight_vs_vacuum: FlightVsVacuum
     aero_coefficients: AeroCoefficients | None
+    mode: str = "stop"
+    impact: Impact | None = None
+    min_clearance_before_contact: float | None = None  # [m] executed, against the true flight
+    approach_margin: float = 0.0  # [m] the margin it must keep
+    active_bound: dict[str, object] | None = None  # the last plan's t_f bound
+    absorb: AbsorbSummary | None = None
 
 
 def _rows(R: Array) -> list[list[float]]:
     return [[float(x) for x in row] for row in np.asarray(R)]
 
 
-def _clearance(s: AfterRelease, t_f: float) -> HandClearance:
-    """:func:`~tosscatch.grasp.hand_clearance` until ``_CONTACT_WINDOW`` before t_f, and at t_f."""
+def _clearance(s: AfterRelease, t_f: float, window: float) -> HandClearance:
+    """:func:`~tosscatch.grasp.hand_clearance` until ``window`` before t_f, and at t_f."""
     points = np.concatenate([s.fingers, s.T_tool[:, None, :3, 3]], axis=1)
-    early = s.t < t_f - _CONTACT_WINDOW
+    early = s.t < t_f - window
     before = hand_clearance(s.T_dough[early], s.radius[early], s.thickness[early], points[early])
     at_end = hand_clearance(s.T_dough[-1:], s.radius[-1:], s.thickness[-1:], s.fingers[-1:])
     finite = math.isfinite(before.minimum)
@@ -166,7 +214,27 @@ def _clearance(s: AfterRelease, t_f: float) -> HandClearance:
         point=point if finite else None,
         samples_inside_dough=int(np.sum(before.per_sample < 0.0)),
         fingertips_at_t_f_m=at_end.minimum if math.isfinite(at_end.minimum) else None,
-        window_before_t_f_s=_CONTACT_WINDOW,
+        window_before_t_f_s=window,
+    )
+
+
+def impact_at(
+    T_tool: Array, V_tool_body: Array, truth: DoughState, M_o: Array, stop: bool
+) -> Impact:
+    """The :class:`Impact` of the true dough on the hand at pose ``T_tool`` with body twist
+    ``V_tool_body`` (6,) (its docstring)."""
+    R_t, p_t = T_tool[:3, :3], T_tool[:3, 3]
+    v_t, w_t = R_t @ V_tool_body[:3], R_t @ V_tool_body[3:]
+    v_hand = v_t + np.cross(w_t, truth.p - p_t)  # the hand's velocity at the dough's centre
+    dv = truth.v - v_hand
+    n = truth.R[:, 2]
+    V_rel = np.concatenate((truth.R.T @ dv, truth.omega - truth.R.T @ w_t))  # dough body
+    return Impact(
+        relative_velocity=float(np.linalg.norm(dv)),
+        relative_normal_velocity=float(n @ dv),
+        relative_spin=float(truth.omega[2] - n @ w_t),
+        energy=float(0.5 * V_rel @ M_o @ V_rel),
+        needs_contact_simulation=stop,
     )
 
 
@@ -198,7 +266,7 @@ def _aero(flight: FlightResult) -> AeroCoefficients | None:
     )
 
 
-def _verdict(setup: CatchSetup, err: float, angle: float) -> tuple[CatchStatus, str]:
+def _geometric(setup: CatchSetup, err: float, angle: float) -> tuple[CatchStatus, str]:
     if err > setup.position_tolerance or angle > setup.angle_tolerance_deg:
         return "missed", (
             f"at t_f the tool is {1e3 * err:.2f} mm from the catch point and its z-axis is "
@@ -211,10 +279,58 @@ def _verdict(setup: CatchSetup, err: float, angle: float) -> tuple[CatchStatus, 
     )
 
 
+def _verdict(
+    setup: CatchSetup,
+    geometric: tuple[CatchStatus, str],
+    clearance: HandClearance,
+    usage: LimitUsage,
+    impact: Impact,
+    absorb: AbsorbResult | None,
+) -> tuple[CatchStatus, str]:
+    """``caught`` only when the dough ends at rest on the hand with no collision, the limits
+    and the friction cones held (the first check that fails names the status)."""
+    status, reason = geometric
+    if status != "caught":
+        return status, reason
+    gap = clearance.min_clearance_before_contact_m
+    if setup.mode == "matched" and gap is not None and gap < setup.approach_margin:
+        return "collided", (
+            f"{reason}, but before contact {clearance.point} came within {1e3 * gap:.2f} mm "
+            f"of the dough's lower face at t = {clearance.time_s:.3f} s (margin "
+            f"{1e3 * setup.approach_margin:g} mm)"
+        )
+    if not usage.within:
+        kind, ratio = max(usage.peak().items(), key=lambda kv: kv[1])
+        return "limits_exceeded", (
+            f"{reason}, but from the release to t_f the arm used {ratio:.2f} of a {kind} limit"
+        )
+    if absorb is None:
+        return "impact_unresolved", (
+            f"{reason}; the dough arrives at {impact.relative_velocity:.3f} m/s and "
+            f"{impact.relative_spin:.2f} rad/s relative to the hand ({impact.energy:.3g} J): "
+            "its outcome needs contact simulation (tosscatch validate)"
+        )
+    if absorb.status != "at_rest":
+        return "not_held", f"{reason}, but the absorb ended {absorb.status}"
+    return "caught", f"{reason}; the dough rests on the hand after {absorb.duration:.3f} s"
+
+
+def _absorb_summary(a: AbsorbResult) -> AbsorbSummary:
+    return AbsorbSummary(
+        a.status, a.duration, a.mu_required, a.limit_usage, a.at_rest, a.slip, a.final_speed,
+        dict(a.projected_residual),
+    )  # fmt: skip
+
+
 def catch_phase(
-    setup: CatchSetup, robot: Robot, toss: TossResult, flight: FlightResult
+    setup: CatchSetup,
+    robot: Robot,
+    toss: TossResult,
+    flight: FlightResult,
+    absorb: AbsorbResult | None = None,
 ) -> CatchResult:
-    """Judge the catch at t_f (module docstring); ``flight`` must have reached t_f."""
+    """Judge the catch at contact, t_f, and after the absorb (module docstring); ``flight``
+    must have reached t_f; ``absorb`` None: not run (``stop`` mode)."""
     truth = flight.truth_at_t_f
     assert truth is not None and toss.release is not None  # the pipeline's precondition
     arm = flight.arm
@@ -222,13 +338,24 @@ def catch_phase(
     p_catch = truth.p - setup.l_h * truth.R[:, 2]  # Satici Sec. V-B: under the dough
     err = float(np.linalg.norm(T_tool[:3, 3] - p_catch))
     angle = math.degrees(z_axis_angle(T_tool[:3, :3], truth.R))
-    status, reason = _verdict(setup, err, angle)
     d = flight.dough_true
     revolutions = float(np.trapezoid(d.omega[:, 2], d.t)) / (2.0 * math.pi)
     w_toss = np.array([dynamic_manipulability(robot, q) for q in toss.q])
     w_all = np.concatenate((w_toss, arm.w))
     torque = np.concatenate((np.linalg.norm(toss.tau, axis=1), np.linalg.norm(arm.tau, axis=1)))
     c = flight.counts
+    clearance = _clearance(
+        after_release(flight, fingers_in_tool(toss)), flight.t_f, setup.contact_window
+    )
+    usage = limit_usage(robot, arm.t, arm.q, arm.qdot, arm.tau)
+    V_tool_f = robot.body_jacobian(arm.q[-1]) @ arm.qdot[-1]
+    impact = impact_at(
+        T_tool, V_tool_f, truth, flight.dough.mass_matrix(flight.t_f), setup.mode == "stop"
+    )
+    status, reason = _verdict(
+        setup, _geometric(setup, err, angle), clearance, usage, impact, absorb
+    )
+    plan = flight.plan
     return CatchResult(
         status=status, reason=reason, t_f=flight.t_f, t_release=flight.t_release,
         flight_time=flight.t_f - flight.t_release,
@@ -236,9 +363,9 @@ def catch_phase(
         p_catch=p_catch, z_axis_angle_deg=angle, position_error_m=err, revolutions=revolutions,
         manipulability=Manipulability(float(w_all[0]), float(np.min(w_all)), float(w_all[-1])),
         torque_norm_max=float(np.max(torque)),
-        hand_clearance=_clearance(after_release(flight, fingers_in_tool(toss)), flight.t_f),
-        limit_usage=limit_usage(robot, arm.t, arm.q, arm.qdot, arm.tau),
-        tool_speed_at_t_f=float(np.linalg.norm(robot.body_jacobian(arm.q[-1]) @ arm.qdot[-1])),
+        hand_clearance=clearance,
+        limit_usage=usage,
+        tool_speed_at_t_f=float(np.linalg.norm(V_tool_f)),
         plans=c.plans, replans=c.replans, replan_failures=c.replan_failures,
         plan_statuses=dict(c.plan_statuses), camera_frames=c.camera_frames,
         camera_frames_accepted=c.camera_frames_accepted,
@@ -246,4 +373,9 @@ def catch_phase(
         first_plan_cost_at_paper_t_f=cost_at_paper_t_f(flight.first_plan, flight.t_release),
         flight_vs_vacuum=_vacuum(flight, toss.release, truth, setup.gravity),
         aero_coefficients=_aero(flight),
+        mode=setup.mode, impact=impact,
+        min_clearance_before_contact=clearance.min_clearance_before_contact_m,
+        approach_margin=setup.approach_margin,
+        active_bound=None if plan is None else plan.t_f_bound.to_dict(),
+        absorb=None if absorb is None else _absorb_summary(absorb),
     )  # fmt: skip

@@ -151,6 +151,7 @@ catch.position_tolerance       [1e-06, 1] m
 catch.angle_tolerance_deg      [0.0001, 90] deg
 catch.mode                     matched | stop          matched: the palm moves with the dough
 catch.approach_margin          [0, 0.1] m
+catch.contact_window           [0, 1] s
 catch.palm_radius              [0, 0.5] m
 catch.finger_close_time        [0, 0.5] s
 catch.absorb_duration          [0.01, 5] s
@@ -291,6 +292,7 @@ RANGES: dict[str, tuple[float, float, str]] = {
     "catch.position_tolerance": (1e-6, 1.0, "m"),
     "catch.angle_tolerance_deg": (1e-4, 90.0, "deg"),
     "catch.approach_margin": (0.0, 0.1, "m"),
+    "catch.contact_window": (0.0, 1.0, "s"),
     "catch.palm_radius": (0.0, 0.5, "m"),
     "catch.finger_close_time": (0.0, 0.5, "s"),
     "catch.absorb_duration": (0.01, 5.0, "s"),
@@ -528,7 +530,9 @@ class CatchParams:
     k_p: float = 25.0  # [1/s] translational potential gain
     k_d: float = 80.0  # [1/s] velocity-error rate
     k_n: float = 2.0  # [N m] null-space manipulability ascent (on grad log w)
-    k_v: float = 2.0  # [1/s] null-space damping
+    # [1/s] null-space damping: at 2 1/s (the paper preset's) the self-motion driven by the
+    # ascent k_n runs away (joint speeds 10 -> 230 rad/s in 30 ms) on the planned toss's catch
+    k_v: float = 20.0
     alpha: float = 0.01  # [-] jerk weight of the catch cost (beta = 1 - alpha)
     plan_yaw_rate: bool = False  # give the planner the tool's spin about its own z-axis
     control_rate: float = 1000.0  # [Hz]
@@ -545,6 +549,7 @@ class CatchParams:
     # The catch that holds the dough (assumed values, stated with their reasoning):
     mode: str = "matched"  # "matched": the palm moves with the dough at contact; "stop": Satici's
     approach_margin: float = 0.005  # [m] hand below the dough's lower face before contact
+    contact_window: float = 0.05  # [s] before contact: the hand closes in (left out of the margin)
     palm_radius: float = 0.03  # [m] palm disc checked by the approach (a 6 cm palm, assumed)
     finger_close_time: float = 0.05  # [s] fingers close after contact (as the toss's opening)
     absorb_duration: float = 0.3  # [s] planned deceleration of the dough to rest on the hand
@@ -622,8 +627,9 @@ class PizzaConfig:
 
 def paper_preset() -> PizzaConfig:
     """The paper's idealised toss (``--preset paper``, TOML ``preset = "paper"``): its law
-    from rest (eqs. (15)-(16)), bilateral contacts, no limits enforced, h_d = 0.5 m, n_d = 5."""
-    return PizzaConfig(preset="paper", toss=TossParams())
+    from rest (eqs. (15)-(16)), bilateral contacts, no limits enforced, h_d = 0.5 m, n_d = 5;
+    the paper's ``stop`` catch (the tool at rest at t_f) with the null-space damping 2 1/s."""
+    return PizzaConfig(preset="paper", toss=TossParams(), catch=CatchParams(mode="stop", k_v=2.0))
 
 
 def preset_config(name: object) -> PizzaConfig:

@@ -68,7 +68,6 @@ from tosscatch.planning import (
     Workspace,
     plan_catch,
 )
-from tosscatch.planning.toss import BRAKE_MARGIN
 from tosscatch.robots import Robot, dynamic_manipulability, dynamic_manipulability_gradient
 from tosscatch.scenarios.pizza.config import (
     AeroParams,
@@ -80,6 +79,7 @@ from tosscatch.scenarios.pizza.config import (
     make_dough,
 )
 from tosscatch.scenarios.pizza.samples import fingers_in_tool
+from tosscatch.scenarios.pizza.separation import SeparationBrake
 from tosscatch.scenarios.pizza.statuses import FlightStatus
 from tosscatch.scenarios.pizza.toss import TossResult
 from tosscatch.sim.arm import step_euler, step_rk4
@@ -107,12 +107,16 @@ class FlightSetup:
     release: ReleaseParams
     camera: CameraParams
     catch: CatchParams
+    brake_margin: float | None = None  # [-] a planned toss's brake after the release (None: none)
 
     @staticmethod
     def of(config: PizzaConfig) -> FlightSetup:
         """The flight's keys of ``config``."""
         c = config
-        return FlightSetup(c.gravity, c.l_h, c.seed, c.dough, c.aero, c.release, c.camera, c.catch)
+        brake = c.toss.brake_margin if c.toss.mode == "planned" else None
+        return FlightSetup(
+            c.gravity, c.l_h, c.seed, c.dough, c.aero, c.release, c.camera, c.catch, brake
+        )
 
 
 @dataclass(frozen=True)
@@ -169,6 +173,10 @@ class FlightResult:
         aero_estimate: the estimator's ``(mean (3,), covariance (3, 3))`` of
             ``c_d0, c_d90, c_l_alpha`` (None in a vacuum).
         steps_per_frame: control periods per camera frame.
+        separation: the hand's brake before the first plan (:mod:`.separation`; None in
+            ``stop`` mode or after the paper's toss).
+        approach_collides: the first plan when its approach check failed at every admissible
+            t_f (the run then planned without it; None when the check held or was off).
     """
 
     status: FlightStatus
@@ -186,6 +194,8 @@ class FlightResult:
     aero: DiscAerodynamics | None
     aero_estimate: tuple[Array, Array] | None
     steps_per_frame: int
+    separation: SeparationBrake | None = None
+    approach_collides: CatchPlan | None = None
 
     @property
     def shape(self) -> ShapeLaw:
@@ -193,17 +203,6 @@ class FlightResult:
         shape = self.dough.shape
         assert shape is not None  # Dough.__post_init__ always resolves its shape law
         return shape
-
-
-def separation_time(margin: float, gravity: float) -> float:
-    """Time [s] for the hand to fall ``margin`` [m] below a just-released dough.
-
-    A toss that brakes the hand at ``(1 + BRAKE_MARGIN) g`` after the release
-    (:mod:`tosscatch.planning.toss.release`) moves away from the ballistic dough at
-    ``BRAKE_MARGIN g``: ``sqrt(2 margin / (BRAKE_MARGIN g))`` (0.071 s for 5 mm). The plan made
-    at the release leaves this out of its approach check; the executed check does not.
-    """
-    return math.sqrt(2.0 * margin / (BRAKE_MARGIN * gravity))
 
 
 def reach_ball(robot: Robot, fraction: float) -> tuple[Array, float]:
@@ -378,6 +377,8 @@ class _FlightLoop:
         self.plan_t0 = self.t_r
         self.prediction: FlightPrediction | None = None
         self.V_tool: list[Array] = []  # tool body twists [v; w] at the logged samples
+        self.brake: SeparationBrake | None = None  # the hand's separation before the first plan
+        self.approach_collides: CatchPlan | None = None  # the first plan's failed approach check
 
     # -- planning ----------------------------------------------------------------------
 
@@ -425,10 +426,16 @@ class _FlightLoop:
                 l_h=self.config.l_h,
                 workspace=Workspace(self.reach_centre, self.reach),
                 t_max=self.config.catch.max_flight_time,
-                mode="stop" if self.config.catch.mode == "stop" else "matched",
-                approach=self._approach(separation_time(cc.approach_margin, self.config.gravity)),
+                mode="stop" if cc.mode == "stop" else "matched",
+                approach=None if cc.mode == "stop" else self._approach(),
             )
             plan = plan_catch(problem)
+            if plan.status == "approach_collides":
+                # no admissible t_f keeps the margin: plan without the check and let the
+                # executed clearance against the true flight judge the approach (catch phase)
+                self.approach_collides = plan
+                problem = dataclasses.replace(problem, approach=None)
+                plan = plan_catch(problem)
             for _ in range(3):  # osculate at the plan's own catch time, until it settles
                 if not plan.ok:
                     break
@@ -441,11 +448,7 @@ class _FlightLoop:
                     break
         else:
             prediction = self._prediction(t_now, self.t_f)
-            # a replan's approach is checked from now on (the separation is behind it)
-            problem = dataclasses.replace(
-                self.plan.problem, flight=prediction, tool=tool, approach=self._approach(0.0)
-            )
-            plan = plan_catch(problem, warm_start=self.plan, elapsed=t_now - self.plan_t0)
+            plan = self.plan.replan(prediction, tool, elapsed=t_now - self.plan_t0)
         self.clock.add("planning", t_start)
         self.newton.append(int(plan.iterations.get("rotation_newton", 0)))
         self.plan_statuses[plan.status] = self.plan_statuses.get(plan.status, 0) + 1
@@ -477,9 +480,9 @@ class _FlightLoop:
         self.t_f = t_now + float(plan.t_f)
         return True
 
-    def _approach(self, release_window: float) -> Approach:
-        """The hand and the disc of the planner's approach check (:mod:`tosscatch.planning.catch.approach`),
-        left out for ``release_window`` seconds from the plan's start.
+    def _approach(self) -> Approach:
+        """The hand and the disc of the planner's approach check (matched mode; the paper's
+        ``stop`` mode has none), :mod:`tosscatch.planning.catch.approach`.
 
         The disc is the largest it becomes over ``catch.max_flight_time`` (the shape law
         stretches it in flight), so the check on the plan is not weaker than the one on the
@@ -493,7 +496,7 @@ class _FlightLoop:
             dough_radius=float(np.max(self.shape.radius(times))),
             dough_thickness=float(np.max(self.shape.thickness(times))),
             margin=cc.approach_margin,
-            release_window=release_window,
+            contact_window=cc.contact_window,
         )
 
     def _truth(self, m: int) -> DoughState:
@@ -550,7 +553,7 @@ class _FlightLoop:
             fused = 1
         elif result.accepted:
             fused += 1
-        replan = cc.replan and result.accepted and fused >= cc.min_frames
+        replan = cc.replan and result.accepted and fused >= cc.min_frames and t >= self.plan_t0
         if not replan or self.t_f - t <= cc.replan_cutoff:
             return fused, True
         from_plan = cc.replan_from == "plan"
@@ -567,7 +570,10 @@ class _FlightLoop:
         robot, clock = self.robot, self.clock
         assert self.plan is not None
         t0 = clock.now()
-        ref = _reference(self.plan, t - self.plan_t0)
+        if self.brake is not None and t < self.plan_t0:
+            ref = self.brake.reference(t)
+        else:
+            ref = _reference(self.plan, t - self.plan_t0)
         t0 = clock.add("planning", t0)
         d = robot.dynamics_terms_unchecked(q, qd)
         t0 = clock.add("dynamics", t0)
@@ -602,7 +608,14 @@ class _FlightLoop:
         q = np.array(self.toss.q_release, dtype=float)
         qd = np.array(self.toss.qdot_release, dtype=float)
         tau = np.array(self.toss.tau[-1], dtype=float)
-        if not self._make_plan(self.t_r, self._release_tool()):
+        tool, t_plan = self._release_tool(), self.t_r
+        margin = self.config.brake_margin
+        if margin is not None and cc.mode != "stop":  # keep the toss's brake until clear
+            self.brake = SeparationBrake.of(
+                tool, self.release.R[:, 2], self.t_r, g, margin, cc.approach_margin
+            )
+            tool, t_plan = self.brake.end_state(), self.t_r + self.brake.duration
+        if not self._make_plan(t_plan, tool):
             return
         grad = np.zeros(self.robot.n)
         fused, k = 0, 0
@@ -712,6 +725,8 @@ class _FlightLoop:
             aero=self.aero,
             aero_estimate=None if coefficients is None else (coefficients[0], coefficients[1]),
             steps_per_frame=self.steps_per_frame,
+            separation=self.brake,
+            approach_collides=self.approach_collides,
         )
 
     def _log_dough(self, t: float, p: Array, v: Array, R: Array, omega: Array) -> None:

@@ -6,7 +6,9 @@
                                                                       ▼ release
                           flight_phase(FlightSetup, TossResult) ──FlightResult──┐
                                                                                ▼ t_f
-                          catch_phase(CatchSetup, TossResult, FlightResult) ──CatchResult
+                  absorb_phase(AbsorbSetup, arm at contact) ──AbsorbResult (matched mode)
+                                                                               ▼
+                 catch_phase(CatchSetup, TossResult, FlightResult, AbsorbResult) ──CatchResult
                                                                                ▼
                       PizzaResult (headline status, statuses.py) ──► serialise ──► run folder
 
@@ -22,6 +24,7 @@ from collections.abc import Callable
 
 from tosscatch.bodies.dough import Dough
 from tosscatch.robots import Robot, rodyman_right_arm
+from tosscatch.scenarios.pizza.absorb import AbsorbResult, AbsorbSetup, absorb_phase
 from tosscatch.scenarios.pizza.catch import CatchResult, CatchSetup, catch_phase
 from tosscatch.scenarios.pizza.config import PizzaConfig, TossSetup, ensure_config, make_dough
 from tosscatch.scenarios.pizza.flight import FlightResult, FlightSetup, flight_phase
@@ -33,14 +36,14 @@ from tosscatch.scenarios.pizza.statuses import (
     RunStatus,
     headline_status,
 )
-from tosscatch.scenarios.pizza.toss import TossResult, toss_phase
+from tosscatch.scenarios.pizza.toss import TossResult, make_toss_grasp, toss_phase
 from tosscatch.sim.profiling import SectionClock
 
 __all__ = ["ProgressFn", "run_pizza"]
 
 ProgressFn = Callable[[float, str], None]
 
-_SECTIONS = ["toss", "flight", "sensing", "planning", "control", "dynamics"]
+_SECTIONS = ["toss", "flight", "sensing", "planning", "control", "dynamics", "absorb"]
 
 
 def run_pizza(config: object = None, *, progress: ProgressFn | None = None) -> PizzaResult:
@@ -80,7 +83,10 @@ def run_pizza(config: object = None, *, progress: ProgressFn | None = None) -> P
     flight = flight_phase(FlightSetup.of(cfg), robot, toss, clock, report, expected)
     catch = None
     if flight.status == "reached_t_f":
-        catch = catch_phase(CatchSetup.of(cfg), robot, toss, flight)
+        t0 = clock.now()
+        absorb = _absorb(cfg, robot, flight)
+        clock.add("absorb", t0)
+        catch = catch_phase(CatchSetup.of(cfg), robot, toss, flight, absorb)
     return _result(cfg, robot, clock, (toss, flight, catch), _headline(toss, flight, catch))
 
 
@@ -93,6 +99,18 @@ def planned_phase(
 ) -> TossResult:
     """The planned toss phase's pipeline result (:mod:`.planned_toss`)."""
     return planned_toss_phase(setup, robot, dough, progress=progress)[0]
+
+
+def _absorb(cfg: PizzaConfig, robot: Robot, flight: FlightResult) -> AbsorbResult | None:
+    """The absorb phase from the arm at contact (matched mode only: a ``stop`` catch's impact
+    is beyond the rigid grasp, :mod:`.absorb`)."""
+    if cfg.catch.mode != "matched" or flight.truth_at_t_f is None:
+        return None
+    grasp = make_toss_grasp(cfg, flight.dough)
+    return absorb_phase(
+        AbsorbSetup.of(cfg), robot, flight.dough, grasp, flight.arm.q[-1], flight.arm.qdot[-1],
+        flight.t_f, flight.truth_at_t_f,
+    )  # fmt: skip
 
 
 def _headline(

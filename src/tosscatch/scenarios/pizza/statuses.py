@@ -13,7 +13,12 @@ order, that did not:
   catch still run and their result stays under ``summary.json``'s ``"catch"``
   (``catch.status``, the geometric catch);
 - a flight/catch failure: its own status (``"no_catch"``, ``"unreachable"``,
-  ``"timeout"``, ``"non_finite"``, ``"missed"``).
+  ``"timeout"``, ``"non_finite"``, ``"missed"``), or a catch that does not hold the dough
+  (:mod:`~tosscatch.scenarios.pizza.catch`): ``"collided"`` (the hand came within the
+  approach margin before contact), ``"limits_exceeded"`` (the arm's limits from the release
+  to contact), ``"impact_unresolved"`` (``stop`` mode: the impact's outcome needs contact
+  simulation), ``"not_held"`` (the absorb did not bring the dough to rest within the
+  friction cones and limits).
 """
 
 from __future__ import annotations
@@ -49,12 +54,27 @@ FlightStatus = Literal["reached_t_f", "no_catch", "unreachable", "timeout", "non
 
 #: The flight and catch phases (:mod:`~tosscatch.scenarios.pizza.flight`,
 #: :mod:`~tosscatch.scenarios.pizza.catch`): the geometric catch at t_f, or why none.
-CatchStatus = Literal["caught", "missed", "no_catch", "unreachable", "timeout", "non_finite"]
+CatchStatus = Literal[
+    "caught",
+    "missed",
+    "collided",
+    "limits_exceeded",
+    "impact_unresolved",
+    "not_held",
+    "no_catch",
+    "unreachable",
+    "timeout",
+    "non_finite",
+]
 
 #: The headline of a run (module docstring).
 RunStatus = Literal[
     "caught",
     "missed",
+    "collided",
+    "limits_exceeded",
+    "impact_unresolved",
+    "not_held",
     "no_catch",
     "unreachable",
     "timeout",
