@@ -14,7 +14,12 @@ Deliberate exceptions, each with its reason:
   ``catch.status`` keeps the geometric result ``caught``. The stored file keeps the old
   headline; this test checks the new one against the phases' statuses instead.
 
-Later changes of the default run by design (a planned toss, an absorbing catch, ...) replace
+- ``catch.status`` (a string, so not compared): the paper's ``stop`` catch is no longer
+  ``caught`` but ``limits_exceeded`` (issue 14: ``caught`` needs the limits held from the
+  release to contact, and a ``stop`` catch's impact needs contact simulation).
+
+The run is the paper preset (its toss and ``stop`` catch), the configuration the stored file
+was made with. Later changes of the default run by design (a planned toss, an absorbing catch, ...) replace
 the stored file and state their reason in the commit that does so.
 """
 
@@ -28,7 +33,7 @@ from typing import Any
 import pytest
 
 from tosscatch.io.run_folder import to_jsonable
-from tosscatch.scenarios.pizza import PizzaConfig, run_pizza, summary_of
+from tosscatch.scenarios.pizza import paper_preset, run_pizza, summary_of
 
 BASELINE = Path(__file__).resolve().parents[1] / "data" / "pizza_default_summary.json"
 TOLERANCE = 1e-9
@@ -54,7 +59,7 @@ def _leaves(value: Any, path: str = "") -> dict[str, Any]:
 @pytest.fixture(scope="module")
 def summaries() -> tuple[dict[str, Any], dict[str, Any]]:
     stored = json.loads(BASELINE.read_text())
-    result = run_pizza(PizzaConfig())
+    result = run_pizza(paper_preset())
     now = to_jsonable(summary_of(result))
     now.pop("timing")
     return stored, now
@@ -88,5 +93,5 @@ def test_the_headline_reports_the_first_failed_phase(
     stored, now = summaries
     assert stored["status"] == "caught" and stored["toss"]["status"] == "friction_exceeded"
     assert now["toss"]["status"] == "friction_exceeded"
-    assert now["catch"]["status"] == "caught"
+    assert now["catch"]["status"] == "limits_exceeded"  # the paper's toss enforces none
     assert now["status"] == "toss_friction_exceeded"

@@ -1,8 +1,9 @@
-"""The full pizza scenario (Satici Sec. VII): the default run catches the dough.
+"""The full pizza scenario (Satici Sec. VII) with the paper's toss and ``stop`` catch.
 
-Contracts: with estimation noise on and the dough flying in air (the default), the tool
+Contracts: with estimation noise on and the dough flying in air, the paper preset's tool
 reaches the true catch point (``l_h`` under the true dough) within 5 mm and aligns its z-axis
-with the dough's within 1 degree at t_f, for the default seed and seeds 0-9; so it does in
+with the dough's within 1 degree at t_f, for the default seed and seeds 0-9, and reports the
+impact there as needing contact simulation (the rigid grasp cannot resolve it); so it does in
 the paper's vacuum; the summary's distance to the vacuum flight is the closed form's;
 the run is reproducible from its seed; the trajectories follow the run-folder contract; a
 throw that leaves the workspace ends with a failure status and a reason; bad configuration
@@ -18,20 +19,23 @@ import numpy as np
 import pytest
 
 from tosscatch.errors import ConfigError
-from tosscatch.scenarios.pizza import PizzaConfig, PizzaResult, run_pizza
+from tosscatch.scenarios.pizza import PizzaConfig, PizzaResult, paper_preset, run_pizza
 
 
 @pytest.fixture(scope="module")
 def default_run() -> PizzaResult:
-    return run_pizza(PizzaConfig())
+    return run_pizza(paper_preset())
 
 
 def test_default_run_catches_the_dough_within_the_targets(default_run: PizzaResult) -> None:
     res = default_run
     assert res.config.camera.noise
     c = res.catch
-    assert c is not None and c.status == "caught", res.reason
-    # the default toss needs more friction than the fingers have: the headline says so
+    # the paper's idealised toss enforces no limits, and the arm exceeds them before contact
+    assert c is not None and c.status == "limits_exceeded", res.reason
+    assert not c.limit_usage.within
+    assert c.impact is not None and c.impact.needs_contact_simulation
+    # the paper's toss needs more friction than the fingers have: the headline says so
     assert res.toss.status == "friction_exceeded"
     assert res.status == "toss_friction_exceeded" and not res.ok
     assert c.z_axis_angle_deg < 1.0
@@ -52,9 +56,10 @@ def test_default_run_catches_the_dough_within_the_targets(default_run: PizzaResu
 @pytest.mark.parametrize("seed", range(1, 10))
 def test_other_noise_seeds_catch_within_the_targets(seed: int) -> None:
     """The targets hold in air for other camera-noise draws, not only the default seed."""
-    res = run_pizza(dataclasses.replace(PizzaConfig(), seed=seed))
+    res = run_pizza(dataclasses.replace(paper_preset(), seed=seed))
     assert res.config.aero.enabled
-    assert res.catch is not None and res.catch.status == "caught", res.reason
+    assert res.catch is not None and res.catch.status in ("limits_exceeded", "impact_unresolved"), res.reason
+    assert (res.catch.status == "limits_exceeded") == (not res.catch.limit_usage.within)
     assert res.catch.z_axis_angle_deg < 1.0
     assert res.catch.position_error_m < 0.005
 
@@ -100,9 +105,10 @@ def test_the_paper_vacuum_still_catches() -> None:
     from tosscatch.config import apply_overrides, load_toml
 
     preset = Path(__file__).resolve().parents[2] / "examples" / "pizza_vacuum.toml"
-    res = run_pizza(apply_overrides(PizzaConfig(), load_toml(preset)))
+    res = run_pizza(apply_overrides(paper_preset(), load_toml(preset)))
     assert not res.config.aero.enabled
-    assert res.catch is not None and res.catch.status == "caught", res.reason
+    assert res.catch is not None and res.catch.status in ("limits_exceeded", "impact_unresolved"), res.reason
+    assert (res.catch.status == "limits_exceeded") == (not res.catch.limit_usage.within)
     assert res.catch.z_axis_angle_deg < 1.0
     assert res.catch.position_error_m < 0.005
     air = res.catch.flight_vs_vacuum
@@ -161,7 +167,8 @@ def test_summary_has_the_contract_keys(default_run: PizzaResult) -> None:
     s = default_run.summary()
     assert {"status", "toss", "catch", "params", "seed", "paper", "timing"} <= set(s)
     assert s["toss"] == default_run.toss.summary()
-    assert s["catch"]["status"] == "caught" and s["status"] == "toss_friction_exceeded"
+    assert s["catch"]["status"] == "limits_exceeded" and s["status"] == "toss_friction_exceeded"
+    assert s["catch"]["mode"] == "stop" and s["catch"]["absorb"] is None
     for key in (
         "t_f",
         "p_dough",
@@ -182,7 +189,7 @@ def test_summary_has_the_contract_keys(default_run: PizzaResult) -> None:
 
 
 def test_a_throw_out_of_the_workspace_fails_with_a_reason() -> None:
-    base = PizzaConfig()
+    base = paper_preset()  # the paper's toss law applies the twist perturbation
     toss = dataclasses.replace(base.toss, twist_perturbation=(2.5, -0.1, 0.0, 0.75, -0.5, 0.0))
     res = run_pizza(dataclasses.replace(base, toss=toss))
     assert res.flight is not None and res.catch is None
@@ -221,7 +228,7 @@ def test_unknown_key_names_it() -> None:
 
 
 def test_a_toss_that_never_releases_ends_with_toss_failed() -> None:
-    base = PizzaConfig()
+    base = paper_preset()  # the paper's toss law runs until max_duration
     toss = dataclasses.replace(base.toss, max_duration=0.01)
     res = run_pizza(dataclasses.replace(base, toss=toss))
     assert res.status == "toss_failed"
@@ -247,7 +254,7 @@ def test_a_non_finite_torque_stops_the_run_with_an_explicit_status(
         return cmd
 
     monkeypatch.setattr(flight, "catch_torque_unchecked", poisoned)
-    res = run_pizza(PizzaConfig())
+    res = run_pizza(paper_preset())
     assert res.flight is not None and res.flight.status == "non_finite"
     assert "torque" in res.flight.reason and "non_finite" in res.reason
     assert res.catch is None and not res.ok

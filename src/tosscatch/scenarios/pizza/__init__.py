@@ -2,7 +2,7 @@
 
 Modules: :mod:`.config` (parameters, ranges, the one validation), :mod:`.statuses` (every
 status and the headline rule), one module per phase (:mod:`.toss`, :mod:`.flight`,
-:mod:`.catch`), :mod:`.pipeline` (:func:`run_pizza`), :mod:`.result`, :mod:`.serialise`
+:mod:`.absorb`, :mod:`.catch`; :mod:`.separation` the hand's brake after the release), :mod:`.pipeline` (:func:`run_pizza`), :mod:`.result`, :mod:`.serialise`
 (the run folder) and :mod:`.paper` (the comparison with the paper).
 """
 
@@ -12,6 +12,7 @@ from tosscatch.scenarios.pizza.config import CatchParams as CatchParams
 from tosscatch.scenarios.pizza.config import PizzaConfig as PizzaConfig
 from tosscatch.scenarios.pizza.config import PizzaParams as PizzaParams
 from tosscatch.scenarios.pizza.config import make_dough as make_dough
+from tosscatch.scenarios.pizza.config import paper_preset as paper_preset
 from tosscatch.scenarios.pizza.flight import FlightResult as FlightResult
 from tosscatch.scenarios.pizza.paper import PAPER as PAPER
 from tosscatch.scenarios.pizza.pipeline import run_pizza as run_pizza

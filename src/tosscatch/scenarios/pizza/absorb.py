@@ -158,12 +158,12 @@ def _execute(
     log: dict[str, list[Array]] = {k: [] for k in ("q", "qdot", "tau", "V", "F", "g_so", "g_st")}
     tau = plan.tau[0]
     for i in range(len(plan.t)):
+        if not all(np.all(np.isfinite(x)) for x in (state.q, state.qdot, state.V_so)):
+            return log, False
         for key, value in (("q", state.q), ("qdot", state.qdot), ("V", state.V_so)):
             log[key].append(value)
         log["g_so"].append(state.g_so)
         log["g_st"].append(system.robot.fk(state.q))
-        if not (np.all(np.isfinite(state.V_so)) and np.all(np.isfinite(state.qdot))):
-            return log, False
         if i == len(plan.t) - 1:
             log["tau"].append(tau)
             break
