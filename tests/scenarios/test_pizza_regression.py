@@ -19,8 +19,8 @@ Deliberate exceptions, each with its reason:
   release to contact, and a ``stop`` catch's impact needs contact simulation).
 
 The run is the paper preset (its toss and ``stop`` catch), the configuration the stored file
-was made with. Later changes of the default run by design (a planned toss, an absorbing catch, ...) replace
-the stored file and state their reason in the commit that does so.
+was made with. Later changes of the default run by design (a planned toss, an absorbing
+catch, ...) replace the stored file and state their reason in the commit that does so.
 """
 
 from __future__ import annotations

@@ -58,7 +58,9 @@ def test_other_noise_seeds_catch_within_the_targets(seed: int) -> None:
     """The targets hold in air for other camera-noise draws, not only the default seed."""
     res = run_pizza(dataclasses.replace(paper_preset(), seed=seed))
     assert res.config.aero.enabled
-    assert res.catch is not None and res.catch.status in ("limits_exceeded", "impact_unresolved"), res.reason
+    assert res.catch is not None and res.catch.status in ("limits_exceeded", "impact_unresolved"), (
+        res.reason
+    )
     assert (res.catch.status == "limits_exceeded") == (not res.catch.limit_usage.within)
     assert res.catch.z_axis_angle_deg < 1.0
     assert res.catch.position_error_m < 0.005
@@ -107,7 +109,9 @@ def test_the_paper_vacuum_still_catches() -> None:
     preset = Path(__file__).resolve().parents[2] / "examples" / "pizza_vacuum.toml"
     res = run_pizza(apply_overrides(paper_preset(), load_toml(preset)))
     assert not res.config.aero.enabled
-    assert res.catch is not None and res.catch.status in ("limits_exceeded", "impact_unresolved"), res.reason
+    assert res.catch is not None and res.catch.status in ("limits_exceeded", "impact_unresolved"), (
+        res.reason
+    )
     assert (res.catch.status == "limits_exceeded") == (not res.catch.limit_usage.within)
     assert res.catch.z_axis_angle_deg < 1.0
     assert res.catch.position_error_m < 0.005

@@ -1,9 +1,10 @@
-"""The pizza scenario (Satici Sec. VII) as a pipeline of phases: toss, flight, catch.
+"""The pizza scenario (Satici Sec. VII) as a pipeline of phases: toss, flight, absorb, catch.
 
 Modules: :mod:`.config` (parameters, ranges, the one validation), :mod:`.statuses` (every
 status and the headline rule), one module per phase (:mod:`.toss`, :mod:`.flight`,
-:mod:`.absorb`, :mod:`.catch`; :mod:`.separation` the hand's brake after the release), :mod:`.pipeline` (:func:`run_pizza`), :mod:`.result`, :mod:`.serialise`
-(the run folder) and :mod:`.paper` (the comparison with the paper).
+:mod:`.absorb`, :mod:`.catch`; :mod:`.separation`: the hand's brake after the release),
+:mod:`.pipeline` (:func:`run_pizza`), :mod:`.result`, :mod:`.serialise` (the run folder) and
+:mod:`.paper` (the comparison with the paper).
 """
 
 from tosscatch.scenarios.pizza.catch import CatchResult as CatchResult

@@ -1,13 +1,19 @@
-"""The catch phase of the pizza scenario: the tool at t_f against the true dough.
+"""The catch phase of the pizza scenario: the tool at contact (t_f) and after the absorb.
 
-At the plan's catch time ``t_f`` the tool's actual pose is compared with the true dough
-pose: the angle between the z-axes and the distance to the true catch point
-``p_d - l_h R_d e3`` (Satici Sec. V-B: the tool directly underneath the dough). Status
-``"caught"`` within ``catch.position_tolerance`` / ``catch.angle_tolerance_deg``, else
-``"missed"``. The result also carries the numbers of the whole catch: manipulability and
-torques over the run, the hand's clearance below the dough, limit usage, the planning
-counters, the cost of the paper's t_f and how far the air moved the dough from the vacuum
-flight (``summary.json``'s ``"catch"``).
+At the plan's catch time ``t_f`` (the contact instant) the tool's actual pose is compared
+with the true dough pose: the angle between the z-axes and the distance to the true catch
+point ``p_d - l_h R_d e3`` (Satici Sec. V-B: the tool directly underneath the dough). The
+status is ``"caught"`` only when the dough ends at rest on the hand: the tool within
+``catch.position_tolerance`` / ``catch.angle_tolerance_deg`` at t_f (else ``"missed"``), the
+hand's executed clearance below the true dough at least ``catch.approach_margin`` until
+``catch.contact_window`` before t_f in ``matched`` mode (else ``"collided"``), the arm
+within its limits from the release to t_f (else ``"limits_exceeded"``), and the absorb
+(:mod:`.absorb`) at rest within the friction cones and limits (else ``"not_held"``). In
+``stop`` mode (Satici's) no absorb runs: the impact (:class:`Impact`) is reported and the
+status is ``"impact_unresolved"`` (its outcome needs contact simulation). The result also
+carries the numbers of the whole catch: manipulability and torques over the run, limit
+usage, the planning counters, the cost of the paper's t_f and how far the air moved the
+dough from the vacuum flight (``summary.json``'s ``"catch"``).
 """
 
 from __future__ import annotations

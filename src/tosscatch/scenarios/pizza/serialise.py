@@ -241,6 +241,21 @@ def _mm(x: Any) -> Any:
     return None if x is None else 1e3 * float(x)
 
 
+def _holding_rows(catch: dict[str, Any]) -> list[tuple[str, Any, Any, str]]:
+    """The catch-that-holds rows (issue 14): mode, impact at contact, clearance, absorb."""
+    impact = catch.get("impact") or {}
+    absorb = catch.get("absorb") or {}
+    return [
+        ("catch mode", catch.get("mode"), "stop", ""),
+        ("relative velocity at contact", impact.get("relative_velocity"), "-", "m/s"),
+        ("relative spin at contact", impact.get("relative_spin"), "-", "rad/s"),
+        ("impact energy", impact.get("energy"), "-", "J"),
+        ("clearance before contact", _mm(catch.get("min_clearance_before_contact")), "-", "mm"),
+        ("absorb status", absorb.get("status"), "-", ""),
+        ("absorb mu required", absorb.get("mu_required"), "-", ""),
+    ]
+
+
 def table_rows(summary: dict[str, Any]) -> list[tuple[str, Any, Any, str]]:
     """``(quantity, ours, paper's, unit)`` rows of the printed table, from a summary."""
     paper, toss, catch = summary["paper"], summary["toss"], summary["catch"]
@@ -268,5 +283,6 @@ def table_rows(summary: dict[str, Any]) -> list[tuple[str, Any, Any, str]]:
         ("manipulability start", w.get("start"), "-", ""),
         ("manipulability min", w.get("min"), "dips (toss)", ""),
         ("manipulability end", w.get("end"), "> start", ""),
+        *_holding_rows(catch),
         ("real-time factor", summary["timing"].get("real_time_factor"), "-", ""),
     ]
