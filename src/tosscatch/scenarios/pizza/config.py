@@ -529,10 +529,12 @@ class CatchParams:
     k_R: float = 15.0  # [1/s] rotational potential gain
     k_p: float = 25.0  # [1/s] translational potential gain
     k_d: float = 80.0  # [1/s] velocity-error rate
-    k_n: float = 2.0  # [N m] null-space manipulability ascent (on grad log w)
-    # [1/s] null-space damping: at 2 1/s (the paper preset's) the self-motion driven by the
-    # ascent k_n runs away (joint speeds 10 -> 230 rad/s in 30 ms) on the planned toss's catch
-    k_v: float = 20.0
+    # [N m] null-space manipulability ascent (on grad log w). Off by default: on the matched
+    # catch of the planned toss the ascent at 2 N m (the paper preset's) drives the self-motion
+    # to 120x the joint speed limits (and, with h_d = 0.04 m, n_d = 1.5, runs away within
+    # 30 ms, a non-finite torque at t = 0.19 s); without it the tracking error stays 0.02 mm
+    k_n: float = 0.0
+    k_v: float = 2.0  # [1/s] null-space damping
     alpha: float = 0.01  # [-] jerk weight of the catch cost (beta = 1 - alpha)
     plan_yaw_rate: bool = False  # give the planner the tool's spin about its own z-axis
     control_rate: float = 1000.0  # [Hz]
@@ -628,8 +630,8 @@ class PizzaConfig:
 def paper_preset() -> PizzaConfig:
     """The paper's idealised toss (``--preset paper``, TOML ``preset = "paper"``): its law
     from rest (eqs. (15)-(16)), bilateral contacts, no limits enforced, h_d = 0.5 m, n_d = 5;
-    the paper's ``stop`` catch (the tool at rest at t_f) with the null-space damping 2 1/s."""
-    return PizzaConfig(preset="paper", toss=TossParams(), catch=CatchParams(mode="stop", k_v=2.0))
+    the paper's ``stop`` catch (the tool at rest at t_f) with the null-space ascent 2 N m."""
+    return PizzaConfig(preset="paper", toss=TossParams(), catch=CatchParams(mode="stop", k_n=2.0))
 
 
 def preset_config(name: object) -> PizzaConfig:
