@@ -401,6 +401,45 @@ class _FlightLoop:
         at_catch = FlightPrediction(pred.p, pred.v, pred.R, pred.omega, self.config.gravity, a, c)
         return at_catch.rebased(t_now - t_catch)
 
+    def _first_plan(self, t_now: float, tool: ToolState) -> tuple[CatchPlan, FlightPrediction]:
+        """The plan at the release, osculating the flight at its own catch time.
+
+        When no admissible t_f keeps the approach margin, the hand is kept below the lower
+        face (margin 0), else the plan is made without the check; the executed clearance
+        against the true flight judges the approach (catch phase).
+        """
+        cc = self.config.catch
+        prediction = self._prediction(t_now, t_now)
+        problem = CatchProblem(
+            tool=tool, flight=prediction, alpha=cc.alpha, beta=1.0 - cc.alpha,
+            l_h=self.config.l_h, workspace=Workspace(self.reach_centre, self.reach),
+            t_max=cc.max_flight_time, mode="stop" if cc.mode == "stop" else "matched",
+            approach=None if cc.mode == "stop" else self._approach(),
+        )  # fmt: skip
+        plan, problem = self._plan_relaxing(problem)
+        for _ in range(3):  # osculate at the plan's own catch time, until it settles
+            if not plan.ok:
+                break
+            prediction = self._prediction(t_now, t_now + float(plan.t_f))
+            plan_c, problem = self._plan_relaxing(dataclasses.replace(problem, flight=prediction))
+            settled = plan_c.ok and abs(float(plan_c.t_f) - float(plan.t_f)) < 1e-4
+            plan = plan_c
+            if settled:
+                break
+        return plan, prediction
+
+    def _plan_relaxing(self, problem: CatchProblem) -> tuple[CatchPlan, CatchProblem]:
+        """:func:`plan_catch`, relaxing a colliding approach to margin 0, then to no check."""
+        plan = plan_catch(problem)
+        while plan.status == "approach_collides" and problem.approach is not None:
+            if self.approach_collides is None:
+                self.approach_collides = plan
+            a = problem.approach
+            relaxed = dataclasses.replace(a, margin=0.0) if a.margin > 0.0 else None
+            problem = dataclasses.replace(problem, approach=relaxed)
+            plan = plan_catch(problem)
+        return plan, problem
+
     def _make_plan(self, t_now: float, tool: ToolState, from_plan: bool = False) -> bool:
         """(Re)plan from the estimate at ``t_now``; False (status set) when the flight must end.
 
@@ -421,37 +460,7 @@ class _FlightLoop:
                 omega_dot=np.array([tool.omega_dot[0], tool.omega_dot[1], 0.0]),
             )
         if self.plan is None:
-            cc = self.config.catch
-            alpha = cc.alpha
-            prediction = self._prediction(t_now, t_now)
-            problem = CatchProblem(
-                tool=tool,
-                flight=prediction,
-                alpha=alpha,
-                beta=1.0 - alpha,
-                l_h=self.config.l_h,
-                workspace=Workspace(self.reach_centre, self.reach),
-                t_max=self.config.catch.max_flight_time,
-                mode="stop" if cc.mode == "stop" else "matched",
-                approach=None if cc.mode == "stop" else self._approach(),
-            )
-            plan = plan_catch(problem)
-            if plan.status == "approach_collides":
-                # no admissible t_f keeps the margin: plan without the check and let the
-                # executed clearance against the true flight judge the approach (catch phase)
-                self.approach_collides = plan
-                problem = dataclasses.replace(problem, approach=None)
-                plan = plan_catch(problem)
-            for _ in range(3):  # osculate at the plan's own catch time, until it settles
-                if not plan.ok:
-                    break
-                t_catch = t_now + float(plan.t_f)
-                prediction = self._prediction(t_now, t_catch)
-                plan_c = plan_catch(dataclasses.replace(problem, flight=prediction))
-                settled = plan_c.ok and abs(float(plan_c.t_f) - float(plan.t_f)) < 1e-4
-                plan = plan_c
-                if settled:
-                    break
+            plan, prediction = self._first_plan(t_now, tool)
         else:
             prediction = self._prediction(t_now, self.t_f)
             plan = self.plan.replan(prediction, tool, elapsed=t_now - self.plan_t0)
