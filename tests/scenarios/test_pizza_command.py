@@ -15,8 +15,8 @@ from tosscatch.cli import main
 @pytest.fixture(scope="module")
 def run_dir(tmp_path_factory: pytest.TempPathFactory) -> Path:
     out = tmp_path_factory.mktemp("pizza") / "run"
-    # exit 1: the default toss needs more friction than the fingers have, so the headline
-    # is the toss's failure although the dough is caught (catch.status)
+    # exit 1: the default (planned toss, matched catch) does not hold the dough yet: the
+    # headline is the catch's failure (issue 14's checks: clearance, limits, absorb)
     assert main(["pizza", "--out", str(out), "--seed", "1"]) == 1
     return out
 
@@ -24,9 +24,10 @@ def run_dir(tmp_path_factory: pytest.TempPathFactory) -> Path:
 def test_run_folder_contents(run_dir: Path) -> None:
     summary = json.loads((run_dir / "summary.json").read_text())
     assert summary["scenario"] == "pizza"
-    assert summary["status"] == "toss_friction_exceeded"
-    assert summary["toss"]["status"] == "friction_exceeded"
-    assert summary["catch"]["status"] == "caught"
+    assert summary["toss"]["status"] == "ok"
+    assert summary["status"] == summary["catch"]["status"]
+    assert summary["status"] in ("collided", "limits_exceeded", "not_held")
+    assert summary["catch"]["mode"] == "matched"
     assert summary["seed"] == 1
     assert summary["params"]["seed"] == 1
     for name in ("fig2a_toss.png", "fig2b_catch.png"):
