@@ -16,8 +16,8 @@ from tosscatch.campaigns.spec import RunTask
 
 cloudpickle.register_pickle_by_value(sys.modules[__name__])
 
-#: A short pizza campaign: a 0.25 m toss, a 250 Hz loop (about 0.3 s per run), three
-#: varied parameters of three kinds and one fixed one.
+#: A short pizza campaign: a 0.25 m toss by the paper's law, a 250 Hz loop (about 0.3 s per
+#: run), three varied parameters of three kinds and one fixed one.
 SHORT_SPEC = """\
 scenario = "pizza"
 runs = {runs}
@@ -26,6 +26,9 @@ retries = {retries}
 
 [config]
 toss.h_d = 0.25
+toss.mode = "paper"
+toss.n_d = 5.0
+toss.substeps = 2
 catch.control_rate = 250.0
 camera.rate = 125.0
 

@@ -55,7 +55,8 @@ def test_default_run_catches_the_dough_within_the_targets(default_run: PizzaResu
 
 @pytest.mark.parametrize("seed", range(1, 10))
 def test_other_noise_seeds_catch_within_the_targets(seed: int) -> None:
-    """The targets hold in air for other camera-noise draws, not only the default seed."""
+    """The targets hold in air for other camera-noise draws, not only the default seed (on the
+    paper's throw, whose toss takes a tenth of the planned one's time to simulate)."""
     res = run_pizza(dataclasses.replace(paper_preset(), seed=seed))
     assert res.config.aero.enabled
     assert res.catch is not None and res.catch.status in ("limits_exceeded", "impact_unresolved"), (
@@ -66,10 +67,18 @@ def test_other_noise_seeds_catch_within_the_targets(seed: int) -> None:
     assert res.catch.position_error_m < 0.005
 
 
-def test_the_air_moves_the_dough_away_from_the_vacuum_flight(default_run: PizzaResult) -> None:
-    """The summary's vacuum flight is the closed form from the release; drag lowers the dough."""
+@pytest.fixture(scope="module")
+def paper_run() -> PizzaResult:
+    return run_pizza(paper_preset())
+
+
+def test_the_air_moves_the_dough_away_from_the_vacuum_flight(paper_run: PizzaResult) -> None:
+    """The summary's vacuum flight is the closed form from the release; drag lowers the dough
+    (on the paper's 0.5 m throw: the default planned toss flies 0.17 s, too short to tell)."""
     from tosscatch.bodies import DoughState, predict
     from tosscatch.scenarios.pizza import make_dough
+
+    default_run = paper_run
 
     c = default_run.catch
     assert c is not None
@@ -121,15 +130,19 @@ def test_the_paper_vacuum_still_catches() -> None:
     assert not any(note.startswith("Flight:") for note in res.differences)
 
 
-def test_manipulability_dips_during_the_toss(default_run: PizzaResult) -> None:
+def test_manipulability_dips_during_the_toss(paper_run: PizzaResult) -> None:
+    """On the paper's toss (the planned toss's wrist holds still while the dough spins up)."""
+    default_run = paper_run
     assert default_run.catch is not None
     w = default_run.catch.manipulability
     assert w.min < w.start
     assert w.min <= w.end
 
 
-def test_our_catch_time_costs_no_more_than_the_papers(default_run: PizzaResult) -> None:
-    """On the release plan's problem, J at our t_f is at most J at the paper's t_f."""
+def test_our_catch_time_costs_no_more_than_the_papers(paper_run: PizzaResult) -> None:
+    """On the release plan's problem, J at our t_f is at most J at the paper's t_f (on the
+    paper's toss: after the planned toss's 1.6 s the paper's t_f is before the release)."""
+    default_run = paper_run
     assert default_run.catch is not None
     cmp = default_run.catch.first_plan_cost_at_paper_t_f
     assert cmp is not None
@@ -285,7 +298,12 @@ def test_hand_clearance_is_recomputed_from_the_run_folder(default_run: PizzaResu
 
 def test_trajectories_hold_exactly_the_contract_keys(default_run: PizzaResult) -> None:
     """The serialiser writes the keys of ``tosscatch.io.contract`` and nothing else."""
-    from tosscatch.io.contract import PIZZA_KEYS, PIZZA_OPTIONAL_KEYS, PIZZA_REPLAY_KEYS
+    from tosscatch.io.contract import (
+        PIZZA_KEYS,
+        PIZZA_OPTIONAL_KEYS,
+        PIZZA_REPLAY_KEYS,
+        PIZZA_TOSS_KEYS,
+    )
 
-    expected = {"q", *PIZZA_KEYS, *PIZZA_OPTIONAL_KEYS, *PIZZA_REPLAY_KEYS}
+    expected = {"q", *PIZZA_KEYS, *PIZZA_OPTIONAL_KEYS, *PIZZA_REPLAY_KEYS, *PIZZA_TOSS_KEYS}
     assert set(default_run.trajectories) == expected

@@ -48,9 +48,16 @@ toss.release_tolerance      0.025                   release when |V_so - V_so,d|
                                                     [m/s; rad/s]) is below it: 0.05 % of the
                                                     largest entry 49.199 rad/s
 toss.control_rate           1000 Hz                 1 kHz control (assumed: a typical torque loop)
-toss.substeps               2                       RKMK4 steps per control period: keeps
-                                                    the drift of one step below 1e-8
+toss.substeps               2 (paper), 1 (planned)  RKMK4 steps per control period: keeps
+                                                    the drift of one step below 1e-8; the
+                                                    planned toss's accelerations are ten
+                                                    times smaller: against 2 substeps, 1
+                                                    moves its release twist by 1e-7 and its
+                                                    limit usage by 4e-8 (measured on the
+                                                    default run) at 3/4 of the cost
 toss.max_duration           0.5 s                   give up (status ``not_released``) after it
+                                                    (the paper's law; a plan has its own
+                                                    duration bounds)
 toss.hold_compensation      true                    evaluate eq. (16) at the state predicted
                                                     half a control period ahead (see
                                                     :mod:`tosscatch.scenarios.pizza.toss`)
@@ -129,6 +136,10 @@ toss.release_tolerance         [1e-09, 100]            [m/s, rad/s]
 toss.control_rate              [100, 100000] Hz
 toss.substeps                  1 ... 1000              an integer
 toss.max_duration              [0.001, 10] s
+toss.mode                      "planned" | "paper"
+toss.brake_margin              [0.01, 5]
+toss.finger_opening_time       [0, 0.5] s
+preset                         "default" | "paper"
 camera.rate                    [1, 100000] Hz          and at most ``catch.control_rate``
 camera.sigma_p                 [1e-06, 0.1] m
 camera.sigma_deg               [0.0001, 30] deg
@@ -240,11 +251,14 @@ DEFAULT_Q0: tuple[float, ...] = (
 )
 
 
-#: The default planned toss's target ``(h_d [m], n_d [-])``: the paper's (0.5 m, 5) is not
-#: feasible for RoDyMan under its stated limits and mu = 0.8 (its release velocity alone needs
-#: 4.75 times the speed limits); the nearest feasible target on the feasibility map
-#: (``tosscatch toss --map``: largest feasible h_d 0.0459 m at n_d = 1, 0.0372 m at 1.5,
-#: none from 1.75 on) inside its boundary.
+#: The default planned toss's target ``(h_d [m], n_d [-])``. Source: the feasibility map
+#: (``tosscatch toss --map``, :func:`~tosscatch.planning.toss.toss_feasibility_map`): the
+#: paper's (0.5 m, 5) is not feasible for RoDyMan under its stated limits and mu = 0.8 (its
+#: release twist alone needs more than three times the joint speed limits, a bound every run
+#: recomputes); from the home configuration the largest feasible h_d is 0.0459 m at n_d = 1,
+#: 0.0372 m at 1.5 and none from 1.75 on; the nearest feasible target to the paper's is at the
+#: boundary's corner, about (0.037 m, 1.5), and from this scenario's start ``q0`` it plans
+#: and tracks with status ``ok`` (mu_required 0.79, peak velocity usage 0.98).
 PLANNED_TARGET: tuple[float, float] = (0.037, 1.5)
 PRESETS = ("default", "paper")
 
@@ -577,7 +591,7 @@ class TossSetup:
 
 def planned_toss_params() -> TossParams:
     """The default toss of a pizza run: planned, to :data:`PLANNED_TARGET`."""
-    return TossParams(mode="planned", h_d=PLANNED_TARGET[0], n_d=PLANNED_TARGET[1])
+    return TossParams(mode="planned", h_d=PLANNED_TARGET[0], n_d=PLANNED_TARGET[1], substeps=1)
 
 
 @dataclass(frozen=True)
