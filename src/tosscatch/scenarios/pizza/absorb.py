@@ -239,14 +239,15 @@ def _result(
     if len(tau) < n:
         tau = np.vstack((tau, np.repeat(tau[-1:], n - len(tau), axis=0)))
     F = np.array(log["F"]) if log["F"] else np.zeros((0, 6))
+    bad = ~np.all(np.isfinite(F), axis=1)
+    if np.any(bad):  # a tick whose wrench blew up: the run is non-finite from there
+        finite, F = False, F[~bad]
     ok = np.all(np.isfinite(q), axis=1) & np.all(np.isfinite(qdot), axis=1)
     usage = limit_usage(robot, t[ok], q[ok], qdot[ok], tau[ok])
     req_mu = math.nan
     if len(F):
         req_mu = min_friction_along(grasp, F, setup.torsional_friction, setup.min_normal_force).mu
     speed = float(np.linalg.norm(V[-1])) if finite else math.inf
-    if not finite:  # friction of a blown-up run is meaningless: report the executed ticks only
-        F = F[np.all(np.isfinite(F), axis=1)] if len(F) else F
     at_rest = finite and speed < setup.rest_speed
     slip = not (req_mu <= setup.mu)
     if not finite:
