@@ -67,11 +67,12 @@ def test_the_summary_reports_the_new_catch_keys(matched_run: PizzaResult) -> Non
     assert c.active_bound["side"] in ("none", "lower", "upper")
     # caught only when every holding check passed; otherwise the status says which failed
     gap = c.min_clearance_before_contact
-    if c.status == "caught":
+    if c.outcome == "caught":
         assert gap is None or gap >= c.approach_margin
         assert c.limit_usage.within and c.absorb is not None and c.absorb.at_rest
     if gap is not None and gap < c.approach_margin and c.status != "missed":
-        assert c.status == "collided" and "lower face" in c.reason
+        assert c.outcome == "collided" and "lower face" in c.outcome_reason
+    assert matched_run.status == c.outcome  # the planned toss is ok: the headline is the catch's
 
 
 def _absorb_from_motion() -> tuple[AbsorbResult, Grasp, AbsorbSetup]:

@@ -27,7 +27,8 @@ def test_run_folder_contents(run_dir: Path) -> None:
     assert summary["status"] == "toss_friction_exceeded"
     assert summary["toss"]["status"] == "friction_exceeded"
     # the paper's toss enforces no limits; its stop catch does not hold the dough either
-    assert summary["catch"]["status"] == "limits_exceeded"
+    assert summary["catch"]["status"] == "caught"  # the geometric catch at t_f
+    assert summary["catch"]["outcome"] == "limits_exceeded"
     assert summary["catch"]["mode"] == "stop" and summary["catch"]["impact"]["energy"] > 0.0
     assert summary["seed"] == 1
     assert summary["params"]["seed"] == 1

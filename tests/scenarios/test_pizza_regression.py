@@ -18,9 +18,9 @@ Deliberate exceptions, each with its reason:
   ``catch.status`` keeps the geometric result ``caught``. The stored file keeps the old
   headline; this test checks the new one against the phases' statuses instead.
 
-- ``catch.status`` (a string, so not compared): the paper's ``stop`` catch is no longer
-  ``caught`` but ``limits_exceeded`` (issue 14: ``caught`` needs the limits held from the
-  release to contact, and a ``stop`` catch's impact needs contact simulation).
+- ``catch.outcome`` (new, issue 14): the paper's ``stop`` catch is ``caught`` at t_f
+  (``catch.status``, unchanged) but does not hold the dough: ``limits_exceeded`` (the limits
+  from the release to contact; a ``stop`` catch's impact needs contact simulation too).
 
 The run is the paper preset (its toss and ``stop`` catch), the configuration the stored file
 was made with. Later changes of the default run by design (a planned toss, an absorbing
@@ -97,6 +97,7 @@ def test_the_headline_reports_the_first_failed_phase(
     stored, now = summaries
     assert stored["status"] == "caught" and stored["toss"]["status"] == "friction_exceeded"
     assert now["toss"]["status"] == "friction_exceeded"
-    assert now["catch"]["status"] == "limits_exceeded"  # the paper's toss enforces none
+    assert now["catch"]["status"] == "caught"  # the geometric catch at t_f, as stored
+    assert now["catch"]["outcome"] == "limits_exceeded"  # the paper's toss enforces none
     assert now["status"] == "toss_friction_exceeded"
     assert now["params"]["preset"] == "paper" and now["params"]["toss"]["mode"] == "paper"

@@ -32,7 +32,7 @@ def test_default_run_catches_the_dough_within_the_targets(default_run: PizzaResu
     assert res.config.camera.noise
     c = res.catch
     # the paper's idealised toss enforces no limits, and the arm exceeds them before contact
-    assert c is not None and c.status == "limits_exceeded", res.reason
+    assert c is not None and c.status == "caught" and c.outcome == "limits_exceeded", res.reason
     assert not c.limit_usage.within
     assert c.impact is not None and c.impact.needs_contact_simulation
     # the paper's toss needs more friction than the fingers have: the headline says so
@@ -59,10 +59,12 @@ def test_other_noise_seeds_catch_within_the_targets(seed: int) -> None:
     paper's throw, whose toss takes a tenth of the planned one's time to simulate)."""
     res = run_pizza(dataclasses.replace(paper_preset(), seed=seed))
     assert res.config.aero.enabled
-    assert res.catch is not None and res.catch.status in ("limits_exceeded", "impact_unresolved"), (
-        res.reason
-    )
-    assert (res.catch.status == "limits_exceeded") == (not res.catch.limit_usage.within)
+    assert res.catch is not None and res.catch.outcome in (
+        "limits_exceeded",
+        "impact_unresolved",
+    ), res.reason
+    assert (res.catch.outcome == "limits_exceeded") == (not res.catch.limit_usage.within)
+    assert res.catch.status == "caught"  # the geometric catch at t_f
     assert res.catch.z_axis_angle_deg < 1.0
     assert res.catch.position_error_m < 0.005
 
@@ -118,10 +120,12 @@ def test_the_paper_vacuum_still_catches() -> None:
     preset = Path(__file__).resolve().parents[2] / "examples" / "pizza_vacuum.toml"
     res = run_pizza(apply_overrides(paper_preset(), load_toml(preset)))
     assert not res.config.aero.enabled
-    assert res.catch is not None and res.catch.status in ("limits_exceeded", "impact_unresolved"), (
-        res.reason
-    )
-    assert (res.catch.status == "limits_exceeded") == (not res.catch.limit_usage.within)
+    assert res.catch is not None and res.catch.outcome in (
+        "limits_exceeded",
+        "impact_unresolved",
+    ), res.reason
+    assert (res.catch.outcome == "limits_exceeded") == (not res.catch.limit_usage.within)
+    assert res.catch.status == "caught"  # the geometric catch at t_f
     assert res.catch.z_axis_angle_deg < 1.0
     assert res.catch.position_error_m < 0.005
     air = res.catch.flight_vs_vacuum
@@ -184,7 +188,8 @@ def test_summary_has_the_contract_keys(default_run: PizzaResult) -> None:
     s = default_run.summary()
     assert {"status", "toss", "catch", "params", "seed", "paper", "timing"} <= set(s)
     assert s["toss"] == default_run.toss.summary()
-    assert s["catch"]["status"] == "limits_exceeded" and s["status"] == "toss_friction_exceeded"
+    assert s["catch"]["status"] == "caught" and s["status"] == "toss_friction_exceeded"
+    assert s["catch"]["outcome"] == "limits_exceeded"
     assert s["catch"]["mode"] == "stop" and s["catch"]["absorb"] is None
     for key in (
         "t_f",

@@ -2,8 +2,9 @@
 
 At the plan's catch time ``t_f`` (the contact instant) the tool's actual pose is compared
 with the true dough pose: the angle between the z-axes and the distance to the true catch
-point ``p_d - l_h R_d e3`` (Satici Sec. V-B: the tool directly underneath the dough). The
-status is ``"caught"`` only when the dough ends at rest on the hand: the tool within
+point ``p_d - l_h R_d e3`` (Satici Sec. V-B: the tool directly underneath the dough);
+``status`` keeps its meaning, the geometric catch at t_f. The ``outcome`` (what the run's
+headline reads) is ``"caught"`` only when the dough ends at rest on the hand: the tool within
 ``catch.position_tolerance`` / ``catch.angle_tolerance_deg`` at t_f (else ``"missed"``), the
 hand's executed clearance below the true dough at least ``catch.approach_margin`` until
 ``catch.contact_window`` before t_f in ``matched`` mode (else ``"collided"``), the arm
@@ -166,8 +167,10 @@ class CatchResult:
     Times on the scenario clock [s]; poses world; ``R_*`` as row lists.
     """
 
-    status: CatchStatus
+    status: CatchStatus  # the geometric catch at t_f (caught | missed), as before issue 14
     reason: str
+    outcome: CatchStatus  # whether the catch holds the dough (module docstring): the headline's
+    outcome_reason: str
     t_f: float
     t_release: float
     flight_time: float  # [s] t_f - t_release
@@ -358,12 +361,12 @@ def catch_phase(
     impact = impact_at(
         T_tool, V_tool_f, truth, flight.dough.mass_matrix(flight.t_f), setup.mode == "stop"
     )
-    status, reason = _verdict(
-        setup, _geometric(setup, err, angle), clearance, usage, impact, absorb
-    )
+    status, reason = _geometric(setup, err, angle)
+    outcome, outcome_reason = _verdict(setup, (status, reason), clearance, usage, impact, absorb)
     plan = flight.plan
     return CatchResult(
-        status=status, reason=reason, t_f=flight.t_f, t_release=flight.t_release,
+        status=status, reason=reason, outcome=outcome, outcome_reason=outcome_reason,
+        t_f=flight.t_f, t_release=flight.t_release,
         flight_time=flight.t_f - flight.t_release,
         p_dough=truth.p, R_dough=_rows(truth.R), p_tool=T_tool[:3, 3], R_tool=_rows(T_tool[:3, :3]),
         p_catch=p_catch, z_axis_angle_deg=angle, position_error_m=err, revolutions=revolutions,

@@ -118,8 +118,8 @@ def _headline(
 ) -> tuple[RunStatus, str]:
     """The run's status and reason from its phases' (:mod:`.statuses`)."""
     if catch is not None:
-        later: CatchStatus = catch.status
-        reason = catch.reason
+        later: CatchStatus = catch.outcome  # whether the catch holds the dough (issue 14)
+        reason = catch.outcome_reason
     else:
         assert flight.status != "reached_t_f"
         later, reason = flight.status, flight.reason

@@ -314,6 +314,7 @@ def table_rows(summary: dict[str, Any]) -> list[tuple[str, Any, Any, str]]:
         ("status", summary["status"], "-", ""),
         ("toss status", toss.get("status"), "-", ""),
         ("catch status", catch.get("status"), "-", ""),
+        ("catch outcome", catch.get("outcome"), "-", ""),
         (
             "release twist (body)",
             toss.get("release_twist"),
