@@ -44,9 +44,9 @@ class Approach:
         dough_thickness: its thickness [m] > 0.
         margin: the least clearance [m] >= 0 the hand must keep before contact.
         contact_window: the final approach [s] >= 0 before t_f left out of the check.
+        start_window: the first seconds [s] >= 0 of the plan left out (0: checked from its
+            start; at a release the fingers still touch the dough's face and leave it).
         samples: number of plan samples checked, 2 <= samples <= 10,000.
-        release_window: the first seconds [s] >= 0 of the plan left out of the check (a plan
-            made at a release, while the hand separates from the dough it has just let go).
 
     Raises:
         PlanningError: naming ``approach.<field>``.
@@ -59,7 +59,7 @@ class Approach:
     margin: float = 0.005
     contact_window: float = 0.02
     samples: int = 101
-    release_window: float = 0.0
+    start_window: float = 0.0
 
     def __post_init__(self) -> None:
         tips = np.array(self.fingertips_tool, dtype=float)
@@ -80,8 +80,8 @@ class Approach:
         set_(self, "margin", nonnegative(self.margin, "approach.margin", PlanningError))
         window = nonnegative(self.contact_window, "approach.contact_window", PlanningError)
         set_(self, "contact_window", window)
-        start = nonnegative(self.release_window, "approach.release_window", PlanningError)
-        set_(self, "release_window", start)
+        start = nonnegative(self.start_window, "approach.start_window", PlanningError)
+        set_(self, "start_window", start)
         if not isinstance(self.samples, int) or not 2 <= self.samples <= 10_000:
             raise PlanningError(
                 "approach.samples", f"must be an int in [2, 10000], got {self.samples!r}"
@@ -99,8 +99,8 @@ class ApproachClearance:
     """The hand's clearance below the dough on a plan's approach.
 
     Attributes:
-        minimum: the least clearance [m] from the plan's start to ``contact_window`` before
-            t_f (+inf: no hand point ever under the disc).
+        minimum: the least clearance [m] from the plan's start (after ``start_window``) to
+            ``contact_window`` before t_f (+inf: no hand point ever under the disc).
         time: when [s] (plan clock; nan for +inf).
         point: which point: ``"finger <i>"`` (1-based), ``"palm"`` or ``"palm rim"`` (``""``).
         margin: the required clearance [m].
@@ -134,7 +134,7 @@ def approach_clearance(plan: CatchPlan, approach: Approach) -> ApproachClearance
         PlanningError: the plan failed (it has no samples).
     """
     t_end = max(0.0, plan.t_f - approach.contact_window)
-    times = np.linspace(min(approach.release_window, t_end), t_end, approach.samples)
+    times = np.linspace(min(approach.start_window, t_end), t_end, approach.samples)
     s = plan.sample_many(times)
     pts = approach.points_tool()
     points_world = s.p_world[:, None, :] + np.einsum("nij,kj->nki", s.R_world_tool, pts)
