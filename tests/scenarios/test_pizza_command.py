@@ -16,7 +16,7 @@ from tosscatch.cli import main
 def run_dir(tmp_path_factory: pytest.TempPathFactory) -> Path:
     out = tmp_path_factory.mktemp("pizza") / "run"
     # exit 1: the paper's toss needs more friction than the fingers have, so the headline
-    # is the toss's failure although the dough is caught (catch.status)
+    # is the toss's failure (the catch's own status is in catch.status)
     assert main(["pizza", "--preset", "paper", "--out", str(out), "--seed", "1"]) == 1
     return out
 
@@ -26,7 +26,10 @@ def test_run_folder_contents(run_dir: Path) -> None:
     assert summary["scenario"] == "pizza"
     assert summary["status"] == "toss_friction_exceeded"
     assert summary["toss"]["status"] == "friction_exceeded"
-    assert summary["catch"]["status"] == "caught"
+    # the paper's toss enforces no limits; its stop catch does not hold the dough either
+    assert summary["catch"]["status"] == "caught"  # the geometric catch at t_f
+    assert summary["catch"]["outcome"] == "limits_exceeded"
+    assert summary["catch"]["mode"] == "stop" and summary["catch"]["impact"]["energy"] > 0.0
     assert summary["seed"] == 1
     assert summary["params"]["seed"] == 1
     assert summary["params"]["preset"] == "paper" and summary["params"]["toss"]["mode"] == "paper"

@@ -1,8 +1,9 @@
-"""The full pizza scenario (Satici Sec. VII): the default run catches the dough.
+"""The full pizza scenario (Satici Sec. VII) with the paper's toss and ``stop`` catch.
 
-Contracts: with estimation noise on and the dough flying in air (the default), the tool
+Contracts: with estimation noise on and the dough flying in air, the paper preset's tool
 reaches the true catch point (``l_h`` under the true dough) within 5 mm and aligns its z-axis
-with the dough's within 1 degree at t_f, for the default seed and seeds 0-9; so it does in
+with the dough's within 1 degree at t_f, for the default seed and seeds 0-9, and reports the
+impact there as needing contact simulation (the rigid grasp cannot resolve it); so it does in
 the paper's vacuum; the summary's distance to the vacuum flight is the closed form's;
 the run is reproducible from its seed; the trajectories follow the run-folder contract; a
 throw that leaves the workspace ends with a failure status and a reason; bad configuration
@@ -19,22 +20,24 @@ import pytest
 
 from tosscatch.errors import ConfigError
 from tosscatch.scenarios.pizza import PizzaConfig, PizzaResult, paper_preset, run_pizza
-from tosscatch.scenarios.pizza.statuses import headline_status
 
 
 @pytest.fixture(scope="module")
 def default_run() -> PizzaResult:
-    return run_pizza(PizzaConfig())
+    return run_pizza(paper_preset())
 
 
 def test_default_run_catches_the_dough_within_the_targets(default_run: PizzaResult) -> None:
     res = default_run
     assert res.config.camera.noise
     c = res.catch
-    assert c is not None and c.status == "caught", res.reason
-    # the default toss is planned within friction and limits: the headline is the catch's
-    assert res.toss.status == "ok" and res.toss.report.mode == "planned"
-    assert res.status == headline_status(res.toss.status, c.status) == "caught"
+    # the paper's idealised toss enforces no limits, and the arm exceeds them before contact
+    assert c is not None and c.status == "caught" and c.outcome == "limits_exceeded", res.reason
+    assert not c.limit_usage.within
+    assert c.impact is not None and c.impact.needs_contact_simulation
+    # the paper's toss needs more friction than the fingers have: the headline says so
+    assert res.toss.status == "friction_exceeded"
+    assert res.status == "toss_friction_exceeded" and not res.ok
     assert c.z_axis_angle_deg < 1.0
     assert c.position_error_m < 0.005
     # recompute the two numbers from the reported poses (independently of the run's code)
@@ -56,7 +59,12 @@ def test_other_noise_seeds_catch_within_the_targets(seed: int) -> None:
     paper's throw, whose toss takes a tenth of the planned one's time to simulate)."""
     res = run_pizza(dataclasses.replace(paper_preset(), seed=seed))
     assert res.config.aero.enabled
-    assert res.catch is not None and res.catch.status == "caught", res.reason
+    assert res.catch is not None and res.catch.outcome in (
+        "limits_exceeded",
+        "impact_unresolved",
+    ), res.reason
+    assert (res.catch.outcome == "limits_exceeded") == (not res.catch.limit_usage.within)
+    assert res.catch.status == "caught"  # the geometric catch at t_f
     assert res.catch.z_axis_angle_deg < 1.0
     assert res.catch.position_error_m < 0.005
 
@@ -112,7 +120,12 @@ def test_the_paper_vacuum_still_catches() -> None:
     preset = Path(__file__).resolve().parents[2] / "examples" / "pizza_vacuum.toml"
     res = run_pizza(apply_overrides(paper_preset(), load_toml(preset)))
     assert not res.config.aero.enabled
-    assert res.catch is not None and res.catch.status == "caught", res.reason
+    assert res.catch is not None and res.catch.outcome in (
+        "limits_exceeded",
+        "impact_unresolved",
+    ), res.reason
+    assert (res.catch.outcome == "limits_exceeded") == (not res.catch.limit_usage.within)
+    assert res.catch.status == "caught"  # the geometric catch at t_f
     assert res.catch.z_axis_angle_deg < 1.0
     assert res.catch.position_error_m < 0.005
     air = res.catch.flight_vs_vacuum
@@ -175,7 +188,9 @@ def test_summary_has_the_contract_keys(default_run: PizzaResult) -> None:
     s = default_run.summary()
     assert {"status", "toss", "catch", "params", "seed", "paper", "timing"} <= set(s)
     assert s["toss"] == default_run.toss.summary()
-    assert s["catch"]["status"] == "caught" and s["status"] == "caught"
+    assert s["catch"]["status"] == "caught" and s["status"] == "toss_friction_exceeded"
+    assert s["catch"]["outcome"] == "limits_exceeded"
+    assert s["catch"]["mode"] == "stop" and s["catch"]["absorb"] is None
     for key in (
         "t_f",
         "p_dough",
@@ -196,7 +211,7 @@ def test_summary_has_the_contract_keys(default_run: PizzaResult) -> None:
 
 
 def test_a_throw_out_of_the_workspace_fails_with_a_reason() -> None:
-    base = paper_preset()
+    base = paper_preset()  # the paper's toss law applies the twist perturbation
     toss = dataclasses.replace(base.toss, twist_perturbation=(2.5, -0.1, 0.0, 0.75, -0.5, 0.0))
     res = run_pizza(dataclasses.replace(base, toss=toss))
     assert res.flight is not None and res.catch is None
@@ -235,7 +250,7 @@ def test_unknown_key_names_it() -> None:
 
 
 def test_a_toss_that_never_releases_ends_with_toss_failed() -> None:
-    base = paper_preset()  # toss.max_duration bounds the paper's law (the plan has its own)
+    base = paper_preset()  # the paper's toss law runs until max_duration
     toss = dataclasses.replace(base.toss, max_duration=0.01)
     res = run_pizza(dataclasses.replace(base, toss=toss))
     assert res.status == "toss_failed"

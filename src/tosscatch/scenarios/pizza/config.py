@@ -172,6 +172,14 @@ catch.max_flight_time          [0.01, 10] s            the planner searches from
 catch.reach_fraction           (0, 1]
 catch.position_tolerance       [1e-06, 1] m
 catch.angle_tolerance_deg      [0.0001, 90] deg
+catch.mode                     matched | stop          matched: the palm moves with the dough
+catch.approach_margin          [0, 0.1] m
+catch.contact_window           [0, 1] s
+catch.palm_radius              [0, 0.5] m
+catch.finger_close_time        [0, 0.5] s
+catch.absorb_duration          [0.01, 5] s
+catch.hold_time                [0, 5] s
+catch.rest_speed               [1e-06, 1]              [m/s, rad/s]
 aero.air_density               [0, 10] kg/m^3          0: a vacuum (as aero.enabled = false)
 aero.c_d0                      [0, 2]
 aero.c_d90                     [0, 5]                  and at least ``aero.c_d0``
@@ -306,6 +314,13 @@ RANGES: dict[str, tuple[float, float, str]] = {
     "catch.max_flight_time": (0.01, 10.0, "s"),
     "catch.position_tolerance": (1e-6, 1.0, "m"),
     "catch.angle_tolerance_deg": (1e-4, 90.0, "deg"),
+    "catch.approach_margin": (0.0, 0.1, "m"),
+    "catch.contact_window": (0.0, 1.0, "s"),
+    "catch.palm_radius": (0.0, 0.5, "m"),
+    "catch.finger_close_time": (0.0, 0.5, "s"),
+    "catch.absorb_duration": (0.01, 5.0, "s"),
+    "catch.hold_time": (0.0, 5.0, "s"),
+    "catch.rest_speed": (1e-6, 1.0, "m/s, rad/s"),
     "aero.air_density": (0.0, 10.0, "kg/m^3"),
     "aero.c_d0": (0.0, 2.0, ""),
     "aero.c_d90": (0.0, 5.0, ""),
@@ -596,7 +611,11 @@ class CatchParams:
     k_R: float = 15.0  # [1/s] rotational potential gain
     k_p: float = 25.0  # [1/s] translational potential gain
     k_d: float = 80.0  # [1/s] velocity-error rate
-    k_n: float = 2.0  # [N m] null-space manipulability ascent (on grad log w)
+    # [N m] null-space manipulability ascent (on grad log w). Off by default: on the matched
+    # catch of the planned toss the ascent at 2 N m (the paper preset's) drives the self-motion
+    # to 120x the joint speed limits (and, with h_d = 0.04 m, n_d = 1.5, runs away within
+    # 30 ms, a non-finite torque at t = 0.19 s); without it the tracking error stays 0.02 mm
+    k_n: float = 0.0
     k_v: float = 2.0  # [1/s] null-space damping
     alpha: float = 0.01  # [-] jerk weight of the catch cost (beta = 1 - alpha)
     plan_yaw_rate: bool = False  # give the planner the tool's spin about its own z-axis
@@ -611,6 +630,15 @@ class CatchParams:
     reach_fraction: float = 0.9  # [-] catch point within this share of the arm's reach
     position_tolerance: float = 0.005  # [m] success: tool within this of the catch point
     angle_tolerance_deg: float = 1.0  # [deg] success: z-axes within this angle
+    # The catch that holds the dough (assumed values, stated with their reasoning):
+    mode: str = "matched"  # "matched": the palm moves with the dough at contact; "stop": Satici's
+    approach_margin: float = 0.005  # [m] hand below the dough's lower face before contact
+    contact_window: float = 0.05  # [s] before contact: the hand closes in (left out of the margin)
+    palm_radius: float = 0.03  # [m] palm disc checked by the approach (a 6 cm palm, assumed)
+    finger_close_time: float = 0.05  # [s] fingers close after contact (as the toss's opening)
+    absorb_duration: float = 0.3  # [s] planned deceleration of the dough to rest on the hand
+    hold_time: float = 0.2  # [s] held at rest after the absorb before the run ends
+    rest_speed: float = 0.01  # [m/s, rad/s] "at rest": |V_dough| below this at the end
 
 
 @dataclass(frozen=True)
@@ -703,8 +731,9 @@ def _with_toss_start(config: _Config) -> _Config:
 
 def paper_preset() -> PizzaConfig:
     """The paper's idealised toss (``--preset paper``, TOML ``preset = "paper"``): its law
-    from rest (eqs. (15)-(16)), bilateral contacts, no limits enforced, h_d = 0.5 m, n_d = 5."""
-    return PizzaConfig(preset="paper", toss=TossParams())
+    from rest (eqs. (15)-(16)), bilateral contacts, no limits enforced, h_d = 0.5 m, n_d = 5;
+    the paper's ``stop`` catch (the tool at rest at t_f) with the null-space ascent 2 N m."""
+    return PizzaConfig(preset="paper", toss=TossParams(), catch=CatchParams(mode="stop", k_n=2.0))
 
 
 def preset_config(name: object) -> PizzaConfig:
@@ -775,6 +804,8 @@ def _check_catch(k: CatchParams, camera: CameraParams) -> None:
         raise ConfigError("catch.reach_fraction", f"must be in (0, 1], got {reach}")
     v.positive(k.position_tolerance, "catch.position_tolerance", ConfigError)
     v.positive(k.angle_tolerance_deg, "catch.angle_tolerance_deg", ConfigError)
+    if k.mode not in ("matched", "stop"):
+        raise ConfigError("catch.mode", f"must be 'matched' or 'stop', got {k.mode!r}")
 
 
 def make_dough(params: DoughParams, stretch_start: float | None = None) -> Dough:

@@ -19,7 +19,13 @@ From the release (``t_r``) to the plan's catch time ``t_f``, on the scenario clo
    ``catch.replan_cutoff`` seconds before the catch. The planner's closed-form flight is
    the osculating one (:meth:`FlightPrediction.rebased`): ballistic and torque-free through
    the estimator's predicted state at the current plan's catch time, so that the catch
-   point, the normal and their rates there include the modelled air forces.
+   point, the normal and their rates there include the modelled air forces. The plans are
+   in ``catch.mode`` (``matched``: the palm moves with the dough at t_f, with the
+   planner's approach check; ``stop``: Satici's rest catch, no check). After a planned toss
+   in ``matched`` mode the first plan starts once the hand has braked
+   ``catch.approach_margin`` below the dough (:mod:`.separation`); when no admissible t_f
+   keeps the margin, the run plans without the check (``FlightResult.approach_collides``)
+   and the catch phase judges the executed clearance.
 4. **Control**: the catching controller (:mod:`tosscatch.control.catch`) tracks the current
    plan at ``catch.control_rate`` on the full arm dynamics: one ``dynamics_terms`` call per
    period, torque held over the period, the arm integrated by RK4 with Pinocchio's ABA
@@ -60,6 +66,7 @@ from tosscatch.bodies import (
 from tosscatch.control.catch import CatchGains, CatchReference, catch_torque_unchecked
 from tosscatch.estimation import FlightEstimator
 from tosscatch.planning import (
+    Approach,
     CatchPlan,
     CatchProblem,
     FlightPrediction,
@@ -77,6 +84,8 @@ from tosscatch.scenarios.pizza.config import (
     ReleaseParams,
     make_dough,
 )
+from tosscatch.scenarios.pizza.samples import fingers_in_tool
+from tosscatch.scenarios.pizza.separation import SeparationBrake
 from tosscatch.scenarios.pizza.statuses import FlightStatus
 from tosscatch.scenarios.pizza.toss import TossResult
 from tosscatch.sim.arm import step_euler, step_rk4
@@ -112,12 +121,16 @@ class FlightSetup:
     release: ReleaseParams
     camera: CameraParams
     catch: CatchParams
+    brake_margin: float | None = None  # [-] a planned toss's brake after the release (None: none)
 
     @staticmethod
     def of(config: PizzaConfig) -> FlightSetup:
         """The flight's keys of ``config``."""
         c = config
-        return FlightSetup(c.gravity, c.l_h, c.seed, c.dough, c.aero, c.release, c.camera, c.catch)
+        brake = c.toss.brake_margin if c.toss.mode == "planned" else None
+        return FlightSetup(
+            c.gravity, c.l_h, c.seed, c.dough, c.aero, c.release, c.camera, c.catch, brake
+        )
 
 
 @dataclass(frozen=True)
@@ -195,6 +208,10 @@ class FlightResult:
         steps_per_frame: control periods per camera frame.
         estimates: the estimator's position error and its standard deviation at every
             camera frame (None when there was no frame).
+        separation: the hand's brake before the first plan (:mod:`.separation`; None in
+            ``stop`` mode or after the paper's toss).
+        approach_collides: the first plan when its approach check failed at every admissible
+            t_f (the run then planned without it; None when the check held or was off).
     """
 
     status: FlightStatus
@@ -213,6 +230,8 @@ class FlightResult:
     aero_estimate: tuple[Array, Array] | None
     steps_per_frame: int
     estimates: EstimateLog | None = None
+    separation: SeparationBrake | None = None
+    approach_collides: CatchPlan | None = None
 
     @property
     def shape(self) -> ShapeLaw:
@@ -415,6 +434,8 @@ class _FlightLoop:
         self.plan_t0 = self.t_r
         self.prediction: FlightPrediction | None = None
         self.V_tool: list[Array] = []  # tool body twists [v; w] at the logged samples
+        self.brake: SeparationBrake | None = None  # the hand's separation before the first plan
+        self.approach_collides: CatchPlan | None = None  # the first plan's failed approach check
 
     # -- planning ----------------------------------------------------------------------
 
@@ -430,6 +451,45 @@ class _FlightLoop:
         a, c = self.dough.principal_inertia(t_catch)
         at_catch = FlightPrediction(pred.p, pred.v, pred.R, pred.omega, self.config.gravity, a, c)
         return at_catch.rebased(t_now - t_catch)
+
+    def _first_plan(self, t_now: float, tool: ToolState) -> tuple[CatchPlan, FlightPrediction]:
+        """The plan at the release, osculating the flight at its own catch time.
+
+        When no admissible t_f keeps the approach margin, the hand is kept below the lower
+        face (margin 0), else the plan is made without the check; the executed clearance
+        against the true flight judges the approach (catch phase).
+        """
+        cc = self.config.catch
+        prediction = self._prediction(t_now, t_now)
+        problem = CatchProblem(
+            tool=tool, flight=prediction, alpha=cc.alpha, beta=1.0 - cc.alpha,
+            l_h=self.config.l_h, workspace=Workspace(self.reach_centre, self.reach),
+            t_max=cc.max_flight_time, mode="stop" if cc.mode == "stop" else "matched",
+            approach=None if cc.mode == "stop" else self._approach(),
+        )  # fmt: skip
+        plan, problem = self._plan_relaxing(problem)
+        for _ in range(3):  # osculate at the plan's own catch time, until it settles
+            if not plan.ok:
+                break
+            prediction = self._prediction(t_now, t_now + float(plan.t_f))
+            plan_c, problem = self._plan_relaxing(dataclasses.replace(problem, flight=prediction))
+            settled = plan_c.ok and abs(float(plan_c.t_f) - float(plan.t_f)) < 1e-4
+            plan = plan_c
+            if settled:
+                break
+        return plan, prediction
+
+    def _plan_relaxing(self, problem: CatchProblem) -> tuple[CatchPlan, CatchProblem]:
+        """:func:`plan_catch`, relaxing a colliding approach to margin 0, then to no check."""
+        plan = plan_catch(problem)
+        while plan.status == "approach_collides" and problem.approach is not None:
+            if self.approach_collides is None:
+                self.approach_collides = plan
+            a = problem.approach
+            relaxed = dataclasses.replace(a, margin=0.0) if a.margin > 0.0 else None
+            problem = dataclasses.replace(problem, approach=relaxed)
+            plan = plan_catch(problem)
+        return plan, problem
 
     def _make_plan(self, t_now: float, tool: ToolState, from_plan: bool = False) -> bool:
         """(Re)plan from the estimate at ``t_now``; False (status set) when the flight must end.
@@ -451,28 +511,7 @@ class _FlightLoop:
                 omega_dot=np.array([tool.omega_dot[0], tool.omega_dot[1], 0.0]),
             )
         if self.plan is None:
-            alpha = self.config.catch.alpha
-            prediction = self._prediction(t_now, t_now)
-            problem = CatchProblem(
-                tool=tool,
-                flight=prediction,
-                alpha=alpha,
-                beta=1.0 - alpha,
-                l_h=self.config.l_h,
-                workspace=Workspace(self.reach_centre, self.reach),
-                t_max=self.config.catch.max_flight_time,
-            )
-            plan = plan_catch(problem)
-            for _ in range(3):  # osculate at the plan's own catch time, until it settles
-                if not plan.ok:
-                    break
-                t_catch = t_now + float(plan.t_f)
-                prediction = self._prediction(t_now, t_catch)
-                plan_c = plan_catch(dataclasses.replace(problem, flight=prediction))
-                settled = plan_c.ok and abs(float(plan_c.t_f) - float(plan.t_f)) < 1e-4
-                plan = plan_c
-                if settled:
-                    break
+            plan, prediction = self._first_plan(t_now, tool)
         else:
             prediction = self._prediction(t_now, self.t_f)
             plan = self.plan.replan(prediction, tool, elapsed=t_now - self.plan_t0)
@@ -506,6 +545,25 @@ class _FlightLoop:
         self.counts["plans"] += 1
         self.t_f = t_now + float(plan.t_f)
         return True
+
+    def _approach(self) -> Approach:
+        """The hand and the disc of the planner's approach check (matched mode; the paper's
+        ``stop`` mode has none), :mod:`tosscatch.planning.catch.approach`.
+
+        The disc is the largest it becomes over ``catch.max_flight_time`` (the shape law
+        stretches it in flight), so the check on the plan is not weaker than the one on the
+        executed trajectory against the true disc.
+        """
+        cc = self.config.catch
+        times = self.t_r + np.linspace(0.0, cc.max_flight_time, 41)
+        return Approach(
+            fingertips_tool=fingers_in_tool(self.toss),
+            palm_radius=cc.palm_radius,
+            dough_radius=float(np.max(self.shape.radius(times))),
+            dough_thickness=float(np.max(self.shape.thickness(times))),
+            margin=cc.approach_margin,
+            contact_window=cc.contact_window,
+        )
 
     def _truth(self, m: int) -> DoughState:
         """The true dough state at the ``m``-th camera instant ``t_r + m / rate``.
@@ -566,7 +624,7 @@ class _FlightLoop:
             fused = 1
         elif result.accepted:
             fused += 1
-        replan = cc.replan and result.accepted and fused >= cc.min_frames
+        replan = cc.replan and result.accepted and fused >= cc.min_frames and t >= self.plan_t0
         if not replan or self.t_f - t <= cc.replan_cutoff:
             return fused, True
         from_plan = cc.replan_from == "plan"
@@ -583,7 +641,10 @@ class _FlightLoop:
         robot, clock = self.robot, self.clock
         assert self.plan is not None
         t0 = clock.now()
-        ref = _reference(self.plan, t - self.plan_t0)
+        if self.brake is not None and t < self.plan_t0:
+            ref = self.brake.reference(t)
+        else:
+            ref = _reference(self.plan, t - self.plan_t0)
         t0 = clock.add("planning", t0)
         d = robot.dynamics_terms_unchecked(q, qd)
         t0 = clock.add("dynamics", t0)
@@ -618,7 +679,14 @@ class _FlightLoop:
         q = np.array(self.toss.q_release, dtype=float)
         qd = np.array(self.toss.qdot_release, dtype=float)
         tau = np.array(self.toss.tau[-1], dtype=float)
-        if not self._make_plan(self.t_r, self._release_tool()):
+        tool, t_plan = self._release_tool(), self.t_r
+        margin = self.config.brake_margin
+        if margin is not None and cc.mode != "stop":  # keep the toss's brake until clear
+            self.brake = SeparationBrake.of(
+                tool, self.release.R[:, 2], self.t_r, g, margin, cc.approach_margin
+            )
+            tool, t_plan = self.brake.end_state(), self.t_r + self.brake.duration
+        if not self._make_plan(t_plan, tool):
             return
         grad = np.zeros(self.robot.n)
         fused, k = 0, 0
@@ -729,6 +797,8 @@ class _FlightLoop:
             aero_estimate=None if coefficients is None else (coefficients[0], coefficients[1]),
             steps_per_frame=self.steps_per_frame,
             estimates=self._estimate_log(),
+            separation=self.brake,
+            approach_collides=self.approach_collides,
         )
 
     def _estimate_log(self) -> EstimateLog | None:

@@ -313,6 +313,21 @@ W_UNIT = "kg^-6 m^-9"
 RTF_UNIT = "sim s / wall s"
 
 
+def _holding_rows(catch: dict[str, Any]) -> list[tuple[str, Any, Any, str]]:
+    """The catch-that-holds rows (issue 14): mode, impact at contact, clearance, absorb."""
+    impact = catch.get("impact") or {}
+    absorb = catch.get("absorb") or {}
+    return [
+        ("catch mode", catch.get("mode"), "stop", ""),
+        ("relative velocity at contact", impact.get("relative_velocity"), "-", "m/s"),
+        ("relative spin at contact", impact.get("relative_spin"), "-", "rad/s"),
+        ("impact energy", impact.get("energy"), "-", "J"),
+        ("clearance before contact", _mm(catch.get("min_clearance_before_contact")), "-", "mm"),
+        ("absorb status", absorb.get("status"), "-", ""),
+        ("absorb mu required", absorb.get("mu_required"), "-", ""),
+    ]
+
+
 def table_rows(summary: dict[str, Any]) -> list[tuple[str, Any, Any, str]]:
     """``(quantity, ours, paper's, unit)`` rows of the printed table, from a summary."""
     paper, toss, catch = summary["paper"], summary["toss"], summary["catch"]
@@ -321,6 +336,7 @@ def table_rows(summary: dict[str, Any]) -> list[tuple[str, Any, Any, str]]:
         ("status", summary["status"], "-", ""),
         ("toss status", toss.get("status"), "-", ""),
         ("catch status", catch.get("status"), "-", ""),
+        ("catch outcome", catch.get("outcome"), "-", ""),
         (
             "release twist (body)",
             toss.get("release_twist"),
@@ -341,6 +357,7 @@ def table_rows(summary: dict[str, Any]) -> list[tuple[str, Any, Any, str]]:
         ("manipulability w start", w.get("start"), "-", W_UNIT),
         ("manipulability w min", w.get("min"), "dips (toss)", W_UNIT),
         ("manipulability w end", w.get("end"), "> start", W_UNIT),
+        *_holding_rows(catch),
         ("real-time factor", summary["timing"].get("real_time_factor"), "-", RTF_UNIT),
     ]
 
