@@ -263,6 +263,45 @@ PIZZA_PARAMETERS: dict[str, KeyDoc] = {
         "1/s",
         "assumed: the paper gives no gains",
     ),
+    "catch.mode": KeyDoc(
+        "catch end conditions: matched (at contact the palm moves with the dough: its "
+        "velocity, acceleration and spin about the normal) or stop (Satici's: the tool at rest "
+        "at the catch point)",
+        "",
+        "matched: issue 14 (tosscatch.planning.catch); stop: Satici Sec. V",
+        '"matched" or "stop"',
+    ),
+    "catch.approach_margin": KeyDoc(
+        "the hand (palm and fingertips) stays this far below the dough's lower face, along its "
+        "normal, from the release until the contact window",
+        "m",
+        "assumed: 5 mm",
+    ),
+    "catch.contact_window": KeyDoc(
+        "the last part of the approach, before contact, left out of the margin (the hand closes "
+        "in)",
+        "s",
+        "assumed",
+    ),
+    "catch.palm_radius": KeyDoc(
+        "radius of the palm disc checked by the approach", "m", "assumed: a 6 cm palm"
+    ),
+    "catch.finger_close_time": KeyDoc(
+        "the fingers close over this time after contact",
+        "s",
+        "assumed: as the toss's opening (Namiki et al., ICRA 2003)",
+    ),
+    "catch.absorb_duration": KeyDoc(
+        "planned deceleration of the dough to rest on the hand after the fingers close",
+        "s",
+        "assumed",
+    ),
+    "catch.hold_time": KeyDoc("held at rest after the absorb before the run ends", "s", "assumed"),
+    "catch.rest_speed": KeyDoc(
+        "the dough is at rest when its speed and angular speed are below this at the end",
+        "m/s, rad/s",
+        "assumed",
+    ),
     "catch.k_p": KeyDoc(
         "translational potential gain of the catch controller",
         "1/s",
@@ -272,7 +311,9 @@ PIZZA_PARAMETERS: dict[str, KeyDoc] = {
         "rate at which the body-velocity error decays", "1/s", "assumed: the paper gives no gains"
     ),
     "catch.k_n": KeyDoc(
-        "null-space gain of the ascent on grad log w (manipulability)",
+        "null-space gain of the ascent on grad log w (manipulability); 0 by default: on the "
+        "matched catch the ascent drove the self-motion to 120 times the joint speed limits "
+        "(the paper preset keeps 2 N m)",
         "N m",
         "assumed: the paper gives no gains",
     ),
