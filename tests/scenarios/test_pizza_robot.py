@@ -255,10 +255,11 @@ def test_a_short_run_on_the_arm_reports_the_limits_its_samples_use(name: str) ->
     q, qd, tau = toss.q, toss.qdot, toss.tau
     if toss.brake is not None:  # the planned toss's usage covers its executed brake too
         q, qd, tau = (np.vstack([a, b]) for a, b in zip((q, qd, tau), _brake(toss), strict=True))
-    phases = [
-        (toss.report.limit_usage, q, qd, tau),
-        (result.catch.limit_usage, flight.arm.q, flight.arm.qdot, flight.arm.tau),
-    ]
+    phases = [(toss.report.limit_usage, q, qd, tau)]
+    if result.catch is not None:  # a run that blew up in flight has no catch to account
+        phases.append((result.catch.limit_usage, flight.arm.q, flight.arm.qdot, flight.arm.tau))
+    else:
+        assert result.status in ("non_finite", "timeout", "no_catch", "unreachable")
     for reported, q, qd, tau in phases:
         ours = _usage(robot, q, qd, tau)
         for kind in ("position", "velocity", "torque"):

@@ -66,9 +66,10 @@ def test_executed_limit_usage_is_recomputed_from_the_logged_joints(
     summary, tr = run
     robot = rodyman_right_arm()
     assert len(tr["brake_t"]) > 10 and tr["brake_t"][0] == pytest.approx(tr["toss_t"][-1])
-    q = np.vstack((tr["toss_q"], tr["brake_q"][1:]))
-    qd = np.vstack((tr["toss_qdot"], tr["brake_qdot"][1:]))
-    tau = np.vstack((tr["toss_tau"], tr["brake_tau"][1:]))
+    # the brake's first tick is the release state with the brake's torque, applied from then on
+    q = np.vstack((tr["toss_q"], tr["brake_q"]))
+    qd = np.vstack((tr["toss_qdot"], tr["brake_qdot"]))
+    tau = np.vstack((tr["toss_tau"], tr["brake_tau"]))
     mine = _usage(robot, q, qd, tau)
     reported = summary["toss"]["limit_usage"]
     for kind in ("position", "velocity", "torque"):

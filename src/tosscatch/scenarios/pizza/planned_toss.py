@@ -144,10 +144,11 @@ def _status(
 def _combined_usage(
     robot: Robot, executed: ExecutedToss, brake: ExecutedBrake | None
 ) -> LimitUsage:
-    """Per-joint peak usage over the executed toss and brake ticks."""
+    """Per-joint peak usage over the executed toss and brake ticks (the brake's first tick is
+    the release state with the brake's own torque, applied from the release on)."""
     parts = [(executed.t, executed.q, executed.qdot, executed.tau)]
     if brake is not None:
-        parts.append((brake.t[1:], brake.q[1:], brake.qdot[1:], brake.tau[1:]))
+        parts.append((brake.t, brake.q, brake.qdot, brake.tau))
     t, q, qd, tau = (np.concatenate([p[i] for p in parts]) for i in range(4))
     return limit_usage(robot, t, q, qd, tau)
 
