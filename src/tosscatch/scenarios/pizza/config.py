@@ -216,7 +216,7 @@ import dataclasses
 import math
 from collections.abc import Mapping
 from dataclasses import dataclass, field
-from typing import ClassVar, TypeVar
+from typing import Any, ClassVar, TypeVar, cast
 
 import numpy as np
 
@@ -530,8 +530,34 @@ class RobotParams:
     torque_limits: Mapping[str, float] = field(default_factory=dict)
 
 
+class _ArmAndToss:
+    """What :class:`PizzaParams` and :class:`PizzaConfig` share beyond their fields: the arm,
+    the toss phase's setup and the plain-data form."""
+
+    gravity: float
+    l_h: float
+    q0: tuple[float, ...] | None
+    robot: RobotParams
+    dough: DoughParams
+    fingers: FingerParams
+    toss: TossParams
+
+    def arm(self) -> Robot:
+        """The arm of ``robot`` (:func:`~tosscatch.scenarios.pizza.arm.build_arm`)."""
+        return build_arm(self.robot, self.gravity)
+
+    def toss_setup(self) -> TossSetup:
+        """What the toss phase reads of these parameters (or this configuration)."""
+        q0 = toss_start(self.q0, self.arm(), self.robot.name)
+        return TossSetup(self.gravity, self.l_h, q0, self.dough, self.fingers, self.toss)
+
+    def as_dict(self) -> dict[str, object]:
+        """All parameters as plain data (for ``summary.json``)."""
+        return dataclasses.asdict(cast(Any, self))  # the subclasses are dataclasses
+
+
 @dataclass(frozen=True)
-class PizzaParams:
+class PizzaParams(_ArmAndToss):
     """Shared defaults of the pizza scenario; see the module docstring for every value."""
 
     gravity: float = 9.81  # [m/s^2]
@@ -553,19 +579,6 @@ class PizzaParams:
         check_sections(self)
         _check_shared(self)
         return _with_toss_start(self)
-
-    def arm(self) -> Robot:
-        """The arm of ``robot`` (:func:`~tosscatch.scenarios.pizza.arm.build_arm`)."""
-        return build_arm(self.robot, self.gravity)
-
-    def toss_setup(self) -> TossSetup:
-        """What the toss phase reads of these parameters."""
-        q0 = toss_start(self.q0, self.arm(), self.robot.name)
-        return TossSetup(self.gravity, self.l_h, q0, self.dough, self.fingers, self.toss)
-
-    def as_dict(self) -> dict[str, object]:
-        """All parameters as plain data (for ``summary.json``)."""
-        return dataclasses.asdict(self)
 
 
 @dataclass(frozen=True)
@@ -663,7 +676,7 @@ def planned_toss_params() -> TossParams:
 
 
 @dataclass(frozen=True)
-class PizzaConfig:
+class PizzaConfig(_ArmAndToss):
     """All parameters of a pizza run: the toss's, the flight's, the camera's and the catch's.
 
     TOML files override any subset by the same names, e.g. ``seed = 3``, ``[camera]``
@@ -701,19 +714,6 @@ class PizzaConfig:
             raise ConfigError("preset", f"must be one of {', '.join(PRESETS)}, got {self.preset!r}")
         check_pizza_ranges(self, ("camera", "catch"))  # ranges and step budget
         return _with_toss_start(self)
-
-    def arm(self) -> Robot:
-        """The arm of ``robot`` (:func:`~tosscatch.scenarios.pizza.arm.build_arm`)."""
-        return build_arm(self.robot, self.gravity)
-
-    def toss_setup(self) -> TossSetup:
-        """What the toss phase reads of this configuration."""
-        q0 = toss_start(self.q0, self.arm(), self.robot.name)
-        return TossSetup(self.gravity, self.l_h, q0, self.dough, self.fingers, self.toss)
-
-    def as_dict(self) -> dict[str, object]:
-        """All parameters as plain data (for ``summary.json``)."""
-        return dataclasses.asdict(self)
 
 
 _Config = TypeVar("_Config", PizzaParams, PizzaConfig)
