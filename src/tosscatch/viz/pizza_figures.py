@@ -14,7 +14,7 @@ from tosscatch._validate import Array
 from tosscatch.errors import VizError
 from tosscatch.viz._figures import pyplot, save
 
-__all__ = ["commanded_targets", "fig2a_toss", "fig2b_catch"]
+__all__ = ["commanded_targets", "fig2a_toss", "fig2b_catch", "fig2b_figure"]
 
 
 def _series(x: Any, n: int, field: str) -> Array:
@@ -151,6 +151,7 @@ def fig2b_catch(
     *,
     release_time: float | None = None,
     catch_time: float | None = None,
+    catch_point_error: float | None = None,
 ) -> Path:
     """Satici Fig. 2b: tracking errors, torque norm and dynamic manipulability against time.
 
@@ -169,6 +170,9 @@ def fig2b_catch(
         manipulability: (N,) [-].
         release_time: marked with a vertical line [s].
         catch_time: marked with a vertical line [s].
+        catch_point_error: the tool's distance at ``catch_time`` from the TRUE catch point
+            [m] (the summary's ``position_error_m``), drawn as a labelled marker beside the
+            curve, which is against the plan the controller tracks.
 
     Returns:
         The written path.
@@ -176,6 +180,25 @@ def fig2b_catch(
     Raises:
         VizError: arrays of different lengths, or non-finite torque/manipulability values.
     """
+    fig = fig2b_figure(
+        t, rotation_error, position_error, torque_norm, manipulability,
+        release_time=release_time, catch_time=catch_time, catch_point_error=catch_point_error,
+    )  # fmt: skip
+    return save(fig, path)
+
+
+def fig2b_figure(
+    t: Any,
+    rotation_error: Any,
+    position_error: Any,
+    torque_norm: Any,
+    manipulability: Any,
+    *,
+    release_time: float | None = None,
+    catch_time: float | None = None,
+    catch_point_error: float | None = None,
+) -> Any:
+    """The Figure of :func:`fig2b_catch` (same arguments but the path), not saved."""
     plt = pyplot()
 
     tt = np.asarray(t, dtype=float)
@@ -192,20 +215,26 @@ def fig2b_catch(
     fig, axes = plt.subplots(2, 2, figsize=(10, 6.5), sharex=True)
     panels = (
         (axes[0, 0], rot, "rotation error |(I - R*ᵀR) e3|"),
-        (axes[0, 1], 1e3 * pos, "position error |p - p*| [mm]"),
+        (axes[0, 1], 1e3 * pos, "position error [mm]"),
         (axes[1, 0], tau, "torque norm |τ| [N m]"),
         (axes[1, 1], w, "dynamic manipulability"),
     )
     for ax, data, label in panels:
-        ax.plot(tt, data, color="C0", lw=1.4)
+        curve = "|p - p*|, against the current plan" if ax is axes[0, 1] else None
+        ax.plot(tt, data, color="C0", lw=1.4, label=curve)
         ax.set_ylabel(label)
         ax.grid(True, alpha=0.3)
         if release_time is not None:
             ax.axvline(release_time, color="0.4", ls=":", lw=1.0, label="release")
         if catch_time is not None:
             ax.axvline(catch_time, color="C3", ls="--", lw=1.0, label="catch")
+    if catch_time is not None and catch_point_error is not None:
+        axes[0, 1].plot(
+            [catch_time], [1e3 * catch_point_error], "o", color="C3", ms=6,
+            label=f"at t_f, against the true catch point: {1e3 * catch_point_error:.2f} mm",
+        )  # fmt: skip
     for ax in axes[1]:
         ax.set_xlabel("time [s]")
     axes[0, 1].legend(loc="upper right", fontsize=8)
     fig.suptitle("Catching: tracking errors, torque and manipulability (Satici et al., Fig. 2b)")
-    return save(fig, path)
+    return fig

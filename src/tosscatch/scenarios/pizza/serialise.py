@@ -287,6 +287,7 @@ def write_figures(result: PizzaResult, folder: Path) -> None:
             folder / "fig2b_catch.png", s["t"], s["rotation_error"], s["position_error"],
             s["torque_norm"], s["manipulability"], release_time=toss.get("release_time"),
             catch_time=None if result.catch is None else result.catch.t_f,
+            catch_point_error=None if result.catch is None else result.catch.position_error_m,
         )  # fmt: skip
     from tosscatch.viz.motion_figures import write_motion_figures
 
