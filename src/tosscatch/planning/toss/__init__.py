@@ -25,6 +25,7 @@ from tosscatch.planning.toss.release import Release as Release
 from tosscatch.planning.toss.series import friction_use_over_time as friction_use_over_time
 from tosscatch.planning.toss.series import limit_usage_over_time as limit_usage_over_time
 from tosscatch.planning.toss.tracking import ExecutedToss as ExecutedToss
+from tosscatch.planning.toss.tracking import track_motion as track_motion
 from tosscatch.planning.toss.tracking import track_plan as track_plan
 
 __all__ = [
@@ -44,5 +45,6 @@ __all__ = [
     "plan_toss",
     "resolve_motion",
     "toss_feasibility_map",
+    "track_motion",
     "track_plan",
 ]

@@ -31,7 +31,7 @@ from tosscatch.planning.toss.plan import TossPlan, _friction_order
 from tosscatch.planning.toss.problem import TossProblem
 from tosscatch.robots import LimitUsage, limit_usage
 
-__all__ = ["ExecutedToss", "PlanController", "track_plan"]
+__all__ = ["ExecutedToss", "PlanController", "track_motion", "track_plan"]
 
 
 class PlanController(Protocol):
@@ -85,14 +85,78 @@ class ExecutedToss:
     constraint_residual: Array | None = None  # (N,) max(|A V|, pose error) per tick
 
 
-def _at(plan: TossPlan, i: int, frac: float) -> dict[str, Array]:
-    """The plan's samples ``i`` and ``i + 1`` interpolated linearly at ``frac`` in [0, 1]."""
-    T = plan.toss
-    j = min(i + 1, len(T.t) - 1)
-    return {
-        k: (1.0 - frac) * getattr(T, k)[i] + frac * getattr(T, k)[j]
-        for k in ("V_so", "Vdot_so", "tau", "q", "qdot")
-    }
+_REFERENCE = ("V_so", "Vdot_so", "tau", "q", "qdot")
+
+
+def _midpoint(motion: Any, i: int) -> dict[str, Array]:
+    """The motion's samples ``i`` and ``i + 1`` interpolated half-way."""
+    j = min(i + 1, len(motion.t) - 1)
+    return {k: 0.5 * getattr(motion, k)[i] + 0.5 * getattr(motion, k)[j] for k in _REFERENCE}
+
+
+def track_motion(
+    system: GraspedSystem,
+    motion: Any,
+    controller: PlanController,
+    state: GraspState,
+    *,
+    substeps: int = 2,
+    joint_gains: tuple[float, float] = (400.0, 40.0),
+    residuals: bool = False,
+) -> tuple[dict[str, list[Any]], GraspState, bool]:
+    """Track a sampled motion on the grasp DAE (module docstring): the toss's and the absorb's.
+
+    Args:
+        system: the arm + grasp dynamics.
+        motion: samples at the control period with attributes ``t`` (N,) [s] and ``V_so``,
+            ``Vdot_so`` (N, 6), ``tau``, ``q``, ``qdot`` (N, n) (a plan's toss samples, or a
+            :class:`~tosscatch.planning.toss.JointMotion`).
+        controller: the toss law with feed-forward.
+        state: the grasp's state at ``motion.t[0]``.
+        substeps: RKMK4 steps per control period.
+        joint_gains: ``(K_p [1/s^2], K_v [1/s])`` of the null-space reference.
+        residuals: also log the DAE's constraint residual at every tick (``"res"``).
+
+    Returns:
+        ``(log, last state, finite)``: per tick ``q, qdot, V, g_so, g_st`` (a non-finite state
+        is logged, then the loop stops), the applied ``tau`` and finger wrenches ``F``.
+    """
+    dt = float(motion.t[1] - motion.t[0])
+    kp, kv = joint_gains
+    keys = ("q", "qdot", "tau", "V", "F", "g_so", "g_st") + (("res",) if residuals else ())
+    log: dict[str, list[Any]] = {k: [] for k in keys}
+    tau = motion.tau[0]
+    for i in range(len(motion.t)):
+        log["q"].append(state.q)
+        log["qdot"].append(state.qdot)
+        log["V"].append(state.V_so)
+        log["g_so"].append(state.g_so)
+        log["g_st"].append(system.robot.fk(state.q))
+        if not all(np.all(np.isfinite(x)) for x in (state.q, state.qdot, state.V_so)):
+            return log, state, False
+        if i == len(motion.t) - 1:
+            log["tau"].append(tau)
+            if residuals:
+                log["res"].append(max(system.residuals(state)))
+            break
+        terms = system.terms(state)
+        if residuals:
+            log["res"].append(max(system.residuals(state, terms.arm)))
+        mid = system.predict_euler(state, tau, 0.5 * dt)
+        mid_terms = system.terms(mid)
+        ref = _midpoint(motion, i)
+        tau_ref = ref["tau"] + mid_terms.arm.M @ (
+            kp * (ref["q"] - mid.q) + kv * (ref["qdot"] - mid.qdot)
+        )
+        cmd = controller.command(
+            mid_terms, mid.V_so, V_d=ref["V_so"], Vdot_d=ref["Vdot_so"], tau_ref=tau_ref
+        )
+        tau = np.asarray(cmd.tau, dtype=float)
+        log["tau"].append(tau)
+        log["F"].append(system.solve(terms, tau).F_o)
+        for _ in range(substeps):
+            state, _ = system.step(state, tau, dt / substeps)
+    return log, state, True
 
 
 def track_plan(
@@ -114,44 +178,11 @@ def track_plan(
     """
     system = GraspedSystem(problem.robot, problem.dough, problem.grasp, problem.gravity)
     T = plan.toss
-    dt = float(T.t[1] - T.t[0])
-    kp, kv = joint_gains
     state: GraspState = system.initial_state(T.q[0], T.qdot[0], t=float(T.t[0]))
-    log: dict[str, list[Any]] = {
-        k: [] for k in ("q", "qdot", "tau", "V", "F", "g_so", "g_st", "res")
-    }
-    status = "ok"
-    tau = T.tau[0]
-    for i in range(len(T.t)):
-        log["q"].append(state.q)
-        log["qdot"].append(state.qdot)
-        log["V"].append(state.V_so)
-        log["g_so"].append(state.g_so)
-        log["g_st"].append(problem.robot.fk(state.q))
-        if not (np.all(np.isfinite(state.V_so)) and np.all(np.isfinite(state.qdot))):
-            status = "non_finite"
-            break
-        if i == len(T.t) - 1:
-            log["tau"].append(tau)
-            log["res"].append(max(system.residuals(state)))
-            break
-        terms = system.terms(state)
-        log["res"].append(max(system.residuals(state, terms.arm)))
-        mid = system.predict_euler(state, tau, 0.5 * dt)
-        mid_terms = system.terms(mid)
-        ref = _at(plan, i, 0.5)
-        tau_ref = ref["tau"] + mid_terms.arm.M @ (
-            kp * (ref["q"] - mid.q) + kv * (ref["qdot"] - mid.qdot)
-        )
-        cmd = controller.command(
-            mid_terms, mid.V_so, V_d=ref["V_so"], Vdot_d=ref["Vdot_so"], tau_ref=tau_ref
-        )
-        tau = np.asarray(cmd.tau, dtype=float)
-        log["tau"].append(tau)
-        log["F"].append(system.solve(terms, tau).F_o)
-        for _ in range(substeps):
-            state, _ = system.step(state, tau, dt / substeps)
-    return _result(problem, plan, status, log, state)
+    log, state, finite = track_motion(
+        system, T, controller, state, substeps=substeps, joint_gains=joint_gains, residuals=True
+    )
+    return _result(problem, plan, "ok" if finite else "non_finite", log, state)
 
 
 def _result(

@@ -40,7 +40,7 @@ from tosscatch.control.catch import z_axis_angle
 from tosscatch.control.toss import TossController
 from tosscatch.grasp import Grasp, GraspedSystem, GraspState, min_friction_along
 from tosscatch.lie import fast
-from tosscatch.planning.toss import JointMotion, resolve_motion
+from tosscatch.planning.toss import JointMotion, resolve_motion, track_motion
 from tosscatch.planning.toss.joint_motion import TwistFunction
 from tosscatch.planning.toss.profile import smooth_step
 from tosscatch.robots import LimitUsage, Robot, limit_usage
@@ -151,42 +151,14 @@ def _start_log(system: GraspedSystem, state: GraspState) -> dict[str, list[Array
 def _execute(
     system: GraspedSystem, plan: JointMotion, setup: AbsorbSetup, state: GraspState
 ) -> tuple[dict[str, list[Array]], bool]:
-    """Track ``plan`` on the DAE (module docstring); ``(log, finite)``."""
+    """Track ``plan`` on the DAE (module docstring); ``(log, finite)``, the log without a
+    non-finite state."""
     controller = TossController(setup.K_d, np.zeros(6))
-    dt = float(plan.t[1] - plan.t[0])
-    kp, kv = _JOINT_GAINS
-    log: dict[str, list[Array]] = {k: [] for k in ("q", "qdot", "tau", "V", "F", "g_so", "g_st")}
-    tau = plan.tau[0]
-    for i in range(len(plan.t)):
-        if not all(np.all(np.isfinite(x)) for x in (state.q, state.qdot, state.V_so)):
-            return log, False
-        for key, value in (("q", state.q), ("qdot", state.qdot), ("V", state.V_so)):
-            log[key].append(value)
-        log["g_so"].append(state.g_so)
-        log["g_st"].append(system.robot.fk(state.q))
-        if i == len(plan.t) - 1:
-            log["tau"].append(tau)
-            break
-        terms = system.terms(state)
-        mid = system.predict_euler(state, tau, 0.5 * dt)
-        mid_terms = system.terms(mid)
-        j = i + 1
-        ref = {
-            k: 0.5 * (getattr(plan, k)[i] + getattr(plan, k)[j])
-            for k in ("V_so", "Vdot_so", "tau", "q", "qdot")
-        }
-        tau_ref = ref["tau"] + mid_terms.arm.M @ (
-            kp * (ref["q"] - mid.q) + kv * (ref["qdot"] - mid.qdot)
-        )
-        cmd = controller.command(
-            mid_terms, mid.V_so, V_d=ref["V_so"], Vdot_d=ref["Vdot_so"], tau_ref=tau_ref
-        )
-        tau = np.asarray(cmd.tau, dtype=float)
-        log["tau"].append(tau)
-        log["F"].append(system.solve(terms, tau).F_o)
-        for _ in range(2):
-            state, _ = system.step(state, tau, 0.5 * dt)
-    return log, True
+    log, _, finite = track_motion(system, plan, controller, state, joint_gains=_JOINT_GAINS)
+    if not finite:
+        for key in ("q", "qdot", "V", "g_so", "g_st"):
+            log[key].pop()
+    return log, finite
 
 
 def absorb_phase(
