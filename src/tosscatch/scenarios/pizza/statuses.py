@@ -67,18 +67,9 @@ CatchStatus = Literal[
     "non_finite",
 ]
 
-#: The headline of a run (module docstring).
+#: The headline of a run (module docstring): a catch status, or the toss's failure.
 RunStatus = Literal[
-    "caught",
-    "missed",
-    "collided",
-    "limits_exceeded",
-    "impact_unresolved",
-    "not_held",
-    "no_catch",
-    "unreachable",
-    "timeout",
-    "non_finite",
+    CatchStatus,
     "toss_failed",
     "toss_friction_exceeded",
     "toss_pulling_finger",
