@@ -19,6 +19,7 @@ from pathlib import Path
 from typing import Any, TypeVar
 
 from tosscatch.errors import ConfigError
+from tosscatch.io.text import read_utf8_file
 
 T = TypeVar("T")
 
@@ -38,19 +39,9 @@ def load_toml(path: str | Path) -> dict[str, Any]:
     p = Path(path)
     if not p.is_file():
         raise ConfigError("--config", f"no such file: {p}")
-    try:
-        with p.open("rb") as fh:
-            data = fh.read(MAX_CONFIG_BYTES + 1)
-    except OSError as err:
-        raise ConfigError("--config", f"cannot read {p}: {err.strerror or err}") from err
-    if len(data) > MAX_CONFIG_BYTES:
-        raise ConfigError("--config", f"{p} is larger than {MAX_CONFIG_BYTES} bytes")
-    try:
-        text = data.decode("utf-8")
-    except UnicodeDecodeError as err:
-        raise ConfigError(
-            "--config", f"{p} is not UTF-8 text (byte {err.start}); TOML files are UTF-8"
-        ) from err
+    text = read_utf8_file(
+        p, limit=MAX_CONFIG_BYTES, name=str(p), field="--config", error=ConfigError
+    )
     try:
         return tomllib.loads(text)
     except tomllib.TOMLDecodeError as err:

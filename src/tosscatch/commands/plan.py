@@ -78,25 +78,19 @@ def _error(field: str, message: str) -> Exception:
 
 def _read(path: str) -> Any:
     from tosscatch.errors import InputError
+    from tosscatch.io.text import read_utf8, read_utf8_file
 
-    try:
-        if path == "-":
-            stdin = getattr(sys.stdin, "buffer", None)  # a text stream when replaced
-            if stdin is not None:
-                raw = stdin.read(MAX_INPUT_BYTES + 1)
-            else:
-                raw = sys.stdin.read(MAX_INPUT_BYTES + 1).encode("utf-8", "surrogatepass")
-        else:
-            with open(path, "rb") as fh:
-                raw = fh.read(MAX_INPUT_BYTES + 1)
-    except OSError as err:
-        raise InputError("FILE", f"cannot read {path!r}: {err.strerror or err}") from err
-    if len(raw) > MAX_INPUT_BYTES:
-        raise InputError("FILE", f"{path!r} is larger than {MAX_INPUT_BYTES} bytes")
-    try:
-        text = raw.decode("utf-8")
-    except UnicodeDecodeError as err:
-        raise InputError("FILE", f"{path!r} is not UTF-8 text") from err
+    name, field = repr(path), "FILE"
+    if path != "-":
+        text = read_utf8_file(path, limit=MAX_INPUT_BYTES, name=name, field=field, error=InputError)
+    else:
+        stdin = getattr(sys.stdin, "buffer", None)  # a text stream when replaced
+        read = (
+            stdin.read
+            if stdin is not None
+            else lambda n: sys.stdin.read(n).encode("utf-8", "surrogatepass")
+        )
+        text = read_utf8(read, limit=MAX_INPUT_BYTES, name=name, field=field, error=InputError)
     try:
         return json.loads(text)
     except json.JSONDecodeError as err:
