@@ -216,7 +216,7 @@ import dataclasses
 import math
 from collections.abc import Mapping
 from dataclasses import dataclass, field
-from typing import Any, ClassVar, TypeVar, cast
+from typing import ClassVar, TypeVar
 
 import numpy as np
 
@@ -530,17 +530,21 @@ class RobotParams:
     torque_limits: Mapping[str, float] = field(default_factory=dict)
 
 
+@dataclass(frozen=True)
 class _ArmAndToss:
-    """What :class:`PizzaParams` and :class:`PizzaConfig` share beyond their fields: the arm,
-    the toss phase's setup and the plain-data form."""
+    """What :class:`PizzaParams` and :class:`PizzaConfig` share: the keys of the arm, the
+    dough and the toss (with the same defaults and checks), the arm itself, the toss phase's
+    setup and the plain-data form."""
 
-    gravity: float
-    l_h: float
-    q0: tuple[float, ...] | None
-    robot: RobotParams
-    dough: DoughParams
-    fingers: FingerParams
-    toss: TossParams
+    gravity: float = 9.81  # [m/s^2]
+    l_h: float = 0.025  # [m]
+    q0: tuple[float, ...] | None = None  # [rad] None: the arm's toss start (arm.toss_start)
+    robot: RobotParams = field(default_factory=RobotParams)
+    dough: DoughParams = field(default_factory=DoughParams)
+    fingers: FingerParams = field(default_factory=FingerParams)
+    toss: TossParams = field(default_factory=TossParams)
+    aero: AeroParams = field(default_factory=AeroParams)
+    release: ReleaseParams = field(default_factory=ReleaseParams)
 
     def arm(self) -> Robot:
         """The arm of ``robot`` (:func:`~tosscatch.scenarios.pizza.arm.build_arm`)."""
@@ -553,22 +557,12 @@ class _ArmAndToss:
 
     def as_dict(self) -> dict[str, object]:
         """All parameters as plain data (for ``summary.json``)."""
-        return dataclasses.asdict(cast(Any, self))  # the subclasses are dataclasses
+        return dataclasses.asdict(self)
 
 
 @dataclass(frozen=True)
 class PizzaParams(_ArmAndToss):
     """Shared defaults of the pizza scenario; see the module docstring for every value."""
-
-    gravity: float = 9.81  # [m/s^2]
-    l_h: float = 0.025  # [m]
-    q0: tuple[float, ...] | None = None  # [rad] None: the arm's toss start (arm.toss_start)
-    robot: RobotParams = field(default_factory=RobotParams)
-    dough: DoughParams = field(default_factory=DoughParams)
-    fingers: FingerParams = field(default_factory=FingerParams)
-    toss: TossParams = field(default_factory=TossParams)
-    aero: AeroParams = field(default_factory=AeroParams)
-    release: ReleaseParams = field(default_factory=ReleaseParams)
 
     def validate(self) -> PizzaParams:
         """Check every range and build the arm; returns ``self`` with ``q0`` resolved.
@@ -684,15 +678,7 @@ class PizzaConfig(_ArmAndToss):
     with :class:`PizzaParams` (the toss scenario's) have the same defaults and checks.
     """
 
-    gravity: float = 9.81  # [m/s^2]
-    l_h: float = 0.025  # [m]
-    q0: tuple[float, ...] | None = None  # [rad] None: the arm's toss start (arm.toss_start)
-    robot: RobotParams = field(default_factory=RobotParams)
-    dough: DoughParams = field(default_factory=DoughParams)
-    fingers: FingerParams = field(default_factory=FingerParams)
-    toss: TossParams = field(default_factory=planned_toss_params)
-    aero: AeroParams = field(default_factory=AeroParams)
-    release: ReleaseParams = field(default_factory=ReleaseParams)
+    toss: TossParams = field(default_factory=planned_toss_params)  # the planned default
     camera: CameraParams = field(default_factory=CameraParams)
     catch: CatchParams = field(default_factory=CatchParams)
     seed: int = 0
