@@ -118,8 +118,9 @@ def track_motion(
         residuals: also log the DAE's constraint residual at every tick (``"res"``).
 
     Returns:
-        ``(log, last state, finite)``: per tick ``q, qdot, V, g_so, g_st`` (a non-finite state
-        is logged, then the loop stops), the applied ``tau`` and finger wrenches ``F``.
+        ``(log, last state, finite)``: per tick ``q, qdot, V, g_so, g_st`` (up to the last
+        finite state: the loop stops at a non-finite one), the applied ``tau`` and finger
+        wrenches ``F``.
     """
     dt = float(motion.t[1] - motion.t[0])
     kp, kv = joint_gains
@@ -127,13 +128,13 @@ def track_motion(
     log: dict[str, list[Any]] = {k: [] for k in keys}
     tau = motion.tau[0]
     for i in range(len(motion.t)):
+        if not all(np.all(np.isfinite(x)) for x in (state.q, state.qdot, state.V_so)):
+            return log, state, False  # the log ends with the last finite state
         log["q"].append(state.q)
         log["qdot"].append(state.qdot)
         log["V"].append(state.V_so)
         log["g_so"].append(state.g_so)
         log["g_st"].append(system.robot.fk(state.q))
-        if not all(np.all(np.isfinite(x)) for x in (state.q, state.qdot, state.V_so)):
-            return log, state, False
         if i == len(motion.t) - 1:
             log["tau"].append(tau)
             if residuals:

@@ -155,9 +155,6 @@ def _execute(
     non-finite state."""
     controller = TossController(setup.K_d, np.zeros(6))
     log, _, finite = track_motion(system, plan, controller, state, joint_gains=_JOINT_GAINS)
-    if not finite:
-        for key in ("q", "qdot", "V", "g_so", "g_st"):
-            log[key].pop()
     return log, finite
 
 
