@@ -51,6 +51,7 @@ from tosscatch.planning.catch.rotation import (
 )
 from tosscatch.planning.catch.translation import (
     TranslationSolution,
+    admissible_window,
     solve_translation,
     stationary_t_f,
 )
@@ -62,6 +63,7 @@ __all__ = [
     "PlanSample",
     "PlanSamples",
     "plan_catch",
+    "replan_committed",
 ]
 
 _ROTATION_TOL = 1e-10  # Newton tolerance of the rotation (scaled end residual, rad)
@@ -138,6 +140,8 @@ class CatchPlan:
         clearance: the approach's clearance (None when the problem has no ``approach``).
         t_f_constraint: ``"clearance"`` when the approach check moved t_f off J's minimiser
             over the window, else ``""`` (see :attr:`t_f_bound`).
+        committed_bound: the bound of the plan that committed this plan's catch time
+            (:func:`replan_committed`; None when t_f was chosen here).
     """
 
     status: PlanStatus
@@ -152,6 +156,7 @@ class CatchPlan:
     reason: FailedCheck | None = None
     clearance: ApproachClearance | None = None
     t_f_constraint: str = ""
+    committed_bound: TfBound | None = None
 
     @property
     def ok(self) -> bool:
@@ -284,11 +289,18 @@ class CatchPlan:
 
     @functools.cached_property
     def t_f_bound(self) -> TfBound:
-        """Which constraint holds t_f at a window edge (computed on first access)."""
+        """Which constraint holds t_f at a window edge (computed on first access; a committed
+        catch time reports the bound of the plan that chose it)."""
+        if self.committed_bound is not None:
+            return self.committed_bound
         return _tf_bound(self)
 
     def replan(
-        self, prediction: FlightPrediction, tool_state: ToolState, elapsed: float = 0.0
+        self,
+        prediction: FlightPrediction,
+        tool_state: ToolState,
+        elapsed: float = 0.0,
+        t_f_mode: str = "free",
     ) -> CatchPlan:
         """Plan again from a new prediction and tool state, warm-started from this plan.
 
@@ -296,8 +308,14 @@ class CatchPlan:
             prediction: the new flight prediction (t = 0 is now).
             tool_state: the tool state now.
             elapsed: time [s] >= 0 since this plan's t = 0 (shifts the warm start).
+            t_f_mode: ``"free"``: optimise the catch time again; ``"fixed"``: keep this plan's
+                catch time (:func:`replan_committed`).
         """
+        if t_f_mode not in ("free", "fixed"):
+            raise PlanningError("t_f_mode", f"must be 'free' or 'fixed', got {t_f_mode!r}")
         problem = replace(self.problem, flight=prediction, tool=tool_state)
+        if t_f_mode == "fixed":
+            return replan_committed(self, problem, elapsed)
         return plan_catch(problem, warm_start=self, elapsed=elapsed)
 
     def to_dict(self) -> dict[str, Any]:
@@ -388,6 +406,47 @@ def plan_catch(
     if plan.ok and problem.approach is not None:
         return _keep_clear(plan, problem.approach, target)
     return plan
+
+
+def replan_committed(plan: CatchPlan, problem: CatchProblem, elapsed: float) -> CatchPlan:
+    """The fixed-final-time re-solve of ``problem`` at ``plan``'s absolute catch time.
+
+    Why not re-optimise t_f at every replan. On an exact model a free-time re-solve from a
+    state on the optimal path returns the same absolute t_f (Bellman's principle); the
+    planner satisfies that: on the default run (seed 0) a free replan from the plan's own
+    state with the plan's own prediction (rebased) reproduces t_f to 1e-5 s at every frame,
+    so neither the slope nor the rotation (solved after the translation, at its t_f) nor the
+    osculation (at the current t_f) moves it. The drift comes from the estimate's changes,
+    amplified by the shape of J(T): in ``matched`` mode the end conditions follow the dough's
+    point ``g = p_d - l_h n``, whose normal precesses (``g'' = -gamma e3 - l_h n''``), so J(T)
+    is rippled with local minima one precession period ``2 pi / |Omega|`` apart (0.064 s: a
+    flat disc spinning at 49 rad/s precesses at about twice that) that differ by about 1 %.
+    A change of the estimated fall speed of 0.05 m/s (the first camera-based replan) moved the
+    global minimiser from 0.215 s to 0.340 s after the release; later replans hop between
+    ripples until the catch time sits on the reach ball's upper edge (0.374 s).
+
+    Keeping the committed time is therefore the re-solve of the same end conditions, only
+    from the new estimate; a time no longer admissible (outside the new window, or no longer
+    positive) falls back to the free re-solve warm-started from ``plan``.
+    """
+    target = problem.flight.catch_target(problem.l_h)
+    T = plan.t_f - elapsed
+    _, window = _window_of(problem, target)
+    if not any(lo <= T <= hi for lo, hi in window):
+        return plan_catch(problem, warm_start=plan, elapsed=elapsed)
+    fixed = _solve(problem, target, plan, elapsed, (T, "fixed"))
+    fixed = replace(fixed, committed_bound=plan.t_f_bound)
+    if fixed.ok and problem.approach is not None:
+        fixed = replace(fixed, clearance=approach_clearance(fixed, problem.approach))
+    return fixed
+
+
+def _window_of(problem: CatchProblem, target: CatchTarget) -> tuple[str, list[tuple[float, float]]]:
+    """The status and admissible catch-time intervals [s] of ``problem``."""
+    ws = None
+    if problem.workspace is not None:
+        ws = (tuple(float(x) for x in problem.workspace.center), problem.workspace.radius)
+    return admissible_window(target, problem.t_min, problem.t_max, ws)
 
 
 def _solve(

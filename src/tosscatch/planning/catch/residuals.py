@@ -75,7 +75,9 @@ def plan_residuals(plan: CatchPlan) -> dict[str, float]:
     out["ode_translation"] = float(ode_translation)
     # -- free final time: dJ/dT by its closed form, and the window end conditions
     slope, cost = trans.slope, trans.cost
-    if trans.active_bound == "":
+    if trans.active_bound == "fixed":  # a committed time: no free-time condition to meet
+        out["stationarity"] = 0.0
+    elif trans.active_bound == "":
         out["stationarity"] = abs(slope) * T / max(abs(cost), 1e-300)
     elif trans.active_bound == "lower":
         out["stationarity"] = 0.0 if slope >= 0.0 else abs(slope) * T / max(abs(cost), 1e-300)

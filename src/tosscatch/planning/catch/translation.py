@@ -197,7 +197,8 @@ class TranslationSolution:
         cost: J(t_f) [m^2/s^5 weighted].
         slope: dJ/dT at t_f [cost/s] (0 at an interior minimiser).
         window: admissible intervals [(lo, hi), ...] [s].
-        active_bound: ``"lower"``/``"upper"`` when t_f is a window end, else ``""``.
+        active_bound: ``"lower"``/``"upper"`` when t_f is a window end, ``"fixed"`` when the
+            caller held t_f (a committed catch time), else ``""``.
         evaluations: number of J(T) evaluations used.
     """
 

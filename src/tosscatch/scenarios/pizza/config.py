@@ -604,6 +604,8 @@ class CatchParams:
         replan: replan from each accepted camera estimate.
         replan_from: ``"plan"``: a replan starts from the current plan's state; ``"tool"``:
             from the measured tool state.
+        replan_t_f: ``"fixed"``: a replan keeps the committed catch time; ``"free"``: it
+            optimises the catch time again.
         min_frames: camera frames fused before the first camera-based replan [-].
         replan_cutoff: no replanning this close to the catch time [s].
         max_flight_time: give up (timeout) this long after the release [s].
@@ -631,6 +633,9 @@ class CatchParams:
     gradient_period: float = 0.01  # [s] refresh of the manipulability gradient
     replan: bool = True
     replan_from: str = "plan"  # "plan": the plan's state now; "tool": the measured tool state
+    # "fixed": a replan keeps the first plan's catch time (a free re-solve hops between the
+    # ripples of J(T), planning.catch.plan.replan_committed); "free": the paper's, re-optimised
+    replan_t_f: str = "fixed"
     min_frames: int = 3  # camera frames fused before the first camera-based replan
     replan_cutoff: float = 0.02  # [s] no replanning this close to the catch
     max_flight_time: float = 2.0  # [s] after the release: give up (timeout)
@@ -718,8 +723,10 @@ def _with_toss_start(config: _Config) -> _Config:
 def paper_preset() -> PizzaConfig:
     """The paper's idealised toss (``--preset paper``, TOML ``preset = "paper"``): its law
     from rest (eqs. (15)-(16)), bilateral contacts, no limits enforced, h_d = 0.5 m, n_d = 5;
-    the paper's ``stop`` catch (the tool at rest at t_f) with the null-space ascent 2 N m."""
-    return PizzaConfig(preset="paper", toss=TossParams(), catch=CatchParams(mode="stop", k_n=2.0))
+    the paper's ``stop`` catch (the tool at rest at t_f) with the null-space ascent 2 N m,
+    its catch time optimised again at every replan."""
+    catch = CatchParams(mode="stop", k_n=2.0, replan_t_f="free")
+    return PizzaConfig(preset="paper", toss=TossParams(), catch=catch)
 
 
 def preset_config(name: object) -> PizzaConfig:
@@ -778,6 +785,8 @@ def _check_catch(k: CatchParams, camera: CameraParams) -> None:
         )
     if k.replan_from not in ("plan", "tool"):
         raise ConfigError("catch.replan_from", f"must be 'plan' or 'tool', got {k.replan_from!r}")
+    if k.replan_t_f not in ("fixed", "free"):
+        raise ConfigError("catch.replan_t_f", f"must be 'fixed' or 'free', got {k.replan_t_f!r}")
     if k.integrator not in ("rk4", "euler"):
         raise ConfigError("catch.integrator", f"must be 'rk4' or 'euler', got {k.integrator!r}")
     v.positive(k.gradient_period, "catch.gradient_period", ConfigError)

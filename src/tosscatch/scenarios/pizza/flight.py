@@ -16,10 +16,13 @@ From the release (``t_r``) to the plan's catch time ``t_f``, on the scenario clo
    to the arm (the dough is held until then, so its state is the hand's); from the
    ``catch.min_frames``-th camera frame on, the plan is replanned (warm-started) at every
    frame from the estimator's prediction and the tool's current state, except in the last
-   ``catch.replan_cutoff`` seconds before the catch. The planner's closed-form flight is
-   the osculating one (:meth:`FlightPrediction.rebased`): ballistic and torque-free through
-   the estimator's predicted state at the current plan's catch time, so that the catch
-   point, the normal and their rates there include the modelled air forces. The plans are
+   ``catch.replan_cutoff`` seconds before the catch. A replan keeps the first plan's
+   catch time (``catch.replan_t_f = "fixed"``; ``replan_committed`` in
+   :mod:`tosscatch.planning.catch.plan` says why) or optimises it again (``"free"``). The
+   planner's closed-form flight is the osculating one (:meth:`FlightPrediction.rebased`):
+   ballistic and torque-free through the estimator's predicted state at the current plan's
+   catch time, so that the catch point, the normal and their rates there include the
+   modelled air forces. The plans are
    in ``catch.mode`` (``matched``: the palm moves with the dough at t_f, with the
    planner's approach check; ``stop``: Satici's rest catch, no check). After a planned toss
    in ``matched`` mode the first plan starts once the hand has braked
@@ -514,7 +517,10 @@ class _FlightLoop:
             plan, prediction = self._first_plan(t_now, tool)
         else:
             prediction = self._prediction(t_now, self.t_f)
-            plan = self.plan.replan(prediction, tool, elapsed=t_now - self.plan_t0)
+            plan = self.plan.replan(
+                prediction, tool, elapsed=t_now - self.plan_t0,
+                t_f_mode=self.config.catch.replan_t_f,
+            )  # fmt: skip
         self.clock.add("planning", t_start)
         self.newton.append(int(plan.iterations.get("rotation_newton", 0)))
         self.plan_statuses[plan.status] = self.plan_statuses.get(plan.status, 0) + 1

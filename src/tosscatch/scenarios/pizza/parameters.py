@@ -346,6 +346,12 @@ PIZZA_PARAMETERS: dict[str, KeyDoc] = {
         "assumed: the plan's",
         '"plan" or "tool"',
     ),
+    "catch.replan_t_f": KeyDoc(
+        "catch time of a replan: the first plan's kept, or optimised again",
+        "",
+        "assumed: fixed (planning.catch.plan.replan_committed); the paper preset: free",
+        '"fixed" or "free"',
+    ),
     "catch.min_frames": KeyDoc(
         "camera frames fused before the first camera-based replan", "-", "assumed"
     ),
