@@ -289,15 +289,21 @@ def test_hand_clearance_is_recomputed_from_the_run_folder(default_run: PizzaResu
     assert default_run.catch is not None
     tr, clear = default_run.trajectories, default_run.catch.hand_clearance
     t_f = default_run.catch.t_f
-    best = math.inf
+    t_start = default_run.catch.t_release + clear.start_window_s
+    best = first = math.inf
     for k in np.flatnonzero((tr["phase"] == 1) & (tr["t"] < t_f - clear.window_before_t_f_s)):
         T = tr["T_world_dough"][k]
         n, c = T[:3, 2], T[:3, 3]
         for p in [*tr["finger_points_world"][k], tr["T_world_tool"][k][:3, 3]]:
             depth = float(n @ (c - p)) - 0.5 * tr["dough_thickness"][k]
             if np.linalg.norm((c - p) - (n @ (c - p)) * n) <= tr["dough_radius"][k]:
-                best = min(best, depth)
+                if tr["t"][k] > t_start:
+                    best = min(best, depth)
+                elif tr["t"][k] > default_run.catch.t_release:
+                    first = min(first, depth)
     assert clear.min_clearance_before_contact_m == pytest.approx(best, abs=1e-12)
+    assert clear.start_window_s > 0.0  # the default toss is planned: a separation brake
+    assert clear.min_clearance_in_start_window_m == pytest.approx(first, abs=1e-12)
     assert abs(clear.fingertips_at_t_f_m) < 5e-3  # the fingertips meet the lower face
 
 

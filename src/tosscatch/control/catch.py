@@ -79,6 +79,24 @@ semi-definite), so the null-space term alone increases the manipulability (teste
 damping turns it into a gradient flow ``qd_n -> (k_n/k_v) N_M M^-1 grad_q w`` in the null
 space.
 
+**Self-motion towards the limit-weighted velocity** (``joint_weights``, beyond the paper).
+The damping above pulls the self-motion to rest, which leaves the kinetic-energy-minimal
+joint velocity ``J_M^# V`` (``J_M^# = M^-1 J^T (J M^-1 J^T)^-1``): a fast spin about the
+tool's z-axis is then shared by every joint whose axis has a component along it, in the
+ratio of their inertias, not of their speed limits (on the default run, 49 rad/s of dough
+spin put joint 6 at 1.4 times its limit while the continuous wrist roll, 60 rad/s, had
+room). With weights ``W = diag(w_i)`` (``w_i = 1 / qdot_max,i^2`` makes ``qd^T W qd`` the
+sum of squared limit usages) the velocity that realises the same tool twist with the least
+weighted norm is ``qd* = W^-1 J^T (J W^-1 J^T)^-1 V``, ``V = J qd``. Damping the difference
+instead of ``qd``,
+
+    eta = N_M^T (k_n grad_q w - k_v M (qd - qd*)),
+
+gives ``qdd_n = N_M (... - k_v (qd - qd*))``, and ``qd - qd*`` lies in ``ker J`` (both give
+``V``), where ``N_M`` is the identity: the self-motion converges to ``qd*`` at rate ``k_v``
+while the task acceleration is unchanged (the projector argument above). Without weights
+``qd* = 0``, the paper-compatible law.
+
 Scaling: ``w`` itself spans many decades (about 2e10 for the RoDyMan arm, whose light wrist
 makes ``M^-1`` large), so a fixed ``k_n`` on ``grad_q w`` would be meaningless. The caller
 passes ``grad_q log w = grad_q w / w`` instead: the same ascent direction, scale-free
@@ -331,11 +349,13 @@ def catch_torque_unchecked(
     reference: CatchReference,
     gains: CatchGains,
     grad_manipulability: Array | None = None,
+    joint_weights: Array | None = None,
 ) -> CatchCommand:
     """:func:`catch_torque` without input checks, for the 1 kHz loop.
 
     The caller guarantees ``qdot`` (n,) finite float64, a reference with a valid pose and
-    a validated ``gains`` (the checks cost about twice the law itself).
+    a validated ``gains`` (the checks cost about twice the law itself), and ``joint_weights``
+    None or (n,) positive finite.
     """
     g_st, J, Jdot, M, C, N = terms.g_st, terms.J_body, terms.Jdot_body, terms.M, terms.C, terms.N
     V = J @ qdot
@@ -354,7 +374,8 @@ def catch_torque_unchecked(
     tau_task = Jt.T @ y  # Jt^+ (a_des - J' qd)
     tau_null = np.zeros(qdot.shape[0])
     if grad_manipulability is not None and (gains.k_n > 0.0 or gains.k_v > 0.0):
-        x = gains.k_n * grad_manipulability - gains.k_v * (M @ qdot)
+        qd_rel = qdot if joint_weights is None else qdot - weighted_velocity(J, V, joint_weights)
+        x = gains.k_n * grad_manipulability - gains.k_v * (M @ qd_rel)
         # eta = N_M^T x = x - J^T (J M^-1 J^T)^-1 J M^-1 x
         _, lam, info_L = _dposv(J @ Minv_JT, Jt @ x, lower=1)
         eta = x - J.T @ lam
@@ -368,12 +389,33 @@ def catch_torque_unchecked(
     return CatchCommand(tau, tau_task, tau_null, V, V_des, a_des, psi, w)
 
 
+def weighted_velocity(J_body: Array, V_body: Array, joint_weights: Array) -> Array:
+    """``qd* = W^-1 J^T (J W^-1 J^T)^-1 V`` (n,) [rad/s]: the joint velocity of body twist
+    ``V`` (6,) with the least ``qd^T W qd``, ``W = diag(joint_weights)`` (module docstring)."""
+    JW = J_body / joint_weights  # J W^-1 (6, n)
+    return np.asarray(JW.T @ np.linalg.solve(JW @ J_body.T, V_body))
+
+
+def velocity_limit_weights(velocity_limits: Any) -> Array:
+    """``1 / qdot_max^2`` (n,): ``qd^T W qd`` is the sum of the squared limit usages; a joint
+    without a limit (inf) gets the least finite weight's 1e-6 (it takes what the others
+    cannot)."""
+    lim = np.asarray(velocity_limits, dtype=float)
+    if lim.ndim != 1 or not np.all(lim > 0.0):
+        raise ControlError("velocity_limits", "must be a vector of positive speeds [rad/s]")
+    w = 1.0 / np.square(lim)
+    finite = w[w > 0.0]
+    floor = 1e-6 * float(np.min(finite)) if len(finite) else 1.0
+    return np.where(w > 0.0, w, floor)
+
+
 def catch_torque(
     terms: DynamicsTerms,
     qdot: Any,
     reference: CatchReference,
     gains: CatchGains,
     grad_manipulability: Any = None,
+    joint_weights: Any = None,
 ) -> CatchCommand:
     """Joint torques of the catching controller (Satici Sec. VI-B, reconstructed law).
 
@@ -392,6 +434,8 @@ def catch_torque(
         grad_manipulability: the ascent direction of the dynamic manipulability, normally
             ``grad_q log w`` with ``w = sqrt(det(Jt Jt^T))`` (n,) [1/rad], or ``None`` to
             switch the null-space term off.
+        joint_weights: ``W`` (n,) > 0 of the self-motion's target ``qd*`` (module
+            docstring; e.g. :func:`velocity_limit_weights`), or ``None`` (``qd* = 0``).
 
     Raises:
         ControlError: on malformed inputs.
@@ -403,7 +447,13 @@ def catch_torque(
     grad = None
     if grad_manipulability is not None:
         grad = vector(grad_manipulability, n, "grad_manipulability", ControlError)
-    return catch_torque_unchecked(terms, qd, _checked_reference(reference), gains.validate(), grad)
+    weights = None
+    if joint_weights is not None:
+        weights = vector(joint_weights, n, "joint_weights", ControlError)
+        if not np.all(weights > 0.0):
+            raise ControlError("joint_weights", "must be > 0 for every joint")
+    ref = _checked_reference(reference)
+    return catch_torque_unchecked(terms, qd, ref, gains.validate(), grad, weights)
 
 
 def z_axis_angle(R_a: Any, R_b: Any) -> float:

@@ -6,8 +6,10 @@ point ``p_d - l_h R_d e3`` (Satici Sec. V-B: the tool directly underneath the do
 ``status`` keeps its meaning, the geometric catch at t_f. The ``outcome`` (what the run's
 headline reads) is ``"caught"`` only when the dough ends at rest on the hand: the tool within
 ``catch.position_tolerance`` / ``catch.angle_tolerance_deg`` at t_f (else ``"missed"``), the
-hand's executed clearance below the true dough at least ``catch.approach_margin`` until
-``catch.contact_window`` before t_f in ``matched`` mode (else ``"collided"``), the arm
+hand's executed clearance below the true dough at least ``catch.approach_margin`` from the
+end of the separation brake (:mod:`.separation`, the start window, where the hand only has
+to stay out of the dough) until ``catch.contact_window`` before t_f in ``matched`` mode (else
+``"collided"``), the arm
 within its limits from the release to t_f (else ``"limits_exceeded"``), and the absorb
 (:mod:`.absorb`) at rest within the friction cones and limits (else ``"not_held"``). In
 ``stop`` mode (Satici's) no absorb runs: the impact (:class:`Impact`) is reported and the
@@ -27,7 +29,7 @@ import numpy as np
 from tosscatch._validate import Array
 from tosscatch.bodies import DoughState, predict
 from tosscatch.control.catch import z_axis_angle
-from tosscatch.grasp import hand_clearance
+from tosscatch.grasp import Clearance, hand_clearance
 from tosscatch.robots import LimitUsage, Robot, dynamic_manipulability, limit_usage
 from tosscatch.scenarios.pizza.absorb import AbsorbResult
 from tosscatch.scenarios.pizza.config import PizzaConfig
@@ -93,9 +95,13 @@ class Manipulability:
 class HandClearance:
     """Fingertips and palm below the dough's lower face after the release.
 
-    ``min_clearance_before_contact_m`` [m] until ``window_before_t_f_s`` before t_f (None:
-    never under the disc), at ``time_s`` [s] by ``point``; ``samples_inside_dough``: control
-    ticks with some point inside; ``fingertips_at_t_f_m`` [m]: about 0 by design.
+    ``min_clearance_before_contact_m`` [m] from ``start_window_s`` after the release until
+    ``window_before_t_f_s`` before t_f (None: never under the disc), at ``time_s`` [s] by
+    ``point``; ``min_clearance_in_start_window_m`` [m]: the least within the start window (the
+    separation brake, :mod:`.separation`: the fingertips leave the release on the lower face,
+    so there the hand must only stay out of the dough; None without a brake, window 0);
+    ``samples_inside_dough``: control ticks with some point inside, from the release until the
+    contact window; ``fingertips_at_t_f_m`` [m]: about 0 by design.
     """
 
     min_clearance_before_contact_m: float | None
@@ -104,6 +110,8 @@ class HandClearance:
     samples_inside_dough: int
     fingertips_at_t_f_m: float | None
     window_before_t_f_s: float
+    start_window_s: float = 0.0
+    min_clearance_in_start_window_m: float | None = None
 
 
 @dataclass(frozen=True)
@@ -234,21 +242,33 @@ def _rows(R: Array) -> list[list[float]]:
     return [[float(x) for x in row] for row in np.asarray(R)]
 
 
-def _clearance(s: AfterRelease, t_f: float, window: float) -> HandClearance:
-    """:func:`~tosscatch.grasp.hand_clearance` until ``window`` before t_f, and at t_f."""
+def _clearance(
+    s: AfterRelease, t_r: float, t_f: float, window: float, start: float
+) -> HandClearance:
+    """:func:`~tosscatch.grasp.hand_clearance` from ``start`` [s] after the release ``t_r``
+    until ``window`` before t_f, within the start window, and at t_f."""
     points = np.concatenate([s.fingers, s.T_tool[:, None, :3, 3]], axis=1)
+
+    def within(mask: np.ndarray) -> Clearance:
+        return hand_clearance(s.T_dough[mask], s.radius[mask], s.thickness[mask], points[mask])
+
     early = s.t < t_f - window
-    before = hand_clearance(s.T_dough[early], s.radius[early], s.thickness[early], points[early])
+    later = early & (s.t > t_r + start)
+    before, first = within(later), within(early & ~later)
     at_end = hand_clearance(s.T_dough[-1:], s.radius[-1:], s.thickness[-1:], s.fingers[-1:])
     finite = math.isfinite(before.minimum)
     point = "palm" if before.point == s.fingers.shape[1] else f"finger {before.point + 1}"
     return HandClearance(
         min_clearance_before_contact_m=before.minimum if finite else None,
-        time_s=float(s.t[early][before.index]) if finite else None,
+        time_s=float(s.t[later][before.index]) if finite else None,
         point=point if finite else None,
-        samples_inside_dough=int(np.sum(before.per_sample < 0.0)),
+        samples_inside_dough=int(np.sum(within(early).per_sample < 0.0)),
         fingertips_at_t_f_m=at_end.minimum if math.isfinite(at_end.minimum) else None,
         window_before_t_f_s=window,
+        start_window_s=start,
+        min_clearance_in_start_window_m=(
+            first.minimum if start > 0.0 and math.isfinite(first.minimum) else None
+        ),
     )
 
 
@@ -327,6 +347,12 @@ def _verdict(
     if status != "caught":
         return status, reason
     gap = clearance.min_clearance_before_contact_m
+    first = clearance.min_clearance_in_start_window_m
+    if setup.mode == "matched" and first is not None and first < 0.0:
+        return "collided", (
+            f"{reason}, but the hand entered the dough ({1e3 * first:.2f} mm) within "
+            f"{1e3 * clearance.start_window_s:.0f} ms of the release, during the separation brake"
+        )
     if setup.mode == "matched" and gap is not None and gap < setup.approach_margin:
         return "collided", (
             f"{reason}, but before contact {clearance.point} came within {1e3 * gap:.2f} mm "
@@ -378,9 +404,11 @@ def catch_phase(
     w_all = np.concatenate((w_toss, arm.w))
     torque = np.concatenate((np.linalg.norm(toss.tau, axis=1), np.linalg.norm(arm.tau, axis=1)))
     c = flight.counts
+    start = 0.0 if flight.separation is None else flight.separation.duration
     clearance = _clearance(
-        after_release(flight, fingers_in_tool(toss)), flight.t_f, setup.contact_window
-    )
+        after_release(flight, fingers_in_tool(toss)), flight.t_release, flight.t_f,
+        setup.contact_window, start,
+    )  # fmt: skip
     usage = limit_usage(robot, arm.t, arm.q, arm.qdot, arm.tau)
     V_tool_f = robot.body_jacobian(arm.q[-1]) @ arm.qdot[-1]
     impact = impact_at(

@@ -596,6 +596,8 @@ class CatchParams:
         k_d: rate at which the body-velocity error decays [1/s].
         k_n: null-space gain of the ascent on ``grad log w`` (dynamic manipulability) [N m].
         k_v: null-space damping of the joint velocities [1/s].
+        self_motion: ``"rest"``: the damping pulls the self-motion to rest (the paper's);
+            ``"limit_weighted"``: to the joint velocity of least squared limit usage.
         alpha: weight of the jerk in the catch cost, the time weight being ``1 - alpha`` [-].
         plan_yaw_rate: give the planner the tool's spin about its own z-axis.
         control_rate: rate of the catch controller [Hz].
@@ -626,8 +628,14 @@ class CatchParams:
     # 30 ms, a non-finite torque at t = 0.19 s); without it the tracking error stays 0.02 mm
     k_n: float = 0.0
     k_v: float = 2.0  # [1/s] null-space damping
+    # the self-motion's target: "rest" (the paper's damping to zero) or "limit_weighted" (the
+    # joint velocity of least squared limit usage, control.catch: the spin on the wrist roll)
+    self_motion: str = "limit_weighted"
     alpha: float = 0.01  # [-] jerk weight of the catch cost (beta = 1 - alpha)
-    plan_yaw_rate: bool = False  # give the planner the tool's spin about its own z-axis
+    # give the planner the tool's spin about its own z-axis: the matched catch ends at the
+    # dough's spin, and the separation brake already spins with it (leaving it out brakes
+    # the spin and spins it up again); the paper preset leaves it out
+    plan_yaw_rate: bool = True
     control_rate: float = 1000.0  # [Hz]
     integrator: str = "rk4"  # "rk4" | "euler"
     gradient_period: float = 0.01  # [s] refresh of the manipulability gradient
@@ -725,7 +733,9 @@ def paper_preset() -> PizzaConfig:
     from rest (eqs. (15)-(16)), bilateral contacts, no limits enforced, h_d = 0.5 m, n_d = 5;
     the paper's ``stop`` catch (the tool at rest at t_f) with the null-space ascent 2 N m,
     its catch time optimised again at every replan."""
-    catch = CatchParams(mode="stop", k_n=2.0, replan_t_f="free")
+    catch = CatchParams(
+        mode="stop", k_n=2.0, replan_t_f="free", self_motion="rest", plan_yaw_rate=False
+    )
     return PizzaConfig(preset="paper", toss=TossParams(), catch=catch)
 
 
@@ -785,6 +795,10 @@ def _check_catch(k: CatchParams, camera: CameraParams) -> None:
         )
     if k.replan_from not in ("plan", "tool"):
         raise ConfigError("catch.replan_from", f"must be 'plan' or 'tool', got {k.replan_from!r}")
+    if k.self_motion not in ("rest", "limit_weighted"):
+        raise ConfigError(
+            "catch.self_motion", f"must be 'rest' or 'limit_weighted', got {k.self_motion!r}"
+        )
     if k.replan_t_f not in ("fixed", "free"):
         raise ConfigError("catch.replan_t_f", f"must be 'fixed' or 'free', got {k.replan_t_f!r}")
     if k.integrator not in ("rk4", "euler"):

@@ -66,7 +66,12 @@ from tosscatch.bodies import (
     aero_wrench,
     simulate_flight,
 )
-from tosscatch.control.catch import CatchGains, CatchReference, catch_torque_unchecked
+from tosscatch.control.catch import (
+    CatchGains,
+    CatchReference,
+    catch_torque_unchecked,
+    velocity_limit_weights,
+)
 from tosscatch.estimation import FlightEstimator
 from tosscatch.planning import (
     Approach,
@@ -398,6 +403,12 @@ class _FlightLoop:
         self.steps_per_frame = max(1, round(cc.control_rate / cam.rate))
         self.gradient_steps = max(1, round(cc.gradient_period * cc.control_rate))
         self.gains = CatchGains(cc.k_R, cc.k_p, cc.k_d, cc.k_n, cc.k_v).validate()
+        # the self-motion's target: at rest (the paper's), or the limit-weighted velocity
+        self.joint_weights = (
+            velocity_limit_weights(robot.velocity_limits)
+            if cc.self_motion == "limit_weighted"
+            else None
+        )
         self.dough = make_dough(setup.dough, stretch_start=self.t_r)
         shape = self.dough.shape
         assert shape is not None  # Dough.__post_init__ always resolves its shape law
@@ -658,7 +669,7 @@ class _FlightLoop:
             w_now = dynamic_manipulability(robot, q)
             if w_now > 0.0:
                 grad = dynamic_manipulability_gradient(robot, q) / w_now
-        cmd = catch_torque_unchecked(d, qd, ref, self.gains, grad)
+        cmd = catch_torque_unchecked(d, qd, ref, self.gains, grad, self.joint_weights)
         clock.add("control", t0)
         if not np.all(np.isfinite(cmd.tau)):
             return cmd.tau, grad
@@ -689,8 +700,9 @@ class _FlightLoop:
         margin = self.config.brake_margin
         if margin is not None and cc.mode != "stop":  # keep the toss's brake until clear
             self.brake = SeparationBrake.of(
-                tool, self.release.R[:, 2], self.t_r, g, margin, cc.approach_margin
-            )
+                tool, self._prediction(self.t_r, self.t_r), self.t_r, g, margin,
+                cc.approach_margin,
+            )  # fmt: skip
             tool, t_plan = self.brake.end_state(), self.t_r + self.brake.duration
         if not self._make_plan(t_plan, tool):
             return

@@ -320,13 +320,23 @@ PIZZA_PARAMETERS: dict[str, KeyDoc] = {
     "catch.k_v": KeyDoc(
         "null-space damping of the joint velocities", "1/s", "assumed: the paper gives no gains"
     ),
+    "catch.self_motion": KeyDoc(
+        "target of the null-space damping: rest, or the joint velocity of least squared "
+        "limit usage",
+        "",
+        "assumed: limit_weighted (tosscatch.control.catch); the paper preset: rest",
+        '"rest" or "limit_weighted"',
+    ),
     "catch.alpha": KeyDoc(
         "weight of the jerk in the catch cost (the time weight is beta = 1 - alpha)",
         "-",
         "assumed: Satici eq. (27) leaves it free",
     ),
     "catch.plan_yaw_rate": KeyDoc(
-        "give the planner the tool's spin about its own z-axis", "", "assumed: off", "true or false"
+        "give the planner the tool's spin about its own z-axis",
+        "",
+        "assumed: on (the matched catch ends at the dough's spin); the paper preset: off",
+        "true or false",
     ),
     "catch.control_rate": KeyDoc(
         "rate of the catch controller", "Hz", "assumed: a typical 1 kHz torque loop"

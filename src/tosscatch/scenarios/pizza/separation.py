@@ -10,8 +10,21 @@ dough,
 
 and the first catch plan starts from the brake's state at ``t_r + s``, so that its approach
 check (:mod:`tosscatch.planning.catch.approach`) can hold the margin from its first sample
-on. The brake's pose is ``p0 + v0 tau + a tau^2 / 2`` with the orientation spinning on at the
-release's body angular velocity (the dough's: the hand let go of it spinning).
+on. That time is the **start window** of the executed clearance check
+(:mod:`.catch`): the fingertips leave the release on the dough's lower face (clearance 0), and
+no brake the toss planned opens the margin sooner, so within it the hand must only stay out
+of the dough (clearance >= 0), and from its end on keep the margin.
+
+The brake's position is ``p0 + v0 tau + a tau^2 / 2``. Its orientation turns with the dough,
+``R_tool(tau) = R_dough(tau) R_dough(0)^T R_tool(0)`` on the torque-free closed form through
+the release state (:class:`~tosscatch.planning.FlightPrediction`), so the palm stays
+parallel to the dough's lower face. Why: the dough's normal precesses (a flat disc at
+49 rad/s precesses at about 98 rad/s about its momentum) while a hand spinning on at the
+release's constant body angular velocity turns its z-axis about another axis; on the default
+run the two drifted 1.3 degrees apart in 37 ms, which at the fingertips' 90 mm radius is
+2.1 mm, more than the brake's 1.3 mm of separation by then (finger 3 was 0.75 mm inside the
+dough, 50 ticks; the tracking error was below 0.01 mm). Spinning with the dough also keeps
+its spin on the hand, where the matched catch needs it at contact.
 """
 
 from __future__ import annotations
@@ -20,12 +33,11 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
-import pinocchio as pin
 
 from tosscatch._validate import Array
 from tosscatch.control.catch import CatchReference
 from tosscatch.lie import fast
-from tosscatch.planning import ToolState
+from tosscatch.planning import FlightPrediction, ToolState
 
 __all__ = ["SeparationBrake", "separation_time"]
 
@@ -42,40 +54,47 @@ class SeparationBrake:
     Attributes:
         start: the tool at the release (world position, velocity, acceleration; body spin).
         t_release: the release time [s]. duration: ``s`` [s].
+        dough: the dough's torque-free flight from the release (its ``t = 0``).
+        R_dough_tool: the tool's orientation in the dough's frame at the release (3, 3).
     """
 
     start: ToolState
     t_release: float
     duration: float
+    dough: FlightPrediction
+    R_dough_tool: Array
 
     @staticmethod
     def of(
-        tool: ToolState, normal: Array, t_release: float, gravity: float, brake_margin: float,
-        margin: float,
+        tool: ToolState, dough: FlightPrediction, t_release: float, gravity: float,
+        brake_margin: float, margin: float,
     ) -> SeparationBrake:  # fmt: skip
-        """The brake along the dough's release ``normal`` (3,) from ``tool``."""
-        a = -(1.0 + brake_margin) * gravity * np.asarray(normal, dtype=float)
+        """The brake along the dough's release normal from ``tool``, turning with ``dough``
+        (its prediction from the release, ``t = 0`` there)."""
+        a = -(1.0 + brake_margin) * gravity * dough.normal(0.0)
         start = ToolState(tool.p, tool.v, a, tool.R, tool.omega, np.zeros(3))
-        return SeparationBrake(start, t_release, separation_time(margin, gravity, brake_margin))
+        duration = separation_time(margin, gravity, brake_margin)
+        return SeparationBrake(start, t_release, duration, dough, dough.R0.T @ tool.R)
 
-    def _pose(self, tau: float) -> tuple[Array, Array, Array]:
-        s = self.start
+    def _motion(self, tau: float) -> tuple[Array, Array, Array, Array, Array]:
+        """Position, velocity, orientation, body angular velocity and its rate at ``tau``."""
+        s, f, X = self.start, self.dough, self.R_dough_tool
         p = s.p + s.v * tau + 0.5 * s.a * tau * tau
-        R = s.R @ np.asarray(pin.exp3(s.omega * tau))
-        return p, s.v + s.a * tau, R
+        w = f.omega(tau)  # the dough's body rate turns by -beta(tau) about body z
+        rate = (1.0 - f.inertia_z / f.inertia_xy) * float(f.omega0[2])  # d beta / d tau
+        dw = rate * np.array([w[1], -w[0], 0.0])
+        return p, s.v + s.a * tau, f.R(tau) @ X, X.T @ w, X.T @ dw
 
     def reference(self, t: float) -> CatchReference:
         """The controller's reference at scenario time ``t`` [s] (pose, body twist, its rate)."""
-        p, v, R = self._pose(t - self.t_release)
+        p, v, R, w, dw = self._motion(t - self.t_release)
         T = np.eye(4)
         T[:3, :3], T[:3, 3] = R, p
-        w = self.start.omega
         v_body = R.T @ v
         dv_body = R.T @ self.start.a - fast.cross(w, v_body)  # d(R^T v)/dt
-        return CatchReference(T, np.concatenate((v_body, w)), np.concatenate((dv_body, [0, 0, 0])))
+        return CatchReference(T, np.concatenate((v_body, w)), np.concatenate((dv_body, dw)))
 
     def end_state(self) -> ToolState:
         """The tool at the brake's end, the first catch plan's initial state."""
-        p, v, R = self._pose(self.duration)
-        s = self.start
-        return ToolState(p, v, s.a, R, s.omega, np.zeros(3))
+        p, v, R, w, dw = self._motion(self.duration)
+        return ToolState(p, v, self.start.a, R, w, dw)
