@@ -21,7 +21,7 @@ from tosscatch.control.catch import (
     velocity_limit_weights,
     weighted_velocity,
 )
-from tosscatch.errors import ControlError
+from tosscatch.errors import ControlError, RobotError
 from tosscatch.robots import rodyman_home_configuration, rodyman_right_arm
 
 
@@ -92,5 +92,5 @@ def test_weights_are_validated(robot) -> None:  # type: ignore[no-untyped-def]
     ref = CatchReference.fixed(robot.fk(q))
     with pytest.raises(ControlError, match=r"^joint_weights: must be > 0"):
         catch_torque(d, np.zeros(7), ref, CatchGains(), np.zeros(7), -np.ones(7))
-    with pytest.raises(ControlError, match=r"^velocity_limits:"):
+    with pytest.raises(RobotError, match=r"^velocity_limits:"):
         velocity_limit_weights([1.0, 0.0])

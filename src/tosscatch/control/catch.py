@@ -120,6 +120,21 @@ from tosscatch._validate import Array, nonnegative, positive, transform, vector
 from tosscatch.errors import ControlError
 from tosscatch.lie.fast import Vec3, cross3, matvec3
 from tosscatch.robots import DynamicsTerms, task_manipulability
+from tosscatch.robots.joint_reach import velocity_limit_weights, weighted_velocity
+
+__all__ = [
+    "CatchCommand",
+    "CatchGains",
+    "CatchReference",
+    "catch_torque",
+    "catch_torque_unchecked",
+    "desired_body_twist",
+    "potential",
+    "potential_gradient",
+    "velocity_limit_weights",
+    "weighted_velocity",
+    "z_axis_angle",
+]
 
 logger = logging.getLogger(__name__)
 
@@ -387,26 +402,6 @@ def catch_torque_unchecked(
     tau = C @ qdot + N + tau_task + tau_null
     w = task_manipulability(Jt)  # the index of robots.manipulability, from this Jt
     return CatchCommand(tau, tau_task, tau_null, V, V_des, a_des, psi, w)
-
-
-def weighted_velocity(J_body: Array, V_body: Array, joint_weights: Array) -> Array:
-    """``qd* = W^-1 J^T (J W^-1 J^T)^-1 V`` (n,) [rad/s]: the joint velocity of body twist
-    ``V`` (6,) with the least ``qd^T W qd``, ``W = diag(joint_weights)`` (module docstring)."""
-    JW = J_body / joint_weights  # J W^-1 (6, n)
-    return np.asarray(JW.T @ np.linalg.solve(JW @ J_body.T, V_body))
-
-
-def velocity_limit_weights(velocity_limits: Any) -> Array:
-    """``1 / qdot_max^2`` (n,): ``qd^T W qd`` is the sum of the squared limit usages; a joint
-    without a limit (inf) gets the least finite weight's 1e-6 (it takes what the others
-    cannot)."""
-    lim = np.asarray(velocity_limits, dtype=float)
-    if lim.ndim != 1 or not np.all(lim > 0.0):
-        raise ControlError("velocity_limits", "must be a vector of positive speeds [rad/s]")
-    w = 1.0 / np.square(lim)
-    finite = w[w > 0.0]
-    floor = 1e-6 * float(np.min(finite)) if len(finite) else 1.0
-    return np.where(w > 0.0, w, floor)
 
 
 def catch_torque(

@@ -52,6 +52,7 @@ from tosscatch.planning.catch.rotation import (
 from tosscatch.planning.catch.translation import (
     TranslationSolution,
     admissible_window,
+    intersect_intervals,
     solve_translation,
     stationary_t_f,
 )
@@ -313,7 +314,11 @@ class CatchPlan:
         """
         if t_f_mode not in ("free", "fixed"):
             raise PlanningError("t_f_mode", f"must be 'free' or 'fixed', got {t_f_mode!r}")
-        problem = replace(self.problem, flight=prediction, tool=tool_state)
+        reach = self.problem.reach
+        problem = replace(
+            self.problem, flight=prediction, tool=tool_state,
+            reach=None if reach is None else reach.shifted(elapsed),
+        )  # fmt: skip
         if t_f_mode == "fixed":
             return replan_committed(self, problem, elapsed)
         return plan_catch(problem, warm_start=self, elapsed=elapsed)
@@ -446,7 +451,10 @@ def _window_of(problem: CatchProblem, target: CatchTarget) -> tuple[str, list[tu
     ws = None
     if problem.workspace is not None:
         ws = (tuple(float(x) for x in problem.workspace.center), problem.workspace.radius)
-    return admissible_window(target, problem.t_min, problem.t_max, ws)
+    status, window = admissible_window(target, problem.t_min, problem.t_max, ws)
+    if status == "ok" and problem.reach is not None:
+        window = intersect_intervals(window, problem.reach.intervals)
+    return status, window
 
 
 def _solve(
@@ -547,6 +555,7 @@ def _translation(
     return solve_translation(
         alpha, beta, tool.p, tool.v, tool.a, target, problem.t_min, problem.t_max, ws,
         warm_t_f=warm_t_f, matched=problem.mode == "matched", fixed_t_f=fixed_t_f,
+        reach=None if problem.reach is None else problem.reach.intervals,
     )  # fmt: skip
 
 
@@ -589,6 +598,13 @@ def _translation_failure(
             f"the catch point comes no closer than {dist:.4g} m to the workspace centre "
             f"while the dough descends (radius {ws.radius:.4g} m)",
         )  # fmt: skip
+    if trans.status == "unreachable" and problem.reach is not None:
+        return FailedCheck(
+            "reach", math.nan, math.nan,
+            "the arm reaches no catch pose from its joints while the dough descends (joint "
+            f"reach intervals {[tuple(round(x, 4) for x in w) for w in problem.reach.intervals]}"
+            " s)",
+        )  # fmt: skip
     return FailedCheck(
         "translation_finite", math.nan, math.nan,
         "the translation's closed form is not finite at the catch time",
@@ -617,8 +633,11 @@ def _tf_bound(plan: CatchPlan) -> TfBound:
     target = problem.flight.catch_target(problem.l_h)
     vz, gam = target.v0[2], target.gravity
     t_f = plan.t_f
+    reach_edge = "" if problem.reach is None else problem.reach.edge(t_f, side)
     if plan.t_f_constraint:
         constraint = plan.t_f_constraint
+    elif reach_edge:
+        constraint = reach_edge
     elif side == "lower":
         if t_f == problem.t_min:
             constraint = "t_min"

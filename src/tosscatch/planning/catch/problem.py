@@ -19,6 +19,7 @@ __all__ = [
     "CatchProblem",
     "FailedCheck",
     "PlanStatus",
+    "ReachWindow",
     "TfBound",
 ]
 
@@ -48,6 +49,41 @@ dough (velocity and acceleration of the dough's point at the tool, spin about th
 
 
 @dataclass(frozen=True)
+class ReachWindow:
+    """The catch times at which the arm reaches the catch pose (from its joints).
+
+    Attributes:
+        intervals: closed intervals ``(lo, hi)`` [s] on the problem's clock (``t = 0`` is
+            now), increasing and disjoint.
+        lower, upper: what sets each interval's lower and upper edge (one name per interval:
+            ``"joint_limits"``, ``"manipulability"``, ``"joint_velocity"``; ``"descends"``
+            for the start of the sampled span, where the dough starts to fall, ``"span"`` for
+            its end).
+    """
+
+    intervals: tuple[tuple[float, float], ...]
+    lower: tuple[str, ...]
+    upper: tuple[str, ...]
+
+    def shifted(self, elapsed: float) -> ReachWindow:
+        """The same window on a clock whose ``t = 0`` is ``elapsed`` [s] later."""
+        return ReachWindow(
+            tuple((lo - elapsed, hi - elapsed) for lo, hi in self.intervals),
+            self.lower,
+            self.upper,
+        )
+
+    def edge(self, t: float, side: str, tol: float = 1e-9) -> str:
+        """The constraint of the ``side`` (``"lower"``/``"upper"``) edge at ``t``, or ``""``."""
+        for (lo, hi), a, b in zip(self.intervals, self.lower, self.upper, strict=True):
+            if side == "lower" and abs(t - lo) <= tol:
+                return a
+            if side == "upper" and abs(t - hi) <= tol:
+                return b
+        return ""
+
+
+@dataclass(frozen=True)
 class CatchProblem:
     """Everything the catch planner needs (build it, inspect it, then :func:`plan_catch`).
 
@@ -65,6 +101,8 @@ class CatchProblem:
         mode: the end conditions at t_f, ``"stop"`` or ``"matched"`` (:data:`CATCH_MODES`).
         approach: the hand and margin of the collision check of the approach (None: not
             checked; see :mod:`.approach`).
+        reach: the catch times the arm reaches from its joints (None: not restricted;
+            :mod:`.joint_window`); intersected with the other constraints' window.
 
     Raises:
         PlanningError: naming the field (``alpha``, ``beta``, ``l_h``, ``t_min``, ...).
@@ -80,6 +118,7 @@ class CatchProblem:
     t_max: float = 3.0
     mode: CatchMode = "stop"
     approach: Approach | None = None
+    reach: ReachWindow | None = None
 
     def __post_init__(self) -> None:
         if not isinstance(self.tool, ToolState):
@@ -112,6 +151,8 @@ class CatchProblem:
             raise PlanningError("mode", f"must be one of {list(CATCH_MODES)}, got {self.mode!r}")
         if self.approach is not None and not isinstance(self.approach, Approach):
             raise PlanningError("approach", "must be an Approach or None")
+        if self.reach is not None and not isinstance(self.reach, ReachWindow):
+            raise PlanningError("reach", "must be a ReachWindow or None")
 
     @property
     def weights(self) -> tuple[float, float]:

@@ -416,6 +416,20 @@ def admissible_window(
     return ("ok", parts) if parts else ("unreachable", [])
 
 
+def intersect_intervals(
+    a: list[tuple[float, float]], b: tuple[tuple[float, float], ...]
+) -> list[tuple[float, float]]:
+    """The intersection of two unions of closed intervals (each increasing, disjoint); a
+    single point is dropped."""
+    out = []
+    for lo_a, hi_a in a:
+        for lo_b, hi_b in b:
+            lo, hi = max(lo_a, lo_b), min(hi_a, hi_b)
+            if lo < hi:
+                out.append((lo, hi))
+    return out
+
+
 _Eval = tuple[float, float, float]  # (T, J(T), dJ/dT)
 
 
@@ -526,6 +540,7 @@ def solve_translation(
     n_scan: int = 16,
     matched: bool = False,
     fixed_t_f: tuple[float, str] | None = None,
+    reach: tuple[tuple[float, float], ...] | None = None,
 ) -> TranslationSolution:
     """The optimal translation with free final time (inputs assumed validated).
 
@@ -544,6 +559,8 @@ def solve_translation(
             module docstring), else the rest of ``stop``.
         fixed_t_f: ``(t_f, bound)``: the solution at that catch time (inside the window), with
             ``active_bound`` ``bound`` (the caller's constraint holds it there), no search.
+        reach: intervals [s] the catch time must also lie in (the arm's joint reach), or
+            None; an empty intersection is ``"unreachable"``.
 
     Returns:
         A :class:`TranslationSolution` (its status says whether there is a plan).
@@ -553,6 +570,9 @@ def solve_translation(
     vv = (float(v0[0]), float(v0[1]), float(v0[2]))
     aa = (float(a0[0]), float(a0[1]), float(a0[2]))
     status, window = admissible_window(consts, t_min, t_max, workspace)
+    if status == "ok" and reach is not None:
+        window = intersect_intervals(window, reach)
+        status = "ok" if window else "unreachable"
     if status != "ok":
         return _solution(status, math.nan, k, alpha, beta, None, window, "", 0)
     f = _Cost(k, alpha, beta, _axes(pp, vv, aa, consts), consts.rate, matched)

@@ -612,6 +612,10 @@ class CatchParams:
         replan_cutoff: no replanning this close to the catch time [s].
         max_flight_time: give up (timeout) this long after the release [s].
         reach_fraction: the catch point lies within this share of the arm's reach [-].
+        reach: ``"joints"``: a catch time is admissible when the arm reaches the catch pose
+            and twist from its joints; ``"ball"``: when the catch point is in the reach ball.
+        reach_sigma_min: least smallest singular value of the body Jacobian there [-].
+        reach_velocity_usage: most velocity-limit usage of the catch twist [-].
         position_tolerance: success: tool within this of the catch point [m].
         angle_tolerance_deg: success: tool and dough z-axes within this angle [deg].
 
@@ -648,6 +652,15 @@ class CatchParams:
     replan_cutoff: float = 0.02  # [s] no replanning this close to the catch
     max_flight_time: float = 2.0  # [s] after the release: give up (timeout)
     reach_fraction: float = 0.9  # [-] catch point within this share of the arm's reach
+    # the catch window: "joints" (IK within the limits, planning.catch.joint_window) or
+    # "ball" (the catch point within reach_fraction of the arm's reach; the paper preset's)
+    reach: str = "joints"
+    # [-] least smallest singular value of the body Jacobian at the catch pose: twice the
+    # 0.05 at which the absorb's resolved rates diverged on the reach ball's edge (issue 14)
+    reach_sigma_min: float = 0.1
+    # [-] most velocity-limit usage of the catch twist's joint velocity: 10 % left for the
+    # tracking's transient
+    reach_velocity_usage: float = 0.9
     position_tolerance: float = 0.005  # [m] success: tool within this of the catch point
     angle_tolerance_deg: float = 1.0  # [deg] success: z-axes within this angle
     # The catch that holds the dough (assumed values, stated with their reasoning):
@@ -734,7 +747,12 @@ def paper_preset() -> PizzaConfig:
     the paper's ``stop`` catch (the tool at rest at t_f) with the null-space ascent 2 N m,
     its catch time optimised again at every replan."""
     catch = CatchParams(
-        mode="stop", k_n=2.0, replan_t_f="free", self_motion="rest", plan_yaw_rate=False
+        mode="stop",
+        k_n=2.0,
+        replan_t_f="free",
+        self_motion="rest",
+        plan_yaw_rate=False,
+        reach="ball",
     )
     return PizzaConfig(preset="paper", toss=TossParams(), catch=catch)
 
@@ -795,6 +813,12 @@ def _check_catch(k: CatchParams, camera: CameraParams) -> None:
         )
     if k.replan_from not in ("plan", "tool"):
         raise ConfigError("catch.replan_from", f"must be 'plan' or 'tool', got {k.replan_from!r}")
+    if k.reach not in ("joints", "ball"):
+        raise ConfigError("catch.reach", f"must be 'joints' or 'ball', got {k.reach!r}")
+    v.nonnegative(k.reach_sigma_min, "catch.reach_sigma_min", ConfigError)
+    usage = v.positive(k.reach_velocity_usage, "catch.reach_velocity_usage", ConfigError)
+    if usage > 1.0:
+        raise ConfigError("catch.reach_velocity_usage", f"must be in (0, 1], got {usage}")
     if k.self_motion not in ("rest", "limit_weighted"):
         raise ConfigError(
             "catch.self_motion", f"must be 'rest' or 'limit_weighted', got {k.self_motion!r}"

@@ -82,6 +82,7 @@ from tosscatch.planning import (
     Workspace,
     plan_catch,
 )
+from tosscatch.planning.catch.joint_window import JointReach, joint_window
 from tosscatch.robots import Robot, dynamic_manipulability, dynamic_manipulability_gradient
 from tosscatch.scenarios.pizza.config import (
     AeroParams,
@@ -475,12 +476,19 @@ class _FlightLoop:
         """
         cc = self.config.catch
         prediction = self._prediction(t_now, t_now)
+        ball = cc.reach == "ball"
         problem = CatchProblem(
             tool=tool, flight=prediction, alpha=cc.alpha, beta=1.0 - cc.alpha,
-            l_h=self.config.l_h, workspace=Workspace(self.reach_centre, self.reach),
-            t_max=cc.max_flight_time, mode="stop" if cc.mode == "stop" else "matched",
+            l_h=self.config.l_h, workspace=Workspace(self.reach_centre, self.reach) if ball
+            else None, t_max=cc.max_flight_time, mode="stop" if cc.mode == "stop" else "matched",
             approach=None if cc.mode == "stop" else self._approach(),
         )  # fmt: skip
+        if not ball:  # the window from the joints, on this prediction (kept while osculating)
+            t0 = self.clock.now()
+            joints = JointReach(cc.reach_sigma_min, cc.reach_velocity_usage)
+            window = joint_window(self.robot, problem, self.toss.q_release, joints)
+            problem = dataclasses.replace(problem, reach=window)
+            self.clock.add("planning", t0)
         plan, problem = self._plan_relaxing(problem)
         for _ in range(3):  # osculate at the plan's own catch time, until it settles
             if not plan.ok:
@@ -547,7 +555,7 @@ class _FlightLoop:
                 f"no admissible catch plan at the release (t = {t_now:.4f} s): planner status "
                 f"{plan.status!r}"
             )
-            if plan.status == "unreachable":
+            if plan.status == "unreachable" and self.config.catch.reach == "ball":
                 self.reason += (
                     f"; the dough never comes within {self.reach:.3f} m of the point "
                     f"{np.round(self.reach_centre, 3).tolist()} m (l3 above the shoulder), the "

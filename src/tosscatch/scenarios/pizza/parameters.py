@@ -320,6 +320,23 @@ PIZZA_PARAMETERS: dict[str, KeyDoc] = {
     "catch.k_v": KeyDoc(
         "null-space damping of the joint velocities", "1/s", "assumed: the paper gives no gains"
     ),
+    "catch.reach": KeyDoc(
+        "the catch window: from the joints (IK, limits, manipulability) or the reach ball",
+        "",
+        "assumed: joints (tosscatch.planning.catch.joint_window); the paper preset: ball",
+        '"joints" or "ball"',
+    ),
+    "catch.reach_sigma_min": KeyDoc(
+        "least smallest singular value of the body Jacobian at the catch pose",
+        "-",
+        "assumed: twice the 0.05 at which the absorb diverged on the reach ball's edge",
+    ),
+    "catch.reach_velocity_usage": KeyDoc(
+        "most velocity-limit usage of the catch twist's joint velocity",
+        "-",
+        "assumed: 0.9 (10 % left for the tracking's transient)",
+        "(0, 1]",
+    ),
     "catch.self_motion": KeyDoc(
         "target of the null-space damping: rest, or the joint velocity of least squared "
         "limit usage",

@@ -1,0 +1,133 @@
+"""The catch window from the arm's joints (instead of a reach ball).
+
+A catch time ``T`` is admissible when the arm reaches the catch pose there: the catch point
+``g(T)`` with the tool's z-axis along the dough's normal ``n(T)`` and, in ``matched`` mode,
+the end twist (the dough point's velocity ``g'(T)``, the dough's spin about ``n``, no tilt
+rate; ``stop`` mode: at rest), by :func:`tosscatch.robots.joint_reach.pose_reach`: within the
+position limits (inverse kinematics), a stated distance from singularity (``sigma_min``) and
+the velocity limits (at most ``usage_max`` of them, for the tracking's transient).
+
+The window's edges come from sampling the predicted catch-point path every ``step`` seconds
+over ``span`` seconds from the dough's descent (each IK warm-started from the previous
+sample's solution, so the samples stay on one solution branch), then bisecting each change
+of admissibility to ``tol`` seconds. A window narrower than ``step`` between two samples is
+missed; the test against a brute-force scan on a finer grid bounds that.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from tosscatch._validate import Array
+from tosscatch.planning.catch.problem import CatchProblem, ReachWindow
+from tosscatch.robots import Robot
+from tosscatch.robots.joint_reach import PoseReach, pose_reach
+
+__all__ = ["JointReach", "joint_window"]
+
+
+@dataclass(frozen=True)
+class JointReach:
+    """How the catch window is judged from the joints (the keys ``catch.reach_*``).
+
+    Attributes:
+        sigma_min: least smallest singular value of the body Jacobian [-] at the catch pose.
+        usage_max: most velocity-limit usage of the end twist's joint velocity [-].
+        step: sampling step [s] of the catch-point path. span: sampled length [s].
+        tol: bisection tolerance [s] of the edges.
+    """
+
+    sigma_min: float = 0.1
+    usage_max: float = 0.9
+    step: float = 0.01
+    span: float = 0.6
+    tol: float = 1e-4
+
+
+def _check(
+    robot: Robot, problem: CatchProblem, T: float, q_seed: Array, reach: JointReach
+) -> PoseReach:
+    """The catch pose at ``T`` (module docstring), IK from ``q_seed``."""
+    f = problem.flight
+    p, z = problem.catch_point(T), f.normal(T)
+    first = pose_reach(robot, p, z, np.zeros(6), q_seed, 0.0)  # where the tool would be
+    if not first.ok:
+        return first
+    R_tool = robot.fk(first.q)[:3, :3]
+    V = np.zeros(6)
+    if problem.mode == "matched":
+        V[:3] = R_tool.T @ problem.catch_velocity(T)
+        V[5] = problem.end_spin(T)
+    out = pose_reach(robot, p, z, V, first.q, reach.sigma_min)
+    if out.ok and out.velocity_usage > reach.usage_max:
+        return PoseReach(False, "joint_velocity", out.q, out.sigma_min, out.velocity_usage)
+    return out
+
+
+def joint_window(
+    robot: Robot, problem: CatchProblem, q_seed: Array, reach: JointReach | None = None
+) -> ReachWindow:
+    """The admissible catch times of ``problem`` from ``robot``'s joints, IK from ``q_seed``
+    (the arm now), as a :class:`ReachWindow` on the problem's clock (module docstring)."""
+    reach = JointReach() if reach is None else reach
+    target = problem.flight.catch_target(problem.l_h)
+    vz, gam = float(target.v0[2]), target.gravity
+    lo = max(problem.t_min, vz / gam) if gam > 0.0 else problem.t_min
+    hi = min(problem.t_max, lo + reach.span)
+    times = np.arange(lo, hi + 0.5 * reach.step, reach.step)
+    q = np.asarray(q_seed, dtype=float)
+    samples: list[tuple[float, PoseReach]] = []
+    for T in times:
+        r = _check(robot, problem, float(T), q, reach)
+        if r.constraint != "joint_limits":
+            q = r.q  # keep to the branch
+        samples.append((float(T), r))
+    return _edges(robot, problem, samples, reach)
+
+
+def _edges(
+    robot: Robot, problem: CatchProblem, samples: list[tuple[float, PoseReach]],
+    reach: JointReach,
+) -> ReachWindow:  # fmt: skip
+    intervals: list[tuple[float, float]] = []
+    lower: list[str] = []
+    upper: list[str] = []
+    start: float | None = None
+    for i, (T, r) in enumerate(samples):
+        prev = samples[i - 1] if i else None
+        if r.ok and start is None:
+            if prev is None:
+                start, why = T, "descends"
+            else:
+                start, why = _bisect(robot, problem, prev, (T, r), reach)
+            lower.append(why)
+        if not r.ok and start is not None and prev is not None:
+            end, why = _bisect(robot, problem, (T, r), prev, reach)
+            intervals.append((start, end))
+            upper.append(why)
+            start = None
+    if start is not None:
+        intervals.append((start, samples[-1][0]))
+        upper.append("span")
+    return ReachWindow(tuple(intervals), tuple(lower), tuple(upper))
+
+
+def _bisect(
+    robot: Robot, problem: CatchProblem, bad: tuple[float, PoseReach],
+    good: tuple[float, PoseReach], reach: JointReach,
+) -> tuple[float, str]:  # fmt: skip
+    """The admissible edge between an inadmissible and an admissible sample, and the
+    constraint that holds it (the inadmissible side's)."""
+    (t_bad, r_bad), (t_good, r_good) = bad, good
+    n = max(1, math.ceil(math.log2(abs(t_good - t_bad) / reach.tol)))
+    for _ in range(n):
+        t_mid = 0.5 * (t_bad + t_good)
+        r_mid = _check(robot, problem, t_mid, r_good.q, reach)
+        if r_mid.ok:
+            t_good, r_good = t_mid, r_mid
+        else:
+            t_bad, r_bad = t_mid, r_mid
+    return t_good, r_bad.constraint
