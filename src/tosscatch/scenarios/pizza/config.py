@@ -631,7 +631,11 @@ class CatchParams:
     # to 120x the joint speed limits (and, with h_d = 0.04 m, n_d = 1.5, runs away within
     # 30 ms, a non-finite torque at t = 0.19 s); without it the tracking error stays 0.02 mm
     k_n: float = 0.0
-    k_v: float = 2.0  # [1/s] null-space damping
+    # [1/s] null-space damping: the self-motion reaches the limit-weighted velocity (below)
+    # within a 33 ms time constant, well inside the ~0.1 s approach and slower than the task
+    # loop's k_d; at the paper preset's 2 1/s it would converge only after the catch (on the
+    # default run joint 5 then peaked at 1.002 of its limit during the separation brake)
+    k_v: float = 30.0
     # the self-motion's target: "rest" (the paper's damping to zero) or "limit_weighted" (the
     # joint velocity of least squared limit usage, control.catch: the spin on the wrist roll)
     self_motion: str = "limit_weighted"
@@ -744,11 +748,12 @@ def _with_toss_start(config: _Config) -> _Config:
 def paper_preset() -> PizzaConfig:
     """The paper's idealised toss (``--preset paper``, TOML ``preset = "paper"``): its law
     from rest (eqs. (15)-(16)), bilateral contacts, no limits enforced, h_d = 0.5 m, n_d = 5;
-    the paper's ``stop`` catch (the tool at rest at t_f) with the null-space ascent 2 N m,
-    its catch time optimised again at every replan."""
+    the paper's ``stop`` catch (the tool at rest at t_f) with the null-space ascent 2 N m
+    and damping 2 1/s, its catch time optimised again at every replan, in the reach ball."""
     catch = CatchParams(
         mode="stop",
         k_n=2.0,
+        k_v=2.0,
         replan_t_f="free",
         self_motion="rest",
         plan_yaw_rate=False,

@@ -318,7 +318,10 @@ PIZZA_PARAMETERS: dict[str, KeyDoc] = {
         "assumed: the paper gives no gains",
     ),
     "catch.k_v": KeyDoc(
-        "null-space damping of the joint velocities", "1/s", "assumed: the paper gives no gains"
+        "null-space damping of the joint velocities",
+        "1/s",
+        "assumed (the paper gives no gains): 30, a 33 ms convergence of the self-motion inside "
+        "the approach; the paper preset: 2",
     ),
     "catch.reach": KeyDoc(
         "the catch window: from the joints (IK, limits, manipulability) or the reach ball",
