@@ -1,0 +1,91 @@
+"""The issue-14 targets at contact on the default run, seeds 0-9 (noise on); slow (soak).
+
+Every number is recomputed here from the run's own samples and the true dough at t_f, not
+read from the summary: the tool's velocity at the dough's centre against the dough's
+(``v_t + w_t x (p_d - p_t)``), the spins about the normal, the position and z-axis errors,
+the executed clearance of the fingertips and palm below the true lower face (``hand_clearance``)
+from the end of the separation brake until the contact window and, within the brake, that
+no point is inside, and the joint limits from the release to contact on every tick.
+
+Two targets are not met today (``test_unmet_targets``, expected to fail, with the measured
+numbers in its reason): see the reason strings.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from tosscatch.grasp import hand_clearance
+from tosscatch.scenarios.pizza import PizzaConfig, run_pizza
+from tosscatch.scenarios.pizza.samples import after_release, fingers_in_tool
+
+SEEDS = range(10)
+
+
+def _contact(seed: int) -> dict[str, float]:
+    cfg = PizzaConfig(seed=seed)
+    res = run_pizza(cfg)
+    flight = res.flight
+    assert flight is not None and flight.status == "reached_t_f", res.reason
+    truth, arm, robot = flight.truth_at_t_f, flight.arm, cfg.arm()
+    assert truth is not None
+    T, V = arm.T_tool[-1], robot.body_jacobian(arm.q[-1]) @ arm.qdot[-1]
+    R_t, p_t = T[:3, :3], T[:3, 3]
+    v_t, w_t = R_t @ V[:3], R_t @ V[3:]
+    n = truth.R[:, 2]
+    p_catch = truth.p - cfg.l_h * n
+    s = after_release(flight, fingers_in_tool(res.toss))
+    points = np.concatenate([s.fingers, s.T_tool[:, None, :3, 3]], axis=1)
+    start = flight.separation.duration if flight.separation is not None else 0.0
+    early = s.t < flight.t_f - cfg.catch.contact_window
+    later = early & (s.t > flight.t_release + start)
+    gap = hand_clearance(s.T_dough, s.radius, s.thickness, points).per_sample
+    lim = robot.velocity_limits
+    lower, upper = robot.joint_limits
+    return {
+        "relative_velocity": float(np.linalg.norm(truth.v - v_t - np.cross(w_t, truth.p - p_t))),
+        "relative_spin": float(truth.omega[2] - n @ w_t),
+        "position": float(np.linalg.norm(p_t - p_catch)),
+        "z_deg": math.degrees(math.acos(min(1.0, float(R_t[:, 2] @ n)))),
+        "clearance": float(np.min(gap[later])),
+        "inside_brake": float(np.min(gap[early & ~later], initial=np.inf)),
+        "velocity": float(np.max(np.abs(arm.qdot) / lim)),
+        "position_limits": 0.0 if np.all((arm.q >= lower) & (arm.q <= upper)) else 2.0,
+        "torque": float(np.max(np.abs(arm.tau) / robot.torque_limits)),
+    }
+
+
+@pytest.fixture(scope="module")
+def contacts() -> list[dict[str, float]]:
+    return [_contact(seed) for seed in SEEDS]
+
+
+@pytest.mark.soak
+def test_met_targets_at_contact(contacts) -> None:  # type: ignore[no-untyped-def]
+    for seed, c in zip(SEEDS, contacts, strict=True):
+        assert abs(c["relative_spin"]) < 1.0, (seed, c)
+        assert c["position"] < 5e-3, (seed, c)
+        assert c["z_deg"] < 1.0, (seed, c)
+        assert c["inside_brake"] >= 0.0, (seed, c)  # no point inside during the brake
+        for kind in ("velocity", "position_limits", "torque"):
+            assert c[kind] <= 1.0, (seed, kind, c)
+
+
+@pytest.mark.soak
+@pytest.mark.xfail(
+    strict=True,
+    reason="relative velocity (seed 0: 0.060 m/s): the lateral position error at contact "
+    "(0.8 mm, the estimate's) times the 49 rad/s spin (0.041 m/s) plus the unmatched tilt "
+    "rate (1.0 rad/s; the plan ends with tilt rates zero) times l_h (0.025 m); clearance "
+    "(seed 0: 2.9 mm at the contact window's edge): the plan starts 5 mm below after the "
+    "brake, 98 ms before contact, and its palm gets at most 6.9 mm below (4.9 mm at 50 ms), "
+    "and the fingertips lose about 2 mm more to the 1-2 degree tilt between the planned "
+    "rotation and the dough's precessing normal",
+)
+def test_unmet_targets(contacts) -> None:  # type: ignore[no-untyped-def]
+    for c in contacts:
+        assert c["relative_velocity"] < 0.05
+        assert c["clearance"] >= 5e-3
