@@ -640,10 +640,10 @@ class CatchParams:
     # joint velocity of least squared limit usage, control.catch: the spin on the wrist roll)
     self_motion: str = "limit_weighted"
     alpha: float = 0.01  # [-] jerk weight of the catch cost (beta = 1 - alpha)
-    # give the planner the tool's spin about its own z-axis: the matched catch ends at the
-    # dough's spin, and the separation brake already spins with it (leaving it out brakes
-    # the spin and spins it up again); the paper preset leaves it out
-    plan_yaw_rate: bool = True
+    # give the planner the tool's spin about its own z-axis. Off: on the default run it
+    # changes the spin at contact by 0.1 rad/s (-0.137 off, 0.034 on), and after the paper's
+    # toss (no brake, ~70 rad/s, above the wrist roll's 60) the kept spin ends non-finite
+    plan_yaw_rate: bool = False
     control_rate: float = 1000.0  # [Hz]
     integrator: str = "rk4"  # "rk4" | "euler"
     gradient_period: float = 0.01  # [s] refresh of the manipulability gradient
@@ -756,7 +756,6 @@ def paper_preset() -> PizzaConfig:
         k_v=2.0,
         replan_t_f="free",
         self_motion="rest",
-        plan_yaw_rate=False,
         reach="ball",
     )
     return PizzaConfig(preset="paper", toss=TossParams(), catch=catch)

@@ -487,7 +487,12 @@ class _FlightLoop:
             t0 = self.clock.now()
             joints = JointReach(cc.reach_sigma_min, cc.reach_velocity_usage)
             window = joint_window(self.robot, problem, self.toss.q_release, joints)
-            problem = dataclasses.replace(problem, reach=window)
+            if window.intervals:
+                problem = dataclasses.replace(problem, reach=window)
+            else:  # as a colliding approach: plan in the ball, the executed limits judge
+                logger.info("no catch time is reachable from the joints; planning in the ball")
+                ws = Workspace(self.reach_centre, self.reach)
+                problem = dataclasses.replace(problem, workspace=ws)
             self.clock.add("planning", t0)
         plan, problem = self._plan_relaxing(problem)
         for _ in range(3):  # osculate at the plan's own catch time, until it settles

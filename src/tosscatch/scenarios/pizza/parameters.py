@@ -355,7 +355,7 @@ PIZZA_PARAMETERS: dict[str, KeyDoc] = {
     "catch.plan_yaw_rate": KeyDoc(
         "give the planner the tool's spin about its own z-axis",
         "",
-        "assumed: on (the matched catch ends at the dough's spin); the paper preset: off",
+        "assumed: off (on: a spin above the wrist roll's limit is kept, e.g. the paper toss's)",
         "true or false",
     ),
     "catch.control_rate": KeyDoc(
