@@ -81,8 +81,8 @@ def test_met_targets_at_contact(contacts) -> None:  # type: ignore[no-untyped-de
     "(0.8 mm, the estimate's) times the 49 rad/s spin (0.041 m/s) plus the unmatched tilt "
     "rate (1.0 rad/s; the plan ends with tilt rates zero) times l_h (0.025 m); clearance "
     "(seed 0: 3.1 mm at the contact window's edge): the plan starts 5 mm below after the "
-    "brake, 98 ms before contact, and its palm gets at most about 7 mm below (about 5 mm at 50 ms), "
-    "and the fingertips lose about 2 mm more to the 1-2 degree tilt between the planned "
+    "brake, 98 ms before contact, and its palm gets at most about 7 mm below (about 5 mm "
+    "at 50 ms), and the fingertips lose about 2 mm more to the 1-2 degree tilt between the planned "
     "rotation and the dough's precessing normal",
 )
 def test_unmet_targets(contacts) -> None:  # type: ignore[no-untyped-def]
