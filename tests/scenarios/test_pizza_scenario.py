@@ -302,8 +302,10 @@ def test_hand_clearance_is_recomputed_from_the_run_folder(default_run: PizzaResu
                 elif tr["t"][k] > default_run.catch.t_release:
                     first = min(first, depth)
     assert clear.min_clearance_before_contact_m == pytest.approx(best, abs=1e-12)
-    assert clear.start_window_s > 0.0  # the default toss is planned: a separation brake
-    assert clear.min_clearance_in_start_window_m == pytest.approx(first, abs=1e-12)
+    # the paper's toss has no separation brake, so no start window (the brake's is tested
+    # in test_separation_brake.py and on the default run's seeds, test_pizza_contact_targets)
+    assert clear.start_window_s == 0.0 and clear.min_clearance_in_start_window_m is None
+    assert first == math.inf
     assert abs(clear.fingertips_at_t_f_m) < 5e-3  # the fingertips meet the lower face
 
 
