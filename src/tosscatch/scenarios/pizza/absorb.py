@@ -10,21 +10,25 @@ difference ``|V_true - V_grasp|`` [m/s, rad/s]) and the impact of :mod:`.catch` 
 from it. A matched catch makes it about zero; a ``stop`` catch leaves the whole impact,
 which a rigid-contact model cannot resolve (the phase does not run then).
 
-**Deceleration** (the toss in reverse, :mod:`tosscatch.planning.toss`): the dough's world
-velocity and body angular velocity follow ``V(tau) = V_c (1 - S((tau - T_c) / T_a))`` with
-the quintic smooth step ``S`` of :func:`tosscatch.planning.toss.profile.smooth_step`, held at
-the contact twist while the fingers close (``T_c = catch.finger_close_time``), then brought to
-zero over ``T_a = catch.absorb_duration``, then held at rest for ``catch.hold_time``. The
-joint motion and its torques with the dough's load come from
-:func:`~tosscatch.planning.toss.resolve_motion` (weighted resolved rates, RNEA).
+**Deceleration**, planned (:mod:`.absorb_plan`, the toss in reverse): the hand holds the
+contact twist while the fingers close (``catch.finger_close_time``), then the dough's linear
+velocity falls to zero over ``catch.absorb_duration`` and its spin over the least duration (at
+least that) whose planned wrenches need at most ``mu / catch.absorb_friction_safety`` and whose
+joints stay within their limits, then it is held at rest for ``catch.hold_time``. On the hand
+the dough keeps its shape at contact (the stretch law describes the spinning free flight; a
+held disc is rigid here), so the plan and the DAE carry the same inertia.
 
 **Execution** on the arm + grasp DAE (:class:`~tosscatch.grasp.GraspedSystem`, Satici eq.
 (11), RKMK4) at the catch's control rate with the toss law (Satici eqs. (15)-(16),
 :class:`~tosscatch.control.toss.TossController`) and the planned motion as feed-forward,
 evaluated half a period ahead, as :func:`~tosscatch.planning.toss.track_plan` executes a toss.
 Everything reported is recomputed from the executed ticks: the fingers' wrench (the DAE's
-multipliers) through the exact :func:`~tosscatch.grasp.min_friction_along`, the limits
-through :func:`~tosscatch.robots.limit_usage`, ``at_rest`` from the final twist.
+multipliers) through the exact :func:`~tosscatch.grasp.min_friction_along` against ``mu``
+itself, the limits through :func:`~tosscatch.robots.limit_usage` (every tick from contact: a
+contact state beyond the limits is reported, with the least speed usage any joint rates
+could have at the contact pose, :func:`~tosscatch.planning.toss.speed_bound.release_speed_usage`),
+``at_rest`` from finite differences of the logged dough poses over the hold (the DAE's own
+twist is not used).
 """
 
 from __future__ import annotations
@@ -39,14 +43,26 @@ from tosscatch.bodies import Dough, DoughState
 from tosscatch.control.catch import z_axis_angle
 from tosscatch.control.toss import TossController
 from tosscatch.grasp import Grasp, GraspedSystem, GraspState, min_friction_along
-from tosscatch.lie import fast
-from tosscatch.planning.toss import JointMotion, resolve_motion, track_motion
-from tosscatch.planning.toss.joint_motion import TwistFunction
-from tosscatch.planning.toss.profile import smooth_step
+from tosscatch.lie import log_so3
+from tosscatch.planning.toss import JointMotion, track_motion
+from tosscatch.planning.toss.speed_bound import release_speed_usage
 from tosscatch.robots import LimitUsage, Robot, limit_usage
+from tosscatch.scenarios.pizza.absorb_plan import (
+    AbsorbPlan,
+    AbsorbProfile,
+    motion_of,
+    plan_absorb,
+)
 from tosscatch.scenarios.pizza.config import PizzaConfig
 
-__all__ = ["AbsorbResult", "AbsorbSetup", "absorb_phase"]
+__all__ = [
+    "AbsorbResult",
+    "AbsorbSetup",
+    "absorb_phase",
+    "absorb_plan_summary",
+    "held_dough",
+    "speeds_by_differences",
+]
 
 _JOINT_GAINS = (400.0, 40.0)  # [1/s^2, 1/s] null-space reference, as track_plan's default
 
@@ -58,13 +74,14 @@ class AbsorbSetup:
     gravity: float  # [m/s^2]
     control_rate: float  # [Hz]
     finger_close_time: float
-    absorb_duration: float
+    absorb_duration: float  # the translation's deceleration, and the spin's least
     hold_time: float
     rest_speed: float  # [m/s, rad/s]
     mu: float  # [-] the fingers' Coulomb friction
     torsional_friction: float  # [m]
     min_normal_force: float  # [N]
     K_d: Array  # (6, 6) [1/s] the toss law's gain
+    friction_safety: float = 1.25  # [-] the plan needs at most mu / friction_safety
 
     @staticmethod
     def of(config: PizzaConfig) -> AbsorbSetup:
@@ -73,7 +90,7 @@ class AbsorbSetup:
         return AbsorbSetup(
             config.gravity, c.control_rate, c.finger_close_time, c.absorb_duration,
             c.hold_time, c.rest_speed, f.mu, f.torsional_friction, f.min_normal_force,
-            np.asarray(config.toss.K_d, dtype=float),
+            np.asarray(config.toss.K_d, dtype=float), c.absorb_friction_safety,
         )  # fmt: skip
 
 
@@ -87,11 +104,21 @@ class AbsorbResult:
             ``"non_finite"``.
         duration: closing + deceleration + hold [s]. mu_required: exact least mu of the
             executed wrenches [-] (inf: a pulling finger). slip: ``mu_required > mu``.
-        at_rest: ``|V_so|`` at the end below ``rest_speed``; final_speed: that norm.
-        limit_usage: the executed ticks' per-joint peak usage.
+        at_rest: the dough's speed and angular speed by finite differences of the logged
+            poses over the hold below ``rest_speed``; final_speed: the larger of the two.
+        limit_usage: the executed ticks' per-joint peak usage (from the contact tick).
+        limit_usage_at_contact: the contact state's usage (inherited from the catch).
+        contact_speed_bound: the least speed-limit usage any joint rates realising the
+            contact twist could have at the contact pose (an LP; > 1: no absorb from this
+            contact is within the speed limits at its first tick).
+        translation_time, spin_time: the planned decelerations [s]; spin_time_bound: the
+            closed-form spin-down (:func:`~.absorb_plan.spin_duration_bound`) [s].
+        mu_planned, mu_limit: the plan's friction requirement and the coefficient it was
+            planned to (``mu / friction_safety``) [-]. plan_status: ``ok`` | ``infeasible``.
         projected_residual: the dough's true state against the grasp's at contact
             (``position_m``, ``angle_deg``, ``twist``).
         t, q, qdot, tau, g_so, g_st, V_so: the executed ticks (scenario clock).
+        g_st_planned: the plan's tool poses at the same ticks (N, 4, 4).
         F_o: the fingers' body wrench per tick (N - 1, 6) [N, N m].
     """
 
@@ -111,22 +138,46 @@ class AbsorbResult:
     g_st: Array
     V_so: Array
     F_o: Array
+    g_st_planned: Array
+    limit_usage_at_contact: LimitUsage
+    contact_speed_bound: float
+    translation_time: float
+    spin_time: float
+    spin_time_bound: float
+    mu_planned: float
+    mu_limit: float
+    plan_status: str
 
 
-def _profile(v_w: Array, w_b: Array, t_c: float, close: float, dur: float) -> TwistFunction:
-    """The :data:`~tosscatch.planning.toss.joint_motion.TwistFunction` of the deceleration."""
+def absorb_plan_summary(a: AbsorbResult) -> dict[str, float | str]:
+    """The planned deceleration's numbers (``summary.json``'s ``catch.absorb.plan``)."""
+    return {
+        "status": a.plan_status, "translation_time": a.translation_time,
+        "spin_time": a.spin_time, "spin_time_bound": a.spin_time_bound,
+        "mu_planned": a.mu_planned, "mu_limit": a.mu_limit,
+        "contact_speed_bound": a.contact_speed_bound,
+    }  # fmt: skip
 
-    def twist(t: float, R_so: Array) -> tuple[Array, Array]:
-        s, ds, _ = smooth_step((t - t_c - close) / dur)
-        v = v_w * (1.0 - s)
-        a = -v_w * ds / dur
-        w = w_b * (1.0 - s)
-        w_dot = -w_b * ds / dur
-        v_b = R_so.T @ v
-        v_b_dot = R_so.T @ a - fast.cross(w, v_b)  # d(R^T v)/dt with R' = R [w]
-        return np.concatenate((v_b, w)), np.concatenate((v_b_dot, w_dot))
 
-    return twist
+def held_dough(dough: Dough, t: float) -> Dough:
+    """The dough on the hand: rigid, with its shape at ``t`` [s] (module docstring)."""
+    if dough.is_rigid:
+        return dough
+    shape = dough.shape
+    assert shape is not None  # a non-rigid dough has a shape law
+    r, h = float(shape.radius(t)), float(shape.thickness(t))
+    return Dough(mass=dough.mass, radius=r, thickness=h)
+
+
+def speeds_by_differences(t: Array, g_so: Array) -> tuple[Array, Array]:
+    """Per interval the dough's speed [m/s] and angular speed [rad/s] from its logged poses
+    ``g_so`` (N, 4, 4) at ``t`` (N,): ``|dp| / dt`` and ``|log(R_i^T R_{i+1})| / dt``."""
+    dt = np.diff(t)
+    v = np.linalg.norm(np.diff(g_so[:, :3, 3], axis=0), axis=1) / dt
+    w = np.array([
+        np.linalg.norm(log_so3(g_so[i, :3, :3].T @ g_so[i + 1, :3, :3])) for i in range(len(dt))
+    ]) / dt  # fmt: skip
+    return v, w
 
 
 def _residual(state: GraspState, truth: DoughState) -> dict[str, float]:
@@ -153,9 +204,30 @@ def _execute(
 ) -> tuple[dict[str, list[Array]], bool]:
     """Track ``plan`` on the DAE (module docstring); ``(log, finite)``, the log without a
     non-finite state."""
+    if not (np.all(np.isfinite(plan.tau)) and np.all(np.isfinite(plan.qdot))):
+        return _start_log(system, state), False  # the resolved rates blew up: nothing to run
     controller = TossController(setup.K_d, np.zeros(6))
-    log, _, finite = track_motion(system, plan, controller, state, joint_gains=_JOINT_GAINS)
+    try:
+        log, _, finite = track_motion(system, plan, controller, state, joint_gains=_JOINT_GAINS)
+    except np.linalg.LinAlgError:  # the DAE's KKT matrix became singular: blown up
+        return _start_log(system, state), False
     return log, finite
+
+
+def _plan(
+    setup: AbsorbSetup, robot: Robot, dough: Dough, grasp: Grasp, q: Array, state: GraspState
+) -> AbsorbPlan:
+    """The planned deceleration from the grasp's contact state (:mod:`.absorb_plan`)."""
+    R_c = state.g_so[:3, :3]
+    first = AbsorbProfile(
+        R_c @ state.V_so[:3], state.V_so[3:].copy(), state.t, setup.finger_close_time,
+        setup.absorb_duration, setup.absorb_duration,
+    )  # fmt: skip
+    return plan_absorb(
+        robot, dough, grasp, q, first, gravity=setup.gravity,
+        mu_limit=setup.mu / setup.friction_safety, gamma=setup.torsional_friction,
+        min_normal=setup.min_normal_force,
+    )  # fmt: skip
 
 
 def absorb_phase(
@@ -169,27 +241,42 @@ def absorb_phase(
     truth: DoughState,
 ) -> AbsorbResult:
     """Close, decelerate and hold the dough from the arm's state at contact (module docstring)."""
-    system = GraspedSystem(robot, dough, grasp, setup.gravity)
+    held = held_dough(dough, t_contact)
+    system = GraspedSystem(robot, held, grasp, setup.gravity)
     state = system.initial_state(q, qdot, t=t_contact)
     residual = _residual(state, truth)
-    R_c = state.g_so[:3, :3]
-    v_w, w_b = R_c @ state.V_so[:3], state.V_so[3:].copy()
-    close, dur = setup.finger_close_time, setup.absorb_duration
-    total = close + dur + setup.hold_time
+    plan = _plan(setup, robot, held, grasp, q, state)
+    total = plan.profile.rest_time + setup.hold_time
     dt = 1.0 / setup.control_rate
     t = np.asarray(t_contact + dt * np.arange(math.ceil(total / dt - 1e-9) + 1), dtype=np.float64)
-    plan = resolve_motion(
-        robot, q, grasp.g_to, _profile(v_w, w_b, t_contact, close, dur), t,
-        dough=dough, gravity=setup.gravity,
-    )  # fmt: skip
-    if np.all(np.isfinite(plan.tau)) and np.all(np.isfinite(plan.qdot)):
-        try:
-            log, finite = _execute(system, plan, setup, state)
-        except np.linalg.LinAlgError:  # the DAE's KKT matrix became singular: blown up
-            log, finite = _start_log(system, state), False
-    else:  # the resolved rates blew up (e.g. through a singularity): nothing to execute
-        log, finite = _start_log(system, state), False
-    return _result(setup, robot, grasp, log, finite, t, residual)
+    motion = motion_of(robot, q, grasp, held, plan.profile, t, setup.gravity)
+    log, finite = _execute(system, motion, setup, state)
+    contact = (  # the contact state's usage and the least any rates could have there
+        limit_usage(robot, t[:1], q[None], qdot[None], motion.tau[:1]),
+        release_speed_usage(robot, q, grasp.g_to, state.V_so),
+    )
+    return _result(setup, robot, grasp, log, finite, (t, motion), residual, plan, contact)
+
+
+def _judge(
+    setup: AbsorbSetup, finite: bool, req_mu: float, usage: LimitUsage, at_rest: bool
+) -> str:
+    if not finite:
+        return "non_finite"
+    if not req_mu <= setup.mu:
+        return "slip"
+    if not usage.within:
+        return "limits_exceeded"
+    return "at_rest" if at_rest else "not_at_rest"
+
+
+def _rest_speed(setup: AbsorbSetup, t: Array, g_so: Array, finite: bool) -> float:
+    """The larger of the dough's speed and angular speed over the hold, by differences."""
+    if not finite or len(t) < 2:
+        return math.inf
+    hold = max(1, round(setup.hold_time * setup.control_rate))
+    v, w = speeds_by_differences(t[-hold - 1 :], g_so[-hold - 1 :])
+    return float(max(np.max(v), np.max(w)))
 
 
 def _result(
@@ -198,9 +285,12 @@ def _result(
     grasp: Grasp,
     log: dict[str, list[Array]],
     finite: bool,
-    t_all: Array,
+    planned: tuple[Array, JointMotion],
     residual: dict[str, float],
+    plan: AbsorbPlan,
+    contact: tuple[LimitUsage, float],
 ) -> AbsorbResult:
+    t_all, motion = planned
     n = len(log["q"])
     t = t_all[:n]
     q, qdot, V = (np.array(log[k]) for k in ("q", "qdot", "V"))
@@ -216,20 +306,18 @@ def _result(
     req_mu = math.nan
     if len(F):
         req_mu = min_friction_along(grasp, F, setup.torsional_friction, setup.min_normal_force).mu
-    speed = float(np.linalg.norm(V[-1])) if finite else math.inf
+    g_so = np.array(log["g_so"])
+    speed = _rest_speed(setup, t, g_so, finite)
     at_rest = finite and speed < setup.rest_speed
-    slip = not (req_mu <= setup.mu)
-    if not finite:
-        status = "non_finite"
-    elif slip:
-        status = "slip"
-    elif not usage.within:
-        status = "limits_exceeded"
-    else:
-        status = "at_rest" if at_rest else "not_at_rest"
+    p = plan.profile
     return AbsorbResult(
-        status=status, duration=float(t[-1] - t[0]), mu_required=float(req_mu), slip=slip,
-        at_rest=at_rest, final_speed=speed, limit_usage=usage, projected_residual=residual,
-        t=t, q=q, qdot=qdot, tau=tau, g_so=np.array(log["g_so"]), g_st=np.array(log["g_st"]),
-        V_so=V, F_o=F,
+        status=_judge(setup, finite, req_mu, usage, at_rest), duration=float(t[-1] - t[0]),
+        mu_required=float(req_mu), slip=not (req_mu <= setup.mu), at_rest=at_rest,
+        final_speed=speed, limit_usage=usage, projected_residual=residual, t=t, q=q,
+        qdot=qdot, tau=tau, g_so=g_so, g_st=np.array(log["g_st"]), V_so=V, F_o=F,
+        g_st_planned=motion.g_st[:n], limit_usage_at_contact=contact[0],
+        contact_speed_bound=float(contact[1]),
+        translation_time=p.translation_time, spin_time=p.spin_time,
+        spin_time_bound=plan.spin_time_bound, mu_planned=plan.mu_planned,
+        mu_limit=plan.mu_limit, plan_status=plan.status,
     )  # fmt: skip

@@ -29,7 +29,7 @@ from tosscatch.bodies import DoughState, predict
 from tosscatch.control.catch import z_axis_angle
 from tosscatch.grasp import hand_clearance
 from tosscatch.robots import LimitUsage, Robot, dynamic_manipulability, limit_usage
-from tosscatch.scenarios.pizza.absorb import AbsorbResult
+from tosscatch.scenarios.pizza.absorb import AbsorbResult, absorb_plan_summary
 from tosscatch.scenarios.pizza.config import PizzaConfig
 from tosscatch.scenarios.pizza.flight import FlightResult
 from tosscatch.scenarios.pizza.paper import PaperTimeCost, cost_at_paper_t_f
@@ -138,6 +138,8 @@ class AbsorbSummary:
     slip: bool
     final_speed: float  # [m/s, rad/s]
     projected_residual: dict[str, float]
+    plan: dict[str, float | str] | None = None  # the planned deceleration (absorb.AbsorbResult)
+    limit_usage_at_contact: LimitUsage | None = None
 
 
 @dataclass(frozen=True)
@@ -352,7 +354,7 @@ def _verdict(
 def _absorb_summary(a: AbsorbResult) -> AbsorbSummary:
     return AbsorbSummary(
         a.status, a.duration, a.mu_required, a.limit_usage, a.at_rest, a.slip, a.final_speed,
-        dict(a.projected_residual),
+        dict(a.projected_residual), absorb_plan_summary(a), a.limit_usage_at_contact,
     )  # fmt: skip
 
 

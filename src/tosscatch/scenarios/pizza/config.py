@@ -178,6 +178,7 @@ catch.contact_window           [0, 1] s
 catch.palm_radius              [0, 0.5] m
 catch.finger_close_time        [0, 0.5] s
 catch.absorb_duration          [0.01, 5] s
+catch.absorb_friction_safety   [1, 5]
 catch.hold_time                [0, 5] s
 catch.rest_speed               [1e-06, 1]              [m/s, rad/s]
 aero.air_density               [0, 10] kg/m^3          0: a vacuum (as aero.enabled = false)
@@ -319,6 +320,7 @@ RANGES: dict[str, tuple[float, float, str]] = {
     "catch.palm_radius": (0.0, 0.5, "m"),
     "catch.finger_close_time": (0.0, 0.5, "s"),
     "catch.absorb_duration": (0.01, 5.0, "s"),
+    "catch.absorb_friction_safety": (1.0, 5.0, ""),
     "catch.hold_time": (0.0, 5.0, "s"),
     "catch.rest_speed": (1e-6, 1.0, "m/s, rad/s"),
     "aero.air_density": (0.0, 10.0, "kg/m^3"),
@@ -643,7 +645,12 @@ class CatchParams:
     contact_window: float = 0.05  # [s] before contact: the hand closes in (left out of the margin)
     palm_radius: float = 0.03  # [m] palm disc checked by the approach (a 6 cm palm, assumed)
     finger_close_time: float = 0.05  # [s] fingers close after contact (as the toss's opening)
-    absorb_duration: float = 0.3  # [s] planned deceleration of the dough to rest on the hand
+    # [s] the translation's deceleration to rest on the hand, and the least of the spin's (the
+    # spin-down is planned: the least duration within mu / absorb_friction_safety and the limits)
+    absorb_duration: float = 0.3
+    # [-] the absorb is planned to mu / this: ours (the planned toss at 0.99 mu slipped 9 deg
+    # in MuJoCo, issue 13's closing note)
+    absorb_friction_safety: float = 1.25
     hold_time: float = 0.2  # [s] held at rest after the absorb before the run ends
     rest_speed: float = 0.01  # [m/s, rad/s] "at rest": |V_dough| below this at the end
 

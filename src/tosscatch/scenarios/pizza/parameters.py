@@ -292,9 +292,16 @@ PIZZA_PARAMETERS: dict[str, KeyDoc] = {
         "assumed: as the toss's opening (Namiki et al., ICRA 2003)",
     ),
     "catch.absorb_duration": KeyDoc(
-        "planned deceleration of the dough to rest on the hand after the fingers close",
+        "the dough's linear velocity falls to zero over this time after the fingers close; the "
+        "spin's deceleration is planned (the least duration within friction and limits), at "
+        "least this long",
         "s",
         "assumed",
+    ),
+    "catch.absorb_friction_safety": KeyDoc(
+        "the absorb is planned so that its wrenches need at most mu over this factor",
+        "",
+        "assumed: the planned toss at 0.99 of mu slipped in MuJoCo (issue 13)",
     ),
     "catch.hold_time": KeyDoc("held at rest after the absorb before the run ends", "s", "assumed"),
     "catch.rest_speed": KeyDoc(

@@ -1,0 +1,273 @@
+r"""The planned absorb: the dough's twist at contact brought to rest within friction and limits.
+
+**Profile** (the toss in reverse, :mod:`tosscatch.planning.toss`). On the absorb's clock
+``tau = t - t_c`` the hand holds the contact twist while the fingers close (``T_c``), then the
+dough's world linear velocity and its body angular velocity fall to zero,
+
+    v(tau) = v_c (1 - P((tau - T_c) / T_v)),      w(tau) = w_c (1 - P((tau - T_c) / T_w)),
+
+with their own durations: the translation's ``T_v`` moves the hand ``v_c T_v / 2`` further, so
+it is kept short, while the spin's ``T_w`` is bounded below by the friction torque the
+fingers can apply. ``P`` is a smooth trapezoid: its rate rises along the quintic smooth step
+``S`` over the first ``r = 1/4`` of the interval, stays flat, and falls symmetrically,
+
+    P'(x) = S(x / r) / (1 - r)  (x < r),  1 / (1 - r)  (r <= x <= 1 - r),  P'(1 - x) (x > 1 - r),
+
+so the deceleration peaks at ``4/3`` of its mean where the quintic peaks at ``15/8`` (a 29 %
+shorter spin-down at the same friction) and the torques stay continuous (``P'`` continuous,
+``P''`` too). The joint motion is :func:`~tosscatch.planning.toss.resolve_motion` (rates
+weighted by the speed limits: at a pose where the wrist roll's axis is the palm's normal it
+carries the spin, the continuous joint with the 60 rad/s limit).
+
+**The spin's duration in closed form.** The fingers decelerate the spin with the torque
+``tau_z = I_z |w_z'|`` about the dough's normal (a disc: no gyroscopic torque about it); its peak
+is ``I_z |w_z,c| / ((1 - r) T_w)``. ``k`` soft fingers at radii ``rho_i`` with normal forces
+``f_i`` (sum ``N``) can apply at most ``sum_i (mu rho_i + gamma) f_i >= (mu rho_min + gamma) N``
+(each tangential force within ``mu f_i``, each torsion within ``gamma f_i``), and the normal
+force is at least the weight's share ``N_min = m g n_z`` once the fall is stopped (less a
+downward deceleration along the normal, when the dough moved up at contact). Planning to
+``mu / s`` (the safety factor ``s = catch.absorb_friction_safety``) gives
+
+    T_w >= I_z |w_z,c| / ((1 - r) (mu rho_min / s + gamma) N_min),
+
+a closed form (:func:`spin_duration_bound`: enough when the spin alone needs friction and
+the normal force is at its least) that the search starts from; the search then
+checks every sample of the resolved motion: the exact friction requirement of the planned
+wrenches (:func:`~tosscatch.planning.toss.friction_screen.screened_min_friction`) within
+``mu / s``, joint positions and torques within their limits, joint speeds within theirs or,
+when the contact state already exceeds them, no faster than at contact (the catch's, not the
+absorb's), and takes the least such ``T_w`` by bisection (the demand falls as ``1 / T_w``).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import NDArray
+
+from tosscatch._validate import Array
+from tosscatch.bodies import Dough
+from tosscatch.grasp import Grasp
+from tosscatch.lie import fast
+from tosscatch.planning.toss import JointMotion, resolve_motion
+from tosscatch.planning.toss.friction_screen import screened_min_friction
+from tosscatch.planning.toss.joint_motion import TwistFunction
+from tosscatch.planning.toss.profile import smooth_step
+from tosscatch.robots import Robot, limit_usage
+
+__all__ = [
+    "MAX_DECELERATION_TIME",
+    "AbsorbPlan",
+    "AbsorbProfile",
+    "plan_absorb",
+    "spin_duration_bound",
+    "trapezoid_step",
+]
+
+RAMP = 0.25  # [-] share of the interval over which the trapezoid's rate rises (and falls)
+MAX_DECELERATION_TIME = 5.0  # [s] the longest spin-down searched (as catch.absorb_duration's range)
+SEARCH_SAMPLES = 40  # samples of a candidate's deceleration (and of its closing) checked
+_RTOL = 0.05  # [-] relative tolerance of the duration search
+_GROW = 1.25  # [-] factor by which an infeasible candidate grows
+
+
+def trapezoid_step(x: float, r: float = RAMP) -> tuple[float, float]:
+    """``P(x), P'(x)`` of the smooth trapezoid (module docstring), clamped to ``[0, 1]``."""
+    if x <= 0.0:
+        return 0.0, 0.0
+    if x >= 1.0:
+        return 1.0, 0.0
+    c = 1.0 / (1.0 - r)
+    if x > 1.0 - r:  # symmetric: P(x) = 1 - P(1 - x)
+        p, dp = trapezoid_step(1.0 - x, r)
+        return 1.0 - p, dp
+    if x < r:
+        u = x / r
+        integral = u**4 * (2.5 - 3.0 * u + u * u)  # int_0^u S, S the quintic smooth step
+        return c * r * integral, c * smooth_step(u)[0]
+    return c * (0.5 * r + (x - r)), c
+
+
+@dataclass(frozen=True)
+class AbsorbProfile:
+    """The dough's planned twist from contact to rest (module docstring).
+
+    Attributes:
+        v_c_world: the dough's world linear velocity at contact (3,) [m/s].
+        w_c_body: its body angular velocity at contact (3,) [rad/s].
+        t_contact: contact time on the scenario clock [s].
+        close_time: ``T_c`` [s]. translation_time: ``T_v`` [s] > 0. spin_time: ``T_w`` [s] > 0.
+    """
+
+    v_c_world: Array
+    w_c_body: Array
+    t_contact: float
+    close_time: float
+    translation_time: float
+    spin_time: float
+
+    @property
+    def rest_time(self) -> float:
+        """Time after contact at which the dough is at rest on the plan [s]."""
+        return self.close_time + max(self.translation_time, self.spin_time)
+
+    def twist(self, t: float, R_so: Array) -> tuple[Array, Array]:
+        """The :data:`~tosscatch.planning.toss.joint_motion.TwistFunction` of the profile."""
+        tau = t - self.t_contact - self.close_time
+        p_v, dp_v = trapezoid_step(tau / self.translation_time)
+        p_w, dp_w = trapezoid_step(tau / self.spin_time)
+        v = self.v_c_world * (1.0 - p_v)
+        a = -self.v_c_world * dp_v / self.translation_time
+        w = self.w_c_body * (1.0 - p_w)
+        w_dot = -self.w_c_body * dp_w / self.spin_time
+        v_b = R_so.T @ v
+        v_b_dot = R_so.T @ a - fast.cross(w, v_b)  # d(R^T v)/dt with R' = R [w]
+        return np.concatenate((v_b, w)), np.concatenate((v_b_dot, w_dot))
+
+
+def spin_duration_bound(
+    dough: Dough,
+    grasp: Grasp,
+    profile: AbsorbProfile,
+    R_c: Array,
+    gravity: float,
+    mu: float,
+    gamma: float,
+) -> float:
+    """The ``T_w`` [s] at which the fingers' friction torque at ``mu`` stops the spin even at
+    the least normal force (module docstring); ``mu`` is the planning coefficient (the
+    fingers' over the safety factor), ``R_c`` the dough's orientation at contact; ``inf``
+    when no normal force is left."""
+    _, I_z = dough.principal_inertia(profile.t_contact)
+    rho = float(np.min(np.linalg.norm(grasp.g_oc[:, :2, 3], axis=1)))
+    n = R_c[:, 2]
+    # the translation's deceleration along the normal: -(n . v_c) P'/T_v, least at P' = 1/(1-r)
+    a_n = -float(n @ profile.v_c_world) / ((1.0 - RAMP) * profile.translation_time)
+    N_min = dough.mass * (gravity * float(n[2]) + min(0.0, a_n))
+    if N_min <= 0.0:
+        return math.inf
+    peak = I_z * abs(float(profile.w_c_body[2])) / (1.0 - RAMP)  # [N m s]
+    return peak / ((mu * rho + gamma) * N_min)
+
+
+@dataclass(frozen=True)
+class AbsorbPlan:
+    """A planned absorb (:func:`plan_absorb`).
+
+    Attributes:
+        status: ``ok`` (the checks of the module docstring hold at the searched samples) or
+            ``infeasible`` (none holds up to :data:`MAX_DECELERATION_TIME`: the longest is kept).
+        profile: the searched :class:`AbsorbProfile`.
+        spin_time_bound: the closed-form ``T_w`` of :func:`spin_duration_bound` [s].
+        mu_planned: the exact friction requirement of the planned wrenches on the searched
+            samples [-]; mu_limit: the coefficient they were planned to, ``mu / s`` [-].
+        evaluations: candidate motions the search resolved.
+    """
+
+    status: str
+    profile: AbsorbProfile
+    spin_time_bound: float
+    mu_planned: float
+    mu_limit: float
+    evaluations: int
+
+
+def _samples(profile: AbsorbProfile) -> Array:
+    """Sample times of a candidate: the closing and the deceleration, each finely enough."""
+    t0 = profile.t_contact
+    close = np.linspace(0.0, profile.close_time, 5)[:-1] if profile.close_time > 0 else np.zeros(0)
+    decel = profile.close_time + np.linspace(0.0, profile.rest_time - profile.close_time,
+                                             SEARCH_SAMPLES + 1)  # fmt: skip
+    return np.asarray(t0 + np.concatenate((close, decel)), dtype=float)
+
+
+def _order(F_o: Array, grasp: Grasp) -> NDArray[np.intp]:
+    """Samples by an estimate of their friction demand, worst first (the cost, not the result)."""
+    rho = float(np.mean(np.linalg.norm(grasp.g_oc[:, :2, 3], axis=1)))
+    demand = np.hypot(F_o[:, 0], F_o[:, 1]) + np.abs(F_o[:, 5]) / rho
+    return np.argsort(-demand / np.maximum(F_o[:, 2], 1e-9)).astype(np.intp)
+
+
+def motion_of(
+    robot: Robot, q_c: Array, grasp: Grasp, dough: Dough, profile: AbsorbProfile, t: Array,
+    gravity: float,
+) -> JointMotion:  # fmt: skip
+    """The resolved joint motion of ``profile`` on ``t`` from the contact pose ``q_c``."""
+    twist: TwistFunction = profile.twist
+    return resolve_motion(robot, q_c, grasp.g_to, twist, t, dough=dough, gravity=gravity)
+
+
+def checks_hold(
+    robot: Robot, motion: JointMotion, grasp: Grasp, mu_limit: float, gamma: float,
+    min_normal: float,
+) -> tuple[bool, float]:  # fmt: skip
+    """``(feasible, mu_required)`` of a candidate's samples (module docstring)."""
+    if not (np.all(np.isfinite(motion.qdot)) and np.all(np.isfinite(motion.tau))):
+        return False, math.inf
+    usage = limit_usage(robot, motion.t, motion.q, motion.qdot, motion.tau).peak()
+    vmax = np.asarray(robot.velocity_limits, dtype=float)
+    inherited = float(np.max(np.abs(motion.qdot[0]) / vmax))  # the contact's joint speeds
+    if usage["position"] > 1.0 or usage["torque"] > 1.0:
+        return False, math.nan
+    if usage["velocity"] > max(1.0, inherited * (1.0 + 1e-9)):
+        return False, math.nan
+    req = screened_min_friction(grasp, motion.F_o, gamma, min_normal, _order(motion.F_o, grasp))
+    return bool(req.status == "ok" and req.mu <= mu_limit), float(req.mu)
+
+
+def plan_absorb(
+    robot: Robot,
+    dough: Dough,
+    grasp: Grasp,
+    q_c: Array,
+    first: AbsorbProfile,
+    *,
+    gravity: float,
+    mu_limit: float,
+    gamma: float,
+    min_normal: float,
+) -> AbsorbPlan:
+    """Search the spin-down's duration ``T_w`` (module docstring) from ``first`` (whose
+    ``translation_time`` is kept and whose ``spin_time`` is the lower bound)."""
+    R_c = (robot.fk(q_c) @ grasp.g_to)[:3, :3]
+    bound = spin_duration_bound(dough, grasp, first, R_c, gravity, mu_limit, gamma)
+    lower = max(first.spin_time, first.translation_time)
+    count = [0]
+    found: dict[float, tuple[bool, float]] = {}
+
+    def feasible(T_w: float) -> bool:
+        if T_w not in found:
+            count[0] += 1
+            p = _with_spin(first, T_w)
+            motion = motion_of(robot, q_c, grasp, dough, p, _samples(p), gravity)
+            found[T_w] = checks_hold(robot, motion, grasp, mu_limit, gamma, min_normal)
+        return found[T_w][0]
+
+    hi = min(max(lower, bound if math.isfinite(bound) else lower), MAX_DECELERATION_TIME)
+    lo = lower
+    while not feasible(hi):
+        if hi >= MAX_DECELERATION_TIME:
+            return _plan("infeasible", first, hi, bound, found[hi][1], mu_limit, count[0])
+        lo, hi = hi, min(hi * _GROW, MAX_DECELERATION_TIME)
+    if lo == lower and hi > lower:  # feasible at the bound: is a shorter one feasible?
+        lo = max(lower, hi / 1.5)
+        if feasible(lo):
+            return _plan("ok", first, lo, bound, found[lo][1], mu_limit, count[0])
+    while hi - lo > _RTOL * hi and hi > lower:
+        mid = math.sqrt(lo * hi)
+        lo, hi = (lo, mid) if feasible(mid) else (mid, hi)
+    return _plan("ok", first, hi, bound, found[hi][1], mu_limit, count[0])
+
+
+def _with_spin(p: AbsorbProfile, T_w: float) -> AbsorbProfile:
+    return AbsorbProfile(p.v_c_world, p.w_c_body, p.t_contact, p.close_time,
+                         p.translation_time, T_w)  # fmt: skip
+
+
+def _plan(
+    status: str, first: AbsorbProfile, T_w: float, bound: float, mu: float, mu_limit: float,
+    evaluations: int,
+) -> AbsorbPlan:  # fmt: skip
+    return AbsorbPlan(status, _with_spin(first, T_w), bound, mu, mu_limit, evaluations)
