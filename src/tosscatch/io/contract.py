@@ -7,7 +7,13 @@ shapes and frames of each key are in ``docs/architecture.md``.
 
 from __future__ import annotations
 
-__all__ = ["PIZZA_KEYS", "PIZZA_OPTIONAL_KEYS", "PIZZA_REPLAY_KEYS", "PIZZA_TOSS_KEYS"]
+__all__ = [
+    "PIZZA_ABSORB_KEYS",
+    "PIZZA_KEYS",
+    "PIZZA_OPTIONAL_KEYS",
+    "PIZZA_REPLAY_KEYS",
+    "PIZZA_TOSS_KEYS",
+]
 
 #: Keys every pizza (and toss) run folder has; the animation needs them (``q`` as well).
 PIZZA_KEYS: tuple[str, ...] = (
@@ -53,4 +59,22 @@ PIZZA_TOSS_KEYS: tuple[str, ...] = (
     "brake_qdot",
     "brake_tau",
     "brake_T_world_tool",
+)
+
+#: Keys of the absorb (every pizza run; empty (0, ...) arrays when it did not run): at its
+#: control ticks from the contact (the first, at the catch sample's time) to the run's end,
+#: ``absorb_t`` (M,) [s], ``absorb_q``, ``absorb_qdot``, ``absorb_tau`` (M, n) [rad, rad/s,
+#: N m], ``absorb_T_world_tool`` and the plan's ``absorb_T_world_tool_planned`` (M, 4, 4),
+#: ``absorb_T_world_dough`` (M, 4, 4) (the dough on the hand, its shape the one at contact),
+#: ``absorb_arm_points_world`` (M, j, 3) and ``absorb_finger_points_world`` (M, k, 3) [m].
+PIZZA_ABSORB_KEYS: tuple[str, ...] = (
+    "absorb_t",
+    "absorb_q",
+    "absorb_qdot",
+    "absorb_tau",
+    "absorb_T_world_tool",
+    "absorb_T_world_tool_planned",
+    "absorb_T_world_dough",
+    "absorb_arm_points_world",
+    "absorb_finger_points_world",
 )

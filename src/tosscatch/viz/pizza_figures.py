@@ -152,6 +152,7 @@ def fig2b_catch(
     release_time: float | None = None,
     catch_time: float | None = None,
     catch_point_error: float | None = None,
+    absorb_span: tuple[float, float] | None = None,
 ) -> Path:
     """Satici Fig. 2b: tracking errors, torque norm and dynamic manipulability against time.
 
@@ -173,6 +174,8 @@ def fig2b_catch(
         catch_point_error: the tool's distance at ``catch_time`` from the TRUE catch point
             [m] (the summary's ``position_error_m``), drawn as a labelled marker beside the
             curve, which is against the plan the controller tracks.
+        absorb_span: the absorb's first and last time [s], shaded on every panel (there the
+            errors are against the absorb's plan, the contact to rest on the hand).
 
     Returns:
         The written path.
@@ -183,6 +186,7 @@ def fig2b_catch(
     fig = fig2b_figure(
         t, rotation_error, position_error, torque_norm, manipulability,
         release_time=release_time, catch_time=catch_time, catch_point_error=catch_point_error,
+        absorb_span=absorb_span,
     )  # fmt: skip
     return save(fig, path)
 
@@ -197,6 +201,7 @@ def fig2b_figure(
     release_time: float | None = None,
     catch_time: float | None = None,
     catch_point_error: float | None = None,
+    absorb_span: tuple[float, float] | None = None,
 ) -> Any:
     """The Figure of :func:`fig2b_catch` (same arguments but the path), not saved."""
     plt = pyplot()
@@ -228,6 +233,8 @@ def fig2b_figure(
             ax.axvline(release_time, color="0.4", ls=":", lw=1.0, label="release")
         if catch_time is not None:
             ax.axvline(catch_time, color="C3", ls="--", lw=1.0, label="catch")
+        if absorb_span is not None:
+            ax.axvspan(*absorb_span, color="C2", alpha=0.12, lw=0, label="absorb (vs its plan)")
     if catch_time is not None and catch_point_error is not None:
         axes[0, 1].plot(
             [catch_time], [1e3 * catch_point_error], "o", color="C3", ms=6,

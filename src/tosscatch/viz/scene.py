@@ -33,6 +33,7 @@ import numpy.typing as npt
 
 from tosscatch._validate import Array
 from tosscatch.errors import VizError
+from tosscatch.io.contract import PIZZA_ABSORB_KEYS as PIZZA_ABSORB_KEYS
 from tosscatch.io.contract import PIZZA_KEYS as PIZZA_KEYS  # the run folder's contract
 from tosscatch.io.contract import PIZZA_OPTIONAL_KEYS as PIZZA_OPTIONAL_KEYS
 
@@ -53,8 +54,9 @@ PADDLE_KEYS: tuple[str, ...] = (
     "ee_world",
 )
 
-PIZZA_PHASES: tuple[str, ...] = ("toss", "flight", "catch done")
-"""Names of the ``phase`` codes 0, 1, 2 of a pizza/toss run."""
+PIZZA_PHASES: tuple[str, ...] = ("toss", "flight", "catch done", "absorb")
+"""Names of the ``phase`` codes 0, 1, 2 of a pizza/toss run, and 3 of the absorb's ticks
+(``absorb_*`` keys, appended after the catch sample)."""
 
 # Colours (0xRRGGBB), shared with the legend.
 COLOR_LINK = 0x3E6BA8
@@ -441,6 +443,46 @@ def _optional(traj: Mapping[str, Any], key: str, shape: tuple[int | None, ...]) 
     return _shape(_array(traj, key, "", ()), key, shape)
 
 
+_ABSORB_OF = {  # main key -> the absorb's key of the same quantity
+    "t": "absorb_t",
+    "arm_points_world": "absorb_arm_points_world",
+    "T_world_tool": "absorb_T_world_tool",
+    "T_world_dough": "absorb_T_world_dough",
+    "finger_points_world": "absorb_finger_points_world",
+}
+
+
+def with_absorb(traj: Mapping[str, Any]) -> dict[str, Any]:
+    """``traj`` with the absorb's ticks after its first (the contact, the catch sample)
+    appended to the animated keys, phase 3; the dough keeps its last radius and thickness.
+
+    Raises:
+        VizError: an ``absorb_*`` key that is malformed, or that starts before the run's end.
+    """
+    out = dict(traj)
+    if "absorb_t" not in traj:
+        return out
+    t_a = _shape(_array(traj, "absorb_t", "pizza", PIZZA_ABSORB_KEYS), "absorb_t", (None,))
+    m = t_a.shape[0]
+    if m < 2:
+        return out
+    t = np.asarray(traj["t"], dtype=np.float64)
+    if t.size and t_a[0] < t[-1] - 1e-9:
+        raise VizError("absorb_t", f"must start at the run's end {t[-1]:g} s, got {t_a[0]:g}")
+    for key, akey in _ABSORB_OF.items():
+        if key == "t":
+            continue
+        main = np.asarray(traj[key], dtype=np.float64)
+        extra = _shape(_array(traj, akey, "pizza", PIZZA_ABSORB_KEYS), akey, (m, *main.shape[1:]))
+        out[key] = np.concatenate((main, extra[1:]))
+    out["t"] = np.concatenate((t, t_a[1:]))
+    for key in ("dough_radius", "dough_thickness"):
+        values = np.asarray(traj[key], dtype=np.float64)
+        out[key] = np.concatenate((values, np.full(m - 1, values[-1])))
+    out["phase"] = np.concatenate((np.asarray(traj["phase"]), np.full(m - 1, 3)))
+    return out
+
+
 # --------------------------------------------------------------------------------------------
 # Scene builders
 
@@ -456,7 +498,9 @@ def pizza_scene(
     The dough is drawn as a disc in the ``x-y`` plane of its body frame ``o`` (its symmetry
     axis is the body ``z`` axis), with radius ``dough_radius`` and thickness
     ``dough_thickness``, plus a dark radial mark along body ``x`` so that its spin shows.
-    The actual flight path is the dough's origin over the samples with ``phase == 1``.
+    The actual flight path is the dough's origin over the samples with ``phase == 1``. The
+    absorb's ticks (``absorb_*``, :func:`with_absorb`) follow the catch sample: the dough on
+    the hand until the run's end.
 
     Args:
         traj: arrays of the trajectories contract (keys :data:`PIZZA_KEYS`, optional
@@ -471,6 +515,9 @@ def pizza_scene(
         VizError: a key is missing, has the wrong shape or holds NaN/Inf.
     """
     req = PIZZA_KEYS
+    for key in req:  # named before the absorb's ticks are appended to them
+        _array(traj, key, scenario, req)
+    traj = with_absorb(traj)
     t = _times(traj, scenario, req)
     n = t.shape[0]
     arm = _shape(_array(traj, "arm_points_world", scenario, req), "arm_points_world", (n, None, 3))

@@ -300,7 +300,7 @@ PIZZA_PARAMETERS: dict[str, KeyDoc] = {
     ),
     "catch.absorb_friction_safety": KeyDoc(
         "the absorb is planned so that its wrenches need at most mu over this factor",
-        "",
+        "-",
         "assumed: the planned toss at 0.99 of mu slipped in MuJoCo (issue 13)",
     ),
     "catch.hold_time": KeyDoc("held at rest after the absorb before the run ends", "s", "assumed"),

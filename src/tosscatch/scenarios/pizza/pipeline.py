@@ -21,6 +21,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable
+from dataclasses import replace
 
 from tosscatch.bodies.dough import Dough
 from tosscatch.robots import Robot
@@ -81,13 +82,14 @@ def run_pizza(config: object = None, *, progress: ProgressFn | None = None) -> P
         reason = f"the toss ended with status {toss.status!r}"
         return _result(cfg, robot, clock, (toss, None, None), ("toss_failed", reason))
     flight = flight_phase(FlightSetup.of(cfg), robot, toss, clock, report, expected)
-    catch = None
+    catch, absorb = None, None
     if flight.status == "reached_t_f":
         t0 = clock.now()
         absorb = _absorb(cfg, robot, flight)
         clock.add("absorb", t0)
         catch = catch_phase(CatchSetup.of(cfg), robot, toss, flight, absorb)
-    return _result(cfg, robot, clock, (toss, flight, catch), _headline(toss, flight, catch))
+    result = _result(cfg, robot, clock, (toss, flight, catch), _headline(toss, flight, catch))
+    return replace(result, absorb=absorb)
 
 
 def planned_phase(

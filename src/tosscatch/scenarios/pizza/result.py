@@ -9,6 +9,7 @@ from typing import Any
 
 from tosscatch._validate import Array
 from tosscatch.robots import Robot
+from tosscatch.scenarios.pizza.absorb import AbsorbResult
 from tosscatch.scenarios.pizza.catch import CatchResult
 from tosscatch.scenarios.pizza.config import PizzaConfig
 from tosscatch.scenarios.pizza.flight import FlightResult
@@ -56,6 +57,8 @@ class PizzaResult:
         flight: the flight phase's (None when the toss did not release the dough).
         catch: the catch phase's (None when the run ended before t_f).
         timing: wall time, simulated time, real-time factor and shares per section.
+        absorb: the absorb phase's executed ticks (None when it did not run; its numbers are
+            ``catch.absorb``).
 
     The run folder's content is written from these by :mod:`~tosscatch.scenarios.pizza.serialise`
     (:meth:`summary`, :attr:`trajectories`, :attr:`series`); :meth:`write` writes the folder.
@@ -70,6 +73,7 @@ class PizzaResult:
     flight: FlightResult | None
     catch: CatchResult | None
     timing: Timing
+    absorb: AbsorbResult | None = None
 
     @property
     def ok(self) -> bool:

@@ -148,7 +148,31 @@ def trajectories_of(result: PizzaResult) -> dict[str, Array]:
     out.update(optional)
     out.update(_replay_arrays(result, fingers_tool, out["phase"]))
     out.update(_toss_joint_arrays(result))
+    out.update(_absorb_arrays(result, fingers_tool, out["arm_points_world"].shape[1]))
     return out
+
+
+def _absorb_arrays(result: PizzaResult, fingers_tool: Array, joints: int) -> dict[str, Array]:
+    """The absorb's executed ticks (``io.contract.PIZZA_ABSORB_KEYS``; empty without one)."""
+    a, n, k = result.absorb, result.robot.n, len(fingers_tool)
+    if a is None:
+        return {
+            "absorb_t": np.zeros(0), "absorb_q": np.zeros((0, n)),
+            "absorb_qdot": np.zeros((0, n)), "absorb_tau": np.zeros((0, n)),
+            "absorb_T_world_tool": np.zeros((0, 4, 4)),
+            "absorb_T_world_tool_planned": np.zeros((0, 4, 4)),
+            "absorb_T_world_dough": np.zeros((0, 4, 4)),
+            "absorb_arm_points_world": np.zeros((0, joints, 3)),
+            "absorb_finger_points_world": np.zeros((0, k, 3)),
+        }  # fmt: skip
+    R, p = a.g_st[:, :3, :3], a.g_st[:, :3, 3]
+    return {
+        "absorb_t": a.t, "absorb_q": a.q, "absorb_qdot": a.qdot, "absorb_tau": a.tau,
+        "absorb_T_world_tool": a.g_st, "absorb_T_world_tool_planned": a.g_st_planned,
+        "absorb_T_world_dough": a.g_so,
+        "absorb_arm_points_world": np.array([result.robot.joint_origins_world(q) for q in a.q]),
+        "absorb_finger_points_world": p[:, None, :] + np.einsum("nij,kj->nki", R, fingers_tool),
+    }  # fmt: skip
 
 
 def _toss_joint_arrays(result: PizzaResult) -> dict[str, Array]:
@@ -220,7 +244,9 @@ def _fig2a_usage(result: PizzaResult) -> dict[str, Array]:
 
 
 def series_of(result: PizzaResult) -> dict[str, Array]:
-    """The figures' series: Fig. 2a's (``fig2a_*``) and Fig. 2b's errors, torque, manipulability."""
+    """The figures' series: Fig. 2a's (``fig2a_*``) and Fig. 2b's errors, torque, manipulability
+    over the toss (``phase`` 0), the catch (1, against the current plan) and the absorb (2,
+    against the absorb's plan)."""
     toss, flight, robot = result.toss, result.flight, result.robot
     from tosscatch.robots import dynamic_manipulability
 
@@ -239,6 +265,16 @@ def series_of(result: PizzaResult) -> dict[str, Array]:
         torque.append(np.linalg.norm(a.tau, axis=1))
         manip.append(a.w)
         phase.append(np.ones(a.t.size, dtype=np.int8))
+    if result.absorb is not None and len(result.absorb.t) > 1:
+        ab = result.absorb
+        R, R_ref = ab.g_st[1:, :3, :3], ab.g_st_planned[1:, :3, :3]
+        z_err = np.array([0.0, 0.0, 1.0]) - np.einsum("nji,nj->ni", R_ref, R[:, :, 2])
+        t.append(ab.t[1:])  # the first tick is the contact, the catch's last sample
+        rot.append(np.linalg.norm(z_err, axis=1))
+        pos.append(np.linalg.norm(ab.g_st[1:, :3, 3] - ab.g_st_planned[1:, :3, 3], axis=1))
+        torque.append(np.linalg.norm(ab.tau[1:], axis=1))
+        manip.append(np.array([dynamic_manipulability(robot, q) for q in ab.q[1:]]))
+        phase.append(np.full(len(ab.t) - 1, 2, dtype=np.int8))
     return {
         **_fig2a(result),
         "t": np.concatenate(t),
@@ -265,6 +301,12 @@ def figure_names(result: PizzaResult) -> list[str]:
     return [name for name, ok in drawn if ok]
 
 
+def _absorb_span(result: PizzaResult) -> tuple[float, float] | None:
+    """The absorb's first and last tick [s] (None: no absorb)."""
+    a = result.absorb
+    return None if a is None or len(a.t) < 2 else (float(a.t[0]), float(a.t[-1]))
+
+
 def write_figures(result: PizzaResult, folder: Path) -> None:
     """Satici Fig. 2a and 2b of ``result``, and the tool and dough positions, their 3D paths
     and the estimator's error (:mod:`tosscatch.viz.motion_figures`) into ``folder`` (the
@@ -288,6 +330,7 @@ def write_figures(result: PizzaResult, folder: Path) -> None:
             s["torque_norm"], s["manipulability"], release_time=toss.get("release_time"),
             catch_time=None if result.catch is None else result.catch.t_f,
             catch_point_error=None if result.catch is None else result.catch.position_error_m,
+            absorb_span=_absorb_span(result),
         )  # fmt: skip
     from tosscatch.viz.motion_figures import write_motion_figures
 
@@ -326,7 +369,16 @@ def _holding_rows(catch: dict[str, Any]) -> list[tuple[str, Any, Any, str]]:
         ("clearance before contact", _mm(catch.get("min_clearance_before_contact")), "-", "mm"),
         ("absorb status", absorb.get("status"), "-", ""),
         ("absorb mu required", absorb.get("mu_required"), "-", ""),
+        ("absorb spin-down", (absorb.get("plan") or {}).get("spin_time"), "-", "s"),
+        ("absorb limit use pos/vel/torque", _peaks(absorb.get("limit_usage")), "-", ""),
     ]
+
+
+def _peaks(usage: Any) -> Any:
+    if not usage:
+        return None
+    peak = usage["peak"]
+    return [peak["position"], peak["velocity"], peak["torque"]]
 
 
 def table_rows(summary: dict[str, Any]) -> list[tuple[str, Any, Any, str]]:
