@@ -19,9 +19,14 @@ from tosscatch.scenarios.pizza.config import PizzaConfig
 from tosscatch.scenarios.pizza.toss import TossReport
 
 if TYPE_CHECKING:
-    from tosscatch.scenarios.pizza.catch import CatchResult
+    from tosscatch.scenarios.pizza.catch import AbsorbSummary, CatchResult, Impact
 
-__all__ = ["PAPER", "PaperTimeCost", "cost_at_paper_t_f", "differences"]
+__all__ = ["PAPER", "PaperTimeCost", "absorb_note", "cost_at_paper_t_f", "differences",
+           "impact_note"]  # fmt: skip
+
+#: The issue's targets for a matched catch at contact (issue 14): relative speed [m/s], spin
+#: [rad/s].
+IMPACT_TARGETS = (0.05, 1.0)
 
 #: The paper's reference values (Satici Sec. VII) that a run is compared against.
 PAPER: dict[str, Any] = {
@@ -270,6 +275,102 @@ def _manipulability_note(catch: CatchResult, t_min: float | None) -> list[str]:
     ]
 
 
+def impact_note(mode: str, impact: Impact | None) -> list[str]:
+    """The dough against the hand at contact (``catch.impact``), by catch mode."""
+    if impact is None:
+        return []
+    numbers = (
+        f"{impact.relative_velocity:.3f} m/s ({impact.relative_normal_velocity:+.3f} m/s along "
+        f"its normal) and {impact.relative_spin:+.2f} rad/s about it relative to the hand, "
+        f"{impact.energy:.3g} J of kinetic energy relative to the hand"
+    )
+    if mode == "stop":
+        return [
+            f"Impact: as in the paper the hand is at rest at t_f, so the dough arrives at "
+            f"{numbers}, all absorbed in one impact: the rigid grasp cannot resolve it, its "
+            "outcome needs contact simulation (tosscatch validate)."
+        ]
+    v_ok, w_ok = (
+        abs(impact.relative_velocity) < IMPACT_TARGETS[0],
+        abs(impact.relative_spin) < IMPACT_TARGETS[1],
+    )
+    verdict = {
+        (True, True): "within both of the issue's targets",
+        (True, False): "the speed within the issue's target, the spin not",
+        (False, True): "the spin within the issue's target, the speed not",
+        (False, False): "beyond both of the issue's targets",
+    }[(v_ok, w_ok)]
+    return [
+        f"Impact: the matched catch (the palm moving with the dough, beyond the paper's rest "
+        f"catch) meets the dough at {numbers}: {verdict} ({IMPACT_TARGETS[0]:g} m/s, "
+        f"{IMPACT_TARGETS[1]:g} rad/s)."
+    ]
+
+
+def _limits_text(absorb: AbsorbSummary) -> str:
+    peak = absorb.limit_usage.peak()
+    uses = (
+        f"position {peak['position']:.2f}, velocity {peak['velocity']:.2f}, torque "
+        f"{peak['torque']:.2f} of the joint limits"
+    )
+    if absorb.limit_usage.within:
+        return f"its joints stay within their limits ({uses})"
+    text = f"its joints exceed their limits ({uses})"
+    contact, bound = absorb.limit_usage_at_contact, (absorb.plan or {}).get("contact_speed_bound")
+    if contact is not None and not contact.within:
+        kind, ratio = max(contact.peak().items(), key=lambda kv: kv[1])
+        text += f"; the contact state it starts from already uses {ratio:.2f} of a {kind} limit"
+        if isinstance(bound, float) and bound > 1.0:
+            text += (
+                f", and at the contact pose any joint rates giving the contact twist use at "
+                f"least {bound:.2f} of the speed limits (a linear programme): the catch's "
+                "contact, not the absorb, sets it"
+            )
+    return text
+
+
+def absorb_note(absorb: AbsorbSummary | None, config: PizzaConfig) -> list[str]:
+    """The absorb (``catch.absorb``): durations, friction, limits, rest (from its numbers)."""
+    if absorb is None:
+        return []
+    mu, plan = config.fingers.mu, absorb.plan or {}
+    bound = plan.get("spin_time_bound", math.nan)
+    if absorb.status == "non_finite":
+        return [
+            f"Absorb: the absorb from the contact state diverged (status 'non_finite') after "
+            f"{absorb.duration:.3f} s; the dough is not held."
+        ]
+    slip = (
+        f"need mu = {_mu_text(absorb.mu_required)}, more than mu = {mu:g}: the dough slips"
+        if absorb.slip
+        else f"need mu = {absorb.mu_required:.2f}, within mu = {mu:g}"
+    )
+    planned = (
+        f"the spin's duration is the least whose planned wrenches need at most mu / "
+        f"{config.catch.absorb_friction_safety:g} = {plan.get('mu_limit', math.nan):.2f} "
+        f"(planned {plan.get('mu_planned', math.nan):.2f}; the closed form from the fingers' "
+        f"friction torque at the dough's weight gives {bound:.2f} s)"
+        if plan.get("status") == "ok"
+        else "no spin-down up to 5 s kept the planned wrenches within the safety factor "
+        "and the limits (the longest is executed)"
+    )
+    rest = (
+        f"the dough is at rest on the hand (speed {absorb.final_speed:.1e} over the hold, by "
+        "finite differences of the logged poses)"
+        if absorb.at_rest
+        else f"the dough is not at rest at the end (speed {absorb.final_speed:.3g} by finite "
+        f"differences of the logged poses, rest below {config.catch.rest_speed:g})"
+    )
+    return [
+        f"Absorb (beyond the paper, whose catch ends at t_f): the fingers close in "
+        f"{config.catch.finger_close_time:g} s, the dough's velocity falls to rest in "
+        f"{plan.get('translation_time', math.nan):.2f} s and its spin in "
+        f"{plan.get('spin_time', math.nan):.2f} s ({planned}); "
+        f"over the {absorb.duration:.2f} s the executed finger wrenches {slip}; "
+        f"{_limits_text(absorb)}; {rest}."
+    ]
+
+
 def _tool_pose_note(config: PizzaConfig) -> list[str]:
     gap = float(np.linalg.norm(np.subtract(PAPER["p_tool_m"], PAPER["p_dough_m"])))
     return [
@@ -300,6 +401,8 @@ def differences(
     if catch is None:
         return notes
     notes += _limits_note("catch", catch.limit_usage, arm)
-    notes += _clearance_note(catch) + _air_note(catch) + _catch_time_note(catch)
+    notes += _clearance_note(catch) + impact_note(catch.mode, catch.impact)
+    notes += absorb_note(catch.absorb, config)
+    notes += _air_note(catch) + _catch_time_note(catch)
     notes += _orientation_note(catch) + _manipulability_note(catch, t_min_manipulability)
     return notes + _tool_pose_note(config)
