@@ -6,7 +6,9 @@ mass and principal inertia, not its mass matrix); the absorb from a moving grasp
 (by finite differences of the logged dough poses, not the DAE's twist) with the logged
 finger wrenches inside the friction cones bracketed by two independent linear programs
 (an inscribed and a circumscribed polygonal cone); its limit usage is the logged joints'
-plain ratios; ``caught`` is refused by each of the checks that can fail.
+plain ratios; its spin-down is the shortest within the planning coefficient (a shorter one
+needs more, by the exact requirement of its wrenches) and the closed form is exact for a
+level pure spin; ``caught`` is refused by each of the checks that can fail.
 """
 
 from __future__ import annotations
@@ -18,10 +20,17 @@ import pytest
 from scipy.optimize import linprog
 
 from tosscatch.bodies import DoughState
-from tosscatch.grasp import Grasp, GraspedSystem
+from tosscatch.grasp import Grasp, GraspedSystem, min_friction_along
+from tosscatch.planning.toss.joint_motion import weighted_rates
 from tosscatch.robots import rodyman_right_arm
 from tosscatch.scenarios.pizza import PizzaConfig, PizzaResult, make_dough, run_pizza
 from tosscatch.scenarios.pizza.absorb import AbsorbResult, AbsorbSetup, absorb_phase
+from tosscatch.scenarios.pizza.absorb_plan import (
+    AbsorbProfile,
+    motion_of,
+    spin_duration_bound,
+    trapezoid_step,
+)
 from tosscatch.scenarios.pizza.config import DEFAULT_Q0
 from tosscatch.scenarios.pizza.toss import make_toss_grasp
 
@@ -75,14 +84,21 @@ def test_the_summary_reports_the_new_catch_keys(matched_run: PizzaResult) -> Non
     assert matched_run.status == c.outcome  # the planned toss is ok: the headline is the catch's
 
 
+#: The synthetic contact: the dough falling 0.6 m/s along the palm's normal and spinning
+#: 49 rad/s about it with the hand matched to it (the planned toss's spin at contact).
+CONTACT_TWIST_TOOL = np.array([0.0, 0.0, -0.6, 0.0, 0.0, 49.0])
+
+
 def _absorb_from_motion() -> tuple[AbsorbResult, Grasp, AbsorbSetup]:
-    """A matched contact at the home pose: the dough falling 0.4 m/s, spinning 3 rad/s."""
+    """A matched contact at the home pose with :data:`CONTACT_TWIST_TOOL` (joint rates
+    weighted by the speed limits: the wrist roll carries the spin)."""
     cfg = PizzaConfig()
     robot = rodyman_right_arm(gravity=cfg.gravity)
     dough = make_dough(cfg.dough)
     grasp = make_toss_grasp(cfg, dough)
     q = np.array(DEFAULT_Q0)
-    qd = np.linalg.pinv(robot.body_jacobian(q)) @ np.array([0.0, 0.0, -0.4, 0.0, 0.0, 3.0])
+    J = robot.body_jacobian(q)
+    qd, _, _ = weighted_rates(J, np.asarray(robot.velocity_limits) ** 2, CONTACT_TWIST_TOOL)
     st = GraspedSystem(robot, dough, grasp, cfg.gravity).initial_state(q, qd, t=0.0)
     R = st.g_so[:3, :3]
     truth = DoughState(p=st.g_so[:3, 3], v=R @ st.V_so[:3], R=R, omega=st.V_so[3:], t=0.0)
@@ -95,25 +111,88 @@ def absorbed() -> tuple[AbsorbResult, Grasp, AbsorbSetup]:
     return _absorb_from_motion()
 
 
+def _angles(R: np.ndarray) -> np.ndarray:
+    """Rotation angle between consecutive orientations (N, 3, 3), from the trace [rad]."""
+    c = (np.einsum("nij,nij->n", R[:-1], R[1:]) - 1.0) / 2.0
+    return np.arccos(np.clip(c, -1.0, 1.0))
+
+
 def test_the_absorb_brings_the_dough_to_rest(
     absorbed: tuple[AbsorbResult, Grasp, AbsorbSetup],
 ) -> None:
     a, _, setup = absorbed
-    assert a.status == "at_rest" and a.at_rest and not a.slip
-    expected = setup.finger_close_time + setup.absorb_duration + setup.hold_time
+    assert a.status == "at_rest" and a.at_rest and not a.slip and a.limit_usage.within
+    rest = max(a.translation_time, a.spin_time)
+    expected = setup.finger_close_time + rest + setup.hold_time
     assert a.duration == pytest.approx(expected, abs=1.5 / setup.control_rate)
-    # at rest by finite differences of the logged dough positions over the hold
+    assert a.spin_time > a.translation_time == setup.absorb_duration  # the spin sets it
+    # at rest by finite differences of the logged dough poses over the hold
     dt = float(a.t[1] - a.t[0])
     hold = a.t >= a.t[-1] - setup.hold_time
     v = np.diff(a.g_so[hold, :3, 3], axis=0) / dt
     assert float(np.max(np.linalg.norm(v, axis=1))) < setup.rest_speed
-    # it was moving at the start: the test is not of a dough at rest throughout
-    v0 = np.linalg.norm(a.g_so[1, :3, 3] - a.g_so[0, :3, 3]) / dt
-    assert v0 > 0.3
-    # the limit usage is the plain ratio of the logged joint speeds
+    assert float(np.max(_angles(a.g_so[hold, :3, :3]))) / dt < setup.rest_speed
+    # it was moving and spinning at the start: not a dough at rest throughout
+    assert np.linalg.norm(a.g_so[1, :3, 3] - a.g_so[0, :3, 3]) / dt > 0.5
+    assert _angles(a.g_so[:2, :3, :3])[0] / dt > 45.0
+    # the limit usage is the plain ratio of the logged joint speeds; the spin is the wrist's
     vmax = rodyman_right_arm().velocity_limits
     ratio = np.max(np.abs(a.qdot) / vmax, axis=0)
     assert np.allclose(ratio, a.limit_usage.velocity, atol=1e-12)
+    assert np.all(ratio <= 1.0) and int(np.argmax(np.abs(a.qdot[0]))) == 6
+
+
+def test_the_spin_down_is_the_shortest_within_the_planning_coefficient(
+    absorbed: tuple[AbsorbResult, Grasp, AbsorbSetup],
+) -> None:
+    a, grasp, setup = absorbed
+    cfg = PizzaConfig()
+    robot = rodyman_right_arm(gravity=cfg.gravity)
+    dough = make_dough(cfg.dough)
+    st = GraspedSystem(robot, dough, grasp, cfg.gravity).initial_state(a.q[0], a.qdot[0])
+    R_c = st.g_so[:3, :3]
+    assert a.mu_limit == pytest.approx(setup.mu / setup.friction_safety)
+
+    def need(T_w: float) -> float:
+        p = AbsorbProfile(R_c @ st.V_so[:3], st.V_so[3:], 0.0, setup.finger_close_time,
+                          a.translation_time, T_w)  # fmt: skip
+        t = np.linspace(0.0, p.rest_time, 400)
+        m = motion_of(robot, a.q[0], grasp, dough, p, t, cfg.gravity)
+        return min_friction_along(grasp, m.F_o, setup.torsional_friction).mu
+
+    assert need(a.spin_time) <= a.mu_limit * 1.01
+    assert need(a.spin_time / 1.12) > a.mu_limit  # the search's tolerance is 5 %
+    assert a.mu_required < setup.mu  # executed, against the fingers' own mu
+
+
+def test_the_closed_form_spin_down_is_exact_for_a_level_pure_spin() -> None:
+    """Level palm, no translation: every finger's normal force is m g / 3 and the torque is
+    all friction, so at the closed-form duration the exact requirement is the coefficient."""
+    cfg = PizzaConfig()
+    robot = rodyman_right_arm(gravity=cfg.gravity)
+    dough = make_dough(cfg.dough)
+    grasp = make_toss_grasp(cfg, dough)
+    q = np.array(DEFAULT_Q0)
+    R_c = (robot.fk(q) @ grasp.g_to)[:3, :3]
+    p = AbsorbProfile(np.zeros(3), np.array([0.0, 0.0, 30.0]), 0.0, 0.0, 0.3, 1.0)
+    mu = 0.5
+    T_w = spin_duration_bound(dough, grasp, p, R_c, cfg.gravity, mu, 0.005)
+    level = AbsorbProfile(p.v_c_world, p.w_c_body, 0.0, 0.0, 0.3, T_w)
+    m = motion_of(robot, q, grasp, dough, level, np.linspace(0.0, T_w, 200), cfg.gravity)
+    req = min_friction_along(grasp, m.F_o, 0.005).mu
+    tilt = math.degrees(math.acos(min(1.0, R_c[2, 2])))
+    assert req == pytest.approx(mu, rel=0.02 + 0.02 * tilt), tilt
+
+
+def test_the_trapezoid_is_a_smooth_unit_step() -> None:
+    x = np.linspace(0.0, 1.0, 2001)
+    P = np.array([trapezoid_step(float(u))[0] for u in x])
+    dP = np.array([trapezoid_step(float(u))[1] for u in x])
+    assert P[0] == 0.0 and P[-1] == pytest.approx(1.0, abs=1e-12)
+    fd = np.gradient(P, x)
+    assert np.max(np.abs(fd[1:-1] - dP[1:-1])) < 1e-3  # P' is the derivative of P
+    assert np.max(dP) == pytest.approx(4.0 / 3.0)  # 1 / (1 - r) at r = 1/4
+    assert np.max(np.abs(np.diff(dP))) < 1e-2  # continuous (no jump of the torque)
 
 
 def _polygon_feasible(grasp: Grasp, F_o: np.ndarray, mu: float, gamma: float, inner: bool) -> bool:

@@ -184,7 +184,7 @@ def test_pizza_fingers_tool_and_phase(pages):
     block = node_frames(data, "tool")
     np.testing.assert_allclose(quat_to_matrix(block[:, 3:7]), T_tool[:, :3, :3], atol=1e-6)
     np.testing.assert_array_equal(data["phase"], traj["phase"][idx])
-    assert data["phase_names"] == ["toss", "flight", "catch done"]
+    assert data["phase_names"] == ["toss", "flight", "catch done", "absorb"]
 
 
 def test_paddle_scene_covers_its_segments(pages):
@@ -471,3 +471,65 @@ def test_cli_animate_honours_an_explicit_rate_on_a_short_run(
         assert int(np.floor(duration * fps)) + 1 <= times.size <= int(np.floor(duration * fps)) + 2
         np.testing.assert_allclose(np.diff(times)[:-1], 1.0 / fps, atol=1e-3)
         assert page.read_bytes() != default_bytes
+
+
+def _with_absorb_keys(traj: dict, ticks: int = 301) -> dict:
+    """The run held on for 0.3 s after its end: the hand lowers 5 cm, the dough spins down."""
+    t_end = float(traj["t"][-1])
+    t_a = t_end + np.linspace(0.0, 0.3, ticks)
+    s = (t_a - t_end) / 0.3
+    T_tool = np.repeat(traj["T_world_tool"][-1:], ticks, axis=0)
+    T_tool[:, 2, 3] -= 0.05 * s
+    T_dough = np.repeat(traj["T_world_dough"][-1:], ticks, axis=0)
+    T_dough[:, 2, 3] -= 0.05 * s
+    yaw = 10.0 * 0.3 * (s - 0.5 * s**2)  # 10 rad/s to rest
+    c, si = np.cos(yaw), np.sin(yaw)
+    Rz = np.zeros((ticks, 3, 3))
+    Rz[:, 0, 0], Rz[:, 0, 1], Rz[:, 1, 0], Rz[:, 1, 1], Rz[:, 2, 2] = c, -si, si, c, 1.0
+    T_dough[:, :3, :3] = T_dough[:, :3, :3] @ Rz
+    lower = np.array([0.0, 0.0, 1.0])[None, None, :] * (0.05 * s)[:, None, None]
+    out = dict(traj)
+    out.update(
+        absorb_t=t_a,
+        absorb_T_world_tool=T_tool,
+        absorb_T_world_tool_planned=T_tool,
+        absorb_T_world_dough=T_dough,
+        absorb_arm_points_world=traj["arm_points_world"][-1:] - lower,
+        absorb_finger_points_world=traj["finger_points_world"][-1:] - lower,
+    )
+    return out
+
+
+def test_the_animation_shows_the_absorb_to_the_runs_end(make_trajectories):
+    traj = _with_absorb_keys(make_trajectories("pizza", rate_hz=200.0))
+    scene = scene_from_run(traj, {"scenario": "pizza"})
+    assert scene.times[-1] == pytest.approx(traj["absorb_t"][-1])
+    assert scene.phase_names[3] == "absorb"
+    held = scene.phase == 3
+    assert held.sum() >= 10  # the absorb's 0.3 s has frames of its own
+    dough = next(node for node in scene.animated if node.path == "dough")
+    idx = np.searchsorted(traj["absorb_t"], scene.times[held])
+    np.testing.assert_allclose(dough.position[held], traj["absorb_T_world_dough"][idx, :3, 3])
+    # on the hand: the dough's offset from the tool is the one at contact throughout
+    tool = next(node for node in scene.animated if node.path == "tool")
+    gap = dough.position[held] - tool.position[held]
+    np.testing.assert_allclose(gap - gap[0], 0.0, atol=1e-12)
+    # it spins down: the frames' rotation angles shrink along the absorb
+    q = dough.quaternion[held]
+    steps = 2.0 * np.arccos(np.clip(np.abs(np.einsum("fi,fi->f", q[1:], q[:-1])), 0.0, 1.0))
+    assert steps[-1] < 0.2 * steps[0]
+    tip = next(node for node in scene.animated if node.path == "fingers/tip_0")
+    np.testing.assert_allclose(tip.position[held], traj["absorb_finger_points_world"][idx, 0])
+
+
+def test_an_absorb_that_does_not_start_at_the_runs_end_is_named(make_trajectories):
+    traj = _with_absorb_keys(make_trajectories("pizza", rate_hz=200.0))
+    traj["absorb_t"] = traj["absorb_t"] - 0.1
+    with pytest.raises(VizError) as err:
+        scene_from_run(traj, {"scenario": "pizza"})
+    assert err.value.field == "absorb_t"
+    traj = _with_absorb_keys(make_trajectories("pizza", rate_hz=200.0))
+    traj["absorb_T_world_dough"] = traj["absorb_T_world_dough"][:-1]
+    with pytest.raises(VizError) as err:
+        scene_from_run(traj, {"scenario": "pizza"})
+    assert err.value.field == "absorb_T_world_dough"

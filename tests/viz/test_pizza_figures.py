@@ -30,3 +30,15 @@ def test_fig2b_without_a_catch_draws_no_marker() -> None:
     fig = fig2b_figure(t, t, t, t, t, catch_time=None, catch_point_error=1e-3)
     labels = [line.get_label() for line in fig.axes[1].get_lines()]
     assert not any("true catch point" in label for label in labels)
+
+
+def test_fig2b_shades_the_absorb_on_every_panel() -> None:
+    t = np.linspace(0.0, 2.0, 100)
+    fig = fig2b_figure(t, t, t, t, t, catch_time=0.9, absorb_span=(0.9, 2.0))
+    for ax in fig.axes:
+        spans = [p for p in ax.patches if "absorb" in str(p.get_label())]
+        assert len(spans) == 1
+        x0, x1 = spans[0].get_x(), spans[0].get_x() + spans[0].get_width()
+        assert (x0, x1) == pytest.approx((0.9, 2.0))
+    none = fig2b_figure(t, t, t, t, t, catch_time=0.9)
+    assert not any("absorb" in str(p.get_label()) for ax in none.axes for p in ax.patches)

@@ -34,9 +34,11 @@ a closed form (:func:`spin_duration_bound`: enough when the spin alone needs fri
 the normal force is at its least) that the search starts from; the search then
 checks every sample of the resolved motion: the exact friction requirement of the planned
 wrenches (:func:`~tosscatch.planning.toss.friction_screen.screened_min_friction`) within
-``mu / s``, joint positions and torques within their limits, joint speeds within theirs or,
-when the contact state already exceeds them, no faster than at contact (the catch's, not the
-absorb's), and takes the least such ``T_w`` by bisection (the demand falls as ``1 / T_w``).
+``mu / s`` and the joint torques within their limits, and takes the least such ``T_w`` by
+bisection (both demands fall as ``1 / T_w``). The joint positions and speeds are not searched:
+a longer spin-down lowers neither (the speeds peak at contact or in the translation's
+deceleration, the spin runs on the wrist roll, a continuous joint); they are checked on the
+executed ticks.
 """
 
 from __future__ import annotations
@@ -157,8 +159,9 @@ class AbsorbPlan:
     """A planned absorb (:func:`plan_absorb`).
 
     Attributes:
-        status: ``ok`` (the checks of the module docstring hold at the searched samples) or
-            ``infeasible`` (none holds up to :data:`MAX_DECELERATION_TIME`: the longest is kept).
+        status: ``ok`` (friction within ``mu_limit`` and torques within their limits at the
+            searched samples) or ``infeasible`` (no spin-down up to
+            :data:`MAX_DECELERATION_TIME` keeps them: the longest is kept).
         profile: the searched :class:`AbsorbProfile`.
         spin_time_bound: the closed-form ``T_w`` of :func:`spin_duration_bound` [s].
         mu_planned: the exact friction requirement of the planned wrenches on the searched
@@ -203,15 +206,11 @@ def checks_hold(
     robot: Robot, motion: JointMotion, grasp: Grasp, mu_limit: float, gamma: float,
     min_normal: float,
 ) -> tuple[bool, float]:  # fmt: skip
-    """``(feasible, mu_required)`` of a candidate's samples (module docstring)."""
+    """``(feasible, mu_required)`` of a candidate's samples: friction within ``mu_limit``,
+    torques within their limits (module docstring)."""
     if not (np.all(np.isfinite(motion.qdot)) and np.all(np.isfinite(motion.tau))):
         return False, math.inf
-    usage = limit_usage(robot, motion.t, motion.q, motion.qdot, motion.tau).peak()
-    vmax = np.asarray(robot.velocity_limits, dtype=float)
-    inherited = float(np.max(np.abs(motion.qdot[0]) / vmax))  # the contact's joint speeds
-    if usage["position"] > 1.0 or usage["torque"] > 1.0:
-        return False, math.nan
-    if usage["velocity"] > max(1.0, inherited * (1.0 + 1e-9)):
+    if limit_usage(robot, motion.t, motion.q, motion.qdot, motion.tau).peak()["torque"] > 1.0:
         return False, math.nan
     req = screened_min_friction(grasp, motion.F_o, gamma, min_normal, _order(motion.F_o, grasp))
     return bool(req.status == "ok" and req.mu <= mu_limit), float(req.mu)
