@@ -89,6 +89,30 @@ def test_the_summary_reports_the_new_catch_keys(matched_run: PizzaResult) -> Non
 CONTACT_TWIST_TOOL = np.array([0.0, 0.0, -0.6, 0.0, 0.0, 49.0])
 
 
+def test_the_run_folder_carries_the_absorb(matched_run: PizzaResult) -> None:
+    """The absorb's ticks start at the contact sample, follow the logged tool, and reach the
+    animation and Fig. 2b's series (errors against the absorb's plan, phase 2)."""
+    from tosscatch.viz.scene import pizza_scene
+
+    a, tr = matched_run.absorb, matched_run.trajectories
+    assert a is not None
+    k = int(tr["contact_index"])
+    assert tr["absorb_t"][0] == pytest.approx(tr["t"][k], abs=1e-12)
+    np.testing.assert_allclose(tr["absorb_T_world_tool"][0], tr["T_world_tool"][k], atol=1e-9)
+    fingers = tr["finger_points_tool"]
+    T = tr["absorb_T_world_tool"]
+    expected = T[:, None, :3, 3] + np.einsum("nij,kj->nki", T[:, :3, :3], fingers)
+    np.testing.assert_allclose(tr["absorb_finger_points_world"], expected, atol=1e-12)
+    s = matched_run.series
+    absorb = s["phase"] == 2
+    assert absorb.sum() == len(a.t) - 1
+    gap = np.linalg.norm(T[1:, :3, 3] - tr["absorb_T_world_tool_planned"][1:, :3, 3], axis=1)
+    np.testing.assert_allclose(s["position_error"][absorb], gap, atol=1e-12)
+    if len(a.t) > 1:
+        scene = pizza_scene(tr)
+        assert scene.times[-1] == pytest.approx(float(a.t[-1]))
+
+
 def _absorb_from_motion() -> tuple[AbsorbResult, Grasp, AbsorbSetup]:
     """A matched contact at the home pose with :data:`CONTACT_TWIST_TOOL` (joint rates
     weighted by the speed limits: the wrist roll carries the spin)."""

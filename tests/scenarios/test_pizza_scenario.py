@@ -304,6 +304,7 @@ def test_hand_clearance_is_recomputed_from_the_run_folder(default_run: PizzaResu
 def test_trajectories_hold_exactly_the_contract_keys(default_run: PizzaResult) -> None:
     """The serialiser writes the keys of ``tosscatch.io.contract`` and nothing else."""
     from tosscatch.io.contract import (
+        PIZZA_ABSORB_KEYS,
         PIZZA_KEYS,
         PIZZA_OPTIONAL_KEYS,
         PIZZA_REPLAY_KEYS,
@@ -311,4 +312,5 @@ def test_trajectories_hold_exactly_the_contract_keys(default_run: PizzaResult) -
     )
 
     expected = {"q", *PIZZA_KEYS, *PIZZA_OPTIONAL_KEYS, *PIZZA_REPLAY_KEYS, *PIZZA_TOSS_KEYS}
+    expected |= set(PIZZA_ABSORB_KEYS)
     assert set(default_run.trajectories) == expected
