@@ -73,7 +73,11 @@ def test_rest_and_divergence_flip() -> None:
     moving = _note(_absorb(status="not_at_rest", at_rest=False, final_speed=0.03))
     assert "not at rest" in moving and "0.03" in moving
     diverged = _note(_absorb(status="non_finite", at_rest=False, duration=0.026))
-    assert "diverged" in diverged and "0.026 s" in diverged
+    assert "diverged" in diverged and "0.026 s" in diverged and "linear programme" not in diverged
+    singular = _note(
+        _absorb(status="non_finite", duration=0.026, plan={**PLAN, "contact_speed_bound": 7.47})
+    )
+    assert "at least 7.47 of the speed limits" in singular
     infeasible = _note(_absorb(plan={**PLAN, "status": "infeasible"}))
     assert "no spin-down up to 5 s" in infeasible
     assert absorb_note(None, PizzaConfig()) == []

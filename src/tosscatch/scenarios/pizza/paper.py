@@ -336,9 +336,16 @@ def absorb_note(absorb: AbsorbSummary | None, config: PizzaConfig) -> list[str]:
     mu, plan = config.fingers.mu, absorb.plan or {}
     bound = plan.get("spin_time_bound", math.nan)
     if absorb.status == "non_finite":
+        speed = plan.get("contact_speed_bound")
+        why = (
+            f": at the contact pose any joint rates giving the contact twist use at least "
+            f"{speed:.2f} of the speed limits (a linear programme), a pose the catch chose"
+            if isinstance(speed, float) and speed > 1.0
+            else ""
+        )
         return [
             f"Absorb: the absorb from the contact state diverged (status 'non_finite') after "
-            f"{absorb.duration:.3f} s; the dough is not held."
+            f"{absorb.duration:.3f} s{why}; the dough is not held."
         ]
     slip = (
         f"need mu = {_mu_text(absorb.mu_required)}, more than mu = {mu:g}: the dough slips"
