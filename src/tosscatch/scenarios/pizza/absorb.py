@@ -23,7 +23,8 @@ held disc is rigid here), so the plan and the DAE carry the same inertia.
 :class:`~tosscatch.control.toss.TossController`) and the planned motion as feed-forward,
 evaluated half a period ahead, as :func:`~tosscatch.planning.toss.track_plan` executes a toss.
 Everything reported is recomputed from the executed ticks: the fingers' wrench (the DAE's
-multipliers) through the exact :func:`~tosscatch.grasp.min_friction_along` against ``mu``
+multipliers) through the exact requirement (:func:`~tosscatch.grasp.min_friction_along`,
+screened first by the distributed forces: the same number, fewer conic solves) against ``mu``
 itself, the limits through :func:`~tosscatch.robots.limit_usage` (every tick from contact: a
 contact state beyond the limits is reported, with the least speed usage any joint rates
 could have at the contact pose, :func:`~tosscatch.planning.toss.speed_bound.release_speed_usage`),
@@ -42,14 +43,16 @@ from tosscatch._validate import Array
 from tosscatch.bodies import Dough, DoughState
 from tosscatch.control.catch import z_axis_angle
 from tosscatch.control.toss import TossController
-from tosscatch.grasp import Grasp, GraspedSystem, GraspState, min_friction_along
+from tosscatch.grasp import Grasp, GraspedSystem, GraspState
 from tosscatch.lie import log_so3
 from tosscatch.planning.toss import JointMotion, track_motion
+from tosscatch.planning.toss.friction_screen import screened_min_friction
 from tosscatch.planning.toss.speed_bound import release_speed_usage
 from tosscatch.robots import LimitUsage, Robot, limit_usage
 from tosscatch.scenarios.pizza.absorb_plan import (
     AbsorbPlan,
     AbsorbProfile,
+    friction_order,
     motion_of,
     plan_absorb,
 )
@@ -305,7 +308,8 @@ def _result(
     usage = limit_usage(robot, t[ok], q[ok], qdot[ok], tau[ok])
     req_mu = math.nan
     if len(F):
-        req_mu = min_friction_along(grasp, F, setup.torsional_friction, setup.min_normal_force).mu
+        gamma, f_min = setup.torsional_friction, setup.min_normal_force
+        req_mu = screened_min_friction(grasp, F, gamma, f_min, friction_order(F, grasp)).mu
     g_so = np.array(log["g_so"])
     speed = _rest_speed(setup, t, g_so, finite)
     at_rest = finite and speed < setup.rest_speed

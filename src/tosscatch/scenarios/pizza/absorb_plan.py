@@ -63,6 +63,8 @@ __all__ = [
     "MAX_DECELERATION_TIME",
     "AbsorbPlan",
     "AbsorbProfile",
+    "friction_order",
+    "motion_of",
     "plan_absorb",
     "spin_duration_bound",
     "trapezoid_step",
@@ -186,7 +188,7 @@ def _samples(profile: AbsorbProfile) -> Array:
     return np.asarray(t0 + np.concatenate((close, decel)), dtype=float)
 
 
-def _order(F_o: Array, grasp: Grasp) -> NDArray[np.intp]:
+def friction_order(F_o: Array, grasp: Grasp) -> NDArray[np.intp]:
     """Samples by an estimate of their friction demand, worst first (the cost, not the result)."""
     rho = float(np.mean(np.linalg.norm(grasp.g_oc[:, :2, 3], axis=1)))
     demand = np.hypot(F_o[:, 0], F_o[:, 1]) + np.abs(F_o[:, 5]) / rho
@@ -212,7 +214,8 @@ def checks_hold(
         return False, math.inf
     if limit_usage(robot, motion.t, motion.q, motion.qdot, motion.tau).peak()["torque"] > 1.0:
         return False, math.nan
-    req = screened_min_friction(grasp, motion.F_o, gamma, min_normal, _order(motion.F_o, grasp))
+    order = friction_order(motion.F_o, grasp)
+    req = screened_min_friction(grasp, motion.F_o, gamma, min_normal, order)
     return bool(req.status == "ok" and req.mu <= mu_limit), float(req.mu)
 
 
