@@ -247,7 +247,8 @@ def load_robot(
 
     Any argument given replaces the catalogue entry's choice (an ``ee_frame`` of the caller's
     takes ``T_ee_tool`` as given, default the identity). ``rodyman`` is the arm of
-    :func:`~tosscatch.robots.rodyman_right_arm` and takes only ``gravity``.
+    :func:`~tosscatch.robots.rodyman_right_arm` and takes only ``gravity`` and
+    ``fingertips_tool`` (its hand).
 
     Raises:
         RobotError: ``robot`` (unknown name, missing or unparsable file, example-robot-data
@@ -337,9 +338,16 @@ _URDF_ONLY = (
 
 
 def _rodyman(gravity: float, arguments: Mapping[str, Any]) -> Robot:
-    unused = [key for key in _URDF_ONLY if arguments[key] is not None]
+    """RoDyMan's screw arm; only its hand (``fingertips_tool``) may be replaced."""
+    unused = [k for k in _URDF_ONLY if arguments[k] is not None and k != "fingertips_tool"]
     if unused:
         raise RobotError(
-            unused[0], "rodyman is built from screws and takes only gravity (see RODYMAN_PARAMS)"
+            unused[0],
+            "rodyman is built from screws and takes only gravity and fingertips_tool "
+            "(see RODYMAN_PARAMS)",
         )
-    return rodyman_right_arm(gravity=gravity)
+    robot = rodyman_right_arm(gravity=gravity)
+    tips = arguments["fingertips_tool"]
+    if tips is not None:
+        robot.fingertips_tool = v.matrix(tips, (None, 3), "fingertips_tool", RobotError)
+    return robot

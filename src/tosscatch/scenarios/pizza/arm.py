@@ -21,6 +21,17 @@ same :class:`Robot` API whatever the arm (the number of joints is ``robot.n``). 
 with the arm is a :class:`~tosscatch.errors.ConfigError` on the field ``robot`` (``error:
 robot: ...`` on the command line), raised by the configuration's validation before any work.
 
+The hand's grasp: ``[robot] fingertips``, when given, are the grasp's contact points
+(:func:`grasp_on_fingertips`): finger ``i`` touches the dough's lower face under fingertip
+``(x_i, y_i, z)`` and the dough's centre is ``l_h = z + thickness / 2`` above the palm, so
+``validate`` sets ``l_h`` from them (:func:`hand_l_h`). They replace the ``[fingers]``
+layout (``count``, ``radius_fraction``, ``phase_deg``): giving one of those as well, or an
+``l_h`` other than its default that disagrees, is refused (:func:`check_fingertips`);
+``[fingers]``' ``mu``, ``torsional_friction`` and ``min_normal_force`` still apply. Without
+them the grasp is the ``[fingers]`` layout with ``l_h`` as before, for every arm: its
+defaults are the catalogue's hand (:data:`~tosscatch.robots.TOSSING_HAND_FINGERTIPS_TOOL`,
+the fingertips every catalogue entry carries).
+
 The toss start ``q0``: the configuration's when given; otherwise :data:`RODYMAN_Q0` for
 RoDyMan (the start of the scenario since the first release) and the arm's
 :attr:`~tosscatch.robots.Robot.home_configuration` for every other arm (the catalogue places
@@ -38,13 +49,22 @@ import numpy as np
 import pinocchio as pin
 
 from tosscatch._validate import Array
-from tosscatch.errors import ConfigError, RobotError
+from tosscatch.errors import ConfigError, GraspError, RobotError
+from tosscatch.grasp import make_grasp
 from tosscatch.robots import Robot, load_robot
 
 if TYPE_CHECKING:
     from tosscatch.scenarios.pizza.config import RobotParams
 
-__all__ = ["RODYMAN_Q0", "build_arm", "toss_start"]
+__all__ = [
+    "RODYMAN_Q0",
+    "build_arm",
+    "check_fingertips",
+    "fingertips_of",
+    "grasp_on_fingertips",
+    "hand_l_h",
+    "toss_start",
+]
 
 #: RoDyMan's toss start: tool at [0.33, -0.25, 1.40] m, tool z up [rad] (config docstring).
 RODYMAN_Q0: tuple[float, ...] = (
@@ -148,3 +168,104 @@ def toss_start(q0: tuple[float, ...] | None, robot: Robot, name: str) -> tuple[f
                 f"got {x:g}",
             )
     return tuple(float(x) for x in q)
+
+
+# ------------------------------------------------------------------ the hand's grasp
+
+#: The ``[fingers]`` keys that ``[robot] fingertips`` replace.
+_LAYOUT_KEYS = ("count", "radius_fraction", "phase_deg")
+#: Fingertips whose heights differ by more than this [m] would tilt the dough.
+_FLAT_TOLERANCE_M = 1e-9
+
+
+def fingertips_of(config: Any) -> Array | None:
+    """The ``[robot] fingertips`` (k, 3) [m] of a configuration or toss setup, or None."""
+    tips = getattr(config, "fingertips_tool", None)
+    if tips is None and hasattr(config, "robot"):
+        tips = config.robot.fingertips
+    return None if tips is None else np.asarray(tips, dtype=float)
+
+
+def grasp_on_fingertips(fingertips_tool: Array, thickness: float) -> tuple[Array, Array]:
+    """The contact frames ``g_oc`` (k, 4, 4) and the offset ``g_to`` (4, 4) of a dough of
+    ``thickness`` [m] lying flat on ``fingertips_tool`` (k, 3) [m] (module docstring).
+
+    The contact frames have the dough's axes (z up into the dough), as
+    :func:`~tosscatch.grasp.contact_frames_under_disc`'s; all fingertips share one height
+    (:func:`check_fingertips`), the first's is used.
+    """
+    tips = np.asarray(fingertips_tool, dtype=float)
+    g_oc = np.tile(np.eye(4), (len(tips), 1, 1))
+    g_oc[:, :2, 3] = tips[:, :2]
+    g_oc[:, 2, 3] = -0.5 * thickness
+    g_to = np.eye(4)
+    g_to[2, 3] = tips[0, 2] + 0.5 * thickness
+    return g_oc, g_to
+
+
+def hand_l_h(fingertips_tool: Array, thickness: float) -> float:
+    """The palm-to-dough-centre distance [m] of a dough of ``thickness`` on the fingertips."""
+    return float(fingertips_tool[0, 2] + 0.5 * thickness)
+
+
+def check_fingertips(config: Any) -> float | None:
+    """Check ``[robot] fingertips`` against the rest of ``config``; their ``l_h`` [m] or None.
+
+    Raises:
+        ConfigError: ``robot.fingertips`` (not finite (k, 3) with 1-12 rows, heights that
+            differ, below the palm, outside the dough, or a layout that does not fix the
+            dough), a ``[fingers]`` layout key given as well, or an ``l_h`` that disagrees.
+    """
+    tips = fingertips_of(config)
+    if tips is None:
+        return None
+    field = "robot.fingertips"
+    if tips.ndim != 2 or tips.shape[1] != 3 or not 1 <= len(tips) <= 12:
+        raise ConfigError(field, f"must be 1-12 points [x, y, z] [m], got shape {tips.shape}")
+    if not np.all(np.isfinite(tips)):
+        raise ConfigError(field, "must be finite")
+    z = tips[:, 2]
+    if np.ptp(z) > _FLAT_TOLERANCE_M:
+        raise ConfigError(
+            field, f"must all have the same z (the dough lies flat on them), got {z.tolist()} m"
+        )
+    if z[0] < 0.0:
+        raise ConfigError(field, f"z must be >= 0 (on or above the palm), got {z[0]:g} m")
+    radius, thickness = config.dough.radius, config.dough.thickness
+    radial = np.hypot(tips[:, 0], tips[:, 1])
+    i = int(np.argmax(radial))
+    if radial[i] > radius:
+        raise ConfigError(
+            f"{field}[{i}]",
+            f"is {radial[i]:g} m from the palm's normal, outside the dough (dough.radius = "
+            f"{radius:g} m)",
+        )
+    _check_layout_left_out(config)
+    l_h = hand_l_h(tips, thickness)
+    default_l_h = type(config)().l_h
+    if config.l_h not in (default_l_h, l_h):
+        raise ConfigError(
+            "l_h",
+            f"is set by robot.fingertips to z + dough.thickness / 2 = {l_h:g} m; leave it out "
+            f"(got {config.l_h:g} m)",
+        )
+    _check_fixes_the_dough(tips, thickness, radius)
+    return l_h
+
+
+def _check_layout_left_out(config: Any) -> None:
+    default = type(config.fingers)()
+    for key in _LAYOUT_KEYS:
+        if getattr(config.fingers, key) != getattr(default, key):
+            raise ConfigError(
+                f"fingers.{key}",
+                "the grasp's contacts are robot.fingertips; leave the [fingers] layout out "
+                "(or robot.fingertips)",
+            )
+
+
+def _check_fixes_the_dough(tips: Array, thickness: float, radius: float) -> None:
+    try:
+        make_grasp(*grasp_on_fingertips(tips, thickness), dough_radius=radius)
+    except GraspError as err:
+        raise ConfigError("robot.fingertips", err.detail) from err

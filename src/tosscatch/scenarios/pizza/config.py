@@ -228,7 +228,7 @@ from tosscatch.bodies.shape import SpinStretchShape
 from tosscatch.config import changed_key, check_sections, get_key
 from tosscatch.errors import ConfigError
 from tosscatch.robots import Robot
-from tosscatch.scenarios.pizza.arm import RODYMAN_Q0, build_arm, toss_start
+from tosscatch.scenarios.pizza.arm import RODYMAN_Q0, build_arm, check_fingertips, toss_start
 
 __all__ = [
     "DEFAULT_Q0",
@@ -553,7 +553,8 @@ class _ArmAndToss:
     def toss_setup(self) -> TossSetup:
         """What the toss phase reads of these parameters (or this configuration)."""
         q0 = toss_start(self.q0, self.arm(), self.robot.name)
-        return TossSetup(self.gravity, self.l_h, q0, self.dough, self.fingers, self.toss)
+        tips = self.robot.fingertips
+        return TossSetup(self.gravity, self.l_h, q0, self.dough, self.fingers, self.toss, tips)
 
     def as_dict(self) -> dict[str, object]:
         """All parameters as plain data (for ``summary.json``)."""
@@ -662,6 +663,8 @@ class TossSetup:
     dough: DoughParams
     fingers: FingerParams
     toss: TossParams
+    #: [m] tool frame: ``[robot] fingertips``, the grasp's contacts when given (arm.py)
+    fingertips_tool: tuple[tuple[float, float, float], ...] | None = None
 
 
 def planned_toss_params() -> TossParams:
@@ -706,12 +709,17 @@ _Config = TypeVar("_Config", PizzaParams, PizzaConfig)
 
 
 def _with_toss_start(config: _Config) -> _Config:
-    """``config`` with ``q0`` the arm's toss start, checked against that arm.
+    """``config`` with ``q0`` the arm's toss start, checked against that arm, and ``l_h``
+    the one ``[robot] fingertips`` set (:func:`~tosscatch.scenarios.pizza.arm.check_fingertips`).
 
     Raises:
-        ConfigError: ``robot`` (the arm cannot be built) or ``q0`` (length, limits).
+        ConfigError: ``robot`` (the arm cannot be built), ``q0`` (length, limits), or
+            ``robot.fingertips`` and the keys they replace.
     """
     q0 = toss_start(config.q0, config.arm(), config.robot.name)
+    l_h = check_fingertips(config)
+    if l_h is not None and l_h != config.l_h:
+        config = dataclasses.replace(config, l_h=l_h)
     return config if q0 == config.q0 else dataclasses.replace(config, q0=q0)
 
 

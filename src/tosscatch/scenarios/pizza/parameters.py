@@ -68,8 +68,8 @@ PIZZA_PARAMETERS: dict[str, KeyDoc] = {
         "assumed (tosscatch.robots.catalogue)",
     ),
     "robot.fingertips": KeyDoc(
-        "fingertip positions in the tool frame (the arm's record; the grasp itself is set "
-        "by [fingers] and l_h)",
+        "fingertip positions in the tool frame, all at one height; given, they are the "
+        "grasp's contacts and set l_h (left out: the [fingers] layout and l_h)",
         "m",
         "assumed: RoDyMan's three-finger layout (tosscatch.robots.hand)",
     ),

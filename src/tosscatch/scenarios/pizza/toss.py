@@ -69,6 +69,7 @@ from tosscatch.grasp import (
     min_friction_along,
 )
 from tosscatch.robots import LimitUsage, Robot, limit_usage
+from tosscatch.scenarios.pizza.arm import fingertips_of, grasp_on_fingertips
 from tosscatch.scenarios.pizza.brake import ExecutedBrake
 from tosscatch.scenarios.pizza.config import PizzaConfig, PizzaParams, TossSetup, make_dough
 from tosscatch.scenarios.pizza.plain import plain
@@ -212,11 +213,16 @@ class TossResult:
 
 
 def make_toss_grasp(config: TossKeys, dough: Dough) -> Grasp:
-    """The grasp of ``config``: fingers under the dough, the dough ``l_h`` above the tool.
+    """The grasp of ``config``: fingers under the dough, the dough ``l_h`` above the tool
+    (``[robot] fingertips``, when given, are the contacts: :mod:`.arm`).
 
     Raises:
         GraspError: fingers outside the dough or a layout that does not fix it.
     """
+    tips = fingertips_of(config)
+    if tips is not None:
+        g_oc, g_to = grasp_on_fingertips(tips, dough.thickness)  # type: ignore[arg-type]
+        return make_grasp(g_oc, g_to, dough_radius=dough.radius)
     f = config.fingers
     g_oc = contact_frames_under_disc(
         dough.radius,  # type: ignore[arg-type]
