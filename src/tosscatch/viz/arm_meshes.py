@@ -6,8 +6,10 @@ this module rebuilds the arm (:func:`~tosscatch.scenarios.pizza.arm.build_arm`),
 URDF's collision geometry with Pinocchio (``pin.buildGeomFromUrdf``, ``package://`` paths
 resolved in the folder that holds the URDF's package, offline) on the model of the whole
 file, and poses every mesh at every sample (the kept joints from ``q``, the locked ones at
-their recorded values, the base at its mounting pose). The meshes of joints beyond the
-arm's last joint (a shipped gripper's fingers) are left out: the tossing hand replaces them.
+their recorded values, the base at its mounting pose). Only the arm's chain is drawn
+(:func:`_drawn_geometries`): the shipped hand or gripper is left out (the tossing hand
+replaces it), and so is every body on another branch of the file (Talos' legs, head and
+right arm); the bodies the arm hangs from (Talos' pelvis and torso) stay.
 
 Only binary or ASCII STL meshes are used (what three.js' STL loader inside meshcat's viewer
 reads; example-robot-data ships its collision meshes as STL: the Panda's 10 files are about
@@ -140,21 +142,45 @@ def _with_facet_normals(data: bytes) -> bytes:
     return data[:84] + facets.tobytes()
 
 
-def _shipped_hand_joints(full: Any, robot: Any) -> set[int]:
-    """Joints beyond the last kept one (the shipped gripper's fingers, locked).
+def _drawn_geometries(full: Any, robot: Any, geom: Any) -> list[int]:
+    """Indices of the geometries of the arm's chain (module docstring).
 
-    The tossing hand replaces the gripper (:mod:`tosscatch.robots.catalogue`): drawing the
-    locked fingers would put them through the dough.
+    Drawn: the links the kept joints move and the bodies the chain hangs from (the root's
+    and the ancestors of the first kept joint: Talos' pelvis and torso). Left out: the
+    shipped hand or gripper, i.e. every link at or beyond ``ee_frame`` (its locked fingers
+    would go through the dough; the tossing hand replaces it), unless ``ee_frame`` is the
+    last joint's own link; and every body on another branch (Talos' legs, head and right
+    arm, locked where the model holds them, which the arm does not move).
     """
-    last = full.getJointId(robot.joint_names[-1])
-    out = set()
-    for jid in range(1, full.njoints):
-        parent = int(full.parents[jid])
-        while parent > 0 and parent != last:
-            parent = int(full.parents[parent])
-        if parent == last and jid != last:
-            out.add(jid)
-    return out
+    import pinocchio as pin
+
+    kept = {full.getJointId(name) for name in robot.joint_names}
+    chain = set(kept)
+    jid = int(full.parents[full.getJointId(robot.joint_names[0])])
+    while jid > 0:
+        chain.add(jid)
+        jid = int(full.parents[jid])
+    chain.add(0)
+    ee = full.getFrameId(robot.params["ee_frame"])
+    last = full.getFrameId(robot.joint_names[-1], pin.FrameType.JOINT)
+    own_link = full.frames[ee].parentFrame == last and full.frames[ee].type == pin.FrameType.BODY
+    drawn = []
+    for k, obj in enumerate(geom.geometryObjects):
+        if obj.parentJoint not in chain:
+            continue
+        if not own_link and _at_or_beyond(full, int(obj.parentFrame), ee):
+            continue
+        drawn.append(k)
+    return drawn
+
+
+def _at_or_beyond(full: Any, frame: int, ee: int) -> bool:
+    """True when ``frame`` is ``ee`` or hangs from it (its parent frames lead to it)."""
+    while frame > 0:
+        if frame == ee:
+            return True
+        frame = int(full.frames[frame].parentFrame)
+    return False
 
 
 def _posed(robot: Any, full: Any, geom: Any, q: Array) -> list[ArmMesh]:
@@ -162,10 +188,10 @@ def _posed(robot: Any, full: Any, geom: Any, q: Array) -> list[ArmMesh]:
 
     meshes: list[tuple[int, str, bytes, Array]] = []
     total = 0
-    hand = _shipped_hand_joints(full, robot)
-    for k, obj in enumerate(geom.geometryObjects):
+    for k in _drawn_geometries(full, robot, geom):
+        obj = geom.geometryObjects[k]
         path = Path(str(obj.meshPath))
-        if path.suffix.lower() != ".stl" or not path.is_file() or obj.parentJoint in hand:
+        if path.suffix.lower() != ".stl" or not path.is_file():
             continue
         data = _with_facet_normals(path.read_bytes())
         total += len(data)
