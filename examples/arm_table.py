@@ -119,7 +119,9 @@ def arm_runs(
     config.write_text(f"[toss]\nh_d = {target[0]!r}\nn_d = {target[1]!r}\n")
     run_dir = out / f"{name}_pizza"
     argv = ["pizza", "--robot", name, "--config", str(config), "--out", str(run_dir)]
-    _quiet([*argv, "--no-animation"], out / f"{name}_pizza.log")
+    code = _quiet([*argv, "--no-animation"], out / f"{name}_pizza.log")
+    if code not in (0, 1):  # 1: a run that ended with a failure status, still a row
+        raise SystemExit(f"error: {name}: tosscatch pizza exited {code} (see its log)")
     return target, run_dir
 
 
