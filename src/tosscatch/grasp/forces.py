@@ -30,7 +30,7 @@ import numpy as np
 from tosscatch._validate import Array
 from tosscatch.grasp.contacts import Grasp
 
-__all__ = ["FingerForces", "distribute_wrench"]
+__all__ = ["FingerForces", "distribute_wrench", "distribute_wrenches"]
 
 _ROUNDS = 3  # IRLS rounds; the weights settle after two on the toss of Satici Sec. VII
 _MIN_NORMAL_SCALE = 1e-3  # [-] floor of n_i relative to the mean normal force in the weights
@@ -72,22 +72,8 @@ def distribute_wrench(grasp: Grasp, F_o: Array, mu: float, gamma: float) -> Fing
         mu: Coulomb coefficient (> 0) used in the weights.
         gamma: torsional coefficient [m] (> 0) used in the weights.
     """
-    k = grasp.k
-    Dt = grasp.D.T  # (6, 4k)
-    mean_normal = max(abs(float(F_o[2])) / k, 1e-9)
-    normals = np.full(k, mean_normal)
-    lam = np.zeros(4 * k)
-    for _ in range(_ROUNDS):
-        scale = np.maximum(np.abs(normals), _MIN_NORMAL_SCALE * mean_normal)
-        w_inv = np.empty(4 * k)  # inverse weights W^-1
-        w_inv[0::4] = (mu * scale) ** 2
-        w_inv[1::4] = (mu * scale) ** 2
-        w_inv[2::4] = scale**2
-        w_inv[3::4] = (gamma * scale) ** 2
-        DW = Dt * w_inv  # D^T W^-1
-        lam = w_inv * (Dt.T @ np.linalg.solve(DW @ Dt.T, F_o))
-        normals = lam[2::4]
-    per = lam.reshape(k, 4)
+    lam, residual = distribute_wrenches(grasp, np.asarray(F_o, dtype=float)[None], mu, gamma)
+    per = lam[0]
     n = per[:, 2]
     with np.errstate(divide="ignore", invalid="ignore"):
         tang = np.where(n > 0.0, np.hypot(per[:, 0], per[:, 1]) / n, np.inf)
@@ -97,5 +83,39 @@ def distribute_wrench(grasp: Grasp, F_o: Array, mu: float, gamma: float) -> Fing
         normal=n.copy(),
         tangential_ratio=tang,
         torsion_ratio=tors,
-        wrench_residual=float(np.linalg.norm(Dt @ lam - F_o)),
+        wrench_residual=float(residual[0]),
     )
+
+
+def distribute_wrenches(grasp: Grasp, F_o: Array, mu: float, gamma: float) -> tuple[Array, Array]:
+    """:func:`distribute_wrench` for many wrenches at once (one batched solve per round).
+
+    Args:
+        grasp: the grasp. F_o: body wrenches (N, 6) [N, N m].
+        mu, gamma: the weights' coefficients (as :func:`distribute_wrench`).
+
+    Returns:
+        ``(lam, residual)``: finger forces (N, k, 4) and ``|D^T Lambda - F_o|`` (N,).
+
+    Raises:
+        numpy.linalg.LinAlgError: degenerate weights (e.g. ``mu = 0``) at some sample.
+    """
+    W = np.asarray(F_o, dtype=float).reshape(-1, 6)
+    k = grasp.k
+    Dt = grasp.D.T  # (6, 4k)
+    mean_normal = np.maximum(np.abs(W[:, 2]) / k, 1e-9)  # (N,)
+    normals = np.repeat(mean_normal[:, None], k, axis=1)
+    lam = np.zeros((len(W), 4 * k))
+    for _ in range(_ROUNDS):
+        scale = np.maximum(np.abs(normals), _MIN_NORMAL_SCALE * mean_normal[:, None])
+        w_inv = np.empty((len(W), 4 * k))  # inverse weights W^-1 per sample
+        w_inv[:, 0::4] = (mu * scale) ** 2
+        w_inv[:, 1::4] = (mu * scale) ** 2
+        w_inv[:, 2::4] = scale**2
+        w_inv[:, 3::4] = (gamma * scale) ** 2
+        DW = Dt[None] * w_inv[:, None, :]  # D^T W^-1, (N, 6, 4k)
+        y = np.linalg.solve(DW @ Dt.T, W[:, :, None])[:, :, 0]
+        lam = w_inv * (y @ Dt)
+        normals = lam[:, 2::4]
+    residual = np.linalg.norm(lam @ Dt.T - W, axis=1)
+    return lam.reshape(len(W), k, 4), residual

@@ -26,7 +26,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from typing import Literal
+from typing import Any, Literal
 
 import numpy as np
 
@@ -96,6 +96,17 @@ class _Feasibility:
             b.append(np.zeros(3))
         self.A = np.vstack(rows)
         self.b = np.concatenate(b)
+        # The sparse pattern for mu != 0, built once: only the k entries -mu change per solve
+        # (the matrix equals scipy's conversion of the dense A, so the solves do not change).
+        mu_rows = self._soc_row0 + 3 * np.arange(k)
+        probe = self.A.copy()
+        probe[mu_rows, 4 * np.arange(k) + 2] = -1.0
+        self._A_csc = sparse.csc_matrix(probe)
+        mu_mask = np.zeros(probe.shape, dtype=bool)
+        mu_mask[mu_rows, 4 * np.arange(k) + 2] = True
+        self._mu_entries = np.flatnonzero(
+            mu_mask[self._A_csc.indices, np.repeat(np.arange(n), np.diff(self._A_csc.indptr))]
+        )
         self.cones = [clarabel.ZeroConeT(6), clarabel.NonnegativeConeT(3 * k)] + [
             clarabel.SecondOrderConeT(3) for _ in range(k)
         ]
@@ -103,37 +114,46 @@ class _Feasibility:
         self.q = np.zeros(n)
         self.settings = clarabel.DefaultSettings()
         self.settings.verbose = False
+        self._solved = (clarabel.SolverStatus.Solved, clarabel.SolverStatus.AlmostSolved)
         self.solves = 0
 
     def solve(self, F_o: Array, mu: float) -> Array | None:
         """Finger forces (k, 4) that meet P(mu) (checked here), or None."""
-        A = self.A.copy()
-        for i in range(self.k):
-            A[self._soc_row0 + 3 * i, 4 * i + 2] = -mu
         b = self.b.copy()
         b[:6] = F_o
         solver = self._clarabel.DefaultSolver(
-            self.P, self.q, self._sparse.csc_matrix(A), b, self.cones, self.settings
+            self.P, self.q, self._matrix(mu), b, self.cones, self.settings
         )
         self.solves += 1
         result = solver.solve()
-        if "Solved" not in str(result.status):  # (Solved or AlmostSolved; never Infeasible)
+        if result.status not in self._solved:  # (Solved or AlmostSolved; never Infeasible)
             return None
         lam = np.asarray(result.x, dtype=float).reshape(self.k, 4)
         return lam if self.meets(lam, F_o, mu) else None
 
+    def _matrix(self, mu: float) -> Any:
+        """Clarabel's ``A`` at ``mu`` in CSC form: the stored pattern with the mu entries set
+        (at ``mu = 0`` those entries vanish from the pattern, as in scipy's conversion)."""
+        if mu == 0.0:
+            A = self.A.copy()
+            A[self._soc_row0 + 3 * np.arange(self.k), 4 * np.arange(self.k) + 2] = -mu
+            return self._sparse.csc_matrix(A)
+        csc = self._A_csc.copy()
+        csc.data[self._mu_entries] = -mu
+        return csc
+
     def meets(self, lam: Array, F_o: Array, mu: float) -> bool:
         """The constraints of P(mu), recomputed from the forces."""
-        scale = max(1.0, float(np.max(np.abs(F_o))))
+        scale = max(1.0, float(np.abs(F_o).max()))
         tol = FEASIBILITY_TOL * scale
-        if float(np.max(np.abs(self.Dt @ lam.ravel() - F_o))) > tol:
+        if float(np.abs(self.Dt @ lam.ravel() - F_o).max()) > tol:
             return False
         fz = lam[:, 2]
         tangential = np.hypot(lam[:, 0], lam[:, 1])
         return bool(
-            np.all(fz >= self.min_normal - tol)
-            and np.all(tangential <= mu * fz + tol)
-            and np.all(np.abs(lam[:, 3]) <= self.gamma * fz + tol)
+            (fz >= self.min_normal - tol).all()
+            and (tangential <= mu * fz + tol).all()
+            and (np.abs(lam[:, 3]) <= self.gamma * fz + tol).all()
         )
 
 

@@ -769,5 +769,24 @@ class Robot:
         Jdot = pin.getFrameJacobianTimeVariation(model, data, fid, _LOCAL)
         return DynamicsTerms(g_st=g_st, J_body=J, Jdot_body=Jdot, M=M, C=C, N=N)
 
+    def kinematics_unchecked(self, q: Array) -> tuple[Array, Array]:
+        """``(g_st, J_body)`` of the tool without input checks (hot loops; ``q`` a finite
+        float64 (n,) array): fresh arrays, bit for bit :meth:`fk` and :meth:`body_jacobian`."""
+        model, data, fid = self.model, self.data, self._tool_id
+        pin.forwardKinematics(model, data, q)
+        g_st = np.array(pin.updateFramePlacement(model, data, fid).homogeneous)
+        return g_st, pin.computeFrameJacobian(model, data, q, fid, _LOCAL)
+
+    def body_jacobian_dot_unchecked(self, q: Array, qdot: Array) -> Array:
+        """:meth:`body_jacobian_dot` of the tool without input checks (hot loops)."""
+        model, data, fid = self.model, self.data, self._tool_id
+        pin.computeJointJacobiansTimeVariation(model, data, q, qdot)
+        pin.updateFramePlacement(model, data, fid)
+        return pin.getFrameJacobianTimeVariation(model, data, fid, _LOCAL)
+
+    def inverse_dynamics_unchecked(self, q: Array, qdot: Array, qddot: Array) -> Array:
+        """:meth:`inverse_dynamics` (RNEA) without input checks (hot loops), a fresh array."""
+        return np.array(pin.rnea(self.model, self.data, q, qdot, qddot))
+
     def __repr__(self) -> str:
         return f"Robot(name={self.name!r}, n={self.n}, frames={len(self._frame_ids)})"

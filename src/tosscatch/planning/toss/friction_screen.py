@@ -21,7 +21,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from tosscatch._validate import Array
-from tosscatch.grasp import FrictionRequirement, Grasp, distribute_wrench, min_friction_along
+from tosscatch.grasp import FrictionRequirement, Grasp, distribute_wrenches, min_friction_along
 from tosscatch.grasp.friction import FEASIBILITY_TOL
 
 __all__ = ["HEAD", "screened_min_friction"]
@@ -30,24 +30,29 @@ HEAD = 4
 """Samples solved exactly first (the likeliest worst), which set the screen's ``mu``."""
 
 
-def _cleared(grasp: Grasp, F_o: Array, mu: float, gamma: float, f_min: float) -> bool:
-    """True when the distributed forces certify ``P(mu)`` for ``F_o`` (module docstring)."""
+def _cleared(grasp: Grasp, F_o: Array, mu: float, gamma: float, f_min: float) -> NDArray[np.bool_]:
+    """Per wrench (N, 6): do the distributed forces certify ``P(mu)`` (module docstring)?
+
+    One batched distribution for all samples; a sample whose weighting is degenerate (e.g.
+    ``mu = 0``) gets no certificate.
+    """
     try:
         with np.errstate(all="ignore"):
-            forces = distribute_wrench(grasp, F_o, mu, max(gamma, 1e-12))
-    except np.linalg.LinAlgError:  # degenerate weights (e.g. mu = 0): no certificate
-        return False
-    if not np.all(np.isfinite(forces.lam)):
-        return False
-    scale = max(1.0, float(np.max(np.abs(F_o))))
-    lam = forces.lam
-    fz = lam[:, 2]
-    return bool(
-        forces.wrench_residual <= FEASIBILITY_TOL * scale
-        and np.all(fz >= f_min)
-        and np.all(np.hypot(lam[:, 0], lam[:, 1]) <= mu * fz)
-        and np.all(np.abs(lam[:, 3]) <= gamma * fz)
-    )
+            lam, residual = distribute_wrenches(grasp, F_o, mu, max(gamma, 1e-12))
+    except np.linalg.LinAlgError:  # find the degenerate samples one by one
+        if len(F_o) <= 1:
+            return np.zeros(len(F_o), dtype=bool)
+        return np.concatenate([_cleared(grasp, F[None], mu, gamma, f_min) for F in F_o])
+    scale = np.maximum(1.0, np.max(np.abs(F_o), axis=1))
+    fz = lam[:, :, 2]
+    with np.errstate(invalid="ignore"):  # a non-finite distribution compares False
+        return np.asarray(
+            np.all(np.isfinite(lam), axis=(1, 2))
+            & (residual <= FEASIBILITY_TOL * scale)
+            & np.all(fz >= f_min, axis=1)
+            & np.all(np.hypot(lam[:, :, 0], lam[:, :, 1]) <= mu * fz, axis=1)
+            & np.all(np.abs(lam[:, :, 3]) <= gamma * fz, axis=1)
+        )
 
 
 def screened_min_friction(
@@ -62,10 +67,10 @@ def screened_min_friction(
     first = min_friction_along(grasp, W[head], gamma, min_normal)
     if first.status != "ok":
         return _mapped(first, head)
-    rest = [int(i) for i in order[HEAD:] if not _cleared(grasp, W[i], first.mu, gamma, min_normal)]
-    if not rest:
+    tail = np.asarray(order[HEAD:], dtype=np.intp)
+    idx = tail[~_cleared(grasp, W[tail], first.mu, gamma, min_normal)]
+    if not len(idx):
         return _mapped(first, head)
-    idx = np.array(rest, dtype=np.intp)
     second = min_friction_along(grasp, W[idx], gamma, min_normal)
     solves = first.solves + second.solves
     if second.status != "ok" or second.mu > first.mu:

@@ -30,7 +30,8 @@ import numpy as np
 
 from tosscatch._validate import Array
 from tosscatch.bodies.dough import Dough
-from tosscatch.lie import adjoint
+from tosscatch.errors import RobotError
+from tosscatch.lie import adjoint, fast
 from tosscatch.robots import Robot
 
 __all__ = ["JointMotion", "TwistFunction", "dough_wrench", "resolve_motion", "weighted_rates"]
@@ -87,6 +88,27 @@ def dough_wrench(dough: Dough, R_so: Array, V_so: Array, Vdot_so: Array, gravity
     return dough.mass_matrix(0.0) @ Vdot_so + dough.bias_wrench(R_so, V_so, 0.0, gravity)
 
 
+def _load(dough: Dough | None, gravity: float) -> Callable[[Array, Array, Array], Array] | None:
+    """:func:`dough_wrench` of ``dough`` as a function of ``(R_so, V_so, Vdot_so)``; for a
+    rigid dough the same arithmetic without the per-call checks (``dI/dt = 0``: the
+    Euler-Poincare torque is ``w x I w``), else :func:`dough_wrench` itself."""
+    if dough is None:
+        return None
+    if not dough.is_rigid:
+        return lambda R, V, Vd: dough_wrench(dough, R, V, Vd, gravity)
+    M_o = dough.mass_matrix(0.0)
+    I, mg = M_o[3:, 3:], dough.mass * gravity
+
+    def rigid(R_so: Array, V_so: Array, Vdot_so: Array) -> Array:
+        v, w = V_so[:3], V_so[3:]
+        phi = np.empty(6)
+        phi[:3] = dough.mass * fast.cross(w, v) + mg * R_so[2, :]
+        phi[3:] = fast.cross(w, I @ w)
+        return M_o @ Vdot_so + phi
+
+    return rigid
+
+
 def resolve_motion(
     robot: Robot,
     q0: Array,
@@ -112,10 +134,13 @@ def resolve_motion(
     Ad_ot = np.linalg.inv(Ad_to)
     R_to = g_to[:3, :3]
 
+    kinematics = robot.kinematics_unchecked  # q stays finite: the samples are checked below
+    load = _load(dough, gravity)
+
     def rates(q: Array, time: float) -> Array:
-        R_so = robot.fk(q)[:3, :3] @ R_to
+        T, J = kinematics(q)
+        R_so = T[:3, :3] @ R_to
         V_so, _ = twist(time, R_so)
-        J = robot.body_jacobian(q)
         JW = J * W_inv
         return JW.T @ np.linalg.solve(JW @ J.T, Ad_to @ V_so)
 
@@ -133,19 +158,20 @@ def resolve_motion(
             k3 = rates(q + 0.5 * h * k2, t0 + 0.5 * h)
             k4 = rates(q + h * k3, t0 + h)
             q = q + (h / 6.0) * (k1 + 2.0 * k2 + 2.0 * k3 + k4)
-        T = robot.fk(q)
-        J = robot.body_jacobian(q)
+        if not np.all(np.isfinite(q)):
+            raise RobotError("q", f"the resolved joint motion is not finite at t = {time}")
+        T, J = kinematics(q)
         R_so = T[:3, :3] @ R_to
         V_so, Vdot_so = twist(float(time), R_so)
         V_t = Ad_to @ V_so
         qd, pinv, lam = weighted_rates(J, W_inv, V_t)
-        Jdot = robot.body_jacobian_dot(q, qd)
+        Jdot = robot.body_jacobian_dot_unchecked(q, qd)
         qdd = pinv @ (Ad_to @ Vdot_so - Jdot @ qd)
         qdd += (np.eye(n) - pinv @ J) @ (W_inv * (Jdot.T @ lam))
-        tau = robot.inverse_dynamics(q, qd, qdd)
+        tau = robot.inverse_dynamics_unchecked(q, qd, qdd)
         F_o = np.zeros(6)
-        if dough is not None:
-            F_o = dough_wrench(dough, R_so, V_so, Vdot_so, gravity)
+        if load is not None:
+            F_o = load(R_so, V_so, Vdot_so)
             tau = tau + J.T @ (Ad_ot.T @ F_o)
         out["q"][i], out["qdot"][i], out["qddot"][i], out["tau"][i] = q, qd, qdd, tau
         six["V_st"][i], six["V_so"][i], six["Vdot_so"][i], six["F_o"][i] = V_t, V_so, Vdot_so, F_o
