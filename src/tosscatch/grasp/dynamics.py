@@ -40,6 +40,7 @@ from tosscatch import _validate as v
 from tosscatch._validate import Array
 from tosscatch.bodies.dough import Dough
 from tosscatch.errors import GraspError
+from tosscatch.grasp import _kernels
 from tosscatch.grasp.contacts import Grasp, constraint_matrix
 from tosscatch.lie.fast import adjoint_transform, bracket, cross, inverse_se3
 from tosscatch.robots.robot import DynamicsTerms, Robot
@@ -161,6 +162,8 @@ class GraspedSystem:
         if dough.is_rigid:
             self._rigid_M_o = dough.mass_matrix(0.0)
             self._rigid_M_o.setflags(write=False)
+        self._zero_rate = np.zeros((3, 3))
+        self._weight = dough.mass * g  # m gamma [N]
         self._Ad_ot = adjoint_transform(inverse_se3(grasp.g_to))
         self._cache: tuple[tuple[bytes, bytes], DynamicsTerms] | None = None
         self._terms_cache: tuple[tuple[bytes, bytes, bytes, float], SystemTerms] | None = None
@@ -235,33 +238,36 @@ class GraspedSystem:
     def _assemble(
         self, g_so: Array, V_so: Array, qdot: Array, t: float, arm: DynamicsTerms
     ) -> SystemTerms:
-        n = self.n
-        M_o, phi_o = self._dough_terms(g_so, V_so, t)
-        M = np.zeros((6 + n, 6 + n))
-        M[:6, :6] = M_o
-        M[6:, 6:] = arm.M
-        Phi = np.concatenate((phi_o, arm.C @ qdot + arm.N))
-        # constraint_matrix / constraint_bias on the independent rows, sharing Ad_{g_ot}
-        Ad_ot = adjoint_transform(inverse_se3(g_so) @ arm.g_st)
-        J = arm.J_body
-        A = np.empty((6, 6 + n))
-        A[:, :6] = self._D_sel
-        A[:, 6:] = -self._D_sel @ (Ad_ot @ J)
-        chi = self._D_sel @ (bracket(V_so, Ad_ot @ (J @ qdot)) - Ad_ot @ (arm.Jdot_body @ qdot))
+        # the compiled algebra of grasp._kernels: the independent rows of constraint_matrix
+        # and constraint_bias, sharing Ad_{g_ot}
+        M_o, I_dot = self._dough_inertia(t)
+        M, Phi, A, chi, phi_o = _kernels.system_terms(
+            self._D_sel, M_o, I_dot, self._weight, arm.M, arm.C, arm.N, arm.J_body,
+            arm.Jdot_body, arm.g_st, g_so, V_so, qdot,
+        )  # fmt: skip
         return SystemTerms(arm=arm, M=M, Phi=Phi, A=A, chi=chi, M_o=M_o, phi_o=phi_o)
 
+    def _dough_inertia(self, t: float) -> tuple[Array, Array]:
+        """``M_o`` (6, 6) and ``dI/dt`` (3, 3) at ``t`` (constant for a rigid dough)."""
+        if self._rigid_M_o is not None:
+            return self._rigid_M_o, self._zero_rate
+        M_o = np.zeros((6, 6))
+        M_o[0, 0] = M_o[1, 1] = M_o[2, 2] = self.dough.mass
+        M_o[3:, 3:] = self.dough.inertia(t)
+        return M_o, self.dough.inertia_rate(t)
+
     def solve(self, terms: SystemTerms, tau: Array) -> ContactSolution:
-        """Accelerations and multipliers from one linear solve of Satici eq. (11)."""
-        n = self.n
-        m = terms.A.shape[0]
-        K = np.zeros((6 + n + m, 6 + n + m))
-        K[: 6 + n, : 6 + n] = terms.M
-        K[: 6 + n, 6 + n :] = -terms.A.T
-        K[6 + n :, : 6 + n] = -terms.A
-        rhs = np.concatenate((np.concatenate((np.zeros(6), tau)) - terms.Phi, terms.chi))
-        sol = np.asarray(np.linalg.solve(K, rhs), dtype=np.float64)
-        Lam = sol[6 + n :]
-        return ContactSolution(Vdot=sol[: 6 + n], Lambda=Lam, F_o=terms.A[:, :6].T @ Lam)
+        """Accelerations and multipliers from one linear solve of Satici eq. (11).
+
+        Raises:
+            numpy.linalg.LinAlgError: the KKT matrix is singular (as ``numpy.linalg.solve``).
+        """
+        nv = 6 + self.n
+        sol, regular = _kernels.kkt_solve(terms.M, terms.A, terms.Phi, terms.chi, tau)
+        if not regular:
+            raise np.linalg.LinAlgError("Singular matrix")
+        Lam = sol[nv:]
+        return ContactSolution(Vdot=sol[:nv], Lambda=Lam, F_o=self._D_sel.T @ Lam)
 
     def contact_forces_eq10(self, terms: SystemTerms, tau: Array) -> Array:
         """``Lambda = (A M^-1 A^T)^-1 (A M^-1 (Phi - T) - chi)`` (Satici eq. (10)), (6,)."""

@@ -1,0 +1,81 @@
+"""The compiled DAE algebra (grasp._kernels) against independent NumPy references.
+
+``system_terms`` against the Pfaffian rows of :func:`~tosscatch.grasp.constraint_matrix` and
+:func:`~tosscatch.grasp.constraint_bias` (all 4k rows, the independent ones picked), the
+dough model's ``mass_matrix`` / ``bias_wrench`` and the arm's ``C qdot + N``; ``kkt_solve``
+against ``numpy.linalg.solve`` of the KKT matrix of Satici eq. (11) built here.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+
+import numpy as np
+import pytest
+from grasp_support import make_system, random_arm_state, random_pose
+
+from tosscatch.grasp import _kernels, constraint_bias, constraint_matrix
+
+
+@pytest.mark.parametrize(("seed", "variable"), [(0, False), (1, False), (2, True), (3, True)])
+def test_system_terms_equal_the_numpy_formulas(seed: int, variable: bool) -> None:
+    system = make_system(variable_shape=variable)
+    rng = np.random.default_rng(seed)
+    q, qdot = random_arm_state(rng, speed=2.0)
+    arm = system.robot.dynamics_terms(q, qdot)
+    g_so = random_pose(rng)  # off the grasp on purpose: Ad_{g_ot} is a general transform
+    V_so = rng.normal(size=6)
+    t = 0.02
+    dough = system.dough
+    M_o = dough.mass_matrix(t)
+    M, Phi, A, chi, phi_o = _kernels.system_terms(
+        system.grasp.D[list(system.grasp.rows)], M_o, dough.inertia_rate(t),
+        dough.mass * 9.81, arm.M, arm.C, arm.N, arm.J_body, arm.Jdot_body, arm.g_st, g_so,
+        V_so, qdot,
+    )  # fmt: skip
+    rows = list(system.grasp.rows)
+    A_ref = constraint_matrix(system.grasp, g_so, arm.g_st, arm.J_body)[rows]
+    chi_ref = constraint_bias(
+        system.grasp, g_so, V_so, arm.g_st, arm.J_body @ qdot, arm.Jdot_body @ qdot
+    )[rows]
+    phi_ref = dough.bias_wrench(g_so[:3, :3], V_so, t, 9.81)
+    np.testing.assert_allclose(A, A_ref, rtol=1e-12, atol=1e-12)
+    np.testing.assert_allclose(chi, chi_ref, rtol=1e-12, atol=1e-12)
+    np.testing.assert_allclose(phi_o, phi_ref, rtol=1e-12, atol=1e-12)
+    M_ref = np.zeros((13, 13))
+    M_ref[:6, :6], M_ref[6:, 6:] = M_o, arm.M
+    np.testing.assert_array_equal(M, M_ref)
+    np.testing.assert_allclose(Phi, np.concatenate((phi_ref, arm.C @ qdot + arm.N)), atol=1e-12)
+
+
+@pytest.mark.parametrize("seed", range(4))
+def test_kkt_solve_equals_numpy_solve_of_eq11(seed: int) -> None:
+    system = make_system()
+    rng = np.random.default_rng(10 + seed)
+    state = system.initial_state(*random_arm_state(rng, speed=2.0))
+    terms = system.terms(state)
+    tau = 10.0 * rng.normal(size=7)
+    K = np.zeros((19, 19))
+    K[:13, :13] = terms.M
+    K[:13, 13:] = -terms.A.T
+    K[13:, :13] = -terms.A
+    rhs = np.concatenate((np.concatenate((np.zeros(6), tau)) - terms.Phi, terms.chi))
+    ref = np.linalg.solve(K, rhs)
+    got, regular = _kernels.kkt_solve(terms.M, terms.A, terms.Phi, terms.chi, tau)
+    assert regular
+    np.testing.assert_allclose(got, ref, rtol=1e-10, atol=1e-10 * np.max(np.abs(ref)))
+
+
+def test_kkt_solve_reports_a_singular_system() -> None:
+    """Dependent constraint rows make the KKT matrix singular: reported, and solve raises."""
+    system = make_system()
+    state = system.initial_state(*random_arm_state(np.random.default_rng(3)))
+    terms = system.terms(state)
+    A = terms.A.copy()
+    A[1] = A[0]
+    got, regular = _kernels.kkt_solve(terms.M, A, terms.Phi, terms.chi, np.zeros(7))
+    assert not regular and np.all(np.isnan(got))
+    with pytest.raises(np.linalg.LinAlgError):
+        np.linalg.solve(np.block([[terms.M, -A.T], [-A, np.zeros((6, 6))]]), np.ones(19))
+    with pytest.raises(np.linalg.LinAlgError):
+        system.solve(dataclasses.replace(terms, A=A), np.zeros(7))
