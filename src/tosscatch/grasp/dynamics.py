@@ -287,8 +287,9 @@ class GraspedSystem:
         return np.concatenate((sol.Vdot[:6], qdot, sol.Vdot[6:])), sol
 
     def step(
-        self, state: GraspState, tau: Array, dt: float, *, project: bool = True
-    ) -> tuple[GraspState, StepReport]:
+        self, state: GraspState, tau: Array, dt: float, *, project: bool = True,
+        drift: bool = True,
+    ) -> tuple[GraspState, StepReport]:  # fmt: skip
         """One RKMK4 step of length ``dt`` [s] with constant torques ``tau`` (n,) [N m].
 
         Args:
@@ -297,6 +298,8 @@ class GraspedSystem:
             dt: step [s].
             project: apply the post-step projection (module docstring); without it the
                 drift accumulates and shows what the integrator alone does.
+            drift: measure the drift the projection removes (``False``: the report holds
+                NaN; for loops that do not read it).
 
         Returns:
             The new state and the drift that the projection removed. A step that stops
@@ -337,7 +340,7 @@ class GraspedSystem:
         g1 = g_raw  # exp6 is a rigid motion to rounding; the projection resets g_so anyway
         new = GraspState(g_so=g1, V_so=y1[:6], q=y1[6 : 6 + n], qdot=y1[6 + n :], t=t0 + h)
         arm = self._arm_terms(new.q, new.qdot)
-        vel, pose = self._residuals(new, arm.g_st, arm.J_body)
+        vel, pose = self._residuals(new, arm.g_st, arm.J_body) if drift else (math.nan, math.nan)
         if project:
             g_so = arm.g_st @ self.grasp.g_to
             V_so = self._Ad_ot @ (arm.J_body @ new.qdot)

@@ -156,7 +156,7 @@ def track_motion(
         log["tau"].append(tau)
         log["F"].append(system.solve(terms, tau).F_o)
         for _ in range(substeps):
-            state, _ = system.step(state, tau, dt / substeps)
+            state, _ = system.step(state, tau, dt / substeps, drift=False)
     return log, state, True
 
 
