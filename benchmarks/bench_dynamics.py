@@ -1,10 +1,14 @@
 """Benchmark ``dynamics_terms``: g_st, J_body, Jdot_body, M, C, N of the 7-DoF RoDyMan arm.
 
-Ours: :meth:`tosscatch.robots.Robot.dynamics_terms` (Pinocchio, three passes).
+Ours: :meth:`tosscatch.robots.Robot.dynamics_terms` (Pinocchio, three passes, with the input
+checks, the symmetric mass matrix and fresh arrays).
 
-Baseline: :func:`poe_dynamics_terms`, a plain NumPy product-of-exponentials implementation of
-the same quantities (Murray, Li and Sastry, *A Mathematical Introduction to Robotic
-Manipulation*, ch. 3-4), written without Pinocchio:
+Baseline: the raw Pinocchio calls for the same terms (``crba``, ``computeGeneralizedGravity``,
+``computeCoriolisMatrix``, ``updateFramePlacement``, ``getFrameJacobian``,
+``getFrameJacobianTimeVariation``), so ``ratio`` is our wrapper's overhead (issue 18: at most
+2). Extra keys: ``poe_median_s`` for :func:`poe_dynamics_terms`, a plain NumPy
+product-of-exponentials implementation of the same quantities (Murray, Li and Sastry, *A
+Mathematical Introduction to Robotic Manipulation*, ch. 3-4), written without Pinocchio:
 
 - forward kinematics ``g_st = e^{xi_1 q_1} ... e^{xi_n q_n} g_st(0)`` with Rodrigues'
   formula for each exponential (MLS eq. (2.36));
@@ -18,7 +22,7 @@ Manipulation*, ch. 3-4), written without Pinocchio:
   bracket rule above;
 - ``N = -sum_i m_i (J_i^v)^T R_i^T g`` (gradient of the potential energy).
 
-The benchmark also reports the largest difference between the two implementations.
+The benchmark also reports the largest difference between ours and the NumPy implementation.
 """
 
 from __future__ import annotations
@@ -184,13 +188,30 @@ def bench_dynamics_terms() -> dict[str, Any]:
         q, qd = next(it)
         poe_dynamics_terms(arm, q, qd)
 
+    model, data, fid = robot.model, robot.data, robot.tool_frame_id
+    local = pin.ReferenceFrame.LOCAL
+
+    def raw_call() -> None:
+        q, qd = next(it)
+        pin.crba(model, data, q, pin.Convention.WORLD)
+        pin.computeGeneralizedGravity(model, data, q)
+        pin.computeCoriolisMatrix(model, data, q, qd)
+        pin.updateFramePlacement(model, data, fid)
+        pin.getFrameJacobian(model, data, fid, local)
+        pin.getFrameJacobianTimeVariation(model, data, fid, local)
+
     median = median_time(ours_call, repeat=7, number=500)
-    baseline = median_time(base_call, repeat=5, number=20)
+    raw = median_time(raw_call, repeat=7, number=500)
+    poe = median_time(base_call, repeat=5, number=20)
     return {
         "median_s": median,
-        "baseline": "plain NumPy product of exponentials (FK, adjoint Jacobians, Jdot, "
+        "baseline": "the raw Pinocchio calls for the same terms (crba, gravity, Coriolis "
+        "matrix, frame placement, Jacobian and its time variation)",
+        "baseline_median_s": raw,
+        "target_ratio": 2.0,
+        "poe_median_s": poe,
+        "poe": "plain NumPy product of exponentials (FK, adjoint Jacobians, Jdot, "
         "M by link Jacobians, C by Christoffel symbols, N)",
-        "baseline_median_s": baseline,
         "max_abs_difference": worst,
         "dof": robot.n,
     }

@@ -34,6 +34,7 @@ two inputs once and then calls the documented fast path :meth:`Robot.dynamics_te
 from __future__ import annotations
 
 import logging
+import math
 import types
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
@@ -749,6 +750,18 @@ class Robot:
         Validates ``q`` and ``qdot`` (shape and finiteness) and calls
         :meth:`dynamics_terms_unchecked`.
         """
+        n = self.n
+        if (  # the common case in one test: float64 (n,) arrays, finite (a sum of squares
+            # that overflows only sends finite input down the full check below)
+            type(q) is np.ndarray
+            and type(qdot) is np.ndarray
+            and q.dtype == np.float64
+            and qdot.dtype == np.float64
+            and q.shape == (n,)
+            and qdot.shape == (n,)
+            and math.isfinite(q @ q + qdot @ qdot)
+        ):
+            return self.dynamics_terms_unchecked(q, qdot)
         return self.dynamics_terms_unchecked(self._q_fast(q, "q"), self._q_fast(qdot, "qdot"))
 
     def dynamics_terms_unchecked(self, q: Array, qdot: Array) -> DynamicsTerms:
@@ -767,7 +780,7 @@ class Robot:
         g_st = pin.updateFramePlacement(model, data, fid).homogeneous
         J = pin.getFrameJacobian(model, data, fid, _LOCAL)
         Jdot = pin.getFrameJacobianTimeVariation(model, data, fid, _LOCAL)
-        return DynamicsTerms(g_st=g_st, J_body=J, Jdot_body=Jdot, M=M, C=C, N=N)
+        return DynamicsTerms(g_st, J, Jdot, M, C, N)  # positional: the fields' order
 
     def kinematics_unchecked(self, q: Array) -> tuple[Array, Array]:
         """``(g_st, J_body)`` of the tool without input checks (hot loops; ``q`` a finite
