@@ -24,7 +24,12 @@ from tosscatch.grasp.dynamics import (
     StepReport,
     SystemTerms,
 )
-from tosscatch.grasp.forces import FingerForces, distribute_wrench, distribute_wrenches
+from tosscatch.grasp.forces import (
+    FingerForces,
+    distribute_wrench,
+    distribute_wrench_along,
+    distribute_wrenches,
+)
 from tosscatch.grasp.friction import FrictionRequirement, min_friction, min_friction_along
 
 __all__ = [
@@ -42,6 +47,7 @@ __all__ = [
     "constraint_matrix",
     "contact_frames_under_disc",
     "distribute_wrench",
+    "distribute_wrench_along",
     "distribute_wrenches",
     "hand_clearance",
     "make_grasp",

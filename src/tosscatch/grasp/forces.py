@@ -30,7 +30,7 @@ import numpy as np
 from tosscatch._validate import Array
 from tosscatch.grasp.contacts import Grasp
 
-__all__ = ["FingerForces", "distribute_wrench", "distribute_wrenches"]
+__all__ = ["FingerForces", "distribute_wrench", "distribute_wrench_along", "distribute_wrenches"]
 
 _ROUNDS = 3  # IRLS rounds; the weights settle after two on the toss of Satici Sec. VII
 _MIN_NORMAL_SCALE = 1e-3  # [-] floor of n_i relative to the mean normal force in the weights
@@ -73,7 +73,21 @@ def distribute_wrench(grasp: Grasp, F_o: Array, mu: float, gamma: float) -> Fing
         gamma: torsional coefficient [m] (> 0) used in the weights.
     """
     lam, residual = distribute_wrenches(grasp, np.asarray(F_o, dtype=float)[None], mu, gamma)
-    per = lam[0]
+    return _finger_forces(lam[0], float(residual[0]))
+
+
+def distribute_wrench_along(
+    grasp: Grasp, F_o: Array, mu: float, gamma: float
+) -> list[FingerForces]:
+    """:func:`distribute_wrench` of every wrench (N, 6) of a trajectory, in one batch."""
+    if len(F_o) == 0:
+        return []
+    lam, residual = distribute_wrenches(grasp, F_o, mu, gamma)
+    return [_finger_forces(per, float(r)) for per, r in zip(lam, residual, strict=True)]
+
+
+def _finger_forces(per: Array, residual: float) -> FingerForces:
+    """The :class:`FingerForces` of the forces ``per`` (k, 4)."""
     n = per[:, 2]
     with np.errstate(divide="ignore", invalid="ignore"):
         tang = np.where(n > 0.0, np.hypot(per[:, 0], per[:, 1]) / n, np.inf)
@@ -83,7 +97,7 @@ def distribute_wrench(grasp: Grasp, F_o: Array, mu: float, gamma: float) -> Fing
         normal=n.copy(),
         tangential_ratio=tang,
         torsion_ratio=tors,
-        wrench_residual=float(residual[0]),
+        wrench_residual=residual,
     )
 
 

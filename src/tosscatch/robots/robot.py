@@ -751,15 +751,15 @@ class Robot:
         :meth:`dynamics_terms_unchecked`.
         """
         n = self.n
-        if (  # the common case in one test: float64 (n,) arrays, finite (a sum of squares
-            # that overflows only sends finite input down the full check below)
+        if (  # the common case in one test: float64 (n,) arrays, finite (a sum that
+            # overflows, beyond 1e307, only sends finite input down the full check below)
             type(q) is np.ndarray
             and type(qdot) is np.ndarray
             and q.dtype == np.float64
             and qdot.dtype == np.float64
             and q.shape == (n,)
             and qdot.shape == (n,)
-            and math.isfinite(q @ q + qdot @ qdot)
+            and math.isfinite(q.sum() + qdot.sum())
         ):
             return self.dynamics_terms_unchecked(q, qdot)
         return self.dynamics_terms_unchecked(self._q_fast(q, "q"), self._q_fast(qdot, "qdot"))

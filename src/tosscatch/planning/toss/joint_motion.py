@@ -27,6 +27,7 @@ from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
+from scipy.linalg.lapack import dgesv as _gesv
 
 from tosscatch._validate import Array
 from tosscatch.bodies.dough import Dough
@@ -41,6 +42,7 @@ TwistFunction = Callable[[float, Array], tuple[Array, Array]]
 the dough's orientation is ``R_so`` (the linear part is planned in the world frame)."""
 
 _SPEED_CAP = 1e3  # [rad/s] weight of a joint without a speed limit
+_EYE6 = np.eye(6)
 
 
 @dataclass(frozen=True)
@@ -75,11 +77,25 @@ def _weights(robot: Robot) -> Array:
     return np.where(np.isfinite(vmax), vmax, _SPEED_CAP) ** 2  # W^-1 diagonal
 
 
+def _solve(A: Array, B: Array) -> Array:
+    """``A^-1 B`` by LAPACK's ``gesv`` (what ``numpy.linalg.solve`` calls, without its
+    per-call dispatch of some 15 us, which the resolved rates pay five times per sample).
+
+    Raises:
+        numpy.linalg.LinAlgError: ``A`` singular.
+    """
+    _, _, x, info = _gesv(A, B)
+    if info != 0:
+        raise np.linalg.LinAlgError("Singular matrix")
+    return np.asarray(x)
+
+
 def weighted_rates(J: Array, W_inv: Array, V: Array) -> tuple[Array, Array, Array]:
     """``(qdot, J#, lambda)`` of the weighted minimum-norm rates (module docstring)."""
     JW = J * W_inv  # J W^-1
-    lam = np.linalg.solve(JW @ J.T, V)
-    pinv = JW.T @ np.linalg.inv(JW @ J.T)
+    S = JW @ J.T
+    lam = _solve(S, V)
+    pinv = JW.T @ _solve(S, _EYE6)
     return np.asarray(JW.T @ lam), np.asarray(pinv), np.asarray(lam, dtype=np.float64)
 
 
@@ -142,7 +158,7 @@ def resolve_motion(
         R_so = T[:3, :3] @ R_to
         V_so, _ = twist(time, R_so)
         JW = J * W_inv
-        return JW.T @ np.linalg.solve(JW @ J.T, Ad_to @ V_so)
+        return JW.T @ _solve(JW @ J.T, Ad_to @ V_so)
 
     N, n = len(t), robot.n
     out = {k: np.zeros((N, n)) for k in ("q", "qdot", "qddot", "tau")}

@@ -32,7 +32,7 @@ from tosscatch._validate import Array
 from tosscatch.bodies.dough import Dough
 from tosscatch.bodies.projectile import desired_release_twist
 from tosscatch.control.toss import TossController
-from tosscatch.grasp import FingerForces, Grasp, distribute_wrench
+from tosscatch.grasp import FingerForces, Grasp, distribute_wrench_along
 from tosscatch.planning.toss import ExecutedToss, TossPlan, TossProblem, plan_toss, track_plan
 from tosscatch.planning.toss.speed_bound import release_speed_usage
 from tosscatch.robots import LimitUsage, Robot, limit_usage
@@ -186,7 +186,7 @@ def _result(
     res = ex.constraint_residual if ex.constraint_residual is not None else np.zeros(0)
     res = np.concatenate((res, np.full(n - len(res), np.nan)))[:n]
     f = setup.fingers
-    forces = [distribute_wrench(grasp, F, f.mu, f.torsional_friction) for F in ex.F_o]
+    forces = distribute_wrench_along(grasp, ex.F_o, f.mu, f.torsional_friction)
     report = _report(setup, robot, dough, grasp, done, status, forces)
     return TossResult(
         status=status, t=t, q=ex.q, qdot=ex.qdot, tau=ex.tau, g_so=ex.g_so, g_st=ex.g_st,
