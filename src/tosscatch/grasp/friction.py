@@ -56,6 +56,8 @@ class FrictionRequirement:
             trajectory); nan when infeasible.
         index: the sample that needs ``mu`` (0 for a single wrench).
         solves: conic solves used.
+        samples: the leading wrenches scanned in order (what ``resume`` continues; 0 for a
+            result that is not such a scan).
     """
 
     mu: float
@@ -63,6 +65,7 @@ class FrictionRequirement:
     lam: Array
     index: int
     solves: int
+    samples: int = 0
 
 
 class _Feasibility:
@@ -194,12 +197,21 @@ def min_friction(
 
 
 def min_friction_along(
-    grasp: Grasp, wrenches: Array, gamma: float, min_normal: float = 0.0
-) -> FrictionRequirement:
+    grasp: Grasp, wrenches: Array, gamma: float, min_normal: float = 0.0, *,
+    resume: FrictionRequirement | None = None,
+) -> FrictionRequirement:  # fmt: skip
     """The least mu that realises every wrench of a trajectory (N, 6) (module docstring).
 
+    Args:
+        grasp, gamma, min_normal: as :func:`min_friction`.
+        wrenches: the trajectory's wrenches (N, 6) [N, N m].
+        resume: this function's ``"ok"`` result on the first ``resume.samples`` of
+            ``wrenches`` (same grasp, ``gamma`` and ``min_normal``): the scan goes on from
+            there, with the result (and solve count) of a scan from the start.
+
     Raises:
-        GraspError: as :func:`min_friction`.
+        GraspError: as :func:`min_friction`; ``resume`` that is not an ``"ok"`` scan of a
+            prefix.
     """
     W = np.asarray(wrenches, dtype=float)
     if W.ndim != 2 or W.shape[1] != 6 or not np.all(np.isfinite(W)):
@@ -208,16 +220,22 @@ def min_friction_along(
         raise GraspError("gamma", f"and min_normal must be >= 0, got {gamma}, {min_normal}")
     problem = _Feasibility(grasp, float(gamma), float(min_normal))
     nan_forces = np.full((grasp.k, 4), np.nan)
-    mu, worst, worst_lam = 0.0, 0, nan_forces
-    for i, F_o in enumerate(W):
+    mu, worst, worst_lam, first = 0.0, 0, nan_forces, 0
+    if resume is not None:
+        if resume.status != "ok" or not 0 < resume.samples <= len(W):
+            raise GraspError("resume", "must be an 'ok' scan of a prefix of the wrenches")
+        mu, worst, worst_lam, first = resume.mu, resume.index, resume.lam, resume.samples
+        problem.solves = resume.solves
+    for i in range(first, len(W)):
+        F_o = W[i]
         if i > 0:
             keep = problem.solve(F_o, mu)
             if keep is not None:
                 continue
         at_max = problem.solve(F_o, MU_MAX)
         if at_max is None:
-            return FrictionRequirement(math.inf, "infeasible", nan_forces, i, problem.solves)
+            return FrictionRequirement(math.inf, "infeasible", nan_forces, i, problem.solves, i)
         mu_i, lam_i = _bisect(problem, F_o, mu, at_max)
         if i == 0 or mu_i > mu:
             mu, worst, worst_lam = mu_i, i, lam_i
-    return FrictionRequirement(mu, "ok", worst_lam, worst, problem.solves)
+    return FrictionRequirement(mu, "ok", worst_lam, worst, problem.solves, len(W))

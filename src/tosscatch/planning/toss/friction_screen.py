@@ -56,15 +56,18 @@ def _cleared(grasp: Grasp, F_o: Array, mu: float, gamma: float, f_min: float) ->
 
 
 def screened_min_friction(
-    grasp: Grasp, wrenches: Array, gamma: float, min_normal: float, order: NDArray[np.intp]
-) -> FrictionRequirement:
+    grasp: Grasp, wrenches: Array, gamma: float, min_normal: float, order: NDArray[np.intp],
+    resume: FrictionRequirement | None = None,
+) -> FrictionRequirement:  # fmt: skip
     """The least mu realising every wrench (N, 6), as :func:`min_friction_along` (module
-    docstring); ``order`` visits the samples worst first (a permutation of ``range(N)``)."""
+    docstring); ``order`` visits the samples worst first (a permutation of ``range(N)``);
+    ``resume``: :func:`min_friction_along` of ``wrenches[order[:m]]``, ``m <= HEAD``, already
+    computed (the exact scan of the head goes on from it)."""
     W = np.asarray(wrenches, dtype=float)
     if len(W) == 0:
         return min_friction_along(grasp, W.reshape(0, 6), gamma, min_normal)
     head = np.asarray(order[:HEAD])
-    first = min_friction_along(grasp, W[head], gamma, min_normal)
+    first = min_friction_along(grasp, W[head], gamma, min_normal, resume=resume)
     if first.status != "ok":
         return _mapped(first, head)
     tail = np.asarray(order[HEAD:], dtype=np.intp)

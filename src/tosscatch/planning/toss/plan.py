@@ -111,12 +111,14 @@ def _usage(
         return Usage(ratios=ratios, mu_required=math.nan, limits=limits)
     order = _friction_order(problem, toss.F_o)
     gamma, f_min = problem.torsional_friction, problem.min_normal_force
+    head = None
     if early_exit:  # the likeliest worst samples alone can already rule the motion out
         head = min_friction_along(problem.grasp, toss.F_o[order[:3]], gamma, f_min)
         if head.mu > problem.mu:
             ratios["friction"] = head.mu / problem.mu
             return Usage(ratios=ratios, mu_required=head.mu, limits=limits)
-    req = screened_min_friction(problem.grasp, toss.F_o, gamma, f_min, order)
+    # the screen's exact head scan goes on from the head's (the same result, fewer solves)
+    req = screened_min_friction(problem.grasp, toss.F_o, gamma, f_min, order, resume=head)
     ratios["friction"] = req.mu / problem.mu
     return Usage(ratios=ratios, mu_required=req.mu, limits=limits)
 
