@@ -8,7 +8,11 @@ port, printed). With
 (``dask scheduler`` on one machine, ``dask worker tcp://host:port --nthreads 1`` on each
 machine, every one with tosscatch installed); the connection must succeed, and a worker
 must have joined, within ``connect_timeout`` seconds, or the campaign stops with a
-``--scheduler`` error instead of waiting.
+``--scheduler`` error instead of waiting. The local cluster's timers are slowed
+(:data:`QUIET_CLUSTER`); give a remote one the same settings in the environment of
+``dask scheduler`` and ``dask worker``: ``DASK_DISTRIBUTED__ADMIN__TICK__INTERVAL=1s``,
+``DASK_DISTRIBUTED__ADMIN__SYSTEM_MONITOR__INTERVAL=5s``,
+``DASK_DISTRIBUTED__WORKER__MEMORY__MONITOR_INTERVAL=5s``.
 
 **Compiled kernels.** Before the first task every worker runs
 :func:`~tosscatch.campaigns.runs.warm_up` once, which loads the planner's numba kernels
@@ -54,6 +58,7 @@ logger = logging.getLogger(__name__)
 
 __all__ = [
     "CONNECT_TIMEOUT_S",
+    "QUIET_CLUSTER",
     "CampaignProgress",
     "CampaignResult",
     "available_cores",
@@ -184,13 +189,34 @@ def _client(
         cluster.close()
 
 
+#: Dask settings that keep a cluster's own timers from competing with the runs. Dask's
+#: defaults wake every process's event loop every 20 ms (the tick that watches for a
+#: blocked loop), sample the system every 0.5 s and each worker's memory every 0.1 s.
+#: Each wake-up in a worker needs the GIL, which the run's thread then gives up, and each
+#: costs CPU on cores the runs need. Measured with a 1-worker LocalCluster on this
+#: project's shared 2-core test machine (CPU seconds of the driver, nanny and worker per
+#: wall second): idle 0.046-0.062 with the defaults against 0.010-0.011 with these;
+#: beside a default pizza run 0.044-0.053 against 0.018-0.020, i.e. 5-25 % of the run's
+#: own CPU time against about 3 % (the more loaded the machine, the longer a run's wall
+#: time and the larger the share). Nothing in a campaign needs finer intervals: the tick
+#: only feeds the "event loop unresponsive" warning, the system monitor the dashboard's
+#: system page, and the memory monitor's 5 s is short against the seconds a run takes to
+#: grow its memory. A remote cluster is started with its own settings (module docstring).
+QUIET_CLUSTER: dict[str, object] = {
+    "distributed.admin.tick.interval": "1s",
+    "distributed.admin.system-monitor.interval": "5s",
+    "distributed.worker.memory.monitor-interval": "5s",
+}
+
+
 def local_cluster(workers: int) -> Any:
     """The campaign's :class:`distributed.LocalCluster` (module docstring), started.
 
     ``workers`` processes of one thread, everything on 127.0.0.1 (the scheduler's HTTP
     server, the dashboard when ``bokeh`` is installed, on a free port), a scheduler that
     allows no worker death per task (the campaign retries by itself) and queues tasks on
-    the scheduler, not on the workers; the workers' profiler off.
+    the scheduler, not on the workers; the workers' profiler off and the timers of
+    :data:`QUIET_CLUSTER`.
     """
     import dask
     from distributed import LocalCluster
@@ -203,6 +229,7 @@ def local_cluster(workers: int) -> Any:
         "distributed.scheduler.allowed-failures": 0,
         "distributed.scheduler.worker-saturation": 1.0,
         "distributed.worker.profile.enabled": False,
+        **QUIET_CLUSTER,
     }
     with dask.config.set(settings):
         return LocalCluster(

@@ -20,6 +20,12 @@ or 1, where the normal-approximation interval collapses.
 
 Both effects lie in ``[0, 1]`` in magnitude; parameters are ranked by it, and those whose
 Holm-adjusted p-value is below 0.05 are listed as ``most_associated``.
+
+**By outcome.** The headline counts one failure, whatever broke; the catch's ``outcome``
+column says how the catch failed (missed, collided, limits_exceeded, ...). The report
+counts the finished runs per outcome and, for each failing outcome, ranks the parameters
+by their association with that outcome against every other finished run, so that a
+parameter that decides collisions is not diluted by the misses it has nothing to do with.
 """
 
 from __future__ import annotations
@@ -34,9 +40,10 @@ import pyarrow as pa
 from scipy import stats
 
 from tosscatch.campaigns.runs import ERROR_STATUS, SUCCESS_STATUS
-from tosscatch.campaigns.spec import CampaignSpec, Parameter
+from tosscatch.campaigns.spec import CampaignSpec
 
 __all__ = [
+    "NO_OUTCOME",
     "Z95",
     "association",
     "success_by_bin",
@@ -185,6 +192,57 @@ def _column(table: pa.Table, name: str) -> list[Any]:
     return table.column(name).to_pylist()
 
 
+#: ``counts_by_outcome``'s key for finished runs without a catch outcome (the run ended
+#: before the catch: its headline status says why).
+NO_OUTCOME = "none"
+
+
+def _associations(
+    spec: CampaignSpec, table: pa.Table, finished: np.ndarray, failed: np.ndarray
+) -> list[dict[str, Any]]:
+    """:func:`association` of every varied parameter with ``failed`` over the finished runs,
+    unranked and without the Holm adjustment."""
+    out = []
+    for p in spec.varied:
+        vals = [v for v, f in zip(_column(table, p.key), finished, strict=True) if f]
+        entry = {"parameter": p.key, "distribution": p.distribution.as_dict()["distribution"]}
+        entry.update(association(vals, failed[finished], p.kind))
+        out.append(entry)
+    return out
+
+
+def _rank(family: list[dict[str, Any]]) -> list[str]:
+    """Holm-adjust ``family``'s p-values in place, sort it by ``|effect|``; the significant."""
+    tested = [a for a in family if a["p_value"] is not None]
+    for a, adj in zip(tested, _holm([a["p_value"] for a in tested]), strict=True):
+        a["p_value_holm"] = adj
+    family.sort(key=lambda a: -1.0 if a["effect"] is None else abs(a["effect"]), reverse=True)
+    return [a["parameter"] for a in family if a.get("p_value_holm", 1.0) < 0.05]
+
+
+def _by_outcome(
+    spec: CampaignSpec, table: pa.Table, finished: np.ndarray
+) -> tuple[dict[str, int], dict[str, list[dict[str, Any]]], dict[str, list[str]]]:
+    """Counts per catch outcome over the finished runs, and per failing outcome the
+    association of each parameter with it (that outcome against every other finished run;
+    one Holm family over all outcomes and parameters)."""
+    outcome = [NO_OUTCOME if o is None else o for o in _column(table, "outcome")]
+    done = [o for o, f in zip(outcome, finished, strict=True) if f]
+    counts = dict(sorted(Counter(done).items()))
+    failing = [o for o in counts if o not in (SUCCESS_STATUS, NO_OUTCOME)]
+    families = {
+        o: _associations(spec, table, finished, np.array([x == o for x in outcome], dtype=bool))
+        for o in failing
+    }
+    every = [a for family in families.values() for a in family]
+    _rank(every)  # the adjustment over all outcomes at once
+    most = {}
+    for o, family in families.items():
+        family.sort(key=lambda a: -1.0 if a["effect"] is None else abs(a["effect"]), reverse=True)
+        most[o] = [a["parameter"] for a in family if a.get("p_value_holm", 1.0) < 0.05]
+    return counts, families, most
+
+
 def summarise(spec: CampaignSpec, table: pa.Table) -> dict[str, Any]:
     """The report of a finished table (``summary.json`` without the folder's own keys)."""
     status = _column(table, "status")
@@ -193,21 +251,17 @@ def summarise(spec: CampaignSpec, table: pa.Table) -> dict[str, Any]:
     success = np.array([s == SUCCESS_STATUS for s in status], dtype=bool)
     n, k = int(finished.sum()), int(success.sum())
     low, high = wilson_interval(k, n)
-    varied: list[Parameter] = list(spec.varied)
-    assoc: list[dict[str, Any]] = []
-    by_parameter: dict[str, list[dict[str, Any]]] = {}
-    for p in varied:
-        vals = [v for v, f in zip(_column(table, p.key), finished, strict=True) if f]
-        fail = ~success[finished]
-        entry = {"parameter": p.key, "distribution": p.distribution.as_dict()["distribution"]}
-        entry.update(association(vals, fail, p.kind))
-        assoc.append(entry)
-        by_parameter[p.key] = success_by_bin(vals, success[finished], p.kind)
-    tested = [a for a in assoc if a["p_value"] is not None]
-    for a, adj in zip(tested, _holm([a["p_value"] for a in tested]), strict=True):
-        a["p_value_holm"] = adj
-    assoc.sort(key=lambda a: -1.0 if a["effect"] is None else abs(a["effect"]), reverse=True)
-    most = [a["parameter"] for a in assoc if a.get("p_value_holm", 1.0) < 0.05]
+    assoc = _associations(spec, table, finished, ~success)
+    most = _rank(assoc)
+    by_parameter = {
+        p.key: success_by_bin(
+            [v for v, f in zip(_column(table, p.key), finished, strict=True) if f],
+            success[finished],
+            p.kind,
+        )
+        for p in spec.varied
+    }
+    by_outcome, assoc_by_outcome, most_by_outcome = _by_outcome(spec, table, finished)
     metrics = {}
     for name in ("t_f", "position_error_m", "z_axis_angle_deg", "mu_required", "torque_norm_max"):
         col = np.array([np.nan if v is None else v for v in _column(table, name)], dtype=float)
@@ -238,6 +292,13 @@ def summarise(spec: CampaignSpec, table: pa.Table) -> dict[str, Any]:
         "association_method": "rank-biserial correlation 2 AUC - 1 (Mann-Whitney U) for "
         "numbers, Cramer's V (chi-square) for strings and booleans; ranked by |effect|; "
         "most_associated: Holm-adjusted p < 0.05",
+        "counts_by_outcome": by_outcome,
+        "failure_association_by_outcome": assoc_by_outcome,
+        "most_associated_by_outcome": most_by_outcome,
+        "outcome_note": "the catch's outcome (whether the catch holds the dough) over the "
+        f"finished runs, {NO_OUTCOME!r} when the run ended before the catch; each failing "
+        "outcome's association compares its runs with every other finished run, one Holm "
+        "family over all outcomes",
         "success_by_parameter": by_parameter,
         "metrics_finished_runs": metrics,
         "first_error": first_error,

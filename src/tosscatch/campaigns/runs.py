@@ -14,17 +14,22 @@ import math
 import os
 import socket
 import time
-from collections.abc import Callable, Mapping
-from typing import Any
+from collections.abc import Callable
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from tosscatch.campaigns.spec import RunTask, scenario_config
 
+if TYPE_CHECKING:
+    from tosscatch.scenarios.pizza.catch import CatchResult
+    from tosscatch.scenarios.pizza.result import PizzaResult
+
 logger = logging.getLogger(__name__)
 
 __all__ = [
     "METRICS",
+    "SCHEMA_VERSION",
     "SUCCESS_STATUS",
     "TIMING_COLUMNS",
     "Runner",
@@ -43,8 +48,23 @@ SUCCESS_STATUS = "caught"
 #: The status of a run that raised or whose worker died ``retries + 1`` times.
 ERROR_STATUS = "error"
 
-#: Metrics of a pizza row: column name -> (type, where it comes from, unit/meaning).
+#: Version of the table's columns (:func:`~tosscatch.campaigns.store.row_schema`), written
+#: into every Parquet file's metadata: raised whenever a column is added, removed, renamed
+#: or retyped, so that ``--resume`` refuses a table written with other columns instead of
+#: mixing them. 1: the columns before the catch's outcome (no version recorded); 2: the
+#: outcome, the absorb and the impact columns, ``min_clearance_m`` renamed
+#: ``min_clearance_before_contact_m``.
+SCHEMA_VERSION = 2
+
+#: Metrics of a pizza row: column name -> (type, where it comes from, unit/meaning). A value
+#: the run does not have (no catch phase, no absorb in ``stop`` mode, a non-finite number)
+#: is a null.
 METRICS: dict[str, tuple[str, str]] = {
+    "outcome": (
+        "str",
+        "catch.outcome: whether the catch holds the dough (caught | missed | collided | "
+        "limits_exceeded | impact_unresolved | not_held, or the flight's failure)",
+    ),
     "toss_status": ("str", "toss.status"),
     "catch_status": ("str", "catch.status: the geometric catch at t_f (caught | missed)"),
     "friction_ok": ("bool", "toss.friction_ok"),
@@ -61,9 +81,28 @@ METRICS: dict[str, tuple[str, str]] = {
     "torque_norm_max": ("float", "catch.torque_norm_max [N m]"),
     "catch_velocity_usage": ("float", "catch.limit_usage.peak.velocity: |qdot| / limit [-]"),
     "catch_position_usage": ("float", "catch.limit_usage.peak.position [-]"),
-    "min_clearance_m": (
+    "min_clearance_before_contact_m": (
         "float",
-        "catch.hand_clearance: the hand below the dough after release [m]",
+        "catch.min_clearance_before_contact: the hand below the true dough after the "
+        "release, until the contact window before t_f [m]",
+    ),
+    "impact_relative_velocity_m_s": (
+        "float",
+        "catch.impact.relative_velocity: the dough's centre against the hand at t_f [m/s]",
+    ),
+    "impact_relative_normal_velocity_m_s": (
+        "float",
+        "catch.impact.relative_normal_velocity: along the dough's normal, < 0 closing [m/s]",
+    ),
+    "impact_relative_spin_rad_s": (
+        "float",
+        "catch.impact.relative_spin: the dough's spin about its normal minus the hand's [rad/s]",
+    ),
+    "impact_energy_j": ("float", "catch.impact.energy: relative kinetic energy at t_f [J]"),
+    "absorb_status": ("str", "catch.absorb.status (at_rest | slip | ...; null: no absorb)"),
+    "absorb_mu_required": (
+        "float",
+        "catch.absorb.mu_required: the least mu of the absorb's executed wrenches [-]",
     ),
     "tool_speed_at_t_f": ("float", "catch.tool_speed_at_t_f [m/s, rad/s]"),
     "revolutions": ("float", "catch.revolutions"),
@@ -87,38 +126,62 @@ def _finite(x: Any) -> Any:
     return x
 
 
-def pizza_metrics(summary: Mapping[str, Any]) -> dict[str, Any]:
-    """The :data:`METRICS` of a pizza ``summary.json`` (missing ones are ``None``)."""
-    toss, catch, timing = summary["toss"], summary["catch"], summary["timing"]
-    toss_peak = (toss.get("limit_usage") or {}).get("peak", {})
-    catch_peak = (catch.get("limit_usage") or {}).get("peak", {})
+def _catch_metrics(catch: CatchResult | None) -> dict[str, Any]:
+    """The catch phase's columns (all null when the run ended before t_f)."""
+    if catch is None:
+        return {}
+    peak = catch.limit_usage.peak()
+    impact, absorb = catch.impact, catch.absorb
     out: dict[str, Any] = {
-        "toss_status": toss.get("status"),
-        "catch_status": catch.get("status"),
-        "friction_ok": toss.get("friction_ok"),
-        "mu_required": toss.get("mu_required"),
-        "mu_lower_bound": toss.get("friction_mu_lower_bound"),
-        "toss_velocity_usage": toss_peak.get("velocity"),
-        "toss_torque_usage": toss_peak.get("torque"),
-        "catch_velocity_usage": catch_peak.get("velocity"),
-        "catch_position_usage": catch_peak.get("position"),
-        "min_clearance_m": (catch.get("hand_clearance") or {}).get(
-            "min_clearance_before_contact_m"
-        ),
-        "release_time": toss.get("release_time"),
-        "peak_joint_torque_toss": toss.get("peak_joint_torque"),
-        "t_f": catch.get("t_f"),
-        "flight_time": catch.get("flight_time"),
-        "position_error_m": catch.get("position_error_m"),
-        "z_axis_angle_deg": catch.get("z_axis_angle_deg"),
-        "torque_norm_max": catch.get("torque_norm_max"),
-        "tool_speed_at_t_f": catch.get("tool_speed_at_t_f"),
-        "revolutions": catch.get("revolutions"),
-        "plans": catch.get("plans"),
-        "replan_failures": catch.get("replan_failures"),
-        "camera_frames_accepted": catch.get("camera_frames_accepted"),
-        "simulated_s": timing.get("simulated_s"),
+        "outcome": catch.outcome,
+        "catch_status": catch.status,
+        "t_f": catch.t_f,
+        "flight_time": catch.flight_time,
+        "position_error_m": catch.position_error_m,
+        "z_axis_angle_deg": catch.z_axis_angle_deg,
+        "torque_norm_max": catch.torque_norm_max,
+        "catch_velocity_usage": peak["velocity"],
+        "catch_position_usage": peak["position"],
+        "min_clearance_before_contact_m": catch.min_clearance_before_contact,
+        "tool_speed_at_t_f": catch.tool_speed_at_t_f,
+        "revolutions": catch.revolutions,
+        "plans": catch.plans,
+        "replan_failures": catch.replan_failures,
+        "camera_frames_accepted": catch.camera_frames_accepted,
     }
+    if impact is not None:
+        out.update(
+            impact_relative_velocity_m_s=impact.relative_velocity,
+            impact_relative_normal_velocity_m_s=impact.relative_normal_velocity,
+            impact_relative_spin_rad_s=impact.relative_spin,
+            impact_energy_j=impact.energy,
+        )
+    if absorb is not None:
+        out.update(absorb_status=absorb.status, absorb_mu_required=absorb.mu_required)
+    return out
+
+
+def pizza_metrics(result: PizzaResult) -> dict[str, Any]:
+    """The :data:`METRICS` of a pizza run, read from its typed result (missing: ``None``).
+
+    Each value is the one ``summary.json`` holds under the key :data:`METRICS` names; a
+    non-finite number (a mu no finger forces can meet, a diverged run) is a null.
+    """
+    report = result.toss.report
+    peak = report.limit_usage.peak()
+    out: dict[str, Any] = dict.fromkeys(METRICS)
+    out.update(
+        toss_status=report.status,
+        friction_ok=report.friction_ok,
+        mu_required=report.mu_required,
+        mu_lower_bound=report.friction_mu_lower_bound,
+        toss_velocity_usage=peak["velocity"],
+        toss_torque_usage=peak["torque"],
+        release_time=report.release_time,
+        peak_joint_torque_toss=report.peak_joint_torque,
+        simulated_s=result.timing.simulated_s,
+    )
+    out.update(_catch_metrics(result.catch))
     types = {"float": float, "int": int, "bool": bool, "str": str}
     for name, (kind, _) in METRICS.items():
         value = out[name]
@@ -132,7 +195,7 @@ def run_pizza_task(task: RunTask) -> tuple[str, str, dict[str, Any]]:
     from tosscatch.scenarios.pizza import run_pizza
 
     result = run_pizza(scenario_config(task))
-    return result.status, result.reason, pizza_metrics(result.summary())
+    return result.status, result.reason, pizza_metrics(result)
 
 
 RUNNERS: dict[str, Runner] = {"pizza": run_pizza_task}

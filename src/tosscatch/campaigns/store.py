@@ -5,7 +5,9 @@ While a campaign runs, its rows live in a hidden sibling of ``--out``,
 and ``parts/part-*.parquet``, each a batch of finished rows written to a temporary name
 and renamed, so a killed campaign leaves only whole parts. ``--resume`` reads them (and
 the table of a finished campaign at ``--out`` of the same spec) and runs only the missing
-indices.
+indices. Every Parquet file records the table's column version
+(:data:`~tosscatch.campaigns.runs.SCHEMA_VERSION`); ``--resume`` refuses files of another
+version (or other columns) with an error that names the columns that differ.
 
 When every row is in, the finished folder is assembled in another hidden sibling
 (``runs.parquet`` sorted by index, ``summary.json`` written last, ``figures/``) and renamed
@@ -31,7 +33,7 @@ from typing import Any
 import pyarrow as pa
 import pyarrow.parquet as pq
 
-from tosscatch.campaigns.runs import METRICS, TIMING_COLUMNS
+from tosscatch.campaigns.runs import METRICS, SCHEMA_VERSION, TIMING_COLUMNS
 from tosscatch.campaigns.spec import CampaignSpec
 from tosscatch.errors import CampaignError, OutputError
 from tosscatch.io.run_folder import check_writable, make_staging_dir, to_jsonable
@@ -44,6 +46,8 @@ KIND = "tosscatch-campaign"
 TABLE = "runs.parquet"
 
 _ARROW = {"float": pa.float64(), "int": pa.int64(), "bool": pa.bool_(), "str": pa.string()}
+#: The Parquet metadata key that holds :data:`~tosscatch.campaigns.runs.SCHEMA_VERSION`.
+SCHEMA_KEY = b"tosscatch.campaign_schema_version"
 
 
 def row_schema(spec: CampaignSpec) -> pa.Schema:
@@ -54,7 +58,32 @@ def row_schema(spec: CampaignSpec) -> pa.Schema:
     fields += [pa.field(name, _ARROW[kind]) for name, (kind, _) in METRICS.items()]
     timing = {"wall_s": pa.float64(), "attempts": pa.int64(), "worker": pa.string()}
     fields += [pa.field(name, timing[name]) for name in TIMING_COLUMNS]
-    return pa.schema(fields)
+    return pa.schema(fields, metadata={SCHEMA_KEY: str(SCHEMA_VERSION).encode()})
+
+
+def _schema_version(schema: pa.Schema) -> int | None:
+    """The version a Parquet file's schema records (None: none, the tables of version 1)."""
+    raw = (schema.metadata or {}).get(SCHEMA_KEY)
+    try:
+        return None if raw is None else int(raw)
+    except ValueError:
+        return -1
+
+
+def _check_schema(path: Path, schema: pa.Schema) -> None:
+    """Refuse a file written with other columns than ``schema`` (a clear ``--resume`` error)."""
+    found = pq.read_schema(path)
+    version = _schema_version(found)
+    if version == SCHEMA_VERSION and found.remove_metadata().equals(schema.remove_metadata()):
+        return
+    ours, theirs = set(schema.names), set(found.names)
+    diff = [f"+{n}" for n in sorted(ours - theirs)] + [f"-{n}" for n in sorted(theirs - ours)]
+    raise CampaignError(
+        "--resume",
+        f"{path} has campaign table version {version or '1 (none recorded)'}, this tosscatch "
+        f"writes version {SCHEMA_VERSION} (columns {', '.join(diff) or 'retyped'}); rows of "
+        "two versions cannot share a table: run the campaign again into another --out",
+    )
 
 
 def _is_campaign_folder(path: Path) -> bool:
@@ -69,6 +98,7 @@ def _read_parts(parts: Iterable[Path], schema: pa.Schema) -> list[pa.Table]:
     tables = []
     for part in parts:
         try:
+            _check_schema(part, schema)
             tables.append(pq.read_table(part, schema=schema))
         except (OSError, pa.ArrowException) as err:
             raise CampaignError(
@@ -203,8 +233,8 @@ class CampaignFolder:
 
         Args:
             table: all ``runs`` rows, sorted by index.
-            summary: the report; ``kind``, ``package_version``, ``created_utc``, ``table``
-                and ``figures`` are added.
+            summary: the report; ``kind``, ``package_version``, ``created_utc``, ``table``,
+                ``table_schema_version`` and ``figures`` are added.
             figures: writes PNGs into the folder it is given (from the summary), returns
                 their names.
         """
@@ -216,7 +246,7 @@ class CampaignFolder:
             raise OutputError("--out", f"{self.out} now holds files that are not a campaign")
         tmp = make_staging_dir(self.out.parent, f".{self.out.name}.partial-")
         try:
-            pq.write_table(table, tmp / TABLE)
+            pq.write_table(table.replace_schema_metadata(self.schema.metadata), tmp / TABLE)
             self._write_json(tmp / "spec.json", self._spec_record())
             names: list[str] = []
             if figures is not None:
@@ -226,6 +256,7 @@ class CampaignFolder:
             full.update(
                 kind=KIND,
                 table=TABLE,
+                table_schema_version=SCHEMA_VERSION,
                 figures=names,
                 package_version=__version__,
                 created_utc=_dt.datetime.now(_dt.UTC).strftime("%Y-%m-%dT%H:%M:%SZ"),

@@ -4,8 +4,9 @@ Runs every run of the spec (:mod:`tosscatch.campaigns.spec`) on a local cluster,
 process per core (``--workers N``), or on an existing Dask cluster (``--scheduler
 tcp://host:port``), and writes the campaign folder ``--out`` (default
 ``runs/campaigns/<spec name>``): ``runs.parquet`` (one row per run), ``summary.json``
-(success rate with its 95 % Wilson interval, counts per status, the parameters most
-associated with failure), ``spec.json`` and ``figures/success_vs_<parameter>.png``.
+(success rate with its 95 % Wilson interval, counts per status and per catch outcome, the
+parameters most associated with failure and with each failing outcome), ``spec.json`` and
+``figures/success_vs_<parameter>.png``.
 Progress (runs done, rate, time left) and the dashboard's address go to stderr.
 
 ``--resume`` continues a campaign that was interrupted or killed and runs only the missing
@@ -198,6 +199,15 @@ def run(args: argparse.Namespace) -> int:
     return 1 if result.errors else 0
 
 
+def _print_association(label: str, a: Mapping[str, Any]) -> None:
+    if a["effect"] is None:
+        return
+    print(
+        f"{label:<24} {a['parameter']}: {a['measure']} {a['effect']:+.2f}, "
+        f"p = {a['p_value']:.2g} (Holm {a.get('p_value_holm', 1.0):.2g}), {a['direction']}"
+    )
+
+
 def _print_summary(summary: Mapping[str, Any], path: Path) -> None:
     """The campaign's headline numbers (stdout)."""
     s = summary["success"]
@@ -208,13 +218,13 @@ def _print_summary(summary: Mapping[str, Any], path: Path) -> None:
         f"95 % Wilson interval [{100 * lo:.1f}, {100 * hi:.1f}] %"
     )
     print(f"{'runs per status':<24} " + ", ".join(f"{k} {v}" for k, v in summary["counts"].items()))
+    by_outcome = summary["counts_by_outcome"]
+    print(f"{'runs per outcome':<24} " + ", ".join(f"{k} {v}" for k, v in by_outcome.items()))
     for a in summary["failure_association"][:5]:
-        if a["effect"] is None:
-            continue
-        print(
-            f"{'failure association':<24} {a['parameter']}: {a['measure']} {a['effect']:+.2f}, "
-            f"p = {a['p_value']:.2g} (Holm {a.get('p_value_holm', 1.0):.2g}), {a['direction']}"
-        )
+        _print_association("failure association", a)
+    for outcome, family in summary["failure_association_by_outcome"].items():
+        for a in family[:2]:
+            _print_association(f"{outcome} association", a)
     if summary.get("first_error"):
         print(f"{'first error':<24} {summary['first_error']}")
     session = summary["session"]
