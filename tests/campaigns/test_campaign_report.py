@@ -13,7 +13,7 @@ from campaign_support import short_spec
 from scipy import optimize, stats
 
 from tosscatch.campaigns import association, parse_spec, success_by_bin, summarise, wilson_interval
-from tosscatch.campaigns.report import _holm
+from tosscatch.campaigns.report import NO_OUTCOME, _holm
 from tosscatch.campaigns.store import row_schema
 
 
@@ -160,3 +160,49 @@ def test_summary_ranks_the_parameter_that_decides_failure_first() -> None:
         "toss.twist_perturbation[0]",
         "catch.integrator",
     }
+
+
+def test_each_failing_outcome_is_associated_with_its_own_cause() -> None:
+    """Collided iff the twist entry exceeds 0.1, else missed iff the mass exceeds 0.45: each
+    outcome's ranking leads with its own cause, the counts are those of the table."""
+    spec = parse_spec(tomllib.loads(short_spec(runs=300)))
+    rng = np.random.default_rng(21)
+    n = spec.runs
+    twist = rng.uniform(-0.3, 0.3, n)
+    mass = rng.normal(0.4, 0.05, n)
+    outcome = np.where(twist > 0.1, "collided", np.where(mass > 0.45, "missed", "caught"))
+    outcome = outcome.astype(object)
+    status = outcome.copy()
+    status[:4] = "toss_failed"  # ended before the catch: no outcome
+    outcome[:4] = None
+    status[4:6] = "error"
+    outcome[4:6] = None
+    rows = [
+        {
+            "index": i,
+            "seed": i,
+            "dough.mass": float(mass[i]),
+            "toss.twist_perturbation[0]": float(twist[i]),
+            "catch.integrator": str(rng.choice(["rk4", "euler"])),
+            "fingers.mu": 2.0,
+            "status": str(status[i]),
+            "outcome": outcome[i],
+            "message": "",
+        }
+        for i in range(n)
+    ]
+    summary = summarise(spec, pa.Table.from_pylist(rows, schema=row_schema(spec)))
+    finished = [o for o, s in zip(outcome, status, strict=True) if s != "error"]
+    expected = {o: finished.count(o) for o in ("caught", "collided", "missed")}
+    assert summary["counts_by_outcome"] == {**expected, NO_OUTCOME: 4}
+    by_outcome = summary["failure_association_by_outcome"]
+    assert set(by_outcome) == {"collided", "missed"}
+    assert by_outcome["collided"][0]["parameter"] == "toss.twist_perturbation[0]"
+    assert by_outcome["collided"][0]["effect"] > 0.9
+    assert by_outcome["missed"][0]["parameter"] == "dough.mass"
+    assert by_outcome["missed"][0]["effect"] > 0.5
+    assert summary["most_associated_by_outcome"]["missed"][0] == "dough.mass"
+    # one Holm family over both outcomes: 2 outcomes x 3 parameters
+    p = [a["p_value"] for family in by_outcome.values() for a in family]
+    holm = [a["p_value_holm"] for family in by_outcome.values() for a in family]
+    assert holm == pytest.approx(_holm(p))

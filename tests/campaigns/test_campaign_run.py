@@ -8,7 +8,9 @@ campaign's own) serves the ``--scheduler`` tests; the 1-worker campaign starts i
 from __future__ import annotations
 
 import json
+import math
 import os
+import shutil
 import signal
 import subprocess
 import sys
@@ -25,12 +27,16 @@ import pytest
 from campaign_support import dying_runner, quick_runner, raising_runner, short_spec
 
 from tosscatch.campaigns import (
+    METRICS,
     TIMING_COLUMNS,
+    CampaignFolder,
     CampaignProgress,
     parse_spec,
     run_campaign,
 )
 from tosscatch.campaigns.engine import local_cluster
+from tosscatch.campaigns.runs import SCHEMA_VERSION
+from tosscatch.campaigns.store import SCHEMA_KEY
 from tosscatch.cli import main
 from tosscatch.errors import CampaignError, OutputError
 from tosscatch.scenarios.pizza import RunStatus
@@ -183,6 +189,123 @@ def test_a_row_is_reproduced_alone_by_the_printed_command(
         assert summary["catch"][key] == row[key]
     assert summary["toss"]["mu_required"] == row["mu_required"]
     assert summary["toss"]["friction_mu_lower_bound"] == row["mu_lower_bound"]
+
+
+#: Where ``summary.json`` keeps each metric column: the test's own reader of the serialised
+#: run, independent of :func:`~tosscatch.campaigns.runs.pizza_metrics` (the typed result).
+SUMMARY_PATHS: dict[str, tuple[str, ...]] = {
+    "outcome": ("catch", "outcome"),
+    "toss_status": ("toss", "status"),
+    "catch_status": ("catch", "status"),
+    "friction_ok": ("toss", "friction_ok"),
+    "mu_required": ("toss", "mu_required"),
+    "mu_lower_bound": ("toss", "friction_mu_lower_bound"),
+    "toss_velocity_usage": ("toss", "limit_usage", "peak", "velocity"),
+    "toss_torque_usage": ("toss", "limit_usage", "peak", "torque"),
+    "release_time": ("toss", "release_time"),
+    "peak_joint_torque_toss": ("toss", "peak_joint_torque"),
+    "t_f": ("catch", "t_f"),
+    "flight_time": ("catch", "flight_time"),
+    "position_error_m": ("catch", "position_error_m"),
+    "z_axis_angle_deg": ("catch", "z_axis_angle_deg"),
+    "torque_norm_max": ("catch", "torque_norm_max"),
+    "catch_velocity_usage": ("catch", "limit_usage", "peak", "velocity"),
+    "catch_position_usage": ("catch", "limit_usage", "peak", "position"),
+    "min_clearance_before_contact_m": ("catch", "min_clearance_before_contact"),
+    "impact_relative_velocity_m_s": ("catch", "impact", "relative_velocity"),
+    "impact_relative_normal_velocity_m_s": ("catch", "impact", "relative_normal_velocity"),
+    "impact_relative_spin_rad_s": ("catch", "impact", "relative_spin"),
+    "impact_energy_j": ("catch", "impact", "energy"),
+    "absorb_status": ("catch", "absorb", "status"),
+    "absorb_mu_required": ("catch", "absorb", "mu_required"),
+    "tool_speed_at_t_f": ("catch", "tool_speed_at_t_f"),
+    "revolutions": ("catch", "revolutions"),
+    "plans": ("catch", "plans"),
+    "replan_failures": ("catch", "replan_failures"),
+    "camera_frames_accepted": ("catch", "camera_frames_accepted"),
+    "simulated_s": ("timing", "simulated_s"),
+}
+
+
+def _at(summary: object, path: tuple[str, ...]) -> object:
+    """The value at ``path`` in ``summary``; None where a level is missing or null, and for
+    a non-finite number (the table's null)."""
+    for key in path:
+        if not isinstance(summary, dict) or summary.get(key) is None:
+            return None
+        summary = summary[key]
+    if isinstance(summary, float) and not math.isfinite(summary):
+        return None
+    return summary
+
+
+def test_every_row_equals_its_runs_summary(
+    spec_file: Path, reference: Path, tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    """Each row's metrics (read from the typed result on a worker) equal the ``summary.json``
+    of the same run made alone by ``tosscatch pizza`` (read by key here)."""
+    assert set(SUMMARY_PATHS) == set(METRICS)
+    rows = _table(reference).to_pylist()
+    for row in rows:
+        assert main(["campaign", str(spec_file), "--print-run", str(row["index"])]) == 0
+        config = tmp_path / f"run{row['index']}.toml"
+        config.write_text(capsys.readouterr().out)
+        out = tmp_path / f"run{row['index']}"
+        args = ["--config", str(config), "--seed", str(row["seed"]), "--out", str(out)]
+        main(["pizza", *args, "--no-animation"])
+        capsys.readouterr()  # the run's own report, not the next row's configuration
+        summary = json.loads((out / "summary.json").read_text())
+        assert summary["status"] == row["status"]
+        for name, path in SUMMARY_PATHS.items():
+            assert row[name] == _at(summary, path), name
+    # the short spec reaches the catch and its absorb, so these columns were compared
+    assert any(row["outcome"] is not None for row in rows)
+    assert any(row["impact_relative_velocity_m_s"] is not None for row in rows)
+    assert any(row["absorb_status"] is not None for row in rows)
+
+
+def test_the_table_records_its_schema_version(reference: Path) -> None:
+    schema = pq.read_schema(reference / "runs.parquet")
+    assert schema.metadata[SCHEMA_KEY] == str(SCHEMA_VERSION).encode()
+    assert json.loads((reference / "summary.json").read_text())["table_schema_version"] == (
+        SCHEMA_VERSION
+    )
+
+
+def _as_version_1(table: pa.Table) -> pa.Table:
+    """The same rows in the columns before the outcome (schema version 1, no metadata)."""
+    new = [name for name in table.column_names if name.startswith(("outcome", "impact_"))]
+    new += ["absorb_status", "absorb_mu_required"]
+    old = table.drop_columns(new).replace_schema_metadata(None)
+    names = [
+        "min_clearance_m" if n == "min_clearance_before_contact_m" else n for n in old.column_names
+    ]
+    return old.rename_columns(names)
+
+
+def test_resume_refuses_a_finished_table_of_another_schema(
+    spec_file: Path, reference: Path, tmp_path: Path
+) -> None:
+    out = tmp_path / "old"
+    shutil.copytree(reference, out)
+    pq.write_table(_as_version_1(_table(reference)), out / "runs.parquet")
+    spec = parse_spec(tomllib.loads(spec_file.read_text()))
+    with pytest.raises(CampaignError, match=r"version 1 \(none recorded\).*\+outcome") as err:
+        CampaignFolder(out, spec, resume=True)
+    assert str(err.value).startswith("--resume: ") and "-min_clearance_m" in str(err.value)
+
+
+def test_resume_refuses_parts_of_another_schema(
+    spec_file: Path, reference: Path, tmp_path: Path
+) -> None:
+    spec = parse_spec(tomllib.loads(spec_file.read_text()))
+    out = tmp_path / "c"
+    folder = CampaignFolder(out, spec, resume=False)
+    folder.append(_table(reference).slice(0, 2).to_pylist())
+    (part,) = folder.parts.glob("part-*.parquet")
+    pq.write_table(_as_version_1(pq.read_table(part)), part)
+    with pytest.raises(CampaignError, match="campaign table version 1"):
+        CampaignFolder(out, spec, resume=True).done()
 
 
 def test_a_run_that_raises_is_an_error_row(scheduler: str, tmp_path: Path) -> None:

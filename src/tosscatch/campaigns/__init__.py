@@ -15,7 +15,7 @@ from tosscatch.campaigns.engine import (
     run_campaign,
 )
 from tosscatch.campaigns.report import association, success_by_bin, summarise, wilson_interval
-from tosscatch.campaigns.runs import METRICS, TIMING_COLUMNS, execute, warm_up
+from tosscatch.campaigns.runs import METRICS, SCHEMA_VERSION, TIMING_COLUMNS, execute, warm_up
 from tosscatch.campaigns.spec import (
     CampaignSpec,
     Choice,
@@ -36,6 +36,7 @@ __all__ = [
     "CONNECT_TIMEOUT_S",
     "KIND",
     "METRICS",
+    "SCHEMA_VERSION",
     "TABLE",
     "TIMING_COLUMNS",
     "CampaignFolder",
