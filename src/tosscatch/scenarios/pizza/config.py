@@ -178,6 +178,7 @@ catch.contact_window           [0, 1] s
 catch.palm_radius              [0, 0.5] m
 catch.finger_close_time        [0, 0.5] s
 catch.absorb_duration          [0.01, 5] s
+catch.absorb_friction_safety   [1, 5]
 catch.hold_time                [0, 5] s
 catch.rest_speed               [1e-06, 1]              [m/s, rad/s]
 aero.air_density               [0, 10] kg/m^3          0: a vacuum (as aero.enabled = false)
@@ -228,7 +229,7 @@ from tosscatch.bodies.shape import SpinStretchShape
 from tosscatch.config import changed_key, check_sections, get_key
 from tosscatch.errors import ConfigError
 from tosscatch.robots import Robot
-from tosscatch.scenarios.pizza.arm import RODYMAN_Q0, build_arm, toss_start
+from tosscatch.scenarios.pizza.arm import RODYMAN_Q0, build_arm, check_fingertips, toss_start
 
 __all__ = [
     "DEFAULT_Q0",
@@ -319,6 +320,7 @@ RANGES: dict[str, tuple[float, float, str]] = {
     "catch.palm_radius": (0.0, 0.5, "m"),
     "catch.finger_close_time": (0.0, 0.5, "s"),
     "catch.absorb_duration": (0.01, 5.0, "s"),
+    "catch.absorb_friction_safety": (1.0, 5.0, ""),
     "catch.hold_time": (0.0, 5.0, "s"),
     "catch.rest_speed": (1e-6, 1.0, "m/s, rad/s"),
     "aero.air_density": (0.0, 10.0, "kg/m^3"),
@@ -553,7 +555,8 @@ class _ArmAndToss:
     def toss_setup(self) -> TossSetup:
         """What the toss phase reads of these parameters (or this configuration)."""
         q0 = toss_start(self.q0, self.arm(), self.robot.name)
-        return TossSetup(self.gravity, self.l_h, q0, self.dough, self.fingers, self.toss)
+        tips = self.robot.fingertips
+        return TossSetup(self.gravity, self.l_h, q0, self.dough, self.fingers, self.toss, tips)
 
     def as_dict(self) -> dict[str, object]:
         """All parameters as plain data (for ``summary.json``)."""
@@ -673,7 +676,12 @@ class CatchParams:
     contact_window: float = 0.05  # [s] before contact: the hand closes in (left out of the margin)
     palm_radius: float = 0.03  # [m] palm disc checked by the approach (a 6 cm palm, assumed)
     finger_close_time: float = 0.05  # [s] fingers close after contact (as the toss's opening)
-    absorb_duration: float = 0.3  # [s] planned deceleration of the dough to rest on the hand
+    # [s] the translation's deceleration to rest on the hand, and the least of the spin's (the
+    # spin-down is planned: the least duration within mu / absorb_friction_safety and the limits)
+    absorb_duration: float = 0.3
+    # [-] the absorb is planned to mu / this: ours (the planned toss at 0.99 mu slipped 9 deg
+    # in MuJoCo, issue 13's closing note)
+    absorb_friction_safety: float = 1.25
     hold_time: float = 0.2  # [s] held at rest after the absorb before the run ends
     rest_speed: float = 0.01  # [m/s, rad/s] "at rest": |V_dough| below this at the end
 
@@ -692,6 +700,8 @@ class TossSetup:
     dough: DoughParams
     fingers: FingerParams
     toss: TossParams
+    #: [m] tool frame: ``[robot] fingertips``, the grasp's contacts when given (arm.py)
+    fingertips_tool: tuple[tuple[float, float, float], ...] | None = None
 
 
 def planned_toss_params() -> TossParams:
@@ -736,12 +746,17 @@ _Config = TypeVar("_Config", PizzaParams, PizzaConfig)
 
 
 def _with_toss_start(config: _Config) -> _Config:
-    """``config`` with ``q0`` the arm's toss start, checked against that arm.
+    """``config`` with ``q0`` the arm's toss start, checked against that arm, and ``l_h``
+    the one ``[robot] fingertips`` set (:func:`~tosscatch.scenarios.pizza.arm.check_fingertips`).
 
     Raises:
-        ConfigError: ``robot`` (the arm cannot be built) or ``q0`` (length, limits).
+        ConfigError: ``robot`` (the arm cannot be built), ``q0`` (length, limits), or
+            ``robot.fingertips`` and the keys they replace.
     """
     q0 = toss_start(config.q0, config.arm(), config.robot.name)
+    l_h = check_fingertips(config)
+    if l_h is not None and l_h != config.l_h:
+        config = dataclasses.replace(config, l_h=l_h)
     return config if q0 == config.q0 else dataclasses.replace(config, q0=q0)
 
 

@@ -68,8 +68,8 @@ PIZZA_PARAMETERS: dict[str, KeyDoc] = {
         "assumed (tosscatch.robots.catalogue)",
     ),
     "robot.fingertips": KeyDoc(
-        "fingertip positions in the tool frame (the arm's record; the grasp itself is set "
-        "by [fingers] and l_h)",
+        "fingertip positions in the tool frame, all at one height; given, they are the "
+        "grasp's contacts and set l_h (left out: the [fingers] layout and l_h)",
         "m",
         "assumed: RoDyMan's three-finger layout (tosscatch.robots.hand)",
     ),
@@ -292,9 +292,16 @@ PIZZA_PARAMETERS: dict[str, KeyDoc] = {
         "assumed: as the toss's opening (Namiki et al., ICRA 2003)",
     ),
     "catch.absorb_duration": KeyDoc(
-        "planned deceleration of the dough to rest on the hand after the fingers close",
+        "the dough's linear velocity falls to zero over this time after the fingers close; the "
+        "spin's deceleration is planned (the least duration within friction and limits), at "
+        "least this long",
         "s",
         "assumed",
+    ),
+    "catch.absorb_friction_safety": KeyDoc(
+        "the absorb is planned so that its wrenches need at most mu over this factor",
+        "-",
+        "assumed: the planned toss at 0.99 of mu slipped in MuJoCo (issue 13)",
     ),
     "catch.hold_time": KeyDoc("held at rest after the absorb before the run ends", "s", "assumed"),
     "catch.rest_speed": KeyDoc(
