@@ -599,6 +599,8 @@ class CatchParams:
         k_d: rate at which the body-velocity error decays [1/s].
         k_n: null-space gain of the ascent on ``grad log w`` (dynamic manipulability) [N m].
         k_v: null-space damping of the joint velocities [1/s].
+        self_motion: ``"rest"``: the damping pulls the self-motion to rest (the paper's);
+            ``"limit_weighted"``: to the joint velocity of least squared limit usage.
         alpha: weight of the jerk in the catch cost, the time weight being ``1 - alpha`` [-].
         plan_yaw_rate: give the planner the tool's spin about its own z-axis.
         control_rate: rate of the catch controller [Hz].
@@ -607,10 +609,16 @@ class CatchParams:
         replan: replan from each accepted camera estimate.
         replan_from: ``"plan"``: a replan starts from the current plan's state; ``"tool"``:
             from the measured tool state.
+        replan_t_f: ``"fixed"``: a replan keeps the committed catch time; ``"free"``: it
+            optimises the catch time again.
         min_frames: camera frames fused before the first camera-based replan [-].
         replan_cutoff: no replanning this close to the catch time [s].
         max_flight_time: give up (timeout) this long after the release [s].
         reach_fraction: the catch point lies within this share of the arm's reach [-].
+        reach: ``"joints"``: a catch time is admissible when the arm reaches the catch pose
+            and twist from its joints; ``"ball"``: when the catch point is in the reach ball.
+        reach_sigma_min: least smallest singular value of the body Jacobian there [-].
+        reach_velocity_usage: most velocity-limit usage of the catch twist [-].
         position_tolerance: success: tool within this of the catch point [m].
         angle_tolerance_deg: success: tool and dough z-axes within this angle [deg].
 
@@ -626,18 +634,40 @@ class CatchParams:
     # to 120x the joint speed limits (and, with h_d = 0.04 m, n_d = 1.5, runs away within
     # 30 ms, a non-finite torque at t = 0.19 s); without it the tracking error stays 0.02 mm
     k_n: float = 0.0
-    k_v: float = 2.0  # [1/s] null-space damping
+    # [1/s] null-space damping: the self-motion reaches the limit-weighted velocity (below)
+    # within a 33 ms time constant, well inside the ~0.1 s approach and slower than the task
+    # loop's k_d; at the paper preset's 2 1/s it would converge only after the catch (on the
+    # default run joint 5 then peaked at 1.002 of its limit during the separation brake)
+    k_v: float = 30.0
+    # the self-motion's target: "rest" (the paper's damping to zero) or "limit_weighted" (the
+    # joint velocity of least squared limit usage, control.catch: the spin on the wrist roll)
+    self_motion: str = "limit_weighted"
     alpha: float = 0.01  # [-] jerk weight of the catch cost (beta = 1 - alpha)
-    plan_yaw_rate: bool = False  # give the planner the tool's spin about its own z-axis
+    # give the planner the tool's spin about its own z-axis. Off: on the default run it
+    # changes the spin at contact by 0.1 rad/s (-0.137 off, 0.034 on), and after the paper's
+    # toss (no brake, ~70 rad/s, above the wrist roll's 60) the kept spin ends non-finite
+    plan_yaw_rate: bool = False
     control_rate: float = 1000.0  # [Hz]
     integrator: str = "rk4"  # "rk4" | "euler"
     gradient_period: float = 0.01  # [s] refresh of the manipulability gradient
     replan: bool = True
     replan_from: str = "plan"  # "plan": the plan's state now; "tool": the measured tool state
+    # "fixed": a replan keeps the first plan's catch time (a free re-solve hops between the
+    # ripples of J(T), planning.catch.plan.replan_committed); "free": the paper's, re-optimised
+    replan_t_f: str = "fixed"
     min_frames: int = 3  # camera frames fused before the first camera-based replan
     replan_cutoff: float = 0.02  # [s] no replanning this close to the catch
     max_flight_time: float = 2.0  # [s] after the release: give up (timeout)
     reach_fraction: float = 0.9  # [-] catch point within this share of the arm's reach
+    # the catch window: "joints" (IK within the limits, planning.catch.joint_window) or
+    # "ball" (the catch point within reach_fraction of the arm's reach; the paper preset's)
+    reach: str = "joints"
+    # [-] least smallest singular value of the body Jacobian at the catch pose: twice the
+    # 0.05 at which the absorb's resolved rates diverged on the reach ball's edge (issue 14)
+    reach_sigma_min: float = 0.1
+    # [-] most velocity-limit usage of the catch twist's joint velocity: 10 % left for the
+    # tracking's transient
+    reach_velocity_usage: float = 0.9
     position_tolerance: float = 0.005  # [m] success: tool within this of the catch point
     angle_tolerance_deg: float = 1.0  # [deg] success: z-axes within this angle
     # The catch that holds the dough (assumed values, stated with their reasoning):
@@ -733,8 +763,17 @@ def _with_toss_start(config: _Config) -> _Config:
 def paper_preset() -> PizzaConfig:
     """The paper's idealised toss (``--preset paper``, TOML ``preset = "paper"``): its law
     from rest (eqs. (15)-(16)), bilateral contacts, no limits enforced, h_d = 0.5 m, n_d = 5;
-    the paper's ``stop`` catch (the tool at rest at t_f) with the null-space ascent 2 N m."""
-    return PizzaConfig(preset="paper", toss=TossParams(), catch=CatchParams(mode="stop", k_n=2.0))
+    the paper's ``stop`` catch (the tool at rest at t_f) with the null-space ascent 2 N m
+    and damping 2 1/s, its catch time optimised again at every replan, in the reach ball."""
+    catch = CatchParams(
+        mode="stop",
+        k_n=2.0,
+        k_v=2.0,
+        replan_t_f="free",
+        self_motion="rest",
+        reach="ball",
+    )
+    return PizzaConfig(preset="paper", toss=TossParams(), catch=catch)
 
 
 def preset_config(name: object) -> PizzaConfig:
@@ -793,6 +832,18 @@ def _check_catch(k: CatchParams, camera: CameraParams) -> None:
         )
     if k.replan_from not in ("plan", "tool"):
         raise ConfigError("catch.replan_from", f"must be 'plan' or 'tool', got {k.replan_from!r}")
+    if k.reach not in ("joints", "ball"):
+        raise ConfigError("catch.reach", f"must be 'joints' or 'ball', got {k.reach!r}")
+    v.nonnegative(k.reach_sigma_min, "catch.reach_sigma_min", ConfigError)
+    usage = v.positive(k.reach_velocity_usage, "catch.reach_velocity_usage", ConfigError)
+    if usage > 1.0:
+        raise ConfigError("catch.reach_velocity_usage", f"must be in (0, 1], got {usage}")
+    if k.self_motion not in ("rest", "limit_weighted"):
+        raise ConfigError(
+            "catch.self_motion", f"must be 'rest' or 'limit_weighted', got {k.self_motion!r}"
+        )
+    if k.replan_t_f not in ("fixed", "free"):
+        raise ConfigError("catch.replan_t_f", f"must be 'fixed' or 'free', got {k.replan_t_f!r}")
     if k.integrator not in ("rk4", "euler"):
         raise ConfigError("catch.integrator", f"must be 'rk4' or 'euler', got {k.integrator!r}")
     v.positive(k.gradient_period, "catch.gradient_period", ConfigError)

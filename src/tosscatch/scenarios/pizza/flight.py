@@ -16,10 +16,13 @@ From the release (``t_r``) to the plan's catch time ``t_f``, on the scenario clo
    to the arm (the dough is held until then, so its state is the hand's); from the
    ``catch.min_frames``-th camera frame on, the plan is replanned (warm-started) at every
    frame from the estimator's prediction and the tool's current state, except in the last
-   ``catch.replan_cutoff`` seconds before the catch. The planner's closed-form flight is
-   the osculating one (:meth:`FlightPrediction.rebased`): ballistic and torque-free through
-   the estimator's predicted state at the current plan's catch time, so that the catch
-   point, the normal and their rates there include the modelled air forces. The plans are
+   ``catch.replan_cutoff`` seconds before the catch. A replan keeps the first plan's
+   catch time (``catch.replan_t_f = "fixed"``; ``replan_committed`` in
+   :mod:`tosscatch.planning.catch.plan` says why) or optimises it again (``"free"``). The
+   planner's closed-form flight is the osculating one (:meth:`FlightPrediction.rebased`):
+   ballistic and torque-free through the estimator's predicted state at the current plan's
+   catch time, so that the catch point, the normal and their rates there include the
+   modelled air forces. The plans are
    in ``catch.mode`` (``matched``: the palm moves with the dough at t_f, with the
    planner's approach check; ``stop``: Satici's rest catch, no check). After a planned toss
    in ``matched`` mode the first plan starts once the hand has braked
@@ -63,7 +66,12 @@ from tosscatch.bodies import (
     aero_wrench,
     simulate_flight,
 )
-from tosscatch.control.catch import CatchGains, CatchReference, catch_torque_unchecked
+from tosscatch.control.catch import (
+    CatchGains,
+    CatchReference,
+    catch_torque_unchecked,
+    velocity_limit_weights,
+)
 from tosscatch.estimation import FlightEstimator
 from tosscatch.planning import (
     Approach,
@@ -74,6 +82,7 @@ from tosscatch.planning import (
     Workspace,
     plan_catch,
 )
+from tosscatch.planning.catch.joint_window import JointReach, joint_window
 from tosscatch.robots import Robot, dynamic_manipulability, dynamic_manipulability_gradient
 from tosscatch.scenarios.pizza.config import (
     AeroParams,
@@ -395,6 +404,12 @@ class _FlightLoop:
         self.steps_per_frame = max(1, round(cc.control_rate / cam.rate))
         self.gradient_steps = max(1, round(cc.gradient_period * cc.control_rate))
         self.gains = CatchGains(cc.k_R, cc.k_p, cc.k_d, cc.k_n, cc.k_v).validate()
+        # the self-motion's target: at rest (the paper's), or the limit-weighted velocity
+        self.joint_weights = (
+            velocity_limit_weights(robot.velocity_limits)
+            if cc.self_motion == "limit_weighted"
+            else None
+        )
         self.dough = make_dough(setup.dough, stretch_start=self.t_r)
         shape = self.dough.shape
         assert shape is not None  # Dough.__post_init__ always resolves its shape law
@@ -461,12 +476,24 @@ class _FlightLoop:
         """
         cc = self.config.catch
         prediction = self._prediction(t_now, t_now)
+        ball = cc.reach == "ball"
         problem = CatchProblem(
             tool=tool, flight=prediction, alpha=cc.alpha, beta=1.0 - cc.alpha,
-            l_h=self.config.l_h, workspace=Workspace(self.reach_centre, self.reach),
-            t_max=cc.max_flight_time, mode="stop" if cc.mode == "stop" else "matched",
+            l_h=self.config.l_h, workspace=Workspace(self.reach_centre, self.reach) if ball
+            else None, t_max=cc.max_flight_time, mode="stop" if cc.mode == "stop" else "matched",
             approach=None if cc.mode == "stop" else self._approach(),
         )  # fmt: skip
+        if not ball:  # the window from the joints, on this prediction (kept while osculating)
+            t0 = self.clock.now()
+            joints = JointReach(cc.reach_sigma_min, cc.reach_velocity_usage)
+            window = joint_window(self.robot, problem, self.toss.q_release, joints)
+            if window.intervals:
+                problem = dataclasses.replace(problem, reach=window)
+            else:  # as a colliding approach: plan in the ball, the executed limits judge
+                logger.info("no catch time is reachable from the joints; planning in the ball")
+                ws = Workspace(self.reach_centre, self.reach)
+                problem = dataclasses.replace(problem, workspace=ws)
+            self.clock.add("planning", t0)
         plan, problem = self._plan_relaxing(problem)
         for _ in range(3):  # osculate at the plan's own catch time, until it settles
             if not plan.ok:
@@ -514,7 +541,10 @@ class _FlightLoop:
             plan, prediction = self._first_plan(t_now, tool)
         else:
             prediction = self._prediction(t_now, self.t_f)
-            plan = self.plan.replan(prediction, tool, elapsed=t_now - self.plan_t0)
+            plan = self.plan.replan(
+                prediction, tool, elapsed=t_now - self.plan_t0,
+                t_f_mode=self.config.catch.replan_t_f,
+            )  # fmt: skip
         self.clock.add("planning", t_start)
         self.newton.append(int(plan.iterations.get("rotation_newton", 0)))
         self.plan_statuses[plan.status] = self.plan_statuses.get(plan.status, 0) + 1
@@ -530,7 +560,7 @@ class _FlightLoop:
                 f"no admissible catch plan at the release (t = {t_now:.4f} s): planner status "
                 f"{plan.status!r}"
             )
-            if plan.status == "unreachable":
+            if plan.status == "unreachable" and self.config.catch.reach == "ball":
                 self.reason += (
                     f"; the dough never comes within {self.reach:.3f} m of the point "
                     f"{np.round(self.reach_centre, 3).tolist()} m (l3 above the shoulder), the "
@@ -652,7 +682,7 @@ class _FlightLoop:
             w_now = dynamic_manipulability(robot, q)
             if w_now > 0.0:
                 grad = dynamic_manipulability_gradient(robot, q) / w_now
-        cmd = catch_torque_unchecked(d, qd, ref, self.gains, grad)
+        cmd = catch_torque_unchecked(d, qd, ref, self.gains, grad, self.joint_weights)
         clock.add("control", t0)
         if not np.all(np.isfinite(cmd.tau)):
             return cmd.tau, grad
@@ -683,8 +713,9 @@ class _FlightLoop:
         margin = self.config.brake_margin
         if margin is not None and cc.mode != "stop":  # keep the toss's brake until clear
             self.brake = SeparationBrake.of(
-                tool, self.release.R[:, 2], self.t_r, g, margin, cc.approach_margin
-            )
+                tool, self._prediction(self.t_r, self.t_r), self.t_r, g, margin,
+                cc.approach_margin,
+            )  # fmt: skip
             tool, t_plan = self.brake.end_state(), self.t_r + self.brake.duration
         if not self._make_plan(t_plan, tool):
             return

@@ -325,7 +325,34 @@ PIZZA_PARAMETERS: dict[str, KeyDoc] = {
         "assumed: the paper gives no gains",
     ),
     "catch.k_v": KeyDoc(
-        "null-space damping of the joint velocities", "1/s", "assumed: the paper gives no gains"
+        "null-space damping of the joint velocities",
+        "1/s",
+        "assumed (the paper gives no gains): 30, a 33 ms convergence of the self-motion inside "
+        "the approach; the paper preset: 2",
+    ),
+    "catch.reach": KeyDoc(
+        "the catch window: from the joints (IK, limits, manipulability) or the reach ball",
+        "",
+        "assumed: joints (tosscatch.planning.catch.joint_window); the paper preset: ball",
+        '"joints" or "ball"',
+    ),
+    "catch.reach_sigma_min": KeyDoc(
+        "least smallest singular value of the body Jacobian at the catch pose",
+        "-",
+        "assumed: twice the 0.05 at which the absorb diverged on the reach ball's edge",
+    ),
+    "catch.reach_velocity_usage": KeyDoc(
+        "most velocity-limit usage of the catch twist's joint velocity",
+        "-",
+        "assumed: 0.9 (10 % left for the tracking's transient)",
+        "(0, 1]",
+    ),
+    "catch.self_motion": KeyDoc(
+        "target of the null-space damping: rest, or the joint velocity of least squared "
+        "limit usage",
+        "",
+        "assumed: limit_weighted (tosscatch.control.catch); the paper preset: rest",
+        '"rest" or "limit_weighted"',
     ),
     "catch.alpha": KeyDoc(
         "weight of the jerk in the catch cost (the time weight is beta = 1 - alpha)",
@@ -333,7 +360,10 @@ PIZZA_PARAMETERS: dict[str, KeyDoc] = {
         "assumed: Satici eq. (27) leaves it free",
     ),
     "catch.plan_yaw_rate": KeyDoc(
-        "give the planner the tool's spin about its own z-axis", "", "assumed: off", "true or false"
+        "give the planner the tool's spin about its own z-axis",
+        "",
+        "assumed: off (on: a spin above the wrist roll's limit is kept, e.g. the paper toss's)",
+        "true or false",
     ),
     "catch.control_rate": KeyDoc(
         "rate of the catch controller", "Hz", "assumed: a typical 1 kHz torque loop"
@@ -352,6 +382,12 @@ PIZZA_PARAMETERS: dict[str, KeyDoc] = {
         "",
         "assumed: the plan's",
         '"plan" or "tool"',
+    ),
+    "catch.replan_t_f": KeyDoc(
+        "catch time of a replan: the first plan's kept, or optimised again",
+        "",
+        "assumed: fixed (planning.catch.plan.replan_committed); the paper preset: free",
+        '"fixed" or "free"',
     ),
     "catch.min_frames": KeyDoc(
         "camera frames fused before the first camera-based replan", "-", "assumed"
