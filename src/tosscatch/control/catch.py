@@ -94,7 +94,21 @@ instead of ``qd``,
 
 gives ``qdd_n = N_M (... - k_v (qd - qd*))``, and ``qd - qd*`` lies in ``ker J`` (both give
 ``V``), where ``N_M`` is the identity: the self-motion converges to ``qd*`` at rate ``k_v``
-while the task acceleration is unchanged (the projector argument above). Without weights
+while the task acceleration is unchanged (the projector argument above).
+
+That holds for a slowly moving ``qd*``; a tool twist that changes within ``1 / k_v`` (the
+matched catch's tilt rates, which the rotation plan builds up in its last ~20 ms) moves
+``qd*`` faster than the damping follows, and the lag shows as joint speed beyond the
+weighted solution. The feed-forward ``qd*'`` (:func:`weighted_velocity_rate`, with ``V' =
+a_des``, exact under this law) removes it:
+
+    eta = N_M^T (k_n grad_q w + M (qd*' - k_v (qd - qd*))).
+
+With ``e = qd - qd*`` and ``J_M^# = M^-1 J^T (J M^-1 J^T)^-1``: ``qdd = J_M^# (a_des - J' qd)
++ N_M (... + qd*' - k_v e)``, ``qd*' = J_M^# J qd*' + N_M qd*'`` and ``J qd*' = a_des - J'
+qd*``, so ``e' = -k_v e - J_M^# J' e`` (plus the ascent): the error decays at ``k_v`` however
+fast ``qd*`` moves (the last term keeps ``e`` in the turning ``ker J``; tested by finite
+differences along the motion). Without weights
 ``qd* = 0``, the paper-compatible law.
 
 Scaling: ``w`` itself spans many decades (about 2e10 for the RoDyMan arm, whose light wrist
@@ -133,6 +147,7 @@ __all__ = [
     "potential_gradient",
     "velocity_limit_weights",
     "weighted_velocity",
+    "weighted_velocity_rate",
     "z_axis_angle",
 ]
 
@@ -358,6 +373,25 @@ def _checked_reference(reference: CatchReference) -> CatchReference:
     )
 
 
+def weighted_velocity_rate(
+    J: Array, Jdot: Array, V: Array, Vdot: Array, joint_weights: Array
+) -> tuple[Array, Array]:
+    """(qd*, qd*') (n,) each: the limit-weighted joint velocity of body twist ``V`` (module
+    docstring) and its time derivative along ``J' = Jdot``, ``V' = Vdot`` [rad/s, rad/s^2].
+
+    ``qd* = W^-1 J^T lam`` with ``S lam = V``, ``S = J W^-1 J^T``; differentiating,
+    ``S lam' = V' - S' lam`` with ``S' = J' W^-1 J^T + J W^-1 J'^T``, and ``qd*' = W^-1 (J'^T
+    lam + J^T lam')``.
+    """
+    JW = J / joint_weights  # J W^-1 (6, n)
+    S = JW @ J.T
+    lam = np.linalg.solve(S, V)
+    JdW = Jdot / joint_weights
+    dS = JdW @ J.T + JW @ Jdot.T
+    dlam = np.linalg.solve(S, Vdot - dS @ lam)
+    return JW.T @ lam, JdW.T @ lam + JW.T @ dlam
+
+
 def catch_torque_unchecked(
     terms: DynamicsTerms,
     qdot: Array,
@@ -389,8 +423,11 @@ def catch_torque_unchecked(
     tau_task = Jt.T @ y  # Jt^+ (a_des - J' qd)
     tau_null = np.zeros(qdot.shape[0])
     if grad_manipulability is not None and (gains.k_n > 0.0 or gains.k_v > 0.0):
-        qd_rel = qdot if joint_weights is None else qdot - weighted_velocity(J, V, joint_weights)
-        x = gains.k_n * grad_manipulability - gains.k_v * (M @ qd_rel)
+        if joint_weights is None:
+            x = gains.k_n * grad_manipulability - gains.k_v * (M @ qdot)
+        else:
+            qd_star, qdd_star = weighted_velocity_rate(J, Jdot, V, a_des, joint_weights)
+            x = gains.k_n * grad_manipulability + M @ (qdd_star - gains.k_v * (qdot - qd_star))
         # eta = N_M^T x = x - J^T (J M^-1 J^T)^-1 J M^-1 x
         _, lam, info_L = _dposv(J @ Minv_JT, Jt @ x, lower=1)
         eta = x - J.T @ lam

@@ -13,9 +13,10 @@ p_d(t_f) - l_h n(t_f)``, at rest (``p' = p'' = 0``, ``omega = omega' = 0``), its
 the dough's normal, its yaw about it free. The dough arrives moving: the plan reports the
 relative velocity and spin at t_f (:attr:`CatchPlan.end_relative_velocity`,
 :attr:`CatchPlan.end_relative_spin`). In ``matched`` mode the tool moves with the dough's point
-at t_f instead (``p' = g', p'' = g''``, the spin about the normal the dough's, tilt rates and
-``omega'`` zero; derivations in :mod:`.translation` and :mod:`.rotation`): the relative
-velocity and spin are zero to the plan's tolerance. With an ``approach`` the plan also reports
+at t_f instead (``p' = g', p'' = g''``, the angular velocity the dough's, tilt rates too, and
+``omega'`` zero; derivations in :mod:`.translation`, :mod:`.rotation` and
+:mod:`.rotation_matched`): the relative velocity and angular velocity are zero to the plan's
+tolerance. With an ``approach`` the plan also reports
 its hand's clearance below the dough before contact (:mod:`.approach`).
 """
 
@@ -49,6 +50,7 @@ from tosscatch.planning.catch.rotation import (
     shifted_unknowns,
     solve_rotation,
 )
+from tosscatch.planning.catch.rotation_matched import solve_rotation_matched
 from tosscatch.planning.catch.translation import (
     TranslationSolution,
     admissible_window,
@@ -569,6 +571,10 @@ def _rotation(
         tool.R, tool.omega, tool.omega_dot, problem.flight.normal(t_f), t_f, alpha, beta, spin
     )
     warm_u = None if warm is None else shifted_unknowns(warm, elapsed, rp)
+    if problem.mode == "matched":  # the dough's full angular velocity (tilt rates too)
+        omega_world = problem.flight.R(t_f) @ problem.flight.omega(t_f)
+        warm_xy = None if warm_u is None or warm is None else warm.omega_end_xy
+        return solve_rotation_matched(rp, omega_world, warm_u, warm_xy, tol=_ROTATION_TOL)
     rot = solve_rotation(rp, warm_unknowns=warm_u, tol=_ROTATION_TOL)
     if rot.status != "ok" and warm_u is not None:
         rot = solve_rotation(rp, tol=_ROTATION_TOL)

@@ -100,9 +100,9 @@ def plan_residuals(plan: CatchPlan) -> dict[str, float]:
     n = problem.flight.normal(T)
     z_tool = R[1][:, 2]
     out["bcf_normal"] = math.atan2(_norm(cross(z_tool, n)), float(z_tool @ n))
-    if problem.mode == "matched":  # the dough's spin about the normal, from the prediction
-        w_end = np.array([0.0, 0.0, problem.end_spin(T)])
-        out["bcf_omega"] = _norm(XT[0:3] - w_end)
+    if problem.mode == "matched":  # the dough's angular velocity (world), from the prediction
+        flight = problem.flight
+        out["bcf_omega"] = _norm(R[1] @ XT[0:3] - flight.R(T) @ flight.omega(T))
     else:
         out["bcf_omega"] = _norm(XT[0:3])
     out["bcf_omega_dot"] = _norm(XT[3:6])
@@ -138,7 +138,7 @@ def first_failure(
         T = trans.t_f
         g1, g2 = problem.catch_velocity(T), problem.catch_acceleration(T)
         scale_v = max(scale_v, _norm(g1), _norm(g2) * T)
-        scale_w = max(scale_w, abs(problem.end_spin(T)))
+        scale_w = max(scale_w, _norm(problem.flight.omega(T)))
     limits = {
         "bc0_p": scale_p, "bcf_p": scale_p, "bc0_v": scale_v, "bcf_v": scale_v,
         "bc0_a": scale_v / trans.t_f, "bcf_a": scale_v / trans.t_f,

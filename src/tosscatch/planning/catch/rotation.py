@@ -112,7 +112,7 @@ from __future__ import annotations
 
 import logging
 import math
-from dataclasses import dataclass, replace
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 import numpy.typing as npt
@@ -178,6 +178,7 @@ class RotationSolution:
             ``"continuation"`` or ``"arclength"`` (for a failure: the last one tried).
         omega_end_z: the end angular velocity about the tool's z-axis [rad/s] (see
             :class:`RotationProblem`).
+        omega_end_xy: the end angular velocity across it (2,) [rad/s], body (the same).
     """
 
     status: str
@@ -197,6 +198,7 @@ class RotationSolution:
     envelope_violation: str = ""
     stage: str = "newton"
     omega_end_z: float = 0.0
+    omega_end_xy: Array = field(default_factory=lambda: np.zeros(2))
 
     @property
     def has_trajectory(self) -> bool:
@@ -325,7 +327,8 @@ def shifted_unknowns(
         return None
     X, R_el = prev.state_and_rotation(elapsed)
     rest = RotationProblem(
-        R_el, X[_W], X[_A], prev.n, prev.T - elapsed, alpha, beta, prev.omega_end_z
+        R_el, X[_W], X[_A], prev.n, prev.T - elapsed, alpha, beta, prev.omega_end_z,
+        prev.omega_end_xy,
     )  # fmt: skip
     old = setup_problem(rest)
     new = setup_problem(problem)
@@ -386,4 +389,5 @@ def finish(
         coefficients=C,
         envelope_violation=violation,
         omega_end_z=float(P.w_end[2]),
+        omega_end_xy=P.w_end[:2].copy(),
     )

@@ -85,12 +85,14 @@ def _family(P: ShootingProblem, family: str) -> Callable[[float], ShootingProble
         if family == "rates":
             w_end = lam * float(P.w_end[2])
             rates = RotationProblem(
-                P.R0, lam * P.w0, lam * P.dw0, P.n, P.T, P.alpha, P.beta, w_end
+                P.R0, lam * P.w0, lam * P.dw0, P.n, P.T, P.alpha, P.beta, w_end, lam * P.w_end[:2]
             )  # fmt: skip
             return setup_problem(rates, P.e1)
         n_lam = P.R0 @ _rodrigues(axis, lam * angle, _E3)
         w_end = lam * float(P.w_end[2])
-        tilt = RotationProblem(P.R0, lam * P.w0, lam * P.dw0, n_lam, P.T, P.alpha, P.beta, w_end)
+        tilt = RotationProblem(
+            P.R0, lam * P.w0, lam * P.dw0, n_lam, P.T, P.alpha, P.beta, w_end, lam * P.w_end[:2]
+        )  # fmt: skip
         return setup_problem(tilt, axis)
 
     return member

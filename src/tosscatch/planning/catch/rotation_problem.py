@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
@@ -37,7 +37,11 @@ class RotationProblem:
         beta: acceleration weight [1/s^2 relative to alpha], beta = 1 - alpha.
         omega_end_z: the tool's body angular velocity about its z-axis at T [rad/s]: 0 stops
             the tool (``stop`` mode), the dough's spin about its normal matches it
-            (``matched``); the tilt rates end at zero in both.
+            (``matched``).
+        omega_end_xy: the tool's body angular velocity across its z-axis at T (2,) [rad/s],
+            in the tool's end frame (whose yaw about the normal is free): zero in ``stop``
+            mode; the dough's tilt rates in its end frame for a full match
+            (:func:`.rotation_matched.solve_rotation_matched` finds the yaw that makes them so).
 
     Raises:
         PlanningError: a wrong shape (``rotation.<field>``), T <= 0 or alpha outside (0, 1].
@@ -51,6 +55,7 @@ class RotationProblem:
     alpha: float
     beta: float
     omega_end_z: float = 0.0
+    omega_end_xy: Array = field(default_factory=lambda: np.zeros(2))
 
     def __post_init__(self) -> None:
         set_ = object.__setattr__
@@ -68,3 +73,6 @@ class RotationProblem:
         set_(self, "omega_end_z", float(self.omega_end_z))
         if not math.isfinite(self.omega_end_z):
             raise PlanningError("rotation.omega_end_z", f"must be finite, got {self.omega_end_z}")
+        set_(self, "omega_end_xy", _array(self.omega_end_xy, (2,), "omega_end_xy"))
+        if not np.all(np.isfinite(self.omega_end_xy)):
+            raise PlanningError("rotation.omega_end_xy", f"must be finite, got {self.omega_end_xy}")

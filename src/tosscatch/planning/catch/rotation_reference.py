@@ -86,7 +86,7 @@ def solve_rotation_bvp(
                 ya[3:6] - omega_dot0,
                 ya[15:19] - np.array([1.0, 0.0, 0.0, 0.0]),
                 [ya[12:15] @ P.q0],
-                yb[0:3] - np.array([0.0, 0.0, problem.omega_end_z]),
+                yb[0:3] - P.w_end,
                 yb[3:6],
                 [P.e1 @ z, P.e2 @ z],
             ]

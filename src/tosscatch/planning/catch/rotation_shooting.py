@@ -55,7 +55,7 @@ class ShootingProblem:
     e1: Array  # orthonormal basis of the plane normal to q0 (body frame at t = 0)
     e2: Array
     rec: Recursion
-    w_end: Array  # end angular velocity (0, 0, omega_end_z), body
+    w_end: Array  # end angular velocity (omega_end_xy, omega_end_z), body
 
 
 @dataclass(frozen=True)
@@ -133,7 +133,7 @@ def setup_problem(problem: RotationProblem, e1: Array | None = None) -> Shooting
     # or strided variants to compile)
     w0 = np.array(problem.omega0, dtype=float)
     dw0 = np.array(problem.omega_dot0, dtype=float)
-    w_end = np.array([0.0, 0.0, problem.omega_end_z])
+    w_end = np.array([problem.omega_end_xy[0], problem.omega_end_xy[1], problem.omega_end_z])
     return ShootingProblem(R0, w0, dw0, n, T, alpha, beta, q0, e1, e2, rec, w_end)
 
 

@@ -117,6 +117,21 @@ class AbsorbProfile:
         """Time after contact at which the dough is at rest on the plan [s]."""
         return self.close_time + max(self.translation_time, self.spin_time)
 
+    @property
+    def tilt_time(self) -> float:
+        """Time from contact in which the tilt rates stop [s]: a quarter of the spin's period.
+
+        A matched catch hands over the dough's tilt rates (body x, y). Held in the body
+        frame they turn with the spin at ``w_z`` in the world, and the wrist swings at the
+        spin's frequency (on the default run joint 5 to 1.2 of its speed limit); stopped
+        within a quarter period ``pi / (2 |w_z|)`` they turn by at most 90 degrees while
+        they decay. Without spin, the translation's time.
+        """
+        w_z = abs(float(self.w_c_body[2]))
+        if w_z == 0.0:
+            return self.translation_time
+        return min(self.translation_time, 0.5 * math.pi / w_z)
+
     def twist(self, t: float, R_so: Array) -> tuple[Array, Array]:
         """The :data:`~tosscatch.planning.toss.joint_motion.TwistFunction` of the profile."""
         tau = t - self.t_contact - self.close_time
@@ -126,6 +141,10 @@ class AbsorbProfile:
         a = -self.v_c_world * dp_v / self.translation_time
         w = self.w_c_body * (1.0 - p_w)
         w_dot = -self.w_c_body * dp_w / self.spin_time
+        T_t = self.tilt_time  # the tilt rates stop first, from contact
+        p_t, dp_t = trapezoid_step((t - self.t_contact) / T_t)
+        w[:2] = self.w_c_body[:2] * (1.0 - p_t)
+        w_dot[:2] = -self.w_c_body[:2] * dp_t / T_t
         v_b = R_so.T @ v
         v_b_dot = R_so.T @ a - fast.cross(w, v_b)  # d(R^T v)/dt with R' = R [w]
         return np.concatenate((v_b, w)), np.concatenate((v_b_dot, w_dot))
