@@ -2,8 +2,9 @@
 
 ``weighted_velocity`` against a brute-force constrained minimisation (SciPy's SLSQP on the
 weighted norm with the twist as an equality); the controller's null-space joint acceleration
-against its derivation ``qdd_n = -k_v (qd - qd*)`` (from the forward dynamics of the torque
-difference), with the task acceleration unchanged; and a closed loop that moves the wrist
+against its derivation (the self-motion error ``e = qd - qd*`` obeys ``e' = -k_v e - J_M^#
+J' e`` by central differences along the motion, the feed-forward of ``qd*'`` included), with
+the task acceleration unchanged; ``weighted_velocity_rate`` against finite differences; and a closed loop that moves the wrist
 roll's share of a tool spin towards the weighted solution.
 """
 
@@ -20,6 +21,7 @@ from tosscatch.control.catch import (
     catch_torque,
     velocity_limit_weights,
     weighted_velocity,
+    weighted_velocity_rate,
 )
 from tosscatch.errors import ControlError, RobotError
 from tosscatch.robots import rodyman_home_configuration, rodyman_right_arm
@@ -81,9 +83,43 @@ def test_the_null_space_acceleration_is_the_derived_one(robot) -> None:  # type:
         qdd0 = robot.forward_dynamics(q, qd, without.tau)
         qdd1 = robot.forward_dynamics(q, qd, with_w.tau)
         target = weighted_velocity(d.J_body, d.J_body @ qd, W)
-        assert np.allclose(qdd1 - qdd0, -k_v * (qd - target), atol=1e-8 * k_v * np.max(np.abs(qd)))
+        # the self-motion error e = qd - qd* along the motion, by central differences of the
+        # state (q +- h qd, qd +- h qdd): e' = -k_v e - J_M^# J' e (module docstring of
+        # control.catch), whatever the rate of qd*
+        h = 1e-6
+        e = []
+        for sgn in (1.0, -1.0):
+            q_h, qd_h = q + sgn * h * qd, qd + sgn * h * qdd1
+            J_h = robot.body_jacobian(q_h)
+            e.append(qd_h - weighted_velocity(J_h, J_h @ qd_h, W))
+        de = (e[0] - e[1]) / (2.0 * h)
+        err = qd - target
+        Minv_JT = np.linalg.solve(d.M, d.J_body.T)
+        J_M = Minv_JT @ np.linalg.inv(d.J_body @ Minv_JT)
+        expected = -k_v * err - J_M @ (d.Jdot_body @ err)
+        assert np.allclose(de, expected, atol=1e-5 * np.max(np.abs(expected)))
+        # and it is not the lagging law without the feed-forward
+        lag = qdd1 - qdd0 + k_v * err
+        assert np.max(np.abs(lag)) > 1e-3 * np.max(np.abs(expected))
         V_dot = d.J_body @ qdd1 + d.Jdot_body @ qd
         assert np.allclose(V_dot, with_w.a_des_body, atol=1e-9 * np.max(np.abs(with_w.a_des_body)))
+
+
+def test_weighted_velocity_rate_is_the_derivative(robot) -> None:  # type: ignore[no-untyped-def]
+    rng = np.random.default_rng(11)
+    W = velocity_limit_weights(robot.velocity_limits)
+    for _ in range(4):
+        q, qd = _q(rng), rng.normal(size=7)
+        J, Jdot = robot.body_jacobian(q), robot.dynamics_terms(q, qd).Jdot_body
+        V, V_dot = rng.normal(size=6), rng.normal(size=6)
+        qd_star, rate = weighted_velocity_rate(J, Jdot, V, V_dot, W)
+        assert np.allclose(
+            qd_star, weighted_velocity(J, V, W), atol=1e-12 * np.max(np.abs(qd_star))
+        )
+        h = 1e-6
+        plus = weighted_velocity(robot.body_jacobian(q + h * qd), V + h * V_dot, W)
+        minus = weighted_velocity(robot.body_jacobian(q - h * qd), V - h * V_dot, W)
+        assert np.allclose(rate, (plus - minus) / (2.0 * h), atol=1e-6 * np.max(np.abs(rate)))
 
 
 def test_weights_are_validated(robot) -> None:  # type: ignore[no-untyped-def]

@@ -99,16 +99,19 @@ while the task acceleration is unchanged (the projector argument above).
 That holds for a slowly moving ``qd*``; a tool twist that changes within ``1 / k_v`` (the
 matched catch's tilt rates, which the rotation plan builds up in its last ~20 ms) moves
 ``qd*`` faster than the damping follows, and the lag shows as joint speed beyond the
-weighted solution. The feed-forward ``qd*'`` (:func:`weighted_velocity_rate`, with ``V' =
-a_des``, exact under this law) removes it:
+weighted solution. Besides, the task torque's acceleration ``qdd_t = M^-1 Jt^+ (a_des - J'
+qd)`` is the right inverse ``K = M^-2 J^T (J M^-2 J^T)^-1`` of J applied to the task, not
+``J_M^# = M^-1 J^T (J M^-1 J^T)^-1``: it has a self-motion of its own, ``N_M qdd_t``. The
+feed-forward of both (:func:`weighted_velocity_rate` for ``qd*'``, with ``V' = a_des``, exact
+under this law) removes them:
 
-    eta = N_M^T (k_n grad_q w + M (qd*' - k_v (qd - qd*))).
+    eta = N_M^T (k_n grad_q w + M (qd*' - qdd_t - k_v (qd - qd*))).
 
-With ``e = qd - qd*`` and ``J_M^# = M^-1 J^T (J M^-1 J^T)^-1``: ``qdd = J_M^# (a_des - J' qd)
-+ N_M (... + qd*' - k_v e)``, ``qd*' = J_M^# J qd*' + N_M qd*'`` and ``J qd*' = a_des - J'
-qd*``, so ``e' = -k_v e - J_M^# J' e`` (plus the ascent): the error decays at ``k_v`` however
-fast ``qd*`` moves (the last term keeps ``e`` in the turning ``ker J``; tested by finite
-differences along the motion). Without weights
+With ``e = qd - qd*``: ``qdd = qdd_t + N_M (qd*' - qdd_t - k_v e)`` (plus the ascent), so
+``e' = qdd - qd*' = (I - N_M) (qdd_t - qd*') - k_v e = J_M^# J (qdd_t - qd*') - k_v e``, and
+with ``J qdd_t = a_des - J' qd``, ``J qd*' = a_des - J' qd*``: ``e' = -k_v e - J_M^# J' e``.
+The error decays at ``k_v`` however fast ``qd*`` moves (the last term keeps ``e`` in the
+turning ``ker J``); tested by central differences along the motion. Without weights
 ``qd* = 0``, the paper-compatible law.
 
 Scaling: ``w`` itself spans many decades (about 2e10 for the RoDyMan arm, whose light wrist
@@ -427,7 +430,10 @@ def catch_torque_unchecked(
             x = gains.k_n * grad_manipulability - gains.k_v * (M @ qdot)
         else:
             qd_star, qdd_star = weighted_velocity_rate(J, Jdot, V, a_des, joint_weights)
-            x = gains.k_n * grad_manipulability + M @ (qdd_star - gains.k_v * (qdot - qd_star))
+            qdd_task, _ = _dpotrs(L_M, tau_task, lower=1)  # the task torque's own self-motion
+            x = gains.k_n * grad_manipulability + M @ (
+                qdd_star - qdd_task - gains.k_v * (qdot - qd_star)
+            )
         # eta = N_M^T x = x - J^T (J M^-1 J^T)^-1 J M^-1 x
         _, lam, info_L = _dposv(J @ Minv_JT, Jt @ x, lower=1)
         eta = x - J.T @ lam
