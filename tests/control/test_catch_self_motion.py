@@ -5,8 +5,7 @@ weighted norm with the twist as an equality); the controller's null-space joint 
 against its derivation (the self-motion error ``e = qd - qd*`` obeys ``e' = -k_v e - J_M^#
 J' e`` by central differences along the motion, the feed-forward of ``qd*'`` included), with
 the task acceleration unchanged; ``weighted_velocity_rate`` against finite differences;
-and a closed loop that moves the wrist
-roll's share of a tool spin towards the weighted solution.
+and a closed loop that moves the wrist roll's share of a tool spin towards the weighted solution.
 """
 
 from __future__ import annotations

@@ -24,7 +24,14 @@ It is not the optimum of the free-yaw problem with the end rate tied to the yaw
 becomes ``z(T) . e3 + y(T) . (w(T) x e3) = 0``, no longer an initial condition (9 shooting
 unknowns, not the 8 of the compiled dual state). The second term is of order ``|y| |omega_perp|``;
 the tests measure the cost gap against :func:`.rotation_reference.solve_rotation_bvp_matched`
-(``solve_bvp`` with that exact condition) and bound it.
+(``solve_bvp`` with that exact condition): 3e-8 to 2e-3 of the cost on seeded catch-like
+problems (bounded there by 1 %).
+
+First plan and replans. The catch time comes from the translation (free t_f there, the
+split of :mod:`.rotation`) and is committed at replans (``catch.replan_t_f = "fixed"``):
+every rotation here is a fixed-T solve. The first plan starts the yaw iteration from the
+spin-only plan's end yaw (``omega_end_xy = 0``); a replan from the previous plan's body end
+rate (``warm_end_xy``), with its Bellman-shifted unknowns.
 """
 
 from __future__ import annotations
