@@ -60,8 +60,8 @@ def solve_rotation_bvp(
     The initial guess is the trajectory of the linearised initial data (the same
     information our solver starts from), or the dense output of ``guess`` (a
     :class:`.RotationSolution`: ``solve_bvp`` then checks and refines it on its own mesh,
-    where its linear guess does not converge, at tens of rad/s). Returns ``(success, scipy_result)``; the
-    scipy result's ``sol(t)`` gives the 19 states (w, a, b, y, m, q).
+    where its linear guess does not converge, at tens of rad/s). Returns ``(success,
+    scipy_result)``; the scipy result's ``sol(t)`` gives the 19 states (w, a, b, y, m, q).
     """
     from scipy.integrate import solve_bvp
 
