@@ -7,8 +7,8 @@ the executed clearance of the fingertips and palm below the true lower face (``h
 from the end of the separation brake until the contact window and, within the brake, that
 no point is inside, and the joint limits from the release to contact on every tick.
 
-Two targets are not met today (``test_unmet_targets``, expected to fail, with the measured
-numbers in its reason): see the reason strings.
+Two targets are not met today (``test_unmet_relative_velocity``, ``test_unmet_clearance``,
+expected to fail, with the measured numbers in their reasons): see the reason strings.
 """
 
 from __future__ import annotations
@@ -77,15 +77,27 @@ def test_met_targets_at_contact(contacts) -> None:  # type: ignore[no-untyped-de
 @pytest.mark.soak
 @pytest.mark.xfail(
     strict=True,
-    reason="relative velocity (seed 0: 0.060 m/s): the lateral position error at contact "
-    "(0.8 mm, the estimate's) times the 49 rad/s spin (0.041 m/s) plus the unmatched tilt "
-    "rate (1.0 rad/s; the plan ends with tilt rates zero) times l_h (0.025 m); clearance "
-    "(seed 0: 3.1 mm at the contact window's edge): the plan starts 5 mm below after the "
-    "brake, 98 ms before contact, and its palm gets at most about 7 mm below (about 5 mm "
-    "at 50 ms), and the fingertips lose about 2 mm more to the 1-2 degree tilt between the planned "
-    "rotation and the dough's precessing normal",
+    reason="relative velocity (seed 0: 0.046 m/s; seeds 4, 5, 7, 9: 0.076-0.082 m/s): the "
+    "tilt rates are matched now; what remains is the lateral position error at contact "
+    "(1.5-1.8 mm on those seeds, the estimate's: the plan aims at the estimate's catch point) "
+    "times the 49-52 rad/s spin, i.e. the dough's material point under an off-centre palm; "
+    "below 0.05 m/s on every seed needs the estimate within about 1 mm at contact",
 )
-def test_unmet_targets(contacts) -> None:  # type: ignore[no-untyped-def]
+def test_unmet_relative_velocity(contacts) -> None:  # type: ignore[no-untyped-def]
     for c in contacts:
         assert c["relative_velocity"] < 0.05
+
+
+@pytest.mark.soak
+@pytest.mark.xfail(
+    strict=True,
+    reason="clearance (seed 0: 2.2 mm at the contact window's edge, 1.8-3.3 mm over seeds "
+    "0-9): the plan starts 5 mm below after the brake, 98 ms before contact, and its palm "
+    "gets at most about 7 mm below (about 5 mm at 50 ms); the fingertips lose about 2-3 mm "
+    "more to the 1-2 degree tilt between the planned rotation and the dough's precessing "
+    "normal mid-approach (1.7 degrees at 50 ms before contact on seed 0 with the tilt rates "
+    "matched at contact, 1.3 without)",
+)
+def test_unmet_clearance(contacts) -> None:  # type: ignore[no-untyped-def]
+    for c in contacts:
         assert c["clearance"] >= 5e-3
