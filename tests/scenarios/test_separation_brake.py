@@ -17,7 +17,7 @@ import pytest
 
 from tosscatch.bodies import Dough, DoughState, simulate_flight
 from tosscatch.planning import FlightPrediction, ToolState
-from tosscatch.scenarios.pizza.separation import SeparationBrake, separation_time
+from tosscatch.scenarios.pizza.separation import DEPTH, SeparationBrake, separation_time
 
 G = 9.81
 
@@ -56,8 +56,17 @@ def test_the_reference_twist_is_the_derivative_of_its_poses() -> None:
 def test_the_palm_stays_parallel_and_separates_at_the_brake_margin() -> None:
     brake, dough, state = _brake()
     s = brake.duration
-    assert s == pytest.approx(separation_time(0.005, G, 0.2))
+    assert brake.clear_time == pytest.approx(separation_time(0.005, G, 0.2))
     traj = simulate_flight(dough, state, s, 1e-4, gravity=G)
+    n0 = state.R[:, 2]
+    # the margin at the start window's end, DEPTH margins at the brake's end (vertical normal)
+    scale = (1.2 - n0[2]) / 0.2
+    for t, depth in ((brake.clear_time, 0.005), (s, DEPTH * 0.005)):
+        i = int(np.argmin(np.abs(traj.t - t)))
+        t_i = float(traj.t[i])
+        T = brake.reference(t_i).T_world_ref
+        gap = float(n0 @ (traj.state(i).p - T[:3, 3])) - 0.025
+        assert gap == pytest.approx(depth * scale * (t_i / t) ** 2, rel=1e-6)
     for i in range(0, len(traj.t), 50):
         t = float(traj.t[i])
         truth = traj.state(i)

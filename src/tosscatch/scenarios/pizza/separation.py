@@ -6,14 +6,36 @@ the hand then falls away at ``brake_margin g``. The flight phase keeps that brak
 reference for the catching controller, until the hand is the approach margin below the
 dough,
 
-    s = sqrt(2 margin / (brake_margin g))                 [s]   (0.071 s for 5 mm at 0.2),
+    s_m = sqrt(2 margin / (brake_margin g))               [s]   (0.071 s for 5 mm at 0.2),
 
-and the first catch plan starts from the brake's state at ``t_r + s``, so that its approach
-check (:mod:`tosscatch.planning.catch.approach`) can hold the margin from its first sample
-on. That time is the **start window** of the executed clearance check
-(:mod:`.catch`): the fingertips leave the release on the dough's lower face (clearance 0), and
-no brake the toss planned opens the margin sooner, so within it the hand must only stay out
-of the dough (clearance >= 0), and from its end on keep the margin.
+and on to ``DEPTH`` margins below, ``s = sqrt(DEPTH) s_m`` (0.090 s); the first catch plan
+starts from the brake's state at ``t_r + s``, so that its approach check
+(:mod:`tosscatch.planning.catch.approach`) holds the margin from its first sample on.
+``s_m`` is the **start window** of the executed clearance check (:mod:`.catch`,
+:attr:`SeparationBrake.clear_time`): the fingertips leave the release on the dough's lower
+face (clearance 0), and no brake the toss planned opens the margin sooner, so within it the
+hand must only stay out of the dough (clearance >= 0), and from its end on keep the margin.
+
+Why brake past the margin (``DEPTH = 1.6``, chosen from the measurements below). The matched
+approach ends with the tool's position, velocity and acceleration relative to the catch point
+all zero, and the catch point's jerk is about zero (ballistic), so the gap closes like a
+cubic in the time to contact ``tau`` and is set by where the plan starts: from the margin
+itself (``DEPTH = 1``), the plan's relative motion is close to the quintic from ``(-margin,
+-b g s_m, -b g)`` to rest in the remaining 98 ms, which is never more than about 7 mm below
+and 5.1 mm below at ``tau = 50 ms`` (``catch.contact_window``); the fingertips 90 mm out
+lose about 2 mm more to the tilt between the planned rotation and the dough's normal, so the
+default run's executed clearance was 3.10 mm at the window's edge. A deeper start scales that
+cubic: on the default run (seed 0) the executed clearance before the window is 7.84 mm at
+``DEPTH = 1.6`` (8.83 mm at 1.8, 9.77 mm at 2.0), the relative velocity at contact 0.0601 m/s
+(0.0603 at 1.0, 0.0603 at 1.8, 0.0605 at 2.0) and the relative spin -0.26 rad/s (-0.14 at 1.0,
+-0.41 at 2.0); the peak joint velocity from release to contact rises from 0.905 to 0.912 of
+its limit. 1.6 is the least of those that holds the margin with 2.8 mm to spare without
+worsening the relative velocity. The alternatives measured against it: a stated relative
+approach acceleration ``a_n`` along the normal at contact cannot open the gap from below,
+since with ``e(T) = e'(T) = 0`` the gap is ``-a_n tau^2 / 2`` below only for ``a_n < 0``,
+i.e. a hand that falls away from the dough at contact (a pulling, negative normal force at
+the absorb's start); an approach waypoint needs a two-piece solution of the free-final-time
+problem that the brake's start makes unnecessary.
 
 The brake's position is ``p0 + v0 tau + a tau^2 / 2``. Its orientation turns with the dough,
 ``R_tool(tau) = R_dough(tau) R_dough(0)^T R_tool(0)`` on the torque-free closed form through
@@ -39,7 +61,9 @@ from tosscatch.control.catch import CatchReference
 from tosscatch.lie import fast
 from tosscatch.planning import FlightPrediction, ToolState
 
-__all__ = ["SeparationBrake", "separation_time"]
+__all__ = ["DEPTH", "SeparationBrake", "separation_time"]
+
+DEPTH = 1.6  # [margins] the brake's depth below the dough (module docstring: measured)
 
 
 def separation_time(margin: float, gravity: float, brake_margin: float) -> float:
@@ -53,7 +77,8 @@ class SeparationBrake:
 
     Attributes:
         start: the tool at the release (world position, velocity, acceleration; body spin).
-        t_release: the release time [s]. duration: ``s`` [s].
+        t_release: the release time [s]. duration: ``s`` [s] (to ``DEPTH`` margins).
+        clear_time: ``s_m`` [s], when the brake is the margin below (the start window).
         dough: the dough's torque-free flight from the release (its ``t = 0``).
         R_dough_tool: the tool's orientation in the dough's frame at the release (3, 3).
     """
@@ -61,6 +86,7 @@ class SeparationBrake:
     start: ToolState
     t_release: float
     duration: float
+    clear_time: float
     dough: FlightPrediction
     R_dough_tool: Array
 
@@ -73,8 +99,9 @@ class SeparationBrake:
         (its prediction from the release, ``t = 0`` there)."""
         a = -(1.0 + brake_margin) * gravity * dough.normal(0.0)
         start = ToolState(tool.p, tool.v, a, tool.R, tool.omega, np.zeros(3))
-        duration = separation_time(margin, gravity, brake_margin)
-        return SeparationBrake(start, t_release, duration, dough, dough.R0.T @ tool.R)
+        clear = separation_time(margin, gravity, brake_margin)
+        duration = math.sqrt(DEPTH) * clear
+        return SeparationBrake(start, t_release, duration, clear, dough, dough.R0.T @ tool.R)
 
     def _motion(self, tau: float) -> tuple[Array, Array, Array, Array, Array]:
         """Position, velocity, orientation, body angular velocity and its rate at ``tau``."""
