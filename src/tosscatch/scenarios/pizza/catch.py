@@ -98,8 +98,9 @@ class HandClearance:
     ``min_clearance_before_contact_m`` [m] from ``start_window_s`` after the release until
     ``window_before_t_f_s`` before t_f (None: never under the disc), at ``time_s`` [s] by
     ``point``; ``min_clearance_in_start_window_m`` [m]: the least within the start window (the
-    separation brake, :mod:`.separation`: the fingertips leave the release on the lower face,
-    so there the hand must only stay out of the dough; None without a brake, window 0);
+    separation brake until it is the margin below, :mod:`.separation`: the fingertips leave
+    the release on the lower face, so there the hand must only stay out of the dough; None
+    without a brake, window 0);
     ``samples_inside_dough``: control ticks with some point inside, from the release until the
     contact window; ``fingertips_at_t_f_m`` [m]: about 0 by design.
     """

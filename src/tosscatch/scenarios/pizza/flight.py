@@ -26,9 +26,9 @@ From the release (``t_r``) to the plan's catch time ``t_f``, on the scenario clo
    in ``catch.mode`` (``matched``: the palm moves with the dough at t_f, with the
    planner's approach check; ``stop``: Satici's rest catch, no check). After a planned toss
    in ``matched`` mode the first plan starts once the hand has braked
-   ``catch.approach_margin`` below the dough (:mod:`.separation`); when no admissible t_f
-   keeps the margin, the run plans without the check (``FlightResult.approach_collides``)
-   and the catch phase judges the executed clearance.
+   ``DEPTH`` (1.6) times ``catch.approach_margin`` below the dough (:mod:`.separation`);
+   when no admissible t_f keeps the margin, the run plans without the check
+   (``FlightResult.approach_collides``) and the catch phase judges the executed clearance.
 4. **Control**: the catching controller (:mod:`tosscatch.control.catch`) tracks the current
    plan at ``catch.control_rate`` on the full arm dynamics: one ``dynamics_terms`` call per
    period, torque held over the period, the arm integrated by RK4 with Pinocchio's ABA
