@@ -39,7 +39,7 @@ def _contact(seed: int) -> dict[str, float]:
     p_catch = truth.p - cfg.l_h * n
     s = after_release(flight, fingers_in_tool(res.toss))
     points = np.concatenate([s.fingers, s.T_tool[:, None, :3, 3]], axis=1)
-    start = flight.separation.clear_time if flight.separation is not None else 0.0
+    start = flight.separation.duration if flight.separation is not None else 0.0
     early = s.t < flight.t_f - cfg.catch.contact_window
     later = early & (s.t > flight.t_release + start)
     gap = hand_clearance(s.T_dough, s.radius, s.thickness, points).per_sample

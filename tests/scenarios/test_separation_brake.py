@@ -56,12 +56,12 @@ def test_the_reference_twist_is_the_derivative_of_its_poses() -> None:
 def test_the_palm_stays_parallel_and_separates_at_the_brake_margin() -> None:
     brake, dough, state = _brake()
     s = brake.duration
-    assert brake.clear_time == pytest.approx(separation_time(0.005, G, 0.2))
+    assert s == pytest.approx(separation_time(DEPTH * 0.005, G, 0.2))
     traj = simulate_flight(dough, state, s, 1e-4, gravity=G)
     n0 = state.R[:, 2]
-    # the margin at the start window's end, DEPTH margins at the brake's end (vertical normal)
+    # the margin at separation_time(margin), DEPTH margins at the brake's end (vertical normal)
     scale = (1.2 - n0[2]) / 0.2
-    for t, depth in ((brake.clear_time, 0.005), (s, DEPTH * 0.005)):
+    for t, depth in ((separation_time(0.005, G, 0.2), 0.005), (s, DEPTH * 0.005)):
         i = int(np.argmin(np.abs(traj.t - t)))
         t_i = float(traj.t[i])
         T = brake.reference(t_i).T_world_ref

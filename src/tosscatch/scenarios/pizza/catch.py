@@ -7,9 +7,9 @@ point ``p_d - l_h R_d e3`` (Satici Sec. V-B: the tool directly underneath the do
 headline reads) is ``"caught"`` only when the dough ends at rest on the hand: the tool within
 ``catch.position_tolerance`` / ``catch.angle_tolerance_deg`` at t_f (else ``"missed"``), the
 hand's executed clearance below the true dough at least ``catch.approach_margin`` from the
-time the separation brake reaches that margin (:mod:`.separation`, the start window, where
-the hand only has to stay out of the dough) until ``catch.contact_window`` before t_f in
-``matched`` mode (else ``"collided"``), the arm
+end of the separation brake (:mod:`.separation`, the start window, where the hand only has
+to stay out of the dough) until ``catch.contact_window`` before t_f in ``matched`` mode (else
+``"collided"``), the arm
 within its limits from the release to t_f (else ``"limits_exceeded"``), and the absorb
 (:mod:`.absorb`) at rest within the friction cones and limits (else ``"not_held"``). In
 ``stop`` mode (Satici's) no absorb runs: the impact (:class:`Impact`) is reported and the
@@ -98,9 +98,8 @@ class HandClearance:
     ``min_clearance_before_contact_m`` [m] from ``start_window_s`` after the release until
     ``window_before_t_f_s`` before t_f (None: never under the disc), at ``time_s`` [s] by
     ``point``; ``min_clearance_in_start_window_m`` [m]: the least within the start window (the
-    separation brake until it is the margin below, :mod:`.separation`: the fingertips leave
-    the release on the lower face, so there the hand must only stay out of the dough; None
-    without a brake, window 0);
+    separation brake, :mod:`.separation`: the fingertips leave the release on the lower face,
+    so there the hand must only stay out of the dough; None without a brake, window 0);
     ``samples_inside_dough``: control ticks with some point inside, from the release until the
     contact window; ``fingertips_at_t_f_m`` [m]: about 0 by design.
     """
@@ -407,7 +406,7 @@ def catch_phase(
     w_all = np.concatenate((w_toss, arm.w))
     torque = np.concatenate((np.linalg.norm(toss.tau, axis=1), np.linalg.norm(arm.tau, axis=1)))
     c = flight.counts
-    start = 0.0 if flight.separation is None else flight.separation.clear_time
+    start = 0.0 if flight.separation is None else flight.separation.duration
     clearance = _clearance(
         after_release(flight, fingers_in_tool(toss)), flight.t_release, flight.t_f,
         setup.contact_window, start,

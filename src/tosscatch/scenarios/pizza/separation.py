@@ -11,10 +11,11 @@ dough,
 and on to ``DEPTH`` margins below, ``s = sqrt(DEPTH) s_m`` (0.090 s); the first catch plan
 starts from the brake's state at ``t_r + s``, so that its approach check
 (:mod:`tosscatch.planning.catch.approach`) holds the margin from its first sample on.
-``s_m`` is the **start window** of the executed clearance check (:mod:`.catch`,
-:attr:`SeparationBrake.clear_time`): the fingertips leave the release on the dough's lower
-face (clearance 0), and no brake the toss planned opens the margin sooner, so within it the
-hand must only stay out of the dough (clearance >= 0), and from its end on keep the margin.
+``s`` is the **start window** of the executed clearance check (:mod:`.catch`): the
+fingertips leave the release on the dough's lower face (clearance 0), and no brake the toss
+planned opens the margin sooner than ``s_m``, so within it the hand must only stay out of the
+dough (clearance >= 0), and from its end on keep the margin. (From ``s_m`` to ``s`` the
+executed brake is the margin below less its tracking error: 4.97 mm on seeds 0-9.)
 
 Why brake past the margin (``DEPTH = 1.6``, chosen from the measurements below). The matched
 approach ends with the tool's position, velocity and acceleration relative to the catch point
@@ -78,7 +79,6 @@ class SeparationBrake:
     Attributes:
         start: the tool at the release (world position, velocity, acceleration; body spin).
         t_release: the release time [s]. duration: ``s`` [s] (to ``DEPTH`` margins).
-        clear_time: ``s_m`` [s], when the brake is the margin below (the start window).
         dough: the dough's torque-free flight from the release (its ``t = 0``).
         R_dough_tool: the tool's orientation in the dough's frame at the release (3, 3).
     """
@@ -86,7 +86,6 @@ class SeparationBrake:
     start: ToolState
     t_release: float
     duration: float
-    clear_time: float
     dough: FlightPrediction
     R_dough_tool: Array
 
@@ -99,9 +98,8 @@ class SeparationBrake:
         (its prediction from the release, ``t = 0`` there)."""
         a = -(1.0 + brake_margin) * gravity * dough.normal(0.0)
         start = ToolState(tool.p, tool.v, a, tool.R, tool.omega, np.zeros(3))
-        clear = separation_time(margin, gravity, brake_margin)
-        duration = math.sqrt(DEPTH) * clear
-        return SeparationBrake(start, t_release, duration, clear, dough, dough.R0.T @ tool.R)
+        duration = separation_time(DEPTH * margin, gravity, brake_margin)
+        return SeparationBrake(start, t_release, duration, dough, dough.R0.T @ tool.R)
 
     def _motion(self, tau: float) -> tuple[Array, Array, Array, Array, Array]:
         """Position, velocity, orientation, body angular velocity and its rate at ``tau``."""
