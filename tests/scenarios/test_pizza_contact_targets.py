@@ -7,8 +7,8 @@ the executed clearance of the fingertips and palm below the true lower face (``h
 from the end of the separation brake until the contact window and, within the brake, that
 no point is inside, and the joint limits from the release to contact on every tick.
 
-Two targets are not met today (``test_unmet_targets``, expected to fail, with the measured
-numbers in its reason): see the reason strings.
+One target is not met today (``test_unmet_targets``, expected to fail, with the measured
+numbers in its reason): see the reason string.
 """
 
 from __future__ import annotations
@@ -70,6 +70,7 @@ def test_met_targets_at_contact(contacts) -> None:  # type: ignore[no-untyped-de
         assert c["position"] < 5e-3, (seed, c)
         assert c["z_deg"] < 1.0, (seed, c)
         assert c["inside_brake"] >= 0.0, (seed, c)  # no point inside during the brake
+        assert c["clearance"] >= 5e-3, (seed, c)  # catch.approach_margin after the brake
         for kind in ("velocity", "position_limits", "torque"):
             assert c[kind] <= 1.0, (seed, kind, c)
 
@@ -79,13 +80,8 @@ def test_met_targets_at_contact(contacts) -> None:  # type: ignore[no-untyped-de
     strict=True,
     reason="relative velocity (seed 0: 0.060 m/s): the lateral position error at contact "
     "(0.8 mm, the estimate's) times the 49 rad/s spin (0.041 m/s) plus the unmatched tilt "
-    "rate (1.0 rad/s; the plan ends with tilt rates zero) times l_h (0.025 m); clearance "
-    "(seed 0: 3.1 mm at the contact window's edge): the plan starts 5 mm below after the "
-    "brake, 98 ms before contact, and its palm gets at most about 7 mm below (about 5 mm "
-    "at 50 ms), and the fingertips lose about 2 mm more to the 1-2 degree tilt between the planned "
-    "rotation and the dough's precessing normal",
+    "rate (1.0 rad/s; the plan ends with tilt rates zero) times l_h (0.025 m)",
 )
 def test_unmet_targets(contacts) -> None:  # type: ignore[no-untyped-def]
     for c in contacts:
         assert c["relative_velocity"] < 0.05
-        assert c["clearance"] >= 5e-3

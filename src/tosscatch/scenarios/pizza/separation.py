@@ -26,17 +26,23 @@ itself (``DEPTH = 1``), the plan's relative motion is close to the quintic from 
 and 5.1 mm below at ``tau = 50 ms`` (``catch.contact_window``); the fingertips 90 mm out
 lose about 2 mm more to the tilt between the planned rotation and the dough's normal, so the
 default run's executed clearance was 3.10 mm at the window's edge. A deeper start scales that
-cubic: on the default run (seed 0) the executed clearance before the window is 7.84 mm at
-``DEPTH = 1.6`` (8.83 mm at 1.8, 9.77 mm at 2.0), the relative velocity at contact 0.0601 m/s
-(0.0603 at 1.0, 0.0603 at 1.8, 0.0605 at 2.0) and the relative spin -0.26 rad/s (-0.14 at 1.0,
--0.41 at 2.0); the peak joint velocity from release to contact rises from 0.905 to 0.912 of
-its limit. 1.6 is the least of those that holds the margin with 2.8 mm to spare without
-worsening the relative velocity. The alternatives measured against it: a stated relative
-approach acceleration ``a_n`` along the normal at contact cannot open the gap from below,
-since with ``e(T) = e'(T) = 0`` the gap is ``-a_n tau^2 / 2`` below only for ``a_n < 0``,
-i.e. a hand that falls away from the dough at contact (a pulling, negative normal force at
-the absorb's start); an approach waypoint needs a two-piece solution of the free-final-time
-problem that the brake's start makes unnecessary.
+cubic. On the default run (seed 0) the executed clearance from the brake's end until the
+window is 7.84 mm at ``DEPTH = 1.6`` (8.83 mm at 1.8, 9.77 mm at 2.0), the relative velocity
+at contact 0.0601 m/s (0.0603 at 1.0, 0.0603 at 1.8, 0.0605 at 2.0), the relative spin
+-0.26 rad/s (-0.14 at 1.0, -0.41 at 2.0). Over seeds 0-9 at 1.6 the clearance is 7.83-7.96
+mm (2.65-4.55 mm at 1.0, 5.04-6.41 mm at 1.3), the relative velocity changes by -0.0004 to
++0.0010 m/s, the relative spin is -0.24 to -0.36 rad/s (-0.12 to -0.24 at 1.0), the peak
+joint velocity from release to contact stays 0.936 of its limit (the toss's) and the peak
+torque rises from 0.07-0.09 to 0.12-0.15 of its limit. 1.6 holds the margin with 2.8 mm to
+spare (the fingertips' tilt varies with the seed) for at most 0.001 m/s of relative velocity.
+
+The alternatives. A stated relative approach acceleration ``a_n`` along the normal at
+contact cannot open the gap from below: with ``e(T) = e'(T) = 0`` the gap before contact is
+``-a_n tau^2 / 2`` along the normal, below the dough only for ``a_n < 0``, i.e. a hand that
+falls away from the dough at contact (a pulling, negative normal force when the absorb
+starts); with ``a_n > 0`` the hand comes from above, through the dough. An approach waypoint
+needs a two-piece solution of the free-final-time problem, which the deeper start makes
+unnecessary here.
 
 The brake's position is ``p0 + v0 tau + a tau^2 / 2``. Its orientation turns with the dough,
 ``R_tool(tau) = R_dough(tau) R_dough(0)^T R_tool(0)`` on the torque-free closed form through
