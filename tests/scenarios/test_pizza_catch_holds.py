@@ -259,3 +259,23 @@ def test_the_absorb_friction_is_bracketed_by_two_polygonal_cones(
     # and some logged wrench does not fit the circumscribed polygon just below mu
     below = mu * 0.99
     assert not all(_polygon_feasible(grasp, F, below, gamma, inner=False) for F in a.F_o)
+
+
+def test_the_catch_time_note_compares_costs_of_the_plans_own_mode(matched_run: PizzaResult) -> None:
+    """The paper-t_f comparison uses the first plan's end conditions (matched): at our t_f its
+    J equals the plan's own translation cost (two code paths: the planner's and the closed
+    form fed with the catch point's derivatives), and it is measured from the release, not
+    from the first plan's start after the separation brake."""
+    c = matched_run.catch
+    assert c is not None and c.first_plan_cost_at_paper_t_f is not None
+    cmp = c.first_plan_cost_at_paper_t_f
+    first = matched_run.flight.first_plan
+    assert first is not None and first.problem.mode == "matched"
+    assert cmp.cost_ours == pytest.approx(first.cost_translation, rel=1e-9)
+    brake = matched_run.flight.first_plan_time - c.t_release
+    assert brake > 0.0 and cmp.plan_start_after_release == pytest.approx(brake, abs=1e-12)
+    assert cmp.flight_time_ours == pytest.approx(brake + float(first.t_f), abs=1e-12)
+    # the paper's t_f (0.729 s) is before the planned toss's 1.6 s release: not compared
+    assert cmp.flight_time_paper < 0.0 and math.isnan(cmp.cost_paper_t_f)
+    note = next(n for n in matched_run.summary()["differences_from_paper"] if "Catch time" in n)
+    assert "no catch time of our toss" in note and f"{brake:.4f} s after it" in note

@@ -434,7 +434,9 @@ def catch_phase(
         plan_statuses=dict(c.plan_statuses), camera_frames=c.camera_frames,
         camera_frames_accepted=c.camera_frames_accepted,
         effective_camera_rate=setup.control_rate / flight.steps_per_frame,
-        first_plan_cost_at_paper_t_f=cost_at_paper_t_f(flight.first_plan, flight.t_release),
+        first_plan_cost_at_paper_t_f=cost_at_paper_t_f(
+            flight.first_plan, flight.t_release, flight.first_plan_time
+        ),
         flight_vs_vacuum=_vacuum(flight, toss.release, truth, setup.gravity),
         aero_coefficients=_aero(flight),
         mode=setup.mode, impact=impact,

@@ -209,6 +209,8 @@ class FlightResult:
         truth_at_t_f: the true dough at t_f (None when t_f was not reached).
         counts: planning and sensing counters.
         first_plan: the plan made at the release (None when none was admissible).
+        first_plan_time: the scenario time [s] of its ``t = 0`` (the release, or the end of
+            the separation brake; NaN without a plan).
         plan, prediction: the last plan and the flight prediction it was made on.
         dough: the flying dough (its shape law starts at the release).
         aero: the true air model (None in a vacuum).
@@ -232,6 +234,7 @@ class FlightResult:
     truth_at_t_f: DoughState | None
     counts: PlanCounts
     first_plan: CatchPlan | None
+    first_plan_time: float
     plan: CatchPlan | None
     prediction: FlightPrediction | None
     dough: Dough
@@ -446,6 +449,7 @@ class _FlightLoop:
         self.flight: dict[str, list[Array | float]] = {k: [] for k in ("t", "p", "v", "R", "omega")}
         self.plan: CatchPlan | None = None
         self.first_plan: CatchPlan | None = None  # the plan made at the release
+        self.first_plan_time = math.nan  # [s] its t = 0 on the scenario clock
         self.plan_t0 = self.t_r
         self.prediction: FlightPrediction | None = None
         self.V_tool: list[Array] = []  # tool body twists [v; w] at the logged samples
@@ -570,7 +574,7 @@ class _FlightLoop:
         if self.plan is not None:
             self.counts["replans"] += 1
         else:
-            self.first_plan = plan
+            self.first_plan, self.first_plan_time = plan, t_now
         self.plan, self.plan_t0, self.prediction = plan, t_now, prediction
         self.counts["plans"] += 1
         self.t_f = t_now + float(plan.t_f)
@@ -821,6 +825,7 @@ class _FlightLoop:
                 camera_frames_accepted=c["accepted"],
             ),
             first_plan=self.first_plan,
+            first_plan_time=self.first_plan_time,
             plan=self.plan,
             prediction=self.prediction,
             dough=self.dough,

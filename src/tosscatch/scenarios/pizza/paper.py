@@ -52,10 +52,12 @@ PAPER: dict[str, Any] = {
 
 @dataclass(frozen=True)
 class PaperTimeCost:
-    """J of the release plan at its own t_f and at the paper's t_f, on the same problem.
+    """J of the first plan at its own t_f and at the paper's t_f, on the same problem.
 
-    Flight times [s] after the release; ``paper_time_admissible``: the paper's inside our
-    admissible window.
+    Flight times [s] after the release (the first plan starts at the release, or after the
+    separation brake of a planned toss); ``paper_time_admissible``: the paper's t_f inside our
+    admissible window; ``cost_paper_t_f`` NaN when the paper's t_f is not after the first
+    plan's start (then it is no catch time of our toss).
     """
 
     flight_time_ours: float
@@ -63,21 +65,27 @@ class PaperTimeCost:
     paper_time_admissible: bool
     cost_ours: float
     cost_paper_t_f: float
-    window_s: list[list[float]]  # the admissible flight-time intervals [s]
+    window_s: list[list[float]]  # the admissible intervals [s] after the first plan's start
     ours_on_window_edge: str  # "lower" | "upper" | "none": ours sits on an interval's end
+    plan_start_after_release: float = 0.0  # [s] the first plan's t = 0 after the release
 
 
-def cost_at_paper_t_f(plan: CatchPlan | None, t_release: float) -> PaperTimeCost | None:
-    """J of the release plan at its own t_f and at the paper's t_f (same problem).
+def cost_at_paper_t_f(
+    plan: CatchPlan | None, t_release: float, t_plan: float | None = None
+) -> PaperTimeCost | None:
+    """J of the first plan at its own t_f and at the paper's t_f (same problem, same mode).
 
     The paper's catch time is not the minimiser of its functional on our model; this makes
-    that checkable: both costs come from :func:`translation_cost` on the first plan's problem.
+    that checkable: both costs come from :func:`translation_cost` on the first plan's problem
+    with its end conditions (``stop`` or ``matched``). ``t_plan``: the scenario time [s] of
+    the plan's ``t = 0`` (default: the release).
     """
     from tosscatch.planning import translation_cost
 
     if plan is None or not plan.ok:
         return None
-    prob, T_paper = plan.problem, float(PAPER["t_f_s"]) - t_release
+    t0 = t_release if t_plan is None else t_plan
+    prob, T_paper = plan.problem, float(PAPER["t_f_s"]) - t0
     window = [list(w) for w in plan.translation.window]
     inside = any(lo <= T_paper <= hi for lo, hi in window)
     flight, tool, l_h = prob.flight, prob.tool, prob.l_h
@@ -85,9 +93,19 @@ def cost_at_paper_t_f(plan: CatchPlan | None, t_release: float) -> PaperTimeCost
     alpha, beta = prob.weights
 
     def cost(T: float) -> float:
+        if not T > 0.0:
+            return math.nan
         g = flight.p(T) - l_h * flight.normal(T)
         dg = flight.v(T) - l_h * flight.normal_rate(T)
-        return float(translation_cost(T, alpha, beta, tool.p, tool.v, tool.a, g, dg)[0])
+        if prob.mode != "matched":
+            return float(translation_cost(T, alpha, beta, tool.p, tool.v, tool.a, g, dg)[0])
+        n2 = flight.normal_acceleration(T)
+        ddg = np.array([0.0, 0.0, -flight.gravity]) - l_h * n2
+        dddg = -l_h * np.cross(flight.precession, n2)  # n''' = pi/a x n'' (constant pi/a)
+        J = translation_cost(
+            T, alpha, beta, tool.p, tool.v, tool.a, g, dg, ddg, dddg, mode="matched"
+        )
+        return float(J[0])
 
     T_ours = float(plan.t_f)
     edge = "none"
@@ -99,11 +117,12 @@ def cost_at_paper_t_f(plan: CatchPlan | None, t_release: float) -> PaperTimeCost
     return PaperTimeCost(
         window_s=window,
         ours_on_window_edge=edge,
-        flight_time_ours=float(plan.t_f),
-        flight_time_paper=T_paper,
+        flight_time_ours=t0 - t_release + T_ours,
+        flight_time_paper=float(PAPER["t_f_s"]) - t_release,
         paper_time_admissible=inside,
-        cost_ours=cost(float(plan.t_f)),
+        cost_ours=cost(T_ours),
         cost_paper_t_f=cost(T_paper),
+        plan_start_after_release=t0 - t_release,
     )
 
 
@@ -229,19 +248,26 @@ def _catch_time_note(catch: CatchResult) -> list[str]:
     cmp = catch.first_plan_cost_at_paper_t_f
     if cmp is None:
         return []
-    where = "inside" if cmp.paper_time_admissible else "outside"
-    cheaper = "more" if cmp.cost_paper_t_f > cmp.cost_ours else "no more"
     if cmp.ours_on_window_edge == "none":
         ours = "J's stationary point inside the admissible window"
     else:
         edge = cmp.ours_on_window_edge
         ours = f"on the {edge} edge of the admissible window (a constraint, not J, sets it)"
+    head = f"Catch time: ours (flight time {cmp.flight_time_ours:.4f} s after the release"
+    if cmp.plan_start_after_release > 0.0:
+        head += f"; the first plan starts {cmp.plan_start_after_release:.4f} s after it"
+    head += f") is {ours}; "
+    if not math.isfinite(cmp.cost_paper_t_f):
+        return [
+            head + f"the paper's t_f (flight time {cmp.flight_time_paper:.4f} s) is before our "
+            "first plan's start, so it is no catch time of our toss and its J is not compared."
+        ]
+    where = "inside" if cmp.paper_time_admissible else "outside"
+    cheaper = "more" if cmp.cost_paper_t_f > cmp.cost_ours else "no more"
     return [
-        f"Catch time: ours (flight time {cmp.flight_time_ours:.4f} s after the release) is "
-        f"{ours}; "
-        f"the paper's t_f (flight time {cmp.flight_time_paper:.4f} s, {where} our window) costs "
-        f"J = {cmp.cost_paper_t_f:.4g} against our {cmp.cost_ours:.4g} on the same problem "
-        f"({cheaper} than ours)."
+        head + f"the paper's t_f (flight time {cmp.flight_time_paper:.4f} s, {where} our "
+        f"window) costs J = {cmp.cost_paper_t_f:.4g} against our {cmp.cost_ours:.4g} on the "
+        f"same problem ({cheaper} than ours)."
     ]
 
 
