@@ -78,9 +78,11 @@ def test_met_targets_at_contact(contacts) -> None:  # type: ignore[no-untyped-de
 @pytest.mark.soak
 @pytest.mark.xfail(
     strict=True,
-    reason="relative velocity (seed 0: 0.060 m/s): the lateral position error at contact "
-    "(0.8 mm, the estimate's) times the 49 rad/s spin (0.041 m/s) plus the unmatched tilt "
-    "rate (1.0 rad/s; the plan ends with tilt rates zero) times l_h (0.025 m)",
+    reason="relative velocity (seed 0: 0.046 m/s, met; seeds 4, 5, 7, 9: 0.056-0.083 m/s): "
+    "the tilt rates are matched now; what remains is the lateral position error at contact "
+    "(1.0-1.8 mm on those seeds, the estimate's: the plan aims at the estimate's catch point) "
+    "times the 49-52 rad/s spin, the dough's material point under an off-centre palm; below "
+    "0.05 m/s on every seed needs the estimate within about 1 mm at contact",
 )
 def test_unmet_targets(contacts) -> None:  # type: ignore[no-untyped-def]
     for c in contacts:
