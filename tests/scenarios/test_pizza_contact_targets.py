@@ -7,6 +7,8 @@ the executed clearance of the fingertips and palm below the true lower face (``h
 from the end of the separation brake until the contact window and, within the brake, that
 no point is inside, and the joint limits from the release to contact on every tick.
 
+Every seed must also end `caught` with the absorb at rest within mu and the limits.
+
 One target is not met today (``test_unmet_targets``, expected to fail, with the measured
 numbers in its reason): see the reason string.
 """
@@ -45,7 +47,12 @@ def _contact(seed: int) -> dict[str, float]:
     gap = hand_clearance(s.T_dough, s.radius, s.thickness, points).per_sample
     lim = robot.velocity_limits
     lower, upper = robot.joint_limits
+    held = res.catch.absorb if res.catch is not None else None
     return {
+        "caught": 1.0 if res.status == "caught" else 0.0,
+        "absorb_at_rest": 1.0 if held is not None and held.at_rest else 0.0,
+        "absorb_mu": held.mu_required / cfg.fingers.mu if held is not None else math.inf,
+        "absorb_limits": max(held.limit_usage.peak().values()) if held is not None else math.inf,
         "relative_velocity": float(np.linalg.norm(truth.v - v_t - np.cross(w_t, truth.p - p_t))),
         "relative_spin": float(truth.omega[2] - n @ w_t),
         "position": float(np.linalg.norm(p_t - p_catch)),
@@ -73,6 +80,22 @@ def test_met_targets_at_contact(contacts) -> None:  # type: ignore[no-untyped-de
         assert c["clearance"] >= 5e-3, (seed, c)  # catch.approach_margin after the brake
         for kind in ("velocity", "position_limits", "torque"):
             assert c[kind] <= 1.0, (seed, kind, c)
+
+
+@pytest.mark.soak
+@pytest.mark.xfail(
+    strict=True,
+    reason="seeds 5 and 6 end not_held: their absorbs peak at 1.008 and 1.011 of joint 6's "
+    "speed limit 15 ms after contact, while the handed-over tilt rates stop "
+    "(AbsorbProfile.tilt_time, a quarter spin period; the other seeds peak at 0.93-0.98); on "
+    "seed 5 half a period gives 1.11 and an eighth slips (the friction is exceeded): the tilt "
+    "time needs to be searched with the speeds, as the spin-down is with the friction",
+)
+def test_every_seed_is_caught_and_held(contacts) -> None:  # type: ignore[no-untyped-def]
+    """The issue's "seeds 0-9 all caught": the headline, and the absorb's own numbers."""
+    for seed, c in zip(SEEDS, contacts, strict=True):
+        assert c["caught"] == 1.0 and c["absorb_at_rest"] == 1.0, (seed, c)
+        assert c["absorb_mu"] < 1.0 and c["absorb_limits"] <= 1.0, (seed, c)
 
 
 @pytest.mark.soak
