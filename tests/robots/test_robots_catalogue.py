@@ -7,7 +7,6 @@ applied here; the limits are read from the XML with ElementTree.
 
 from __future__ import annotations
 
-import importlib.metadata
 import math
 import xml.etree.ElementTree as ET
 from pathlib import Path
@@ -16,6 +15,7 @@ import numpy as np
 import pinocchio as pin
 import pytest
 
+from robot_support import HAVE_ERD, needs_erd
 from tosscatch.errors import RobotError
 from tosscatch.robots import (
     CATALOGUE,
@@ -31,13 +31,6 @@ from tosscatch.robots import (
     rodyman_right_arm,
 )
 
-try:
-    importlib.metadata.distribution("example-robot-data")
-    HAVE_ERD = True
-except importlib.metadata.PackageNotFoundError:
-    HAVE_ERD = False
-
-needs_erd = pytest.mark.skipif(not HAVE_ERD, reason="needs tosscatch[robots]")
 URDF_ARMS = sorted(CATALOGUE)
 
 

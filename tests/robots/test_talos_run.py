@@ -5,23 +5,16 @@ hand to the entry's locked values, the mounting and tool offsets composed here).
 
 from __future__ import annotations
 
-import importlib.metadata
-
 import numpy as np
 import pinocchio as pin
 import pytest
 
+from robot_support import needs_erd, usage_from_samples
 from tosscatch.config import apply_overrides
 from tosscatch.robots import CATALOGUE, example_robot_data_dir
 from tosscatch.scenarios.pizza import PizzaConfig, run_pizza
 
-try:
-    importlib.metadata.distribution("example-robot-data")
-    HAVE_ERD = True
-except importlib.metadata.PackageNotFoundError:
-    HAVE_ERD = False
-
-pytestmark = pytest.mark.skipif(not HAVE_ERD, reason="needs tosscatch[robots]")
+pytestmark = needs_erd
 
 # A feasible cell of Talos' toss feasibility map with no perturbation (README, per-arm table).
 _TARGET = (0.01, 0.02)
@@ -35,19 +28,6 @@ def talos_run():
         "toss": {"h_d": h_d, "n_d": n_d, "twist_perturbation": [0.0] * 6},
     }
     return run_pizza(apply_overrides(PizzaConfig(), table))
-
-
-def _usage(robot, q: np.ndarray, qd: np.ndarray, tau: np.ndarray) -> dict[str, np.ndarray]:
-    """Per-joint peak |value| / limit from samples (position: from the range's centre)."""
-    lo, hi = robot.position_limits
-    finite = np.isfinite(lo) & np.isfinite(hi)
-    centre = np.where(finite, 0.5 * (lo + hi), 0.0)
-    half = np.where(finite, 0.5 * (hi - lo), np.inf)
-    return {
-        "position": np.max(np.abs(q - centre) / half, axis=0),
-        "velocity": np.max(np.abs(qd) / robot.velocity_limits, axis=0),
-        "torque": np.max(np.abs(tau) / robot.torque_limits, axis=0),
-    }
 
 
 def test_talos_limit_usage_is_its_logged_samples(talos_run) -> None:
@@ -64,7 +44,7 @@ def test_talos_limit_usage_is_its_logged_samples(talos_run) -> None:
     if result.catch is not None:
         phases.append((result.catch.limit_usage, flight.arm.q, flight.arm.qdot, flight.arm.tau))
     for reported, q_, qd_, tau_ in phases:
-        ours = _usage(robot, q_, qd_, tau_)
+        ours = usage_from_samples(robot, q_, qd_, tau_)
         for kind in ("position", "velocity", "torque"):
             np.testing.assert_allclose(getattr(reported, kind), ours[kind], rtol=1e-12)
         assert reported.within == (max(float(np.max(u)) for u in ours.values()) <= 1.0)

@@ -7,7 +7,6 @@ offset composed here from SciPy's extrinsic x-y-z Euler angles (the URDF's roll-
 
 from __future__ import annotations
 
-import importlib.metadata
 from pathlib import Path
 
 import numpy as np
@@ -15,6 +14,7 @@ import pinocchio as pin
 import pytest
 from scipy.spatial.transform import Rotation
 
+from robot_support import needs_erd, usage_from_samples
 from tosscatch.cli import main
 from tosscatch.config import apply_overrides
 from tosscatch.errors import ConfigError
@@ -23,14 +23,6 @@ from tosscatch.scenarios.pizza import PizzaConfig
 from tosscatch.scenarios.pizza.arm import RODYMAN_Q0
 from tosscatch.scenarios.pizza.config import PizzaParams, RobotParams
 from tosscatch.scenarios.pizza.flight import reach_ball
-
-try:
-    importlib.metadata.distribution("example-robot-data")
-    HAVE_ERD = True
-except importlib.metadata.PackageNotFoundError:
-    HAVE_ERD = False
-
-needs_erd = pytest.mark.skipif(not HAVE_ERD, reason="needs tosscatch[robots]")
 
 
 def _pose(xyz: tuple[float, ...], rpy: tuple[float, ...]) -> np.ndarray:
@@ -227,19 +219,6 @@ def _short_run(name: str):
     return run_pizza(apply_overrides(PizzaConfig(), table))
 
 
-def _usage(robot, q: np.ndarray, qd: np.ndarray, tau: np.ndarray) -> dict[str, np.ndarray]:
-    """Per-joint peak |value| / limit, recomputed here from the logged samples."""
-    lo, hi = robot.position_limits
-    finite = np.isfinite(lo) & np.isfinite(hi)
-    centre = np.where(finite, 0.5 * (lo + hi), 0.0)
-    half = np.where(finite, 0.5 * (hi - lo), np.inf)
-    return {
-        "position": np.max(np.abs(q - centre) / half, axis=0),
-        "velocity": np.max(np.abs(qd) / robot.velocity_limits, axis=0),
-        "torque": np.max(np.abs(tau) / robot.torque_limits, axis=0),
-    }
-
-
 def _brake(toss):
     return toss.brake.q, toss.brake.qdot, toss.brake.tau
 
@@ -261,7 +240,7 @@ def test_a_short_run_on_the_arm_reports_the_limits_its_samples_use(name: str) ->
     else:
         assert result.status in ("non_finite", "timeout", "no_catch", "unreachable")
     for reported, q, qd, tau in phases:
-        ours = _usage(robot, q, qd, tau)
+        ours = usage_from_samples(robot, q, qd, tau)
         for kind in ("position", "velocity", "torque"):
             np.testing.assert_allclose(getattr(reported, kind), ours[kind], rtol=1e-12)
         within = max(float(np.max(u)) for u in ours.values()) <= 1.0

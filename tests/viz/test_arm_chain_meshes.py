@@ -8,13 +8,13 @@ link, when that is not the last joint's own link).
 
 from __future__ import annotations
 
-import importlib.metadata
 import re
 import xml.etree.ElementTree as ET
 
 import numpy as np
 import pytest
 
+from robot_support import needs_erd
 from tosscatch.robots import CATALOGUE, example_robot_data_dir
 from tosscatch.scenarios.pizza.arm import build_arm
 from tosscatch.scenarios.pizza.config import RobotParams
@@ -22,13 +22,7 @@ from tosscatch.viz.animation import render_html
 from tosscatch.viz.arm_meshes import arm_meshes
 from tosscatch.viz.scene import scene_from_run
 
-try:
-    importlib.metadata.distribution("example-robot-data")
-    HAVE_ERD = True
-except importlib.metadata.PackageNotFoundError:
-    HAVE_ERD = False
-
-pytestmark = pytest.mark.skipif(not HAVE_ERD, reason="needs tosscatch[robots]")
+pytestmark = needs_erd
 
 
 def _summary(name: str) -> dict:

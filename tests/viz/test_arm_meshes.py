@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import base64
-import importlib.metadata
 import struct
 
 import numpy as np
@@ -11,20 +10,13 @@ import pinocchio as pin
 import pytest
 import umsgpack
 
+from robot_support import needs_erd
 from tosscatch.robots import CATALOGUE, example_robot_data_dir
 from tosscatch.scenarios.pizza.arm import build_arm
 from tosscatch.scenarios.pizza.config import RobotParams
 from tosscatch.viz.animation import decode_page_data, render_html
 from tosscatch.viz.arm_meshes import _with_facet_normals, arm_meshes
 from tosscatch.viz.scene import scene_from_run
-
-try:
-    importlib.metadata.distribution("example-robot-data")
-    HAVE_ERD = True
-except importlib.metadata.PackageNotFoundError:
-    HAVE_ERD = False
-
-needs_erd = pytest.mark.skipif(not HAVE_ERD, reason="needs tosscatch[robots]")
 
 
 def _summary(name: str) -> dict:
