@@ -67,3 +67,43 @@ def test_rejects_times_that_do_not_increase() -> None:
     m = _samples(2)
     with pytest.raises(ValidationError, match=r"^t:"):
         ToolMotion(m.t[::-1], m.T_world_tool, m.V_body)
+
+
+def _constant_twist_poses(V: np.ndarray, n: int, dt: float) -> tuple[np.ndarray, np.ndarray]:
+    from tosscatch.lie import exp_se3
+
+    T0 = np.eye(4)
+    T0[:3, :3], T0[:3, 3] = exp_so3(np.array([0.2, -0.1, 0.4])), [0.3, -0.2, 1.4]
+    t = np.arange(n) * dt
+    return t, np.array([T0 @ exp_se3(V * tk) for tk in t])
+
+
+def test_body_twists_of_a_constant_twist_are_exact() -> None:
+    from tosscatch.validation.motion import body_twists_from_poses
+
+    V = np.array([0.1, -0.4, -1.2, 0.9, -0.3, 49.0])
+    t, T = _constant_twist_poses(V, 50, 1e-3)
+    np.testing.assert_allclose(body_twists_from_poses(t, T), np.tile(V, (50, 1)), atol=1e-9)
+
+
+def test_body_twists_of_a_varying_motion_converge_at_second_order() -> None:
+    """A spin with angular acceleration and a cubic path (twist known in closed form): the
+    central differences' error falls about fourfold when the step halves."""
+    from tosscatch.validation.motion import body_twists_from_poses
+
+    def pose_and_twist(t: float) -> tuple[np.ndarray, np.ndarray]:
+        theta, dtheta = 49.0 * t + 800.0 * t**2, 49.0 + 1600.0 * t
+        p = np.array([0.3 + 0.5 * t, -0.2 + 40.0 * t**3, 1.4 - 1.2 * t])
+        dp = np.array([0.5, 120.0 * t**2, -1.2])
+        T = np.eye(4)
+        T[:3, :3], T[:3, 3] = exp_so3(np.array([0.0, 0.0, theta])), p
+        return T, np.concatenate((T[:3, :3].T @ dp, [0.0, 0.0, dtheta]))
+
+    errors = []
+    for dt in (2e-3, 1e-3):
+        t = np.arange(round(0.02 / dt) + 1) * dt
+        T = np.array([pose_and_twist(tk)[0] for tk in t])
+        k = round(0.01 / dt)  # the same instant on both grids
+        V_fd = body_twists_from_poses(t, T)
+        errors.append(float(np.linalg.norm(V_fd[k] - pose_and_twist(t[k])[1])))
+    assert 3.0 < errors[0] / errors[1] < 5.0, errors

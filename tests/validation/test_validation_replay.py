@@ -118,3 +118,33 @@ def test_a_run_folder_without_the_replay_keys_is_misuse(tmp_path: Path) -> None:
         load_run(folder)
     with pytest.raises(ValidationError, match=r"^RUN_DIR:"):
         load_run(tmp_path)
+
+
+def test_the_catch_replay_follows_the_absorb_after_the_contact(flat: Path, tmp_path: Path) -> None:
+    """With absorb poses in the folder, the hand's motion goes on along them after the
+    contact (their twists by central differences), instead of stopping at the contact."""
+    import shutil
+
+    from tosscatch.lie import exp_se3
+    from tosscatch.validation.replay import _catch_motion
+
+    folder = tmp_path / "run"
+    shutil.copytree(flat, folder)
+    with np.load(folder / "trajectories.npz") as npz:
+        arrays = {k: npz[k] for k in npz.files}
+    ci = int(arrays["contact_index"])
+    t_c, T_c = float(arrays["t"][ci]), arrays["T_world_tool"][ci]
+    V = np.array([0.0, 0.0, -0.5, 0.0, 0.0, 2.0])  # sinking and turning on
+    t_a = t_c + np.arange(200) * 1e-3
+    arrays["absorb_t"] = t_a
+    arrays["absorb_T_world_tool"] = np.array([T_c @ exp_se3(V * (s - t_c)) for s in t_a])
+    np.savez(folder / "trajectories.npz", **arrays)
+    record = load_run(folder)
+    motion = _catch_motion(record, ci - 10, ci)
+    assert motion.t[-1] == pytest.approx(t_a[-1])
+    T_end, _ = motion.at(float(t_a[-1]))
+    np.testing.assert_allclose(T_end, arrays["absorb_T_world_tool"][-1], atol=1e-12)
+    _, V_mid = motion.at(float(t_a[100]) + 0.5e-3)
+    np.testing.assert_allclose(V_mid, V, atol=1e-9)
+    # without the absorb (the stop mode's folders) the hand stops at the contact
+    assert _catch_motion(load_run(flat), ci - 10, ci).t[-1] == pytest.approx(t_c)

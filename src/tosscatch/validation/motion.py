@@ -26,9 +26,16 @@ import numpy as np
 
 from tosscatch._validate import Array
 from tosscatch.errors import ValidationError
-from tosscatch.lie import exp_so3, log_so3, right_jacobian_inv_so3, right_jacobian_so3
+from tosscatch.lie import (
+    exp_so3,
+    inverse_se3,
+    log_se3,
+    log_so3,
+    right_jacobian_inv_so3,
+    right_jacobian_so3,
+)
 
-__all__ = ["ToolMotion"]
+__all__ = ["ToolMotion", "body_twists_from_poses"]
 
 
 @dataclass(frozen=True)
@@ -102,3 +109,22 @@ class ToolMotion:
         V[:3] = R.T @ p_dot
         V[3:] = right_jacobian_so3(phi) @ phi_dot
         return T, V
+
+
+def body_twists_from_poses(t: Array, T_world_tool: Array) -> Array:
+    """Body twists ``[v; w]`` (N, 6) of sampled poses by central differences on SE(3).
+
+    ``V_k = log(T_(k-1)^-1 T_(k+1)) / (t_(k+1) - t_(k-1))`` (one-sided at the ends): exact for
+    a constant body twist, second order otherwise (the samples are the run's control ticks).
+    """
+    t = np.asarray(t, dtype=float)
+    T = np.asarray(T_world_tool, dtype=float)
+    n = t.size
+    if n < 2:
+        return np.zeros((n, 6))
+    lo = np.concatenate(([0], np.arange(n - 2), [n - 2]))
+    hi = np.concatenate(([1], np.arange(2, n), [n - 1]))
+    V = np.empty((n, 6))
+    for k in range(n):
+        V[k] = log_se3(inverse_se3(T[lo[k]]) @ T[hi[k]]) / (t[hi[k]] - t[lo[k]])
+    return V

@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import json
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
@@ -52,6 +52,8 @@ class RunRecord:
         finger_points_tool: (k, 3) [m]; palm_centre_tool: (3,) [m], tool frame.
         mass: dough mass [kg]; mu: the run's Coulomb coefficient [-];
         torsional_friction: gamma [m]; gravity: [m/s^2].
+        absorb_t, absorb_T_world_tool: the absorb's tool poses (M,), (M, 4, 4) from the
+            contact on (empty when the run had no absorb, or was written before it).
     """
 
     run_dir: Path
@@ -71,6 +73,8 @@ class RunRecord:
     mu: float
     torsional_friction: float
     gravity: float
+    absorb_t: Array = field(default_factory=lambda: np.zeros(0))
+    absorb_T_world_tool: Array = field(default_factory=lambda: np.zeros((0, 4, 4)))
 
     @property
     def params(self) -> dict[str, Any]:
@@ -113,7 +117,8 @@ def load_run(run_dir: str | Path) -> RunRecord:
         )
     try:
         with np.load(folder / "trajectories.npz") as npz:
-            arrays = {k: np.asarray(npz[k]) for k in npz.files if k in REPLAY_KEYS}
+            keep = (*REPLAY_KEYS, *ABSORB_KEYS)
+            arrays = {k: np.asarray(npz[k]) for k in npz.files if k in keep}
     except FileNotFoundError as err:
         raise ValidationError("trajectories.npz", f"missing in {folder}") from err
     except (OSError, ValueError) as err:
@@ -181,4 +186,26 @@ def load_run(run_dir: str | Path) -> RunRecord:
             fingers_p, "torsional_friction", "summary.json: params.fingers.torsional_friction"
         ),
         gravity=_number(params, "gravity", "summary.json: params.gravity"),
+        **_absorb(arrays),
     )
+
+
+#: The absorb's keys the catch replay follows after the contact (optional: older folders).
+ABSORB_KEYS: tuple[str, ...] = ("absorb_t", "absorb_T_world_tool")
+
+
+def _absorb(arrays: dict[str, Array]) -> dict[str, Array]:
+    """The absorb's tool poses, checked (empty when the folder has none)."""
+    if not all(k in arrays for k in ABSORB_KEYS) or arrays["absorb_t"].size == 0:
+        return {}
+    t, T = arrays["absorb_t"].astype(float), arrays["absorb_T_world_tool"].astype(float)
+    if t.ndim != 1 or T.shape != (t.size, 4, 4):
+        raise ValidationError(
+            "trajectories.npz: absorb_T_world_tool", f"must be ({t.size}, 4, 4) beside absorb_t"
+        )
+    if not (np.all(np.isfinite(t)) and np.all(np.isfinite(T)) and np.all(np.diff(t) > 0.0)):
+        raise ValidationError(
+            "trajectories.npz: absorb_t",
+            "must be finite and strictly increasing, with finite poses",
+        )
+    return {"absorb_t": t, "absorb_T_world_tool": T}

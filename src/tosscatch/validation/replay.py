@@ -15,8 +15,11 @@
   inertia against our stretching dough, not two air models.
 - **Catch** (:func:`replay_catch`): restarted ``catch_lead`` before the recorded contact
   from the recorded dough state, with the dough's radius, thickness and inertia at the
-  contact; the hand follows the record to its end and is then held still for the rest of
-  ``hold_time`` after the contact.
+  contact; the hand follows the record to the contact, then the run's absorb (its logged tool
+  poses, body twists by central differences:
+  :func:`~tosscatch.validation.motion.body_twists_from_poses`) to its end, and is then held
+  still for the rest of ``hold_time`` after the contact (without an absorb, as in ``stop``
+  mode, it is held still from the contact on).
 
 Every step checks the state for NaN/Inf and counts MuJoCo's warnings; a replay reports them
 instead of raising.
@@ -38,7 +41,7 @@ from tosscatch.validation.frames import (
     free_qvel_from_body_twist,
     pose_from_free_qpos,
 )
-from tosscatch.validation.motion import ToolMotion
+from tosscatch.validation.motion import ToolMotion, body_twists_from_poses
 from tosscatch.validation.record import RunRecord
 from tosscatch.validation.scene import MujocoParams, Scene, SceneSpec, build_scene, import_mujoco
 
@@ -478,6 +481,21 @@ def _inside(point: Array, polygon: Array) -> bool:
     return bool(np.all(hull.equations[:, :2] @ point + hull.equations[:, 2] <= 1e-12))
 
 
+def _catch_motion(record: RunRecord, si: int, ci: int) -> ToolMotion:
+    """The hand's motion from sample ``si`` to the contact ``ci``, then along the absorb."""
+    t, T, V = (
+        record.t[si : ci + 1],
+        record.T_world_tool[si : ci + 1],
+        record.V_tool_body[si : ci + 1],
+    )
+    after = record.absorb_t > t[-1] + 1e-12  # the absorb's first tick is the contact sample
+    if np.count_nonzero(after) >= 2:
+        t_a, T_a = record.absorb_t, record.absorb_T_world_tool
+        V_a = body_twists_from_poses(t_a, T_a)[after]
+        t, T, V = (np.concatenate((x, y)) for x, y in ((t, t_a[after]), (T, T_a[after]), (V, V_a)))
+    return ToolMotion(t, T, V)
+
+
 def replay_catch(
     record: RunRecord, params: MujocoParams | None = None, mu: float | None = None
 ) -> CatchReplay:
@@ -499,10 +517,9 @@ def replay_catch(
     scene = build_scene(_scene_spec(record, mu, ci), params, h)
     m, d = scene.model, scene.data
     t0 = float(record.t[si])
-    motion = ToolMotion(
-        record.t[si : ci + 1], record.T_world_tool[si : ci + 1], record.V_tool_body[si : ci + 1]
-    )
-    steps = round((t_c + params.hold_time - t0) / h)
+    motion = _catch_motion(record, si, ci)
+    end = max(t_c + params.hold_time, float(motion.t[-1]))
+    steps = round((end - t0) / h)
     qpos, qvel = _tool_track(motion, t0, h, steps)
     _set_body(scene, "dough", record.T_world_dough[si], record.V_dough_body[si])
     d.qpos[scene.tool_qpos], d.qvel[scene.tool_qvel] = qpos[0], qvel[0]
@@ -572,7 +589,7 @@ def replay_catch(
         mu=mu,
         start_time=t0,
         contact_time=t_c,
-        hold_time=params.hold_time,
+        hold_time=end - t_c,
         first_contact_time=first_time,
         slip_speed_at_contact=slip_speed,
         impact_speed=impact,
