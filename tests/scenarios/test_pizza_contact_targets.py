@@ -83,14 +83,6 @@ def test_met_targets_at_contact(contacts) -> None:  # type: ignore[no-untyped-de
 
 
 @pytest.mark.soak
-@pytest.mark.xfail(
-    strict=True,
-    reason="seeds 5 and 6 end not_held: their absorbs peak at 1.008 and 1.011 of joint 6's "
-    "speed limit 15 ms after contact, while the handed-over tilt rates stop "
-    "(AbsorbProfile.tilt_time, a quarter spin period; the other seeds peak at 0.93-0.98); on "
-    "seed 5 half a period gives 1.11 and an eighth slips (the friction is exceeded): the tilt "
-    "time needs to be searched with the speeds, as the spin-down is with the friction",
-)
 def test_every_seed_is_caught_and_held(contacts) -> None:  # type: ignore[no-untyped-def]
     """The issue's "seeds 0-9 all caught": the headline, and the absorb's own numbers."""
     for seed, c in zip(SEEDS, contacts, strict=True):

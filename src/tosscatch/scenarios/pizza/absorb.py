@@ -12,9 +12,11 @@ which a rigid-contact model cannot resolve (the phase does not run then).
 
 **Deceleration**, planned (:mod:`.absorb_plan`, the toss in reverse): the hand holds the
 contact twist while the fingers close (``catch.finger_close_time``), then the dough's linear
-velocity falls to zero over ``catch.absorb_duration`` and its spin over the least duration (at
-least that) whose planned wrenches need at most ``mu / catch.absorb_friction_safety`` and whose
-joints stay within their limits, then it is held at rest for ``catch.hold_time``. On the hand
+velocity falls to zero over ``catch.absorb_duration``, its tilt rates stop along the searched
+tilt stop (within :data:`~.absorb_plan.SPEED_SHARE` of the speed limits where one is), and
+its spin over the least duration (at least that) whose planned wrenches need at most
+``mu / catch.absorb_friction_safety`` and whose joints stay within their limits, then it is
+held at rest for ``catch.hold_time``. On the hand
 the dough keeps its shape at contact (the stretch law describes the spinning free flight; a
 held disc is rigid here), so the plan and the DAE carry the same inertia.
 
@@ -118,6 +120,8 @@ class AbsorbResult:
             closed-form spin-down (:func:`~.absorb_plan.spin_duration_bound`) [s].
         mu_planned, mu_limit: the plan's friction requirement and the coefficient it was
             planned to (``mu / friction_safety``) [-]. plan_status: ``ok`` | ``infeasible``.
+        tilt_time, tilt_turn, speed_usage_tilt: the searched tilt stop [s], its turn [-]
+            and its window's planned peak speed usage [-] (:func:`~.absorb_plan.search_tilt`).
         projected_residual: the dough's true state against the grasp's at contact
             (``position_m``, ``angle_deg``, ``twist``).
         t, q, qdot, tau, g_so, g_st, V_so: the executed ticks (scenario clock).
@@ -150,6 +154,9 @@ class AbsorbResult:
     mu_planned: float
     mu_limit: float
     plan_status: str
+    tilt_time: float = math.nan
+    tilt_turn: float = 0.0
+    speed_usage_tilt: float = math.nan
 
 
 def absorb_plan_summary(a: AbsorbResult) -> dict[str, float | str]:
@@ -158,7 +165,8 @@ def absorb_plan_summary(a: AbsorbResult) -> dict[str, float | str]:
         "status": a.plan_status, "translation_time": a.translation_time,
         "spin_time": a.spin_time, "spin_time_bound": a.spin_time_bound,
         "mu_planned": a.mu_planned, "mu_limit": a.mu_limit,
-        "contact_speed_bound": a.contact_speed_bound,
+        "contact_speed_bound": a.contact_speed_bound, "tilt_time": a.tilt_time,
+        "tilt_turn": a.tilt_turn, "speed_usage_tilt": a.speed_usage_tilt,
     }  # fmt: skip
 
 
@@ -323,5 +331,6 @@ def _result(
         contact_speed_bound=float(contact[1]),
         translation_time=p.translation_time, spin_time=p.spin_time,
         spin_time_bound=plan.spin_time_bound, mu_planned=plan.mu_planned,
-        mu_limit=plan.mu_limit, plan_status=plan.status,
+        mu_limit=plan.mu_limit, plan_status=plan.status, tilt_time=p.tilt_time,
+        tilt_turn=p.tilt_turn, speed_usage_tilt=plan.speed_usage_tilt,
     )  # fmt: skip

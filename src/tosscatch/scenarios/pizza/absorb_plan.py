@@ -44,7 +44,7 @@ executed ticks.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 from numpy.typing import NDArray
@@ -61,6 +61,7 @@ from tosscatch.robots import Robot, limit_usage
 
 __all__ = [
     "MAX_DECELERATION_TIME",
+    "SPEED_SHARE",
     "AbsorbPlan",
     "AbsorbProfile",
     "friction_order",
@@ -75,6 +76,14 @@ MAX_DECELERATION_TIME = 5.0  # [s] the longest spin-down searched (as catch.abso
 SEARCH_SAMPLES = 40  # samples of a candidate's deceleration (and of its closing) checked
 _RTOL = 0.05  # [-] relative tolerance of the duration search
 _GROW = 1.25  # [-] factor by which an infeasible candidate grows
+SPEED_SHARE = 0.95  # [-] share of the speed limits the plan aims at (room for tracking)
+TILT_SHARES = (0.2, 0.225, 0.25, 0.275, 0.3, 0.35, 0.4, 0.5)  # [-] tilt stops, spin periods
+TILT_TURNS = (0.0, 0.1, 0.2, 0.3, 0.4)  # [-] the tilt's turn back in the body, spin shares
+TILT_SAMPLES = 60  # samples of a tilt candidate's window (from contact)
+TILT_RAMP = 0.1  # [-] the tilt stop's ramp: a flatter rate, a lower peak torque per duration
+TILT_NORMAL_SHARE = 0.05  # [-] each finger's least planned normal force over the tilt stop, in
+# shares of the weight per finger (room for the tracking transient: without it seed 5's
+# least-speed stop planned feasible pulled a finger on execution)
 
 
 def trapezoid_step(x: float, r: float = RAMP) -> tuple[float, float]:
@@ -103,6 +112,11 @@ class AbsorbProfile:
         w_c_body: its body angular velocity at contact (3,) [rad/s].
         t_contact: contact time on the scenario clock [s].
         close_time: ``T_c`` [s]. translation_time: ``T_v`` [s] > 0. spin_time: ``T_w`` [s] > 0.
+        tilt_share: the tilt stop's duration in spin periods [-] (:attr:`tilt_time`).
+        tilt_ramp: the tilt stop's ramp share ``r`` of :func:`trapezoid_step` [-].
+        tilt_turn: the share of the spin's angle by which the tilt rates turn back in the
+            body while they stop [-] (0: held in the body, turning with the spin in the
+            world; 1: held in the world, which needs twice the body-held gyroscopic torque).
     """
 
     v_c_world: Array
@@ -111,6 +125,9 @@ class AbsorbProfile:
     close_time: float
     translation_time: float
     spin_time: float
+    tilt_share: float = 0.25
+    tilt_turn: float = 0.0
+    tilt_ramp: float = RAMP
 
     @property
     def rest_time(self) -> float:
@@ -119,18 +136,18 @@ class AbsorbProfile:
 
     @property
     def tilt_time(self) -> float:
-        """Time from contact in which the tilt rates stop [s]: a quarter of the spin's period.
+        """Time from contact in which the tilt rates stop [s]: ``tilt_share`` spin periods.
 
         A matched catch hands over the dough's tilt rates (body x, y). Held in the body
         frame they turn with the spin at ``w_z`` in the world, and the wrist swings at the
-        spin's frequency (on the default run joint 5 to 1.2 of its speed limit); stopped
-        within a quarter period ``pi / (2 |w_z|)`` they turn by at most 90 degrees while
-        they decay. Without spin, the translation's time.
+        spin's frequency; stopped fast they need a tilting torque the fingers' normal forces
+        may not give. :func:`plan_absorb` searches the share (and ``tilt_turn``) between the
+        two. Without spin, the translation's time.
         """
         w_z = abs(float(self.w_c_body[2]))
         if w_z == 0.0:
             return self.translation_time
-        return min(self.translation_time, 0.5 * math.pi / w_z)
+        return min(self.translation_time, self.tilt_share * 2.0 * math.pi / w_z)
 
     def twist(self, t: float, R_so: Array) -> tuple[Array, Array]:
         """The :data:`~tosscatch.planning.toss.joint_motion.TwistFunction` of the profile."""
@@ -142,9 +159,21 @@ class AbsorbProfile:
         w = self.w_c_body * (1.0 - p_w)
         w_dot = -self.w_c_body * dp_w / self.spin_time
         T_t = self.tilt_time  # the tilt rates stop first, from contact
-        p_t, dp_t = trapezoid_step((t - self.t_contact) / T_t)
-        w[:2] = self.w_c_body[:2] * (1.0 - p_t)
-        w_dot[:2] = -self.w_c_body[:2] * dp_t / T_t
+        p_t, dp_t = trapezoid_step((t - self.t_contact) / T_t, self.tilt_ramp)
+        s = t - self.t_contact  # the tilt turns back in the body by a share of the spin's angle
+        c, sn = (
+            math.cos(self.tilt_turn * self.w_c_body[2] * s),
+            math.sin(self.tilt_turn * self.w_c_body[2] * s),
+        )
+        b = np.array(
+            [
+                c * self.w_c_body[0] + sn * self.w_c_body[1],
+                -sn * self.w_c_body[0] + c * self.w_c_body[1],
+            ]
+        )
+        db = -self.tilt_turn * self.w_c_body[2] * np.array([-b[1], b[0]])
+        w[:2] = b * (1.0 - p_t)
+        w_dot[:2] = db * (1.0 - p_t) - b * dp_t / T_t
         v_b = R_so.T @ v
         v_b_dot = R_so.T @ a - fast.cross(w, v_b)  # d(R^T v)/dt with R' = R [w]
         return np.concatenate((v_b, w)), np.concatenate((v_b_dot, w_dot))
@@ -188,6 +217,8 @@ class AbsorbPlan:
         mu_planned: the exact friction requirement of the planned wrenches on the searched
             samples [-]; mu_limit: the coefficient they were planned to, ``mu / s`` [-].
         evaluations: candidate motions the search resolved.
+        speed_usage_tilt: the chosen tilt stop's peak joint-speed usage on its window's
+            samples [-] (the search aims at :data:`SPEED_SHARE`; nan: not searched).
     """
 
     status: str
@@ -196,6 +227,7 @@ class AbsorbPlan:
     mu_planned: float
     mu_limit: float
     evaluations: int
+    speed_usage_tilt: float = math.nan
 
 
 def _samples(profile: AbsorbProfile) -> Array:
@@ -250,8 +282,60 @@ def plan_absorb(
     gamma: float,
     min_normal: float,
 ) -> AbsorbPlan:
-    """Search the spin-down's duration ``T_w`` (module docstring) from ``first`` (whose
-    ``translation_time`` is kept and whose ``spin_time`` is the lower bound)."""
+    """Search the tilt stop (:func:`search_tilt`), then the spin-down's duration ``T_w``
+    (module docstring) from ``first`` (whose ``translation_time`` is kept and whose
+    ``spin_time`` is the lower bound)."""
+    checks = (mu_limit, gamma, min_normal)
+    first, speed, tilt_count = search_tilt(robot, dough, grasp, q_c, first, gravity, checks)
+    plan = _plan_spin(robot, dough, grasp, q_c, first, gravity, checks)
+    return AbsorbPlan(plan.status, plan.profile, plan.spin_time_bound, plan.mu_planned,
+                      plan.mu_limit, plan.evaluations + tilt_count, speed)  # fmt: skip
+
+
+def tilt_window(profile: AbsorbProfile) -> Array:
+    """Uniform samples from contact over the tilt stop and the closing, where it acts."""
+    end = max(profile.tilt_time, profile.close_time)
+    return np.asarray(profile.t_contact + np.linspace(0.0, end, TILT_SAMPLES + 1), dtype=float)
+
+
+def search_tilt(
+    robot: Robot, dough: Dough, grasp: Grasp, q_c: Array, first: AbsorbProfile,
+    gravity: float, checks: tuple[float, float, float],
+) -> tuple[AbsorbProfile, float, int]:  # fmt: skip
+    """``(profile, speed usage, evaluations)``: the tilt stop (:data:`TILT_SHARES` x
+    :data:`TILT_TURNS`) whose window (:func:`tilt_window`) keeps friction within ``mu / s``
+    and the torques within their limits at the least peak joint-speed usage, the first
+    within :data:`SPEED_SHARE` in the order of the grid (shortest turn, then stop);
+    ``first`` unchanged when none is feasible or there is no spin."""
+    if float(first.w_c_body[2]) == 0.0 or not np.any(first.w_c_body[:2]):
+        return first, math.nan, 0
+    best: tuple[float, AbsorbProfile] | None = None
+    count = 0
+    weight_share = TILT_NORMAL_SHARE * dough.mass * gravity / len(grasp.g_oc)
+    checks = (checks[0], checks[1], max(checks[2], weight_share))
+    for turn in TILT_TURNS:
+        for share in TILT_SHARES:
+            p = replace(first, tilt_share=share, tilt_turn=turn, tilt_ramp=TILT_RAMP)
+            motion = motion_of(robot, q_c, grasp, dough, p, tilt_window(p), gravity)
+            count += 1
+            if not checks_hold(robot, motion, grasp, *checks)[0]:
+                continue
+            speed = limit_usage(robot, motion.t, motion.q, motion.qdot, motion.tau).peak()
+            if best is None or speed["velocity"] < best[0]:
+                best = (speed["velocity"], p)
+            if best[0] <= SPEED_SHARE:
+                return best[1], best[0], count
+    if best is None:
+        return first, math.nan, count
+    return best[1], best[0], count
+
+
+def _plan_spin(
+    robot: Robot, dough: Dough, grasp: Grasp, q_c: Array, first: AbsorbProfile,
+    gravity: float, checks: tuple[float, float, float],
+) -> AbsorbPlan:  # fmt: skip
+    """The spin-down search of :func:`plan_absorb` (its tilt stop fixed)."""
+    mu_limit, gamma, min_normal = checks
     R_c = (robot.fk(q_c) @ grasp.g_to)[:3, :3]
     bound = spin_duration_bound(dough, grasp, first, R_c, gravity, mu_limit, gamma)
     lower = max(first.spin_time, first.translation_time)
@@ -283,8 +367,7 @@ def plan_absorb(
 
 
 def _with_spin(p: AbsorbProfile, T_w: float) -> AbsorbProfile:
-    return AbsorbProfile(p.v_c_world, p.w_c_body, p.t_contact, p.close_time,
-                         p.translation_time, T_w)  # fmt: skip
+    return replace(p, spin_time=T_w)
 
 
 def _plan(
