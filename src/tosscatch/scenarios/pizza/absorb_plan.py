@@ -35,10 +35,19 @@ the normal force is at its least) that the search starts from; the search then
 checks every sample of the resolved motion: the exact friction requirement of the planned
 wrenches (:func:`~tosscatch.planning.toss.friction_screen.screened_min_friction`) within
 ``mu / s`` and the joint torques within their limits, and takes the least such ``T_w`` by
-bisection (both demands fall as ``1 / T_w``). The joint positions and speeds are not searched:
-a longer spin-down lowers neither (the speeds peak at contact or in the translation's
-deceleration, the spin runs on the wrist roll, a continuous joint); they are checked on the
-executed ticks.
+bisection (both demands fall as ``1 / T_w``). A longer spin-down lowers no joint speed (the
+spin runs on the wrist roll, a continuous joint); the speeds are checked on the executed ticks.
+
+**The tilt stop** (:func:`search_tilt`, before the spin-down). A matched catch hands over the
+dough's tilt rates; held in the body frame they turn with the spin in the world and swing the
+wrist at the spin's frequency (on seeds 5 and 6 a quarter-period stop peaked at 1.008 and
+1.011 of joint 6's speed limit 15 ms after contact, in the resolved plan itself: the tracked
+ticks follow it within 0.001). A shorter stop needs a larger tilting torque from the fingers'
+normal forces, turning the rates back in the body lowers the swing but adds gyroscopic torque:
+the search walks a grid of durations, turns and a flat ramp (:data:`TILT_RAMP`) on a fine
+window from contact and keeps the first within :data:`SPEED_SHARE` of the speed limits, else
+the least peak, among those whose friction stays within ``mu / s`` with every finger's normal
+force at least :data:`TILT_NORMAL_SHARE` of its share of the weight.
 """
 
 from __future__ import annotations
