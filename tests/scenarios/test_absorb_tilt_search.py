@@ -15,10 +15,9 @@ import dataclasses
 import numpy as np
 import pytest
 
-from tosscatch.grasp import GraspedSystem, min_friction_along
-from tosscatch.planning.toss.joint_motion import weighted_rates
-from tosscatch.robots import rodyman_right_arm
-from tosscatch.scenarios.pizza import PizzaConfig, make_dough
+from absorb_support import home_contact
+from tosscatch.grasp import min_friction_along
+from tosscatch.scenarios.pizza import PizzaConfig
 from tosscatch.scenarios.pizza.absorb import AbsorbSetup
 from tosscatch.scenarios.pizza.absorb_plan import (
     RAMP,
@@ -26,8 +25,6 @@ from tosscatch.scenarios.pizza.absorb_plan import (
     motion_of,
     plan_absorb,
 )
-from tosscatch.scenarios.pizza.config import DEFAULT_Q0
-from tosscatch.scenarios.pizza.toss import make_toss_grasp
 
 TWIST_TOOL = np.array([0.0, 0.0, -0.6, 0.9, -0.4, 49.0])  # [m/s, rad/s] a tilted matched contact
 
@@ -42,17 +39,11 @@ def _peak_speed(robot, grasp, dough, q, p: AbsorbProfile, cfg: PizzaConfig) -> t
 
 
 def test_the_tilt_stop_is_searched_for_the_joint_speeds() -> None:
-    cfg = PizzaConfig()
-    robot = rodyman_right_arm(gravity=cfg.gravity)
-    dough = make_dough(cfg.dough)
-    grasp = make_toss_grasp(cfg, dough)
+    c = home_contact(TWIST_TOOL)
+    cfg, robot, dough, grasp, q = c.cfg, c.robot, c.dough, c.grasp, c.q
     setup = AbsorbSetup.of(cfg)
-    q = np.array(DEFAULT_Q0)
-    qd, _, _ = weighted_rates(robot.body_jacobian(q), np.asarray(robot.velocity_limits) ** 2,
-                              TWIST_TOOL)  # fmt: skip
-    st = GraspedSystem(robot, dough, grasp, cfg.gravity).initial_state(q, qd, t=0.0)
-    R_c = st.g_so[:3, :3]
-    first = AbsorbProfile(R_c @ st.V_so[:3], st.V_so[3:].copy(), 0.0, setup.finger_close_time,
+    R_c = c.g_so[:3, :3]
+    first = AbsorbProfile(R_c @ c.V_so[:3], c.V_so[3:].copy(), 0.0, setup.finger_close_time,
                           setup.absorb_duration, setup.absorb_duration)  # fmt: skip
     mu_limit = setup.mu / setup.friction_safety
     plan = plan_absorb(robot, dough, grasp, q, first, gravity=cfg.gravity, mu_limit=mu_limit,

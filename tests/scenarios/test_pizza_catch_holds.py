@@ -19,9 +19,9 @@ import numpy as np
 import pytest
 from scipy.optimize import linprog
 
+from absorb_support import home_contact
 from tosscatch.bodies import DoughState
 from tosscatch.grasp import Grasp, GraspedSystem, min_friction_along
-from tosscatch.planning.toss.joint_motion import weighted_rates
 from tosscatch.robots import rodyman_right_arm
 from tosscatch.scenarios.pizza import PizzaConfig, PizzaResult, make_dough, run_pizza
 from tosscatch.scenarios.pizza.absorb import AbsorbResult, AbsorbSetup, absorb_phase
@@ -116,18 +116,12 @@ def test_the_run_folder_carries_the_absorb(matched_run: PizzaResult) -> None:
 def _absorb_from_motion() -> tuple[AbsorbResult, Grasp, AbsorbSetup]:
     """A matched contact at the home pose with :data:`CONTACT_TWIST_TOOL` (joint rates
     weighted by the speed limits: the wrist roll carries the spin)."""
-    cfg = PizzaConfig()
-    robot = rodyman_right_arm(gravity=cfg.gravity)
-    dough = make_dough(cfg.dough)
-    grasp = make_toss_grasp(cfg, dough)
-    q = np.array(DEFAULT_Q0)
-    J = robot.body_jacobian(q)
-    qd, _, _ = weighted_rates(J, np.asarray(robot.velocity_limits) ** 2, CONTACT_TWIST_TOOL)
-    st = GraspedSystem(robot, dough, grasp, cfg.gravity).initial_state(q, qd, t=0.0)
-    R = st.g_so[:3, :3]
-    truth = DoughState(p=st.g_so[:3, 3], v=R @ st.V_so[:3], R=R, omega=st.V_so[3:], t=0.0)
-    setup = AbsorbSetup.of(cfg)
-    return absorb_phase(setup, robot, dough, grasp, q, qd, 0.0, truth), grasp, setup
+    c = home_contact(CONTACT_TWIST_TOOL)
+    R = c.g_so[:3, :3]
+    truth = DoughState(p=c.g_so[:3, 3], v=R @ c.V_so[:3], R=R, omega=c.V_so[3:], t=0.0)
+    setup = AbsorbSetup.of(c.cfg)
+    result = absorb_phase(setup, c.robot, c.dough, c.grasp, c.q, c.qd, 0.0, truth)
+    return result, c.grasp, setup
 
 
 @pytest.fixture(scope="module")

@@ -53,12 +53,9 @@ def test_default_run_catches_the_dough_within_the_targets(default_run: PizzaResu
     assert c.revolutions > 0.0
 
 
-@pytest.mark.parametrize("seed", range(1, 10))
-def test_other_noise_seeds_catch_within_the_targets(seed: int) -> None:
-    """The targets hold in air for other camera-noise draws, not only the default seed (on the
-    paper's throw, whose toss takes a tenth of the planned one's time to simulate)."""
-    res = run_pizza(dataclasses.replace(paper_preset(), seed=seed))
-    assert res.config.aero.enabled
+def _assert_paper_catch(res: PizzaResult) -> None:
+    """The paper preset's catch: geometrically caught within the targets at t_f, its outcome
+    the stop mode's unresolved impact, or limits_exceeded exactly when the usage exceeds them."""
     assert res.catch is not None and res.catch.outcome in (
         "limits_exceeded",
         "impact_unresolved",
@@ -67,6 +64,15 @@ def test_other_noise_seeds_catch_within_the_targets(seed: int) -> None:
     assert res.catch.status == "caught"  # the geometric catch at t_f
     assert res.catch.z_axis_angle_deg < 1.0
     assert res.catch.position_error_m < 0.005
+
+
+@pytest.mark.parametrize("seed", range(1, 10))
+def test_other_noise_seeds_catch_within_the_targets(seed: int) -> None:
+    """The targets hold in air for other camera-noise draws, not only the default seed (on the
+    paper's throw, whose toss takes a tenth of the planned one's time to simulate)."""
+    res = run_pizza(dataclasses.replace(paper_preset(), seed=seed))
+    assert res.config.aero.enabled
+    _assert_paper_catch(res)
 
 
 @pytest.fixture(scope="module")
@@ -120,14 +126,7 @@ def test_the_paper_vacuum_still_catches() -> None:
     preset = Path(__file__).resolve().parents[2] / "examples" / "pizza_vacuum.toml"
     res = run_pizza(apply_overrides(paper_preset(), load_toml(preset)))
     assert not res.config.aero.enabled
-    assert res.catch is not None and res.catch.outcome in (
-        "limits_exceeded",
-        "impact_unresolved",
-    ), res.reason
-    assert (res.catch.outcome == "limits_exceeded") == (not res.catch.limit_usage.within)
-    assert res.catch.status == "caught"  # the geometric catch at t_f
-    assert res.catch.z_axis_angle_deg < 1.0
-    assert res.catch.position_error_m < 0.005
+    _assert_paper_catch(res)
     air = res.catch.flight_vs_vacuum
     assert not air.air and res.catch.aero_coefficients is None
     assert air.position_m < 5e-5  # RKMK4 at 5 ms against the closed form
