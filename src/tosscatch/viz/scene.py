@@ -487,6 +487,145 @@ def with_absorb(traj: Mapping[str, Any]) -> dict[str, Any]:
 # Scene builders
 
 
+@dataclass(frozen=True)
+class _PizzaArrays:
+    """The pizza trajectories' arrays, validated (absorb ticks appended)."""
+
+    t: Array
+    arm: Array  # (n, k, 3) joint origins [m], world
+    T_tool: Array
+    T_dough: Array
+    radius: Array
+    thickness: Array
+    fingers: Array  # (n, f, 3) fingertips [m], world
+    phase: npt.NDArray[np.int64]
+    predicted: Array | None
+    planned: Array | None
+    T_catch: Array | None
+
+
+def _pizza_arrays(traj: Mapping[str, Any], scenario: str) -> _PizzaArrays:
+    req = PIZZA_KEYS
+    for key in req:  # named before the absorb's ticks are appended to them
+        _array(traj, key, scenario, req)
+    traj = with_absorb(traj)
+    t = _times(traj, scenario, req)
+    n = t.shape[0]
+
+    def get(key: str, shape: tuple[int | None, ...]) -> Array:
+        return _shape(_array(traj, key, scenario, req), key, shape)
+
+    arm = get("arm_points_world", (n, None, 3))
+    if arm.shape[1] < 2:
+        raise VizError(
+            "arm_points_world", f"needs at least 2 points per sample, got {arm.shape[1]}"
+        )
+    radius = get("dough_radius", (n,))
+    thickness = get("dough_thickness", (n,))
+    for key, values in (("dough_radius", radius), ("dough_thickness", thickness)):
+        if np.any(values < 0.0):
+            raise VizError(key, f"must be >= 0 [m], got min {values.min():g}")
+    return _PizzaArrays(
+        t=t,
+        arm=arm,
+        T_tool=get("T_world_tool", (n, 4, 4)),
+        T_dough=get("T_world_dough", (n, 4, 4)),
+        radius=radius,
+        thickness=thickness,
+        fingers=get("finger_points_world", (n, None, 3)),
+        phase=get("phase", (n,)).astype(np.int64),
+        predicted=_optional(traj, "dough_path_predicted", (None, 3)),
+        planned=_optional(traj, "tool_path_planned", (None, 3)),
+        T_catch=_optional(traj, "T_world_tool_catch", (4, 4)),
+    )
+
+
+def _arm_nodes(
+    P: Array, idx: npt.NDArray[np.int64], meshes: Sequence[ArmMesh], r_link: float
+) -> list[AnimatedNode]:
+    """The arm: its URDF's meshes posed at the frames ``idx``, else cylinders between the
+    joint origins ``P`` (already at those frames)."""
+    nodes: list[AnimatedNode] = []
+    if meshes:
+        for k, mesh in enumerate(meshes):
+            shape = Shape("mesh", color=COLOR_LINK, data=mesh.stl)
+            scale = np.tile(mesh.scale, (idx.size, 1))
+            nodes.append(_pose_node(f"arm/mesh_{k}", mesh.T_world_mesh[idx], shape, scale))
+        return nodes
+    z_up = np.array([0.0, 0.0, 1.0])
+    for j in range(P.shape[1] - 1):
+        nodes.append(_link_node(f"arm/link_{j}", P[:, j], P[:, j + 1], r_link, COLOR_LINK, z_up))
+    joint = Shape("sphere", color=COLOR_JOINT, size=(1.5 * r_link,))
+    nodes += [_point_node(f"arm/joint_{j}", P[:, j], joint) for j in range(P.shape[1])]
+    return nodes
+
+
+def _hand_and_dough_nodes(
+    a: _PizzaArrays, idx: npt.NDArray[np.int64], tool_origin: Array, L: float, r_link: float
+) -> list[AnimatedNode]:
+    """The tool triad, the fingers (a rod from the tool origin to each tip) and the dough."""
+    z_up = np.array([0.0, 0.0, 1.0])
+    nodes = [_pose_node("tool", a.T_tool[idx], Shape("triad", size=(0.12 * L,)))]
+    tip = Shape("sphere", color=COLOR_FINGER, size=(0.7 * r_link,))
+    for j in range(a.fingers.shape[1]):
+        F = a.fingers[idx, j]
+        nodes.append(
+            _link_node(f"fingers/finger_{j}", tool_origin, F, 0.35 * r_link, COLOR_FINGER, z_up)
+        )
+        nodes.append(_point_node(f"fingers/tip_{j}", F, tip))
+    dough_scale = np.stack([a.radius[idx], a.radius[idx], a.thickness[idx]], axis=1)
+    nodes.append(_pose_node("dough", a.T_dough[idx], None, scale=dough_scale))
+    return nodes
+
+
+def _dough_children() -> list[StaticNode]:
+    """Children of the dough: a unit disc (cylinder axis y turned onto body z) and a mark."""
+    R_x90 = np.eye(4)
+    R_x90[1:3, 1:3] = [[0.0, -1.0], [1.0, 0.0]]
+    return [
+        StaticNode("dough/disc", Shape("cylinder", color=COLOR_DOUGH, size=(1.0, 1.0)), R_x90),
+        StaticNode(
+            "dough/mark",
+            Shape("box", color=COLOR_DOUGH_MARK, size=(0.9, 0.14, 1.2)),
+            _translation(np.array([0.5, 0.0, 0.0])),
+        ),
+    ]
+
+
+def _pizza_paths(
+    a: _PizzaArrays, L: float, r_link: float
+) -> tuple[list[StaticNode], list[tuple[str, int]]]:
+    """The static paths (actual and predicted flight, planned catch) and the catch pose, with
+    their legend entries; each only when the run has it."""
+    static: list[StaticNode] = []
+    legend: list[tuple[str, int]] = []
+
+    def add(path: str, shape: Shape, label: str, T: Array | None = None) -> None:
+        static.append(StaticNode(path, shape, np.eye(4) if T is None else T))
+        legend.append((label, shape.color))
+
+    flight = a.T_dough[a.phase == 1, :3, 3]
+    if flight.shape[0] >= 2:
+        line = Shape("line", color=COLOR_FLIGHT_ACTUAL, points=_decimate_path(flight))
+        add("paths/flight_actual", line, "flight path, actual")
+    if a.predicted is not None and a.predicted.shape[0] >= 1:
+        dots = Shape(
+            "points",
+            color=COLOR_FLIGHT_PREDICTED,
+            size=(0.012 * L,),
+            points=_decimate_path(a.predicted),
+        )
+        add("paths/flight_predicted", dots, "flight path, predicted")
+    if a.planned is not None and a.planned.shape[0] >= 2:
+        line = Shape("line", color=COLOR_TOOL_PLANNED, points=_decimate_path(a.planned))
+        add("paths/tool_planned", line, "planned catch trajectory")
+    if a.T_catch is not None:
+        static.append(StaticNode("catch_pose", Shape("triad", size=(0.18 * L,)), a.T_catch))
+        marker = Shape("sphere", color=COLOR_CATCH_POSE, opacity=0.45, size=(1.6 * r_link,))
+        add("catch_pose/marker", marker, "catch pose")
+    return static, legend
+
+
 def pizza_scene(
     traj: Mapping[str, Any],
     scenario: str = "pizza",
@@ -514,144 +653,97 @@ def pizza_scene(
     Raises:
         VizError: a key is missing, has the wrong shape or holds NaN/Inf.
     """
-    req = PIZZA_KEYS
-    for key in req:  # named before the absorb's ticks are appended to them
-        _array(traj, key, scenario, req)
-    traj = with_absorb(traj)
-    t = _times(traj, scenario, req)
-    n = t.shape[0]
-    arm = _shape(_array(traj, "arm_points_world", scenario, req), "arm_points_world", (n, None, 3))
-    if arm.shape[1] < 2:
-        raise VizError(
-            "arm_points_world", f"needs at least 2 points per sample, got {arm.shape[1]}"
-        )
-    T_tool = _shape(_array(traj, "T_world_tool", scenario, req), "T_world_tool", (n, 4, 4))
-    T_dough = _shape(_array(traj, "T_world_dough", scenario, req), "T_world_dough", (n, 4, 4))
-    radius = _shape(_array(traj, "dough_radius", scenario, req), "dough_radius", (n,))
-    thickness = _shape(_array(traj, "dough_thickness", scenario, req), "dough_thickness", (n,))
-    fingers = _shape(
-        _array(traj, "finger_points_world", scenario, req), "finger_points_world", (n, None, 3)
-    )
-    phase_all = _shape(_array(traj, "phase", scenario, req), "phase", (n,)).astype(np.int64)
-    for key, values in (("dough_radius", radius), ("dough_thickness", thickness)):
-        if np.any(values < 0.0):
-            raise VizError(key, f"must be >= 0 [m], got min {values.min():g}")
-    predicted = _optional(traj, "dough_path_predicted", (None, 3))
-    planned = _optional(traj, "tool_path_planned", (None, 3))
-    T_catch = _optional(traj, "T_world_tool_catch", (4, 4))
-
-    idx = sample_frames(t, fps)
-    P = arm[idx]
-    L = _extent(np.concatenate([arm.reshape(-1, 3), T_dough[:, :3, 3]]))
+    a = _pizza_arrays(traj, scenario)
+    idx = sample_frames(a.t, fps)
+    P = a.arm[idx]
+    L = _extent(np.concatenate([a.arm.reshape(-1, 3), a.T_dough[:, :3, 3]]))
     r_link = 0.018 * L  # [m] visual only
-    z_up = np.array([0.0, 0.0, 1.0])
-
-    animated: list[AnimatedNode] = []
-    if meshes:  # the arm's own meshes, posed by the run's joints
-        for k, mesh in enumerate(meshes):
-            shape = Shape("mesh", color=COLOR_LINK, data=mesh.stl)
-            scale = np.tile(mesh.scale, (idx.size, 1))
-            animated.append(_pose_node(f"arm/mesh_{k}", mesh.T_world_mesh[idx], shape, scale))
-    else:  # simple link shapes between the joint origins
-        for j in range(P.shape[1] - 1):
-            animated.append(
-                _link_node(f"arm/link_{j}", P[:, j], P[:, j + 1], r_link, COLOR_LINK, z_up)
-            )
-        joint = Shape("sphere", color=COLOR_JOINT, size=(1.5 * r_link,))
-        for j in range(P.shape[1]):
-            animated.append(_point_node(f"arm/joint_{j}", P[:, j], joint))
-    animated.append(_pose_node("tool", T_tool[idx], Shape("triad", size=(0.12 * L,))))
-    tool_origin = P[:, -1]
-    tip = Shape("sphere", color=COLOR_FINGER, size=(0.7 * r_link,))
-    for j in range(fingers.shape[1]):
-        F = fingers[idx, j]
-        animated.append(
-            _link_node(f"fingers/finger_{j}", tool_origin, F, 0.35 * r_link, COLOR_FINGER, z_up)
-        )
-        animated.append(_point_node(f"fingers/tip_{j}", F, tip))
-    dough_scale = np.stack([radius[idx], radius[idx], thickness[idx]], axis=1)
-    animated.append(_pose_node("dough", T_dough[idx], None, scale=dough_scale))
-
-    # Children of the dough: a unit disc (cylinder axis y turned onto body z) and a mark.
-    R_x90 = np.eye(4)
-    R_x90[1:3, 1:3] = [[0.0, -1.0], [1.0, 0.0]]
-    static: list[StaticNode] = [
-        StaticNode("dough/disc", Shape("cylinder", color=COLOR_DOUGH, size=(1.0, 1.0)), R_x90),
-        StaticNode(
-            "dough/mark",
-            Shape("box", color=COLOR_DOUGH_MARK, size=(0.9, 0.14, 1.2)),
-            _translation(np.array([0.5, 0.0, 0.0])),
-        ),
-    ]
+    animated = _arm_nodes(P, idx, meshes, r_link)
+    animated += _hand_and_dough_nodes(a, idx, P[:, -1], L, r_link)
+    paths, path_legend = _pizza_paths(a, L, r_link)
+    static = _dough_children() + paths
     legend: list[tuple[str, int]] = [
         ("arm links" if not meshes else "arm (its URDF's meshes)", COLOR_LINK),
         *([] if meshes else [("joints", COLOR_JOINT)]),
         ("fingers", COLOR_FINGER),
         ("dough", COLOR_DOUGH),
+        *path_legend,
     ]
-    flight = T_dough[phase_all == 1, :3, 3]
-    if flight.shape[0] >= 2:
-        static.append(
-            StaticNode(
-                "paths/flight_actual",
-                Shape("line", color=COLOR_FLIGHT_ACTUAL, points=_decimate_path(flight)),
-                np.eye(4),
-            )
-        )
-        legend.append(("flight path, actual", COLOR_FLIGHT_ACTUAL))
-    if predicted is not None and predicted.shape[0] >= 1:
-        static.append(
-            StaticNode(
-                "paths/flight_predicted",
-                Shape(
-                    "points",
-                    color=COLOR_FLIGHT_PREDICTED,
-                    size=(0.012 * L,),
-                    points=_decimate_path(predicted),
-                ),
-                np.eye(4),
-            )
-        )
-        legend.append(("flight path, predicted", COLOR_FLIGHT_PREDICTED))
-    if planned is not None and planned.shape[0] >= 2:
-        static.append(
-            StaticNode(
-                "paths/tool_planned",
-                Shape("line", color=COLOR_TOOL_PLANNED, points=_decimate_path(planned)),
-                np.eye(4),
-            )
-        )
-        legend.append(("planned catch trajectory", COLOR_TOOL_PLANNED))
-    if T_catch is not None:
-        static.append(StaticNode("catch_pose", Shape("triad", size=(0.18 * L,)), T_catch))
-        static.append(
-            StaticNode(
-                "catch_pose/marker",
-                Shape("sphere", color=COLOR_CATCH_POSE, opacity=0.45, size=(1.6 * r_link,)),
-                np.eye(4),
-            )
-        )
-        legend.append(("catch pose", COLOR_CATCH_POSE))
-
-    extra = [p for p in (predicted, planned) if p is not None]
-    frame_points = np.concatenate([arm.reshape(-1, 3), T_dough[:, :3, 3], *extra])
+    extra = [p for p in (a.predicted, a.planned) if p is not None]
+    frame_points = np.concatenate([a.arm.reshape(-1, 3), a.T_dough[:, :3, 3], *extra])
     static.append(floor_grid(frame_points))
     eye, target = _camera(frame_points, np.array([1.0, -1.35, 0.75]), 40.0)
-    title = "Pizza tossing and catching" if scenario == "pizza" else "Pizza toss"
     return Scene(
         scenario=scenario,
-        title=title,
-        times=t[idx],
+        title="Pizza tossing and catching" if scenario == "pizza" else "Pizza toss",
+        times=a.t[idx],
         sample_index=idx,
         animated=tuple(animated),
         static=tuple(static),
-        phase=phase_all[idx],
+        phase=a.phase[idx],
         phase_names=PIZZA_PHASES,
         legend=tuple(legend),
         camera_position=eye,
         camera_target=target,
         fov_deg=40.0,
     )
+
+
+def _paddle_nodes(
+    P: Array, paddle: Array, ee: Array, ball: Array, r_link: float
+) -> list[AnimatedNode]:
+    """The 2R arm, the paddle, the virtual joint and the ball, at the animation's frames."""
+    y_out = np.array([0.0, 1.0, 0.0])  # normal of the motion plane
+    animated: list[AnimatedNode] = [
+        _link_node(f"arm/link_{j}", P[:, j], P[:, j + 1], r_link, COLOR_LINK, y_out)
+        for j in range(2)
+    ]
+    joint = Shape("sphere", color=COLOR_JOINT, size=(1.5 * r_link,))
+    animated += [_point_node(f"arm/joint_{j}", P[:, j], joint) for j in range(3)]
+    blade = _link_node("paddle", paddle[:, 0], paddle[:, 1], r_link, COLOR_PADDLE, y_out)
+    # Thin in-plane thickness (local x), unit length (local y), out-of-plane width (local z).
+    animated.append(
+        AnimatedNode(
+            path=blade.path,
+            # Translucent, so that the virtual joint running inside it stays visible.
+            shape=Shape(
+                "box", color=COLOR_PADDLE, opacity=0.6, size=(0.6 * r_link, 1.0, 6.0 * r_link)
+            ),
+            position=blade.position,
+            quaternion=blade.quaternion,
+            scale=blade.scale,
+            visible=blade.visible,
+        )
+    )
+    animated.append(
+        _link_node("virtual_joint/bar", paddle[:, 0], ee, 0.7 * r_link, COLOR_VIRTUAL_JOINT, y_out)
+    )
+    animated.append(
+        _point_node(
+            "virtual_joint/point",
+            ee,
+            Shape("sphere", color=COLOR_VIRTUAL_JOINT, size=(1.1 * r_link,)),
+        )
+    )
+    # The ball sits on the paddle, next to the paddle-base joint: keep it in sight.
+    ball_shape = Shape("sphere", color=COLOR_BALL, opacity=0.85, size=(1.2 * r_link,), on_top=True)
+    animated.append(_point_node("ball", ball, ball_shape))
+    return animated
+
+
+def _ballistic_nodes(ballistic: Array, L: float) -> list[StaticNode]:
+    """The ball's ballistic path, as a line and as dots."""
+    points = _decimate_path(ballistic)
+    return [
+        StaticNode(
+            "paths/ballistic", Shape("line", color=COLOR_BALLISTIC, points=points), np.eye(4)
+        ),
+        StaticNode(
+            "paths/ballistic_dots",
+            Shape("points", color=COLOR_BALLISTIC, size=(0.01 * L,), points=points),
+            np.eye(4),
+        ),
+    ]
 
 
 def paddle_scene(traj: Mapping[str, Any], fps: float | None = None) -> Scene:
@@ -679,61 +771,10 @@ def paddle_scene(traj: Mapping[str, Any], fps: float | None = None) -> Scene:
     ee = _shape(_array(traj, "ee_world", "paddle", req), "ee_world", (n, 3))
 
     idx = sample_frames(t, fps)
-    P = arm[idx]
     L = _extent(np.concatenate([arm.reshape(-1, 3), paddle.reshape(-1, 3), ball]))
     r_link = 0.018 * L  # [m] visual only
-    y_out = np.array([0.0, 1.0, 0.0])  # normal of the motion plane
-
-    animated: list[AnimatedNode] = [
-        _link_node(f"arm/link_{j}", P[:, j], P[:, j + 1], r_link, COLOR_LINK, y_out)
-        for j in range(2)
-    ]
-    joint = Shape("sphere", color=COLOR_JOINT, size=(1.5 * r_link,))
-    animated += [_point_node(f"arm/joint_{j}", P[:, j], joint) for j in range(3)]
-    blade = _link_node("paddle", paddle[idx, 0], paddle[idx, 1], r_link, COLOR_PADDLE, y_out)
-    # Thin in-plane thickness (local x), unit length (local y), out-of-plane width (local z).
-    animated.append(
-        AnimatedNode(
-            path=blade.path,
-            # Translucent, so that the virtual joint running inside it stays visible.
-            shape=Shape(
-                "box", color=COLOR_PADDLE, opacity=0.6, size=(0.6 * r_link, 1.0, 6.0 * r_link)
-            ),
-            position=blade.position,
-            quaternion=blade.quaternion,
-            scale=blade.scale,
-            visible=blade.visible,
-        )
-    )
-    animated.append(
-        _link_node(
-            "virtual_joint/bar", paddle[idx, 0], ee[idx], 0.7 * r_link, COLOR_VIRTUAL_JOINT, y_out
-        )
-    )
-    animated.append(
-        _point_node(
-            "virtual_joint/point",
-            ee[idx],
-            Shape("sphere", color=COLOR_VIRTUAL_JOINT, size=(1.1 * r_link,)),
-        )
-    )
-    # The ball sits on the paddle, next to the paddle-base joint: keep it in sight.
-    ball_shape = Shape("sphere", color=COLOR_BALL, opacity=0.85, size=(1.2 * r_link,), on_top=True)
-    animated.append(_point_node("ball", ball[idx], ball_shape))
-    static: list[StaticNode] = [
-        StaticNode(
-            "paths/ballistic",
-            Shape("line", color=COLOR_BALLISTIC, points=_decimate_path(ballistic)),
-            np.eye(4),
-        ),
-        StaticNode(
-            "paths/ballistic_dots",
-            Shape(
-                "points", color=COLOR_BALLISTIC, size=(0.01 * L,), points=_decimate_path(ballistic)
-            ),
-            np.eye(4),
-        ),
-    ]
+    animated = _paddle_nodes(arm[idx], paddle[idx], ee[idx], ball[idx], r_link)
+    static = _ballistic_nodes(ballistic, L)
     legend = (
         ("arm links", COLOR_LINK),
         ("joints", COLOR_JOINT),
