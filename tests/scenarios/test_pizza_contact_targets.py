@@ -19,6 +19,7 @@ import math
 
 import numpy as np
 import pytest
+from scipy.stats import chi2
 
 from tosscatch.grasp import hand_clearance
 from tosscatch.scenarios.pizza import PizzaConfig, run_pizza
@@ -49,6 +50,7 @@ def _contact(seed: int) -> dict[str, float]:
     lower, upper = robot.joint_limits
     held = res.catch.absorb if res.catch is not None else None
     return {
+        "lateral_nees": _lateral_nees(flight, truth),
         "caught": 1.0 if res.status == "caught" else 0.0,
         "absorb_at_rest": 1.0 if held is not None and held.at_rest else 0.0,
         "absorb_mu": held.mu_required / cfg.fingers.mu if held is not None else math.inf,
@@ -63,6 +65,17 @@ def _contact(seed: int) -> dict[str, float]:
         "position_limits": 0.0 if np.all((arm.q >= lower) & (arm.q <= upper)) else 2.0,
         "torque": float(np.max(np.abs(arm.tau) / robot.torque_limits)),
     }
+
+
+def _lateral_nees(flight, truth) -> float:  # type: ignore[no-untyped-def]
+    """``e^T P^+ e`` of the last plan's predicted centre in the true dough's plane (2 dof),
+    with ``P`` the estimator's position covariance there: chi-square with 2 dof when the
+    estimator's covariance is honest."""
+    plan, pred, pose = flight.plan, flight.prediction, flight.pose_at_t_f
+    e = truth.p - pred.p(float(plan.t_f))
+    n = truth.R[:, 2]
+    L = np.eye(3) - np.outer(n, n)
+    return float((L @ e) @ np.linalg.pinv(L @ pose.cov_p @ L, rcond=1e-9) @ (L @ e))
 
 
 @pytest.fixture(scope="module")
@@ -91,13 +104,25 @@ def test_every_seed_is_caught_and_held(contacts) -> None:  # type: ignore[no-unt
 
 
 @pytest.mark.soak
+def test_the_estimate_at_contact_is_within_its_covariance(contacts) -> None:  # type: ignore[no-untyped-def]
+    """The mean 2-dof NEES over the seeds is inside chi-square(2 n) / n's central 95 %:
+    the estimator's covariance, which bounds what a palm turning with the estimate can
+    match (``catch.estimate_at_contact``), is neither optimistic nor inflated."""
+    nees = [c["lateral_nees"] for c in contacts]
+    k = len(nees)
+    low, high = chi2.ppf([0.025, 0.975], 2 * k) / k
+    assert low <= float(np.mean(nees)) <= high, nees
+
+
+@pytest.mark.soak
 @pytest.mark.xfail(
     strict=True,
     reason="relative velocity (seed 0: 0.046 m/s, met; seeds 4, 5, 7, 9: 0.056-0.083 m/s): "
-    "the tilt rates are matched now; what remains is the lateral position error at contact "
-    "(1.0-1.8 mm on those seeds, the estimate's: the plan aims at the estimate's catch point) "
-    "times the 49-52 rad/s spin, the dough's material point under an off-centre palm; below "
-    "0.05 m/s on every seed needs the estimate within about 1 mm at contact",
+    "the lateral error of the estimate the plan aims at (1.0-1.8 mm on those seeds) times the "
+    "49-52 rad/s spin; the estimator's own standard deviation there is 1.14 mm (camera 2 mm "
+    "at 200 Hz, the last plan 25 ms before contact), 0.058 m/s of slide at the spin, so about "
+    "half the seeds miss 0.05 m/s by the sensing (test_pizza_estimate_at_contact: with exact "
+    "measurements 0.004 m/s)",
 )
 def test_unmet_targets(contacts) -> None:  # type: ignore[no-untyped-def]
     for c in contacts:

@@ -44,6 +44,7 @@ __all__ = [
     "AeroCoefficients",
     "CatchResult",
     "CatchSetup",
+    "EstimateAtContact",
     "FlightVsVacuum",
     "HandClearance",
     "Impact",
@@ -135,6 +136,33 @@ class Impact:
 
 
 @dataclass(frozen=True)
+class EstimateAtContact:
+    """How far the catch's last plan aimed from the true dough at t_f, and what the
+    estimator itself expected; the plan aims at the estimator's prediction, so this part
+    of the contact error is the sensing's, not the tracking's.
+
+    ``made_before_contact_s`` [s]: t_f minus the last plan's start; ``position_error_m``
+    [m]: ``|p - p_hat|``, the true centre against the prediction the plan used;
+    ``lateral_error_m`` [m]: its part in the true dough's plane; ``lateral_std_m`` [m]: the
+    estimator's own standard deviation of that part (``sqrt(tr(P_lat))``, its position
+    covariance projected on the plane); ``velocity_error_m_s`` [m/s]: ``|v - v_hat|``, with
+    ``velocity_std_m_s`` [m/s] = ``sqrt(tr(P_v))``; ``spin_slip_m_s`` [m/s]: ``|w x (p -
+    p_hat)|`` with ``w`` the dough's angular velocity (world): a palm turning with the dough
+    about the predicted centre slides under the true one at that speed, uniformly, and
+    ``spin_slip_std_m_s`` is the same at ``lateral_std_m``, ``|w_n| sqrt(tr(P_lat))``.
+    """
+
+    made_before_contact_s: float
+    position_error_m: float
+    lateral_error_m: float
+    lateral_std_m: float
+    velocity_error_m_s: float
+    velocity_std_m_s: float
+    spin_slip_m_s: float
+    spin_slip_std_m_s: float
+
+
+@dataclass(frozen=True)
 class AbsorbSummary:
     """The absorb phase's numbers (:class:`~tosscatch.scenarios.pizza.absorb.AbsorbResult`)."""
 
@@ -200,6 +228,8 @@ class CatchResult:
         first_plan_cost_at_paper_t_f: the first plan's cost at the paper's t_f (None without
             a plan). flight_vs_vacuum: the true flight against a vacuum flight [m, m/s, deg].
         aero_coefficients: the estimator's drag and lift coefficients [-, -, 1/rad].
+        estimate_at_contact: the last plan's prediction against the truth at t_f
+            (:class:`EstimateAtContact`).
     """
 
     status: CatchStatus  # the geometric catch at t_f (caught | missed), as before issue 14
@@ -238,6 +268,7 @@ class CatchResult:
     approach_margin: float = 0.0  # [m] the margin it must keep
     active_bound: dict[str, object] | None = None  # the last plan's t_f bound
     absorb: AbsorbSummary | None = None
+    estimate_at_contact: EstimateAtContact | None = None  # None without a plan
 
 
 def _rows(R: Array) -> list[list[float]]:
@@ -291,6 +322,29 @@ def impact_at(
         relative_spin=float(truth.omega[2] - n @ w_t),
         energy=float(0.5 * V_rel @ M_o @ V_rel),
         needs_contact_simulation=stop,
+    )
+
+
+def estimate_at_contact(flight: FlightResult, truth: DoughState) -> EstimateAtContact | None:
+    """The :class:`EstimateAtContact` of the flight's last plan against the true dough."""
+    plan, pred, pose = flight.plan, flight.prediction, flight.pose_at_t_f
+    if plan is None or pred is None or pose is None:
+        return None
+    horizon = float(plan.t_f)  # the prediction's clock starts at the plan's start
+    dp = truth.p - pred.p(horizon)
+    n = truth.R[:, 2]
+    lateral = np.eye(3) - np.outer(n, n)
+    w_world = truth.R @ truth.omega
+    lateral_std = math.sqrt(max(float(np.trace(lateral @ pose.cov_p @ lateral)), 0.0))
+    return EstimateAtContact(
+        made_before_contact_s=horizon,
+        position_error_m=float(np.linalg.norm(dp)),
+        lateral_error_m=float(np.linalg.norm(lateral @ dp)),
+        lateral_std_m=lateral_std,
+        velocity_error_m_s=float(np.linalg.norm(truth.v - pred.v(horizon))),
+        velocity_std_m_s=math.sqrt(max(float(np.trace(pose.cov_v)), 0.0)),
+        spin_slip_m_s=float(np.linalg.norm(np.cross(w_world, dp))),
+        spin_slip_std_m_s=abs(float(n @ w_world)) * lateral_std,
     )
 
 
@@ -444,4 +498,5 @@ def catch_phase(
         approach_margin=setup.approach_margin,
         active_bound=None if plan is None else plan.t_f_bound.to_dict(),
         absorb=None if absorb is None else _absorb_summary(absorb),
+        estimate_at_contact=estimate_at_contact(flight, truth),
     )  # fmt: skip

@@ -72,7 +72,7 @@ from tosscatch.control.catch import (
     catch_torque_unchecked,
     velocity_limit_weights,
 )
-from tosscatch.estimation import FlightEstimator
+from tosscatch.estimation import FlightEstimator, PosePrediction
 from tosscatch.planning import (
     Approach,
     CatchPlan,
@@ -223,6 +223,8 @@ class FlightResult:
             ``stop`` mode or after the paper's toss).
         approach_collides: the first plan when its approach check failed at every admissible
             t_f (the run then planned without it; None when the check held or was off).
+        pose_at_t_f: the estimator's prediction of the dough at the last plan's catch time,
+            made when that plan was, with its covariances (None without a plan).
     """
 
     status: FlightStatus
@@ -244,6 +246,7 @@ class FlightResult:
     estimates: EstimateLog | None = None
     separation: SeparationBrake | None = None
     approach_collides: CatchPlan | None = None
+    pose_at_t_f: PosePrediction | None = None
 
     @property
     def shape(self) -> ShapeLaw:
@@ -452,6 +455,8 @@ class _FlightLoop:
         self.first_plan_time = math.nan  # [s] its t = 0 on the scenario clock
         self.plan_t0 = self.t_r
         self.prediction: FlightPrediction | None = None
+        self._pose: PosePrediction | None = None  # the estimator's, behind the last prediction
+        self.pose_at_t_f: PosePrediction | None = None
         self.V_tool: list[Array] = []  # tool body twists [v; w] at the logged samples
         self.brake: SeparationBrake | None = None  # the hand's separation before the first plan
         self.approach_collides: CatchPlan | None = None  # the first plan's failed approach check
@@ -467,6 +472,7 @@ class _FlightLoop:
         is ``t_now``.
         """
         pred = self.estimator.predict(t_catch)
+        self._pose = pred
         a, c = self.dough.principal_inertia(t_catch)
         at_catch = FlightPrediction(pred.p, pred.v, pred.R, pred.omega, self.config.gravity, a, c)
         return at_catch.rebased(t_now - t_catch)
@@ -576,6 +582,7 @@ class _FlightLoop:
         else:
             self.first_plan, self.first_plan_time = plan, t_now
         self.plan, self.plan_t0, self.prediction = plan, t_now, prediction
+        self.pose_at_t_f = self._pose
         self.counts["plans"] += 1
         self.t_f = t_now + float(plan.t_f)
         return True
@@ -835,6 +842,7 @@ class _FlightLoop:
             estimates=self._estimate_log(),
             separation=self.brake,
             approach_collides=self.approach_collides,
+            pose_at_t_f=self.pose_at_t_f,
         )
 
     def _estimate_log(self) -> EstimateLog | None:

@@ -19,10 +19,15 @@ from tosscatch.scenarios.pizza.config import PizzaConfig
 from tosscatch.scenarios.pizza.toss import TossReport
 
 if TYPE_CHECKING:
-    from tosscatch.scenarios.pizza.catch import AbsorbSummary, CatchResult, Impact
+    from tosscatch.scenarios.pizza.catch import (
+        AbsorbSummary,
+        CatchResult,
+        EstimateAtContact,
+        Impact,
+    )
 
 __all__ = ["PAPER", "PaperTimeCost", "absorb_note", "cost_at_paper_t_f", "differences",
-           "impact_note"]  # fmt: skip
+           "estimate_note", "impact_note"]  # fmt: skip
 
 #: The issue's targets for a matched catch at contact (issue 14): relative speed [m/s], spin
 #: [rad/s].
@@ -333,6 +338,25 @@ def impact_note(mode: str, impact: Impact | None) -> list[str]:
     ]
 
 
+def estimate_note(mode: str, estimate: EstimateAtContact | None) -> list[str]:
+    """What the sensing leaves of the matched catch's error at contact (``catch.
+    estimate_at_contact``): the plan aims at the estimate, so a palm turning with the dough
+    about the estimated centre slides under the true one by the spin times the offset."""
+    if mode == "stop" or estimate is None:
+        return []
+    e = estimate
+    return [
+        f"Estimate at contact: the last plan (made {1e3 * e.made_before_contact_s:.1f} ms "
+        f"before contact) aimed {1e3 * e.lateral_error_m:.2f} mm beside the true centre in "
+        f"the dough's plane and {e.velocity_error_m_s:.3f} m/s off its velocity; the "
+        f"estimator's own standard deviations there are {1e3 * e.lateral_std_m:.2f} mm and "
+        f"{e.velocity_std_m_s:.3f} m/s. Turning with the dough about the estimated centre, "
+        f"the palm slides under the true one at {e.spin_slip_m_s:.3f} m/s (at one standard "
+        f"deviation {e.spin_slip_std_m_s:.3f} m/s; the issue's target "
+        f"{IMPACT_TARGETS[0]:g} m/s)."
+    ]
+
+
 def _limits_text(absorb: AbsorbSummary) -> str:
     peak = absorb.limit_usage.peak()
     uses = (
@@ -435,6 +459,7 @@ def differences(
         return notes
     notes += _limits_note("catch", catch.limit_usage, arm)
     notes += _clearance_note(catch) + impact_note(catch.mode, catch.impact)
+    notes += estimate_note(catch.mode, catch.estimate_at_contact)
     notes += absorb_note(catch.absorb, config)
     notes += _air_note(catch) + _catch_time_note(catch)
     notes += _orientation_note(catch) + _manipulability_note(catch, t_min_manipulability)

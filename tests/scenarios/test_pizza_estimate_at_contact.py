@@ -1,0 +1,78 @@
+"""The sensing's share of the matched catch's error at contact (``catch.estimate_at_contact``).
+
+The plan aims at the estimator's prediction, so the dough's velocity against the hand at
+contact splits into the estimate's part, ``(v - v_hat) - w_hat x (p - p_hat)`` (a palm moving
+and turning with the predicted dough, under the true one), and the tracking's. Checked here:
+the estimate's part recomputed from the plan's own prediction and the logged true dough
+accounts for the logged relative velocity up to a few mm/s of tracking; with exact camera
+measurements (``camera.noise = false``) the estimate is micrometres off and the relative
+velocity an order below the issue's 0.05 m/s, so the seeds that miss that target
+(``test_pizza_contact_targets``) miss it by the sensing.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+
+import numpy as np
+import pytest
+
+from tosscatch.scenarios.pizza import PizzaConfig, PizzaResult, run_pizza
+
+#: [m/s] the tracking's part of the relative velocity at contact: the tool ends within
+#: about 0.05 mm and a few mm/s of its plan's end state on the default run.
+TRACKING = 0.01
+
+
+def _run(noise: bool) -> PizzaResult:
+    cfg = PizzaConfig()
+    return run_pizza(dataclasses.replace(cfg, camera=dataclasses.replace(cfg.camera, noise=noise)))
+
+
+@pytest.fixture(scope="module")
+def noisy() -> PizzaResult:
+    return _run(True)
+
+
+@pytest.fixture(scope="module")
+def exact() -> PizzaResult:
+    return _run(False)
+
+
+def _split(result: PizzaResult) -> tuple[np.ndarray, np.ndarray]:
+    """(logged relative velocity of the dough's centre (3,), the estimate's part (3,)) [m/s]."""
+    tr = result.trajectories
+    k = int(tr["contact_index"])
+    T_t, T_o = tr["T_world_tool"][k], tr["T_world_dough"][k]
+    V_t, V_o = tr["V_tool_body"][k], tr["V_dough_body"][k]
+    R_t, R_o = T_t[:3, :3], T_o[:3, :3]
+    p, v = T_o[:3, 3], R_o @ V_o[:3]
+    w_t = R_t @ V_t[3:]
+    dv = v - (R_t @ V_t[:3] + np.cross(w_t, p - T_t[:3, 3]))
+    flight = result.flight
+    assert flight is not None and flight.plan is not None and flight.prediction is not None
+    h, pred = float(flight.plan.t_f), flight.prediction
+    w_hat = pred.R(h) @ pred.omega(h)  # the hand's angular velocity by the plan's end condition
+    return dv, (v - pred.v(h)) - np.cross(w_hat, p - pred.p(h))
+
+
+@pytest.mark.parametrize("which", ["noisy", "exact"])
+def test_the_estimate_and_the_tracking_make_the_relative_velocity(
+    which: str, request: pytest.FixtureRequest
+) -> None:
+    result: PizzaResult = request.getfixturevalue(which)
+    dv, dv_estimate = _split(result)
+    assert float(np.linalg.norm(dv - dv_estimate)) < TRACKING
+    c = result.catch
+    assert c is not None and c.impact is not None and c.estimate_at_contact is not None
+    assert float(np.linalg.norm(dv)) == pytest.approx(c.impact.relative_velocity, abs=1e-9)
+
+
+def test_exact_measurements_leave_only_the_tracking(noisy: PizzaResult, exact: PizzaResult) -> None:
+    e_noisy, e_exact = noisy.catch.estimate_at_contact, exact.catch.estimate_at_contact  # type: ignore[union-attr]
+    assert e_noisy is not None and e_exact is not None
+    assert e_exact.position_error_m < 1e-5  # only the air coefficients' and the prior's
+    assert e_noisy.position_error_m > 30.0 * e_exact.position_error_m
+    assert exact.catch.impact.relative_velocity < 0.2 * 0.05  # type: ignore[union-attr]
+    # the estimator's own covariance does not depend on the noise drawn
+    assert e_exact.lateral_std_m == pytest.approx(e_noisy.lateral_std_m, rel=1e-3)
