@@ -16,6 +16,7 @@ from tosscatch.validation import (
     lowest_mu,
     overall,
 )
+from tosscatch.validation.gap import FirstTouch
 from tosscatch.validation.report import precession_cone_deg
 
 
@@ -39,6 +40,9 @@ def _catch(**changes: object) -> CatchReplay:
         "max_penetration": 1e-4,
         "warnings": 0,
         "finite": True,
+        "start_gap_ours": 0.001,
+        "start_gap_mujoco": 0.001,
+        "touch_ours": FirstTouch(None, 0.0, 0.0, 0.0, 0.0),
     }
     base.update(changes)
     return CatchReplay(**base)  # type: ignore[arg-type]

@@ -49,8 +49,13 @@ def write_run(
     flight: float = 0.3,
     mu: float = 2.0,
     status: str = "caught",
+    hand_raise: float = 0.0,
 ) -> Path:
-    """Write ``summary.json`` and ``trajectories.npz`` of the constructed run into ``folder``."""
+    """Write ``summary.json`` and ``trajectories.npz`` of the constructed run into ``folder``.
+
+    ``hand_raise`` [m] lifts the waiting hand: its fingertips then enter the falling dough
+    before the contact sample (the run models no contact there), ``hand_raise`` deep at it.
+    """
     folder.mkdir(parents=True, exist_ok=True)
     n_toss = round(t_toss / DT)
     n_fly = round(flight / DT)
@@ -79,7 +84,7 @@ def write_run(
             s = ti - t_r
             R = _rz(yaw_r + w_r * s)
             p = p_r + offset + np.array([0.0, 0.0, v_r * s - 0.5 * G * s**2])
-            T_tool.append(_pose(R_c, p_dough_c - offset))
+            T_tool.append(_pose(R_c, p_dough_c - offset + np.array([0.0, 0.0, hand_raise])))
             V_tool.append(np.zeros(6))
             T_dough.append(_pose(R, p))
             V_dough.append(np.array([0.0, 0.0, v_r - G * s, 0.0, 0.0, w_r]))

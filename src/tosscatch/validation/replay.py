@@ -13,13 +13,17 @@
   (:func:`tosscatch.bodies.aero_wrench` with the run's radius law) applied to MuJoCo's state
   each step, so the flight compares the rigid-body integration and MuJoCo's constant
   inertia against our stretching dough, not two air models.
-- **Catch** (:func:`replay_catch`): restarted ``catch_lead`` before the recorded contact
-  from the recorded dough state, with the dough's radius, thickness and inertia at the
-  contact; the hand follows the record to the contact, then the run's absorb (its logged tool
-  poses, body twists by central differences:
-  :func:`~tosscatch.validation.motion.body_twists_from_poses`) to its end, and is then held
-  still for the rest of ``hold_time`` after the contact (without an absorb, as in ``stop``
-  mode, it is held still from the contact on).
+- **Catch** (:func:`replay_catch`): restarted from the recorded dough state at least
+  ``catch_lead`` before the recorded contact, where the record's fingertips are still at
+  least ``start_clearance`` below the dough (:func:`.gap.catch_start_index`: the run models
+  no contact before its contact sample, and its hand may reach the dough earlier), with the
+  dough's radius, thickness and inertia at the contact; MuJoCo's fingertip distances at the
+  restart are checked against the record's gaps, and the record's own first touch
+  (:func:`.gap.first_touch`) is reported beside MuJoCo's first contact. The hand follows
+  the record to the contact, then the run's absorb (its logged tool poses, body twists by
+  central differences: :func:`~tosscatch.validation.motion.body_twists_from_poses`) to its
+  end, and is then held still for the rest of ``hold_time`` after the contact (without an
+  absorb, as in ``stop`` mode, it is held still from the contact on).
 
 Every step checks the state for NaN/Inf and counts MuJoCo's warnings; a replay reports them
 instead of raising.
@@ -40,6 +44,13 @@ from tosscatch.validation.frames import (
     free_qpos_from_pose,
     free_qvel_from_body_twist,
     pose_from_free_qpos,
+)
+from tosscatch.validation.gap import (
+    FirstTouch,
+    catch_start_index,
+    first_touch,
+    mujoco_gaps,
+    record_gaps,
 )
 from tosscatch.validation.motion import ToolMotion, body_twists_from_poses
 from tosscatch.validation.record import RunRecord
@@ -152,6 +163,9 @@ class CatchReplay:
         contact_share_end: share of the last 20 ms in contact [-].
         inside_support: the centre lies over the hull of the fingertips and palm at the end.
         max_penetration: [m]; warnings: MuJoCo warnings; finite: stayed finite.
+        start_gap_ours, start_gap_mujoco: the least fingertip gap below the dough at the
+            restart [m], the record's and MuJoCo's distance (:mod:`.gap`).
+        touch_ours: where the record's hand first reaches the dough before the contact.
     """
 
     mu: float
@@ -172,6 +186,9 @@ class CatchReplay:
     max_penetration: float
     warnings: int
     finite: bool
+    start_gap_ours: float
+    start_gap_mujoco: float
+    touch_ours: FirstTouch
 
 
 # -- shared helpers ---------------------------------------------------------------------
@@ -512,8 +529,7 @@ def replay_catch(
     ci = record.contact_index
     h, _ = _step_size(record, params)
     t_c = float(record.t[ci])
-    si = int(np.searchsorted(record.t, t_c - params.catch_lead, side="right")) - 1
-    si = min(max(si, record.release_index), ci)
+    si = catch_start_index(record, params.catch_lead, params.start_clearance)
     scene = build_scene(_scene_spec(record, mu, ci), params, h)
     m, d = scene.model, scene.data
     t0 = float(record.t[si])
@@ -524,6 +540,8 @@ def replay_catch(
     _set_body(scene, "dough", record.T_world_dough[si], record.V_dough_body[si])
     d.qpos[scene.tool_qpos], d.qvel[scene.tool_qvel] = qpos[0], qvel[0]
     mujoco.mj_forward(m, d)
+    gap_ours = float(np.min(record_gaps(record, np.array([si]))))
+    gap_mujoco = float(np.min(mujoco_gaps(mujoco, scene)))
     z_rest = float(np.mean(record.finger_points_tool[:, 2])) + 0.5 * float(
         record.dough_thickness[ci]
     )  # tool frame [m]
@@ -604,4 +622,7 @@ def replay_catch(
         max_penetration=deepest,
         warnings=_warnings(scene),
         finite=finite,
+        start_gap_ours=gap_ours,
+        start_gap_mujoco=gap_mujoco,
+        touch_ours=first_touch(record),
     )

@@ -220,6 +220,25 @@ def catch_stays(catch: CatchReplay, thresholds: Thresholds) -> bool:
     )
 
 
+def _early_touch(catch: CatchReplay) -> str:
+    """The record's own touch before its contact sample, beside MuJoCo's first contact."""
+    touch = catch.touch_ours
+    if touch.time is None:
+        return ""
+    first = catch.first_contact_time
+    mj = (
+        "MuJoCo never touches"
+        if first is None
+        else f"MuJoCo's first contact is {1e3 * (catch.contact_time - first):.1f} ms before it"
+    )
+    return (
+        f"; the run's fingertips reach the dough {1e3 * touch.lead:.1f} ms before its contact "
+        f"sample (its flight has no contact there; up to {1e3 * touch.overlap:.2f} mm inside "
+        f"the dough), approaching at {touch.normal_speed:.3f} m/s and slipping at "
+        f"{touch.slip_speed:.2f} m/s; {mj}"
+    )
+
+
 def catch_verdict(catch: CatchReplay, run_status: str, thresholds: Thresholds) -> PhaseVerdict:
     """The catch's status (module docstring)."""
     ours_ok = run_status == "caught"
@@ -231,7 +250,7 @@ def catch_verdict(catch: CatchReplay, run_status: str, thresholds: Thresholds) -
         f"{catch.time_airborne:.3f} s, drift {1e3 * catch.drift:.1f} mm, tilt "
         f"{catch.tilt_deg:.1f} deg, spin left {catch.spin_left:.2f} rad/s; slip speed at the "
         f"first contact {catch.slip_speed_at_contact:.2f} m/s"
-    )
+    ) + _early_touch(catch)
     if not catch.finite or catch.warnings or catch.max_penetration > thresholds.penetration:
         return PhaseVerdict(
             "unreliable",

@@ -67,7 +67,13 @@ class MujocoParams:
         tool_mass: mass of the tool body [kg] (heavy: its velocity is overwritten anyway).
         settle_time: the dough rests in the still hand before the toss starts [s], so that
             the contacts reach their static penetration first.
-        catch_lead: the catch replay starts this long before the recorded contact [s].
+        catch_lead: the catch replay starts at least this long before the recorded
+            contact [s] ...
+        start_clearance: ... at the latest sample where every recorded fingertip is at
+            least this far below the dough's lower face [m] (assumed: 1 mm, a tenth of the
+            dough's thickness; the run models no contact before its contact sample, so its
+            hand may already be inside the dough there, and a replay started inside it
+            would be kicked out in one step: :mod:`.gap`).
         hold_time: the catch replay lasts this long after the recorded contact [s].
     """
 
@@ -80,6 +86,7 @@ class MujocoParams:
     tool_mass: float = 1000.0  # [kg]
     settle_time: float = 0.02  # [s]
     catch_lead: float = 0.01  # [s]
+    start_clearance: float = 0.001  # [m]
     hold_time: float = 0.5  # [s]
 
 
