@@ -6,7 +6,8 @@ state at contact is the dough resting in the hand at the arm's executed state,
 :meth:`~tosscatch.grasp.GraspedSystem.initial_state` (``g_so = g_st g_to``, ``V_so = Ad_{g_to}^-1
 J qdot``): the dough's true pose and twist relative to that are the residual the rigid grasp
 projects away; it is reported (``projected_residual``: position [m], angle [deg], twist
-difference ``|V_true - V_grasp|`` [m/s, rad/s]) and the impact of :mod:`.catch` is computed
+difference ``|V_true - V_grasp|`` [m/s, rad/s], the true motion taken at the grasp's origin
+in the grasp's axes) and the impact of :mod:`.catch` is computed
 from it. A matched catch makes it about zero; a ``stop`` catch leaves the whole impact,
 which a rigid-contact model cannot resolve (the phase does not run then).
 
@@ -192,8 +193,15 @@ def speeds_by_differences(t: Array, g_so: Array) -> tuple[Array, Array]:
 
 
 def _residual(state: GraspState, truth: DoughState) -> dict[str, float]:
+    """The true dough against the grasp's at contact. The twists are compared as one motion
+    field: the true dough's velocity at the grasp's origin and its angular velocity, both in
+    the grasp's axes (the dough's yaw in the hand is arbitrary: on the default run the two
+    frames are 75 degrees apart about the normal, and comparing their body components
+    reported a 1.15 residual for a 0.05 m/s, 0.26 rad/s impact)."""
     R = state.g_so[:3, :3]
-    V_true = np.concatenate((truth.R.T @ truth.v, truth.omega))
+    w_world = truth.R @ truth.omega
+    v_at_grasp = truth.v + np.cross(w_world, state.g_so[:3, 3] - truth.p)
+    V_true = np.concatenate((R.T @ v_at_grasp, R.T @ w_world))
     return {
         "position_m": float(np.linalg.norm(state.g_so[:3, 3] - truth.p)),
         "angle_deg": math.degrees(z_axis_angle(R, truth.R)),
