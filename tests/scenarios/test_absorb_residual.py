@@ -47,3 +47,35 @@ def test_a_relative_motion_is_its_norm_in_any_yaw() -> None:
     for yaw in (0.0, 0.9, -2.0):
         residual = _residual(*_states(yaw, np.zeros(3), dv, dw))
         assert residual["twist"] == pytest.approx(expected, rel=1e-12)
+
+
+def test_the_dough_is_grasped_where_it_lands() -> None:
+    """The landed grasp keeps the true dough's in-plane offset and yaw on the hand and the
+    fingers where they are on the hand; only the height (and tilt) are projected away."""
+    from tosscatch.bodies import Dough
+    from tosscatch.grasp import contact_frames_under_disc, make_grasp
+    from tosscatch.scenarios.pizza.absorb import landed_grasp
+
+    dough = Dough(mass=0.4, radius=0.15, thickness=0.01)
+    g_to = np.eye(4)
+    g_to[2, 3] = 0.025
+    nominal = make_grasp(contact_frames_under_disc(0.15, 0.01), g_to, dough_radius=0.15)
+    g_st = np.eye(4)
+    g_st[:3, :3], g_st[:3, 3] = exp_so3(np.array([0.1, -0.3, 2.0])), [0.2, 0.4, 1.1]
+    yaw, offset = -1.3, np.array([0.0009, -0.0004, 0.0006])  # lands 0.6 mm high
+    rel = np.eye(4)
+    rel[:3, :3] = exp_so3(np.array([0.002, -0.001, 0.0])) @ exp_so3(np.array([0.0, 0.0, yaw]))
+    rel[:3, 3] = g_to[:3, 3] + offset
+    T_true = g_st @ rel
+    truth = DoughState(T_true[:3, 3], np.zeros(3), T_true[:3, :3], np.zeros(3))
+    landed = landed_grasp(nominal, g_st, truth, float(dough.radius or 0.0))
+    np.testing.assert_allclose(landed.g_tf, nominal.g_tf, atol=1e-12)  # the fingers stay
+    np.testing.assert_allclose(landed.g_to[:2, 3], offset[:2], atol=1e-12)
+    assert landed.g_to[2, 3] == pytest.approx(0.025)
+    R = landed.g_to[:3, :3]
+    assert np.arctan2(R[1, 0], R[0, 0]) == pytest.approx(yaw, abs=1e-5)
+    np.testing.assert_allclose(R[:, 2], [0.0, 0.0, 1.0], atol=1e-12)
+    g_so = g_st @ landed.g_to
+    state = GraspState(g_so, np.zeros(6), np.zeros(7), np.zeros(7))
+    residual = _residual(state, truth)
+    assert residual["position_m"] == pytest.approx(offset[2], abs=1e-12)

@@ -2,7 +2,11 @@
 
 **Contact instant and initial grasp state.** Contact is the catch plan's final time ``t_f``
 (the fingertips reach the dough's lower face there by design, :mod:`.catch`). The grasp
-state at contact is the dough resting in the hand at the arm's executed state,
+state at contact is the dough resting in the hand where it lands (:func:`landed_grasp`: the
+true dough's offset in the hand's plane and its yaw are kept, its height and tilt projected
+onto the fingertips; on the default run it lands 1.0 mm off the hand's spin axis, which at
+51 rad/s takes a centripetal force of 0.26 of its weight from the fingers) at the arm's
+executed state,
 :meth:`~tosscatch.grasp.GraspedSystem.initial_state` (``g_so = g_st g_to``, ``V_so = Ad_{g_to}^-1
 J qdot``): the dough's true pose and twist relative to that are the residual the rigid grasp
 projects away; it is reported (``projected_residual``: position [m], angle [deg], twist
@@ -46,7 +50,7 @@ from tosscatch._validate import Array
 from tosscatch.bodies import Dough, DoughState
 from tosscatch.control.catch import z_axis_angle
 from tosscatch.control.toss import TossController
-from tosscatch.grasp import Grasp, GraspedSystem, GraspState
+from tosscatch.grasp import Grasp, GraspedSystem, GraspState, make_grasp
 from tosscatch.lie import log_so3
 from tosscatch.planning.toss import JointMotion, track_motion
 from tosscatch.planning.toss.friction_screen import screened_min_friction
@@ -67,6 +71,7 @@ __all__ = [
     "absorb_phase",
     "absorb_plan_summary",
     "held_dough",
+    "landed_grasp",
     "speeds_by_differences",
 ]
 
@@ -181,6 +186,24 @@ def held_dough(dough: Dough, t: float) -> Dough:
     return Dough(mass=dough.mass, radius=r, thickness=h)
 
 
+def landed_grasp(grasp: Grasp, g_st: Array, truth: DoughState, radius: float) -> Grasp:
+    """The grasp of the dough where it lands on the hand (module docstring): the true
+    dough's offset in the hand's plane and its yaw about the tool's z-axis at the contact
+    pose ``g_st``, at the grasp's height and without tilt; the fingers stay where they are
+    on the hand (``grasp.g_tf``)."""
+    T_true = np.eye(4)
+    T_true[:3, :3], T_true[:3, 3] = truth.R, truth.p
+    rel = np.linalg.inv(g_st) @ T_true  # the true dough in the tool frame
+    M = grasp.g_to[:3, :3].T @ rel[:3, :3]  # ... against the grasp's axes
+    yaw = math.atan2(M[1, 0] - M[0, 1], M[0, 0] + M[1, 1])  # about the grasp's normal
+    c, s = math.cos(yaw), math.sin(yaw)
+    g_to = np.eye(4)
+    g_to[:3, :3] = grasp.g_to[:3, :3] @ np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
+    g_to[:3, 3] = (rel[0, 3], rel[1, 3], grasp.g_to[2, 3])
+    g_oc = np.einsum("ab,kbc->kac", np.linalg.inv(g_to), grasp.g_tf)
+    return make_grasp(g_oc, g_to, dough_radius=radius)
+
+
 def speeds_by_differences(t: Array, g_so: Array) -> tuple[Array, Array]:
     """Per interval the dough's speed [m/s] and angular speed [rad/s] from its logged poses
     ``g_so`` (N, 4, 4) at ``t`` (N,): ``|dp| / dt`` and ``|log(R_i^T R_{i+1})| / dt``."""
@@ -261,6 +284,8 @@ def absorb_phase(
 ) -> AbsorbResult:
     """Close, decelerate and hold the dough from the arm's state at contact (module docstring)."""
     held = held_dough(dough, t_contact)
+    assert held.radius is not None  # set by every Dough's construction
+    grasp = landed_grasp(grasp, robot.fk(q), truth, held.radius)
     system = GraspedSystem(robot, held, grasp, setup.gravity)
     state = system.initial_state(q, qdot, t=t_contact)
     residual = _residual(state, truth)
