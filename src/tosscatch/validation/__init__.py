@@ -8,6 +8,7 @@ is built.
 - :mod:`~tosscatch.validation.frames`: MuJoCo's poses and velocities against ours;
 - :mod:`~tosscatch.validation.motion`: the tool's recorded motion, C1-interpolated;
 - :mod:`~tosscatch.validation.scene`: the MuJoCo scene (dough, fingertips, palm);
+- :mod:`~tosscatch.validation.gap`: the fingertips' gap below the dough, ours and MuJoCo's;
 - :mod:`~tosscatch.validation.replay`: the toss, the flight and the catch replayed;
 - :mod:`~tosscatch.validation.report`: verdicts, the mu sweep, ``validation.json``.
 """

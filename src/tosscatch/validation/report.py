@@ -87,9 +87,13 @@ class Thresholds:
         twist_relative: MuJoCo's release twist within this relative error of ours [-]
             (issue 15's target, 1 %).
         mu_band: within this share of the mu our toss needs, either outcome agrees [-]
-            (the fingers share the wrench differently: ours spreads friction use evenly,
-            MuJoCo's solver by its contact compliance; on the default toss their peak demands
-            at mu = 2 differ by 3 %).
+            (the two wrenches and force shares differ slightly: at the default toss's peak,
+            t = 0.767 s at mu = 2, MuJoCo's fingers need 0.8445 for its wrench, our
+            distribution 0.8445 for the same wrench and 0.8411 for ours; both are above
+            the exact 0.790 of ``mu_required``, which adds each finger's full torsional
+            friction ``gamma f_n`` to its full tangential friction: our soft-finger cones
+            are separate, MuJoCo's elliptic cone ``(f_t / mu)^2 + (m_z / gamma)^2 <=
+            f_n^2`` couples them, and its least mu for that wrench is 0.843).
         penetration: deeper contacts make a replay unreliable [m] (a tenth of a 1 cm dough).
         flight_position: centres at the contact within this [m].
         flight_normal_deg: normals within this beyond the precession cone [deg].
@@ -342,8 +346,9 @@ class Validation:
         ours_toss: our toss's friction numbers from ``summary.json``
             (``friction_mu_lower_bound``, a controller-independent bound;
             ``mu_required``, the least mu of any finger forces (exact, fingers that choose
-            their forces); ``max_tangential_to_normal_ratio``, what our distribution of the
-            forces uses, the comparison for MuJoCo's passive contacts;
+            their forces, each with separate tangential and torsional cones);
+            ``max_tangential_to_normal_ratio``, what our distribution of the forces uses,
+            the comparison for MuJoCo's passive contacts;
             ``max_torsion_to_normal_ratio`` [m]; ``min_normal_force`` [N]).
         run: which run was validated (its ``status``, ``seed``, ``created_utc``,
             ``package_version``).
