@@ -13,6 +13,7 @@ is built.
 - :mod:`~tosscatch.validation.report`: verdicts, the mu sweep, ``validation.json``.
 """
 
+from tosscatch.validation.gap import FirstTouch, first_touch
 from tosscatch.validation.motion import ToolMotion
 from tosscatch.validation.record import RunRecord, load_run
 from tosscatch.validation.replay import (
@@ -40,6 +41,7 @@ from tosscatch.validation.scene import MujocoParams, SceneSpec, build_scene
 
 __all__ = [
     "CatchReplay",
+    "FirstTouch",
     "FlightReplay",
     "MuSweep",
     "MujocoParams",
@@ -52,6 +54,7 @@ __all__ = [
     "Validation",
     "build_scene",
     "catch_verdict",
+    "first_touch",
     "flight_verdict",
     "load_run",
     "lowest_mu",
