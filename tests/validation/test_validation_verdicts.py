@@ -124,3 +124,16 @@ def test_lowest_mu_takes_the_value_from_which_all_succeed() -> None:
     """An isolated success below the threshold does not count."""
     sweep = lowest_mu(lambda mu: mu == 0.5 or mu >= 1.6, [0.5, 1.0, 1.5, 2.0], tolerance=0.01)
     assert sweep.lowest is not None and 1.6 <= sweep.lowest <= 1.61
+
+
+def test_the_catch_reason_names_the_records_early_touch() -> None:
+    touch = FirstTouch(
+        time=0.4876, lead=0.0224, overlap=0.00074, normal_speed=0.162, slip_speed=0.82
+    )
+    reason = catch_verdict(
+        _catch(touch_ours=touch, first_contact_time=0.488), "caught", Thresholds()
+    ).reason
+    assert "reach the dough 22.4 ms before its contact sample" in reason
+    assert "0.74 mm inside" in reason and "0.162 m/s" in reason and "0.82 m/s" in reason
+    assert "MuJoCo's first contact is 22.0 ms before it" in reason
+    assert "reach the dough" not in catch_verdict(_catch(), "caught", Thresholds()).reason
