@@ -8,10 +8,12 @@ is built.
 - :mod:`~tosscatch.validation.frames`: MuJoCo's poses and velocities against ours;
 - :mod:`~tosscatch.validation.motion`: the tool's recorded motion, C1-interpolated;
 - :mod:`~tosscatch.validation.scene`: the MuJoCo scene (dough, fingertips, palm);
+- :mod:`~tosscatch.validation.gap`: the fingertips' gap below the dough, ours and MuJoCo's;
 - :mod:`~tosscatch.validation.replay`: the toss, the flight and the catch replayed;
 - :mod:`~tosscatch.validation.report`: verdicts, the mu sweep, ``validation.json``.
 """
 
+from tosscatch.validation.gap import FirstTouch, first_touch
 from tosscatch.validation.motion import ToolMotion
 from tosscatch.validation.record import RunRecord, load_run
 from tosscatch.validation.replay import (
@@ -39,6 +41,7 @@ from tosscatch.validation.scene import MujocoParams, SceneSpec, build_scene
 
 __all__ = [
     "CatchReplay",
+    "FirstTouch",
     "FlightReplay",
     "MuSweep",
     "MujocoParams",
@@ -51,6 +54,7 @@ __all__ = [
     "Validation",
     "build_scene",
     "catch_verdict",
+    "first_touch",
     "flight_verdict",
     "load_run",
     "lowest_mu",

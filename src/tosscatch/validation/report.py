@@ -87,9 +87,13 @@ class Thresholds:
         twist_relative: MuJoCo's release twist within this relative error of ours [-]
             (issue 15's target, 1 %).
         mu_band: within this share of the mu our toss needs, either outcome agrees [-]
-            (the fingers share the wrench differently: ours spreads friction use evenly,
-            MuJoCo's solver by its contact compliance; on the default toss their peak demands
-            at mu = 2 differ by 3 %).
+            (the two wrenches and force shares differ slightly: at the default toss's peak,
+            t = 0.767 s at mu = 2, MuJoCo's fingers need 0.8445 for its wrench, our
+            distribution 0.8445 for the same wrench and 0.8411 for ours; both are above
+            the exact 0.790 of ``mu_required``, which adds each finger's full torsional
+            friction ``gamma f_n`` to its full tangential friction: our soft-finger cones
+            are separate, MuJoCo's elliptic cone ``(f_t / mu)^2 + (m_z / gamma)^2 <=
+            f_n^2`` couples them, and its least mu for that wrench is 0.843).
         penetration: deeper contacts make a replay unreliable [m] (a tenth of a 1 cm dough).
         flight_position: centres at the contact within this [m].
         flight_normal_deg: normals within this beyond the precession cone [deg].
@@ -220,6 +224,25 @@ def catch_stays(catch: CatchReplay, thresholds: Thresholds) -> bool:
     )
 
 
+def _early_touch(catch: CatchReplay) -> str:
+    """The record's own touch before its contact sample, beside MuJoCo's first contact."""
+    touch = catch.touch_ours
+    if touch.time is None:
+        return ""
+    first = catch.first_contact_time
+    mj = (
+        "MuJoCo never touches"
+        if first is None
+        else f"MuJoCo's first contact is {1e3 * (catch.contact_time - first):.1f} ms before it"
+    )
+    return (
+        f"; the run's fingertips reach the dough {1e3 * touch.lead:.1f} ms before its contact "
+        f"sample (its flight has no contact there; up to {1e3 * touch.overlap:.2f} mm inside "
+        f"the dough), approaching at {touch.normal_speed:.3f} m/s and slipping at "
+        f"{touch.slip_speed:.2f} m/s; {mj}"
+    )
+
+
 def catch_verdict(catch: CatchReplay, run_status: str, thresholds: Thresholds) -> PhaseVerdict:
     """The catch's status (module docstring)."""
     ours_ok = run_status == "caught"
@@ -231,7 +254,7 @@ def catch_verdict(catch: CatchReplay, run_status: str, thresholds: Thresholds) -
         f"{catch.time_airborne:.3f} s, drift {1e3 * catch.drift:.1f} mm, tilt "
         f"{catch.tilt_deg:.1f} deg, spin left {catch.spin_left:.2f} rad/s; slip speed at the "
         f"first contact {catch.slip_speed_at_contact:.2f} m/s"
-    )
+    ) + _early_touch(catch)
     if not catch.finite or catch.warnings or catch.max_penetration > thresholds.penetration:
         return PhaseVerdict(
             "unreliable",
@@ -323,8 +346,9 @@ class Validation:
         ours_toss: our toss's friction numbers from ``summary.json``
             (``friction_mu_lower_bound``, a controller-independent bound;
             ``mu_required``, the least mu of any finger forces (exact, fingers that choose
-            their forces); ``max_tangential_to_normal_ratio``, what our distribution of the
-            forces uses, the comparison for MuJoCo's passive contacts;
+            their forces, each with separate tangential and torsional cones);
+            ``max_tangential_to_normal_ratio``, what our distribution of the forces uses,
+            the comparison for MuJoCo's passive contacts;
             ``max_torsion_to_normal_ratio`` [m]; ``min_normal_force`` [N]).
         run: which run was validated (its ``status``, ``seed``, ``created_utc``,
             ``package_version``).
