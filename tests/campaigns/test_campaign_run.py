@@ -216,6 +216,8 @@ SUMMARY_PATHS: dict[str, tuple[str, ...]] = {
     "impact_relative_normal_velocity_m_s": ("catch", "impact", "relative_normal_velocity"),
     "impact_relative_spin_rad_s": ("catch", "impact", "relative_spin"),
     "impact_energy_j": ("catch", "impact", "energy"),
+    "estimate_lateral_error_m": ("catch", "estimate_at_contact", "lateral_error_m"),
+    "estimate_spin_slip_m_s": ("catch", "estimate_at_contact", "spin_slip_m_s"),
     "absorb_status": ("catch", "absorb", "status"),
     "absorb_mu_required": ("catch", "absorb", "mu_required"),
     "tool_speed_at_t_f": ("catch", "tool_speed_at_t_f"),

@@ -53,8 +53,8 @@ ERROR_STATUS = "error"
 #: or retyped, so that ``--resume`` refuses a table written with other columns instead of
 #: mixing them. 1: the columns before the catch's outcome (no version recorded); 2: the
 #: outcome, the absorb and the impact columns, ``min_clearance_m`` renamed
-#: ``min_clearance_before_contact_m``.
-SCHEMA_VERSION = 2
+#: ``min_clearance_before_contact_m``; 3: the estimate at contact's columns.
+SCHEMA_VERSION = 3
 
 #: Metrics of a pizza row: column name -> (type, where it comes from, unit/meaning). A value
 #: the run does not have (no catch phase, no absorb in ``stop`` mode, a non-finite number)
@@ -99,6 +99,16 @@ METRICS: dict[str, tuple[str, str]] = {
         "catch.impact.relative_spin: the dough's spin about its normal minus the hand's [rad/s]",
     ),
     "impact_energy_j": ("float", "catch.impact.energy: relative kinetic energy at t_f [J]"),
+    "estimate_lateral_error_m": (
+        "float",
+        "catch.estimate_at_contact.lateral_error_m: the last plan's predicted centre beside "
+        "the true one, in the dough's plane [m]",
+    ),
+    "estimate_spin_slip_m_s": (
+        "float",
+        "catch.estimate_at_contact.spin_slip_m_s: the dough's spin times that offset, the "
+        "sensing's share of the relative velocity [m/s]",
+    ),
     "absorb_status": ("str", "catch.absorb.status (at_rest | slip | ...; null: no absorb)"),
     "absorb_mu_required": (
         "float",
@@ -158,6 +168,12 @@ def _catch_metrics(catch: CatchResult | None) -> dict[str, Any]:
         )
     if absorb is not None:
         out.update(absorb_status=absorb.status, absorb_mu_required=absorb.mu_required)
+    estimate = catch.estimate_at_contact
+    if estimate is not None:
+        out.update(
+            estimate_lateral_error_m=estimate.lateral_error_m,
+            estimate_spin_slip_m_s=estimate.spin_slip_m_s,
+        )
     return out
 
 
