@@ -8,8 +8,9 @@ headline reads) is ``"caught"`` only when the dough ends at rest on the hand: th
 ``catch.position_tolerance`` / ``catch.angle_tolerance_deg`` at t_f (else ``"missed"``), the
 hand's executed clearance below the true dough at least ``catch.approach_margin`` from the
 end of the separation brake (:mod:`.separation`, the start window, where the hand only has
-to stay out of the dough) until ``catch.contact_window`` before t_f in ``matched`` mode (else
-``"collided"``), the arm
+to stay out of the dough) until ``catch.contact_window`` before t_f in ``matched`` mode, and
+no touch before t_f, where the hand is matched (:class:`FirstTouch`: the first tick with a
+fingertip or the palm at gap <= 0 against the true dough; else ``"collided"``), the arm
 within its limits from the release to t_f (else ``"limits_exceeded"``), and the absorb
 (:mod:`.absorb`) at rest within the friction cones and limits (else ``"not_held"``). In
 ``stop`` mode (Satici's) no absorb runs: the impact (:class:`Impact`) is reported and the
@@ -45,6 +46,7 @@ __all__ = [
     "CatchResult",
     "CatchSetup",
     "EstimateAtContact",
+    "FirstTouch",
     "FlightVsVacuum",
     "HandClearance",
     "Impact",
@@ -113,6 +115,27 @@ class HandClearance:
     window_before_t_f_s: float
     start_window_s: float = 0.0
     min_clearance_in_start_window_m: float | None = None
+
+
+@dataclass(frozen=True)
+class FirstTouch:
+    """The first control tick at which the executed hand touches the true dough.
+
+    Fingertips and palm against the true dough (:func:`~tosscatch.grasp.hand_clearance`), on
+    every tick from the end of the separation brake (its start window, where the hand only
+    has to stay out of the dough) to the end of the flight phase: the first with a gap <= 0.
+    ``time`` [s] scenario clock; ``before_t_f`` [s]: how long before the hand is matched (the
+    plan's catch time t_f; positive: the touch came first, a collision); ``normal_speed``
+    [m/s]: the speed at which the touching point and the dough's material point there close
+    along the dough's normal (positive: approaching); ``slip_speed`` [m/s]: their relative
+    speed in the dough's plane; ``point``: which hand point (``"finger k"`` or ``"palm"``).
+    """
+
+    time: float
+    before_t_f: float
+    normal_speed: float
+    slip_speed: float
+    point: str
 
 
 @dataclass(frozen=True)
@@ -269,6 +292,7 @@ class CatchResult:
     active_bound: dict[str, object] | None = None  # the last plan's t_f bound
     absorb: AbsorbSummary | None = None
     estimate_at_contact: EstimateAtContact | None = None  # None without a plan
+    first_touch: FirstTouch | None = None  # None: no touch until the flight phase ended
 
 
 def _rows(R: Array) -> list[list[float]]:
@@ -280,7 +304,7 @@ def _clearance(
 ) -> HandClearance:
     """:func:`~tosscatch.grasp.hand_clearance` from ``start`` [s] after the release ``t_r``
     until ``window`` before t_f, within the start window, and at t_f."""
-    points = np.concatenate([s.fingers, s.T_tool[:, None, :3, 3]], axis=1)
+    points = _hand_points(s)
 
     def within(mask: np.ndarray) -> Clearance:
         return hand_clearance(s.T_dough[mask], s.radius[mask], s.thickness[mask], points[mask])
@@ -302,6 +326,43 @@ def _clearance(
         min_clearance_in_start_window_m=(
             first.minimum if start > 0.0 and math.isfinite(first.minimum) else None
         ),
+    )
+
+
+def _hand_points(s: AfterRelease) -> Array:
+    """Fingertips then the palm centre (N, k + 1, 3) [m], world."""
+    return np.concatenate([s.fingers, s.T_tool[:, None, :3, 3]], axis=1)
+
+
+def first_touch(
+    s: AfterRelease, flight: FlightResult, start: float, t_matched: float
+) -> FirstTouch | None:
+    """The :class:`FirstTouch` on the samples ``s`` after the release (None: no touch), from
+    ``start`` [s] after the release; the hand is matched at ``t_matched`` [s]."""
+    points = _hand_points(s)
+    after = s.t > flight.t_release + start
+    gap = hand_clearance(s.T_dough, s.radius, s.thickness, points).per_sample
+    touching = np.flatnonzero(after & (gap <= 0.0))
+    if touching.size == 0:
+        return None
+    i = int(touching[0])
+    at = hand_clearance(s.T_dough[i : i + 1], s.radius[i : i + 1], s.thickness[i : i + 1],
+                        points[i : i + 1])  # fmt: skip
+    p = points[i, at.point]
+    d, k = flight.dough_true, i + 1  # the samples after the release start at the second
+    R_o, p_o = d.R[k], d.p[k]
+    v_dough = d.v[k] + np.cross(R_o @ d.omega[k], p - p_o)  # the dough's material point at p
+    T_t, V_t = s.T_tool[i], flight.arm.V_tool[k]
+    R_t = T_t[:3, :3]
+    v_hand = R_t @ V_t[:3] + np.cross(R_t @ V_t[3:], p - T_t[:3, 3])
+    dv, n = v_dough - v_hand, R_o[:, 2]
+    closing = float(n @ dv)  # negative: the dough moves down onto the hand
+    return FirstTouch(
+        time=float(s.t[i]),
+        before_t_f=float(t_matched - s.t[i]),
+        normal_speed=-closing,
+        slip_speed=float(np.linalg.norm(dv - closing * n)),
+        point="palm" if at.point == s.fingers.shape[1] else f"finger {at.point + 1}",
     )
 
 
@@ -396,9 +457,11 @@ def _verdict(
     usage: LimitUsage,
     impact: Impact,
     absorb: AbsorbResult | None,
+    touch: FirstTouch | None = None,
 ) -> tuple[CatchStatus, str]:
     """``caught`` only when the dough ends at rest on the hand with no collision, the limits
-    and the friction cones held (the first check that fails names the status)."""
+    and the friction cones held (the first check that fails names the status); a first touch
+    before the hand is matched is a collision."""
     status, reason = geometric
     if status != "caught":
         return status, reason
@@ -408,6 +471,12 @@ def _verdict(
         return "collided", (
             f"{reason}, but the hand entered the dough ({1e3 * first:.2f} mm) within "
             f"{1e3 * clearance.start_window_s:.0f} ms of the release, during the separation brake"
+        )
+    if setup.mode == "matched" and touch is not None and touch.before_t_f > 0.0:
+        return "collided", (
+            f"{reason}, but {touch.point} touched the dough {1e3 * touch.before_t_f:.1f} ms "
+            f"before t_f, before the hand was matched, approaching at "
+            f"{touch.normal_speed:.3f} m/s and slipping at {touch.slip_speed:.3f} m/s"
         )
     if setup.mode == "matched" and gap is not None and gap < setup.approach_margin:
         return "collided", (
@@ -461,17 +530,18 @@ def catch_phase(
     torque = np.concatenate((np.linalg.norm(toss.tau, axis=1), np.linalg.norm(arm.tau, axis=1)))
     c = flight.counts
     start = 0.0 if flight.separation is None else flight.separation.duration
-    clearance = _clearance(
-        after_release(flight, fingers_in_tool(toss)), flight.t_release, flight.t_f,
-        setup.contact_window, start,
-    )  # fmt: skip
+    samples = after_release(flight, fingers_in_tool(toss))
+    clearance = _clearance(samples, flight.t_release, flight.t_f, setup.contact_window, start)
+    touch = first_touch(samples, flight, start, flight.t_f)
     usage = limit_usage(robot, arm.t, arm.q, arm.qdot, arm.tau)
     V_tool_f = robot.body_jacobian(arm.q[-1]) @ arm.qdot[-1]
     impact = impact_at(
         T_tool, V_tool_f, truth, flight.dough.mass_matrix(flight.t_f), setup.mode == "stop"
     )
     status, reason = _geometric(setup, err, angle)
-    outcome, outcome_reason = _verdict(setup, (status, reason), clearance, usage, impact, absorb)
+    outcome, outcome_reason = _verdict(
+        setup, (status, reason), clearance, usage, impact, absorb, touch
+    )
     plan = flight.plan
     return CatchResult(
         status=status, reason=reason, outcome=outcome, outcome_reason=outcome_reason,
@@ -499,4 +569,5 @@ def catch_phase(
         active_bound=None if plan is None else plan.t_f_bound.to_dict(),
         absorb=None if absorb is None else _absorb_summary(absorb),
         estimate_at_contact=estimate_at_contact(flight, truth),
+        first_touch=touch,
     )  # fmt: skip
