@@ -6,6 +6,10 @@ the end twist (the dough point's velocity ``g'(T)``, the dough's spin about ``n`
 rate; ``stop`` mode: at rest), by :func:`tosscatch.robots.joint_reach.pose_reach`: within the
 position limits (inverse kinematics), a stated distance from singularity (``sigma_min``) and
 the velocity limits (at most ``usage_max`` of them, for the tracking's transient).
+With a landing after t_f (``hold`` > 0, :mod:`tosscatch.scenarios.pizza.landing`: the hand
+follows the dough for that long before it touches), ``T`` is admissible only when the pose at
+``T + hold`` is reached too (the same matched pose on the predicted path), so the window leaves
+room for the landing.
 
 The window's edges come from sampling the predicted catch-point path every ``step`` seconds
 over ``span`` seconds from the dough's descent (each IK warm-started from the previous
@@ -38,16 +42,34 @@ class JointReach:
         usage_max: most velocity-limit usage of the end twist's joint velocity [-].
         step: sampling step [s] of the catch-point path. span: sampled length [s].
         tol: bisection tolerance [s] of the edges.
+        hold: the time [s] after ``T`` for which the pose must stay reachable (a landing).
     """
 
     sigma_min: float = 0.1
     usage_max: float = 0.9
+    hold: float = 0.0
     step: float = 0.01
     span: float = 0.6
     tol: float = 1e-4
 
 
 def _check(
+    robot: Robot, problem: CatchProblem, T: float, q_seed: Array, reach: JointReach
+) -> PoseReach:
+    """The catch pose at ``T`` and, with a ``hold``, at ``T + hold`` (module docstring), IK
+    from ``q_seed``; the result at ``T`` unless the later pose fails."""
+    out = _check_at(robot, problem, T, q_seed, reach)
+    if not out.ok or reach.hold <= 0.0:
+        return out
+    later = _check_at(robot, problem, T + reach.hold, out.q, reach)
+    return (
+        out
+        if later.ok
+        else PoseReach(False, later.constraint, out.q, later.sigma_min, later.velocity_usage)
+    )
+
+
+def _check_at(
     robot: Robot, problem: CatchProblem, T: float, q_seed: Array, reach: JointReach
 ) -> PoseReach:
     """The catch pose at ``T`` (module docstring), IK from ``q_seed``."""

@@ -50,6 +50,7 @@ __all__ = [
     "FlightVsVacuum",
     "HandClearance",
     "Impact",
+    "LandingSummary",
     "Manipulability",
     "catch_phase",
 ]
@@ -136,6 +137,23 @@ class FirstTouch:
     normal_speed: float
     slip_speed: float
     point: str
+
+
+@dataclass(frozen=True)
+class LandingSummary:
+    """The landing after t_f (:mod:`.landing`): ``gap`` [m] below the predicted lower face
+    at t_f, closed at ``speed`` [m/s] after a ``ramp`` [s]; ``t_matched`` [s]: the plan's
+    catch time; ``duration`` [s]: from it to the contact (the first touch);
+    ``expected_duration`` [s]: the gap closed with an exact estimate; ``timeout`` [s]: the
+    gap plus three standard deviations of the estimate along the normal closed."""
+
+    gap: float
+    speed: float
+    ramp: float
+    t_matched: float
+    duration: float
+    expected_duration: float
+    timeout: float
 
 
 @dataclass(frozen=True)
@@ -293,6 +311,7 @@ class CatchResult:
     absorb: AbsorbSummary | None = None
     estimate_at_contact: EstimateAtContact | None = None  # None without a plan
     first_touch: FirstTouch | None = None  # None: no touch until the flight phase ended
+    landing: LandingSummary | None = None  # None: catch.landing off (or stop mode)
 
 
 def _rows(R: Array) -> list[list[float]]:
@@ -391,7 +410,8 @@ def estimate_at_contact(flight: FlightResult, truth: DoughState) -> EstimateAtCo
     plan, pred, pose = flight.plan, flight.prediction, flight.pose_at_t_f
     if plan is None or pred is None or pose is None:
         return None
-    horizon = float(plan.t_f)  # the prediction's clock starts at the plan's start
+    # the prediction's clock starts at the plan's start; with a landing, contact is later
+    horizon = float(plan.t_f) if flight.landing is None else flight.t_f - flight.plan_time
     dp = truth.p - pred.p(horizon)
     n = truth.R[:, 2]
     lateral = np.eye(3) - np.outer(n, n)
@@ -531,8 +551,9 @@ def catch_phase(
     c = flight.counts
     start = 0.0 if flight.separation is None else flight.separation.duration
     samples = after_release(flight, fingers_in_tool(toss))
-    clearance = _clearance(samples, flight.t_release, flight.t_f, setup.contact_window, start)
-    touch = first_touch(samples, flight, start, flight.t_f)
+    t_matched = flight.t_f if flight.landing is None else flight.t_matched
+    clearance = _clearance(samples, flight.t_release, t_matched, setup.contact_window, start)
+    touch = first_touch(samples, flight, start, t_matched)
     usage = limit_usage(robot, arm.t, arm.q, arm.qdot, arm.tau)
     V_tool_f = robot.body_jacobian(arm.q[-1]) @ arm.qdot[-1]
     impact = impact_at(
@@ -570,4 +591,16 @@ def catch_phase(
         absorb=None if absorb is None else _absorb_summary(absorb),
         estimate_at_contact=estimate_at_contact(flight, truth),
         first_touch=touch,
+        landing=_landing_summary(flight),
+    )  # fmt: skip
+
+
+def _landing_summary(flight: FlightResult) -> LandingSummary | None:
+    a = flight.landing
+    if a is None:
+        return None
+    f = a.profile
+    return LandingSummary(
+        f.gap, f.speed, f.ramp, a.t_matched, flight.t_f - a.t_matched, a.expected_duration(),
+        a.timeout,
     )  # fmt: skip

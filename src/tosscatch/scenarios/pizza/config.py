@@ -175,6 +175,11 @@ catch.angle_tolerance_deg      [0.0001, 90] deg
 catch.mode                     matched | stop          matched: the palm moves with the dough
 catch.approach_margin          [0, 0.1] m
 catch.contact_window           [0, 1] s
+catch.landing                  on | off                on: the plan ends matched a gap below
+                                                       the dough, then the hand closes it
+catch.landing_gap              [0, 0.02] m
+catch.landing_speed            [0.001, 0.5] m/s
+catch.landing_ramp             [0, 0.5] s
 catch.palm_radius              [0, 0.5] m
 catch.finger_close_time        [0, 0.5] s
 catch.absorb_duration          [0.01, 5] s
@@ -317,6 +322,9 @@ RANGES: dict[str, tuple[float, float, str]] = {
     "catch.angle_tolerance_deg": (1e-4, 90.0, "deg"),
     "catch.approach_margin": (0.0, 0.1, "m"),
     "catch.contact_window": (0.0, 1.0, "s"),
+    "catch.landing_gap": (0.0, 0.02, "m"),
+    "catch.landing_speed": (1e-3, 0.5, "m/s"),
+    "catch.landing_ramp": (0.0, 0.5, "s"),
     "catch.palm_radius": (0.0, 0.5, "m"),
     "catch.finger_close_time": (0.0, 0.5, "s"),
     "catch.absorb_duration": (0.01, 5.0, "s"),
@@ -674,6 +682,22 @@ class CatchParams:
     mode: str = "matched"  # "matched": the palm moves with the dough at contact; "stop": Satici's
     approach_margin: float = 0.005  # [m] hand below the dough's lower face before contact
     contact_window: float = 0.05  # [s] before contact: the hand closes in (left out of the margin)
+    # "on": the matched plan ends landing_gap below the predicted lower face, then the hand
+    # follows the predicted dough closing the gap at landing_speed until the first touch
+    # (pizza.landing); "off": the plan aims at the face itself (the first touch can then come
+    # before t_f, unmatched: an estimate error e along the normal moves it ~sqrt(e) earlier)
+    landing: str = "on"
+    # [m] about 2 x the estimator's standard deviation along the normal at the last plan of
+    # the default run (0.94 mm, the prediction made 24 ms before t_f), so that a touch
+    # before t_f is a ~2-sigma event (1.6 %, one-sided); 3 sigma (2.8 mm) would not fit the
+    # arm's window (below)
+    landing_gap: float = 0.002
+    # [m/s] closing speed of the gap, the relative normal velocity at the first touch. The
+    # default catch sits at the joint-velocity edge of the arm's window, 79 ms after the
+    # separation brake: the landing's expected 45 ms at 0.05 m/s leaves the plan 34 ms;
+    # at 0.02 m/s (110 ms) no catch time is admissible (planning.catch.joint_window, hold)
+    landing_speed: float = 0.05
+    landing_ramp: float = 0.01  # [s] the closing speed's smooth start (a quintic step)
     palm_radius: float = 0.03  # [m] palm disc checked by the approach (a 6 cm palm, assumed)
     finger_close_time: float = 0.05  # [s] fingers close after contact (as the toss's opening)
     # [s] the translation's deceleration to rest on the hand, and the least of the spin's (the
@@ -858,6 +882,8 @@ def _check_catch(k: CatchParams, camera: CameraParams) -> None:
     v.positive(k.angle_tolerance_deg, "catch.angle_tolerance_deg", ConfigError)
     if k.mode not in ("matched", "stop"):
         raise ConfigError("catch.mode", f"must be 'matched' or 'stop', got {k.mode!r}")
+    if k.landing not in ("on", "off"):
+        raise ConfigError("catch.landing", f"must be 'on' or 'off', got {k.landing!r}")
 
 
 def make_dough(params: DoughParams, stretch_start: float | None = None) -> Dough:

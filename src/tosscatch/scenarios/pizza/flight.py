@@ -37,12 +37,19 @@ From the release (``t_r``) to the plan's catch time ``t_f``, on the scenario clo
    between (it costs seven Coriolis evaluations).
 5. **End** at the plan's catch time ``t_f``: the last control period is shortened to end
    exactly there, and the true dough is integrated to ``t_f``
-   (:mod:`tosscatch.scenarios.pizza.catch` judges the catch).
+   (:mod:`tosscatch.scenarios.pizza.catch` judges the catch). With ``catch.landing = "on"``
+   (matched mode) the plan ends matched ``catch.landing_gap`` below the predicted dough and
+   the landing (:mod:`.landing`) follows: the controller tracks the predicted dough closing
+   the gap, the prediction updated at every accepted camera frame, and the phase ends at the
+   first control tick at which a fingertip or the palm touches the true dough; that tick is
+   the contact, ``FlightResult.t_f`` (the plan's catch time, where the hand is matched, is
+   ``t_matched``). No touch by the time the gap plus three standard deviations of the
+   estimate along the normal are closed: status ``"no_touch"``.
 
 Every step checks the arm and dough states for NaN/Inf and stops with status
 ``"non_finite"``. Statuses (:data:`~tosscatch.scenarios.pizza.statuses.FlightStatus`):
 ``"reached_t_f"``, ``"no_catch"`` (no admissible catch plan), ``"unreachable"`` (the catch
-point is beyond the arm's reach), ``"timeout"``, ``"non_finite"``.
+point is beyond the arm's reach), ``"timeout"``, ``"non_finite"``, ``"no_touch"``.
 """
 
 from __future__ import annotations
@@ -73,6 +80,7 @@ from tosscatch.control.catch import (
     velocity_limit_weights,
 )
 from tosscatch.estimation import FlightEstimator, PosePrediction
+from tosscatch.grasp import hand_clearance
 from tosscatch.planning import (
     Approach,
     CatchPlan,
@@ -93,6 +101,7 @@ from tosscatch.scenarios.pizza.config import (
     ReleaseParams,
     make_dough,
 )
+from tosscatch.scenarios.pizza.landing import Landing, LandingProfile, normal_std
 from tosscatch.scenarios.pizza.samples import fingers_in_tool
 from tosscatch.scenarios.pizza.separation import SeparationBrake
 from tosscatch.scenarios.pizza.statuses import FlightStatus
@@ -225,6 +234,9 @@ class FlightResult:
             t_f (the run then planned without it; None when the check held or was off).
         pose_at_t_f: the estimator's prediction of the dough at the last plan's catch time,
             made when that plan was, with its covariances (None without a plan).
+        t_matched: the last plan's catch time [s], where the hand is matched (``t_f``
+            without a landing; NaN without a plan). plan_time: the last plan's ``t = 0`` [s].
+        landing: the landing as it ended (None when off or not reached).
     """
 
     status: FlightStatus
@@ -247,6 +259,9 @@ class FlightResult:
     separation: SeparationBrake | None = None
     approach_collides: CatchPlan | None = None
     pose_at_t_f: PosePrediction | None = None
+    t_matched: float = math.nan
+    plan_time: float = math.nan
+    landing: Landing | None = None
 
     @property
     def shape(self) -> ShapeLaw:
@@ -460,6 +475,15 @@ class _FlightLoop:
         self.V_tool: list[Array] = []  # tool body twists [v; w] at the logged samples
         self.brake: SeparationBrake | None = None  # the hand's separation before the first plan
         self.approach_collides: CatchPlan | None = None  # the first plan's failed approach check
+        self.profile = (
+            LandingProfile(cc.landing_gap, cc.landing_speed, cc.landing_ramp)
+            if cc.mode == "matched" and cc.landing == "on"
+            else None
+        )
+        self.landing: Landing | None = None
+        self.t_matched = math.nan
+        self.fingers_tool = fingers_in_tool(toss)
+        self._landing_dough: DoughState = self.release  # the last landing tick's truth
 
     # -- planning ----------------------------------------------------------------------
 
@@ -487,15 +511,18 @@ class _FlightLoop:
         cc = self.config.catch
         prediction = self._prediction(t_now, t_now)
         ball = cc.reach == "ball"
+        gap = 0.0 if self.profile is None else self.profile.gap  # the landing's, below
         problem = CatchProblem(
             tool=tool, flight=prediction, alpha=cc.alpha, beta=1.0 - cc.alpha,
-            l_h=self.config.l_h, workspace=Workspace(self.reach_centre, self.reach) if ball
+            l_h=self.config.l_h + gap, workspace=Workspace(self.reach_centre, self.reach) if ball
             else None, t_max=cc.max_flight_time, mode="stop" if cc.mode == "stop" else "matched",
             approach=None if cc.mode == "stop" else self._approach(),
         )  # fmt: skip
         if not ball:  # the window from the joints, on this prediction (kept while osculating)
             t0 = self.clock.now()
-            joints = JointReach(cc.reach_sigma_min, cc.reach_velocity_usage)
+            # the landing's expected duration (the gap closed, the estimate exact) after t_f
+            hold = 0.0 if self.profile is None else self.profile.time_to(self.profile.gap)
+            joints = JointReach(cc.reach_sigma_min, cc.reach_velocity_usage, hold=hold)
             window = joint_window(self.robot, problem, self.toss.q_release, joints)
             if window.intervals:
                 problem = dataclasses.replace(problem, reach=window)
@@ -665,6 +692,10 @@ class _FlightLoop:
             fused = 1
         elif result.accepted:
             fused += 1
+        if self.landing is not None and result.accepted:  # follow the newest estimate
+            self.landing = dataclasses.replace(
+                self.landing, prediction=self._prediction(t, t), t_prediction=t
+            )
         replan = cc.replan and result.accepted and fused >= cc.min_frames and t >= self.plan_t0
         if not replan or self.t_f - t <= cc.replan_cutoff:
             return fused, True
@@ -682,10 +713,7 @@ class _FlightLoop:
         robot, clock = self.robot, self.clock
         assert self.plan is not None
         t0 = clock.now()
-        if self.brake is not None and t < self.plan_t0:
-            ref = self.brake.reference(t)
-        else:
-            ref = _reference(self.plan, t - self.plan_t0)
+        ref = self._reference(t)
         t0 = clock.add("planning", t0)
         d = robot.dynamics_terms_unchecked(q, qd)
         t0 = clock.add("dynamics", t0)
@@ -702,6 +730,41 @@ class _FlightLoop:
         self.log.add(t, q, qd, d.g_st, ref.T_world_ref, cmd.tau, cmd.manipulability)
         self.V_tool.append(cmd.V_body)
         return cmd.tau, grad
+
+    def _reference(self, t: float) -> CatchReference:
+        """The controller's reference at ``t``: the brake, the plan or the landing."""
+        assert self.plan is not None
+        if self.brake is not None and t < self.plan_t0:
+            return self.brake.reference(t)
+        if self.landing is not None:
+            return self.landing.reference(t)
+        return _reference(self.plan, t - self.plan_t0)
+
+    def _start_landing(self) -> None:
+        """The landing from the plan's end (:mod:`.landing`), at the plan's catch time."""
+        assert self.plan is not None and self.prediction is not None and self.profile
+        end = self.plan.sample(self.t_f - self.plan_t0)
+        pose = self.pose_at_t_f
+        n = self.prediction.normal(self.t_f - self.plan_t0)
+        sigma = 0.0 if pose is None else normal_std(pose.cov_p, n)
+        self.t_matched = self.t_f
+        self.landing = Landing.start(
+            self.prediction, self.plan_t0, end.T_world_tool, self.t_f, self.profile, sigma
+        )
+
+    def _touch(self, t: float, q: Array, truth: DoughState) -> DoughState | None:
+        """The true dough at ``t`` when the hand (fingertips, palm) touches it, else None."""
+        dough = self._truth_at(t, truth)
+        T = self.robot.fk(q)
+        points = np.vstack((T[:3, 3] + self.fingers_tool @ T[:3, :3].T, T[:3, 3]))
+        T_dough = np.eye(4)
+        T_dough[:3, :3], T_dough[:3, 3] = dough.R, dough.p
+        gap = hand_clearance(
+            T_dough[None], np.array([float(self.shape.radius(t))]),
+            np.array([float(self.shape.thickness(t))]), points[None],
+        ).minimum  # fmt: skip
+        self._landing_dough = dough
+        return dough if gap <= 0.0 else None
 
     def _step(self, q: Array, qd: Array, tau: Array, h: float) -> tuple[Array, Array]:
         """The arm over ``h`` seconds under the held torque ``tau``."""
@@ -741,8 +804,25 @@ class _FlightLoop:
                 fused, go_on = self._frame(t, truth, fused)
                 if not go_on:
                     return
-            if t >= self.t_f - 1e-12:
-                break
+            if t >= self.t_f - 1e-12 and self.landing is None:
+                if self.profile is None:
+                    break
+                self._start_landing()
+            if self.landing is not None:
+                touched = self._touch(t, q, truth)
+                if touched is not None:
+                    self._finish_at(q, qd, tau, t, touched)
+                    return
+                if t - self.t_matched > self.landing.timeout:
+                    self.status, self.reason = (
+                        "no_touch",
+                        (
+                            f"the landing closed {1e3 * self.landing.profile.gap:.2f} mm plus three "
+                            f"standard deviations of the estimate in {self.landing.timeout:.3f} s "
+                            "without touching the dough"
+                        ),
+                    )
+                    return
             if t > t_limit:
                 self.status = "timeout"
                 self.reason = f"no catch within catch.max_flight_time = {cc.max_flight_time} s"
@@ -751,8 +831,12 @@ class _FlightLoop:
             if not np.all(np.isfinite(tau)):
                 self.status, self.reason = "non_finite", f"non-finite joint torque at t = {t:.4f} s"
                 return
-            self._log_dough(t, *_between(truth, i * dt, g), truth.omega)
-            h = min(dt, self.t_f - t)
+            if self.landing is not None:  # the exact state the touch was judged on
+                d = self._landing_dough
+                self._log_dough(t, d.p, d.v, d.R, d.omega)
+            else:
+                self._log_dough(t, *_between(truth, i * dt, g), truth.omega)
+            h = dt if self.profile is not None else min(dt, self.t_f - t)
             q, qd = self._step(q, qd, tau, h)
             if not (np.all(np.isfinite(q)) and np.all(np.isfinite(qd))):
                 self.status, self.reason = "non_finite", f"the arm state blew up at t = {t:.4f} s"
@@ -782,9 +866,11 @@ class _FlightLoop:
         assert self.plan is not None
         self.t_f = t
         self.truth_at_t_f = dough
+        if math.isnan(self.t_matched):
+            self.t_matched = t
         T_tool = self.robot.fk(q)
         self._log_dough(t, dough.p, dough.v, dough.R, dough.omega)
-        ref = _reference(self.plan, t - self.plan_t0)
+        ref = self._reference(t)
         d = self.robot.dynamics_terms(q, qd)
         w = dynamic_manipulability(self.robot, q)
         self.log.add(t, q, qd, T_tool, ref.T_world_ref, tau, w)
@@ -843,6 +929,9 @@ class _FlightLoop:
             separation=self.brake,
             approach_collides=self.approach_collides,
             pose_at_t_f=self.pose_at_t_f,
+            t_matched=self.t_matched,
+            plan_time=self.plan_t0 if self.plan is not None else math.nan,
+            landing=self.landing,
         )
 
     def _estimate_log(self) -> EstimateLog | None:

@@ -283,6 +283,33 @@ PIZZA_PARAMETERS: dict[str, KeyDoc] = {
         "s",
         "assumed",
     ),
+    "catch.landing": KeyDoc(
+        "matched mode: on, the plan ends matched with the fingertips catch.landing_gap below "
+        "the predicted lower face, then the hand follows the predicted dough closing the gap "
+        "at catch.landing_speed until the first touch against the dough; off, the plan aims "
+        "at the lower face itself",
+        "",
+        "assumed: the standard co-moving catch (issue 14's landing)",
+        '"on" or "off"',
+    ),
+    "catch.landing_gap": KeyDoc(
+        "the fingertips below the predicted lower face when the plan ends matched (t_f)",
+        "m",
+        "assumed: about 2 x the estimator's 0.94 mm standard deviation along the normal at "
+        "the last plan of the default run (3 x does not fit the arm's catch window)",
+    ),
+    "catch.landing_speed": KeyDoc(
+        "the speed at which the landing closes the gap (the relative normal velocity at the "
+        "first touch)",
+        "m/s",
+        "assumed: the landing's expected 45 ms fits the default arm's catch window (79 ms "
+        "after the separation brake, joint velocity); issue 14's target at contact is 0.05",
+    ),
+    "catch.landing_ramp": KeyDoc(
+        "the landing's closing speed rises from 0 along a quintic smooth step over this time",
+        "s",
+        "assumed",
+    ),
     "catch.palm_radius": KeyDoc(
         "radius of the palm disc checked by the approach", "m", "assumed: a 6 cm palm"
     ),

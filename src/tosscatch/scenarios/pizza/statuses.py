@@ -13,7 +13,9 @@ order, that did not:
   catch still run and their result stays under ``summary.json``'s ``"catch"``
   (``catch.status``, the geometric catch);
 - a flight/catch failure: its own status (``"no_catch"``, ``"unreachable"``,
-  ``"timeout"``, ``"non_finite"``, ``"missed"``), or a catch that does not hold the dough
+  ``"timeout"``, ``"non_finite"``, ``"no_touch"`` (the landing closed its gap plus three
+  standard deviations of the estimate without touching the dough), ``"missed"``), or a
+  catch that does not hold the dough
   (:mod:`~tosscatch.scenarios.pizza.catch`): ``"collided"`` (the hand came within the
   approach margin before contact), ``"limits_exceeded"`` (the arm's limits from the release
   to contact), ``"impact_unresolved"`` (``stop`` mode: the impact's outcome needs contact
@@ -50,7 +52,9 @@ TossStatus = Literal[
 
 #: The flight phase (:mod:`~tosscatch.scenarios.pizza.flight`): it reached the plan's catch
 #: time, or why it ended earlier.
-FlightStatus = Literal["reached_t_f", "no_catch", "unreachable", "timeout", "non_finite"]
+FlightStatus = Literal[
+    "reached_t_f", "no_catch", "unreachable", "timeout", "non_finite", "no_touch"
+]
 
 #: The flight and catch phases (:mod:`~tosscatch.scenarios.pizza.flight`,
 #: :mod:`~tosscatch.scenarios.pizza.catch`): the geometric catch at t_f, or why none.
@@ -65,6 +69,7 @@ CatchStatus = Literal[
     "unreachable",
     "timeout",
     "non_finite",
+    "no_touch",
 ]
 
 #: The headline of a run (module docstring): a catch status, or the toss's failure.
