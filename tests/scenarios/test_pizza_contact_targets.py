@@ -82,7 +82,7 @@ def _lateral_nees(flight, truth) -> float:  # type: ignore[no-untyped-def]
     """``e^T P^+ e`` of the last plan's predicted centre in the true dough's plane (2 dof),
     with ``P`` the estimator's position covariance there: chi-square with 2 dof when the
     estimator's covariance is honest."""
-    plan, pred, pose = flight.plan, flight.prediction, flight.pose_at_t_f
+    pred, pose = flight.prediction, flight.pose_at_t_f
     e = truth.p - pred.p(flight.t_f - flight.plan_time)  # the prediction at the contact
     n = truth.R[:, 2]
     L = np.eye(3) - np.outer(n, n)
@@ -133,7 +133,9 @@ def test_the_spin_is_matched_at_contact(contacts) -> None:  # type: ignore[no-un
 
 
 @pytest.mark.soak
-@pytest.mark.xfail(strict=True, reason="the velocity limits and the spin above (seeds 0, 1, 2, 4, 5, 8)")
+@pytest.mark.xfail(
+    strict=True, reason="the velocity limits and the spin above (seeds 0, 1, 2, 4, 5, 8)"
+)
 def test_every_seed_is_caught_and_held(contacts) -> None:  # type: ignore[no-untyped-def]
     """The issue's "seeds 0-9 all caught": the headline, and the absorb's own numbers."""
     for seed, c in zip(SEEDS, contacts, strict=True):
