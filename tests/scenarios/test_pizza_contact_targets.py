@@ -70,7 +70,9 @@ def _contact(seed: int) -> dict[str, float]:
         "relative_spin": float(truth.omega[2] - n @ w_t),
         "position": float(np.linalg.norm(p_t - p_catch)),
         "z_deg": math.degrees(math.acos(min(1.0, float(R_t[:, 2] @ n)))),
-        "clearance": float(np.min(gap[later])),
+        # empty (inf) when the plan is shorter than the contact window after the brake (the
+        # landing's plan on the default run): the first touch then guards the approach alone
+        "clearance": float(np.min(gap[later], initial=np.inf)),
         "inside_brake": float(np.min(gap[early & ~later], initial=np.inf)),
         "velocity": float(np.max(np.abs(arm.qdot) / lim)),
         "position_limits": 0.0 if np.all((arm.q >= lower) & (arm.q <= upper)) else 2.0,

@@ -25,8 +25,13 @@ TRACKING = 0.01
 
 
 def _run(noise: bool) -> PizzaResult:
+    """The default run without the landing: contact at the plan's end, where the hand is
+    matched to the plan's prediction (with the landing the hand closes a gap at
+    ``catch.landing_speed`` after it, on renewed predictions)."""
     cfg = PizzaConfig()
-    return run_pizza(dataclasses.replace(cfg, camera=dataclasses.replace(cfg.camera, noise=noise)))
+    catch = dataclasses.replace(cfg.catch, landing="off")
+    camera = dataclasses.replace(cfg.camera, noise=noise)
+    return run_pizza(dataclasses.replace(cfg, camera=camera, catch=catch))
 
 
 @pytest.fixture(scope="module")

@@ -96,3 +96,58 @@ def test_the_landing_starts_at_the_planned_pose_and_closes_along_the_normal() ->
     v_ref = ref.T_world_ref[:3, :3] @ ref.V_ref_body[:3]
     assert np.allclose(v_ref - v_material, ds * n, atol=1e-12)
     assert np.allclose(ref.T_world_ref[:3, :3] @ ref.V_ref_body[3:], w_world, atol=1e-12)
+
+
+# -- the default run -----------------------------------------------------------------------
+
+#: [m/s] the tracking's part of the normal relative velocity at the first touch (the hand
+#: follows its reference along the normal within a few mm/s on the default run).
+TRACKING_NORMAL = 0.01
+
+
+@pytest.fixture(scope="module")
+def landed():  # type: ignore[no-untyped-def]
+    from tosscatch.scenarios.pizza import PizzaConfig, run_pizza
+
+    return run_pizza(PizzaConfig())
+
+
+def test_the_run_ends_at_the_first_touch_after_the_matched_time(landed) -> None:  # type: ignore[no-untyped-def]
+    """Recomputed from the logged samples: no tick after the brake touches the dough before
+    the flight's last sample, which does; it comes after the plan's catch time and before
+    the landing's timeout."""
+    from tosscatch.grasp import hand_clearance
+    from tosscatch.scenarios.pizza.samples import after_release, fingers_in_tool
+
+    f = landed.flight
+    s = after_release(f, fingers_in_tool(landed.toss))
+    points = np.concatenate([s.fingers, s.T_tool[:, None, :3, 3]], axis=1)
+    gap = hand_clearance(s.T_dough, s.radius, s.thickness, points).per_sample
+    after_brake = s.t > f.t_release + f.separation.duration
+    touching = np.flatnonzero(after_brake & (gap <= 0.0))
+    assert touching.size and touching[0] == len(s.t) - 1
+    assert f.t_matched < f.t_f <= f.t_matched + f.landing.timeout + 1e-3
+    touch = landed.catch.first_touch
+    assert touch.time == pytest.approx(f.t_f) and touch.before_t_f < 0.0
+
+
+def test_the_normal_relative_velocity_is_the_closing_and_the_estimate(landed) -> None:  # type: ignore[no-untyped-def]
+    """At the first touch the dough's centre moves against the hand, along the normal, as
+    the landing's reference says: ``-s' n`` plus the last prediction's error ``(v - v_hat) -
+    w_hat x (p - p_hat)``, up to the tracking."""
+    tr = landed.trajectories
+    k = int(tr["contact_index"])
+    T_t, T_o = tr["T_world_tool"][k], tr["T_world_dough"][k]
+    V_t, V_o = tr["V_tool_body"][k], tr["V_dough_body"][k]
+    R_t, p, v = T_t[:3, :3], T_o[:3, 3], T_o[:3, :3] @ V_o[:3]
+    w_t = R_t @ V_t[3:]
+    dv = v - (R_t @ V_t[:3] + np.cross(w_t, p - T_t[:3, 3]))
+    f = landed.flight
+    a = f.landing
+    h, pred = f.t_f - a.t_prediction, a.prediction
+    rate = a.profile.closing(f.t_f - a.t_matched)[1]
+    n_hat = pred.normal(h)
+    expected = (v - pred.v(h)) - np.cross(pred.R(h) @ pred.omega(h), p - pred.p(h)) - rate * n_hat
+    n = T_o[:3, 2]
+    assert abs(float(n @ (dv - expected))) < TRACKING_NORMAL
+    assert float(n @ dv) == pytest.approx(landed.catch.impact.relative_normal_velocity, abs=1e-9)
