@@ -766,6 +766,26 @@ class _FlightLoop:
         self._landing_dough = dough
         return dough if gap <= 0.0 else None
 
+    def _landed(self, t: float, q: Array, qd: Array, tau: Array, truth: DoughState) -> bool:
+        """The landing's end at ``t``: the first touch (the contact, logged) or its timeout
+        (status ``"no_touch"``); False while it goes on."""
+        assert self.landing is not None
+        touched = self._touch(t, q, truth)
+        if touched is not None:
+            self._finish_at(q, qd, tau, t, touched)
+            return True
+        a = self.landing
+        if t - self.t_matched <= a.timeout:
+            return False
+        self.status, self.reason = (
+            "no_touch",
+            (
+                f"the landing closed {1e3 * a.profile.gap:.2f} mm plus three standard deviations "
+                f"of the estimate in {a.timeout:.3f} s without touching the dough"
+            ),
+        )
+        return True
+
     def _step(self, q: Array, qd: Array, tau: Array, h: float) -> tuple[Array, Array]:
         """The arm over ``h`` seconds under the held torque ``tau``."""
         t0 = self.clock.now()
@@ -808,21 +828,8 @@ class _FlightLoop:
                 if self.profile is None:
                     break
                 self._start_landing()
-            if self.landing is not None:
-                touched = self._touch(t, q, truth)
-                if touched is not None:
-                    self._finish_at(q, qd, tau, t, touched)
-                    return
-                if t - self.t_matched > self.landing.timeout:
-                    self.status, self.reason = (
-                        "no_touch",
-                        (
-                            f"the landing closed {1e3 * self.landing.profile.gap:.2f} mm plus three "
-                            f"standard deviations of the estimate in {self.landing.timeout:.3f} s "
-                            "without touching the dough"
-                        ),
-                    )
-                    return
+            if self.landing is not None and self._landed(t, q, qd, tau, truth):
+                return
             if t > t_limit:
                 self.status = "timeout"
                 self.reason = f"no catch within catch.max_flight_time = {cc.max_flight_time} s"

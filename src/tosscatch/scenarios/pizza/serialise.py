@@ -361,8 +361,13 @@ def _holding_rows(catch: dict[str, Any]) -> list[tuple[str, Any, Any, str]]:
     """The catch-that-holds rows (issue 14): mode, impact at contact, clearance, absorb."""
     impact = catch.get("impact") or {}
     absorb = catch.get("absorb") or {}
+    touch = catch.get("first_touch") or {}
+    landing = catch.get("landing") or {}
     return [
         ("catch mode", catch.get("mode"), "stop", ""),
+        ("landing after t_matched", landing.get("duration"), "-", "s"),
+        ("first touch before matched", _mm(touch.get("before_t_f")), "-", "ms"),
+        ("first touch normal/slip speed", _pair(touch), "-", "m/s"),
         ("relative velocity at contact", impact.get("relative_velocity"), "-", "m/s"),
         ("relative spin at contact", impact.get("relative_spin"), "-", "rad/s"),
         ("impact energy", impact.get("energy"), "-", "J"),
@@ -372,6 +377,12 @@ def _holding_rows(catch: dict[str, Any]) -> list[tuple[str, Any, Any, str]]:
         ("absorb spin-down", (absorb.get("plan") or {}).get("spin_time"), "-", "s"),
         ("absorb limit use pos/vel/torque", _peaks(absorb.get("limit_usage")), "-", ""),
     ]
+
+
+def _pair(touch: dict[str, Any]) -> Any:
+    if not touch:
+        return None
+    return [touch["normal_speed"], touch["slip_speed"]]
 
 
 def _peaks(usage: Any) -> Any:
