@@ -1,6 +1,7 @@
 """The catch phase of the pizza scenario: the tool at contact (t_f) and after the absorb.
 
-At the plan's catch time ``t_f`` (the contact instant) the tool's actual pose is compared
+At the contact ``t_f`` (the plan's catch time; with the landing, :mod:`.landing`, the
+first touch after it, the plan's time then ``t_matched``) the tool's actual pose is compared
 with the true dough pose: the angle between the z-axes and the distance to the true catch
 point ``p_d - l_h R_d e3`` (Satici Sec. V-B: the tool directly underneath the dough);
 ``status`` keeps its meaning, the geometric catch at t_f. The ``outcome`` (what the run's

@@ -685,7 +685,8 @@ class CatchParams:
     # "on": the matched plan ends landing_gap below the predicted lower face, then the hand
     # follows the predicted dough closing the gap at landing_speed until the first touch
     # (pizza.landing); "off": the plan aims at the face itself (the first touch can then come
-    # before t_f, unmatched: an estimate error e along the normal moves it ~sqrt(e) earlier)
+    # before t_f, unmatched: the plan closes the gap as c (t_f - t)^3, so an estimate error
+    # e along the normal moves it (e / c)^(1/3) earlier, 22 ms on the default run)
     landing: str = "on"
     # [m] about 2 x the estimator's standard deviation along the normal at the last plan of
     # the default run (0.94 mm, the prediction made 24 ms before t_f), so that a touch

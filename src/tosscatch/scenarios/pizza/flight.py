@@ -211,7 +211,8 @@ class FlightResult:
     Attributes:
         status: ``"reached_t_f"`` or why the flight ended earlier (module docstring).
         reason: a sentence (empty when t_f was reached).
-        t_release: the release time [s]. t_f: the final catch time [s] (NaN without a plan).
+        t_release: the release time [s]. t_f: the contact [s]: the plan's catch time, or
+            with the landing its first touch (NaN without a plan).
         arm: the arm's samples (empty before the first tick).
         dough_true: the true dough at the arm's sample instants (one type for every dough
             trajectory, :class:`~tosscatch.bodies.DoughTrajectory`).
