@@ -127,7 +127,8 @@ def test_the_velocity_limits_hold_along_the_landing(contacts) -> None:  # type: 
     strict=True,
     reason="relative spin (seeds 0 and 8: 1.2 and 2.6 rad/s): an estimate 1.4 mm too high "
     "along the normal brings the touch 5-16 ms after t_f, before the wrist roll has settled "
-    "on the spin of a plan shortened to leave the arm's window room for the landing",
+    "on the spin of a plan shortened to leave the arm's window room for the landing (seed 8: "
+    "slipping 0.22 m/s at the touch; our rigid absorb holds it, MuJoCo's replay loses it)",
 )
 def test_the_spin_is_matched_at_contact(contacts) -> None:  # type: ignore[no-untyped-def]
     for seed, c in zip(SEEDS, contacts, strict=True):
@@ -136,7 +137,7 @@ def test_the_spin_is_matched_at_contact(contacts) -> None:  # type: ignore[no-un
 
 @pytest.mark.soak
 @pytest.mark.xfail(
-    strict=True, reason="the velocity limits and the spin above (seeds 0, 1, 2, 4, 5, 8)"
+    strict=True, reason="the velocity limits above (seeds 1, 2, 4, 5: limits_exceeded)"
 )
 def test_every_seed_is_caught_and_held(contacts) -> None:  # type: ignore[no-untyped-def]
     """The issue's "seeds 0-9 all caught": the headline, and the absorb's own numbers."""
