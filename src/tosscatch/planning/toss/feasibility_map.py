@@ -3,11 +3,22 @@
 Each cell plans the toss to ``desired_release_twist(h_d, n_d) + perturbation``
 (:func:`~tosscatch.bodies.projectile.desired_release_twist`) with :func:`~.plan.plan_toss`
 and records its verdict: feasible (status ``ok``) or not, ``mu_required``, the limiting
-constraint and the planned duration. Cells are visited row by row along the revolutions
-(snake order), each warm-started from the previous cell's durations, and planned at a reduced
-sample rate (``rate``, default 250 Hz; every constraint is still checked at every sample):
-the verdict of a cell near its boundary can change with the rate, which the tests check on
-two cells against a direct plan at the full rate.
+constraint and the planned duration.
+
+A cell is planned as the pizza run plans its toss (``scenarios.pizza.planned_toss``): at the
+control rate (``rate``, 1 kHz, every constraint checked at every tick), with the run's search
+(``search_samples`` 24 per phase, ``duration_rtol`` 0.05) and from cold. So a cell marked
+feasible is a plan the run makes and finds within its limits, not a neighbour of one. Why
+not a cheaper map: the search evaluates durations on a few samples and the final plan is
+checked densely; a different search (more samples, a tighter tolerance, a warm start from
+the neighbouring cell) stops at other durations, and at a cell near the boundary those
+differ in their verdict. Measured on RoDyMan with the default noise at (0.05 m, 1.5 rev):
+the former map (250 Hz, 40 samples, tolerance 0.02, warm-started) found a plan at 0.976 of
+joint 3's speed limit, the run's search a plan at 1.056 of it (1.056 at 250 Hz too: the rate
+was not the cause). The cost on the 54-cell default grid of ``examples/arm_table.py``: 29 s
+before, 36 s now (one run each on a loaded 2-core machine). ``warm_start=True`` brackets
+each cell's search with the previous cell's durations (cells in snake order; 30 s on that
+grid): cheaper, but then a cell's verdict is no longer the run's.
 """
 
 from __future__ import annotations
@@ -89,13 +100,19 @@ def toss_feasibility_map(
     perturbation: Any = (0.0,) * 6,
     min_normal_force: float = 0.0,
     gravity: float = 9.81,
-    rate: float = 250.0,
-    search_samples: int = 40,
+    rate: float = 1000.0,
+    search_samples: int = 24,
+    duration_rtol: float = 0.05,
+    warm_start: bool = False,
     progress: Callable[[int, int], None] | None = None,
 ) -> list[MapRow]:
     """Plan the toss at every ``(h_d, n_d)`` (module docstring); rows in grid order.
 
-    ``progress(done, cells)`` is called after each cell.
+    ``rate``, ``search_samples`` and ``duration_rtol`` are the plan's
+    (:class:`~.problem.TossProblem`); their defaults are the pizza run's (module docstring).
+    ``warm_start``: start each cell's search from the previous cell's durations (cheaper; the
+    verdict of a boundary cell may then differ from the run's). ``progress(done, cells)`` is
+    called after each cell.
 
     Raises:
         PlanningError: an empty grid, more than 400 cells, a height <= 0 or revolutions < 0,
@@ -112,6 +129,7 @@ def toss_feasibility_map(
         robot, dough, grasp, q0, desired_release_twist(hs[0], ns[0], gravity) + dV, mu=mu,
         torsional_friction=torsional_friction, min_normal_force=min_normal_force,
         gravity=gravity, rate=rate, search_samples=search_samples,
+        duration_rtol=duration_rtol,
     )  # fmt: skip
     rows: dict[tuple[int, int], MapRow] = {}
     previous: TossPlan | None = None
@@ -120,7 +138,8 @@ def toss_feasibility_map(
         for j in order:
             V = desired_release_twist(h, ns[j], gravity) + dV
             problem = dataclasses.replace(base, V_release=V)
-            warm = previous if previous is not None and previous.status == "ok" else None
+            ok = warm_start and previous is not None and previous.status == "ok"
+            warm = previous if ok else None
             plan = plan_toss(problem, warm_start=warm)
             rows[(i, j)] = MapRow.of(h, ns[j], plan)
             previous = plan
