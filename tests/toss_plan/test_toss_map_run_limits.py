@@ -8,6 +8,8 @@ samples are checked against the limits here, from the samples themselves.
 
 from __future__ import annotations
 
+import inspect
+
 import numpy as np
 
 from robot_support import usage_from_samples
@@ -15,7 +17,11 @@ from tosscatch.config import apply_overrides
 from tosscatch.planning.toss import plan_toss, toss_feasibility_map
 from tosscatch.scenarios.pizza import PizzaConfig
 from tosscatch.scenarios.pizza.config import make_dough
-from tosscatch.scenarios.pizza.planned_toss import toss_problem
+from tosscatch.scenarios.pizza.planned_toss import (
+    PLAN_DURATION_RTOL,
+    PLAN_SEARCH_SAMPLES,
+    toss_problem,
+)
 from tosscatch.scenarios.pizza.toss import make_toss_grasp
 
 # (0.05 m, 1.5 rev): a cell the former map (250 Hz, another search) marked feasible, whose
@@ -54,3 +60,12 @@ def test_a_feasible_cell_is_a_run_plan_within_limits_at_the_control_rate() -> No
         worst = {k: float(np.max(u)) for k, u in usage.items()}
         assert max(worst.values()) <= 1.0, (row.h_d, row.n_d, worst)
         assert plan.status == "ok"
+
+
+def test_the_maps_plan_settings_are_the_runs() -> None:
+    defaults = inspect.signature(toss_feasibility_map).parameters
+    toss = PizzaConfig().toss
+    assert defaults["rate"].default == toss.control_rate
+    assert defaults["search_samples"].default == PLAN_SEARCH_SAMPLES
+    assert defaults["duration_rtol"].default == PLAN_DURATION_RTOL
+    assert defaults["warm_start"].default is False
