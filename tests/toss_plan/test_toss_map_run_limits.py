@@ -68,4 +68,6 @@ def test_the_maps_plan_settings_are_the_runs() -> None:
     assert defaults["rate"].default == toss.control_rate
     assert defaults["search_samples"].default == PLAN_SEARCH_SAMPLES
     assert defaults["duration_rtol"].default == PLAN_DURATION_RTOL
+    assert defaults["brake_margin"].default == toss.brake_margin
+    assert defaults["finger_opening_time"].default == toss.finger_opening_time
     assert defaults["warm_start"].default is False

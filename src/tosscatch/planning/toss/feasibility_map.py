@@ -36,6 +36,7 @@ from tosscatch.errors import PlanningError
 from tosscatch.grasp import Grasp
 from tosscatch.planning.toss.plan import TossPlan, plan_toss
 from tosscatch.planning.toss.problem import TossProblem
+from tosscatch.planning.toss.release import BRAKE_MARGIN, FINGER_OPENING_TIME
 from tosscatch.robots import Robot
 
 __all__ = ["MapRow", "toss_feasibility_map"]
@@ -103,13 +104,16 @@ def toss_feasibility_map(
     rate: float = 1000.0,
     search_samples: int = 24,
     duration_rtol: float = 0.05,
+    brake_margin: float = BRAKE_MARGIN,
+    finger_opening_time: float = FINGER_OPENING_TIME,
     warm_start: bool = False,
     progress: Callable[[int, int], None] | None = None,
 ) -> list[MapRow]:
     """Plan the toss at every ``(h_d, n_d)`` (module docstring); rows in grid order.
 
-    ``rate``, ``search_samples`` and ``duration_rtol`` are the plan's
-    (:class:`~.problem.TossProblem`); their defaults are the pizza run's (module docstring).
+    ``rate``, ``search_samples``, ``duration_rtol``, ``brake_margin`` and
+    ``finger_opening_time`` are the plan's (:class:`~.problem.TossProblem`); their defaults
+    are the pizza run's (module docstring), so a caller whose run changes one passes it.
     ``warm_start``: start each cell's search from the previous cell's durations (cheaper; the
     verdict of a boundary cell may then differ from the run's). ``progress(done, cells)`` is
     called after each cell.
@@ -129,7 +133,8 @@ def toss_feasibility_map(
         robot, dough, grasp, q0, desired_release_twist(hs[0], ns[0], gravity) + dV, mu=mu,
         torsional_friction=torsional_friction, min_normal_force=min_normal_force,
         gravity=gravity, rate=rate, search_samples=search_samples,
-        duration_rtol=duration_rtol,
+        duration_rtol=duration_rtol, brake_margin=brake_margin,
+        finger_opening_time=finger_opening_time,
     )  # fmt: skip
     rows: dict[tuple[int, int], MapRow] = {}
     previous: TossPlan | None = None
