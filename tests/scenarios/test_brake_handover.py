@@ -44,7 +44,9 @@ def test_the_plan_starts_where_the_brake_ends(default_run) -> None:
     np.testing.assert_allclose(a_a, a_b, atol=1e-6 * np.linalg.norm(a_b))
     np.testing.assert_allclose(after.V_body[3:5], before.V_ref_body[3:5], atol=1e-9)
     assert abs(before.V_ref_body[5]) > 10.0  # a fast spin is handed over (not a vacuous case)
-    assert after.V_body[5] == 0.0  # the yaw rate the plan leaves out (catch.plan_yaw_rate)
+    # the spin about the tool's z-axis: handed over only when the plan is given it
+    yaw = before.V_ref_body[5] if PizzaConfig().catch.plan_yaw_rate else 0.0
+    assert after.V_body[5] == pytest.approx(yaw, abs=1e-9)
 
 
 def test_the_torques_stay_within_limits_across_the_hand_over(default_run) -> None:
