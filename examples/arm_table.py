@@ -12,7 +12,7 @@ For each arm (default: every name of ``tosscatch.robots.robot_names()``) this sc
    other parameter at its default (the default camera and release noise, seed 0);
 4. prints one Markdown row per arm, every number read from that run's ``summary.json``.
 
-Run it from the repository (about 10 minutes for the four arms on a loaded 2-core machine;
+Run it from the repository (about 5.5 minutes for the four arms on a loaded 2-core machine;
 the run folders stay under ``--out``)::
 
     .venv/bin/python examples/arm_table.py [--arms panda,ur5] [--out runs/arm_table]
@@ -38,8 +38,8 @@ from tosscatch.robots import robot_names
 from tosscatch.scenarios.pizza.planned_toss import PAPER_TARGET
 
 #: The default map grid [m] x [-]: it holds every catalogue arm's feasible cells found so far
-#: (Panda 0.05 m / 0.05 rev, UR5 0.1 m / 0.1 rev, Talos 0.01 m / 0.02 rev, RoDyMan up to
-#: about 0.05 m / 1.75 rev) and the paper's target.
+#: (Panda 0.05 m / 0.05 rev, UR5 0.1 m / 0.1 rev, Talos 0.01 m / 0.02 rev, RoDyMan
+#: 0.02 m / 1 rev and 0.05 m / 0.2 rev) and the paper's target.
 HEIGHTS = (0.01, 0.02, 0.05, 0.1, 0.2, 0.5)
 REVOLUTIONS = (0.02, 0.05, 0.1, 0.2, 0.5, 1.0, 1.5, 2.0, 5.0)
 
