@@ -35,8 +35,8 @@ from tosscatch.commands import add_robot_argument, add_run_arguments, with_robot
 HELP = "the toss phase of the pizza scenario alone"
 
 
-#: Default grids of ``--map`` (they bracket RoDyMan's feasible region, which ends near
-#: h_d = 0.05 m and n_d = 1.75, and reach the paper's target, 0.5 m and 5 revolutions).
+#: Default grids of ``--map`` (they bracket RoDyMan's feasible cells, at most 0.04 m and
+#: 1.5 revolutions, and reach the paper's target, 0.5 m and 5 revolutions).
 MAP_HEIGHTS = (0.01, 0.02, 0.04, 0.08, 0.2, 0.5)  # [m]
 MAP_REVOLUTIONS = (0.5, 1.0, 1.5, 2.0, 3.0, 5.0)  # [-]
 
@@ -218,7 +218,10 @@ def _run_map(args: argparse.Namespace, config: Any) -> int:
             config.arm(), heights, revolutions, dough=dough,
             grasp=grasp, q0=config.q0, mu=f.mu, torsional_friction=f.torsional_friction,
             perturbation=config.toss.twist_perturbation, min_normal_force=f.min_normal_force,
-            gravity=config.gravity, progress=lambda done, total: bar.update(float(done)),
+            gravity=config.gravity, rate=config.toss.control_rate,
+            brake_margin=config.toss.brake_margin,
+            finger_opening_time=config.toss.finger_opening_time,
+            progress=lambda done, total: bar.update(float(done)),
         )  # fmt: skip
     summary = _map_summary(rows, heights, revolutions, config)
 
