@@ -3,13 +3,14 @@
 from __future__ import annotations
 
 from dataclasses import replace
+from types import SimpleNamespace
 
 import numpy as np
 
 from tosscatch.robots import LimitUsage
 from tosscatch.scenarios.pizza import PizzaConfig
-from tosscatch.scenarios.pizza.catch import AbsorbSummary, Impact
-from tosscatch.scenarios.pizza.paper import absorb_note, impact_note
+from tosscatch.scenarios.pizza.catch import AbsorbSummary, HandClearance, Impact
+from tosscatch.scenarios.pizza.paper import _clearance_note, absorb_note, impact_note
 
 
 def _usage(position: float = 0.5, velocity: float = 0.5, torque: float = 0.1) -> LimitUsage:
@@ -99,3 +100,28 @@ def test_the_impact_note_follows_the_mode_and_the_targets() -> None:
     (stop,) = impact_note("stop", _impact(1.35, 43.9))
     assert "contact simulation" in stop and "1.350 m/s" in stop and "+43.90 rad/s" in stop
     assert impact_note("matched", None) == []
+
+
+def _clearance(start: float | None, after: float, inside: int) -> SimpleNamespace:
+    return SimpleNamespace(
+        hand_clearance=HandClearance(
+            min_clearance_before_contact_m=after,
+            time_s=1.25,
+            point="finger 3",
+            samples_inside_dough=inside,
+            fingertips_at_t_f_m=0.0,
+            window_before_t_f_s=0.05,
+            start_window_s=0.09,
+            min_clearance_in_start_window_m=start,
+        )
+    )
+
+
+def test_the_clearance_note_names_where_the_hand_was_inside() -> None:
+    (brake,) = _clearance_note(_clearance(-1.4e-5, 7.9e-3, 3))  # type: ignore[arg-type]
+    assert "0.01 mm inside" in brake and "brake's first 90 ms" in brake
+    assert "7.9" not in brake and "after the brake" not in brake  # 7.9 mm below is clear
+    (later,) = _clearance_note(_clearance(2e-3, -1.66e-2, 166))  # type: ignore[arg-type]
+    assert "finger 3 16.60 mm inside it at t = 1.250 s, after the brake" in later
+    assert "brake's first" not in later and "166 control ticks" in later
+    assert _clearance_note(_clearance(-1e-3, 7.9e-3, 0)) == []  # type: ignore[arg-type]

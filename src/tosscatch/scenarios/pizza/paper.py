@@ -221,16 +221,29 @@ def _limits_note(phase_name: str, limits: LimitUsage | None, arm: str) -> list[s
 
 
 def _clearance_note(catch: CatchResult) -> list[str]:
+    """Where the hand entered the dough after the release: within the separation brake's
+    start window, after it, or both (``catch.hand_clearance``)."""
     clear = catch.hand_clearance
-    if clear.samples_inside_dough <= 0 or clear.min_clearance_before_contact_m is None:
+    if clear.samples_inside_dough <= 0:
         return []
+    where = []
+    start = clear.min_clearance_in_start_window_m
+    if start is not None and start < 0.0:
+        where.append(
+            f"{-1e3 * start:.2f} mm inside the dough's lower face within the separation "
+            f"brake's first {1e3 * clear.start_window_s:.0f} ms"
+        )
+    after = clear.min_clearance_before_contact_m
+    if after is not None and after < 0.0 and clear.time_s is not None:
+        where.append(
+            f"{clear.point} {-1e3 * after:.2f} mm inside it at t = {clear.time_s:.3f} s, "
+            "after the brake"
+        )
     return [
         f"Clearance: after the release the hand moves into the dough's path: "
-        f"{clear.point} is {-1e3 * clear.min_clearance_before_contact_m:.1f} mm inside "
-        f"the dough's lower face at t = {clear.time_s:.3f} s, and some point of the hand "
-        f"is inside it at {clear.samples_inside_dough} control ticks before the catch "
-        "(neither the toss's release nor the catch plan keeps the hand below the dough); a "
-        "real hand would hit the dough again."
+        f"{'; '.join(where) or 'inside the dough'}; some point of the hand is inside it at "
+        f"{clear.samples_inside_dough} control ticks before the contact window (a real hand "
+        "would hit the dough again)."
     ]
 
 
