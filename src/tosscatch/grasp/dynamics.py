@@ -165,8 +165,10 @@ class GraspedSystem:
         self._zero_rate = np.zeros((3, 3))
         self._weight = dough.mass * g  # m gamma [N]
         self._Ad_ot = adjoint_transform(inverse_se3(grasp.g_to))
-        self._cache: tuple[tuple[bytes, bytes], DynamicsTerms] | None = None
-        self._terms_cache: tuple[tuple[bytes, bytes, bytes, float], SystemTerms] | None = None
+        # Two entries each, newest first: a control tick evaluates its state and the
+        # look-ahead state, then the first integrator stage returns to its state.
+        self._cache: list[tuple[tuple[bytes, bytes], DynamicsTerms]] = []
+        self._terms_cache: list[tuple[tuple[bytes, bytes, bytes, float], SystemTerms]] = []
 
     # ------------------------------------------------------------------ states
 
@@ -211,10 +213,11 @@ class GraspedSystem:
     def _arm_terms(self, q: Array, qdot: Array) -> DynamicsTerms:
         """Arm terms, reusing the last evaluation when ``(q, qdot)`` is the same state."""
         key = (q.tobytes(), qdot.tobytes())
-        if self._cache is not None and self._cache[0] == key:
-            return self._cache[1]
+        for cached_key, cached_arm in self._cache:
+            if cached_key == key:
+                return cached_arm
         arm = self.robot.dynamics_terms_unchecked(q, qdot)
-        self._cache = (key, arm)
+        self._cache = [(key, arm), *self._cache[:1]]
         return arm
 
     def terms(self, state: GraspState) -> SystemTerms:
@@ -225,15 +228,23 @@ class GraspedSystem:
     def _terms(
         self, g_so: Array, V_so: Array, qdot: Array, t: float, arm: DynamicsTerms
     ) -> SystemTerms:
-        # One-entry cache: a control tick asks for the terms of the same state several times
-        # (the law, its look-ahead, the force report, the first integrator stage).
+        # A control tick asks for the terms of the same state several times (the law, its
+        # look-ahead, the force report, the first integrator stage).
         key = (g_so.tobytes(), V_so.tobytes(), qdot.tobytes(), t)
-        cached = self._terms_cache
-        if cached is not None and cached[0] == key and cached[1].arm is arm:
-            return cached[1]
+        cached = self._cached_terms(key, arm)
+        if cached is not None:
+            return cached
         terms = self._assemble(g_so, V_so, qdot, t, arm)
-        self._terms_cache = (key, terms)
+        self._terms_cache = [(key, terms), *self._terms_cache[:1]]
         return terms
+
+    def _cached_terms(
+        self, key: tuple[bytes, bytes, bytes, float], arm: DynamicsTerms
+    ) -> SystemTerms | None:
+        for cached_key, terms in self._terms_cache:
+            if cached_key == key and terms.arm is arm:
+                return terms
+        return None
 
     def _assemble(
         self, g_so: Array, V_so: Array, qdot: Array, t: float, arm: DynamicsTerms
@@ -279,12 +290,24 @@ class GraspedSystem:
 
     # ------------------------------------------------------------------ integration
 
-    def _rates(self, g_so: Array, y: Array, t: float, tau: Array) -> tuple[Array, ContactSolution]:
+    def _rates(self, g_so: Array, y: Array, t: float, tau: Array) -> Array:
+        """``[Vdot_so; qdot; qddot]`` at one integrator stage: the cached terms when the
+        stage is a state already evaluated, else one compiled call (``state_rates``)."""
         n = self.n
         V_so, q, qdot = y[:6], y[6 : 6 + n], y[6 + n :]
         arm = self._arm_terms(q, qdot)
-        sol = self.solve(self._terms(g_so, V_so, qdot, t, arm), tau)
-        return np.concatenate((sol.Vdot[:6], qdot, sol.Vdot[6:])), sol
+        terms = self._cached_terms((g_so.tobytes(), V_so.tobytes(), qdot.tobytes(), t), arm)
+        if terms is not None:
+            sol = self.solve(terms, tau)
+            return np.concatenate((sol.Vdot[:6], qdot, sol.Vdot[6:]))
+        M_o, I_dot = self._dough_inertia(t)
+        rates, regular = _kernels.state_rates(
+            self._D_sel, M_o, I_dot, self._weight, arm.M, arm.C, arm.N, arm.J_body,
+            arm.Jdot_body, arm.g_st, g_so, V_so, qdot, tau,
+        )  # fmt: skip
+        if not regular:
+            raise np.linalg.LinAlgError("Singular matrix")
+        return rates
 
     def step(
         self, state: GraspState, tau: Array, dt: float, *, project: bool = True,
@@ -311,19 +334,19 @@ class GraspedSystem:
         g0 = state.g_so
         y0 = np.concatenate((state.V_so, state.q, state.qdot))
         t0 = state.t
-        F1, _ = self._rates(g0, y0, t0, tau)
+        F1 = self._rates(g0, y0, t0, tau)
         K1 = y0[:6]
         xi2 = 0.5 * h * K1
         y2 = y0 + 0.5 * h * F1
-        F2, _ = self._rates(g0 @ _exp6(xi2), y2, t0 + 0.5 * h, tau)
+        F2 = self._rates(g0 @ _exp6(xi2), y2, t0 + 0.5 * h, tau)
         K2 = _dexpinv(xi2, y2[:6])
         xi3 = 0.5 * h * K2
         y3 = y0 + 0.5 * h * F2
-        F3, _ = self._rates(g0 @ _exp6(xi3), y3, t0 + 0.5 * h, tau)
+        F3 = self._rates(g0 @ _exp6(xi3), y3, t0 + 0.5 * h, tau)
         K3 = _dexpinv(xi3, y3[:6])
         xi4 = h * K3
         y4 = y0 + h * F3
-        F4, _ = self._rates(g0 @ _exp6(xi4), y4, t0 + h, tau)
+        F4 = self._rates(g0 @ _exp6(xi4), y4, t0 + h, tau)
         K4 = _dexpinv(xi4, y4[:6])
         xi = h / 6.0 * (K1 + 2.0 * K2 + 2.0 * K3 + K4)
         y1 = y0 + h / 6.0 * (F1 + 2.0 * F2 + 2.0 * F3 + F4)
@@ -365,8 +388,8 @@ class GraspedSystem:
 
     def clear_cache(self) -> None:
         """Forget the cached arm and system terms (for timing a full evaluation)."""
-        self._cache = None
-        self._terms_cache = None
+        self._cache = []
+        self._terms_cache = []
 
     # ------------------------------------------------------------------ diagnostics
 
