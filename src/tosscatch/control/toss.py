@@ -44,6 +44,7 @@ import numpy as np
 
 from tosscatch import _validate as v
 from tosscatch._validate import Array
+from tosscatch.control import _kernels
 from tosscatch.errors import ControlError
 from tosscatch.grasp.dynamics import SystemTerms
 
@@ -119,6 +120,24 @@ class TossController:
                 docstring); default: the minimum-norm torque.
         """
         target = self.V_d if V_d is None else V_d
+        n = terms.arm.M.shape[0]
+        base = np.zeros(n) if tau_ref is None else np.asarray(tau_ref, dtype=np.float64)
+        rate = np.zeros(6) if Vdot_d is None else np.asarray(Vdot_d, dtype=np.float64)
+        tau, F_o, Lam, residual, regular = _kernels.toss_torques(
+            self.K_d, terms.M_o, terms.phi_o, V_so, target, rate, terms.M, terms.Phi, terms.A,
+            terms.chi, terms.arm.M, base,
+        )  # fmt: skip
+        if not regular:  # a rank-deficient G: lstsq's pseudo-inverse (module docstring)
+            return self._command_lapack(terms, V_so, target, Vdot_d, base)
+        return TossCommand(
+            tau=tau, F_o=F_o, Lambda=Lam, twist_error=V_so - target, torque_residual=residual
+        )
+
+    def _command_lapack(
+        self, terms: SystemTerms, V_so: Array, target: Array, Vdot_d: Array | None, base: Array
+    ) -> TossCommand:
+        """:meth:`command` by LAPACK (``solve``, ``inv``, ``lstsq``): the path for a singular
+        or rank-deficient system, where ``lstsq`` returns the pseudo-inverse's torque."""
         F_o = self.desired_wrench(terms.M_o, terms.phi_o, V_so, target, Vdot_d)
         A, M = terms.A, terms.M
         Lam = np.asarray(np.linalg.solve(A[:, :6].T, F_o), dtype=np.float64)
@@ -126,7 +145,6 @@ class TossController:
         Mi_AtL = np.linalg.solve(M, A.T @ Lam)
         rhs = A @ Mi_Phi - A @ Mi_AtL - terms.chi
         G = A[:, 6:] @ np.linalg.inv(terms.arm.M)
-        base = np.zeros(G.shape[1]) if tau_ref is None else np.asarray(tau_ref, dtype=float)
         step = np.linalg.lstsq(G, rhs - G @ base, rcond=None)[0]
         tau = np.asarray(base + step, dtype=np.float64)
         return TossCommand(
