@@ -79,32 +79,3 @@ def test_kkt_solve_reports_a_singular_system() -> None:
         np.linalg.solve(np.block([[terms.M, -A.T], [-A, np.zeros((6, 6))]]), np.ones(19))
     with pytest.raises(np.linalg.LinAlgError):
         system.solve(dataclasses.replace(terms, A=A), np.zeros(7))
-
-
-@pytest.mark.parametrize(("seed", "variable"), [(0, False), (1, True)])
-def test_state_rates_equal_a_numpy_kkt_solve_of_eq11(seed: int, variable: bool) -> None:
-    """The fused stage rates against Satici eq. (11) assembled from the NumPy formulas
-    (all 4k Pfaffian rows, the independent ones picked) and solved by LAPACK."""
-    system = make_system(variable_shape=variable)
-    rng = np.random.default_rng(20 + seed)
-    q, qdot = random_arm_state(rng, speed=2.0)
-    arm = system.robot.dynamics_terms(q, qdot)
-    g_so, V_so, t = random_pose(rng), rng.normal(size=6), 0.02
-    tau = 10.0 * rng.normal(size=7)
-    dough, rows = system.dough, list(system.grasp.rows)
-    A = constraint_matrix(system.grasp, g_so, arm.g_st, arm.J_body)[rows]
-    chi = constraint_bias(
-        system.grasp, g_so, V_so, arm.g_st, arm.J_body @ qdot, arm.Jdot_body @ qdot
-    )[rows]
-    M = np.zeros((13, 13))
-    M[:6, :6], M[6:, 6:] = dough.mass_matrix(t), arm.M
-    Phi = np.concatenate((dough.bias_wrench(g_so[:3, :3], V_so, t, 9.81), arm.C @ qdot + arm.N))
-    K = np.block([[M, -A.T], [-A, np.zeros((6, 6))]])
-    sol = np.linalg.solve(K, np.concatenate((np.concatenate((np.zeros(6), tau)) - Phi, chi)))
-    ref = np.concatenate((sol[:6], qdot, sol[6:13]))
-    got, regular = _kernels.state_rates(
-        system.grasp.D[rows], dough.mass_matrix(t), dough.inertia_rate(t), dough.mass * 9.81,
-        arm.M, arm.C, arm.N, arm.J_body, arm.Jdot_body, arm.g_st, g_so, V_so, qdot, tau,
-    )  # fmt: skip
-    assert regular
-    np.testing.assert_allclose(got, ref, rtol=1e-10, atol=1e-10 * np.max(np.abs(ref)))

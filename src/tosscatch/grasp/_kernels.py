@@ -10,10 +10,7 @@ expressions: they compile faster):
   ``chi = D_sel ([V_so, Ad_{g_ot} J qdot] - Ad_{g_ot} Jdot qdot)`` (derivation in
   :mod:`tosscatch.grasp.contacts`);
 - :func:`kkt_solve`: ``[[M, -A^T], [-A, 0]] [Vdot; Lambda] = [T - Phi; chi]`` by Gaussian
-  elimination with partial pivoting (what LAPACK's ``gesv`` does; the matrix is 19 x 19);
-- :func:`state_rates`: both in one call, returning the integrator's state derivative
-  ``[Vdot_so; qdot; qddot]`` (one dispatch per RKMK4 stage instead of two, no intermediate
-  objects; the same operations in the same order, so bit for bit the two calls).
+  elimination with partial pivoting (what LAPACK's ``gesv`` does; the matrix is 19 x 19).
 
 The tests compare both with the NumPy formulas of :mod:`tosscatch.grasp.contacts` and
 ``numpy.linalg.solve``.
@@ -26,7 +23,7 @@ from numba import njit
 
 from tosscatch._validate import Array
 
-__all__ = ["kkt_solve", "state_rates", "system_terms"]
+__all__ = ["kkt_solve", "system_terms"]
 
 
 @njit(cache=True)
@@ -182,24 +179,3 @@ def kkt_solve(M: Array, A: Array, Phi: Array, chi: Array, tau: Array) -> tuple[A
             s -= K[c, j] * x[j]
         x[c] = s / K[c, c]
     return x, True
-
-
-@njit(cache=True)
-def state_rates(
-    D_sel: Array, M_o: Array, I_dot: Array, mg: float, M_r: Array, C: Array, N: Array,
-    J: Array, Jdot: Array, g_st: Array, g_so: Array, V_so: Array, qdot: Array, tau: Array,
-) -> tuple[Array, bool]:  # fmt: skip
-    """``([Vdot_so; qdot; qddot], True)`` (6 + 2n,): :func:`system_terms` then
-    :func:`kkt_solve` at one state; ``(NaN, False)`` for a singular KKT matrix."""
-    n = qdot.shape[0]
-    M, Phi, A, chi, _ = system_terms(
-        D_sel, M_o, I_dot, mg, M_r, C, N, J, Jdot, g_st, g_so, V_so, qdot
-    )
-    sol, regular = kkt_solve(M, A, Phi, chi, tau)
-    out = np.empty(6 + 2 * n)
-    for i in range(6):
-        out[i] = sol[i]
-    for i in range(n):
-        out[6 + i] = qdot[i]
-        out[6 + n + i] = sol[6 + i]
-    return out, regular

@@ -292,22 +292,24 @@ class GraspedSystem:
 
     def _rates(self, g_so: Array, y: Array, t: float, tau: Array) -> Array:
         """``[Vdot_so; qdot; qddot]`` at one integrator stage: the cached terms when the
-        stage is a state already evaluated, else one compiled call (``state_rates``)."""
+        stage is a state already evaluated, else the two kernels called directly (no
+        :class:`SystemTerms` built for a stage that is never asked for again)."""
         n = self.n
         V_so, q, qdot = y[:6], y[6 : 6 + n], y[6 + n :]
         arm = self._arm_terms(q, qdot)
         terms = self._cached_terms((g_so.tobytes(), V_so.tobytes(), qdot.tobytes(), t), arm)
         if terms is not None:
-            sol = self.solve(terms, tau)
-            return np.concatenate((sol.Vdot[:6], qdot, sol.Vdot[6:]))
-        M_o, I_dot = self._dough_inertia(t)
-        rates, regular = _kernels.state_rates(
-            self._D_sel, M_o, I_dot, self._weight, arm.M, arm.C, arm.N, arm.J_body,
-            arm.Jdot_body, arm.g_st, g_so, V_so, qdot, tau,
-        )  # fmt: skip
+            M, Phi, A, chi = terms.M, terms.Phi, terms.A, terms.chi
+        else:
+            M_o, I_dot = self._dough_inertia(t)
+            M, Phi, A, chi, _ = _kernels.system_terms(
+                self._D_sel, M_o, I_dot, self._weight, arm.M, arm.C, arm.N, arm.J_body,
+                arm.Jdot_body, arm.g_st, g_so, V_so, qdot,
+            )  # fmt: skip
+        sol, regular = _kernels.kkt_solve(M, A, Phi, chi, tau)
         if not regular:
             raise np.linalg.LinAlgError("Singular matrix")
-        return rates
+        return np.concatenate((sol[:6], qdot, sol[6 : 6 + n]))
 
     def step(
         self, state: GraspState, tau: Array, dt: float, *, project: bool = True,
