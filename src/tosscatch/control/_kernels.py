@@ -21,12 +21,16 @@ the kernel with ``numpy.linalg.solve`` / ``inv`` / ``lstsq``.
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 from numba import njit
 
 from tosscatch._validate import Array
 
 __all__ = ["toss_torques"]
+
+_EPS = 2.220446049250313e-16  # float64 machine epsilon (numpy.finfo(float).eps)
 
 
 @njit(cache=True)
@@ -77,7 +81,7 @@ def _min_norm(Gt_in: Array, r: Array) -> tuple[Array, bool]:
         norm = 0.0
         for i in range(k, n):
             norm += B[i, k] * B[i, k]
-        norm = np.sqrt(norm)
+        norm = math.sqrt(norm)
         alpha = -norm if B[k, k] >= 0.0 else norm  # the sign that avoids cancellation
         vv = 0.0
         for i in range(k, n):
@@ -99,7 +103,7 @@ def _min_norm(Gt_in: Array, r: Array) -> tuple[Array, bool]:
         biggest = max(biggest, abs(B[k, k]))
     x = np.zeros(n)
     for k in range(m):  # R^T z = r, forward substitution
-        if abs(B[k, k]) <= np.finfo(np.float64).eps * max(m, n) * biggest:
+        if abs(B[k, k]) <= _EPS * max(m, n) * biggest:
             return x, False
         s = r[k]
         for j in range(k):
@@ -139,7 +143,14 @@ def toss_torques(
         for j in range(6):
             s += M_o[i, j] * accel[j]
         F_o[i, 0] = s
-    Lam, ok_o = _solve(A[:, :6].T.copy(), F_o)
+    A_o_t = np.empty((6, 6))  # A_o^T
+    A_r_t = np.empty((n, 6))  # A_r^T
+    for r in range(6):
+        for j in range(6):
+            A_o_t[j, r] = A[r, j]
+        for j in range(n):
+            A_r_t[j, r] = A[r, 6 + j]
+    Lam, ok_o = _solve(A_o_t, F_o)
     rhs_M = np.empty((nv, 2))  # [Phi, A^T Lambda]
     for i in range(nv):
         rhs_M[i, 0] = Phi[i]
@@ -148,7 +159,7 @@ def toss_torques(
             s += A[r, i] * Lam[r, 0]
         rhs_M[i, 1] = s
     Mi, ok_m = _solve(M, rhs_M)
-    Gt, ok_r = _solve(M_r, A[:, 6:].T.copy())  # G^T = M_r^-1 A_r^T
+    Gt, ok_r = _solve(M_r, A_r_t)  # G^T = M_r^-1 A_r^T
     rhs = np.empty(6)
     for r in range(6):
         s = 0.0
@@ -164,12 +175,19 @@ def toss_torques(
             s -= Gt[j, r] * tau_ref[j]
         res[r] = s
     step, ok_g = _min_norm(Gt, res)
-    tau = tau_ref + step
+    tau = np.empty(n)
+    for j in range(n):
+        tau[j] = tau_ref[j] + step[j]
     err = 0.0
     for r in range(6):
         s = -rhs[r]
         for j in range(n):
             s += Gt[j, r] * tau[j]
         err += s * s
+    F_out = np.empty(6)
+    Lam_out = np.empty(6)
+    for i in range(6):
+        F_out[i] = F_o[i, 0]
+        Lam_out[i] = Lam[i, 0]
     ok = ok_o and ok_m and ok_r and ok_g
-    return tau, F_o[:, 0].copy(), Lam[:, 0].copy(), np.sqrt(err), ok
+    return tau, F_out, Lam_out, math.sqrt(err), ok
