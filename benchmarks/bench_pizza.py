@@ -6,12 +6,23 @@ real-time factor of at least 20 (ratio <= 0.05). The entry also reports how the 
 splits into planning (catch planning and plan sampling), control (catch controller and the
 manipulability gradient), dynamics (``dynamics_terms`` and the arm integration), the toss
 phase (its own controller and DAE), the true flight and sensing (camera and estimator).
+
+``pizza_first_run``: the first :func:`run_pizza` of a fresh process with an empty numba cache
+(``NUMBA_CACHE_DIR`` a new temporary folder: every kernel the run uses is compiled, what a
+newcomer's first ``tosscatch pizza`` pays), against the first run of a second fresh process
+that loads the kernels from that cache. Imports are excluded from both; each reports its
+real-time factor.
 """
 
 from __future__ import annotations
 
+import os
 import statistics
+import subprocess
+import sys
+import tempfile
 import time
+from pathlib import Path
 from typing import Any
 
 from tosscatch.scenarios.pizza import PizzaConfig, PizzaResult, run_pizza
@@ -50,4 +61,39 @@ def bench_pizza_scenario(repeat: int = 3) -> dict[str, Any]:
     }
 
 
-BENCHMARKS = {"pizza_scenario": bench_pizza_scenario}
+_FIRST_RUN = """
+import time
+from tosscatch.scenarios.pizza import run_pizza
+t0 = time.perf_counter()
+result = run_pizza(None)
+print(time.perf_counter() - t0, result.timing.simulated_s)
+"""
+
+
+def _first_run(cache: str) -> tuple[float, float]:
+    """(wall [s], simulated [s]) of the first run of a fresh process using numba cache ``cache``."""
+    env = dict(os.environ, NUMBA_CACHE_DIR=cache)
+    root = Path(__file__).resolve().parent.parent
+    out = subprocess.run(
+        [sys.executable, "-c", _FIRST_RUN], cwd=root, env=env, capture_output=True, text=True,
+        check=True,
+    )  # fmt: skip
+    wall, simulated = out.stdout.split()[-2:]
+    return float(wall), float(simulated)
+
+
+def bench_pizza_first_run() -> dict[str, Any]:
+    with tempfile.TemporaryDirectory() as cache:
+        cold, simulated = _first_run(cache)
+        warm, _ = _first_run(cache)
+    return {
+        "median_s": cold,
+        "baseline": "the first run of a fresh process with the kernels cached",
+        "baseline_median_s": warm,
+        "compile_s": cold - warm,
+        "real_time_factor_empty_cache": simulated / cold,
+        "real_time_factor_cached": simulated / warm,
+    }
+
+
+BENCHMARKS = {"pizza_scenario": bench_pizza_scenario, "pizza_first_run": bench_pizza_first_run}
