@@ -179,3 +179,40 @@ def test_dae_equals_pinocchio_aba_of_the_arm_with_the_dough_as_rigid_payload(see
     sol = sysm.solve(sysm.terms(state), tau)
     qddot_ref = pin.aba(model, data, q, qdot, tau)
     np.testing.assert_allclose(sol.Vdot[6:], qddot_ref, rtol=1e-9, atol=1e-9)
+
+
+def test_the_state_caches_do_not_change_a_control_tick() -> None:
+    """A tracking tick (the terms at the state and at a look-ahead state, then two steps)
+    with the two-entry caches warm gives, bit for bit, what a system evaluated from cold
+    caches at every call gives: a cache hit is only ever the same state's terms."""
+    system = make_system(variable_shape=True)
+    rng = np.random.default_rng(4)
+    state = system.initial_state(*random_arm_state(rng, speed=2.0), t=0.02)
+    tau = 5.0 * rng.normal(size=7)
+
+    def tick(cold: bool) -> tuple[np.ndarray, ...]:
+        s = state
+        out = []
+        for _ in range(3):
+            if cold:
+                system.clear_cache()
+            terms = system.terms(s)
+            if cold:
+                system.clear_cache()
+            mid = system.predict_euler(s, tau, 5e-4)
+            if cold:
+                system.clear_cache()
+            out.append(system.solve(system.terms(mid), tau).Vdot)
+            out.append(system.solve(terms, tau).F_o)
+            for _ in range(2):
+                if cold:
+                    system.clear_cache()
+                s, _ = system.step(s, tau, 5e-4)
+            out.extend((s.g_so, s.V_so, s.q, s.qdot))
+        return tuple(out)
+
+    cold = tick(cold=True)
+    system.clear_cache()
+    warm = tick(cold=False)
+    for a, b in zip(cold, warm, strict=True):
+        np.testing.assert_array_equal(a, b)
