@@ -8,7 +8,7 @@ import pytest
 from grasp_support import make_system, random_arm_state
 
 from tosscatch.errors import GraspError
-from tosscatch.grasp import GraspedSystem, distribute_wrench
+from tosscatch.grasp import GraspedSystem, GraspState, distribute_wrench
 
 
 @pytest.fixture(scope="module")
@@ -197,6 +197,14 @@ def test_the_state_caches_do_not_change_a_control_tick() -> None:
             if cold:
                 system.clear_cache()
             terms = system.terms(s)
+            # states that share all but one field with s: a cache must tell them apart
+            for probe in (
+                GraspState(s.g_so, -s.V_so, s.q, -s.qdot, s.t),
+                GraspState(s.g_so, s.V_so, s.q, s.qdot, s.t + 0.01),
+            ):
+                if cold:
+                    system.clear_cache()
+                out.append(system.solve(system.terms(probe), tau).Vdot)
             if cold:
                 system.clear_cache()
             mid = system.predict_euler(s, tau, 5e-4)
