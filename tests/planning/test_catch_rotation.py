@@ -290,3 +290,30 @@ def test_failed_integration_has_no_trajectory():
     assert not sol.has_trajectory and math.isnan(sol.cost)
     with pytest.raises(PlanningError, match="rotation"):
         sol.states(0.1)
+
+
+def test_a_nearby_warm_start_needs_one_jacobian(monkeypatch):
+    """A warm start close to the solution (the Bellman shift of a slightly changed problem)
+    takes chord steps with its first Jacobian: one dual integration, and the cold solve's
+    solution; the cold solve needs more than one."""
+    import tosscatch.planning.catch.rotation_shooting as shooting
+
+    R0, w0, dw0, n, T, alpha, beta = _case(11)
+    sol = solve_rotation(RotationProblem(R0, w0, dw0, n, T, alpha, beta))
+    d = 0.01
+    X, R = sol.state_and_rotation(d)
+    moved = RotationProblem(R, X[0:3], 1.01 * X[3:6], n, T - d, alpha, beta)
+    duals: list[bool] = []
+    real_evaluate = shooting.evaluate
+
+    def counting(P, u, eps, jacobian):
+        duals.append(jacobian)
+        return real_evaluate(P, u, eps, jacobian)
+
+    monkeypatch.setattr(shooting, "evaluate", counting)
+    warm = solve_rotation(moved, warm_unknowns=shifted_unknowns(sol, d, moved))
+    warm_duals, duals[:] = sum(duals), []
+    cold = solve_rotation(moved)
+    assert warm.status == "ok" and cold.status == "ok"
+    assert warm_duals == 1 < sum(duals)
+    assert np.allclose(warm.unknowns, cold.unknowns, rtol=1e-8, atol=1e-9)

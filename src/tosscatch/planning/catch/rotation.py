@@ -296,7 +296,8 @@ def solve_rotation(
         raise PlanningError("problem", f"must be a RotationProblem, got {type(problem).__name__}")
     P = setup_problem(problem)
     u = initial_guess(P) if warm_unknowns is None else np.asarray(warm_unknowns, float).copy()
-    u, status, it, res, traj = newton(P, u, tol, max_iter, cold=warm_unknowns is None)
+    warm = warm_unknowns is not None
+    u, status, it, res, traj = newton(P, u, tol, max_iter, cold=not warm, chord_first=warm)
     stage = "newton"
     if status != "ok":
         logger.debug("rotation: Newton failed from the initial guess, trying continuation")

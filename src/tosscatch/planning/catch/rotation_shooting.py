@@ -149,8 +149,9 @@ _STAGNATION = 5  # iterations that must together halve the residual, else Newton
 
 
 def newton(
-    P: ShootingProblem, u: Array, tol: float, max_iter: int, cold: bool = True
-) -> tuple[Array, str, int, float, Trajectory | None]:
+    P: ShootingProblem, u: Array, tol: float, max_iter: int, cold: bool = True,
+    chord_first: bool = False,
+) -> tuple[Array, str, int, float, Trajectory | None]:  # fmt: skip
     """Damped Newton on the end residual; (u, status, iterations, residual, trajectory of u).
 
     Inexact Newton, to integrate less:
@@ -167,12 +168,19 @@ def newton(
 
     Convergence is declared only on a full-accuracy evaluation. The backtracking trials after
     a rejected full step are residual-only.
+
+    ``chord_first`` (a warm start from a previous plan's solution): the first step's trial is
+    residual-only, as a step expected to land below 1e-6 is, and a trial that contracts the
+    residual a hundredfold keeps that Jacobian for chord steps: a warm start is meant to be
+    that close. A start farther out costs one real integration more than without it (the
+    Jacobian is then evaluated afresh at the accepted point, as above).
     """
     status = "solver_failed"
     res = math.inf
     it = 0
     traj: Trajectory | None = None
-    rate: float | None = None  # c in res_new ~ c res^2 (from full Newton steps)
+    # c in res_new ~ c res^2 (from full Newton steps); 0 makes the first trial residual-only
+    rate: float | None = 0.0 if chord_first else None
     jac: Array | None = None  # the Jacobian of the latest dual evaluation
     chord = False  # the latest accepted step contracted enough to keep its Jacobian
     E = evaluate(P, u, _EPS_LOOSE if cold else _EPS, True)
