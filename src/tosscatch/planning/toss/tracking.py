@@ -134,13 +134,15 @@ def track_motion(
         log["qdot"].append(state.qdot)
         log["V"].append(state.V_so)
         log["g_so"].append(state.g_so)
-        log["g_st"].append(system.robot.fk(state.q))
         if i == len(motion.t) - 1:
+            log["g_st"].append(system.robot.fk(state.q))
             log["tau"].append(tau)
             if residuals:
                 log["res"].append(max(system.residuals(state)))
             break
         terms = system.terms(state)
+        # the tool pose of the terms' Pinocchio pass: bit for bit fk(q), one pass less
+        log["g_st"].append(terms.arm.g_st.copy())
         if residuals:
             log["res"].append(max(system.residuals(state, terms.arm)))
         mid = system.predict_euler(state, tau, 0.5 * dt)
