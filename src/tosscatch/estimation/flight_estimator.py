@@ -284,7 +284,9 @@ class FlightEstimator:
         aero_coefficient_std: Any = None,
         max_step: float = 0.02,
     ) -> None:
-        from scipy.stats import chi2
+        # chi2.ppf(p, k) is 2 gammaincinv(k / 2, p) (SciPy's own definition); scipy.stats
+        # itself would cost about 0.5 s of import in every process.
+        from scipy.special import gammaincinv
 
         if not isinstance(dough, Dough):
             raise EstimationError("dough", f"must be a Dough, got {type(dough).__name__}")
@@ -303,7 +305,8 @@ class FlightEstimator:
         self.prior_speed_std = positive(prior_speed_std, "prior_speed_std", EstimationError)
         self.prior_omega_std = positive(prior_omega_std, "prior_omega_std", EstimationError)
         prob = in_range(gate_probability, 0.5, 1.0 - 1e-12, "gate_probability", EstimationError)
-        self.gate = float(chi2.ppf(prob, 3))  # per part: position, orientation
+        # per part (position, orientation): the chi-square quantile with 3 dof
+        self.gate = float(2.0 * gammaincinv(3 / 2, prob))
         if (
             isinstance(max_consecutive_rejections, bool)
             or not isinstance(max_consecutive_rejections, int)
