@@ -212,6 +212,13 @@ SUMMARY_PATHS: dict[str, tuple[str, ...]] = {
     "catch_velocity_usage": ("catch", "limit_usage", "peak", "velocity"),
     "catch_position_usage": ("catch", "limit_usage", "peak", "position"),
     "min_clearance_before_contact_m": ("catch", "min_clearance_before_contact"),
+    "min_clearance_in_start_window_m": (
+        "catch",
+        "hand_clearance",
+        "min_clearance_in_start_window_m",
+    ),
+    "first_touch_before_t_f_s": ("catch", "first_touch", "before_t_f"),
+    "first_touch_slip_m_s": ("catch", "first_touch", "slip_speed"),
     "impact_relative_velocity_m_s": ("catch", "impact", "relative_velocity"),
     "impact_relative_normal_velocity_m_s": ("catch", "impact", "relative_normal_velocity"),
     "impact_relative_spin_rad_s": ("catch", "impact", "relative_spin"),

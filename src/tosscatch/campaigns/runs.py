@@ -53,7 +53,8 @@ ERROR_STATUS = "error"
 #: or retyped, so that ``--resume`` refuses a table written with other columns instead of
 #: mixing them. 1: the columns before the catch's outcome (no version recorded); 2: the
 #: outcome, the absorb and the impact columns, ``min_clearance_m`` renamed
-#: ``min_clearance_before_contact_m``; 3: the estimate at contact's columns.
+#: ``min_clearance_before_contact_m``; 3: the estimate at contact's, the start window's and
+#: the first touch's columns.
 SCHEMA_VERSION = 3
 
 #: Metrics of a pizza row: column name -> (type, where it comes from, unit/meaning). A value
@@ -85,6 +86,20 @@ METRICS: dict[str, tuple[str, str]] = {
         "float",
         "catch.min_clearance_before_contact: the hand below the true dough after the "
         "release, until the contact window before t_f [m]",
+    ),
+    "min_clearance_in_start_window_m": (
+        "float",
+        "catch.hand_clearance.min_clearance_in_start_window_m: the hand below the true dough "
+        "within the separation brake, where it must only stay out of it (< 0: inside) [m]",
+    ),
+    "first_touch_before_t_f_s": (
+        "float",
+        "catch.first_touch.before_t_f: > 0 when the hand touched the dough before it was "
+        "matched [s]",
+    ),
+    "first_touch_slip_m_s": (
+        "float",
+        "catch.first_touch.slip_speed: the touching point's slip against the dough [m/s]",
     ),
     "impact_relative_velocity_m_s": (
         "float",
@@ -153,6 +168,7 @@ def _catch_metrics(catch: CatchResult | None) -> dict[str, Any]:
         "catch_velocity_usage": peak["velocity"],
         "catch_position_usage": peak["position"],
         "min_clearance_before_contact_m": catch.min_clearance_before_contact,
+        "min_clearance_in_start_window_m": catch.hand_clearance.min_clearance_in_start_window_m,
         "tool_speed_at_t_f": catch.tool_speed_at_t_f,
         "revolutions": catch.revolutions,
         "plans": catch.plans,
@@ -168,6 +184,9 @@ def _catch_metrics(catch: CatchResult | None) -> dict[str, Any]:
         )
     if absorb is not None:
         out.update(absorb_status=absorb.status, absorb_mu_required=absorb.mu_required)
+    touch = catch.first_touch
+    if touch is not None:
+        out.update(first_touch_before_t_f_s=touch.before_t_f, first_touch_slip_m_s=touch.slip_speed)
     estimate = catch.estimate_at_contact
     if estimate is not None:
         out.update(
