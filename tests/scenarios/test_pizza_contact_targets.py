@@ -123,14 +123,10 @@ def test_the_velocity_limits_hold_along_the_landing(contacts) -> None:  # type: 
 
 
 @pytest.mark.soak
-@pytest.mark.xfail(
-    strict=True,
-    reason="relative spin (seeds 0 and 8: 1.2 and 2.6 rad/s): an estimate 1.4 mm too high "
-    "along the normal brings the touch 5-16 ms after t_f, before the wrist roll has settled "
-    "on the spin of a plan shortened to leave the arm's window room for the landing (seed 8: "
-    "slipping 0.22 m/s at the touch; our rigid absorb holds it, MuJoCo's replay loses it)",
-)
 def test_the_spin_is_matched_at_contact(contacts) -> None:  # type: ignore[no-untyped-def]
+    """Met since the brake ends 1.15 margins below (separation.DEPTH): at 1.6 the plan was
+    too short for the wrist to settle on the spin before the touch (seeds 0 and 8: 1.2 and
+    2.6 rad/s)."""
     for seed, c in zip(SEEDS, contacts, strict=True):
         assert abs(c["relative_spin"]) < 1.0, (seed, c)
 
@@ -160,7 +156,7 @@ def test_the_estimate_at_contact_is_within_its_covariance(contacts) -> None:  # 
 @pytest.mark.soak
 @pytest.mark.xfail(
     strict=True,
-    reason="relative velocity (0.038-0.10 m/s, 8 of 10 seeds above 0.05): by design the "
+    reason="relative velocity (0.048-0.103 m/s, 9 of 10 seeds above 0.05): by design the "
     "landing closes at catch.landing_speed = 0.05 m/s along the normal, plus the estimate's "
     "velocity error (its std 0.008-0.012 m/s) and the lateral slide of the estimate's "
     "1-1.8 mm lateral error at the 49-52 rad/s spin (test_pizza_estimate_at_contact: with "

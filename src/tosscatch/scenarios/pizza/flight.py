@@ -26,7 +26,8 @@ From the release (``t_r``) to the plan's catch time ``t_f``, on the scenario clo
    in ``catch.mode`` (``matched``: the palm moves with the dough at t_f, with the
    planner's approach check; ``stop``: Satici's rest catch, no check). After a planned toss
    in ``matched`` mode the first plan starts once the hand has braked
-   ``DEPTH`` (1.6) times ``catch.approach_margin`` below the dough (:mod:`.separation`);
+   ``DEPTH`` (1.15; without the landing ``DEPTH_NO_LANDING``, 1.6) times
+   ``catch.approach_margin`` below the dough (:mod:`.separation`);
    when no admissible t_f keeps the margin, the run plans without the check
    (``FlightResult.approach_collides``) and the catch phase judges the executed clearance.
 4. **Control**: the catching controller (:mod:`tosscatch.control.catch`) tracks the current
@@ -103,7 +104,7 @@ from tosscatch.scenarios.pizza.config import (
 )
 from tosscatch.scenarios.pizza.landing import Landing, LandingProfile, normal_std
 from tosscatch.scenarios.pizza.samples import fingers_in_tool
-from tosscatch.scenarios.pizza.separation import SeparationBrake
+from tosscatch.scenarios.pizza.separation import DEPTH, DEPTH_NO_LANDING, SeparationBrake
 from tosscatch.scenarios.pizza.statuses import FlightStatus
 from tosscatch.scenarios.pizza.toss import TossResult
 from tosscatch.sim.arm import step_euler, step_rk4
@@ -807,9 +808,10 @@ class _FlightLoop:
         tool, t_plan = self._release_tool(), self.t_r
         margin = self.config.brake_margin
         if margin is not None and cc.mode != "stop":  # keep the toss's brake until clear
+            depth = DEPTH if cc.landing == "on" else DEPTH_NO_LANDING
             self.brake = SeparationBrake.of(
                 tool, self._prediction(self.t_r, self.t_r), self.t_r, g, margin,
-                cc.approach_margin,
+                cc.approach_margin, depth,
             )  # fmt: skip
             tool, t_plan = self.brake.end_state(), self.t_r + self.brake.duration
         if not self._make_plan(t_plan, tool):

@@ -8,7 +8,7 @@ dough,
 
     s_m = sqrt(2 margin / (brake_margin g))               [s]   (0.071 s for 5 mm at 0.2),
 
-and on to ``DEPTH`` margins below, ``s = sqrt(DEPTH) s_m`` (0.090 s); the first catch plan
+and on to ``DEPTH`` margins below, ``s = sqrt(DEPTH) s_m`` (0.076 s); the first catch plan
 starts from the brake's state at ``t_r + s``, so that its approach check
 (:mod:`tosscatch.planning.catch.approach`) holds the margin from its first sample on.
 ``s`` is the **start window** of the executed clearance check (:mod:`.catch`): the
@@ -17,7 +17,23 @@ planned opens the margin sooner than ``s_m``, so within it the hand must only st
 dough (clearance >= 0), and from its end on keep the margin. (From ``s_m`` to ``s`` the
 executed brake is the margin below less its tracking error: 4.97 mm on seeds 0-9.)
 
-Why brake past the margin (``DEPTH = 1.6``, chosen from the measurements below). The matched
+Why ``DEPTH = 1.15`` with the landing (:mod:`.landing`, the default). The landing moves the
+contact after the plan's end: the plan ends matched a gap below the dough and the hand then
+closes it, so the plan's cubic approach no longer ends at the dough and the deep start it
+needed (below) only shortens the plan. The window from the joints ends at the arm's speed
+limits, so every millisecond of brake is taken from the plan, which must bring the hand from
+the brake to the dough's full motion: at 1.6 it had 34 ms on the default run and the wrist
+was not yet on the dough's spin when the fingertips touched (relative spin -1.15 rad/s on seed
+0 and 2.6 rad/s on seed 8, slip at the touch 0.13 and 0.20 m/s). Measured over seeds 0-9 with
+the landing: at ``DEPTH = 1.0`` the brake ends 4.97 mm below (its tracking error), inside the
+5 mm margin, and every seed is ``collided``; at 1.15 the same six seeds are caught as at 1.6,
+the relative spin at contact is -0.14 to -0.84 rad/s on every seed (1.6: two seeds beyond 1
+rad/s), the slip at the first touch 0.016-0.100 m/s (1.6: up to 0.22) and the relative
+velocity 0.048-0.103 m/s (1.6: 0.038-0.10); the other four seeds exceed the joint speed
+limits in a long landing at both depths.
+
+Why brake past the margin without the landing (``catch.landing = "off"``:
+``DEPTH_NO_LANDING = 1.6``, chosen from the measurements below). The matched
 approach ends with the tool's position, velocity and acceleration relative to the catch point
 all zero, and the catch point's jerk is about zero (ballistic), so the gap closes like a
 cubic in the time to contact ``tau`` and is set by where the plan starts: from the margin
@@ -68,9 +84,10 @@ from tosscatch.control.catch import CatchReference
 from tosscatch.lie import fast
 from tosscatch.planning import FlightPrediction, ToolState
 
-__all__ = ["DEPTH", "SeparationBrake", "separation_time"]
+__all__ = ["DEPTH", "DEPTH_NO_LANDING", "SeparationBrake", "separation_time"]
 
-DEPTH = 1.6  # [margins] the brake's depth below the dough (module docstring: measured)
+DEPTH = 1.15  # [margins] the brake's depth below the dough (module docstring: measured)
+DEPTH_NO_LANDING = 1.6  # [margins] the same without the landing (module docstring)
 
 
 def separation_time(margin: float, gravity: float, brake_margin: float) -> float:
@@ -98,13 +115,13 @@ class SeparationBrake:
     @staticmethod
     def of(
         tool: ToolState, dough: FlightPrediction, t_release: float, gravity: float,
-        brake_margin: float, margin: float,
+        brake_margin: float, margin: float, depth: float = DEPTH,
     ) -> SeparationBrake:  # fmt: skip
         """The brake along the dough's release normal from ``tool``, turning with ``dough``
-        (its prediction from the release, ``t = 0`` there)."""
+        (its prediction from the release, ``t = 0`` there), to ``depth`` margins below."""
         a = -(1.0 + brake_margin) * gravity * dough.normal(0.0)
         start = ToolState(tool.p, tool.v, a, tool.R, tool.omega, np.zeros(3))
-        duration = separation_time(DEPTH * margin, gravity, brake_margin)
+        duration = separation_time(depth * margin, gravity, brake_margin)
         return SeparationBrake(start, t_release, duration, dough, dough.R0.T @ tool.R)
 
     def _motion(self, tau: float) -> tuple[Array, Array, Array, Array, Array]:
