@@ -95,6 +95,15 @@ def test_map_command_writes_its_files_and_a_cell_agrees_with_a_direct_plan(
     assert not cells[1]["feasible"]
 
 
+def test_a_map_replaces_an_earlier_map(map_dir: Path) -> None:
+    """A second map to the same --out replaces the first (its map.json and map.csv are a
+    run's own files), and its rows are the same."""
+    before = (map_dir / "map.csv").read_text()
+    assert main(["toss", "--map", "--heights", "0.02", "--revolutions", "0.5,2.5",
+                 "--out", str(map_dir)]) == 0  # fmt: skip
+    assert (map_dir / "map.csv").read_text() == before
+
+
 @pytest.mark.parametrize(
     ("args", "field"),
     [

@@ -37,8 +37,8 @@ log = logging.getLogger(__name__)
 
 #: What a run writes into its folder; a folder holding anything else is not replaced.
 RUN_FILES: frozenset[str] = frozenset(
-    {"summary.json", "trajectories.npz", "animation.html", "validation.json"}
-)
+    {"summary.json", "trajectories.npz", "animation.html", "validation.json", "map.json", "map.csv"}
+)  # map.*: ``tosscatch toss --map``
 RUN_FIGURES = "figures"  # a folder of ``*.png`` files
 #: ``summary.json``'s marker of a run folder: ``"package": "tosscatch"`` beside ``"scenario"``.
 MARKER = ("package", "tosscatch")
