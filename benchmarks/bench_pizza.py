@@ -16,15 +16,12 @@ real-time factor.
 
 from __future__ import annotations
 
-import os
 import statistics
-import subprocess
-import sys
 import tempfile
 import time
-from pathlib import Path
 from typing import Any
 
+from benchmarks._timing import fresh_process
 from tosscatch.scenarios.pizza import PizzaConfig, PizzaResult, run_pizza
 
 
@@ -72,13 +69,7 @@ print(time.perf_counter() - t0, result.timing.simulated_s)
 
 def _first_run(cache: str) -> tuple[float, float]:
     """(wall [s], simulated [s]) of the first run of a fresh process using numba cache ``cache``."""
-    env = dict(os.environ, NUMBA_CACHE_DIR=cache)
-    root = Path(__file__).resolve().parent.parent
-    out = subprocess.run(
-        [sys.executable, "-c", _FIRST_RUN], cwd=root, env=env, capture_output=True, text=True,
-        check=True,
-    )  # fmt: skip
-    wall, simulated = out.stdout.split()[-2:]
+    wall, simulated = fresh_process(_FIRST_RUN, cache)[-2:]
     return float(wall), float(simulated)
 
 

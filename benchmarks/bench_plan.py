@@ -40,18 +40,14 @@ ball and t_max = 2 s, rounded to four digits.
 from __future__ import annotations
 
 import math
-import os
-import subprocess
-import sys
 import tempfile
 from dataclasses import replace
-from pathlib import Path
 from typing import Any
 
 import numpy as np
 import pinocchio as pin
 
-from benchmarks._timing import median_time
+from benchmarks._timing import fresh_process, median_time
 from tosscatch.planning import (
     CatchPlan,
     CatchProblem,
@@ -273,13 +269,7 @@ print(time.perf_counter() - t0, plan.status)
 
 
 def _first_call(cache: str) -> float:
-    env = dict(os.environ, NUMBA_CACHE_DIR=cache)
-    root = Path(__file__).resolve().parent.parent
-    out = subprocess.run(
-        [sys.executable, "-c", _FIRST_CALL], cwd=root, env=env, capture_output=True, text=True,
-        check=True,
-    )  # fmt: skip
-    seconds, status = out.stdout.split()
+    seconds, status = fresh_process(_FIRST_CALL, cache)
     if status != "ok":
         raise RuntimeError(f"the first plan of a fresh process failed: {status}")
     return float(seconds)

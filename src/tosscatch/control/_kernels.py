@@ -26,6 +26,7 @@ import math
 import numpy as np
 from numba import njit
 
+from tosscatch._gauss import solve_in_place
 from tosscatch._validate import Array
 
 __all__ = ["toss_torques"]
@@ -37,37 +38,8 @@ _EPS = 2.220446049250313e-16  # float64 machine epsilon (numpy.finfo(float).eps)
 def _solve(K_in: Array, B_in: Array) -> tuple[Array, bool]:
     """``K^-1 B`` for ``B`` (m, r) by Gaussian elimination with partial pivoting; ``False``
     when a pivot is exactly zero (inputs untouched)."""
-    m = K_in.shape[0]
-    r = B_in.shape[1]
-    K = K_in.copy()
     X = B_in.copy()
-    for c in range(m):
-        p = c
-        big = abs(K[c, c])
-        for i in range(c + 1, m):
-            if abs(K[i, c]) > big:
-                big, p = abs(K[i, c]), i
-        if big == 0.0:
-            return X, False
-        if p != c:
-            for j in range(m):
-                K[c, j], K[p, j] = K[p, j], K[c, j]
-            for j in range(r):
-                X[c, j], X[p, j] = X[p, j], X[c, j]
-        for i in range(c + 1, m):
-            f = K[i, c] / K[c, c]
-            if f != 0.0:
-                for j in range(c + 1, m):
-                    K[i, j] -= f * K[c, j]
-                for j in range(r):
-                    X[i, j] -= f * X[c, j]
-    for c in range(m - 1, -1, -1):
-        for j in range(r):
-            s = X[c, j]
-            for k in range(c + 1, m):
-                s -= K[c, k] * X[k, j]
-            X[c, j] = s / K[c, c]
-    return X, True
+    return X, solve_in_place(K_in.copy(), X)
 
 
 @njit(cache=True)

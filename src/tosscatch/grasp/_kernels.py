@@ -21,6 +21,7 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
+from tosscatch._gauss import solve_in_place
 from tosscatch._validate import Array
 
 __all__ = ["kkt_solve", "system_terms"]
@@ -145,37 +146,16 @@ def kkt_solve(M: Array, A: Array, Phi: Array, chi: Array, tau: Array) -> tuple[A
     m = A.shape[0]
     size = nv + m
     K = np.zeros((size, size))
-    x = np.empty(size)
+    x = np.empty((size, 1))
     for i in range(nv):
         for j in range(nv):
             K[i, j] = M[i, j]
-        x[i] = -Phi[i] + (tau[i - 6] if i >= 6 else 0.0)
+        x[i, 0] = -Phi[i] + (tau[i - 6] if i >= 6 else 0.0)
     for r in range(m):
         for j in range(nv):
             K[nv + r, j] = -A[r, j]
             K[j, nv + r] = -A[r, j]
-        x[nv + r] = chi[r]
-    for c in range(size):
-        p = c
-        big = abs(K[c, c])
-        for r in range(c + 1, size):
-            if abs(K[r, c]) > big:
-                big, p = abs(K[r, c]), r
-        if big == 0.0:
-            return np.full(size, np.nan), False
-        if p != c:
-            for j in range(size):
-                K[c, j], K[p, j] = K[p, j], K[c, j]
-            x[c], x[p] = x[p], x[c]
-        for r in range(c + 1, size):
-            f = K[r, c] / K[c, c]
-            if f != 0.0:
-                for j in range(c + 1, size):
-                    K[r, j] -= f * K[c, j]
-                x[r] -= f * x[c]
-    for c in range(size - 1, -1, -1):
-        s = x[c]
-        for j in range(c + 1, size):
-            s -= K[c, j] * x[j]
-        x[c] = s / K[c, c]
-    return x, True
+        x[nv + r, 0] = chi[r]
+    if not solve_in_place(K, x):
+        return np.full(size, np.nan), False
+    return x[:, 0].copy(), True
