@@ -88,3 +88,20 @@ def test_rebased_rejects_a_non_finite_time() -> None:
     with pytest.raises(PlanningError) as info:
         flight.rebased(math.nan)
     assert info.value.field == "t"
+
+
+def test_the_body_angular_acceleration_is_eulers_and_the_rates_derivative() -> None:
+    """``omega_rate`` against central differences of ``omega`` and against Euler's
+    torque-free equations ``I^-1 (I w x w)`` with the full inertia (independent forms)."""
+    a, c = 0.0023, 0.0045
+    flight = FlightPrediction(
+        np.zeros(3), np.zeros(3), np.eye(3), np.array([1.3, -0.7, 49.0]), 9.81, a, c
+    )
+    inertia = np.array([a, a, c])
+    h = 1e-6
+    for t in (0.0, 0.013, 0.2):
+        fd = (flight.omega(t + h) - flight.omega(t - h)) / (2.0 * h)
+        assert np.allclose(flight.omega_rate(t), fd, rtol=1e-6, atol=1e-6)
+        w = flight.omega(t)
+        euler = np.cross(inertia * w, w) / inertia
+        assert np.allclose(flight.omega_rate(t), euler, rtol=1e-12, atol=1e-12)

@@ -242,6 +242,13 @@ class FlightPrediction:
         # body momentum turns by -beta about body z; omega = I^-1 L
         return np.array([cb * w[0] + sb * w[1], cb * w[1] - sb * w[0], w[2]])
 
+    def omega_rate(self, t: float) -> Array:
+        """Body angular acceleration omega_d'(t) (3,) [rad/s^2]: Euler's torque-free
+        ``I^-1 (I w x w)``, for the axisymmetric inertia ``(1 - c / a) w_z [w_y, -w_x, 0]``."""
+        w = self.omega(t)
+        rate = (1.0 - self.inertia_z / self.inertia_xy) * float(self.omega0[2])
+        return rate * np.array([w[1], -w[0], 0.0])
+
     def normal(self, t: float) -> Array:
         """The dough's normal n(t) = R_d(t) e3 (3,), world."""
         return np.asarray(pin.exp3(t * self.precession) @ (self.R0 @ _E3))

@@ -523,7 +523,7 @@ class _FlightLoop:
         if not ball:  # the window from the joints, on this prediction (kept while osculating)
             t0 = self.clock.now()
             # the landing's expected duration (the gap closed, the estimate exact) after t_f
-            hold = 0.0 if self.profile is None else self.profile.time_to(self.profile.gap)
+            hold = 0.0 if self.profile is None else self.profile.expected_duration()
             joints = JointReach(cc.reach_sigma_min, cc.reach_velocity_usage, hold=hold)
             window = joint_window(self.robot, problem, self.toss.q_release, joints)
             if window.intervals:

@@ -27,6 +27,7 @@ import numpy as np
 
 from tosscatch._validate import Array
 from tosscatch.control.catch import CatchReference
+from tosscatch.lie import fast
 from tosscatch.planning import FlightPrediction
 
 __all__ = ["Landing", "LandingProfile", "landing_reference", "normal_std"]
@@ -56,6 +57,10 @@ class LandingProfile:
         rate = v * x**3 * (10.0 - 15.0 * x + 6.0 * x * x)
         accel = v / T * 30.0 * x * x * (1.0 - x) ** 2
         return s, rate, accel
+
+    def expected_duration(self) -> float:
+        """[s] after t_f until the gap is closed (the estimate exact)."""
+        return self.time_to(self.gap)
 
     def time_to(self, distance: float) -> float:
         """The ``tau`` [s] at which the closing reaches ``distance`` [m] (bisection in the ramp)."""
@@ -109,7 +114,7 @@ class Landing:
 
     def expected_duration(self) -> float:
         """[s] after t_f until the planned gap is closed (the estimate exact)."""
-        return self.profile.time_to(self.profile.gap)
+        return self.profile.expected_duration()
 
 
 def landing_reference(
@@ -131,14 +136,12 @@ def landing_reference(
     """
     s, ds, dds = closing
     R, p, v = flight.R(t), flight.p(t), flight.v(t)
-    w = flight.omega(t)
-    inertia = np.array([flight.inertia_xy, flight.inertia_xy, flight.inertia_z])
-    dw = np.cross(inertia * w, w) / inertia
+    w, dw = flight.omega(t), flight.omega_rate(t)
     off = np.asarray(p_off0, dtype=float) + s * _E3
-    u = np.cross(w, off) + ds * _E3
+    u = fast.cross(w, off) + ds * _E3
     v_t = v + R @ u
     a_t = np.array([0.0, 0.0, -flight.gravity]) + R @ (
-        np.cross(w, u) + np.cross(dw, off) + ds * np.cross(w, _E3) + dds * _E3
+        fast.cross(w, u) + fast.cross(dw, off) + ds * fast.cross(w, _E3) + dds * _E3
     )
     R_t = R @ R_off
     T = np.eye(4)
@@ -146,7 +149,7 @@ def landing_reference(
     w_t, dw_t = R_off.T @ w, R_off.T @ dw
     v_body = R_t.T @ v_t
     V = np.concatenate((v_body, w_t))
-    dV = np.concatenate((R_t.T @ a_t - np.cross(w_t, v_body), dw_t))
+    dV = np.concatenate((R_t.T @ a_t - fast.cross(w_t, v_body), dw_t))
     return CatchReference(T, V, dV)
 
 

@@ -129,9 +129,7 @@ class SeparationBrake:
         s, f, X = self.start, self.dough, self.R_dough_tool
         p = s.p + s.v * tau + 0.5 * s.a * tau * tau
         w = f.omega(tau)  # the dough's body rate turns by -beta(tau) about body z
-        rate = (1.0 - f.inertia_z / f.inertia_xy) * float(f.omega0[2])  # d beta / d tau
-        dw = rate * np.array([w[1], -w[0], 0.0])
-        return p, s.v + s.a * tau, f.R(tau) @ X, X.T @ w, X.T @ dw
+        return p, s.v + s.a * tau, f.R(tau) @ X, X.T @ w, X.T @ f.omega_rate(tau)
 
     def reference(self, t: float) -> CatchReference:
         """The controller's reference at scenario time ``t`` [s] (pose, body twist, its rate)."""
