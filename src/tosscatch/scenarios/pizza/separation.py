@@ -17,6 +17,15 @@ planned opens the margin sooner than ``s_m``, so within it the hand must only st
 dough (clearance >= 0), and from its end on keep the margin. (From ``s_m`` to ``s`` the
 executed brake is the margin below less its tracking error: 4.97 mm on seeds 0-9.)
 
+Measured under perturbed releases (runs 0-19 of ``examples/campaign_robustness.toml``):
+against the dough's flight integrated from the tracked release at 0.1 ms steps with its air,
+the executed hand is out of the dough on every tick of the start window, 2.69-2.87 um below
+at the first tick, and falls behind at the margin within its tracking error
+(``tests/scenarios/test_brake_release_gap.py``); the hand's acceleration along the normal is
+-11.75 m/s^2 (-(1 + 0.2) g) from the first tick. The overlaps the catch phase judged there
+(down to -0.12 mm, 13 of the 20 runs) were its logged dough between camera instants, first
+order in orientation, which is up to 0.2 mm off at the rim of the spinning, tilting disc.
+
 Why ``DEPTH = 1.15`` with the landing (:mod:`.landing`, the default). The landing moves the
 contact after the plan's end: the plan ends matched a gap below the dough and the hand then
 closes it, so the plan's cubic approach no longer ends at the dough and the deep start it
