@@ -15,10 +15,10 @@ brake's tenth of a second. Measured on the default run and runs 0, 5 and 10 of
 of the plan's, so the gains' pull towards the plan is at most 0.015 m/s^2 along the normal at
 the first tick (the margin leaves 1.96 m/s^2), and the executed clearance stays within
 0.15 mm of the planned brake's own; it is 0.41-0.75 um at the first tick on runs 0-19, never
-inside. (The planned brake's fingertips open the gap slower than ``margin g t^2 / 2``, 0.25
-of 0.39 mm at 20 ms on the default run, while its palm follows it to 6 um: the hand's z-axis
-turns 0.14 degrees away from the dough's normal by then, 0.58 by 50 ms, its rotation being
-scaled down to rest, :mod:`~tosscatch.planning.toss.release`.)
+inside. (The planned brake's fingertips open the gap slower than ``margin g t^2 / 2``,
+0.25 of 0.39 mm at 20 ms on the default run, while its palm's gap grows by 0.398 mm: the
+hand's z-axis turns 0.14 degrees away from the dough's normal by then, 0.58 by 50 ms, its
+rotation being scaled down to rest, :mod:`~tosscatch.planning.toss.release`.)
 
 Everything reported is recomputed from the executed samples: the hand's acceleration along
 the dough's release normal (finite differences of the tool velocity at the dough's centre),
