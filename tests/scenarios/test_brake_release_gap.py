@@ -3,10 +3,11 @@
 A 60-run campaign of ``examples/campaign_robustness.toml`` judged 26 runs ``collided`` within
 the separation brake's first milliseconds (the fingertips 0.05 um to 0.12 mm inside the
 dough). Measured on runs 0-19: against the dough's flight integrated finely from the tracked
-release, the executed hand is never inside; the overlap was the judge's dough between camera
-instants (the flight's logged "true" dough was ballistic in position and first order in
+release, the executed hand is never inside; the overlap is the judge's dough between camera
+instants (the flight's logged "true" dough is ballistic in position and first order in
 orientation, ``R exp(s omega)``, off by up to 0.2 mm at the rim of a spinning, tilting disc
-within a 10 ms camera period).
+within a 10 ms camera period). The last test states what the judge must see; it fails until
+the flight phase logs the true dough at its control ticks as accurately as its truth.
 
 Ground truth here: the dough's flight from the tracked release state, RKMK4 at 0.1 ms (50
 times finer than the run's 5 ms truth; the error falls as ``h^4``) with the run's own air
