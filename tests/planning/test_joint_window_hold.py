@@ -44,3 +44,27 @@ def test_a_held_window_needs_the_pose_after_the_hold(robot, problem) -> None:  #
     # the hold only removes catch times
     for a, b in held.intervals:
         assert any(c - 1e-9 <= a and b <= d + 1e-9 for c, d in free.intervals)
+
+
+def test_a_hold_that_depends_on_the_catch_time(robot, problem) -> None:  # type: ignore[no-untyped-def]  # noqa: F811
+    """``hold`` as a function of ``T`` (the landing's room from the estimate at ``T``): the
+    pose must be reached at ``T + hold(T)``, against the same brute force."""
+    free = joint_window(robot, problem, rodyman_home_configuration(), REACH)
+    lo, hi = free.intervals[0][0], free.intervals[-1][1]
+
+    def hold(T: float) -> float:  # from HOLD / 2 at the window's start to 3 HOLD / 2 at its end
+        return HOLD * (0.5 + (T - lo) / (hi - lo))
+
+    held = joint_window(robot, problem, rodyman_home_configuration(), replace(REACH, hold=hold))
+    assert held.intervals
+    pad = REACH.step / 5
+    checked = {True: 0, False: 0}
+    for T in np.linspace(lo, hi, 21):
+        if _near_edge(held.intervals, float(T), pad):
+            continue
+        both = _admissible(robot, problem, float(T)) and _admissible(
+            robot, problem, T + hold(float(T))
+        )
+        assert both == _inside(held.intervals, float(T), 0.0), T
+        checked[both] += 1
+    assert checked[True] >= 2 and checked[False] >= 2, checked

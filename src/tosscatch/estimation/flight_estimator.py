@@ -102,6 +102,7 @@ prior allows, and an outlier in the first frames is rejected. The covariance is 
 
 from __future__ import annotations
 
+import copy
 import math
 from dataclasses import dataclass
 from typing import Any
@@ -785,6 +786,34 @@ class FlightEstimator:
             cov_R=Pr[:3, :3].copy(),
             cov_v=Pt[3:6, 3:6].copy(),
         )
+
+    def forecast_translation_covariance(self, frame_times: Any) -> Array:
+        """The covariance (F, 6, 6) of ``[p; v]`` [m, m/s] the track will have after fusing a
+        frame at each of ``frame_times`` [s] (increasing, from :attr:`t` on), before any of them
+        is taken: each frame is fused into a copy as its own prediction.
+
+        Why that is the forecast: the Kalman covariance does not depend on the measured
+        values (in a vacuum the translation filter is linear, so the forecast is exact); with
+        air it depends on them only through the linearisation point, here the predicted mean
+        instead of the estimate the real frames will give. Zero innovations pass every gate,
+        so the forecast assumes every frame is accepted. This estimator is unchanged.
+
+        Raises:
+            EstimationError: before the first update, or times that are not finite and
+                increasing from :attr:`t`.
+        """
+        self._require_track()
+        times = np.asarray(frame_times, dtype=float)
+        ok = times.ndim == 1 and bool(np.all(np.isfinite(times)))
+        if not ok or (times.size and not (times[0] >= self._t and np.all(np.diff(times) > 0.0))):
+            raise EstimationError("frame_times", f"must increase from t = {self._t:g} s")
+        twin = copy.deepcopy(self)
+        out = np.empty((times.size, 6, 6))
+        for k, t in enumerate(times.tolist()):
+            pred = twin.predict(t)
+            twin.update(t, pred.p, pred.R)
+            out[k] = twin._P_t[:6, :6]
+        return out
 
 
 def _check_rotation(R: Array, field: str) -> None:

@@ -21,6 +21,7 @@ missed; the test against a brute-force scan on a finer grid bounds that.
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
@@ -42,15 +43,21 @@ class JointReach:
         usage_max: most velocity-limit usage of the end twist's joint velocity [-].
         step: sampling step [s] of the catch-point path. span: sampled length [s].
         tol: bisection tolerance [s] of the edges.
-        hold: the time [s] after ``T`` for which the pose must stay reachable (a landing).
+        hold: the time [s] after ``T`` for which the pose must stay reachable (a landing),
+            or a function of ``T`` [s] giving it (a landing whose length depends on the
+            estimate's uncertainty at ``T``).
     """
 
     sigma_min: float = 0.1
     usage_max: float = 0.9
-    hold: float = 0.0
+    hold: float | Callable[[float], float] = 0.0
     step: float = 0.01
     span: float = 0.6
     tol: float = 1e-4
+
+    def hold_at(self, T: float) -> float:
+        """The hold [s] after the catch time ``T`` [s]."""
+        return float(self.hold(T)) if callable(self.hold) else float(self.hold)
 
 
 def _check(
@@ -59,9 +66,10 @@ def _check(
     """The catch pose at ``T`` and, with a ``hold``, at ``T + hold`` (module docstring), IK
     from ``q_seed``; the result at ``T`` unless the later pose fails."""
     out = _check_at(robot, problem, T, q_seed, reach)
-    if not out.ok or reach.hold <= 0.0:
+    hold = reach.hold_at(T) if out.ok else 0.0
+    if hold <= 0.0:
         return out
-    later = _check_at(robot, problem, T + reach.hold, out.q, reach)
+    later = _check_at(robot, problem, T + hold, out.q, reach)
     return (
         out
         if later.ok

@@ -16,10 +16,14 @@ spinning dough with a tilt rate wobbles (its axis cones about the angular moment
 ``I_zz w_z / I_xx``, twice the spin for a disc), and a hand that kept its own axis would see
 the rim dip towards a fingertip faster than the margin opens the gap.
 
-The default margin is 0.2 (assumed: a 20 % excess over gravity leaves 2 m/s^2 for errors in
-the executed hand acceleration, and it is small enough that the brake stays within the
-torque limits that carried the launch; the planned toss's torques are checked on the brake's
-samples). The torques jump at the release (the
+The default margin is 0.5 (assumed: a 50 % excess over gravity leaves 4.9 m/s^2 for errors in
+the executed hand acceleration, and the brake stays within the torque limits that carried the
+launch; the planned toss's torques are checked on the brake's samples). It also sets how soon
+the hand is clear of the dough for the catch (:mod:`tosscatch.scenarios.pizza.separation`):
+with 0.2 the default run's separation took 75 ms of its 0.2 s flight, and a catch window that
+leaves room for the landing (``catch.landing_hold_sigma``) then needed 1.12 times the wrist
+roll's speed limit to match the dough in what was left; with 0.5 it takes 48 ms and seeds 0-9
+are caught. The torques jump at the release (the
 load vanishes and the acceleration changes sign): a step of torque, within the limits.
 
 The fingers open over :data:`FINGER_OPENING_TIME` (assumed: 0.02 s, a few millimetres of
@@ -53,7 +57,7 @@ __all__ = [
     "release_clearance",
 ]
 
-BRAKE_MARGIN = 0.2
+BRAKE_MARGIN = 0.5
 """Default excess of the hand's braking acceleration over gravity, fraction of g [-]."""
 FINGER_OPENING_TIME = 0.02
 """Default time the fingers take to open [s] (module docstring)."""

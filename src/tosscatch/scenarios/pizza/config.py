@@ -75,7 +75,7 @@ toss.mode                   "planned" (pizza run)   "planned": :func:`~tosscatch
                                                     paper's law from rest
 toss.h_d, toss.n_d          0.037 m, 1.5 (planned)  the nearest feasible target to the paper's
                                                     on the feasibility map (PLANNED_TARGET)
-toss.brake_margin           0.2                     :mod:`tosscatch.planning.toss.release`
+toss.brake_margin           0.5                     :mod:`tosscatch.planning.toss.release`
 toss.finger_opening_time    0.02 s                  :mod:`tosscatch.planning.toss.release`
 preset                      "default"               "paper": the paper's idealised toss
 aero.enabled                true                    the true flight in air; false: the
@@ -180,6 +180,7 @@ catch.landing                  on | off                on: the plan ends matched
 catch.landing_gap              [0, 0.02] m
 catch.landing_speed            [0.001, 0.5] m/s
 catch.landing_ramp             [0, 0.5] s
+catch.landing_hold_sigma       [0, 5]
 catch.palm_radius              [0, 0.5] m
 catch.finger_close_time        [0, 0.5] s
 catch.absorb_duration          [0.01, 5] s
@@ -233,6 +234,7 @@ from tosscatch.bodies.dough import Dough
 from tosscatch.bodies.shape import SpinStretchShape
 from tosscatch.config import changed_key, check_sections, get_key
 from tosscatch.errors import ConfigError
+from tosscatch.planning.toss import BRAKE_MARGIN
 from tosscatch.robots import Robot
 from tosscatch.scenarios.pizza.arm import RODYMAN_Q0, build_arm, check_fingertips, toss_start
 
@@ -325,6 +327,7 @@ RANGES: dict[str, tuple[float, float, str]] = {
     "catch.landing_gap": (0.0, 0.02, "m"),
     "catch.landing_speed": (1e-3, 0.5, "m/s"),
     "catch.landing_ramp": (0.0, 0.5, "s"),
+    "catch.landing_hold_sigma": (0.0, 5.0, ""),
     "catch.palm_radius": (0.0, 0.5, "m"),
     "catch.finger_close_time": (0.0, 0.5, "s"),
     "catch.absorb_duration": (0.01, 5.0, "s"),
@@ -461,7 +464,7 @@ class TossParams:
     max_duration: float = 0.5  # [s]
     hold_compensation: bool = True
     mode: str = "paper"  # "planned": plan_toss + track_plan; "paper": eqs. (15)-(16) from rest
-    brake_margin: float = 0.2  # [-] planned mode: the brake's excess over g
+    brake_margin: float = BRAKE_MARGIN  # [-] planned mode: the brake's excess over g
     finger_opening_time: float = 0.02  # [s] planned mode: the fingers open over it
 
     @property
@@ -699,6 +702,11 @@ class CatchParams:
     # at 0.02 m/s (110 ms) no catch time is admissible (planning.catch.joint_window, hold)
     landing_speed: float = 0.05
     landing_ramp: float = 0.01  # [s] the closing speed's smooth start (a quintic step)
+    # [-] the catch window leaves room for the landing to close its gap plus this many of the
+    # estimate's standard deviations along the normal at the catch time (forecast over the
+    # camera frames until then): 2 covers a one-sided 97.7 % of the landings; 3 leaves the
+    # default arm no admissible catch time, and then the expected landing (0) is kept
+    landing_hold_sigma: float = 2.0
     palm_radius: float = 0.03  # [m] palm disc checked by the approach (a 6 cm palm, assumed)
     finger_close_time: float = 0.05  # [s] fingers close after contact (as the toss's opening)
     # [s] the translation's deceleration to rest on the hand, and the least of the spin's (the

@@ -62,7 +62,6 @@ from collections.abc import Callable
 from dataclasses import dataclass, field
 
 import numpy as np
-import pinocchio as pin
 
 from tosscatch._validate import Array
 from tosscatch.bodies import (
@@ -382,20 +381,6 @@ class _Blowup(Exception):
     """Internal: the true flight became non-finite."""
 
 
-def _between(state: DoughState, s: float, gravity: float) -> tuple[Array, Array, Array]:
-    """The dough pose ``s`` seconds after ``state``, for drawing between camera instants.
-
-    The position is ballistic (exact in a vacuum; in air off by ``|a_air| s^2 / 2``, below
-    20 um for a camera period); the orientation is ``R exp(s omega)``, first order in ``s``
-    (error ~1e-4 rad). Used only for the logged samples.
-    """
-    p = state.p + s * state.v
-    p[2] -= 0.5 * gravity * s * s
-    v = state.v.copy()
-    v[2] -= gravity * s
-    return p, v, state.R @ np.asarray(pin.exp3(s * state.omega))
-
-
 class _FlightLoop:
     """State and loop of the flight phase (one instance per run)."""
 
@@ -522,10 +507,12 @@ class _FlightLoop:
         )  # fmt: skip
         if not ball:  # the window from the joints, on this prediction (kept while osculating)
             t0 = self.clock.now()
-            # the landing's expected duration (the gap closed, the estimate exact) after t_f
-            hold = 0.0 if self.profile is None else self.profile.expected_duration()
-            joints = JointReach(cc.reach_sigma_min, cc.reach_velocity_usage, hold=hold)
-            window = joint_window(self.robot, problem, self.toss.q_release, joints)
+            joints = JointReach(cc.reach_sigma_min, cc.reach_velocity_usage)
+            for hold in self._landing_holds(t_now, prediction):  # the first with a window
+                joints = dataclasses.replace(joints, hold=hold)
+                window = joint_window(self.robot, problem, self.toss.q_release, joints)
+                if window.intervals:
+                    break
             if window.intervals:
                 problem = dataclasses.replace(problem, reach=window)
             else:  # as a colliding approach: plan in the ball, the executed limits judge
@@ -544,6 +531,35 @@ class _FlightLoop:
             if settled:
                 break
         return plan, prediction
+
+    def _landing_holds(
+        self, t_now: float, prediction: FlightPrediction
+    ) -> list[float | Callable[[float], float]]:
+        """The joint window's holds (``JointReach.hold``) to try in turn: none without a
+        landing; else the landing closing its gap plus ``catch.landing_hold_sigma`` standard
+        deviations of the estimate along the normal at the catch time ``T`` (plan clock,
+        ``t_now + T``; the covariance forecast over the camera frames fused by then and
+        propagated to ``T``), then its expected duration (the estimate exact)."""
+        profile, k = self.profile, self.config.catch.landing_hold_sigma
+        if profile is None:
+            return [0.0]
+        expected = profile.expected_duration()
+        if k <= 0.0:
+            return [expected]
+        period = self.steps_per_frame * self.dt
+        n = math.ceil(self.config.catch.max_flight_time / period) + 1
+        times = self.t_r + period * np.arange(n)
+        times = times[times >= self.estimator.t]  # the frames still to come (from t_r on)
+        P = self.estimator.forecast_translation_covariance(times)
+
+        def hold(T: float) -> float:
+            t = t_now + T
+            j = max(int(np.searchsorted(times, t, side="right")) - 1, 0)
+            h = t - float(times[j])  # [s] from the last frame fused by t
+            Pp = P[j, :3, :3] + h * (P[j, :3, 3:] + P[j, 3:, :3]) + h * h * P[j, 3:, 3:]
+            return profile.time_to(profile.gap + k * normal_std(Pp, prediction.normal(T)))
+
+        return [hold, expected]
 
     def _plan_relaxing(self, problem: CatchProblem) -> tuple[CatchPlan, CatchProblem]:
         """:func:`plan_catch`, relaxing a colliding approach to margin 0, then to no check."""
@@ -845,7 +861,10 @@ class _FlightLoop:
                 d = self._landing_dough
                 self._log_dough(t, d.p, d.v, d.R, d.omega)
             else:
-                self._log_dough(t, *_between(truth, i * dt, g), truth.omega)
+                # the samples the catch judges collisions on: the integrated flight (a
+                # ballistic, first-order pose between camera instants was 0.2 mm off at the rim)
+                d = self._truth_at(t, truth)
+                self._log_dough(t, d.p, d.v, d.R, d.omega)
             h = dt if self.profile is not None else min(dt, self.t_f - t)
             q, qd = self._step(q, qd, tau, h)
             if not (np.all(np.isfinite(q)) and np.all(np.isfinite(qd))):

@@ -159,7 +159,8 @@ PIZZA_PARAMETERS: dict[str, KeyDoc] = {
         "planned mode: after the release the hand accelerates along the dough's normal at "
         "-(1 + brake_margin) g, so that the dough leaves it",
         "-",
-        "assumed: 0.2 (tosscatch.planning.toss.release)",
+        "assumed: 0.5 (tosscatch.planning.toss.release: the separation leaves the catch the "
+        "time its landing needs)",
     ),
     "toss.finger_opening_time": KeyDoc(
         "planned mode: the fingers open over this time after the release",
@@ -309,6 +310,14 @@ PIZZA_PARAMETERS: dict[str, KeyDoc] = {
         "the landing's closing speed rises from 0 along a quintic smooth step over this time",
         "s",
         "assumed",
+    ),
+    "catch.landing_hold_sigma": KeyDoc(
+        "the catch window admits a catch time only when the arm still reaches the matched pose "
+        "after the landing has closed its gap plus this many standard deviations of the "
+        "estimate along the normal (forecast at the catch time); 0 or no such time: the "
+        "landing's expected duration",
+        "-",
+        "assumed: 2, a one-sided 97.7 % of the landings (3 leaves the default arm no catch time)",
     ),
     "catch.palm_radius": KeyDoc(
         "radius of the palm disc checked by the approach", "m", "assumed: a 6 cm palm"
