@@ -6,8 +6,9 @@ dough). Measured on runs 0-19: against the dough's flight integrated finely from
 release, the executed hand is never inside; the overlap is the judge's dough between camera
 instants (the flight's logged "true" dough is ballistic in position and first order in
 orientation, ``R exp(s omega)``, off by up to 0.2 mm at the rim of a spinning, tilting disc
-within a 10 ms camera period). The last test states what the judge must see; it fails until
-the flight phase logs the true dough at its control ticks as accurately as its truth.
+within a 10 ms camera period). The last test states what the judge must see: it failed until
+the flight phase logged the true dough at its control ticks integrated from the camera
+instant (one RKMK4 step, as its truth).
 
 Ground truth here: the dough's flight from the tracked release state, RKMK4 at 0.1 ms (50
 times finer than the run's 5 ms truth; the error falls as ``h^4``) with the run's own air
@@ -123,11 +124,6 @@ def test_the_gap_grows_at_the_brake_margin(window: _Window) -> None:
     assert w.gap_fine[-1] >= design[-1] - (w.hand_error[-1] + w.air[-1]) > 0.0
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="the flight phase logs its judge's true dough between camera instants ballistically "
-    "and first order in orientation (scenarios/pizza/flight.py _between): up to 0.2 mm off",
-)
 def test_the_judge_sees_the_hand_out_of_the_dough(window: _Window) -> None:
     assert float(np.min(window.gap_fine)) >= 0.0
     assert np.all(window.gap_judged >= 0.0)

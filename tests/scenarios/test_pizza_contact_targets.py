@@ -110,14 +110,11 @@ def test_met_targets_at_contact(contacts) -> None:  # type: ignore[no-untyped-de
 
 
 @pytest.mark.soak
-@pytest.mark.xfail(
-    strict=True,
-    reason="joint velocity (seeds 1, 2, 4, 5: 1.08-1.46 of a limit): the default catch sits at "
-    "the joint-velocity edge of the arm's window; the landing's expected 45 ms fits, but an "
-    "estimate 1.5-1.7 mm too low along the normal (the estimator's own std there 0.94 mm) "
-    "makes the landing 50-75 ms and the arm runs past its velocity limits following the dough",
-)
 def test_the_velocity_limits_hold_along_the_landing(contacts) -> None:  # type: ignore[no-untyped-def]
+    """Met since the catch window leaves room for the landing to close its gap plus two
+    forecast standard deviations of the estimate (``catch.landing_hold_sigma``) and the brake
+    separates at 0.5 g: with the expected 45 ms alone, seeds 1, 2, 4 and 5 (landings of 55-73
+    ms) ran past joint 6's speed limit (1.08-1.46)."""
     for seed, c in zip(SEEDS, contacts, strict=True):
         assert c["velocity"] <= 1.0, (seed, c)
 
@@ -132,9 +129,6 @@ def test_the_spin_is_matched_at_contact(contacts) -> None:  # type: ignore[no-un
 
 
 @pytest.mark.soak
-@pytest.mark.xfail(
-    strict=True, reason="the velocity limits above (seeds 1, 2, 4, 5: limits_exceeded)"
-)
 def test_every_seed_is_caught_and_held(contacts) -> None:  # type: ignore[no-untyped-def]
     """The issue's "seeds 0-9 all caught": the headline, and the absorb's own numbers."""
     for seed, c in zip(SEEDS, contacts, strict=True):
@@ -156,7 +150,7 @@ def test_the_estimate_at_contact_is_within_its_covariance(contacts) -> None:  # 
 @pytest.mark.soak
 @pytest.mark.xfail(
     strict=True,
-    reason="relative velocity (0.048-0.103 m/s, 9 of 10 seeds above 0.05): by design the "
+    reason="relative velocity (0.056-0.124 m/s, every seed above 0.05): by design the "
     "landing closes at catch.landing_speed = 0.05 m/s along the normal, plus the estimate's "
     "velocity error (its std 0.008-0.012 m/s) and the lateral slide of the estimate's "
     "1-1.8 mm lateral error at the 49-52 rad/s spin (test_pizza_estimate_at_contact: with "

@@ -22,6 +22,12 @@ Deliberate exceptions, each with its reason:
   (``catch.status``, unchanged) but does not hold the dough: ``limits_exceeded`` (the limits
   from the release to contact; a ``stop`` catch's impact needs contact simulation too).
 
+- ``catch.hand_clearance.min_clearance_before_contact_m`` and ``.time_s``, and
+  ``catch.revolutions`` (issue 14): computed from the logged true dough, which between camera
+  instants was a ballistic, first-order extrapolation (up to 0.2 mm off at the rim) and is now
+  integrated from the camera instant as the truth is: -16.634 mm at 0.182 s became -16.630 mm
+  at 0.181 s, and 3.2621 revolutions 3.2604. Checked to 1e-2 (relative; one 1 ms tick of 0.18 s) instead.
+
 The run is the paper preset (its toss and ``stop`` catch), the configuration the stored file
 was made with. Later changes of the default run by design (a planned toss, an absorbing
 catch, ...) replace the stored file and state their reason in the commit that does so.
@@ -43,6 +49,12 @@ BASELINE = Path(__file__).resolve().parents[1] / "data" / "pizza_default_summary
 TOLERANCE = 1e-9
 CHANGED_BY_DESIGN = {"status", "reason"}
 ADDED_BY_WRITER = {"figures", "scenario"}  # written by tosscatch pizza, not by the scenario
+JUDGED_DOUGH = {  # from the logged true dough, integrated between camera instants since
+    "catch.hand_clearance.min_clearance_before_contact_m",
+    "catch.hand_clearance.time_s",
+    "catch.revolutions",
+}
+JUDGED_TOLERANCE = 1e-2  # [-] relative: one control tick of 0.18 s, a 1e-3 turn of 3.26
 
 
 def _leaves(value: Any, path: str = "") -> dict[str, Any]:
@@ -86,7 +98,8 @@ def test_every_stored_number_is_reproduced(
             continue
         got = new[path]
         assert isinstance(got, (int, float)) and not isinstance(got, bool), path
-        assert math.isclose(got, value, rel_tol=TOLERANCE, abs_tol=TOLERANCE), (path, got, value)
+        tol = JUDGED_TOLERANCE if path in JUDGED_DOUGH else TOLERANCE
+        assert math.isclose(got, value, rel_tol=tol, abs_tol=TOLERANCE), (path, got, value)
         checked += 1
     assert checked > 200  # the comparison really walked the summary
 

@@ -146,7 +146,9 @@ class LandingSummary:
     at t_f, closed at ``speed`` [m/s] after a ``ramp`` [s]; ``t_matched`` [s]: the plan's
     catch time; ``duration`` [s]: from it to the contact (the first touch);
     ``expected_duration`` [s]: the gap closed with an exact estimate; ``timeout`` [s]: the
-    gap plus three standard deviations of the estimate along the normal closed."""
+    gap plus three standard deviations of the estimate along the normal closed; ``room``
+    [s]: the catch window's hold at t_matched (the gap plus ``catch.landing_hold_sigma``
+    forecast standard deviations closed; NaN without a window from the joints)."""
 
     gap: float
     speed: float
@@ -155,6 +157,7 @@ class LandingSummary:
     duration: float
     expected_duration: float
     timeout: float
+    room: float
 
 
 @dataclass(frozen=True)
@@ -603,5 +606,5 @@ def _landing_summary(flight: FlightResult) -> LandingSummary | None:
     f = a.profile
     return LandingSummary(
         f.gap, f.speed, f.ramp, a.t_matched, flight.t_f - a.t_matched, a.expected_duration(),
-        a.timeout,
+        a.timeout, a.room,
     )  # fmt: skip

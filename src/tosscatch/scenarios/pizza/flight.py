@@ -469,6 +469,8 @@ class _FlightLoop:
         )
         self.landing: Landing | None = None
         self.t_matched = math.nan
+        self.landing_room = math.nan  # [s] the catch window's hold at the first plan's t_f
+        self._joints: JointReach | None = None  # the window's reach, when from the joints
         self.fingers_tool = fingers_in_tool(toss)
         self._landing_dough: DoughState = self.release  # the last landing tick's truth
 
@@ -515,6 +517,7 @@ class _FlightLoop:
                     break
             if window.intervals:
                 problem = dataclasses.replace(problem, reach=window)
+                self._joints = joints
             else:  # as a colliding approach: plan in the ball, the executed limits judge
                 logger.info("no catch time is reachable from the joints; planning in the ball")
                 ws = Workspace(self.reach_centre, self.reach)
@@ -530,6 +533,8 @@ class _FlightLoop:
             plan = plan_c
             if settled:
                 break
+        if plan.ok and self._joints is not None:
+            self.landing_room = self._joints.hold_at(float(plan.t_f))
         return plan, prediction
 
     def _landing_holds(
@@ -767,7 +772,13 @@ class _FlightLoop:
         sigma = 0.0 if pose is None else normal_std(pose.cov_p, n)
         self.t_matched = self.t_f
         self.landing = Landing.start(
-            self.prediction, self.plan_t0, end.T_world_tool, self.t_f, self.profile, sigma
+            self.prediction,
+            self.plan_t0,
+            end.T_world_tool,
+            self.t_f,
+            self.profile,
+            sigma,
+            self.landing_room,
         )
 
     def _touch(self, t: float, q: Array, truth: DoughState) -> DoughState | None:

@@ -81,8 +81,10 @@ class Landing:
     """A landing under way: the prediction it follows (its ``t = 0`` at ``t_prediction`` [s],
     scenario clock, replaced as camera frames update the estimate), the tool's pose in the
     predicted dough's frame at t_f (``R_off`` (3, 3), ``p_off`` (3,) [m]), ``t_matched`` [s]
-    (t_f) and the time ``timeout`` [s] after t_f by which the gap plus three standard
-    deviations of the estimate along the normal are closed."""
+    (t_f), the time ``timeout`` [s] after t_f by which the gap plus three standard
+    deviations of the estimate along the normal are closed, and ``room`` [s]: how long after
+    t_f the catch window keeps the pose reachable (``JointReach.hold`` at this t_f; NaN when
+    the window is not the joints')."""
 
     prediction: FlightPrediction
     t_prediction: float
@@ -91,11 +93,12 @@ class Landing:
     profile: LandingProfile
     t_matched: float
     timeout: float
+    room: float = math.nan
 
     @staticmethod
     def start(
         prediction: FlightPrediction, t_prediction: float, T_tool: Array, t_matched: float,
-        profile: LandingProfile, sigma_normal: float,
+        profile: LandingProfile, sigma_normal: float, room: float = math.nan,
     ) -> Landing:  # fmt: skip
         """The landing from the tool's planned pose ``T_tool`` (4, 4) at ``t_matched``."""
         tp = t_matched - t_prediction
@@ -103,7 +106,7 @@ class Landing:
         R_off = R.T @ T_tool[:3, :3]
         p_off = R.T @ (T_tool[:3, 3] - p)
         timeout = profile.time_to(profile.gap + 3.0 * sigma_normal)
-        return Landing(prediction, t_prediction, R_off, p_off, profile, t_matched, timeout)
+        return Landing(prediction, t_prediction, R_off, p_off, profile, t_matched, timeout, room)
 
     def reference(self, t: float) -> CatchReference:
         """The controller's reference at scenario time ``t`` [s]."""
