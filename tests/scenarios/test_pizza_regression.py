@@ -26,7 +26,8 @@ Deliberate exceptions, each with its reason:
   ``catch.revolutions`` (issue 14): computed from the logged true dough, which between camera
   instants was a ballistic, first-order extrapolation (up to 0.2 mm off at the rim) and is now
   integrated from the camera instant as the truth is: -16.634 mm at 0.182 s became -16.630 mm
-  at 0.181 s, and 3.2621 revolutions 3.2604. Checked to 1e-2 (relative; one 1 ms tick of 0.18 s) instead.
+  at 0.181 s, and 3.2621 revolutions 3.2604. Checked to 1e-2 (relative; one 1 ms tick of
+  0.18 s) instead.
 
 The run is the paper preset (its toss and ``stop`` catch), the configuration the stored file
 was made with. Later changes of the default run by design (a planned toss, an absorbing
