@@ -100,7 +100,8 @@ class ApproachClearance:
 
     Attributes:
         minimum: the least clearance [m] from the plan's start (after ``start_window``) to
-            ``contact_window`` before t_f (+inf: no hand point ever under the disc).
+            ``contact_window`` before t_f (+inf: no hand point ever under the disc, or a plan
+            shorter than ``contact_window``: all of it is the final approach).
         time: when [s] (plan clock; nan for +inf).
         point: which point: ``"finger <i>"`` (1-based), ``"palm"`` or ``"palm rim"`` (``""``).
         margin: the required clearance [m].
@@ -133,7 +134,9 @@ def approach_clearance(plan: CatchPlan, approach: Approach) -> ApproachClearance
     Raises:
         PlanningError: the plan failed (it has no samples).
     """
-    t_end = max(0.0, plan.t_f - approach.contact_window)
+    t_end = plan.t_f - approach.contact_window
+    if t_end < 0.0:  # the whole plan is in the contact window: nothing before it to check
+        return ApproachClearance(math.inf, math.nan, "", approach.margin)
     times = np.linspace(min(approach.start_window, t_end), t_end, approach.samples)
     s = plan.sample_many(times)
     pts = approach.points_tool()

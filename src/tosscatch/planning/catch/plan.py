@@ -435,17 +435,29 @@ def replan_committed(plan: CatchPlan, problem: CatchProblem, elapsed: float) -> 
     Keeping the committed time is therefore the re-solve of the same end conditions, only
     from the new estimate; a time no longer admissible (outside the new window, or no longer
     positive) falls back to the free re-solve warm-started from ``plan``.
+
+    The approach is checked again on the re-solve: a new estimate moves the dough's path
+    against the hand (on the UR5's default run, seed 0, 20 fixed-time replans lowered the
+    planned clearance from the first plan's 5.00 mm to 4.47 mm). When the committed time no
+    longer keeps the margin, the catch time moves to the nearest admissible time that does
+    (:func:`_nearest_clear`), inside the committed time's window interval, so the catch stays
+    on the same ripple of J(T); when none does, the re-solve is returned as
+    ``approach_collides`` (the caller keeps its previous plan).
     """
     target = problem.flight.catch_target(problem.l_h)
     T = plan.t_f - elapsed
     _, window = _window_of(problem, target)
-    if not any(lo <= T <= hi for lo, hi in window):
+    interval = next(((lo, hi) for lo, hi in window if lo <= T <= hi), None)
+    if interval is None:
         return plan_catch(problem, warm_start=plan, elapsed=elapsed)
     fixed = _solve(problem, target, plan, elapsed, (T, "fixed"))
     fixed = replace(fixed, committed_bound=plan.t_f_bound)
-    if fixed.ok and problem.approach is not None:
-        fixed = replace(fixed, clearance=approach_clearance(fixed, problem.approach))
-    return fixed
+    if not fixed.ok or problem.approach is None:
+        return fixed
+    clear = approach_clearance(fixed, problem.approach)
+    if clear.ok:
+        return replace(fixed, clearance=clear)
+    return _nearest_clear(replace(fixed, clearance=clear), problem.approach, target, interval)
 
 
 def _window_of(problem: CatchProblem, target: CatchTarget) -> tuple[str, list[tuple[float, float]]]:
@@ -541,6 +553,58 @@ def _keep_clear(plan: CatchPlan, approach: Approach, target: CatchTarget) -> Cat
             else:
                 T_bad = T_mid
     return replace(p_ok, clearance=c_ok, t_f_constraint="clearance")
+
+
+_SHIFT_STEPS = 16  # trial shifts of a committed catch time, each way, across its interval
+_SHIFT_BISECTIONS = 16  # bisection steps on the edge of the clearance (about 1e-6 of the step)
+
+
+def _nearest_clear(
+    plan: CatchPlan, approach: Approach, target: CatchTarget, interval: tuple[float, float]
+) -> CatchPlan:
+    """The fixed-time plan at the admissible time nearest to ``plan.t_f`` (in ``interval``)
+    whose approach keeps the margin, bisected to the clearance's edge; else ``plan`` with
+    status ``"approach_collides"``.
+
+    Trial times step away from t_f on both sides in increments of 1/16 of the distance to
+    the interval's ends (the nearer side first at equal steps), then the first good one is
+    bisected against its bad neighbour, so the shift is the least the margin needs.
+    """
+    problem, t_0 = plan.problem, plan.t_f
+    lo, hi = interval
+
+    def fixed(T: float) -> tuple[CatchPlan, bool]:
+        p = _solve(problem, target, plan, 0.0, (T, "lower" if t_0 < T else "upper"))
+        if not p.ok:
+            return p, False
+        c = approach_clearance(p, approach)
+        return replace(p, clearance=c), c.ok
+
+    for i in range(1, _SHIFT_STEPS + 1):
+        for end in sorted((lo, hi), key=lambda e: abs(e - t_0)):
+            T_try = t_0 + (end - t_0) * i / _SHIFT_STEPS
+            p_try, ok = fixed(T_try)
+            if not ok:
+                continue
+            T_bad = t_0 + (end - t_0) * (i - 1) / _SHIFT_STEPS
+            for _ in range(_SHIFT_BISECTIONS):
+                T_mid = 0.5 * (T_try + T_bad)
+                p_mid, ok_mid = fixed(T_mid)
+                if ok_mid:
+                    T_try, p_try = T_mid, p_mid
+                else:
+                    T_bad = T_mid
+            return replace(p_try, t_f_constraint="clearance")
+    assert plan.clearance is not None
+    return replace(
+        plan, status="approach_collides",
+        reason=FailedCheck(
+            "clearance", plan.clearance.minimum, approach.margin,
+            f"the hand comes within {plan.clearance.minimum:.4g} m of the dough's lower face "
+            f"before contact at the committed t_f = {t_0:.4g} s, and no admissible time in "
+            f"[{lo:.4g}, {hi:.4g}] s keeps the margin {approach.margin:.4g} m",
+        ),
+    )  # fmt: skip
 
 
 def _translation(
