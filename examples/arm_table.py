@@ -145,6 +145,7 @@ def table_row(name: str, target: tuple[float, float] | None, summary: dict[str, 
         "catch_usage": None
         if catch_peak is None
         else (catch_peak["position"], catch_peak["velocity"], catch_peak["torque"]),
+        "clearance_m": catch.get("min_clearance_before_contact"),
         "outcome": catch.get("outcome"),
         "absorb": (catch.get("absorb") or {}).get("status"),
         "headline": summary["status"],
@@ -155,7 +156,8 @@ def table_row(name: str, target: tuple[float, float] | None, summary: dict[str, 
 HEADER = (
     "| arm | target (h_d, n_d) | toss status | mu_required | toss peak usage (pos / vel / "
     "torque) | toss duration | catch at t_f | catch usage, release to contact (pos / vel / "
-    "torque) | outcome (absorb) | headline | first failed phase |"
+    "torque) | hand clearance before contact | outcome (absorb) | headline | first failed "
+    "phase |"
 )
 
 
@@ -163,10 +165,15 @@ def _usage(u: tuple[float, float, float] | None) -> str:
     return "-" if u is None else " / ".join(f"{x:.2f}" for x in u)
 
 
+def _clearance(c: float | None) -> str:
+    """The executed hand clearance below the true dough before contact [mm] (- if none)."""
+    return "-" if c is None else f"{1e3 * c:.2f} mm"
+
+
 def markdown_line(row: dict[str, Any]) -> str:
     """One Markdown row of :func:`table_row`'s values."""
     if row["target"] is None:
-        return f"| `{row['arm']}` | no feasible cell on the grid |" + " - |" * 9
+        return f"| `{row['arm']}` | no feasible cell on the grid |" + " - |" * 10
     h, n = row["target"]
     catch = "-"
     if row["catch_status"] is not None:
@@ -181,6 +188,7 @@ def markdown_line(row: dict[str, Any]) -> str:
         f"{row['toss_duration']:.3f} s",
         catch,
         _usage(row["catch_usage"]),
+        _clearance(row.get("clearance_m")),
         f"`{row['outcome']}` ({row['absorb'] or '-'})",
         f"`{row['headline']}`",
         row["first_failed_phase"],

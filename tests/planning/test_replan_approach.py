@@ -53,6 +53,8 @@ def test_a_replan_that_would_collide_moves_to_the_nearest_clear_time():
     assert replan.ok, replan.reason
     assert replan.t_f > T  # later: the hand has longer to stay below the faster dough
     assert replan.t_f_bound.constraint == "clearance"
+    assert replan.clearance is not None  # at the edge: the least shift the margin needs
+    assert replan.clearance.minimum == pytest.approx(APPROACH.margin, abs=2e-5)
     ours = _clearance_against(replan, flight, replan.t_f - 0.02)
     assert ours >= APPROACH.margin - 2e-4  # (the reference's denser sampling)
     # the nearest: every fixed-time solve between the committed and the new time collides

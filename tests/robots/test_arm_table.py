@@ -63,6 +63,7 @@ def test_a_row_is_the_runs_summary_at_the_maps_nearest_cell(arm_table, tmp_path:
     c_peak = catch["limit_usage"]["peak"]
     assert row["catch_usage"] == (c_peak["position"], c_peak["velocity"], c_peak["torque"])
     assert row["outcome"] == catch["outcome"]
+    assert row["clearance_m"] == catch["min_clearance_before_contact"]
     assert row["headline"] == summary["status"]
     # The first failed phase agrees with the phases' own statuses.
     if row["headline"].startswith("toss_"):

@@ -24,7 +24,7 @@ from __future__ import annotations
 
 import functools
 import math
-from collections.abc import Mapping
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field, replace
 from types import MappingProxyType
 from typing import Any, cast
@@ -556,55 +556,77 @@ def _keep_clear(plan: CatchPlan, approach: Approach, target: CatchTarget) -> Cat
 
 
 _SHIFT_STEPS = 16  # trial shifts of a committed catch time, each way, across its interval
-_SHIFT_BISECTIONS = 16  # bisection steps on the edge of the clearance (about 1e-6 of the step)
+_EDGE_ITERATIONS = 12  # regula falsi (Illinois) steps on the edge of the clearance
+_EDGE_TOL = 1e-5  # [m] the shifted plan's clearance at most this much above the margin
 
 
 def _nearest_clear(
     plan: CatchPlan, approach: Approach, target: CatchTarget, interval: tuple[float, float]
 ) -> CatchPlan:
     """The fixed-time plan at the admissible time nearest to ``plan.t_f`` (in ``interval``)
-    whose approach keeps the margin, bisected to the clearance's edge; else ``plan`` with
-    status ``"approach_collides"``.
+    whose approach keeps the margin, else ``plan`` with status ``"approach_collides"``.
 
     Trial times step away from t_f on both sides in increments of 1/16 of the distance to
-    the interval's ends (the nearer side first at equal steps), then the first good one is
-    bisected against its bad neighbour, so the shift is the least the margin needs.
+    the interval's ends (the nearer side first), and the first good one is moved to the
+    clearance's edge against its bad neighbour (:func:`_clear_edge`), so the shift is the
+    least the margin needs.
     """
-    problem, t_0 = plan.problem, plan.t_f
-    lo, hi = interval
+    assert plan.clearance is not None
+    problem, t_0, margin = plan.problem, plan.t_f, approach.margin
 
-    def fixed(T: float) -> tuple[CatchPlan, bool]:
+    def fixed(T: float) -> tuple[CatchPlan, float]:
+        """The plan at T and its clearance above the margin [m] (-inf: no plan)."""
         p = _solve(problem, target, plan, 0.0, (T, "lower" if t_0 < T else "upper"))
         if not p.ok:
-            return p, False
+            return p, -math.inf
         c = approach_clearance(p, approach)
-        return replace(p, clearance=c), c.ok
+        return replace(p, clearance=c), c.minimum - margin
 
+    lo, hi = interval
+    last = {lo: (t_0, plan.clearance.minimum - margin), hi: (t_0, plan.clearance.minimum - margin)}
     for i in range(1, _SHIFT_STEPS + 1):
         for end in sorted((lo, hi), key=lambda e: abs(e - t_0)):
             T_try = t_0 + (end - t_0) * i / _SHIFT_STEPS
-            p_try, ok = fixed(T_try)
-            if not ok:
-                continue
-            T_bad = t_0 + (end - t_0) * (i - 1) / _SHIFT_STEPS
-            for _ in range(_SHIFT_BISECTIONS):
-                T_mid = 0.5 * (T_try + T_bad)
-                p_mid, ok_mid = fixed(T_mid)
-                if ok_mid:
-                    T_try, p_try = T_mid, p_mid
-                else:
-                    T_bad = T_mid
-            return replace(p_try, t_f_constraint="clearance")
-    assert plan.clearance is not None
+            p_try, g_try = fixed(T_try)
+            if g_try >= 0.0:
+                edge = _clear_edge(fixed, (T_try, p_try, g_try), last[end])
+                return replace(edge, t_f_constraint="clearance")
+            last[end] = (T_try, g_try)
     return replace(
         plan, status="approach_collides",
         reason=FailedCheck(
-            "clearance", plan.clearance.minimum, approach.margin,
+            "clearance", plan.clearance.minimum, margin,
             f"the hand comes within {plan.clearance.minimum:.4g} m of the dough's lower face "
             f"before contact at the committed t_f = {t_0:.4g} s, and no admissible time in "
-            f"[{lo:.4g}, {hi:.4g}] s keeps the margin {approach.margin:.4g} m",
+            f"[{lo:.4g}, {hi:.4g}] s keeps the margin {margin:.4g} m",
         ),
     )  # fmt: skip
+
+
+def _clear_edge(
+    fixed: Callable[[float], tuple[CatchPlan, float]],
+    good: tuple[float, CatchPlan, float],
+    bad: tuple[float, float],
+) -> CatchPlan:
+    """The plan between a good time (clearance excess >= 0) and a bad one (< 0) whose excess
+    is within ``_EDGE_TOL`` of 0: regula falsi with the Illinois halving (a failed solve,
+    excess -inf, bisects instead)."""
+    (T_g, p_g, g_g), (T_b, g_b) = good, bad
+    f_g, f_b, kept = g_g, g_b, ""  # the secant's values (Illinois-halved) and the side kept
+    for _ in range(_EDGE_ITERATIONS):
+        if g_g <= _EDGE_TOL or abs(T_g - T_b) <= 1e-9 * max(1.0, abs(T_g)):
+            break
+        T = T_g - f_g * (T_g - T_b) / (f_g - f_b) if math.isfinite(f_b) else 0.5 * (T_g + T_b)
+        p, g = fixed(T)
+        if g >= 0.0:
+            T_g, p_g, g_g, f_g = T, p, g, g
+            f_b = 0.5 * f_b if kept == "bad" else f_b
+            kept = "bad"
+        else:
+            T_b, f_b = T, g
+            f_g = 0.5 * f_g if kept == "good" else f_g
+            kept = "good"
+    return p_g
 
 
 def _translation(
