@@ -697,9 +697,9 @@ class CatchParams:
     # arm's window (below)
     landing_gap: float = 0.002
     # [m/s] closing speed of the gap, the relative normal velocity at the first touch. The
-    # default catch sits at the joint-velocity edge of the arm's window, 79 ms after the
-    # separation brake: the landing's expected 45 ms at 0.05 m/s leaves the plan 34 ms;
-    # at 0.02 m/s (110 ms) no catch time is admissible (planning.catch.joint_window, hold)
+    # default arm's window (its joint-velocity edge) ends 170 ms after the release; the room
+    # for the landing (the gap plus landing_hold_sigma forecast standard deviations, 76 ms at
+    # 0.05 m/s) leaves the matched plan the 46 ms from the brake's end (48 ms) to 94 ms
     landing_speed: float = 0.05
     landing_ramp: float = 0.01  # [s] the closing speed's smooth start (a quintic step)
     # [-] the catch window leaves room for the landing to close its gap plus this many of the

@@ -303,8 +303,9 @@ PIZZA_PARAMETERS: dict[str, KeyDoc] = {
         "the speed at which the landing closes the gap (the relative normal velocity at the "
         "first touch)",
         "m/s",
-        "assumed: the landing's expected 45 ms fits the default arm's catch window (79 ms "
-        "after the separation brake, joint velocity); issue 14's target at contact is 0.05",
+        "assumed: the landing's room (its gap plus two forecast standard deviations, 76 ms at "
+        "0.05 m/s) fits the default arm's catch window (its joint-velocity edge 170 ms after "
+        "the release); issue 14's target at contact is 0.05",
     ),
     "catch.landing_ramp": KeyDoc(
         "the landing's closing speed rises from 0 along a quintic smooth step over this time",
