@@ -189,7 +189,7 @@ def markdown_line(row: dict[str, Any]) -> str:
         catch,
         _usage(row["catch_usage"]),
         _clearance(row.get("clearance_m")),
-        f"`{row['outcome']}` ({row['absorb'] or '-'})",
+        f"`{row['outcome']}` ({row['absorb'] or '-'})" if row["outcome"] else "-",
         f"`{row['headline']}`",
         row["first_failed_phase"],
     ]
