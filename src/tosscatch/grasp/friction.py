@@ -141,9 +141,10 @@ class _Feasibility:
             A = self.A.copy()
             A[self._soc_row0 + 3 * np.arange(self.k), 4 * np.arange(self.k) + 2] = -mu
             return self._sparse.csc_matrix(A)
-        csc = self._A_csc.copy()
-        csc.data[self._mu_entries] = -mu
-        return csc
+        # Clarabel copies the matrix into its own storage when a solver is built, so the
+        # stored pattern is updated in place instead of copied per solve (same values).
+        self._A_csc.data[self._mu_entries] = -mu
+        return self._A_csc
 
     def meets(self, lam: Array, F_o: Array, mu: float) -> bool:
         """The constraints of P(mu), recomputed from the forces."""
