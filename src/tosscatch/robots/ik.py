@@ -7,7 +7,12 @@ Iteration (Levenberg-Marquardt on the body error, Murray-Li-Sastry conventions):
     q  <- q + dq (step scaled down to at most ``max_step`` rad), clipped to the joint limits
 
 Clipping can stall a descent against a limit far from any solution; then up to ``restarts``
-more descents start from seeded random configurations inside the limits. Nothing assumes a
+more descents start from seeded random configurations inside the limits. With
+``stall_window = w > 0`` a descent also stops once, in each of its last ``w`` iterations, the
+limits clipped its step and its excess over the tolerances has not halved over them (one
+pressed against a limit creeps along it; a descent that wanders far from the target without
+touching a limit is left alone, it may still converge): it is reported as not converged, as
+it would be after ``max_iterations``, at a fraction of the cost. Nothing assumes a
 number of joints (6-DoF arms have one solution branch per start, redundant ones a family).
 
 To first order ``g_st(q + dq) = g_st(q) exp(J_b dq)``, so a full-rank step with
@@ -40,7 +45,7 @@ class IKResult:
     Attributes:
         q: final joint positions, shape (n,) [rad or m].
         status: ``"converged"`` when both residuals are within tolerance, else
-            ``"max_iterations"``.
+            ``"max_iterations"`` (the budget spent, or every descent stalled).
         position_error: ``|p(q) - p_target|`` [m], recomputed after the loop.
         rotation_error: ``|log(R(q)^T R_target)|`` [rad], recomputed after the loop.
         iterations: iterations used, over every descent.
@@ -70,18 +75,21 @@ def _random_start(rng: np.random.Generator, lower: Array, upper: Array) -> Array
 
 
 def _dls(
-    robot: Robot, target: pin.SE3, q: Array, settings: tuple[int, float, float, int, float, float]
-) -> tuple[Array, int, float]:
+    robot: Robot, target: pin.SE3, q: Array,
+    settings: tuple[int, float, float, int, float, float, int],
+) -> tuple[Array, int, float]:  # fmt: skip
     """One damped least-squares descent (module docstring) from ``q``, inside the limits.
 
     Returns ``(q, iterations, excess)`` with ``excess`` the largest residual over its
     tolerance, relative (0 when both are within).
     """
-    fid, tol_p, tol_r, max_iterations, lam, step_max = settings
+    fid, tol_p, tol_r, max_iterations, lam, step_max, stall = settings
     lower, upper = robot.joint_limits
     model, data = robot.model, robot.data
     iterations = 0
     excess = math.inf
+    history: list[float] = []  # the excess at every iteration (for the stall test)
+    clipped = 0  # consecutive iterations whose step the limits clipped
     for iterations in range(1, max_iterations + 1):  # noqa: B007 - the count is reported
         pin.forwardKinematics(model, data, q)
         current = pin.updateFramePlacement(model, data, fid)
@@ -90,6 +98,10 @@ def _dls(
         excess = max(p_err / tol_p - 1.0, r_err / tol_r - 1.0, 0.0)
         if excess <= 0.0:
             break
+        if stall > 0:
+            history.append(excess)
+            if clipped >= stall and excess > 0.5 * history[-1 - stall]:
+                break  # pressed against a limit, not halved in ``stall`` iterations
         # Pinocchio's log6 is the fast path; tosscatch.lie.log_se3 validates and is slower.
         err = pin.log6(current.actInv(target)).vector  # body twist to the target, [v; w]
         J = pin.computeFrameJacobian(model, data, q, fid, pin.ReferenceFrame.LOCAL)
@@ -97,7 +109,9 @@ def _dls(
         largest = float(np.max(np.abs(dq)))
         if largest > step_max:
             dq *= step_max / largest
-        q = np.clip(q + dq, lower, upper)
+        q_free = q + dq
+        q = np.clip(q_free, lower, upper)
+        clipped = clipped + 1 if stall > 0 and not np.array_equal(q, q_free) else 0
     return q, iterations, excess
 
 
@@ -114,6 +128,7 @@ def inverse_kinematics(
     max_step: float = 0.5,
     restarts: int = 16,
     seed: int = 0,
+    stall_window: int = 0,
 ) -> IKResult:
     """Find ``q`` with ``fk(q, frame) = T_target`` by damped least squares from ``q0``.
 
@@ -132,6 +147,9 @@ def inverse_kinematics(
             limits (unlimited joints in [-pi, pi]), tried only while no earlier one converged;
             the best is returned.
         seed: seed of those starts (same inputs, same result).
+        stall_window: iterations, each clipped by the limits, over which a descent must
+            halve its excess over the tolerances or stop (module docstring), >= 0; 0 never
+            stops early.
 
     Returns:
         An :class:`IKResult` (an unreachable target is ``"max_iterations"``, not an error).
@@ -155,8 +173,10 @@ def inverse_kinematics(
     lower, upper = robot.joint_limits
     if isinstance(restarts, bool) or not isinstance(restarts, int) or restarts < 0:
         raise RobotError("restarts", f"must be an integer >= 0, got {restarts!r}")
+    if isinstance(stall_window, bool) or not isinstance(stall_window, int) or stall_window < 0:
+        raise RobotError("stall_window", f"must be an integer >= 0, got {stall_window!r}")
     target = pin.SE3(T_t[:3, :3], T_t[:3, 3])
-    settings = (fid, tol_p, tol_r, max_iterations, lam, step_max)
+    settings = (fid, tol_p, tol_r, max_iterations, lam, step_max, stall_window)
     rng = np.random.default_rng(seed)
     best: tuple[float, Array, int] | None = None
     iterations = 0

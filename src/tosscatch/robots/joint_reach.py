@@ -5,8 +5,8 @@ yaw about it is free: Satici's potential and the matched end ignore it) and the 
 twist there ``V``. It is **admissible** when
 
 1. inverse kinematics (:func:`~tosscatch.robots.inverse_kinematics`, damped least squares,
-   clipped to the joint limits) reaches it: else ``"joint_limits"`` (no configuration inside
-   the position limits places the tool there);
+   clipped to the joint limits, a descent that stalls stopped early) reaches it: else
+   ``"joint_limits"`` (no configuration inside the position limits places the tool there);
 2. the body Jacobian's smallest singular value there is at least ``sigma_min`` (a stated
    distance from singularity; ``sigma`` [m/rad-mixed] of the (6, n) body Jacobian, whose
    columns are unit joint twists): else ``"manipulability"``;
@@ -36,6 +36,11 @@ from tosscatch.robots.robot import Robot
 __all__ = ["PoseReach", "pose_reach", "velocity_limit_weights", "weighted_velocity"]
 
 _E3 = np.array([0.0, 0.0, 1.0])
+_STALL_WINDOW = 10
+"""A descent that has not halved its excess in 10 iterations stops (``inverse_kinematics``'s
+``stall_window``): the catch window's unreachable samples are most of its IK cost, and its
+reachable ones converge from the neighbouring sample's solution in at most 4 iterations on
+the default run."""
 
 
 def weighted_velocity(J_body: Array, V_body: Array, joint_weights: Array) -> Array:
@@ -111,7 +116,7 @@ def pose_reach(
     q0 = np.asarray(q_seed, dtype=float)
     ik = inverse_kinematics(
         robot, _target(robot, p, z, q0), q0, tol_position=1e-6, tol_rotation=1e-5,
-        max_iterations=100, restarts=2,
+        max_iterations=100, restarts=2, stall_window=_STALL_WINDOW,
     )  # fmt: skip
     if not ik.converged:
         return PoseReach(False, "joint_limits", ik.q, math.nan, math.nan)

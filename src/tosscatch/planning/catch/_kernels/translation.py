@@ -240,7 +240,8 @@ def cost_slope(
     slope = 0.0
     if matched:  # (a loop of its own: the stop loop below stays as fast as it was)
         for i in range(3):
-            out = _axis(T, k, alpha, beta, mi, axes, i, ct, st, rate, True)
+            # ``matched`` (True here), not a literal: one compiled signature of _axis
+            out = _axis(T, k, alpha, beta, mi, axes, i, ct, st, rate, matched)
             cost += out[0]
             slope += out[1]
         return cost, slope
