@@ -20,6 +20,7 @@ from tosscatch.errors import GraspError
 from tosscatch.grasp import (
     contact_frames_under_disc,
     distribute_wrench,
+    friction,
     make_grasp,
     min_friction,
     min_friction_along,
@@ -151,3 +152,40 @@ def test_bad_input_names_the_field():
         min_friction_along(grasp, np.zeros((3, 5)), GAMMA)
     with pytest.raises(GraspError, match="gamma"):
         min_friction(grasp, np.zeros(6), -1.0)
+
+
+@pytest.mark.parametrize(("count", "tilt", "min_normal"), [(3, 0.0, 0.0), (4, 0.2, 0.5)])
+def test_certified_bisection_steps_change_no_answer(count, tilt, min_normal, monkeypatch):
+    # The bisection takes the distributed forces for its steps at or above their ratio mu_c
+    # instead of a conic solve; without the certificate every step is solved. The answers,
+    # hence mu* and the worst sample, must be the same to the last bit, with fewer solves.
+    grasp = _grasp(count, tilt, seed=count)
+    rng = np.random.default_rng(count)
+    W = np.array([_random_wrench(rng, grasp) for _ in range(8)])
+    with_certificate = min_friction_along(grasp, W, GAMMA, min_normal)
+    no_certificate = (math.inf, np.full((grasp.k, 4), np.nan))
+    monkeypatch.setattr(friction._Feasibility, "certificate", lambda *_: no_certificate)
+    solved = min_friction_along(grasp, W, GAMMA, min_normal)
+    assert with_certificate.status == solved.status == "ok"
+    assert with_certificate.mu == solved.mu
+    assert with_certificate.index == solved.index
+    assert with_certificate.solves < solved.solves
+
+
+def test_certificate_forces_meet_the_cones_at_their_ratio():
+    # checked here with NumPy on the forces themselves: D^T Lambda = F_o, f_z >= f_min,
+    # |f_t| <= mu_c f_z, |m_z| <= gamma f_z; and mu_c is at least the exact requirement
+    # (at least the circumscribed polygon's mu, a lower bound of it)
+    grasp = _grasp(4, 0.2, seed=4)
+    rng = np.random.default_rng(9)
+    problem = friction._Feasibility(grasp, GAMMA, 0.5)
+    for _ in range(6):
+        F = _random_wrench(rng, grasp)
+        mu_c, lam = problem.certificate(F, 0.8)
+        assert math.isfinite(mu_c)
+        np.testing.assert_allclose(grasp.D.T @ lam.ravel(), F, atol=1e-9 * max(1.0, abs(F).max()))
+        fz = lam[:, 2]
+        assert np.all(fz >= 0.5)
+        assert np.all(np.hypot(lam[:, 0], lam[:, 1]) <= mu_c * fz)
+        assert np.all(np.abs(lam[:, 3]) <= GAMMA * fz)
+        assert mu_c >= _polygon_mu(grasp, F, GAMMA, 0.5, 16, inscribed=False) * (1 - 1e-6)

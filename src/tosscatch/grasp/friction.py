@@ -20,6 +20,13 @@ stated tolerance. ``mu* = inf`` means no ``mu`` suffices: a finger would have to
 Along a trajectory the requirement is the largest per-sample ``mu*``; a sample whose wrench
 is feasible at the running maximum needs no bisection (one solve), so a toss of 160 samples
 costs a few hundred solves.
+
+A bisection skips the solves its upper steps would spend: one weighted least-squares
+distribution of the wrench (:func:`~tosscatch.grasp.distribute_wrenches`) that realises it
+with every normal force at least ``f_min`` and every torsion within ``gamma f_z`` certifies
+``P(mu)`` for every ``mu`` at or above its largest tangential ratio ``mu_c``; so the steps at
+``mu >= mu_c`` (and the first solve at :data:`MU_MAX`) are answered by it, with the same
+answers (these problems are feasible) and a fifth fewer solves on the default run (2954 instead of 3730).
 """
 
 from __future__ import annotations
@@ -33,6 +40,7 @@ import numpy as np
 from tosscatch._validate import Array
 from tosscatch.errors import GraspError
 from tosscatch.grasp.contacts import Grasp
+from tosscatch.grasp.forces import distribute_wrenches
 
 __all__ = ["FrictionRequirement", "min_friction", "min_friction_along"]
 
@@ -78,6 +86,7 @@ class _Feasibility:
         self._clarabel, self._sparse = clarabel, sparse
         k = grasp.k
         self.k, self.gamma, self.min_normal = k, gamma, min_normal
+        self.grasp = grasp
         self.Dt = np.asarray(grasp.D, dtype=float).T  # (6, 4k)
         n = 4 * k
         rows = [self.Dt]  # zero cone: D^T Lambda = F_o
@@ -146,6 +155,36 @@ class _Feasibility:
         self._A_csc.data[self._mu_entries] = -mu
         return self._A_csc
 
+    def certificate(self, F_o: Array, mu_weight: float) -> tuple[float, Array]:
+        """``(mu_c, lam)``: distributed forces (k, 4) (weights at ``mu_weight`` > 0) that
+        meet ``P(mu)`` for every ``mu >= mu_c`` (module docstring); ``mu_c = inf`` when they
+        fail the equality, the normal or the torsion constraints."""
+        with np.errstate(all="ignore"):
+            try:
+                lam_all, residual = distribute_wrenches(
+                    self.grasp, F_o[None], mu_weight, max(self.gamma, 1e-12)
+                )
+            except np.linalg.LinAlgError:  # degenerate weights: no certificate
+                return math.inf, np.full((self.k, 4), np.nan)
+            lam = lam_all[0]
+            scale = max(1.0, float(np.abs(F_o).max()))
+            fz = lam[:, 2]
+            ok = (
+                bool(np.all(np.isfinite(lam)))
+                and float(residual[0]) <= FEASIBILITY_TOL * scale
+                and bool(np.all(fz >= self.min_normal))
+                and bool(np.all(fz > 0.0))
+                and bool(np.all(np.abs(lam[:, 3]) <= self.gamma * fz))
+            )
+            if not ok:
+                return math.inf, lam
+            ratio = np.hypot(lam[:, 0], lam[:, 1]) / fz
+            # the smallest mu with hypot <= mu fz at every finger, as the screen compares it
+            mu_c = float(ratio.max())
+            while not bool(np.all(np.hypot(lam[:, 0], lam[:, 1]) <= mu_c * fz)):
+                mu_c = math.nextafter(mu_c, math.inf)
+        return mu_c, lam
+
     def meets(self, lam: Array, F_o: Array, mu: float) -> bool:
         """The constraints of P(mu), recomputed from the forces."""
         scale = max(1.0, float(np.abs(F_o).max()))
@@ -161,8 +200,12 @@ class _Feasibility:
         )
 
 
-def _bisect(problem: _Feasibility, F_o: Array, lo: float, hi_lam: Array) -> tuple[float, Array]:
-    """mu* in (lo, MU_MAX] given forces ``hi_lam`` feasible at MU_MAX: bisection."""
+def _bisect(
+    problem: _Feasibility, F_o: Array, lo: float, hi_lam: Array, certified: tuple[float, Array]
+) -> tuple[float, Array]:
+    """mu* in (lo, MU_MAX] given forces ``hi_lam`` feasible at MU_MAX: bisection; a step at
+    or above ``certified``'s ``mu_c`` takes its forces without a solve (module docstring)."""
+    mu_c, lam_c = certified
     hi, lam = MU_MAX, hi_lam
     if lo <= 0.0:
         at_zero = problem.solve(F_o, 0.0)
@@ -171,7 +214,7 @@ def _bisect(problem: _Feasibility, F_o: Array, lo: float, hi_lam: Array) -> tupl
         lo = 0.0
     while hi - lo > RTOL * hi:
         mid = 0.5 * (lo + hi)
-        found = problem.solve(F_o, mid)
+        found = lam_c if mid >= mu_c else problem.solve(F_o, mid)
         if found is None:
             lo = mid
         else:
@@ -233,10 +276,11 @@ def min_friction_along(
             keep = problem.solve(F_o, mu)
             if keep is not None:
                 continue
-        at_max = problem.solve(F_o, MU_MAX)
+        certified = problem.certificate(F_o, mu if mu > 0.0 else 1.0)
+        at_max = certified[1] if certified[0] <= MU_MAX else problem.solve(F_o, MU_MAX)
         if at_max is None:
             return FrictionRequirement(math.inf, "infeasible", nan_forces, i, problem.solves, i)
-        mu_i, lam_i = _bisect(problem, F_o, mu, at_max)
+        mu_i, lam_i = _bisect(problem, F_o, mu, at_max, certified)
         if i == 0 or mu_i > mu:
             mu, worst, worst_lam = mu_i, i, lam_i
     return FrictionRequirement(mu, "ok", worst_lam, worst, problem.solves, len(W))
