@@ -26,7 +26,8 @@ distribution of the wrench (:func:`~tosscatch.grasp.distribute_wrenches`) that r
 with every normal force at least ``f_min`` and every torsion within ``gamma f_z`` certifies
 ``P(mu)`` for every ``mu`` at or above its largest tangential ratio ``mu_c``; so the steps at
 ``mu >= mu_c`` (and the first solve at :data:`MU_MAX`) are answered by it, with the same
-answers (these problems are feasible) and a fifth fewer solves on the default run (2954 instead of 3730).
+answers (these problems are feasible) and a fifth fewer solves on the default run (2954
+instead of 3730).
 """
 
 from __future__ import annotations
