@@ -65,6 +65,7 @@ class IKResult:
         return self.status == "converged"
 
 
+_EYE6 = np.eye(6)
 _UNBOUNDED_START = math.pi  # [rad] random restarts of unlimited joints: in [-pi, pi]
 
 
@@ -105,7 +106,7 @@ def _dls(
         # Pinocchio's log6 is the fast path; tosscatch.lie.log_se3 validates and is slower.
         err = pin.log6(current.actInv(target)).vector  # body twist to the target, [v; w]
         J = pin.computeFrameJacobian(model, data, q, fid, pin.ReferenceFrame.LOCAL)
-        dq = J.T @ np.linalg.solve(J @ J.T + lam**2 * np.eye(6), err)
+        dq = J.T @ np.linalg.solve(J @ J.T + lam**2 * _EYE6, err)
         largest = float(np.max(np.abs(dq)))
         if largest > step_max:
             dq *= step_max / largest

@@ -88,10 +88,15 @@ class ExecutedToss:
 _REFERENCE = ("V_so", "Vdot_so", "tau", "q", "qdot")
 
 
-def _midpoint(motion: Any, i: int) -> dict[str, Array]:
-    """The motion's samples ``i`` and ``i + 1`` interpolated half-way."""
-    j = min(i + 1, len(motion.t) - 1)
-    return {k: 0.5 * getattr(motion, k)[i] + 0.5 * getattr(motion, k)[j] for k in _REFERENCE}
+def _midpoints(motion: Any) -> dict[str, Array]:
+    """Per key of :data:`_REFERENCE`, the motion's samples ``i`` and ``i + 1`` interpolated
+    half-way, for every ``i`` at once (N, ...) (the last sample is its own midpoint)."""
+    out = {}
+    for k in _REFERENCE:
+        x = np.asarray(getattr(motion, k))
+        nxt = np.concatenate((x[1:], x[-1:]))
+        out[k] = 0.5 * x + 0.5 * nxt
+    return out
 
 
 def track_motion(
@@ -127,6 +132,7 @@ def track_motion(
     keys = ("q", "qdot", "tau", "V", "F", "g_so", "g_st") + (("res",) if residuals else ())
     log: dict[str, list[Any]] = {k: [] for k in keys}
     tau = motion.tau[0]
+    halfway = _midpoints(motion)
     for i in range(len(motion.t)):
         if not all(np.all(np.isfinite(x)) for x in (state.q, state.qdot, state.V_so)):
             return log, state, False  # the log ends with the last finite state
@@ -147,7 +153,7 @@ def track_motion(
             log["res"].append(max(system.residuals(state, terms.arm)))
         mid = system.predict_euler(state, tau, 0.5 * dt)
         mid_terms = system.terms(mid)
-        ref = _midpoint(motion, i)
+        ref = {k: x[i] for k, x in halfway.items()}
         tau_ref = ref["tau"] + mid_terms.arm.M @ (
             kp * (ref["q"] - mid.q) + kv * (ref["qdot"] - mid.qdot)
         )
