@@ -156,15 +156,17 @@ def test_bad_input_names_the_field():
 
 @pytest.mark.parametrize(("count", "tilt", "min_normal"), [(3, 0.0, 0.0), (4, 0.2, 0.5)])
 def test_certified_bisection_steps_change_no_answer(count, tilt, min_normal, monkeypatch):
-    # The bisection takes the distributed forces for its steps at or above their ratio mu_c
-    # instead of a conic solve; without the certificate every step is solved. The answers,
-    # hence mu* and the worst sample, must be the same to the last bit, with fewer solves.
+    # The bisection takes the distributed forces (and then each solved step's forces) for
+    # its steps at or above their ratio mu_c instead of a conic solve; without certificates
+    # every step is solved. The answers, hence mu* and the worst sample, must be the same to
+    # the last bit, with fewer solves.
     grasp = _grasp(count, tilt, seed=count)
     rng = np.random.default_rng(count)
     W = np.array([_random_wrench(rng, grasp) for _ in range(8)])
     with_certificate = min_friction_along(grasp, W, GAMMA, min_normal)
     no_certificate = (math.inf, np.full((grasp.k, 4), np.nan))
     monkeypatch.setattr(friction._Feasibility, "certificate", lambda *_: no_certificate)
+    monkeypatch.setattr(friction._Feasibility, "cone_ratio", lambda *_: math.inf)
     solved = min_friction_along(grasp, W, GAMMA, min_normal)
     assert with_certificate.status == solved.status == "ok"
     assert with_certificate.mu == solved.mu

@@ -26,8 +26,8 @@ distribution of the wrench (:func:`~tosscatch.grasp.distribute_wrenches`) that r
 with every normal force at least ``f_min`` and every torsion within ``gamma f_z`` certifies
 ``P(mu)`` for every ``mu`` at or above its largest tangential ratio ``mu_c``; so the steps at
 ``mu >= mu_c`` (and the first solve at :data:`MU_MAX`) are answered by it, with the same
-answers (these problems are feasible) and a fifth fewer solves on the default run (2954
-instead of 3730).
+answers (these problems are feasible); each solved feasible step's forces certify the steps
+above their own ratio in the same way. On the default run: 2818 solves instead of 3730.
 """
 
 from __future__ import annotations
@@ -167,24 +167,32 @@ class _Feasibility:
                 )
             except np.linalg.LinAlgError:  # degenerate weights: no certificate
                 return math.inf, np.full((self.k, 4), np.nan)
-            lam = lam_all[0]
+        return self.cone_ratio(lam_all[0], F_o, float(residual[0])), lam_all[0]
+
+    def cone_ratio(self, lam: Array, F_o: Array, residual: float | None = None) -> float:
+        """The least ``mu`` for which forces ``lam`` (k, 4) meet every constraint of
+        ``P(mu)`` (the tangential ones compared as the screen compares them); ``inf`` when
+        they fail the equality (``residual`` ``|D^T Lambda - F_o|``, recomputed when None),
+        the normal or the torsion constraints, whatever ``mu``."""
+        with np.errstate(all="ignore"):
+            if residual is None:
+                residual = float(np.linalg.norm(self.Dt @ lam.ravel() - F_o))
             scale = max(1.0, float(np.abs(F_o).max()))
             fz = lam[:, 2]
             ok = (
                 bool(np.all(np.isfinite(lam)))
-                and float(residual[0]) <= FEASIBILITY_TOL * scale
+                and residual <= FEASIBILITY_TOL * scale
                 and bool(np.all(fz >= self.min_normal))
                 and bool(np.all(fz > 0.0))
                 and bool(np.all(np.abs(lam[:, 3]) <= self.gamma * fz))
             )
             if not ok:
-                return math.inf, lam
-            ratio = np.hypot(lam[:, 0], lam[:, 1]) / fz
-            # the smallest mu with hypot <= mu fz at every finger, as the screen compares it
-            mu_c = float(ratio.max())
-            while not bool(np.all(np.hypot(lam[:, 0], lam[:, 1]) <= mu_c * fz)):
+                return math.inf
+            tangential = np.hypot(lam[:, 0], lam[:, 1])
+            mu_c = float((tangential / fz).max())
+            while not bool(np.all(tangential <= mu_c * fz)):  # rounding of the division
                 mu_c = math.nextafter(mu_c, math.inf)
-        return mu_c, lam
+        return mu_c
 
     def meets(self, lam: Array, F_o: Array, mu: float) -> bool:
         """The constraints of P(mu), recomputed from the forces."""
@@ -205,7 +213,8 @@ def _bisect(
     problem: _Feasibility, F_o: Array, lo: float, hi_lam: Array, certified: tuple[float, Array]
 ) -> tuple[float, Array]:
     """mu* in (lo, MU_MAX] given forces ``hi_lam`` feasible at MU_MAX: bisection; a step at
-    or above ``certified``'s ``mu_c`` takes its forces without a solve (module docstring)."""
+    or above ``certified``'s ``mu_c`` takes its forces without a solve, and every solved step's
+    forces lower ``mu_c`` to their own ratio (module docstring)."""
     mu_c, lam_c = certified
     hi, lam = MU_MAX, hi_lam
     if lo <= 0.0:
@@ -220,6 +229,10 @@ def _bisect(
             lo = mid
         else:
             hi, lam = mid, found
+            if found is not lam_c:  # a solver's forces, often well inside the cones
+                ratio = problem.cone_ratio(found, F_o)
+                if ratio < mu_c:
+                    mu_c, lam_c = ratio, found
     return hi, lam
 
 
