@@ -11,7 +11,7 @@ phase (its own controller and DAE), the true flight and sensing (camera and esti
 (``NUMBA_CACHE_DIR`` a new temporary folder: every kernel the run uses is compiled, what a
 newcomer's first ``tosscatch pizza`` pays), against the first run of a second fresh process
 that loads the kernels from that cache. Imports are excluded from both; each reports its
-real-time factor.
+real-time factor and the number of numba compilations it made (0 with the cache warm).
 """
 
 from __future__ import annotations
@@ -60,28 +60,39 @@ def bench_pizza_scenario(repeat: int = 3) -> dict[str, Any]:
 
 _FIRST_RUN = """
 import time
+from numba.core import event
+compiled = [0]  # numba compilations (one per kernel and signature, nested ones included)
+class Count(event.Listener):
+    def on_start(self, e):
+        pass
+    def on_end(self, e):
+        compiled[0] += 1
+event.register("numba:compile", Count())
 from tosscatch.scenarios.pizza import run_pizza
 t0 = time.perf_counter()
 result = run_pizza(None)
-print(time.perf_counter() - t0, result.timing.simulated_s)
+print(time.perf_counter() - t0, result.timing.simulated_s, compiled[0])
 """
 
 
-def _first_run(cache: str) -> tuple[float, float]:
-    """(wall [s], simulated [s]) of the first run of a fresh process using numba cache ``cache``."""
-    wall, simulated = fresh_process(_FIRST_RUN, cache)[-2:]
-    return float(wall), float(simulated)
+def _first_run(cache: str) -> tuple[float, float, int]:
+    """(wall [s], simulated [s], numba compilations) of the first run of a fresh process
+    using numba cache ``cache``."""
+    wall, simulated, compiled = fresh_process(_FIRST_RUN, cache)[-3:]
+    return float(wall), float(simulated), int(compiled)
 
 
 def bench_pizza_first_run() -> dict[str, Any]:
     with tempfile.TemporaryDirectory() as cache:
-        cold, simulated = _first_run(cache)
-        warm, _ = _first_run(cache)
+        cold, simulated, compiled = _first_run(cache)
+        warm, _, loaded = _first_run(cache)
     return {
         "median_s": cold,
         "baseline": "the first run of a fresh process with the kernels cached",
         "baseline_median_s": warm,
         "compile_s": cold - warm,
+        "compilations_empty_cache": compiled,
+        "compilations_cached": loaded,
         "real_time_factor_empty_cache": simulated / cold,
         "real_time_factor_cached": simulated / warm,
     }
