@@ -157,9 +157,10 @@ def test_bad_input_names_the_field():
 @pytest.mark.parametrize(("count", "tilt", "min_normal"), [(3, 0.0, 0.0), (4, 0.2, 0.5)])
 def test_certified_bisection_steps_change_no_answer(count, tilt, min_normal, monkeypatch):
     # The bisection takes the distributed forces (and then each solved step's forces) for
-    # its steps at or above their ratio mu_c instead of a conic solve; without certificates
-    # every step is solved. The answers, hence mu* and the worst sample, must be the same to
-    # the last bit, with fewer solves.
+    # its steps at or above their ratio mu_c instead of a conic solve, and a sample checked
+    # at the running mu first tries the last feasible forces shifted to its wrench; without
+    # these certificates every step is solved. The answers, hence mu* and the worst sample,
+    # must be the same to the last bit, with fewer solves.
     grasp = _grasp(count, tilt, seed=count)
     rng = np.random.default_rng(count)
     W = np.array([_random_wrench(rng, grasp) for _ in range(8)])
@@ -167,6 +168,9 @@ def test_certified_bisection_steps_change_no_answer(count, tilt, min_normal, mon
     no_certificate = (math.inf, np.full((grasp.k, 4), np.nan))
     monkeypatch.setattr(friction._Feasibility, "certificate", lambda *_: no_certificate)
     monkeypatch.setattr(friction._Feasibility, "cone_ratio", lambda *_: math.inf)
+    monkeypatch.setattr(
+        friction._Feasibility, "shifted_ratio", lambda *_: (math.inf, no_certificate[1])
+    )
     solved = min_friction_along(grasp, W, GAMMA, min_normal)
     assert with_certificate.status == solved.status == "ok"
     assert with_certificate.mu == solved.mu
@@ -191,3 +195,22 @@ def test_certificate_forces_meet_the_cones_at_their_ratio():
         assert np.all(np.hypot(lam[:, 0], lam[:, 1]) <= mu_c * fz)
         assert np.all(np.abs(lam[:, 3]) <= GAMMA * fz)
         assert mu_c >= _polygon_mu(grasp, F, GAMMA, 0.5, 16, inscribed=False) * (1 - 1e-6)
+
+
+def test_shifted_forces_realise_the_new_wrench():
+    # the least-norm shift of feasible forces to another wrench: D^T Lambda' = F_o' (checked
+    # with NumPy), and the least change of the forces that does it (any other realising
+    # shift, e.g. along the null space of D^T, is longer)
+    grasp = _grasp(4, 0.2, seed=4)
+    rng = np.random.default_rng(3)
+    problem = friction._Feasibility(grasp, GAMMA, 0.0)
+    F0 = _random_wrench(rng, grasp)
+    basis = min_friction(grasp, F0, GAMMA).lam
+    null = np.linalg.svd(grasp.D.T)[2][6:]  # rows spanning the null space of D^T
+    for _ in range(5):
+        F1 = F0 + 0.05 * rng.normal(size=6) * np.abs(F0).max()
+        _, shifted = problem.shifted_ratio(basis, F1)
+        np.testing.assert_allclose(grasp.D.T @ shifted.ravel(), F1, atol=1e-9 * abs(F1).max())
+        step = np.linalg.norm(shifted - basis)
+        other = shifted.ravel() + null.T @ rng.normal(size=len(null))
+        assert step < np.linalg.norm(other - basis.ravel())

@@ -27,7 +27,10 @@ with every normal force at least ``f_min`` and every torsion within ``gamma f_z`
 ``P(mu)`` for every ``mu`` at or above its largest tangential ratio ``mu_c``; so the steps at
 ``mu >= mu_c`` (and the first solve at :data:`MU_MAX`) are answered by it, with the same
 answers (these problems are feasible); each solved feasible step's forces certify the steps
-above their own ratio in the same way. On the default run: 2818 solves instead of 3730.
+above their own ratio in the same way. A sample checked at the running maximum first tries
+the forces of the last sample that met it, shifted by the least-norm correction
+``(D^T)^+ (F_o - D^T Lambda)`` to realise the new wrench: if they meet the cones there, no
+solve is needed. On the default run: 2204 solves instead of 3730.
 """
 
 from __future__ import annotations
@@ -67,6 +70,9 @@ class FrictionRequirement:
         solves: conic solves used.
         samples: the leading wrenches scanned in order (what ``resume`` continues; 0 for a
             result that is not such a scan).
+        basis: forces (k, 4) that met ``P(mu)`` at a scanned sample, which the next
+            sample's check starts from (module docstring; what ``resume`` continues with);
+            None for a result that is not such a scan.
     """
 
     mu: float
@@ -75,6 +81,7 @@ class FrictionRequirement:
     index: int
     solves: int
     samples: int = 0
+    basis: Array | None = None
 
 
 class _Feasibility:
@@ -88,6 +95,7 @@ class _Feasibility:
         k = grasp.k
         self.k, self.gamma, self.min_normal = k, gamma, min_normal
         self.grasp = grasp
+        self._pinv: Array | None = None  # (D^T)^+, for the shifted certificates
         self.Dt = np.asarray(grasp.D, dtype=float).T  # (6, 4k)
         n = 4 * k
         rows = [self.Dt]  # zero cone: D^T Lambda = F_o
@@ -168,6 +176,16 @@ class _Feasibility:
             except np.linalg.LinAlgError:  # degenerate weights: no certificate
                 return math.inf, np.full((self.k, 4), np.nan)
         return self.cone_ratio(lam_all[0], F_o, float(residual[0])), lam_all[0]
+
+    def shifted_ratio(self, basis: Array, F_o: Array) -> tuple[float, Array]:
+        """``(cone_ratio, forces)`` of ``basis`` (k, 4) shifted by the least-norm correction
+        that makes it realise ``F_o`` (module docstring)."""
+        if self._pinv is None:
+            self._pinv = np.linalg.pinv(self.Dt)  # (4k, 6)
+        lam = basis.ravel()
+        with np.errstate(all="ignore"):
+            shifted = (lam + self._pinv @ (F_o - self.Dt @ lam)).reshape(self.k, 4)
+        return self.cone_ratio(shifted, F_o), shifted
 
     def cone_ratio(self, lam: Array, F_o: Array, residual: float | None = None) -> float:
         """The least ``mu`` for which forces ``lam`` (k, 4) meet every constraint of
@@ -279,16 +297,23 @@ def min_friction_along(
     problem = _Feasibility(grasp, float(gamma), float(min_normal))
     nan_forces = np.full((grasp.k, 4), np.nan)
     mu, worst, worst_lam, first = 0.0, 0, nan_forces, 0
+    basis = nan_forces  # forces that met P(mu) at a scanned sample (none yet)
     if resume is not None:
         if resume.status != "ok" or not 0 < resume.samples <= len(W):
             raise GraspError("resume", "must be an 'ok' scan of a prefix of the wrenches")
         mu, worst, worst_lam, first = resume.mu, resume.index, resume.lam, resume.samples
+        basis = resume.lam if resume.basis is None else resume.basis
         problem.solves = resume.solves
     for i in range(first, len(W)):
         F_o = W[i]
         if i > 0:
+            ratio, shifted = problem.shifted_ratio(basis, F_o)
+            if ratio <= mu:  # certified feasible at mu without a solve
+                basis = shifted
+                continue
             keep = problem.solve(F_o, mu)
             if keep is not None:
+                basis = keep
                 continue
         certified = problem.certificate(F_o, mu if mu > 0.0 else 1.0)
         at_max = certified[1] if certified[0] <= MU_MAX else problem.solve(F_o, MU_MAX)
@@ -296,5 +321,5 @@ def min_friction_along(
             return FrictionRequirement(math.inf, "infeasible", nan_forces, i, problem.solves, i)
         mu_i, lam_i = _bisect(problem, F_o, mu, at_max, certified)
         if i == 0 or mu_i > mu:
-            mu, worst, worst_lam = mu_i, i, lam_i
-    return FrictionRequirement(mu, "ok", worst_lam, worst, problem.solves, len(W))
+            mu, worst, worst_lam, basis = mu_i, i, lam_i, lam_i
+    return FrictionRequirement(mu, "ok", worst_lam, worst, problem.solves, len(W), basis)
