@@ -99,3 +99,17 @@ def test_the_plan_stays_in_the_window_and_names_its_edge(robot, problem) -> None
     free = plan_catch(problem)  # without the window: J's own choice
     if not any(lo <= free.t_f <= hi for lo, hi in window.intervals):
         assert bound.side != "none" and bound.constraint != ""
+
+
+def test_stopping_stalled_descents_leaves_the_window_unchanged(robot, problem, monkeypatch) -> None:  # type: ignore[no-untyped-def]
+    # the window's IK stops a descent pressed against a limit early (on this flight 1672
+    # iterations instead of 3989); with every descent run to its full budget the window
+    # (edges and the constraints that hold them) is the same
+    from tosscatch.robots import joint_reach
+
+    q0 = rodyman_home_configuration()
+    early = joint_window(robot, problem, q0, REACH)
+    monkeypatch.setattr(joint_reach, "_STALL_WINDOW", 0)
+    full = joint_window(robot, problem, q0, REACH)
+    assert early == full
+    assert early.intervals  # a window to compare
