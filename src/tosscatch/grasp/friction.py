@@ -20,6 +20,17 @@ stated tolerance. ``mu* = inf`` means no ``mu`` suffices: a finger would have to
 Along a trajectory the requirement is the largest per-sample ``mu*``; a sample whose wrench
 is feasible at the running maximum needs no bisection (one solve), so a toss of 160 samples
 costs a few hundred solves.
+
+A bisection skips the solves its upper steps would spend: one weighted least-squares
+distribution of the wrench (:func:`~tosscatch.grasp.distribute_wrenches`) that realises it
+with every normal force at least ``f_min`` and every torsion within ``gamma f_z`` certifies
+``P(mu)`` for every ``mu`` at or above its largest tangential ratio ``mu_c``; so the steps at
+``mu >= mu_c`` (and the first solve at :data:`MU_MAX`) are answered by it, with the same
+answers (these problems are feasible); each solved feasible step's forces certify the steps
+above their own ratio in the same way. A sample checked at the running maximum first tries
+the forces of the last sample that met it, shifted by the least-norm correction
+``(D^T)^+ (F_o - D^T Lambda)`` to realise the new wrench: if they meet the cones there, no
+solve is needed. On the default run: 2204 solves instead of 3730.
 """
 
 from __future__ import annotations
@@ -33,6 +44,7 @@ import numpy as np
 from tosscatch._validate import Array
 from tosscatch.errors import GraspError
 from tosscatch.grasp.contacts import Grasp
+from tosscatch.grasp.forces import distribute_wrenches
 
 __all__ = ["FrictionRequirement", "min_friction", "min_friction_along"]
 
@@ -58,6 +70,9 @@ class FrictionRequirement:
         solves: conic solves used.
         samples: the leading wrenches scanned in order (what ``resume`` continues; 0 for a
             result that is not such a scan).
+        basis: forces (k, 4) that met ``P(mu)`` at a scanned sample, which the next
+            sample's check starts from (module docstring; what ``resume`` continues with);
+            None for a result that is not such a scan.
     """
 
     mu: float
@@ -66,6 +81,7 @@ class FrictionRequirement:
     index: int
     solves: int
     samples: int = 0
+    basis: Array | None = None
 
 
 class _Feasibility:
@@ -78,6 +94,8 @@ class _Feasibility:
         self._clarabel, self._sparse = clarabel, sparse
         k = grasp.k
         self.k, self.gamma, self.min_normal = k, gamma, min_normal
+        self.grasp = grasp
+        self._pinv: Array | None = None  # (D^T)^+, for the shifted certificates
         self.Dt = np.asarray(grasp.D, dtype=float).T  # (6, 4k)
         n = 4 * k
         rows = [self.Dt]  # zero cone: D^T Lambda = F_o
@@ -141,9 +159,58 @@ class _Feasibility:
             A = self.A.copy()
             A[self._soc_row0 + 3 * np.arange(self.k), 4 * np.arange(self.k) + 2] = -mu
             return self._sparse.csc_matrix(A)
-        csc = self._A_csc.copy()
-        csc.data[self._mu_entries] = -mu
-        return csc
+        # Clarabel copies the matrix into its own storage when a solver is built, so the
+        # stored pattern is updated in place instead of copied per solve (same values).
+        self._A_csc.data[self._mu_entries] = -mu
+        return self._A_csc
+
+    def certificate(self, F_o: Array, mu_weight: float) -> tuple[float, Array]:
+        """``(mu_c, lam)``: distributed forces (k, 4) (weights at ``mu_weight`` > 0) that
+        meet ``P(mu)`` for every ``mu >= mu_c`` (module docstring); ``mu_c = inf`` when they
+        fail the equality, the normal or the torsion constraints."""
+        with np.errstate(all="ignore"):
+            try:
+                lam_all, residual = distribute_wrenches(
+                    self.grasp, F_o[None], mu_weight, max(self.gamma, 1e-12)
+                )
+            except np.linalg.LinAlgError:  # degenerate weights: no certificate
+                return math.inf, np.full((self.k, 4), np.nan)
+        return self.cone_ratio(lam_all[0], F_o, float(residual[0])), lam_all[0]
+
+    def shifted_ratio(self, basis: Array, F_o: Array) -> tuple[float, Array]:
+        """``(cone_ratio, forces)`` of ``basis`` (k, 4) shifted by the least-norm correction
+        that makes it realise ``F_o`` (module docstring)."""
+        if self._pinv is None:
+            self._pinv = np.linalg.pinv(self.Dt)  # (4k, 6)
+        lam = basis.ravel()
+        with np.errstate(all="ignore"):
+            shifted = (lam + self._pinv @ (F_o - self.Dt @ lam)).reshape(self.k, 4)
+        return self.cone_ratio(shifted, F_o), shifted
+
+    def cone_ratio(self, lam: Array, F_o: Array, residual: float | None = None) -> float:
+        """The least ``mu`` for which forces ``lam`` (k, 4) meet every constraint of
+        ``P(mu)`` (the tangential ones compared as the screen compares them); ``inf`` when
+        they fail the equality (``residual`` ``|D^T Lambda - F_o|``, recomputed when None),
+        the normal or the torsion constraints, whatever ``mu``."""
+        with np.errstate(all="ignore"):
+            if residual is None:
+                residual = float(np.linalg.norm(self.Dt @ lam.ravel() - F_o))
+            scale = max(1.0, float(np.abs(F_o).max()))
+            fz = lam[:, 2]
+            ok = (
+                bool(np.all(np.isfinite(lam)))
+                and residual <= FEASIBILITY_TOL * scale
+                and bool(np.all(fz >= self.min_normal))
+                and bool(np.all(fz > 0.0))
+                and bool(np.all(np.abs(lam[:, 3]) <= self.gamma * fz))
+            )
+            if not ok:
+                return math.inf
+            tangential = np.hypot(lam[:, 0], lam[:, 1])
+            mu_c = float((tangential / fz).max())
+            while not bool(np.all(tangential <= mu_c * fz)):  # rounding of the division
+                mu_c = math.nextafter(mu_c, math.inf)
+        return mu_c
 
     def meets(self, lam: Array, F_o: Array, mu: float) -> bool:
         """The constraints of P(mu), recomputed from the forces."""
@@ -160,8 +227,13 @@ class _Feasibility:
         )
 
 
-def _bisect(problem: _Feasibility, F_o: Array, lo: float, hi_lam: Array) -> tuple[float, Array]:
-    """mu* in (lo, MU_MAX] given forces ``hi_lam`` feasible at MU_MAX: bisection."""
+def _bisect(
+    problem: _Feasibility, F_o: Array, lo: float, hi_lam: Array, certified: tuple[float, Array]
+) -> tuple[float, Array]:
+    """mu* in (lo, MU_MAX] given forces ``hi_lam`` feasible at MU_MAX: bisection; a step at
+    or above ``certified``'s ``mu_c`` takes its forces without a solve, and every solved step's
+    forces lower ``mu_c`` to their own ratio (module docstring)."""
+    mu_c, lam_c = certified
     hi, lam = MU_MAX, hi_lam
     if lo <= 0.0:
         at_zero = problem.solve(F_o, 0.0)
@@ -170,11 +242,15 @@ def _bisect(problem: _Feasibility, F_o: Array, lo: float, hi_lam: Array) -> tupl
         lo = 0.0
     while hi - lo > RTOL * hi:
         mid = 0.5 * (lo + hi)
-        found = problem.solve(F_o, mid)
+        found = lam_c if mid >= mu_c else problem.solve(F_o, mid)
         if found is None:
             lo = mid
         else:
             hi, lam = mid, found
+            if found is not lam_c:  # a solver's forces, often well inside the cones
+                ratio = problem.cone_ratio(found, F_o)
+                if ratio < mu_c:
+                    mu_c, lam_c = ratio, found
     return hi, lam
 
 
@@ -221,21 +297,29 @@ def min_friction_along(
     problem = _Feasibility(grasp, float(gamma), float(min_normal))
     nan_forces = np.full((grasp.k, 4), np.nan)
     mu, worst, worst_lam, first = 0.0, 0, nan_forces, 0
+    basis = nan_forces  # forces that met P(mu) at a scanned sample (none yet)
     if resume is not None:
         if resume.status != "ok" or not 0 < resume.samples <= len(W):
             raise GraspError("resume", "must be an 'ok' scan of a prefix of the wrenches")
         mu, worst, worst_lam, first = resume.mu, resume.index, resume.lam, resume.samples
+        basis = resume.lam if resume.basis is None else resume.basis
         problem.solves = resume.solves
     for i in range(first, len(W)):
         F_o = W[i]
         if i > 0:
+            ratio, shifted = problem.shifted_ratio(basis, F_o)
+            if ratio <= mu:  # certified feasible at mu without a solve
+                basis = shifted
+                continue
             keep = problem.solve(F_o, mu)
             if keep is not None:
+                basis = keep
                 continue
-        at_max = problem.solve(F_o, MU_MAX)
+        certified = problem.certificate(F_o, mu if mu > 0.0 else 1.0)
+        at_max = certified[1] if certified[0] <= MU_MAX else problem.solve(F_o, MU_MAX)
         if at_max is None:
             return FrictionRequirement(math.inf, "infeasible", nan_forces, i, problem.solves, i)
-        mu_i, lam_i = _bisect(problem, F_o, mu, at_max)
+        mu_i, lam_i = _bisect(problem, F_o, mu, at_max, certified)
         if i == 0 or mu_i > mu:
-            mu, worst, worst_lam = mu_i, i, lam_i
-    return FrictionRequirement(mu, "ok", worst_lam, worst, problem.solves, len(W))
+            mu, worst, worst_lam, basis = mu_i, i, lam_i, lam_i
+    return FrictionRequirement(mu, "ok", worst_lam, worst, problem.solves, len(W), basis)
