@@ -2,20 +2,26 @@
 
 from __future__ import annotations
 
+from collections.abc import Iterator
+
 import numpy as np
 import pytest
 
 from tosscatch.errors import RobotError
-from tosscatch.robots import inverse_kinematics, planar_2r, rodyman_right_arm
+from tosscatch.robots import Robot, inverse_kinematics, planar_2r, rodyman_right_arm
 
 
-def test_ik_reaches_forward_kinematics_of_random_configurations() -> None:
+def _random_targets() -> Iterator[tuple[Robot, np.ndarray, np.ndarray]]:
+    """Ten tool poses of random configurations and starts 0.3 rad (std) from them."""
     robot = rodyman_right_arm()
     rng = np.random.default_rng(11)
     for _ in range(10):
         q_true = rng.uniform(-2.0, 2.0, 7)
-        target = robot.fk(q_true)
-        q0 = q_true + rng.normal(scale=0.3, size=7)
+        yield robot, robot.fk(q_true), q_true + rng.normal(scale=0.3, size=7)
+
+
+def test_ik_reaches_forward_kinematics_of_random_configurations() -> None:
+    for robot, target, q0 in _random_targets():
         result = inverse_kinematics(robot, target, q0)
         assert result.converged, result
         T = robot.fk(result.q)  # residuals recomputed here, independently of the result
@@ -47,12 +53,7 @@ def test_stall_window_keeps_every_converging_descent() -> None:
     # The same random targets as above, from the same starts: a descent that converges
     # halves its excess well within 10 iterations, so the stall test never cuts it and the
     # solution is the one of the full budget.
-    robot = rodyman_right_arm()
-    rng = np.random.default_rng(11)
-    for _ in range(10):
-        q_true = rng.uniform(-2.0, 2.0, 7)
-        target = robot.fk(q_true)
-        q0 = q_true + rng.normal(scale=0.3, size=7)
+    for robot, target, q0 in _random_targets():
         full = inverse_kinematics(robot, target, q0)
         early = inverse_kinematics(robot, target, q0, stall_window=10)
         assert early.converged and full.converged
