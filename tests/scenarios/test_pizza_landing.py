@@ -151,3 +151,24 @@ def test_the_normal_relative_velocity_is_the_closing_and_the_estimate(landed) ->
     n = T_o[:3, 2]
     assert abs(float(n @ (dv - expected))) < TRACKING_NORMAL
     assert float(n @ dv) == pytest.approx(landed.catch.impact.relative_normal_velocity, abs=1e-9)
+
+
+def test_the_window_left_the_landing_room_for_two_standard_deviations(landed) -> None:  # type: ignore[no-untyped-def]
+    """The room the first plan's window left after the matched time (``Landing.room``, from a
+    covariance forecast made at the plan, before any camera frame) is the landing closing its
+    gap plus ``catch.landing_hold_sigma`` standard deviations: the forecast one agrees with
+    the standard deviation the frames really gave there (the estimator's log; every frame
+    accepted on the default run, the normal within 1.5 deg of the vertical, so its z std is
+    the normal's to 3e-4) within 10 % (measured 5 %: in air the forecast linearises about the
+    predicted mean and the prior coefficients, the filter about the estimates; the forecast's
+    own test bounds it by 2 % for a longer flight). A forecast at half the frame rate would be
+    40 % off."""
+    f, cc = landed.flight, landed.config.catch
+    log, a = f.estimates, f.landing
+    assert np.all(log.accepted)
+    j = int(np.searchsorted(log.t, a.t_matched, side="right")) - 1  # the frames fused by then
+    assert a.t_matched - log.t[j] < 1.0 / landed.config.camera.rate
+    prof = a.profile
+    assert a.room > prof.ramp  # past the ramp the closing is linear: invert it
+    sigma_forecast = (prof.speed * (a.room - 0.5 * prof.ramp) - prof.gap) / cc.landing_hold_sigma
+    assert sigma_forecast == pytest.approx(float(log.sigma_p_world[j, 2]), rel=0.1)
