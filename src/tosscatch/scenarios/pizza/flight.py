@@ -17,7 +17,8 @@ From the release (``t_r``) to the plan's catch time ``t_f``, on the scenario clo
    ``catch.min_frames``-th camera frame on, the plan is replanned (warm-started) at every
    frame from the estimator's prediction and the tool's current state, except in the last
    ``catch.replan_cutoff`` seconds before the catch. A replan keeps the first plan's
-   catch time (``catch.replan_t_f = "fixed"``; ``replan_committed`` in
+   catch time, moved only to keep the approach margin (``catch.replan_t_f = "fixed"``;
+   ``replan_committed`` in
    :mod:`tosscatch.planning.catch.plan` says why) or optimises it again (``"free"``). The
    planner's closed-form flight is the osculating one (:meth:`FlightPrediction.rebased`):
    ballistic and torque-free through the estimator's predicted state at the current plan's
