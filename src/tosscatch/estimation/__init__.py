@@ -6,9 +6,15 @@
 :meth:`FlightEstimator.start` starts the track from a known state (the release),
 :meth:`FlightEstimator.update` fuses a camera frame (position and orientation gated
 separately) and returns an :class:`UpdateResult`, :meth:`FlightEstimator.predict` returns a
-:class:`PosePrediction` with covariances.
+:class:`PosePrediction` with covariances, and :class:`CovarianceForecast` the covariance the
+camera frames still to come will leave (computed as far as asked).
 """
 
-from tosscatch.estimation.flight_estimator import FlightEstimator, PosePrediction, UpdateResult
+from tosscatch.estimation.flight_estimator import (
+    CovarianceForecast,
+    FlightEstimator,
+    PosePrediction,
+    UpdateResult,
+)
 
-__all__ = ["FlightEstimator", "PosePrediction", "UpdateResult"]
+__all__ = ["CovarianceForecast", "FlightEstimator", "PosePrediction", "UpdateResult"]

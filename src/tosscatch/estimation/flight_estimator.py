@@ -102,8 +102,10 @@ prior allows, and an outlier in the first frames is rejected. The covariance is 
 
 from __future__ import annotations
 
+import bisect
 import copy
 import math
+from collections.abc import Iterator
 from dataclasses import dataclass
 from typing import Any
 
@@ -790,13 +792,8 @@ class FlightEstimator:
     def forecast_translation_covariance(self, frame_times: Any) -> Array:
         """The covariance (F, 6, 6) of ``[p; v]`` [m, m/s] the track will have after fusing a
         frame at each of ``frame_times`` [s] (increasing, from :attr:`t` on), before any of them
-        is taken: each frame is fused into a copy as its own prediction.
-
-        Why that is the forecast: the Kalman covariance does not depend on the measured
-        values (in a vacuum the translation filter is linear, so the forecast is exact); with
-        air it depends on them only through the linearisation point, here the predicted mean
-        instead of the estimate the real frames will give. Zero innovations pass every gate,
-        so the forecast assumes every frame is accepted. This estimator is unchanged.
+        is taken (:class:`CovarianceForecast`, run through all of them). This estimator is
+        unchanged.
 
         Raises:
             EstimationError: before the first update, or times that are not finite and
@@ -807,13 +804,58 @@ class FlightEstimator:
         ok = times.ndim == 1 and bool(np.all(np.isfinite(times)))
         if not ok or (times.size and not (times[0] >= self._t and np.all(np.diff(times) > 0.0))):
             raise EstimationError("frame_times", f"must increase from t = {self._t:g} s")
-        twin = copy.deepcopy(self)
-        out = np.empty((times.size, 6, 6))
-        for k, t in enumerate(times.tolist()):
-            pred = twin.predict(t)
-            twin.update(t, pred.p, pred.R)
-            out[k] = twin._P_t[:6, :6]
-        return out
+        forecast = CovarianceForecast(self, iter(times.tolist()))
+        forecast.through(float(times[-1]) if times.size else self.t)
+        return np.array(forecast.covariances).reshape(-1, 6, 6)
+
+
+class CovarianceForecast:
+    """The covariance of ``[p; v]`` the track of an estimator will have after each camera
+    frame still to come, computed only as far as asked (:meth:`through`): each frame is fused
+    into a copy of the estimator as its own prediction.
+
+    Why that is the forecast: the Kalman covariance does not depend on the measured values
+    (in a vacuum the translation filter is linear, so the forecast is exact); with air it
+    depends on them only through the linearisation point, here the predicted mean instead of
+    the estimate the real frames will give. Zero innovations pass every gate, so the forecast
+    assumes every frame is accepted. The estimator itself is unchanged.
+    """
+
+    def __init__(self, estimator: FlightEstimator, frame_times: Iterator[float]) -> None:
+        """``frame_times``: the frames' times [s], increasing from the estimator's :attr:`t`
+        on (any iterator, endless too).
+
+        Raises:
+            EstimationError: before the estimator's first update.
+        """
+        estimator._require_track()
+        self._twin = copy.deepcopy(estimator)
+        self._frames = frame_times
+        self._pending: float | None = next(frame_times, None)
+        self.times: list[float] = []  # [s] the frames fused so far
+        self.covariances: list[Array] = []  # (6, 6) after each of them
+
+    def through(self, t: float) -> tuple[float, Array] | None:
+        """The last frame at or before ``t`` [s] and the covariance (6, 6) after it (None
+        when no frame comes by ``t``).
+
+        Raises:
+            EstimationError: a frame time that is not finite or does not increase from the
+                estimator's :attr:`t`.
+        """
+        twin = self._twin
+        while self._pending is not None and self._pending <= t:
+            tk = self._pending
+            last = self.times[-1] if self.times else None
+            if not math.isfinite(tk) or tk < twin.t or (last is not None and tk <= last):
+                raise EstimationError("frame_times", f"must increase from t = {twin.t:g} s")
+            pred = twin.predict(tk)
+            twin.update(tk, pred.p, pred.R)
+            self.times.append(tk)
+            self.covariances.append(twin._P_t[:6, :6].copy())
+            self._pending = next(self._frames, None)
+        k = bisect.bisect_right(self.times, t) - 1
+        return None if k < 0 else (self.times[k], self.covariances[k])
 
 
 def _check_rotation(R: Array, field: str) -> None:

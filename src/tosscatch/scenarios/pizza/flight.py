@@ -57,6 +57,7 @@ point is beyond the arm's reach), ``"timeout"``, ``"non_finite"``, ``"no_touch"`
 from __future__ import annotations
 
 import dataclasses
+import itertools
 import logging
 import math
 from collections.abc import Callable
@@ -80,7 +81,7 @@ from tosscatch.control.catch import (
     catch_torque_unchecked,
     velocity_limit_weights,
 )
-from tosscatch.estimation import FlightEstimator, PosePrediction
+from tosscatch.estimation import CovarianceForecast, FlightEstimator, PosePrediction
 from tosscatch.grasp import hand_clearance
 from tosscatch.planning import (
     Approach,
@@ -552,17 +553,16 @@ class _FlightLoop:
         expected = profile.expected_duration()
         if k <= 0.0:
             return [expected]
-        period = self.steps_per_frame * self.dt
-        n = math.ceil(self.config.catch.max_flight_time / period) + 1
-        times = self.t_r + period * np.arange(n)
-        times = times[times >= self.estimator.t]  # the frames still to come (from t_r on)
-        P = self.estimator.forecast_translation_covariance(times)
+        period, t0 = self.steps_per_frame * self.dt, self.estimator.t
+        frames = (self.t_r + period * m for m in itertools.count())  # the camera's instants
+        forecast = CovarianceForecast(self.estimator, (t for t in frames if t >= t0))
 
         def hold(T: float) -> float:
             t = t_now + T
-            j = max(int(np.searchsorted(times, t, side="right")) - 1, 0)
-            h = t - float(times[j])  # [s] from the last frame fused by t
-            Pp = P[j, :3, :3] + h * (P[j, :3, 3:] + P[j, 3:, :3]) + h * h * P[j, 3:, 3:]
+            last = forecast.through(t)  # the frames fused by t (the first comes at t_r)
+            assert last is not None
+            h, P = t - last[0], last[1]  # [s] from the last frame fused by t
+            Pp = P[:3, :3] + h * (P[:3, 3:] + P[3:, :3]) + h * h * P[3:, 3:]
             return profile.time_to(profile.gap + k * normal_std(Pp, prediction.normal(T)))
 
         return [hold, expected]
@@ -869,14 +869,11 @@ class _FlightLoop:
             if not np.all(np.isfinite(tau)):
                 self.status, self.reason = "non_finite", f"non-finite joint torque at t = {t:.4f} s"
                 return
-            if self.landing is not None:  # the exact state the touch was judged on
-                d = self._landing_dough
-                self._log_dough(t, d.p, d.v, d.R, d.omega)
-            else:
-                # the samples the catch judges collisions on: the integrated flight (a
-                # ballistic, first-order pose between camera instants was 0.2 mm off at the rim)
-                d = self._truth_at(t, truth)
-                self._log_dough(t, d.p, d.v, d.R, d.omega)
+            # the samples the catch judges collisions on: the flight integrated from the camera
+            # instant (a ballistic, first-order pose between instants was 0.2 mm off at the
+            # rim); in the landing, the state its touch was judged on
+            d = self._landing_dough if self.landing is not None else self._truth_at(t, truth)
+            self._log_dough(t, d.p, d.v, d.R, d.omega)
             h = dt if self.profile is not None else min(dt, self.t_f - t)
             q, qd = self._step(q, qd, tau, h)
             if not (np.all(np.isfinite(q)) and np.all(np.isfinite(qd))):
