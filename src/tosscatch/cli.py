@@ -31,6 +31,7 @@ COMMANDS: dict[str, str] = {
     "animate": "rebuild animation.html of a run folder",
     "campaign": "a Monte Carlo campaign of a scenario on Dask: many seeded runs -> Parquet",
     "validate": "replay a finished pizza run in MuJoCo and judge each phase",
+    "warmup": "compile the numba kernels of a pizza run into numba's cache (once after install)",
 }
 
 

@@ -1,0 +1,338 @@
+r"""Compiling the numba kernels of a pizza run ahead of it, into numba's on-disk cache.
+
+A fresh environment compiles every kernel on its first call: about 14 s of CPU time on the
+2-core development machine for the 11 kernels of a default ``tosscatch pizza`` (and the 23
+numba functions they call). Compiled once, they are cached on disk (numba's ``cache=True``:
+``__pycache__`` beside each kernel's file, numba's user-wide cache where that is not
+writable, or ``NUMBA_CACHE_DIR``) and later processes only load them. This module moves that
+compilation off a run's critical path in two ways:
+
+- :func:`warm_up` (``tosscatch warmup``) compiles every kernel in parallel child processes,
+  once after install;
+- :class:`BackgroundCompile` (``tosscatch pizza``) compiles the catch planner's kernels in one
+  child process while this one tosses; the first planner call waits for the child, then loads
+  the kernels from the cache (or compiles them itself if the child failed).
+
+Each kernel is compiled for the one signature its callers pass (:data:`GROUPS`, the types a
+default run's calls have; ``tests/test_warmup.py`` checks that a run after the warm-up
+compiles nothing). A child is ``python -m tosscatch._warmup GROUP ...`` in its own session
+(a terminal's Ctrl-C reaches only this process, which stops the children). Numba writes each
+cache file to a temporary name and renames it into place, and a cache entry whose data file
+is missing is compiled again, so a child stopped at any point leaves a usable cache.
+
+Two numba internals are used, both stable since numba 0.49: a dispatcher's ``_cache`` (its
+``FunctionCache``; :class:`BackgroundCompile` wraps it so that the first load waits for the
+child) and that cache's index (:func:`is_cached`).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import importlib
+import json
+import logging
+import queue
+import subprocess
+import sys
+import tempfile
+import threading
+import time
+from collections.abc import Callable, Iterator, Sequence
+from types import TracebackType
+from typing import Any
+
+from numba.core import event, types
+
+_log = logging.getLogger(__name__)
+
+_f8, _i8, _b1 = types.float64, types.int64, types.boolean
+_A1, _A2, _A3 = types.float64[::1], types.float64[:, ::1], types.float64[:, :, ::1]
+_I2 = types.int64[:, ::1]
+_R2 = types.Array(types.float64, 2, "C", readonly=True)  # a rigid dough's frozen M_o
+
+_CATCH = "tosscatch.planning.catch._kernels"
+
+
+@dataclasses.dataclass(frozen=True)
+class Kernel:
+    """A numba kernel and the argument types its callers pass."""
+
+    module: str
+    name: str
+    args: tuple[types.Type, ...]
+
+    @property
+    def label(self) -> str:
+        return f"{self.module.removeprefix('tosscatch.')}.{self.name}"
+
+    def dispatcher(self) -> Any:
+        return getattr(importlib.import_module(self.module), self.name)
+
+
+#: The kernels of a default pizza run by group: kernels of a group share the numba functions
+#: they call, so a group is compiled in one process. Groups are listed by their compile time,
+#: longest first (measured on the 2-core machine, empty cache, CPU seconds: rotation_shoot
+#: 3.7, grasp 2.9, control 2.4, translation 2.1, checks 1.5, rotation_guess 1.3).
+GROUPS: dict[str, tuple[Kernel, ...]] = {
+    "rotation_shoot": (
+        Kernel(f"{_CATCH}.rotation", "shoot_rotation", (
+            _A1, _A1, _A1, _A1, _A1, _A1, _A1, _f8, _f8, _b1, _i8, _i8, _I2, _A1, _I2, _A1,
+        )),
+        Kernel(f"{_CATCH}.rotation", "fill_cost_row", (_A3, _A1, _f8, _f8, _i8, _i8, _i8)),
+    ),
+    "grasp": (
+        Kernel("tosscatch.grasp._kernels", "system_terms", (
+            _A2, _R2, _A2, _f8, _A2, _A2, _A1, _A2, _A2, _A2, _A2, _A1, _A1,
+        )),
+        Kernel("tosscatch.grasp._kernels", "kkt_solve", (_A2, _A2, _A1, _A1, _A1)),
+    ),
+    "control": (
+        Kernel("tosscatch.control._kernels", "toss_torques", (
+            _A2, _R2, _A1, _A1, _A1, _A1, _A2, _A1, _A2, _A1, _A2, _A1,
+        )),
+    ),
+    "translation": (
+        Kernel(f"{_CATCH}.translation", "scan_interval", (
+            _f8, _f8, _i8, _f8, _f8, _f8, _A2, _f8, _f8, _b1,
+        )),
+        Kernel(f"{_CATCH}.translation", "translation_solution", (
+            _f8, _f8, _f8, _f8, _A2, _f8, _f8, _b1,
+        )),
+        # the workspace ball's window (a config with catch.workspace, e.g. the paper preset)
+        Kernel(f"{_CATCH}.translation", "reach_intervals", (
+            _A2, _f8, _f8, _f8, _f8, _A1, _f8, _i8,
+        )),
+    ),
+    "checks": (
+        Kernel(f"{_CATCH}.checks", "translation_check", (_A2, _f8, _f8, _i8, _f8, _f8, _i8)),
+        Kernel(f"{_CATCH}.checks", "dense_rotation", (_A3, _A1, _f8)),
+        Kernel(f"{_CATCH}.checks", "rotation_check", (_A3, _A1, _A1, _A1, _f8, _f8, _f8)),
+    ),
+    "rotation_guess": (
+        Kernel(f"{_CATCH}.rotation", "linear_guess", (
+            _A1, _A1, _A1, _A1, _A1, _f8, _f8, _f8, _f8, _f8,
+        )),
+    ),
+}  # fmt: skip
+
+#: The groups of the catch planner (compiled by :class:`BackgroundCompile` during the toss).
+PLANNER_GROUPS = ("translation", "rotation_guess", "rotation_shoot", "checks")
+
+#: Relative compile cost of each group (the CPU seconds above), for sharing out the work.
+_COST = {
+    "rotation_shoot": 3.7, "grasp": 2.9, "control": 2.4, "translation": 2.1, "checks": 1.5,
+    "rotation_guess": 1.3,
+}  # fmt: skip
+
+
+@dataclasses.dataclass(frozen=True)
+class KernelReport:
+    """One kernel brought into a process: ``compiled`` numba compilations it took (0: loaded
+    from the cache), in ``seconds`` [s]; ``cache_path`` the folder of its cache files."""
+
+    label: str
+    compiled: int
+    seconds: float
+    cache_path: str
+
+
+class _Count(event.Listener):
+    def __init__(self) -> None:
+        self.n = 0
+
+    def on_start(self, ev: event.Event) -> None:
+        pass
+
+    def on_end(self, ev: event.Event) -> None:
+        self.n += 1  # one per function and signature, nested ones included
+
+
+def compile_group(group: str) -> Iterator[KernelReport]:
+    """Compile (or load from the cache) the kernels of ``group`` in this process."""
+    for kernel in GROUPS[group]:
+        dispatcher = kernel.dispatcher()
+        count = _Count()
+        t0 = time.perf_counter()
+        with event.install_listener("numba:compile", count):
+            dispatcher.compile(kernel.args)
+        seconds = time.perf_counter() - t0
+        yield KernelReport(kernel.label, count.n, seconds, str(dispatcher.stats.cache_path))
+
+
+def is_cached(kernel: Kernel) -> bool:
+    """Whether numba's cache holds ``kernel`` for its signature (numba's cache index)."""
+    dispatcher = kernel.dispatcher()
+    try:
+        cache = dispatcher._cache
+        key = cache._index_key(kernel.args, dispatcher.targetctx.codegen())
+        return key in cache._cache_file._load_index()
+    except (AttributeError, OSError):  # another numba, or no index: assume it is missing
+        return False
+
+
+def share_out(groups: Sequence[str], workers: int) -> list[list[str]]:
+    """``groups`` shared among ``workers`` processes, longest first to the least loaded."""
+    loads: list[tuple[float, list[str]]] = [(0.0, []) for _ in range(max(1, workers))]
+    for group in sorted(groups, key=lambda g: -_COST[g]):
+        i = min(range(len(loads)), key=lambda j: loads[j][0])
+        loads[i] = (loads[i][0] + _COST[group], [*loads[i][1], group])
+    return [names for _, names in loads if names]
+
+
+class _Child:
+    """A child process compiling ``groups`` into the cache (one JSON line per kernel on
+    ``stdout``), in its own session; its stderr goes to a temporary file, read on failure."""
+
+    def __init__(self, groups: Sequence[str], stdout: int) -> None:
+        self.groups = tuple(groups)
+        self._err = tempfile.TemporaryFile()  # noqa: SIM115 (read by failure(), freed with self)
+        self.proc = subprocess.Popen(
+            [sys.executable, "-m", "tosscatch._warmup", *groups],
+            stdout=stdout, stderr=self._err, text=True, start_new_session=True,
+        )  # fmt: skip
+
+    def failure(self) -> str | None:
+        """``None`` after a clean exit, else the groups, exit code and last stderr line."""
+        if self.proc.returncode == 0:
+            return None
+        self._err.seek(0)
+        last = (self._err.read().decode(errors="replace").strip().splitlines() or [""])[-1]
+        return f"{' '.join(self.groups)}: exit {self.proc.returncode} {last}".rstrip()
+
+
+def _stop(children: Sequence[_Child]) -> None:
+    """Terminate the children still running and wait for all of them."""
+    for child in children:
+        if child.proc.poll() is None:
+            child.proc.terminate()
+    for child in children:
+        child.proc.wait()
+
+
+@dataclasses.dataclass(frozen=True)
+class WarmupReport:
+    """What :func:`warm_up` did: every kernel's report, the wall time [s], the workers."""
+
+    kernels: tuple[KernelReport, ...]
+    seconds: float
+    workers: int
+    failures: tuple[str, ...]
+
+    @property
+    def cache_paths(self) -> tuple[str, ...]:
+        return tuple(sorted({k.cache_path for k in self.kernels}))
+
+
+def warm_up(workers: int, progress: Callable[[KernelReport], None] | None = None) -> WarmupReport:
+    """Compile every kernel of :data:`GROUPS` into numba's cache in ``workers`` child
+    processes; ``progress`` is called as each kernel is done. A kernel already cached is
+    only loaded. Interrupted, the children are stopped before the interrupt propagates."""
+    t0 = time.perf_counter()
+    shares = share_out(list(GROUPS), workers)
+    lines: queue.Queue[str | None] = queue.Queue()
+    children = [_Child(share, subprocess.PIPE) for share in shares]
+    readers = [threading.Thread(target=_read, args=(c, lines), daemon=True) for c in children]
+    for reader in readers:
+        reader.start()
+    done: list[KernelReport] = []
+    try:
+        finished = 0
+        while finished < len(children):
+            try:
+                line = lines.get(timeout=0.2)  # a timeout, so that signals are handled
+            except queue.Empty:
+                continue
+            if line is None:
+                finished += 1
+                continue
+            done.append(KernelReport(**json.loads(line)))
+            if progress is not None:
+                progress(done[-1])
+    finally:
+        _stop(children)
+    failures = tuple(f for f in (c.failure() for c in children) if f is not None)
+    return WarmupReport(tuple(done), time.perf_counter() - t0, len(children), failures)
+
+
+def _read(child: _Child, lines: queue.Queue[str | None]) -> None:
+    assert child.proc.stdout is not None
+    for line in child.proc.stdout:
+        lines.put(line)
+    lines.put(None)
+
+
+class BackgroundCompile:
+    """The catch planner's kernels compiled by a child process while this one works.
+
+    ``with BackgroundCompile(): run()`` starts the child for the planner kernels the cache
+    lacks (none: no child); the first of them this process calls waits for the child and
+    then loads them all from the cache. Leaving the block stops a child still running.
+    """
+
+    def __init__(self, groups: Sequence[str] = PLANNER_GROUPS) -> None:
+        self.groups = [g for g in groups if not all(is_cached(k) for k in GROUPS[g])]
+        self._child: _Child | None = None
+        self._hooked: list[tuple[Any, Any]] = []
+        self.waited_s = 0.0
+
+    def __enter__(self) -> BackgroundCompile:
+        if self.groups:
+            self._child = _Child(self.groups, subprocess.DEVNULL)
+            for group in self.groups:
+                for kernel in GROUPS[group]:
+                    dispatcher = kernel.dispatcher()
+                    self._hooked.append((dispatcher, dispatcher._cache))
+                    dispatcher._cache = _AfterChild(dispatcher._cache, self)
+        return self
+
+    def wait(self) -> None:
+        """Wait for the child (if any) and restore the dispatchers' caches."""
+        if self._child is not None and self._child.proc.returncode is None:
+            t0 = time.perf_counter()
+            self._child.proc.wait()
+            self.waited_s = time.perf_counter() - t0
+            failure = self._child.failure()
+            if failure is not None:  # this process compiles the kernels itself
+                _log.warning("background compile failed (%s)", failure)
+        self._unhook()
+
+    def _unhook(self) -> None:
+        for dispatcher, cache in self._hooked:
+            dispatcher._cache = cache
+        self._hooked = []
+
+    def __exit__(
+        self,
+        kind: type[BaseException] | None,
+        err: BaseException | None,
+        tb: TracebackType | None,
+    ) -> None:
+        if self._child is not None:
+            _stop([self._child])
+        self._unhook()
+
+
+class _AfterChild:
+    """A dispatcher's numba cache whose loads wait for the background child first."""
+
+    def __init__(self, cache: Any, background: BackgroundCompile) -> None:
+        self._cache, self._background = cache, background
+
+    def load_overload(self, sig: Any, target_context: Any) -> Any:
+        self._background.wait()
+        return self._cache.load_overload(sig, target_context)
+
+    def __getattr__(self, name: str) -> Any:
+        return getattr(self._cache, name)
+
+
+def main(groups: Sequence[str]) -> int:
+    """The child: compile ``groups``, one JSON line per kernel on stdout."""
+    for group in groups:
+        for report in compile_group(group):
+            print(json.dumps(dataclasses.asdict(report)), flush=True)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main(sys.argv[1:]))
