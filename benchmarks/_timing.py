@@ -24,13 +24,14 @@ def median_time(fn: Callable[[], Any], repeat: int = 7, number: int = 100) -> fl
     return statistics.median(rounds)
 
 
-def fresh_process(script: str, numba_cache: str) -> list[str]:
-    """The whitespace-split stdout of ``script`` run by a fresh Python from the repository
-    root with ``NUMBA_CACHE_DIR=numba_cache`` (a first call's compilation is then measured)."""
+def fresh_process(script: str, numba_cache: str, *args: str) -> list[str]:
+    """The whitespace-split stdout of ``script`` run with ``args`` by a fresh Python from the
+    repository root with ``NUMBA_CACHE_DIR=numba_cache`` (a first call's compilation is then
+    measured)."""
     env = dict(os.environ, NUMBA_CACHE_DIR=numba_cache)
     root = Path(__file__).resolve().parent.parent
     out = subprocess.run(
-        [sys.executable, "-c", script], cwd=root, env=env, capture_output=True, text=True,
-        check=True,
+        [sys.executable, "-c", script, *args], cwd=root, env=env, capture_output=True,
+        text=True, check=True,
     )  # fmt: skip
     return out.stdout.split()

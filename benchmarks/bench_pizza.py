@@ -11,7 +11,11 @@ phase (its own controller and DAE), the true flight and sensing (camera and esti
 (``NUMBA_CACHE_DIR`` a new temporary folder: every kernel the run uses is compiled, what a
 newcomer's first ``tosscatch pizza`` pays), against the first run of a second fresh process
 that loads the kernels from that cache. Imports are excluded from both; each reports its
-real-time factor and the number of numba compilations it made (0 with the cache warm).
+real-time factor and the number of numba compilations it made (0 with the cache warm). Two
+more first runs, each with a new empty cache: with the catch planner's kernels compiled by a
+child process during the toss (``background_*``, what ``tosscatch pizza`` does; the
+compilations counted are this process's), and after ``tosscatch warmup`` filled the cache
+(``warmup_s`` its wall time on 2 processes, ``after_warmup_*`` the run).
 """
 
 from __future__ import annotations
@@ -59,7 +63,7 @@ def bench_pizza_scenario(repeat: int = 3) -> dict[str, Any]:
 
 
 _FIRST_RUN = """
-import time
+import contextlib, sys, time
 from numba.core import event
 compiled = [0]  # numba compilations (one per kernel and signature, nested ones included)
 class Count(event.Listener):
@@ -68,24 +72,42 @@ class Count(event.Listener):
     def on_end(self, e):
         compiled[0] += 1
 event.register("numba:compile", Count())
+from tosscatch._warmup import BackgroundCompile
 from tosscatch.scenarios.pizza import run_pizza
 t0 = time.perf_counter()
-result = run_pizza(None)
+with BackgroundCompile() if sys.argv[1] == "background" else contextlib.nullcontext():
+    result = run_pizza(None)
 print(time.perf_counter() - t0, result.timing.simulated_s, compiled[0])
 """
 
+_WARMUP = """
+import time
+from tosscatch._warmup import warm_up
+t0 = time.perf_counter()
+report = warm_up(2)
+print(time.perf_counter() - t0, len(report.failures))
+"""
 
-def _first_run(cache: str) -> tuple[float, float, int]:
-    """(wall [s], simulated [s], numba compilations) of the first run of a fresh process
-    using numba cache ``cache``."""
-    wall, simulated, compiled = fresh_process(_FIRST_RUN, cache)[-3:]
+
+def _first_run(cache: str, mode: str = "alone") -> tuple[float, float, int]:
+    """(wall [s], simulated [s], numba compilations of this process) of the first run of a
+    fresh process using numba cache ``cache``; ``mode`` ``background``: with the planner's
+    kernels compiled by a child process during the toss (as ``tosscatch pizza`` does)."""
+    wall, simulated, compiled = fresh_process(_FIRST_RUN, cache, mode)[-3:]
     return float(wall), float(simulated), int(compiled)
 
 
 def bench_pizza_first_run() -> dict[str, Any]:
+    """Four fresh processes: an empty cache, alone and with the background compile; a cache
+    filled by ``tosscatch warmup``; the cache warm (the baseline)."""
     with tempfile.TemporaryDirectory() as cache:
         cold, simulated, compiled = _first_run(cache)
         warm, _, loaded = _first_run(cache)
+    with tempfile.TemporaryDirectory() as cache:
+        background, _, compiled_bg = _first_run(cache, "background")
+    with tempfile.TemporaryDirectory() as cache:
+        warmup_s, failures = (float(x) for x in fresh_process(_WARMUP, cache)[-2:])
+        after, _, compiled_after = _first_run(cache)
     return {
         "median_s": cold,
         "baseline": "the first run of a fresh process with the kernels cached",
@@ -95,6 +117,15 @@ def bench_pizza_first_run() -> dict[str, Any]:
         "compilations_cached": loaded,
         "real_time_factor_empty_cache": simulated / cold,
         "real_time_factor_cached": simulated / warm,
+        "background_s": background,
+        "background_ratio": background / warm,
+        "background_compile_s": background - warm,
+        "compilations_background": compiled_bg,
+        "warmup_s": warmup_s,
+        "warmup_failures": int(failures),
+        "after_warmup_s": after,
+        "after_warmup_ratio": after / warm,
+        "compilations_after_warmup": compiled_after,
     }
 
 

@@ -8,6 +8,8 @@ new estimate and the arm catches it. Writes the run folder ``--out`` (default
 ``figures/paths_3d.png``, ``figures/estimator_error.png`` (the flight estimator's error with
 its 3-sigma band) and ``animation.html``; prints our key numbers beside the paper's.
 ``--print-config`` prints every parameter as commented TOML instead (nothing is run).
+With an empty numba cache (no ``tosscatch warmup`` yet), the catch planner's kernels compile
+in a child process while the toss runs (:class:`tosscatch._warmup.BackgroundCompile`).
 
 Exit codes: 0 when every phase succeeded and the dough is caught within the tolerances, 1
 when the run completed with a failure status (a toss outside its model, e.g.
@@ -52,6 +54,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
+    from tosscatch._warmup import BackgroundCompile
     from tosscatch.cli_progress import Progress
     from tosscatch.config import apply_overrides, load_toml
     from tosscatch.io.run_folder import check_writable
@@ -77,7 +80,8 @@ def run(args: argparse.Namespace) -> int:
 
         import_mujoco()
     out = check_writable(args.out)
-    with Progress("pizza", total=1.0) as bar:
+    # the planner's kernels the numba cache lacks compile in a child process during the toss
+    with BackgroundCompile(), Progress("pizza", total=1.0) as bar:
         result = run_pizza(config, progress=bar.update)
     path = result.write(out, animation=not args.no_animation)
     print_table(result.summary())
