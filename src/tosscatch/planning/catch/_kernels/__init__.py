@@ -13,11 +13,12 @@ random inputs to rounding.
 
 Compilation happens on the first call of each kernel in a fresh environment (about 8 s of CPU
 time for all of them on the 2-core development machine, some 60 % of a first ``tosscatch
-pizza``'s compilation, paid once by the first ``tosscatch plan`` or ``tosscatch pizza``;
-``benchmarks/bench_plan.py`` measures it; a call passes ``bool`` arguments as variables, not
-literals, so that each kernel compiles one signature) and is cached on disk next to the kernel's
-file (``__pycache__``, or numba's user-wide cache where that is not writable), so later
-processes only load it (a fraction of a second). Writing style that keeps compilation short:
+pizza``'s compilation; ``benchmarks/bench_plan.py`` measures it; a call passes ``bool``
+arguments as variables, not literals, so that each kernel compiles one signature) and is cached
+on disk next to the kernel's file (``__pycache__``, or numba's user-wide cache where that is not
+writable), so later processes only load it (a fraction of a second). ``tosscatch warmup``
+compiles them ahead, and ``tosscatch pizza`` compiles them in a child process during the toss
+when the cache lacks them (:mod:`tosscatch._warmup`, which lists each kernel's signature). Writing style that keeps compilation short:
 element loops rather than slice assignments or array expressions, no formatted exception
 messages.
 """
