@@ -1,10 +1,11 @@
 r"""Compiling the numba kernels of a pizza run ahead of it, into numba's on-disk cache.
 
 A fresh environment compiles every kernel on its first call: about 14 s of CPU time on the
-2-core development machine for the 11 kernels of a default ``tosscatch pizza`` (and the 23
-numba functions they call). Compiled once, they are cached on disk (numba's ``cache=True``:
-``__pycache__`` beside each kernel's file, numba's user-wide cache where that is not
-writable, or ``NUMBA_CACHE_DIR``) and later processes only load them. This module moves that
+2-core development machine for the 11 kernels a default ``tosscatch pizza`` calls (and the 23
+numba functions they call); :data:`GROUPS` holds those and the workspace ball's window.
+Compiled once, they are cached on disk (numba's ``cache=True``: ``__pycache__`` beside each
+kernel's file, numba's user-wide cache where that is not writable, or ``NUMBA_CACHE_DIR``)
+and later processes only load them. This module moves that
 compilation off a run's critical path in two ways:
 
 - :func:`warm_up` (``tosscatch warmup``) compiles every kernel in parallel child processes,
