@@ -18,7 +18,7 @@ arguments as variables, not literals, so that each kernel compiles one signature
 on disk next to the kernel's file (``__pycache__``, or numba's user-wide cache where that is not
 writable), so later processes only load it (a fraction of a second). ``tosscatch warmup``
 compiles them ahead, and ``tosscatch pizza`` compiles them in a child process during the toss
-when the cache lacks them (:mod:`tosscatch._warmup`, which lists each kernel's signature). Writing style that keeps compilation short:
-element loops rather than slice assignments or array expressions, no formatted exception
-messages.
+when the cache lacks them (:mod:`tosscatch._warmup`, which lists each kernel's signature).
+Writing style that keeps compilation short: element loops rather than slice assignments or
+array expressions, no formatted exception messages.
 """
