@@ -265,6 +265,7 @@ class GraspedSystem:
         M_o = np.zeros((6, 6))
         M_o[0, 0] = M_o[1, 1] = M_o[2, 2] = self.dough.mass
         M_o[3:, 3:] = self.dough.inertia(t)
+        M_o.setflags(write=False)  # the kernels' one signature, as the rigid dough's frozen M_o
         return M_o, self.dough.inertia_rate(t)
 
     def solve(self, terms: SystemTerms, tau: Array) -> ContactSolution:
