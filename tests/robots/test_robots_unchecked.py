@@ -2,7 +2,10 @@
 
 from __future__ import annotations
 
+import warnings
+
 import numpy as np
+import pinocchio as pin
 import pytest
 
 from tosscatch.errors import RobotError
@@ -55,3 +58,23 @@ def test_dynamics_terms_accepts_huge_finite_input(robot) -> None:
     q = np.zeros(7)
     q[0] = 1e200
     assert np.all(np.isfinite(robot.dynamics_terms(q, np.zeros(7)).M))
+
+
+def test_dynamics_terms_rejects_inf_minus_inf_without_a_warning(robot) -> None:
+    """Opposite infinities sum to NaN: rejected by field, and the fast test does not warn
+    (NumPy's own sum warns "invalid value encountered" on them)."""
+    q = np.zeros(7)
+    q[:2] = np.inf, -np.inf
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        with pytest.raises(RobotError, match="q"):
+            robot.dynamics_terms(q, np.zeros(7))
+
+
+def test_mass_matrix_is_the_symmetric_completion_of_crba(robot) -> None:
+    """M mirrors Pinocchio's upper triangle (CRBA fills only that) into the lower one."""
+    rng = np.random.default_rng(9)
+    q = rng.uniform(-2, 2, 7)
+    M = robot.dynamics_terms(q, rng.normal(size=7)).M
+    upper = np.triu(pin.crba(robot.model, robot.model.createData(), q, pin.Convention.WORLD))
+    np.testing.assert_array_equal(M, upper + np.triu(upper, 1).T)

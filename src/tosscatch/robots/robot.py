@@ -347,9 +347,9 @@ class Robot:
         )
         # Joint frames in the order of the chain, for drawing the arm.
         self._joint_ids = list(range(1, model.njoints))
-        rows, cols = np.triu_indices(self.n, 1)
-        self._upper_flat = rows * self.n + cols  # flat indices of the strict upper triangle
-        self._lower_flat = cols * self.n + rows
+        rows, cols = np.indices((self.n, self.n))
+        # flat (row-major) index of the upper-triangle entry (min(i, j), max(i, j))
+        self._symmetric_flat = np.minimum(rows, cols) * self.n + np.maximum(rows, cols)
 
     # ------------------------------------------------------------------ builders
 
@@ -602,10 +602,7 @@ class Robot:
     def _symmetric_from_upper(self, upper: Array) -> Array:
         """A fresh symmetric copy of a matrix of which Pinocchio filled the upper triangle only
         (``crba``, ``computeMinverse``)."""
-        out = np.array(upper, dtype=float)  # C-contiguous copy, so reshape is a view
-        flat = out.reshape(-1)
-        flat[self._lower_flat] = flat[self._upper_flat]
-        return out
+        return upper.take(self._symmetric_flat)  # one gather: entry (i, j) from (i, j) or (j, i)
 
     def _q(self, q: Any, field: str = "q") -> Array:
         return v.vector(q, self.n, field, RobotError)
@@ -751,15 +748,16 @@ class Robot:
         :meth:`dynamics_terms_unchecked`.
         """
         n = self.n
-        if (  # the common case in one test: float64 (n,) arrays, finite (a sum that
-            # overflows, beyond 1e307, only sends finite input down the full check below)
+        if (  # the common case in one test: float64 (n,) arrays, finite. The sum is of
+            # Python floats, which never warn (NumPy's sum warns on inf - inf); one that
+            # overflows, beyond 1e307, only sends finite input down the full check below.
             type(q) is np.ndarray
             and type(qdot) is np.ndarray
             and q.dtype == np.float64
             and qdot.dtype == np.float64
             and q.shape == (n,)
             and qdot.shape == (n,)
-            and math.isfinite(q.sum() + qdot.sum())
+            and math.isfinite(sum(q.tolist()) + sum(qdot.tolist()))
         ):
             return self.dynamics_terms_unchecked(q, qdot)
         return self.dynamics_terms_unchecked(self._q_fast(q, "q"), self._q_fast(qdot, "qdot"))
