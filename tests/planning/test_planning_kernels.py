@@ -223,6 +223,21 @@ def test_taylor_recursion_matches_the_matrix_form(K):
         assert _relerr(ours, theirs) <= 1e-13
 
 
+@pytest.mark.parametrize("dual_order", [0, 7, 12])
+def test_truncated_dual_columns_are_the_reference_up_to_their_order(dual_order):
+    # the Jacobian's columns of a lower Taylor order: the reference's coefficients up to that
+    # order, zero above it; the nominal column keeps the full order
+    rng = np.random.default_rng(300 + dual_order)
+    alpha = float(rng.uniform(0.01, 1.0))
+    X0 = _random_state(rng, KD)
+    ours = kern.taylor_rotation(X0, ORDER, *_table(alpha), dual_order)
+    ref = _reference_dual(_reference_matrices(alpha, 1.0 - alpha), X0)
+    assert _relerr(ours[:, :, :1], ref[:, :, :1]) <= 1e-13
+    d = dual_order + 1
+    assert _relerr(ours[:d, :, 1:], ref[:d, :, 1:]) <= 1e-13
+    assert not np.any(ours[d:, :, 1:])
+
+
 def test_dual_columns_are_the_derivatives_of_the_nominal_recursion():
     # column j of the dual recursion is the directional derivative of the plain recursion
     # along column j of the initial state (complex step on the reference, exact to rounding)

@@ -18,6 +18,7 @@ from tosscatch.lie.fast import cross
 from tosscatch.planning.catch._kernels.rotation import fill_cost_row, linear_guess, shoot_rotation
 from tosscatch.planning.catch.rotation_problem import RotationProblem
 from tosscatch.planning.catch.rotation_system import (
+    _DUAL_ORDER,
     _EPS,
     _J,
     _MAX_STEPS,
@@ -100,6 +101,7 @@ def evaluate(P: ShootingProblem, u: Array, eps: float, jacobian: bool) -> Evalua
         np.ascontiguousarray(u, dtype=float), P.w0, P.dw0, P.q0, P.e1, P.e2, P.w_end,
         float(P.T), float(eps),
         jacobian, _ORDER, _MAX_STEPS, rec.quad, rec.quad_coef, rec.lin, rec.lin_coef,
+        _DUAL_ORDER,
     )  # fmt: skip
     if steps == 0:
         return None

@@ -31,6 +31,13 @@ _W, _A, _B, _Y, _M, _Q, _J = (
     19,
 )
 _ORDER = 20  # Taylor order
+# Taylor order of the Jacobian's columns (the nominal solution keeps _ORDER): a step sized for
+# order-20 terms of relative size eps leaves order-13 terms of eps^(13/20), a Jacobian error of
+# 8e-8 (eps = 1e-12) to 3e-6 (the loose 1e-9) on the benchmark plan, which Newton only uses for
+# its steps (convergence is judged on the nominal residual); it costs 37 % of the full order's
+# convolutions. Measured on 60 envelope problems: all solved, 7 % more Newton iterations,
+# 38 % less time.
+_DUAL_ORDER = 12
 _EPS = 1e-12  # local truncation tolerance (relative to the state's size) of the step control
 _MAX_STEPS = 400
 _POWERS = np.arange(_ORDER + 1, dtype=float)

@@ -50,6 +50,7 @@ def taylor_rotation(
     quad_coef: Array,
     lin: IntArray,
     lin_coef: Array,
+    dual_order: int = -1,
 ) -> Array:
     """Taylor coefficients (order + 1, N, K) of the solution through X0 (N, K).
 
@@ -61,22 +62,27 @@ def taylor_rotation(
         quad_coef: (R,) their coefficients.
         lin: (L, 2) int64 rows (state row, state column) of the linear terms.
         lin_coef: (L,) their coefficients.
+        dual_order: the derivative columns' Taylor order (<= p; -1: p). Their coefficients
+            of order k <= dual_order are those of order p (the recursion of order k needs
+            orders below k only), those above are zero; the nominal column keeps order p.
 
     Fused multiply-adds are allowed (``fastmath={"contract"}``: rounding only, no assumption
     on non-finite values).
     """
     n, K = X0.shape  # K = 1 or 9 (the callers' contract: no message formatting to compile)
+    top = order if dual_order < 0 else min(dual_order, order)
     C = np.zeros((order + 1, n, K))
     for s in range(n):  # (element loops: a slice assignment costs seconds of compilation)
         for j in range(K):
             C[0, s, j] = X0[s, j]
     for k in range(order):
         nxt = C[k + 1]
+        Kk = K if k < top else 1  # the columns this order fills
         for r in range(quad.shape[0]):
             row, ia, ib = quad[r, 0], quad[r, 1], quad[r, 2]
             c = quad_coef[r]
             s0 = 0.0
-            if K == 1:
+            if Kk == 1:
                 for i in range(k + 1):
                     s0 += C[i, ia, 0] * C[k - i, ib, 0]
                 nxt[row, 0] += c * s0
@@ -110,11 +116,11 @@ def taylor_rotation(
         for r in range(lin.shape[0]):
             row, col = lin[r, 0], lin[r, 1]
             c = lin_coef[r]
-            for j in range(K):
+            for j in range(Kk):
                 nxt[row, j] += c * C[k, col, j]
         inv = 1.0 / (k + 1)
         for s in range(n):
-            for j in range(K):
+            for j in range(Kk):
                 nxt[s, j] *= inv
     return C
 
@@ -186,8 +192,10 @@ def integrate_rotation(
     quad_coef: Array,
     lin: IntArray,
     lin_coef: Array,
+    dual_order: int = -1,
 ) -> tuple[int, Array, Array, Array, Array]:
-    """Adaptive Taylor integration of X0 (N, K) from 0 to T.
+    """Adaptive Taylor integration of X0 (N, K) from 0 to T (``dual_order``: the derivative
+    columns' Taylor order, see :func:`taylor_rotation`; the step is the nominal column's).
 
     Returns:
         ``(steps, t, h, C, X_end)``: the number of steps S (0 when the step budget is
@@ -202,7 +210,7 @@ def integrate_rotation(
     X = X0.copy()
     t = 0.0
     for step in range(max_steps):
-        C = taylor_rotation(X, order, quad, quad_coef, lin, lin_coef)
+        C = taylor_rotation(X, order, quad, quad_coef, lin, lin_coef, dual_order)
         h = min(_step_size(C, eps, T), T - t)
         if not (0.0 < h < math.inf):
             break
@@ -296,6 +304,7 @@ def shoot_rotation(
     quad_coef: Array,
     lin: IntArray,
     lin_coef: Array,
+    dual_order: int = -1,
 ) -> tuple[int, Array, Array, Array, Array, Array, Array]:
     """One evaluation of the shooting map at the unknowns u = (b0, y0, s1, s2) (8,).
 
@@ -323,7 +332,7 @@ def shoot_rotation(
             X0[12 + i, 7] = e1[i]
             X0[12 + i, 8] = e2[i]
     steps, ts, hs, Cs, X = integrate_rotation(
-        X0, T, eps, order, max_steps, quad, quad_coef, lin, lin_coef
+        X0, T, eps, order, max_steps, quad, quad_coef, lin, lin_coef, dual_order
     )
     if steps == 0:
         F = np.empty(8)
