@@ -70,7 +70,9 @@ equations. We solve them by Newton's method (single shooting) with
   filled in afterwards from ``a`` and ``b`` (it feeds back into nothing);
 - the Jacobian from the same integration of the dual state (the solution and its
   derivatives along the eight unknowns: the variational equations, which for a quadratic
-  system follow the same recursion with the product rule), exact to rounding;
+  system follow the same recursion with the product rule), its columns truncated at
+  Taylor order 12 (:data:`.rotation_system._DUAL_ORDER`: a relative error of 1e-7 to 3e-6,
+  which only shapes Newton's steps; the residual is the nominal order-20 solution's);
 - the initial guess from the linearised problem (the same functional per axis of the
   rotation vector, solved in closed form by :mod:`.translation`; the yaw about the
   normal with a free end, so that a spinning tool is guessed to spin down), or from a

@@ -87,7 +87,7 @@ class Evaluation:
 
 def evaluate(P: ShootingProblem, u: Array, eps: float, jacobian: bool) -> Evaluation | None:
     """F(u) and, if asked, dF/du from one integration of the dual state (the derivatives along
-    the 8 unknowns); None when the integration fails.
+    the 8 unknowns, at Taylor order ``_DUAL_ORDER``); None when the integration fails.
 
     F are the scaled end conditions ``T w(T), T^2 a(T)`` and the tangential parts of ``R(T) e3
     - n`` in the stereographic chart from ``-q0`` (zero only at ``z = q0``: the tangential

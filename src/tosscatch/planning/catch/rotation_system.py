@@ -124,7 +124,8 @@ def recursion_table(alpha: float, beta: float) -> Recursion:
     Dual form (the Jacobian of the shooting map): a state of 9 columns, the nominal solution
     ``x`` and its derivatives ``dx_j`` along the 8 unknowns, obeys the same recursion with the
     product rule ``(a b)_j = a db_j + da_j b`` (:func:`._kernels.taylor_rotation`), exact to
-    rounding and about half the multiplications of a complex step on the same 8 directions.
+    rounding up to its Taylor order (``_DUAL_ORDER``) and about half the multiplications of a
+    complex step on the same 8 directions.
     """
     S, ia, ib = _bilinear_structure(alpha, beta)
     rows = np.argmax(S != 0.0, axis=0)  # each table column feeds exactly one state

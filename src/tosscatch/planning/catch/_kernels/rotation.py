@@ -7,7 +7,8 @@ afterwards) has the Taylor recursion
 
 A dual state has K = 9 columns: the nominal solution (column 0) and its derivatives along
 the 8 shooting unknowns. Those obey the same recursion with the product rule ``(a b)_j =
-a db_j + da_j b`` (the nominal column is the plain product). :func:`integrate_rotation`
+a db_j + da_j b`` (the nominal column is the plain product), optionally to a lower Taylor
+order than the nominal column (a Jacobian needs less accuracy). :func:`integrate_rotation`
 runs the adaptive Taylor integrator (Jorba-Zou step control on the last two coefficients of
 the nominal column) from 0 to T entirely in compiled code; :func:`shoot_rotation` is one
 evaluation of the shooting map (initial state, integration, end conditions and their
