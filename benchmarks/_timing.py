@@ -7,7 +7,7 @@ import statistics
 import subprocess
 import sys
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import Any
 
@@ -34,3 +34,26 @@ def fresh_process(script: str, numba_cache: str) -> list[str]:
         check=True,
     )  # fmt: skip
     return out.stdout.split()
+
+
+def paired_median_times(
+    fns: Sequence[Callable[[], Any]], repeat: int = 7, number: int = 100
+) -> tuple[list[float], float]:
+    """Medians [s] of ``fns`` timed in interleaved rounds, and the median over the rounds of
+    ``fns[0]``'s time over ``fns[1]``'s.
+
+    On a shared machine the load changes between two benchmarks timed one after the other;
+    rounds that alternate (each the mean of ``number`` calls) see about the same load, so
+    their ratio is steadier than the ratio of two medians taken minutes apart.
+    """
+    for fn in fns:
+        fn()  # warm caches and lazy imports outside the measurement
+    rounds: list[list[float]] = [[] for _ in fns]
+    for _ in range(repeat):
+        for fn, out in zip(fns, rounds, strict=True):
+            t0 = time.perf_counter()
+            for _ in range(number):
+                fn()
+            out.append((time.perf_counter() - t0) / number)
+    ratio = statistics.median(a / b for a, b in zip(rounds[0], rounds[1], strict=True))
+    return [statistics.median(r) for r in rounds], ratio

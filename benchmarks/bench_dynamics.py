@@ -6,7 +6,8 @@ checks, the symmetric mass matrix and fresh arrays).
 Baseline: the raw Pinocchio calls for the same terms (``crba``, ``computeGeneralizedGravity``,
 ``computeCoriolisMatrix``, ``updateFramePlacement``, ``getFrameJacobian``,
 ``getFrameJacobianTimeVariation``), so ``ratio`` is our wrapper's overhead (issue 18: at most
-2). Extra keys: ``poe_median_s`` for :func:`poe_dynamics_terms`, a plain NumPy
+2; ours and the baseline are timed in alternate rounds, ``paired_ratio`` the median of the
+rounds' ratios). Extra keys: ``poe_median_s`` for :func:`poe_dynamics_terms`, a plain NumPy
 product-of-exponentials implementation of the same quantities (Murray, Li and Sastry, *A
 Mathematical Introduction to Robotic Manipulation*, ch. 3-4), written without Pinocchio:
 
@@ -33,7 +34,7 @@ from typing import Any
 import numpy as np
 import pinocchio as pin
 
-from benchmarks._timing import median_time
+from benchmarks._timing import median_time, paired_median_times
 from tosscatch.robots import Robot, rodyman_right_arm
 
 
@@ -200,14 +201,14 @@ def bench_dynamics_terms() -> dict[str, Any]:
         pin.getFrameJacobian(model, data, fid, local)
         pin.getFrameJacobianTimeVariation(model, data, fid, local)
 
-    median = median_time(ours_call, repeat=7, number=500)
-    raw = median_time(raw_call, repeat=7, number=500)
+    (median, raw), paired = paired_median_times((ours_call, raw_call), repeat=9, number=500)
     poe = median_time(base_call, repeat=5, number=20)
     return {
         "median_s": median,
         "baseline": "the raw Pinocchio calls for the same terms (crba, gravity, Coriolis "
-        "matrix, frame placement, Jacobian and its time variation)",
+        "matrix, frame placement, Jacobian and its time variation), timed in alternate rounds",
         "baseline_median_s": raw,
+        "paired_ratio": paired,
         "target_ratio": 2.0,
         "poe_median_s": poe,
         "poe": "plain NumPy product of exponentials (FK, adjoint Jacobians, Jdot, "

@@ -20,7 +20,9 @@ ball and t_max = 2 s, rounded to four digits.
   verification). Baseline: :func:`solve_rotation_bvp` (``scipy.integrate.solve_bvp``) on the
   same rotational problem (rotation alone). ``replan_median_s``: the warm-started
   :meth:`CatchPlan.replan` 5 ms later from the plan's own state (as the scenario's
-  ``replan_from = "plan"`` does, the spin about the tool's z-axis left out).
+  ``replan_from = "plan"`` does, the spin about the tool's z-axis left out), timed in rounds
+  alternating with the cold plan's; ``replan_over_cold`` the median of the rounds' ratios
+  (issue 18: a warm replan never slower than a cold plan, both at most 0.3 ms).
 - ``plan_se3_matched``: the same plan in ``matched`` mode (the palm moving with the dough at
   t_f) and its warm replan 5 ms later from the plan's own state. Baseline: the ``stop`` plan.
 - ``plan_first_call``: the first :func:`plan_catch` of a fresh process with an empty numba
@@ -47,7 +49,7 @@ from typing import Any
 import numpy as np
 import pinocchio as pin
 
-from benchmarks._timing import fresh_process, median_time
+from benchmarks._timing import fresh_process, median_time, paired_median_times
 from tosscatch.planning import (
     CatchPlan,
     CatchProblem,
@@ -205,14 +207,17 @@ def bench_plan_se3() -> dict[str, Any]:
     again = plan.replan(shifted, tool, elapsed=d)
     if not again.ok:
         raise RuntimeError(f"the warm replan failed: {again.status}")
+    (replan, cold), replan_over_cold = paired_median_times(
+        (lambda: plan.replan(shifted, tool, elapsed=d), lambda: plan_catch(PROBLEM)),
+        repeat=9, number=20,
+    )  # fmt: skip
     return {
-        "median_s": median_time(lambda: plan_catch(PROBLEM), repeat=7, number=20),
+        "median_s": cold,
         "baseline": "scipy.integrate.solve_bvp on the rotational BVP alone",
         "baseline_median_s": median_time(bvp, repeat=3, number=2),
-        "target_s": 1e-3,
-        "replan_median_s": median_time(
-            lambda: plan.replan(shifted, tool, elapsed=d), repeat=7, number=20
-        ),
+        "target_s": 3e-4,
+        "replan_median_s": replan,
+        "replan_over_cold": replan_over_cold,
         "t_f": plan.t_f,
         "newton_iterations": plan.iterations["rotation_newton"],
         "replan_newton_iterations": again.iterations["rotation_newton"],
