@@ -12,6 +12,7 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
+from scipy.linalg.lapack import dgesv as _gesv
 
 from tosscatch._validate import Array
 from tosscatch.lie.fast import cross
@@ -145,7 +146,11 @@ def rebase(u: Array, P: ShootingProblem, Q: ShootingProblem) -> Array:
     return np.concatenate([u[:6], [Q.e1 @ m, Q.e2 @ m]])
 
 
-_EPS_LOOSE = 1e-9  # step tolerance where the residual is expected above 1e-3 (inexact Newton)
+# step tolerance where the residual is expected above 1e-3 (inexact Newton): it leaves an
+# error of about 1e-8 in F (7e-9 from the benchmark plan's linearised guess, 3 steps where 1e-9
+# takes 4 and 1e-12 takes 5, the same Newton step to 2e-5)
+_EPS_LOOSE = 1e-8
+_LOOSE_FLOOR = 1e-6  # a loose evaluation's residual below this is evaluated again in full
 _STALL_TOL = 1e-9  # a Newton iteration stalled below this x min(1, T) has converged
 _STAGNATION = 5  # iterations that must together halve the residual, else Newton gives up
 
@@ -175,7 +180,11 @@ def newton(
     residual-only, as a step expected to land below 1e-6 is, and a trial that contracts the
     residual a hundredfold keeps that Jacobian for chord steps: a warm start is meant to be
     that close. A start farther out costs one real integration more than without it (the
-    Jacobian is then evaluated afresh at the accepted point, as above).
+    Jacobian is then evaluated afresh at the accepted point, as above). Its first evaluation
+    is in full: an exact warm start (the remainder of the previous plan) converges on it.
+
+    A loose evaluation whose residual lands below ``_LOOSE_FLOOR`` (within reach of its
+    error) is evaluated again in full before it steps or converges.
     """
     status = "solver_failed"
     res = math.inf
@@ -195,12 +204,12 @@ def newton(
         history.append(res)
         if len(history) > _STAGNATION and res > 0.5 * history[-1 - _STAGNATION]:
             break  # damped steps that barely move: outside the basin (the caller continues)
-        if res <= tol:
-            if E.eps == _EPS:
-                status = "ok"
-                break
-            E = evaluate(P, u, _EPS, True)  # converged on a loose evaluation: confirm it
+        if E.eps != _EPS and res <= _LOOSE_FLOOR:
+            E = evaluate(P, u, _EPS, True)  # within reach of the loose error: in full
             continue
+        if res <= tol:
+            status = "ok"
+            break
         newton = E.jacobian is not None
         if newton:
             jac = E.jacobian
@@ -208,9 +217,8 @@ def newton(
             E = evaluate(P, u, _EPS, True)  # a fresh Jacobian at u
             continue
         assert jac is not None
-        try:
-            du = np.linalg.solve(jac, -E.F)
-        except np.linalg.LinAlgError:
+        _, _, du, info = _gesv(jac, -E.F)  # LAPACK directly: a third of numpy.linalg's cost
+        if info != 0:  # exactly singular
             du = np.linalg.lstsq(jac, -E.F, rcond=None)[0]
         predicted = (1.0 if rate is None else rate) * res * res
         eps = _EPS if predicted < 1e-3 or not newton else _EPS_LOOSE
