@@ -51,6 +51,7 @@ from tosscatch.planning.catch.rotation import (
     solve_rotation,
 )
 from tosscatch.planning.catch.rotation_matched import solve_rotation_matched
+from tosscatch.planning.catch.rotation_shooting import setup_problem
 from tosscatch.planning.catch.translation import (
     TranslationSolution,
     admissible_window,
@@ -656,14 +657,15 @@ def _rotation(
     rp = RotationProblem(
         tool.R, tool.omega, tool.omega_dot, problem.flight.normal(t_f), t_f, alpha, beta, spin
     )
-    warm_u = None if warm is None else shifted_unknowns(warm, elapsed, rp)
+    P = setup_problem(rp)  # shared by the warm start and the solve
+    warm_u = None if warm is None else shifted_unknowns(warm, elapsed, rp, P)
     if problem.mode == "matched":  # the dough's full angular velocity (tilt rates too)
         omega_world = problem.flight.R(t_f) @ problem.flight.omega(t_f)
         warm_xy = None if warm_u is None or warm is None else warm.omega_end_xy
         return solve_rotation_matched(rp, omega_world, warm_u, warm_xy, tol=_ROTATION_TOL)
-    rot = solve_rotation(rp, warm_unknowns=warm_u, tol=_ROTATION_TOL)
+    rot = solve_rotation(rp, warm_unknowns=warm_u, tol=_ROTATION_TOL, setup=P)
     if rot.status != "ok" and warm_u is not None:
-        rot = solve_rotation(rp, tol=_ROTATION_TOL)
+        rot = solve_rotation(rp, tol=_ROTATION_TOL, setup=P)
     return rot
 
 

@@ -133,6 +133,7 @@ from tosscatch.planning.catch.rotation_shooting import (
     initial_guess,
     newton,
     setup_problem,
+    shooting_problem,
 )
 from tosscatch.planning.catch.rotation_system import (
     _A,
@@ -268,6 +269,7 @@ def solve_rotation(
     warm_unknowns: Array | None = None,
     tol: float = 1e-10,
     max_iter: int = 30,
+    setup: ShootingProblem | None = None,
 ) -> RotationSolution:
     """Solve the rotational BVP for a fixed catch time.
 
@@ -288,6 +290,8 @@ def solve_rotation(
             the integration's noise floor below ``1e-9 min(1, T)`` is accepted as well (the
             plan's residuals are recomputed independently in any case).
         max_iter: Newton iteration limit of the first stage.
+        setup: ``setup_problem(problem)`` when the caller has built it already (a warm
+            start's :func:`shifted_unknowns` does).
 
     Returns:
         A :class:`RotationSolution`; status ``"outside_envelope"`` (with
@@ -296,7 +300,7 @@ def solve_rotation(
     """
     if not isinstance(problem, RotationProblem):
         raise PlanningError("problem", f"must be a RotationProblem, got {type(problem).__name__}")
-    P = setup_problem(problem)
+    P = setup_problem(problem) if setup is None else setup
     u = initial_guess(P) if warm_unknowns is None else np.asarray(warm_unknowns, float).copy()
     warm = warm_unknowns is not None
     u, status, it, res, traj = newton(P, u, tol, max_iter, cold=not warm, chord_first=warm)
@@ -312,7 +316,10 @@ def solve_rotation(
 
 
 def shifted_unknowns(
-    prev: RotationSolution, elapsed: float, problem: RotationProblem
+    prev: RotationSolution,
+    elapsed: float,
+    problem: RotationProblem,
+    setup: ShootingProblem | None = None,
 ) -> Array | None:
     """Warm-start unknowns (8,) for a new problem from a solution planned ``elapsed`` s ago.
 
@@ -323,18 +330,17 @@ def shifted_unknowns(
     change is taken from the linearised problem, ``u = u_prev(elapsed) + lin(new) -
     lin(remainder)``, which follows the first-order dependence on T, n and the initial rates.
     None when ``prev`` cannot seed this problem (other weights, no trajectory, elapsed outside
-    [0, T)).
+    [0, T)). ``setup``: ``setup_problem(problem)`` if the caller has it (to pass on to
+    :func:`solve_rotation`).
     """
     alpha, beta = problem.alpha, problem.beta
     if not prev.has_trajectory or prev.alpha != alpha or not 0.0 <= elapsed < prev.T:
         return None
     X, R_el = prev.state_and_rotation(elapsed)
-    rest = RotationProblem(
-        R_el, X[_W], X[_A], prev.n, prev.T - elapsed, alpha, beta, prev.omega_end_z,
-        prev.omega_end_xy,
-    )  # fmt: skip
-    old = setup_problem(rest)
-    new = setup_problem(problem)
+    w_end = np.array([prev.omega_end_xy[0], prev.omega_end_xy[1], prev.omega_end_z])
+    # the remainder's problem, built from the plan's own (valid) state without re-checking it
+    old = shooting_problem(R_el, X[_W], X[_A], prev.n, prev.T - elapsed, alpha, beta, w_end)
+    new = setup_problem(problem) if setup is None else setup
     R0 = problem.R0
     lin_old = initial_guess(old)
     lin_new = initial_guess(new)

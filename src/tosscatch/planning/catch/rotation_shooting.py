@@ -39,6 +39,7 @@ __all__ = [
     "newton",
     "rebase",
     "setup_problem",
+    "shooting_problem",
 ]
 
 _E3 = np.array([0.0, 0.0, 1.0])
@@ -122,8 +123,20 @@ def initial_guess(P: ShootingProblem) -> Array:
 def setup_problem(problem: RotationProblem, e1: Array | None = None) -> ShootingProblem:
     """The problem with its plane basis (e1, e2) normal to ``q0 = R0^T n``; ``e1`` may be
     given (a unit vector normal to q0), so that a family of problems keeps a smooth basis."""
-    R0, n, T = problem.R0, problem.n, problem.T
-    alpha, beta = problem.alpha, problem.beta
+    w_end = np.array([problem.omega_end_xy[0], problem.omega_end_xy[1], problem.omega_end_z])
+    return shooting_problem(
+        problem.R0, problem.omega0, problem.omega_dot0, problem.n, problem.T, problem.alpha,
+        problem.beta, w_end, e1,
+    )  # fmt: skip
+
+
+def shooting_problem(
+    R0: Array, w0: Array, dw0: Array, n: Array, T: float, alpha: float, beta: float,
+    w_end: Array, e1: Array | None = None,
+) -> ShootingProblem:  # fmt: skip
+    """:func:`setup_problem` from the fields of a :class:`RotationProblem` (float arrays of
+    its shapes, ``w_end = (omega_end_xy, omega_end_z)``), unchecked: for a problem the planner
+    derives itself (the remainder of a plan, :func:`.rotation.shifted_unknowns`)."""
     q0 = R0.T @ n
     q0 = q0 / math.sqrt(float(q0 @ q0))
     if e1 is None:
@@ -134,9 +147,8 @@ def setup_problem(problem: RotationProblem, e1: Array | None = None) -> Shooting
     rec = recursion_table(float(alpha), float(beta))
     # fresh contiguous float arrays: the compiled kernels take one array type (no read-only
     # or strided variants to compile)
-    w0 = np.array(problem.omega0, dtype=float)
-    dw0 = np.array(problem.omega_dot0, dtype=float)
-    w_end = np.array([problem.omega_end_xy[0], problem.omega_end_xy[1], problem.omega_end_z])
+    w0 = np.array(w0, dtype=float)
+    dw0 = np.array(dw0, dtype=float)
     return ShootingProblem(R0, w0, dw0, n, T, alpha, beta, q0, e1, e2, rec, w_end)
 
 
