@@ -12,12 +12,14 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
+from scipy.linalg.lapack import dgesv as _gesv
 
 from tosscatch._validate import Array
 from tosscatch.lie.fast import cross
 from tosscatch.planning.catch._kernels.rotation import fill_cost_row, linear_guess, shoot_rotation
 from tosscatch.planning.catch.rotation_problem import RotationProblem
 from tosscatch.planning.catch.rotation_system import (
+    _DUAL_ORDER,
     _EPS,
     _J,
     _MAX_STEPS,
@@ -37,6 +39,7 @@ __all__ = [
     "newton",
     "rebase",
     "setup_problem",
+    "shooting_problem",
 ]
 
 _E3 = np.array([0.0, 0.0, 1.0])
@@ -86,7 +89,7 @@ class Evaluation:
 
 def evaluate(P: ShootingProblem, u: Array, eps: float, jacobian: bool) -> Evaluation | None:
     """F(u) and, if asked, dF/du from one integration of the dual state (the derivatives along
-    the 8 unknowns); None when the integration fails.
+    the 8 unknowns, at Taylor order ``_DUAL_ORDER``); None when the integration fails.
 
     F are the scaled end conditions ``T w(T), T^2 a(T)`` and the tangential parts of ``R(T) e3
     - n`` in the stereographic chart from ``-q0`` (zero only at ``z = q0``: the tangential
@@ -100,6 +103,7 @@ def evaluate(P: ShootingProblem, u: Array, eps: float, jacobian: bool) -> Evalua
         np.ascontiguousarray(u, dtype=float), P.w0, P.dw0, P.q0, P.e1, P.e2, P.w_end,
         float(P.T), float(eps),
         jacobian, _ORDER, _MAX_STEPS, rec.quad, rec.quad_coef, rec.lin, rec.lin_coef,
+        _DUAL_ORDER,
     )  # fmt: skip
     if steps == 0:
         return None
@@ -119,8 +123,20 @@ def initial_guess(P: ShootingProblem) -> Array:
 def setup_problem(problem: RotationProblem, e1: Array | None = None) -> ShootingProblem:
     """The problem with its plane basis (e1, e2) normal to ``q0 = R0^T n``; ``e1`` may be
     given (a unit vector normal to q0), so that a family of problems keeps a smooth basis."""
-    R0, n, T = problem.R0, problem.n, problem.T
-    alpha, beta = problem.alpha, problem.beta
+    w_end = np.array([problem.omega_end_xy[0], problem.omega_end_xy[1], problem.omega_end_z])
+    return shooting_problem(
+        problem.R0, problem.omega0, problem.omega_dot0, problem.n, problem.T, problem.alpha,
+        problem.beta, w_end, e1,
+    )  # fmt: skip
+
+
+def shooting_problem(
+    R0: Array, w0: Array, dw0: Array, n: Array, T: float, alpha: float, beta: float,
+    w_end: Array, e1: Array | None = None,
+) -> ShootingProblem:  # fmt: skip
+    """:func:`setup_problem` from the fields of a :class:`RotationProblem` (float arrays of
+    its shapes, ``w_end = (omega_end_xy, omega_end_z)``), unchecked: for a problem the planner
+    derives itself (the remainder of a plan, :func:`.rotation.shifted_unknowns`)."""
     q0 = R0.T @ n
     q0 = q0 / math.sqrt(float(q0 @ q0))
     if e1 is None:
@@ -131,9 +147,8 @@ def setup_problem(problem: RotationProblem, e1: Array | None = None) -> Shooting
     rec = recursion_table(float(alpha), float(beta))
     # fresh contiguous float arrays: the compiled kernels take one array type (no read-only
     # or strided variants to compile)
-    w0 = np.array(problem.omega0, dtype=float)
-    dw0 = np.array(problem.omega_dot0, dtype=float)
-    w_end = np.array([problem.omega_end_xy[0], problem.omega_end_xy[1], problem.omega_end_z])
+    w0 = np.array(w0, dtype=float)
+    dw0 = np.array(dw0, dtype=float)
     return ShootingProblem(R0, w0, dw0, n, T, alpha, beta, q0, e1, e2, rec, w_end)
 
 
@@ -143,7 +158,11 @@ def rebase(u: Array, P: ShootingProblem, Q: ShootingProblem) -> Array:
     return np.concatenate([u[:6], [Q.e1 @ m, Q.e2 @ m]])
 
 
-_EPS_LOOSE = 1e-9  # step tolerance where the residual is expected above 1e-3 (inexact Newton)
+# step tolerance where the residual is expected above 1e-3 (inexact Newton): it leaves an
+# error of about 1e-8 in F (7e-9 from the benchmark plan's linearised guess, 3 steps where 1e-9
+# takes 4 and 1e-12 takes 5, the same Newton step to 2e-5)
+_EPS_LOOSE = 1e-8
+_LOOSE_FLOOR = 1e-6  # a loose evaluation's residual below this is evaluated again in full
 _STALL_TOL = 1e-9  # a Newton iteration stalled below this x min(1, T) has converged
 _STAGNATION = 5  # iterations that must together halve the residual, else Newton gives up
 
@@ -173,7 +192,11 @@ def newton(
     residual-only, as a step expected to land below 1e-6 is, and a trial that contracts the
     residual a hundredfold keeps that Jacobian for chord steps: a warm start is meant to be
     that close. A start farther out costs one real integration more than without it (the
-    Jacobian is then evaluated afresh at the accepted point, as above).
+    Jacobian is then evaluated afresh at the accepted point, as above). Its first evaluation
+    is in full: an exact warm start (the remainder of the previous plan) converges on it.
+
+    A loose evaluation whose residual lands below ``_LOOSE_FLOOR`` (within reach of its
+    error) is evaluated again in full before it steps or converges.
     """
     status = "solver_failed"
     res = math.inf
@@ -193,12 +216,12 @@ def newton(
         history.append(res)
         if len(history) > _STAGNATION and res > 0.5 * history[-1 - _STAGNATION]:
             break  # damped steps that barely move: outside the basin (the caller continues)
-        if res <= tol:
-            if E.eps == _EPS:
-                status = "ok"
-                break
-            E = evaluate(P, u, _EPS, True)  # converged on a loose evaluation: confirm it
+        if E.eps != _EPS and res <= _LOOSE_FLOOR:
+            E = evaluate(P, u, _EPS, True)  # within reach of the loose error: in full
             continue
+        if res <= tol:
+            status = "ok"
+            break
         newton = E.jacobian is not None
         if newton:
             jac = E.jacobian
@@ -206,9 +229,8 @@ def newton(
             E = evaluate(P, u, _EPS, True)  # a fresh Jacobian at u
             continue
         assert jac is not None
-        try:
-            du = np.linalg.solve(jac, -E.F)
-        except np.linalg.LinAlgError:
+        _, _, du, info = _gesv(jac, -E.F)  # LAPACK directly: a third of numpy.linalg's cost
+        if info != 0:  # exactly singular
             du = np.linalg.lstsq(jac, -E.F, rcond=None)[0]
         predicted = (1.0 if rate is None else rate) * res * res
         eps = _EPS if predicted < 1e-3 or not newton else _EPS_LOOSE
