@@ -77,7 +77,7 @@ class Kernel:
 GROUPS: dict[str, tuple[Kernel, ...]] = {
     "rotation_shoot": (
         Kernel(f"{_CATCH}.rotation", "shoot_rotation", (
-            _A1, _A1, _A1, _A1, _A1, _A1, _A1, _f8, _f8, _b1, _i8, _i8, _I2, _A1, _I2, _A1,
+            _A1, _A1, _A1, _A1, _A1, _A1, _A1, _f8, _f8, _b1, _i8, _i8, _I2, _A1, _I2, _A1, _i8,
         )),
         Kernel(f"{_CATCH}.rotation", "fill_cost_row", (_A3, _A1, _f8, _f8, _i8, _i8, _i8)),
     ),
