@@ -5,7 +5,15 @@ A catch time ``T`` is admissible when the arm reaches the catch pose there: the 
 the end twist (the dough point's velocity ``g'(T)``, the dough's spin about ``n``, no tilt
 rate; ``stop`` mode: at rest), by :func:`tosscatch.robots.joint_reach.pose_reach`: within the
 position limits (inverse kinematics), a stated distance from singularity (``sigma_min``) and
-the velocity limits (at most ``usage_max`` of them, for the tracking's transient).
+the velocity limits (at most ``usage_max`` of them, for the tracking's transient), and the
+torque limits along the way: the fixed-time plan to that catch (from the tool's state now,
+the planner's own :func:`~tosscatch.planning.catch.plan._solve` at ``T``) followed by
+resolved rates from the arm's configuration now, its torques by inverse dynamics
+(:func:`~tosscatch.planning.catch.plan_torques.plan_torques`), at most ``torque_usage_max``
+of the limits (edge ``"torque"``). The torques are judged last, only at a ``T`` every other
+check admits (a plan is solved per judged ``T``), so a window whose torques never bind is the
+window without them, edge for edge. A ``T`` whose fixed-time plan fails is not judged by its
+torques (the planner's own statuses report it).
 With a landing after t_f (``hold`` > 0, :mod:`tosscatch.scenarios.pizza.landing`: the hand
 follows the dough for that long before it touches), ``T`` is admissible only when the pose at
 ``T + hold`` is reached too (the same matched pose on the predicted path), so the window leaves
@@ -20,6 +28,7 @@ missed; the test against a brute-force scan on a finer grid bounds that.
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from collections.abc import Callable
 from dataclasses import dataclass
@@ -27,11 +36,13 @@ from dataclasses import dataclass
 import numpy as np
 
 from tosscatch._validate import Array
+from tosscatch.planning.catch.plan import _solve
+from tosscatch.planning.catch.plan_torques import plan_torques
 from tosscatch.planning.catch.problem import CatchProblem, ReachWindow
-from tosscatch.robots import Robot
+from tosscatch.robots import Robot, inverse_kinematics
 from tosscatch.robots.joint_reach import PoseReach, pose_reach
 
-__all__ = ["JointReach", "joint_window"]
+__all__ = ["JointReach", "arm_now", "joint_window"]
 
 
 @dataclass(frozen=True)
@@ -43,6 +54,8 @@ class JointReach:
         usage_max: most velocity-limit usage of the end twist's joint velocity [-].
         step: sampling step [s] of the catch-point path. span: sampled length [s].
         tol: bisection tolerance [s] of the edges.
+        torque_usage_max: most torque-limit usage [-] of the plan to the catch (inf: not
+            judged). torque_step: the plan's joint samples at most this far apart [s].
         hold: the time [s] after ``T`` for which the pose must stay reachable (a landing),
             or a function of ``T`` [s] giving it (a landing whose length depends on the
             estimate's uncertainty at ``T``).
@@ -54,6 +67,8 @@ class JointReach:
     step: float = 0.01
     span: float = 0.6
     tol: float = 1e-4
+    torque_usage_max: float = 1.0
+    torque_step: float = 0.005
 
     def hold_at(self, T: float) -> float:
         """The hold [s] after the catch time ``T`` [s]."""
@@ -61,20 +76,53 @@ class JointReach:
 
 
 def _check(
-    robot: Robot, problem: CatchProblem, T: float, q_seed: Array, reach: JointReach
-) -> PoseReach:
-    """The catch pose at ``T`` and, with a ``hold``, at ``T + hold`` (module docstring), IK
-    from ``q_seed``; the result at ``T`` unless the later pose fails."""
+    robot: Robot, problem: CatchProblem, T: float, q_seed: Array, reach: JointReach,
+    q_now: Array | None = None,
+) -> PoseReach:  # fmt: skip
+    """The catch pose at ``T`` and, with a ``hold``, at ``T + hold``, then the torques of the
+    plan to it from ``q_now`` (the arm at the tool's state now; None: found from ``q_seed``)
+    (module docstring), IK from ``q_seed``; the result at ``T`` unless a later check fails."""
     out = _check_at(robot, problem, T, q_seed, reach)
     hold = reach.hold_at(T) if out.ok else 0.0
-    if hold <= 0.0:
+    if hold > 0.0:
+        later = _check_at(robot, problem, T + hold, out.q, reach)
+        if not later.ok:
+            return PoseReach(False, later.constraint, out.q, later.sigma_min, later.velocity_usage)
+    if not out.ok or not _judges_torque(robot, reach):
         return out
-    later = _check_at(robot, problem, T + hold, out.q, reach)
-    return (
-        out
-        if later.ok
-        else PoseReach(False, later.constraint, out.q, later.sigma_min, later.velocity_usage)
-    )
+    start = arm_now(robot, problem, q_seed) if q_now is None else q_now
+    usage = _torque_usage(robot, problem, T, start, reach)
+    ok = not usage > reach.torque_usage_max
+    return PoseReach(ok, "" if ok else "torque", out.q, out.sigma_min, out.velocity_usage, usage)
+
+
+def _judges_torque(robot: Robot, reach: JointReach) -> bool:
+    finite = bool(np.any(np.isfinite(robot.torque_limits)))
+    return finite and math.isfinite(reach.torque_usage_max)
+
+
+def arm_now(robot: Robot, problem: CatchProblem, q_seed: Array) -> Array:
+    """The configuration (n,) [rad] that places the tool at the problem's pose now: ``q_seed``
+    when it does (to 1e-9 m and rad), else inverse kinematics from it (the arm moved since)."""
+    q = np.asarray(q_seed, dtype=float)
+    T_now = np.eye(4)
+    T_now[:3, :3], T_now[:3, 3] = problem.tool.R, problem.tool.p
+    g = robot.fk(q)
+    if np.max(np.abs(g[:3, 3] - T_now[:3, 3])) < 1e-9 and np.max(np.abs(g - T_now)) < 1e-9:
+        return q
+    ik = inverse_kinematics(robot, T_now, q, tol_position=1e-9, tol_rotation=1e-9)
+    return ik.q
+
+
+def _torque_usage(
+    robot: Robot, problem: CatchProblem, T: float, q_now: Array, reach: JointReach
+) -> float:
+    """The torque usage [-] of the fixed-time plan to the catch at ``T`` (nan: no plan)."""
+    plain = dataclasses.replace(problem, reach=None, approach=None)
+    plan = _solve(plain, plain.flight.catch_target(plain.l_h), None, 0.0, (T, "fixed"))
+    if not plan.ok:
+        return math.nan
+    return plan_torques(robot, plan, q_now, reach.torque_step).usage
 
 
 def _check_at(
@@ -109,18 +157,19 @@ def joint_window(
     hi = min(problem.t_max, lo + reach.span)
     times = np.arange(lo, hi + 0.5 * reach.step, reach.step)
     q = np.asarray(q_seed, dtype=float)
+    q_now = arm_now(robot, problem, q) if _judges_torque(robot, reach) else q
     samples: list[tuple[float, PoseReach]] = []
     for T in times:
-        r = _check(robot, problem, float(T), q, reach)
+        r = _check(robot, problem, float(T), q, reach, q_now)
         if r.constraint != "joint_limits":
             q = r.q  # keep to the branch
         samples.append((float(T), r))
-    return _edges(robot, problem, samples, reach)
+    return _edges(robot, problem, samples, reach, q_now)
 
 
 def _edges(
     robot: Robot, problem: CatchProblem, samples: list[tuple[float, PoseReach]],
-    reach: JointReach,
+    reach: JointReach, q_now: Array,
 ) -> ReachWindow:  # fmt: skip
     intervals: list[tuple[float, float]] = []
     lower: list[str] = []
@@ -132,10 +181,10 @@ def _edges(
             if prev is None:
                 start, why = T, "descends"
             else:
-                start, why = _bisect(robot, problem, prev, (T, r), reach)
+                start, why = _bisect(robot, problem, prev, (T, r), reach, q_now)
             lower.append(why)
         if not r.ok and start is not None and prev is not None:
-            end, why = _bisect(robot, problem, (T, r), prev, reach)
+            end, why = _bisect(robot, problem, (T, r), prev, reach, q_now)
             intervals.append((start, end))
             upper.append(why)
             start = None
@@ -147,7 +196,7 @@ def _edges(
 
 def _bisect(
     robot: Robot, problem: CatchProblem, bad: tuple[float, PoseReach],
-    good: tuple[float, PoseReach], reach: JointReach,
+    good: tuple[float, PoseReach], reach: JointReach, q_now: Array,
 ) -> tuple[float, str]:  # fmt: skip
     """The admissible edge between an inadmissible and an admissible sample, and the
     constraint that holds it (the inadmissible side's)."""
@@ -155,7 +204,7 @@ def _bisect(
     n = max(1, math.ceil(math.log2(abs(t_good - t_bad) / reach.tol)))
     for _ in range(n):
         t_mid = 0.5 * (t_bad + t_good)
-        r_mid = _check(robot, problem, t_mid, r_good.q, reach)
+        r_mid = _check(robot, problem, t_mid, r_good.q, reach, q_now)
         if r_mid.ok:
             t_good, r_good = t_mid, r_mid
         else:

@@ -1,0 +1,123 @@
+"""The catch window's torque edge (:mod:`tosscatch.planning.catch.joint_window`,
+:mod:`tosscatch.planning.catch.plan_torques`) against brute force.
+
+Brute force: the fixed-time plan at every catch time of a grid finer than the window's
+sampling, its joint motion integrated here by SciPy's DOP853 (tight tolerances) on the
+weighted minimum-norm rates written out again, the accelerations by central finite
+differences of those rates along the solution, and the torques by Pinocchio's RNEA on the
+robot's model, sampled four times finer than the window's joint samples.
+"""
+
+from __future__ import annotations
+
+from dataclasses import replace
+
+import numpy as np
+import pinocchio as pin
+import pytest
+from scipy.integrate import solve_ivp
+from test_plan_api import FLIGHT, TOOL
+
+from tosscatch.planning import CatchProblem
+from tosscatch.planning.catch.joint_window import JointReach, _check, arm_now, joint_window
+from tosscatch.planning.catch.plan import _solve
+from tosscatch.planning.catch.plan_torques import plan_torques
+from tosscatch.robots import rodyman_home_configuration, rodyman_right_arm
+
+REACH = JointReach(sigma_min=0.1, usage_max=0.9, step=0.02, span=0.5)
+
+
+@pytest.fixture(scope="module")
+def robot():  # type: ignore[no-untyped-def]
+    return rodyman_right_arm()
+
+
+@pytest.fixture(scope="module")
+def problem(robot) -> CatchProblem:  # type: ignore[no-untyped-def]
+    # the flight of test_joint_window: its descent passes through the arm's workspace
+    home = robot.fk(rodyman_home_configuration())[:3, 3]
+    shift = home + np.array([0.0, 0.0, 0.15]) - FLIGHT.p0
+    flight = replace(FLIGHT, p0=FLIGHT.p0 + shift, v0=np.array([0.1, 0.05, 1.2]))
+    tool = replace(TOOL, p=TOOL.p + shift)
+    return CatchProblem(tool, flight, 0.01, l_h=0.025, t_max=2.0, mode="matched")
+
+
+def _fixed_plan(problem: CatchProblem, T: float):  # type: ignore[no-untyped-def]
+    plan = _solve(problem, problem.flight.catch_target(problem.l_h), None, 0.0, (T, "fixed"))
+    assert plan.ok, plan.reason
+    return plan
+
+
+def _brute_usage(robot, plan, q0, dt: float) -> float:  # type: ignore[no-untyped-def]
+    """max |tau| / tau_max along ``plan`` from ``q0``, computed independently (module doc)."""
+    model, data, fid = robot.model, robot.model.createData(), robot.tool_frame_id
+    W_inv = np.asarray(robot.velocity_limits) ** 2
+
+    def rates(t: float, q: np.ndarray) -> np.ndarray:
+        pin.framesForwardKinematics(model, data, q)
+        R = data.oMf[fid].rotation
+        s = plan.sample(min(max(t, 0.0), plan.t_f))
+        v_world = s.T_world_tool[:3, :3] @ s.V_body[:3]
+        V = np.concatenate([R.T @ v_world, s.V_body[3:]])
+        J = pin.computeFrameJacobian(model, data, q, fid, pin.ReferenceFrame.LOCAL)
+        return W_inv * (J.T @ np.linalg.solve((J * W_inv) @ J.T, V))
+
+    sol = solve_ivp(
+        rates, (0.0, plan.t_f), q0, method="DOP853", rtol=1e-11, atol=1e-12, dense_output=True
+    )
+    h, usage = 1e-5, 0.0
+    for t in np.linspace(0.0, plan.t_f, max(2, int(np.ceil(plan.t_f / dt)) + 1)):
+        q = sol.sol(t)
+        qd = rates(t, q)
+        lo, hi = max(t - h, 0.0), min(t + h, plan.t_f)
+        qdd = (rates(hi, sol.sol(hi)) - rates(lo, sol.sol(lo))) / (hi - lo)
+        tau = pin.rnea(model, data, q, qd, qdd)
+        usage = max(usage, float(np.max(np.abs(tau) / robot.torque_limits)))
+    return usage
+
+
+def test_plan_torques_match_an_independent_integration(robot, problem) -> None:  # type: ignore[no-untyped-def]
+    q0 = arm_now(robot, problem, rodyman_home_configuration())
+    np.testing.assert_allclose(robot.fk(q0)[:3, 3], problem.tool.p, atol=1e-9)
+    for T in (0.13, 0.17, 0.2):
+        plan = _fixed_plan(problem, T)
+        ours = plan_torques(robot, plan, q0, step=0.001)
+        assert ours.usage == pytest.approx(_brute_usage(robot, plan, q0, 0.00025), rel=2e-3)
+        # the torques are those of the samples' own (q, qdot, qddot)
+        m = ours.motion
+        k = len(m.t) // 2
+        tau = pin.rnea(robot.model, robot.model.createData(), m.q[k], m.qdot[k], m.qddot[k])
+        np.testing.assert_allclose(m.tau[k], tau, rtol=1e-12, atol=1e-9)
+
+
+def test_torque_edge_matches_a_brute_force_scan(robot, problem) -> None:  # type: ignore[no-untyped-def]
+    q0 = rodyman_home_configuration()
+    free = joint_window(robot, problem, q0, replace(REACH, torque_usage_max=np.inf))
+    (lo, hi), = free.intervals  # fmt: skip
+    q_now = arm_now(robot, problem, q0)
+    grid = np.linspace(lo, hi, 25)
+    usage = {float(T): _brute_usage(robot, _fixed_plan(problem, float(T)), q_now, 0.00125)
+             for T in grid}  # fmt: skip
+    # a limit that binds inside the window: the median usage over it
+    u_max = float(np.median(list(usage.values())))
+    reach = replace(REACH, torque_usage_max=u_max)
+    window = joint_window(robot, problem, q0, reach)
+    assert "torque" in window.lower + window.upper
+    inside = lambda T: any(a <= T <= b for a, b in window.intervals)  # noqa: E731
+    edges = [e for iv in window.intervals for e in iv]
+    for T, u in usage.items():
+        if (u <= u_max) != inside(T):  # only at an edge, or where the two samplings differ
+            near = min(abs(T - e) for e in edges) <= (hi - lo) / 24 + reach.tol
+            assert near or abs(u - u_max) <= 2e-3 * u_max, (T, u, u_max)
+    for (a, b), why_a, why_b in zip(window.intervals, window.lower, window.upper, strict=True):
+        for t_edge, why, step in ((a, why_a, -1.0), (b, why_b, 1.0)):
+            if why == "torque":  # just outside, the torque is what fails
+                r = _check(robot, problem, t_edge + step * 2 * reach.tol, q_now, reach, q_now)
+                assert r.constraint == "torque" and r.torque_usage > u_max
+
+
+def test_a_limit_that_never_binds_leaves_the_window_unchanged(robot, problem) -> None:  # type: ignore[no-untyped-def]
+    q0 = rodyman_home_configuration()
+    without = joint_window(robot, problem, q0, replace(REACH, torque_usage_max=np.inf))
+    with_torque = joint_window(robot, problem, q0, REACH)  # default: the limits themselves
+    assert with_torque == without
