@@ -38,7 +38,7 @@ from tosscatch.robots import robot_names
 from tosscatch.scenarios.pizza.planned_toss import PAPER_TARGET
 
 #: The default map grid [m] x [-]: it holds every catalogue arm's feasible cells found so far
-#: (Panda 0.05 m / 0.05 rev, UR5 0.1 m / 0.1 rev, Talos 0.01 m / 0.02 rev, RoDyMan
+#: (Panda 0.05 m / 0.05 rev, UR5 0.1 m / 0.1 rev, Talos 0.02 m / 0.02 rev, RoDyMan
 #: 0.02 m / 1 rev and 0.05 m / 0.2 rev) and the paper's target.
 HEIGHTS = (0.01, 0.02, 0.05, 0.1, 0.2, 0.5)
 REVOLUTIONS = (0.02, 0.05, 0.1, 0.2, 0.5, 1.0, 1.5, 2.0, 5.0)

@@ -17,7 +17,7 @@ from tosscatch.scenarios.pizza import PizzaConfig, run_pizza
 pytestmark = needs_erd
 
 # A feasible cell of Talos' toss feasibility map with no perturbation (README, per-arm table).
-_TARGET = (0.01, 0.02)
+_TARGET = (0.02, 0.02)
 
 
 @pytest.fixture(scope="module")

@@ -21,9 +21,9 @@ Choices shared by the catalogue's URDF arms (each entry states its own below):
 - base: upright (z up, no rotation), placed so that the home palm is at
   :data:`HOME_PALM_WORLD`, where the RoDyMan toss starts (``scenarios.pizza.config``), so the
   scenario's camera and targets stay where they are;
-- home: palm up with the RoDyMan home orientation ``R_world_tool = diag(-1, -1, 1)``, found by
-  damped least squares from the seed stated in the entry and rounded; the tests check that it
-  is palm up, inside the limits, and away from singularities.
+- home: palm up, with the RoDyMan home orientation ``R_world_tool = diag(-1, -1, 1)`` unless
+  the entry says otherwise (Talos), found as the entry states and rounded; the tests check
+  that it is palm up, inside the limits, and away from singularities.
 """
 
 from __future__ import annotations
@@ -168,13 +168,26 @@ CATALOGUE: dict[str, CatalogueArm] = {
         T_ee_tool=_ROT_X_PI,
         joints=tuple(f"arm_left_{i}_joint" for i in range(1, 8)),
         locked=_TALOS_HALF_SITTING,
-        # The pelvis (base_link) 0.90 m up, 0.12 m lower than half-sitting's 1.019 m, so
+        # The pelvis (base_link) 0.82 m up, 0.20 m lower than half-sitting's 1.019 m, so
         # that the home palm is at HOME_PALM_WORLD; in this fixed-base model the locked
         # legs carry nothing, so only this pose matters to the arm.
-        T_world_base=_translation(-0.07, -0.65, 0.90),
-        # Palm up at (0.4, 0.4, 0.5) m from the pelvis; IK seeded from a grid search as
-        # for the Panda (smallest distance to a limit 17 % of the joint's range).
-        home=(-0.886154, 0.810824, 1.354127, -1.946223, 0.550136, -0.07289, -0.425438),
+        T_world_base=_translation(0.13, -0.75469, 0.818369),
+        # Palm up on a vertical forearm with the wrist straight (joints 5-7 at 0, mid-range):
+        # the palm's normal is then joint 5's axis, so the toss's spin about the normal is
+        # joint 5 alone (+-2.53 rad of range). Joints 1-4 minimise the 6-norm of the gravity
+        # torque ratios |g_i| / tau_max,i (SLSQP from 40 random seeds) with every joint at
+        # least 10 % of its range from a limit, the palm at least 0.2 m in front of and at
+        # most 0.6 m above the pelvis and the Jacobian's smallest singular value >= 0.12. At
+        # home the arm holds itself at 0.71 of joint 2's torque limit (the previous home,
+        # palm up at (0.4, 0.4, 0.5) m from the pelvis by IK from a grid seed: 0.76, its toss
+        # map feasible at h_d = 0.01 m only; this one's at 0.02 m); homes of lower gravity
+        # torque (0.32-0.62 of a limit: the arm raised overhead, or the wrist bent 0.4-1.4
+        # rad, so that several joints spin the palm) have no feasible cell on the toss map
+        # (h_d 0.01-0.5 m x n_d 0.02-1). Palm at (0.2, 0.505, 0.582) m from the pelvis, its
+        # yaw what the straight wrist gives (R_world_tool a turn of -119 deg about z, not
+        # RoDyMan's diag(-1, -1, 1)); smallest distance to a limit 10 % of the joint's
+        # range (the elbow).
+        home=(-0.508588, 1.024299, 1.577722, -2.120575, 0.0, 0.0, 0.0),
     ),
 }
 
