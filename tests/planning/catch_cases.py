@@ -14,6 +14,22 @@ from tosscatch.planning import CatchProblem, FlightPrediction, ToolState, Worksp
 E3 = np.array([0.0, 0.0, 1.0])
 
 
+def rodyman_descent_problem(robot) -> CatchProblem:  # type: ignore[no-untyped-def]
+    """The API tests' flight moved so that its descent passes through ``robot``'s workspace
+    (RoDyMan's, 0.15 m above its home palm), caught in ``matched`` mode."""
+    from dataclasses import replace
+
+    from test_plan_api import FLIGHT, TOOL
+
+    from tosscatch.robots import rodyman_home_configuration
+
+    home = robot.fk(rodyman_home_configuration())[:3, 3]
+    shift = home + np.array([0.0, 0.0, 0.15]) - FLIGHT.p0
+    flight = replace(FLIGHT, p0=FLIGHT.p0 + shift, v0=np.array([0.1, 0.05, 1.2]))
+    tool = replace(TOOL, p=TOOL.p + shift)
+    return CatchProblem(tool, flight, 0.01, l_h=0.025, t_max=2.0, mode="matched")
+
+
 def random_rotation(rng: np.random.Generator, tilt: float) -> np.ndarray:
     """Random yaw times a random tilt of at most ``tilt`` [rad]."""
     yaw = pin.exp3(np.array([0.0, 0.0, rng.uniform(-math.pi, math.pi)]))

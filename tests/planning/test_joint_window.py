@@ -13,7 +13,7 @@ from dataclasses import replace
 import numpy as np
 import pinocchio as pin
 import pytest
-from test_plan_api import FLIGHT, TOOL
+from catch_cases import rodyman_descent_problem
 
 from tosscatch.planning import CatchProblem, plan_catch
 from tosscatch.planning.catch.joint_window import JointReach, _check, joint_window
@@ -30,12 +30,7 @@ def robot():  # type: ignore[no-untyped-def]
 
 @pytest.fixture(scope="module")
 def problem(robot) -> CatchProblem:  # type: ignore[no-untyped-def]
-    # the test flight moved so that its descent passes through the arm's workspace
-    home = robot.fk(rodyman_home_configuration())[:3, 3]
-    shift = home + np.array([0.0, 0.0, 0.15]) - FLIGHT.p0
-    flight = replace(FLIGHT, p0=FLIGHT.p0 + shift, v0=np.array([0.1, 0.05, 1.2]))
-    tool = replace(TOOL, p=TOOL.p + shift)
-    return CatchProblem(tool, flight, 0.01, l_h=0.025, t_max=2.0, mode="matched")
+    return rodyman_descent_problem(robot)
 
 
 def _admissible(robot, problem: CatchProblem, T: float) -> bool:  # type: ignore[no-untyped-def]

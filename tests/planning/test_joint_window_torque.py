@@ -15,8 +15,8 @@ from dataclasses import replace
 import numpy as np
 import pinocchio as pin
 import pytest
+from catch_cases import rodyman_descent_problem
 from scipy.integrate import solve_ivp
-from test_plan_api import FLIGHT, TOOL
 
 from tosscatch.planning import CatchProblem
 from tosscatch.planning.catch.joint_window import JointReach, _check, arm_now, joint_window
@@ -24,22 +24,14 @@ from tosscatch.planning.catch.plan import _solve
 from tosscatch.planning.catch.plan_torques import plan_torques
 from tosscatch.robots import rodyman_home_configuration, rodyman_right_arm
 
-REACH = JointReach(sigma_min=0.1, usage_max=0.9, step=0.02, span=0.5)
+REACH = JointReach(sigma_min=0.1, usage_max=0.9, step=0.02, span=0.5)  # test_joint_window's
 
 
 @pytest.fixture(scope="module")
-def robot():  # type: ignore[no-untyped-def]
-    return rodyman_right_arm()
-
-
-@pytest.fixture(scope="module")
-def problem(robot) -> CatchProblem:  # type: ignore[no-untyped-def]
-    # the flight of test_joint_window: its descent passes through the arm's workspace
-    home = robot.fk(rodyman_home_configuration())[:3, 3]
-    shift = home + np.array([0.0, 0.0, 0.15]) - FLIGHT.p0
-    flight = replace(FLIGHT, p0=FLIGHT.p0 + shift, v0=np.array([0.1, 0.05, 1.2]))
-    tool = replace(TOOL, p=TOOL.p + shift)
-    return CatchProblem(tool, flight, 0.01, l_h=0.025, t_max=2.0, mode="matched")
+def case():  # type: ignore[no-untyped-def]
+    """RoDyMan and the flight of test_joint_window."""
+    robot = rodyman_right_arm()
+    return robot, rodyman_descent_problem(robot)
 
 
 def _fixed_plan(problem: CatchProblem, T: float):  # type: ignore[no-untyped-def]
@@ -76,7 +68,8 @@ def _brute_usage(robot, plan, q0, dt: float) -> float:  # type: ignore[no-untype
     return usage
 
 
-def test_plan_torques_match_an_independent_integration(robot, problem) -> None:  # type: ignore[no-untyped-def]
+def test_plan_torques_match_an_independent_integration(case) -> None:  # type: ignore[no-untyped-def]
+    robot, problem = case
     q0 = arm_now(robot, problem, rodyman_home_configuration())
     np.testing.assert_allclose(robot.fk(q0)[:3, 3], problem.tool.p, atol=1e-9)
     for T in (0.13, 0.17, 0.2):
@@ -90,7 +83,8 @@ def test_plan_torques_match_an_independent_integration(robot, problem) -> None: 
         np.testing.assert_allclose(m.tau[k], tau, rtol=1e-12, atol=1e-9)
 
 
-def test_torque_edge_matches_a_brute_force_scan(robot, problem) -> None:  # type: ignore[no-untyped-def]
+def test_torque_edge_matches_a_brute_force_scan(case) -> None:  # type: ignore[no-untyped-def]
+    robot, problem = case
     q0 = rodyman_home_configuration()
     free = joint_window(robot, problem, q0, replace(REACH, torque_usage_max=np.inf))
     (lo, hi), = free.intervals  # fmt: skip
@@ -116,7 +110,8 @@ def test_torque_edge_matches_a_brute_force_scan(robot, problem) -> None:  # type
                 assert r.constraint == "torque" and r.torque_usage > u_max
 
 
-def test_a_limit_that_never_binds_leaves_the_window_unchanged(robot, problem) -> None:  # type: ignore[no-untyped-def]
+def test_a_limit_that_never_binds_leaves_the_window_unchanged(case) -> None:  # type: ignore[no-untyped-def]
+    robot, problem = case
     q0 = rodyman_home_configuration()
     without = joint_window(robot, problem, q0, replace(REACH, torque_usage_max=np.inf))
     with_torque = joint_window(robot, problem, q0, REACH)  # default: the limits themselves
