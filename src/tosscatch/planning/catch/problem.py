@@ -56,7 +56,8 @@ class ReachWindow:
         intervals: closed intervals ``(lo, hi)`` [s] on the problem's clock (``t = 0`` is
             now), increasing and disjoint.
         lower, upper: what sets each interval's lower and upper edge (one name per interval:
-            ``"joint_limits"``, ``"manipulability"``, ``"joint_velocity"``; ``"descends"``
+            ``"joint_limits"``, ``"manipulability"``, ``"joint_velocity"``, ``"torque"``;
+            ``"descends"``
             for the start of the sampled span, where the dough starts to fall, ``"span"`` for
             its end).
     """
