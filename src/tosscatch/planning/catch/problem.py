@@ -57,9 +57,8 @@ class ReachWindow:
             now), increasing and disjoint.
         lower, upper: what sets each interval's lower and upper edge (one name per interval:
             ``"joint_limits"``, ``"manipulability"``, ``"joint_velocity"``, ``"torque"``;
-            ``"descends"``
-            for the start of the sampled span, where the dough starts to fall, ``"span"`` for
-            its end).
+            ``"descends"`` for the start of the sampled span, where the dough starts to fall,
+            ``"span"`` for its end).
     """
 
     intervals: tuple[tuple[float, float], ...]
