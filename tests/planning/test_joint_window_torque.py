@@ -19,7 +19,13 @@ from catch_cases import rodyman_descent_problem
 from scipy.integrate import solve_ivp
 
 from tosscatch.planning import CatchProblem
-from tosscatch.planning.catch.joint_window import JointReach, _check, arm_now, joint_window
+from tosscatch.planning.catch.joint_window import (
+    JointReach,
+    _check,
+    _torque_usage,
+    arm_now,
+    joint_window,
+)
 from tosscatch.planning.catch.plan import _solve
 from tosscatch.planning.catch.plan_torques import plan_torques
 from tosscatch.robots import rodyman_home_configuration, rodyman_right_arm
@@ -105,9 +111,10 @@ def test_torque_edge_matches_a_brute_force_scan(case) -> None:  # type: ignore[n
             assert near or abs(u - u_max) <= 2e-3 * u_max, (T, u, u_max)
     for (a, b), why_a, why_b in zip(window.intervals, window.lower, window.upper, strict=True):
         for t_edge, why, step in ((a, why_a, -1.0), (b, why_b, 1.0)):
-            if why == "torque":  # just outside, the torque is what fails
-                r = _check(robot, problem, t_edge + step * 2 * reach.tol, q_now, reach, q_now)
-                assert r.constraint == "torque" and r.torque_usage > u_max
+            if why == "torque":  # the pose is reached on both sides; the torque decides
+                for t, fails in ((t_edge, False), (t_edge + step * 2 * reach.tol, True)):
+                    assert _check(robot, problem, t, q0, reach).ok
+                    assert (_torque_usage(robot, problem, t, q_now, reach) > u_max) == fails
 
 
 def test_a_limit_that_never_binds_leaves_the_window_unchanged(case) -> None:  # type: ignore[no-untyped-def]

@@ -70,13 +70,10 @@ class PoseReach:
     Attributes:
         ok: admissible (module docstring).
         constraint: ``""`` when ok, else the first check that failed: ``"joint_limits"``,
-            ``"manipulability"``, ``"joint_velocity"`` (and, from the catch window's plan,
-            ``"torque"``: :mod:`tosscatch.planning.catch.joint_window`).
+            ``"manipulability"``, ``"joint_velocity"``.
         q: the IK configuration (n,) (the last iterate when IK failed).
         sigma_min: the body Jacobian's smallest singular value there (nan without IK).
         velocity_usage: ``max |qd*_i| / qdot_max,i`` [-] (nan without IK).
-        torque_usage: ``max |tau_i| / tau_max,i`` [-] along the plan to this pose (nan:
-            not judged; only the catch window computes it).
     """
 
     ok: bool
@@ -84,7 +81,6 @@ class PoseReach:
     q: Array
     sigma_min: float
     velocity_usage: float
-    torque_usage: float = math.nan
 
 
 def _target(robot: Robot, p: Array, z: Array, q_seed: Array) -> Array:

@@ -5,15 +5,14 @@ A catch time ``T`` is admissible when the arm reaches the catch pose there: the 
 the end twist (the dough point's velocity ``g'(T)``, the dough's spin about ``n``, no tilt
 rate; ``stop`` mode: at rest), by :func:`tosscatch.robots.joint_reach.pose_reach`: within the
 position limits (inverse kinematics), a stated distance from singularity (``sigma_min``) and
-the velocity limits (at most ``usage_max`` of them, for the tracking's transient), and the
-torque limits along the way: the fixed-time plan to that catch (from the tool's state now,
-the planner's own :func:`~tosscatch.planning.catch.plan._solve` at ``T``) followed by
-resolved rates from the arm's configuration now, its torques by inverse dynamics
-(:func:`~tosscatch.planning.catch.plan_torques.plan_torques`), at most ``torque_usage_max``
-of the limits (edge ``"torque"``). The torques are judged last, only at a ``T`` every other
-check admits (a plan is solved per judged ``T``), so a window whose torques never bind is the
-window without them, edge for edge. A ``T`` whose fixed-time plan fails is not judged by its
-torques (the planner's own statuses report it).
+the velocity limits (at most ``usage_max`` of them, for the tracking's transient).
+With a finite ``torque_usage_max``, ``T`` is admissible only when the arm can also follow the
+plan to that catch within the torque limits: the fixed-time plan at ``T`` from the tool's
+state now (the planner's own :func:`~tosscatch.planning.catch.plan._solve`) followed by
+resolved rates from the arm's configuration now (:func:`arm_now`), its torques by inverse
+dynamics (:func:`~tosscatch.planning.catch.plan_torques.plan_torques`), at most
+``torque_usage_max`` of the limits (edge ``"torque"``). A ``T`` whose fixed-time plan fails
+is not judged by its torques (the planner's own statuses report it).
 With a landing after t_f (``hold`` > 0, :mod:`tosscatch.scenarios.pizza.landing`: the hand
 follows the dough for that long before it touches), ``T`` is admissible only when the pose at
 ``T + hold`` is reached too (the same matched pose on the predicted path), so the window leaves
@@ -23,7 +22,11 @@ The window's edges come from sampling the predicted catch-point path every ``ste
 over ``span`` seconds from the dough's descent (each IK warm-started from the previous
 sample's solution, so the samples stay on one solution branch), then bisecting each change
 of admissibility to ``tol`` seconds. A window narrower than ``step`` between two samples is
-missed; the test against a brute-force scan on a finer grid bounds that.
+missed; the test against a brute-force scan on a finer grid bounds that. The torques are
+judged afterwards, inside each interval of that window (sampled every ``step`` seconds and at
+least ``_TORQUE_SAMPLES`` times, then bisected to ``tol``): a plan is solved per judged time,
+the pose edges are those without the torques, and a window whose torques never bind is the
+window without them, edge for edge.
 """
 
 from __future__ import annotations
@@ -43,6 +46,10 @@ from tosscatch.robots import Robot, inverse_kinematics
 from tosscatch.robots.joint_reach import PoseReach, pose_reach
 
 __all__ = ["JointReach", "arm_now", "joint_window"]
+
+_TORQUE_SAMPLES = 8
+"""Least number of judged catch times per pose interval (a pose window narrower than ``step``
+is still sampled across)."""
 
 
 @dataclass(frozen=True)
@@ -76,53 +83,20 @@ class JointReach:
 
 
 def _check(
-    robot: Robot, problem: CatchProblem, T: float, q_seed: Array, reach: JointReach,
-    q_now: Array | None = None,
-) -> PoseReach:  # fmt: skip
-    """The catch pose at ``T`` and, with a ``hold``, at ``T + hold``, then the torques of the
-    plan to it from ``q_now`` (the arm at the tool's state now; None: found from ``q_seed``)
-    (module docstring), IK from ``q_seed``; the result at ``T`` unless a later check fails."""
+    robot: Robot, problem: CatchProblem, T: float, q_seed: Array, reach: JointReach
+) -> PoseReach:
+    """The catch pose at ``T`` and, with a ``hold``, at ``T + hold`` (module docstring), IK
+    from ``q_seed``; the result at ``T`` unless the later pose fails."""
     out = _check_at(robot, problem, T, q_seed, reach)
     hold = reach.hold_at(T) if out.ok else 0.0
-    if hold > 0.0:
-        later = _check_at(robot, problem, T + hold, out.q, reach)
-        if not later.ok:
-            return PoseReach(False, later.constraint, out.q, later.sigma_min, later.velocity_usage)
-    if not out.ok or not _judges_torque(robot, reach):
+    if hold <= 0.0:
         return out
-    start = arm_now(robot, problem, q_seed) if q_now is None else q_now
-    usage = _torque_usage(robot, problem, T, start, reach)
-    ok = not usage > reach.torque_usage_max
-    return PoseReach(ok, "" if ok else "torque", out.q, out.sigma_min, out.velocity_usage, usage)
-
-
-def _judges_torque(robot: Robot, reach: JointReach) -> bool:
-    finite = bool(np.any(np.isfinite(robot.torque_limits)))
-    return finite and math.isfinite(reach.torque_usage_max)
-
-
-def arm_now(robot: Robot, problem: CatchProblem, q_seed: Array) -> Array:
-    """The configuration (n,) [rad] that places the tool at the problem's pose now: ``q_seed``
-    when it does (to 1e-9 m and rad), else inverse kinematics from it (the arm moved since)."""
-    q = np.asarray(q_seed, dtype=float)
-    T_now = np.eye(4)
-    T_now[:3, :3], T_now[:3, 3] = problem.tool.R, problem.tool.p
-    g = robot.fk(q)
-    if np.max(np.abs(g[:3, 3] - T_now[:3, 3])) < 1e-9 and np.max(np.abs(g - T_now)) < 1e-9:
-        return q
-    ik = inverse_kinematics(robot, T_now, q, tol_position=1e-9, tol_rotation=1e-9)
-    return ik.q
-
-
-def _torque_usage(
-    robot: Robot, problem: CatchProblem, T: float, q_now: Array, reach: JointReach
-) -> float:
-    """The torque usage [-] of the fixed-time plan to the catch at ``T`` (nan: no plan)."""
-    plain = dataclasses.replace(problem, reach=None, approach=None)
-    plan = _solve(plain, plain.flight.catch_target(plain.l_h), None, 0.0, (T, "fixed"))
-    if not plan.ok:
-        return math.nan
-    return plan_torques(robot, plan, q_now, reach.torque_step).usage
+    later = _check_at(robot, problem, T + hold, out.q, reach)
+    return (
+        out
+        if later.ok
+        else PoseReach(False, later.constraint, out.q, later.sigma_min, later.velocity_usage)
+    )
 
 
 def _check_at(
@@ -157,19 +131,21 @@ def joint_window(
     hi = min(problem.t_max, lo + reach.span)
     times = np.arange(lo, hi + 0.5 * reach.step, reach.step)
     q = np.asarray(q_seed, dtype=float)
-    q_now = arm_now(robot, problem, q) if _judges_torque(robot, reach) else q
     samples: list[tuple[float, PoseReach]] = []
     for T in times:
-        r = _check(robot, problem, float(T), q, reach, q_now)
+        r = _check(robot, problem, float(T), q, reach)
         if r.constraint != "joint_limits":
             q = r.q  # keep to the branch
         samples.append((float(T), r))
-    return _edges(robot, problem, samples, reach, q_now)
+    window = _edges(robot, problem, samples, reach)
+    if not window.intervals or not _judges_torque(robot, reach):
+        return window
+    return _torque_cut(robot, problem, window, arm_now(robot, problem, q_seed), reach)
 
 
 def _edges(
     robot: Robot, problem: CatchProblem, samples: list[tuple[float, PoseReach]],
-    reach: JointReach, q_now: Array,
+    reach: JointReach,
 ) -> ReachWindow:  # fmt: skip
     intervals: list[tuple[float, float]] = []
     lower: list[str] = []
@@ -181,10 +157,10 @@ def _edges(
             if prev is None:
                 start, why = T, "descends"
             else:
-                start, why = _bisect(robot, problem, prev, (T, r), reach, q_now)
+                start, why = _bisect(robot, problem, prev, (T, r), reach)
             lower.append(why)
         if not r.ok and start is not None and prev is not None:
-            end, why = _bisect(robot, problem, (T, r), prev, reach, q_now)
+            end, why = _bisect(robot, problem, (T, r), prev, reach)
             intervals.append((start, end))
             upper.append(why)
             start = None
@@ -196,7 +172,7 @@ def _edges(
 
 def _bisect(
     robot: Robot, problem: CatchProblem, bad: tuple[float, PoseReach],
-    good: tuple[float, PoseReach], reach: JointReach, q_now: Array,
+    good: tuple[float, PoseReach], reach: JointReach,
 ) -> tuple[float, str]:  # fmt: skip
     """The admissible edge between an inadmissible and an admissible sample, and the
     constraint that holds it (the inadmissible side's)."""
@@ -204,9 +180,80 @@ def _bisect(
     n = max(1, math.ceil(math.log2(abs(t_good - t_bad) / reach.tol)))
     for _ in range(n):
         t_mid = 0.5 * (t_bad + t_good)
-        r_mid = _check(robot, problem, t_mid, r_good.q, reach, q_now)
+        r_mid = _check(robot, problem, t_mid, r_good.q, reach)
         if r_mid.ok:
             t_good, r_good = t_mid, r_mid
         else:
             t_bad, r_bad = t_mid, r_mid
     return t_good, r_bad.constraint
+
+
+def _judges_torque(robot: Robot, reach: JointReach) -> bool:
+    finite = bool(np.any(np.isfinite(robot.torque_limits)))
+    return finite and math.isfinite(reach.torque_usage_max)
+
+
+def arm_now(robot: Robot, problem: CatchProblem, q_seed: Array) -> Array:
+    """The configuration (n,) [rad] that places the tool at the problem's pose now: ``q_seed``
+    when it does (to 1e-9 m and rad), else inverse kinematics from it (the arm moved since)."""
+    q = np.asarray(q_seed, dtype=float)
+    T_now = np.eye(4)
+    T_now[:3, :3], T_now[:3, 3] = problem.tool.R, problem.tool.p
+    g = robot.fk(q)
+    if np.max(np.abs(g[:3, 3] - T_now[:3, 3])) < 1e-9 and np.max(np.abs(g - T_now)) < 1e-9:
+        return q
+    ik = inverse_kinematics(robot, T_now, q, tol_position=1e-9, tol_rotation=1e-9)
+    return ik.q
+
+
+def _torque_usage(
+    robot: Robot, problem: CatchProblem, T: float, q_now: Array, reach: JointReach
+) -> float:
+    """The torque usage [-] of the fixed-time plan to the catch at ``T`` (nan: no plan)."""
+    plain = dataclasses.replace(problem, reach=None, approach=None)
+    plan = _solve(plain, plain.flight.catch_target(plain.l_h), None, 0.0, (T, "fixed"))
+    if not plan.ok:
+        return math.nan
+    return plan_torques(robot, plan, q_now, reach.torque_step).usage
+
+
+def _torque_cut(
+    robot: Robot, problem: CatchProblem, window: ReachWindow, q_now: Array, reach: JointReach
+) -> ReachWindow:
+    """The parts of ``window`` whose plans stay within the torque limits (module docstring)."""
+
+    def ok(T: float) -> bool:
+        return not _torque_usage(robot, problem, T, q_now, reach) > reach.torque_usage_max
+
+    intervals: list[tuple[float, float]] = []
+    lower: list[str] = []
+    upper: list[str] = []
+    for (lo, hi), why_lo, why_hi in zip(window.intervals, window.lower, window.upper, strict=True):
+        times = np.linspace(lo, hi, max(_TORQUE_SAMPLES, math.ceil((hi - lo) / reach.step) + 1))
+        good = [ok(float(T)) for T in times]
+        start: float | None = lo if good[0] else None
+        why = why_lo
+        for i in range(1, len(times)):
+            if good[i] and not good[i - 1]:
+                start, why = _torque_edge(ok, times[i - 1], times[i], reach.tol), "torque"
+            elif good[i - 1] and not good[i] and start is not None:
+                intervals.append((start, _torque_edge(ok, times[i], times[i - 1], reach.tol)))
+                lower.append(why)
+                upper.append("torque")
+                start = None
+        if start is not None:
+            intervals.append((start, hi))
+            lower.append(why)
+            upper.append(why_hi)
+    return ReachWindow(tuple(intervals), tuple(lower), tuple(upper))
+
+
+def _torque_edge(ok: Callable[[float], bool], t_bad: float, t_good: float, tol: float) -> float:
+    """The admissible end of the torque's change between ``t_bad`` and ``t_good`` [s]."""
+    for _ in range(max(1, math.ceil(math.log2(abs(t_good - t_bad) / tol)))):
+        t_mid = 0.5 * (t_bad + t_good)
+        if ok(t_mid):
+            t_good = t_mid
+        else:
+            t_bad = t_mid
+    return float(t_good)
