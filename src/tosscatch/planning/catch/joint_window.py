@@ -6,6 +6,13 @@ the end twist (the dough point's velocity ``g'(T)``, the dough's spin about ``n`
 rate; ``stop`` mode: at rest), by :func:`tosscatch.robots.joint_reach.pose_reach`: within the
 position limits (inverse kinematics), a stated distance from singularity (``sigma_min``) and
 the velocity limits (at most ``usage_max`` of them, for the tracking's transient).
+With a finite ``torque_usage_max``, ``T`` is admissible only when the arm can also follow the
+plan to that catch within the torque limits: the fixed-time plan at ``T`` from the tool's
+state now (the planner's own :func:`~tosscatch.planning.catch.plan._solve`) followed by
+resolved rates from the arm's configuration now (:func:`arm_now`), its torques by inverse
+dynamics (:func:`~tosscatch.planning.catch.plan_torques.plan_torques`), at most
+``torque_usage_max`` of the limits (edge ``"torque"``). A ``T`` whose fixed-time plan fails
+is not judged by its torques (the planner's own statuses report it).
 With a landing after t_f (``hold`` > 0, :mod:`tosscatch.scenarios.pizza.landing`: the hand
 follows the dough for that long before it touches), ``T`` is admissible only when the pose at
 ``T + hold`` is reached too (the same matched pose on the predicted path), so the window leaves
@@ -15,11 +22,16 @@ The window's edges come from sampling the predicted catch-point path every ``ste
 over ``span`` seconds from the dough's descent (each IK warm-started from the previous
 sample's solution, so the samples stay on one solution branch), then bisecting each change
 of admissibility to ``tol`` seconds. A window narrower than ``step`` between two samples is
-missed; the test against a brute-force scan on a finer grid bounds that.
+missed; the test against a brute-force scan on a finer grid bounds that. The torques are
+judged afterwards, inside each interval of that window (sampled every ``step`` seconds and at
+least ``_TORQUE_SAMPLES`` times, then bisected to ``tol``): a plan is solved per judged time,
+the pose edges are those without the torques, and a window whose torques never bind is the
+window without them, edge for edge.
 """
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from collections.abc import Callable
 from dataclasses import dataclass
@@ -27,11 +39,17 @@ from dataclasses import dataclass
 import numpy as np
 
 from tosscatch._validate import Array
+from tosscatch.planning.catch.plan import _solve
+from tosscatch.planning.catch.plan_torques import plan_torques
 from tosscatch.planning.catch.problem import CatchProblem, ReachWindow
-from tosscatch.robots import Robot
+from tosscatch.robots import Robot, inverse_kinematics
 from tosscatch.robots.joint_reach import PoseReach, pose_reach
 
-__all__ = ["JointReach", "joint_window"]
+__all__ = ["JointReach", "arm_now", "joint_window"]
+
+_TORQUE_SAMPLES = 8
+"""Least number of judged catch times per pose interval (a pose window narrower than ``step``
+is still sampled across)."""
 
 
 @dataclass(frozen=True)
@@ -43,6 +61,8 @@ class JointReach:
         usage_max: most velocity-limit usage of the end twist's joint velocity [-].
         step: sampling step [s] of the catch-point path. span: sampled length [s].
         tol: bisection tolerance [s] of the edges.
+        torque_usage_max: most torque-limit usage [-] of the plan to the catch (inf: not
+            judged). torque_step: the plan's joint samples at most this far apart [s].
         hold: the time [s] after ``T`` for which the pose must stay reachable (a landing),
             or a function of ``T`` [s] giving it (a landing whose length depends on the
             estimate's uncertainty at ``T``).
@@ -54,6 +74,8 @@ class JointReach:
     step: float = 0.01
     span: float = 0.6
     tol: float = 1e-4
+    torque_usage_max: float = 1.0
+    torque_step: float = 0.005
 
     def hold_at(self, T: float) -> float:
         """The hold [s] after the catch time ``T`` [s]."""
@@ -115,7 +137,10 @@ def joint_window(
         if r.constraint != "joint_limits":
             q = r.q  # keep to the branch
         samples.append((float(T), r))
-    return _edges(robot, problem, samples, reach)
+    window = _edges(robot, problem, samples, reach)
+    if not window.intervals or not _judges_torque(robot, reach):
+        return window
+    return _torque_cut(robot, problem, window, arm_now(robot, problem, q_seed), reach)
 
 
 def _edges(
@@ -161,3 +186,74 @@ def _bisect(
         else:
             t_bad, r_bad = t_mid, r_mid
     return t_good, r_bad.constraint
+
+
+def _judges_torque(robot: Robot, reach: JointReach) -> bool:
+    finite = bool(np.any(np.isfinite(robot.torque_limits)))
+    return finite and math.isfinite(reach.torque_usage_max)
+
+
+def arm_now(robot: Robot, problem: CatchProblem, q_seed: Array) -> Array:
+    """The configuration (n,) [rad] that places the tool at the problem's pose now: ``q_seed``
+    when it does (to 1e-9 m and rad), else inverse kinematics from it (the arm moved since)."""
+    q = np.asarray(q_seed, dtype=float)
+    T_now = np.eye(4)
+    T_now[:3, :3], T_now[:3, 3] = problem.tool.R, problem.tool.p
+    g = robot.fk(q)
+    if np.max(np.abs(g[:3, 3] - T_now[:3, 3])) < 1e-9 and np.max(np.abs(g - T_now)) < 1e-9:
+        return q
+    ik = inverse_kinematics(robot, T_now, q, tol_position=1e-9, tol_rotation=1e-9)
+    return ik.q
+
+
+def _torque_usage(
+    robot: Robot, problem: CatchProblem, T: float, q_now: Array, reach: JointReach
+) -> float:
+    """The torque usage [-] of the fixed-time plan to the catch at ``T`` (nan: no plan)."""
+    plain = dataclasses.replace(problem, reach=None, approach=None)
+    plan = _solve(plain, plain.flight.catch_target(plain.l_h), None, 0.0, (T, "fixed"))
+    if not plan.ok:
+        return math.nan
+    return plan_torques(robot, plan, q_now, reach.torque_step).usage
+
+
+def _torque_cut(
+    robot: Robot, problem: CatchProblem, window: ReachWindow, q_now: Array, reach: JointReach
+) -> ReachWindow:
+    """The parts of ``window`` whose plans stay within the torque limits (module docstring)."""
+
+    def ok(T: float) -> bool:
+        return not _torque_usage(robot, problem, T, q_now, reach) > reach.torque_usage_max
+
+    intervals: list[tuple[float, float]] = []
+    lower: list[str] = []
+    upper: list[str] = []
+    for (lo, hi), why_lo, why_hi in zip(window.intervals, window.lower, window.upper, strict=True):
+        times = np.linspace(lo, hi, max(_TORQUE_SAMPLES, math.ceil((hi - lo) / reach.step) + 1))
+        good = [ok(float(T)) for T in times]
+        start: float | None = lo if good[0] else None
+        why = why_lo
+        for i in range(1, len(times)):
+            if good[i] and not good[i - 1]:
+                start, why = _torque_edge(ok, times[i - 1], times[i], reach.tol), "torque"
+            elif good[i - 1] and not good[i] and start is not None:
+                intervals.append((start, _torque_edge(ok, times[i], times[i - 1], reach.tol)))
+                lower.append(why)
+                upper.append("torque")
+                start = None
+        if start is not None:
+            intervals.append((start, hi))
+            lower.append(why)
+            upper.append(why_hi)
+    return ReachWindow(tuple(intervals), tuple(lower), tuple(upper))
+
+
+def _torque_edge(ok: Callable[[float], bool], t_bad: float, t_good: float, tol: float) -> float:
+    """The admissible end of the torque's change between ``t_bad`` and ``t_good`` [s]."""
+    for _ in range(max(1, math.ceil(math.log2(abs(t_good - t_bad) / tol)))):
+        t_mid = 0.5 * (t_bad + t_good)
+        if ok(t_mid):
+            t_good = t_mid
+        else:
+            t_bad = t_mid
+    return float(t_good)
