@@ -1,7 +1,8 @@
 """The catch phase of the pizza scenario: the tool at contact (t_f) and after the absorb.
 
 At the contact ``t_f`` (the plan's catch time; with the landing, :mod:`.landing`, the
-first touch after it, the plan's time then ``t_matched``) the tool's actual pose is compared
+first touch after it; or a first touch before it; the plan's time then ``t_matched``) the
+tool's actual pose is compared
 with the true dough pose: the angle between the z-axes and the distance to the true catch
 point ``p_d - l_h R_d e3`` (Satici Sec. V-B: the tool directly underneath the dough);
 ``status`` keeps its meaning, the geometric catch at t_f. The ``outcome`` (what the run's
@@ -9,10 +10,14 @@ headline reads) is ``"caught"`` only when the dough ends at rest on the hand: th
 ``catch.position_tolerance`` / ``catch.angle_tolerance_deg`` at t_f (else ``"missed"``), the
 hand's executed clearance below the true dough at least ``catch.approach_margin`` from the
 end of the separation brake (:mod:`.separation`, the start window, where the hand only has
-to stay out of the dough) until ``catch.contact_window`` before t_f in ``matched`` mode, and
-no touch before t_f, where the hand is matched (:class:`FirstTouch`: the first tick with a
-fingertip or the palm at gap <= 0 against the true dough; else ``"collided"``), the arm
-within its limits from the release to t_f (else ``"limits_exceeded"``), and the absorb
+to stay out of the dough) until ``catch.contact_window`` before the contact (or, with the
+landing, before the hand is matched) in ``matched`` mode, and a gentle touch if it comes
+before the hand is matched (:class:`FirstTouch`: the first tick with a fingertip or the palm
+at gap <= 0 against the true dough; the flight ends there, :mod:`.flight`): the touching
+point at most ``catch.touch_speed_max`` relative to the dough's material point there, normal
+and slip together, as slow as the landings' own touches that hold (else ``"collided"``, the
+reason naming the speeds), the arm within its limits from the release to the contact (else
+``"limits_exceeded"``), and the absorb
 (:mod:`.absorb`) at rest within the friction cones and limits (else ``"not_held"``). In
 ``stop`` mode (Satici's) no absorb runs: the impact (:class:`Impact`) is reported and the
 status is ``"impact_unresolved"`` (its outcome needs contact simulation). The result also
@@ -71,6 +76,7 @@ class CatchSetup:
     mode: str = "matched"  # "matched" | "stop"
     approach_margin: float = 0.005  # [m]
     contact_window: float = _CONTACT_WINDOW  # [s]
+    touch_speed_max: float = 0.0  # [m/s] a touch before matching slower than this lands
 
     @staticmethod
     def of(config: PizzaConfig) -> CatchSetup:
@@ -80,6 +86,7 @@ class CatchSetup:
             config.gravity, config.l_h, k.position_tolerance, k.angle_tolerance_deg,
             k.control_rate, k.mode, k.approach_margin,
             k.contact_window if k.mode == "matched" else _CONTACT_WINDOW,  # stop: as before
+            k.touch_speed_max,
         )  # fmt: skip
 
 
@@ -127,7 +134,7 @@ class FirstTouch:
     every tick from the end of the separation brake (its start window, where the hand only
     has to stay out of the dough) to the end of the flight phase: the first with a gap <= 0.
     ``time`` [s] scenario clock; ``before_t_f`` [s]: how long before the hand is matched (the
-    plan's catch time t_f; positive: the touch came first, a collision); ``normal_speed``
+    plan's catch time t_f; positive: the touch came first, judged by its speeds); ``normal_speed``
     [m/s]: the speed at which the touching point and the dough's material point there close
     along the dough's normal (positive: approaching); ``slip_speed`` [m/s]: their relative
     speed in the dough's plane; ``point``: which hand point (``"finger k"`` or ``"palm"``).
@@ -138,6 +145,11 @@ class FirstTouch:
     normal_speed: float
     slip_speed: float
     point: str
+
+    @property
+    def relative_speed(self) -> float:
+        """[m/s] the touching point's speed relative to the dough's material point there."""
+        return math.hypot(self.normal_speed, self.slip_speed)
 
 
 @dataclass(frozen=True)
@@ -414,8 +426,9 @@ def estimate_at_contact(flight: FlightResult, truth: DoughState) -> EstimateAtCo
     plan, pred, pose = flight.plan, flight.prediction, flight.pose_at_t_f
     if plan is None or pred is None or pose is None:
         return None
-    # the prediction's clock starts at the plan's start; with a landing, contact is later
-    horizon = float(plan.t_f) if flight.landing is None else flight.t_f - flight.plan_time
+    # the prediction's clock starts at the plan's start; with a landing, contact is later,
+    # after an earlier touch sooner
+    horizon = flight.t_f - flight.plan_time if _contact_off_plan(flight) else float(plan.t_f)
     dp = truth.p - pred.p(horizon)
     n = truth.R[:, 2]
     lateral = np.eye(3) - np.outer(n, n)
@@ -431,6 +444,12 @@ def estimate_at_contact(flight: FlightResult, truth: DoughState) -> EstimateAtCo
         spin_slip_m_s=float(np.linalg.norm(np.cross(w_world, dp))),
         spin_slip_std_m_s=abs(float(n @ w_world)) * lateral_std,
     )
+
+
+def _contact_off_plan(flight: FlightResult) -> bool:
+    """Whether the contact is not the plan's catch time: the landing's touch after it, or a
+    touch before it."""
+    return flight.landing is not None or flight.t_f < flight.t_matched
 
 
 def _vacuum(
@@ -485,7 +504,8 @@ def _verdict(
 ) -> tuple[CatchStatus, str]:
     """``caught`` only when the dough ends at rest on the hand with no collision, the limits
     and the friction cones held (the first check that fails names the status); a first touch
-    before the hand is matched is a collision."""
+    before the hand is matched is a collision when the touching point moves faster than
+    ``setup.touch_speed_max`` relative to the dough, else a landing, judged on as any."""
     status, reason = geometric
     if status != "caught":
         return status, reason
@@ -496,12 +516,19 @@ def _verdict(
             f"{reason}, but the hand entered the dough ({1e3 * first:.2f} mm) within "
             f"{1e3 * clearance.start_window_s:.0f} ms of the release, during the separation brake"
         )
-    if setup.mode == "matched" and touch is not None and touch.before_t_f > 0.0:
-        return "collided", (
-            f"{reason}, but {touch.point} touched the dough {1e3 * touch.before_t_f:.1f} ms "
-            f"before t_f, before the hand was matched, approaching at "
-            f"{touch.normal_speed:.3f} m/s and slipping at {touch.slip_speed:.3f} m/s"
+    early = setup.mode == "matched" and touch is not None and touch.before_t_f > 0.0
+    if early and touch is not None:
+        touched = (
+            f"{touch.point} touched the dough {1e3 * touch.before_t_f:.1f} ms before t_f, "
+            f"before the hand was matched, approaching at {touch.normal_speed:.3f} m/s and "
+            f"slipping at {touch.slip_speed:.3f} m/s ({touch.relative_speed:.3f} m/s relative"
         )
+        if touch.relative_speed > setup.touch_speed_max:
+            return "collided", (
+                f"{reason}, but {touched}, above catch.touch_speed_max = "
+                f"{setup.touch_speed_max:g} m/s)"
+            )
+        reason = f"{reason}; {touched}, a landing within {setup.touch_speed_max:g} m/s)"
     if setup.mode == "matched" and gap is not None and gap < setup.approach_margin:
         return "collided", (
             f"{reason}, but before contact {clearance.point} came within {1e3 * gap:.2f} mm "
@@ -555,8 +582,11 @@ def catch_phase(
     c = flight.counts
     start = 0.0 if flight.separation is None else flight.separation.duration
     samples = after_release(flight, fingers_in_tool(toss))
-    t_matched = flight.t_f if flight.landing is None else flight.t_matched
-    clearance = _clearance(samples, flight.t_release, t_matched, setup.contact_window, start)
+    t_matched = flight.t_matched if _contact_off_plan(flight) else flight.t_f
+    # the contact window ends at the contact or, with the landing, where the hand is matched
+    clearance = _clearance(
+        samples, flight.t_release, min(t_matched, flight.t_f), setup.contact_window, start
+    )
     touch = first_touch(samples, flight, start, t_matched)
     usage = limit_usage(robot, arm.t, arm.q, arm.qdot, arm.tau)
     V_tool_f = robot.body_jacobian(arm.q[-1]) @ arm.qdot[-1]

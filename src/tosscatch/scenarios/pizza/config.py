@@ -181,6 +181,7 @@ catch.landing_gap              [0, 0.02] m
 catch.landing_speed            [0.001, 0.5] m/s
 catch.landing_ramp             [0, 0.5] s
 catch.landing_hold_sigma       [0, 5]
+catch.touch_speed_max          [0, 1] m/s              0: every touch before matching collides
 catch.palm_radius              [0, 0.5] m
 catch.finger_close_time        [0, 0.5] s
 catch.absorb_duration          [0.01, 5] s
@@ -328,6 +329,7 @@ RANGES: dict[str, tuple[float, float, str]] = {
     "catch.landing_speed": (1e-3, 0.5, "m/s"),
     "catch.landing_ramp": (0.0, 0.5, "s"),
     "catch.landing_hold_sigma": (0.0, 5.0, ""),
+    "catch.touch_speed_max": (0.0, 1.0, "m/s"),
     "catch.palm_radius": (0.0, 0.5, "m"),
     "catch.finger_close_time": (0.0, 0.5, "s"),
     "catch.absorb_duration": (0.01, 5.0, "s"),
@@ -707,6 +709,10 @@ class CatchParams:
     # camera frames until then): 2 covers a one-sided 97.7 % of the landings; 3 leaves the
     # default arm no admissible catch time, and then the expected landing (0) is kept
     landing_hold_sigma: float = 2.0
+    # [m/s] a touch before the hand is matched lands (else collides) while the hand's point and
+    # the dough's material point there move at most this fast relative to each other (normal
+    # and slip together): SPEED_MAX_SOURCE below
+    touch_speed_max: float = 0.15
     palm_radius: float = 0.03  # [m] palm disc checked by the approach (a 6 cm palm, assumed)
     finger_close_time: float = 0.05  # [s] fingers close after contact (as the toss's opening)
     # [s] the translation's deceleration to rest on the hand, and the least of the spin's (the

@@ -47,6 +47,14 @@ From the release (``t_r``) to the plan's catch time ``t_f``, on the scenario clo
    the contact, ``FlightResult.t_f`` (the plan's catch time, where the hand is matched, is
    ``t_matched``). No touch by the time the gap plus three standard deviations of the
    estimate along the normal are closed: status ``"no_touch"``.
+6. **A touch before the hand is matched** (``matched`` mode): the touch is checked at every
+   control tick from the end of the separation brake (the release without one), on the
+   true dough the tick integrates anyway and the tool pose its dynamics terms carry; the
+   first touch ends the flight there, as the landing's does: it is the contact
+   (``FlightResult.t_f``), the plan's catch time stays ``t_matched`` (later), and the
+   absorb starts from that tick; :mod:`.catch` judges by the relative motion at the touch
+   whether it landed or collided. Satici's ``stop`` catch waits at rest for the dough and
+   ends at t_f.
 
 Every step checks the arm and dough states for NaN/Inf and stops with status
 ``"non_finite"``. Statuses (:data:`~tosscatch.scenarios.pizza.statuses.FlightStatus`):
@@ -93,7 +101,12 @@ from tosscatch.planning import (
     plan_catch,
 )
 from tosscatch.planning.catch.joint_window import JointReach, joint_window
-from tosscatch.robots import Robot, dynamic_manipulability, dynamic_manipulability_gradient
+from tosscatch.robots import (
+    DynamicsTerms,
+    Robot,
+    dynamic_manipulability,
+    dynamic_manipulability_gradient,
+)
 from tosscatch.scenarios.pizza.config import (
     AeroParams,
     CameraParams,
@@ -213,8 +226,9 @@ class FlightResult:
     Attributes:
         status: ``"reached_t_f"`` or why the flight ended earlier (module docstring).
         reason: a sentence (empty when t_f was reached).
-        t_release: the release time [s]. t_f: the contact [s]: the plan's catch time, or
-            with the landing its first touch (NaN without a plan).
+        t_release: the release time [s]. t_f: the contact [s]: the plan's catch time, or the
+            first touch: before it (matched mode), or with the landing after it (NaN without
+            a plan).
         arm: the arm's samples (empty before the first tick).
         dough_true: the true dough at the arm's sample instants (one type for every dough
             trajectory, :class:`~tosscatch.bodies.DoughTrajectory`).
@@ -238,7 +252,8 @@ class FlightResult:
         pose_at_t_f: the estimator's prediction of the dough at the last plan's catch time,
             made when that plan was, with its covariances (None without a plan).
         t_matched: the last plan's catch time [s], where the hand is matched (``t_f``
-            without a landing; NaN without a plan). plan_time: the last plan's ``t = 0`` [s].
+            without a landing or an earlier touch; NaN without a plan). plan_time: the last
+            plan's ``t = 0`` [s].
         landing: the landing as it ended (None when off or not reached).
     """
 
@@ -474,7 +489,9 @@ class _FlightLoop:
         self.landing_room = math.nan  # [s] the catch window's hold at the first plan's t_f
         self._joints: JointReach | None = None  # the window's reach, when from the joints
         self.fingers_tool = fingers_in_tool(toss)
-        self._landing_dough: DoughState = self.release  # the last landing tick's truth
+        # the first touch ends the flight from the separation brake's end (set in run)
+        self.watch_touch = cc.mode == "matched"
+        self.touch_from = self.t_r
 
     # -- planning ----------------------------------------------------------------------
 
@@ -732,15 +749,23 @@ class _FlightLoop:
             tool = ToolState.from_body_twist(*self._tool_now)
         return fused, self._make_plan(t, tool, from_plan)
 
-    def _control(self, k: int, t: float, q: Array, qd: Array, grad: Array) -> tuple[Array, Array]:
-        """One control period's torque ``(tau, grad)``, logged with the state at ``t``."""
+    def _dynamics_at(self, q: Array, qd: Array) -> DynamicsTerms:
+        """The arm's dynamics terms at ``(q, qd)`` (the tick's control and touch read them)."""
+        t0 = self.clock.now()
+        d = self.robot.dynamics_terms_unchecked(q, qd)
+        self.clock.add("dynamics", t0)
+        return d
+
+    def _control(
+        self, k: int, t: float, q: Array, qd: Array, grad: Array, d: DynamicsTerms
+    ) -> tuple[Array, Array]:
+        """One control period's torque ``(tau, grad)`` from the dynamics ``d`` at ``(q, qd)``,
+        logged with the state at ``t``."""
         robot, clock = self.robot, self.clock
         assert self.plan is not None
         t0 = clock.now()
         ref = self._reference(t)
         t0 = clock.add("planning", t0)
-        d = robot.dynamics_terms_unchecked(q, qd)
-        t0 = clock.add("dynamics", t0)
         if k % self.gradient_steps == 0:
             w_now = dynamic_manipulability(robot, q)
             if w_now > 0.0:
@@ -782,10 +807,10 @@ class _FlightLoop:
             self.landing_room,
         )
 
-    def _touch(self, t: float, q: Array, truth: DoughState) -> DoughState | None:
-        """The true dough at ``t`` when the hand (fingertips, palm) touches it, else None."""
-        dough = self._truth_at(t, truth)
-        T = self.robot.fk(q)
+    def _touches(self, t: float, T_tool: Array, dough: DoughState) -> bool:
+        """Whether the hand (fingertips, palm) at the tool pose ``T_tool`` (4, 4) touches the
+        true dough ``dough`` at ``t`` (a gap <= 0, :func:`~tosscatch.grasp.hand_clearance`)."""
+        T = T_tool
         points = np.vstack((T[:3, 3] + self.fingers_tool @ T[:3, :3].T, T[:3, 3]))
         T_dough = np.eye(4)
         T_dough[:3, :3], T_dough[:3, 3] = dough.R, dough.p
@@ -793,18 +818,25 @@ class _FlightLoop:
             T_dough[None], np.array([float(self.shape.radius(t))]),
             np.array([float(self.shape.thickness(t))]), points[None],
         ).minimum  # fmt: skip
-        self._landing_dough = dough
-        return dough if gap <= 0.0 else None
+        return gap <= 0.0
 
-    def _landed(self, t: float, q: Array, qd: Array, tau: Array, truth: DoughState) -> bool:
-        """The landing's end at ``t``: the first touch (the contact, logged) or its timeout
-        (status ``"no_touch"``); False while it goes on."""
-        assert self.landing is not None
-        touched = self._touch(t, q, truth)
-        if touched is not None:
-            self._finish_at(q, qd, tau, t, touched)
+    def _ended_by_touch(
+        self, t: float, q: Array, qd: Array, tau: Array, T_tool: Array, dough: DoughState
+    ) -> bool:
+        """Whether the flight ends at ``t``: the first touch after the separation brake (the
+        contact, logged; before the plan's catch time it keeps that as ``t_matched``), or the
+        landing's timeout (status ``"no_touch"``). ``matched`` mode only: Satici's ``stop``
+        catch waits at rest for the dough and ends at t_f."""
+        if self.landing is None and not (self.watch_touch and t > self.touch_from):
+            return False
+        if self._touches(t, T_tool, dough):
+            if self.landing is None:  # before the hand is matched
+                self.t_matched = self.t_f
+            self._finish_at(q, qd, tau, t, dough)
             return True
         a = self.landing
+        if a is None:
+            return False
         if t - self.t_matched <= a.timeout:
             return False
         self.status, self.reason = (
@@ -842,6 +874,7 @@ class _FlightLoop:
                 cc.approach_margin, depth,
             )  # fmt: skip
             tool, t_plan = self.brake.end_state(), self.t_r + self.brake.duration
+            self.touch_from = self.t_r + self.brake.duration  # as the catch's first touch
         if not self._make_plan(t_plan, tool):
             return
         grad = np.zeros(self.robot.n)
@@ -859,21 +892,22 @@ class _FlightLoop:
                 if self.profile is None:
                     break
                 self._start_landing()
-            if self.landing is not None and self._landed(t, q, qd, tau, truth):
+            # the true dough at this tick, integrated from the camera instant (a ballistic,
+            # first-order pose between instants was 0.2 mm off at the rim): the touch is judged
+            # on it and it is the sample the catch judges collisions on
+            dough = self._truth_at(t, truth)
+            dyn = self._dynamics_at(q, qd)
+            if self._ended_by_touch(t, q, qd, tau, dyn.g_st, dough):
                 return
             if t > t_limit:
                 self.status = "timeout"
                 self.reason = f"no catch within catch.max_flight_time = {cc.max_flight_time} s"
                 return
-            tau, grad = self._control(k, t, q, qd, grad)
+            tau, grad = self._control(k, t, q, qd, grad, dyn)
             if not np.all(np.isfinite(tau)):
                 self.status, self.reason = "non_finite", f"non-finite joint torque at t = {t:.4f} s"
                 return
-            # the samples the catch judges collisions on: the flight integrated from the camera
-            # instant (a ballistic, first-order pose between instants was 0.2 mm off at the
-            # rim); in the landing, the state its touch was judged on
-            d = self._landing_dough if self.landing is not None else self._truth_at(t, truth)
-            self._log_dough(t, d.p, d.v, d.R, d.omega)
+            self._log_dough(t, dough.p, dough.v, dough.R, dough.omega)
             h = dt if self.profile is not None else min(dt, self.t_f - t)
             q, qd = self._step(q, qd, tau, h)
             if not (np.all(np.isfinite(q)) and np.all(np.isfinite(qd))):
