@@ -181,7 +181,7 @@ catch.landing_gap              [0, 0.02] m
 catch.landing_speed            [0.001, 0.5] m/s
 catch.landing_ramp             [0, 0.5] s
 catch.landing_hold_sigma       [0, 5]
-catch.touch_speed_max          [0, 1] m/s              0: every touch before matching collides
+catch.touch_speed_max          [0, 1] m/s              0: a touch before matching collides
 catch.palm_radius              [0, 0.5] m
 catch.finger_close_time        [0, 0.5] s
 catch.absorb_duration          [0.01, 5] s
@@ -711,7 +711,9 @@ class CatchParams:
     landing_hold_sigma: float = 2.0
     # [m/s] a touch before the hand is matched lands (else collides) while the hand's point and
     # the dough's material point there move at most this fast relative to each other (normal
-    # and slip together): SPEED_MAX_SOURCE below
+    # and slip together): the landings' own touches on rodyman seeds 0-9 came at 0.046-0.152
+    # m/s there and were held (the absorb, and MuJoCo); the unmatched touches before the
+    # landing existed slipped at 0.34-0.86 m/s and MuJoCo lost the dough
     touch_speed_max: float = 0.15
     palm_radius: float = 0.03  # [m] palm disc checked by the approach (a 6 cm palm, assumed)
     finger_close_time: float = 0.05  # [s] fingers close after contact (as the toss's opening)

@@ -134,6 +134,7 @@ __all__ = [
     "FlightSetup",
     "PlanCounts",
     "flight_phase",
+    "hand_touches",
     "reach_ball",
 ]
 
@@ -287,6 +288,23 @@ class FlightResult:
         shape = self.dough.shape
         assert shape is not None  # Dough.__post_init__ always resolves its shape law
         return shape
+
+
+def hand_touches(
+    T_tool: Array, fingers_tool: Array, dough: DoughState, radius: float, thickness: float
+) -> bool:
+    """Whether the hand touches the dough: a fingertip (``fingers_tool`` (k, 3) [m], tool
+    frame) or the palm (the tool origin) at the tool pose ``T_tool`` (4, 4), world, at a gap
+    <= 0 against the disc of ``radius`` and ``thickness`` [m] at the dough's pose
+    (:func:`~tosscatch.grasp.hand_clearance`)."""
+    T = T_tool
+    points = np.vstack((T[:3, 3] + fingers_tool @ T[:3, :3].T, T[:3, 3]))
+    T_dough = np.eye(4)
+    T_dough[:3, :3], T_dough[:3, 3] = dough.R, dough.p
+    gap = hand_clearance(
+        T_dough[None], np.array([radius]), np.array([thickness]), points[None]
+    ).minimum
+    return bool(gap <= 0.0)
 
 
 def reach_ball(robot: Robot, fraction: float) -> tuple[Array, float]:
@@ -807,19 +825,6 @@ class _FlightLoop:
             self.landing_room,
         )
 
-    def _touches(self, t: float, T_tool: Array, dough: DoughState) -> bool:
-        """Whether the hand (fingertips, palm) at the tool pose ``T_tool`` (4, 4) touches the
-        true dough ``dough`` at ``t`` (a gap <= 0, :func:`~tosscatch.grasp.hand_clearance`)."""
-        T = T_tool
-        points = np.vstack((T[:3, 3] + self.fingers_tool @ T[:3, :3].T, T[:3, 3]))
-        T_dough = np.eye(4)
-        T_dough[:3, :3], T_dough[:3, 3] = dough.R, dough.p
-        gap = hand_clearance(
-            T_dough[None], np.array([float(self.shape.radius(t))]),
-            np.array([float(self.shape.thickness(t))]), points[None],
-        ).minimum  # fmt: skip
-        return gap <= 0.0
-
     def _ended_by_touch(
         self, t: float, q: Array, qd: Array, tau: Array, T_tool: Array, dough: DoughState
     ) -> bool:
@@ -829,7 +834,8 @@ class _FlightLoop:
         catch waits at rest for the dough and ends at t_f."""
         if self.landing is None and not (self.watch_touch and t > self.touch_from):
             return False
-        if self._touches(t, T_tool, dough):
+        size = float(self.shape.radius(t)), float(self.shape.thickness(t))
+        if hand_touches(T_tool, self.fingers_tool, dough, *size):
             if self.landing is None:  # before the hand is matched
                 self.t_matched = self.t_f
             self._finish_at(q, qd, tau, t, dough)

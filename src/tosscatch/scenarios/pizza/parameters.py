@@ -320,6 +320,16 @@ PIZZA_PARAMETERS: dict[str, KeyDoc] = {
         "-",
         "assumed: 2, a one-sided 97.7 % of the landings (3 leaves the default arm no catch time)",
     ),
+    "catch.touch_speed_max": KeyDoc(
+        "a first touch before the hand is matched is a landing (the absorb then decides) "
+        "while the touching point moves at most this fast relative to the dough's material "
+        "point there, normal and slip together; faster, the catch collided",
+        "m/s",
+        "assumed: the fastest landing touch of rodyman seeds 0-9 at default noise (0.046-0.152 "
+        "m/s, seed 9: 0.097 normal, 0.117 slip), all held by the absorb and in MuJoCo, rounded "
+        "down; unmatched touches without the landing slipped at 0.34-0.86 m/s and MuJoCo lost "
+        "the dough",
+    ),
     "catch.palm_radius": KeyDoc(
         "radius of the palm disc checked by the approach", "m", "assumed: a 6 cm palm"
     ),
