@@ -175,6 +175,7 @@ catch.angle_tolerance_deg      [0.0001, 90] deg
 catch.mode                     matched | stop          matched: the palm moves with the dough
 catch.approach_margin          [0, 0.1] m
 catch.contact_window           [0, 1] s
+catch.approach_margin_sigma    [0, 5]
 catch.landing                  on | off                on: the plan ends matched a gap below
                                                        the dough, then the hand closes it
 catch.landing_gap              [0, 0.02] m
@@ -325,6 +326,7 @@ RANGES: dict[str, tuple[float, float, str]] = {
     "catch.angle_tolerance_deg": (1e-4, 90.0, "deg"),
     "catch.approach_margin": (0.0, 0.1, "m"),
     "catch.contact_window": (0.0, 1.0, "s"),
+    "catch.approach_margin_sigma": (0.0, 5.0, ""),
     "catch.landing_gap": (0.0, 0.02, "m"),
     "catch.landing_speed": (1e-3, 0.5, "m/s"),
     "catch.landing_ramp": (0.0, 0.5, "s"),
@@ -687,6 +689,9 @@ class CatchParams:
     mode: str = "matched"  # "matched": the palm moves with the dough at contact; "stop": Satici's
     approach_margin: float = 0.005  # [m] hand below the dough's lower face before contact
     contact_window: float = 0.05  # [s] before contact: the hand closes in (left out of the margin)
+    # [-] replans keep approach_margin plus this many of the estimate's standard deviations
+    # along the normal at the catch time (the first plan keeps approach_margin)
+    approach_margin_sigma: float = 0.0
     # "on": the matched plan ends landing_gap below the predicted lower face, then the hand
     # follows the predicted dough closing the gap at landing_speed until the first touch
     # (pizza.landing); "off": the plan aims at the face itself (the first touch can then come

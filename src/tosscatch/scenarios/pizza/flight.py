@@ -637,7 +637,7 @@ class _FlightLoop:
             plan, prediction = self._first_plan(t_now, tool)
         else:
             prediction = self._prediction(t_now, self.t_f)
-            plan = self.plan.replan(
+            plan = self._with_sigma_margin(prediction, t_now).replan(
                 prediction, tool, elapsed=t_now - self.plan_t0,
                 t_f_mode=self.config.catch.replan_t_f,
             )  # fmt: skip
@@ -672,6 +672,21 @@ class _FlightLoop:
         self.counts["plans"] += 1
         self.t_f = t_now + float(plan.t_f)
         return True
+
+    def _with_sigma_margin(self, prediction: FlightPrediction, t_now: float) -> CatchPlan:
+        """The current plan to replan from, its approach margin ``catch.approach_margin`` plus
+        ``catch.approach_margin_sigma`` standard deviations of the estimate along the normal
+        at the catch time (the prediction just made): the plan keeps its margin against the
+        estimate, the catch is judged against the true dough. Unchanged without a check, with
+        a check relaxed to margin 0 (:meth:`_plan_relaxing`) or at 0 standard deviations."""
+        cc, plan, pose = self.config.catch, self.plan, self._pose
+        assert plan is not None
+        a = plan.problem.approach
+        if cc.approach_margin_sigma <= 0.0 or a is None or a.margin <= 0.0 or pose is None:
+            return plan
+        sigma = normal_std(pose.cov_p, prediction.normal(self.t_f - t_now))
+        a = dataclasses.replace(a, margin=cc.approach_margin + cc.approach_margin_sigma * sigma)
+        return dataclasses.replace(plan, problem=dataclasses.replace(plan.problem, approach=a))
 
     def _approach(self) -> Approach:
         """The hand and the disc of the planner's approach check (matched mode; the paper's

@@ -278,6 +278,12 @@ PIZZA_PARAMETERS: dict[str, KeyDoc] = {
         "m",
         "assumed: 5 mm",
     ),
+    "catch.approach_margin_sigma": KeyDoc(
+        "replans keep the approach margin plus this many standard deviations of the estimate "
+        "along the dough's normal at the catch time (the first plan keeps the margin itself)",
+        "-",
+        "assumed: 0, measured below",
+    ),
     "catch.contact_window": KeyDoc(
         "the last part of the approach, before contact, left out of the margin (the hand closes "
         "in)",
