@@ -154,9 +154,14 @@ def ur5_seed0():  # type: ignore[no-untyped-def]
     from tosscatch.config import apply_overrides
     from tosscatch.scenarios.pizza import run_pizza
 
-    # the README's UR5 cell (h_d 0.1 m, n_d 0.1), seed 0, default noise: finger 2 touches
-    # about 6 ms before the hand is matched
-    table = {"robot": "ur5", "toss": {"h_d": 0.1, "n_d": 0.1}}
+    # the README's UR5 cell (h_d 0.1 m, n_d 0.1), seed 0, default noise: with the replans
+    # keeping the margin itself (no standard deviations added) finger 2 touches about 6 ms
+    # before the hand is matched
+    table = {
+        "robot": "ur5",
+        "toss": {"h_d": 0.1, "n_d": 0.1},
+        "catch": {"approach_margin_sigma": 0.0},
+    }
     return run_pizza(apply_overrides(PizzaConfig(), table))
 
 
@@ -185,3 +190,36 @@ def test_the_flight_stops_at_a_touch_during_the_matched_plan(ur5_seed0) -> None:
         assert ur5_seed0.catch.outcome == "collided" and "above catch.touch_speed_max" in reason
     else:
         assert "a landing within" in reason
+
+
+# -- replans keep the margin plus the estimate's standard deviation along the normal ----------
+
+
+@pytest.fixture(scope="module")
+def ur5_seed6():  # type: ignore[no-untyped-def]
+    from tosscatch.config import apply_overrides
+    from tosscatch.scenarios.pizza import run_pizza
+
+    # seed 6: with the margin itself the executed clearance fell 0.14 mm short of it
+    table = {"robot": "ur5", "seed": 6, "toss": {"h_d": 0.1, "n_d": 0.1}}
+    return run_pizza(apply_overrides(PizzaConfig(), table))
+
+
+@needs_erd
+def test_replans_keep_the_margin_plus_the_estimates_deviation(ur5_seed6) -> None:  # type: ignore[no-untyped-def]
+    """The last replan's approach margin is the configured one plus k standard deviations of
+    its estimate along the predicted normal (recomputed from the prediction and covariance
+    the plan was made on); the plan keeps it against the estimate, and the executed hand
+    keeps the configured margin against the true dough."""
+    from tosscatch.scenarios.pizza.landing import normal_std
+
+    f, cc = ur5_seed6.flight, ur5_seed6.config.catch
+    assert f.counts.replans > 0 and cc.approach_margin_sigma > 0.0
+    pose, plan = f.pose_at_t_f, f.plan
+    n = f.prediction.normal(pose.t - f.plan_time)
+    sigma = normal_std(pose.cov_p, n)
+    assert sigma > 0.0
+    margin = plan.problem.approach.margin
+    assert margin == pytest.approx(cc.approach_margin + cc.approach_margin_sigma * sigma, rel=1e-12)
+    assert plan.clearance.minimum >= margin - 1e-9
+    assert ur5_seed6.catch.min_clearance_before_contact >= cc.approach_margin

@@ -690,8 +690,11 @@ class CatchParams:
     approach_margin: float = 0.005  # [m] hand below the dough's lower face before contact
     contact_window: float = 0.05  # [s] before contact: the hand closes in (left out of the margin)
     # [-] replans keep approach_margin plus this many of the estimate's standard deviations
-    # along the normal at the catch time (the first plan keeps approach_margin)
-    approach_margin_sigma: float = 0.0
+    # along the normal at the catch time (the first plan keeps approach_margin): the plans
+    # held exactly the margin against the estimate and the UR5's executed clearance fell
+    # 0.02-0.14 mm short of it on seeds 6, 8, 9; with 1, UR5 seeds 0-9 are caught (the
+    # README's cell), RoDyMan's seeds 0-9 and the Panda's seed 0 are unchanged
+    approach_margin_sigma: float = 1.0
     # "on": the matched plan ends landing_gap below the predicted lower face, then the hand
     # follows the predicted dough closing the gap at landing_speed until the first touch
     # (pizza.landing); "off": the plan aims at the face itself (the first touch can then come

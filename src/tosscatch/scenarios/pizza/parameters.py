@@ -282,7 +282,9 @@ PIZZA_PARAMETERS: dict[str, KeyDoc] = {
         "replans keep the approach margin plus this many standard deviations of the estimate "
         "along the dough's normal at the catch time (the first plan keeps the margin itself)",
         "-",
-        "assumed: 0, measured below",
+        "assumed: 1, measured: the UR5 at h_d 0.1 m, n_d 0.1 (seeds 0-9) is caught on all ten "
+        "(7 with 0: the executed clearance 0.02-0.14 mm short of the 5 mm on seeds 6, 8, 9); "
+        "RoDyMan's seeds 0-9 and the Panda's seed 0 unchanged",
     ),
     "catch.contact_window": KeyDoc(
         "the last part of the approach, before contact, left out of the margin (the hand closes "
