@@ -31,6 +31,10 @@ From the release (``t_r``) to the plan's catch time ``t_f``, on the scenario clo
    ``catch.approach_margin`` below the dough (:mod:`.separation`);
    when no admissible t_f keeps the margin, the run plans without the check
    (``FlightResult.approach_collides``) and the catch phase judges the executed clearance.
+   Replans keep the margin plus ``catch.approach_margin_sigma`` standard deviations of the
+   estimate along the normal at the catch time: they hold it against the estimate, and the
+   catch judges the margin against the true dough (a plan that held exactly 5.00 mm left
+   the UR5's executed clearance 0.02-0.14 mm short on three seeds of ten).
 4. **Control**: the catching controller (:mod:`tosscatch.control.catch`) tracks the current
    plan at ``catch.control_rate`` on the full arm dynamics: one ``dynamics_terms`` call per
    period, torque held over the period, the arm integrated by RK4 with Pinocchio's ABA
