@@ -45,7 +45,12 @@ def exact() -> PizzaResult:
 
 
 def _split(result: PizzaResult) -> tuple[np.ndarray, np.ndarray]:
-    """(logged relative velocity of the dough's centre (3,), the estimate's part (3,)) [m/s]."""
+    """(logged relative velocity of the dough's centre (3,), the estimate's part (3,)) [m/s].
+
+    At the plan's end the planned palm moves and turns with the predicted dough; a touch
+    before it (the noisy run without the landing: an estimate a few mm off along the normal)
+    ends the flight there, and the planned hand still closing on the predicted dough adds
+    the plan's approach to the estimate's part."""
     tr = result.trajectories
     k = int(tr["contact_index"])
     T_t, T_o = tr["T_world_tool"][k], tr["T_world_dough"][k]
@@ -56,9 +61,15 @@ def _split(result: PizzaResult) -> tuple[np.ndarray, np.ndarray]:
     dv = v - (R_t @ V_t[:3] + np.cross(w_t, p - T_t[:3, 3]))
     flight = result.flight
     assert flight is not None and flight.plan is not None and flight.prediction is not None
-    h, pred = float(flight.plan.t_f), flight.prediction
-    w_hat = pred.R(h) @ pred.omega(h)  # the hand's angular velocity by the plan's end condition
-    return dv, (v - pred.v(h)) - np.cross(w_hat, p - pred.p(h))
+    if flight.t_f >= flight.t_matched:  # at the plan's end, where the hand is matched
+        h, pred = float(flight.plan.t_f), flight.prediction
+        w_hat = pred.R(h) @ pred.omega(h)  # the hand's angular velocity by the end condition
+        return dv, (v - pred.v(h)) - np.cross(w_hat, p - pred.p(h))
+    # a touch before it ends the flight (pizza.flight): the hand the plan had there
+    s = flight.plan.sample(flight.t_f - flight.plan_time)
+    R_p, p_p = s.T_world_tool[:3, :3], s.T_world_tool[:3, 3]
+    v_plan = R_p @ s.V_body[:3] + np.cross(R_p @ s.V_body[3:], p - p_p)
+    return dv, v - v_plan
 
 
 @pytest.mark.parametrize("which", ["noisy", "exact"])
@@ -79,5 +90,10 @@ def test_exact_measurements_leave_only_the_tracking(noisy: PizzaResult, exact: P
     assert e_exact.position_error_m < 1e-5  # only the air coefficients' and the prior's
     assert e_noisy.position_error_m > 30.0 * e_exact.position_error_m
     assert exact.catch.impact.relative_velocity < 0.2 * 0.05  # type: ignore[union-attr]
-    # the estimator's own covariance does not depend on the noise drawn
-    assert e_exact.lateral_std_m == pytest.approx(e_noisy.lateral_std_m, rel=1e-3)
+    # the estimator's own covariance does not depend on the noise drawn: frame by frame (the
+    # noisy run without the landing touches first, so its flight and last plan end sooner)
+    log_noisy, log_exact = noisy.flight.estimates, exact.flight.estimates  # type: ignore[union-attr]
+    assert log_noisy is not None and log_exact is not None
+    n = min(len(log_noisy.t), len(log_exact.t))
+    np.testing.assert_array_equal(log_noisy.t[:n], log_exact.t[:n])
+    np.testing.assert_allclose(log_noisy.sigma_p_world[:n], log_exact.sigma_p_world[:n], rtol=1e-3)
