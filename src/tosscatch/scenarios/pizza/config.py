@@ -175,12 +175,14 @@ catch.angle_tolerance_deg      [0.0001, 90] deg
 catch.mode                     matched | stop          matched: the palm moves with the dough
 catch.approach_margin          [0, 0.1] m
 catch.contact_window           [0, 1] s
+catch.approach_margin_sigma    [0, 5]
 catch.landing                  on | off                on: the plan ends matched a gap below
                                                        the dough, then the hand closes it
 catch.landing_gap              [0, 0.02] m
 catch.landing_speed            [0.001, 0.5] m/s
 catch.landing_ramp             [0, 0.5] s
 catch.landing_hold_sigma       [0, 5]
+catch.touch_speed_max          [0, 1] m/s              0: a touch before matching collides
 catch.palm_radius              [0, 0.5] m
 catch.finger_close_time        [0, 0.5] s
 catch.absorb_duration          [0.01, 5] s
@@ -324,10 +326,12 @@ RANGES: dict[str, tuple[float, float, str]] = {
     "catch.angle_tolerance_deg": (1e-4, 90.0, "deg"),
     "catch.approach_margin": (0.0, 0.1, "m"),
     "catch.contact_window": (0.0, 1.0, "s"),
+    "catch.approach_margin_sigma": (0.0, 5.0, ""),
     "catch.landing_gap": (0.0, 0.02, "m"),
     "catch.landing_speed": (1e-3, 0.5, "m/s"),
     "catch.landing_ramp": (0.0, 0.5, "s"),
     "catch.landing_hold_sigma": (0.0, 5.0, ""),
+    "catch.touch_speed_max": (0.0, 1.0, "m/s"),
     "catch.palm_radius": (0.0, 0.5, "m"),
     "catch.finger_close_time": (0.0, 0.5, "s"),
     "catch.absorb_duration": (0.01, 5.0, "s"),
@@ -685,6 +689,12 @@ class CatchParams:
     mode: str = "matched"  # "matched": the palm moves with the dough at contact; "stop": Satici's
     approach_margin: float = 0.005  # [m] hand below the dough's lower face before contact
     contact_window: float = 0.05  # [s] before contact: the hand closes in (left out of the margin)
+    # [-] replans keep approach_margin plus this many of the estimate's standard deviations
+    # along the normal at the catch time (the first plan keeps approach_margin): the plans
+    # held exactly the margin against the estimate and the UR5's executed clearance fell
+    # 0.02-0.14 mm short of it on seeds 6, 8, 9; with 1, UR5 seeds 0-9 are caught (the
+    # README's cell), RoDyMan's seeds 0-9 and the Panda's seed 0 are unchanged
+    approach_margin_sigma: float = 1.0
     # "on": the matched plan ends landing_gap below the predicted lower face, then the hand
     # follows the predicted dough closing the gap at landing_speed until the first touch
     # (pizza.landing); "off": the plan aims at the face itself (the first touch can then come
@@ -707,6 +717,12 @@ class CatchParams:
     # camera frames until then): 2 covers a one-sided 97.7 % of the landings; 3 leaves the
     # default arm no admissible catch time, and then the expected landing (0) is kept
     landing_hold_sigma: float = 2.0
+    # [m/s] a touch before the hand is matched lands (else collides) while the hand's point and
+    # the dough's material point there move at most this fast relative to each other (normal
+    # and slip together): the landings' own touches on rodyman seeds 0-9 came at 0.046-0.152
+    # m/s there and were held (the absorb, and MuJoCo); the unmatched touches before the
+    # landing existed slipped at 0.34-0.86 m/s and MuJoCo lost the dough
+    touch_speed_max: float = 0.15
     palm_radius: float = 0.03  # [m] palm disc checked by the approach (a 6 cm palm, assumed)
     finger_close_time: float = 0.05  # [s] fingers close after contact (as the toss's opening)
     # [s] the translation's deceleration to rest on the hand, and the least of the spin's (the

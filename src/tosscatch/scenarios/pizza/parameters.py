@@ -278,6 +278,14 @@ PIZZA_PARAMETERS: dict[str, KeyDoc] = {
         "m",
         "assumed: 5 mm",
     ),
+    "catch.approach_margin_sigma": KeyDoc(
+        "replans keep the approach margin plus this many standard deviations of the estimate "
+        "along the dough's normal at the catch time (the first plan keeps the margin itself)",
+        "-",
+        "assumed: 1, measured: the UR5 at h_d 0.1 m, n_d 0.1 (seeds 0-9) is caught on all ten "
+        "(7 with 0: the executed clearance 0.02-0.14 mm short of the 5 mm on seeds 6, 8, 9); "
+        "RoDyMan's seeds 0-9 and the Panda's seed 0 unchanged",
+    ),
     "catch.contact_window": KeyDoc(
         "the last part of the approach, before contact, left out of the margin (the hand closes "
         "in)",
@@ -319,6 +327,16 @@ PIZZA_PARAMETERS: dict[str, KeyDoc] = {
         "landing's expected duration",
         "-",
         "assumed: 2, a one-sided 97.7 % of the landings (3 leaves the default arm no catch time)",
+    ),
+    "catch.touch_speed_max": KeyDoc(
+        "a first touch before the hand is matched is a landing (the absorb then decides) "
+        "while the touching point moves at most this fast relative to the dough's material "
+        "point there, normal and slip together; faster, the catch collided",
+        "m/s",
+        "assumed: the fastest landing touch of rodyman seeds 0-9 at default noise (0.046-0.152 "
+        "m/s, seed 9: 0.097 normal, 0.117 slip), all held by the absorb and in MuJoCo, rounded "
+        "down; unmatched touches without the landing slipped at 0.34-0.86 m/s and MuJoCo lost "
+        "the dough",
     ),
     "catch.palm_radius": KeyDoc(
         "radius of the palm disc checked by the approach", "m", "assumed: a 6 cm palm"
