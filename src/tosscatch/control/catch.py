@@ -114,6 +114,14 @@ The error decays at ``k_v`` however fast ``qd*`` moves (the last term keeps ``e`
 turning ``ker J``); tested by central differences along the motion. Without weights
 ``qd* = 0``, the paper-compatible law.
 
+**On the plan** (pose and twist the plan's, ``qd = qd*``): ``G = 0``, ``V = V_des``, so
+``a_des = V*'`` and, with ``e = 0``, ``qdd = (I - N_M) qdd_t + N_M qd*' = qd*'`` (``(I - N_M)
+x`` depends on ``J x`` only): the weighted law's torque is the inverse dynamics of the
+limit-weighted resolved rates, the motion whose torques the catch window's torque edge
+computes (:func:`~tosscatch.planning.catch.plan_torques.plan_torques`); tested to round-off.
+An executed torque above the edge's therefore comes from the arm being off the plan
+(feedback, self-motion error) or from a plan that changes under it (replans).
+
 Scaling: ``w`` itself spans many decades (about 2e10 for the RoDyMan arm, whose light wrist
 makes ``M^-1`` large), so a fixed ``k_n`` on ``grad_q w`` would be meaningless. The caller
 passes ``grad_q log w = grad_q w / w`` instead: the same ascent direction, scale-free
