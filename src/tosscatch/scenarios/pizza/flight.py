@@ -565,15 +565,25 @@ class _FlightLoop:
                 problem = dataclasses.replace(problem, workspace=ws)
             self.clock.add("planning", t0)
         plan, problem = self._plan_relaxing(problem)
+        osculated_at = 0.0  # [s] after t_now: where the plan's prediction osculates
         for _ in range(3):  # osculate at the plan's own catch time, until it settles
             if not plan.ok:
                 break
-            prediction = self._prediction(t_now, t_now + float(plan.t_f))
+            osculated_at = float(plan.t_f)
+            prediction = self._prediction(t_now, t_now + osculated_at)
             plan_c, problem = self._plan_relaxing(dataclasses.replace(problem, flight=prediction))
-            settled = plan_c.ok and abs(float(plan_c.t_f) - float(plan.t_f)) < 1e-4
+            settled = plan_c.ok and abs(float(plan_c.t_f) - osculated_at) < 1e-4
             plan = plan_c
             if settled:
                 break
+        if plan.ok and abs(float(plan.t_f) - osculated_at) >= 1e-4:
+            # Not settled (the catch time hops between two ripples of J(T)): the last plan's
+            # prediction osculates at the other ripple's time, mm off at its own catch time.
+            # Keep its catch time, on the prediction osculated there (the replans' target).
+            prediction = self._prediction(t_now, t_now + float(plan.t_f))
+            fixed = plan.replan(prediction, tool, elapsed=0.0, t_f_mode="fixed")
+            if fixed.ok:
+                plan = fixed
         if plan.ok and self._joints is not None:
             self.landing_room = self._joints.hold_at(float(plan.t_f))
         return plan, prediction
