@@ -281,6 +281,8 @@ class CatchResult:
             torque use as fractions of their limits [-] (1 = at the limit).
         tool_speed_at_t_f: 2-norm of the tool's body twist at t_f [m/s, rad/s].
         plans, replans, replan_failures: counts; plan_statuses: count per plan status.
+        replans_skipped: replans left out as the catch point had not moved by
+            ``catch.replan_tolerance``.
         camera_frames, camera_frames_accepted: counts; effective_camera_rate: [Hz].
         first_plan_cost_at_paper_t_f: the first plan's cost at the paper's t_f (None without
             a plan). flight_vs_vacuum: the true flight against a vacuum flight [m, m/s, deg].
@@ -311,6 +313,7 @@ class CatchResult:
     tool_speed_at_t_f: float  # |V_tool| [m/s, rad/s]
     plans: int
     replans: int
+    replans_skipped: int
     replan_failures: int
     plan_statuses: dict[str, int]
     camera_frames: int
@@ -609,7 +612,8 @@ def catch_phase(
         hand_clearance=clearance,
         limit_usage=usage,
         tool_speed_at_t_f=float(np.linalg.norm(V_tool_f)),
-        plans=c.plans, replans=c.replans, replan_failures=c.replan_failures,
+        plans=c.plans, replans=c.replans, replans_skipped=c.replans_skipped,
+        replan_failures=c.replan_failures,
         plan_statuses=dict(c.plan_statuses), camera_frames=c.camera_frames,
         camera_frames_accepted=c.camera_frames_accepted,
         effective_camera_rate=setup.control_rate / flight.steps_per_frame,

@@ -168,6 +168,7 @@ catch.control_rate             [100, 100000] Hz
 catch.gradient_period          [1e-05, 1] s
 catch.min_frames               2 ... 1000              an integer
 catch.replan_cutoff            [0, 10] s
+catch.replan_tolerance         [0, 0.1] m              0: replan at every accepted frame
 catch.max_flight_time          [0.01, 10] s            the planner searches from 1 ms on
 catch.reach_fraction           (0, 1]
 catch.position_tolerance       [1e-06, 1] m
@@ -321,6 +322,7 @@ RANGES: dict[str, tuple[float, float, str]] = {
     "catch.gradient_period": (1e-5, 1.0, "s"),
     "catch.min_frames": (2, 1000, ""),
     "catch.replan_cutoff": (0.0, 10.0, "s"),
+    "catch.replan_tolerance": (0.0, 0.1, "m"),
     "catch.max_flight_time": (0.01, 10.0, "s"),
     "catch.position_tolerance": (1e-6, 1.0, "m"),
     "catch.angle_tolerance_deg": (1e-4, 90.0, "deg"),
@@ -628,6 +630,8 @@ class CatchParams:
             optimises the catch time again.
         min_frames: camera frames fused before the first camera-based replan [-].
         replan_cutoff: no replanning this close to the catch time [s].
+        replan_tolerance: no replan while the predicted catch point (with the normal at the
+            fingertips' radius) moved less than this from the current plan's [m].
         max_flight_time: give up (timeout) this long after the release [s].
         reach_fraction: the catch point lies within this share of the arm's reach [-].
         reach: ``"joints"``: a catch time is admissible when the arm reaches the catch pose
@@ -672,6 +676,9 @@ class CatchParams:
     replan_t_f: str = "fixed"
     min_frames: int = 3  # camera frames fused before the first camera-based replan
     replan_cutoff: float = 0.02  # [s] no replanning this close to the catch
+    # [m] skip a replan while the predicted catch point moved less than this from the current
+    # plan's (0: replan at every accepted frame, issue 18's stated choice; see parameters)
+    replan_tolerance: float = 0.0
     max_flight_time: float = 2.0  # [s] after the release: give up (timeout)
     reach_fraction: float = 0.9  # [-] catch point within this share of the arm's reach
     # the catch window: "joints" (IK within the limits, planning.catch.joint_window) or

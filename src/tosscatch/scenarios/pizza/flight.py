@@ -16,7 +16,10 @@ From the release (``t_r``) to the plan's catch time ``t_f``, on the scenario clo
    to the arm (the dough is held until then, so its state is the hand's); from the
    ``catch.min_frames``-th camera frame on, the plan is replanned (warm-started) at every
    frame from the estimator's prediction and the tool's current state, except in the last
-   ``catch.replan_cutoff`` seconds before the catch. A replan keeps the first plan's
+   ``catch.replan_cutoff`` seconds before the catch, and except when the newest prediction's
+   catch point at the committed catch time moved less than ``catch.replan_tolerance`` from
+   the current plan's (0: replan at every frame; :class:`ReplanLog` keeps every decision;
+   the landing renews its prediction at every frame regardless). A replan keeps the first plan's
    catch time, moved only to keep the approach margin (``catch.replan_t_f = "fixed"``;
    ``replan_committed`` in
    :mod:`tosscatch.planning.catch.plan` says why) or optimises it again (``"free"``). The
@@ -137,6 +140,7 @@ __all__ = [
     "FlightResult",
     "FlightSetup",
     "PlanCounts",
+    "ReplanLog",
     "flight_phase",
     "hand_touches",
     "reach_ball",
@@ -198,6 +202,7 @@ class PlanCounts:
 
     plans: int = 0
     replans: int = 0
+    replans_skipped: int = 0  # the catch point moved less than catch.replan_tolerance
     replan_failures: int = 0
     plan_statuses: dict[str, int] = field(default_factory=dict)
     newton: tuple[int, ...] = ()  # rotation Newton iterations of every (re)plan
@@ -222,6 +227,33 @@ class EstimateLog:
     p_error_world: Array
     sigma_p_world: Array
     accepted: Array
+
+
+@dataclass(frozen=True)
+class ReplanLog:
+    """Every replan decision: the camera frames at which the flight would replan.
+
+    A replan is skipped when the catch point moved less than ``catch.replan_tolerance``
+    from the current plan's (``_FlightLoop._catch_points`` says how far).
+
+    Attributes:
+        t: frame times (D,) [s]. t_f: the committed catch time at each (D,) [s].
+        c_new, n_new: the newest prediction's catch point [m] and normal at t_f (D, 3), world.
+        c_plan, n_plan: the current plan's flight's, at the same instant (D, 3), world.
+        moved: how far the catch point moved, ``|dc| + r_f |dn|`` (D,) [m].
+        skipped: whether the replan was skipped (D,).
+        finger_radius: ``r_f``, the fingertips' radius about the tool's z-axis [m].
+    """
+
+    t: Array
+    t_f: Array
+    c_new: Array
+    n_new: Array
+    c_plan: Array
+    n_plan: Array
+    moved: Array
+    skipped: Array
+    finger_radius: float
 
 
 @dataclass(frozen=True)
@@ -260,6 +292,7 @@ class FlightResult:
             without a landing or an earlier touch; NaN without a plan). plan_time: the last
             plan's ``t = 0`` [s].
         landing: the landing as it ended (None when off or not reached).
+        replans: every replan decision (:class:`ReplanLog`; None when there was none).
     """
 
     status: FlightStatus
@@ -285,6 +318,7 @@ class FlightResult:
     t_matched: float = math.nan
     plan_time: float = math.nan
     landing: Landing | None = None
+    replans: ReplanLog | None = None
 
     @property
     def shape(self) -> ShapeLaw:
@@ -441,7 +475,7 @@ class _FlightLoop:
         self.reason = ""
         self.t_f = math.nan
         self.counts: dict[str, int] = dict.fromkeys(
-            ("plans", "replans", "replan_failures", "frames", "accepted"), 0
+            ("plans", "replans", "replans_skipped", "replan_failures", "frames", "accepted"), 0
         )
         self.newton: list[int] = []
         self.plan_statuses: dict[str, int] = {}
@@ -511,6 +545,9 @@ class _FlightLoop:
         self.landing_room = math.nan  # [s] the catch window's hold at the first plan's t_f
         self._joints: JointReach | None = None  # the window's reach, when from the joints
         self.fingers_tool = fingers_in_tool(toss)
+        # [m] the fingertips' radius about the tool's z-axis (the replan tolerance's lever arm)
+        self.finger_radius = float(np.max(np.linalg.norm(self.fingers_tool[:, :2], axis=1)))
+        self._replan_rows: list[tuple[float, ...]] = []  # ReplanLog's, one per replan decision
         # the first touch ends the flight from the separation brake's end (set in run)
         self.watch_touch = cc.mode == "matched"
         self.touch_from = self.t_r
@@ -618,7 +655,13 @@ class _FlightLoop:
             plan = plan_catch(problem)
         return plan, problem
 
-    def _make_plan(self, t_now: float, tool: ToolState, from_plan: bool = False) -> bool:
+    def _make_plan(
+        self,
+        t_now: float,
+        tool: ToolState,
+        from_plan: bool = False,
+        prediction: FlightPrediction | None = None,
+    ) -> bool:
         """(Re)plan from the estimate at ``t_now``; False (status set) when the flight must end.
 
         The first plan must succeed. A replan that fails (no admissible time, unreachable,
@@ -626,6 +669,7 @@ class _FlightLoop:
         counted; the final evaluation against the true dough judges the catch.
         ``from_plan``: ``tool`` is the current plan's own state (its spin about z already
         follows the choice below, and keeping it exact makes the warm start exact).
+        ``prediction``: a replan's flight, made at ``t_now`` for the committed catch time.
         """
         t_start = self.clock.now()
         if not self.config.catch.plan_yaw_rate and not from_plan:
@@ -640,7 +684,7 @@ class _FlightLoop:
         if self.plan is None:
             plan, prediction = self._first_plan(t_now, tool)
         else:
-            prediction = self._prediction(t_now, self.t_f)
+            assert prediction is not None  # made by _frame for the replan decision
             plan = self._with_sigma_margin(prediction, t_now).replan(
                 prediction, tool, elapsed=t_now - self.plan_t0,
                 t_f_mode=self.config.catch.replan_t_f,
@@ -777,6 +821,15 @@ class _FlightLoop:
         replan = cc.replan and result.accepted and fused >= cc.min_frames and t >= self.plan_t0
         if not replan or self.t_f - t <= cc.replan_cutoff:
             return fused, True
+        t0 = clock.now()
+        prediction = self._prediction(t, self.t_f)
+        row = self._catch_points(t, prediction)
+        skip = row[-1] < cc.replan_tolerance
+        self._replan_rows.append((*row, skip))
+        clock.add("planning", t0)
+        if skip:  # the plan's catch point is still within the tolerance of the newest one
+            self.counts["replans_skipped"] += 1
+            return fused, True
         from_plan = cc.replan_from == "plan"
         if from_plan:
             assert self.plan is not None  # the first plan exists before the first frame
@@ -784,7 +837,28 @@ class _FlightLoop:
             tool = ToolState.from_body_twist(ps.T_world_tool, ps.V_body, ps.dV_body)
         else:
             tool = ToolState.from_body_twist(*self._tool_now)
-        return fused, self._make_plan(t, tool, from_plan)
+        return fused, self._make_plan(t, tool, from_plan, prediction)
+
+    def _catch_points(self, t: float, prediction: FlightPrediction) -> tuple[float, ...]:
+        """A row of :class:`ReplanLog` at the frame ``t``: the committed catch time, the catch
+        point and normal of ``prediction`` and of the current plan's flight there, and how far
+        [m] the catch point moved between them (the last entry).
+
+        The catch point is the planner's target, ``l_h`` (plus the landing's gap) below the
+        dough along its normal ``n``; the distance is ``|dc| + r_f |dn|`` with ``r_f`` the
+        fingertips' radius about the tool's z-axis: a bound on how far a point of the disc at
+        the fingertips' radius moved (the spin about the normal is left to the controller).
+        """
+        assert self.plan is not None and self.prediction is not None
+        depth = self.config.l_h + (0.0 if self.profile is None else self.profile.gap)
+        now, ref = self.t_f - t, self.t_f - self.plan_t0  # the same instant on both clocks
+        n_new, n_ref = prediction.normal(now), self.prediction.normal(ref)
+        c_new = prediction.p(now) - depth * n_new
+        c_ref = self.prediction.p(ref) - depth * n_ref
+        moved = float(
+            np.linalg.norm(c_new - c_ref) + self.finger_radius * np.linalg.norm(n_new - n_ref)
+        )
+        return (t, self.t_f, *c_new, *n_new, *c_ref, *n_ref, moved)
 
     def _dynamics_at(self, q: Array, qd: Array) -> DynamicsTerms:
         """The arm's dynamics terms at ``(q, qd)`` (the tick's control and touch read them)."""
@@ -1008,6 +1082,7 @@ class _FlightLoop:
             counts=PlanCounts(
                 plans=c["plans"],
                 replans=c["replans"],
+                replans_skipped=c["replans_skipped"],
                 replan_failures=c["replan_failures"],
                 plan_statuses=dict(self.plan_statuses),
                 newton=tuple(self.newton),
@@ -1029,7 +1104,17 @@ class _FlightLoop:
             t_matched=self.t_matched,
             plan_time=self.plan_t0 if self.plan is not None else math.nan,
             landing=self.landing,
+            replans=self._replan_log(),
         )
+
+    def _replan_log(self) -> ReplanLog | None:
+        if not self._replan_rows:
+            return None
+        rows = np.array(self._replan_rows, dtype=float)
+        return ReplanLog(
+            rows[:, 0], rows[:, 1], rows[:, 2:5], rows[:, 5:8], rows[:, 8:11], rows[:, 11:14],
+            rows[:, 14], rows[:, 15].astype(bool), self.finger_radius,
+        )  # fmt: skip
 
     def _estimate_log(self) -> EstimateLog | None:
         if not self._estimates:

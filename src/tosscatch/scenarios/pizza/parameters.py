@@ -448,6 +448,12 @@ PIZZA_PARAMETERS: dict[str, KeyDoc] = {
         "camera frames fused before the first camera-based replan", "-", "assumed"
     ),
     "catch.replan_cutoff": KeyDoc("no replanning this close to the catch time", "s", "assumed"),
+    "catch.replan_tolerance": KeyDoc(
+        "skip a replan while the predicted catch point at the committed catch time moved less "
+        "than this from the current plan's (|dc| + fingertip radius |dn|); 0: every frame",
+        "m",
+        "assumed: 0 (issue 18 allows the skip as a stated choice); MEASURE",
+    ),
     "catch.max_flight_time": KeyDoc(
         "give up (timeout) this long after the release", "s", "assumed"
     ),
