@@ -51,9 +51,9 @@ def _log(result: PizzaResult) -> ReplanLog:
 
 def _comparable(result: PizzaResult) -> dict[str, Any]:
     summary = to_jsonable(summary_of(result))
-    for key in ("timing", "config"):  # wall clock; the tolerance itself
-        summary.pop(key, None)
-    return summary
+    summary.pop("timing")  # the wall clock
+    summary["params"]["catch"].pop("replan_tolerance")  # the key the runs differ in
+    return dict(summary)
 
 
 def _moved(log: ReplanLog, radius: float) -> np.ndarray:
