@@ -677,7 +677,9 @@ class CatchParams:
     min_frames: int = 3  # camera frames fused before the first camera-based replan
     replan_cutoff: float = 0.02  # [s] no replanning this close to the catch
     # [m] skip a replan while the predicted catch point moved less than this from the current
-    # plan's (0: replan at every accepted frame, issue 18's stated choice; see parameters)
+    # plan's (0: replan at every accepted frame). At 1 mm (about the estimate's std along the
+    # normal at the catch) seeds 0-9 skip 23 of RoDyMan's 50 replans and 54 of the UR5's 176
+    # with every outcome kept, but a catch error grows by up to 0.32 mm: kept at 0
     replan_tolerance: float = 0.0
     max_flight_time: float = 2.0  # [s] after the release: give up (timeout)
     reach_fraction: float = 0.9  # [-] catch point within this share of the arm's reach

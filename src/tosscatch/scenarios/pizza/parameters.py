@@ -452,7 +452,11 @@ PIZZA_PARAMETERS: dict[str, KeyDoc] = {
         "skip a replan while the predicted catch point at the committed catch time moved less "
         "than this from the current plan's (|dc| + fingertip radius |dn|); 0: every frame",
         "m",
-        "assumed: 0 (issue 18 allows the skip as a stated choice); MEASURE",
+        "assumed: 0 (every frame). Measured at 1 mm (half the 2 mm catch.landing_gap, about "
+        "the estimate's 0.8-1.0 mm std along the normal at the catch), seeds 0-9: RoDyMan "
+        "23 of 50 replans skipped, the UR5 (h_d 0.1 m, n_d 0.1) 54 of 176, every outcome "
+        "unchanged, but the catch errors grow on some seeds (UR5 seed 8: +0.32 mm, seed 4: "
+        "+0.12 deg); at 0.5 mm 15 of 226 skipped, +0.13 mm, +0.10 deg (UR5 seed 3)",
     ),
     "catch.max_flight_time": KeyDoc(
         "give up (timeout) this long after the release", "s", "assumed"
