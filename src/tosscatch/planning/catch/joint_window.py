@@ -199,8 +199,7 @@ def arm_now(robot: Robot, problem: CatchProblem, q_seed: Array) -> Array:
     q = np.asarray(q_seed, dtype=float)
     T_now = np.eye(4)
     T_now[:3, :3], T_now[:3, 3] = problem.tool.R, problem.tool.p
-    g = robot.fk(q)
-    if np.max(np.abs(g[:3, 3] - T_now[:3, 3])) < 1e-9 and np.max(np.abs(g - T_now)) < 1e-9:
+    if np.max(np.abs(robot.fk(q) - T_now)) < 1e-9:  # rotation and position entries alike
         return q
     ik = inverse_kinematics(robot, T_now, q, tol_position=1e-9, tol_rotation=1e-9)
     return ik.q
