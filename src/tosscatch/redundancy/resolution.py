@@ -30,7 +30,7 @@ about one simulation.
 
 from __future__ import annotations
 
-from collections.abc import Callable, Sequence
+from collections.abc import Sequence
 from dataclasses import dataclass, field, replace
 from typing import Literal
 
@@ -39,11 +39,12 @@ import numpy as np
 from tosscatch import _validate as v
 from tosscatch._validate import Array
 from tosscatch.errors import RedundancyError
+from tosscatch.redundancy._batch_planner import planned_stages
+from tosscatch.redundancy._kernels import integrate_joints
 from tosscatch.redundancy.augmented_kinematics import AugmentedPlanarArm
 from tosscatch.redundancy.ballistic_path import (
     BallisticPath,
     GammaInput,
-    ballistic_ds_rhs,
     plan_ballistic_path,
 )
 from tosscatch.redundancy.constraints import (
@@ -274,23 +275,6 @@ class BatchSimulation:
         return np.where(np.isnan(out), np.inf, out)
 
 
-def _gamma_batch(
-    gammas: Sequence[GammaInput], B: int
-) -> tuple[Callable[[float], Array], Array | None]:
-    if len(gammas) not in (1, B):
-        raise RedundancyError("gamma_rel", f"must give 1 or {B} inputs, got {len(gammas)}")
-    if all(not callable(g) for g in gammas):
-        const = np.broadcast_to(
-            np.array([v.scalar(g, "gamma_rel", RedundancyError) for g in gammas]), (B,)
-        ).copy()
-        return (lambda _t: const), const
-    fns = [g if callable(g) else (lambda _t, c=float(g): c) for g in gammas]
-    if len(fns) == 1:
-        f0 = fns[0]
-        return (lambda t: np.full(B, float(f0(t)))), None
-    return (lambda t: np.array([float(f(t)) for f in fns])), None
-
-
 def simulate_batch(
     task: PaddleTask,
     method: str,
@@ -327,49 +311,16 @@ def simulate_batch(
         raise RedundancyError("weights", "must be finite and > 0 (W positive definite)")
     kk = np.zeros(B) if k is None else np.broadcast_to(np.asarray(k, dtype=float), (B,))
     paths = [task.path] if paths is None else list(paths)
-    if len(paths) not in (1, B):
-        raise RedundancyError("paths", f"must give 1 or {B} paths, got {len(paths)}")
-    if len(paths) == 1:
-        paths = paths * B
-    gamma_fn, _ = _gamma_batch([task.gamma_rel] if gammas is None else list(gammas), B)
-    x1_0 = np.array([p.x0[0] for p in paths])
-    u = np.array([p.horizontal_speed for p in paths])
-    w0 = np.array([p.initial_vertical_speed for p in paths])
-    g = paths[0].g
-    if any(p.g != g for p in paths):
+    if any(p.g != paths[0].g for p in paths):
         raise RedundancyError("paths", "must share one gravitational acceleration")
     arm, dt, n = task.arm, task.dt, task.n_steps
-    q3_max = task.q3_max
-    use_grad = method == "S3"
-
-    def rhs(t: float, xi: Array, q: Array) -> tuple[Array, Array]:
-        dxi = ballistic_ds_rhs(xi, gamma_fn(t), x1_0, u, w0, g)
-        grad = None
-        if use_grad:
-            grad = np.zeros_like(q)
-            grad[:, 2] = range_centring_objective(q[:, 2], q3_max)[1]
-        return dxi, gradient_projection_rates_fast(arm.jacobian(q), w, dxi[:, 1:], grad, kk)
-
-    xi = np.empty((B, n + 1, 3))
-    q = np.empty((B, n + 1, 3))
-    xi[:, 0] = np.stack([-np.array([p.v0 for p in paths]), x1_0, [p.x0[1] for p in paths]], -1)
-    q[:, 0] = arm.inverse(xi[:, 0, 1:], q3_0)
+    gammas = [task.gamma_rel] if gammas is None else list(gammas)
+    xi_plan, xdot, gam_plan, plan = planned_stages(paths, gammas, B, dt, n)
+    q0 = arm.inverse(xi_plan[plan, 0, 1:], q3_0)
+    par = np.column_stack([w, kk])
+    geo = np.array([arm.l1, arm.l2, arm.virtual_joint_angle, task.q3_max])
     with np.errstate(invalid="ignore", over="ignore"):
-        for i in range(n):
-            t = i * dt
-            a1, b1 = rhs(t, xi[:, i], q[:, i])
-            a2, b2 = rhs(t + 0.5 * dt, xi[:, i] + 0.5 * dt * a1, q[:, i] + 0.5 * dt * b1)
-            a3, b3 = rhs(t + 0.5 * dt, xi[:, i] + 0.5 * dt * a2, q[:, i] + 0.5 * dt * b2)
-            a4, b4 = rhs(t + dt, xi[:, i] + dt * a3, q[:, i] + dt * b3)
-            xi[:, i + 1] = xi[:, i] + dt / 6.0 * (a1 + 2 * a2 + 2 * a3 + a4)
-            q[:, i + 1] = q[:, i] + dt / 6.0 * (b1 + 2 * b2 + 2 * b3 + b4)
-        # Velocities at the samples: the ODE right-hand side at each sampled state.
-        t_all = np.asarray(dt * np.arange(n + 1), dtype=np.float64)
-        qdot = np.empty_like(q)
-        gam = np.empty((B, n + 1))
-        for i in range(n + 1):
-            gam[:, i] = gamma_fn(float(t_all[i]))
-            qdot[:, i] = rhs(float(t_all[i]), xi[:, i], q[:, i])[1]
+        q, qdot = integrate_joints(q0, xdot, plan, par, geo, dt, method == "S3")
         finite = np.all(np.isfinite(q), axis=(1, 2)) & np.all(np.isfinite(qdot), axis=(1, 2))
         qddot = differentiate(qdot[:, :, :2], dt, axis=1)
     tau = np.full((B, n + 1, 2), np.nan)
@@ -377,6 +328,8 @@ def simulate_batch(
         tau[b] = inverse_dynamics(task.dynamics, q[b, :, :2], qdot[b, :, :2], qddot[b])
     h = task.limits.stack(q, qdot[:, :, :2], tau)
     x_joint = arm.position(q)
+    t_all = np.asarray(dt * np.arange(n + 1), dtype=np.float64)
+    xi, gam = xi_plan[plan], gam_plan[plan]  # copies, one per element
     return BatchSimulation(t_all, xi, q, qdot, qddot, tau, h, x_joint, gam, finite)
 
 
