@@ -320,7 +320,8 @@ def simulate_batch(
     par = np.column_stack([w, kk])
     geo = np.array([arm.l1, arm.l2, arm.virtual_joint_angle, task.q3_max])
     with np.errstate(invalid="ignore", over="ignore"):
-        q, qdot = integrate_joints(q0, xdot, plan, par, geo, dt, method == "S3")
+        # A writable copy: the kernel is compiled for writable arrays only (one signature).
+        q, qdot = integrate_joints(q0, np.array(xdot), plan, par, geo, dt, method == "S3")
         finite = np.all(np.isfinite(q), axis=(1, 2)) & np.all(np.isfinite(qdot), axis=(1, 2))
         qddot = differentiate(qdot[:, :, :2], dt, axis=1)
     tau = np.full((B, n + 1, 2), np.nan)
