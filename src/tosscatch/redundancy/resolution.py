@@ -25,7 +25,11 @@ term acts per unit time).
 
 Everything is vectorised over a batch of parameter sets, paths and inputs
 (:func:`simulate_batch`), which makes finite-difference gradients and parameter sweeps cost
-about one simulation.
+about one simulation. The planner does not depend on the joints: :func:`simulate_batch`
+integrates it alone, once per distinct path and input
+(:mod:`~tosscatch.redundancy._batch_planner`), and the joints along its stage velocities in a
+compiled kernel (:mod:`~tosscatch.redundancy._kernels`); the result is the RK4 of the coupled
+ODE, rounded as the NumPy functions round it.
 """
 
 from __future__ import annotations
