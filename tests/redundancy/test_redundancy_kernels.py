@@ -71,20 +71,25 @@ def _case(rng: np.random.Generator, task: PaddleTask, B: int) -> tuple[np.ndarra
     return q3_0, w, k
 
 
+def _fma_chain(a: np.ndarray, b: np.ndarray) -> float:
+    """``fma(a[-1], b[-1], ... fma(a[1], b[1], a[0] b[0]))``, exactly by rational arithmetic."""
+    acc = a[0] * b[0]
+    for x, y in zip(a[1:], b[1:], strict=True):
+        acc = float(Fraction(x) * Fraction(y) + Fraction(acc))
+    return acc
+
+
 def _blas_rounds_with_fma_chains() -> bool:
-    """Whether NumPy's ``(2, 3) @ (3, 2)`` product sums as ``fma(a2, b2, fma(a1, b1, a0 b0))``
-    here (the order the kernel reproduces); checked exactly with rational arithmetic."""
+    """Whether NumPy's products of the kernel's shapes sum as the kernel does here: ``(2, 3) @
+    (3, 2)`` and ``(3, 2) @ (2, 2)`` from the first term, ``(3, 2) @ (2, 1)`` from the last."""
     rng = np.random.default_rng(0)
-    A, Bm = rng.normal(size=(64, 2, 3)), rng.normal(size=(64, 3, 2))
-    C = A @ Bm
-    for e in range(64):
-        for i in range(2):
-            for j in range(2):
-                acc = A[e, i, 0] * Bm[e, 0, j]
-                for m in (1, 2):
-                    acc = float(Fraction(A[e, i, m]) * Fraction(Bm[e, m, j]) + Fraction(acc))
-                if acc != C[e, i, j]:
-                    return False
+    for (m, k, n), reverse in (((2, 3, 2), False), ((3, 2, 2), False), ((3, 2, 1), True)):
+        A, Bm = rng.normal(size=(32, m, k)), rng.normal(size=(32, k, n))
+        C = A @ Bm
+        for e, i, j in np.ndindex(32, m, n):
+            a, b = (A[e, i, ::-1], Bm[e, ::-1, j]) if reverse else (A[e, i], Bm[e, :, j])
+            if _fma_chain(a, b) != C[e, i, j]:
+                return False
     return True
 
 

@@ -8,12 +8,14 @@ call overhead on a few dozen numbers, which is what this kernel removes.
 
 It is a plain loop over the maths of the vectorised NumPy functions
 (``AugmentedPlanarArm.jacobian``, ``gradient_projection_rates_fast``,
-``range_centring_objective``) with the same rounding: NumPy's small matrix products (BLAS)
-accumulate their sums with fused multiply-adds, in the order :func:`_dot2` and :func:`_dot3`
-state, and so does this kernel. ``tests/redundancy/test_redundancy_kernels.py`` integrates
-with the NumPy functions and checks this kernel against them bit for bit on the paddle
-tasks (and to rounding on random inputs), so the optimiser, which differentiates simulations
-by finite differences, takes the same steps whichever implementation runs.
+``range_centring_objective``) with the same roundings: NumPy's small matrix products go to
+OpenBLAS, which on the development machine (x86-64, AVX-512) accumulates them with fused
+multiply-adds in the order :func:`_dot2`, :func:`_dot3` and ``_joint_rates`` state, and so does
+this kernel. ``tests/redundancy/test_redundancy_kernels.py`` integrates with the NumPy
+functions and checks this kernel against them to rounding, and bit for bit where NumPy's
+products sum in that order. Bit for bit matters: the optimiser differentiates simulations by
+finite differences with a step of 1e-6, which turns last-bit differences into another SLSQP
+path (a kernel with plain sums moved the optimised ``c`` by up to 6e-7).
 
 Compiled on the first call in a fresh environment (about 1 s of CPU time on the 2-core
 development machine) and cached on disk beside this file, so later processes only load it.
