@@ -25,6 +25,7 @@ from tosscatch.planning.catch.joint_window import (
     _torque_usage,
     arm_now,
     joint_window,
+    joint_windows,
 )
 from tosscatch.planning.catch.plan import _solve
 from tosscatch.planning.catch.plan_torques import plan_torques
@@ -123,3 +124,26 @@ def test_a_limit_that_never_binds_leaves_the_window_unchanged(case) -> None:  # 
     without = joint_window(robot, problem, q0, replace(REACH, torque_usage_max=np.inf))
     with_torque = joint_window(robot, problem, q0, REACH)  # default: the limits themselves
     assert with_torque == without
+
+
+def test_joint_windows_keep_the_pose_window_beside_the_torque_cut(case) -> None:  # type: ignore[no-untyped-def]
+    robot, problem = case
+    q0 = rodyman_home_configuration()
+    pose = joint_window(robot, problem, q0, replace(REACH, torque_usage_max=np.inf))
+    # a bound below every plan's usage: the torques empty the window, the pose window stays
+    w = joint_windows(robot, problem, q0, replace(REACH, torque_usage_max=1e-3))
+    assert w.window.intervals == () and w.pose == pose and w.torque_binds
+    w = joint_windows(robot, problem, q0, REACH)
+    assert w.pose == pose and w.window == joint_window(robot, problem, q0, REACH)
+    assert not w.torque_binds
+
+
+def test_every_time_the_torque_edge_admits_has_a_plan(case) -> None:  # type: ignore[no-untyped-def]
+    robot, problem = case
+    q0 = rodyman_home_configuration()
+    q_now = arm_now(robot, problem, q0)
+    window = joint_window(robot, problem, q0, REACH)
+    for lo, hi in window.intervals:
+        for T in np.linspace(lo, hi, 9):
+            u = _torque_usage(robot, problem, float(T), q_now, REACH)
+            assert u <= REACH.torque_usage_max, (T, u)  # nan (no plan) fails this too

@@ -12,7 +12,11 @@ state now (the planner's own :func:`~tosscatch.planning.catch.plan._solve`) foll
 resolved rates from the arm's configuration now (:func:`arm_now`), its torques by inverse
 dynamics (:func:`~tosscatch.planning.catch.plan_torques.plan_torques`), at most
 ``torque_usage_max`` of the limits (edge ``"torque"``). A ``T`` whose fixed-time plan fails
-is not judged by its torques (the planner's own statuses report it).
+is inadmissible there: its torques are unknown, and the planner, which solves the same
+fixed-time problem at the ``T`` it picks, would fail on it too (Talos' window at h_d 0.02 m
+held two such holes, 1-9 ms and 66-68 ms after the brake, and the plans picked there failed
+with ``solver_failed``). :func:`joint_windows` returns the window with and without the torque
+edge (the caller's fallback when the torques leave no catch time).
 With a landing after t_f (``hold`` > 0, :mod:`tosscatch.scenarios.pizza.landing`: the hand
 follows the dough for that long before it touches), ``T`` is admissible only when the pose at
 ``T + hold`` is reached too (the same matched pose on the predicted path), so the window leaves
@@ -45,7 +49,7 @@ from tosscatch.planning.catch.problem import CatchProblem, ReachWindow
 from tosscatch.robots import Robot, inverse_kinematics
 from tosscatch.robots.joint_reach import PoseReach, pose_reach
 
-__all__ = ["JointReach", "arm_now", "joint_window"]
+__all__ = ["JointReach", "JointWindows", "arm_now", "joint_window", "joint_windows"]
 
 _TORQUE_SAMPLES = 8
 """Least number of judged catch times per pose interval (a pose window narrower than ``step``
@@ -119,11 +123,37 @@ def _check_at(
     return out
 
 
+@dataclass(frozen=True)
+class JointWindows:
+    """The catch window of :func:`joint_windows` with and without its torque edge.
+
+    Attributes:
+        window: the admissible catch times (every check of the module docstring).
+        pose: the same without the torques (position and speed limits, manipulability,
+            the hold); ``window`` when the torques are not judged.
+    """
+
+    window: ReachWindow
+    pose: ReachWindow
+
+    @property
+    def torque_binds(self) -> bool:
+        """Whether the torques leave no catch time of a non-empty pose window."""
+        return bool(self.pose.intervals) and not self.window.intervals
+
+
 def joint_window(
     robot: Robot, problem: CatchProblem, q_seed: Array, reach: JointReach | None = None
 ) -> ReachWindow:
     """The admissible catch times of ``problem`` from ``robot``'s joints, IK from ``q_seed``
     (the arm now), as a :class:`ReachWindow` on the problem's clock (module docstring)."""
+    return joint_windows(robot, problem, q_seed, reach).window
+
+
+def joint_windows(
+    robot: Robot, problem: CatchProblem, q_seed: Array, reach: JointReach | None = None
+) -> JointWindows:
+    """:func:`joint_window` and the window without its torque edge, from one sampling."""
     reach = JointReach() if reach is None else reach
     target = problem.flight.catch_target(problem.l_h)
     vz, gam = float(target.v0[2]), target.gravity
@@ -137,10 +167,11 @@ def joint_window(
         if r.constraint != "joint_limits":
             q = r.q  # keep to the branch
         samples.append((float(T), r))
-    window = _edges(robot, problem, samples, reach)
-    if not window.intervals or not _judges_torque(robot, reach):
-        return window
-    return _torque_cut(robot, problem, window, arm_now(robot, problem, q_seed), reach)
+    pose = _edges(robot, problem, samples, reach)
+    if not pose.intervals or not _judges_torque(robot, reach):
+        return JointWindows(pose, pose)
+    q_now = arm_now(robot, problem, q_seed)
+    return JointWindows(_torque_cut(robot, problem, pose, q_now, reach), pose)
 
 
 def _edges(
@@ -221,8 +252,8 @@ def _torque_cut(
 ) -> ReachWindow:
     """The parts of ``window`` whose plans stay within the torque limits (module docstring)."""
 
-    def ok(T: float) -> bool:
-        return not _torque_usage(robot, problem, T, q_now, reach) > reach.torque_usage_max
+    def ok(T: float) -> bool:  # a failed plan (nan) is inadmissible (module docstring)
+        return _torque_usage(robot, problem, T, q_now, reach) <= reach.torque_usage_max
 
     intervals: list[tuple[float, float]] = []
     lower: list[str] = []

@@ -331,6 +331,9 @@ class CatchResult:
     estimate_at_contact: EstimateAtContact | None = None  # None without a plan
     first_touch: FirstTouch | None = None  # None: no touch until the flight phase ended
     landing: LandingSummary | None = None  # None: catch.landing off (or stop mode)
+    # the torques left the first plan no catch time in the window from the joints: it was
+    # planned in the window without the torque edge (FlightResult.torque_binds)
+    reach_torque_binds: bool = False
 
 
 def _rows(R: Array) -> list[list[float]]:
@@ -630,6 +633,7 @@ def catch_phase(
         estimate_at_contact=estimate_at_contact(flight, truth),
         first_touch=touch,
         landing=_landing_summary(flight),
+        reach_torque_binds=flight.torque_binds,
     )  # fmt: skip
 
 

@@ -171,6 +171,7 @@ catch.replan_cutoff            [0, 10] s
 catch.replan_tolerance         [0, 0.1] m              0: replan at every accepted frame
 catch.max_flight_time          [0.01, 10] s            the planner searches from 1 ms on
 catch.reach_fraction           (0, 1]
+catch.reach_torque_usage       [0.01, 100]             the torque edge of the catch window
 catch.position_tolerance       [1e-06, 1] m
 catch.angle_tolerance_deg      [0.0001, 90] deg
 catch.mode                     matched | stop          matched: the palm moves with the dough
@@ -324,6 +325,7 @@ RANGES: dict[str, tuple[float, float, str]] = {
     "catch.replan_cutoff": (0.0, 10.0, "s"),
     "catch.replan_tolerance": (0.0, 0.1, "m"),
     "catch.max_flight_time": (0.01, 10.0, "s"),
+    "catch.reach_torque_usage": (0.01, 100.0, ""),
     "catch.position_tolerance": (1e-6, 1.0, "m"),
     "catch.angle_tolerance_deg": (1e-4, 90.0, "deg"),
     "catch.approach_margin": (0.0, 0.1, "m"),
@@ -638,6 +640,8 @@ class CatchParams:
             and twist from its joints; ``"ball"``: when the catch point is in the reach ball.
         reach_sigma_min: least smallest singular value of the body Jacobian there [-].
         reach_velocity_usage: most velocity-limit usage of the catch twist [-].
+        reach_torque_usage: most torque-limit usage of the fixed-time plan to a catch time [-]
+            (the window's torque edge, :class:`~tosscatch.planning.catch.JointReach`).
         position_tolerance: success: tool within this of the catch point [m].
         angle_tolerance_deg: success: tool and dough z-axes within this angle [deg].
 
@@ -692,6 +696,10 @@ class CatchParams:
     # [-] most velocity-limit usage of the catch twist's joint velocity: 10 % left for the
     # tracking's transient
     reach_velocity_usage: float = 0.9
+    # [-] most torque-limit usage of the fixed-time plan to a catch time (resolved rates and
+    # RNEA, planning.catch.plan_torques): the limits themselves; when no catch time keeps it
+    # the flight plans in the window without the torque edge (FlightResult.torque_binds)
+    reach_torque_usage: float = 1.0
     position_tolerance: float = 0.005  # [m] success: tool within this of the catch point
     angle_tolerance_deg: float = 1.0  # [deg] success: z-axes within this angle
     # The catch that holds the dough (assumed values, stated with their reasoning):

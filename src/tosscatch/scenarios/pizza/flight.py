@@ -107,7 +107,8 @@ from tosscatch.planning import (
     Workspace,
     plan_catch,
 )
-from tosscatch.planning.catch.joint_window import JointReach, joint_window
+from tosscatch.planning.catch.joint_window import JointReach, joint_windows
+from tosscatch.planning.catch.problem import ReachWindow
 from tosscatch.robots import (
     DynamicsTerms,
     Robot,
@@ -293,6 +294,9 @@ class FlightResult:
             plan's ``t = 0`` [s].
         landing: the landing as it ended (None when off or not reached).
         replans: every replan decision (:class:`ReplanLog`; None when there was none).
+        torque_binds: the first plan's window from the joints had no catch time within
+            ``catch.reach_torque_usage`` of the torque limits, so it was planned in the
+            window without the torque edge (the executed limits judge).
     """
 
     status: FlightStatus
@@ -319,6 +323,7 @@ class FlightResult:
     plan_time: float = math.nan
     landing: Landing | None = None
     replans: ReplanLog | None = None
+    torque_binds: bool = False
 
     @property
     def shape(self) -> ShapeLaw:
@@ -544,6 +549,7 @@ class _FlightLoop:
         self.t_matched = math.nan
         self.landing_room = math.nan  # [s] the catch window's hold at the first plan's t_f
         self._joints: JointReach | None = None  # the window's reach, when from the joints
+        self.torque_binds = False  # the torques left no catch time (the pose window was used)
         self.fingers_tool = fingers_in_tool(toss)
         # [m] the fingertips' radius about the tool's z-axis (the replan tolerance's lever arm)
         self.finger_radius = float(np.max(np.linalg.norm(self.fingers_tool[:, :2], axis=1)))
@@ -587,19 +593,7 @@ class _FlightLoop:
         )  # fmt: skip
         if not ball:  # the window from the joints, on this prediction (kept while osculating)
             t0 = self.clock.now()
-            joints = JointReach(cc.reach_sigma_min, cc.reach_velocity_usage)
-            for hold in self._landing_holds(t_now, prediction):  # the first with a window
-                joints = dataclasses.replace(joints, hold=hold)
-                window = joint_window(self.robot, problem, self.toss.q_release, joints)
-                if window.intervals:
-                    break
-            if window.intervals:
-                problem = dataclasses.replace(problem, reach=window)
-                self._joints = joints
-            else:  # as a colliding approach: plan in the ball, the executed limits judge
-                logger.info("no catch time is reachable from the joints; planning in the ball")
-                ws = Workspace(self.reach_centre, self.reach)
-                problem = dataclasses.replace(problem, workspace=ws)
+            problem = self._joint_window(t_now, prediction, problem)
             self.clock.add("planning", t0)
         plan, problem = self._plan_relaxing(problem)
         osculated_at = 0.0  # [s] after t_now: where the plan's prediction osculates
@@ -624,6 +618,34 @@ class _FlightLoop:
         if plan.ok and self._joints is not None:
             self.landing_room = self._joints.hold_at(float(plan.t_f))
         return plan, prediction
+
+    def _joint_window(
+        self, t_now: float, prediction: FlightPrediction, problem: CatchProblem
+    ) -> CatchProblem:
+        """``problem`` with the catch window from the joints: the first of the landing's holds
+        (:meth:`_landing_holds`) whose window is not empty; when the torque edge empties every
+        hold's window, the first window without it (``torque_binds``: the executed limits
+        judge); with no pose window either, the reach ball (as a colliding approach)."""
+        cc = self.config.catch
+        joints = JointReach(
+            cc.reach_sigma_min, cc.reach_velocity_usage, torque_usage_max=cc.reach_torque_usage
+        )
+        pose: tuple[JointReach, ReachWindow] | None = None
+        for hold in self._landing_holds(t_now, prediction):  # the first with a window
+            held = dataclasses.replace(joints, hold=hold)
+            w = joint_windows(self.robot, problem, self.toss.q_release, held)
+            if w.window.intervals:
+                self._joints = held
+                return dataclasses.replace(problem, reach=w.window)
+            if pose is None and w.pose.intervals:
+                pose = (held, w.pose)
+        if pose is not None:
+            logger.info("the torque limits leave no catch time; planning in the pose window")
+            self.torque_binds = True
+            self._joints = pose[0]
+            return dataclasses.replace(problem, reach=pose[1])
+        logger.info("no catch time is reachable from the joints; planning in the ball")
+        return dataclasses.replace(problem, workspace=Workspace(self.reach_centre, self.reach))
 
     def _landing_holds(
         self, t_now: float, prediction: FlightPrediction
@@ -1115,6 +1137,7 @@ class _FlightLoop:
             plan_time=self.plan_t0 if self.plan is not None else math.nan,
             landing=self.landing,
             replans=self._replan_log(),
+            torque_binds=self.torque_binds,
         )
 
     def _replan_log(self) -> ReplanLog | None:

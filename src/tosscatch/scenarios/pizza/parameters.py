@@ -402,6 +402,14 @@ PIZZA_PARAMETERS: dict[str, KeyDoc] = {
         "assumed: 0.9 (10 % left for the tracking's transient)",
         "(0, 1]",
     ),
+    "catch.reach_torque_usage": KeyDoc(
+        "most torque-limit usage of the fixed-time plan to a catch time (resolved rates from "
+        "the arm now, RNEA): the catch window's torque edge; when it leaves no catch time the "
+        "flight plans in the window without it and says so (catch.reach_torque_binds)",
+        "-",
+        "assumed: 1, the limits themselves (the URDF's effort limits); the executed torques "
+        "are judged along the run",
+    ),
     "catch.self_motion": KeyDoc(
         "target of the null-space damping: rest, or the joint velocity of least squared "
         "limit usage",
