@@ -16,18 +16,47 @@ from tosscatch.scenarios.pizza import PizzaConfig, run_pizza
 
 pytestmark = needs_erd
 
-# A feasible cell of Talos' toss feasibility map with no perturbation (README, per-arm table).
+# The feasible cell of Talos' toss feasibility map the README's per-arm table runs, at the
+# default noise (examples/arm_table.py): the issue's run.
 _TARGET = (0.02, 0.02)
 
 
 @pytest.fixture(scope="module")
 def talos_run():
     h_d, n_d = _TARGET
-    table = {
-        "robot": "talos_left_arm",
-        "toss": {"h_d": h_d, "n_d": n_d, "twist_perturbation": [0.0] * 6},
-    }
+    table = {"robot": "talos_left_arm", "toss": {"h_d": h_d, "n_d": n_d}}
     return run_pizza(apply_overrides(PizzaConfig(), table))
+
+
+def test_talos_is_caught_within_its_limits_along_the_executed_motion(talos_run) -> None:
+    """Caught, and every executed tick within the limits: the toss (with its brake) and the
+    absorb by their logged torques; from the release to contact by the torques the logged
+    motion needs, recomputed by Pinocchio's RNEA at each control period's midpoint state with
+    the period's mean acceleration (second order in the period; the held torque and RK4 make
+    them the logged torques to about 1e-6 of a limit)."""
+    result = talos_run
+    robot, toss, flight, absorb = result.robot, result.toss, result.flight, result.absorb
+    assert result.status == "caught", result.reason
+    assert flight is not None and absorb is not None and toss.brake is not None
+    b = toss.brake
+    executed = [
+        (np.vstack([toss.q, b.q]), np.vstack([toss.qdot, b.qdot]), np.vstack([toss.tau, b.tau])),
+        (absorb.q, absorb.qdot, absorb.tau),
+    ]
+    t, q, qd, tau = flight.arm.t, flight.arm.q, flight.arm.qdot, flight.arm.tau
+    dt = np.diff(t)
+    keep = dt > 1e-9  # the last period may be shortened to end at the contact
+    qdd = np.diff(qd, axis=0)[keep] / dt[keep, None]
+    q_mid, qd_mid = 0.5 * (q[:-1] + q[1:])[keep], 0.5 * (qd[:-1] + qd[1:])[keep]
+    model, data = robot.model, robot.model.createData()
+    tau_rnea = np.array([pin.rnea(model, data, *x) for x in zip(q_mid, qd_mid, qdd, strict=True)])
+    limits = np.asarray(robot.torque_limits)
+    assert np.max(np.abs(tau_rnea - tau[:-1][keep]) / limits) < 1e-4
+    executed.append((q, qd, np.vstack([tau_rnea, tau[-1:]])))
+    for q_, qd_, tau_ in executed:
+        usage = usage_from_samples(robot, q_, qd_, tau_)
+        for kind in ("position", "velocity", "torque"):
+            assert float(np.max(usage[kind])) <= 1.0, kind
 
 
 def test_talos_limit_usage_is_its_logged_samples(talos_run) -> None:

@@ -85,6 +85,9 @@ class CatalogueArm:
         home: the home configuration, (n,) [rad].
         fingertips_tool: the fingertips in the tool frame, (k, 3) [m].
         description: one line for listings.
+        scenario: the pizza scenario's defaults for this arm, by dotted key (those of
+            ``scenarios.pizza.config.ARM_DEFAULT_KEYS``), each stated with its source in the
+            entry; a configuration that sets the key keeps its own value.
     """
 
     name: str
@@ -97,6 +100,7 @@ class CatalogueArm:
     home: tuple[float, ...]
     fingertips_tool: Array = field(default_factory=lambda: TOSSING_HAND_FINGERTIPS_TOOL)
     description: str = ""
+    scenario: Mapping[str, float] = field(default_factory=dict)
 
 
 # Talos' half-sitting configuration (talos_data/srdf/talos.srdf, group "half_sitting"):
@@ -188,6 +192,18 @@ CATALOGUE: dict[str, CatalogueArm] = {
         # RoDyMan's diag(-1, -1, 1)); smallest distance to a limit 10 % of the joint's
         # range (the elbow).
         home=(-0.508588, 1.024299, 1.577722, -2.120575, 0.0, 0.0, 0.0),
+        # The landing sized to this arm's catch window (measured at its map's cell, h_d 0.02 m,
+        # n_d 0.02 rev, seed 0): the fixed-time plans from the brake's end stay within the
+        # torque limits from 76.5 ms on (joint 2: gravity 0.71 of its limit, the rest the
+        # hand's reversal of the brake's 0.24 m/s of separation), and the matched pose stays
+        # within 0.9 of the speed limits until 108 ms (the dough then falls at 0.9 m/s), so
+        # the landing has 31.5 ms. The generic landing (0.05 m/s, 2 mm gap: 45 ms, 76 ms with
+        # its two forecast standard deviations) does not fit. 0.1 m/s closes the gap in 20 ms
+        # plus half the ramp, touching at 0.1 m/s relative (catch.touch_speed_max 0.15); the
+        # 20 ms ramp's peak closing acceleration, 1.875 x 0.1 / 0.02 = 9.4 m/s^2, is below g,
+        # so the hand keeps falling during it (a 10 ms ramp, 18.8 m/s^2, pulled joint 2 to
+        # 1.26 of its limit at 0.12 m/s).
+        scenario={"catch.landing_speed": 0.1, "catch.landing_ramp": 0.02},
     ),
 }
 

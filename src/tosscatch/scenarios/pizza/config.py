@@ -227,7 +227,7 @@ import dataclasses
 import math
 from collections.abc import Mapping
 from dataclasses import dataclass, field
-from typing import ClassVar, TypeVar
+from typing import Any, ClassVar, TypeVar
 
 import numpy as np
 
@@ -239,7 +239,7 @@ from tosscatch.bodies.shape import SpinStretchShape
 from tosscatch.config import changed_key, check_sections, get_key
 from tosscatch.errors import ConfigError
 from tosscatch.planning.toss import BRAKE_MARGIN
-from tosscatch.robots import Robot
+from tosscatch.robots import CATALOGUE, Robot
 from tosscatch.scenarios.pizza.arm import RODYMAN_Q0, build_arm, check_fingertips, toss_start
 
 __all__ = [
@@ -723,12 +723,11 @@ class CatchParams:
     # before t_f is a ~2-sigma event (1.6 %, one-sided); 3 sigma (2.8 mm) would not fit the
     # arm's window (below)
     landing_gap: float = 0.002
-    # [m/s] closing speed of the gap, the relative normal velocity at the first touch. The
-    # default arm's window (its joint-velocity edge) ends 170 ms after the release; the room
-    # for the landing (the gap plus landing_hold_sigma forecast standard deviations, 76 ms at
-    # 0.05 m/s) leaves the matched plan the 46 ms from the brake's end (48 ms) to 94 ms
-    landing_speed: float = 0.05
-    landing_ramp: float = 0.01  # [s] the closing speed's smooth start (a quintic step)
+    # [m/s] closing speed of the gap, the relative normal velocity at the first touch, and
+    # [s] its smooth start (a quintic step); None: the arm's (ARM_DEFAULTS), resolved by
+    # validate()
+    landing_speed: float | None = None
+    landing_ramp: float | None = None
     # [-] the catch window leaves room for the landing to close its gap plus this many of the
     # estimate's standard deviations along the normal at the catch time (forecast over the
     # camera frames until then): 2 covers a one-sided 97.7 % of the landings; 3 leaves the
@@ -791,24 +790,53 @@ class PizzaConfig(_ArmAndToss):
     preset: str = "default"  # "paper": the paper's idealised toss (:func:`paper_preset`)
 
     def validate(self) -> PizzaConfig:
-        """Check every range and build the arm; returns ``self`` with ``q0`` resolved.
+        """Check every range and build the arm; returns ``self`` with ``q0`` and the arm's
+        defaults (:data:`ARM_DEFAULT_KEYS`) resolved.
 
         Raises:
             ConfigError: naming the dotted field and the valid range (``robot`` for the arm).
         """
         check_sections(self)
         _check_shared(self)
-        _check_camera(self.camera)
-        _check_catch(self.catch, self.camera)
-        if isinstance(self.seed, bool) or not isinstance(self.seed, int) or self.seed < 0:
-            raise ConfigError("seed", f"must be an integer >= 0, got {self.seed!r}")
-        if self.preset not in PRESETS:
-            raise ConfigError("preset", f"must be one of {', '.join(PRESETS)}, got {self.preset!r}")
-        check_pizza_ranges(self, ("camera", "catch"))  # ranges and step budget
-        return _with_toss_start(self)
+        c = _with_arm_defaults(self)
+        _check_camera(c.camera)
+        _check_catch(c.catch, c.camera)
+        if isinstance(c.seed, bool) or not isinstance(c.seed, int) or c.seed < 0:
+            raise ConfigError("seed", f"must be an integer >= 0, got {c.seed!r}")
+        if c.preset not in PRESETS:
+            raise ConfigError("preset", f"must be one of {', '.join(PRESETS)}, got {c.preset!r}")
+        check_pizza_ranges(c, ("camera", "catch"))  # ranges and step budget
+        return _with_toss_start(c)
 
 
 _Config = TypeVar("_Config", PizzaParams, PizzaConfig)
+
+#: The keys a catalogue arm may give its own default (``CatalogueArm.scenario``), and their
+#: defaults for every other arm:
+#:
+#: - ``catch.landing_speed`` 0.05 m/s: the default arm's window (its joint-velocity edge)
+#:   ends 170 ms after the release; the room for the landing (the gap plus
+#:   ``landing_hold_sigma`` forecast standard deviations, 76 ms at 0.05 m/s) leaves the
+#:   matched plan the 46 ms from the brake's end (48 ms) to 94 ms;
+#: - ``catch.landing_ramp`` 0.01 s: assumed.
+ARM_DEFAULTS: dict[str, float] = {"catch.landing_speed": 0.05, "catch.landing_ramp": 0.01}
+ARM_DEFAULT_KEYS = tuple(ARM_DEFAULTS)
+
+
+def _with_arm_defaults(config: PizzaConfig) -> PizzaConfig:
+    """``config`` with every key of :data:`ARM_DEFAULT_KEYS` left at None set to its arm's
+    default (the catalogue entry's ``scenario``, else :data:`ARM_DEFAULTS`)."""
+    name = config.robot.name
+    entry = CATALOGUE.get(name) if isinstance(name, str) else None
+    arm = {} if entry is None else entry.scenario
+    changes: dict[str, Any] = {
+        key.split(".")[1]: float(arm.get(key, default))
+        for key, default in ARM_DEFAULTS.items()
+        if get_key(config, key) is None
+    }
+    if not changes:
+        return config
+    return dataclasses.replace(config, catch=dataclasses.replace(config.catch, **changes))
 
 
 def _with_toss_start(config: _Config) -> _Config:

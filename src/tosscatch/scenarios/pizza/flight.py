@@ -540,8 +540,10 @@ class _FlightLoop:
         self.V_tool: list[Array] = []  # tool body twists [v; w] at the logged samples
         self.brake: SeparationBrake | None = None  # the hand's separation before the first plan
         self.approach_collides: CatchPlan | None = None  # the first plan's failed approach check
+        speed, ramp = cc.landing_speed, cc.landing_ramp
+        assert speed is not None and ramp is not None  # PizzaConfig.validate: the arm's
         self.profile = (
-            LandingProfile(cc.landing_gap, cc.landing_speed, cc.landing_ramp)
+            LandingProfile(cc.landing_gap, speed, ramp)
             if cc.mode == "matched" and cc.landing == "on"
             else None
         )

@@ -313,12 +313,16 @@ PIZZA_PARAMETERS: dict[str, KeyDoc] = {
         "m/s",
         "assumed: the landing's room (its gap plus two forecast standard deviations, 76 ms at "
         "0.05 m/s) fits the default arm's catch window (its joint-velocity edge 170 ms after "
-        "the release); issue 14's target at contact is 0.05",
+        "the release); issue 14's target at contact is 0.05. talos_left_arm: 0.1, the landing "
+        "sized to its 31.5 ms between the torque and speed edges of its window (its catalogue "
+        "entry's scenario defaults)",
     ),
     "catch.landing_ramp": KeyDoc(
         "the landing's closing speed rises from 0 along a quintic smooth step over this time",
         "s",
-        "assumed",
+        "assumed: 0.01; talos_left_arm: 0.02, so that the ramp's peak closing acceleration "
+        "(1.875 speed / ramp, 9.4 m/s^2) stays below g and the hand keeps falling (its "
+        "catalogue entry)",
     ),
     "catch.landing_hold_sigma": KeyDoc(
         "the catch window admits a catch time only when the arm still reaches the matched pose "
