@@ -9,7 +9,9 @@ For each arm (default: every name of ``tosscatch.robots.robot_names()``) this sc
    what "near" means; cells with n_d = 0 have no spin and are skipped; ties go to the higher
    toss, then the more revolutions);
 3. runs ``tosscatch pizza --robot NAME`` with ``[toss] h_d, n_d`` of that cell and every
-   other parameter at its default (the default camera and release noise, seed 0);
+   other parameter at its default (the default camera and release noise, seed 0; an arm's
+   own defaults where its catalogue entry states them, ``CatalogueArm.scenario``: Talos'
+   landing);
 4. prints one Markdown row per arm, every number read from that run's ``summary.json``.
 
 Run it from the repository (about 5.5 minutes for the four arms on a loaded 2-core machine;

@@ -194,10 +194,10 @@ CATALOGUE: dict[str, CatalogueArm] = {
         home=(-0.508588, 1.024299, 1.577722, -2.120575, 0.0, 0.0, 0.0),
         # The landing sized to this arm's catch window (measured at its map's cell, h_d 0.02 m,
         # n_d 0.02 rev, seed 0): the fixed-time plans from the brake's end stay within the
-        # torque limits from 76.5 ms on (joint 2: gravity 0.71 of its limit, the rest the
+        # torque limits from 76.3 ms on (joint 2: gravity 0.71 of its limit, the rest the
         # hand's reversal of the brake's 0.24 m/s of separation), and the matched pose stays
-        # within 0.9 of the speed limits until 108 ms (the dough then falls at 0.9 m/s), so
-        # the landing has 31.5 ms. The generic landing (0.05 m/s, 2 mm gap: 45 ms, 76 ms with
+        # within 0.9 of the speed limits until 107.7 ms (the dough then falls at 0.9 m/s), so
+        # the landing has 31.4 ms. The generic landing (0.05 m/s, 2 mm gap: 45 ms, 76 ms with
         # its two forecast standard deviations) does not fit. 0.1 m/s closes the gap in 20 ms
         # plus half the ramp, touching at 0.1 m/s relative (catch.touch_speed_max 0.15); the
         # 20 ms ramp's peak closing acceleration, 1.875 x 0.1 / 0.02 = 9.4 m/s^2, is below g,

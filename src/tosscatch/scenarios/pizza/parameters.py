@@ -314,7 +314,7 @@ PIZZA_PARAMETERS: dict[str, KeyDoc] = {
         "assumed: the landing's room (its gap plus two forecast standard deviations, 76 ms at "
         "0.05 m/s) fits the default arm's catch window (its joint-velocity edge 170 ms after "
         "the release); issue 14's target at contact is 0.05. talos_left_arm: 0.1, the landing "
-        "sized to its 31.5 ms between the torque and speed edges of its window (its catalogue "
+        "sized to its 31.4 ms between the torque and speed edges of its window (its catalogue "
         "entry's scenario defaults)",
     ),
     "catch.landing_ramp": KeyDoc(
