@@ -10,6 +10,7 @@ import pytest
 from campaign_support import short_spec
 from scipy import stats
 
+from robot_support import needs_erd
 from tosscatch.campaigns import Choice, Normal, Uniform, parse_spec, run_tasks, to_toml
 from tosscatch.campaigns.spec import load_spec
 from tosscatch.errors import CampaignError
@@ -232,3 +233,16 @@ def test_print_run_index_is_checked() -> None:
     with pytest.raises(CampaignError) as info:
         run_tasks(spec, [3])
     assert info.value.field == "--print-run" and "[0, 2]" in str(info.value)
+
+
+@pytest.mark.parametrize(
+    ("robot", "speed"),
+    [("rodyman", 0.05), pytest.param("talos_left_arm", 0.1, marks=needs_erd)],
+)
+def test_a_normal_on_an_arm_default_key_is_centred_on_the_arms_value(robot, speed) -> None:  # type: ignore[no-untyped-def]
+    """catch.landing_speed is left to the arm (CatalogueArm.scenario): the default mean is
+    the value the run resolves (PizzaConfig.validate), not the unresolved None."""
+    data = _spec(**{"catch.landing_speed": {"distribution": "normal", "sigma": 0.005}})
+    data["config"] = {"robot": robot}
+    (parameter,) = parse_spec(data).parameters
+    assert parameter.distribution == Normal(speed, 0.005, None, None)

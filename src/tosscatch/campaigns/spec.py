@@ -529,6 +529,8 @@ def parse_spec(data: Mapping[str, Any]) -> CampaignSpec:
     for key, entry in _flatten(table).items():
         field_name = f"parameters.{key}"
         names, indices, annotation, base_value = _resolve(base, key, field_name)
+        if base_value is None:  # left to the scenario (an arm's default): the value it runs
+            base_value = _resolve(base.validate(), key, field_name)[3]
         kind = _kind(annotation)
         dist = _distribution(entry, field_name, kind, base_value)
         for where, value in _values(dist):
