@@ -313,12 +313,16 @@ PIZZA_PARAMETERS: dict[str, KeyDoc] = {
         "m/s",
         "assumed: the landing's room (its gap plus two forecast standard deviations, 76 ms at "
         "0.05 m/s) fits the default arm's catch window (its joint-velocity edge 170 ms after "
-        "the release); issue 14's target at contact is 0.05",
+        "the release); issue 14's target at contact is 0.05. talos_left_arm: 0.1, the landing "
+        "sized to its 31.4 ms between the torque and speed edges of its window (its catalogue "
+        "entry's scenario defaults)",
     ),
     "catch.landing_ramp": KeyDoc(
         "the landing's closing speed rises from 0 along a quintic smooth step over this time",
         "s",
-        "assumed",
+        "assumed: 0.01; talos_left_arm: 0.02, so that the ramp's peak closing acceleration "
+        "(1.875 speed / ramp, 9.4 m/s^2) stays below g and the hand keeps falling (its "
+        "catalogue entry)",
     ),
     "catch.landing_hold_sigma": KeyDoc(
         "the catch window admits a catch time only when the arm still reaches the matched pose "
@@ -401,6 +405,14 @@ PIZZA_PARAMETERS: dict[str, KeyDoc] = {
         "-",
         "assumed: 0.9 (10 % left for the tracking's transient)",
         "(0, 1]",
+    ),
+    "catch.reach_torque_usage": KeyDoc(
+        "most torque-limit usage of the fixed-time plan to a catch time (resolved rates from "
+        "the arm now, RNEA): the catch window's torque edge; when it leaves no catch time the "
+        "flight plans in the window without it and says so (catch.reach_torque_binds)",
+        "-",
+        "assumed: 1, the limits themselves (the URDF's effort limits); the executed torques "
+        "are judged along the run",
     ),
     "catch.self_motion": KeyDoc(
         "target of the null-space damping: rest, or the joint velocity of least squared "
