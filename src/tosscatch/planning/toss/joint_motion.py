@@ -25,6 +25,7 @@ from __future__ import annotations
 
 from collections.abc import Callable
 from dataclasses import dataclass
+from typing import Protocol, runtime_checkable
 
 import numpy as np
 from scipy.linalg.lapack import dgesv as _gesv
@@ -32,14 +33,66 @@ from scipy.linalg.lapack import dgesv as _gesv
 from tosscatch._validate import Array
 from tosscatch.bodies.dough import Dough
 from tosscatch.errors import RobotError
-from tosscatch.lie import adjoint, fast
+from tosscatch.lie import adjoint
+from tosscatch.planning.toss._kernels import resolved_rate
 from tosscatch.robots import Robot
 
-__all__ = ["JointMotion", "TwistFunction", "dough_wrench", "resolve_motion", "weighted_rates"]
+__all__ = [
+    "JointMotion",
+    "SampledTwist",
+    "TwistFunction",
+    "TwistSamples",
+    "dough_wrench",
+    "resolve_motion",
+    "weighted_rates",
+]
 
 TwistFunction = Callable[[float, Array], tuple[Array, Array]]
 """``(t, R_so) -> (V_so, Vdot_so)``: the dough's body twist and its rate at ``t`` [s] when
 the dough's orientation is ``R_so`` (the linear part is planned in the world frame)."""
+
+
+@dataclass(frozen=True)
+class TwistSamples:
+    """A planned dough twist's time-dependent parts at many times (a profile's table).
+
+    The body twist at orientation ``R_so`` is ``V_so = [R^T v; w_b]`` with ``w_b = w``
+    (``angular_world`` False) or ``R^T w``, and its rate ``Vdot_so = [R^T a - w_b x R^T v;
+    w_b']`` with ``w_b' = w_dot`` or ``R^T w_dot`` (``d(R^T w)/dt = R^T w_dot - w_b x w_b``).
+
+    Attributes:
+        v_world, a_world: the dough centre's world velocity and acceleration (N, 3)
+            [m/s, m/s^2].
+        w, w_dot: angular velocity and its rate (N, 3) [rad/s, rad/s^2], in body or world
+            coordinates (``angular_world``).
+    """
+
+    v_world: Array
+    a_world: Array
+    w: Array
+    w_dot: Array
+    angular_world: bool
+
+    def body(self, R_so: Array) -> tuple[Array, Array]:
+        """``(V_so, Vdot_so)`` (N, 6) each at orientations ``R_so`` (N, 3, 3)."""
+        Rt = np.swapaxes(R_so, 1, 2)
+        v_b = np.einsum("nij,nj->ni", Rt, self.v_world)
+        w_b, w_b_dot = self.w, self.w_dot
+        if self.angular_world:
+            w_b = np.einsum("nij,nj->ni", Rt, self.w)
+            w_b_dot = np.einsum("nij,nj->ni", Rt, self.w_dot)
+        a_b = np.einsum("nij,nj->ni", Rt, self.a_world) - np.cross(w_b, v_b)
+        return np.hstack((v_b, w_b)), np.hstack((a_b, w_b_dot))
+
+
+@runtime_checkable
+class SampledTwist(Protocol):
+    """A twist profile evaluated at many times at once (faster than a :data:`TwistFunction`,
+    whose twist :func:`resolve_motion` asks for one time at a time)."""
+
+    def samples(self, t: Array) -> TwistSamples:
+        """The profile's table at times ``t`` (N,) [s]."""
+        ...
 
 _SPEED_CAP = 1e3  # [rad/s] weight of a joint without a speed limit
 _EYE6 = np.eye(6)
@@ -104,32 +157,99 @@ def dough_wrench(dough: Dough, R_so: Array, V_so: Array, Vdot_so: Array, gravity
     return dough.mass_matrix(0.0) @ Vdot_so + dough.bias_wrench(R_so, V_so, 0.0, gravity)
 
 
-def _load(dough: Dough | None, gravity: float) -> Callable[[Array, Array, Array], Array] | None:
-    """:func:`dough_wrench` of ``dough`` as a function of ``(R_so, V_so, Vdot_so)``; for a
-    rigid dough the same arithmetic without the per-call checks (``dI/dt = 0``: the
-    Euler-Poincare torque is ``w x I w``), else :func:`dough_wrench` itself."""
-    if dough is None:
-        return None
+def _loads(dough: Dough, gravity: float, R_so: Array, V_so: Array, Vdot_so: Array) -> Array:
+    """:func:`dough_wrench` at every sample (N, 6); for a rigid dough in one pass over the
+    samples (``dI/dt = 0``: the Euler-Poincare torque is ``w x I w``)."""
     if not dough.is_rigid:
-        return lambda R, V, Vd: dough_wrench(dough, R, V, Vd, gravity)
+        rows = zip(R_so, V_so, Vdot_so, strict=True)
+        return np.array([dough_wrench(dough, R, V, Vd, gravity) for R, V, Vd in rows])
     M_o = dough.mass_matrix(0.0)
     I, mg = M_o[3:, 3:], dough.mass * gravity
+    v, w = V_so[:, :3], V_so[:, 3:]
+    phi = np.empty_like(V_so)
+    phi[:, :3] = dough.mass * np.cross(w, v) + mg * R_so[:, 2, :]
+    phi[:, 3:] = np.cross(w, w @ I.T)
+    return np.asarray(Vdot_so @ M_o.T + phi)
 
-    def rigid(R_so: Array, V_so: Array, Vdot_so: Array) -> Array:
-        v, w = V_so[:3], V_so[3:]
-        phi = np.empty(6)
-        phi[:3] = dough.mass * fast.cross(w, v) + mg * R_so[2, :]
-        phi[3:] = fast.cross(w, I @ w)
-        return M_o @ Vdot_so + phi
 
-    return rigid
+class _Rates:
+    """The resolved rates ``qdot(T, J)`` at the RK4's times (``times``: the samples, then
+    every step's midpoint, then every step's end), and the dough's twists at the samples."""
+
+    def __init__(self, twist: TwistFunction | SampledTwist, t: Array, g_to: Array, W_inv: Array):
+        h = t[1:] - t[:-1]  # the same float arithmetic as the RK4's scalar times
+        self.times = np.concatenate((t, t[:-1] + 0.5 * h, t[:-1] + h))
+        self.R_to = np.ascontiguousarray(g_to[:3, :3])
+        self.Ad_to = adjoint(g_to)
+        self.W_inv = W_inv
+        self.table: TwistSamples | None = None
+        self.call: TwistFunction | None = None
+        if isinstance(twist, SampledTwist):
+            self.table = twist.samples(self.times)
+            self.parts = np.ascontiguousarray(np.hstack((self.table.v_world, self.table.w)))
+        else:
+            self.call = twist
+
+    def at(self, T: Array, J: Array, j: int) -> Array:
+        """``qdot`` at pose ``T``, body Jacobian ``J`` and time ``times[j]``."""
+        if self.call is None:
+            assert self.table is not None
+            qdot, ok = resolved_rate(
+                T, J, self.R_to, self.Ad_to, self.W_inv, self.parts, j, self.table.angular_world
+            )
+            if not ok:
+                raise np.linalg.LinAlgError("Singular matrix")
+            return qdot
+        V_so, _ = self.call(float(self.times[j]), T[:3, :3] @ self.R_to)
+        JW = J * self.W_inv
+        return np.asarray(JW.T @ _solve(JW @ J.T, self.Ad_to @ V_so))
+
+    def twists(self, R_so: Array) -> tuple[Array, Array]:
+        """``(V_so, Vdot_so)`` (N, 6) at the samples, the dough at ``R_so`` (N, 3, 3)."""
+        N = len(R_so)
+        if self.call is None:
+            assert self.table is not None
+            tab = self.table
+            at_samples = TwistSamples(
+                tab.v_world[:N], tab.a_world[:N], tab.w[:N], tab.w_dot[:N], tab.angular_world
+            )
+            return at_samples.body(R_so)
+        pairs = [self.call(float(time), R) for time, R in zip(self.times[:N], R_so, strict=True)]
+        return np.array([p[0] for p in pairs]), np.array([p[1] for p in pairs])
+
+
+def _integrate(
+    robot: Robot, q0: Array, t: Array, rates: _Rates
+) -> tuple[Array, Array, Array, Array]:
+    """Classical RK4 on ``qdot(q, t)``: ``(q, qdot, g_st, J_body)`` at the samples (the
+    rate at a sample is the next step's first stage)."""
+    kinematics = robot.kinematics_unchecked  # q stays finite: the samples are checked below
+    N, n = len(t), robot.n
+    q_all, qd_all = np.zeros((N, n)), np.zeros((N, n))
+    g_st, J_all = np.zeros((N, 4, 4)), np.zeros((N, 6, n))
+    q = np.array(q0, dtype=float)
+    k1 = np.zeros(n)
+    for i in range(N):
+        if i > 0:
+            h = float(t[i] - t[i - 1])
+            mid, end = N + i - 1, 2 * N + i - 2
+            k2 = rates.at(*kinematics(q + 0.5 * h * k1), mid)
+            k3 = rates.at(*kinematics(q + 0.5 * h * k2), mid)
+            k4 = rates.at(*kinematics(q + h * k3), end)
+            q = q + (h / 6.0) * (k1 + 2.0 * k2 + 2.0 * k3 + k4)
+        if not np.isfinite(q).all():
+            raise RobotError("q", f"the resolved joint motion is not finite at t = {t[i]}")
+        T, J = kinematics(q)
+        k1 = rates.at(T, J, i)
+        q_all[i], qd_all[i], g_st[i], J_all[i] = q, k1, T, J
+    return q_all, qd_all, g_st, J_all
 
 
 def resolve_motion(
     robot: Robot,
     q0: Array,
     g_to: Array,
-    twist: TwistFunction,
+    twist: TwistFunction | SampledTwist,
     t: Array,
     *,
     dough: Dough | None,
@@ -140,64 +260,35 @@ def resolve_motion(
     Args:
         robot: the arm. q0: joint angles at ``t[0]`` (n,) [rad].
         g_to: the dough's pose in the tool frame (4, 4).
-        twist: the planned dough twist (:data:`TwistFunction`).
+        twist: the planned dough twist (:data:`TwistFunction`, or a :class:`SampledTwist`,
+            whose table of all the RK4's times is filled at once).
         t: uniform sample times (N,) [s].
         dough: the load carried (None: the hand is empty, the dough has left).
         gravity: gamma [m/s^2] on the dough.
     """
+    t = np.asarray(t, dtype=float)
     W_inv = _weights(robot)
-    Ad_to = adjoint(g_to)
-    Ad_ot = np.linalg.inv(Ad_to)
-    R_to = g_to[:3, :3]
-
-    kinematics = robot.kinematics_unchecked  # q stays finite: the samples are checked below
-    load = _load(dough, gravity)
-
-    def rates(q: Array, time: float) -> Array:
-        T, J = kinematics(q)
-        R_so = T[:3, :3] @ R_to
-        V_so, _ = twist(time, R_so)
-        JW = J * W_inv
-        return JW.T @ _solve(JW @ J.T, Ad_to @ V_so)
-
-    N, n = len(t), robot.n
-    out = {k: np.zeros((N, n)) for k in ("q", "qdot", "qddot", "tau")}
-    six = {k: np.zeros((N, 6)) for k in ("V_st", "V_so", "Vdot_so", "F_o")}
-    g_st, g_so, sigma = np.zeros((N, 4, 4)), np.zeros((N, 4, 4)), np.zeros(N)
-    q = np.array(q0, dtype=float)
-    for i, time in enumerate(t):
-        if i > 0:  # classical RK4 on qdot(q, t)
-            h = float(t[i] - t[i - 1])
-            t0 = float(t[i - 1])
-            k1 = rates(q, t0)
-            k2 = rates(q + 0.5 * h * k1, t0 + 0.5 * h)
-            k3 = rates(q + 0.5 * h * k2, t0 + 0.5 * h)
-            k4 = rates(q + h * k3, t0 + h)
-            q = q + (h / 6.0) * (k1 + 2.0 * k2 + 2.0 * k3 + k4)
-        if not np.all(np.isfinite(q)):
-            raise RobotError("q", f"the resolved joint motion is not finite at t = {time}")
-        T, J = kinematics(q)
-        R_so = T[:3, :3] @ R_to
-        V_so, Vdot_so = twist(float(time), R_so)
-        V_t = Ad_to @ V_so
-        qd, pinv, lam = weighted_rates(J, W_inv, V_t)
-        Jdot = robot.body_jacobian_dot_unchecked(q, qd)
-        qdd = pinv @ (Ad_to @ Vdot_so - Jdot @ qd)
-        qdd += (np.eye(n) - pinv @ J) @ (W_inv * (Jdot.T @ lam))
-        tau = robot.inverse_dynamics_unchecked(q, qd, qdd)
-        F_o = np.zeros(6)
-        if load is not None:
-            F_o = load(R_so, V_so, Vdot_so)
-            tau = tau + J.T @ (Ad_ot.T @ F_o)
-        out["q"][i], out["qdot"][i], out["qddot"][i], out["tau"][i] = q, qd, qdd, tau
-        six["V_st"][i], six["V_so"][i], six["Vdot_so"][i], six["F_o"][i] = V_t, V_so, Vdot_so, F_o
-        g_st[i], g_so[i] = T, T @ g_to
-        sigma[i] = np.linalg.svd(J, compute_uv=False)[-1]
+    rates = _Rates(twist, t, g_to, W_inv)
+    q, qd, g_st, J = _integrate(robot, q0, t, rates)
+    R_so = g_st[:, :3, :3] @ rates.R_to
+    V_so, Vdot_so = rates.twists(R_so)
+    V_t = V_so @ rates.Ad_to.T
+    JW = J * W_inv
+    S = JW @ np.swapaxes(J, 1, 2)  # J W^-1 J^T per sample
+    lam = np.linalg.solve(S, V_t[:, :, None])[:, :, 0]
+    Jdot = np.array([robot.body_jacobian_dot_unchecked(a, b) for a, b in zip(q, qd, strict=True)])
+    # qddot = J# (Vdot_t - Jdot qdot - J z) + z, z = W^-1 Jdot^T lambda (module docstring)
+    z = W_inv * np.einsum("nji,nj->ni", Jdot, lam)
+    x = Vdot_so @ rates.Ad_to.T - np.einsum("nij,nj->ni", Jdot, qd) - np.einsum("nij,nj->ni", J, z)
+    qdd = np.einsum("nji,nj->ni", JW, np.linalg.solve(S, x[:, :, None])[:, :, 0]) + z
+    rnea = robot.inverse_dynamics_unchecked
+    tau = np.array([rnea(*x) for x in zip(q, qd, qdd, strict=True)])
+    F_o = np.zeros((len(t), 6))
+    if dough is not None:  # the dough's reaction at the tool, J^T Ad_ot^T F_o
+        F_o = _loads(dough, gravity, R_so, V_so, Vdot_so)
+        tau = tau + np.einsum("nji,nj->ni", J, F_o @ np.linalg.inv(rates.Ad_to))
     return JointMotion(
-        t=np.asarray(t, dtype=float),
-        g_st=g_st,
-        g_so=g_so,
-        sigma_min=sigma,
-        **out,
-        **six,
-    )
+        t=t, q=q, qdot=qd, qddot=qdd, tau=tau, g_st=g_st, V_st=V_t, g_so=g_st @ g_to,
+        V_so=V_so, Vdot_so=Vdot_so, F_o=F_o,
+        sigma_min=np.linalg.svd(J, compute_uv=False)[:, -1],
+    )  # fmt: skip

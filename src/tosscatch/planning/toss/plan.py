@@ -37,7 +37,6 @@ from numpy.typing import NDArray
 from tosscatch._validate import Array
 from tosscatch.bodies.dough import DoughState
 from tosscatch.grasp import min_friction_along
-from tosscatch.lie import fast
 from tosscatch.planning.toss.friction_screen import screened_min_friction
 from tosscatch.planning.toss.joint_motion import JointMotion, resolve_motion
 from tosscatch.planning.toss.problem import TossProblem
@@ -124,15 +123,8 @@ def _usage(
 
 
 def _toss_motion(problem: TossProblem, profile: TwistProfile, t: Array, q0: Array) -> JointMotion:
-    def twist(time: float, R_so: Array) -> tuple[Array, Array]:
-        w, w_dot = profile.angular(time)
-        v, a, _ = profile.linear_world(time)
-        v_body = R_so.T @ v
-        Vdot = np.concatenate((R_so.T @ a - fast.cross(w, v_body), w_dot))
-        return np.concatenate((v_body, w)), Vdot
-
     return resolve_motion(
-        problem.robot, q0, problem.grasp.g_to, twist, t, dough=problem.dough,
+        problem.robot, q0, problem.grasp.g_to, profile, t, dough=problem.dough,
         gravity=problem.gravity,
     )  # fmt: skip
 

@@ -23,18 +23,16 @@ spin-up (commuting rotations) and converges as ``h^4`` in the launch.
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 
 import numpy as np
 import pinocchio as pin
 
 from tosscatch._validate import Array
-from tosscatch.lie import fast
+from tosscatch.planning.toss._kernels import magnus_rotation
+from tosscatch.planning.toss.joint_motion import TwistSamples
 
-__all__ = ["TwistProfile", "smooth_step"]
-
-_G1, _G2 = 0.5 - math.sqrt(3.0) / 6.0, 0.5 + math.sqrt(3.0) / 6.0  # Gauss points on [0, 1]
+__all__ = ["TwistProfile", "smooth_step", "smooth_steps"]
 
 
 def smooth_step(x: float) -> tuple[float, float, float]:
@@ -49,6 +47,18 @@ def smooth_step(x: float) -> tuple[float, float, float]:
         30.0 * x2 * (1.0 - 2.0 * x + x2),
         60.0 * x * (1.0 - 3.0 * x + 2.0 * x2),
     )
+
+
+def smooth_steps(x: Array) -> tuple[Array, Array, Array]:
+    """:func:`smooth_step` at every element of ``x`` (the same arithmetic)."""
+    x = np.asarray(x, dtype=float)
+    inside = (x > 0.0) & (x < 1.0)
+    u = np.where(inside, x, 0.0)
+    u2 = u * u
+    s = np.where(x >= 1.0, 1.0, u2 * u * (10.0 - 15.0 * u + 6.0 * u2))
+    ds = np.where(inside, 30.0 * u2 * (1.0 - 2.0 * u + u2), 0.0)
+    dds = np.where(inside, 60.0 * u * (1.0 - 3.0 * u + 2.0 * u2), 0.0)
+    return s, ds, dds
 
 
 @dataclass(frozen=True)
@@ -104,16 +114,28 @@ class TwistProfile:
         v = self.v_final_world
         return v * a, v * (da / T_l), v * (dda / T_l**2)
 
+    def samples(self, t: Array) -> TwistSamples:
+        """:meth:`angular` and :meth:`linear_world` at every time of ``t`` (N,) [s] (a
+        :class:`~.joint_motion.SampledTwist`; the angular part is the body's)."""
+        t = np.asarray(t, dtype=float)
+        T_s, T_l, w_f = self.spin_duration, self.launch_duration, self.V_release[3:]
+        s, ds, _ = smooth_steps(t / T_s)
+        a, da, _ = smooth_steps((t - T_s) / T_l)
+        w = np.stack((w_f[0] * a, w_f[1] * a, w_f[2] * s), axis=1)
+        w_dot = np.stack((w_f[0] * da / T_l, w_f[1] * da / T_l, w_f[2] * ds / T_s), axis=1)
+        v = self.v_final_world
+        return TwistSamples(
+            v_world=a[:, None] * v, a_world=(da / T_l)[:, None] * v, w=w, w_dot=w_dot,
+            angular_world=False,
+        )  # fmt: skip
+
     def rotation_at_release(self, steps: int = 400) -> Array:
-        """``R(T_r)`` (3, 3): spin-up in closed form, launch by fourth-order Magnus steps."""
+        """``R(T_r)`` (3, 3): spin-up in closed form, launch by fourth-order Magnus steps
+        (two Gauss points per step; :func:`~._kernels.magnus_rotation`)."""
         # spin-up: w = [0, 0, w_z(t)], commuting, so R = R0 Rz(int w_z) with int S = 1/2
         yaw = 0.5 * float(self.V_release[5]) * self.spin_duration
         R = self.R0 @ np.asarray(pin.exp3(np.array([0.0, 0.0, yaw])))
-        h = self.launch_duration / steps
-        for k in range(steps):
-            t0 = self.spin_duration + k * h
-            w1, _ = self.angular(t0 + _G1 * h)
-            w2, _ = self.angular(t0 + _G2 * h)
-            omega = 0.5 * h * (w1 + w2) + (math.sqrt(3.0) / 12.0) * h * h * fast.cross(w1, w2)
-            R = R @ np.asarray(pin.exp3(omega))
-        return R
+        w_f = np.ascontiguousarray(self.V_release[3:], dtype=float)
+        return np.asarray(
+            magnus_rotation(R, w_f, self.spin_duration, self.launch_duration, steps)
+        )
