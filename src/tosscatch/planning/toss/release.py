@@ -48,6 +48,7 @@ from tosscatch.bodies.dough import Dough, DoughState
 from tosscatch.bodies.flight import predict, predict_many
 from tosscatch.grasp import Grasp, hand_clearance
 from tosscatch.lie import fast
+from tosscatch.planning.toss.joint_motion import TwistSamples
 
 __all__ = [
     "BRAKE_MARGIN",
@@ -139,6 +140,26 @@ class BrakeProfile:
         a_body = R_so.T @ (-self.release.v / self.duration)
         Vdot = np.concatenate((a_body - fast.cross(w, v_body), w_dot))
         return np.concatenate((v_body, w)), Vdot
+
+    def samples(self, t: Array) -> TwistSamples:
+        """The brake's twist at every time of ``t`` (N,) [s], as :meth:`__call__` (a
+        :class:`~.joint_motion.SampledTwist`; the angular part is the world's)."""
+        t = np.asarray(t, dtype=float)
+        rel = self.release
+        s = (t - rel.t) / self.duration
+        left = (1.0 - np.maximum(s, 0.0))[:, None]
+        free = predict_many(self.dough, rel, np.maximum(t - rel.t, 0.0), self.gravity)
+        I = self.dough.inertia(0.0)
+        w_d = free.omega
+        w_d_dot = np.linalg.solve(I, -np.cross(w_d, w_d @ I.T).T).T  # Euler, torque-free
+        w_world = np.einsum("nij,nj->ni", free.R, w_d)
+        w_world_dot = np.einsum("nij,nj->ni", free.R, w_d_dot)
+        moving = (s < 1.0)[:, None]  # at rest from the brake's end
+        v = np.where(moving, rel.v * left, 0.0)
+        a = np.where(moving, -rel.v / self.duration, 0.0)
+        w = np.where(moving, w_world * left, 0.0)
+        w_dot = np.where(moving, w_world_dot * left - w_world / self.duration, 0.0)
+        return TwistSamples(v_world=v, a_world=a, w=w, w_dot=w_dot, angular_world=True)
 
 
 def release_clearance(

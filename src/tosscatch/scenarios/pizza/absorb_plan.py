@@ -64,8 +64,8 @@ from tosscatch.grasp import Grasp
 from tosscatch.lie import fast
 from tosscatch.planning.toss import JointMotion, resolve_motion
 from tosscatch.planning.toss.friction_screen import screened_min_friction
-from tosscatch.planning.toss.joint_motion import TwistFunction
-from tosscatch.planning.toss.profile import smooth_step
+from tosscatch.planning.toss.joint_motion import TwistSamples
+from tosscatch.planning.toss.profile import smooth_step, smooth_steps
 from tosscatch.robots import Robot, limit_usage
 
 __all__ = [
@@ -78,6 +78,7 @@ __all__ = [
     "plan_absorb",
     "spin_duration_bound",
     "trapezoid_step",
+    "trapezoid_steps",
 ]
 
 RAMP = 0.25  # [-] share of the interval over which the trapezoid's rate rises (and falls)
@@ -110,6 +111,23 @@ def trapezoid_step(x: float, r: float = RAMP) -> tuple[float, float]:
         integral = u**4 * (2.5 - 3.0 * u + u * u)  # int_0^u S, S the quintic smooth step
         return c * r * integral, c * smooth_step(u)[0]
     return c * (0.5 * r + (x - r)), c
+
+
+def trapezoid_steps(x: Array, r: float = RAMP) -> tuple[Array, Array]:
+    """:func:`trapezoid_step` at every element of ``x`` (the same arithmetic; ``r <= 1/2``)."""
+    x = np.asarray(x, dtype=float)
+    c = 1.0 / (1.0 - r)
+    flip = x > 1.0 - r  # symmetric: P(x) = 1 - P(1 - x)
+    y = np.where(flip, 1.0 - x, x)
+    u = np.clip(y / r, 0.0, 1.0)
+    integral = u**4 * (2.5 - 3.0 * u + u * u)  # int_0^u S, S the quintic smooth step
+    ramp = y < r
+    p = np.where(ramp, c * r * integral, c * (0.5 * r + (y - r)))
+    dp = np.where(ramp, c * smooth_steps(u)[0], c)
+    p = np.where(flip, 1.0 - p, p)
+    p = np.where(x <= 0.0, 0.0, np.where(x >= 1.0, 1.0, p))
+    dp = np.where((x <= 0.0) | (x >= 1.0), 0.0, dp)
+    return p, dp
 
 
 @dataclass(frozen=True)
@@ -187,6 +205,28 @@ class AbsorbProfile:
         v_b_dot = R_so.T @ a - fast.cross(w, v_b)  # d(R^T v)/dt with R' = R [w]
         return np.concatenate((v_b, w)), np.concatenate((v_b_dot, w_dot))
 
+    def samples(self, t: Array) -> TwistSamples:
+        """:meth:`twist`'s time-dependent parts at every time of ``t`` (N,) [s] (a
+        :class:`~tosscatch.planning.toss.joint_motion.SampledTwist`, body angular part)."""
+        t = np.asarray(t, dtype=float)
+        tau = t - self.t_contact - self.close_time
+        p_v, dp_v = trapezoid_steps(tau / self.translation_time)
+        p_w, dp_w = trapezoid_steps(tau / self.spin_time)
+        v_c, w_c = self.v_c_world, self.w_c_body
+        v = v_c * (1.0 - p_v)[:, None]
+        a = -v_c * dp_v[:, None] / self.translation_time
+        w = w_c * (1.0 - p_w)[:, None]
+        w_dot = -w_c * dp_w[:, None] / self.spin_time
+        T_t = self.tilt_time  # the tilt rates stop first, from contact
+        p_t, dp_t = trapezoid_steps((t - self.t_contact) / T_t, self.tilt_ramp)
+        angle = self.tilt_turn * w_c[2] * (t - self.t_contact)
+        c, sn = np.cos(angle), np.sin(angle)
+        b = np.stack((c * w_c[0] + sn * w_c[1], -sn * w_c[0] + c * w_c[1]), axis=1)
+        db = -self.tilt_turn * w_c[2] * np.stack((-b[:, 1], b[:, 0]), axis=1)
+        w[:, :2] = b * (1.0 - p_t)[:, None]
+        w_dot[:, :2] = db * (1.0 - p_t)[:, None] - b * dp_t[:, None] / T_t
+        return TwistSamples(v_world=v, a_world=a, w=w, w_dot=w_dot, angular_world=False)
+
 
 def spin_duration_bound(
     dough: Dough,
@@ -260,8 +300,7 @@ def motion_of(
     gravity: float,
 ) -> JointMotion:  # fmt: skip
     """The resolved joint motion of ``profile`` on ``t`` from the contact pose ``q_c``."""
-    twist: TwistFunction = profile.twist
-    return resolve_motion(robot, q_c, grasp.g_to, twist, t, dough=dough, gravity=gravity)
+    return resolve_motion(robot, q_c, grasp.g_to, profile, t, dough=dough, gravity=gravity)
 
 
 def checks_hold(
