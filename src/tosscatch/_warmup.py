@@ -92,6 +92,15 @@ GROUPS: dict[str, tuple[Kernel, ...]] = {
             _A2, _R2, _A1, _A1, _A1, _A1, _A2, _A1, _A2, _A1, _A2, _A1,
         )),
     ),
+    # the toss plan's resolved rates and Magnus rotation (tosscatch.planning.toss._kernels,
+    # 2.3 CPU s)
+    "toss_plan": (
+        Kernel("tosscatch.planning.toss._kernels", "rk4_stage", (
+            _A2, _A2, _A2, _A2, _A1, _A2, _i8, _b1, _A1, _f8,
+        )),
+        Kernel("tosscatch.planning.toss._kernels", "rk4_combine", (_A1, _f8, _A1, _A1, _A1, _A1)),
+        Kernel("tosscatch.planning.toss._kernels", "magnus_rotation", (_A2, _A1, _f8, _f8, _i8)),
+    ),
     "translation": (
         Kernel(f"{_CATCH}.translation", "scan_interval", (
             _f8, _f8, _i8, _f8, _f8, _f8, _A2, _f8, _f8, _b1,

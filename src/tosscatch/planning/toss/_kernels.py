@@ -23,7 +23,7 @@ from numba import njit
 from tosscatch._gauss import solve_in_place
 from tosscatch._validate import Array
 
-__all__ = ["magnus_rotation", "resolved_rate"]
+__all__ = ["magnus_rotation", "resolved_rate", "rk4_combine", "rk4_stage"]
 
 _SQRT3 = math.sqrt(3.0)
 _G1, _G2 = 0.5 - _SQRT3 / 6.0, 0.5 + _SQRT3 / 6.0  # Gauss points on [0, 1]
@@ -76,6 +76,32 @@ def resolved_rate(
             s += JW[a, k] * X[a, 0]
         qdot[k] = s
     return qdot, True
+
+
+@njit(cache=True)
+def rk4_stage(
+    T: Array, J: Array, R_to: Array, Ad_to: Array, W_inv: Array, parts: Array, j: int,
+    angular_world: bool, q: Array, c: float,
+) -> tuple[Array, Array, bool]:  # fmt: skip
+    """``(qdot, q + c qdot, ok)``: :func:`resolved_rate` and the RK4's next stage point."""
+    qdot, ok = resolved_rate(T, J, R_to, Ad_to, W_inv, parts, j, angular_world)
+    q_next = np.empty_like(q)
+    for k in range(q.size):
+        q_next[k] = q[k] + c * qdot[k]
+    return qdot, q_next, ok
+
+
+@njit(cache=True)
+def rk4_combine(
+    q: Array, h: float, k1: Array, k2: Array, k3: Array, k4: Array
+) -> tuple[Array, bool]:
+    """``(q + h/6 (k1 + 2 k2 + 2 k3 + k4), finite)``: the classical RK4 step's end."""
+    out = np.empty_like(q)
+    finite = True
+    for k in range(q.size):
+        out[k] = q[k] + (h / 6.0) * (k1[k] + 2.0 * k2[k] + 2.0 * k3[k] + k4[k])
+        finite = finite and math.isfinite(out[k])
+    return out, finite
 
 
 @njit(cache=True)

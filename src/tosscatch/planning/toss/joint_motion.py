@@ -34,7 +34,7 @@ from tosscatch._validate import Array
 from tosscatch.bodies.dough import Dough
 from tosscatch.errors import RobotError
 from tosscatch.lie import adjoint
-from tosscatch.planning.toss._kernels import resolved_rate
+from tosscatch.planning.toss._kernels import rk4_combine, rk4_stage
 from tosscatch.robots import Robot
 
 __all__ = [
@@ -93,6 +93,7 @@ class SampledTwist(Protocol):
     def samples(self, t: Array) -> TwistSamples:
         """The profile's table at times ``t`` (N,) [s]."""
         ...
+
 
 _SPEED_CAP = 1e3  # [rad/s] weight of a joint without a speed limit
 _EYE6 = np.eye(6)
@@ -190,19 +191,22 @@ class _Rates:
         else:
             self.call = twist
 
-    def at(self, T: Array, J: Array, j: int) -> Array:
-        """``qdot`` at pose ``T``, body Jacobian ``J`` and time ``times[j]``."""
+    def stage(self, T: Array, J: Array, j: int, q: Array, c: float) -> tuple[Array, Array]:
+        """``(qdot, q + c qdot)``: ``qdot`` at pose ``T``, body Jacobian ``J`` and time
+        ``times[j]``, and the RK4's next stage point from ``q``."""
         if self.call is None:
             assert self.table is not None
-            qdot, ok = resolved_rate(
-                T, J, self.R_to, self.Ad_to, self.W_inv, self.parts, j, self.table.angular_world
-            )
+            qdot, q_next, ok = rk4_stage(
+                T, J, self.R_to, self.Ad_to, self.W_inv, self.parts, j, self.table.angular_world,
+                q, c,
+            )  # fmt: skip
             if not ok:
                 raise np.linalg.LinAlgError("Singular matrix")
-            return qdot
+            return qdot, q_next
         V_so, _ = self.call(float(self.times[j]), T[:3, :3] @ self.R_to)
         JW = J * self.W_inv
-        return np.asarray(JW.T @ _solve(JW @ J.T, self.Ad_to @ V_so))
+        qdot = np.asarray(JW.T @ _solve(JW @ J.T, self.Ad_to @ V_so))
+        return qdot, q + c * qdot
 
     def twists(self, R_so: Array) -> tuple[Array, Array]:
         """``(V_so, Vdot_so)`` (N, 6) at the samples, the dough at ``R_so`` (N, 3, 3)."""
@@ -228,20 +232,23 @@ def _integrate(
     q_all, qd_all = np.zeros((N, n)), np.zeros((N, n))
     g_st, J_all = np.zeros((N, 4, 4)), np.zeros((N, 6, n))
     q = np.array(q0, dtype=float)
-    k1 = np.zeros(n)
+    if not np.isfinite(q).all():
+        raise RobotError("q", f"the resolved joint motion is not finite at t = {t[0]}")
+    T, J = kinematics(q)
     for i in range(N):
-        if i > 0:
-            h = float(t[i] - t[i - 1])
-            mid, end = N + i - 1, 2 * N + i - 2
-            k2 = rates.at(*kinematics(q + 0.5 * h * k1), mid)
-            k3 = rates.at(*kinematics(q + 0.5 * h * k2), mid)
-            k4 = rates.at(*kinematics(q + h * k3), end)
-            q = q + (h / 6.0) * (k1 + 2.0 * k2 + 2.0 * k3 + k4)
-        if not np.isfinite(q).all():
-            raise RobotError("q", f"the resolved joint motion is not finite at t = {t[i]}")
-        T, J = kinematics(q)
-        k1 = rates.at(T, J, i)
+        h = float(t[i + 1] - t[i]) if i + 1 < N else 0.0
+        k1, q2 = rates.stage(T, J, i, q, 0.5 * h)
         q_all[i], qd_all[i], g_st[i], J_all[i] = q, k1, T, J
+        if i + 1 == N:
+            break
+        mid, end = N + i, 2 * N + i - 1  # the step's midpoint and end in rates.times
+        k2, q3 = rates.stage(*kinematics(q2), mid, q, 0.5 * h)
+        k3, q4 = rates.stage(*kinematics(q3), mid, q, h)
+        k4, _ = rates.stage(*kinematics(q4), end, q, 0.0)
+        q, finite = rk4_combine(q, h, k1, k2, k3, k4)
+        if not finite:
+            raise RobotError("q", f"the resolved joint motion is not finite at t = {t[i + 1]}")
+        T, J = kinematics(q)
     return q_all, qd_all, g_st, J_all
 
 

@@ -136,6 +136,4 @@ class TwistProfile:
         yaw = 0.5 * float(self.V_release[5]) * self.spin_duration
         R = self.R0 @ np.asarray(pin.exp3(np.array([0.0, 0.0, yaw])))
         w_f = np.ascontiguousarray(self.V_release[3:], dtype=float)
-        return np.asarray(
-            magnus_rotation(R, w_f, self.spin_duration, self.launch_duration, steps)
-        )
+        return np.asarray(magnus_rotation(R, w_f, self.spin_duration, self.launch_duration, steps))

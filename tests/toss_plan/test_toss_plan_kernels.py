@@ -1,0 +1,202 @@
+"""The compiled resolved rates and Magnus rotation, and the twist tables, against independent
+NumPy / Pinocchio implementations (random poses, Jacobians and profiles; rounding-level
+agreement relative to the size of the quantity)."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pinocchio as pin
+import pytest
+from toss_plan_support import make_problem
+
+from tosscatch.bodies import Dough, DoughState
+from tosscatch.lie import adjoint
+from tosscatch.planning.toss import TwistProfile, resolve_motion
+from tosscatch.planning.toss._kernels import (
+    _exp_so3,
+    magnus_rotation,
+    resolved_rate,
+    rk4_combine,
+    rk4_stage,
+)
+from tosscatch.planning.toss.joint_motion import TwistSamples, dough_wrench
+from tosscatch.planning.toss.profile import smooth_step, smooth_steps
+from tosscatch.planning.toss.release import BrakeProfile
+from tosscatch.scenarios.pizza.absorb_plan import AbsorbProfile, trapezoid_step, trapezoid_steps
+
+RNG = np.random.default_rng(18)
+
+
+def _rotation(rng: np.random.Generator) -> np.ndarray:
+    return np.asarray(pin.exp3(rng.normal(size=3) * 2.0))
+
+
+def _pose(rng: np.random.Generator) -> np.ndarray:
+    g = np.eye(4)
+    g[:3, :3], g[:3, 3] = _rotation(rng), rng.normal(size=3) * 0.3
+    return g
+
+
+@pytest.mark.parametrize("angular_world", [False, True])
+@pytest.mark.parametrize("n", [6, 7, 9])
+def test_resolved_rate_matches_the_weighted_pseudo_inverse(n: int, angular_world: bool) -> None:
+    for _ in range(20):
+        T, g_to = _pose(RNG), _pose(RNG)
+        J = RNG.normal(size=(6, n))
+        W_inv = RNG.uniform(0.5, 30.0, size=n) ** 2
+        parts = RNG.normal(size=(5, 6))
+        j = int(RNG.integers(5))
+        qdot, ok = resolved_rate(T, J, np.ascontiguousarray(g_to[:3, :3]), adjoint(g_to),
+                                 W_inv, parts, j, angular_world)  # fmt: skip
+        assert ok
+        # reference: minimise sum qdot^2 / W_inv subject to J qdot = V_t, by the KKT system
+        R = T[:3, :3] @ g_to[:3, :3]
+        w = R.T @ parts[j, 3:] if angular_world else parts[j, 3:]
+        V_t = adjoint(g_to) @ np.concatenate((R.T @ parts[j, :3], w))
+        K = np.block([[np.diag(1.0 / W_inv), J.T], [J, np.zeros((6, 6))]])
+        ref = np.linalg.solve(K, np.concatenate((np.zeros(n), V_t)))[:n]
+        assert np.abs(qdot - ref).max() <= 1e-9 * (1.0 + np.abs(ref).max())
+
+
+def test_rk4_stage_and_combine_match_numpy() -> None:
+    n = 7
+    T, g_to = _pose(RNG), _pose(RNG)
+    J, W_inv, parts = RNG.normal(size=(6, n)), RNG.uniform(1.0, 9.0, n), RNG.normal(size=(3, 6))
+    q, c = RNG.normal(size=n), 0.37e-3
+    ctx = (T, J, np.ascontiguousarray(g_to[:3, :3]), adjoint(g_to), W_inv, parts, 2, True)
+    qdot, q_next, ok = rk4_stage(*ctx, q, c)
+    assert ok
+    np.testing.assert_array_equal(qdot, resolved_rate(*ctx)[0])
+    np.testing.assert_allclose(q_next, q + c * qdot, atol=1e-15, rtol=0)
+    k = RNG.normal(size=(4, n))
+    out, finite = rk4_combine(q, c, *k)
+    assert finite
+    ref = q + (c / 6.0) * (k[0] + 2.0 * k[1] + 2.0 * k[2] + k[3])
+    np.testing.assert_allclose(out, ref, atol=1e-15, rtol=0)
+    k[2, 3] = np.inf
+    assert not rk4_combine(q, c, *k)[1]
+
+
+def test_resolved_rate_reports_a_rank_deficient_jacobian() -> None:
+    J = np.zeros((6, 7))
+    _, ok = resolved_rate(np.eye(4), J, np.eye(3), np.eye(6), np.ones(7), np.ones((1, 6)), 0,
+                          False)  # fmt: skip
+    assert not ok
+
+
+@pytest.mark.parametrize("scale", [0.0, 1e-9, 1e-5, 9.9e-5, 1e-4, 0.3, 3.0])
+def test_rodrigues_matches_pinocchio_at_every_angle(scale: float) -> None:
+    for _ in range(10):
+        w = RNG.normal(size=3)
+        w *= scale / max(np.linalg.norm(w), 1e-300)
+        np.testing.assert_allclose(_exp_so3(w), pin.exp3(w), atol=2e-16 * 8, rtol=0)
+
+
+def _magnus_reference(R: np.ndarray, w_f: np.ndarray, T_s: float, T_l: float, steps: int):
+    """The Magnus steps in NumPy with Pinocchio's exponential and the scalar smooth step."""
+    g1, g2 = 0.5 - math.sqrt(3.0) / 6.0, 0.5 + math.sqrt(3.0) / 6.0
+
+    def omega(t: float) -> np.ndarray:
+        a, s = smooth_step((t - T_s) / T_l)[0], smooth_step(t / T_s)[0]
+        return np.array([w_f[0] * a, w_f[1] * a, w_f[2] * s])
+
+    h = T_l / steps
+    for k in range(steps):
+        w1, w2 = omega(T_s + k * h + g1 * h), omega(T_s + k * h + g2 * h)
+        R = R @ pin.exp3(0.5 * h * (w1 + w2) + math.sqrt(3.0) / 12.0 * h * h * np.cross(w1, w2))
+    return R
+
+
+def test_magnus_rotation_matches_the_numpy_steps() -> None:
+    for _ in range(10):
+        R0, w_f = _rotation(RNG), RNG.normal(size=3) * [3.0, 3.0, 40.0]
+        T_s, T_l = RNG.uniform(0.05, 2.0), RNG.uniform(0.05, 0.6)
+        steps = int(RNG.integers(1, 400))
+        ref = _magnus_reference(R0, w_f, T_s, T_l, steps)
+        np.testing.assert_allclose(magnus_rotation(R0, w_f, T_s, T_l, steps), ref, atol=1e-13)
+
+
+def _grid(lo: float, hi: float, *points: float) -> np.ndarray:
+    return np.concatenate((np.linspace(lo, hi, 97), points))
+
+
+def test_vectorised_steps_match_the_scalar_steps() -> None:
+    x = _grid(-0.5, 1.5, 0.0, 1.0, 0.1, 0.25, 0.75, 0.9)
+    np.testing.assert_array_equal(
+        np.stack(smooth_steps(x)), np.array([smooth_step(u) for u in x]).T
+    )
+    for r in (0.1, 0.25, 0.5):
+        ref = np.array([trapezoid_step(float(u), r) for u in x]).T
+        np.testing.assert_allclose(np.stack(trapezoid_steps(x, r)), ref, atol=1e-15, rtol=0)
+
+
+def _body_of_call(call, times: np.ndarray, R: np.ndarray):  # type: ignore[no-untyped-def]
+    pairs = [call(float(t), Ri) for t, Ri in zip(times, R, strict=True)]
+    return np.array([p[0] for p in pairs]), np.array([p[1] for p in pairs])
+
+
+def _check_table(table: TwistSamples, V: np.ndarray, Vd: np.ndarray, R: np.ndarray) -> None:
+    V_t, Vd_t = table.body(R)
+    np.testing.assert_allclose(V_t, V, atol=1e-12 * (1 + np.abs(V).max()), rtol=0)
+    np.testing.assert_allclose(Vd_t, Vd, atol=1e-12 * (1 + np.abs(Vd).max()), rtol=0)
+
+
+def test_toss_profile_table_matches_its_scalar_parts() -> None:
+    V = np.array([0.1, -0.1, 0.8, 0.75, -0.5, 50.0])
+    p = TwistProfile.build(V, _rotation(RNG), 0.7, 0.2)
+    t = _grid(-0.1, 1.0, 0.7, 0.9)
+    R = np.array([_rotation(RNG) for _ in t])
+    ref = []
+    for time, Ri in zip(t, R, strict=True):
+        w, w_dot = p.angular(float(time))
+        v, a, _ = p.linear_world(float(time))
+        v_b = Ri.T @ v
+        ref.append((np.concatenate((v_b, w)), np.concatenate((Ri.T @ a - np.cross(w, v_b), w_dot))))
+    _check_table(p.samples(t), np.array([r[0] for r in ref]), np.array([r[1] for r in ref]), R)
+
+
+def test_absorb_profile_table_matches_its_twist() -> None:
+    p = AbsorbProfile(v_c_world=np.array([0.2, -0.1, -1.1]), w_c_body=np.array([1.0, -0.6, 45.0]),
+                      t_contact=0.3, close_time=0.01, translation_time=0.08, spin_time=0.5,
+                      tilt_share=0.3, tilt_turn=0.2, tilt_ramp=0.1)  # fmt: skip
+    t = _grid(0.25, 1.0, 0.3, 0.31, 0.39, 0.81)
+    R = np.array([_rotation(RNG) for _ in t])
+    _check_table(p.samples(t), *_body_of_call(p.twist, t, R), R)
+
+
+def test_brake_profile_table_matches_its_twist() -> None:
+    dough = Dough(mass=0.4, radius=0.15, thickness=0.01)
+    release = DoughState(p=np.zeros(3), v=np.array([0.1, 0.2, 0.9]), R=_rotation(RNG),
+                         omega=np.array([0.8, -0.5, 50.0]), t=1.6)  # fmt: skip
+    brake = BrakeProfile.build(release, dough, 9.81, 0.5, 0.02)
+    t = _grid(1.55, 1.6 + 1.5 * brake.duration, 1.6, 1.6 + brake.duration)
+    R = np.array([_rotation(RNG) for _ in t])
+    _check_table(brake.samples(t), *_body_of_call(brake, t, R), R)
+
+
+def test_the_table_and_the_call_resolve_the_same_motion() -> None:
+    """Two implementations of the rates: the compiled kernel on the profile's table, and
+    NumPy on the profile's scalar twist function."""
+    problem = make_problem(0.02, 0.5)
+    R0 = problem.robot.fk(problem.q0)[:3, :3] @ problem.grasp.g_to[:3, :3]
+    p = TwistProfile.build(problem.V_release, R0, 0.6, 0.2)
+
+    def call(time: float, R_so: np.ndarray):  # type: ignore[no-untyped-def]
+        w, w_dot = p.angular(time)
+        v, a, _ = p.linear_world(time)
+        v_b = R_so.T @ v
+        return np.concatenate((v_b, w)), np.concatenate((R_so.T @ a - np.cross(w, v_b), w_dot))
+
+    t = np.linspace(0.0, 0.8, 81)
+    args = (problem.robot, problem.q0, problem.grasp.g_to)
+    kw = {"dough": problem.dough, "gravity": problem.gravity}
+    a, b = resolve_motion(*args, p, t, **kw), resolve_motion(*args, call, t, **kw)
+    for name in ("q", "qdot", "qddot", "tau", "V_so", "Vdot_so", "F_o", "sigma_min"):
+        x, y = getattr(a, name), getattr(b, name)
+        np.testing.assert_allclose(x, y, atol=1e-10 * (1 + np.abs(y).max()), rtol=0, err_msg=name)
+    # the batched load against the dough's own wrench, sample by sample
+    F = [dough_wrench(problem.dough, g[:3, :3], V, Vd, problem.gravity)
+         for g, V, Vd in zip(a.g_so, a.V_so, a.Vdot_so, strict=True)]  # fmt: skip
+    np.testing.assert_allclose(a.F_o, F, atol=1e-12 * (1 + np.abs(F).max()), rtol=0)
