@@ -15,6 +15,14 @@ the target, whatever the duration). Differentiating ``qdot = W^-1 J^T lambda`` w
 exact, not a finite difference (the tests check it against one). ``q`` is integrated by
 classical RK4 on ``qdot(q, t)``.
 
+Cost. Only the RK4 is sequential (each stage's ``q`` needs the previous stage's rates): a
+profile that can fill its table for all the RK4's times at once (:class:`SampledTwist`: the
+toss's, the brake's and the absorb's) has its stages' algebra done by the compiled
+:func:`~._kernels.rk4_stage` between the Pinocchio kinematics calls, and the rate at a sample
+is the next step's first stage. ``qddot``, the load, the torques' reaction term and
+``sigma_min`` are then computed for all samples at once; only ``Jdot`` and RNEA stay one
+Pinocchio call per sample.
+
 Torques carry the dough's load: the fingers apply the body wrench
 ``F_o = M_o Vdot_so + phi_o`` (Satici eq. (9)) to the dough, so the arm feels its reaction at
 the tool, ``tau = RNEA(q, qdot, qddot) + J^T Ad_{g_ot}^T F_o`` (the power-conjugate map of
@@ -252,6 +260,20 @@ def _integrate(
     return q_all, qd_all, g_st, J_all
 
 
+def _accelerations(
+    robot: Robot, q: Array, qd: Array, J: Array, W_inv: Array, V_t: Array, Vdot_t: Array
+) -> Array:
+    """``qddot`` (N, n) of the weighted rates at every sample (module docstring), as
+    ``J# (Vdot_t - Jdot qdot - J z) + z`` with ``z = W^-1 Jdot^T lambda``."""
+    JW = J * W_inv
+    S = JW @ np.swapaxes(J, 1, 2)  # J W^-1 J^T per sample
+    lam = np.linalg.solve(S, V_t[:, :, None])[:, :, 0]
+    Jdot = np.array([robot.body_jacobian_dot_unchecked(a, b) for a, b in zip(q, qd, strict=True)])
+    z = W_inv * np.einsum("nji,nj->ni", Jdot, lam)
+    x = Vdot_t - np.einsum("nij,nj->ni", Jdot, qd) - np.einsum("nij,nj->ni", J, z)
+    return np.asarray(np.einsum("nji,nj->ni", JW, np.linalg.solve(S, x[:, :, None])[:, :, 0]) + z)
+
+
 def resolve_motion(
     robot: Robot,
     q0: Array,
@@ -280,16 +302,9 @@ def resolve_motion(
     R_so = g_st[:, :3, :3] @ rates.R_to
     V_so, Vdot_so = rates.twists(R_so)
     V_t = V_so @ rates.Ad_to.T
-    JW = J * W_inv
-    S = JW @ np.swapaxes(J, 1, 2)  # J W^-1 J^T per sample
-    lam = np.linalg.solve(S, V_t[:, :, None])[:, :, 0]
-    Jdot = np.array([robot.body_jacobian_dot_unchecked(a, b) for a, b in zip(q, qd, strict=True)])
-    # qddot = J# (Vdot_t - Jdot qdot - J z) + z, z = W^-1 Jdot^T lambda (module docstring)
-    z = W_inv * np.einsum("nji,nj->ni", Jdot, lam)
-    x = Vdot_so @ rates.Ad_to.T - np.einsum("nij,nj->ni", Jdot, qd) - np.einsum("nij,nj->ni", J, z)
-    qdd = np.einsum("nji,nj->ni", JW, np.linalg.solve(S, x[:, :, None])[:, :, 0]) + z
+    qdd = _accelerations(robot, q, qd, J, W_inv, V_t, Vdot_so @ rates.Ad_to.T)
     rnea = robot.inverse_dynamics_unchecked
-    tau = np.array([rnea(*x) for x in zip(q, qd, qdd, strict=True)])
+    tau = np.array([rnea(*row) for row in zip(q, qd, qdd, strict=True)])
     F_o = np.zeros((len(t), 6))
     if dough is not None:  # the dough's reaction at the tool, J^T Ad_ot^T F_o
         F_o = _loads(dough, gravity, R_so, V_so, Vdot_so)
@@ -297,5 +312,5 @@ def resolve_motion(
     return JointMotion(
         t=t, q=q, qdot=qd, qddot=qdd, tau=tau, g_st=g_st, V_st=V_t, g_so=g_st @ g_to,
         V_so=V_so, Vdot_so=Vdot_so, F_o=F_o,
-        sigma_min=np.linalg.svd(J, compute_uv=False)[:, -1],
+        sigma_min=np.asarray(np.linalg.svd(J, compute_uv=False)[:, -1], dtype=float),
     )  # fmt: skip

@@ -134,7 +134,7 @@ def track_motion(
     tau = motion.tau[0]
     halfway = _midpoints(motion)
     for i in range(len(motion.t)):
-        if not all(np.all(np.isfinite(x)) for x in (state.q, state.qdot, state.V_so)):
+        if not all(np.isfinite(x).all() for x in (state.q, state.qdot, state.V_so)):
             return log, state, False  # the log ends with the last finite state
         log["q"].append(state.q)
         log["qdot"].append(state.qdot)
