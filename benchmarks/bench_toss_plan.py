@@ -11,6 +11,18 @@
 - extra keys: ``plan_s``, the plan's ``duration``, ``mu_required``, ``evaluations``,
   ``status`` (the executed toss's).
 
+``toss_motion``:
+
+- ``median_s``: :func:`~tosscatch.planning.toss.resolve_motion` of the default plan's toss
+  (its 1 kHz samples from rest to the release) from the plan's profile, a
+  :class:`~tosscatch.planning.toss.joint_motion.SampledTwist` (the twist table filled at
+  once, each RK4 stage's algebra compiled).
+- baseline: the same profile as a per-time
+  :data:`~tosscatch.planning.toss.joint_motion.TwistFunction` (each stage's twist and
+  rates in NumPy), timed in interleaved rounds.
+- extra keys: ``samples``, ``paired_ratio`` (median over the rounds of ours over the
+  baseline), ``max_q_difference`` [rad] between the two motions.
+
 ``toss_map``:
 
 - ``median_s``: a 6 x 6 :func:`~tosscatch.planning.toss.toss_feasibility_map` over
@@ -26,10 +38,11 @@ import time
 
 import numpy as np
 
+from benchmarks._timing import paired_median_times
 from tosscatch.bodies import Dough
 from tosscatch.bodies.projectile import desired_release_twist
 from tosscatch.grasp import contact_frames_under_disc, make_grasp
-from tosscatch.planning.toss import TossProblem, plan_toss, toss_feasibility_map
+from tosscatch.planning.toss import TossProblem, plan_toss, resolve_motion, toss_feasibility_map
 from tosscatch.robots import rodyman_right_arm
 from tosscatch.scenarios.pizza.config import DEFAULT_Q0
 
@@ -80,6 +93,42 @@ def bench_toss_plan() -> dict:
     }
 
 
+def bench_toss_motion() -> dict:
+    from tosscatch.scenarios.pizza import PizzaConfig
+    from tosscatch.scenarios.pizza.config import make_dough
+    from tosscatch.scenarios.pizza.planned_toss import toss_problem
+    from tosscatch.scenarios.pizza.toss import make_toss_grasp
+
+    cfg = PizzaConfig()
+    robot, dough = rodyman_right_arm(), make_dough(cfg.dough)
+    problem = toss_problem(cfg.toss_setup(), robot, dough, make_toss_grasp(cfg, dough))
+    plan = plan_toss(problem)
+    profile, t = plan.profile, plan.toss.t
+
+    def call(time_s: float, R_so: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        w, w_dot = profile.angular(time_s)
+        v, a, _ = profile.linear_world(time_s)
+        v_b = R_so.T @ v
+        return np.concatenate((v_b, w)), np.concatenate((R_so.T @ a - np.cross(w, v_b), w_dot))
+
+    def resolve(twist):  # type: ignore[no-untyped-def]
+        return resolve_motion(robot, problem.q0, problem.grasp.g_to, twist, t, dough=dough,
+                              gravity=problem.gravity)  # fmt: skip
+
+    (ours, base), ratio = paired_median_times(
+        [lambda: resolve(profile), lambda: resolve(call)], repeat=5, number=1
+    )
+    diff = float(np.max(np.abs(resolve(profile).q - resolve(call).q)))
+    return {
+        "median_s": ours,
+        "baseline": "the same profile as a per-time TwistFunction (NumPy rates)",
+        "baseline_median_s": base,
+        "samples": len(t),
+        "paired_ratio": ratio,
+        "max_q_difference": diff,
+    }
+
+
 def bench_toss_map() -> dict:
     s = _setup()
     from tosscatch.commands.toss import MAP_HEIGHTS, MAP_REVOLUTIONS
@@ -105,4 +154,8 @@ def bench_toss_map() -> dict:
     }
 
 
-BENCHMARKS = {"toss_plan": bench_toss_plan, "toss_map": bench_toss_map}
+BENCHMARKS = {
+    "toss_plan": bench_toss_plan,
+    "toss_motion": bench_toss_motion,
+    "toss_map": bench_toss_map,
+}

@@ -96,7 +96,7 @@ GROUPS: dict[str, tuple[Kernel, ...]] = {
     # 2.3 CPU s)
     "toss_plan": (
         Kernel("tosscatch.planning.toss._kernels", "rk4_stage", (
-            _A2, _A2, _A2, _A2, _A1, _A2, _i8, _b1, _A1, _f8,
+            _A2, _A2, _A2, _A2, _A1, _A2, _i8, _b1, _A1, _f8, _A1, _A1,
         )),
         Kernel("tosscatch.planning.toss._kernels", "rk4_combine", (_A1, _f8, _A1, _A1, _A1, _A1)),
         Kernel("tosscatch.planning.toss._kernels", "magnus_rotation", (_A2, _A1, _f8, _f8, _i8)),

@@ -17,7 +17,6 @@ from tosscatch.planning.toss import TwistProfile, resolve_motion
 from tosscatch.planning.toss._kernels import (
     _exp_so3,
     magnus_rotation,
-    resolved_rate,
     rk4_combine,
     rk4_stage,
 )
@@ -39,17 +38,26 @@ def _pose(rng: np.random.Generator) -> np.ndarray:
     return g
 
 
+def _stage(*args):  # type: ignore[no-untyped-def]
+    """``(qdot, q_next, ok)`` of :func:`rk4_stage` (its outputs in fresh arrays)."""
+    n = args[1].shape[1]
+    qdot, q_next = np.full(n, np.nan), np.full(n, np.nan)
+    ok = rk4_stage(*args, qdot, q_next)
+    return qdot, q_next, ok
+
+
 @pytest.mark.parametrize("angular_world", [False, True])
 @pytest.mark.parametrize("n", [6, 7, 9])
-def test_resolved_rate_matches_the_weighted_pseudo_inverse(n: int, angular_world: bool) -> None:
+def test_rk4_stage_matches_the_weighted_pseudo_inverse(n: int, angular_world: bool) -> None:
     for _ in range(20):
         T, g_to = _pose(RNG), _pose(RNG)
         J = RNG.normal(size=(6, n))
         W_inv = RNG.uniform(0.5, 30.0, size=n) ** 2
         parts = RNG.normal(size=(5, 6))
         j = int(RNG.integers(5))
-        qdot, ok = resolved_rate(T, J, np.ascontiguousarray(g_to[:3, :3]), adjoint(g_to),
-                                 W_inv, parts, j, angular_world)  # fmt: skip
+        q, c = RNG.normal(size=n), float(RNG.uniform(0.0, 1e-2))
+        R_to = np.ascontiguousarray(g_to[:3, :3])
+        qdot, q_next, ok = _stage(T, J, R_to, adjoint(g_to), W_inv, parts, j, angular_world, q, c)
         assert ok
         # reference: minimise sum qdot^2 / W_inv subject to J qdot = V_t, by the KKT system
         R = T[:3, :3] @ g_to[:3, :3]
@@ -58,32 +66,23 @@ def test_resolved_rate_matches_the_weighted_pseudo_inverse(n: int, angular_world
         K = np.block([[np.diag(1.0 / W_inv), J.T], [J, np.zeros((6, 6))]])
         ref = np.linalg.solve(K, np.concatenate((np.zeros(n), V_t)))[:n]
         assert np.abs(qdot - ref).max() <= 1e-9 * (1.0 + np.abs(ref).max())
+        np.testing.assert_allclose(q_next, q + c * qdot, atol=1e-15, rtol=0)
 
 
-def test_rk4_stage_and_combine_match_numpy() -> None:
-    n = 7
-    T, g_to = _pose(RNG), _pose(RNG)
-    J, W_inv, parts = RNG.normal(size=(6, n)), RNG.uniform(1.0, 9.0, n), RNG.normal(size=(3, 6))
-    q, c = RNG.normal(size=n), 0.37e-3
-    ctx = (T, J, np.ascontiguousarray(g_to[:3, :3]), adjoint(g_to), W_inv, parts, 2, True)
-    qdot, q_next, ok = rk4_stage(*ctx, q, c)
-    assert ok
-    np.testing.assert_array_equal(qdot, resolved_rate(*ctx)[0])
-    np.testing.assert_allclose(q_next, q + c * qdot, atol=1e-15, rtol=0)
-    k = RNG.normal(size=(4, n))
-    out, finite = rk4_combine(q, c, *k)
-    assert finite
-    ref = q + (c / 6.0) * (k[0] + 2.0 * k[1] + 2.0 * k[2] + k[3])
+def test_rk4_combine_matches_numpy() -> None:
+    n, h = 7, 0.37e-3
+    q, k = RNG.normal(size=n), RNG.normal(size=(4, n))
+    ref = q + (h / 6.0) * (k[0] + 2.0 * k[1] + 2.0 * k[2] + k[3])
+    out = q.copy()
+    assert rk4_combine(out, h, *k)
     np.testing.assert_allclose(out, ref, atol=1e-15, rtol=0)
     k[2, 3] = np.inf
-    assert not rk4_combine(q, c, *k)[1]
+    assert not rk4_combine(q.copy(), h, *k)
 
 
-def test_resolved_rate_reports_a_rank_deficient_jacobian() -> None:
-    J = np.zeros((6, 7))
-    _, ok = resolved_rate(np.eye(4), J, np.eye(3), np.eye(6), np.ones(7), np.ones((1, 6)), 0,
-                          False)  # fmt: skip
-    assert not ok
+def test_rk4_stage_reports_a_rank_deficient_jacobian() -> None:
+    args = (np.eye(4), np.zeros((6, 7)), np.eye(3), np.eye(6), np.ones(7), np.ones((1, 6)), 0)
+    assert not _stage(*args, False, np.zeros(7), 0.0)[2]
 
 
 @pytest.mark.parametrize("scale", [0.0, 1e-9, 1e-5, 9.9e-5, 1e-4, 0.3, 3.0])

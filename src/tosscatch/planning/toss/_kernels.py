@@ -4,9 +4,10 @@ r"""Compiled arithmetic of the resolved rates and of the twist profile (numba, `
 ``qdot = W^-1 J^T (J W^-1 J^T)^-1 Ad_{g_to} V_so`` four times per RK4 step, each time at a
 new ``q`` (the Pinocchio kinematics stay in Python); in NumPy that is eight small products
 and a LAPACK solve whose dispatch costs far more than the arithmetic on a 6 x n Jacobian.
-:func:`resolved_rate` does the same algebra in explicit loops, with the planned twist's
+:func:`rk4_stage` does the same algebra in explicit loops, with the planned twist's
 time-dependent parts read from a table filled once for all the RK4's times
-(:class:`~tosscatch.planning.toss.joint_motion.TwistSamples`).
+(:class:`~tosscatch.planning.toss.joint_motion.TwistSamples`), and writes into the caller's
+arrays (no array is returned, so none is boxed); :func:`rk4_combine` ends the step in place.
 
 :func:`magnus_rotation` is the fourth-order Magnus integration of the launch's body angular
 velocity (:meth:`~tosscatch.planning.toss.profile.TwistProfile.rotation_at_release`), 400
@@ -23,85 +24,71 @@ from numba import njit
 from tosscatch._gauss import solve_in_place
 from tosscatch._validate import Array
 
-__all__ = ["magnus_rotation", "resolved_rate", "rk4_combine", "rk4_stage"]
+__all__ = ["magnus_rotation", "rk4_combine", "rk4_stage"]
 
 _SQRT3 = math.sqrt(3.0)
 _G1, _G2 = 0.5 - _SQRT3 / 6.0, 0.5 + _SQRT3 / 6.0  # Gauss points on [0, 1]
 
 
 @njit(cache=True)
-def resolved_rate(
+def rk4_stage(
     T: Array, J: Array, R_to: Array, Ad_to: Array, W_inv: Array, parts: Array, j: int,
-    angular_world: bool,
-) -> tuple[Array, bool]:  # fmt: skip
-    """``(qdot, ok)`` of the weighted resolved rates at tool pose ``T`` (4, 4) and body
-    Jacobian ``J`` (6, n) for row ``j`` of ``parts`` (M, >= 6: the dough's world linear
-    velocity, then its angular velocity, world or body); ``ok`` False: ``J W^-1 J^T`` has a
-    zero pivot."""
+    angular_world: bool, q: Array, c: float, qdot: Array, q_next: Array,
+) -> bool:  # fmt: skip
+    """Write the weighted resolved rates into ``qdot`` (n,) and the RK4's next stage point
+    ``q + c qdot`` into ``q_next`` (n,) (``q_next`` may be ``q``), at tool pose ``T`` (4, 4)
+    and body Jacobian ``J`` (6, n) for row ``j`` of ``parts`` (M, >= 6: the dough's world
+    linear velocity, then its angular velocity, world or body); False (outputs undefined):
+    ``J W^-1 J^T`` has a zero pivot."""
     n = J.shape[1]
-    R = np.zeros((3, 3))  # R_so = R_st R_to
+    R = np.empty((3, 3))  # R_so = R_st R_to
     for a in range(3):
         for b in range(3):
             R[a, b] = T[a, 0] * R_to[0, b] + T[a, 1] * R_to[1, b] + T[a, 2] * R_to[2, b]
-    V = np.zeros(6)  # V_so: R^T v_world, and w (body) or R^T w (world)
+    V = np.empty((6, 1))  # V_so: R^T v_world, and w (body) or R^T w (world)
     for a in range(3):
-        V[a] = R[0, a] * parts[j, 0] + R[1, a] * parts[j, 1] + R[2, a] * parts[j, 2]
+        V[a, 0] = R[0, a] * parts[j, 0] + R[1, a] * parts[j, 1] + R[2, a] * parts[j, 2]
         if angular_world:
-            V[3 + a] = R[0, a] * parts[j, 3] + R[1, a] * parts[j, 4] + R[2, a] * parts[j, 5]
+            V[3 + a, 0] = R[0, a] * parts[j, 3] + R[1, a] * parts[j, 4] + R[2, a] * parts[j, 5]
         else:
-            V[3 + a] = parts[j, 3 + a]
-    X = np.zeros((6, 1))  # V_t = Ad_to V_so
+            V[3 + a, 0] = parts[j, 3 + a]
+    X = np.empty((6, 1))  # V_t = Ad_to V_so
     for a in range(6):
         s = 0.0
         for b in range(6):
-            s += Ad_to[a, b] * V[b]
+            s += Ad_to[a, b] * V[b, 0]
         X[a, 0] = s
     JW = np.empty((6, n))
     for a in range(6):
         for k in range(n):
             JW[a, k] = J[a, k] * W_inv[k]
-    S = np.zeros((6, 6))  # J W^-1 J^T
+    S = np.empty((6, 6))  # J W^-1 J^T
     for a in range(6):
         for b in range(6):
             s = 0.0
             for k in range(n):
                 s += JW[a, k] * J[b, k]
             S[a, b] = s
-    qdot = np.zeros(n)
     if not solve_in_place(S, X):
-        return qdot, False
+        return False
     for k in range(n):
         s = 0.0
         for a in range(6):
             s += JW[a, k] * X[a, 0]
         qdot[k] = s
-    return qdot, True
+        q_next[k] = q[k] + c * s
+    return True
 
 
 @njit(cache=True)
-def rk4_stage(
-    T: Array, J: Array, R_to: Array, Ad_to: Array, W_inv: Array, parts: Array, j: int,
-    angular_world: bool, q: Array, c: float,
-) -> tuple[Array, Array, bool]:  # fmt: skip
-    """``(qdot, q + c qdot, ok)``: :func:`resolved_rate` and the RK4's next stage point."""
-    qdot, ok = resolved_rate(T, J, R_to, Ad_to, W_inv, parts, j, angular_world)
-    q_next = np.empty_like(q)
-    for k in range(q.size):
-        q_next[k] = q[k] + c * qdot[k]
-    return qdot, q_next, ok
-
-
-@njit(cache=True)
-def rk4_combine(
-    q: Array, h: float, k1: Array, k2: Array, k3: Array, k4: Array
-) -> tuple[Array, bool]:
-    """``(q + h/6 (k1 + 2 k2 + 2 k3 + k4), finite)``: the classical RK4 step's end."""
-    out = np.empty_like(q)
+def rk4_combine(q: Array, h: float, k1: Array, k2: Array, k3: Array, k4: Array) -> bool:
+    """``q <- q + h/6 (k1 + 2 k2 + 2 k3 + k4)`` in place (the classical RK4 step's end);
+    False: the result is not finite."""
     finite = True
     for k in range(q.size):
-        out[k] = q[k] + (h / 6.0) * (k1[k] + 2.0 * k2[k] + 2.0 * k3[k] + k4[k])
-        finite = finite and math.isfinite(out[k])
-    return out, finite
+        q[k] = q[k] + (h / 6.0) * (k1[k] + 2.0 * k2[k] + 2.0 * k3[k] + k4[k])
+        finite = finite and math.isfinite(q[k])
+    return finite
 
 
 @njit(cache=True)

@@ -199,22 +199,22 @@ class _Rates:
         else:
             self.call = twist
 
-    def stage(self, T: Array, J: Array, j: int, q: Array, c: float) -> tuple[Array, Array]:
-        """``(qdot, q + c qdot)``: ``qdot`` at pose ``T``, body Jacobian ``J`` and time
-        ``times[j]``, and the RK4's next stage point from ``q``."""
+    def stage(self, T: Array, J: Array, j: int, q: Array, c: float, out: Array, nxt: Array) -> None:
+        """Write ``qdot`` at pose ``T``, body Jacobian ``J`` and time ``times[j]`` into
+        ``out``, and the RK4's next stage point ``q + c qdot`` into ``nxt``."""
         if self.call is None:
             assert self.table is not None
-            qdot, q_next, ok = rk4_stage(
+            ok = rk4_stage(
                 T, J, self.R_to, self.Ad_to, self.W_inv, self.parts, j, self.table.angular_world,
-                q, c,
+                q, c, out, nxt,
             )  # fmt: skip
             if not ok:
                 raise np.linalg.LinAlgError("Singular matrix")
-            return qdot, q_next
+            return
         V_so, _ = self.call(float(self.times[j]), T[:3, :3] @ self.R_to)
         JW = J * self.W_inv
-        qdot = np.asarray(JW.T @ _solve(JW @ J.T, self.Ad_to @ V_so))
-        return qdot, q + c * qdot
+        out[:] = JW.T @ _solve(JW @ J.T, self.Ad_to @ V_so)
+        nxt[:] = q + c * out
 
     def twists(self, R_so: Array) -> tuple[Array, Array]:
         """``(V_so, Vdot_so)`` (N, 6) at the samples, the dough at ``R_so`` (N, 3, 3)."""
@@ -242,19 +242,20 @@ def _integrate(
     q = np.array(q0, dtype=float)
     if not np.isfinite(q).all():
         raise RobotError("q", f"the resolved joint motion is not finite at t = {t[0]}")
+    k2, k3, k4, q_stage = np.empty(n), np.empty(n), np.empty(n), np.empty(n)
     T, J = kinematics(q)
     for i in range(N):
         h = float(t[i + 1] - t[i]) if i + 1 < N else 0.0
-        k1, q2 = rates.stage(T, J, i, q, 0.5 * h)
-        q_all[i], qd_all[i], g_st[i], J_all[i] = q, k1, T, J
+        k1 = qd_all[i]  # the rate at the sample, the step's first stage
+        rates.stage(T, J, i, q, 0.5 * h, k1, q_stage)
+        q_all[i], g_st[i], J_all[i] = q, T, J
         if i + 1 == N:
             break
         mid, end = N + i, 2 * N + i - 1  # the step's midpoint and end in rates.times
-        k2, q3 = rates.stage(*kinematics(q2), mid, q, 0.5 * h)
-        k3, q4 = rates.stage(*kinematics(q3), mid, q, h)
-        k4, _ = rates.stage(*kinematics(q4), end, q, 0.0)
-        q, finite = rk4_combine(q, h, k1, k2, k3, k4)
-        if not finite:
+        rates.stage(*kinematics(q_stage), mid, q, 0.5 * h, k2, q_stage)
+        rates.stage(*kinematics(q_stage), mid, q, h, k3, q_stage)
+        rates.stage(*kinematics(q_stage), end, q, 0.0, k4, q_stage)
+        if not rk4_combine(q, h, k1, k2, k3, k4):
             raise RobotError("q", f"the resolved joint motion is not finite at t = {t[i + 1]}")
         T, J = kinematics(q)
     return q_all, qd_all, g_st, J_all
