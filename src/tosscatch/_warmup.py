@@ -93,7 +93,7 @@ GROUPS: dict[str, tuple[Kernel, ...]] = {
         )),
     ),
     # the toss plan's resolved rates and Magnus rotation (tosscatch.planning.toss._kernels,
-    # 2.3 CPU s)
+    # 2.2 CPU s, compiled in the process that tosses: a run calls them first)
     "toss_plan": (
         Kernel("tosscatch.planning.toss._kernels", "rk4_stage", (
             _A2, _A2, _A2, _A2, _A1, _A2, _i8, _b1, _A1, _f8, _A1, _A1,
@@ -133,6 +133,7 @@ _COST = {
     "rotation_shoot": 3.7, "grasp": 2.9, "control": 2.4, "translation": 2.1, "checks": 1.5,
     "rotation_guess": 1.3,
 }  # fmt: skip
+_COST["toss_plan"] = 2.2  # [CPU s] the toss plan's group, measured the same way
 
 
 @dataclasses.dataclass(frozen=True)
