@@ -1,7 +1,8 @@
 """The planned toss: from rest in the grasp to the release twist within friction and limits.
 
 - :mod:`.profile`: the dough's twist (yaw spin-up, launch) with free durations;
-- :mod:`.joint_motion`: weighted resolved rates and RNEA with the dough's load;
+- :mod:`.joint_motion`: weighted resolved rates and RNEA with the dough's load (each RK4
+  stage's algebra compiled in :mod:`._kernels`, with the launch's Magnus rotation);
 - :mod:`.release`: the brake after the release, the fingers opening, the clearance;
 - :mod:`.plan`: the duration search and the :class:`TossPlan`;
 - :mod:`.tracking`: the plan tracked on the arm + grasp DAE at 1 kHz;
