@@ -131,15 +131,44 @@ def test_vectorised_steps_match_the_scalar_steps() -> None:
         np.testing.assert_allclose(np.stack(trapezoid_steps(x, r)), ref, atol=1e-15, rtol=0)
 
 
-def _body_of_call(call, times: np.ndarray, R: np.ndarray):  # type: ignore[no-untyped-def]
-    pairs = [call(float(t), Ri) for t, Ri in zip(times, R, strict=True)]
-    return np.array([p[0] for p in pairs]), np.array([p[1] for p in pairs])
-
-
 def _check_table(table: TwistSamples, V: np.ndarray, Vd: np.ndarray, R: np.ndarray) -> None:
     V_t, Vd_t = table.body(R)
     np.testing.assert_allclose(V_t, V, atol=1e-12 * (1 + np.abs(V).max()), rtol=0)
     np.testing.assert_allclose(Vd_t, Vd, atol=1e-12 * (1 + np.abs(Vd).max()), rtol=0)
+
+
+def _rates_match_differences(table_at, t: np.ndarray, h: float = 1e-6) -> None:  # type: ignore[no-untyped-def]
+    """The table's ``a_world`` and ``w_dot`` against central differences of ``v_world``, ``w``."""
+    mid, plus, minus = table_at(t), table_at(t + h), table_at(t - h)
+    for rate, value in (("a_world", "v_world"), ("w_dot", "w")):
+        fd = (getattr(plus, value) - getattr(minus, value)) / (2.0 * h)
+        scale = 1.0 + np.abs(fd).max()
+        np.testing.assert_allclose(getattr(mid, rate), fd, atol=1e-5 * scale, rtol=0, err_msg=rate)
+
+
+@pytest.mark.parametrize("angular_world", [False, True])
+def test_table_body_rate_is_the_derivative_along_the_dough_rotation(angular_world: bool) -> None:
+    """``Vdot_so`` of :meth:`TwistSamples.body` against central differences of ``V_so``
+    along a rotation whose body angular velocity is the table's (constant in the body, or
+    constant in the world)."""
+    R0, u = _rotation(RNG), RNG.normal(size=3)
+    c = RNG.normal(size=(3, 3))  # v_world(t) = c0 + c1 t + c2 t^2
+
+    def at(t: np.ndarray) -> tuple[TwistSamples, np.ndarray]:
+        R = np.array([pin.exp3(u * x) @ R0 if angular_world else R0 @ pin.exp3(u * x) for x in t])
+        ones = np.ones((len(t), 1))
+        v = c[0] + t[:, None] * c[1] + (t**2)[:, None] * c[2]
+        table = TwistSamples(v, c[1] + 2.0 * t[:, None] * c[2], u * ones, 0.0 * ones * u,
+                             angular_world)  # fmt: skip
+        return table, R
+
+    t, h = np.linspace(-1.0, 1.0, 11), 1e-6
+    (tab, R), (tab_p, R_p), (tab_m, R_m) = at(t), at(t + h), at(t - h)
+    V, Vd = tab.body(R)
+    fd = (tab_p.body(R_p)[0] - tab_m.body(R_m)[0]) / (2.0 * h)
+    np.testing.assert_allclose(Vd, fd, atol=1e-6 * (1.0 + np.abs(fd).max()), rtol=0)
+    w_b = np.array([Ri.T @ u for Ri in R]) if angular_world else u * np.ones((len(t), 1))
+    np.testing.assert_allclose(V[:, 3:], w_b, atol=1e-14)
 
 
 def test_toss_profile_table_matches_its_scalar_parts() -> None:
@@ -156,23 +185,32 @@ def test_toss_profile_table_matches_its_scalar_parts() -> None:
     _check_table(p.samples(t), np.array([r[0] for r in ref]), np.array([r[1] for r in ref]), R)
 
 
-def test_absorb_profile_table_matches_its_twist() -> None:
+def test_absorb_profile_table_rates_are_its_derivatives() -> None:
     p = AbsorbProfile(v_c_world=np.array([0.2, -0.1, -1.1]), w_c_body=np.array([1.0, -0.6, 45.0]),
                       t_contact=0.3, close_time=0.01, translation_time=0.08, spin_time=0.5,
                       tilt_share=0.3, tilt_turn=0.2, tilt_ramp=0.1)  # fmt: skip
-    t = _grid(0.25, 1.0, 0.3, 0.31, 0.39, 0.81)
-    R = np.array([_rotation(RNG) for _ in t])
-    _check_table(p.samples(t), *_body_of_call(p.twist, t, R), R)
+    _rates_match_differences(p.samples, np.linspace(0.25, 1.0, 151))
+    tab = p.samples(np.array([0.3, 0.3 + p.rest_time + 0.1]))
+    np.testing.assert_allclose(tab.v_world[0], p.v_c_world)  # handed over at contact
+    np.testing.assert_allclose(tab.w[0], p.w_c_body)
+    assert not np.any(tab.v_world[1]) and not np.any(tab.w[1])  # at rest after rest_time
 
 
-def test_brake_profile_table_matches_its_twist() -> None:
+def test_brake_profile_table_rates_are_its_derivatives() -> None:
     dough = Dough(mass=0.4, radius=0.15, thickness=0.01)
-    release = DoughState(p=np.zeros(3), v=np.array([0.1, 0.2, 0.9]), R=_rotation(RNG),
+    R_r = np.asarray(pin.exp3(np.array([0.1, -0.2, 0.3])))  # tilted, v . n > 0
+    release = DoughState(p=np.zeros(3), v=np.array([0.1, 0.2, 0.9]), R=R_r,
                          omega=np.array([0.8, -0.5, 50.0]), t=1.6)  # fmt: skip
     brake = BrakeProfile.build(release, dough, 9.81, 0.5, 0.02)
-    t = _grid(1.55, 1.6 + 1.5 * brake.duration, 1.6, 1.6 + brake.duration)
-    R = np.array([_rotation(RNG) for _ in t])
-    _check_table(brake.samples(t), *_body_of_call(brake, t, R), R)
+    T_b = brake.duration
+    assert T_b > 0.02  # set by the margin, not by the fingers' opening
+    _rates_match_differences(brake.samples, 1.6 + np.linspace(0.01, 0.99, 97) * T_b)
+    tab = brake.samples(np.array([1.6, 1.6 + T_b, 1.6 + 2.0 * T_b]))
+    np.testing.assert_allclose(tab.v_world[0], release.v)  # the dough's twist at the release
+    np.testing.assert_allclose(tab.w[0], release.R @ release.omega)
+    assert not np.any(tab.v_world[1:]) and not np.any(tab.w[1:])  # at rest from T_b
+    # along the dough's normal the hand accelerates at -(1 + margin) g (module docstring)
+    assert float(release.R[:, 2] @ tab.a_world[0]) == pytest.approx(-1.5 * 9.81, rel=1e-12)
 
 
 def test_the_table_and_the_call_resolve_the_same_motion() -> None:

@@ -136,4 +136,5 @@ class TwistProfile:
         yaw = 0.5 * float(self.V_release[5]) * self.spin_duration
         R = self.R0 @ np.asarray(pin.exp3(np.array([0.0, 0.0, yaw])))
         w_f = np.ascontiguousarray(self.V_release[3:], dtype=float)
-        return np.asarray(magnus_rotation(R, w_f, self.spin_duration, self.launch_duration, steps))
+        T_s, T_l = float(self.spin_duration), float(self.launch_duration)  # one signature
+        return np.asarray(magnus_rotation(R, w_f, T_s, T_l, int(steps)))

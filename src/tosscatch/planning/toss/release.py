@@ -45,9 +45,8 @@ import numpy as np
 
 from tosscatch._validate import Array
 from tosscatch.bodies.dough import Dough, DoughState
-from tosscatch.bodies.flight import predict, predict_many
+from tosscatch.bodies.flight import predict_many
 from tosscatch.grasp import Grasp, hand_clearance
-from tosscatch.lie import fast
 from tosscatch.planning.toss.joint_motion import TwistSamples
 
 __all__ = [
@@ -123,27 +122,15 @@ class BrakeProfile:
         return cls(release, dough, gravity, T_b)
 
     def __call__(self, t: float, R_so: Array) -> tuple[Array, Array]:
-        """Body twist and its rate at ``t`` (a :data:`~.joint_motion.TwistFunction`)."""
-        s = (t - self.release.t) / self.duration
-        if s >= 1.0:
-            return np.zeros(6), np.zeros(6)
-        left = 1.0 - max(s, 0.0)
-        free = predict(self.dough, self.release, max(t - self.release.t, 0.0), self.gravity)
-        I = self.dough.inertia(0.0)
-        w_d = free.omega
-        w_d_dot = np.linalg.solve(I, -fast.cross(w_d, I @ w_d))  # Euler, torque-free
-        w_world = free.R @ w_d
-        w_world_dot = free.R @ w_d_dot
-        w = R_so.T @ (w_world * left)
-        w_dot = R_so.T @ (w_world_dot * left - w_world / self.duration)
-        v_body = R_so.T @ (self.release.v * left)
-        a_body = R_so.T @ (-self.release.v / self.duration)
-        Vdot = np.concatenate((a_body - fast.cross(w, v_body), w_dot))
-        return np.concatenate((v_body, w)), Vdot
+        """Body twist and its rate at ``t`` (a :data:`~.joint_motion.TwistFunction`:
+        :meth:`samples` at one time)."""
+        V, Vdot = self.samples(np.array([t])).body(np.asarray(R_so)[None])
+        return V[0], Vdot[0]
 
     def samples(self, t: Array) -> TwistSamples:
-        """The brake's twist at every time of ``t`` (N,) [s], as :meth:`__call__` (a
-        :class:`~.joint_motion.SampledTwist`; the angular part is the world's)."""
+        """The brake's twist at every time of ``t`` (N,) [s] (a
+        :class:`~.joint_motion.SampledTwist`; the angular part is the world's): the hand's
+        rotation follows the free dough's, scaled down to rest over ``T_b``."""
         t = np.asarray(t, dtype=float)
         rel = self.release
         s = (t - rel.t) / self.duration

@@ -61,7 +61,6 @@ from numpy.typing import NDArray
 from tosscatch._validate import Array
 from tosscatch.bodies import Dough
 from tosscatch.grasp import Grasp
-from tosscatch.lie import fast
 from tosscatch.planning.toss import JointMotion, resolve_motion
 from tosscatch.planning.toss.friction_screen import screened_min_friction
 from tosscatch.planning.toss.joint_motion import TwistSamples
@@ -177,37 +176,15 @@ class AbsorbProfile:
         return min(self.translation_time, self.tilt_share * 2.0 * math.pi / w_z)
 
     def twist(self, t: float, R_so: Array) -> tuple[Array, Array]:
-        """The :data:`~tosscatch.planning.toss.joint_motion.TwistFunction` of the profile."""
-        tau = t - self.t_contact - self.close_time
-        p_v, dp_v = trapezoid_step(tau / self.translation_time)
-        p_w, dp_w = trapezoid_step(tau / self.spin_time)
-        v = self.v_c_world * (1.0 - p_v)
-        a = -self.v_c_world * dp_v / self.translation_time
-        w = self.w_c_body * (1.0 - p_w)
-        w_dot = -self.w_c_body * dp_w / self.spin_time
-        T_t = self.tilt_time  # the tilt rates stop first, from contact
-        p_t, dp_t = trapezoid_step((t - self.t_contact) / T_t, self.tilt_ramp)
-        s = t - self.t_contact  # the tilt turns back in the body by a share of the spin's angle
-        c, sn = (
-            math.cos(self.tilt_turn * self.w_c_body[2] * s),
-            math.sin(self.tilt_turn * self.w_c_body[2] * s),
-        )
-        b = np.array(
-            [
-                c * self.w_c_body[0] + sn * self.w_c_body[1],
-                -sn * self.w_c_body[0] + c * self.w_c_body[1],
-            ]
-        )
-        db = -self.tilt_turn * self.w_c_body[2] * np.array([-b[1], b[0]])
-        w[:2] = b * (1.0 - p_t)
-        w_dot[:2] = db * (1.0 - p_t) - b * dp_t / T_t
-        v_b = R_so.T @ v
-        v_b_dot = R_so.T @ a - fast.cross(w, v_b)  # d(R^T v)/dt with R' = R [w]
-        return np.concatenate((v_b, w)), np.concatenate((v_b_dot, w_dot))
+        """The :data:`~tosscatch.planning.toss.joint_motion.TwistFunction` of the profile
+        (:meth:`samples` at one time)."""
+        V, Vdot = self.samples(np.array([t])).body(np.asarray(R_so)[None])
+        return V[0], Vdot[0]
 
     def samples(self, t: Array) -> TwistSamples:
-        """:meth:`twist`'s time-dependent parts at every time of ``t`` (N,) [s] (a
-        :class:`~tosscatch.planning.toss.joint_motion.SampledTwist`, body angular part)."""
+        """The profile's time-dependent parts at every time of ``t`` (N,) [s] (a
+        :class:`~tosscatch.planning.toss.joint_motion.SampledTwist`, body angular part; the
+        tilt turns back in the body by a share of the spin's angle)."""
         t = np.asarray(t, dtype=float)
         tau = t - self.t_contact - self.close_time
         p_v, dp_v = trapezoid_steps(tau / self.translation_time)
