@@ -54,6 +54,18 @@ RTOL = 1e-6
 """Relative width of the final bisection bracket on mu."""
 FEASIBILITY_TOL = 1e-7
 """Tolerance of the recomputed constraints, relative to the wrench's size [-]."""
+PROBE_GAPS = (1e-5, 1e-3)
+"""Relative distances below the descent's ratio at which P is probed for a dual ray [-]
+(the nearer first; Clarabel reports infeasibility reliably from about 1e-5 on)."""
+FLOOR_GAP = 3e-6
+"""Relative margin under a proven floor within which steps are still solved [-]: Clarabel's
+accepted forces (within :data:`FEASIBILITY_TOL`) reach up to 7.5e-7 below a proven floor on
+the default run, so steps there keep Clarabel's answer."""
+RESOLVED = 1e3
+"""Least ``mu f_z`` of a descent's forces, in units of the tolerance [-], for the bracket to
+be used (a smaller one, e.g. mu ~ 1e-6, is left to the bisection's solves)."""
+_ROUNDING = 1e-12  # [-] relative slack of a floor's arithmetic (its rounding is ~1e-15)
+_ROUNDS = 3  # descent + probe rounds before the bisection takes over alone
 
 
 @dataclass(frozen=True)
@@ -136,10 +148,16 @@ class _Feasibility:
         self.settings = clarabel.DefaultSettings()
         self.settings.verbose = False
         self._solved = (clarabel.SolverStatus.Solved, clarabel.SolverStatus.AlmostSolved)
+        self._infeasible = (
+            clarabel.SolverStatus.PrimalInfeasible,
+            clarabel.SolverStatus.AlmostPrimalInfeasible,
+        )
+        self.ray: Array | None = None
         self.solves = 0
 
     def solve(self, F_o: Array, mu: float) -> Array | None:
-        """Finger forces (k, 4) that meet P(mu) (checked here), or None."""
+        """Finger forces (k, 4) that meet P(mu) (checked here), or None; an infeasible
+        answer leaves Clarabel's dual ray in :attr:`ray` (a Farkas candidate, else None)."""
         b = self.b.copy()
         b[:6] = F_o
         solver = self._clarabel.DefaultSolver(
@@ -147,7 +165,10 @@ class _Feasibility:
         )
         self.solves += 1
         result = solver.solve()
+        self.ray = None
         if result.status not in self._solved:  # (Solved or AlmostSolved; never Infeasible)
+            if result.status in self._infeasible:
+                self.ray = np.asarray(result.z[:6], dtype=float)
             return None
         lam = np.asarray(result.x, dtype=float).reshape(self.k, 4)
         return lam if self.meets(lam, F_o, mu) else None
@@ -163,6 +184,71 @@ class _Feasibility:
         # stored pattern is updated in place instead of copied per solve (same values).
         self._A_csc.data[self._mu_entries] = -mu
         return self._A_csc
+
+    def descend(self, F_o: Array, mu: float, lam: Array) -> tuple[float, Array]:
+        """One step of the normalised parametric method from forces ``lam`` (k, 4) of ratio
+        ``mu``: ``min t`` over forces with ``|f_t,i| <= mu f_z,i + t n_i`` (``n_i`` the normal
+        forces of ``lam``) and the other constraints of P; returns the ratio and forces of
+        the solution (module docstring), or ``(mu, lam)`` when it does not improve them."""
+        k, n = self.k, 4 * self.k
+        nn = 6 + 3 * k  # rows of the zero and nonnegative cones
+        A = np.zeros((nn + 1 + 3 * k, n + 1))
+        A[:nn, :n] = self.A[:nn]
+        A[nn, n] = -1.0  # t >= -mu: keeps the problem bounded when the fingers can squeeze
+        A[nn + 1 :, :n] = self.A[nn:]
+        soc = nn + 1 + 3 * np.arange(k)
+        A[soc, 4 * np.arange(k) + 2] = -mu
+        A[soc, n] = -lam[:, 2]
+        b = np.concatenate((F_o, self.b[6:nn], [mu], np.zeros(3 * k)))
+        cones = [self._clarabel.ZeroConeT(6), self._clarabel.NonnegativeConeT(3 * k + 1)]
+        cones += [self._clarabel.SecondOrderConeT(3) for _ in range(k)]
+        q = np.zeros(n + 1)
+        q[n] = 1.0
+        P = self._sparse.csc_matrix((n + 1, n + 1))
+        A_csc = self._sparse.csc_matrix(A)
+        solver = self._clarabel.DefaultSolver(P, q, A_csc, b, cones, self.settings)
+        self.solves += 1
+        result = solver.solve()
+        if result.status not in self._solved:
+            return mu, lam
+        x = np.asarray(result.x[:n], dtype=float).reshape(k, 4)
+        # the optimum sits on the torsion and normal bounds: clip it onto them (the
+        # equality residual this leaves is far inside the tolerance cone_ratio checks)
+        x[:, 2] = np.maximum(x[:, 2], self.min_normal)
+        x[:, 3] = np.clip(x[:, 3], -self.gamma * x[:, 2], self.gamma * x[:, 2])
+        ratio = self.cone_ratio(x, F_o)
+        return (ratio, x) if ratio < mu else (mu, lam)
+
+    def resolved(self, F_o: Array, mu: float, lam: Array) -> bool:
+        """Whether forces ``lam`` (k, 4) of ratio ``mu`` carry a tangential load far above
+        the tolerance of :meth:`meets` (:data:`RESOLVED`); below it Clarabel's answers near
+        ``mu`` are decided by the tolerance, and the bisection keeps to them alone."""
+        tol = FEASIBILITY_TOL * max(1.0, float(np.abs(F_o).max()))
+        return bool(mu * float(lam[:, 2].min()) > RESOLVED * tol)
+
+    def floor(self, F_o: Array, w: Array) -> float:
+        """The largest ``mu`` below which the dual ray ``w`` (6,) proves P infeasible, by
+        Farkas' lemma (module docstring); ``-inf`` when it proves nothing."""
+        c = (self.Dt.T @ w).reshape(self.k, 4)  # D w: the ray seen by each contact
+        a = c[:, 2] - self.gamma * np.abs(c[:, 3])  # c_z - gamma |c_m|
+        tangential = np.hypot(c[:, 0], c[:, 1])
+        with np.errstate(divide="ignore", invalid="ignore"):
+            if not np.all(np.isfinite(c)) or np.any((tangential == 0.0) & (a < 0.0)):
+                return -math.inf
+            top = float(np.min(np.where(tangential > 0.0, a / tangential, math.inf)))
+        A, B = float(a.sum()), float(tangential.sum())
+        wF = float(w @ F_o)
+        slack = _ROUNDING * float(np.abs(w).sum()) * max(1.0, float(np.abs(F_o).max()))
+        fmin = self.min_normal
+        if not top >= 0.0:
+            return -math.inf
+        if math.isfinite(top) and wF + slack < fmin * (A - top * B):
+            sup = top
+        elif fmin * B > 0.0:  # the bound on the right falls with mu: its root
+            sup = min(top, (fmin * A - wF - slack) / (fmin * B))
+        else:
+            return -math.inf
+        return sup * (1.0 - _ROUNDING) if sup > 0.0 else -math.inf
 
     def certificate(self, F_o: Array, mu_weight: float) -> tuple[float, Array]:
         """``(mu_c, lam)``: distributed forces (k, 4) (weights at ``mu_weight`` > 0) that
@@ -232,7 +318,8 @@ def _bisect(
 ) -> tuple[float, Array]:
     """mu* in (lo, MU_MAX] given forces ``hi_lam`` feasible at MU_MAX: bisection; a step at
     or above ``certified``'s ``mu_c`` takes its forces without a solve, and every solved step's
-    forces lower ``mu_c`` to their own ratio (module docstring)."""
+    forces lower ``mu_c`` to their own ratio; a step below the bracket's floor is infeasible
+    without a solve (module docstring)."""
     mu_c, lam_c = certified
     hi, lam = MU_MAX, hi_lam
     if lo <= 0.0:
@@ -240,9 +327,19 @@ def _bisect(
         if at_zero is not None:
             return 0.0, at_zero
         lo = 0.0
+    if not math.isfinite(mu_c):
+        mu_c, lam_c = problem.cone_ratio(hi_lam, F_o), hi_lam
+    mu_c, lam_c, floor = _bracket(problem, F_o, lo, (mu_c, lam_c))
     while hi - lo > RTOL * hi:
         mid = 0.5 * (lo + hi)
-        found = lam_c if mid >= mu_c else problem.solve(F_o, mid)
+        if mid >= mu_c:
+            found: Array | None = lam_c
+        elif mid < floor:
+            found = None
+        else:
+            found = problem.solve(F_o, mid)
+            if found is None and problem.ray is not None:
+                floor = max(floor, problem.floor(F_o, problem.ray) * (1.0 - FLOOR_GAP))
         if found is None:
             lo = mid
         else:
@@ -252,6 +349,38 @@ def _bisect(
                 if ratio < mu_c:
                     mu_c, lam_c = ratio, found
     return hi, lam
+
+
+def _bracket(
+    problem: _Feasibility, F_o: Array, lo: float, certified: tuple[float, Array]
+) -> tuple[float, Array, float]:
+    """``(mu_c, lam_c, floor)``: certified forces of a lower ratio by descent, and the floor
+    (less :data:`FLOOR_GAP`) proven by the dual ray of a probe under ``mu_c`` (module
+    docstring); the floor is ``-inf`` when no probe proves one."""
+    mu_c, lam_c = certified
+    for _ in range(_ROUNDS):
+        if not (math.isfinite(mu_c) and mu_c > lo):
+            break
+        descended = problem.descend(F_o, mu_c, lam_c)
+        if not problem.resolved(F_o, *descended):
+            break
+        mu_c, lam_c = descended
+        for gap in PROBE_GAPS:
+            probe = mu_c * (1.0 - gap)
+            if probe <= lo:
+                return mu_c, lam_c, -math.inf
+            found = problem.solve(F_o, probe)
+            if found is not None:  # the descent stopped short: descend from these forces
+                ratio = problem.cone_ratio(found, F_o)
+                if ratio < mu_c:
+                    mu_c, lam_c = ratio, found
+                break
+            floor = problem.floor(F_o, problem.ray) if problem.ray is not None else -math.inf
+            if floor > -math.inf:
+                return mu_c, lam_c, floor * (1.0 - FLOOR_GAP)
+        else:
+            break
+    return mu_c, lam_c, -math.inf
 
 
 def min_friction(
