@@ -57,13 +57,16 @@ FEASIBILITY_TOL = 1e-7
 PROBE_GAPS = (1e-5, 1e-3)
 """Relative distances below the descent's ratio at which P is probed for a dual ray [-]
 (the nearer first; Clarabel reports infeasibility reliably from about 1e-5 on)."""
-FLOOR_GAP = 3e-6
-"""Relative margin under a proven floor within which steps are still solved [-]: Clarabel's
-accepted forces (within :data:`FEASIBILITY_TOL`) reach up to 7.5e-7 below a proven floor on
-the default run, so steps there keep Clarabel's answer."""
-RESOLVED = 1e3
-"""Least ``mu f_z`` of a descent's forces, in units of the tolerance [-], for the bracket to
-be used (a smaller one, e.g. mu ~ 1e-6, is left to the bisection's solves)."""
+FLOOR_GAP = 5.0
+"""Margin under a proven floor within which steps are still solved, in units of the
+tolerance's share ``FEASIBILITY_TOL max(1, |F_o|) / (mu f_z,min)`` of the tangential load
+[-]: Clarabel's accepted forces (within that tolerance) reach up to 0.63 of it below a
+proven floor on the default, seed-3, paper, UR5 and Panda runs, so steps there keep
+Clarabel's answer."""
+RESOLVED = 1e-3
+"""Largest tolerance share (as in :data:`FLOOR_GAP`) of a descent's forces for the bracket to
+be used [-]: a larger one (e.g. mu ~ 1e-6) leaves Clarabel's answers to the tolerance, and
+the bisection to its solves."""
 _ROUNDING = 1e-12  # [-] relative slack of a floor's arithmetic (its rounding is ~1e-15)
 _ROUNDS = 3  # descent + probe rounds before the bisection takes over alone
 
@@ -185,11 +188,9 @@ class _Feasibility:
         self._A_csc.data[self._mu_entries] = -mu
         return self._A_csc
 
-    def descend(self, F_o: Array, mu: float, lam: Array) -> tuple[float, Array]:
-        """One step of the normalised parametric method from forces ``lam`` (k, 4) of ratio
-        ``mu``: ``min t`` over forces with ``|f_t,i| <= mu f_z,i + t n_i`` (``n_i`` the normal
-        forces of ``lam``) and the other constraints of P; returns the ratio and forces of
-        the solution (module docstring), or ``(mu, lam)`` when it does not improve them."""
+    def _descent_rows(self, mu: float, normals: Array) -> Array:
+        """The descent problem's ``A`` (rows: zero, nonnegative, second-order cones; columns
+        ``Lambda, t``) at ``mu`` with the weights ``normals`` (k,) (:meth:`descend`)."""
         k, n = self.k, 4 * self.k
         nn = 6 + 3 * k  # rows of the zero and nonnegative cones
         A = np.zeros((nn + 1 + 3 * k, n + 1))
@@ -198,33 +199,59 @@ class _Feasibility:
         A[nn + 1 :, :n] = self.A[nn:]
         soc = nn + 1 + 3 * np.arange(k)
         A[soc, 4 * np.arange(k) + 2] = -mu
-        A[soc, n] = -lam[:, 2]
-        b = np.concatenate((F_o, self.b[6:nn], [mu], np.zeros(3 * k)))
-        cones = [self._clarabel.ZeroConeT(6), self._clarabel.NonnegativeConeT(3 * k + 1)]
-        cones += [self._clarabel.SecondOrderConeT(3) for _ in range(k)]
-        q = np.zeros(n + 1)
-        q[n] = 1.0
-        P = self._sparse.csc_matrix((n + 1, n + 1))
-        A_csc = self._sparse.csc_matrix(A)
-        solver = self._clarabel.DefaultSolver(P, q, A_csc, b, cones, self.settings)
+        A[soc, n] = -normals
+        return A
+
+    def _descent_cones(self) -> list[Any]:
+        cones = [self._clarabel.ZeroConeT(6), self._clarabel.NonnegativeConeT(3 * self.k + 1)]
+        return cones + [self._clarabel.SecondOrderConeT(3) for _ in range(self.k)]
+
+    def descend(self, F_o: Array, mu: float, lam: Array) -> tuple[float, Array]:
+        """One step of the normalised parametric method from forces ``lam`` (k, 4) of ratio
+        ``mu``: ``min t`` over forces with ``|f_t,i| <= mu f_z,i + t n_i`` (``n_i`` the normal
+        forces of ``lam``) and the other constraints of P; returns the ratio and forces of
+        the solution (module docstring), or ``(mu, lam)`` when it does not improve them."""
+        ratios, forces = self.descend_many(F_o[None], np.array([mu]), lam[None, :, 2])
+        return (float(ratios[0]), forces[0]) if ratios[0] < mu else (mu, lam)
+
+    def descend_many(self, W: Array, mu: Array, normals: Array) -> tuple[Array, Array]:
+        """:meth:`descend` of many wrenches (N, 6) at once, at ``mu`` (N,) with weights
+        ``normals`` (N, k): one conic solve of the block-diagonal problem (the blocks are
+        independent, so each block's optimum is its own). Returns the ratios (N,) (inf
+        where none is certified) and the forces (N, k, 4)."""
+        N, k, n = len(W), self.k, 4 * self.k
+        blocks = np.stack([self._descent_rows(m, h) for m, h in zip(mu, normals, strict=True)])
+        R, C = blocks.shape[1:]
+        r, c = np.nonzero(np.any(blocks != 0.0, axis=0))
+        rows = (np.arange(N)[:, None] * R + r).ravel()
+        cols = (np.arange(N)[:, None] * C + c).ravel()
+        A = self._sparse.csc_matrix((blocks[:, r, c].ravel(), (rows, cols)), shape=(N * R, N * C))
+        nn = 6 + 3 * k
+        b = np.zeros((N, R))
+        b[:, :6], b[:, 6:nn], b[:, nn] = W, self.b[6:nn], mu
+        q = np.zeros((N, C))
+        q[:, n] = 1.0
+        P = self._sparse.csc_matrix((N * C, N * C))
+        cones = self._descent_cones() * N
+        solver = self._clarabel.DefaultSolver(P, q.ravel(), A, b.ravel(), cones, self.settings)
         self.solves += 1
         result = solver.solve()
+        forces = np.full((N, k, 4), np.nan)
         if result.status not in self._solved:
-            return mu, lam
-        x = np.asarray(result.x[:n], dtype=float).reshape(k, 4)
+            return np.full(N, math.inf), forces
+        x = np.asarray(result.x, dtype=float).reshape(N, C)[:, :n].reshape(N, k, 4)
         # the optimum sits on the torsion and normal bounds: clip it onto them (the
         # equality residual this leaves is far inside the tolerance cone_ratio checks)
-        x[:, 2] = np.maximum(x[:, 2], self.min_normal)
-        x[:, 3] = np.clip(x[:, 3], -self.gamma * x[:, 2], self.gamma * x[:, 2])
-        ratio = self.cone_ratio(x, F_o)
-        return (ratio, x) if ratio < mu else (mu, lam)
+        x[:, :, 2] = np.maximum(x[:, :, 2], self.min_normal)
+        x[:, :, 3] = np.clip(x[:, :, 3], -self.gamma * x[:, :, 2], self.gamma * x[:, :, 2])
+        return np.array([self.cone_ratio(f, F) for f, F in zip(x, W, strict=True)]), x
 
-    def resolved(self, F_o: Array, mu: float, lam: Array) -> bool:
-        """Whether forces ``lam`` (k, 4) of ratio ``mu`` carry a tangential load far above
-        the tolerance of :meth:`meets` (:data:`RESOLVED`); below it Clarabel's answers near
-        ``mu`` are decided by the tolerance, and the bisection keeps to them alone."""
+    def tolerance_share(self, F_o: Array, mu: float, lam: Array) -> float:
+        """How large the tolerance of :meth:`meets` is against the tangential load ``mu f_z``
+        of forces ``lam`` (k, 4) of ratio ``mu`` [-] (:data:`FLOOR_GAP`)."""
         tol = FEASIBILITY_TOL * max(1.0, float(np.abs(F_o).max()))
-        return bool(mu * float(lam[:, 2].min()) > RESOLVED * tol)
+        load = mu * float(lam[:, 2].min())
+        return tol / load if load > 0.0 else math.inf
 
     def floor(self, F_o: Array, w: Array) -> float:
         """The largest ``mu`` below which the dual ray ``w`` (6,) proves P infeasible, by
@@ -329,7 +356,7 @@ def _bisect(
         lo = 0.0
     if not math.isfinite(mu_c):
         mu_c, lam_c = problem.cone_ratio(hi_lam, F_o), hi_lam
-    mu_c, lam_c, floor = _bracket(problem, F_o, lo, (mu_c, lam_c))
+    mu_c, lam_c, floor, keep = _bracket(problem, F_o, lo, (mu_c, lam_c))
     while hi - lo > RTOL * hi:
         mid = 0.5 * (lo + hi)
         if mid >= mu_c:
@@ -338,8 +365,8 @@ def _bisect(
             found = None
         else:
             found = problem.solve(F_o, mid)
-            if found is None and problem.ray is not None:
-                floor = max(floor, problem.floor(F_o, problem.ray) * (1.0 - FLOOR_GAP))
+            if found is None and problem.ray is not None and keep > 0.0:
+                floor = max(floor, problem.floor(F_o, problem.ray) * keep)
         if found is None:
             lo = mid
         else:
@@ -353,22 +380,25 @@ def _bisect(
 
 def _bracket(
     problem: _Feasibility, F_o: Array, lo: float, certified: tuple[float, Array]
-) -> tuple[float, Array, float]:
-    """``(mu_c, lam_c, floor)``: certified forces of a lower ratio by descent, and the floor
-    (less :data:`FLOOR_GAP`) proven by the dual ray of a probe under ``mu_c`` (module
-    docstring); the floor is ``-inf`` when no probe proves one."""
+) -> tuple[float, Array, float, float]:
+    """``(mu_c, lam_c, floor, keep)``: certified forces of a lower ratio by descent, and the
+    floor proven by the dual ray of a probe under ``mu_c``, times ``keep`` (one less the
+    :data:`FLOOR_GAP` margin) (module docstring); the floor is ``-inf`` and ``keep`` 0 when
+    none is proven or the bracket is not used (:data:`RESOLVED`)."""
     mu_c, lam_c = certified
     for _ in range(_ROUNDS):
         if not (math.isfinite(mu_c) and mu_c > lo):
             break
         descended = problem.descend(F_o, mu_c, lam_c)
-        if not problem.resolved(F_o, *descended):
+        share = problem.tolerance_share(F_o, *descended)
+        if not share <= RESOLVED:
             break
         mu_c, lam_c = descended
+        keep = 1.0 - FLOOR_GAP * share
         for gap in PROBE_GAPS:
             probe = mu_c * (1.0 - gap)
             if probe <= lo:
-                return mu_c, lam_c, -math.inf
+                return mu_c, lam_c, -math.inf, 0.0
             found = problem.solve(F_o, probe)
             if found is not None:  # the descent stopped short: descend from these forces
                 ratio = problem.cone_ratio(found, F_o)
@@ -377,10 +407,10 @@ def _bracket(
                 break
             floor = problem.floor(F_o, problem.ray) if problem.ray is not None else -math.inf
             if floor > -math.inf:
-                return mu_c, lam_c, floor * (1.0 - FLOOR_GAP)
+                return mu_c, lam_c, floor * keep, keep
         else:
             break
-    return mu_c, lam_c, -math.inf
+    return mu_c, lam_c, -math.inf, 0.0
 
 
 def min_friction(
