@@ -188,63 +188,40 @@ class _Feasibility:
         self._A_csc.data[self._mu_entries] = -mu
         return self._A_csc
 
-    def _descent_rows(self, mu: float, normals: Array) -> Array:
-        """The descent problem's ``A`` (rows: zero, nonnegative, second-order cones; columns
-        ``Lambda, t``) at ``mu`` with the weights ``normals`` (k,) (:meth:`descend`)."""
-        k, n = self.k, 4 * self.k
-        nn = 6 + 3 * k  # rows of the zero and nonnegative cones
-        A = np.zeros((nn + 1 + 3 * k, n + 1))
-        A[:nn, :n] = self.A[:nn]
-        A[nn, n] = -1.0  # t >= -mu: keeps the problem bounded when the fingers can squeeze
-        A[nn + 1 :, :n] = self.A[nn:]
-        soc = nn + 1 + 3 * np.arange(k)
-        A[soc, 4 * np.arange(k) + 2] = -mu
-        A[soc, n] = -normals
-        return A
-
-    def _descent_cones(self) -> list[Any]:
-        cones = [self._clarabel.ZeroConeT(6), self._clarabel.NonnegativeConeT(3 * self.k + 1)]
-        return cones + [self._clarabel.SecondOrderConeT(3) for _ in range(self.k)]
-
     def descend(self, F_o: Array, mu: float, lam: Array) -> tuple[float, Array]:
         """One step of the normalised parametric method from forces ``lam`` (k, 4) of ratio
         ``mu``: ``min t`` over forces with ``|f_t,i| <= mu f_z,i + t n_i`` (``n_i`` the normal
         forces of ``lam``) and the other constraints of P; returns the ratio and forces of
         the solution (module docstring), or ``(mu, lam)`` when it does not improve them."""
-        ratios, forces = self.descend_many(F_o[None], np.array([mu]), lam[None, :, 2])
-        return (float(ratios[0]), forces[0]) if ratios[0] < mu else (mu, lam)
-
-    def descend_many(self, W: Array, mu: Array, normals: Array) -> tuple[Array, Array]:
-        """:meth:`descend` of many wrenches (N, 6) at once, at ``mu`` (N,) with weights
-        ``normals`` (N, k): one conic solve of the block-diagonal problem (the blocks are
-        independent, so each block's optimum is its own). Returns the ratios (N,) (inf
-        where none is certified) and the forces (N, k, 4)."""
-        N, k, n = len(W), self.k, 4 * self.k
-        blocks = np.stack([self._descent_rows(m, h) for m, h in zip(mu, normals, strict=True)])
-        R, C = blocks.shape[1:]
-        r, c = np.nonzero(np.any(blocks != 0.0, axis=0))
-        rows = (np.arange(N)[:, None] * R + r).ravel()
-        cols = (np.arange(N)[:, None] * C + c).ravel()
-        A = self._sparse.csc_matrix((blocks[:, r, c].ravel(), (rows, cols)), shape=(N * R, N * C))
-        nn = 6 + 3 * k
-        b = np.zeros((N, R))
-        b[:, :6], b[:, 6:nn], b[:, nn] = W, self.b[6:nn], mu
-        q = np.zeros((N, C))
-        q[:, n] = 1.0
-        P = self._sparse.csc_matrix((N * C, N * C))
-        cones = self._descent_cones() * N
-        solver = self._clarabel.DefaultSolver(P, q.ravel(), A, b.ravel(), cones, self.settings)
+        k, n = self.k, 4 * self.k
+        nn = 6 + 3 * k  # rows of the zero and nonnegative cones
+        A = np.zeros((nn + 1 + 3 * k, n + 1))  # columns: Lambda, t
+        A[:nn, :n] = self.A[:nn]
+        A[nn, n] = -1.0  # t >= -mu: keeps the problem bounded when the fingers can squeeze
+        A[nn + 1 :, :n] = self.A[nn:]
+        soc = nn + 1 + 3 * np.arange(k)
+        A[soc, 4 * np.arange(k) + 2] = -mu
+        A[soc, n] = -lam[:, 2]
+        b = np.concatenate((F_o, self.b[6:nn], [mu], np.zeros(3 * k)))
+        cones = [self._clarabel.ZeroConeT(6), self._clarabel.NonnegativeConeT(3 * k + 1)]
+        cones += [self._clarabel.SecondOrderConeT(3) for _ in range(k)]
+        q = np.zeros(n + 1)
+        q[n] = 1.0
+        P = self._sparse.csc_matrix((n + 1, n + 1))
+        solver = self._clarabel.DefaultSolver(
+            P, q, self._sparse.csc_matrix(A), b, cones, self.settings
+        )
         self.solves += 1
         result = solver.solve()
-        forces = np.full((N, k, 4), np.nan)
         if result.status not in self._solved:
-            return np.full(N, math.inf), forces
-        x = np.asarray(result.x, dtype=float).reshape(N, C)[:, :n].reshape(N, k, 4)
+            return mu, lam
+        x = np.asarray(result.x[:n], dtype=float).reshape(k, 4)
         # the optimum sits on the torsion and normal bounds: clip it onto them (the
         # equality residual this leaves is far inside the tolerance cone_ratio checks)
-        x[:, :, 2] = np.maximum(x[:, :, 2], self.min_normal)
-        x[:, :, 3] = np.clip(x[:, :, 3], -self.gamma * x[:, :, 2], self.gamma * x[:, :, 2])
-        return np.array([self.cone_ratio(f, F) for f, F in zip(x, W, strict=True)]), x
+        x[:, 2] = np.maximum(x[:, 2], self.min_normal)
+        x[:, 3] = np.clip(x[:, 3], -self.gamma * x[:, 2], self.gamma * x[:, 2])
+        ratio = self.cone_ratio(x, F_o)
+        return (ratio, x) if ratio < mu else (mu, lam)
 
     def tolerance_share(self, F_o: Array, mu: float, lam: Array) -> float:
         """How large the tolerance of :meth:`meets` is against the tangential load ``mu f_z``
