@@ -68,7 +68,9 @@ RESOLVED = 1e-3
 be used [-]: a larger one (e.g. mu ~ 1e-6) leaves Clarabel's answers to the tolerance, and
 the bisection to its solves."""
 _ROUNDING = 1e-12  # [-] relative slack of a floor's arithmetic (its rounding is ~1e-15)
-_ROUNDS = 3  # descent + probe rounds before the bisection takes over alone
+DESCENT_TOL = 1e-6
+"""Relative gain below which the descent stops [-] (well under the first probe's gap)."""
+_DESCENTS = 6  # descent steps at most (tilted normals: a few; parallel ones: one, then a check)
 
 
 @dataclass(frozen=True)
@@ -112,6 +114,10 @@ class _Feasibility:
         self.grasp = grasp
         self._pinv: Array | None = None  # (D^T)^+, for the shifted certificates
         self.Dt = np.asarray(grasp.D, dtype=float).T  # (6, 4k)
+        # internal forces (the null space of D^T) that move no normal force: the wrench
+        # alone fixes the normals (parallel normals), and one descent step is exact
+        null = np.linalg.svd(self.Dt)[2][np.linalg.matrix_rank(self.Dt) :]
+        self.normals_fixed = bool(np.abs(null[:, 2::4]).max(initial=0.0) <= 1e-9)
         n = 4 * k
         rows = [self.Dt]  # zero cone: D^T Lambda = F_o
         b = [np.zeros(6)]
@@ -363,31 +369,38 @@ def _bracket(
     :data:`FLOOR_GAP` margin) (module docstring); the floor is ``-inf`` and ``keep`` 0 when
     none is proven or the bracket is not used (:data:`RESOLVED`)."""
     mu_c, lam_c = certified
-    for _ in range(_ROUNDS):
-        if not (math.isfinite(mu_c) and mu_c > lo):
+    if not (math.isfinite(mu_c) and mu_c > lo):
+        return mu_c, lam_c, -math.inf, 0.0
+    mu_d, lam_d = _descent(problem, F_o, mu_c, lam_c)
+    share = problem.tolerance_share(F_o, mu_d, lam_d)
+    if not share <= RESOLVED:
+        return mu_c, lam_c, -math.inf, 0.0
+    keep = 1.0 - FLOOR_GAP * share
+    for gap in PROBE_GAPS:
+        probe = mu_d * (1.0 - gap)
+        if probe <= lo:
             break
-        descended = problem.descend(F_o, mu_c, lam_c)
-        share = problem.tolerance_share(F_o, *descended)
-        if not share <= RESOLVED:
+        found = problem.solve(F_o, probe)
+        if found is not None:  # the descent stopped short of mu*: no floor from here
+            ratio = problem.cone_ratio(found, F_o)
+            return (ratio, found, -math.inf, 0.0) if ratio < mu_d else (mu_d, lam_d, -math.inf, 0.0)
+        floor = problem.floor(F_o, problem.ray) if problem.ray is not None else -math.inf
+        if floor > -math.inf:
+            return mu_d, lam_d, floor * keep, keep
+    return mu_d, lam_d, -math.inf, 0.0
+
+
+def _descent(problem: _Feasibility, F_o: Array, mu: float, lam: Array) -> tuple[float, Array]:
+    """Descent steps from forces ``lam`` of ratio ``mu`` until one gains less than
+    :data:`DESCENT_TOL` of it, at most :data:`_DESCENTS` (one when the wrench fixes the
+    normals: that step reaches mu* itself, module docstring)."""
+    for _ in range(1 if problem.normals_fixed else _DESCENTS):
+        ratio, lam_next = problem.descend(F_o, mu, lam)
+        gained = mu - ratio
+        mu, lam = ratio, lam_next
+        if gained <= DESCENT_TOL * mu:
             break
-        mu_c, lam_c = descended
-        keep = 1.0 - FLOOR_GAP * share
-        for gap in PROBE_GAPS:
-            probe = mu_c * (1.0 - gap)
-            if probe <= lo:
-                return mu_c, lam_c, -math.inf, 0.0
-            found = problem.solve(F_o, probe)
-            if found is not None:  # the descent stopped short: descend from these forces
-                ratio = problem.cone_ratio(found, F_o)
-                if ratio < mu_c:
-                    mu_c, lam_c = ratio, found
-                break
-            floor = problem.floor(F_o, problem.ray) if problem.ray is not None else -math.inf
-            if floor > -math.inf:
-                return mu_c, lam_c, floor * keep, keep
-        else:
-            break
-    return mu_c, lam_c, -math.inf, 0.0
+    return mu, lam
 
 
 def min_friction(
