@@ -1,0 +1,86 @@
+"""The exact friction requirement (:mod:`tosscatch.grasp.friction`) of a toss's wrenches.
+
+``friction_requirement``:
+
+- ``median_s``: :func:`~tosscatch.grasp.min_friction_along` of the default planned toss's
+  executed body wrenches (1 kHz; the pizza pipeline's toss phase, computed once here),
+  scanned in the order of their demand estimate (as the toss planner's screen visits them),
+  plus :func:`~tosscatch.grasp.min_friction` of 40 random wrenches on the same grasp.
+- baseline: the same calls with the bracket switched off (every bisection step below the
+  certificates solved by Clarabel: the code path before the bracket), timed in interleaved
+  rounds.
+- extra keys: ``solves`` and ``baseline_solves`` (conic solves of one round),
+  ``mu_required`` of both (equal within the bracket ``RTOL``), ``samples``.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+from typing import Any
+
+import numpy as np
+
+from benchmarks._timing import paired_median_times
+
+
+def _workload() -> tuple[Callable[[], tuple[float, int]], int]:
+    from tosscatch.grasp import min_friction, min_friction_along
+    from tosscatch.robots import rodyman_right_arm
+    from tosscatch.scenarios.pizza import PizzaConfig
+    from tosscatch.scenarios.pizza.absorb_plan import friction_order
+    from tosscatch.scenarios.pizza.config import make_dough
+    from tosscatch.scenarios.pizza.planned_toss import planned_toss_phase
+    from tosscatch.scenarios.pizza.toss import make_toss_grasp
+
+    cfg = PizzaConfig()
+    dough = make_dough(cfg.dough)
+    _, done = planned_toss_phase(cfg.toss_setup(), rodyman_right_arm(), dough)
+    assert done is not None  # the default start is not singular
+    grasp, F = make_toss_grasp(cfg, dough), done.executed.F_o
+    gamma = cfg.fingers.torsional_friction
+    W = F[friction_order(F, grasp)]
+    rng = np.random.default_rng(0)
+    singles = []  # pushed up, sheared and twisted: [N], [N m] at the dough's radius 0.15 m
+    for _ in range(40):
+        F_z = rng.uniform(2.0, 8.0)
+        moments = rng.normal(size=3) * [0.05, 0.05, 0.1] * F_z * 0.15
+        singles.append(np.array([*rng.normal(size=2), F_z, *moments]))
+
+    def run() -> tuple[float, int]:
+        along = min_friction_along(grasp, W, gamma)
+        each = [min_friction(grasp, s, gamma) for s in singles]
+        mus = [along.mu] + [r.mu for r in each if math.isfinite(r.mu)]
+        return float(np.max(mus)), along.solves + sum(r.solves for r in each)
+
+    return run, len(W) + len(singles)
+
+
+def bench_friction_requirement() -> dict[str, Any]:
+    from tosscatch.grasp import friction
+
+    run, samples = _workload()
+    bracket = friction._bracket
+
+    def plain() -> tuple[float, int]:
+        friction._bracket = lambda problem, F_o, lo, certified: (*certified, -math.inf, 0.0)
+        try:
+            return run()
+        finally:
+            friction._bracket = bracket
+
+    (ours, base), _ = paired_median_times((run, plain), repeat=5, number=1)
+    (mu, solves), (mu_base, solves_base) = run(), plain()
+    return {
+        "median_s": ours,
+        "baseline": "the same requirement by plain bisection (the bracket switched off)",
+        "baseline_median_s": base,
+        "solves": solves,
+        "baseline_solves": solves_base,
+        "mu_required": mu,
+        "baseline_mu_required": mu_base,
+        "samples": samples,
+    }
+
+
+BENCHMARKS = {"friction_requirement": bench_friction_requirement}
