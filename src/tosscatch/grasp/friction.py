@@ -116,7 +116,8 @@ class _Feasibility:
         self.Dt = np.asarray(grasp.D, dtype=float).T  # (6, 4k)
         # internal forces (the null space of D^T) that move no normal force: the wrench
         # alone fixes the normals (parallel normals), and one descent step is exact
-        null = np.linalg.svd(self.Dt)[2][np.linalg.matrix_rank(self.Dt) :]
+        _, sigma, Vt = np.linalg.svd(self.Dt)
+        null = Vt[int(np.sum(sigma > sigma[0] * 1e-9)) :]
         self.normals_fixed = bool(np.abs(null[:, 2::4]).max(initial=0.0) <= 1e-9)
         n = 4 * k
         rows = [self.Dt]  # zero cone: D^T Lambda = F_o
@@ -288,24 +289,25 @@ class _Feasibility:
         ``P(mu)`` (the tangential ones compared as the screen compares them); ``inf`` when
         they fail the equality (``residual`` ``|D^T Lambda - F_o|``, recomputed when None),
         the normal or the torsion constraints, whatever ``mu``."""
-        with np.errstate(all="ignore"):
-            if residual is None:
-                residual = float(np.linalg.norm(self.Dt @ lam.ravel() - F_o))
-            scale = max(1.0, float(np.abs(F_o).max()))
-            fz = lam[:, 2]
-            ok = (
-                bool(np.all(np.isfinite(lam)))
-                and residual <= FEASIBILITY_TOL * scale
-                and bool(np.all(fz >= self.min_normal))
-                and bool(np.all(fz > 0.0))
-                and bool(np.all(np.abs(lam[:, 3]) <= self.gamma * fz))
-            )
-            if not ok:
-                return math.inf
-            tangential = np.hypot(lam[:, 0], lam[:, 1])
-            mu_c = float((tangential / fz).max())
-            while not bool(np.all(tangential <= mu_c * fz)):  # rounding of the division
-                mu_c = math.nextafter(mu_c, math.inf)
+        # (ndarray methods rather than np.all: this runs once per scanned sample)
+        if not np.isfinite(lam).all():
+            return math.inf
+        if residual is None:
+            residual = float(np.linalg.norm(self.Dt @ lam.ravel() - F_o))
+        scale = max(1.0, float(np.abs(F_o).max()))
+        fz = lam[:, 2]
+        ok = (
+            residual <= FEASIBILITY_TOL * scale
+            and bool((fz >= self.min_normal).all())
+            and bool((fz > 0.0).all())
+            and bool((np.abs(lam[:, 3]) <= self.gamma * fz).all())
+        )
+        if not ok:
+            return math.inf
+        tangential = np.hypot(lam[:, 0], lam[:, 1])
+        mu_c = float((tangential / fz).max())
+        while not bool((tangential <= mu_c * fz).all()):  # rounding of the division
+            mu_c = math.nextafter(mu_c, math.inf)
         return mu_c
 
     def meets(self, lam: Array, F_o: Array, mu: float) -> bool:
