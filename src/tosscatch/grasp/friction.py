@@ -30,7 +30,32 @@ answers (these problems are feasible); each solved feasible step's forces certif
 above their own ratio in the same way. A sample checked at the running maximum first tries
 the forces of the last sample that met it, shifted by the least-norm correction
 ``(D^T)^+ (F_o - D^T Lambda)`` to realise the new wrench: if they meet the cones there, no
-solve is needed. On the default run: 2204 solves instead of 3730.
+solve is needed.
+
+Each bisection is bracketed before its steps are solved, and only the steps inside the
+bracket are solved. Above: one step of the normalised parametric (Dinkelbach-type) method,
+``min t`` over forces with ``|f_t,i| <= mu f_z,i + t n_i`` (``n_i`` the normal forces of the
+current forces, ``t >= -mu``), gives forces whose own ratio certifies the steps at or above
+it; when the wrench fixes the normal forces (no internal force of the null space of ``D^T``
+moves an ``f_z``: parallel normals, as under the pizza) that ratio is ``mu*`` itself, and
+otherwise steps repeat until one gains less than :data:`DESCENT_TOL`. Below: a probe of
+``P`` just under that ratio that Clarabel finds infeasible leaves a dual ray ``w`` (6,); by
+Farkas' lemma, with ``c_i = D_i w`` (the ray seen by contact ``i``: ``[c_t; c_z; c_m]``),
+
+    c_z,i - mu |c_t,i| - gamma |c_m,i| >= 0  for all i,
+    w . F_o < f_min sum_i (c_z,i - mu |c_t,i| - gamma |c_m,i|)
+
+prove ``P(mu)`` infeasible (any forces would give ``w . F_o = sum_i c_i . lambda_i`` at
+least the right-hand side), and the largest such ``mu``, recomputed here from ``w``, is a
+floor. Steps below the floor are infeasible without a solve, less a margin: :meth:`meets`
+admits violations within :data:`FEASIBILITY_TOL`, so Clarabel's accepted forces reach below a
+proven floor (by up to 0.63 of the tolerance's share of the tangential load on the default,
+seed-3, paper, UR5 and Panda runs), and the steps within :data:`FLOOR_GAP` of it keep their
+solves. Every step thus keeps its answer and ``mu*`` is the same to the last bit (on those
+five runs' 144 requirements: no difference) for fewer solves: on the default run 1558
+instead of 2604 (every solve of every requirement the run computes, counted alike). Where
+the tangential load is near the tolerance itself (e.g. ``mu ~ 1e-6``, :data:`RESOLVED`),
+Clarabel's answers are decided by the tolerance and the bisection keeps to its solves.
 """
 
 from __future__ import annotations
