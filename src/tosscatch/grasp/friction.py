@@ -81,7 +81,7 @@ FEASIBILITY_TOL = 1e-7
 """Tolerance of the recomputed constraints, relative to the wrench's size [-]."""
 PROBE_GAPS = (1e-5, 1e-3)
 """Relative distances below the descent's ratio at which P is probed for a dual ray [-]
-(the nearer first; Clarabel reports infeasibility reliably from about 1e-5 on)."""
+(the nearer first; at 1e-6 Clarabel often ends without an infeasibility certificate)."""
 FLOOR_GAP = 5.0
 """Margin under a proven floor within which steps are still solved, in units of the
 tolerance's share ``FEASIBILITY_TOL max(1, |F_o|) / (mu f_z,min)`` of the tangential load
@@ -92,9 +92,9 @@ RESOLVED = 1e-3
 """Largest tolerance share (as in :data:`FLOOR_GAP`) of a descent's forces for the bracket to
 be used [-]: a larger one (e.g. mu ~ 1e-6) leaves Clarabel's answers to the tolerance, and
 the bisection to its solves."""
-_ROUNDING = 1e-12  # [-] relative slack of a floor's arithmetic (its rounding is ~1e-15)
 DESCENT_TOL = 1e-6
 """Relative gain below which the descent stops [-] (well under the first probe's gap)."""
+_ROUNDING = 1e-12  # [-] relative slack of a floor's arithmetic (its rounding is ~1e-15)
 _DESCENTS = 6  # descent steps at most (tilted normals: a few; parallel ones: one, then a check)
 
 
