@@ -30,7 +30,32 @@ answers (these problems are feasible); each solved feasible step's forces certif
 above their own ratio in the same way. A sample checked at the running maximum first tries
 the forces of the last sample that met it, shifted by the least-norm correction
 ``(D^T)^+ (F_o - D^T Lambda)`` to realise the new wrench: if they meet the cones there, no
-solve is needed. On the default run: 2204 solves instead of 3730.
+solve is needed.
+
+Each bisection is bracketed before its steps are solved, and only the steps inside the
+bracket are solved. Above: one step of the normalised parametric (Dinkelbach-type) method,
+``min t`` over forces with ``|f_t,i| <= mu f_z,i + t n_i`` (``n_i`` the normal forces of the
+current forces, ``t >= -mu``), gives forces whose own ratio certifies the steps at or above
+it; when the wrench fixes the normal forces (no internal force of the null space of ``D^T``
+moves an ``f_z``: parallel normals, as under the pizza) that ratio is ``mu*`` itself, and
+otherwise steps repeat until one gains less than :data:`DESCENT_TOL`. Below: a probe of
+``P`` just under that ratio that Clarabel finds infeasible leaves a dual ray ``w`` (6,); by
+Farkas' lemma, with ``c_i = D_i w`` (the ray seen by contact ``i``: ``[c_t; c_z; c_m]``),
+
+    c_z,i - mu |c_t,i| - gamma |c_m,i| >= 0  for all i,
+    w . F_o < f_min sum_i (c_z,i - mu |c_t,i| - gamma |c_m,i|)
+
+prove ``P(mu)`` infeasible (any forces would give ``w . F_o = sum_i c_i . lambda_i`` at
+least the right-hand side), and the largest such ``mu``, recomputed here from ``w``, is a
+floor. Steps below the floor are infeasible without a solve, less a margin: :meth:`meets`
+admits violations within :data:`FEASIBILITY_TOL`, so Clarabel's accepted forces reach below a
+proven floor (by up to 0.63 of the tolerance's share of the tangential load on the default,
+seed-3, paper, UR5 and Panda runs), and the steps within :data:`FLOOR_GAP` of it keep their
+solves. Every step thus keeps its answer and ``mu*`` is the same to the last bit (on those
+five runs' 144 requirements: no difference) for fewer solves: on the default run 1558
+instead of 2604 (every solve of every requirement the run computes, counted alike). Where
+the tangential load is near the tolerance itself (e.g. ``mu ~ 1e-6``, :data:`RESOLVED`),
+Clarabel's answers are decided by the tolerance and the bisection keeps to its solves.
 """
 
 from __future__ import annotations
@@ -54,6 +79,23 @@ RTOL = 1e-6
 """Relative width of the final bisection bracket on mu."""
 FEASIBILITY_TOL = 1e-7
 """Tolerance of the recomputed constraints, relative to the wrench's size [-]."""
+PROBE_GAPS = (1e-5, 1e-3)
+"""Relative distances below the descent's ratio at which P is probed for a dual ray [-]
+(the nearer first; at 1e-6 Clarabel often ends without an infeasibility certificate)."""
+FLOOR_GAP = 5.0
+"""Margin under a proven floor within which steps are still solved, in units of the
+tolerance's share ``FEASIBILITY_TOL max(1, |F_o|) / (mu f_z,min)`` of the tangential load
+[-]: Clarabel's accepted forces (within that tolerance) reach up to 0.63 of it below a
+proven floor on the default, seed-3, paper, UR5 and Panda runs, so steps there keep
+Clarabel's answer."""
+RESOLVED = 1e-3
+"""Largest tolerance share (as in :data:`FLOOR_GAP`) of a descent's forces for the bracket to
+be used [-]: a larger one (e.g. mu ~ 1e-6) leaves Clarabel's answers to the tolerance, and
+the bisection to its solves."""
+DESCENT_TOL = 1e-6
+"""Relative gain below which the descent stops [-] (well under the first probe's gap)."""
+_ROUNDING = 1e-12  # [-] relative slack of a floor's arithmetic (its rounding is ~1e-15)
+_DESCENTS = 6  # descent steps at most (tilted normals: a few; parallel ones: one, then a check)
 
 
 @dataclass(frozen=True)
@@ -97,6 +139,11 @@ class _Feasibility:
         self.grasp = grasp
         self._pinv: Array | None = None  # (D^T)^+, for the shifted certificates
         self.Dt = np.asarray(grasp.D, dtype=float).T  # (6, 4k)
+        # internal forces (the null space of D^T) that move no normal force: the wrench
+        # alone fixes the normals (parallel normals), and one descent step is exact
+        _, sigma, Vt = np.linalg.svd(self.Dt)
+        null = Vt[int(np.sum(sigma > sigma[0] * 1e-9)) :]
+        self.normals_fixed = bool(np.abs(null[:, 2::4]).max(initial=0.0) <= 1e-9)
         n = 4 * k
         rows = [self.Dt]  # zero cone: D^T Lambda = F_o
         b = [np.zeros(6)]
@@ -136,10 +183,16 @@ class _Feasibility:
         self.settings = clarabel.DefaultSettings()
         self.settings.verbose = False
         self._solved = (clarabel.SolverStatus.Solved, clarabel.SolverStatus.AlmostSolved)
+        self._infeasible = (
+            clarabel.SolverStatus.PrimalInfeasible,
+            clarabel.SolverStatus.AlmostPrimalInfeasible,
+        )
+        self.ray: Array | None = None
         self.solves = 0
 
     def solve(self, F_o: Array, mu: float) -> Array | None:
-        """Finger forces (k, 4) that meet P(mu) (checked here), or None."""
+        """Finger forces (k, 4) that meet P(mu) (checked here), or None; an infeasible
+        answer leaves Clarabel's dual ray in :attr:`ray` (a Farkas candidate, else None)."""
         b = self.b.copy()
         b[:6] = F_o
         solver = self._clarabel.DefaultSolver(
@@ -147,7 +200,10 @@ class _Feasibility:
         )
         self.solves += 1
         result = solver.solve()
+        self.ray = None
         if result.status not in self._solved:  # (Solved or AlmostSolved; never Infeasible)
+            if result.status in self._infeasible:
+                self.ray = np.asarray(result.z[:6], dtype=float)
             return None
         lam = np.asarray(result.x, dtype=float).reshape(self.k, 4)
         return lam if self.meets(lam, F_o, mu) else None
@@ -163,6 +219,72 @@ class _Feasibility:
         # stored pattern is updated in place instead of copied per solve (same values).
         self._A_csc.data[self._mu_entries] = -mu
         return self._A_csc
+
+    def descend(self, F_o: Array, mu: float, lam: Array) -> tuple[float, Array]:
+        """One step of the normalised parametric method from forces ``lam`` (k, 4) of ratio
+        ``mu``: ``min t`` over forces with ``|f_t,i| <= mu f_z,i + t n_i`` (``n_i`` the normal
+        forces of ``lam``) and the other constraints of P; returns the ratio and forces of
+        the solution (module docstring), or ``(mu, lam)`` when it does not improve them."""
+        k, n = self.k, 4 * self.k
+        nn = 6 + 3 * k  # rows of the zero and nonnegative cones
+        A = np.zeros((nn + 1 + 3 * k, n + 1))  # columns: Lambda, t
+        A[:nn, :n] = self.A[:nn]
+        A[nn, n] = -1.0  # t >= -mu: keeps the problem bounded when the fingers can squeeze
+        A[nn + 1 :, :n] = self.A[nn:]
+        soc = nn + 1 + 3 * np.arange(k)
+        A[soc, 4 * np.arange(k) + 2] = -mu
+        A[soc, n] = -lam[:, 2]
+        b = np.concatenate((F_o, self.b[6:nn], [mu], np.zeros(3 * k)))
+        cones = [self._clarabel.ZeroConeT(6), self._clarabel.NonnegativeConeT(3 * k + 1)]
+        cones += [self._clarabel.SecondOrderConeT(3) for _ in range(k)]
+        q = np.zeros(n + 1)
+        q[n] = 1.0
+        P = self._sparse.csc_matrix((n + 1, n + 1))
+        solver = self._clarabel.DefaultSolver(
+            P, q, self._sparse.csc_matrix(A), b, cones, self.settings
+        )
+        self.solves += 1
+        result = solver.solve()
+        if result.status not in self._solved:
+            return mu, lam
+        x = np.asarray(result.x[:n], dtype=float).reshape(k, 4)
+        # the optimum sits on the torsion and normal bounds: clip it onto them (the
+        # equality residual this leaves is far inside the tolerance cone_ratio checks)
+        x[:, 2] = np.maximum(x[:, 2], self.min_normal)
+        x[:, 3] = np.clip(x[:, 3], -self.gamma * x[:, 2], self.gamma * x[:, 2])
+        ratio = self.cone_ratio(x, F_o)
+        return (ratio, x) if ratio < mu else (mu, lam)
+
+    def tolerance_share(self, F_o: Array, mu: float, lam: Array) -> float:
+        """How large the tolerance of :meth:`meets` is against the tangential load ``mu f_z``
+        of forces ``lam`` (k, 4) of ratio ``mu`` [-] (:data:`FLOOR_GAP`)."""
+        tol = FEASIBILITY_TOL * max(1.0, float(np.abs(F_o).max()))
+        load = mu * float(lam[:, 2].min())
+        return tol / load if load > 0.0 else math.inf
+
+    def floor(self, F_o: Array, w: Array) -> float:
+        """The largest ``mu`` below which the dual ray ``w`` (6,) proves P infeasible, by
+        Farkas' lemma (module docstring); ``-inf`` when it proves nothing."""
+        c = (self.Dt.T @ w).reshape(self.k, 4)  # D w: the ray seen by each contact
+        a = c[:, 2] - self.gamma * np.abs(c[:, 3])  # c_z - gamma |c_m|
+        tangential = np.hypot(c[:, 0], c[:, 1])
+        with np.errstate(divide="ignore", invalid="ignore"):
+            if not np.all(np.isfinite(c)) or np.any((tangential == 0.0) & (a < 0.0)):
+                return -math.inf
+            top = float(np.min(np.where(tangential > 0.0, a / tangential, math.inf)))
+        A, B = float(a.sum()), float(tangential.sum())
+        wF = float(w @ F_o)
+        slack = _ROUNDING * float(np.abs(w).sum()) * max(1.0, float(np.abs(F_o).max()))
+        fmin = self.min_normal
+        if not top >= 0.0:
+            return -math.inf
+        if math.isfinite(top) and wF + slack < fmin * (A - top * B):
+            sup = top
+        elif fmin * B > 0.0:  # the bound on the right falls with mu: its root
+            sup = min(top, (fmin * A - wF - slack) / (fmin * B))
+        else:
+            return -math.inf
+        return sup * (1.0 - _ROUNDING) if sup > 0.0 else -math.inf
 
     def certificate(self, F_o: Array, mu_weight: float) -> tuple[float, Array]:
         """``(mu_c, lam)``: distributed forces (k, 4) (weights at ``mu_weight`` > 0) that
@@ -192,24 +314,25 @@ class _Feasibility:
         ``P(mu)`` (the tangential ones compared as the screen compares them); ``inf`` when
         they fail the equality (``residual`` ``|D^T Lambda - F_o|``, recomputed when None),
         the normal or the torsion constraints, whatever ``mu``."""
-        with np.errstate(all="ignore"):
-            if residual is None:
-                residual = float(np.linalg.norm(self.Dt @ lam.ravel() - F_o))
-            scale = max(1.0, float(np.abs(F_o).max()))
-            fz = lam[:, 2]
-            ok = (
-                bool(np.all(np.isfinite(lam)))
-                and residual <= FEASIBILITY_TOL * scale
-                and bool(np.all(fz >= self.min_normal))
-                and bool(np.all(fz > 0.0))
-                and bool(np.all(np.abs(lam[:, 3]) <= self.gamma * fz))
-            )
-            if not ok:
-                return math.inf
-            tangential = np.hypot(lam[:, 0], lam[:, 1])
-            mu_c = float((tangential / fz).max())
-            while not bool(np.all(tangential <= mu_c * fz)):  # rounding of the division
-                mu_c = math.nextafter(mu_c, math.inf)
+        # (ndarray methods rather than np.all: this runs once per scanned sample)
+        if not np.isfinite(lam).all():
+            return math.inf
+        if residual is None:
+            residual = float(np.linalg.norm(self.Dt @ lam.ravel() - F_o))
+        scale = max(1.0, float(np.abs(F_o).max()))
+        fz = lam[:, 2]
+        ok = (
+            residual <= FEASIBILITY_TOL * scale
+            and bool((fz >= self.min_normal).all())
+            and bool((fz > 0.0).all())
+            and bool((np.abs(lam[:, 3]) <= self.gamma * fz).all())
+        )
+        if not ok:
+            return math.inf
+        tangential = np.hypot(lam[:, 0], lam[:, 1])
+        mu_c = float((tangential / fz).max())
+        while not bool((tangential <= mu_c * fz).all()):  # rounding of the division
+            mu_c = math.nextafter(mu_c, math.inf)
         return mu_c
 
     def meets(self, lam: Array, F_o: Array, mu: float) -> bool:
@@ -232,7 +355,8 @@ def _bisect(
 ) -> tuple[float, Array]:
     """mu* in (lo, MU_MAX] given forces ``hi_lam`` feasible at MU_MAX: bisection; a step at
     or above ``certified``'s ``mu_c`` takes its forces without a solve, and every solved step's
-    forces lower ``mu_c`` to their own ratio (module docstring)."""
+    forces lower ``mu_c`` to their own ratio; a step below the bracket's floor is infeasible
+    without a solve (module docstring)."""
     mu_c, lam_c = certified
     hi, lam = MU_MAX, hi_lam
     if lo <= 0.0:
@@ -240,9 +364,19 @@ def _bisect(
         if at_zero is not None:
             return 0.0, at_zero
         lo = 0.0
+    if not math.isfinite(mu_c):
+        mu_c, lam_c = problem.cone_ratio(hi_lam, F_o), hi_lam
+    mu_c, lam_c, floor, keep = _bracket(problem, F_o, lo, (mu_c, lam_c))
     while hi - lo > RTOL * hi:
         mid = 0.5 * (lo + hi)
-        found = lam_c if mid >= mu_c else problem.solve(F_o, mid)
+        if mid >= mu_c:
+            found: Array | None = lam_c
+        elif mid < floor:
+            found = None
+        else:
+            found = problem.solve(F_o, mid)
+            if found is None and problem.ray is not None and keep > 0.0:
+                floor = max(floor, problem.floor(F_o, problem.ray) * keep)
         if found is None:
             lo = mid
         else:
@@ -252,6 +386,48 @@ def _bisect(
                 if ratio < mu_c:
                     mu_c, lam_c = ratio, found
     return hi, lam
+
+
+def _bracket(
+    problem: _Feasibility, F_o: Array, lo: float, certified: tuple[float, Array]
+) -> tuple[float, Array, float, float]:
+    """``(mu_c, lam_c, floor, keep)``: certified forces of a lower ratio by descent, and the
+    floor proven by the dual ray of a probe under ``mu_c``, times ``keep`` (one less the
+    :data:`FLOOR_GAP` margin) (module docstring); the floor is ``-inf`` and ``keep`` 0 when
+    none is proven or the bracket is not used (:data:`RESOLVED`)."""
+    mu_c, lam_c = certified
+    if not (math.isfinite(mu_c) and mu_c > lo):
+        return mu_c, lam_c, -math.inf, 0.0
+    mu_d, lam_d = _descent(problem, F_o, mu_c, lam_c)
+    share = problem.tolerance_share(F_o, mu_d, lam_d)
+    if not share <= RESOLVED:
+        return mu_c, lam_c, -math.inf, 0.0
+    keep = 1.0 - FLOOR_GAP * share
+    for gap in PROBE_GAPS:
+        probe = mu_d * (1.0 - gap)
+        if probe <= lo:
+            break
+        found = problem.solve(F_o, probe)
+        if found is not None:  # the descent stopped short of mu*: no floor from here
+            ratio = problem.cone_ratio(found, F_o)
+            return (ratio, found, -math.inf, 0.0) if ratio < mu_d else (mu_d, lam_d, -math.inf, 0.0)
+        floor = problem.floor(F_o, problem.ray) if problem.ray is not None else -math.inf
+        if floor > -math.inf:
+            return mu_d, lam_d, floor * keep, keep
+    return mu_d, lam_d, -math.inf, 0.0
+
+
+def _descent(problem: _Feasibility, F_o: Array, mu: float, lam: Array) -> tuple[float, Array]:
+    """Descent steps from forces ``lam`` of ratio ``mu`` until one gains less than
+    :data:`DESCENT_TOL` of it, at most :data:`_DESCENTS` (one when the wrench fixes the
+    normals: that step reaches mu* itself, module docstring)."""
+    for _ in range(1 if problem.normals_fixed else _DESCENTS):
+        ratio, lam_next = problem.descend(F_o, mu, lam)
+        gained = mu - ratio
+        mu, lam = ratio, lam_next
+        if gained <= DESCENT_TOL * mu:
+            break
+    return mu, lam
 
 
 def min_friction(
