@@ -38,6 +38,7 @@ import math
 import types
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
+from functools import cached_property
 from pathlib import Path
 from typing import Any
 
@@ -47,6 +48,7 @@ import pinocchio as pin
 from tosscatch import _validate as v
 from tosscatch._validate import Array
 from tosscatch.errors import RobotError
+from tosscatch.robots.chain import Chain, chain_of
 
 __all__ = ["DynamicsTerms", "LinkInertia", "Robot"]
 
@@ -567,6 +569,12 @@ class Robot:
     def tool_frame_id(self) -> int:
         """Pinocchio index of the tool frame (for the ``*_unchecked`` hot-loop functions)."""
         return self._tool_id
+
+    @cached_property
+    def chain(self) -> Chain:
+        """The model as the arrays of the compiled kernels of :mod:`tosscatch.robots.chain`,
+        tool at :attr:`tool_frame_id` (read off the model once, on first use)."""
+        return chain_of(self.model, self._tool_id)
 
     @property
     def screws(self) -> Array:

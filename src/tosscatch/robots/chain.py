@@ -1,0 +1,484 @@
+r"""The arm's serial chain as plain arrays, and compiled kernels for its dynamics terms.
+
+Pinocchio cannot be called from numba, so a kernel that integrates the arm (the grasp DAE's
+step) needs the arm's model in arrays: :func:`chain_of` reads them once off a Pinocchio
+model whose joints are all 1-DoF revolute or prismatic joints in one chain (joint ``i``'s
+parent is ``i - 1``), as :class:`~tosscatch.robots.Robot` holds them (locked joints and the
+hand are already merged into the link inertias by the model's construction).
+
+The kernels (``*_unchecked``: no input checks; ``q`` and ``qdot`` finite float64 (n,)
+arrays) compute, in the world frame, with twists ``[v; w]``:
+
+- forward pass: ``T_i = T_{i-1} X_i exp(S_i q_i)`` (Pinocchio's joint placement times the
+  joint's motion), the joint screw ``S_i`` in world coordinates, the body velocity
+  ``V_i = V_{i-1} + S_i qdot_i`` and ``Sdot_i = ad(V_i) S_i``, the world spatial inertia
+  ``Y_i`` of each link;
+- ``M`` by composite inertias (CRBA): ``M_ij = S_i . Yc_j S_j`` for ``i <= j``, ``Yc_j`` the
+  sum of ``Y_k`` for ``k >= j``;
+- the Coriolis matrix of Christoffel symbols (Pinocchio's ``computeCoriolisMatrix``;
+  Echeandia and Wensing, *Numerical methods to compute the Coriolis matrix and Christoffel
+  symbols for rigid-body systems*, J. Comput. Nonlinear Dyn. 2021, eq. (20)):
+  ``C = sum_k J_k^T (Y_k Jdot_k + B_k J_k)`` with
+  ``B_k = 1/2 (ad*(V_k) Y_k - Y_k ad(V_k) + bar(Y_k V_k))``, ``bar(h) V = ad*(V) h``. For a
+  chain ``C_ij = S_i . (Yc_m Sdot_j + Bc_m S_j)``, ``m = max(i, j)``, ``Bc_m`` the sum of
+  ``B_k`` for ``k >= m``; ``Mdot = C + C^T`` since ``B_k + B_k^T = Ydot_k``;
+- gravity ``N_i = S_i . Yc_i a_0`` with the base's acceleration ``a_0 = [-g; 0]``;
+- the tool pose ``g_st = T_k X_tool`` (``k`` the tool frame's joint), its body Jacobian
+  (Pinocchio ``LOCAL``) ``J_j = Ad_{g_st}^-1 S_j`` for ``j <= k`` and the time variation
+  ``Jdot_j = Ad_{g_st}^-1 ad(V_j - V_k) S_j`` (the derivative of ``Ad_{g_st}^-1`` adds
+  ``-ad(V_k)``);
+- RNEA: ``a_i = a_{i-1} + S_i qddot_i + Sdot_i qdot_i``, ``f_i = Y_i a_i + ad*(V_i) Y_i V_i``,
+  ``tau_i = S_i . sum_{k >= i} f_k``.
+
+The tests compare every term with Pinocchio on every arm of the catalogue and ``C`` with
+finite differences of ``M``.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import pinocchio as pin
+from numba import njit
+
+from tosscatch._validate import Array
+from tosscatch.errors import RobotError
+
+__all__ = [
+    "Chain",
+    "chain_of",
+    "dynamics_terms_into",
+    "dynamics_terms_unchecked",
+    "rnea_unchecked",
+]
+
+_AXIS_TOL = 1e-12  # [-] a joint's motion subspace must be a unit axis to rounding
+
+
+@dataclass(frozen=True)
+class Chain:
+    """A serial arm as arrays (the kernels' arguments, in this order).
+
+    Attributes:
+        placements: joint ``i``'s frame in joint ``i - 1``'s at ``q_i = 0`` (joint 0: in the
+            base), (n, 4, 4) [-, m].
+        axes: joint axes in their own frames, unit, (n, 3).
+        revolute: ``True`` for a revolute joint, ``False`` for a prismatic one, (n,).
+        mass: link masses, (n,) [kg]. com: centres of mass in the joint frames, (n, 3) [m].
+        inertia: rotational inertias about the centres of mass, joint-frame axes,
+            (n, 3, 3) [kg m^2].
+        tool: the tool frame in its joint's frame, (4, 4).
+        support: number of joints that move the tool (the tool's joint is ``support - 1``;
+            0: the tool is on the base).
+        gravity: gravity acceleration in the base frame, (3,) [m/s^2].
+    """
+
+    placements: Array
+    axes: Array
+    revolute: Array
+    mass: Array
+    com: Array
+    inertia: Array
+    tool: Array
+    support: int
+    gravity: Array
+
+    @property
+    def n(self) -> int:
+        return int(self.axes.shape[0])
+
+    def arrays(self) -> tuple[Array, Array, Array, Array, Array, Array, Array, int, Array]:
+        """The fields in the kernels' argument order."""
+        return (
+            self.placements, self.axes, self.revolute, self.mass, self.com, self.inertia,
+            self.tool, self.support, self.gravity,
+        )  # fmt: skip
+
+
+def _joint_axis(model: pin.Model, jid: int) -> tuple[Array, bool]:
+    """A 1-DoF joint's unit axis and kind, read off its motion subspace ``S = [v; w]``."""
+    joint = model.joints[jid]
+    jdata = joint.createData()
+    joint.calc(jdata, np.zeros(1))
+    S = np.array(jdata.S, dtype=float).reshape(6)
+    v, w = S[:3], S[3:]
+    for axis, other, revolute in ((w, v, True), (v, w, False)):
+        if abs(np.linalg.norm(axis) - 1.0) < _AXIS_TOL and np.all(np.abs(other) < _AXIS_TOL):
+            return axis.copy(), revolute
+    raise RobotError(
+        "model", f"joint '{model.names[jid]}' is neither a revolute nor a prismatic joint"
+    )
+
+
+def chain_of(model: pin.Model, tool_frame_id: int) -> Chain:
+    """The chain of ``model`` with the tool at frame ``tool_frame_id`` (module docstring).
+
+    Raises:
+        RobotError: a joint whose parent is not the previous joint, or one that is neither
+            revolute nor prismatic.
+    """
+    n = model.njoints - 1
+    placements = np.empty((n, 4, 4))
+    axes = np.empty((n, 3))
+    revolute = np.empty(n, dtype=np.bool_)
+    mass, com, inertia = np.empty(n), np.empty((n, 3)), np.empty((n, 3, 3))
+    for i in range(n):
+        jid = i + 1
+        if model.parents[jid] != i or model.joints[jid].idx_v != i:
+            raise RobotError("model", f"joint '{model.names[jid]}' does not follow joint {i}")
+        placements[i] = model.jointPlacements[jid].homogeneous
+        axes[i], revolute[i] = _joint_axis(model, jid)
+        link = model.inertias[jid]
+        mass[i], com[i], inertia[i] = link.mass, link.lever, link.inertia
+    frame = model.frames[tool_frame_id]
+    return Chain(
+        placements, axes, revolute, mass, com, inertia,
+        np.array(frame.placement.homogeneous), int(frame.parentJoint),
+        np.array(model.gravity.linear, dtype=float),
+    )  # fmt: skip
+
+
+# ---------------------------------------------------------------------- spatial algebra
+
+
+@njit(cache=True)
+def _bracket(x: Array, y: Array, out: Array) -> None:
+    """``out = ad(x) y = [w x u + v x z; w x z]`` for ``x = [v; w]``, ``y = [u; z]``."""
+    v0, v1, v2, w0, w1, w2 = x[0], x[1], x[2], x[3], x[4], x[5]
+    u0, u1, u2, z0, z1, z2 = y[0], y[1], y[2], y[3], y[4], y[5]
+    out[0] = w1 * u2 - w2 * u1 + v1 * z2 - v2 * z1
+    out[1] = w2 * u0 - w0 * u2 + v2 * z0 - v0 * z2
+    out[2] = w0 * u1 - w1 * u0 + v0 * z1 - v1 * z0
+    out[3] = w1 * z2 - w2 * z1
+    out[4] = w2 * z0 - w0 * z2
+    out[5] = w0 * z1 - w1 * z0
+
+
+@njit(cache=True)
+def _dual_bracket(x: Array, h: Array, out: Array) -> None:
+    """``out = ad*(x) h = [w x f; v x f + w x m]`` for ``x = [v; w]``, wrench ``h = [f; m]``
+    (``ad*(x) = -ad(x)^T``)."""
+    v0, v1, v2, w0, w1, w2 = x[0], x[1], x[2], x[3], x[4], x[5]
+    f0, f1, f2, m0, m1, m2 = h[0], h[1], h[2], h[3], h[4], h[5]
+    out[0] = w1 * f2 - w2 * f1
+    out[1] = w2 * f0 - w0 * f2
+    out[2] = w0 * f1 - w1 * f0
+    out[3] = v1 * f2 - v2 * f1 + w1 * m2 - w2 * m1
+    out[4] = v2 * f0 - v0 * f2 + w2 * m0 - w0 * m2
+    out[5] = v0 * f1 - v1 * f0 + w0 * m1 - w1 * m0
+
+
+@njit(cache=True)
+def _world_inertia(T: Array, m: float, c: Array, I_c: Array, RI: Array, Y: Array) -> None:
+    """``Y`` (6, 6): the spatial inertia ``[[m 1, -m c^], [m c^, I - m c^ c^]]`` about the
+    world origin of a link with mass ``m``, centre ``c`` and inertia ``I_c`` in frame ``T``
+    (``RI`` (3, 3) scratch)."""
+    x = T[0, 3] + T[0, 0] * c[0] + T[0, 1] * c[1] + T[0, 2] * c[2]
+    y = T[1, 3] + T[1, 0] * c[0] + T[1, 1] * c[1] + T[1, 2] * c[2]
+    z = T[2, 3] + T[2, 0] * c[0] + T[2, 1] * c[1] + T[2, 2] * c[2]
+    for a in range(3):
+        for b in range(3):
+            RI[a, b] = T[a, 0] * I_c[0, b] + T[a, 1] * I_c[1, b] + T[a, 2] * I_c[2, b]
+    for a in range(3):
+        for b in range(a, 3):
+            Y[3 + a, 3 + b] = RI[a, 0] * T[b, 0] + RI[a, 1] * T[b, 1] + RI[a, 2] * T[b, 2]
+    # - m c^ c^ = m (|c|^2 1 - c c^T)
+    Y[3, 3] += m * (y * y + z * z)
+    Y[4, 4] += m * (x * x + z * z)
+    Y[5, 5] += m * (x * x + y * y)
+    Y[3, 4] -= m * x * y
+    Y[3, 5] -= m * x * z
+    Y[4, 5] -= m * y * z
+    Y[4, 3], Y[5, 3], Y[5, 4] = Y[3, 4], Y[3, 5], Y[4, 5]
+    for a in range(3):
+        for b in range(3):
+            Y[a, b] = m if a == b else 0.0
+    mx, my, mz = m * x, m * y, m * z
+    Y[0, 3], Y[0, 4], Y[0, 5] = 0.0, mz, -my  # -m c^
+    Y[1, 3], Y[1, 4], Y[1, 5] = -mz, 0.0, mx
+    Y[2, 3], Y[2, 4], Y[2, 5] = my, -mx, 0.0
+    for a in range(3):
+        for b in range(3):
+            Y[3 + a, b] = Y[b, 3 + a]
+
+
+@njit(cache=True)
+def _coriolis_inertia(Y: Array, V: Array, P: Array, B: Array) -> None:
+    """``B += 1/2 (ad*(V) Y - Y ad(V) + bar(Y V))`` (module docstring), written as
+    ``-sym(P) + bar(Y V) / 2`` with ``P = Y ad(V)`` (``ad*(V) Y = -P^T``, ``Y`` symmetric;
+    ``P`` (6, 6) scratch). Row ``[y, z]`` of ``Y`` gives row ``[y x w, y x v + z x w]``."""
+    v0, v1, v2, w0, w1, w2 = V[0], V[1], V[2], V[3], V[4], V[5]
+    for a in range(6):
+        y0, y1, y2, z0, z1, z2 = Y[a, 0], Y[a, 1], Y[a, 2], Y[a, 3], Y[a, 4], Y[a, 5]
+        P[a, 0] = y1 * w2 - y2 * w1
+        P[a, 1] = y2 * w0 - y0 * w2
+        P[a, 2] = y0 * w1 - y1 * w0
+        P[a, 3] = y1 * v2 - y2 * v1 + z1 * w2 - z2 * w1
+        P[a, 4] = y2 * v0 - y0 * v2 + z2 * w0 - z0 * w2
+        P[a, 5] = y0 * v1 - y1 * v0 + z0 * w1 - z1 * w0
+    for a in range(6):
+        for b in range(6):
+            B[a, b] -= 0.5 * (P[a, b] + P[b, a])
+    h0, h1, h2, h3, h4, h5 = (
+        Y[0, 0] * v0 + Y[0, 4] * w1 + Y[0, 5] * w2,
+        Y[1, 1] * v1 + Y[1, 3] * w0 + Y[1, 5] * w2,
+        Y[2, 2] * v2 + Y[2, 3] * w0 + Y[2, 4] * w1,
+        _row_dot(Y, 3, V), _row_dot(Y, 4, V), _row_dot(Y, 5, V),
+    )  # fmt: skip
+    # bar(h) = -[[0, f^], [f^, m^]] for h = [f; m]
+    for o, p in ((0, 3), (3, 0)):
+        B[o + 0, p + 1] += 0.5 * h2
+        B[o + 0, p + 2] -= 0.5 * h1
+        B[o + 1, p + 0] -= 0.5 * h2
+        B[o + 1, p + 2] += 0.5 * h0
+        B[o + 2, p + 0] += 0.5 * h1
+        B[o + 2, p + 1] -= 0.5 * h0
+    B[3, 4] += 0.5 * h5
+    B[3, 5] -= 0.5 * h4
+    B[4, 3] -= 0.5 * h5
+    B[4, 5] += 0.5 * h3
+    B[5, 3] += 0.5 * h4
+    B[5, 4] -= 0.5 * h3
+
+
+@njit(cache=True)
+def _joint_motion(axis: Array, revolute: bool, q: float, E: Array) -> None:
+    """``E`` (4, 4): the joint's motion ``exp(S q)`` in its own frame (Rodrigues)."""
+    for a in range(4):
+        for b in range(4):
+            E[a, b] = 1.0 if a == b else 0.0
+    x, y, z = axis[0], axis[1], axis[2]
+    if not revolute:
+        E[0, 3], E[1, 3], E[2, 3] = x * q, y * q, z * q
+        return
+    s, c = np.sin(q), np.cos(q)
+    k = 1.0 - c
+    E[0, 0], E[0, 1], E[0, 2] = c + k * x * x, k * x * y - s * z, k * x * z + s * y
+    E[1, 0], E[1, 1], E[1, 2] = k * x * y + s * z, c + k * y * y, k * y * z - s * x
+    E[2, 0], E[2, 1], E[2, 2] = k * x * z - s * y, k * y * z + s * x, c + k * z * z
+
+
+@njit(cache=True)
+def _matmul4(A: Array, B: Array, out: Array) -> None:
+    for a in range(3):
+        for b in range(4):
+            out[a, b] = A[a, 0] * B[0, b] + A[a, 1] * B[1, b] + A[a, 2] * B[2, b]
+        out[a, 3] += A[a, 3]
+    out[3, 0], out[3, 1], out[3, 2], out[3, 3] = 0.0, 0.0, 0.0, 1.0
+
+
+@njit(cache=True)
+def _forward(
+    placements: Array, axes: Array, revolute: Array, q: Array, qdot: Array,
+    T: Array, S: Array, V: Array, Sdot: Array,
+) -> None:  # fmt: skip
+    """Joint frames ``T`` (n, 4, 4), world screws ``S``, velocities ``V``, ``Sdot`` (n, 6)."""
+    n = q.shape[0]
+    E = np.empty((4, 4))
+    XE = np.empty((4, 4))
+    prev = np.eye(4)
+    for i in range(n):
+        _joint_motion(axes[i], revolute[i], q[i], E)
+        _matmul4(placements[i], E, XE)
+        _matmul4(prev, XE, T[i])
+        a = axes[i]
+        R = T[i]
+        w = np.empty(3)
+        for r in range(3):
+            w[r] = R[r, 0] * a[0] + R[r, 1] * a[1] + R[r, 2] * a[2]
+        if revolute[i]:  # [p x w; w]
+            px, py, pz = R[0, 3], R[1, 3], R[2, 3]
+            S[i, 0], S[i, 1], S[i, 2] = (
+                py * w[2] - pz * w[1],
+                pz * w[0] - px * w[2],
+                px * w[1] - py * w[0],
+            )
+            S[i, 3], S[i, 4], S[i, 5] = w[0], w[1], w[2]
+        else:  # [w; 0]
+            S[i, 0], S[i, 1], S[i, 2] = w[0], w[1], w[2]
+            S[i, 3], S[i, 4], S[i, 5] = 0.0, 0.0, 0.0
+        for r in range(6):
+            V[i, r] = (V[i - 1, r] if i > 0 else 0.0) + S[i, r] * qdot[i]
+        _bracket(V[i], S[i], Sdot[i])
+        prev = T[i]
+
+
+@njit(cache=True)
+def _to_body(g: Array, x: Array, out: Array, col: int) -> None:
+    """Column ``col`` of ``out`` = ``Ad_g^-1 x``: ``[R^T (v - p x w); R^T w]``."""
+    v0 = x[0] - (g[1, 3] * x[5] - g[2, 3] * x[4])
+    v1 = x[1] - (g[2, 3] * x[3] - g[0, 3] * x[5])
+    v2 = x[2] - (g[0, 3] * x[4] - g[1, 3] * x[3])
+    for r in range(3):
+        out[r, col] = g[0, r] * v0 + g[1, r] * v1 + g[2, r] * v2
+        out[3 + r, col] = g[0, r] * x[3] + g[1, r] * x[4] + g[2, r] * x[5]
+
+
+@njit(cache=True)
+def _tool_terms(
+    T: Array, S: Array, V: Array, tool: Array, support: int,
+    g_st: Array, J: Array, Jdot: Array,
+) -> None:  # fmt: skip
+    """``g_st``, ``J_body`` and ``Jdot_body`` of the tool (module docstring)."""
+    n = S.shape[0]
+    if support > 0:
+        _matmul4(T[support - 1], tool, g_st)
+    else:
+        g_st[:, :] = tool
+    rel = np.empty(6)
+    col = np.empty(6)
+    for j in range(n):
+        if j >= support:
+            for r in range(6):
+                J[r, j] = 0.0
+                Jdot[r, j] = 0.0
+            continue
+        _to_body(g_st, S[j], J, j)
+        for r in range(6):
+            rel[r] = V[j, r] - V[support - 1, r]
+        _bracket(rel, S[j], col)
+        _to_body(g_st, col, Jdot, j)
+
+
+# Rows are addressed by index, not by views: a view in a loop costs a reference count.
+
+
+@njit(cache=True)
+def _row_dot(A: Array, i: int, x: Array) -> float:
+    """``A[i] . x`` for 6-vectors."""
+    return (
+        A[i, 0] * x[0] + A[i, 1] * x[1] + A[i, 2] * x[2]
+        + A[i, 3] * x[3] + A[i, 4] * x[4] + A[i, 5] * x[5]
+    )  # fmt: skip
+
+
+@njit(cache=True)
+def _rows_dot(A: Array, i: int, B: Array, j: int) -> float:
+    """``A[i] . B[j]`` for 6-vectors."""
+    return (
+        A[i, 0] * B[j, 0] + A[i, 1] * B[j, 1] + A[i, 2] * B[j, 2]
+        + A[i, 3] * B[j, 3] + A[i, 4] * B[j, 4] + A[i, 5] * B[j, 5]
+    )  # fmt: skip
+
+
+@njit(cache=True)
+def _mat_row(A: Array, X: Array, j: int, out: Array) -> None:
+    """``out = A X[j]`` for a (6, 6) ``A``."""
+    for r in range(6):
+        out[r] = _rows_dot(A, r, X, j)
+
+
+@njit(cache=True)
+def _joint_space(
+    T: Array, S: Array, V: Array, Sdot: Array, mass: Array, com: Array, inertia: Array,
+    gravity: Array, M: Array, C: Array, N: Array,
+) -> None:  # fmt: skip
+    """``M``, ``C`` and ``N`` by composite inertias (module docstring), last joint first."""
+    n = S.shape[0]
+    Yc = np.zeros((6, 6))
+    Bc = np.zeros((6, 6))
+    Y = np.empty((6, 6))
+    RI = np.empty((3, 3))
+    P = np.empty((6, 6))
+    a0 = np.zeros(6)
+    a0[0], a0[1], a0[2] = -gravity[0], -gravity[1], -gravity[2]
+    u = np.empty(6)  # Yc_m S_m
+    w = np.empty(6)  # Bc_m^T S_m
+    F = np.empty(6)
+    tmp = np.empty(6)
+    for m in range(n - 1, -1, -1):
+        _world_inertia(T[m], mass[m], com[m], inertia[m], RI, Y)
+        for a in range(6):
+            for b in range(6):
+                Yc[a, b] += Y[a, b]
+        _coriolis_inertia(Y, V[m], P, Bc)
+        _mat_row(Yc, S, m, u)
+        _mat_row(Yc, Sdot, m, F)
+        _mat_row(Bc, S, m, tmp)
+        for r in range(6):
+            F[r] += tmp[r]
+            w[r] = Bc[0, r] * S[m, 0] + Bc[1, r] * S[m, 1] + Bc[2, r] * S[m, 2]
+            w[r] += Bc[3, r] * S[m, 3] + Bc[4, r] * S[m, 4] + Bc[5, r] * S[m, 5]
+        for i in range(m + 1):
+            M[i, m] = _row_dot(S, i, u)
+            M[m, i] = M[i, m]
+            C[i, m] = _row_dot(S, i, F)
+        for j in range(m):
+            C[m, j] = _row_dot(Sdot, j, u) + _row_dot(S, j, w)
+        N[m] = u[0] * a0[0] + u[1] * a0[1] + u[2] * a0[2]  # S_m . Yc a0 = Yc S_m . a0
+
+
+@njit(cache=True)
+def dynamics_terms_into(
+    placements: Array, axes: Array, revolute: Array, mass: Array, com: Array,
+    inertia: Array, tool: Array, support: int, gravity: Array, q: Array, qdot: Array,
+    g_st: Array, J: Array, Jdot: Array, M: Array, C: Array, N: Array,
+) -> None:  # fmt: skip
+    """Fill ``g_st`` (4, 4), ``J`` and ``Jdot`` (6, n), ``M`` and ``C`` (n, n), ``N`` (n,)
+    at ``(q, qdot)`` (the fields of :class:`~tosscatch.robots.DynamicsTerms`), in one pass."""
+    n = q.shape[0]
+    T = np.empty((n, 4, 4))
+    S = np.empty((n, 6))
+    V = np.empty((n, 6))
+    Sdot = np.empty((n, 6))
+    _forward(placements, axes, revolute, q, qdot, T, S, V, Sdot)
+    _tool_terms(T, S, V, tool, support, g_st, J, Jdot)
+    _joint_space(T, S, V, Sdot, mass, com, inertia, gravity, M, C, N)
+
+
+@njit(cache=True)
+def dynamics_terms_unchecked(
+    placements: Array, axes: Array, revolute: Array, mass: Array, com: Array,
+    inertia: Array, tool: Array, support: int, gravity: Array, q: Array, qdot: Array,
+) -> tuple[Array, Array, Array, Array, Array, Array]:  # fmt: skip
+    """``(g_st, J_body, Jdot_body, M, C, N)`` at ``(q, qdot)`` in fresh arrays
+    (:func:`dynamics_terms_into`)."""
+    n = q.shape[0]
+    g_st = np.empty((4, 4))
+    J = np.empty((6, n))
+    Jdot = np.empty((6, n))
+    M = np.empty((n, n))
+    C = np.empty((n, n))
+    N = np.empty(n)
+    dynamics_terms_into(
+        placements, axes, revolute, mass, com, inertia, tool, support, gravity, q, qdot,
+        g_st, J, Jdot, M, C, N,
+    )  # fmt: skip
+    return g_st, J, Jdot, M, C, N
+
+
+@njit(cache=True)
+def rnea_unchecked(
+    placements: Array, axes: Array, revolute: Array, mass: Array, com: Array,
+    inertia: Array, gravity: Array, q: Array, qdot: Array, qddot: Array,
+) -> Array:  # fmt: skip
+    """Joint torques ``tau = M qddot + C qdot + N`` (n,) by RNEA (module docstring)."""
+    n = q.shape[0]
+    T = np.empty((n, 4, 4))
+    S = np.empty((n, 6))
+    V = np.empty((n, 6))
+    Sdot = np.empty((n, 6))
+    _forward(placements, axes, revolute, q, qdot, T, S, V, Sdot)
+    acc = np.zeros(6)
+    acc[0], acc[1], acc[2] = -gravity[0], -gravity[1], -gravity[2]
+    f = np.zeros((n, 6))
+    Y = np.empty((6, 6))
+    RI = np.empty((3, 3))
+    h = np.empty(6)
+    fv = np.empty(6)
+    for i in range(n):
+        for r in range(6):
+            acc[r] += S[i, r] * qddot[i] + Sdot[i, r] * qdot[i]
+        _world_inertia(T[i], mass[i], com[i], inertia[i], RI, Y)
+        _mat_row(Y, V, i, h)
+        _dual_bracket(V[i], h, fv)
+        for r in range(6):
+            f[i, r] = _row_dot(Y, r, acc) + fv[r]
+    tau = np.empty(n)
+    total = np.zeros(6)
+    for i in range(n - 1, -1, -1):
+        for r in range(6):
+            total[r] += f[i, r]
+        tau[i] = _row_dot(S, i, total)
+    return tau
