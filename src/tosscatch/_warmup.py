@@ -52,6 +52,7 @@ _I2 = types.int64[:, ::1]
 _R2 = types.Array(types.float64, 2, "C", readonly=True)  # a rigid dough's frozen M_o
 
 _CATCH = "tosscatch.planning.catch._kernels"
+_CHAIN = (_A3, _A2, types.boolean[::1], _A1, _A2, _A3, _A2, _i8, _A1)  # Chain.arrays()
 
 
 @dataclasses.dataclass(frozen=True)
@@ -86,6 +87,11 @@ GROUPS: dict[str, tuple[Kernel, ...]] = {
             _A2, _R2, _A2, _f8, _A2, _A2, _A1, _A2, _A2, _A2, _A2, _A1, _A1,
         )),
         Kernel("tosscatch.grasp._kernels", "kkt_solve", (_A2, _A2, _A1, _A1, _A1)),
+        # the arm's chain (robots.chain: _CHAIN its arrays) and the grasp DAE's compiled step
+        Kernel("tosscatch.robots.chain", "dynamics_terms_unchecked", (*_CHAIN, _A1, _A1)),
+        Kernel("tosscatch.grasp._kernels", "rkmk4_step", (
+            *_CHAIN, _A2, _A3, _A3, _f8, _A2, _A2, _A2, _A1, _A1, _A1, _A1, _f8,
+        )),
     ),
     "control": (
         Kernel("tosscatch.control._kernels", "toss_torques", (

@@ -23,8 +23,9 @@ from numba import njit
 
 from tosscatch._gauss import solve_in_place
 from tosscatch._validate import Array
+from tosscatch.robots.chain import dynamics_terms_unchecked
 
-__all__ = ["kkt_solve", "system_terms"]
+__all__ = ["kkt_solve", "rkmk4_step", "system_terms"]
 
 
 @njit(cache=True)
@@ -159,3 +160,152 @@ def kkt_solve(M: Array, A: Array, Phi: Array, chi: Array, tau: Array) -> tuple[A
     if not solve_in_place(K, x):
         return np.full(size, np.nan), False
     return x[:, 0].copy(), True
+
+
+@njit(cache=True)
+def _exp_se3(xi: Array) -> Array:
+    """``exp(xi^)`` (4, 4) for a twist ``xi = [v; w]``: ``R = 1 + a w^ + b w^2``,
+    ``p = (1 + b w^ + c w^2) v`` with ``a = sin t / t``, ``b = (1 - cos t) / t^2``,
+    ``c = (t - sin t) / t^3``, ``t = |w|`` (Murray, Li and Sastry eq. (2.36)); below
+    ``t = 1e-2`` their Taylor series to ``t^4`` (the next terms are below 3e-16)."""
+    w0, w1, w2 = xi[3], xi[4], xi[5]
+    t2 = w0 * w0 + w1 * w1 + w2 * w2
+    if t2 < 1e-4:
+        a = 1.0 - t2 / 6.0 + t2 * t2 / 120.0
+        b = 0.5 - t2 / 24.0 + t2 * t2 / 720.0
+        c = 1.0 / 6.0 - t2 / 120.0 + t2 * t2 / 5040.0
+    else:
+        t = np.sqrt(t2)
+        s = np.sin(t)
+        half = np.sin(0.5 * t)
+        a = s / t
+        b = 2.0 * half * half / t2
+        c = (t - s) / (t2 * t)
+    W = np.zeros((3, 3))
+    W[0, 1], W[0, 2], W[1, 2] = -w2, w1, -w0
+    W[1, 0], W[2, 0], W[2, 1] = w2, -w1, w0
+    g = np.eye(4)
+    for i in range(3):
+        for j in range(3):
+            W2 = W[i, 0] * W[0, j] + W[i, 1] * W[1, j] + W[i, 2] * W[2, j]
+            g[i, j] += a * W[i, j] + b * W2
+            g[i, 3] += ((1.0 if i == j else 0.0) + b * W[i, j] + c * W2) * xi[j]
+    return g
+
+
+@njit(cache=True)
+def _compose(g0: Array, g1: Array) -> Array:
+    """``g0 g1`` of two rigid transforms (4, 4)."""
+    out = np.zeros((4, 4))
+    for i in range(3):
+        for j in range(4):
+            out[i, j] = g0[i, 0] * g1[0, j] + g0[i, 1] * g1[1, j] + g0[i, 2] * g1[2, j]
+        out[i, 3] += g0[i, 3]
+    out[3, 3] = 1.0
+    return out
+
+
+@njit(cache=True)
+def _dexpinv(xi: Array, V: Array) -> Array:
+    """``V + [xi, V]/2 + [xi, [xi, V]]/12`` (:func:`tosscatch.grasp.dynamics._dexpinv`)."""
+    b1 = _bracket(xi, V)
+    b2 = _bracket(xi, b1)
+    out = np.empty(6)
+    for i in range(6):
+        out[i] = V[i] + 0.5 * b1[i] + b2[i] / 12.0
+    return out
+
+
+@njit(cache=True)
+def _stage(
+    pl: Array, ax: Array, rv: Array, ms: Array, cm: Array, it: Array, tl: Array, sp: int,
+    gr: Array, D_sel: Array, M_o: Array, I_dot: Array, mg: float, g_so: Array, y: Array,
+    tau: Array, F: Array,
+) -> bool:  # fmt: skip
+    """``F = [Vdot_so; qdot; qddot]`` at one integrator stage ``(g_so, y = [V_so; q; qdot])``:
+    the arm's terms by the chain kernel (``pl .. gr``: :meth:`Chain.arrays`), then
+    :func:`system_terms` and :func:`kkt_solve` (``False``: the KKT matrix is singular)."""
+    n = (y.shape[0] - 6) // 2
+    V_so, q, qdot = y[:6], y[6 : 6 + n], y[6 + n :]
+    g_st, J, Jdot, M_r, C, N = dynamics_terms_unchecked(pl, ax, rv, ms, cm, it, tl, sp, gr, q, qdot)
+    M, Phi, A, chi, _ = system_terms(
+        D_sel, M_o, I_dot, mg, M_r, C, N, J, Jdot, g_st, g_so, V_so, qdot
+    )
+    sol, regular = kkt_solve(M, A, Phi, chi, tau)
+    for i in range(6):
+        F[i] = sol[i]
+    for i in range(n):
+        F[6 + i] = qdot[i]
+        F[6 + n + i] = sol[6 + i]
+    return regular
+
+
+@njit(cache=True)
+def rkmk4_step(
+    pl: Array,
+    ax: Array,
+    rv: Array,
+    ms: Array,
+    cm: Array,
+    it: Array,
+    tl: Array,
+    sp: int,
+    gr: Array,
+    D_sel: Array,
+    M_o3: Array,
+    I_dot3: Array,
+    mg: float,
+    g_to: Array,
+    Ad_ot: Array,
+    g_so: Array,
+    V_so: Array,
+    q: Array,
+    qdot: Array,
+    tau: Array,
+    h: float,
+) -> tuple[int, Array, Array, Array, Array, Array, Array, Array, Array, Array, Array]:
+    """One RKMK4 step of the grasp DAE (:meth:`GraspedSystem.step`), all four stages here.
+
+    ``pl .. gr``: the arm's :meth:`~tosscatch.robots.chain.Chain.arrays`; ``M_o3`` (3, 6, 6)
+    and ``I_dot3`` (3, 3, 3): the dough's ``M_o`` and ``dI/dt`` at ``t``, ``t + h/2`` and
+    ``t + h``; ``Ad_ot`` = ``Ad_{g_to}^-1``.
+
+    Returns:
+        ``(status, g_raw, y1, g_proj, V_proj, g_st, J, Jdot, M, C, N)``: status 0 (done),
+        1 (a singular KKT matrix; the rest undefined) or 2 (not finite: ``g_raw`` NaN
+        where ``xi`` is not finite, ``y1`` as integrated); the integrated pose ``g_raw`` and
+        ``y1 = [V_so; q; qdot]``; the projection ``g_st g_to``, ``Ad_ot J qdot``; the arm's
+        terms at the new ``(q, qdot)``.
+    """
+    n = q.shape[0]
+    y0 = np.empty(6 + 2 * n)
+    y0[:6] = V_so
+    y0[6 : 6 + n] = q
+    y0[6 + n :] = qdot
+    F = np.empty((4, 6 + 2 * n))
+    K = np.empty((4, 6))
+    K[0] = y0[:6]
+    g, y = g_so, y0
+    ok = _stage(pl, ax, rv, ms, cm, it, tl, sp, gr, D_sel, M_o3[0], I_dot3[0], mg, g, y, tau, F[0])
+    for s, (frac, k) in enumerate(((0.5, 1), (0.5, 1), (1.0, 2))):
+        xi = frac * h * K[s]
+        y = y0 + frac * h * F[s]
+        g = _compose(g_so, _exp_se3(xi))
+        ok &= _stage(
+            pl, ax, rv, ms, cm, it, tl, sp, gr, D_sel, M_o3[k], I_dot3[k], mg, g, y, tau, F[s + 1]
+        )
+        K[s + 1] = _dexpinv(xi, y[:6])
+    if not ok:
+        e = np.empty((0, 0))
+        return 1, e, y0, e, y0, e, e, e, e, e, y0
+    xi = h / 6.0 * (K[0] + 2.0 * K[1] + 2.0 * K[2] + K[3])
+    y1 = y0 + h / 6.0 * (F[0] + 2.0 * F[1] + 2.0 * F[2] + F[3])
+    g_raw = _compose(g_so, _exp_se3(xi)) if np.all(np.isfinite(xi)) else np.full((4, 4), np.nan)
+    if not (np.all(np.isfinite(g_raw)) and np.all(np.isfinite(y1))):
+        e = np.empty((0, 0))
+        return 2, g_raw, y1, e, y0, e, e, e, e, e, y0
+    g_st, J, Jdot, M_r, C, N = dynamics_terms_unchecked(
+        pl, ax, rv, ms, cm, it, tl, sp, gr, y1[6 : 6 + n], y1[6 + n :]
+    )
+    V_proj = Ad_ot @ (J @ y1[6 + n :])
+    return 0, g_raw, y1, _compose(g_st, g_to), V_proj, g_st, J, Jdot, M_r, C, N

@@ -25,13 +25,21 @@ rank-6 constraint ``A V = D (V_so - Ad_{g_ot} J qdot) = 0`` with ``D`` of full c
 is equivalent to a rigid attachment, the projection sets ``g_so = g_st(q) g_to`` and
 ``V_so = Ad_{g_to}^-1 J qdot`` exactly; the arm state is not touched. The drift removed at
 each step (before projection) is reported so that it can be judged.
+
+Computation: the arm's terms come from the compiled chain (:mod:`tosscatch.robots.chain`,
+one kernel for ``g_st``, ``J``, ``Jdot``, ``M``, ``C``, ``N``), and :meth:`GraspedSystem.step`
+is one kernel (:func:`tosscatch.grasp._kernels.rkmk4_step`: the four stages' arm terms,
+system terms and KKT solves, the RKMK4 update on the dough's pose, the projection and the
+arm's terms at the new state, which the next control tick reuses), so a step never returns
+to Python between stages. The NumPy path on Pinocchio's terms (``_compiled = False``) is
+kept as the independent reference the tests compare it with.
 """
 
 from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from typing import Any
+from typing import Any, ClassVar
 
 import numpy as np
 import pinocchio as pin
@@ -43,6 +51,7 @@ from tosscatch.errors import GraspError
 from tosscatch.grasp import _kernels
 from tosscatch.grasp.contacts import Grasp, constraint_matrix
 from tosscatch.lie.fast import adjoint_transform, bracket, cross, inverse_se3
+from tosscatch.robots.chain import dynamics_terms_unchecked
 from tosscatch.robots.robot import DynamicsTerms, Robot
 
 __all__ = ["ContactSolution", "GraspState", "GraspedSystem", "StepReport", "SystemTerms"]
@@ -130,6 +139,13 @@ def _dexpinv(xi: Array, V: Array) -> Array:
     return V + 0.5 * b1 + bracket(xi, b1) / 12.0
 
 
+def _non_finite(y1: Array, n: int, t: float) -> tuple[GraspState, StepReport]:
+    """The state (``g_so`` all NaN) and report (infinite drift) of a step that diverged."""
+    nan = np.full((4, 4), np.nan)
+    bad = GraspState(g_so=nan, V_so=y1[:6], q=y1[6 : 6 + n], qdot=y1[6 + n :], t=t)
+    return bad, StepReport(velocity_drift=math.inf, pose_drift=math.inf)
+
+
 class GraspedSystem:
     """The arm and the grasped dough as one constrained mechanical system.
 
@@ -142,6 +158,12 @@ class GraspedSystem:
     Raises:
         GraspError: ``gravity`` negative or inconsistent with the robot's gravity vector.
     """
+
+    #: ``True``: the arm's terms by the compiled chain (:mod:`tosscatch.robots.chain`) and
+    #: :meth:`step` as the one kernel :func:`~tosscatch.grasp._kernels.rkmk4_step`;
+    #: ``False``: the independent reference, Pinocchio's terms and the step in NumPy
+    #: (:meth:`_step_reference`), which the tests compare the compiled path with.
+    _compiled: ClassVar[bool] = True
 
     def __init__(self, robot: Robot, dough: Dough, grasp: Grasp, gravity: float = 9.81) -> None:
         g = v.nonnegative(gravity, "gravity", GraspError)
@@ -165,6 +187,11 @@ class GraspedSystem:
         self._zero_rate = np.zeros((3, 3))
         self._weight = dough.mass * g  # m gamma [N]
         self._Ad_ot = adjoint_transform(inverse_se3(grasp.g_to))
+        self._chain = robot.chain.arrays()
+        self._g_to = np.array(grasp.g_to, dtype=float)  # writable: the kernel's one signature
+        self._rigid_stages: tuple[Array, Array] | None = None
+        if self._rigid_M_o is not None:  # M_o and dI/dt at the step's three stage times
+            self._rigid_stages = (np.stack([self._rigid_M_o] * 3), np.zeros((3, 3, 3)))
         # Two entries each, newest first: a control tick evaluates its state and the
         # look-ahead state, then the first integrator stage returns to its state.
         self._cache: list[tuple[tuple[bytes, bytes], DynamicsTerms]] = []
@@ -216,7 +243,10 @@ class GraspedSystem:
         for cached_key, cached_arm in self._cache:
             if cached_key == key:
                 return cached_arm
-        arm = self.robot.dynamics_terms_unchecked(q, qdot)
+        if self._compiled:
+            arm = DynamicsTerms(*dynamics_terms_unchecked(*self._chain, q, qdot))
+        else:
+            arm = self.robot.dynamics_terms_unchecked(q, qdot)
         self._cache = [(key, arm), *self._cache[:1]]
         return arm
 
@@ -332,6 +362,37 @@ class GraspedSystem:
             being finite returns a non-finite state (``g_so`` all NaN) and infinite drift
             instead of raising; callers stop with a failure status.
         """
+        if not self._compiled:
+            return self._step_reference(state, tau, dt, project, drift)
+        n, h, t0 = self.n, dt, state.t
+        M_o3, I_dot3 = self._stage_inertias(t0, h)
+        status, g_raw, y1, g_proj, V_proj, *arm_terms = _kernels.rkmk4_step(
+            *self._chain, self._D_sel, M_o3, I_dot3, self._weight, self._g_to, self._Ad_ot,
+            state.g_so, state.V_so, state.q, state.qdot, np.ascontiguousarray(tau, float), h,
+        )  # fmt: skip
+        if status == 1:
+            raise np.linalg.LinAlgError("Singular matrix")
+        if status == 2:
+            return _non_finite(y1, n, t0 + h)
+        new = GraspState(g_so=g_raw, V_so=y1[:6], q=y1[6 : 6 + n], qdot=y1[6 + n :], t=t0 + h)
+        arm = DynamicsTerms(*arm_terms)
+        self._cache = [((new.q.tobytes(), new.qdot.tobytes()), arm), *self._cache[:1]]
+        vel, pose = self._residuals(new, arm.g_st, arm.J_body) if drift else (math.nan, math.nan)
+        if project:
+            new = GraspState(g_so=g_proj, V_so=V_proj, q=new.q, qdot=new.qdot, t=new.t)
+        return new, StepReport(velocity_drift=vel, pose_drift=pose)
+
+    def _stage_inertias(self, t: float, h: float) -> tuple[Array, Array]:
+        """``M_o`` (3, 6, 6) and ``dI/dt`` (3, 3, 3) at ``t``, ``t + h/2`` and ``t + h``."""
+        if self._rigid_stages is not None:
+            return self._rigid_stages
+        stages = [self._dough_inertia(s) for s in (t, t + 0.5 * h, t + h)]
+        return np.stack([m for m, _ in stages]), np.stack([r for _, r in stages])
+
+    def _step_reference(
+        self, state: GraspState, tau: Array, dt: float, project: bool, drift: bool
+    ) -> tuple[GraspState, StepReport]:
+        """:meth:`step` in NumPy on Pinocchio's terms (the independent reference)."""
         n = self.n
         h = dt
         g0 = state.g_so
@@ -355,14 +416,7 @@ class GraspedSystem:
         y1 = y0 + h / 6.0 * (F1 + 2.0 * F2 + 2.0 * F3 + F4)
         g_raw = g0 @ _exp6(xi) if np.all(np.isfinite(xi)) else np.full((4, 4), np.nan)
         if not (np.all(np.isfinite(g_raw)) and np.all(np.isfinite(y1))):
-            bad = GraspState(
-                g_so=np.full((4, 4), np.nan),
-                V_so=y1[:6],
-                q=y1[6 : 6 + n],
-                qdot=y1[6 + n :],
-                t=t0 + h,
-            )
-            return bad, StepReport(velocity_drift=math.inf, pose_drift=math.inf)
+            return _non_finite(y1, n, t0 + h)
         g1 = g_raw  # exp6 is a rigid motion to rounding; the projection resets g_so anyway
         new = GraspState(g_so=g1, V_so=y1[:6], q=y1[6 : 6 + n], qdot=y1[6 + n :], t=t0 + h)
         arm = self._arm_terms(new.q, new.qdot)
