@@ -24,6 +24,14 @@ Mathematical Introduction to Robotic Manipulation*, ch. 3-4), written without Pi
 - ``N = -sum_i m_i (J_i^v)^T R_i^T g`` (gradient of the potential energy).
 
 The benchmark also reports the largest difference between ours and the NumPy implementation.
+
+``chain_terms``: the same six terms by the compiled chain
+(:func:`tosscatch.robots.chain.dynamics_terms_unchecked`, one numba call from Python, fresh
+arrays) against the same raw Pinocchio calls, in alternate rounds.
+
+``grasp_step``: one RKMK4 step of the grasp DAE (:meth:`tosscatch.grasp.GraspedSystem.step`,
+the compiled kernel) against the NumPy step on Pinocchio's terms it replaced (the reference,
+``_compiled = False``), from the same states, in alternate rounds.
 """
 
 from __future__ import annotations
@@ -35,7 +43,10 @@ import numpy as np
 import pinocchio as pin
 
 from benchmarks._timing import median_time, paired_median_times
-from tosscatch.robots import Robot, rodyman_right_arm
+from tosscatch.bodies import Dough
+from tosscatch.grasp import GraspedSystem, contact_frames_under_disc, make_grasp
+from tosscatch.robots import Robot, rodyman_home_configuration, rodyman_right_arm
+from tosscatch.robots.chain import dynamics_terms_unchecked
 
 
 def _hat(w: np.ndarray) -> np.ndarray:
@@ -189,17 +200,10 @@ def bench_dynamics_terms() -> dict[str, Any]:
         q, qd = next(it)
         poe_dynamics_terms(arm, q, qd)
 
-    model, data, fid = robot.model, robot.data, robot.tool_frame_id
-    local = pin.ReferenceFrame.LOCAL
+    raw = _raw_pinocchio(robot)
 
     def raw_call() -> None:
-        q, qd = next(it)
-        pin.crba(model, data, q, pin.Convention.WORLD)
-        pin.computeGeneralizedGravity(model, data, q)
-        pin.computeCoriolisMatrix(model, data, q, qd)
-        pin.updateFramePlacement(model, data, fid)
-        pin.getFrameJacobian(model, data, fid, local)
-        pin.getFrameJacobianTimeVariation(model, data, fid, local)
+        raw(*next(it))
 
     (median, raw), paired = paired_median_times((ours_call, raw_call), repeat=9, number=500)
     poe = median_time(base_call, repeat=5, number=20)
@@ -218,4 +222,96 @@ def bench_dynamics_terms() -> dict[str, Any]:
     }
 
 
-BENCHMARKS = {"dynamics_terms": bench_dynamics_terms}
+def _raw_pinocchio(robot: Robot) -> Any:
+    """The raw Pinocchio calls for the six terms (the baseline of both entries)."""
+    model, data, fid = robot.model, robot.data, robot.tool_frame_id
+    local = pin.ReferenceFrame.LOCAL
+
+    def raw(q: np.ndarray, qd: np.ndarray) -> None:
+        pin.crba(model, data, q, pin.Convention.WORLD)
+        pin.computeGeneralizedGravity(model, data, q)
+        pin.computeCoriolisMatrix(model, data, q, qd)
+        pin.updateFramePlacement(model, data, fid)
+        pin.getFrameJacobian(model, data, fid, local)
+        pin.getFrameJacobianTimeVariation(model, data, fid, local)
+
+    return raw
+
+
+def bench_chain_terms() -> dict[str, Any]:
+    robot = rodyman_right_arm()
+    chain = robot.chain.arrays()
+    states = _states(robot.n)
+    worst = 0.0
+    for q, qd in states:
+        ref = robot.dynamics_terms(q, qd)
+        for a, b in zip(
+            dynamics_terms_unchecked(*chain, q, qd),
+            (ref.g_st, ref.J_body, ref.Jdot_body, ref.M, ref.C, ref.N),
+            strict=True,
+        ):
+            worst = max(worst, float(np.abs(a - b).max()))
+    it = iter(states * 1000)
+    raw = _raw_pinocchio(robot)
+
+    def chain_call() -> None:
+        dynamics_terms_unchecked(*chain, *next(it))
+
+    def raw_call() -> None:
+        raw(*next(it))
+
+    (median, base), paired = paired_median_times((chain_call, raw_call), repeat=9, number=500)
+    return {
+        "median_s": median,
+        "baseline": "the raw Pinocchio calls for the same terms, timed in alternate rounds",
+        "baseline_median_s": base,
+        "paired_ratio": paired,
+        "max_abs_difference": worst,
+        "dof": robot.n,
+    }
+
+
+class _Reference(GraspedSystem):
+    _compiled = False
+
+
+def bench_grasp_step() -> dict[str, Any]:
+    robot = rodyman_right_arm()
+    radius = 0.15  # [m] the default dough's (scenarios.pizza)
+    dough = Dough(mass=0.4, radius=radius, thickness=0.01)
+    g_to = np.eye(4)
+    g_to[2, 3] = 0.025  # [m] l_h
+    grasp = make_grasp(contact_frames_under_disc(radius, 0.01), g_to, dough_radius=radius)
+    ours = GraspedSystem(robot, dough, grasp)
+    ref = _Reference(robot, dough, grasp)
+    rng = np.random.default_rng(0)
+    q0 = rodyman_home_configuration()
+    cases = [
+        (ours.initial_state(q0 + rng.uniform(-0.3, 0.3, 7), rng.normal(size=7)), rng.normal(size=7))
+        for _ in range(32)
+    ]
+    it = iter(cases * 1000)
+    h = 5e-4  # [s] the default substep (1 kHz control, two substeps)
+
+    def ours_call() -> None:
+        state, tau = next(it)
+        ours.step(state, tau, h, drift=False)
+
+    def ref_call() -> None:
+        state, tau = next(it)
+        ref.step(state, tau, h, drift=False)
+
+    (median, base), paired = paired_median_times((ours_call, ref_call), repeat=9, number=100)
+    return {
+        "median_s": median,
+        "baseline": "the NumPy step on Pinocchio's terms (the reference), alternate rounds",
+        "baseline_median_s": base,
+        "paired_ratio": paired,
+    }
+
+
+BENCHMARKS = {
+    "dynamics_terms": bench_dynamics_terms,
+    "chain_terms": bench_chain_terms,
+    "grasp_step": bench_grasp_step,
+}

@@ -156,6 +156,19 @@ def _bracket(x: Array, y: Array, out: Array) -> None:
 
 
 @njit(cache=True)
+def _bracket_rows(X: Array, i: int, Y: Array, j: int, out: Array, k: int) -> None:
+    """``out[k] = ad(X[i]) Y[j]`` (rows by index: no views)."""
+    v0, v1, v2, w0, w1, w2 = X[i, 0], X[i, 1], X[i, 2], X[i, 3], X[i, 4], X[i, 5]
+    u0, u1, u2, z0, z1, z2 = Y[j, 0], Y[j, 1], Y[j, 2], Y[j, 3], Y[j, 4], Y[j, 5]
+    out[k, 0] = w1 * u2 - w2 * u1 + v1 * z2 - v2 * z1
+    out[k, 1] = w2 * u0 - w0 * u2 + v2 * z0 - v0 * z2
+    out[k, 2] = w0 * u1 - w1 * u0 + v0 * z1 - v1 * z0
+    out[k, 3] = w1 * z2 - w2 * z1
+    out[k, 4] = w2 * z0 - w0 * z2
+    out[k, 5] = w0 * z1 - w1 * z0
+
+
+@njit(cache=True)
 def _dual_bracket(x: Array, h: Array, out: Array) -> None:
     """``out = ad*(x) h = [w x f; v x f + w x m]`` for ``x = [v; w]``, wrench ``h = [f; m]``
     (``ad*(x) = -ad(x)^T``)."""
@@ -275,44 +288,42 @@ def _forward(
 ) -> None:  # fmt: skip
     """Joint frames ``T`` (n, 4, 4), world screws ``S``, velocities ``V``, ``Sdot`` (n, 6)."""
     n = q.shape[0]
-    E = np.empty((4, 4))
-    XE = np.empty((4, 4))
-    prev = np.eye(4)
+    E = np.empty((2, 4, 4))  # the joint's motion, then the placement times it
     for i in range(n):
-        _joint_motion(axes[i], revolute[i], q[i], E)
-        _matmul4(placements[i], E, XE)
-        _matmul4(prev, XE, T[i])
-        a = axes[i]
-        R = T[i]
-        w = np.empty(3)
-        for r in range(3):
-            w[r] = R[r, 0] * a[0] + R[r, 1] * a[1] + R[r, 2] * a[2]
+        _joint_motion(axes[i], revolute[i], q[i], E[0])
+        if i == 0:
+            _matmul4(placements[0], E[0], T[0])
+        else:
+            _matmul4(placements[i], E[0], E[1])
+            _matmul4(T[i - 1], E[1], T[i])
+        ax0, ax1, ax2 = axes[i, 0], axes[i, 1], axes[i, 2]
+        w0 = T[i, 0, 0] * ax0 + T[i, 0, 1] * ax1 + T[i, 0, 2] * ax2
+        w1 = T[i, 1, 0] * ax0 + T[i, 1, 1] * ax1 + T[i, 1, 2] * ax2
+        w2 = T[i, 2, 0] * ax0 + T[i, 2, 1] * ax1 + T[i, 2, 2] * ax2
         if revolute[i]:  # [p x w; w]
-            px, py, pz = R[0, 3], R[1, 3], R[2, 3]
-            S[i, 0], S[i, 1], S[i, 2] = (
-                py * w[2] - pz * w[1],
-                pz * w[0] - px * w[2],
-                px * w[1] - py * w[0],
-            )
-            S[i, 3], S[i, 4], S[i, 5] = w[0], w[1], w[2]
+            px, py, pz = T[i, 0, 3], T[i, 1, 3], T[i, 2, 3]
+            S[i, 0] = py * w2 - pz * w1
+            S[i, 1] = pz * w0 - px * w2
+            S[i, 2] = px * w1 - py * w0
+            S[i, 3], S[i, 4], S[i, 5] = w0, w1, w2
         else:  # [w; 0]
-            S[i, 0], S[i, 1], S[i, 2] = w[0], w[1], w[2]
+            S[i, 0], S[i, 1], S[i, 2] = w0, w1, w2
             S[i, 3], S[i, 4], S[i, 5] = 0.0, 0.0, 0.0
         for r in range(6):
             V[i, r] = (V[i - 1, r] if i > 0 else 0.0) + S[i, r] * qdot[i]
-        _bracket(V[i], S[i], Sdot[i])
-        prev = T[i]
+        _bracket_rows(V, i, S, i, Sdot, i)
 
 
 @njit(cache=True)
-def _to_body(g: Array, x: Array, out: Array, col: int) -> None:
-    """Column ``col`` of ``out`` = ``Ad_g^-1 x``: ``[R^T (v - p x w); R^T w]``."""
-    v0 = x[0] - (g[1, 3] * x[5] - g[2, 3] * x[4])
-    v1 = x[1] - (g[2, 3] * x[3] - g[0, 3] * x[5])
-    v2 = x[2] - (g[0, 3] * x[4] - g[1, 3] * x[3])
+def _to_body(g: Array, X: Array, i: int, out: Array, col: int) -> None:
+    """Column ``col`` of ``out`` = ``Ad_g^-1 X[i]``: ``[R^T (v - p x w); R^T w]``."""
+    w0, w1, w2 = X[i, 3], X[i, 4], X[i, 5]
+    v0 = X[i, 0] - (g[1, 3] * w2 - g[2, 3] * w1)
+    v1 = X[i, 1] - (g[2, 3] * w0 - g[0, 3] * w2)
+    v2 = X[i, 2] - (g[0, 3] * w1 - g[1, 3] * w0)
     for r in range(3):
         out[r, col] = g[0, r] * v0 + g[1, r] * v1 + g[2, r] * v2
-        out[3 + r, col] = g[0, r] * x[3] + g[1, r] * x[4] + g[2, r] * x[5]
+        out[3 + r, col] = g[0, r] * w0 + g[1, r] * w1 + g[2, r] * w2
 
 
 @njit(cache=True)
@@ -326,19 +337,18 @@ def _tool_terms(
         _matmul4(T[support - 1], tool, g_st)
     else:
         g_st[:, :] = tool
-    rel = np.empty(6)
-    col = np.empty(6)
+    buf = np.empty((2, 6))  # V_j - V_tool, then its bracket with S_j
     for j in range(n):
         if j >= support:
             for r in range(6):
                 J[r, j] = 0.0
                 Jdot[r, j] = 0.0
             continue
-        _to_body(g_st, S[j], J, j)
+        _to_body(g_st, S, j, J, j)
         for r in range(6):
-            rel[r] = V[j, r] - V[support - 1, r]
-        _bracket(rel, S[j], col)
-        _to_body(g_st, col, Jdot, j)
+            buf[0, r] = V[j, r] - V[support - 1, r]
+        _bracket_rows(buf, 0, S, j, buf, 1)
+        _to_body(g_st, buf, 1, Jdot, j)
 
 
 # Rows are addressed by index, not by views: a view in a loop costs a reference count.
@@ -376,17 +386,12 @@ def _joint_space(
 ) -> None:  # fmt: skip
     """``M``, ``C`` and ``N`` by composite inertias (module docstring), last joint first."""
     n = S.shape[0]
-    Yc = np.zeros((6, 6))
-    Bc = np.zeros((6, 6))
-    Y = np.empty((6, 6))
+    mats = np.zeros((4, 6, 6))
+    Yc, Bc, Y, P = mats[0], mats[1], mats[2], mats[3]
     RI = np.empty((3, 3))
-    P = np.empty((6, 6))
-    a0 = np.zeros(6)
+    vecs = np.zeros((5, 6))
+    a0, u, w, F, tmp = vecs[0], vecs[1], vecs[2], vecs[3], vecs[4]  # u = Yc_m S_m, w = Bc_m^T S_m
     a0[0], a0[1], a0[2] = -gravity[0], -gravity[1], -gravity[2]
-    u = np.empty(6)  # Yc_m S_m
-    w = np.empty(6)  # Bc_m^T S_m
-    F = np.empty(6)
-    tmp = np.empty(6)
     for m in range(n - 1, -1, -1):
         _world_inertia(T[m], mass[m], com[m], inertia[m], RI, Y)
         for a in range(6):
@@ -419,9 +424,8 @@ def dynamics_terms_into(
     at ``(q, qdot)`` (the fields of :class:`~tosscatch.robots.DynamicsTerms`), in one pass."""
     n = q.shape[0]
     T = np.empty((n, 4, 4))
-    S = np.empty((n, 6))
-    V = np.empty((n, 6))
-    Sdot = np.empty((n, 6))
+    SV = np.empty((3, n, 6))
+    S, V, Sdot = SV[0], SV[1], SV[2]
     _forward(placements, axes, revolute, q, qdot, T, S, V, Sdot)
     _tool_terms(T, S, V, tool, support, g_st, J, Jdot)
     _joint_space(T, S, V, Sdot, mass, com, inertia, gravity, M, C, N)
