@@ -13,11 +13,12 @@ from collections.abc import Iterator
 
 import numpy as np
 import pytest
+import scipy.linalg
 from grasp_support import make_system, random_arm_state
 
 from absorb_support import home_contact
 from tosscatch.bodies import DoughState
-from tosscatch.grasp import GraspedSystem, GraspState
+from tosscatch.grasp import GraspedSystem, GraspState, _kernels
 from tosscatch.robots import rodyman_right_arm
 from tosscatch.scenarios.pizza import PizzaConfig, make_dough
 from tosscatch.scenarios.pizza.absorb import AbsorbSetup, absorb_phase
@@ -105,3 +106,25 @@ def test_a_stretching_dough_steps_as_the_reference(project: bool) -> None:
         assert report.pose_drift == pytest.approx(ref_report.pose_drift, abs=1e-12)
         state = new
     assert worst < REL_RANDOM
+
+
+def _twist_matrix(xi: np.ndarray) -> np.ndarray:
+    w = xi[3:]
+    X = np.zeros((4, 4))
+    X[:3, :3] = [[0.0, -w[2], w[1]], [w[2], 0.0, -w[0]], [-w[1], w[0], 0.0]]
+    X[:3, 3] = xi[:3]
+    return X
+
+
+@pytest.mark.parametrize("scale", [1e-9, 1e-3, 9e-3, 1.1e-2, 0.5, 3.0])
+def test_the_kernels_se3_exponential_is_the_matrix_exponential(scale: float) -> None:
+    """Both branches of ``_exp_se3`` (Taylor below |w| = 1e-2, closed form above) against
+    :func:`scipy.linalg.expm` of the twist's 4 x 4 matrix, at angles around the switch.
+    (Pinocchio's ``exp6`` is off by up to 2e-14 near |w| = 1e-3, so it is not the
+    reference here.)"""
+    rng = np.random.default_rng(10)
+    for _ in range(50):
+        xi = rng.normal(size=6)
+        xi[3:] *= scale / np.linalg.norm(xi[3:])
+        expected = scipy.linalg.expm(_twist_matrix(xi))
+        np.testing.assert_allclose(_kernels._exp_se3(xi), expected, rtol=0, atol=4e-15)

@@ -10,10 +10,14 @@ expressions: they compile faster):
   ``chi = D_sel ([V_so, Ad_{g_ot} J qdot] - Ad_{g_ot} Jdot qdot)`` (derivation in
   :mod:`tosscatch.grasp.contacts`);
 - :func:`kkt_solve`: ``[[M, -A^T], [-A, 0]] [Vdot; Lambda] = [T - Phi; chi]`` by Gaussian
-  elimination with partial pivoting (what LAPACK's ``gesv`` does; the matrix is 19 x 19).
+  elimination with partial pivoting (what LAPACK's ``gesv`` does; the matrix is 19 x 19);
+- :func:`rkmk4_step`: a whole RKMK4 step of :meth:`~tosscatch.grasp.GraspedSystem.step`,
+  its four stages' arm terms by the compiled chain (:mod:`tosscatch.robots.chain`), then the
+  two kernels above, the SE(3) exponential and ``dexp^-1`` on the dough's pose, and the
+  projection with the arm's terms at the new state.
 
-The tests compare both with the NumPy formulas of :mod:`tosscatch.grasp.contacts` and
-``numpy.linalg.solve``.
+The tests compare the first two with the NumPy formulas of :mod:`tosscatch.grasp.contacts`
+and ``numpy.linalg.solve``, the step with the NumPy step on Pinocchio's terms.
 """
 
 from __future__ import annotations
@@ -242,28 +246,10 @@ def _stage(
 
 @njit(cache=True)
 def rkmk4_step(
-    pl: Array,
-    ax: Array,
-    rv: Array,
-    ms: Array,
-    cm: Array,
-    it: Array,
-    tl: Array,
-    sp: int,
-    gr: Array,
-    D_sel: Array,
-    M_o3: Array,
-    I_dot3: Array,
-    mg: float,
-    g_to: Array,
-    Ad_ot: Array,
-    g_so: Array,
-    V_so: Array,
-    q: Array,
-    qdot: Array,
-    tau: Array,
-    h: float,
-) -> tuple[int, Array, Array, Array, Array, Array, Array, Array, Array, Array, Array]:
+    pl: Array, ax: Array, rv: Array, ms: Array, cm: Array, it: Array, tl: Array, sp: int,
+    gr: Array, D_sel: Array, M_o3: Array, I_dot3: Array, mg: float, g_to: Array,
+    Ad_ot: Array, g_so: Array, V_so: Array, q: Array, qdot: Array, tau: Array, h: float,
+) -> tuple[int, Array, Array, Array, Array, Array, Array, Array, Array, Array, Array]:  # fmt: skip
     """One RKMK4 step of the grasp DAE (:meth:`GraspedSystem.step`), all four stages here.
 
     ``pl .. gr``: the arm's :meth:`~tosscatch.robots.chain.Chain.arrays`; ``M_o3`` (3, 6, 6)
