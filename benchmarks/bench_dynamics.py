@@ -253,22 +253,19 @@ def bench_chain_terms() -> dict[str, Any]:
             worst = max(worst, float(np.abs(a - b).max()))
     it = iter(states * 1000)
     raw = _raw_pinocchio(robot)
-
-    def chain_call() -> None:
-        dynamics_terms_unchecked(*chain, *next(it))
-
-    def raw_call() -> None:
-        raw(*next(it))
-
-    (median, base), paired = paired_median_times((chain_call, raw_call), repeat=9, number=500)
+    result = _paired(lambda: dynamics_terms_unchecked(*chain, *next(it)), lambda: raw(*next(it)))
     return {
-        "median_s": median,
+        **result,
         "baseline": "the raw Pinocchio calls for the same terms, timed in alternate rounds",
-        "baseline_median_s": base,
-        "paired_ratio": paired,
         "max_abs_difference": worst,
         "dof": robot.n,
     }
+
+
+def _paired(ours: Any, base: Any, number: int = 500) -> dict[str, float]:
+    """Medians of ``ours`` and ``base`` timed in alternate rounds, and their paired ratio."""
+    (median, base_median), paired = paired_median_times((ours, base), repeat=9, number=number)
+    return {"median_s": median, "baseline_median_s": base_median, "paired_ratio": paired}
 
 
 class _Reference(GraspedSystem):
@@ -293,20 +290,13 @@ def bench_grasp_step() -> dict[str, Any]:
     it = iter(cases * 1000)
     h = 5e-4  # [s] the default substep (1 kHz control, two substeps)
 
-    def ours_call() -> None:
+    def call(system: GraspedSystem) -> None:
         state, tau = next(it)
-        ours.step(state, tau, h, drift=False)
+        system.step(state, tau, h, drift=False)
 
-    def ref_call() -> None:
-        state, tau = next(it)
-        ref.step(state, tau, h, drift=False)
-
-    (median, base), paired = paired_median_times((ours_call, ref_call), repeat=9, number=100)
     return {
-        "median_s": median,
+        **_paired(lambda: call(ours), lambda: call(ref), number=100),
         "baseline": "the NumPy step on Pinocchio's terms (the reference), alternate rounds",
-        "baseline_median_s": base,
-        "paired_ratio": paired,
     }
 
 

@@ -96,27 +96,27 @@ def test_coriolis_is_the_christoffel_matrix_of_the_mass_matrix(name: str) -> Non
         _close(C, christoffel, rel=1e-7)
 
 
+def _rate(robot: Robot, q: np.ndarray, qdot: np.ndarray, term: int) -> np.ndarray:
+    """``d/dt`` of the chain's term number ``term`` along ``qdot`` (central differences)."""
+    eps = 1e-6
+    plus = _terms(robot, q + eps * qdot, qdot)[term]
+    return (plus - _terms(robot, q - eps * qdot, qdot)[term]) / (2.0 * eps)
+
+
 @pytest.mark.parametrize("name", ARMS)
 def test_mdot_minus_2c_is_skew_symmetric(name: str) -> None:
     robot = _arm(name)
-    eps = 1e-6
     for q, qdot, _ in _random_states(robot, 5, seed=4):
-        M_plus = _terms(robot, q + eps * qdot, qdot)[3]
-        M_minus = _terms(robot, q - eps * qdot, qdot)[3]
-        Mdot = (M_plus - M_minus) / (2.0 * eps)
         C = _terms(robot, q, qdot)[4]
-        K = Mdot - 2.0 * C
+        K = _rate(robot, q, qdot, 3) - 2.0 * C
         _close(K + K.T, np.zeros_like(K), rel=1e-7 * float(np.abs(C).max()))
 
 
 @pytest.mark.parametrize("name", ARMS)
 def test_jdot_is_the_time_derivative_of_j(name: str) -> None:
     robot = _arm(name)
-    eps = 1e-6
     for q, qdot, _ in _random_states(robot, 5, seed=5):
-        J_plus = _terms(robot, q + eps * qdot, qdot)[1]
-        J_minus = _terms(robot, q - eps * qdot, qdot)[1]
-        _close(_terms(robot, q, qdot)[2], (J_plus - J_minus) / (2.0 * eps), rel=1e-7)
+        _close(_terms(robot, q, qdot)[2], _rate(robot, q, qdot, 1), rel=1e-7)
 
 
 def test_prismatic_joints_and_a_frame_on_an_inner_link() -> None:

@@ -143,19 +143,6 @@ def chain_of(model: pin.Model, tool_frame_id: int) -> Chain:
 
 
 @njit(cache=True)
-def _bracket(x: Array, y: Array, out: Array) -> None:
-    """``out = ad(x) y = [w x u + v x z; w x z]`` for ``x = [v; w]``, ``y = [u; z]``."""
-    v0, v1, v2, w0, w1, w2 = x[0], x[1], x[2], x[3], x[4], x[5]
-    u0, u1, u2, z0, z1, z2 = y[0], y[1], y[2], y[3], y[4], y[5]
-    out[0] = w1 * u2 - w2 * u1 + v1 * z2 - v2 * z1
-    out[1] = w2 * u0 - w0 * u2 + v2 * z0 - v0 * z2
-    out[2] = w0 * u1 - w1 * u0 + v0 * z1 - v1 * z0
-    out[3] = w1 * z2 - w2 * z1
-    out[4] = w2 * z0 - w0 * z2
-    out[5] = w0 * z1 - w1 * z0
-
-
-@njit(cache=True)
 def _bracket_rows(X: Array, i: int, Y: Array, j: int, out: Array, k: int) -> None:
     """``out[k] = ad(X[i]) Y[j]`` (rows by index: no views)."""
     v0, v1, v2, w0, w1, w2 = X[i, 0], X[i, 1], X[i, 2], X[i, 3], X[i, 4], X[i, 5]
