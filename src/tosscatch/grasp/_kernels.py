@@ -222,16 +222,14 @@ def _dexpinv(xi: Array, V: Array) -> Array:
 
 @njit(cache=True)
 def _stage(
-    pl: Array, ax: Array, rv: Array, ms: Array, cm: Array, it: Array, tl: Array, sp: int,
-    gr: Array, D_sel: Array, M_o: Array, I_dot: Array, mg: float, g_so: Array, y: Array,
-    tau: Array, F: Array,
+    g_st: Array, J: Array, Jdot: Array, M_r: Array, C: Array, N: Array, D_sel: Array,
+    M_o: Array, I_dot: Array, mg: float, g_so: Array, y: Array, tau: Array, F: Array,
 ) -> bool:  # fmt: skip
-    """``F = [Vdot_so; qdot; qddot]`` at one integrator stage ``(g_so, y = [V_so; q; qdot])``:
-    the arm's terms by the chain kernel (``pl .. gr``: :meth:`Chain.arrays`), then
-    :func:`system_terms` and :func:`kkt_solve` (``False``: the KKT matrix is singular)."""
+    """``F = [Vdot_so; qdot; qddot]`` at one integrator stage ``(g_so, y = [V_so; q; qdot])``
+    from the arm's terms there: :func:`system_terms` and :func:`kkt_solve` (``False``: the
+    KKT matrix is singular)."""
     n = (y.shape[0] - 6) // 2
-    V_so, q, qdot = y[:6], y[6 : 6 + n], y[6 + n :]
-    g_st, J, Jdot, M_r, C, N = dynamics_terms_unchecked(pl, ax, rv, ms, cm, it, tl, sp, gr, q, qdot)
+    V_so, qdot = y[:6], y[6 + n :]
     M, Phi, A, chi, _ = system_terms(
         D_sel, M_o, I_dot, mg, M_r, C, N, J, Jdot, g_st, g_so, V_so, qdot
     )
@@ -248,13 +246,15 @@ def _stage(
 def rkmk4_step(
     pl: Array, ax: Array, rv: Array, ms: Array, cm: Array, it: Array, tl: Array, sp: int,
     gr: Array, D_sel: Array, M_o3: Array, I_dot3: Array, mg: float, g_to: Array,
-    Ad_ot: Array, g_so: Array, V_so: Array, q: Array, qdot: Array, tau: Array, h: float,
+    Ad_ot: Array, g_so: Array, V_so: Array, q: Array, qdot: Array, g_st0: Array, J0: Array,
+    Jdot0: Array, M0: Array, C0: Array, N0: Array, tau: Array, h: float,
 ) -> tuple[int, Array, Array, Array, Array, Array, Array, Array, Array, Array, Array]:  # fmt: skip
     """One RKMK4 step of the grasp DAE (:meth:`GraspedSystem.step`), all four stages here.
 
     ``pl .. gr``: the arm's :meth:`~tosscatch.robots.chain.Chain.arrays`; ``M_o3`` (3, 6, 6)
     and ``I_dot3`` (3, 3, 3): the dough's ``M_o`` and ``dI/dt`` at ``t``, ``t + h/2`` and
-    ``t + h``; ``Ad_ot`` = ``Ad_{g_to}^-1``.
+    ``t + h``; ``Ad_ot`` = ``Ad_{g_to}^-1``; ``g_st0 .. N0``: the arm's terms at ``(q, qdot)``
+    (the first stage's; the previous step left them in the caller's cache).
 
     Returns:
         ``(status, g_raw, y1, g_proj, V_proj, g_st, J, Jdot, M, C, N)``: status 0 (done),
@@ -271,15 +271,15 @@ def rkmk4_step(
     F = np.empty((4, 6 + 2 * n))
     K = np.empty((4, 6))
     K[0] = y0[:6]
-    g, y = g_so, y0
-    ok = _stage(pl, ax, rv, ms, cm, it, tl, sp, gr, D_sel, M_o3[0], I_dot3[0], mg, g, y, tau, F[0])
+    ok = _stage(g_st0, J0, Jdot0, M0, C0, N0, D_sel, M_o3[0], I_dot3[0], mg, g_so, y0, tau, F[0])
     for s, (frac, k) in enumerate(((0.5, 1), (0.5, 1), (1.0, 2))):
         xi = frac * h * K[s]
         y = y0 + frac * h * F[s]
         g = _compose(g_so, _exp_se3(xi))
-        ok &= _stage(
-            pl, ax, rv, ms, cm, it, tl, sp, gr, D_sel, M_o3[k], I_dot3[k], mg, g, y, tau, F[s + 1]
+        g_st, J, Jdot, M_r, C, N = dynamics_terms_unchecked(
+            pl, ax, rv, ms, cm, it, tl, sp, gr, y[6 : 6 + n], y[6 + n :]
         )
+        ok &= _stage(g_st, J, Jdot, M_r, C, N, D_sel, M_o3[k], I_dot3[k], mg, g, y, tau, F[s + 1])
         K[s + 1] = _dexpinv(xi, y[:6])
     if not ok:
         e = np.empty((0, 0))

@@ -366,9 +366,11 @@ class GraspedSystem:
             return self._step_reference(state, tau, dt, project, drift)
         n, h, t0 = self.n, dt, state.t
         M_o3, I_dot3 = self._stage_inertias(t0, h)
+        a0 = self._arm_terms(state.q, state.qdot)  # cached by the previous step
         status, g_raw, y1, g_proj, V_proj, *arm_terms = _kernels.rkmk4_step(
             *self._chain, self._D_sel, M_o3, I_dot3, self._weight, self._g_to, self._Ad_ot,
-            state.g_so, state.V_so, state.q, state.qdot, np.ascontiguousarray(tau, float), h,
+            state.g_so, state.V_so, state.q, state.qdot, a0.g_st, a0.J_body, a0.Jdot_body,
+            a0.M, a0.C, a0.N, np.ascontiguousarray(tau, float), h,
         )  # fmt: skip
         if status == 1:
             raise np.linalg.LinAlgError("Singular matrix")
