@@ -147,7 +147,7 @@ def track_motion(
                 log["res"].append(max(system.residuals(state)))
             break
         terms = system.terms(state)
-        # the tool pose of the terms' Pinocchio pass: bit for bit fk(q), one pass less
+        # the tool pose of the terms' chain pass (robots.chain): fk(q) to round-off, one pass less
         log["g_st"].append(terms.arm.g_st.copy())
         if residuals:
             log["res"].append(max(system.residuals(state, terms.arm)))
