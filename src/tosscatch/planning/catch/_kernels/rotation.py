@@ -72,6 +72,7 @@ def taylor_rotation(
     """
     n, K = X0.shape  # K = 1 or 9 (the callers' contract: no message formatting to compile)
     top = order if dual_order < 0 else min(dual_order, order)
+    R = quad.shape[0]
     C = np.zeros((order + 1, n, K))
     for s in range(n):  # (element loops: a slice assignment costs seconds of compilation)
         for j in range(K):
@@ -79,15 +80,29 @@ def taylor_rotation(
     for k in range(order):
         nxt = C[k + 1]
         Kk = K if k < top else 1  # the columns this order fills
-        for r in range(quad.shape[0]):
+        if Kk == 1:
+            # four terms side by side, each summed over i in the same order as one at a time:
+            # four independent chains of additions instead of one (the same rounding)
+            for r0 in range(0, R, 4):
+                m = min(4, R - r0)  # (a short last block repeats its last term)
+                r1, r2, r3 = r0 + min(1, m - 1), r0 + min(2, m - 1), r0 + min(3, m - 1)
+                a0, a1, a2, a3 = quad[r0, 1], quad[r1, 1], quad[r2, 1], quad[r3, 1]
+                b0, b1, b2, b3 = quad[r0, 2], quad[r1, 2], quad[r2, 2], quad[r3, 2]
+                s0 = s1 = s2 = s3 = 0.0
+                for i in range(k + 1):
+                    x = C[i, :, 0]
+                    y = C[k - i, :, 0]
+                    s0 += x[a0] * y[b0]
+                    s1 += x[a1] * y[b1]
+                    s2 += x[a2] * y[b2]
+                    s3 += x[a3] * y[b3]
+                sums = (s0, s1, s2, s3)
+                for j in range(m):
+                    nxt[quad[r0 + j, 0], 0] += quad_coef[r0 + j] * sums[j]
+        for r in range(R if Kk > 1 else 0):
             row, ia, ib = quad[r, 0], quad[r, 1], quad[r, 2]
             c = quad_coef[r]
             s0 = 0.0
-            if Kk == 1:
-                for i in range(k + 1):
-                    s0 += C[i, ia, 0] * C[k - i, ib, 0]
-                nxt[row, 0] += c * s0
-                continue
             # product rule, the 8 derivative columns unrolled (kept in registers)
             s1 = s2 = s3 = s4 = s5 = s6 = s7 = s8 = 0.0
             for i in range(k + 1):
