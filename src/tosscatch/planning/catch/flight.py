@@ -16,6 +16,7 @@ The planner never simulates (physics is injected: a prediction, not a simulator)
 
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass
 from typing import Any, NamedTuple
@@ -204,10 +205,15 @@ class FlightPrediction:
         L = np.array([self.inertia_xy * w[0], self.inertia_xy * w[1], self.inertia_z * w[2]])
         return self.R0 @ L
 
-    @property
+    @functools.cached_property
     def precession(self) -> Array:
-        """Precession velocity of the normal, ``pi / a`` (3,) [rad/s], world."""
-        return self.momentum / self.inertia_xy
+        """Precession velocity of the normal, ``pi / a`` (3,) [rad/s], world (computed once:
+        every evaluation of the normal needs it)."""
+        return _frozen_array(self.momentum / self.inertia_xy)
+
+    @functools.cached_property
+    def _normal0(self) -> Array:
+        return _frozen_array(self.R0 @ _E3)
 
     # -- evaluation --------------------------------------------------------------------
 
@@ -251,7 +257,7 @@ class FlightPrediction:
 
     def normal(self, t: float) -> Array:
         """The dough's normal n(t) = R_d(t) e3 (3,), world."""
-        return np.asarray(pin.exp3(t * self.precession) @ (self.R0 @ _E3))
+        return np.asarray(pin.exp3(t * self.precession) @ self._normal0)
 
     def normal_rate(self, t: float) -> Array:
         """n'(t) = (pi / a) x n(t) (3,) [1/s], world."""

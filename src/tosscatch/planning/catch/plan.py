@@ -43,7 +43,7 @@ from tosscatch.planning.catch.problem import (
     PlanStatus,
     TfBound,
 )
-from tosscatch.planning.catch.residuals import first_failure, plan_residuals
+from tosscatch.planning.catch.residuals import end_target, first_failure, plan_residuals
 from tosscatch.planning.catch.rotation import (
     RotationProblem,
     RotationSolution,
@@ -495,11 +495,12 @@ def _solve(
         cast(PlanStatus, rot.status), trans.t_f, problem, trans, rot, trans.cost, rot.cost,
         MappingProxyType({}), MappingProxyType(iterations),
     )  # fmt: skip
-    residuals = plan_residuals(plan)
+    end = end_target(problem, trans.t_f)  # shared by the residuals and their tolerances
+    residuals = plan_residuals(plan, end)
     if rot.status != "ok":
         reason: FailedCheck | None = _rotation_failure(rot)
     else:
-        reason = first_failure(residuals, problem, trans)
+        reason = first_failure(residuals, problem, trans, end)
     status = plan.status if reason is None or rot.status != "ok" else "solver_failed"
     return replace(plan, status=status, residuals=MappingProxyType(residuals), reason=reason)
 

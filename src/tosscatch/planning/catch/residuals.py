@@ -13,24 +13,27 @@ from __future__ import annotations
 
 import math
 from collections.abc import Mapping
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, NamedTuple
 
 import numpy as np
 
 from tosscatch._validate import Array
-from tosscatch.lie.fast import cross, quat_to_rotation
-from tosscatch.planning.catch._kernels.checks import (
-    dense_rotation,
-    rotation_check,
-    translation_check,
-)
+from tosscatch.planning.catch._kernels.checks import rotation_residuals, translation_residuals
 from tosscatch.planning.catch.problem import CatchProblem, FailedCheck
 from tosscatch.planning.catch.translation import TranslationSolution
 
 if TYPE_CHECKING:
     from tosscatch.planning.catch.plan import CatchPlan
 
-__all__ = ["BC_TOL", "ODE_TOL", "STATIONARITY_TOL", "first_failure", "plan_residuals"]
+__all__ = [
+    "BC_TOL",
+    "ODE_TOL",
+    "STATIONARITY_TOL",
+    "EndTarget",
+    "end_target",
+    "first_failure",
+    "plan_residuals",
+]
 
 BC_TOL = 1e-9
 """Boundary-condition tolerance [m, m/s, m/s^2, rad, rad/s, rad/s^2], times max(1, scale)."""
@@ -39,6 +42,7 @@ ODE_TOL = 1e-7
 STATIONARITY_TOL = 1e-6
 """Tolerance of |dJ/dt_f| t_f / J at an interior catch time (dimensionless)."""
 
+_TRANSLATION_KEYS = ("bc0_p", "bc0_v", "bc0_a", "bcf_p", "bcf_v", "bcf_a", "ode_translation")
 _ROTATION_KEYS = (
     "bc0_R", "bc0_omega", "bc0_omega_dot", "bcf_normal", "bcf_omega", "bcf_omega_dot",
     "natural_yaw", "ode_rotation", "quaternion_norm",
@@ -46,33 +50,61 @@ _ROTATION_KEYS = (
 _DENSE = np.linspace(0.0, 1.0, 8)  # sampling points per integration step
 
 
-def plan_residuals(plan: CatchPlan) -> dict[str, float]:
+class EndTarget(NamedTuple):
+    """What a plan must meet at its catch time T, from the prediction's own methods (not the
+    solver's constants), computed once for the residuals and their tolerances.
+
+    Attributes:
+        g: the catch point g(T) (3,) [m], world.
+        dg, ddg: the tool's required velocity [m/s] and acceleration [m/s^2] at T (3,):
+            the catch point's in ``matched`` mode, zero in ``stop`` mode.
+        n: the dough's normal at T (3,), world.
+        omega_body: the dough's angular velocity at T (3,) [rad/s], body.
+        omega_world: the tool's required angular velocity at T (3,) [rad/s], world: the
+            dough's in ``matched`` mode, zero in ``stop`` mode.
+    """
+
+    g: Array
+    dg: Array
+    ddg: Array
+    n: Array
+    omega_body: Array
+    omega_world: Array
+
+
+def end_target(problem: CatchProblem, T: float) -> EndTarget:
+    """The :class:`EndTarget` of ``problem`` at the catch time T [s]."""
+    flight = problem.flight
+    n = flight.normal(T)
+    g = flight.p(T) - problem.l_h * n  # problem.catch_point, sharing n
+    omega = flight.omega(T)
+    if problem.mode == "matched":
+        return EndTarget(
+            g, problem.catch_velocity(T), problem.catch_acceleration(T), n, omega,
+            flight.R(T) @ omega,
+        )  # fmt: skip
+    zero = np.zeros(3)
+    return EndTarget(g, zero, zero, n, omega, zero)
+
+
+def plan_residuals(plan: CatchPlan, end: EndTarget | None = None) -> dict[str, float]:
     """Recompute the residuals of a plan from its sampled trajectory (see :func:`plan_catch`).
 
-    A rotation without a trajectory (its integration failed) has nan rotation residuals.
+    ``end``: :func:`end_target` at the plan's t_f when the caller has it. A rotation without
+    a trajectory (its integration failed) has nan rotation residuals.
     """
     problem, trans, rot = plan.problem, plan.translation, plan.rotation
     tool = problem.tool
     (alpha, beta), T = problem.weights, plan.t_f
-    out: dict[str, float] = {}
+    e = end_target(problem, T) if end is None else end
     # -- translation: boundary conditions from the sampled polynomial/exponential form, and
     # the ODE residual -alpha p^(6) + beta p^(4) on 33 points (compiled, from the basis'
     # definition: independent of the solver's end-condition algebra)
-    D0, DT, ode_translation = translation_check(
-        trans.coefficients, T, trans.k, trans.regime, alpha, beta, 33
-    )
-    g = problem.catch_point(T)  # from the prediction's own methods, not the solver's constants
-    out["bc0_p"] = _norm(D0[0] - tool.p)
-    out["bc0_v"] = _norm(D0[1] - tool.v)
-    out["bc0_a"] = _norm(D0[2] - tool.a)
-    out["bcf_p"] = _norm(DT[0] - g)
-    if problem.mode == "matched":  # the dough's point's velocity and acceleration
-        out["bcf_v"] = _norm(DT[1] - problem.catch_velocity(T))
-        out["bcf_a"] = _norm(DT[2] - problem.catch_acceleration(T))
-    else:
-        out["bcf_v"] = _norm(DT[1])
-        out["bcf_a"] = _norm(DT[2])
-    out["ode_translation"] = float(ode_translation)
+    ends = np.concatenate([tool.p, tool.v, tool.a, e.g, e.dg, e.ddg])
+    values = translation_residuals(
+        trans.coefficients, T, trans.k, trans.regime, alpha, beta, 33, ends
+    ).tolist()
+    out = dict(zip(_TRANSLATION_KEYS, values, strict=True))
     # -- free final time: dJ/dT by its closed form, and the window end conditions
     slope, cost = trans.slope, trans.cost
     if trans.active_bound == "fixed":  # a committed time: no free-time condition to meet
@@ -88,35 +120,19 @@ def plan_residuals(plan: CatchPlan) -> dict[str, float]:
     if not rot.has_trajectory:
         out.update(dict.fromkeys(_ROTATION_KEYS, math.nan))
         return out
-    # -- rotation: the ends, then 8 points per step of the dense output
-    C, t_steps = rot.coefficients, rot.t_steps
-    X0, _ = dense_rotation(C, t_steps, 0.0)
-    XT, dXT = dense_rotation(C, t_steps, T)
-    R = (rot.R0 @ quat_to_rotation(X0[15:19]), rot.R0 @ quat_to_rotation(XT[15:19]))
-    dR = (R[0] - tool.R).ravel()
-    out["bc0_R"] = _norm(dR)  # Frobenius
-    out["bc0_omega"] = _norm(X0[0:3] - tool.omega)
-    out["bc0_omega_dot"] = _norm(X0[3:6] - tool.omega_dot)
-    n = problem.flight.normal(T)
-    z_tool = R[1][:, 2]
-    out["bcf_normal"] = math.atan2(_norm(cross(z_tool, n)), float(z_tool @ n))
-    if problem.mode == "matched":  # the dough's angular velocity (world), from the prediction
-        flight = problem.flight
-        out["bcf_omega"] = _norm(R[1] @ XT[0:3] - flight.R(T) @ flight.omega(T))
-    else:
-        out["bcf_omega"] = _norm(XT[0:3])
-    out["bcf_omega_dot"] = _norm(XT[3:6])
-    # natural condition: z(T) . e3 = 0 with z = -y' + alpha/2 a x b (y' from the dense output)
-    a, b = XT[3:6], XT[6:9]
-    z = -dXT[9:12] + 0.5 * alpha * cross(a, b)
-    zs = max(_norm(z), _norm(rot.mu), _norm(dXT[9:12]))
-    out["natural_yaw"] = abs(float(z[2])) / max(zs, 1e-300) if zs > 0.0 else 0.0
-    # ODE residual of the dense output with the written-out right-hand side, per block
-    # (w, a, b, y, m, q, J) relative to max(|X'|, |X| / T) of the block, and the quaternion
-    # norm (compiled: :func:`._kernels.checks.rotation_check`)
-    ode_rotation, quaternion_norm = rotation_check(C, t_steps, rot.h_steps, _DENSE, T, alpha, beta)
-    out["ode_rotation"] = float(ode_rotation)
-    out["quaternion_norm"] = float(quaternion_norm)
+    # -- rotation (compiled: :func:`._kernels.checks.rotation_residuals`): the ends from the
+    # dense output; the natural condition z(T) . e3 = 0 with z = -y' + alpha/2 a x b; the ODE
+    # residual of the dense output on 8 points per step with the written-out right-hand side,
+    # per block (w, a, b, y, m, q, J) relative to max(|X'|, |X| / T) of the block; the
+    # quaternion norm
+    ref = np.concatenate(
+        [rot.R0.ravel(), tool.R.ravel(), tool.omega, tool.omega_dot, e.n, e.omega_world, rot.mu]
+    )
+    values = rotation_residuals(
+        rot.coefficients, rot.t_steps, rot.h_steps, _DENSE, T, alpha, beta, ref,
+        problem.mode == "matched",
+    ).tolist()  # fmt: skip
+    out.update(zip(_ROTATION_KEYS, values, strict=True))
     return out
 
 
@@ -126,19 +142,23 @@ def _norm(x: Array) -> float:
 
 
 def first_failure(
-    res: Mapping[str, float], problem: CatchProblem, trans: TranslationSolution
+    res: Mapping[str, float],
+    problem: CatchProblem,
+    trans: TranslationSolution,
+    end: EndTarget | None = None,
 ) -> FailedCheck | None:
     """The first recomputed residual above its tolerance (scaled by the problem's size), or
-    None when the plan is verified (the success test of :func:`.plan.plan_catch`)."""
+    None when the plan is verified (the success test of :func:`.plan.plan_catch`); ``end``:
+    :func:`end_target` at t_f when the caller has it."""
     tool = problem.tool
-    scale_p = max(1.0, _norm(tool.p), _norm(problem.catch_point(trans.t_f)))
-    scale_v = max(1.0, _norm(tool.v), _norm(tool.a) * trans.t_f)
-    scale_w = max(1.0, _norm(tool.omega), _norm(tool.omega_dot) * trans.t_f)
+    T = trans.t_f
+    e = end_target(problem, T) if end is None else end
+    scale_p = max(1.0, _norm(tool.p), _norm(e.g))
+    scale_v = max(1.0, _norm(tool.v), _norm(tool.a) * T)
+    scale_w = max(1.0, _norm(tool.omega), _norm(tool.omega_dot) * T)
     if problem.mode == "matched":
-        T = trans.t_f
-        g1, g2 = problem.catch_velocity(T), problem.catch_acceleration(T)
-        scale_v = max(scale_v, _norm(g1), _norm(g2) * T)
-        scale_w = max(scale_w, _norm(problem.flight.omega(T)))
+        scale_v = max(scale_v, _norm(e.dg), _norm(e.ddg) * T)
+        scale_w = max(scale_w, _norm(e.omega_body))
     limits = {
         "bc0_p": scale_p, "bcf_p": scale_p, "bc0_v": scale_v, "bcf_v": scale_v,
         "bc0_a": scale_v / trans.t_f, "bcf_a": scale_v / trans.t_f,

@@ -122,6 +122,7 @@ import numpy.typing as npt
 from tosscatch._validate import Array
 from tosscatch.errors import PlanningError
 from tosscatch.lie.fast import quat_to_rotation, quat_to_rotation_batch, quat_z_axis
+from tosscatch.planning.catch._kernels.rotation import shift_unknowns
 from tosscatch.planning.catch.rotation_continuation import continuation
 from tosscatch.planning.catch.rotation_envelope import envelope_violation
 from tosscatch.planning.catch.rotation_problem import RotationProblem
@@ -133,20 +134,16 @@ from tosscatch.planning.catch.rotation_shooting import (
     initial_guess,
     newton,
     setup_problem,
-    shooting_problem,
 )
 from tosscatch.planning.catch.rotation_system import (
-    _A,
-    _B,
     _EPS,
-    _M,
     _N,
     _ORDER,
     _POWERS,
     _Q,
     _W,
-    _Y,
 )
+from tosscatch.planning.catch.translation import X_SWITCH
 
 __all__ = ["RotationProblem", "RotationSolution", "shifted_unknowns", "solve_rotation"]
 
@@ -336,20 +333,15 @@ def shifted_unknowns(
     alpha, beta = problem.alpha, problem.beta
     if not prev.has_trajectory or prev.alpha != alpha or not 0.0 <= elapsed < prev.T:
         return None
-    X, R_el = prev.state_and_rotation(elapsed)
-    w_end = np.array([prev.omega_end_xy[0], prev.omega_end_xy[1], prev.omega_end_z])
-    # the remainder's problem, built from the plan's own (valid) state without re-checking it
-    old = shooting_problem(R_el, X[_W], X[_A], prev.n, prev.T - elapsed, alpha, beta, w_end)
     new = setup_problem(problem) if setup is None else setup
-    R0 = problem.R0
-    lin_old = initial_guess(old)
-    lin_new = initial_guess(new)
-    R_rel = R0.T @ R_el  # previous body frame to the new one (body vectors b, y, m)
-    b = R_rel @ (X[_B] - lin_old[0:3]) + lin_new[0:3]
-    y = R_rel @ (X[_Y] - lin_old[3:6]) + lin_new[3:6]
-    m_old = X[_M] - lin_old[6] * old.e1 - lin_old[7] * old.e2
-    m = R_rel @ m_old + lin_new[6] * new.e1 + lin_new[7] * new.e2
-    u = np.concatenate([b, y, [new.e1 @ m, new.e2 @ m]])
+    starts = prev.t_steps
+    i = min(max(int(np.searchsorted(starts, elapsed, side="right")) - 1, 0), len(starts) - 1)
+    frames = np.concatenate([prev.R0.ravel(), problem.R0.ravel()])
+    u = shift_unknowns(
+        prev.coefficients[i], elapsed - float(starts[i]), frames, prev.n, prev.T - elapsed,
+        prev.omega_end_z, new.q0, new.w0, new.dw0, new.e1, new.e2, new.T, alpha, beta,
+        X_SWITCH, float(new.w_end[2]),
+    )  # fmt: skip
     return u if np.all(np.isfinite(u)) else None
 
 

@@ -38,6 +38,7 @@ __all__ = [
     "free_axis_jet",
     "integrate_rotation",
     "linear_guess",
+    "shift_unknowns",
     "shoot_rotation",
     "taylor_rotation",
 ]
@@ -553,4 +554,104 @@ def linear_guess(
         )
     u[6] = e1[0] * m0[0] + e1[1] * m0[1] + e1[2] * m0[2]
     u[7] = e2[0] * m0[0] + e2[1] * m0[1] + e2[2] * m0[2]
+    return u
+
+
+@njit(cache=True)
+def _plane_basis(q0: Array) -> tuple[Array, Array]:
+    """(e1, e2): an orthonormal basis of the plane normal to the unit vector q0 (the shooting
+    problem's, ``catch.rotation_shooting.shooting_problem``)."""
+    h = (0.0, 0.0, 1.0) if abs(q0[2]) < 0.9 else (1.0, 0.0, 0.0)
+    e1 = np.empty(3)
+    e1[0], e1[1], e1[2] = cross_xyz(q0[0], q0[1], q0[2], h[0], h[1], h[2])
+    s = math.sqrt(e1[0] * e1[0] + e1[1] * e1[1] + e1[2] * e1[2])
+    for i in range(3):
+        e1[i] /= s
+    e2 = np.empty(3)
+    e2[0], e2[1], e2[2] = cross_xyz(q0[0], q0[1], q0[2], e1[0], e1[1], e1[2])
+    return e1, e2
+
+
+@njit(cache=True)
+def shift_unknowns(
+    C: Array, tau: float, frames: Array, n_prev: Array, T_rest: float, w_end_z_prev: float,
+    q0: Array, w0: Array, dw0: Array, e1: Array, e2: Array, T: float, alpha: float,
+    beta: float, x_switch: float, w_end_z: float,
+) -> Array:  # fmt: skip
+    """Warm-start unknowns (8,) of a new problem from a previous solution (see
+    ``catch.rotation.shifted_unknowns``): ``u = u_prev(elapsed) + lin(new) - lin(rest)``.
+
+    Args:
+        C: the previous solution's Taylor coefficients (p + 1, 20) of the step holding
+            ``elapsed``, tau = elapsed minus that step's start [s].
+        frames: (18,) the previous problem's R0, then the new one's (row-major each).
+        n_prev: the previous target normal (3,), world; T_rest: its catch time minus
+            ``elapsed`` [s]; w_end_z_prev: its end rate about the tool's z-axis [rad/s].
+        q0, w0, dw0, e1, e2, T, w_end_z: the new shooting problem's (``ShootingProblem``).
+    """
+    p1, n = C.shape
+    X = np.zeros(n)
+    tk = 1.0
+    for k in range(p1):  # X(tau) = sum_k tau^k C_k
+        for s in range(n):
+            X[s] += tk * C[k, s]
+        tk *= tau
+    w, x, y, z = X[15], X[16], X[17], X[18]
+    sq = 1.0 / (w * w + x * x + y * y + z * z)
+    Q = np.empty((3, 3))
+    Q[0, 0] = 1.0 - 2.0 * sq * (y * y + z * z)
+    Q[0, 1] = 2.0 * sq * (x * y - w * z)
+    Q[0, 2] = 2.0 * sq * (x * z + w * y)
+    Q[1, 0] = 2.0 * sq * (x * y + w * z)
+    Q[1, 1] = 1.0 - 2.0 * sq * (x * x + z * z)
+    Q[1, 2] = 2.0 * sq * (y * z - w * x)
+    Q[2, 0] = 2.0 * sq * (x * z - w * y)
+    Q[2, 1] = 2.0 * sq * (y * z + w * x)
+    Q[2, 2] = 1.0 - 2.0 * sq * (x * x + y * y)
+    R_el = np.zeros((3, 3))  # the previous plan's rotation at elapsed, tool-to-world
+    for i in range(3):
+        for j in range(3):
+            for m in range(3):
+                R_el[i, j] += frames[3 * i + m] * Q[m, j]
+    # the remainder's problem, from the plan's own (valid) state at elapsed
+    q_old = np.zeros(3)
+    for i in range(3):
+        for m in range(3):
+            q_old[i] += R_el[m, i] * n_prev[m]
+    qn = math.sqrt(q_old[0] * q_old[0] + q_old[1] * q_old[1] + q_old[2] * q_old[2])
+    for i in range(3):
+        q_old[i] /= qn
+    e1_old, e2_old = _plane_basis(q_old)
+    lin_old = linear_guess(
+        q_old, X[0:3].copy(), X[3:6].copy(), e1_old, e2_old, T_rest, alpha, beta, x_switch,
+        w_end_z_prev,
+    )  # fmt: skip
+    lin_new = linear_guess(q0, w0, dw0, e1, e2, T, alpha, beta, x_switch, w_end_z)
+    R_rel = np.zeros((3, 3))  # previous body frame at elapsed to the new one: R0_new^T R_el
+    for i in range(3):
+        for j in range(3):
+            for m in range(3):
+                R_rel[i, j] += frames[9 + 3 * m + i] * R_el[m, j]
+    d_b = np.empty(3)
+    d_y = np.empty(3)
+    d_m = np.empty(3)
+    for i in range(3):
+        d_b[i] = X[6 + i] - lin_old[i]
+        d_y[i] = X[9 + i] - lin_old[3 + i]
+        d_m[i] = X[12 + i] - lin_old[6] * e1_old[i] - lin_old[7] * e2_old[i]
+    u = np.empty(8)
+    m_new = np.empty(3)
+    for i in range(3):
+        b = 0.0
+        yy = 0.0
+        mm = 0.0
+        for j in range(3):
+            b += R_rel[i, j] * d_b[j]
+            yy += R_rel[i, j] * d_y[j]
+            mm += R_rel[i, j] * d_m[j]
+        u[i] = b + lin_new[i]
+        u[3 + i] = yy + lin_new[3 + i]
+        m_new[i] = mm + lin_new[6] * e1[i] + lin_new[7] * e2[i]
+    u[6] = e1[0] * m_new[0] + e1[1] * m_new[1] + e1[2] * m_new[2]
+    u[7] = e2[0] * m_new[0] + e2[1] * m_new[1] + e2[2] * m_new[2]
     return u
