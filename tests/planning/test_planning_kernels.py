@@ -12,9 +12,11 @@ from __future__ import annotations
 import itertools
 import math
 from collections.abc import Callable
+from dataclasses import replace
 from types import SimpleNamespace
 
 import numpy as np
+import pinocchio as pin
 import pytest
 from catch_cases import random_problem
 
@@ -22,7 +24,8 @@ from tosscatch.lie.fast import quat_to_rotation_batch
 from tosscatch.planning import RotationProblem, plan_catch
 from tosscatch.planning.catch import CatchTarget, plan_residuals
 from tosscatch.planning.catch._kernels import checks, rotation, translation
-from tosscatch.planning.catch.rotation_shooting import setup_problem
+from tosscatch.planning.catch.rotation import shifted_unknowns
+from tosscatch.planning.catch.rotation_shooting import setup_problem, shooting_problem
 from tosscatch.planning.catch.rotation_system import (
     _bilinear_structure,
     recursion_table,
@@ -789,8 +792,12 @@ def reference_plan_residuals(plan) -> dict[str, float]:
     out["bc0_v"] = _norm(D[1, 0] - tool.v)
     out["bc0_a"] = _norm(D[2, 0] - tool.a)
     out["bcf_p"] = _norm(D[0, 1] - g)
-    out["bcf_v"] = _norm(D[1, 1])
-    out["bcf_a"] = _norm(D[2, 1])
+    if problem.mode == "matched":
+        out["bcf_v"] = _norm(D[1, 1] - problem.catch_velocity(T))
+        out["bcf_a"] = _norm(D[2, 1] - problem.catch_acceleration(T))
+    else:
+        out["bcf_v"] = _norm(D[1, 1])
+        out["bcf_a"] = _norm(D[2, 1])
     D4, D6 = beta * D[4, 2:], alpha * D[6, 2:]
     scale = max(float(np.max(np.abs(D4))), float(np.max(np.abs(D6))), 1e-300)
     out["ode_translation"] = float(np.max(np.abs(D4 - D6))) / scale
@@ -804,7 +811,11 @@ def reference_plan_residuals(plan) -> dict[str, float]:
     n = problem.flight.normal(T)
     z_tool = R[1][:, 2]
     out["bcf_normal"] = math.atan2(_norm(np.cross(z_tool, n)), float(z_tool @ n))
-    out["bcf_omega"] = _norm(X[1, 0:3])
+    if problem.mode == "matched":
+        f = problem.flight
+        out["bcf_omega"] = _norm(R[1] @ X[1, 0:3] - f.R(T) @ f.omega(T))
+    else:
+        out["bcf_omega"] = _norm(X[1, 0:3])
     out["bcf_omega_dot"] = _norm(X[1, 3:6])
     a, b = X[1, 3:6], X[1, 6:9]
     z = -dX[9:12] + 0.5 * alpha * np.cross(a, b)
@@ -849,13 +860,14 @@ def test_translation_basis_matches_the_vectorised_basis(regime):
             assert np.max(np.abs(ours - ref[:, i]) / scale) <= 1e-12
 
 
-def test_plan_residuals_match_the_numpy_residuals():
+@pytest.mark.parametrize("mode", ["stop", "matched"])
+def test_plan_residuals_match_the_numpy_residuals(mode):
     # the compiled verification and the vectorised one agree on random plans: each residual
     # to rounding of the quantity it is relative to
     rng = np.random.default_rng(33)
     checked = 0
     for _ in range(40):
-        plan = plan_catch(random_problem(rng))
+        plan = plan_catch(replace(random_problem(rng), mode=mode))
         if plan.rotation is None or not plan.rotation.has_trajectory:
             continue
         ours = plan_residuals(plan)
@@ -1044,3 +1056,48 @@ def test_co_rotating_tilt_jet_is_the_turned_tilt_rate():
             for n in (2, 3, 4):
                 ref = fit[n] * math.factorial(n)
                 assert ours[n - 2, i] == pytest.approx(ref, rel=1e-4, abs=1e-6 * (1 + abs(ref)))
+
+
+def reference_shift(prev, elapsed: float, problem: RotationProblem) -> np.ndarray:
+    """The warm start's shift with NumPy: the previous plan's state at ``elapsed`` by its dense
+    output, the remainder's and the new problem's linearised guesses by
+    :func:`reference_linear_guess`, ``u = u_prev(elapsed) + lin(new) - lin(remainder)``."""
+    X = prev.states(elapsed)[0]
+    R_el = prev.rotation(elapsed)[0]
+    w_end = np.array([*prev.omega_end_xy, prev.omega_end_z])
+    old = shooting_problem(
+        R_el, X[0:3], X[3:6], prev.n, prev.T - elapsed, prev.alpha, prev.beta, w_end
+    )
+    new = setup_problem(problem)
+    lin_old, lin_new = reference_linear_guess(old), reference_linear_guess(new)
+    R_rel = problem.R0.T @ R_el
+    b = R_rel @ (X[6:9] - lin_old[0:3]) + lin_new[0:3]
+    y = R_rel @ (X[9:12] - lin_old[3:6]) + lin_new[3:6]
+    m = R_rel @ (X[12:15] - lin_old[6] * old.e1 - lin_old[7] * old.e2)
+    m = m + lin_new[6] * new.e1 + lin_new[7] * new.e2
+    return np.concatenate([b, y, [new.e1 @ m, new.e2 @ m]])
+
+
+def test_shift_unknowns_matches_the_numpy_shift():
+    # the compiled shift against the NumPy one on random plans, shifted by random times to
+    # new problems with other normals, catch times and tool rates
+    rng = np.random.default_rng(44)
+    checked = 0
+    for _ in range(40):
+        plan = plan_catch(random_problem(rng))
+        rot = plan.rotation
+        if not plan.ok or rot is None:
+            continue
+        elapsed = float(rng.uniform(0.0, 0.6 * rot.T))
+        R = rot.rotation(elapsed)[0] @ np.asarray(pin.exp3(rng.normal(size=3) * 0.05))
+        n = np.asarray(pin.exp3(rng.normal(size=3) * 0.05)) @ rot.n
+        X = rot.states(elapsed)[0]
+        w0 = X[0:3] + rng.normal(size=3) * 0.1
+        T = (rot.T - elapsed) * float(rng.uniform(0.95, 1.05))
+        problem = RotationProblem(R, w0, X[3:6], n, T, rot.alpha, rot.beta)
+        ours = shifted_unknowns(rot, elapsed, problem)
+        theirs = reference_shift(rot, elapsed, problem)
+        assert ours is not None
+        assert np.max(np.abs(ours - theirs)) <= 1e-10 * np.max(np.abs(theirs))
+        checked += 1
+    assert checked >= 30
