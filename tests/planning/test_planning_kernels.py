@@ -1101,3 +1101,44 @@ def test_shift_unknowns_matches_the_numpy_shift():
         assert np.max(np.abs(ours - theirs)) <= 1e-10 * np.max(np.abs(theirs))
         checked += 1
     assert checked >= 30
+
+
+def test_target_axes_are_the_plain_float_constants():
+    rng = np.random.default_rng(45)
+    for _ in range(50):
+        problem = random_problem(rng)
+        tool = problem.tool
+        consts = problem.flight.catch_target(problem.l_h)
+        pp, vv, aa = (tuple(float(x) for x in v) for v in (tool.p, tool.v, tool.a))
+        flat = np.array([*consts.p0, *consts.v0, consts.gravity, *consts.n_par,
+                         *consts.n_perp, *consts.n_cross, consts.rate])  # fmt: skip
+        ours = kern.target_axes(np.array(pp), np.array(vv), np.array(aa), flat)
+        np.testing.assert_array_equal(ours, _axes(pp, vv, aa, consts))
+
+
+def test_free_translation_is_the_best_scan_of_its_intervals():
+    # the lowest J over the intervals by the plain-float scan, and the solution there
+    rng = np.random.default_rng(46)
+    bounds = ("", "lower", "upper")
+    for _ in range(100):
+        consts, args, ref = _translation_inputs(rng)
+        k, alpha, beta, axes, rate, x_switch, matched = args
+        edges = np.sort(rng.uniform(0.01, 2.5, 2 * int(rng.integers(1, 4))))
+        window = edges.reshape(-1, 2)
+
+        def f(T: float, ref=ref) -> _Eval:
+            return (T, *ref(T))
+
+        best = min(
+            (ref_scan_interval(f, float(lo), float(hi), 16) for lo, hi in window),
+            key=lambda e: e[0][1],
+        )
+        coeffs, T, cost, slope, regime, finite, code, n = kern.free_translation(
+            axes, window, 16, k, alpha, beta, rate, x_switch, matched
+        )
+        assert finite and bounds[code] == best[1]
+        assert n >= 17 * len(window)
+        assert T == pytest.approx(best[0][0], rel=1e-12)
+        assert cost == pytest.approx(best[0][1], rel=1e-11)
+        ref_coeffs, *_ = kern.translation_solution(T, *args)  # (checked above on its own)
+        np.testing.assert_array_equal(coeffs, ref_coeffs)

@@ -111,10 +111,12 @@ from tosscatch.planning.catch._kernels.translation import (
     axis_solution_matched,
     cost_slope,
     end_matrix,
+    free_translation,
     g_functions,
     reach_intervals,
     refine_root,
     scan_interval,
+    target_axes,
     translation_solution,
 )
 from tosscatch.planning.catch.flight import CatchTarget
@@ -566,31 +568,43 @@ def solve_translation(
         A :class:`TranslationSolution` (its status says whether there is a plan).
     """
     k = math.sqrt(beta / alpha)
-    pp = (float(p0[0]), float(p0[1]), float(p0[2]))
-    vv = (float(v0[0]), float(v0[1]), float(v0[2]))
-    aa = (float(a0[0]), float(a0[1]), float(a0[2]))
     status, window = admissible_window(consts, t_min, t_max, workspace)
     if status == "ok" and reach is not None:
         window = intersect_intervals(window, reach)
         status = "ok" if window else "unreachable"
     if status != "ok":
         return _solution(status, math.nan, k, alpha, beta, None, window, "", 0)
-    f = _Cost(k, alpha, beta, _axes(pp, vv, aa, consts), consts.rate, matched)
+    axes = target_axes(_vector(p0), _vector(v0), _vector(a0), _flat_target(consts))
+    f = _Cost(k, alpha, beta, axes, consts.rate, matched)
     if fixed_t_f is not None:
         return _solution("ok", fixed_t_f[0], k, alpha, beta, f, window, fixed_t_f[1], 0)
-    best: _Eval | None = None
-    bound = ""
     if warm_t_f is not None and math.isfinite(warm_t_f):
         warm = _warm(f, window, warm_t_f)
         if warm is not None:
-            best, bound = warm
-    if best is None:
-        for lo, hi in window:
-            cand, cand_bound = f.scan(lo, hi, n_scan)
-            if best is None or cand[1] < best[1]:
-                best, bound = cand, cand_bound
-    assert best is not None
-    return _solution("ok", best[0], k, alpha, beta, f, window, bound, f.count)
+            (T, _, _), bound = warm
+            return _solution("ok", T, k, alpha, beta, f, window, bound, f.count)
+    # the global scan of every window interval and the solution at its best, in one call
+    coeffs, T, cost, slope, regime, finite, code, n = free_translation(
+        axes, np.array(window, dtype=float), n_scan, k, alpha, beta, consts.rate, X_SWITCH,
+        matched,
+    )  # fmt: skip
+    return TranslationSolution(
+        "ok" if finite else "solver_failed", T, k, alpha, beta, coeffs, regime, cost, slope,
+        tuple(window), _BOUNDS[code], f.count + n,
+    )  # fmt: skip
+
+
+def _vector(x: Array) -> Array:
+    """x as a float array (no copy of one already)."""
+    return np.asarray(x, dtype=float)
+
+
+def _flat_target(consts: CatchTarget) -> Array:
+    """The catch point's constants as one array (16,), in :class:`CatchTarget`'s order."""
+    return np.array(
+        consts.p0 + consts.v0 + (consts.gravity,) + consts.n_par + consts.n_perp
+        + consts.n_cross + (consts.rate,)
+    )  # fmt: skip
 
 
 def _solution(

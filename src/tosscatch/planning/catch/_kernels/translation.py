@@ -22,10 +22,12 @@ __all__ = [
     "axis_solution_matched",
     "cost_slope",
     "end_matrix",
+    "free_translation",
     "g_functions",
     "reach_intervals",
     "refine_root",
     "scan_interval",
+    "target_axes",
     "translation_solution",
 ]
 
@@ -489,3 +491,51 @@ def translation_solution(
         for j in range(6):
             finite = finite and math.isfinite(coeffs[i, j])
     return coeffs, cost, slope, regime, finite
+
+
+@njit(cache=True)
+def target_axes(p0: Array, v0: Array, a0: Array, target: Array) -> Array:
+    """The per-axis constants (3, 8) of :func:`cost_slope` from the tool's p0, v0, a0 (3,) each
+    and the catch point's constants ``target`` (16,): ``p_d0, v_d0`` (3 each), gamma, ``l_h
+    n_par, l_h n_perp, l_h n_cross`` (3 each) and the precession rate (``CatchTarget``'s
+    fields in order)."""
+    axes = np.empty((3, 8))
+    for i in range(3):
+        axes[i, 0] = target[i] - target[7 + i] - p0[i]
+        axes[i, 1] = target[3 + i]
+        axes[i, 2] = target[10 + i]
+        axes[i, 3] = target[13 + i]
+        axes[i, 4] = v0[i]
+        axes[i, 5] = a0[i]
+        axes[i, 6] = target[6] if i == 2 else 0.0
+        axes[i, 7] = p0[i]
+    return axes
+
+
+@njit(cache=True)
+def free_translation(
+    axes: Array, window: Array, n_scan: int, k: float, alpha: float, beta: float,
+    rate: float, x_switch: float, matched: bool,
+) -> tuple[Array, float, float, float, int, bool, int, int]:  # fmt: skip
+    """The free final time's global minimiser over the window's intervals (m, 2) (the lowest J
+    of :func:`scan_interval` per interval, the first on a tie) and the solution there
+    (:func:`translation_solution`).
+
+    Returns:
+        ``(coefficients, T, J, dJ/dT, regime, finite, bound, evaluations)``, bound as
+        :func:`scan_interval`'s.
+    """
+    best_t = best_c = math.nan
+    bound = 0
+    count = 0
+    for j in range(window.shape[0]):
+        t, c, _, b, n = scan_interval(
+            window[j, 0], window[j, 1], n_scan, k, alpha, beta, axes, rate, x_switch, matched
+        )  # fmt: skip
+        count += n
+        if j == 0 or c < best_c:
+            best_t, best_c, bound = t, c, b
+    coeffs, cost, slope, regime, finite = translation_solution(
+        best_t, k, alpha, beta, axes, rate, x_switch, matched
+    )  # fmt: skip
+    return coeffs, best_t, cost, slope, regime, finite, bound, count
