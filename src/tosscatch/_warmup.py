@@ -50,6 +50,7 @@ _f8, _i8, _b1 = types.float64, types.int64, types.boolean
 _A1, _A2, _A3 = types.float64[::1], types.float64[:, ::1], types.float64[:, :, ::1]
 _I2 = types.int64[:, ::1]
 _R2 = types.Array(types.float64, 2, "C", readonly=True)  # a rigid dough's frozen M_o
+_RA1 = types.Array(types.float64, 1, "C", readonly=True)  # a ToolState's frozen vectors
 
 _CATCH = "tosscatch.planning.catch._kernels"
 
@@ -75,9 +76,13 @@ class Kernel:
 #: longest first (measured on the 2-core machine, empty cache, CPU seconds: rotation_shoot
 #: 3.7, grasp 2.9, control 2.4, translation 2.1, checks 1.5, rotation_guess 1.3).
 GROUPS: dict[str, tuple[Kernel, ...]] = {
-    "rotation_shoot": (
-        Kernel(f"{_CATCH}.rotation", "shoot_rotation", (
-            _A1, _A1, _A1, _A1, _A1, _A1, _A1, _f8, _f8, _b1, _i8, _i8, _I2, _A1, _I2, _A1, _i8,
+    "rotation_shoot": (  # the rotation's Newton iteration and the warm start's shift
+        Kernel(f"{_CATCH}.rotation", "newton_rotation", (
+            _A1, _A1, _A1, _A1, _A1, _A1, _A1, _f8, _f8, _i8, _b1, _b1, _f8, _f8, _f8, _f8,
+            _i8, _i8, _i8, _I2, _A1, _I2, _A1, _i8,
+        )),
+        Kernel(f"{_CATCH}.rotation", "shift_unknowns", (
+            _A2, _f8, _A1, _A1, _f8, _f8, _A1, _A1, _A1, _A1, _A1, _f8, _f8, _f8, _f8, _f8,
         )),
         Kernel(f"{_CATCH}.rotation", "fill_cost_row", (_A3, _A1, _f8, _f8, _i8, _i8, _i8)),
     ),
@@ -92,9 +97,10 @@ GROUPS: dict[str, tuple[Kernel, ...]] = {
             _A2, _R2, _A1, _A1, _A1, _A1, _A2, _A1, _A2, _A1, _A2, _A1,
         )),
     ),
-    "translation": (
-        Kernel(f"{_CATCH}.translation", "scan_interval", (
-            _f8, _f8, _i8, _f8, _f8, _f8, _A2, _f8, _f8, _b1,
+    "translation": (  # the free final time in one call, the solution at a fixed one
+        Kernel(f"{_CATCH}.translation", "target_axes", (_RA1, _RA1, _RA1, _A1)),
+        Kernel(f"{_CATCH}.translation", "free_translation", (
+            _A2, _A2, _i8, _f8, _f8, _f8, _f8, _f8, _b1,
         )),
         Kernel(f"{_CATCH}.translation", "translation_solution", (
             _f8, _f8, _f8, _f8, _A2, _f8, _f8, _b1,
@@ -104,10 +110,13 @@ GROUPS: dict[str, tuple[Kernel, ...]] = {
             _A2, _f8, _f8, _f8, _f8, _A1, _f8, _i8,
         )),
     ),
-    "checks": (
-        Kernel(f"{_CATCH}.checks", "translation_check", (_A2, _f8, _f8, _i8, _f8, _f8, _i8)),
-        Kernel(f"{_CATCH}.checks", "dense_rotation", (_A3, _A1, _f8)),
-        Kernel(f"{_CATCH}.checks", "rotation_check", (_A3, _A1, _A1, _A1, _f8, _f8, _f8)),
+    "checks": (  # the residual checks, one call each for the translation and the rotation
+        Kernel(f"{_CATCH}.checks", "translation_residuals", (
+            _A2, _f8, _f8, _i8, _f8, _f8, _i8, _A1,
+        )),
+        Kernel(f"{_CATCH}.checks", "rotation_residuals", (
+            _A3, _A1, _A1, _A1, _f8, _f8, _f8, _A1, _b1,
+        )),
     ),
     "rotation_guess": (
         Kernel(f"{_CATCH}.rotation", "linear_guess", (

@@ -303,14 +303,15 @@ def test_a_nearby_warm_start_needs_one_jacobian(monkeypatch):
     d = 0.01
     X, R = sol.state_and_rotation(d)
     moved = RotationProblem(R, X[0:3], 1.01 * X[3:6], n, T - d, alpha, beta)
-    duals: list[bool] = []
-    real_evaluate = shooting.evaluate
+    duals: list[int] = []
+    real_newton = shooting.newton_rotation
 
-    def counting(P, u, eps, jacobian):
-        duals.append(jacobian)
-        return real_evaluate(P, u, eps, jacobian)
+    def counting(*args):
+        out = real_newton(*args)
+        duals.append(out[-1])  # the iteration's integrations with the Jacobian
+        return out
 
-    monkeypatch.setattr(shooting, "evaluate", counting)
+    monkeypatch.setattr(shooting, "newton_rotation", counting)
     warm = solve_rotation(moved, warm_unknowns=shifted_unknowns(sol, d, moved))
     warm_duals, duals[:] = sum(duals), []
     cold = solve_rotation(moved)

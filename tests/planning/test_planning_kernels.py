@@ -19,14 +19,26 @@ import numpy as np
 import pinocchio as pin
 import pytest
 from catch_cases import random_problem
+from scipy.linalg.lapack import dgesv
 
 from tosscatch.lie.fast import quat_to_rotation_batch
 from tosscatch.planning import RotationProblem, plan_catch
 from tosscatch.planning.catch import CatchTarget, plan_residuals
 from tosscatch.planning.catch._kernels import checks, rotation, translation
 from tosscatch.planning.catch.rotation import shifted_unknowns
-from tosscatch.planning.catch.rotation_shooting import setup_problem, shooting_problem
+from tosscatch.planning.catch.rotation_envelope import sample_envelope
+from tosscatch.planning.catch.rotation_shooting import (
+    _EPS_LOOSE,
+    _LOOSE_FLOOR,
+    _STAGNATION,
+    _STALL_TOL,
+    evaluate,
+    newton,
+    setup_problem,
+    shooting_problem,
+)
 from tosscatch.planning.catch.rotation_system import (
+    _EPS,
     _bilinear_structure,
     recursion_table,
     rotation_rhs,
@@ -1121,7 +1133,7 @@ def test_free_translation_is_the_best_scan_of_its_intervals():
     rng = np.random.default_rng(46)
     bounds = ("", "lower", "upper")
     for _ in range(100):
-        consts, args, ref = _translation_inputs(rng)
+        _, args, ref = _translation_inputs(rng)
         k, alpha, beta, axes, rate, x_switch, matched = args
         edges = np.sort(rng.uniform(0.01, 2.5, 2 * int(rng.integers(1, 4))))
         window = edges.reshape(-1, 2)
@@ -1133,12 +1145,92 @@ def test_free_translation_is_the_best_scan_of_its_intervals():
             (ref_scan_interval(f, float(lo), float(hi), 16) for lo, hi in window),
             key=lambda e: e[0][1],
         )
-        coeffs, T, cost, slope, regime, finite, code, n = kern.free_translation(
+        coeffs, T, cost, _, _, finite, code, n = kern.free_translation(
             axes, window, 16, k, alpha, beta, rate, x_switch, matched
         )
         assert finite and bounds[code] == best[1]
         assert n >= 17 * len(window)
-        assert T == pytest.approx(best[0][0], rel=1e-12)
-        assert cost == pytest.approx(best[0][1], rel=1e-11)
+        assert abs(T - best[0][0]) <= 1e-12 * T
+        assert abs(cost - best[0][1]) <= 1e-11 * abs(cost)
         ref_coeffs, *_ = kern.translation_solution(T, *args)  # (checked above on its own)
         np.testing.assert_array_equal(coeffs, ref_coeffs)
+
+
+def reference_newton(P, u, tol, max_iter, cold, chord_first):
+    """The damped inexact Newton iteration of ``rotation_shooting.newton`` in Python, on the
+    Python evaluation of the shooting map (``rotation_shooting.evaluate``) and LAPACK's dgesv
+    through SciPy: (u, status, iterations, residual)."""
+    rate = 0.0 if chord_first else None
+    jac, chord, history = None, False, []
+    res, status, it = math.inf, "solver_failed", 0
+    E = evaluate(P, u, _EPS_LOOSE if cold else _EPS, True)
+    for it in range(1, max_iter + 1):  # noqa: B007 (iterations are reported)
+        if E is None:
+            break
+        res = E.residual
+        history.append(res)
+        if len(history) > _STAGNATION and res > 0.5 * history[-1 - _STAGNATION]:
+            break
+        if E.eps != _EPS and res <= _LOOSE_FLOOR:
+            E = evaluate(P, u, _EPS, True)
+            continue
+        if res <= tol:
+            status = "ok"
+            break
+        newton = E.jacobian is not None
+        if newton:
+            jac = E.jacobian
+        elif not chord or jac is None:
+            E = evaluate(P, u, _EPS, True)
+            continue
+        _, _, du, info = dgesv(jac, -E.F)
+        assert info == 0
+        predicted = (1.0 if rate is None else rate) * res * res
+        eps = _EPS if predicted < 1e-3 or not newton else _EPS_LOOSE
+        with_jacobian = newton and predicted > 1e-6
+        lam = 1.0
+        for _ in range(10):
+            trial = evaluate(P, u + lam * du, eps, with_jacobian)
+            if trial is not None and trial.residual < (1.0 - 1e-4 * lam) * res:
+                if lam == 1.0 and newton and res > 0.0:
+                    rate = trial.residual / (res * res)
+                chord = lam == 1.0 and trial.residual <= 1e-2 * res
+                u = u + lam * du
+                E = trial
+                break
+            lam *= 0.5
+            eps, with_jacobian = _EPS, False
+        else:
+            if E.eps == _EPS and res <= _STALL_TOL * min(1.0, P.T):
+                status = "ok"
+            break
+    return u, status, it, res
+
+
+@pytest.mark.parametrize("warm", [False, True])
+def test_compiled_newton_matches_the_python_iteration(warm):
+    # the same iterates to rounding (the step's elimination is not LAPACK's blocked one), so
+    # the same statuses, iteration counts and solutions; warm: from a perturbed solution
+    rng = np.random.default_rng(47 + warm)
+    checked = 0
+    for _ in range(30):
+        p = sample_envelope(rng)  # rates scaled down: Newton alone converges on most
+        problem = replace(p, omega0=0.2 * p.omega0, omega_dot0=0.2 * p.omega_dot0)
+        P = setup_problem(problem)
+        u0 = kern.linear_guess(
+            P.q0, P.w0, P.dw0, P.e1, P.e2, P.T, P.alpha, P.beta, _X_SWITCH, float(P.w_end[2])
+        )
+        if warm:
+            u_sol, status, *_ = newton(P, u0, 1e-10, 30)
+            if status != "ok":
+                continue
+            u0 = u_sol * (1.0 + 1e-3 * rng.normal(size=8))
+        ours = newton(P, u0, 1e-10, 30, cold=not warm, chord_first=warm)
+        ref = reference_newton(P, u0, 1e-10, 30, not warm, warm)
+        if ref[1] != "ok":  # (a diverging iteration amplifies the two codes' rounding)
+            assert ours[1] != "ok" or ours[3] <= 1e-10
+            continue
+        assert ours[1] == "ok" and ours[2] == ref[2] and ours[4] is not None
+        assert np.max(np.abs(ours[0] - ref[0])) <= 1e-9 * np.max(np.abs(ref[0]))
+        checked += 1
+    assert checked >= 8

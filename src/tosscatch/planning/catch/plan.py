@@ -43,7 +43,7 @@ from tosscatch.planning.catch.problem import (
     PlanStatus,
     TfBound,
 )
-from tosscatch.planning.catch.residuals import end_target, first_failure, plan_residuals
+from tosscatch.planning.catch.residuals import end_target, first_failure, solution_residuals
 from tosscatch.planning.catch.rotation import (
     RotationProblem,
     RotationSolution,
@@ -491,18 +491,17 @@ def _solve(
         )  # fmt: skip
     rot = _rotation(problem, trans.t_f, None if warm is None else warm.rotation, elapsed)
     iterations["rotation_newton"] = rot.iterations
-    plan = CatchPlan(
-        cast(PlanStatus, rot.status), trans.t_f, problem, trans, rot, trans.cost, rot.cost,
-        MappingProxyType({}), MappingProxyType(iterations),
-    )  # fmt: skip
     end = end_target(problem, trans.t_f)  # shared by the residuals and their tolerances
-    residuals = plan_residuals(plan, end)
+    residuals = solution_residuals(problem, trans, rot, end)
     if rot.status != "ok":
         reason: FailedCheck | None = _rotation_failure(rot)
     else:
         reason = first_failure(residuals, problem, trans, end)
-    status = plan.status if reason is None or rot.status != "ok" else "solver_failed"
-    return replace(plan, status=status, residuals=MappingProxyType(residuals), reason=reason)
+    status = rot.status if reason is None or rot.status != "ok" else "solver_failed"
+    return CatchPlan(
+        cast(PlanStatus, status), trans.t_f, problem, trans, rot, trans.cost, rot.cost,
+        MappingProxyType(residuals), MappingProxyType(iterations), reason,
+    )  # fmt: skip
 
 
 _CLEARANCE_GRID = 24  # candidate catch times per window interval when the approach collides

@@ -24,6 +24,7 @@ from tosscatch.planning.catch.translation import TranslationSolution
 
 if TYPE_CHECKING:
     from tosscatch.planning.catch.plan import CatchPlan
+    from tosscatch.planning.catch.rotation import RotationSolution
 
 __all__ = [
     "BC_TOL",
@@ -33,6 +34,7 @@ __all__ = [
     "end_target",
     "first_failure",
     "plan_residuals",
+    "solution_residuals",
 ]
 
 BC_TOL = 1e-9
@@ -93,10 +95,21 @@ def plan_residuals(plan: CatchPlan, end: EndTarget | None = None) -> dict[str, f
     ``end``: :func:`end_target` at the plan's t_f when the caller has it. A rotation without
     a trajectory (its integration failed) has nan rotation residuals.
     """
-    problem, trans, rot = plan.problem, plan.translation, plan.rotation
+    problem = plan.problem
+    e = end_target(problem, plan.t_f) if end is None else end
+    return solution_residuals(problem, plan.translation, plan.rotation, e)
+
+
+def solution_residuals(
+    problem: CatchProblem,
+    trans: TranslationSolution,
+    rot: RotationSolution | None,
+    end: EndTarget,
+) -> dict[str, float]:
+    """:func:`plan_residuals` of the plan of ``problem`` made of ``trans`` and ``rot`` (before
+    the plan itself is assembled); ``end``: :func:`end_target` at ``trans.t_f``."""
     tool = problem.tool
-    (alpha, beta), T = problem.weights, plan.t_f
-    e = end_target(problem, T) if end is None else end
+    (alpha, beta), T, e = problem.weights, trans.t_f, end
     # -- translation: boundary conditions from the sampled polynomial/exponential form, and
     # the ODE residual -alpha p^(6) + beta p^(4) on 33 points (compiled, from the basis'
     # definition: independent of the solver's end-condition algebra)

@@ -114,7 +114,7 @@ from __future__ import annotations
 
 import logging
 import math
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, field
 
 import numpy as np
 import numpy.typing as npt
@@ -309,7 +309,7 @@ def solve_rotation(
         if status2 == "ok":
             u, status, res, traj = u2, status2, res2, traj2
     violation = envelope_violation(problem)
-    return replace(finish(P, u, status, it, res, traj, violation), stage=stage)
+    return finish(P, u, status, it, res, traj, violation, stage)
 
 
 def shifted_unknowns(
@@ -353,10 +353,11 @@ def finish(
     res: float,
     traj: Trajectory | None = None,
     violation: str = "",
+    stage: str = "newton",
 ) -> RotationSolution:
     """The solution of unknowns u; ``traj`` is u's trajectory when the caller has it; a
     failure outside the envelope (``violation``, see :func:`envelope_violation`) is reported
-    as ``"outside_envelope"``."""
+    as ``"outside_envelope"``; ``stage`` the solver stage that produced u."""
     if traj is None:
         E = evaluate(P, u, _EPS, False)
         traj = None if E is None else E.traj
@@ -389,6 +390,7 @@ def finish(
         h_steps=h_steps,
         coefficients=C,
         envelope_violation=violation,
+        stage=stage,
         omega_end_z=float(P.w_end[2]),
         omega_end_xy=P.w_end[:2].copy(),
     )

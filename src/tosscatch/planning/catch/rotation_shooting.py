@@ -12,11 +12,15 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.linalg.lapack import dgesv as _gesv
 
 from tosscatch._validate import Array
 from tosscatch.lie.fast import cross
-from tosscatch.planning.catch._kernels.rotation import fill_cost_row, linear_guess, shoot_rotation
+from tosscatch.planning.catch._kernels.rotation import (
+    fill_cost_row,
+    linear_guess,
+    newton_rotation,
+    shoot_rotation,
+)
 from tosscatch.planning.catch.rotation_problem import RotationProblem
 from tosscatch.planning.catch.rotation_system import (
     _DUAL_ORDER,
@@ -197,62 +201,16 @@ def newton(
 
     A loose evaluation whose residual lands below ``_LOOSE_FLOOR`` (within reach of its
     error) is evaluated again in full before it steps or converges.
+
+    The iteration is one compiled call (:func:`._kernels.rotation.newton_rotation`; its
+    Newton step by Gaussian elimination with partial pivoting, LAPACK's dgesv algorithm).
     """
-    status = "solver_failed"
-    res = math.inf
-    it = 0
-    traj: Trajectory | None = None
-    # c in res_new ~ c res^2 (from full Newton steps); 0 makes the first trial residual-only
-    rate: float | None = 0.0 if chord_first else None
-    jac: Array | None = None  # the Jacobian of the latest dual evaluation
-    chord = False  # the latest accepted step contracted enough to keep its Jacobian
-    E = evaluate(P, u, _EPS_LOOSE if cold else _EPS, True)
-    history: list[float] = []
-    for it in range(1, max_iter + 1):  # noqa: B007 (iterations are reported)
-        if E is None:
-            break
-        traj = E.traj
-        res = E.residual
-        history.append(res)
-        if len(history) > _STAGNATION and res > 0.5 * history[-1 - _STAGNATION]:
-            break  # damped steps that barely move: outside the basin (the caller continues)
-        if E.eps != _EPS and res <= _LOOSE_FLOOR:
-            E = evaluate(P, u, _EPS, True)  # within reach of the loose error: in full
-            continue
-        if res <= tol:
-            status = "ok"
-            break
-        newton = E.jacobian is not None
-        if newton:
-            jac = E.jacobian
-        elif not chord or jac is None:
-            E = evaluate(P, u, _EPS, True)  # a fresh Jacobian at u
-            continue
-        assert jac is not None
-        _, _, du, info = _gesv(jac, -E.F)  # LAPACK directly: a third of numpy.linalg's cost
-        if info != 0:  # exactly singular
-            du = np.linalg.lstsq(jac, -E.F, rcond=None)[0]
-        predicted = (1.0 if rate is None else rate) * res * res
-        eps = _EPS if predicted < 1e-3 or not newton else _EPS_LOOSE
-        with_jacobian = newton and predicted > 1e-6
-        lam = 1.0
-        for _ in range(10):
-            trial = evaluate(P, u + lam * du, eps, with_jacobian)
-            if trial is not None and trial.residual < (1.0 - 1e-4 * lam) * res:
-                if lam == 1.0 and newton and res > 0.0:
-                    rate = trial.residual / (res * res)
-                chord = lam == 1.0 and trial.residual <= 1e-2 * res
-                u = u + lam * du
-                E = trial
-                break
-            lam *= 0.5
-            # the step model failed: full-accuracy residual-only trials (the Jacobian is
-            # then evaluated at the accepted point only)
-            eps, with_jacobian = _EPS, False
-        else:
-            # no decrease: at the integration's noise floor (the end map amplifies rounding
-            # by up to exp(k T)) a residual below the plan's tolerance is a solution
-            if E.eps == _EPS and res <= _STALL_TOL * min(1.0, P.T):
-                status = "ok"
-            break
-    return u, status, it, res, traj
+    rec = P.rec
+    u, ok, it, res, steps, ts, hs, Cs, X, _ = newton_rotation(
+        np.ascontiguousarray(u, dtype=float), P.w0, P.dw0, P.q0, P.e1, P.e2, P.w_end,
+        float(P.T), float(tol), int(max_iter), bool(cold), bool(chord_first), _EPS,
+        _EPS_LOOSE, _LOOSE_FLOOR, _STALL_TOL, _STAGNATION, _ORDER, _MAX_STEPS, rec.quad,
+        rec.quad_coef, rec.lin, rec.lin_coef, _DUAL_ORDER,
+    )  # fmt: skip
+    traj = Trajectory(ts, hs, Cs, X) if steps > 0 else None
+    return u, "ok" if ok else "solver_failed", it, res, traj

@@ -38,6 +38,7 @@ __all__ = [
     "free_axis_jet",
     "integrate_rotation",
     "linear_guess",
+    "newton_rotation",
     "shift_unknowns",
     "shoot_rotation",
     "taylor_rotation",
@@ -655,3 +656,175 @@ def shift_unknowns(
     u[6] = e1[0] * m_new[0] + e1[1] * m_new[1] + e1[2] * m_new[2]
     u[7] = e2[0] * m_new[0] + e2[1] * m_new[1] + e2[2] * m_new[2]
     return u
+
+
+@njit(cache=True)
+def _lu_solve(A: Array, b: Array) -> tuple[Array, bool]:
+    """x with ``A x = b`` (n x n) by Gaussian elimination with partial pivoting (LAPACK
+    dgesv's algorithm, unblocked); False when a pivot is exactly zero (A singular)."""
+    n = A.shape[0]
+    M = A.copy()
+    x = b.copy()
+    for c in range(n):
+        p = c
+        for r in range(c + 1, n):
+            if abs(M[r, c]) > abs(M[p, c]):
+                p = r
+        if M[p, c] == 0.0:
+            return x, False
+        if p != c:
+            for j in range(n):
+                M[c, j], M[p, j] = M[p, j], M[c, j]
+            x[c], x[p] = x[p], x[c]
+        inv = 1.0 / M[c, c]
+        for r in range(c + 1, n):
+            f = M[r, c] * inv
+            if f != 0.0:
+                for j in range(c + 1, n):
+                    M[r, j] -= f * M[c, j]
+                x[r] -= f * x[c]
+    for c in range(n - 1, -1, -1):
+        s = x[c]
+        for j in range(c + 1, n):
+            s -= M[c, j] * x[j]
+        x[c] = s / M[c, c]
+    return x, True
+
+
+@njit(cache=True)
+def _step(J: Array, F: Array) -> Array:
+    """The Newton step ``-J^-1 F``; for an exactly singular J the least-squares step of the
+    slightly regularised normal equations ``(J^T J + 1e-14 tr(J^T J) I) du = -J^T F``."""
+    n = F.shape[0]
+    rhs = np.empty(n)
+    for i in range(n):
+        rhs[i] = -F[i]
+    du, ok = _lu_solve(J, rhs)
+    if ok:
+        return du
+    N = J.T @ J
+    g = J.T @ rhs
+    tr = 0.0
+    for i in range(n):
+        tr += N[i, i]
+    for i in range(n):
+        N[i, i] += 1e-14 * tr if tr > 0.0 else 1e-300
+    du, _ = _lu_solve(N, g)
+    return du
+
+
+@njit(cache=True)
+def _max_abs(F: Array) -> float:
+    """max |F| (nan when any entry is nan, as numpy's)."""
+    r = 0.0
+    for f in F:
+        if f != f:
+            return math.nan
+        r = max(r, abs(f))
+    return r
+
+
+@njit(cache=True)
+def _shoot(
+    u: Array, P: tuple, eps: float, jacobian: bool, tab: tuple
+) -> tuple[int, Array, Array, Array, Array, Array, Array]:  # fmt: skip
+    """:func:`shoot_rotation` with the problem ``P = (w0, dw0, q0, e1, e2, w_end, T)`` and
+    the table ``tab = (order, max_steps, quad, quad_coef, lin, lin_coef, dual_order)``."""
+    return shoot_rotation(
+        u, P[0], P[1], P[2], P[3], P[4], P[5], P[6], eps, jacobian,
+        tab[0], tab[1], tab[2], tab[3], tab[4], tab[5], tab[6],
+    )  # fmt: skip
+
+
+@njit(cache=True)
+def newton_rotation(
+    u0: Array, w0: Array, dw0: Array, q0: Array, e1: Array, e2: Array, w_end: Array,
+    T: float, tol: float, max_iter: int, cold: bool, chord_first: bool, eps_full: float,
+    eps_loose: float, loose_floor: float, stall_tol: float, stagnation: int, order: int,
+    max_steps: int, quad: IntArray, quad_coef: Array, lin: IntArray, lin_coef: Array,
+    dual_order: int,
+) -> tuple[Array, bool, int, float, int, Array, Array, Array, Array, int]:  # fmt: skip
+    """Damped inexact Newton on the shooting map (``catch.rotation_shooting.newton``: the
+    same iteration, step for step), each evaluation one :func:`shoot_rotation`.
+
+    Returns:
+        ``(u, converged, iterations, residual, steps, t, h, C, X_end, dual_evaluations)``:
+        the trajectory (``steps`` > 0, else none) is the one of the last evaluation the
+        iteration looked at, ``dual_evaluations`` the number of integrations with the
+        Jacobian.
+    """
+    args = (w0, dw0, q0, e1, e2, w_end, T)
+    tab = (order, max_steps, quad, quad_coef, lin, lin_coef, dual_order)
+    u = u0.copy()
+    duals = 1
+    eps = eps_loose if cold else eps_full
+    steps, ts, hs, Cs, X, F, J = _shoot(u, args, eps, True, tab)
+    has_jac, E_eps = True, eps
+    res_E = _max_abs(F) if steps > 0 else math.nan
+    converged = False
+    res = math.inf
+    it = 0
+    traj = (0, ts, hs, Cs, X)
+    rate, have_rate = 0.0, chord_first  # c in res_new ~ c res^2 (0: the first trial cheap)
+    jac = np.zeros((8, 8))
+    have_jac = False
+    chord = False
+    history = np.empty(max_iter)
+    for it in range(1, max_iter + 1):
+        if steps == 0:
+            break
+        traj = (steps, ts, hs, Cs, X)
+        res = res_E
+        history[it - 1] = res
+        if it > stagnation and res > 0.5 * history[it - 1 - stagnation]:
+            break  # damped steps that barely move: outside the basin (the caller continues)
+        if E_eps != eps_full and res <= loose_floor:  # within reach of the loose error
+            steps, ts, hs, Cs, X, F, J = _shoot(u, args, eps_full, True, tab)
+            duals += 1
+            has_jac, E_eps = True, eps_full
+            res_E = _max_abs(F) if steps > 0 else math.nan
+            continue
+        if res <= tol:
+            converged = True
+            break
+        newton = has_jac
+        if newton:
+            jac = J.copy()
+            have_jac = True
+        elif not chord or not have_jac:  # a fresh Jacobian at u
+            steps, ts, hs, Cs, X, F, J = _shoot(u, args, eps_full, True, tab)
+            duals += 1
+            has_jac, E_eps = True, eps_full
+            res_E = _max_abs(F) if steps > 0 else math.nan
+            continue
+        du = _step(jac, F)
+        predicted = (rate if have_rate else 1.0) * res * res
+        eps = eps_full if predicted < 1e-3 or not newton else eps_loose
+        with_jacobian = newton and predicted > 1e-6
+        lam = 1.0
+        accepted = False
+        for _ in range(10):
+            trial_u = u + lam * du
+            s2, t2, h2, C2, X2, F2, J2 = _shoot(trial_u, args, eps, with_jacobian, tab)
+            duals += 1 if with_jacobian else 0
+            r2 = _max_abs(F2) if s2 > 0 else math.nan
+            if s2 > 0 and r2 < (1.0 - 1e-4 * lam) * res:
+                if lam == 1.0 and newton and res > 0.0:
+                    rate, have_rate = r2 / (res * res), True
+                chord = lam == 1.0 and r2 <= 1e-2 * res
+                u = trial_u
+                steps, ts, hs, Cs, X, F, J = s2, t2, h2, C2, X2, F2, J2
+                has_jac, E_eps, res_E = with_jacobian, eps, r2
+                accepted = True
+                break
+            lam *= 0.5
+            # the step model failed: full-accuracy residual-only trials
+            eps, with_jacobian = eps_full, False
+        if not accepted:
+            # no decrease: at the integration's noise floor (the end map amplifies rounding
+            # by up to exp(k T)) a residual below the plan's tolerance is a solution
+            if E_eps == eps_full and res <= stall_tol * min(1.0, T):
+                converged = True
+            break
+    n_steps, ts, hs, Cs, X = traj
+    return u, converged, it, res, n_steps, ts, hs, Cs, X, duals
