@@ -121,7 +121,7 @@ import numpy.typing as npt
 
 from tosscatch._validate import Array
 from tosscatch.errors import PlanningError
-from tosscatch.lie.fast import quat_to_rotation, quat_to_rotation_batch, quat_z_axis
+from tosscatch.lie.fast import quat_to_rotation, quat_to_rotation_batch
 from tosscatch.planning.catch._kernels.rotation import shift_unknowns
 from tosscatch.planning.catch.rotation_continuation import continuation
 from tosscatch.planning.catch.rotation_envelope import envelope_violation
@@ -342,7 +342,7 @@ def shifted_unknowns(
         prev.omega_end_z, new.q0, new.w0, new.dw0, new.e1, new.e2, new.T, alpha, beta,
         X_SWITCH, float(new.w_end[2]),
     )  # fmt: skip
-    return u if np.all(np.isfinite(u)) else None
+    return u if np.isfinite(u).all() else None
 
 
 def finish(
@@ -369,7 +369,7 @@ def finish(
         t_steps, h_steps, C = traj.t, traj.h, traj.C
         cost = cost_coefficients(P, traj)
         # the z-axis must be aligned, not anti-aligned, with the normal
-        if float(P.q0 @ quat_z_axis(traj.X_end[_Q, 0].real)) <= 0.0:
+        if float(P.q0 @ quat_to_rotation(traj.X_end[_Q, 0])[:, 2]) <= 0.0:
             status = "solver_failed"
     mu = P.R0 @ (u[6] * P.e1 + u[7] * P.e2)
     if status != "ok" and violation:

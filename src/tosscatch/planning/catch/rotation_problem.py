@@ -74,5 +74,5 @@ class RotationProblem:
         if not math.isfinite(self.omega_end_z):
             raise PlanningError("rotation.omega_end_z", f"must be finite, got {self.omega_end_z}")
         set_(self, "omega_end_xy", _array(self.omega_end_xy, (2,), "omega_end_xy"))
-        if not np.all(np.isfinite(self.omega_end_xy)):
+        if not (math.isfinite(self.omega_end_xy[0]) and math.isfinite(self.omega_end_xy[1])):
             raise PlanningError("rotation.omega_end_xy", f"must be finite, got {self.omega_end_xy}")

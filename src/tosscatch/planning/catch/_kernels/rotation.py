@@ -663,8 +663,12 @@ def _lu_solve(A: Array, b: Array) -> tuple[Array, bool]:
     """x with ``A x = b`` (n x n) by Gaussian elimination with partial pivoting (LAPACK
     dgesv's algorithm, unblocked); False when a pivot is exactly zero (A singular)."""
     n = A.shape[0]
-    M = A.copy()
-    x = b.copy()
+    M = np.empty((n, n))
+    x = np.empty(n)
+    for i in range(n):
+        x[i] = b[i]
+        for j in range(n):
+            M[i, j] = A[i, j]
     for c in range(n):
         p = c
         for r in range(c + 1, n):
@@ -702,8 +706,13 @@ def _step(J: Array, F: Array) -> Array:
     du, ok = _lu_solve(J, rhs)
     if ok:
         return du
-    N = J.T @ J
-    g = J.T @ rhs
+    N = np.zeros((n, n))  # J^T J and J^T rhs (element loops: no BLAS to compile)
+    g = np.zeros(n)
+    for i in range(n):
+        for j in range(n):
+            for m in range(n):
+                N[i, j] += J[m, i] * J[m, j]
+            g[i] += J[j, i] * rhs[j]
     tr = 0.0
     for i in range(n):
         tr += N[i, i]
@@ -755,22 +764,60 @@ def newton_rotation(
     """
     args = (w0, dw0, q0, e1, e2, w_end, T)
     tab = (order, max_steps, quad, quad_coef, lin, lin_coef, dual_order)
-    u = u0.copy()
-    duals = 1
-    eps = eps_loose if cold else eps_full
-    steps, ts, hs, Cs, X, F, J = _shoot(u, args, eps, True, tab)
-    has_jac, E_eps = True, eps
-    res_E = _max_abs(F) if steps > 0 else math.nan
+    u = np.empty(8)
+    x = np.empty(8)
+    for i in range(8):
+        u[i] = u0[i]
+    du = np.zeros(8)
     converged = False
     res = math.inf
     it = 0
-    traj = (0, ts, hs, Cs, X)
+    duals = 0
     rate, have_rate = 0.0, chord_first  # c in res_new ~ c res^2 (0: the first trial cheap)
-    jac = np.zeros((8, 8))
+    jac = np.zeros((8, 8))  # the Jacobian of the latest dual evaluation
     have_jac = False
-    chord = False
-    history = np.empty(max_iter)
-    for it in range(1, max_iter + 1):
+    chord = False  # the latest accepted step contracted enough to keep its Jacobian
+    newton = False
+    history = np.empty(max(max_iter, 1))
+    lam, tries = 1.0, 0
+    trial = False  # the pending evaluation: a trial step (else a new evaluation at u)
+    eps, with_jacobian = (eps_loose if cold else eps_full), True
+    # the evaluated iterate E: its trajectory, F, dF/du, step tolerance and residual
+    steps, ts, hs, Cs, X = 0, np.zeros(0), np.zeros(0), np.zeros((0, 0, 0)), np.zeros((0, 0))
+    F, J = np.zeros(0), np.zeros((0, 0))
+    has_jac, E_eps, res_E = False, eps, math.nan
+    traj = (0, ts, hs, Cs, X)
+    while True:  # one integration per pass (a single call site keeps compilation short)
+        for i in range(8):
+            x[i] = u[i] + lam * du[i] if trial else u[i]
+        s2, t2, h2, C2, X2, F2, J2 = _shoot(x, args, eps, with_jacobian, tab)
+        duals += 1 if with_jacobian else 0
+        r2 = _max_abs(F2) if s2 > 0 else math.nan
+        if trial and not (s2 > 0 and r2 < (1.0 - 1e-4 * lam) * res):
+            lam *= 0.5
+            tries += 1
+            # the step model failed: full-accuracy residual-only trials
+            eps, with_jacobian = eps_full, False
+            if tries < 10:
+                continue
+            # no decrease: at the integration's noise floor (the end map amplifies rounding
+            # by up to exp(k T)) a residual below the plan's tolerance is a solution
+            if E_eps == eps_full and res <= stall_tol * min(1.0, T):
+                converged = True
+            break
+        if trial:  # accepted
+            if lam == 1.0 and newton and res > 0.0:
+                rate, have_rate = r2 / (res * res), True
+            chord = lam == 1.0 and r2 <= 1e-2 * res
+            for i in range(8):
+                u[i] = x[i]
+            trial = False
+        steps, ts, hs, Cs, X, F, J = s2, t2, h2, C2, X2, F2, J2
+        has_jac, E_eps, res_E = with_jacobian, eps, r2
+        # -- one Newton iteration on E
+        if it == max_iter:
+            break
+        it += 1
         if steps == 0:
             break
         traj = (steps, ts, hs, Cs, X)
@@ -779,52 +826,22 @@ def newton_rotation(
         if it > stagnation and res > 0.5 * history[it - 1 - stagnation]:
             break  # damped steps that barely move: outside the basin (the caller continues)
         if E_eps != eps_full and res <= loose_floor:  # within reach of the loose error
-            steps, ts, hs, Cs, X, F, J = _shoot(u, args, eps_full, True, tab)
-            duals += 1
-            has_jac, E_eps = True, eps_full
-            res_E = _max_abs(F) if steps > 0 else math.nan
+            eps, with_jacobian = eps_full, True
             continue
         if res <= tol:
             converged = True
             break
         newton = has_jac
         if newton:
-            jac = J.copy()
+            jac = J  # (E's own array: a later evaluation makes new ones)
             have_jac = True
         elif not chord or not have_jac:  # a fresh Jacobian at u
-            steps, ts, hs, Cs, X, F, J = _shoot(u, args, eps_full, True, tab)
-            duals += 1
-            has_jac, E_eps = True, eps_full
-            res_E = _max_abs(F) if steps > 0 else math.nan
+            eps, with_jacobian = eps_full, True
             continue
         du = _step(jac, F)
         predicted = (rate if have_rate else 1.0) * res * res
         eps = eps_full if predicted < 1e-3 or not newton else eps_loose
         with_jacobian = newton and predicted > 1e-6
-        lam = 1.0
-        accepted = False
-        for _ in range(10):
-            trial_u = u + lam * du
-            s2, t2, h2, C2, X2, F2, J2 = _shoot(trial_u, args, eps, with_jacobian, tab)
-            duals += 1 if with_jacobian else 0
-            r2 = _max_abs(F2) if s2 > 0 else math.nan
-            if s2 > 0 and r2 < (1.0 - 1e-4 * lam) * res:
-                if lam == 1.0 and newton and res > 0.0:
-                    rate, have_rate = r2 / (res * res), True
-                chord = lam == 1.0 and r2 <= 1e-2 * res
-                u = trial_u
-                steps, ts, hs, Cs, X, F, J = s2, t2, h2, C2, X2, F2, J2
-                has_jac, E_eps, res_E = with_jacobian, eps, r2
-                accepted = True
-                break
-            lam *= 0.5
-            # the step model failed: full-accuracy residual-only trials
-            eps, with_jacobian = eps_full, False
-        if not accepted:
-            # no decrease: at the integration's noise floor (the end map amplifies rounding
-            # by up to exp(k T)) a residual below the plan's tolerance is a solution
-            if E_eps == eps_full and res <= stall_tol * min(1.0, T):
-                converged = True
-            break
+        lam, tries, trial = 1.0, 0, True
     n_steps, ts, hs, Cs, X = traj
     return u, converged, it, res, n_steps, ts, hs, Cs, X, duals
