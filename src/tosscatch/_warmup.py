@@ -1,8 +1,9 @@
 r"""Compiling the numba kernels of a pizza run ahead of it, into numba's on-disk cache.
 
-A fresh environment compiles every kernel on its first call: about 14 s of CPU time on the
-2-core development machine for the 11 kernels a default ``tosscatch pizza`` calls (and the 23
-numba functions they call); :data:`GROUPS` holds those and the workspace ball's window.
+A fresh environment compiles every kernel on its first call: about 21 s of CPU time on the
+2-core development machine for the 13 kernels a default ``tosscatch pizza`` calls (and the
+numba functions they call; the planner's 16 s of it); :data:`GROUPS` holds those and the
+workspace ball's window.
 Compiled once, they are cached on disk (numba's ``cache=True``: ``__pycache__`` beside each
 kernel's file, numba's user-wide cache where that is not writable, or ``NUMBA_CACHE_DIR``)
 and later processes only load them. This module moves that
@@ -74,9 +75,12 @@ class Kernel:
 #: The kernels of a default pizza run by group: kernels of a group share the numba functions
 #: they call, so a group is compiled in one process. Groups are listed by their compile time,
 #: longest first (measured on the 2-core machine, empty cache, CPU seconds: rotation_shoot
-#: 3.7, grasp 2.9, control 2.4, translation 2.1, checks 1.5, rotation_guess 1.3).
+#: 11.0, grasp 2.9, control 2.4, translation 2.5, checks 2.2).
 GROUPS: dict[str, tuple[Kernel, ...]] = {
-    "rotation_shoot": (  # the rotation's Newton iteration and the warm start's shift
+    "rotation_shoot": (  # the rotation's guess, Newton iteration and warm start's shift
+        Kernel(f"{_CATCH}.rotation", "linear_guess", (
+            _A1, _A1, _A1, _A1, _A1, _f8, _f8, _f8, _f8, _f8,
+        )),
         Kernel(f"{_CATCH}.rotation", "newton_rotation", (
             _A1, _A1, _A1, _A1, _A1, _A1, _A1, _f8, _f8, _i8, _b1, _b1, _f8, _f8, _f8, _f8,
             _i8, _i8, _i8, _I2, _A1, _I2, _A1, _i8,
@@ -99,11 +103,11 @@ GROUPS: dict[str, tuple[Kernel, ...]] = {
     ),
     "translation": (  # the free final time in one call, the solution at a fixed one
         Kernel(f"{_CATCH}.translation", "target_axes", (_RA1, _RA1, _RA1, _A1)),
-        Kernel(f"{_CATCH}.translation", "free_translation", (
-            _A2, _A2, _i8, _f8, _f8, _f8, _f8, _f8, _b1,
-        )),
         Kernel(f"{_CATCH}.translation", "translation_solution", (
             _f8, _f8, _f8, _f8, _A2, _f8, _f8, _b1,
+        )),
+        Kernel(f"{_CATCH}.translation", "free_translation", (
+            _A2, _A2, _i8, _f8, _f8, _f8, _f8, _f8, _b1,
         )),
         # the workspace ball's window (a config with catch.workspace, e.g. the paper preset)
         Kernel(f"{_CATCH}.translation", "reach_intervals", (
@@ -118,20 +122,14 @@ GROUPS: dict[str, tuple[Kernel, ...]] = {
             _A3, _A1, _A1, _A1, _f8, _f8, _f8, _A1, _b1,
         )),
     ),
-    "rotation_guess": (
-        Kernel(f"{_CATCH}.rotation", "linear_guess", (
-            _A1, _A1, _A1, _A1, _A1, _f8, _f8, _f8, _f8, _f8,
-        )),
-    ),
 }  # fmt: skip
 
 #: The groups of the catch planner (compiled by :class:`BackgroundCompile` during the toss).
-PLANNER_GROUPS = ("translation", "rotation_guess", "rotation_shoot", "checks")
+PLANNER_GROUPS = ("translation", "rotation_shoot", "checks")
 
 #: Relative compile cost of each group (the CPU seconds above), for sharing out the work.
 _COST = {
-    "rotation_shoot": 3.7, "grasp": 2.9, "control": 2.4, "translation": 2.1, "checks": 1.5,
-    "rotation_guess": 1.3,
+    "rotation_shoot": 11.0, "grasp": 2.9, "control": 2.4, "translation": 2.5, "checks": 2.2,
 }  # fmt: skip
 
 

@@ -1,6 +1,7 @@
 r"""Compiled hot loops of the catch planner (numba, ``cache=True``), by concept.
 
-- :mod:`.rotation`: the Taylor recursion and shooting map of the rotational BVP;
+- :mod:`.rotation`: the Taylor recursion, shooting map, Newton iteration and warm-start
+  shift of the rotational BVP;
 - :mod:`.translation`: the closed-form cost, slope and window of the free final time;
 - :mod:`.checks`: the residual checks of a plan, written independently of the two above.
 
@@ -11,10 +12,12 @@ plain loops over the same maths as the modules that call them; each has an indep
 implementation in ``tests/planning/test_planning_kernels.py`` that it is checked against on
 random inputs to rounding.
 
-Compilation happens on the first call of each kernel in a fresh environment (about 8 s of CPU
-time for all of them on the 2-core development machine, some 60 % of a first ``tosscatch
-pizza``'s compilation; ``benchmarks/bench_plan.py`` measures it; a call passes ``bool``
-arguments as variables, not literals, so that each kernel compiles one signature) and is cached
+Compilation happens on the first call of each kernel in a fresh environment (about 16 s of
+CPU time for all of them on the 2-core development machine, three quarters of a first
+``tosscatch pizza``'s compilation; the planner's larger calls, the rotation's whole Newton
+iteration above all, cost compilation time that their run time saves on every plan;
+``benchmarks/bench_plan.py`` measures it; a call passes ``bool`` arguments as variables, not
+literals, so that each kernel compiles one signature) and is cached
 on disk next to the kernel's file (``__pycache__``, or numba's user-wide cache where that is not
 writable), so later processes only load it (a fraction of a second). ``tosscatch warmup``
 compiles them ahead, and ``tosscatch pizza`` compiles them in a child process during the toss
