@@ -160,7 +160,7 @@ def bench_plan_translation() -> dict[str, Any]:
         "median_s": median_time(_translation, repeat=7, number=500),
         "baseline": "scipy.optimize.fsolve on the paper's 19-unknown system",
         "baseline_median_s": median_time(_fsolve_translation, repeat=5, number=5),
-        "target_s": 20e-6,
+        "target_s": 6e-6,  # issue 18
         "t_f": ours.t_f,
         "t_f_difference_s": abs(ours.t_f - t_ref),
         "fsolve_converged": converged,
