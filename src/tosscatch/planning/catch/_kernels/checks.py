@@ -2,7 +2,8 @@ r"""Compiled residual checks of the catch plan (numba, ``cache=True``; see :mod:
 
 Independent of the solver kernels: the rotation's right-hand side is written out with cross
 products (not the bilinear table of the solver), and the translation's basis is evaluated
-from its definition (not from the end-condition algebra), with its own factorial table.
+from its definition (not from the end-condition algebra), with its own factorial table (the
+quaternion's matrix, :mod:`.quaternion`, is a Lie utility shared with the warm start).
 
 Compilation and caching: see :mod:`tosscatch.planning.catch._kernels`.
 """
@@ -15,6 +16,7 @@ import numpy as np
 from numba import njit
 
 from tosscatch._validate import Array
+from tosscatch.planning.catch._kernels.quaternion import frame_times_quaternion
 
 __all__ = [
     "dense_rotation",
@@ -268,30 +270,6 @@ def translation_residuals(
 
 
 @njit(cache=True)
-def _rotation_of(X: Array, R0: Array) -> Array:
-    """``R0 Q(q)`` (3, 3) with q = X[15:19] of any norm (the unit quaternion's formula scaled
-    by ``1 / |q|^2``), R0 (9,) row-major."""
-    w, x, y, z = X[15], X[16], X[17], X[18]
-    s = 1.0 / (w * w + x * x + y * y + z * z)
-    Q = np.empty((3, 3))
-    Q[0, 0] = 1.0 - 2.0 * s * (y * y + z * z)
-    Q[0, 1] = 2.0 * s * (x * y - w * z)
-    Q[0, 2] = 2.0 * s * (x * z + w * y)
-    Q[1, 0] = 2.0 * s * (x * y + w * z)
-    Q[1, 1] = 1.0 - 2.0 * s * (x * x + z * z)
-    Q[1, 2] = 2.0 * s * (y * z - w * x)
-    Q[2, 0] = 2.0 * s * (x * z - w * y)
-    Q[2, 1] = 2.0 * s * (y * z + w * x)
-    Q[2, 2] = 1.0 - 2.0 * s * (x * x + y * y)
-    R = np.zeros((3, 3))
-    for i in range(3):
-        for j in range(3):
-            for m in range(3):
-                R[i, j] += R0[3 * i + m] * Q[m, j]
-    return R
-
-
-@njit(cache=True)
 def rotation_residuals(
     C: Array, t_steps: Array, h_steps: Array, dense: Array, T: float, alpha: float,
     beta: float, ref: Array, matched: bool,
@@ -309,8 +287,8 @@ def rotation_residuals(
     X0, _ = dense_rotation(C, t_steps, 0.0)
     XT, dXT = dense_rotation(C, t_steps, T)
     R0 = ref[0:9]
-    Ra = _rotation_of(X0, R0)
-    Rb = _rotation_of(XT, R0)
+    Ra = frame_times_quaternion(R0, X0)
+    Rb = frame_times_quaternion(R0, XT)
     total = 0.0
     for i in range(3):
         for j in range(3):

@@ -27,6 +27,7 @@ from numba import njit
 
 from tosscatch._validate import Array
 from tosscatch.lie.fast import cross_xyz
+from tosscatch.planning.catch._kernels.quaternion import frame_times_quaternion
 from tosscatch.planning.catch._kernels.translation import axis_solution, end_matrix
 
 IntArray = npt.NDArray[np.intp]
@@ -597,23 +598,7 @@ def shift_unknowns(
         for s in range(n):
             X[s] += tk * C[k, s]
         tk *= tau
-    w, x, y, z = X[15], X[16], X[17], X[18]
-    sq = 1.0 / (w * w + x * x + y * y + z * z)
-    Q = np.empty((3, 3))
-    Q[0, 0] = 1.0 - 2.0 * sq * (y * y + z * z)
-    Q[0, 1] = 2.0 * sq * (x * y - w * z)
-    Q[0, 2] = 2.0 * sq * (x * z + w * y)
-    Q[1, 0] = 2.0 * sq * (x * y + w * z)
-    Q[1, 1] = 1.0 - 2.0 * sq * (x * x + z * z)
-    Q[1, 2] = 2.0 * sq * (y * z - w * x)
-    Q[2, 0] = 2.0 * sq * (x * z - w * y)
-    Q[2, 1] = 2.0 * sq * (y * z + w * x)
-    Q[2, 2] = 1.0 - 2.0 * sq * (x * x + y * y)
-    R_el = np.zeros((3, 3))  # the previous plan's rotation at elapsed, tool-to-world
-    for i in range(3):
-        for j in range(3):
-            for m in range(3):
-                R_el[i, j] += frames[3 * i + m] * Q[m, j]
+    R_el = frame_times_quaternion(frames, X)  # the previous plan's rotation at elapsed
     # the remainder's problem, from the plan's own (valid) state at elapsed
     q_old = np.zeros(3)
     for i in range(3):
