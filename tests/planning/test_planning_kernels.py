@@ -1234,3 +1234,82 @@ def test_compiled_newton_matches_the_python_iteration(warm):
         assert np.max(np.abs(ours[0] - ref[0])) <= 1e-9 * np.max(np.abs(ref[0]))
         checked += 1
     assert checked >= 8
+
+
+def reference_warm(f, refine, lo: float, hi: float, t_guess: float):
+    """The warm start of the free final time in Python (the former ``_warm``) on the
+    evaluations ``f(T) -> (T, J, dJ/dT)`` and the root refinement ``refine(a, b)``:
+    ((T, J, dJ/dT), bound) or None for the global scan."""
+
+    def end():
+        e_lo, e_hi = f(lo), f(hi)
+        if e_lo[2] >= 0.0 and e_lo[1] <= e_hi[1]:
+            return e_lo, "lower"
+        if e_hi[2] <= 0.0 and e_hi[1] <= e_lo[1]:
+            return e_hi, "upper"
+        return None
+
+    if not lo < t_guess < hi:
+        return end()
+    if min(t_guess - lo, hi - t_guess) <= 0.02 * t_guess:
+        at_end = end()
+        if at_end is not None:
+            return at_end
+    h = 1e-3 * t_guess
+    e0, e1 = f(max(t_guess - h, lo)), f(min(t_guess + h, hi))
+    for _ in range(12):
+        if e0[2] < 0.0 <= e1[2]:
+            break
+        if e1[2] == e0[2]:
+            return None
+        t2 = e1[0] - e1[2] * (e1[0] - e0[0]) / (e1[2] - e0[2])
+        if not lo < t2 < hi:
+            return None
+        e2 = f(t2)
+        if e2[2] < 0.0 <= max(e0[2], e1[2]):
+            e0, e1 = e2, (e0 if e0[2] >= 0.0 else e1)
+        elif e2[2] >= 0.0 > min(e0[2], e1[2]):
+            e0, e1 = (e0 if e0[2] < 0.0 else e1), e2
+        else:
+            e0, e1 = (e1, e2) if e1[0] < e2[0] else (e2, e1)
+    else:
+        return None
+    best = refine(e0, e1)
+    if best[1] <= f(lo)[1] and best[1] <= f(hi)[1]:
+        return best, ""
+    return None
+
+
+def test_warm_translation_matches_the_plain_float_warm_start():
+    # the same decisions (an end, an interior minimiser or the scan), catch times and numbers
+    # of evaluations from random guesses (inside, near an end, outside the interval): the
+    # control flow in Python on the compiled cost and refinement (checked above on their own)
+    rng = np.random.default_rng(48)
+    bounds = ("", "lower", "upper")
+    decided = 0
+    for _ in range(200):
+        _, args, _ = _translation_inputs(rng)
+        lo = float(rng.uniform(0.01, 0.4))
+        hi = lo + float(rng.uniform(0.05, 2.0))
+        guess = float(rng.choice([rng.uniform(lo, hi), lo * 1.01, hi * 0.99, hi + 0.1]))
+        count = [0]
+
+        def f(T: float, args=args, count=count) -> _Eval:
+            count[0] += 1
+            return (T, *kern.cost_slope(T, *args))
+
+        def refine(a: _Eval, b: _Eval, args=args, count=count) -> _Eval:
+            t, c, sl, n = kern.refine_root(*a, *b, *args)
+            count[0] += n
+            return t, c, sl
+
+        code, T, n = kern.warm_translation(lo, hi, guess, *args)
+        theirs = reference_warm(f, refine, lo, hi, guess)
+        assert n == count[0]
+        if theirs is None:
+            assert code == -1
+            continue
+        (t_ref, *_), bound = theirs
+        assert bounds[code] == bound and t_ref == T
+        decided += 1
+    assert decided >= 40

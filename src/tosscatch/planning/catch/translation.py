@@ -118,6 +118,7 @@ from tosscatch.planning.catch._kernels.translation import (
     scan_interval,
     target_axes,
     translation_solution,
+    warm_translation,
 )
 from tosscatch.planning.catch.flight import CatchTarget
 
@@ -472,7 +473,7 @@ class _Cost:
         return (t, c, s), _BOUNDS[bound]
 
 
-def _warm(f: _Cost, window: list[tuple[float, float]], t_guess: float) -> tuple[_Eval, str] | None:
+def _warm(f: _Cost, window: list[tuple[float, float]], t_guess: float) -> tuple[float, str] | None:
     """Local solution from a previous catch time; None asks for the global scan.
 
     Inside a single window interval: secant steps on dJ/dT from the guess until they bracket a
@@ -486,46 +487,11 @@ def _warm(f: _Cost, window: list[tuple[float, float]], t_guess: float) -> tuple[
     if len(window) != 1:
         return None
     lo, hi = window[0]
-
-    def end() -> tuple[_Eval, str] | None:
-        e_lo, e_hi = f(lo), f(hi)
-        if e_lo[2] >= 0.0 and e_lo[1] <= e_hi[1]:
-            return e_lo, "lower"
-        if e_hi[2] <= 0.0 and e_hi[1] <= e_lo[1]:
-            return e_hi, "upper"
+    code, T, n = warm_translation(lo, hi, t_guess, *f.args)  # (compiled, step for step)
+    f.count += n
+    if code < 0:
         return None
-
-    if not lo < t_guess < hi:
-        return end()
-    if min(t_guess - lo, hi - t_guess) <= 0.02 * t_guess:  # near an end: most likely caught there
-        at_end = end()
-        if at_end is not None:
-            return at_end
-    h = 1e-3 * t_guess
-    e0 = f(max(t_guess - h, lo))
-    e1 = f(min(t_guess + h, hi))
-    for _ in range(12):
-        if e0[2] < 0.0 <= e1[2]:
-            break
-        if e1[2] == e0[2]:
-            return None
-        t2 = e1[0] - e1[2] * (e1[0] - e0[0]) / (e1[2] - e0[2])
-        if not lo < t2 < hi:
-            return None
-        e2 = f(t2)
-        # a bracket when the secant step crosses the root, else keep the two latest points
-        if e2[2] < 0.0 <= max(e0[2], e1[2]):
-            e0, e1 = e2, (e0 if e0[2] >= 0.0 else e1)
-        elif e2[2] >= 0.0 > min(e0[2], e1[2]):
-            e0, e1 = (e0 if e0[2] < 0.0 else e1), e2
-        else:
-            e0, e1 = (e1, e2) if e1[0] < e2[0] else (e2, e1)
-    else:
-        return None
-    best = f.refine(e0, e1)
-    if best[1] <= f(lo)[1] and best[1] <= f(hi)[1]:
-        return best, ""
-    return None
+    return T, _BOUNDS[code]
 
 
 def solve_translation(
@@ -581,7 +547,7 @@ def solve_translation(
     if warm_t_f is not None and math.isfinite(warm_t_f):
         warm = _warm(f, window, warm_t_f)
         if warm is not None:
-            (T, _, _), bound = warm
+            T, bound = warm
             return _solution("ok", T, k, alpha, beta, f, window, bound, f.count)
     # the global scan of every window interval and the solution at its best, in one call
     coeffs, T, cost, slope, regime, finite, code, n = free_translation(

@@ -29,6 +29,7 @@ __all__ = [
     "scan_interval",
     "target_axes",
     "translation_solution",
+    "warm_translation",
 ]
 
 _INV_FACTORIAL = np.array([1.0 / math.factorial(n) for n in range(24)])  # 1/n!
@@ -539,3 +540,82 @@ def free_translation(
         best_t, k, alpha, beta, axes, rate, x_switch, matched
     )  # fmt: skip
     return coeffs, best_t, cost, slope, regime, finite, bound, count
+
+
+@njit(cache=True)
+def _window_end(
+    lo: float, hi: float, k: float, alpha: float, beta: float, axes: Array, rate: float,
+    x_switch: float, matched: bool,
+) -> tuple[int, float]:  # fmt: skip
+    """An interval end that is a local minimiser of J and beats the other end: (1, lo) or
+    (2, hi), else (-1, nan) (see :func:`warm_translation`)."""
+    c_lo, s_lo = cost_slope(lo, k, alpha, beta, axes, rate, x_switch, matched)
+    c_hi, s_hi = cost_slope(hi, k, alpha, beta, axes, rate, x_switch, matched)
+    if s_lo >= 0.0 and c_lo <= c_hi:
+        return 1, lo
+    if s_hi <= 0.0 and c_hi <= c_lo:
+        return 2, hi
+    return -1, math.nan
+
+
+@njit(cache=True)
+def warm_translation(
+    lo: float, hi: float, t_guess: float, k: float, alpha: float, beta: float, axes: Array,
+    rate: float, x_switch: float, matched: bool,
+) -> tuple[int, float, int]:  # fmt: skip
+    """The local minimiser of J on [lo, hi] from a previous catch time (the method of
+    ``catch.translation._warm``): ``(bound, T, evaluations)``, bound 0 for an interior
+    minimiser, 1 or 2 for the lower or upper end, -1 when the global scan must decide."""
+    if not lo < t_guess < hi:
+        code, T = _window_end(lo, hi, k, alpha, beta, axes, rate, x_switch, matched)
+        return code, T, 2
+    count = 0
+    if min(t_guess - lo, hi - t_guess) <= 0.02 * t_guess:  # near an end: most likely there
+        code, T = _window_end(lo, hi, k, alpha, beta, axes, rate, x_switch, matched)
+        count += 2
+        if code > 0:
+            return code, T, count
+    h = 1e-3 * t_guess
+    t0 = max(t_guess - h, lo)
+    t1 = min(t_guess + h, hi)
+    c0, s0 = cost_slope(t0, k, alpha, beta, axes, rate, x_switch, matched)
+    c1, s1 = cost_slope(t1, k, alpha, beta, axes, rate, x_switch, matched)
+    count += 2
+    bracketed = False
+    for _ in range(12):
+        if s0 < 0.0 <= s1:
+            bracketed = True
+            break
+        if s1 == s0:
+            return -1, math.nan, count
+        t2 = t1 - s1 * (t1 - t0) / (s1 - s0)
+        if not lo < t2 < hi:
+            return -1, math.nan, count
+        c2, s2 = cost_slope(t2, k, alpha, beta, axes, rate, x_switch, matched)
+        count += 1
+        # a bracket when the secant step crosses the root, else keep the two latest points
+        if s2 < 0.0 <= max(s0, s1):
+            if s0 >= 0.0:
+                t1, c1, s1 = t0, c0, s0
+            t0, c0, s0 = t2, c2, s2
+        elif s2 >= 0.0 > min(s0, s1):
+            if s0 >= 0.0:
+                t0, c0, s0 = t1, c1, s1
+            t1, c1, s1 = t2, c2, s2
+        elif t1 < t2:
+            t0, c0, s0 = t1, c1, s1
+            t1, c1, s1 = t2, c2, s2
+        else:
+            t0, c0, s0 = t2, c2, s2
+    if not bracketed:
+        return -1, math.nan, count
+    t, c, _, n = refine_root(t0, c0, s0, t1, c1, s1, k, alpha, beta, axes, rate, x_switch, matched)
+    count += n
+    c_lo, _ = cost_slope(lo, k, alpha, beta, axes, rate, x_switch, matched)
+    count += 1
+    if c <= c_lo:
+        c_hi, _ = cost_slope(hi, k, alpha, beta, axes, rate, x_switch, matched)
+        count += 1
+        if c <= c_hi:
+            return 0, t, count
+    return -1, math.nan, count
