@@ -1,8 +1,9 @@
 r"""Compiling the numba kernels of a pizza run ahead of it, into numba's on-disk cache.
 
-A fresh environment compiles every kernel on its first call: about 14 s of CPU time on the
-2-core development machine for the 11 kernels a default ``tosscatch pizza`` calls (and the 23
-numba functions they call); :data:`GROUPS` holds those and the workspace ball's window.
+A fresh environment compiles every kernel on its first call: about 21 s of CPU time on the
+2-core development machine for the 13 kernels a default ``tosscatch pizza`` calls (and the
+numba functions they call; the planner's 16 s of it); :data:`GROUPS` holds those and the
+workspace ball's window.
 Compiled once, they are cached on disk (numba's ``cache=True``: ``__pycache__`` beside each
 kernel's file, numba's user-wide cache where that is not writable, or ``NUMBA_CACHE_DIR``)
 and later processes only load them. This module moves that
@@ -50,6 +51,7 @@ _f8, _i8, _b1 = types.float64, types.int64, types.boolean
 _A1, _A2, _A3 = types.float64[::1], types.float64[:, ::1], types.float64[:, :, ::1]
 _I2 = types.int64[:, ::1]
 _R2 = types.Array(types.float64, 2, "C", readonly=True)  # a rigid dough's frozen M_o
+_RA1 = types.Array(types.float64, 1, "C", readonly=True)  # a ToolState's frozen vectors
 
 _CATCH = "tosscatch.planning.catch._kernels"
 _CHAIN = (_A3, _A2, types.boolean[::1], _A1, _A2, _A3, _A2, _i8, _A1)  # Chain.arrays()
@@ -74,11 +76,18 @@ class Kernel:
 #: The kernels of a default pizza run by group: kernels of a group share the numba functions
 #: they call, so a group is compiled in one process. Groups are listed by their compile time,
 #: longest first (measured on the 2-core machine, empty cache, CPU seconds: rotation_shoot
-#: 3.7, grasp 2.9, control 2.4, translation 2.1, checks 1.5, rotation_guess 1.3).
+#: 11.0, grasp 2.9, control 2.4, translation 2.5, checks 2.2).
 GROUPS: dict[str, tuple[Kernel, ...]] = {
-    "rotation_shoot": (
-        Kernel(f"{_CATCH}.rotation", "shoot_rotation", (
-            _A1, _A1, _A1, _A1, _A1, _A1, _A1, _f8, _f8, _b1, _i8, _i8, _I2, _A1, _I2, _A1, _i8,
+    "rotation_shoot": (  # the rotation's guess, Newton iteration and warm start's shift
+        Kernel(f"{_CATCH}.rotation", "linear_guess", (
+            _A1, _A1, _A1, _A1, _A1, _f8, _f8, _f8, _f8, _f8,
+        )),
+        Kernel(f"{_CATCH}.rotation", "newton_rotation", (
+            _A1, _A1, _A1, _A1, _A1, _A1, _A1, _f8, _f8, _i8, _b1, _b1, _f8, _f8, _f8, _f8,
+            _i8, _i8, _i8, _I2, _A1, _I2, _A1, _i8,
+        )),
+        Kernel(f"{_CATCH}.rotation", "shift_unknowns", (
+            _A2, _f8, _A1, _A1, _f8, _f8, _A1, _A1, _A1, _A1, _A1, _f8, _f8, _f8, _f8, _f8,
         )),
         Kernel(f"{_CATCH}.rotation", "fill_cost_row", (_A3, _A1, _f8, _f8, _i8, _i8, _i8)),
     ),
@@ -108,39 +117,37 @@ GROUPS: dict[str, tuple[Kernel, ...]] = {
         Kernel("tosscatch.planning.toss._kernels", "rk4_combine", (_A1, _f8, _A1, _A1, _A1, _A1)),
         Kernel("tosscatch.planning.toss._kernels", "magnus_rotation", (_A2, _A1, _f8, _f8, _i8)),
     ),
-    "translation": (
-        Kernel(f"{_CATCH}.translation", "scan_interval", (
-            _f8, _f8, _i8, _f8, _f8, _f8, _A2, _f8, _f8, _b1,
-        )),
+    "translation": (  # the free final time in one call, the solution at a fixed one
+        Kernel(f"{_CATCH}.translation", "target_axes", (_RA1, _RA1, _RA1, _A1)),
         Kernel(f"{_CATCH}.translation", "translation_solution", (
             _f8, _f8, _f8, _f8, _A2, _f8, _f8, _b1,
+        )),
+        Kernel(f"{_CATCH}.translation", "free_translation", (
+            _A2, _A2, _i8, _f8, _f8, _f8, _f8, _f8, _b1,
         )),
         # the workspace ball's window (a config with catch.workspace, e.g. the paper preset)
         Kernel(f"{_CATCH}.translation", "reach_intervals", (
             _A2, _f8, _f8, _f8, _f8, _A1, _f8, _i8,
         )),
     ),
-    "checks": (
-        Kernel(f"{_CATCH}.checks", "translation_check", (_A2, _f8, _f8, _i8, _f8, _f8, _i8)),
-        Kernel(f"{_CATCH}.checks", "dense_rotation", (_A3, _A1, _f8)),
-        Kernel(f"{_CATCH}.checks", "rotation_check", (_A3, _A1, _A1, _A1, _f8, _f8, _f8)),
-    ),
-    "rotation_guess": (
-        Kernel(f"{_CATCH}.rotation", "linear_guess", (
-            _A1, _A1, _A1, _A1, _A1, _f8, _f8, _f8, _f8, _f8,
+    "checks": (  # the residual checks, one call each for the translation and the rotation
+        Kernel(f"{_CATCH}.checks", "translation_residuals", (
+            _A2, _f8, _f8, _i8, _f8, _f8, _i8, _A1,
+        )),
+        Kernel(f"{_CATCH}.checks", "rotation_residuals", (
+            _A3, _A1, _A1, _A1, _f8, _f8, _f8, _A1, _b1,
         )),
     ),
 }  # fmt: skip
 
 #: The groups of the catch planner (compiled by :class:`BackgroundCompile` during the toss).
-PLANNER_GROUPS = ("translation", "rotation_guess", "rotation_shoot", "checks")
+PLANNER_GROUPS = ("translation", "rotation_shoot", "checks")
 
 #: Relative compile cost of each group (the CPU seconds above), for sharing out the work.
 _COST = {
-    "rotation_shoot": 3.7, "grasp": 2.9, "control": 2.4, "translation": 2.1, "checks": 1.5,
-    "rotation_guess": 1.3,
+    "rotation_shoot": 11.0, "grasp": 2.9, "control": 2.4, "translation": 2.5, "toss_plan": 2.2,
+    "checks": 2.2,
 }  # fmt: skip
-_COST["toss_plan"] = 2.2  # [CPU s] the toss plan's group, measured the same way
 
 
 @dataclasses.dataclass(frozen=True)

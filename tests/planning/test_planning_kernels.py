@@ -12,18 +12,33 @@ from __future__ import annotations
 import itertools
 import math
 from collections.abc import Callable
+from dataclasses import replace
 from types import SimpleNamespace
 
 import numpy as np
+import pinocchio as pin
 import pytest
 from catch_cases import random_problem
+from scipy.linalg.lapack import dgesv
 
 from tosscatch.lie.fast import quat_to_rotation_batch
 from tosscatch.planning import RotationProblem, plan_catch
 from tosscatch.planning.catch import CatchTarget, plan_residuals
 from tosscatch.planning.catch._kernels import checks, rotation, translation
-from tosscatch.planning.catch.rotation_shooting import setup_problem
+from tosscatch.planning.catch.rotation import shifted_unknowns
+from tosscatch.planning.catch.rotation_envelope import sample_envelope
+from tosscatch.planning.catch.rotation_shooting import (
+    _EPS_LOOSE,
+    _LOOSE_FLOOR,
+    _STAGNATION,
+    _STALL_TOL,
+    evaluate,
+    newton,
+    setup_problem,
+    shooting_problem,
+)
 from tosscatch.planning.catch.rotation_system import (
+    _EPS,
     _bilinear_structure,
     recursion_table,
     rotation_rhs,
@@ -789,8 +804,12 @@ def reference_plan_residuals(plan) -> dict[str, float]:
     out["bc0_v"] = _norm(D[1, 0] - tool.v)
     out["bc0_a"] = _norm(D[2, 0] - tool.a)
     out["bcf_p"] = _norm(D[0, 1] - g)
-    out["bcf_v"] = _norm(D[1, 1])
-    out["bcf_a"] = _norm(D[2, 1])
+    if problem.mode == "matched":
+        out["bcf_v"] = _norm(D[1, 1] - problem.catch_velocity(T))
+        out["bcf_a"] = _norm(D[2, 1] - problem.catch_acceleration(T))
+    else:
+        out["bcf_v"] = _norm(D[1, 1])
+        out["bcf_a"] = _norm(D[2, 1])
     D4, D6 = beta * D[4, 2:], alpha * D[6, 2:]
     scale = max(float(np.max(np.abs(D4))), float(np.max(np.abs(D6))), 1e-300)
     out["ode_translation"] = float(np.max(np.abs(D4 - D6))) / scale
@@ -804,7 +823,11 @@ def reference_plan_residuals(plan) -> dict[str, float]:
     n = problem.flight.normal(T)
     z_tool = R[1][:, 2]
     out["bcf_normal"] = math.atan2(_norm(np.cross(z_tool, n)), float(z_tool @ n))
-    out["bcf_omega"] = _norm(X[1, 0:3])
+    if problem.mode == "matched":
+        f = problem.flight
+        out["bcf_omega"] = _norm(R[1] @ X[1, 0:3] - f.R(T) @ f.omega(T))
+    else:
+        out["bcf_omega"] = _norm(X[1, 0:3])
     out["bcf_omega_dot"] = _norm(X[1, 3:6])
     a, b = X[1, 3:6], X[1, 6:9]
     z = -dX[9:12] + 0.5 * alpha * np.cross(a, b)
@@ -849,13 +872,14 @@ def test_translation_basis_matches_the_vectorised_basis(regime):
             assert np.max(np.abs(ours - ref[:, i]) / scale) <= 1e-12
 
 
-def test_plan_residuals_match_the_numpy_residuals():
+@pytest.mark.parametrize("mode", ["stop", "matched"])
+def test_plan_residuals_match_the_numpy_residuals(mode):
     # the compiled verification and the vectorised one agree on random plans: each residual
     # to rounding of the quantity it is relative to
     rng = np.random.default_rng(33)
     checked = 0
     for _ in range(40):
-        plan = plan_catch(random_problem(rng))
+        plan = plan_catch(replace(random_problem(rng), mode=mode))
         if plan.rotation is None or not plan.rotation.has_trajectory:
             continue
         ours = plan_residuals(plan)
@@ -1044,3 +1068,248 @@ def test_co_rotating_tilt_jet_is_the_turned_tilt_rate():
             for n in (2, 3, 4):
                 ref = fit[n] * math.factorial(n)
                 assert ours[n - 2, i] == pytest.approx(ref, rel=1e-4, abs=1e-6 * (1 + abs(ref)))
+
+
+def reference_shift(prev, elapsed: float, problem: RotationProblem) -> np.ndarray:
+    """The warm start's shift with NumPy: the previous plan's state at ``elapsed`` by its dense
+    output, the remainder's and the new problem's linearised guesses by
+    :func:`reference_linear_guess`, ``u = u_prev(elapsed) + lin(new) - lin(remainder)``."""
+    X = prev.states(elapsed)[0]
+    R_el = prev.rotation(elapsed)[0]
+    w_end = np.array([*prev.omega_end_xy, prev.omega_end_z])
+    old = shooting_problem(
+        R_el, X[0:3], X[3:6], prev.n, prev.T - elapsed, prev.alpha, prev.beta, w_end
+    )
+    new = setup_problem(problem)
+    lin_old, lin_new = reference_linear_guess(old), reference_linear_guess(new)
+    R_rel = problem.R0.T @ R_el
+    b = R_rel @ (X[6:9] - lin_old[0:3]) + lin_new[0:3]
+    y = R_rel @ (X[9:12] - lin_old[3:6]) + lin_new[3:6]
+    m = R_rel @ (X[12:15] - lin_old[6] * old.e1 - lin_old[7] * old.e2)
+    m = m + lin_new[6] * new.e1 + lin_new[7] * new.e2
+    return np.concatenate([b, y, [new.e1 @ m, new.e2 @ m]])
+
+
+def test_shift_unknowns_matches_the_numpy_shift():
+    # the compiled shift against the NumPy one on random plans, shifted by random times to
+    # new problems with other normals, catch times and tool rates
+    rng = np.random.default_rng(44)
+    checked = 0
+    for _ in range(40):
+        plan = plan_catch(random_problem(rng))
+        rot = plan.rotation
+        if not plan.ok or rot is None:
+            continue
+        elapsed = float(rng.uniform(0.0, 0.6 * rot.T))
+        R = rot.rotation(elapsed)[0] @ np.asarray(pin.exp3(rng.normal(size=3) * 0.05))
+        n = np.asarray(pin.exp3(rng.normal(size=3) * 0.05)) @ rot.n
+        X = rot.states(elapsed)[0]
+        w0 = X[0:3] + rng.normal(size=3) * 0.1
+        T = (rot.T - elapsed) * float(rng.uniform(0.95, 1.05))
+        problem = RotationProblem(R, w0, X[3:6], n, T, rot.alpha, rot.beta)
+        ours = shifted_unknowns(rot, elapsed, problem)
+        theirs = reference_shift(rot, elapsed, problem)
+        assert ours is not None
+        assert np.max(np.abs(ours - theirs)) <= 1e-10 * np.max(np.abs(theirs))
+        checked += 1
+    assert checked >= 30
+
+
+def test_target_axes_are_the_plain_float_constants():
+    rng = np.random.default_rng(45)
+    for _ in range(50):
+        problem = random_problem(rng)
+        tool = problem.tool
+        consts = problem.flight.catch_target(problem.l_h)
+        pp, vv, aa = (tuple(float(x) for x in v) for v in (tool.p, tool.v, tool.a))
+        flat = np.array([*consts.p0, *consts.v0, consts.gravity, *consts.n_par,
+                         *consts.n_perp, *consts.n_cross, consts.rate])  # fmt: skip
+        ours = kern.target_axes(np.array(pp), np.array(vv), np.array(aa), flat)
+        np.testing.assert_array_equal(ours, _axes(pp, vv, aa, consts))
+
+
+def test_free_translation_is_the_best_scan_of_its_intervals():
+    # the lowest J over the intervals by the plain-float scan, and the solution there
+    rng = np.random.default_rng(46)
+    bounds = ("", "lower", "upper")
+    for _ in range(100):
+        _, args, ref = _translation_inputs(rng)
+        k, alpha, beta, axes, rate, x_switch, matched = args
+        edges = np.sort(rng.uniform(0.01, 2.5, 2 * int(rng.integers(1, 4))))
+        window = edges.reshape(-1, 2)
+
+        def f(T: float, ref=ref) -> _Eval:
+            return (T, *ref(T))
+
+        best = min(
+            (ref_scan_interval(f, float(lo), float(hi), 16) for lo, hi in window),
+            key=lambda e: e[0][1],
+        )
+        coeffs, T, cost, _, _, finite, code, n = kern.free_translation(
+            axes, window, 16, k, alpha, beta, rate, x_switch, matched
+        )
+        assert finite and bounds[code] == best[1]
+        assert n >= 17 * len(window)
+        assert abs(T - best[0][0]) <= 1e-12 * T
+        assert abs(cost - best[0][1]) <= 1e-11 * abs(cost)
+        ref_coeffs, *_ = kern.translation_solution(T, *args)  # (checked above on its own)
+        np.testing.assert_array_equal(coeffs, ref_coeffs)
+
+
+def reference_newton(P, u, tol, max_iter, cold, chord_first):
+    """The damped inexact Newton iteration of ``rotation_shooting.newton`` in Python, on the
+    Python evaluation of the shooting map (``rotation_shooting.evaluate``) and LAPACK's dgesv
+    through SciPy: (u, status, iterations, residual)."""
+    rate = 0.0 if chord_first else None
+    jac, chord, history = None, False, []
+    res, status, it = math.inf, "solver_failed", 0
+    E = evaluate(P, u, _EPS_LOOSE if cold else _EPS, True)
+    for it in range(1, max_iter + 1):  # noqa: B007 (iterations are reported)
+        if E is None:
+            break
+        res = E.residual
+        history.append(res)
+        if len(history) > _STAGNATION and res > 0.5 * history[-1 - _STAGNATION]:
+            break
+        if E.eps != _EPS and res <= _LOOSE_FLOOR:
+            E = evaluate(P, u, _EPS, True)
+            continue
+        if res <= tol:
+            status = "ok"
+            break
+        newton = E.jacobian is not None
+        if newton:
+            jac = E.jacobian
+        elif not chord or jac is None:
+            E = evaluate(P, u, _EPS, True)
+            continue
+        _, _, du, info = dgesv(jac, -E.F)
+        assert info == 0
+        predicted = (1.0 if rate is None else rate) * res * res
+        eps = _EPS if predicted < 1e-3 or not newton else _EPS_LOOSE
+        with_jacobian = newton and predicted > 1e-6
+        lam = 1.0
+        for _ in range(10):
+            trial = evaluate(P, u + lam * du, eps, with_jacobian)
+            if trial is not None and trial.residual < (1.0 - 1e-4 * lam) * res:
+                if lam == 1.0 and newton and res > 0.0:
+                    rate = trial.residual / (res * res)
+                chord = lam == 1.0 and trial.residual <= 1e-2 * res
+                u = u + lam * du
+                E = trial
+                break
+            lam *= 0.5
+            eps, with_jacobian = _EPS, False
+        else:
+            if E.eps == _EPS and res <= _STALL_TOL * min(1.0, P.T):
+                status = "ok"
+            break
+    return u, status, it, res
+
+
+@pytest.mark.parametrize("warm", [False, True])
+def test_compiled_newton_matches_the_python_iteration(warm):
+    # the same iterates to rounding (the step's elimination is not LAPACK's blocked one), so
+    # the same statuses, iteration counts and solutions; warm: from a perturbed solution
+    rng = np.random.default_rng(47 + warm)
+    checked = 0
+    for _ in range(30):
+        p = sample_envelope(rng)  # rates scaled down: Newton alone converges on most
+        problem = replace(p, omega0=0.2 * p.omega0, omega_dot0=0.2 * p.omega_dot0)
+        P = setup_problem(problem)
+        u0 = kern.linear_guess(
+            P.q0, P.w0, P.dw0, P.e1, P.e2, P.T, P.alpha, P.beta, _X_SWITCH, float(P.w_end[2])
+        )
+        if warm:
+            u_sol, status, *_ = newton(P, u0, 1e-10, 30)
+            if status != "ok":
+                continue
+            u0 = u_sol * (1.0 + 1e-3 * rng.normal(size=8))
+        ours = newton(P, u0, 1e-10, 30, cold=not warm, chord_first=warm)
+        ref = reference_newton(P, u0, 1e-10, 30, not warm, warm)
+        if ref[1] != "ok":  # (a diverging iteration amplifies the two codes' rounding)
+            assert ours[1] != "ok" or ours[3] <= 1e-10
+            continue
+        assert ours[1] == "ok" and ours[2] == ref[2] and ours[4] is not None
+        assert np.max(np.abs(ours[0] - ref[0])) <= 1e-9 * np.max(np.abs(ref[0]))
+        checked += 1
+    assert checked >= 8
+
+
+def reference_warm(f, refine, lo: float, hi: float, t_guess: float):
+    """The warm start of the free final time in Python (the former ``_warm``) on the
+    evaluations ``f(T) -> (T, J, dJ/dT)`` and the root refinement ``refine(a, b)``:
+    ((T, J, dJ/dT), bound) or None for the global scan."""
+
+    def end():
+        e_lo, e_hi = f(lo), f(hi)
+        if e_lo[2] >= 0.0 and e_lo[1] <= e_hi[1]:
+            return e_lo, "lower"
+        if e_hi[2] <= 0.0 and e_hi[1] <= e_lo[1]:
+            return e_hi, "upper"
+        return None
+
+    if not lo < t_guess < hi:
+        return end()
+    if min(t_guess - lo, hi - t_guess) <= 0.02 * t_guess:
+        at_end = end()
+        if at_end is not None:
+            return at_end
+    h = 1e-3 * t_guess
+    e0, e1 = f(max(t_guess - h, lo)), f(min(t_guess + h, hi))
+    for _ in range(12):
+        if e0[2] < 0.0 <= e1[2]:
+            break
+        if e1[2] == e0[2]:
+            return None
+        t2 = e1[0] - e1[2] * (e1[0] - e0[0]) / (e1[2] - e0[2])
+        if not lo < t2 < hi:
+            return None
+        e2 = f(t2)
+        if e2[2] < 0.0 <= max(e0[2], e1[2]):
+            e0, e1 = e2, (e0 if e0[2] >= 0.0 else e1)
+        elif e2[2] >= 0.0 > min(e0[2], e1[2]):
+            e0, e1 = (e0 if e0[2] < 0.0 else e1), e2
+        else:
+            e0, e1 = (e1, e2) if e1[0] < e2[0] else (e2, e1)
+    else:
+        return None
+    best = refine(e0, e1)
+    if best[1] <= f(lo)[1] and best[1] <= f(hi)[1]:
+        return best, ""
+    return None
+
+
+def test_warm_translation_matches_the_plain_float_warm_start():
+    # the same decisions (an end, an interior minimiser or the scan), catch times and numbers
+    # of evaluations from random guesses (inside, near an end, outside the interval): the
+    # control flow in Python on the compiled cost and refinement (checked above on their own)
+    rng = np.random.default_rng(48)
+    bounds = ("", "lower", "upper")
+    decided = 0
+    for _ in range(200):
+        _, args, _ = _translation_inputs(rng)
+        lo = float(rng.uniform(0.01, 0.4))
+        hi = lo + float(rng.uniform(0.05, 2.0))
+        guess = float(rng.choice([rng.uniform(lo, hi), lo * 1.01, hi * 0.99, hi + 0.1]))
+        count = [0]
+
+        def f(T: float, args=args, count=count) -> _Eval:
+            count[0] += 1
+            return (T, *kern.cost_slope(T, *args))
+
+        def refine(a: _Eval, b: _Eval, args=args, count=count) -> _Eval:
+            t, c, sl, n = kern.refine_root(*a, *b, *args)
+            count[0] += n
+            return t, c, sl
+
+        code, T, n = kern.warm_translation(lo, hi, guess, *args)
+        theirs = reference_warm(f, refine, lo, hi, guess)
+        assert n == count[0]
+        if theirs is None:
+            assert code == -1
+            continue
+        (t_ref, *_), bound = theirs
+        assert bounds[code] == bound and t_ref == T
+        decided += 1
+    assert decided >= 40

@@ -111,11 +111,14 @@ from tosscatch.planning.catch._kernels.translation import (
     axis_solution_matched,
     cost_slope,
     end_matrix,
+    free_translation,
     g_functions,
     reach_intervals,
     refine_root,
     scan_interval,
+    target_axes,
     translation_solution,
+    warm_translation,
 )
 from tosscatch.planning.catch.flight import CatchTarget
 
@@ -470,7 +473,7 @@ class _Cost:
         return (t, c, s), _BOUNDS[bound]
 
 
-def _warm(f: _Cost, window: list[tuple[float, float]], t_guess: float) -> tuple[_Eval, str] | None:
+def _warm(f: _Cost, window: list[tuple[float, float]], t_guess: float) -> tuple[float, str] | None:
     """Local solution from a previous catch time; None asks for the global scan.
 
     Inside a single window interval: secant steps on dJ/dT from the guess until they bracket a
@@ -484,46 +487,11 @@ def _warm(f: _Cost, window: list[tuple[float, float]], t_guess: float) -> tuple[
     if len(window) != 1:
         return None
     lo, hi = window[0]
-
-    def end() -> tuple[_Eval, str] | None:
-        e_lo, e_hi = f(lo), f(hi)
-        if e_lo[2] >= 0.0 and e_lo[1] <= e_hi[1]:
-            return e_lo, "lower"
-        if e_hi[2] <= 0.0 and e_hi[1] <= e_lo[1]:
-            return e_hi, "upper"
+    code, T, n = warm_translation(lo, hi, t_guess, *f.args)  # (compiled, step for step)
+    f.count += n
+    if code < 0:
         return None
-
-    if not lo < t_guess < hi:
-        return end()
-    if min(t_guess - lo, hi - t_guess) <= 0.02 * t_guess:  # near an end: most likely caught there
-        at_end = end()
-        if at_end is not None:
-            return at_end
-    h = 1e-3 * t_guess
-    e0 = f(max(t_guess - h, lo))
-    e1 = f(min(t_guess + h, hi))
-    for _ in range(12):
-        if e0[2] < 0.0 <= e1[2]:
-            break
-        if e1[2] == e0[2]:
-            return None
-        t2 = e1[0] - e1[2] * (e1[0] - e0[0]) / (e1[2] - e0[2])
-        if not lo < t2 < hi:
-            return None
-        e2 = f(t2)
-        # a bracket when the secant step crosses the root, else keep the two latest points
-        if e2[2] < 0.0 <= max(e0[2], e1[2]):
-            e0, e1 = e2, (e0 if e0[2] >= 0.0 else e1)
-        elif e2[2] >= 0.0 > min(e0[2], e1[2]):
-            e0, e1 = (e0 if e0[2] < 0.0 else e1), e2
-        else:
-            e0, e1 = (e1, e2) if e1[0] < e2[0] else (e2, e1)
-    else:
-        return None
-    best = f.refine(e0, e1)
-    if best[1] <= f(lo)[1] and best[1] <= f(hi)[1]:
-        return best, ""
-    return None
+    return T, _BOUNDS[code]
 
 
 def solve_translation(
@@ -566,31 +534,43 @@ def solve_translation(
         A :class:`TranslationSolution` (its status says whether there is a plan).
     """
     k = math.sqrt(beta / alpha)
-    pp = (float(p0[0]), float(p0[1]), float(p0[2]))
-    vv = (float(v0[0]), float(v0[1]), float(v0[2]))
-    aa = (float(a0[0]), float(a0[1]), float(a0[2]))
     status, window = admissible_window(consts, t_min, t_max, workspace)
     if status == "ok" and reach is not None:
         window = intersect_intervals(window, reach)
         status = "ok" if window else "unreachable"
     if status != "ok":
         return _solution(status, math.nan, k, alpha, beta, None, window, "", 0)
-    f = _Cost(k, alpha, beta, _axes(pp, vv, aa, consts), consts.rate, matched)
+    axes = target_axes(_vector(p0), _vector(v0), _vector(a0), _flat_target(consts))
+    f = _Cost(k, alpha, beta, axes, consts.rate, matched)
     if fixed_t_f is not None:
         return _solution("ok", fixed_t_f[0], k, alpha, beta, f, window, fixed_t_f[1], 0)
-    best: _Eval | None = None
-    bound = ""
     if warm_t_f is not None and math.isfinite(warm_t_f):
         warm = _warm(f, window, warm_t_f)
         if warm is not None:
-            best, bound = warm
-    if best is None:
-        for lo, hi in window:
-            cand, cand_bound = f.scan(lo, hi, n_scan)
-            if best is None or cand[1] < best[1]:
-                best, bound = cand, cand_bound
-    assert best is not None
-    return _solution("ok", best[0], k, alpha, beta, f, window, bound, f.count)
+            T, bound = warm
+            return _solution("ok", T, k, alpha, beta, f, window, bound, f.count)
+    # the global scan of every window interval and the solution at its best, in one call
+    coeffs, T, cost, slope, regime, finite, code, n = free_translation(
+        axes, np.array(window, dtype=float), n_scan, k, alpha, beta, consts.rate, X_SWITCH,
+        matched,
+    )  # fmt: skip
+    return TranslationSolution(
+        "ok" if finite else "solver_failed", T, k, alpha, beta, coeffs, regime, cost, slope,
+        tuple(window), _BOUNDS[code], f.count + n,
+    )  # fmt: skip
+
+
+def _vector(x: Array) -> Array:
+    """x as a float array (no copy of one already)."""
+    return np.asarray(x, dtype=float)
+
+
+def _flat_target(consts: CatchTarget) -> Array:
+    """The catch point's constants as one array (16,), in :class:`CatchTarget`'s order."""
+    return np.array(
+        consts.p0 + consts.v0 + (consts.gravity,) + consts.n_par + consts.n_perp
+        + consts.n_cross + (consts.rate,)
+    )  # fmt: skip
 
 
 def _solution(

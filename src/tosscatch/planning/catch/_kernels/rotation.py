@@ -27,6 +27,7 @@ from numba import njit
 
 from tosscatch._validate import Array
 from tosscatch.lie.fast import cross_xyz
+from tosscatch.planning.catch._kernels.quaternion import frame_times_quaternion
 from tosscatch.planning.catch._kernels.translation import axis_solution, end_matrix
 
 IntArray = npt.NDArray[np.intp]
@@ -38,6 +39,8 @@ __all__ = [
     "free_axis_jet",
     "integrate_rotation",
     "linear_guess",
+    "newton_rotation",
+    "shift_unknowns",
     "shoot_rotation",
     "taylor_rotation",
 ]
@@ -72,6 +75,7 @@ def taylor_rotation(
     """
     n, K = X0.shape  # K = 1 or 9 (the callers' contract: no message formatting to compile)
     top = order if dual_order < 0 else min(dual_order, order)
+    R = quad.shape[0]
     C = np.zeros((order + 1, n, K))
     for s in range(n):  # (element loops: a slice assignment costs seconds of compilation)
         for j in range(K):
@@ -79,15 +83,29 @@ def taylor_rotation(
     for k in range(order):
         nxt = C[k + 1]
         Kk = K if k < top else 1  # the columns this order fills
-        for r in range(quad.shape[0]):
+        if Kk == 1:
+            # four terms side by side, each summed over i in the same order as one at a time:
+            # four independent chains of additions instead of one (the same rounding)
+            for r0 in range(0, R, 4):
+                m = min(4, R - r0)  # (a short last block repeats its last term)
+                r1, r2, r3 = r0 + min(1, m - 1), r0 + min(2, m - 1), r0 + min(3, m - 1)
+                a0, a1, a2, a3 = quad[r0, 1], quad[r1, 1], quad[r2, 1], quad[r3, 1]
+                b0, b1, b2, b3 = quad[r0, 2], quad[r1, 2], quad[r2, 2], quad[r3, 2]
+                s0 = s1 = s2 = s3 = 0.0
+                for i in range(k + 1):
+                    x = C[i, :, 0]
+                    y = C[k - i, :, 0]
+                    s0 += x[a0] * y[b0]
+                    s1 += x[a1] * y[b1]
+                    s2 += x[a2] * y[b2]
+                    s3 += x[a3] * y[b3]
+                sums = (s0, s1, s2, s3)
+                for j in range(m):
+                    nxt[quad[r0 + j, 0], 0] += quad_coef[r0 + j] * sums[j]
+        for r in range(R if Kk > 1 else 0):
             row, ia, ib = quad[r, 0], quad[r, 1], quad[r, 2]
             c = quad_coef[r]
             s0 = 0.0
-            if Kk == 1:
-                for i in range(k + 1):
-                    s0 += C[i, ia, 0] * C[k - i, ib, 0]
-                nxt[row, 0] += c * s0
-                continue
             # product rule, the 8 derivative columns unrolled (kept in registers)
             s1 = s2 = s3 = s4 = s5 = s6 = s7 = s8 = 0.0
             for i in range(k + 1):
@@ -539,3 +557,276 @@ def linear_guess(
     u[6] = e1[0] * m0[0] + e1[1] * m0[1] + e1[2] * m0[2]
     u[7] = e2[0] * m0[0] + e2[1] * m0[1] + e2[2] * m0[2]
     return u
+
+
+@njit(cache=True)
+def _plane_basis(q0: Array) -> tuple[Array, Array]:
+    """(e1, e2): an orthonormal basis of the plane normal to the unit vector q0 (the shooting
+    problem's, ``catch.rotation_shooting.shooting_problem``)."""
+    h = (0.0, 0.0, 1.0) if abs(q0[2]) < 0.9 else (1.0, 0.0, 0.0)
+    e1 = np.empty(3)
+    e1[0], e1[1], e1[2] = cross_xyz(q0[0], q0[1], q0[2], h[0], h[1], h[2])
+    s = math.sqrt(e1[0] * e1[0] + e1[1] * e1[1] + e1[2] * e1[2])
+    for i in range(3):
+        e1[i] /= s
+    e2 = np.empty(3)
+    e2[0], e2[1], e2[2] = cross_xyz(q0[0], q0[1], q0[2], e1[0], e1[1], e1[2])
+    return e1, e2
+
+
+@njit(cache=True)
+def shift_unknowns(
+    C: Array, tau: float, frames: Array, n_prev: Array, T_rest: float, w_end_z_prev: float,
+    q0: Array, w0: Array, dw0: Array, e1: Array, e2: Array, T: float, alpha: float,
+    beta: float, x_switch: float, w_end_z: float,
+) -> Array:  # fmt: skip
+    """Warm-start unknowns (8,) of a new problem from a previous solution (see
+    ``catch.rotation.shifted_unknowns``): ``u = u_prev(elapsed) + lin(new) - lin(rest)``.
+
+    Args:
+        C: the previous solution's Taylor coefficients (p + 1, 20) of the step holding
+            ``elapsed``, tau = elapsed minus that step's start [s].
+        frames: (18,) the previous problem's R0, then the new one's (row-major each).
+        n_prev: the previous target normal (3,), world; T_rest: its catch time minus
+            ``elapsed`` [s]; w_end_z_prev: its end rate about the tool's z-axis [rad/s].
+        q0, w0, dw0, e1, e2, T, w_end_z: the new shooting problem's (``ShootingProblem``).
+    """
+    p1, n = C.shape
+    X = np.zeros(n)
+    tk = 1.0
+    for k in range(p1):  # X(tau) = sum_k tau^k C_k
+        for s in range(n):
+            X[s] += tk * C[k, s]
+        tk *= tau
+    R_el = frame_times_quaternion(frames, X)  # the previous plan's rotation at elapsed
+    # the remainder's problem, from the plan's own (valid) state at elapsed
+    q_old = np.zeros(3)
+    for i in range(3):
+        for m in range(3):
+            q_old[i] += R_el[m, i] * n_prev[m]
+    qn = math.sqrt(q_old[0] * q_old[0] + q_old[1] * q_old[1] + q_old[2] * q_old[2])
+    for i in range(3):
+        q_old[i] /= qn
+    e1_old, e2_old = _plane_basis(q_old)
+    lin_old = linear_guess(
+        q_old, X[0:3].copy(), X[3:6].copy(), e1_old, e2_old, T_rest, alpha, beta, x_switch,
+        w_end_z_prev,
+    )  # fmt: skip
+    lin_new = linear_guess(q0, w0, dw0, e1, e2, T, alpha, beta, x_switch, w_end_z)
+    R_rel = np.zeros((3, 3))  # previous body frame at elapsed to the new one: R0_new^T R_el
+    for i in range(3):
+        for j in range(3):
+            for m in range(3):
+                R_rel[i, j] += frames[9 + 3 * m + i] * R_el[m, j]
+    d_b = np.empty(3)
+    d_y = np.empty(3)
+    d_m = np.empty(3)
+    for i in range(3):
+        d_b[i] = X[6 + i] - lin_old[i]
+        d_y[i] = X[9 + i] - lin_old[3 + i]
+        d_m[i] = X[12 + i] - lin_old[6] * e1_old[i] - lin_old[7] * e2_old[i]
+    u = np.empty(8)
+    m_new = np.empty(3)
+    for i in range(3):
+        b = 0.0
+        yy = 0.0
+        mm = 0.0
+        for j in range(3):
+            b += R_rel[i, j] * d_b[j]
+            yy += R_rel[i, j] * d_y[j]
+            mm += R_rel[i, j] * d_m[j]
+        u[i] = b + lin_new[i]
+        u[3 + i] = yy + lin_new[3 + i]
+        m_new[i] = mm + lin_new[6] * e1[i] + lin_new[7] * e2[i]
+    u[6] = e1[0] * m_new[0] + e1[1] * m_new[1] + e1[2] * m_new[2]
+    u[7] = e2[0] * m_new[0] + e2[1] * m_new[1] + e2[2] * m_new[2]
+    return u
+
+
+@njit(cache=True)
+def _lu_solve(A: Array, b: Array) -> tuple[Array, bool]:
+    """x with ``A x = b`` (n x n) by Gaussian elimination with partial pivoting (LAPACK
+    dgesv's algorithm, unblocked); False when a pivot is exactly zero (A singular)."""
+    n = A.shape[0]
+    M = np.empty((n, n))
+    x = np.empty(n)
+    for i in range(n):
+        x[i] = b[i]
+        for j in range(n):
+            M[i, j] = A[i, j]
+    for c in range(n):
+        p = c
+        for r in range(c + 1, n):
+            if abs(M[r, c]) > abs(M[p, c]):
+                p = r
+        if M[p, c] == 0.0:
+            return x, False
+        if p != c:
+            for j in range(n):
+                M[c, j], M[p, j] = M[p, j], M[c, j]
+            x[c], x[p] = x[p], x[c]
+        inv = 1.0 / M[c, c]
+        for r in range(c + 1, n):
+            f = M[r, c] * inv
+            if f != 0.0:
+                for j in range(c + 1, n):
+                    M[r, j] -= f * M[c, j]
+                x[r] -= f * x[c]
+    for c in range(n - 1, -1, -1):
+        s = x[c]
+        for j in range(c + 1, n):
+            s -= M[c, j] * x[j]
+        x[c] = s / M[c, c]
+    return x, True
+
+
+@njit(cache=True)
+def _step(J: Array, F: Array) -> Array:
+    """The Newton step ``-J^-1 F``; for an exactly singular J the least-squares step of the
+    slightly regularised normal equations ``(J^T J + 1e-14 tr(J^T J) I) du = -J^T F``."""
+    n = F.shape[0]
+    rhs = np.empty(n)
+    for i in range(n):
+        rhs[i] = -F[i]
+    du, ok = _lu_solve(J, rhs)
+    if ok:
+        return du
+    N = np.zeros((n, n))  # J^T J and J^T rhs (element loops: no BLAS to compile)
+    g = np.zeros(n)
+    for i in range(n):
+        for j in range(n):
+            for m in range(n):
+                N[i, j] += J[m, i] * J[m, j]
+            g[i] += J[j, i] * rhs[j]
+    tr = 0.0
+    for i in range(n):
+        tr += N[i, i]
+    for i in range(n):
+        N[i, i] += 1e-14 * tr if tr > 0.0 else 1e-300
+    du, _ = _lu_solve(N, g)
+    return du
+
+
+@njit(cache=True)
+def _max_abs(F: Array) -> float:
+    """max |F| (nan when any entry is nan, as numpy's)."""
+    r = 0.0
+    for f in F:
+        if f != f:
+            return math.nan
+        r = max(r, abs(f))
+    return r
+
+
+@njit(cache=True)
+def _shoot(
+    u: Array, P: tuple, eps: float, jacobian: bool, tab: tuple
+) -> tuple[int, Array, Array, Array, Array, Array, Array]:  # fmt: skip
+    """:func:`shoot_rotation` with the problem ``P = (w0, dw0, q0, e1, e2, w_end, T)`` and
+    the table ``tab = (order, max_steps, quad, quad_coef, lin, lin_coef, dual_order)``."""
+    return shoot_rotation(
+        u, P[0], P[1], P[2], P[3], P[4], P[5], P[6], eps, jacobian,
+        tab[0], tab[1], tab[2], tab[3], tab[4], tab[5], tab[6],
+    )  # fmt: skip
+
+
+@njit(cache=True)
+def newton_rotation(
+    u0: Array, w0: Array, dw0: Array, q0: Array, e1: Array, e2: Array, w_end: Array,
+    T: float, tol: float, max_iter: int, cold: bool, chord_first: bool, eps_full: float,
+    eps_loose: float, loose_floor: float, stall_tol: float, stagnation: int, order: int,
+    max_steps: int, quad: IntArray, quad_coef: Array, lin: IntArray, lin_coef: Array,
+    dual_order: int,
+) -> tuple[Array, bool, int, float, int, Array, Array, Array, Array, int]:  # fmt: skip
+    """Damped inexact Newton on the shooting map (``catch.rotation_shooting.newton``: the
+    same iteration, step for step), each evaluation one :func:`shoot_rotation`.
+
+    Returns:
+        ``(u, converged, iterations, residual, steps, t, h, C, X_end, dual_evaluations)``:
+        the trajectory (``steps`` > 0, else none) is the one of the last evaluation the
+        iteration looked at, ``dual_evaluations`` the number of integrations with the
+        Jacobian.
+    """
+    args = (w0, dw0, q0, e1, e2, w_end, T)
+    tab = (order, max_steps, quad, quad_coef, lin, lin_coef, dual_order)
+    u = np.empty(8)
+    x = np.empty(8)
+    for i in range(8):
+        u[i] = u0[i]
+    du = np.zeros(8)
+    converged = False
+    res = math.inf
+    it = 0
+    duals = 0
+    rate, have_rate = 0.0, chord_first  # c in res_new ~ c res^2 (0: the first trial cheap)
+    jac = np.zeros((8, 8))  # the Jacobian of the latest dual evaluation
+    have_jac = False
+    chord = False  # the latest accepted step contracted enough to keep its Jacobian
+    newton = False
+    history = np.empty(max(max_iter, 1))
+    lam, tries = 1.0, 0
+    trial = False  # the pending evaluation: a trial step (else a new evaluation at u)
+    eps, with_jacobian = (eps_loose if cold else eps_full), True
+    # the evaluated iterate E: its trajectory, F, dF/du, step tolerance and residual
+    steps, ts, hs, Cs, X = 0, np.zeros(0), np.zeros(0), np.zeros((0, 0, 0)), np.zeros((0, 0))
+    F, J = np.zeros(0), np.zeros((0, 0))
+    has_jac, E_eps, res_E = False, eps, math.nan
+    traj = (0, ts, hs, Cs, X)
+    while True:  # one integration per pass (a single call site keeps compilation short)
+        for i in range(8):
+            x[i] = u[i] + lam * du[i] if trial else u[i]
+        s2, t2, h2, C2, X2, F2, J2 = _shoot(x, args, eps, with_jacobian, tab)
+        duals += 1 if with_jacobian else 0
+        r2 = _max_abs(F2) if s2 > 0 else math.nan
+        if trial and not (s2 > 0 and r2 < (1.0 - 1e-4 * lam) * res):
+            lam *= 0.5
+            tries += 1
+            # the step model failed: full-accuracy residual-only trials
+            eps, with_jacobian = eps_full, False
+            if tries < 10:
+                continue
+            # no decrease: at the integration's noise floor (the end map amplifies rounding
+            # by up to exp(k T)) a residual below the plan's tolerance is a solution
+            if E_eps == eps_full and res <= stall_tol * min(1.0, T):
+                converged = True
+            break
+        if trial:  # accepted
+            if lam == 1.0 and newton and res > 0.0:
+                rate, have_rate = r2 / (res * res), True
+            chord = lam == 1.0 and r2 <= 1e-2 * res
+            for i in range(8):
+                u[i] = x[i]
+            trial = False
+        steps, ts, hs, Cs, X, F, J = s2, t2, h2, C2, X2, F2, J2
+        has_jac, E_eps, res_E = with_jacobian, eps, r2
+        # -- one Newton iteration on E
+        if it == max_iter:
+            break
+        it += 1
+        if steps == 0:
+            break
+        traj = (steps, ts, hs, Cs, X)
+        res = res_E
+        history[it - 1] = res
+        if it > stagnation and res > 0.5 * history[it - 1 - stagnation]:
+            break  # damped steps that barely move: outside the basin (the caller continues)
+        if E_eps != eps_full and res <= loose_floor:  # within reach of the loose error
+            eps, with_jacobian = eps_full, True
+            continue
+        if res <= tol:
+            converged = True
+            break
+        newton = has_jac
+        if newton:
+            jac = J  # (E's own array: a later evaluation makes new ones)
+            have_jac = True
+        elif not chord or not have_jac:  # a fresh Jacobian at u
+            eps, with_jacobian = eps_full, True
+            continue
+        du = _step(jac, F)
+        predicted = (rate if have_rate else 1.0) * res * res
+        eps = eps_full if predicted < 1e-3 or not newton else eps_loose
+        with_jacobian = newton and predicted > 1e-6
+        lam, tries, trial = 1.0, 0, True
+    n_steps, ts, hs, Cs, X = traj
+    return u, converged, it, res, n_steps, ts, hs, Cs, X, duals

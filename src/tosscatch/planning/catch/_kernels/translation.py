@@ -22,11 +22,14 @@ __all__ = [
     "axis_solution_matched",
     "cost_slope",
     "end_matrix",
+    "free_translation",
     "g_functions",
     "reach_intervals",
     "refine_root",
     "scan_interval",
+    "target_axes",
     "translation_solution",
+    "warm_translation",
 ]
 
 _INV_FACTORIAL = np.array([1.0 / math.factorial(n) for n in range(24)])  # 1/n!
@@ -489,3 +492,130 @@ def translation_solution(
         for j in range(6):
             finite = finite and math.isfinite(coeffs[i, j])
     return coeffs, cost, slope, regime, finite
+
+
+@njit(cache=True)
+def target_axes(p0: Array, v0: Array, a0: Array, target: Array) -> Array:
+    """The per-axis constants (3, 8) of :func:`cost_slope` from the tool's p0, v0, a0 (3,) each
+    and the catch point's constants ``target`` (16,): ``p_d0, v_d0`` (3 each), gamma, ``l_h
+    n_par, l_h n_perp, l_h n_cross`` (3 each) and the precession rate (``CatchTarget``'s
+    fields in order)."""
+    axes = np.empty((3, 8))
+    for i in range(3):
+        axes[i, 0] = target[i] - target[7 + i] - p0[i]
+        axes[i, 1] = target[3 + i]
+        axes[i, 2] = target[10 + i]
+        axes[i, 3] = target[13 + i]
+        axes[i, 4] = v0[i]
+        axes[i, 5] = a0[i]
+        axes[i, 6] = target[6] if i == 2 else 0.0
+        axes[i, 7] = p0[i]
+    return axes
+
+
+@njit(cache=True)
+def free_translation(
+    axes: Array, window: Array, n_scan: int, k: float, alpha: float, beta: float,
+    rate: float, x_switch: float, matched: bool,
+) -> tuple[Array, float, float, float, int, bool, int, int]:  # fmt: skip
+    """The free final time's global minimiser over the window's intervals (m, 2) (the lowest J
+    of :func:`scan_interval` per interval, the first on a tie) and the solution there
+    (:func:`translation_solution`).
+
+    Returns:
+        ``(coefficients, T, J, dJ/dT, regime, finite, bound, evaluations)``, bound as
+        :func:`scan_interval`'s.
+    """
+    best_t = best_c = math.nan
+    bound = 0
+    count = 0
+    for j in range(window.shape[0]):
+        t, c, _, b, n = scan_interval(
+            window[j, 0], window[j, 1], n_scan, k, alpha, beta, axes, rate, x_switch, matched
+        )  # fmt: skip
+        count += n
+        if j == 0 or c < best_c:
+            best_t, best_c, bound = t, c, b
+    coeffs, cost, slope, regime, finite = translation_solution(
+        best_t, k, alpha, beta, axes, rate, x_switch, matched
+    )  # fmt: skip
+    return coeffs, best_t, cost, slope, regime, finite, bound, count
+
+
+@njit(cache=True)
+def _window_end(
+    lo: float, hi: float, k: float, alpha: float, beta: float, axes: Array, rate: float,
+    x_switch: float, matched: bool,
+) -> tuple[int, float]:  # fmt: skip
+    """An interval end that is a local minimiser of J and beats the other end: (1, lo) or
+    (2, hi), else (-1, nan) (see :func:`warm_translation`)."""
+    c_lo, s_lo = cost_slope(lo, k, alpha, beta, axes, rate, x_switch, matched)
+    c_hi, s_hi = cost_slope(hi, k, alpha, beta, axes, rate, x_switch, matched)
+    if s_lo >= 0.0 and c_lo <= c_hi:
+        return 1, lo
+    if s_hi <= 0.0 and c_hi <= c_lo:
+        return 2, hi
+    return -1, math.nan
+
+
+@njit(cache=True)
+def warm_translation(
+    lo: float, hi: float, t_guess: float, k: float, alpha: float, beta: float, axes: Array,
+    rate: float, x_switch: float, matched: bool,
+) -> tuple[int, float, int]:  # fmt: skip
+    """The local minimiser of J on [lo, hi] from a previous catch time (the method of
+    ``catch.translation._warm``): ``(bound, T, evaluations)``, bound 0 for an interior
+    minimiser, 1 or 2 for the lower or upper end, -1 when the global scan must decide."""
+    if not lo < t_guess < hi:
+        code, T = _window_end(lo, hi, k, alpha, beta, axes, rate, x_switch, matched)
+        return code, T, 2
+    count = 0
+    if min(t_guess - lo, hi - t_guess) <= 0.02 * t_guess:  # near an end: most likely there
+        code, T = _window_end(lo, hi, k, alpha, beta, axes, rate, x_switch, matched)
+        count += 2
+        if code > 0:
+            return code, T, count
+    h = 1e-3 * t_guess
+    t0 = max(t_guess - h, lo)
+    t1 = min(t_guess + h, hi)
+    c0, s0 = cost_slope(t0, k, alpha, beta, axes, rate, x_switch, matched)
+    c1, s1 = cost_slope(t1, k, alpha, beta, axes, rate, x_switch, matched)
+    count += 2
+    bracketed = False
+    for _ in range(12):
+        if s0 < 0.0 <= s1:
+            bracketed = True
+            break
+        if s1 == s0:
+            return -1, math.nan, count
+        t2 = t1 - s1 * (t1 - t0) / (s1 - s0)
+        if not lo < t2 < hi:
+            return -1, math.nan, count
+        c2, s2 = cost_slope(t2, k, alpha, beta, axes, rate, x_switch, matched)
+        count += 1
+        # a bracket when the secant step crosses the root, else keep the two latest points
+        if s2 < 0.0 <= max(s0, s1):
+            if s0 >= 0.0:
+                t1, c1, s1 = t0, c0, s0
+            t0, c0, s0 = t2, c2, s2
+        elif s2 >= 0.0 > min(s0, s1):
+            if s0 >= 0.0:
+                t0, c0, s0 = t1, c1, s1
+            t1, c1, s1 = t2, c2, s2
+        elif t1 < t2:
+            t0, c0, s0 = t1, c1, s1
+            t1, c1, s1 = t2, c2, s2
+        else:
+            t0, c0, s0 = t2, c2, s2
+    if not bracketed:
+        return -1, math.nan, count
+    t, c, _, n = refine_root(t0, c0, s0, t1, c1, s1, k, alpha, beta, axes, rate, x_switch, matched)
+    count += n
+    c_lo, _ = cost_slope(lo, k, alpha, beta, axes, rate, x_switch, matched)
+    count += 1
+    if c <= c_lo:
+        c_hi, _ = cost_slope(hi, k, alpha, beta, axes, rate, x_switch, matched)
+        count += 1
+        if c <= c_hi:
+            return 0, t, count
+    return -1, math.nan, count
