@@ -74,9 +74,9 @@ class Kernel:
 
 
 #: The kernels of a default pizza run by group: kernels of a group share the numba functions
-#: they call, so a group is compiled in one process. Groups are listed by their compile time,
-#: longest first (measured on the 2-core machine, empty cache, CPU seconds: rotation_shoot
-#: 11.0, grasp 2.9, control 2.4, translation 2.5, checks 2.2).
+#: they call, so a group is compiled in one process. Their compile times (the 2-core machine,
+#: empty cache, one process, CPU seconds): grasp 17.8 (the serial chain 9.1 of it),
+#: rotation_shoot 10.8, checks 3.0, translation 2.6, control 1.9, toss_plan 1.7.
 GROUPS: dict[str, tuple[Kernel, ...]] = {
     "rotation_shoot": (  # the rotation's guess, Newton iteration and warm start's shift
         Kernel(f"{_CATCH}.rotation", "linear_guess", (
@@ -109,7 +109,7 @@ GROUPS: dict[str, tuple[Kernel, ...]] = {
         )),
     ),
     # the toss plan's resolved rates and Magnus rotation (tosscatch.planning.toss._kernels,
-    # 2.2 CPU s, compiled in the process that tosses: a run calls them first)
+    # 1.7 CPU s, compiled in the process that tosses: a run calls them first)
     "toss_plan": (
         Kernel("tosscatch.planning.toss._kernels", "rk4_stage", (
             _A2, _A2, _A2, _A2, _A1, _A2, _i8, _b1, _A1, _f8, _A1, _A1,
@@ -145,8 +145,8 @@ PLANNER_GROUPS = ("translation", "rotation_shoot", "checks")
 
 #: Relative compile cost of each group (the CPU seconds above), for sharing out the work.
 _COST = {
-    "rotation_shoot": 11.0, "grasp": 2.9, "control": 2.4, "translation": 2.5, "toss_plan": 2.2,
-    "checks": 2.2,
+    "grasp": 17.8, "rotation_shoot": 10.8, "checks": 3.0, "translation": 2.6, "control": 1.9,
+    "toss_plan": 1.7,
 }  # fmt: skip
 
 
