@@ -28,8 +28,10 @@ from numba import njit
 
 from tosscatch._gauss import solve_in_place
 from tosscatch._validate import Array
+from tosscatch.grasp._kernels import _compose, _exp_se3, kkt_solve, rkmk4_step, system_terms
+from tosscatch.robots.chain import dynamics_terms_unchecked
 
-__all__ = ["toss_torques"]
+__all__ = ["toss_torques", "tracking_tick"]
 
 _EPS = 2.220446049250313e-16  # float64 machine epsilon (numpy.finfo(float).eps)
 
@@ -163,3 +165,80 @@ def toss_torques(
         Lam_out[i] = Lam[i, 0]
     ok = ok_o and ok_m and ok_r and ok_g
     return tau, F_out, Lam_out, math.sqrt(err), ok
+
+
+@njit(cache=True)
+def _system_at(
+    D_sel: Array, M_o: Array, I_dot: Array, mg: float, arm: tuple, g_so: Array, V_so: Array,
+    qdot: Array,
+) -> tuple[Array, Array, Array, Array, Array]:  # fmt: skip
+    """:func:`tosscatch.grasp._kernels.system_terms` on the arm's terms ``arm``."""
+    g_st, J, Jdot, M_r, C, N = arm
+    return system_terms(D_sel, M_o, I_dot, mg, M_r, C, N, J, Jdot, g_st, g_so, V_so, qdot)
+
+
+@njit(cache=True)
+def tracking_tick(
+    pl: Array, ax: Array, rv: Array, ms: Array, cm: Array, it: Array, tl: Array, sp: int,
+    gr: Array, D_sel: Array, M_o2: Array, I_dot2: Array, M_o_steps: Array, I_dot_steps: Array,
+    mg: float, g_to: Array, Ad_ot: Array, g_so: Array, V_so: Array, q: Array, qdot: Array,
+    g_st0: Array, J0: Array, Jdot0: Array, M0: Array, C0: Array, N0: Array, tau_prev: Array,
+    ref: Array, K_d: Array, kp: float, kv: float, dt: float,
+) -> tuple[int, Array, Array, Array, Array, Array, Array, Array, Array, Array, Array, Array, Array]:  # fmt: skip  # noqa: E501
+    """One control tick of :func:`tosscatch.planning.toss.track_motion` in one call.
+
+    The grasp terms at the state, the Euler look-ahead ``h = dt/2`` under ``tau_prev`` and its
+    terms, the null-space reference ``tau_ref = tau_p + M_r (kp (q_p - q) + kv (qdot_p -
+    qdot))``, :func:`toss_torques` there, the fingers' wrench ``D_sel^T Lambda`` at the state
+    under the new torques, and the ``S`` projected RKMK4 substeps (``M_o_steps`` (S, 3, 6, 6)
+    and ``I_dot_steps`` (S, 3, 3, 3) their stage inertias; ``M_o2``, ``I_dot2``: the dough's
+    at the state and the look-ahead). ``ref`` = ``[V_so; Vdot_so; tau; q; qdot]`` of the plan
+    at the tick's midpoint.
+
+    Returns:
+        ``(status, tau, F_o, g_so, V_so, q, qdot, g_st, J, Jdot, M, C, N)`` at the end of the
+        tick: status 0 (done), 1 (a singular KKT matrix or a rank-deficient law: the caller
+        redoes the tick by the NumPy path) or 2 (a substep not finite: ``V_so, q, qdot``
+        as integrated).
+    """
+    n = q.shape[0]
+    arm0 = (g_st0, J0, Jdot0, M0, C0, N0)
+    M, Phi, A, chi, _ = _system_at(D_sel, M_o2[0], I_dot2[0], mg, arm0, g_so, V_so, qdot)
+    e = np.empty(0)
+    sol, regular = kkt_solve(M, A, Phi, chi, tau_prev)
+    if not regular:
+        return 1, e, e, g_so, V_so, q, qdot, g_st0, J0, Jdot0, M0, C0, N0
+    h = 0.5 * dt  # predict_euler: g exp(h V), V + h Vdot, q + h qdot, qdot + h qddot
+    g_m = _compose(g_so, _exp_se3(h * V_so))
+    V_m = V_so + h * sol[:6]
+    q_m = q + h * qdot
+    qd_m = qdot + h * sol[6 : 6 + n]
+    arm_m = dynamics_terms_unchecked(pl, ax, rv, ms, cm, it, tl, sp, gr, q_m, qd_m)
+    Mm, Phim, Am, chim, phi_m = _system_at(D_sel, M_o2[1], I_dot2[1], mg, arm_m, g_m, V_m, qd_m)
+    M_rm = arm_m[3]
+    corr = kp * (ref[12 + n : 12 + 2 * n] - q_m) + kv * (ref[12 + 2 * n : 12 + 3 * n] - qd_m)
+    tau_ref = ref[12 : 12 + n] + M_rm @ corr
+    tau, _, _, _, ok = toss_torques(
+        K_d, M_o2[1], phi_m, V_m, ref[:6], ref[6:12], Mm, Phim, Am, chim, M_rm, tau_ref
+    )
+    sol, regular = kkt_solve(M, A, Phi, chi, tau)
+    if not (ok and regular):
+        return 1, e, e, g_so, V_so, q, qdot, g_st0, J0, Jdot0, M0, C0, N0
+    F_o = np.zeros(6)  # D_sel^T Lambda
+    for r in range(6):
+        for k in range(6):
+            F_o[k] += D_sel[r, k] * sol[6 + n + r]
+    g, V, qq, qd = g_so, V_so, q, qdot
+    arm = arm0
+    for s in range(M_o_steps.shape[0]):
+        st, g_raw, y1, g_proj, V_proj, g_st, J, Jdot, M_r, C, N = rkmk4_step(
+            pl, ax, rv, ms, cm, it, tl, sp, gr, D_sel, M_o_steps[s], I_dot_steps[s], mg, g_to,
+            Ad_ot, g, V, qq, qd, arm[0], arm[1], arm[2], arm[3], arm[4], arm[5], tau,
+            dt / M_o_steps.shape[0],
+        )  # fmt: skip
+        if st != 0:
+            V, qq, qd = y1[:6].copy(), y1[6 : 6 + n].copy(), y1[6 + n :].copy()
+            return st, tau, F_o, g_raw, V, qq, qd, arm[0], arm[1], arm[2], arm[3], arm[4], arm[5]
+        g, V, qq, qd = g_proj, V_proj, y1[6 : 6 + n].copy(), y1[6 + n :].copy()
+        arm = (g_st, J, Jdot, M_r, C, N)
+    return 0, tau, F_o, g, V, qq, qd, arm[0], arm[1], arm[2], arm[3], arm[4], arm[5]

@@ -46,7 +46,8 @@ from tosscatch import _validate as v
 from tosscatch._validate import Array
 from tosscatch.control import _kernels
 from tosscatch.errors import ControlError
-from tosscatch.grasp.dynamics import SystemTerms
+from tosscatch.grasp.dynamics import GraspedSystem, GraspState, SystemTerms
+from tosscatch.robots.robot import DynamicsTerms
 
 __all__ = ["TossCommand", "TossController"]
 
@@ -154,3 +155,33 @@ class TossController:
             twist_error=V_so - target,
             torque_residual=float(np.linalg.norm(G @ tau - rhs)),
         )
+
+    def tracking_tick(
+        self, system: GraspedSystem, state: GraspState, tau_prev: Array, ref: Array,
+        dt: float, substeps: int, joint_gains: tuple[float, float],
+    ) -> tuple[Array, Array, DynamicsTerms, GraspState] | None:  # fmt: skip
+        """One tick of :func:`tosscatch.planning.toss.track_motion` as one compiled call
+        (:func:`tosscatch.control._kernels.tracking_tick`): the law at the Euler look-ahead
+        under ``tau_prev`` with the plan's ``ref = [V_so; Vdot_so; tau; q; qdot]`` there,
+        then ``substeps`` projected RKMK4 steps of ``dt / substeps``.
+
+        Returns:
+            ``(tau, F_o, arm terms at state, new state)``, or ``None`` where the tick needs
+            the NumPy path (a singular KKT matrix, a rank-deficient ``G``, a step that is
+            not finite): the caller redoes it there, which keeps those cases' semantics.
+        """
+        args = system.tick_inputs(state, dt, substeps)
+        arm0 = DynamicsTerms(*args[-6:])
+        kp, kv = joint_gains
+        status, tau, F_o, g_so, V_so, q, qdot, *arm = _kernels.tracking_tick(
+            *args, np.ascontiguousarray(tau_prev, dtype=np.float64), ref, self.K_d,
+            float(kp), float(kv), float(dt),
+        )  # fmt: skip
+        if status != 0:
+            return None
+        t = state.t
+        for _ in range(substeps):
+            t = t + dt / substeps  # the clock as GraspedSystem.step advances it
+        new = GraspState(g_so=g_so, V_so=V_so, q=q, qdot=qdot, t=t)
+        system.remember_arm(new, DynamicsTerms(*arm))
+        return tau, F_o, arm0, new

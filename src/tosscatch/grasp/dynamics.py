@@ -384,6 +384,30 @@ class GraspedSystem:
             new = GraspState(g_so=g_proj, V_so=V_proj, q=new.q, qdot=new.qdot, t=new.t)
         return new, StepReport(velocity_drift=vel, pose_drift=pose)
 
+    def tick_inputs(self, state: GraspState, dt: float, substeps: int) -> tuple[Any, ...]:
+        """The grasp's arguments of :func:`tosscatch.control._kernels.tracking_tick` for a
+        control tick of ``dt`` [s] from ``state`` held over ``substeps`` RKMK4 steps: the
+        chain, ``D_sel``, the dough's inertias at the state and at ``t + dt/2``, those of
+        the substeps' stages, the weight, ``g_to``, ``Ad_ot``, the state and its arm terms."""
+        h = dt / substeps
+        times = [state.t]
+        for _ in range(substeps - 1):
+            times.append(times[-1] + h)  # the clock as successive steps advance it
+        stages = [self._stage_inertias(t, h) for t in times]
+        ticks = [self._dough_inertia(t) for t in (state.t, state.t + 0.5 * dt)]
+        arm = self._arm_terms(state.q, state.qdot)
+        return (
+            *self._chain, self._D_sel, np.stack([m for m, _ in ticks]),
+            np.stack([r for _, r in ticks]), np.stack([m for m, _ in stages]),
+            np.stack([r for _, r in stages]), self._weight, self._g_to, self._Ad_ot,
+            state.g_so, state.V_so, state.q, state.qdot, arm.g_st, arm.J_body, arm.Jdot_body,
+            arm.M, arm.C, arm.N,
+        )  # fmt: skip
+
+    def remember_arm(self, state: GraspState, arm: DynamicsTerms) -> None:
+        """Cache ``arm``, the arm's terms at ``state`` computed elsewhere (a fused tick)."""
+        self._cache = [((state.q.tobytes(), state.qdot.tobytes()), arm), *self._cache[:1]]
+
     def _stage_inertias(self, t: float, h: float) -> tuple[Array, Array]:
         """``M_o`` (3, 6, 6) and ``dI/dt`` (3, 3, 3) at ``t``, ``t + h/2`` and ``t + h``."""
         if self._rigid_stages is not None:

@@ -108,6 +108,7 @@ def track_motion(
     substeps: int = 2,
     joint_gains: tuple[float, float] = (400.0, 40.0),
     residuals: bool = False,
+    fused: bool = True,
 ) -> tuple[dict[str, list[Any]], GraspState, bool]:
     """Track a sampled motion on the grasp DAE (module docstring): the toss's and the absorb's.
 
@@ -121,6 +122,10 @@ def track_motion(
         substeps: RKMK4 steps per control period.
         joint_gains: ``(K_p [1/s^2], K_v [1/s])`` of the null-space reference.
         residuals: also log the DAE's constraint residual at every tick (``"res"``).
+        fused: each tick as the controller's one compiled call (its ``tracking_tick``,
+            when it has one and the system is compiled); ``False``: the NumPy loop, the
+            reference the tests compare it with (the fused tick falls back to it where it
+            returns ``None``).
 
     Returns:
         ``(log, last state, finite)``: per tick ``q, qdot, V, g_so, g_st`` (up to the last
@@ -133,6 +138,10 @@ def track_motion(
     log: dict[str, list[Any]] = {k: [] for k in keys}
     tau = motion.tau[0]
     halfway = _midpoints(motion)
+    fast = getattr(controller, "tracking_tick", None) if fused and system._compiled else None
+    ref_rows = np.ascontiguousarray(
+        np.hstack([halfway[k].reshape(len(motion.t), -1) for k in _REFERENCE]), dtype=float
+    )
     for i in range(len(motion.t)):
         if not all(np.isfinite(x).all() for x in (state.q, state.qdot, state.V_so)):
             return log, state, False  # the log ends with the last finite state
@@ -146,6 +155,16 @@ def track_motion(
             if residuals:
                 log["res"].append(max(system.residuals(state)))
             break
+        done = fast(system, state, tau, ref_rows[i], dt, substeps, joint_gains) if fast else None
+        if done is not None:
+            tau, F_o, arm, state_next = done
+            log["g_st"].append(arm.g_st.copy())
+            if residuals:
+                log["res"].append(max(system.residuals(state, arm)))
+            log["tau"].append(tau)
+            log["F"].append(F_o)
+            state = state_next
+            continue
         terms = system.terms(state)
         # the tool pose of the terms' chain pass (robots.chain): fk(q) to round-off, one pass less
         log["g_st"].append(terms.arm.g_st.copy())
