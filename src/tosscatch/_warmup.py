@@ -50,6 +50,7 @@ _log = logging.getLogger(__name__)
 _f8, _i8, _b1 = types.float64, types.int64, types.boolean
 _A1, _A2, _A3 = types.float64[::1], types.float64[:, ::1], types.float64[:, :, ::1]
 _I2 = types.int64[:, ::1]
+_A4 = types.float64[:, :, :, ::1]  # per substep, the stage inertias of a tracking tick
 _R2 = types.Array(types.float64, 2, "C", readonly=True)  # a rigid dough's frozen M_o
 _RA1 = types.Array(types.float64, 1, "C", readonly=True)  # a ToolState's frozen vectors
 
@@ -106,6 +107,11 @@ GROUPS: dict[str, tuple[Kernel, ...]] = {
     "control": (
         Kernel("tosscatch.control._kernels", "toss_torques", (
             _A2, _R2, _A1, _A1, _A1, _A1, _A2, _A1, _A2, _A1, _A2, _A1,
+        )),
+        # the tracking loops' whole tick (the toss law, the grasp's look-ahead and RKMK4 steps)
+        Kernel("tosscatch.control._kernels", "tracking_tick", (
+            *_CHAIN, _A2, _A3, _A3, _A4, _A4, _f8, _A2, _A2, _A2, _A1, _A1, _A1,
+            _A2, _A2, _A2, _A2, _A2, _A1, _A1, _A1, _A2, _f8, _f8, _f8,
         )),
     ),
     # the toss plan's resolved rates and Magnus rotation (tosscatch.planning.toss._kernels,

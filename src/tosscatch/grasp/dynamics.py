@@ -192,6 +192,7 @@ class GraspedSystem:
         self._rigid_stages: tuple[Array, Array] | None = None
         if self._rigid_M_o is not None:  # M_o and dI/dt at the step's three stage times
             self._rigid_stages = (np.stack([self._rigid_M_o] * 3), np.zeros((3, 3, 3)))
+        self._rigid_ticks: dict[int, tuple[Array, ...]] = {}  # tick_inputs' inertias
         # Two entries each, newest first: a control tick evaluates its state and the
         # look-ahead state, then the first integrator stage returns to its state.
         self._cache: list[tuple[tuple[bytes, bytes], DynamicsTerms]] = []
@@ -389,20 +390,32 @@ class GraspedSystem:
         control tick of ``dt`` [s] from ``state`` held over ``substeps`` RKMK4 steps: the
         chain, ``D_sel``, the dough's inertias at the state and at ``t + dt/2``, those of
         the substeps' stages, the weight, ``g_to``, ``Ad_ot``, the state and its arm terms."""
-        h = dt / substeps
-        times = [state.t]
-        for _ in range(substeps - 1):
-            times.append(times[-1] + h)  # the clock as successive steps advance it
-        stages = [self._stage_inertias(t, h) for t in times]
-        ticks = [self._dough_inertia(t) for t in (state.t, state.t + 0.5 * dt)]
         arm = self._arm_terms(state.q, state.qdot)
         return (
-            *self._chain, self._D_sel, np.stack([m for m, _ in ticks]),
-            np.stack([r for _, r in ticks]), np.stack([m for m, _ in stages]),
-            np.stack([r for _, r in stages]), self._weight, self._g_to, self._Ad_ot,
+            *self._chain, self._D_sel, *self._tick_inertias(state.t, dt, substeps),
+            self._weight, self._g_to, self._Ad_ot,
             state.g_so, state.V_so, state.q, state.qdot, arm.g_st, arm.J_body, arm.Jdot_body,
             arm.M, arm.C, arm.N,
         )  # fmt: skip
+
+    def _tick_inertias(self, t: float, dt: float, substeps: int) -> tuple[Array, ...]:
+        """The dough's ``M_o`` and ``dI/dt`` at ``t`` and ``t + dt/2`` (2, ...) and at the
+        substeps' stages (substeps, 3, ...) (a rigid dough's: built once per ``substeps``)."""
+        if self._rigid_stages is not None and substeps in self._rigid_ticks:
+            return self._rigid_ticks[substeps]
+        h = dt / substeps
+        times = [t]
+        for _ in range(substeps - 1):
+            times.append(times[-1] + h)  # the clock as successive steps advance it
+        stages = [self._stage_inertias(s, h) for s in times]
+        ticks = [self._dough_inertia(s) for s in (t, t + 0.5 * dt)]
+        out = (
+            np.stack([m for m, _ in ticks]), np.stack([r for _, r in ticks]),
+            np.stack([m for m, _ in stages]), np.stack([r for _, r in stages]),
+        )  # fmt: skip
+        if self._rigid_stages is not None:
+            self._rigid_ticks[substeps] = out
+        return out
 
     def remember_arm(self, state: GraspState, arm: DynamicsTerms) -> None:
         """Cache ``arm``, the arm's terms at ``state`` computed elsewhere (a fused tick)."""
