@@ -38,7 +38,7 @@ self-motion follows the plan too.
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Any
+from typing import Any, cast
 
 import numpy as np
 
@@ -172,11 +172,10 @@ class TossController:
         """
         args = system.tick_inputs(state, dt, substeps)
         arm0 = DynamicsTerms(*args[-6:])
-        kp, kv = joint_gains
-        status, tau, F_o, g_so, V_so, q, qdot, *arm = _kernels.tracking_tick(
-            *args, np.ascontiguousarray(tau_prev, dtype=np.float64), ref, self.K_d,
-            float(kp), float(kv), float(dt),
-        )  # fmt: skip
+        kp, kv = (float(x) for x in joint_gains)
+        law = (np.ascontiguousarray(tau_prev, dtype=np.float64), ref, self.K_d, kp, kv, dt)
+        tick = cast(Any, _kernels.tracking_tick)  # mypy cannot count a variadic tuple's items
+        status, tau, F_o, g_so, V_so, q, qdot, *arm = tick(*args, *law)
         if status != 0:
             return None
         t = state.t
