@@ -18,6 +18,7 @@ from grasp_support import make_system, random_arm_state
 
 from absorb_support import home_contact
 from tosscatch.bodies import DoughState
+from tosscatch.control.toss import TossController
 from tosscatch.grasp import GraspedSystem, GraspState, _kernels
 from tosscatch.robots import rodyman_right_arm
 from tosscatch.scenarios.pizza import PizzaConfig, make_dough
@@ -68,6 +69,8 @@ def paired_steps(monkeypatch: pytest.MonkeyPatch) -> Iterator[list[float]]:
         return new, report
 
     monkeypatch.setattr(GraspedSystem, "step", step)
+    # the tracking loop's steps, not its fused tick (which tests/toss_plan compares with them)
+    monkeypatch.setattr(TossController, "tracking_tick", lambda *_: None)
     yield found
 
 
