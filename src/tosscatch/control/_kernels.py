@@ -28,7 +28,7 @@ from numba import njit
 
 from tosscatch._gauss import solve_in_place
 from tosscatch._validate import Array
-from tosscatch.grasp._kernels import _compose, _exp_se3, kkt_solve, rkmk4_step, system_terms
+from tosscatch.grasp.dynamics import euler_pose, kkt_solve, rkmk4_step, system_terms
 from tosscatch.robots.chain import dynamics_terms_unchecked
 
 __all__ = ["toss_torques", "tracking_tick"]
@@ -209,7 +209,7 @@ def tracking_tick(
     if not regular:
         return 1, e, e, g_so, V_so, q, qdot, g_st0, J0, Jdot0, M0, C0, N0
     h = 0.5 * dt  # predict_euler: g exp(h V), V + h Vdot, q + h qdot, qdot + h qddot
-    g_m = _compose(g_so, _exp_se3(h * V_so))
+    g_m = euler_pose(g_so, V_so, h)
     V_m = V_so + h * sol[:6]
     q_m = q + h * qdot
     qd_m = qdot + h * sol[6 : 6 + n]

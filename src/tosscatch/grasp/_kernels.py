@@ -29,7 +29,7 @@ from tosscatch._gauss import solve_in_place
 from tosscatch._validate import Array
 from tosscatch.robots.chain import dynamics_terms_unchecked
 
-__all__ = ["kkt_solve", "rkmk4_step", "system_terms"]
+__all__ = ["euler_pose", "kkt_solve", "rkmk4_step", "system_terms"]
 
 
 @njit(cache=True)
@@ -207,6 +207,13 @@ def _compose(g0: Array, g1: Array) -> Array:
         out[i, 3] += g0[i, 3]
     out[3, 3] = 1.0
     return out
+
+
+@njit(cache=True)
+def euler_pose(g_so: Array, V_so: Array, h: float) -> Array:
+    """``g_so exp(h V_so^)``: the pose of an explicit Euler step of ``h`` [s] (the tracking
+    tick's look-ahead, :meth:`~tosscatch.grasp.GraspedSystem.predict_euler`)."""
+    return _compose(g_so, _exp_se3(h * V_so))
 
 
 @njit(cache=True)

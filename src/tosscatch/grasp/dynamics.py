@@ -49,6 +49,11 @@ from tosscatch._validate import Array
 from tosscatch.bodies.dough import Dough
 from tosscatch.errors import GraspError
 from tosscatch.grasp import _kernels
+# the compiled pieces other rooms' kernels call (the toss law's tracking tick)
+from tosscatch.grasp._kernels import euler_pose as euler_pose
+from tosscatch.grasp._kernels import kkt_solve as kkt_solve
+from tosscatch.grasp._kernels import rkmk4_step as rkmk4_step
+from tosscatch.grasp._kernels import system_terms as system_terms
 from tosscatch.grasp.contacts import Grasp, constraint_matrix
 from tosscatch.lie.fast import adjoint_transform, bracket, cross, inverse_se3
 from tosscatch.robots.chain import dynamics_terms_unchecked
