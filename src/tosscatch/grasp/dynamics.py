@@ -49,6 +49,7 @@ from tosscatch._validate import Array
 from tosscatch.bodies.dough import Dough
 from tosscatch.errors import GraspError
 from tosscatch.grasp import _kernels
+
 # the compiled pieces other rooms' kernels call (the toss law's tracking tick)
 from tosscatch.grasp._kernels import euler_pose as euler_pose
 from tosscatch.grasp._kernels import kkt_solve as kkt_solve
