@@ -17,6 +17,11 @@ A singular pivot or a ``G`` whose QR has a diagonal entry at or below ``lstsq``'
 (machine epsilon times ``max(6, n)`` times the largest) is reported, and the caller falls back
 to the LAPACK path, which handles a rank-deficient ``G`` as ``lstsq`` does. The tests compare
 the kernel with ``numpy.linalg.solve`` / ``inv`` / ``lstsq``.
+
+:func:`tracking_tick` is a whole 1 kHz tick of the tracking loop
+(:func:`tosscatch.planning.toss.track_motion`) around :func:`toss_torques`, on the grasp's
+kernels (:mod:`tosscatch.grasp.dynamics` names them), so that a tick does not return to
+Python; the tests compare it tick by tick with the NumPy loop.
 """
 
 from __future__ import annotations

@@ -391,6 +391,12 @@ class GraspedSystem:
             new = GraspState(g_so=g_proj, V_so=V_proj, q=new.q, qdot=new.qdot, t=new.t)
         return new, StepReport(velocity_drift=vel, pose_drift=pose)
 
+    @property
+    def compiled(self) -> bool:
+        """Whether :meth:`step` is the compiled kernel (``_compiled``; ``False``: the
+        reference, which a fused tracking tick must not bypass)."""
+        return self._compiled
+
     def tick_inputs(self, state: GraspState, dt: float, substeps: int) -> tuple[Any, ...]:
         """The grasp's arguments of :func:`tosscatch.control._kernels.tracking_tick` for a
         control tick of ``dt`` [s] from ``state`` held over ``substeps`` RKMK4 steps: the

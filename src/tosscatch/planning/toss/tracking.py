@@ -9,6 +9,10 @@ over ``substeps`` RKMK4 steps of :class:`~tosscatch.grasp.GraspedSystem`. The re
 that fixes the redundant arm's null space is the plan's torque plus a joint-space PD towards
 the plan's joint motion (``joint_gains``), scaled by the mass matrix.
 
+A controller with a ``tracking_tick`` (the toss law's) runs each tick as one compiled call
+(:func:`tosscatch.control._kernels.tracking_tick`); the NumPy loop here stays as the
+reference (``fused=False``) and takes the ticks that call declines (a singular system).
+
 The dough is released at the plan's release tick. Everything the result reports is
 recomputed from the logged states: the wrench the fingers really apply at each tick (the
 DAE's multipliers under the applied torques) goes through
@@ -138,7 +142,7 @@ def track_motion(
     log: dict[str, list[Any]] = {k: [] for k in keys}
     tau = motion.tau[0]
     halfway = _midpoints(motion)
-    fast = getattr(controller, "tracking_tick", None) if fused and system._compiled else None
+    fast = getattr(controller, "tracking_tick", None) if fused and system.compiled else None
     ref_rows = np.ascontiguousarray(
         np.hstack([halfway[k].reshape(len(motion.t), -1) for k in _REFERENCE]), dtype=float
     )
