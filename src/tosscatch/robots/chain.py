@@ -27,6 +27,8 @@ arrays) compute, in the world frame, with twists ``[v; w]``:
   (Pinocchio ``LOCAL``) ``J_j = Ad_{g_st}^-1 S_j`` for ``j <= k`` and the time variation
   ``Jdot_j = Ad_{g_st}^-1 ad(V_j - V_k) S_j`` (the derivative of ``Ad_{g_st}^-1`` adds
   ``-ad(V_k)``);
+- kinematics only (:func:`tool_kinematics_into`, the inverse kinematics' descent): the
+  same forward pass over the tool's joints, ``g_st`` and ``J_b``;
 - RNEA: ``a_i = a_{i-1} + S_i qddot_i + Sdot_i qdot_i``, ``f_i = Y_i a_i + ad*(V_i) Y_i V_i``,
   ``tau_i = S_i . sum_{k >= i} f_k``.
 
@@ -51,6 +53,7 @@ __all__ = [
     "dynamics_terms_into",
     "dynamics_terms_unchecked",
     "rnea_unchecked",
+    "tool_kinematics_into",
 ]
 
 _AXIS_TOL = 1e-12  # [-] a joint's motion subspace must be a unit axis to rounding
@@ -269,33 +272,43 @@ def _matmul4(A: Array, B: Array, out: Array) -> None:
 
 
 @njit(cache=True)
+def _joint_frame(
+    placements: Array, axes: Array, revolute: Array, q: Array, i: int, T: Array, S: Array,
+    E: Array,
+) -> None:  # fmt: skip
+    """Joint ``i``'s frame ``T[i]`` (4, 4) from ``T[i - 1]`` and its world screw ``S[i]``
+    (``E`` (2, 4, 4) scratch: the joint's motion, then the placement times it)."""
+    _joint_motion(axes[i], revolute[i], q[i], E[0])
+    if i == 0:
+        _matmul4(placements[0], E[0], T[0])
+    else:
+        _matmul4(placements[i], E[0], E[1])
+        _matmul4(T[i - 1], E[1], T[i])
+    ax0, ax1, ax2 = axes[i, 0], axes[i, 1], axes[i, 2]
+    w0 = T[i, 0, 0] * ax0 + T[i, 0, 1] * ax1 + T[i, 0, 2] * ax2
+    w1 = T[i, 1, 0] * ax0 + T[i, 1, 1] * ax1 + T[i, 1, 2] * ax2
+    w2 = T[i, 2, 0] * ax0 + T[i, 2, 1] * ax1 + T[i, 2, 2] * ax2
+    if revolute[i]:  # [p x w; w]
+        px, py, pz = T[i, 0, 3], T[i, 1, 3], T[i, 2, 3]
+        S[i, 0] = py * w2 - pz * w1
+        S[i, 1] = pz * w0 - px * w2
+        S[i, 2] = px * w1 - py * w0
+        S[i, 3], S[i, 4], S[i, 5] = w0, w1, w2
+    else:  # [w; 0]
+        S[i, 0], S[i, 1], S[i, 2] = w0, w1, w2
+        S[i, 3], S[i, 4], S[i, 5] = 0.0, 0.0, 0.0
+
+
+@njit(cache=True)
 def _forward(
     placements: Array, axes: Array, revolute: Array, q: Array, qdot: Array,
     T: Array, S: Array, V: Array, Sdot: Array,
 ) -> None:  # fmt: skip
     """Joint frames ``T`` (n, 4, 4), world screws ``S``, velocities ``V``, ``Sdot`` (n, 6)."""
     n = q.shape[0]
-    E = np.empty((2, 4, 4))  # the joint's motion, then the placement times it
+    E = np.empty((2, 4, 4))
     for i in range(n):
-        _joint_motion(axes[i], revolute[i], q[i], E[0])
-        if i == 0:
-            _matmul4(placements[0], E[0], T[0])
-        else:
-            _matmul4(placements[i], E[0], E[1])
-            _matmul4(T[i - 1], E[1], T[i])
-        ax0, ax1, ax2 = axes[i, 0], axes[i, 1], axes[i, 2]
-        w0 = T[i, 0, 0] * ax0 + T[i, 0, 1] * ax1 + T[i, 0, 2] * ax2
-        w1 = T[i, 1, 0] * ax0 + T[i, 1, 1] * ax1 + T[i, 1, 2] * ax2
-        w2 = T[i, 2, 0] * ax0 + T[i, 2, 1] * ax1 + T[i, 2, 2] * ax2
-        if revolute[i]:  # [p x w; w]
-            px, py, pz = T[i, 0, 3], T[i, 1, 3], T[i, 2, 3]
-            S[i, 0] = py * w2 - pz * w1
-            S[i, 1] = pz * w0 - px * w2
-            S[i, 2] = px * w1 - py * w0
-            S[i, 3], S[i, 4], S[i, 5] = w0, w1, w2
-        else:  # [w; 0]
-            S[i, 0], S[i, 1], S[i, 2] = w0, w1, w2
-            S[i, 3], S[i, 4], S[i, 5] = 0.0, 0.0, 0.0
+        _joint_frame(placements, axes, revolute, q, i, T, S, E)
         for r in range(6):
             V[i, r] = (V[i - 1, r] if i > 0 else 0.0) + S[i, r] * qdot[i]
         _bracket_rows(V, i, S, i, Sdot, i)
@@ -336,6 +349,29 @@ def _tool_terms(
             buf[0, r] = V[j, r] - V[support - 1, r]
         _bracket_rows(buf, 0, S, j, buf, 1)
         _to_body(g_st, buf, 1, Jdot, j)
+
+
+@njit(cache=True)
+def tool_kinematics_into(
+    placements: Array, axes: Array, revolute: Array, tool: Array, support: int, q: Array,
+    T: Array, S: Array, E: Array, g_st: Array, J: Array,
+) -> None:  # fmt: skip
+    """Fill the tool pose ``g_st`` (4, 4) and its body Jacobian ``J`` (6, n) (Pinocchio
+    ``LOCAL``) at ``q``: the forward pass of the joints that move the tool, no velocities
+    (scratch: ``T`` (n, 4, 4), ``S`` (n, 6), ``E`` (2, 4, 4), reused by a caller's loop)."""
+    n = q.shape[0]
+    for i in range(support):
+        _joint_frame(placements, axes, revolute, q, i, T, S, E)
+    if support > 0:
+        _matmul4(T[support - 1], tool, g_st)
+    else:
+        g_st[:, :] = tool
+    for j in range(n):
+        if j < support:
+            _to_body(g_st, S, j, J, j)
+        else:
+            for r in range(6):
+                J[r, j] = 0.0
 
 
 # Rows are addressed by index, not by views: a view in a loop costs a reference count.

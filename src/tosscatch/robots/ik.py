@@ -19,20 +19,27 @@ To first order ``g_st(q + dq) = g_st(q) exp(J_b dq)``, so a full-rank step with
 ``lambda -> 0`` removes the error ``e``. Success is decided from the position and rotation
 residuals recomputed with a fresh forward kinematics call after the loop, not from the loop
 exit.
+
+A descent of the tool frame runs as one compiled call (:func:`_dls_chain`, on the arm's
+:class:`~tosscatch.robots.chain.Chain`; the logs follow Pinocchio 4.1's ``log3``/``log6``
+branch for branch); other frames, and the tests' reference, use Pinocchio (:func:`_dls`).
 """
 
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Any, Literal
 
 import numpy as np
 import pinocchio as pin
+from numba import njit
 
 from tosscatch import _validate as v
 from tosscatch._validate import Array
 from tosscatch.errors import RobotError
+from tosscatch.robots.chain import tool_kinematics_into
 from tosscatch.robots.robot import Robot
 
 __all__ = ["IKResult", "inverse_kinematics"]
@@ -75,6 +82,162 @@ def _random_start(rng: np.random.Generator, lower: Array, upper: Array) -> Array
     return rng.uniform(lo, hi)
 
 
+_EPS = float(np.finfo(float).eps)
+_PREC2 = _EPS ** (1.0 / 3.0)  # Pinocchio's TaylorSeriesExpansion precision<2>
+
+
+@njit(cache=True)
+def _log3_near_pi(Rn: Array, tr: float, out: Array) -> float:
+    """Pinocchio's ``log3`` for ``cos(theta) < -1 + prec``: angle and axis from the largest
+    of ``2 R_kk - tr + 1`` (``out`` the rotation vector; returns the angle)."""
+    val = np.empty(3)
+    for k in range(3):
+        val[k] = 2.0 * Rn[k, k] - tr + 1.0
+    if val[0] >= val[1]:
+        i0 = 0 if val[0] >= val[2] else 2
+    else:
+        i0 = 1 if val[1] >= val[2] else 2
+    i1, i2 = (i0 + 1) % 3, (i0 + 2) % 3
+    sign = 1.0 if Rn[i2, i1] >= Rn[i1, i2] else -1.0
+    s = math.sqrt(val[i0] + _EPS + _EPS * _EPS) * sign
+    out[i0] = s / 2.0
+    out[i1] = 1.0 / (2.0 * s) * (Rn[i1, i0] + Rn[i0, i1])
+    out[i2] = 1.0 / (2.0 * s) * (Rn[i2, i0] + Rn[i0, i2])
+    w = 1.0 / (2.0 * s) * (Rn[i2, i1] - Rn[i1, i2])
+    norm = math.sqrt(out[0] * out[0] + out[1] * out[1] + out[2] * out[2])
+    theta = 2.0 * math.atan2(norm, w)
+    for k in range(3):
+        out[k] = theta * (out[k] / norm)
+    return theta
+
+
+@njit(cache=True)
+def _log3(R: Array, out: Array) -> float:
+    """``out = log(R)^vee`` (3,) and returns the angle ``theta`` in [0, pi] (Pinocchio's
+    ``log3``: renormalised ``R``, Taylor series near 0, the symmetric part near pi)."""
+    Rn = np.empty((3, 3))
+    for c in range(2):
+        norm = math.sqrt(R[0, c] ** 2 + R[1, c] ** 2 + R[2, c] ** 2)
+        for r in range(3):
+            Rn[r, c] = R[r, c] / norm
+    for c, a, b in ((2, 0, 1), (0, 1, 2)):  # col 2 = col 0 x col 1, then col 0 = col 1 x col 2
+        Rn[0, c] = Rn[1, a] * Rn[2, b] - Rn[2, a] * Rn[1, b]
+        Rn[1, c] = Rn[2, a] * Rn[0, b] - Rn[0, a] * Rn[2, b]
+        Rn[2, c] = Rn[0, a] * Rn[1, b] - Rn[1, a] * Rn[0, b]
+    tr = Rn[0, 0] + Rn[1, 1] + Rn[2, 2]
+    cos_value = (tr - 1.0) / 2.0
+    if cos_value < -1.0 + _PREC2:
+        return _log3_near_pi(Rn, tr, out)
+    expansion = math.sqrt(2.0 * (1.0 - cos_value) + _EPS * _EPS)
+    theta = math.acos(cos_value) if tr <= 3.0 - _PREC2 else expansion
+    a0 = 0.5 * (Rn[2, 1] - Rn[1, 2])
+    a1 = 0.5 * (Rn[0, 2] - Rn[2, 0])
+    a2 = 0.5 * (Rn[1, 0] - Rn[0, 1])
+    n2 = a0 * a0 + a1 * a1 + a2 * a2
+    t = theta / math.sin(theta) if theta >= _PREC2 else 1.0 + n2 / 6.0 + n2 * n2 * 3.0 / 40.0
+    out[0], out[1], out[2] = t * a0, t * a1, t * a2
+    return theta
+
+
+@njit(cache=True)
+def _log6(R: Array, p: Array, out: Array) -> None:
+    """``out = log([R, p])^vee = [v; w]`` (6,) (Pinocchio's ``log6``)."""
+    w = np.empty(3)
+    theta = _log3(R, w)
+    a0 = 0.5 * (R[2, 1] - R[1, 2])
+    a1 = 0.5 * (R[0, 2] - R[2, 0])
+    a2 = 0.5 * (R[1, 0] - R[0, 1])
+    t2 = a0 * a0 + a1 * a1 + a2 * a2
+    st, ct = math.sin(theta), math.cos(theta)
+    if R[0, 0] + R[1, 1] + R[2, 2] >= 3.0 - _PREC2:
+        alpha = 1.0 - t2 / 12.0 - t2 * t2 / 720.0
+        beta = 1.0 / 12.0 + t2 / 720.0
+    else:
+        alpha = theta * st / (2.0 * (1.0 - ct))
+        beta = 1.0 / (theta * theta) - st / (2.0 * theta * (1.0 - ct))
+    wp = beta * (w[0] * p[0] + w[1] * p[1] + w[2] * p[2])
+    out[0] = alpha * p[0] - 0.5 * (w[1] * p[2] - w[2] * p[1]) + wp * w[0]
+    out[1] = alpha * p[1] - 0.5 * (w[2] * p[0] - w[0] * p[2]) + wp * w[1]
+    out[2] = alpha * p[2] - 0.5 * (w[0] * p[1] - w[1] * p[0]) + wp * w[2]
+    out[3], out[4], out[5] = w[0], w[1], w[2]
+
+
+@njit(cache=True)
+def _body_error(g: Array, T_target: Array, R: Array, p: Array) -> tuple[float, float]:
+    """``R, p`` of ``g^-1 T_target`` and ``(|p_g - p_target|, |log3(R)|)``."""
+    for a in range(3):
+        for b in range(3):
+            R[a, b] = g[0, a] * T_target[0, b] + g[1, a] * T_target[1, b]
+            R[a, b] += g[2, a] * T_target[2, b]
+        p[a] = g[0, a] * (T_target[0, 3] - g[0, 3]) + g[1, a] * (T_target[1, 3] - g[1, 3])
+        p[a] += g[2, a] * (T_target[2, 3] - g[2, 3])
+    d0, d1, d2 = g[0, 3] - T_target[0, 3], g[1, 3] - T_target[1, 3], g[2, 3] - T_target[2, 3]
+    w = np.empty(3)
+    _log3(R, w)
+    r_err = math.sqrt(w[0] * w[0] + w[1] * w[1] + w[2] * w[2])
+    return math.sqrt(d0 * d0 + d1 * d1 + d2 * d2), r_err
+
+
+@njit(cache=True)
+def _damped_step(J: Array, err: Array, lam: float, step_max: float, dq: Array) -> None:
+    """``dq = J^T (J J^T + lam^2 I)^-1 err``, scaled to at most ``step_max`` (inf-norm)."""
+    n = J.shape[1]
+    A = np.empty((6, 6))
+    for a in range(6):
+        for b in range(6):
+            acc = 0.0
+            for k in range(n):
+                acc += J[a, k] * J[b, k]
+            A[a, b] = acc + (lam * lam if a == b else 0.0)
+    y = np.linalg.solve(A, err)
+    largest = 0.0
+    for k in range(n):
+        dq[k] = J[0, k] * y[0] + J[1, k] * y[1] + J[2, k] * y[2]
+        dq[k] += J[3, k] * y[3] + J[4, k] * y[4] + J[5, k] * y[5]
+        largest = max(largest, abs(dq[k]))
+    if largest > step_max:
+        for k in range(n):
+            dq[k] *= step_max / largest
+
+
+@njit(cache=True)
+def _dls_chain(
+    placements: Array, axes: Array, revolute: Array, mass: Array, com: Array,
+    inertia: Array, tool: Array, support: int, gravity: Array, lower: Array, upper: Array,
+    T_target: Array, q0: Array, tol_p: float, tol_r: float, max_iterations: int,
+    lam: float, step_max: float, stall: int,
+) -> tuple[Array, int, float]:  # fmt: skip
+    """:func:`_dls` of the chain's tool frame as one compiled call (the chain's arrays
+    first, as ``Chain.arrays()``; its dynamics fields are unused)."""
+    n = q0.shape[0]
+    q = q0.copy()
+    T, S, E = np.empty((n, 4, 4)), np.empty((n, 6)), np.empty((2, 4, 4))
+    g, J = np.empty((4, 4)), np.empty((6, n))
+    R, p, err, dq = np.empty((3, 3)), np.empty(3), np.empty(6), np.empty(n)
+    history = np.empty(max_iterations)
+    iterations, excess, clipped = 0, math.inf, 0
+    for it in range(1, max_iterations + 1):
+        iterations = it
+        tool_kinematics_into(placements, axes, revolute, tool, support, q, T, S, E, g, J)
+        p_err, r_err = _body_error(g, T_target, R, p)
+        excess = max(p_err / tol_p - 1.0, r_err / tol_r - 1.0, 0.0)
+        if excess <= 0.0:
+            break
+        if stall > 0:
+            history[it - 1] = excess
+            if clipped >= stall and excess > 0.5 * history[it - 1 - stall]:
+                break  # pressed against a limit, not halved in ``stall`` iterations
+        _log6(R, p, err)
+        _damped_step(J, err, lam, step_max, dq)
+        moved = False
+        for k in range(n):
+            free = q[k] + dq[k]
+            q[k] = min(max(free, lower[k]), upper[k])
+            moved = moved or q[k] != free
+        clipped = clipped + 1 if stall > 0 and moved else 0
+    return q, iterations, excess
+
+
 def _dls(
     robot: Robot, target: pin.SE3, q: Array,
     settings: tuple[int, float, float, int, float, float, int],
@@ -114,6 +277,25 @@ def _dls(
         q = np.clip(q_free, lower, upper)
         clipped = clipped + 1 if stall > 0 and not np.array_equal(q, q_free) else 0
     return q, iterations, excess
+
+
+def _chain_descent(
+    robot: Robot, T_target: Array, settings: tuple[int, float, float, int, float, float, int]
+) -> Callable[[Array], tuple[Array, int, float]]:
+    """:func:`_dls` of the tool frame from a start, as the compiled :func:`_dls_chain`."""
+    _, tol_p, tol_r, max_iterations, lam, step_max, stall = settings
+    arrays = robot.chain.arrays()
+    lower, upper = (np.ascontiguousarray(b, dtype=float) for b in robot.joint_limits)
+    T = np.ascontiguousarray(T_target, dtype=float)
+
+    def descend(start: Array) -> tuple[Array, int, float]:
+        q, used, excess = _dls_chain(
+            *arrays, lower, upper, T, np.ascontiguousarray(start, dtype=float),
+            tol_p, tol_r, max_iterations, lam, step_max, stall,
+        )  # fmt: skip
+        return q, int(used), float(excess)
+
+    return descend
 
 
 def inverse_kinematics(
@@ -181,9 +363,14 @@ def inverse_kinematics(
     rng = np.random.default_rng(seed)
     best: tuple[float, Array, int] | None = None
     iterations = 0
+    descend = _chain_descent(robot, T_t, settings) if fid == robot.tool_frame_id else None
     for attempt in range(restarts + 1):
         start = q if attempt == 0 else _random_start(rng, lower, upper)
-        q_try, used, err = _dls(robot, target, np.clip(start, lower, upper), settings)
+        start = np.clip(start, lower, upper)
+        if descend is not None:
+            q_try, used, err = descend(start)
+        else:
+            q_try, used, err = _dls(robot, target, start, settings)
         iterations += used
         if best is None or err < best[0]:
             best = (err, q_try, attempt)
