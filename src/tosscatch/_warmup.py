@@ -137,6 +137,10 @@ GROUPS: dict[str, tuple[Kernel, ...]] = {
         Kernel(f"{_CATCH}.checks", "rotation_residuals", (
             _A3, _A1, _A1, _A1, _f8, _f8, _f8, _A1, _b1,
         )),
+        # the catch window's inverse kinematics: one descent on the arm's chain
+        Kernel("tosscatch.robots.ik", "_dls_chain", (
+            *_CHAIN, _A1, _A1, _A2, _A1, _f8, _f8, _i8, _f8, _f8, _i8,
+        )),
     ),
 }  # fmt: skip
 

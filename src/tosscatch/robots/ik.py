@@ -179,6 +179,35 @@ def _body_error(g: Array, T_target: Array, R: Array, p: Array) -> tuple[float, f
 
 
 @njit(cache=True)
+def _spd_solve(A: Array, b: Array) -> Array:
+    """``A^-1 b`` for a symmetric positive definite ``A`` by Cholesky (``A`` overwritten by
+    its factor ``L``; ``J J^T + lambda^2 I`` is one for ``lambda > 0`` or a full-rank ``J``)."""
+    m = b.shape[0]
+    for j in range(m):
+        d = A[j, j]
+        for k in range(j):
+            d -= A[j, k] * A[j, k]
+        A[j, j] = math.sqrt(d)
+        for i in range(j + 1, m):
+            s = A[i, j]
+            for k in range(j):
+                s -= A[i, k] * A[j, k]
+            A[i, j] = s / A[j, j]
+    y = np.empty(m)
+    for i in range(m):  # L y = b
+        s = b[i]
+        for k in range(i):
+            s -= A[i, k] * y[k]
+        y[i] = s / A[i, i]
+    for i in range(m - 1, -1, -1):  # L^T x = y
+        s = y[i]
+        for k in range(i + 1, m):
+            s -= A[k, i] * y[k]
+        y[i] = s / A[i, i]
+    return y
+
+
+@njit(cache=True)
 def _damped_step(J: Array, err: Array, lam: float, step_max: float, dq: Array) -> None:
     """``dq = J^T (J J^T + lam^2 I)^-1 err``, scaled to at most ``step_max`` (inf-norm)."""
     n = J.shape[1]
@@ -189,7 +218,7 @@ def _damped_step(J: Array, err: Array, lam: float, step_max: float, dq: Array) -
             for k in range(n):
                 acc += J[a, k] * J[b, k]
             A[a, b] = acc + (lam * lam if a == b else 0.0)
-    y = np.linalg.solve(A, err)
+    y = _spd_solve(A, err)
     largest = 0.0
     for k in range(n):
         dq[k] = J[0, k] * y[0] + J[1, k] * y[1] + J[2, k] * y[2]
@@ -363,7 +392,8 @@ def inverse_kinematics(
     rng = np.random.default_rng(seed)
     best: tuple[float, Array, int] | None = None
     iterations = 0
-    descend = _chain_descent(robot, T_t, settings) if fid == robot.tool_frame_id else None
+    compiled = fid == robot.tool_frame_id and lam > 0.0  # Cholesky needs lambda > 0
+    descend = _chain_descent(robot, T_t, settings) if compiled else None
     for attempt in range(restarts + 1):
         start = q if attempt == 0 else _random_start(rng, lower, upper)
         start = np.clip(start, lower, upper)
