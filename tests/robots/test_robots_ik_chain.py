@@ -11,6 +11,7 @@ are compared where the reference converges, as the catch window's do.
 from __future__ import annotations
 
 import math
+from collections.abc import Iterator
 
 import numpy as np
 import pinocchio as pin
@@ -117,18 +118,23 @@ def _both(robot: Robot, T: np.ndarray, q0: np.ndarray, settings: tuple) -> tuple
     return ref, ik._chain_descent(robot, T, settings)(q0)
 
 
+def _random_pairs(robot: Robot, count: int, seed: int) -> Iterator[tuple[np.ndarray, ...]]:
+    """``count`` (tool target, start) pairs, each from a random configuration in the limits."""
+    lower, upper = robot.joint_limits
+    rng = np.random.default_rng(seed)
+    for _ in range(count):
+        T = robot.fk(ik._random_start(rng, lower, upper), "tool")
+        yield T, ik._random_start(rng, lower, upper)
+
+
 @pytest.mark.parametrize("name", ARMS)
 def test_each_step_is_pinocchios_step(name: str) -> None:
     """Along the reference's descents from random starts to random targets, one compiled
     step from each iterate equals one Pinocchio step, to the rounding a solve with
     ``J J^T + lambda^2 I`` of that conditioning allows."""
     robot = load_robot(name)
-    lower, upper = robot.joint_limits
-    rng = np.random.default_rng(5)
-    for _ in range(6):
-        T = robot.fk(ik._random_start(rng, lower, upper), "tool")
-        q = ik._random_start(rng, lower, upper)
-        one = _settings(robot, SETTINGS[0], 1, 0)
+    one = _settings(robot, SETTINGS[0], 1, 0)
+    for T, q in _random_pairs(robot, 6, seed=5):
         for _ in range(40):
             (q_ref, _, e_ref), (q_ours, _, e_ours) = _both(robot, T, q, one)
             J = robot.body_jacobian(q)
@@ -172,10 +178,7 @@ def test_inverse_kinematics_of_the_tool_reaches_the_target(name: str) -> None:
     forward kinematics."""
     robot = load_robot(name)
     lower, upper = robot.joint_limits
-    rng = np.random.default_rng(7)
-    for _ in range(10):
-        T = robot.fk(ik._random_start(rng, lower, upper), "tool")
-        q0 = ik._random_start(rng, lower, upper)
+    for T, q0 in _random_pairs(robot, 10, seed=7):
         res = inverse_kinematics(robot, T, q0, tol_position=1e-9, tol_rotation=1e-9)
         assert res.converged
         assert np.all((res.q >= lower) & (res.q <= upper))

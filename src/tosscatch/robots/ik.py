@@ -20,9 +20,11 @@ To first order ``g_st(q + dq) = g_st(q) exp(J_b dq)``, so a full-rank step with
 residuals recomputed with a fresh forward kinematics call after the loop, not from the loop
 exit.
 
-A descent of the tool frame runs as one compiled call (:func:`_dls_chain`, on the arm's
-:class:`~tosscatch.robots.chain.Chain`; the logs follow Pinocchio 4.1's ``log3``/``log6``
-branch for branch); other frames, and the tests' reference, use Pinocchio (:func:`_dls`).
+A descent of the tool frame with ``lambda > 0`` runs as one compiled call (:func:`_dls_chain`,
+on the arm's :class:`~tosscatch.robots.chain.Chain`; the logs follow Pinocchio 4.1's
+``log3``/``log6`` branch for branch, the step solves by Cholesky); other frames, ``lambda = 0``
+and the tests' reference use Pinocchio (:func:`_dls`). The two agree to rounding step by
+step; a long descent against a limit or near a singularity can amplify that rounding.
 """
 
 from __future__ import annotations
