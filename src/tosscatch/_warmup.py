@@ -76,7 +76,8 @@ class Kernel:
 #: The kernels of a default pizza run by group: kernels of a group share the numba functions
 #: they call, so a group is compiled in one process. Their compile times (the 2-core machine,
 #: empty cache, one process, CPU seconds): grasp 17.8 (the serial chain 9.1 of it),
-#: rotation_shoot 10.8, checks 3.0, translation 2.6, control 1.9, toss_plan 1.7.
+#: rotation_shoot 10.8, checks 9.5 (the IK descent 6.5 of it), translation 2.6, control 1.9,
+#: toss_plan 1.7.
 GROUPS: dict[str, tuple[Kernel, ...]] = {
     "rotation_shoot": (  # the rotation's guess, Newton iteration and warm start's shift
         Kernel(f"{_CATCH}.rotation", "linear_guess", (
@@ -149,7 +150,7 @@ PLANNER_GROUPS = ("translation", "rotation_shoot", "checks")
 
 #: Relative compile cost of each group (the CPU seconds above), for sharing out the work.
 _COST = {
-    "grasp": 17.8, "rotation_shoot": 10.8, "checks": 3.0, "translation": 2.6, "control": 1.9,
+    "grasp": 17.8, "rotation_shoot": 10.8, "checks": 9.5, "translation": 2.6, "control": 1.9,
     "toss_plan": 1.7,
 }  # fmt: skip
 
