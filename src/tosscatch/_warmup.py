@@ -77,7 +77,8 @@ class Kernel:
 #: The kernels of a default pizza run by group: kernels of a group share the numba functions
 #: they call, so a group is compiled in one process. Their compile times (the 2-core machine,
 #: empty cache, one process, CPU seconds): grasp 17.8 (the serial chain 9.1 of it),
-#: rotation_shoot 10.8, checks 3.0, translation 2.6, control 1.9, toss_plan 1.7.
+#: rotation_shoot 10.8, checks 9.5 (the IK descent 6.5 of it), translation 2.6, control 1.9,
+#: toss_plan 1.7.
 GROUPS: dict[str, tuple[Kernel, ...]] = {
     "rotation_shoot": (  # the rotation's guess, Newton iteration and warm start's shift
         Kernel(f"{_CATCH}.rotation", "linear_guess", (
@@ -143,6 +144,10 @@ GROUPS: dict[str, tuple[Kernel, ...]] = {
         Kernel(f"{_CATCH}.checks", "rotation_residuals", (
             _A3, _A1, _A1, _A1, _f8, _f8, _f8, _A1, _b1,
         )),
+        # the catch window's inverse kinematics: one descent on the arm's chain
+        Kernel("tosscatch.robots.ik", "_dls_chain", (
+            *_CHAIN, _A1, _A1, _A2, _A1, _f8, _f8, _i8, _f8, _f8, _i8,
+        )),
     ),
 }  # fmt: skip
 
@@ -151,7 +156,7 @@ PLANNER_GROUPS = ("translation", "rotation_shoot", "checks")
 
 #: Relative compile cost of each group (the CPU seconds above), for sharing out the work.
 _COST = {
-    "grasp": 17.8, "rotation_shoot": 10.8, "checks": 3.0, "translation": 2.6, "control": 1.9,
+    "grasp": 17.8, "rotation_shoot": 10.8, "checks": 9.5, "translation": 2.6, "control": 1.9,
     "toss_plan": 1.7,
 }  # fmt: skip
 
