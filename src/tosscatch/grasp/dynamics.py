@@ -49,6 +49,12 @@ from tosscatch._validate import Array
 from tosscatch.bodies.dough import Dough
 from tosscatch.errors import GraspError
 from tosscatch.grasp import _kernels
+
+# the compiled pieces other rooms' kernels call (the toss law's tracking tick)
+from tosscatch.grasp._kernels import euler_pose as euler_pose
+from tosscatch.grasp._kernels import kkt_solve as kkt_solve
+from tosscatch.grasp._kernels import rkmk4_step as rkmk4_step
+from tosscatch.grasp._kernels import system_terms as system_terms
 from tosscatch.grasp.contacts import Grasp, constraint_matrix
 from tosscatch.lie.fast import adjoint_transform, bracket, cross, inverse_se3
 from tosscatch.robots.chain import dynamics_terms_unchecked
@@ -192,6 +198,7 @@ class GraspedSystem:
         self._rigid_stages: tuple[Array, Array] | None = None
         if self._rigid_M_o is not None:  # M_o and dI/dt at the step's three stage times
             self._rigid_stages = (np.stack([self._rigid_M_o] * 3), np.zeros((3, 3, 3)))
+        self._rigid_ticks: dict[int, tuple[Array, ...]] = {}  # tick_inputs' inertias
         # Two entries each, newest first: a control tick evaluates its state and the
         # look-ahead state, then the first integrator stage returns to its state.
         self._cache: list[tuple[tuple[bytes, bytes], DynamicsTerms]] = []
@@ -383,6 +390,48 @@ class GraspedSystem:
         if project:
             new = GraspState(g_so=g_proj, V_so=V_proj, q=new.q, qdot=new.qdot, t=new.t)
         return new, StepReport(velocity_drift=vel, pose_drift=pose)
+
+    @property
+    def compiled(self) -> bool:
+        """Whether :meth:`step` is the compiled kernel (``_compiled``; ``False``: the
+        reference, which a fused tracking tick must not bypass)."""
+        return self._compiled
+
+    def tick_inputs(self, state: GraspState, dt: float, substeps: int) -> tuple[Any, ...]:
+        """The grasp's arguments of :func:`tosscatch.control._kernels.tracking_tick` for a
+        control tick of ``dt`` [s] from ``state`` held over ``substeps`` RKMK4 steps: the
+        chain, ``D_sel``, the dough's inertias at the state and at ``t + dt/2``, those of
+        the substeps' stages, the weight, ``g_to``, ``Ad_ot``, the state and its arm terms."""
+        arm = self._arm_terms(state.q, state.qdot)
+        return (
+            *self._chain, self._D_sel, *self._tick_inertias(state.t, dt, substeps),
+            self._weight, self._g_to, self._Ad_ot,
+            state.g_so, state.V_so, state.q, state.qdot, arm.g_st, arm.J_body, arm.Jdot_body,
+            arm.M, arm.C, arm.N,
+        )  # fmt: skip
+
+    def _tick_inertias(self, t: float, dt: float, substeps: int) -> tuple[Array, ...]:
+        """The dough's ``M_o`` and ``dI/dt`` at ``t`` and ``t + dt/2`` (2, ...) and at the
+        substeps' stages (substeps, 3, ...) (a rigid dough's: built once per ``substeps``)."""
+        if self._rigid_stages is not None and substeps in self._rigid_ticks:
+            return self._rigid_ticks[substeps]
+        h = dt / substeps
+        times = [t]
+        for _ in range(substeps - 1):
+            times.append(times[-1] + h)  # the clock as successive steps advance it
+        stages = [self._stage_inertias(s, h) for s in times]
+        ticks = [self._dough_inertia(s) for s in (t, t + 0.5 * dt)]
+        out = (
+            np.stack([m for m, _ in ticks]), np.stack([r for _, r in ticks]),
+            np.stack([m for m, _ in stages]), np.stack([r for _, r in stages]),
+        )  # fmt: skip
+        if self._rigid_stages is not None:
+            self._rigid_ticks[substeps] = out
+        return out
+
+    def remember_arm(self, state: GraspState, arm: DynamicsTerms) -> None:
+        """Cache ``arm``, the arm's terms at ``state`` computed elsewhere (a fused tick)."""
+        self._cache = [((state.q.tobytes(), state.qdot.tobytes()), arm), *self._cache[:1]]
 
     def _stage_inertias(self, t: float, h: float) -> tuple[Array, Array]:
         """``M_o`` (3, 6, 6) and ``dI/dt`` (3, 3, 3) at ``t``, ``t + h/2`` and ``t + h``."""
