@@ -76,9 +76,9 @@ class Kernel:
 
 #: The kernels of a default pizza run by group: kernels of a group share the numba functions
 #: they call, so a group is compiled in one process. Their compile times (the 2-core machine,
-#: empty cache, one process, CPU seconds): grasp 17.8 (the serial chain 9.1 of it),
-#: rotation_shoot 10.8, checks 9.5 (the IK descent 6.5 of it), translation 2.6, control 1.9,
-#: toss_plan 1.7.
+#: empty cache, CPU seconds): grasp 15.5 (the serial chain 7.9 of it), rotation_shoot 9.7,
+#: checks 9.5 (the IK descent 6.5 of it), control 6.6 (the tracking tick 4.9), translation
+#: 2.3, toss_plan 1.3; a group compiles the chain's functions it calls into its own kernels.
 GROUPS: dict[str, tuple[Kernel, ...]] = {
     "rotation_shoot": (  # the rotation's guess, Newton iteration and warm start's shift
         Kernel(f"{_CATCH}.rotation", "linear_guess", (
@@ -156,8 +156,8 @@ PLANNER_GROUPS = ("translation", "rotation_shoot", "checks")
 
 #: Relative compile cost of each group (the CPU seconds above), for sharing out the work.
 _COST = {
-    "grasp": 17.8, "rotation_shoot": 10.8, "checks": 9.5, "translation": 2.6, "control": 1.9,
-    "toss_plan": 1.7,
+    "grasp": 15.5, "rotation_shoot": 9.7, "checks": 9.5, "translation": 2.3, "control": 6.6,
+    "toss_plan": 1.3,
 }  # fmt: skip
 
 
