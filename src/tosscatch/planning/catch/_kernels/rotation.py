@@ -25,6 +25,7 @@ import numpy as np
 import numpy.typing as npt
 from numba import njit
 
+from tosscatch._gauss import solve_in_place
 from tosscatch._validate import Array
 from tosscatch.lie.fast import cross_xyz
 from tosscatch.planning.catch._kernels.quaternion import frame_times_quaternion
@@ -645,39 +646,12 @@ def shift_unknowns(
 
 @njit(cache=True)
 def _lu_solve(A: Array, b: Array) -> tuple[Array, bool]:
-    """x with ``A x = b`` (n x n) by Gaussian elimination with partial pivoting (LAPACK
-    dgesv's algorithm, unblocked); False when a pivot is exactly zero (A singular)."""
-    n = A.shape[0]
-    M = np.empty((n, n))
-    x = np.empty(n)
-    for i in range(n):
-        x[i] = b[i]
-        for j in range(n):
-            M[i, j] = A[i, j]
-    for c in range(n):
-        p = c
-        for r in range(c + 1, n):
-            if abs(M[r, c]) > abs(M[p, c]):
-                p = r
-        if M[p, c] == 0.0:
-            return x, False
-        if p != c:
-            for j in range(n):
-                M[c, j], M[p, j] = M[p, j], M[c, j]
-            x[c], x[p] = x[p], x[c]
-        inv = 1.0 / M[c, c]
-        for r in range(c + 1, n):
-            f = M[r, c] * inv
-            if f != 0.0:
-                for j in range(c + 1, n):
-                    M[r, j] -= f * M[c, j]
-                x[r] -= f * x[c]
-    for c in range(n - 1, -1, -1):
-        s = x[c]
-        for j in range(c + 1, n):
-            s -= M[c, j] * x[j]
-        x[c] = s / M[c, c]
-    return x, True
+    """x with ``A x = b`` (n x n) by :func:`tosscatch._gauss.solve_in_place` on copies
+    (LAPACK dgesv's partial pivoting, unblocked); False when a pivot is exactly zero."""
+    X = np.empty((b.shape[0], 1))
+    X[:, 0] = b
+    ok = solve_in_place(A.copy(), X)
+    return X[:, 0].copy(), ok
 
 
 @njit(cache=True)
