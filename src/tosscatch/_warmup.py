@@ -11,9 +11,12 @@ compilation off a run's critical path in two ways:
 
 - :func:`warm_up` (``tosscatch warmup``) compiles every kernel in parallel child processes,
   once after install;
-- :class:`BackgroundCompile` (``tosscatch pizza``) compiles the catch planner's kernels in one
-  child process while this one tosses; the first planner call waits for the child, then loads
-  the kernels from the cache (or compiles them itself if the child failed).
+- :class:`BackgroundCompile` compiles the catch planner's kernels in one child process while
+  this one works; the first planner call waits for the child, then loads the kernels from the
+  cache (or compiles them itself if the child failed). With ``interpreted=True``
+  (``tosscatch plan``, ``tosscatch pizza``) the planner's calls do not wait: until the child
+  ends they run the kernels' interpreted twins (:mod:`tosscatch._interpreted`; a first plan
+  in about 0.1 s instead of a 17 s compile), then the compiled kernels from the cache.
 
 Each kernel is compiled for the one signature its callers pass (:data:`GROUPS`, the types a
 default run's calls have; ``tests/test_warmup.py`` checks that a run after the warm-up
@@ -22,17 +25,22 @@ compiles nothing). A child is ``python -m tosscatch._warmup GROUP ...`` in its o
 cache file to a temporary name and renames it into place, and a cache entry whose data file
 is missing is compiled again, so a child stopped at any point leaves a usable cache.
 
-Two numba internals are used, both stable since numba 0.49: a dispatcher's ``_cache`` (its
+Three numba internals are used, all stable since numba 0.49: a dispatcher's ``_cache`` (its
 ``FunctionCache``; :class:`BackgroundCompile` wraps it so that the first load waits for the
-child) and that cache's index (:func:`is_cached`).
+child), that cache's index (:func:`is_cached`), and the dispatcher's miss path
+``_compile_for_args`` (which numba's C dispatcher looks up on the dispatcher for argument
+types it has no compiled code for, and whose result it calls; the interpreted mode sets it on
+the planner's dispatchers while the child compiles).
 """
 
 from __future__ import annotations
 
 import dataclasses
+import hashlib
 import importlib
 import json
 import logging
+import os
 import queue
 import subprocess
 import sys
@@ -44,6 +52,11 @@ from types import TracebackType
 from typing import Any
 
 from numba.core import event, types
+
+try:
+    import fcntl
+except ImportError:  # no file locks (Windows): each process starts its own child
+    fcntl = None  # type: ignore[assignment]
 
 _log = logging.getLogger(__name__)
 
@@ -219,12 +232,12 @@ class _Child:
     """A child process compiling ``groups`` into the cache (one JSON line per kernel on
     ``stdout``), in its own session; its stderr goes to a temporary file, read on failure."""
 
-    def __init__(self, groups: Sequence[str], stdout: int) -> None:
+    def __init__(self, groups: Sequence[str], stdout: int, pass_fds: Sequence[int] = ()) -> None:
         self.groups = tuple(groups)
         self._err = tempfile.TemporaryFile()  # noqa: SIM115 (read by failure(), freed with self)
         self.proc = subprocess.Popen(
-            [sys.executable, "-m", "tosscatch._warmup", *groups],
-            stdout=stdout, stderr=self._err, text=True, start_new_session=True,
+            [sys.executable, "-m", "tosscatch._warmup", *groups], stdin=subprocess.DEVNULL,
+            stdout=stdout, stderr=self._err, text=True, start_new_session=True, pass_fds=pass_fds,
         )  # fmt: skip
 
     def failure(self) -> str | None:
@@ -302,39 +315,84 @@ class BackgroundCompile:
 
     ``with BackgroundCompile(): run()`` starts the child for the planner kernels the cache
     lacks (none: no child); the first of them this process calls waits for the child and
-    then loads them all from the cache. Leaving the block stops a child still running.
+    then loads them all from the cache.
+
+    ``interpreted``: while the child compiles, a call of one of its kernels that numba has
+    not compiled in this process runs the kernel's interpreted twin
+    (:func:`tosscatch._interpreted.twin`, the same code as plain Python) instead of waiting;
+    the first such call after the child ended loads the compiled kernels from the cache (a
+    failed child: this process compiles them, with a logged warning). The switch is on each
+    dispatcher's miss path (``_compile_for_args``, which numba's C dispatcher looks up on
+    the dispatcher for argument types it has no compiled code for), so call sites and a
+    kernel already compiled are untouched.
+
+    ``detach``: leaving the block normally leaves a child still running, to finish the cache
+    for the next process (it runs in its own session with no terminal; numba's atomic writes
+    keep the cache usable wherever it stops); otherwise, and on an exception, leaving the
+    block stops it. One child at a time compiles a cache's groups: the child holds a lock
+    file, and a process that finds it held starts none and waits for that child's end (or,
+    interpreted, runs the twins until then).
     """
 
-    def __init__(self, groups: Sequence[str] = PLANNER_GROUPS) -> None:
+    def __init__(
+        self,
+        groups: Sequence[str] = PLANNER_GROUPS,
+        *,
+        interpreted: bool = False,
+        detach: bool = False,
+    ) -> None:
         self.groups = [g for g in groups if not all(is_cached(k) for k in GROUPS[g])]
+        self.interpreted, self.detach = interpreted, detach
         self._child: _Child | None = None
+        self._lock = _lock_path(self.groups) if self.groups else ""
+        self._others = False  # another process's child compiles the groups
         self._hooked: list[tuple[Any, Any]] = []
         self.waited_s = 0.0
+        #: calls answered by an interpreted twin
+        self.interpreted_calls = 0
 
     def __enter__(self) -> BackgroundCompile:
-        if self.groups:
-            self._child = _Child(self.groups, subprocess.DEVNULL)
-            for group in self.groups:
-                for kernel in GROUPS[group]:
-                    dispatcher = kernel.dispatcher()
-                    self._hooked.append((dispatcher, dispatcher._cache))
-                    dispatcher._cache = _AfterChild(dispatcher._cache, self)
+        if not self.groups:
+            return self
+        start, lock_fd = _claim(self._lock)
+        if start:
+            fds = () if lock_fd is None else (lock_fd,)  # the child holds the lock till it ends
+            self._child = _Child(self.groups, subprocess.DEVNULL, pass_fds=fds)
+            if lock_fd is not None:
+                os.close(lock_fd)
+        self._others = not start
+        for group in self.groups:
+            for kernel in GROUPS[group]:
+                dispatcher = kernel.dispatcher()
+                self._hooked.append((dispatcher, dispatcher._cache))
+                dispatcher._cache = _AfterChild(dispatcher._cache, self)
+                if self.interpreted:
+                    dispatcher._compile_for_args = _Twin(dispatcher, self)
         return self
 
+    def compiling(self) -> bool:
+        """Whether the child (this process's, or another's that holds the lock) still runs."""
+        if self._child is not None:
+            return self._child.proc.poll() is None
+        return self._others and _held(self._lock)
+
     def wait(self) -> None:
-        """Wait for the child (if any) and restore the dispatchers' caches."""
-        if self._child is not None and self._child.proc.returncode is None:
-            t0 = time.perf_counter()
+        """Wait for the child (if any) and restore the dispatchers."""
+        t0 = time.perf_counter()
+        if self._child is not None:
             self._child.proc.wait()
-            self.waited_s = time.perf_counter() - t0
             failure = self._child.failure()
-            if failure is not None:  # this process compiles the kernels itself
+            if failure is not None and self._hooked:  # this process compiles the kernels
                 _log.warning("background compile failed (%s)", failure)
+        elif self._others:
+            _wait_for(self._lock)
+        self.waited_s += time.perf_counter() - t0
         self._unhook()
 
     def _unhook(self) -> None:
         for dispatcher, cache in self._hooked:
             dispatcher._cache = cache
+            dispatcher.__dict__.pop("_compile_for_args", None)
         self._hooked = []
 
     def __exit__(
@@ -343,7 +401,7 @@ class BackgroundCompile:
         err: BaseException | None,
         tb: TracebackType | None,
     ) -> None:
-        if self._child is not None:
+        if self._child is not None and (err is not None or not self.detach):
             _stop([self._child])
         self._unhook()
 
@@ -360,6 +418,75 @@ class _AfterChild:
 
     def __getattr__(self, name: str) -> Any:
         return getattr(self._cache, name)
+
+
+class _Twin:
+    """A dispatcher's miss path: the kernel's interpreted twin while the child compiles
+    (numba's C dispatcher calls what ``_compile_for_args`` returns), numba's own after."""
+
+    def __init__(self, dispatcher: Any, background: BackgroundCompile) -> None:
+        from tosscatch._interpreted import twin
+
+        self._dispatcher, self._background = dispatcher, background
+        self._twin = twin(dispatcher)
+
+    def __call__(self, *args: Any, **kws: Any) -> Any:
+        if self._background.compiling():
+            self._background.interpreted_calls += 1
+            return self._twin
+        self._background.wait()  # restores numba's own _compile_for_args
+        return self._dispatcher._compile_for_args(*args, **kws)
+
+
+def _lock_path(groups: Sequence[str]) -> str:
+    """The lock file of ``groups`` in the cache their first kernel uses."""
+    cache = GROUPS[groups[0]][0].dispatcher().stats.cache_path
+    key = hashlib.sha256(f"{cache}\0{' '.join(sorted(groups))}".encode()).hexdigest()[:16]
+    return os.path.join(tempfile.gettempdir(), f"tosscatch-compile-{key}.lock")
+
+
+def _claim(path: str) -> tuple[bool, int | None]:
+    """Whether to start a child, and the descriptor holding the lock for it (``None``: no
+    locking where ``fcntl`` is missing or the file cannot be opened)."""
+    if fcntl is None:
+        return True, None
+    try:
+        fd = os.open(path, os.O_RDONLY | os.O_CREAT, 0o644)
+    except OSError:
+        return True, None
+    try:
+        fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+    except OSError:  # held by another process's child
+        os.close(fd)
+        return False, None
+    return True, fd
+
+
+def _held(path: str) -> bool:
+    """Whether a child holds the lock file ``path``."""
+    try:
+        fd = os.open(path, os.O_RDONLY)
+    except OSError:
+        return False
+    try:
+        fcntl.flock(fd, fcntl.LOCK_SH | fcntl.LOCK_NB)
+        return False
+    except OSError:
+        return True
+    finally:
+        os.close(fd)
+
+
+def _wait_for(path: str) -> None:
+    """Wait until no child holds the lock file ``path``."""
+    try:
+        fd = os.open(path, os.O_RDONLY)
+    except OSError:
+        return
+    try:
+        fcntl.flock(fd, fcntl.LOCK_SH)
+    finally:
+        os.close(fd)
 
 
 def main(groups: Sequence[str]) -> int:
