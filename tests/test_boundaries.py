@@ -19,8 +19,11 @@ SRC = Path(__file__).resolve().parents[1] / "src" / "tosscatch"
 #: Top-level private modules shared by every subpackage on purpose: the input checks (one
 #: implementation of every field check, each naming the field) and the one compiled pivoted
 #: elimination the numba kernels of ``grasp`` and ``control`` call; the table of every numba
-#: kernel a pizza run compiles, with its signature, for compiling them ahead of a run.
-ALLOWED_MODULES = {"tosscatch._validate", "tosscatch._gauss", "tosscatch._warmup"}
+#: kernel a pizza run compiles, with its signature, for compiling them ahead of a run; the
+#: kernels' interpreted twins that run while a child compiles them.
+ALLOWED_MODULES = {
+    "tosscatch._validate", "tosscatch._gauss", "tosscatch._warmup", "tosscatch._interpreted",
+}  # fmt: skip
 
 #: Violations left inside ``planning/`` (fixed by the planning split); none are imports
 #: today (``plan_catch`` calling ``FlightPrediction._catch_target`` is a method call, which

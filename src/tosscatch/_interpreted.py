@@ -41,7 +41,8 @@ def twin(dispatcher: Dispatcher) -> Callable[..., Any]:
 
     @functools.wraps(inner)
     def boxed(*args: Any, **kws: Any) -> Any:
-        return _box(inner(*args, **kws))
+        with np.errstate(all="ignore"):  # as compiled: no warnings on overflow or 0/0
+            return _box(inner(*args, **kws))
 
     return boxed
 

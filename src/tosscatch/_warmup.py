@@ -145,6 +145,8 @@ GROUPS: dict[str, tuple[Kernel, ...]] = {
         Kernel(f"{_CATCH}.translation", "free_translation", (
             _A2, _A2, _i8, _f8, _f8, _f8, _f8, _f8, _b1,
         )),
+        # a warm replan's local refinement of t_f
+        Kernel(f"{_CATCH}.translation", "warm_translation", (*(_f8,) * 6, _A2, _f8, _f8, _b1)),
         # the workspace ball's window (a config with catch.workspace, e.g. the paper preset)
         Kernel(f"{_CATCH}.translation", "reach_intervals", (
             _A2, _f8, _f8, _f8, _f8, _A1, _f8, _i8,
@@ -236,7 +238,7 @@ class _Child:
         self.groups = tuple(groups)
         self._err = tempfile.TemporaryFile()  # noqa: SIM115 (read by failure(), freed with self)
         self.proc = subprocess.Popen(
-            [sys.executable, "-m", "tosscatch._warmup", *groups], stdin=subprocess.DEVNULL,
+            _child_argv(groups), stdin=subprocess.DEVNULL,
             stdout=stdout, stderr=self._err, text=True, start_new_session=True, pass_fds=pass_fds,
         )  # fmt: skip
 
@@ -247,6 +249,11 @@ class _Child:
         self._err.seek(0)
         last = (self._err.read().decode(errors="replace").strip().splitlines() or [""])[-1]
         return f"{' '.join(self.groups)}: exit {self.proc.returncode} {last}".rstrip()
+
+
+def _child_argv(groups: Sequence[str]) -> list[str]:
+    """The command of a child compiling ``groups``."""
+    return [sys.executable, "-m", "tosscatch._warmup", *groups]
 
 
 def _stop(children: Sequence[_Child]) -> None:
@@ -346,7 +353,8 @@ class BackgroundCompile:
         self._child: _Child | None = None
         self._lock = _lock_path(self.groups) if self.groups else ""
         self._others = False  # another process's child compiles the groups
-        self._hooked: list[tuple[Any, Any]] = []
+        self._hooked: list[tuple[Any, Any]] = []  # dispatchers and their own caches
+        self._misses: list[Any] = []  # dispatchers whose misses run twins
         self.waited_s = 0.0
         #: calls answered by an interpreted twin
         self.interpreted_calls = 0
@@ -366,8 +374,10 @@ class BackgroundCompile:
                 dispatcher = kernel.dispatcher()
                 self._hooked.append((dispatcher, dispatcher._cache))
                 dispatcher._cache = _AfterChild(dispatcher._cache, self)
-                if self.interpreted:
-                    dispatcher._compile_for_args = _Twin(dispatcher, self)
+        if self.interpreted:
+            self._misses = _module_dispatchers(self.groups)
+            for dispatcher in self._misses:
+                dispatcher._compile_for_args = _Twin(dispatcher, self)
         return self
 
     def compiling(self) -> bool:
@@ -382,7 +392,7 @@ class BackgroundCompile:
         if self._child is not None:
             self._child.proc.wait()
             failure = self._child.failure()
-            if failure is not None and self._hooked:  # this process compiles the kernels
+            if failure is not None and (self._hooked or self._misses):  # compiled here
                 _log.warning("background compile failed (%s)", failure)
         elif self._others:
             _wait_for(self._lock)
@@ -392,8 +402,9 @@ class BackgroundCompile:
     def _unhook(self) -> None:
         for dispatcher, cache in self._hooked:
             dispatcher._cache = cache
+        for dispatcher in self._misses:
             dispatcher.__dict__.pop("_compile_for_args", None)
-        self._hooked = []
+        self._hooked, self._misses = [], []
 
     def __exit__(
         self,
@@ -436,6 +447,20 @@ class _Twin:
             return self._twin
         self._background.wait()  # restores numba's own _compile_for_args
         return self._dispatcher._compile_for_args(*args, **kws)
+
+
+def _module_dispatchers(groups: Sequence[str]) -> list[Any]:
+    """The numba dispatchers defined in the modules of ``groups``' kernels: the kernels and
+    those that Python calls directly but no group lists (their misses run twins too)."""
+    from numba.core.dispatcher import Dispatcher
+
+    names = dict.fromkeys(k.module for g in groups for k in GROUPS[g])
+    return [
+        value
+        for name in names
+        for value in vars(importlib.import_module(name)).values()
+        if isinstance(value, Dispatcher) and value.py_func.__module__ == name
+    ]
 
 
 def _lock_path(groups: Sequence[str]) -> str:

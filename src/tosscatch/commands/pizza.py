@@ -9,7 +9,10 @@ new estimate and the arm catches it. Writes the run folder ``--out`` (default
 its 3-sigma band) and ``animation.html``; prints our key numbers beside the paper's.
 ``--print-config`` prints every parameter as commented TOML instead (nothing is run).
 With an empty numba cache (no ``tosscatch warmup`` yet), the catch planner's kernels compile
-in a child process while the toss runs (:class:`tosscatch._warmup.BackgroundCompile`).
+in a child process while the toss runs, and the planner's calls before the child ends run the
+kernels interpreted instead of waiting (:class:`tosscatch._warmup.BackgroundCompile` with
+``interpreted``); a child still compiling when the run ends is left to fill the cache
+(stopped when the run is interrupted).
 
 Exit codes: 0 when every phase succeeded and the dough is caught within the tolerances, 1
 when the run completed with a failure status (a toss outside its model, e.g.
@@ -80,8 +83,9 @@ def run(args: argparse.Namespace) -> int:
 
         import_mujoco()
     out = check_writable(args.out)
-    # the planner's kernels the numba cache lacks compile in a child process during the toss
-    with BackgroundCompile(), Progress("pizza", total=1.0) as bar:
+    # the planner's kernels the numba cache lacks compile in a child process during the toss;
+    # planner calls before it ends run interpreted
+    with BackgroundCompile(interpreted=True, detach=True), Progress("pizza", total=1.0) as bar:
         result = run_pizza(config, progress=bar.update)
     path = result.write(out, animation=not args.no_animation)
     print_table(result.summary())

@@ -4,6 +4,11 @@ The format is documented in ``docs/plan_format.md``. Exit codes: 0 a verified pl
 valid problem without a plan (the ``status`` says why), 2 an input error (one line on stderr
 naming the JSON field, e.g. ``error: tool.R: must be orthonormal ...``).
 
+With an empty numba cache the first plan does not wait for a compile: the planner's kernels
+run interpreted while a child process compiles them, and that child is left running after
+the plan is printed, to fill the cache for the next run
+(:class:`tosscatch._warmup.BackgroundCompile` with ``interpreted`` and ``detach``).
+
 Every number has a physical range (:data:`LIMITS`, the table of ``docs/plan_format.md``), so
 that a problem the planner accepts is one it can solve in bounded time: a value outside it,
 an integer too large for a float, a file over :data:`MAX_INPUT_BYTES` or JSON nested too
@@ -233,8 +238,7 @@ def build_problem(data: Any) -> Any:
 
 
 def run(args: argparse.Namespace) -> int:
-    import numpy as np
-
+    from tosscatch._warmup import BackgroundCompile
     from tosscatch.errors import InputError
     from tosscatch.planning import plan_catch
 
@@ -243,10 +247,22 @@ def run(args: argparse.Namespace) -> int:
     if not 0 <= args.indent <= 16:
         raise InputError("--indent", f"must be in [0, 16], got {args.indent}")
     problem = build_problem(_read(args.file))
-    plan = plan_catch(problem)
-    out = plan.to_dict()
-    if args.samples and plan.ok:
-        s = plan.sample_many(np.linspace(0.0, plan.t_f, args.samples))
+    # an empty numba cache: the planner runs interpreted (a plan in ~0.1 s, not a 17 s
+    # compile) while a child compiles its kernels, left running to fill the cache
+    with BackgroundCompile(interpreted=True, detach=True):
+        plan = plan_catch(problem)
+        out = _output(plan, args.samples)
+    sys.stdout.write(json.dumps(out, indent=args.indent) + "\n")
+    return 0 if plan.ok else 1
+
+
+def _output(plan: Any, samples: int) -> dict[str, Any]:
+    """The plan as JSON data, with ``samples`` samples of the tool motion when it is ok."""
+    import numpy as np
+
+    out: dict[str, Any] = plan.to_dict()
+    if samples and plan.ok:
+        s = plan.sample_many(np.linspace(0.0, plan.t_f, samples))
         out["samples"] = [
             {
                 "t": float(s.t[i]),
@@ -257,5 +273,4 @@ def run(args: argparse.Namespace) -> int:
             }
             for i in range(len(s.t))
         ]
-    sys.stdout.write(json.dumps(out, indent=args.indent) + "\n")
-    return 0 if plan.ok else 1
+    return out
