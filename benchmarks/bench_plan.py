@@ -26,10 +26,15 @@ ball and t_max = 2 s, rounded to four digits.
 - ``plan_se3_matched``: the same plan in ``matched`` mode (the palm moving with the dough at
   t_f) and its warm replan 5 ms later from the plan's own state. Baseline: the ``stop`` plan.
 - ``plan_first_call``: the first :func:`plan_catch` of a fresh process with an empty numba
-  cache (``NUMBA_CACHE_DIR`` a new temporary folder): the one-time compilation of the
-  planner's kernels (:mod:`tosscatch.planning.catch._kernels`) that the first ``tosscatch plan`` or
-  ``tosscatch pizza`` pays. Baseline: the same first call in a second fresh process, which
-  loads the kernels from that cache. Import time is excluded from both.
+  cache (``NUMBA_CACHE_DIR`` a new temporary folder) as ``tosscatch plan`` and ``tosscatch
+  pizza`` make it: the planner's kernels run as interpreted twins while a child process
+  compiles them (:class:`tosscatch._warmup.BackgroundCompile` with ``interpreted``, its start
+  included). ``background_compile_s``: the child's wall time, waited for after the plan.
+  Baseline: the first plan of a second fresh process on the cache that child filled (the
+  kernels loaded, not compiled). ``compile_first_s``: the first plan with the mode off on
+  another empty cache (the one-time compilation of the planner's kernels,
+  :mod:`tosscatch.planning.catch._kernels`, in the call); ``t_f_difference_s`` the twins'
+  catch time against the compiled one. Import time is excluded from all.
 - ``plan_rotation_envelope``: :func:`solve_rotation` on 200 seeded problems drawn across
   its documented envelope (:func:`sample_envelope`): the success rate, the median and 99th
   percentile cost per plan, and how many needed continuation. Baseline: ``solve_bvp`` on the
@@ -264,31 +269,42 @@ def bench_plan_se3_matched() -> dict[str, Any]:
 
 
 _FIRST_CALL = """
-import time
+import contextlib, sys, time
 from benchmarks.bench_plan import PROBLEM
+from tosscatch._warmup import BackgroundCompile
 from tosscatch.planning import plan_catch
 t0 = time.perf_counter()
-plan = plan_catch(PROBLEM)
-print(time.perf_counter() - t0, plan.status)
+on = sys.argv[1] == "interpreted"
+with BackgroundCompile(interpreted=True) if on else contextlib.nullcontext() as background:
+    plan = plan_catch(PROBLEM)
+    t1 = time.perf_counter()
+    if on:
+        background.wait()  # the child fills the cache
+print(t1 - t0, plan.status, repr(plan.t_f), time.perf_counter() - t0)
 """
 
 
-def _first_call(cache: str) -> float:
-    seconds, status = fresh_process(_FIRST_CALL, cache)
+def _first_call(cache: str, mode: str) -> tuple[float, float, float]:
+    """The first plan's time [s], its t_f [s] and the time until the child ended [s]."""
+    seconds, status, t_f, total = fresh_process(_FIRST_CALL, cache, mode)
     if status != "ok":
         raise RuntimeError(f"the first plan of a fresh process failed: {status}")
-    return float(seconds)
+    return float(seconds), float(t_f), float(total)
 
 
 def bench_plan_first_call() -> dict[str, Any]:
-    with tempfile.TemporaryDirectory() as cache:
-        cold = _first_call(cache)
-        warm = _first_call(cache)
+    with tempfile.TemporaryDirectory() as cache, tempfile.TemporaryDirectory() as off:
+        first, t_f, child = _first_call(cache, "interpreted")
+        warm, t_f_warm, _ = _first_call(cache, "off")
+        compile_first, _, _ = _first_call(off, "off")
     return {
-        "median_s": cold,
+        "median_s": first,
         "baseline": "the first plan of a fresh process with the kernels cached",
         "baseline_median_s": warm,
-        "compile_s": cold - warm,
+        "target_s": 1.5,  # issue 18
+        "background_compile_s": child,
+        "compile_first_s": compile_first,
+        "t_f_difference_s": abs(t_f - t_f_warm),
     }
 
 

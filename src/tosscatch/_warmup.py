@@ -397,6 +397,8 @@ class BackgroundCompile:
         elif self._others:
             _wait_for(self._lock)
         self.waited_s += time.perf_counter() - t0
+        if self._hooked or self._misses:
+            _log.info("background compile ended; %d calls ran interpreted", self.interpreted_calls)
         self._unhook()
 
     def _unhook(self) -> None:
