@@ -3,6 +3,8 @@
 A fresh install compiles the kernels on their first call (about 14 s of CPU time on a 2-core
 machine, most of a first ``tosscatch pizza``); run once after install, this command compiles
 them in ``--workers`` parallel processes instead, so that the first run only loads them.
+(Without it, ``tosscatch plan`` and ``tosscatch pizza`` do not wait for the catch planner's
+kernels: they run them interpreted while a child process compiles them.)
 Prints a line per kernel (compiled, or loaded when already cached), then the time taken and
 where the cache lives. Exit codes: 0 every kernel is in the cache; 1 a worker failed (the
 kernels it did not compile are compiled by the first run that needs them); 2 bad input;
