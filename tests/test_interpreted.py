@@ -21,26 +21,21 @@ from typing import Any
 
 import numpy as np
 
-from test_warmup import _processes_using
-from tosscatch._warmup import PLANNER_GROUPS, _claim, _lock_path
+from test_warmup import COUNT_COMPILATIONS, _processes_using
+from tosscatch._warmup import GROUPS, PLANNER_GROUPS, _claim, _lock_path
 
 ROOT = Path(__file__).resolve().parents[1]
 
 #: Count numba's compilations in the fresh process (``compiled``), then the test's own lines.
-_PRELUDE = """
+_PRELUDE = (
+    COUNT_COMPILATIONS
+    + """
 import json, sys, time
-from numba.core import event
-compiled = []
-class Count(event.Listener):
-    def on_start(self, e):
-        pass
-    def on_end(self, e):
-        compiled.append(e.data["dispatcher"].py_func.__qualname__)
-event.register("numba:compile", Count())
 sys.path[:0] = ["tests", "."]
 from tosscatch import _warmup
 from test_interpreted import plans, translation
 """
+)
 
 _SLEEPER = """
 _warmup._child_argv = lambda groups: [sys.executable, "-c", "import time; time.sleep(600)"]
@@ -201,7 +196,8 @@ def test_a_first_call_runs_interpreted_and_a_later_one_compiled(tmp_path: Path) 
 def test_a_failed_child_leaves_this_process_to_compile(tmp_path: Path) -> None:
     out, stdout = _fresh(tmp_path, _FAILED)
     assert "log: background compile failed (no_such_group: exit 1 KeyError" in stdout
-    assert "free_translation" in out["compiled"]  # compiled here, as without the mode
+    kernel = GROUPS["translation"][2]  # free_translation
+    assert f"{kernel.module}.{kernel.name}" in out["compiled"]  # compiled here, as before
     assert _largest_relative_difference(out["result"], translation()) == 0.0
 
 

@@ -22,10 +22,9 @@ from tosscatch._warmup import GROUPS, PLANNER_GROUPS, share_out
 
 ROOT = Path(__file__).resolve().parents[1]
 
-#: A default pizza run in a fresh process: its summary, then every compiled function's
-#: module and name (one JSON document on the last line).
-_RUN = """
-import contextlib, json, sys
+#: The start of a script for a fresh process: ``compiled`` collects the module and name of
+#: every function numba compiles from then on.
+COUNT_COMPILATIONS = """
 from numba.core import event
 compiled = []
 class Count(event.Listener):
@@ -35,12 +34,21 @@ class Count(event.Listener):
         f = e.data["dispatcher"].py_func
         compiled.append(f"{f.__module__}.{f.__qualname__}")
 event.register("numba:compile", Count())
+"""
+
+#: A default pizza run in a fresh process: its summary, then every compiled function's
+#: module and name (one JSON document on the last line).
+_RUN = (
+    COUNT_COMPILATIONS
+    + """
+import contextlib, json, sys
 from tosscatch._warmup import BackgroundCompile
 from tosscatch.scenarios.pizza import run_pizza
 with BackgroundCompile() if sys.argv[1] == "background" else contextlib.nullcontext():
     result = run_pizza(None)
 print(json.dumps({"summary": result.summary(), "compiled": compiled}, default=str))
 """
+)
 
 _COMPILE_ALL = """
 import json
