@@ -160,6 +160,15 @@ _COST = {
     "toss_plan": 1.3,
 }  # fmt: skip
 
+# the friction requirement's compiled scan at fixed normals (tosscatch.grasp._friction_kernels;
+# the toss planner calls it first): its own group, CPU seconds to compile in _COST
+GROUPS["friction"] = (
+    Kernel("tosscatch.grasp._friction_kernels", "fixed_normal_scan", (
+        _A2, _i8, _f8, _i8, _A1, _A1, _A2, _A2, _A2, _A2, _f8, _f8, _f8,
+    )),
+)  # fmt: skip
+_COST["friction"] = 3.0
+
 
 @dataclasses.dataclass(frozen=True)
 class KernelReport:

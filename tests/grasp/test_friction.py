@@ -160,18 +160,19 @@ def test_certified_bisection_steps_change_no_answer(count, tilt, min_normal, mon
     # its steps at or above their ratio mu_c instead of a conic solve, and a sample checked
     # at the running mu first tries the last feasible forces shifted to its wrench; without
     # these certificates every step is solved. The answers, hence mu* and the worst sample,
-    # must be the same to the last bit, with fewer solves.
+    # must be the same to the last bit, with fewer solves (the conic bisection's
+    # certificates: method="bisection", also where the wrench fixes the normals).
     grasp = _grasp(count, tilt, seed=count)
     rng = np.random.default_rng(count)
     W = np.array([_random_wrench(rng, grasp) for _ in range(8)])
-    with_certificate = min_friction_along(grasp, W, GAMMA, min_normal)
+    with_certificate = min_friction_along(grasp, W, GAMMA, min_normal, method="bisection")
     no_certificate = (math.inf, np.full((grasp.k, 4), np.nan))
     monkeypatch.setattr(friction._Feasibility, "certificate", lambda *_: no_certificate)
     monkeypatch.setattr(friction._Feasibility, "cone_ratio", lambda *_: math.inf)
     monkeypatch.setattr(
         friction._Feasibility, "shifted_ratio", lambda *_: (math.inf, no_certificate[1])
     )
-    solved = min_friction_along(grasp, W, GAMMA, min_normal)
+    solved = min_friction_along(grasp, W, GAMMA, min_normal, method="bisection")
     assert with_certificate.status == solved.status == "ok"
     assert with_certificate.mu == solved.mu
     assert with_certificate.index == solved.index

@@ -24,6 +24,7 @@ from test_friction import GAMMA, _grasp, _polygon_mu, _random_wrench
 from tosscatch.grasp import friction, min_friction, min_friction_along
 from tosscatch.grasp.friction import RTOL
 
+BISECTION = "bisection"  # the bracket belongs to the conic bisection (also at fixed normals)
 CASES = [(3, 0.0, 0.0), (3, 0.0, 0.5), (4, 0.2, 0.5), (5, 0.1, 0.0)]  # count, tilt, f_min [N]
 
 
@@ -68,9 +69,9 @@ def _agree(ours, reference) -> None:
 def test_bracketed_requirement_agrees_with_plain_bisection(count, tilt, min_normal, monkeypatch):
     grasp = _grasp(count, tilt, seed=count)
     wrenches = _wrenches(np.random.default_rng(100 + count), 60)
-    ours = [min_friction(grasp, F, GAMMA, min_normal) for F in wrenches]
+    ours = [min_friction(grasp, F, GAMMA, min_normal, method=BISECTION) for F in wrenches]
     _plain(monkeypatch)
-    reference = [min_friction(grasp, F, GAMMA, min_normal) for F in wrenches]
+    reference = [min_friction(grasp, F, GAMMA, min_normal, method=BISECTION) for F in wrenches]
     for mine, theirs in zip(ours, reference, strict=True):
         _agree(mine, theirs)
     if tilt == 0.0:  # both kinds exercised (tilted fingers hold a pull by friction up to 100)
@@ -92,13 +93,15 @@ def test_trajectories_near_their_boundary_agree(count, tilt, min_normal, monkeyp
         F = _spun(rng)
         scales = 10.0 ** rng.uniform(-7, -3, size=(12, 1))
         trajectories.append(F * (1.0 + scales * rng.normal(size=(12, 6))))
-    ours = [min_friction_along(grasp, W, GAMMA, min_normal) for W in trajectories]
+    ours = [min_friction_along(grasp, W, GAMMA, min_normal, method=BISECTION) for W in trajectories]
     _plain(monkeypatch)
-    reference = [min_friction_along(grasp, W, GAMMA, min_normal) for W in trajectories]
+    reference = [
+        min_friction_along(grasp, W, GAMMA, min_normal, method=BISECTION) for W in trajectories
+    ]
     for mine, theirs, W in zip(ours, reference, trajectories, strict=True):
         _agree(mine, theirs)
         if theirs.status == "ok":  # the reported sample needs the reported mu
-            alone = min_friction(grasp, W[mine.index], GAMMA, min_normal).mu
+            alone = min_friction(grasp, W[mine.index], GAMMA, min_normal, method=BISECTION).mu
             assert alone == pytest.approx(theirs.mu, rel=2 * RTOL)
 
 

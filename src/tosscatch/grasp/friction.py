@@ -71,7 +71,10 @@ from tosscatch.errors import GraspError
 from tosscatch.grasp.contacts import Grasp
 from tosscatch.grasp.forces import distribute_wrenches
 
-__all__ = ["FrictionRequirement", "min_friction", "min_friction_along"]
+__all__ = ["FrictionRequirement", "Method", "min_friction", "min_friction_along"]
+
+Method = Literal["auto", "bisection"]
+"""How :func:`min_friction_along` finds each sample's requirement (module docstring)."""
 
 MU_MAX = 100.0
 """Largest mu searched; beyond it a wrench is reported as needing ``inf``."""
@@ -126,24 +129,114 @@ class FrictionRequirement:
     basis: Array | None = None
 
 
-class _Feasibility:
+@dataclass(frozen=True)
+class _Structure:
+    """What the grasp's matrix fixes, once per grasp (:func:`_structure`).
+
+    Attributes:
+        Dt: ``D^T`` (6, 4k). pinv: ``(D^T)^+`` (4k, 6).
+        null: orthonormal basis (4k, r) of the null space of ``D^T`` (the internal forces),
+            its normal-force rows set to zero when ``normals_fixed``.
+        dual_map: ``D_x^+`` (6, 4k), ``D_x`` the tangential and torsion rows of ``D`` (its
+            normal-force columns zero): maps the barrier's gradient to a dual point.
+        normals_fixed: no internal force moves a normal force (the wrench fixes them).
+    """
+
+    Dt: Array
+    pinv: Array
+    null: Array
+    dual_map: Array
+    normals_fixed: bool
+
+
+_STRUCTURES: dict[bytes, _Structure] = {}  # by D's bytes: a run has a few grasps
+_NULL_TOL = 1e-9  # [-] relative singular value (and normal component) counted as zero
+
+
+def _structure(grasp: Grasp) -> _Structure:
+    """The :class:`_Structure` of ``grasp`` (cached by its ``D``)."""
+    D = np.ascontiguousarray(grasp.D, dtype=float)
+    key = D.tobytes() + bytes(str(D.shape), "ascii")
+    if key not in _STRUCTURES:
+        Dt = np.asarray(grasp.D, dtype=float).T  # (a view: the conic path's arithmetic)
+        _, sigma, Vt = np.linalg.svd(Dt)
+        null = Vt[int(np.sum(sigma > sigma[0] * _NULL_TOL)) :].T.copy()  # (4k, r)
+        fixed = bool(np.abs(null[2::4]).max(initial=0.0) <= _NULL_TOL)
+        if fixed and null.shape[1]:
+            null[2::4] = 0.0
+            null = np.ascontiguousarray(np.linalg.qr(null)[0])
+        free = np.ones(D.shape[0], dtype=bool)
+        free[2::4] = False  # the tangential and torsion rows
+        dual_map = np.zeros((6, D.shape[0]))
+        dual_map[:, free] = np.linalg.pinv(D[free])
+        pinv = np.linalg.pinv(Dt)  # (its values: those the conic path has always used)
+        _STRUCTURES[key] = _Structure(
+            Dt, np.ascontiguousarray(pinv), np.ascontiguousarray(null), dual_map, fixed
+        )
+    return _STRUCTURES[key]
+
+
+class _Cones:
+    """The constraints of P(mu) for one grasp, checked on given forces (no solver)."""
+
+    def __init__(self, grasp: Grasp, gamma: float, min_normal: float) -> None:
+        self.k, self.gamma, self.min_normal = grasp.k, gamma, min_normal
+        self.grasp = grasp
+        self.structure = _structure(grasp)
+        self.Dt = self.structure.Dt  # (6, 4k)
+        self.normals_fixed = self.structure.normals_fixed  # one descent step is exact
+
+    def cone_ratio(self, lam: Array, F_o: Array, residual: float | None = None) -> float:
+        """The least ``mu`` for which forces ``lam`` (k, 4) meet every constraint of
+        ``P(mu)`` (the tangential ones compared as the screen compares them); ``inf`` when
+        they fail the equality (``residual`` ``|D^T Lambda - F_o|``, recomputed when None),
+        the normal or the torsion constraints, whatever ``mu``."""
+        # (ndarray methods rather than np.all: this runs once per scanned sample)
+        if not np.isfinite(lam).all():
+            return math.inf
+        if residual is None:
+            residual = float(np.linalg.norm(self.Dt @ lam.ravel() - F_o))
+        scale = max(1.0, float(np.abs(F_o).max()))
+        fz = lam[:, 2]
+        ok = (
+            residual <= FEASIBILITY_TOL * scale
+            and bool((fz >= self.min_normal).all())
+            and bool((fz > 0.0).all())
+            and bool((np.abs(lam[:, 3]) <= self.gamma * fz).all())
+        )
+        if not ok:
+            return math.inf
+        tangential = np.hypot(lam[:, 0], lam[:, 1])
+        mu_c = float((tangential / fz).max())
+        while not bool((tangential <= mu_c * fz).all()):  # rounding of the division
+            mu_c = math.nextafter(mu_c, math.inf)
+        return mu_c
+
+    def meets(self, lam: Array, F_o: Array, mu: float) -> bool:
+        """The constraints of P(mu), recomputed from the forces."""
+        scale = max(1.0, float(np.abs(F_o).max()))
+        tol = FEASIBILITY_TOL * scale
+        if float(np.abs(self.Dt @ lam.ravel() - F_o).max()) > tol:
+            return False
+        fz = lam[:, 2]
+        tangential = np.hypot(lam[:, 0], lam[:, 1])
+        return bool(
+            (fz >= self.min_normal - tol).all()
+            and (tangential <= mu * fz + tol).all()
+            and (np.abs(lam[:, 3]) <= self.gamma * fz + tol).all()
+        )
+
+
+class _Feasibility(_Cones):
     """P(mu) for one grasp in Clarabel's form ``A x + s = b, s in K`` (x = Lambda, 4k)."""
 
     def __init__(self, grasp: Grasp, gamma: float, min_normal: float) -> None:
         import clarabel  # the conic solver, imported where it is used
         from scipy import sparse
 
+        super().__init__(grasp, gamma, min_normal)
         self._clarabel, self._sparse = clarabel, sparse
         k = grasp.k
-        self.k, self.gamma, self.min_normal = k, gamma, min_normal
-        self.grasp = grasp
-        self._pinv: Array | None = None  # (D^T)^+, for the shifted certificates
-        self.Dt = np.asarray(grasp.D, dtype=float).T  # (6, 4k)
-        # internal forces (the null space of D^T) that move no normal force: the wrench
-        # alone fixes the normals (parallel normals), and one descent step is exact
-        _, sigma, Vt = np.linalg.svd(self.Dt)
-        null = Vt[int(np.sum(sigma > sigma[0] * 1e-9)) :]
-        self.normals_fixed = bool(np.abs(null[:, 2::4]).max(initial=0.0) <= 1e-9)
         n = 4 * k
         rows = [self.Dt]  # zero cone: D^T Lambda = F_o
         b = [np.zeros(6)]
@@ -302,52 +395,10 @@ class _Feasibility:
     def shifted_ratio(self, basis: Array, F_o: Array) -> tuple[float, Array]:
         """``(cone_ratio, forces)`` of ``basis`` (k, 4) shifted by the least-norm correction
         that makes it realise ``F_o`` (module docstring)."""
-        if self._pinv is None:
-            self._pinv = np.linalg.pinv(self.Dt)  # (4k, 6)
         lam = basis.ravel()
         with np.errstate(all="ignore"):
-            shifted = (lam + self._pinv @ (F_o - self.Dt @ lam)).reshape(self.k, 4)
+            shifted = (lam + self.structure.pinv @ (F_o - self.Dt @ lam)).reshape(self.k, 4)
         return self.cone_ratio(shifted, F_o), shifted
-
-    def cone_ratio(self, lam: Array, F_o: Array, residual: float | None = None) -> float:
-        """The least ``mu`` for which forces ``lam`` (k, 4) meet every constraint of
-        ``P(mu)`` (the tangential ones compared as the screen compares them); ``inf`` when
-        they fail the equality (``residual`` ``|D^T Lambda - F_o|``, recomputed when None),
-        the normal or the torsion constraints, whatever ``mu``."""
-        # (ndarray methods rather than np.all: this runs once per scanned sample)
-        if not np.isfinite(lam).all():
-            return math.inf
-        if residual is None:
-            residual = float(np.linalg.norm(self.Dt @ lam.ravel() - F_o))
-        scale = max(1.0, float(np.abs(F_o).max()))
-        fz = lam[:, 2]
-        ok = (
-            residual <= FEASIBILITY_TOL * scale
-            and bool((fz >= self.min_normal).all())
-            and bool((fz > 0.0).all())
-            and bool((np.abs(lam[:, 3]) <= self.gamma * fz).all())
-        )
-        if not ok:
-            return math.inf
-        tangential = np.hypot(lam[:, 0], lam[:, 1])
-        mu_c = float((tangential / fz).max())
-        while not bool((tangential <= mu_c * fz).all()):  # rounding of the division
-            mu_c = math.nextafter(mu_c, math.inf)
-        return mu_c
-
-    def meets(self, lam: Array, F_o: Array, mu: float) -> bool:
-        """The constraints of P(mu), recomputed from the forces."""
-        scale = max(1.0, float(np.abs(F_o).max()))
-        tol = FEASIBILITY_TOL * scale
-        if float(np.abs(self.Dt @ lam.ravel() - F_o).max()) > tol:
-            return False
-        fz = lam[:, 2]
-        tangential = np.hypot(lam[:, 0], lam[:, 1])
-        return bool(
-            (fz >= self.min_normal - tol).all()
-            and (tangential <= mu * fz + tol).all()
-            and (np.abs(lam[:, 3]) <= self.gamma * fz + tol).all()
-        )
 
 
 def _bisect(
@@ -431,8 +482,9 @@ def _descent(problem: _Feasibility, F_o: Array, mu: float, lam: Array) -> tuple[
 
 
 def min_friction(
-    grasp: Grasp, F_o: Array, gamma: float, min_normal: float = 0.0
-) -> FrictionRequirement:
+    grasp: Grasp, F_o: Array, gamma: float, min_normal: float = 0.0, *,
+    method: Method = "auto",
+) -> FrictionRequirement:  # fmt: skip
     """The least mu with which the fingers of ``grasp`` can apply the body wrench ``F_o``.
 
     Args:
@@ -440,26 +492,30 @@ def min_friction(
         F_o: body wrench of the fingers on the dough (6,) [N, N m], ``[force; moment]``.
         gamma: torsional coefficient [m] >= 0 of each contact patch.
         min_normal: smallest admissible normal force f_min [N] >= 0.
+        method: ``"auto"``: the compiled optimum where the wrench fixes the normal forces,
+            else the conic bisection; ``"bisection"``: the conic bisection always (the
+            reference; module docstring).
 
     Raises:
-        GraspError: a wrench of the wrong shape or not finite, or a negative ``gamma`` or
-            ``min_normal``.
+        GraspError: a wrench of the wrong shape or not finite, a negative ``gamma`` or
+            ``min_normal``, or an unknown ``method``.
     """
-    return min_friction_along(grasp, np.asarray(F_o, dtype=float)[None], gamma, min_normal)
+    W = np.asarray(F_o, dtype=float)[None]
+    return min_friction_along(grasp, W, gamma, min_normal, method=method)
 
 
 def min_friction_along(
     grasp: Grasp, wrenches: Array, gamma: float, min_normal: float = 0.0, *,
-    resume: FrictionRequirement | None = None,
+    resume: FrictionRequirement | None = None, method: Method = "auto",
 ) -> FrictionRequirement:  # fmt: skip
     """The least mu that realises every wrench of a trajectory (N, 6) (module docstring).
 
     Args:
-        grasp, gamma, min_normal: as :func:`min_friction`.
+        grasp, gamma, min_normal, method: as :func:`min_friction`.
         wrenches: the trajectory's wrenches (N, 6) [N, N m].
         resume: this function's ``"ok"`` result on the first ``resume.samples`` of
-            ``wrenches`` (same grasp, ``gamma`` and ``min_normal``): the scan goes on from
-            there, with the result (and solve count) of a scan from the start.
+            ``wrenches`` (same grasp, ``gamma``, ``min_normal`` and ``method``): the scan
+            goes on from there, with the result (and solve count) of a scan from the start.
 
     Raises:
         GraspError: as :func:`min_friction`; ``resume`` that is not an ``"ok"`` scan of a
@@ -470,32 +526,117 @@ def min_friction_along(
         raise GraspError("wrenches", f"must be finite, of shape (N, 6), got {W.shape}")
     if not (gamma >= 0.0 and min_normal >= 0.0):
         raise GraspError("gamma", f"and min_normal must be >= 0, got {gamma}, {min_normal}")
-    problem = _Feasibility(grasp, float(gamma), float(min_normal))
+    if method not in ("auto", "bisection"):
+        raise GraspError("method", f"must be 'auto' or 'bisection', got {method!r}")
     nan_forces = np.full((grasp.k, 4), np.nan)
-    mu, worst, worst_lam, first = 0.0, 0, nan_forces, 0
-    basis = nan_forces  # forces that met P(mu) at a scanned sample (none yet)
+    scan = _Scan(0.0, 0, nan_forces, nan_forces, 0, 0)
     if resume is not None:
         if resume.status != "ok" or not 0 < resume.samples <= len(W):
             raise GraspError("resume", "must be an 'ok' scan of a prefix of the wrenches")
-        mu, worst, worst_lam, first = resume.mu, resume.index, resume.lam, resume.samples
         basis = resume.lam if resume.basis is None else resume.basis
-        problem.solves = resume.solves
-    for i in range(first, len(W)):
-        F_o = W[i]
-        if i > 0:
-            ratio, shifted = problem.shifted_ratio(basis, F_o)
-            if ratio <= mu:  # certified feasible at mu without a solve
-                basis = shifted
-                continue
-            keep = problem.solve(F_o, mu)
-            if keep is not None:
-                basis = keep
-                continue
-        certified = problem.certificate(F_o, mu if mu > 0.0 else 1.0)
-        at_max = certified[1] if certified[0] <= MU_MAX else problem.solve(F_o, MU_MAX)
-        if at_max is None:
+        scan = _Scan(resume.mu, resume.index, resume.lam, basis, resume.samples, resume.solves)
+    if method == "auto" and _structure(grasp).normals_fixed:
+        return _compiled_scan(grasp, W, float(gamma), float(min_normal), scan)
+    problem = _Feasibility(grasp, float(gamma), float(min_normal))
+    problem.solves = scan.solves
+    for i in range(scan.first, len(W)):
+        if not scan.take(i, _sample(problem, W[i], i > 0, scan.mu, scan.basis)):
             return FrictionRequirement(math.inf, "infeasible", nan_forces, i, problem.solves, i)
-        mu_i, lam_i = _bisect(problem, F_o, mu, at_max, certified)
-        if i == 0 or mu_i > mu:
-            mu, worst, worst_lam, basis = mu_i, i, lam_i, lam_i
-    return FrictionRequirement(mu, "ok", worst_lam, worst, problem.solves, len(W), basis)
+    return scan.result(len(W), problem.solves)
+
+
+@dataclass
+class _Scan:
+    """The state of a scan after ``first`` samples: the running maximum ``mu``, the sample
+    ``worst`` that needs it and its forces ``worst_lam`` (k, 4), the ``basis`` (k, 4) the
+    next sample's check starts from, the ``solves`` so far."""
+
+    mu: float
+    worst: int
+    worst_lam: Array
+    basis: Array
+    first: int
+    solves: int
+
+    def take(self, i: int, outcome: tuple[bool, float, Array] | None) -> bool:
+        """Apply sample ``i``'s :func:`_sample` outcome; False when it is infeasible."""
+        if outcome is None:
+            return False
+        bisected, mu_i, lam_i = outcome
+        if not bisected:
+            self.basis = lam_i
+        elif i == 0 or mu_i > self.mu:
+            self.mu, self.worst, self.worst_lam, self.basis = mu_i, i, lam_i, lam_i
+        return True
+
+    def result(self, samples: int, solves: int) -> FrictionRequirement:
+        return FrictionRequirement(
+            self.mu, "ok", self.worst_lam, self.worst, solves, samples, self.basis
+        )
+
+
+def _sample(
+    problem: _Feasibility, F_o: Array, checked: bool, mu: float, basis: Array
+) -> tuple[bool, float, Array] | None:
+    """One sample of the conic scan at the running maximum ``mu``: ``(False, mu, forces)``
+    when forces meet ``P(mu)`` (the shifted basis, else a solve; only when ``checked``),
+    else ``(True, mu_i, forces)`` of its bisection; None when it is infeasible."""
+    if checked:
+        ratio, shifted = problem.shifted_ratio(basis, F_o)
+        if ratio <= mu:  # certified feasible at mu without a solve
+            return False, mu, shifted
+        keep = problem.solve(F_o, mu)
+        if keep is not None:
+            return False, mu, keep
+    certified = problem.certificate(F_o, mu if mu > 0.0 else 1.0)
+    at_max = certified[1] if certified[0] <= MU_MAX else problem.solve(F_o, MU_MAX)
+    if at_max is None:
+        return None
+    return True, *_bisect(problem, F_o, mu, at_max, certified)
+
+
+def _compiled_scan(
+    grasp: Grasp, W: Array, gamma: float, min_normal: float, scan: _Scan
+) -> FrictionRequirement:
+    """:func:`min_friction_along` of a grasp whose wrench fixes the normal forces: the
+    compiled scan (:func:`~tosscatch.grasp._friction_kernels.fixed_normal_scan`); a sample
+    it leaves undecided goes to the conic bisection, and the scan resumes after it."""
+    from tosscatch.grasp._friction_kernels import fixed_normal_scan
+
+    st = _structure(grasp)
+    Dt, W = np.ascontiguousarray(st.Dt), np.ascontiguousarray(W)
+    basis, worst_lam = scan.basis.ravel().copy(), scan.worst_lam.ravel().copy()
+    mu, worst = (scan.mu if scan.first > 0 else -1.0), scan.worst
+    problem: _Feasibility | None = None  # built only for a sample left undecided
+    solves, i = scan.solves, scan.first
+    bisected = scan.worst if scan.first > 0 else -1  # the worst sample if bisected (resume:
+    while True:  # kept as it came)
+        stop, mu, worst, used = fixed_normal_scan(
+            W, i, mu, worst, basis, worst_lam, Dt, st.pinv, st.null, st.dual_map,
+            gamma, min_normal, FEASIBILITY_TOL,
+        )  # fmt: skip
+        solves += used
+        if stop == len(W):
+            break
+        if problem is None:
+            problem = _Feasibility(grasp, gamma, min_normal)
+        before = problem.solves
+        outcome = _sample(problem, W[stop], mu >= 0.0, max(mu, 0.0), basis.reshape(-1, 4))
+        solves += problem.solves - before
+        if outcome is None:
+            nan_forces = np.full((grasp.k, 4), np.nan)
+            return FrictionRequirement(math.inf, "infeasible", nan_forces, stop, solves, stop)
+        bisected, mu_i, lam_i = outcome
+        if not bisected:
+            basis = lam_i.ravel().copy()
+        elif mu < 0.0 or mu_i > mu:
+            mu, worst, worst_lam, basis = mu_i, stop, lam_i.ravel().copy(), lam_i.ravel().copy()
+            bisected = stop
+        i = stop + 1
+    lam, mu = worst_lam.reshape(-1, 4), max(mu, 0.0)
+    if len(W) and worst != bisected:  # the compiled optimum's mu, recomputed from its forces
+        ratio = _Cones(grasp, gamma, min_normal).cone_ratio(lam, W[worst])
+        if not ratio <= mu * (1.0 + _ROUNDING):  # (numba's hypot may differ by an ulp)
+            return min_friction_along(grasp, W, gamma, min_normal, method="bisection")
+        mu = max(mu, ratio)
+    return FrictionRequirement(mu, "ok", lam, worst, solves, len(W), basis.reshape(-1, 4))
