@@ -1,16 +1,22 @@
 """The exact friction requirement (:mod:`tosscatch.grasp.friction`) of a toss's wrenches.
 
+The workload: :func:`~tosscatch.grasp.min_friction_along` of the default planned toss's
+executed body wrenches (1 kHz; the pizza pipeline's toss phase, computed once here), scanned
+in the order of their demand estimate (as the toss planner's screen visits them), plus
+:func:`~tosscatch.grasp.min_friction` of 40 random wrenches on the same grasp (three fingers
+under the dough: the wrench fixes the normal forces).
+
 ``friction_requirement``:
 
-- ``median_s``: :func:`~tosscatch.grasp.min_friction_along` of the default planned toss's
-  executed body wrenches (1 kHz; the pizza pipeline's toss phase, computed once here),
-  scanned in the order of their demand estimate (as the toss planner's screen visits them),
-  plus :func:`~tosscatch.grasp.min_friction` of 40 random wrenches on the same grasp.
-- baseline: the same calls with the bracket switched off (every bisection step below the
-  certificates solved by Clarabel: the code path before the bracket), timed in interleaved
-  rounds.
-- extra keys: ``solves`` and ``baseline_solves`` (conic solves of one round),
-  ``mu_required`` of both (equal within the bracket ``RTOL``), ``samples``.
+- ``median_s``: the default method, the compiled optimum at fixed normal forces.
+- baseline: the conic bisection (``method="bisection"``, Clarabel, with its bracket), the
+  independent reference, timed in interleaved rounds.
+- extra keys: ``solves`` and ``baseline_solves`` (solves of one round), ``mu_required`` of
+  both (the bisection's may lie below the optimum by its tolerance's share, module docstring
+  of :mod:`tosscatch.grasp.friction`), ``samples``.
+
+``friction_bracket``: the bisection with its bracket against the same bisection with the
+bracket switched off (every step below the certificates solved by Clarabel), as above.
 """
 
 from __future__ import annotations
@@ -22,9 +28,10 @@ from typing import Any
 import numpy as np
 
 from benchmarks._timing import paired_median_times
+from tosscatch.grasp.friction import Method
 
 
-def _workload() -> tuple[Callable[[], tuple[float, int]], int]:
+def _workload() -> tuple[Callable[[Method], tuple[float, int]], int]:
     from tosscatch.grasp import min_friction, min_friction_along
     from tosscatch.robots import rodyman_right_arm
     from tosscatch.scenarios.pizza import PizzaConfig
@@ -47,9 +54,9 @@ def _workload() -> tuple[Callable[[], tuple[float, int]], int]:
         moments = rng.normal(size=3) * [0.05, 0.05, 0.1] * F_z * 0.15
         singles.append(np.array([*rng.normal(size=2), F_z, *moments]))
 
-    def run() -> tuple[float, int]:
-        along = min_friction_along(grasp, W, gamma)
-        each = [min_friction(grasp, s, gamma) for s in singles]
+    def run(method: Method) -> tuple[float, int]:
+        along = min_friction_along(grasp, W, gamma, method=method)
+        each = [min_friction(grasp, s, gamma, method=method) for s in singles]
         mus = [along.mu] + [r.mu for r in each if math.isfinite(r.mu)]
         return float(np.max(mus)), along.solves + sum(r.solves for r in each)
 
@@ -57,23 +64,19 @@ def _workload() -> tuple[Callable[[], tuple[float, int]], int]:
 
 
 def bench_friction_requirement() -> dict[str, Any]:
-    from tosscatch.grasp import friction
-
     run, samples = _workload()
-    bracket = friction._bracket
 
-    def plain() -> tuple[float, int]:
-        friction._bracket = lambda problem, F_o, lo, certified: (*certified, -math.inf, 0.0)
-        try:
-            return run()
-        finally:
-            friction._bracket = bracket
+    def ours() -> tuple[float, int]:
+        return run("auto")
 
-    (ours, base), _ = paired_median_times((run, plain), repeat=5, number=1)
-    (mu, solves), (mu_base, solves_base) = run(), plain()
+    def bisection() -> tuple[float, int]:
+        return run("bisection")
+
+    (median, base), _ = paired_median_times((ours, bisection), repeat=5, number=1)
+    (mu, solves), (mu_base, solves_base) = ours(), bisection()
     return {
-        "median_s": ours,
-        "baseline": "the same requirement by plain bisection (the bracket switched off)",
+        "median_s": median,
+        "baseline": "the conic bisection (Clarabel), method='bisection'",
         "baseline_median_s": base,
         "solves": solves,
         "baseline_solves": solves_base,
@@ -83,4 +86,37 @@ def bench_friction_requirement() -> dict[str, Any]:
     }
 
 
-BENCHMARKS = {"friction_requirement": bench_friction_requirement}
+def bench_friction_bracket() -> dict[str, Any]:
+    from tosscatch.grasp import friction
+
+    run, samples = _workload()
+    bracket = friction._bracket
+
+    def bracketed() -> tuple[float, int]:
+        return run("bisection")
+
+    def plain() -> tuple[float, int]:
+        friction._bracket = lambda problem, F_o, lo, certified: (*certified, -math.inf, 0.0)
+        try:
+            return run("bisection")
+        finally:
+            friction._bracket = bracket
+
+    (ours, base), _ = paired_median_times((bracketed, plain), repeat=5, number=1)
+    (mu, solves), (mu_base, solves_base) = bracketed(), plain()
+    return {
+        "median_s": ours,
+        "baseline": "the same bisection with the bracket switched off",
+        "baseline_median_s": base,
+        "solves": solves,
+        "baseline_solves": solves_base,
+        "mu_required": mu,
+        "baseline_mu_required": mu_base,
+        "samples": samples,
+    }
+
+
+BENCHMARKS = {
+    "friction_requirement": bench_friction_requirement,
+    "friction_bracket": bench_friction_bracket,
+}

@@ -9,13 +9,59 @@ frame, z into the dough) realise the body wrench ``F_o`` within the soft-finger 
     D^T Lambda = F_o,   sqrt(f_x^2 + f_y^2) <= mu f_z,   |m_z| <= gamma f_z,
     f_z >= f_min                                                            (P(mu))
 
-For a fixed ``mu`` this is a second-order-cone feasibility problem; the set of feasible
-``mu`` is an interval ``[mu*, inf)`` (a solution for ``mu`` is one for any larger ``mu``),
-so ``mu*`` follows by bisection on feasibility. Each feasibility problem is solved by
+``mu* = inf`` means no ``mu`` suffices: a finger would have to pull (below ``f_min``) or
+twist beyond ``gamma``.
+
+**Fixed normal forces** (``method="auto"``, the default). When no internal force (no
+vector of the null space of ``D^T``) moves a normal force, the wrench fixes them: three
+fingers with parallel normals, as under the pizza. Every solution then has the normal forces
+``f_z,i`` of the least-norm forces ``Lambda_0 = (D^T)^+ F_o`` (one below ``f_min``: no ``mu``
+suffices), the others are ``Lambda_0 + N y`` with ``N`` (4k, r) an orthonormal basis of the
+null space (``r = 6`` for k = 3), and all of ``P`` is one convex problem:
+
+    mu* = min t  over (y, t),   |f_t,i(y)| <= t f_z,i,   |m_z,i(y)| <= gamma f_z,i     (R)
+
+(the Dinkelbach step below, at fixed normals). :mod:`~tosscatch.grasp._friction_kernels`
+solves (R) by a log-barrier Newton method (per finger ``-log(t^2 - |u_i|^2) -
+log(1 - tau_i^2)``, ``u_i = f_t,i / f_z,i``, ``tau_i = m_z,i / (gamma f_z,i)``: barrier
+parameter 4k; damped Newton centring as the weight of ``t`` grows) and proves a lower bound
+by weak duality: for any ``w`` (6,), ``c_i = D_i w = [c_t; c_z; c_m]`` and any forces that
+realise ``F_o`` at friction ``t``,
+``w . F_o = sum_i c_i . lambda_i <= sum_i f_z,i (t |c_t,i| + c_z,i + gamma |c_m,i|)``, so
+
+    mu* >= (w . F_o - sum_i f_z,i (c_z,i + gamma |c_m,i|)) / sum_i f_z,i |c_t,i|.
+
+Two dual points are tried at each late centre: the barrier's gradient in the tangential
+forces and torsions mapped to ``w`` by least squares (on the central path a multiple of the
+optimal dual), and the one the active constraints imply (``c_t,i`` along ``f_t,i`` on each
+active cone, ``c_m,i`` along the torsion's sign on each active torsion bound, zero
+elsewhere, multipliers by least squares on ``N^T c = 0``), which the rounding of
+``t^2 - |u|^2`` at large barrier weights does not blur. The answer is the ratio of the
+returned forces (recomputed here with NumPy): an upper bound within
+:data:`~tosscatch.grasp._friction_kernels.GAP` = 1e-9 (relative) of the proven lower bound.
+These forces meet every cone exactly and the equality to rounding; the bisection instead
+accepts forces within :data:`FEASIBILITY_TOL`, so its answer can lie below ``mu*`` by that
+tolerance's share of the tangential load (up to about 1e-5 relative at the default toss's
+smallest requirements, 6.4e-7 at its worst sample) and is otherwise up to :data:`RTOL`
+above it.
+
+A trajectory is scanned in one compiled call
+(:func:`~tosscatch.grasp._friction_kernels.fixed_normal_scan`): a sample whose shifted basis
+(below) meets the running maximum needs nothing; otherwise (R) is solved, stopped early once
+its forces meet the running maximum. A sample the compiled method leaves undecided (a normal
+force below ``f_min``, no strictly feasible torsions as for one finger twisted beyond
+``gamma``, ``gamma = 0``, no convergence) goes to the conic bisection, and the scan resumes
+after it: infeasible wrenches are reported as before. ``method="bisection"`` uses the conic
+bisection for every grasp (the reference of the tests and the benchmark); for tilted normals
+it is the only method.
+
+**The conic bisection.** For a fixed ``mu``, ``P`` is a second-order-cone feasibility
+problem; the set of feasible ``mu`` is an interval ``[mu*, inf)`` (a solution for ``mu`` is
+one for any larger ``mu``), so ``mu*`` follows by bisection on feasibility. Each
+feasibility problem is solved by
 Clarabel (an interior-point conic solver: exact cones, no polyhedral approximation); a
 "feasible" answer counts only when its forces, recomputed here, meet every constraint to a
-stated tolerance. ``mu* = inf`` means no ``mu`` suffices: a finger would have to pull (below
-``f_min``) or twist beyond ``gamma``.
+stated tolerance.
 
 Along a trajectory the requirement is the largest per-sample ``mu*``; a sample whose wrench
 is feasible at the running maximum needs no bisection (one solve), so a toss of 160 samples
@@ -53,7 +99,8 @@ proven floor (by up to 0.63 of the tolerance's share of the tangential load on t
 seed-3, paper, UR5 and Panda runs), and the steps within :data:`FLOOR_GAP` of it keep their
 solves. Every step thus keeps its answer and ``mu*`` is the same to the last bit (on those
 five runs' 144 requirements: no difference) for fewer solves: on the default run 1558
-instead of 2604 (every solve of every requirement the run computes, counted alike). Where
+instead of 2604 (every solve of every requirement the run computes, counted alike, before
+the compiled method took the fixed-normal grasps). Where
 the tangential load is near the tolerance itself (e.g. ``mu ~ 1e-6``, :data:`RESOLVED`),
 Clarabel's answers are decided by the tolerance and the bisection keeps to its solves.
 """
@@ -106,13 +153,14 @@ class FrictionRequirement:
     """The least friction coefficient that realises one wrench, or a trajectory of wrenches.
 
     Attributes:
-        mu: the smallest mu [-] (within :data:`RTOL`) for which finger forces exist; ``inf``
-            when none exists for mu up to :data:`MU_MAX`.
+        mu: the smallest mu [-] (within the compiled method's gap, or :data:`RTOL` of the
+            bisection; module docstring) for which finger forces exist; ``inf`` when none
+            exists for mu up to :data:`MU_MAX`.
         status: ``"ok"`` or ``"infeasible"`` (mu is inf).
         lam: finger forces at ``mu`` (k, 4) [N, N, N, N m] (of the worst sample along a
             trajectory); nan when infeasible.
         index: the sample that needs ``mu`` (0 for a single wrench).
-        solves: conic solves used.
+        solves: solves used (Clarabel's, and the compiled method's optima).
         samples: the leading wrenches scanned in order (what ``resume`` continues; 0 for a
             result that is not such a scan).
         basis: forces (k, 4) that met ``P(mu)`` at a scanned sample, which the next

@@ -1,9 +1,11 @@
-r"""The exact friction requirement of many wrenches, with a cheap screen before the conic solves.
+r"""The exact friction requirement of many wrenches, with a cheap screen before the exact scan.
 
-:func:`~tosscatch.grasp.min_friction_along` costs one Clarabel solve per sample once its
-running maximum covers the sample, about a millisecond each; a 1.6 s toss at 1 kHz has 1600
-samples. Most of them need far less friction than the worst, and for those a sufficient
-certificate is much cheaper: if the weighted least-squares finger forces of
+:func:`~tosscatch.grasp.min_friction_along` solves a problem at every sample that its
+running maximum and the shifted forces of the last sample do not cover: a compiled optimum
+where the wrench fixes the normal forces (tens of microseconds), a Clarabel solve (about a
+millisecond) otherwise; a 1.6 s toss at 1 kHz has 1600 samples. Most of them need far less
+friction than the worst, and for those a sufficient certificate is cheaper still and
+batched: if the weighted least-squares finger forces of
 :func:`~tosscatch.grasp.distribute_wrench` (computed at the running ``mu``) realise the wrench
 and lie inside every cone at that ``mu`` (normal force at least ``f_min``, tangential within
 ``mu f_n``, torsion within ``gamma f_n``), then ``P(mu)`` is feasible, so that sample needs at
@@ -11,8 +13,8 @@ most ``mu``. Hence
 
     mu* = max(mu*(worst few by a demand estimate), mu*(samples the screen does not clear)),
 
-exactly the same number as :func:`~tosscatch.grasp.min_friction_along` on all samples (the
-tests check it); only the cost changes.
+the same number as :func:`~tosscatch.grasp.min_friction_along` on all samples (to the
+per-sample precision of its method; the tests check it); only the cost changes.
 """
 
 from __future__ import annotations
