@@ -63,27 +63,29 @@ def _workload() -> tuple[Callable[[Method], tuple[float, int]], int]:
     return run, len(W) + len(singles)
 
 
-def bench_friction_requirement() -> dict[str, Any]:
-    run, samples = _workload()
-
-    def ours() -> tuple[float, int]:
-        return run("auto")
-
-    def bisection() -> tuple[float, int]:
-        return run("bisection")
-
-    (median, base), _ = paired_median_times((ours, bisection), repeat=5, number=1)
-    (mu, solves), (mu_base, solves_base) = ours(), bisection()
+def _paired(
+    ours: Callable[[], tuple[float, int]], base: Callable[[], tuple[float, int]], what: str,
+    samples: int,
+) -> dict[str, Any]:  # fmt: skip
+    """``ours`` against the baseline ``base`` (described by ``what``) in interleaved rounds."""
+    (median, base_median), _ = paired_median_times((ours, base), repeat=5, number=1)
+    (mu, solves), (mu_base, solves_base) = ours(), base()
     return {
         "median_s": median,
-        "baseline": "the conic bisection (Clarabel), method='bisection'",
-        "baseline_median_s": base,
+        "baseline": what,
+        "baseline_median_s": base_median,
         "solves": solves,
         "baseline_solves": solves_base,
         "mu_required": mu,
         "baseline_mu_required": mu_base,
         "samples": samples,
     }
+
+
+def bench_friction_requirement() -> dict[str, Any]:
+    run, samples = _workload()
+    what = "the conic bisection (Clarabel), method='bisection'"
+    return _paired(lambda: run("auto"), lambda: run("bisection"), what, samples)
 
 
 def bench_friction_bracket() -> dict[str, Any]:
@@ -92,9 +94,6 @@ def bench_friction_bracket() -> dict[str, Any]:
     run, samples = _workload()
     bracket = friction._bracket
 
-    def bracketed() -> tuple[float, int]:
-        return run("bisection")
-
     def plain() -> tuple[float, int]:
         friction._bracket = lambda problem, F_o, lo, certified: (*certified, -math.inf, 0.0)
         try:
@@ -102,18 +101,8 @@ def bench_friction_bracket() -> dict[str, Any]:
         finally:
             friction._bracket = bracket
 
-    (ours, base), _ = paired_median_times((bracketed, plain), repeat=5, number=1)
-    (mu, solves), (mu_base, solves_base) = bracketed(), plain()
-    return {
-        "median_s": ours,
-        "baseline": "the same bisection with the bracket switched off",
-        "baseline_median_s": base,
-        "solves": solves,
-        "baseline_solves": solves_base,
-        "mu_required": mu,
-        "baseline_mu_required": mu_base,
-        "samples": samples,
-    }
+    what = "the same bisection with the bracket switched off"
+    return _paired(lambda: run("bisection"), plain, what, samples)
 
 
 BENCHMARKS = {

@@ -74,6 +74,17 @@ def _polygon_mu(grasp, F_o, gamma, min_normal, sides, inscribed) -> float:
     return hi
 
 
+def assert_meets_cones(grasp, F, lam, mu, gamma, min_normal, rtol_equality) -> None:
+    """Forces ``lam`` (k, 4) meet P(mu), recomputed here with NumPy: ``D^T Lambda = F``
+    within ``rtol_equality`` of ``max(1, |F|)``, and every cone exactly."""
+    scale = max(1.0, float(np.abs(F).max()))
+    np.testing.assert_allclose(grasp.D.T @ lam.ravel(), F, atol=rtol_equality * scale)
+    fz = lam[:, 2]
+    assert np.all(fz >= min_normal)
+    assert np.all(np.hypot(lam[:, 0], lam[:, 1]) <= mu * fz)
+    assert np.all(np.abs(lam[:, 3]) <= gamma * fz)
+
+
 def _random_wrench(rng, grasp) -> np.ndarray:
     # a dough pushed up and spun: mostly along the normal, a yaw moment, some of the rest
     F = rng.normal(size=6) * [1.0, 1.0, 0.0, 0.05, 0.05, 0.0]
@@ -190,11 +201,7 @@ def test_certificate_forces_meet_the_cones_at_their_ratio():
         F = _random_wrench(rng, grasp)
         mu_c, lam = problem.certificate(F, 0.8)
         assert math.isfinite(mu_c)
-        np.testing.assert_allclose(grasp.D.T @ lam.ravel(), F, atol=1e-9 * max(1.0, abs(F).max()))
-        fz = lam[:, 2]
-        assert np.all(fz >= 0.5)
-        assert np.all(np.hypot(lam[:, 0], lam[:, 1]) <= mu_c * fz)
-        assert np.all(np.abs(lam[:, 3]) <= GAMMA * fz)
+        assert_meets_cones(grasp, F, lam, mu_c, GAMMA, 0.5, 1e-9)
         assert mu_c >= _polygon_mu(grasp, F, GAMMA, 0.5, 16, inscribed=False) * (1 - 1e-6)
 
 

@@ -19,7 +19,7 @@ import math
 import numpy as np
 import pytest
 from grasp_support import RADIUS
-from test_friction import GAMMA, _grasp, _polygon_mu, _random_wrench
+from test_friction import GAMMA, _grasp, _polygon_mu, _random_wrench, assert_meets_cones
 
 from tosscatch.grasp import friction, min_friction, min_friction_along
 from tosscatch.grasp.friction import RTOL
@@ -146,12 +146,7 @@ def test_descent_forces_meet_the_cones_at_their_ratio(count, tilt, min_normal):
             continue
         ratio, lam = problem.descend(F, start, lam0)
         assert ratio <= start
-        scale = max(1.0, float(np.abs(F).max()))
-        np.testing.assert_allclose(grasp.D.T @ lam.ravel(), F, atol=1e-7 * scale)
-        fz = lam[:, 2]
-        assert np.all(fz >= min_normal)
-        assert np.all(np.hypot(lam[:, 0], lam[:, 1]) <= ratio * fz)
-        assert np.all(np.abs(lam[:, 3]) <= GAMMA * fz)
+        assert_meets_cones(grasp, F, lam, ratio, GAMMA, min_normal, 1e-7)
         outer = _polygon_mu(grasp, F, GAMMA, min_normal, 64, inscribed=False)
         assert ratio >= outer * (1.0 - 1e-6)
         if tilt == 0.0:

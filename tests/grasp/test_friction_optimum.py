@@ -22,7 +22,7 @@ import numpy as np
 import pinocchio as pin
 import pytest
 from grasp_support import RADIUS, THICKNESS, grasp_offset
-from test_friction import GAMMA, _random_wrench
+from test_friction import GAMMA, _random_wrench, assert_meets_cones
 
 from tosscatch.grasp import (
     Grasp,
@@ -101,13 +101,7 @@ def _check_against_clarabel(grasp, F, gamma, f_min) -> str:
     if math.isfinite(upper):  # the bisection's forces, made exact, bound mu* from above
         assert mu <= upper * (1.0 + GAP) + 1e-12
     # the returned forces meet P(mu), recomputed here (no tolerance on the cones)
-    lam = ours.lam
-    scale = max(1.0, float(np.abs(F).max()))
-    np.testing.assert_allclose(grasp.D.T @ lam.ravel(), F, atol=1e-9 * scale)
-    fz = lam[:, 2]
-    assert np.all(fz >= f_min)
-    assert np.all(np.hypot(lam[:, 0], lam[:, 1]) <= mu * fz)
-    assert np.all(np.abs(lam[:, 3]) <= gamma * fz)
+    assert_meets_cones(grasp, F, ours.lam, mu, gamma, f_min, 1e-9)
     # Clarabel finds no forces for P just below mu (by 1e-6, and by the tolerance's share
     # within which it accepts forces): the bisection's own test of infeasibility. (Its dual
     # ray, a Farkas certificate, is not reliably returned this close to mu*.)

@@ -161,6 +161,8 @@ def _ratio(x: Array, fz: Array) -> float:
     mu = 0.0
     for i in range(k):
         mu = max(mu, math.hypot(x[4 * i], x[4 * i + 1]) / fz[i])
+    if not mu < math.inf:  # (and NaN): no finite ratio to round
+        return math.inf
     ok = False
     while not ok:
         ok = True
