@@ -181,3 +181,24 @@ def test_an_unknown_method_names_the_field():
 
     with pytest.raises(GraspError, match="method"):
         min_friction(_parallel_grasp(0), np.zeros(6), GAMMA, method="newton")  # type: ignore[arg-type]
+
+
+def test_samples_the_compiled_method_leaves_undecided_get_the_bisections_answer():
+    # gamma = 0 (no torsion: no strictly feasible point for the barrier) leaves every
+    # sample to the conic bisection, through the compiled scan's hand-over and resumption;
+    # the answers must be the bisection's own, and an infeasible sample reported alike
+    grasp = _parallel_grasp(4)
+    rng = np.random.default_rng(11)
+    W = np.array([_random_wrench(rng, grasp) for _ in range(6)])
+    ours = min_friction_along(grasp, W, 0.0, 0.2)
+    reference = min_friction_along(grasp, W, 0.0, 0.2, method="bisection")
+    assert ours.status == reference.status == "ok"
+    assert (ours.mu, ours.index) == (reference.mu, reference.index)
+    np.testing.assert_array_equal(ours.lam, reference.lam)
+    pulled = W.copy()
+    pulled[3, 2] = -5.0  # [N] a pull off the hand at sample 3
+    for gamma in (0.0, GAMMA):
+        ours = min_friction_along(grasp, pulled, gamma, 0.2)
+        reference = min_friction_along(grasp, pulled, gamma, 0.2, method="bisection")
+        assert ours.status == reference.status == "infeasible"
+        assert ours.index == reference.index == 3

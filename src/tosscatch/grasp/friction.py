@@ -657,8 +657,9 @@ def _compiled_scan(
     mu, worst = (scan.mu if scan.first > 0 else -1.0), scan.worst
     problem: _Feasibility | None = None  # built only for a sample left undecided
     solves, i = scan.solves, scan.first
-    bisected = scan.worst if scan.first > 0 else -1  # the worst sample if bisected (resume:
-    while True:  # kept as it came)
+    # the worst sample when the bisection decided it (a resumed worst is kept as it came)
+    bisected_worst = scan.worst if scan.first > 0 else -1
+    while True:
         stop, mu, worst, used = fixed_normal_scan(
             W, i, mu, worst, basis, worst_lam, Dt, st.pinv, st.null, st.dual_map,
             gamma, min_normal, FEASIBILITY_TOL,
@@ -674,15 +675,15 @@ def _compiled_scan(
         if outcome is None:
             nan_forces = np.full((grasp.k, 4), np.nan)
             return FrictionRequirement(math.inf, "infeasible", nan_forces, stop, solves, stop)
-        bisected, mu_i, lam_i = outcome
-        if not bisected:
+        was_bisected, mu_i, lam_i = outcome
+        if not was_bisected:
             basis = lam_i.ravel().copy()
         elif mu < 0.0 or mu_i > mu:
             mu, worst, worst_lam, basis = mu_i, stop, lam_i.ravel().copy(), lam_i.ravel().copy()
-            bisected = stop
+            bisected_worst = stop
         i = stop + 1
     lam, mu = worst_lam.reshape(-1, 4), max(mu, 0.0)
-    if len(W) and worst != bisected:  # the compiled optimum's mu, recomputed from its forces
+    if len(W) and worst != bisected_worst:  # the compiled optimum's, recomputed from its forces
         ratio = _Cones(grasp, gamma, min_normal).cone_ratio(lam, W[worst])
         if not ratio <= mu * (1.0 + _ROUNDING):  # (numba's hypot may differ by an ulp)
             return min_friction_along(grasp, W, gamma, min_normal, method="bisection")
