@@ -161,14 +161,14 @@ _COST = {
 }  # fmt: skip
 
 # the friction requirement's compiled scan at fixed normals (tosscatch.grasp._friction_kernels;
-# the toss planner calls it first): its own group; 7.7-8.2 CPU s to compile, measured at load
+# the toss planner calls it first): its own group; 7.7-9.1 CPU s to compile, measured at load
 # averages 3-5 on the 2-core machine (the times above are on an idle one)
 GROUPS["friction"] = (
     Kernel("tosscatch.grasp._friction_kernels", "fixed_normal_scan", (
         _A2, _i8, _f8, _i8, _A1, _A1, _A2, _A2, _A2, _A2, _f8, _f8, _f8,
     )),
 )  # fmt: skip
-_COST["friction"] = 8.0
+_COST["friction"] = 8.5
 
 
 @dataclasses.dataclass(frozen=True)
