@@ -29,6 +29,12 @@ Deliberate exceptions, each with its reason:
   at 0.181 s, and 3.2621 revolutions 3.2604. Checked to 1e-2 (relative; one 1 ms tick of
   0.18 s) instead.
 
+- ``toss.mu_required`` (issue 18): the friction requirement is now the certified optimum of the
+  fixed-normal problem (:mod:`tosscatch.grasp.friction`, to 1e-9) instead of the top of a
+  bisection bracket of relative width ``RTOL`` = 1e-6 whose steps Clarabel judged within
+  ``FEASIBILITY_TOL``: 1.8452093005 became 1.8452083447 (-5.2e-7). Checked to 2e-6 (relative;
+  the bracket's width plus the tolerance's share) instead.
+
 The run is the paper preset (its toss and ``stop`` catch), the configuration the stored file
 was made with. Later changes of the default run by design (a planned toss, an absorbing
 catch, ...) replace the stored file and state their reason in the commit that does so.
@@ -56,6 +62,8 @@ JUDGED_DOUGH = {  # from the logged true dough, integrated between camera instan
     "catch.revolutions",
 }
 JUDGED_TOLERANCE = 1e-2  # [-] relative: one control tick of 0.18 s, a 1e-3 turn of 3.26
+FRICTION_OPTIMUM = {"toss.mu_required"}  # the optimum, no longer a bisection bracket's top
+FRICTION_TOLERANCE = 2e-6  # [-] relative: the bracket's RTOL 1e-6 and the tolerance's share
 
 
 def _leaves(value: Any, path: str = "") -> dict[str, Any]:
@@ -99,7 +107,11 @@ def test_every_stored_number_is_reproduced(
             continue
         got = new[path]
         assert isinstance(got, (int, float)) and not isinstance(got, bool), path
-        tol = JUDGED_TOLERANCE if path in JUDGED_DOUGH else TOLERANCE
+        tol = TOLERANCE
+        if path in JUDGED_DOUGH:
+            tol = JUDGED_TOLERANCE
+        elif path in FRICTION_OPTIMUM:
+            tol = FRICTION_TOLERANCE
         assert math.isclose(got, value, rel_tol=tol, abs_tol=TOLERANCE), (path, got, value)
         checked += 1
     assert checked > 200  # the comparison really walked the summary
