@@ -114,6 +114,13 @@ GROUPS: dict[str, tuple[Kernel, ...]] = {
             *_CHAIN, _A2, _A3, _A3, _A4, _A4, _f8, _A2, _A2, _A2, _A1, _A1, _A1,
             _A2, _A2, _A2, _A2, _A2, _A1, _A1, _A1, _A2, _f8, _f8, _f8,
         )),
+        # the tracking loops' runs of ticks with their log (the dough's inertias per tick)
+        Kernel("tosscatch.control._kernels", "track_ticks", (
+            *_CHAIN, _A2, _A2, _A4, _A4, types.float64[:, :, :, :, ::1],
+            types.float64[:, :, :, :, ::1], _f8, _A2, _A2, _A2, _A1, _A1, _A1, _A2, _A2, _A2,
+            _A2, _A2, _A1, _A1, _A2, _A2, _f8, _f8, _f8, _i8, _b1, _A2, _A2, _A2, _A3, _A3,
+            _A2, _A2, _A1,
+        )),
     ),
     # the toss plan's resolved rates and Magnus rotation (tosscatch.planning.toss._kernels,
     # 1.7 CPU s, compiled in the process that tosses: a run calls them first)

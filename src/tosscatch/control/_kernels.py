@@ -33,10 +33,24 @@ from numba import njit
 
 from tosscatch._gauss import solve_in_place
 from tosscatch._validate import Array
-from tosscatch.grasp.dynamics import euler_pose, kkt_solve, rkmk4_step, system_terms
+from tosscatch.grasp.dynamics import (
+    constraint_residuals,
+    euler_pose,
+    kkt_solve,
+    rkmk4_step_from,
+    stage_rates,
+    system_terms,
+)
 from tosscatch.robots.chain import dynamics_terms_unchecked
 
-__all__ = ["toss_torques", "tracking_tick"]
+__all__ = [
+    "TICKS_DONE",
+    "TICK_DECLINED",
+    "TICK_NOT_FINITE",
+    "toss_torques",
+    "track_ticks",
+    "tracking_tick",
+]
 
 _EPS = 2.220446049250313e-16  # float64 machine epsilon (numpy.finfo(float).eps)
 
@@ -233,13 +247,28 @@ def tracking_tick(
     for r in range(6):
         for k in range(6):
             F_o[k] += D_sel[r, k] * sol[6 + n + r]
+    # that solve is the first substep's first stage (the state, its terms, tau): its rates
+    first = np.empty(6 + 2 * n)
+    first[:6] = sol[:6]
+    first[6 : 6 + n] = qdot
+    first[6 + n :] = sol[6 : 6 + n]
     g, V, qq, qd = g_so, V_so, q, qdot
     arm = arm0
+    h_s = dt / M_o_steps.shape[0]
+    y0 = np.empty(6 + 2 * n)
     for s in range(M_o_steps.shape[0]):
-        st, g_raw, y1, g_proj, V_proj, g_st, J, Jdot, M_r, C, N = rkmk4_step(
+        y0[:6] = V
+        y0[6 : 6 + n] = qq
+        y0[6 + n :] = qd
+        ok = True
+        if s > 0:  # rkmk4_step's first stage (one call site of the step: it compiles once)
+            ok = stage_rates(
+                arm[0], arm[1], arm[2], arm[3], arm[4], arm[5], D_sel, M_o_steps[s, 0],
+                I_dot_steps[s, 0], mg, g, y0, tau, first,
+            )  # fmt: skip
+        st, g_raw, y1, g_proj, V_proj, g_st, J, Jdot, M_r, C, N = rkmk4_step_from(
             pl, ax, rv, ms, cm, it, tl, sp, gr, D_sel, M_o_steps[s], I_dot_steps[s], mg, g_to,
-            Ad_ot, g, V, qq, qd, arm[0], arm[1], arm[2], arm[3], arm[4], arm[5], tau,
-            dt / M_o_steps.shape[0],
+            Ad_ot, g, y0, first, ok, tau, h_s,
         )  # fmt: skip
         if st != 0:
             V, qq, qd = y1[:6].copy(), y1[6 : 6 + n].copy(), y1[6 + n :].copy()
@@ -247,3 +276,73 @@ def tracking_tick(
         g, V, qq, qd = g_proj, V_proj, y1[6 : 6 + n].copy(), y1[6 + n :].copy()
         arm = (g_st, J, Jdot, M_r, C, N)
     return 0, tau, F_o, g, V, qq, qd, arm[0], arm[1], arm[2], arm[3], arm[4], arm[5]
+
+
+#: :func:`track_ticks`' statuses: every tick before the motion's last done; the tick at the
+#: returned index declined (the caller does it by the NumPy path); the state there not finite.
+TICKS_DONE, TICK_DECLINED, TICK_NOT_FINITE = 0, 1, 3
+
+
+@njit(cache=True)
+def track_ticks(
+    pl: Array, ax: Array, rv: Array, ms: Array, cm: Array, it: Array, tl: Array, sp: int,
+    gr: Array, D_sel: Array, D_all: Array, M_o2: Array, I_dot2: Array, M_o_steps: Array,
+    I_dot_steps: Array, mg: float, g_to: Array, Ad_ot: Array, g_so: Array, V_so: Array,
+    q: Array, qdot: Array, g_st0: Array, J0: Array, Jdot0: Array, M0: Array, C0: Array,
+    N0: Array, tau_prev: Array, refs: Array, K_d: Array, kp: float, kv: float, dt: float,
+    start: int, residuals: bool, log_q: Array, log_qdot: Array, log_V: Array,
+    log_g_so: Array, log_g_st: Array, log_tau: Array, log_F: Array, log_res: Array,
+) -> tuple[int, int, Array, Array, Array, Array, Array, Array, Array, Array, Array, Array, Array]:  # fmt: skip  # noqa: E501
+    """The ticks ``start, start + 1, ...`` of :func:`tosscatch.planning.toss.track_motion`
+    in one call: :func:`tracking_tick` on each, its row of the log written in place.
+
+    ``refs`` (N, 6 + 6 + 3n): the plan's ``[V_so; Vdot_so; tau; q; qdot]`` at every tick's
+    midpoint; ``M_o2 .. I_dot_steps``: :func:`tracking_tick`'s dough inertias for every tick
+    (leading axis N - 1) or for all ticks (a rigid dough's, leading axis 1); ``D_all`` (4k,
+    6): all the grasp's rows, for the residual ``max(|A V|, pose error)`` of a tick's state
+    (:func:`~tosscatch.grasp.dynamics.constraint_residuals`, logged when ``residuals``).
+    Row ``i`` of ``log_q, log_qdot, log_V, log_g_so`` holds tick ``i``'s state, of
+    ``log_g_st`` its tool pose, of ``log_tau``, ``log_F`` the torques and the fingers' wrench
+    applied over it.
+
+    Returns:
+        ``(stop, status, g_so, V_so, q, qdot, tau, g_st, J, Jdot, M, C, N)``: ``stop`` the
+        first tick not done (rows ``start .. stop - 1`` written), the state there and its arm
+        terms, the torques of the tick before it; ``status`` :data:`TICKS_DONE` (``stop`` is
+        the motion's last tick, which has no step), :data:`TICK_DECLINED` (``stop`` needs
+        the NumPy path: a singular KKT matrix, a rank-deficient law, a step not finite) or
+        :data:`TICK_NOT_FINITE` (the state at ``stop``).
+    """
+    rigid = M_o2.shape[0] == 1
+    arm = (g_st0, J0, Jdot0, M0, C0, N0)
+    status = TICKS_DONE
+    i = start
+    while i < refs.shape[0] - 1:
+        finite = np.all(np.isfinite(q)) and np.all(np.isfinite(qdot))
+        if not (finite and np.all(np.isfinite(V_so))):
+            status = TICK_NOT_FINITE
+            break
+        k = 0 if rigid else i
+        st, tau, F_o, g1, V1, q1, qd1, g_st, J, Jdot, M_r, C, N = tracking_tick(
+            pl, ax, rv, ms, cm, it, tl, sp, gr, D_sel, M_o2[k], I_dot2[k], M_o_steps[k],
+            I_dot_steps[k], mg, g_to, Ad_ot, g_so, V_so, q, qdot, arm[0], arm[1], arm[2],
+            arm[3], arm[4], arm[5], tau_prev, refs[i], K_d, kp, kv, dt,
+        )  # fmt: skip
+        if st != 0:
+            status = TICK_DECLINED
+            break
+        log_q[i] = q
+        log_qdot[i] = qdot
+        log_V[i] = V_so
+        log_g_so[i] = g_so
+        log_g_st[i] = arm[0]
+        log_tau[i] = tau
+        log_F[i] = F_o
+        if residuals:
+            vel, pose = constraint_residuals(D_all, g_to, g_so, arm[0], arm[1], V_so, qdot)
+            log_res[i] = max(vel, pose)
+        g_so, V_so, q, qdot, tau_prev = g1, V1, q1, qd1, tau
+        arm = (g_st, J, Jdot, M_r, C, N)
+        i += 1
+    g_st, J, Jdot, M_r, C, N = arm
+    return i, status, g_so, V_so, q, qdot, tau_prev, g_st, J, Jdot, M_r, C, N

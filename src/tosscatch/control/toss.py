@@ -38,7 +38,7 @@ self-motion follows the plan too.
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Any, cast
+from typing import Any, Literal, cast
 
 import numpy as np
 
@@ -49,7 +49,14 @@ from tosscatch.errors import ControlError
 from tosscatch.grasp.dynamics import GraspedSystem, GraspState, SystemTerms
 from tosscatch.robots.robot import DynamicsTerms
 
-__all__ = ["TossCommand", "TossController"]
+__all__ = ["TicksStatus", "TossCommand", "TossController"]
+
+#: Why :meth:`TossController.tracking_ticks` stopped (its docstring).
+TicksStatus = Literal["done", "declined", "not_finite"]
+_TICKS_STATUS: dict[int, TicksStatus] = {
+    _kernels.TICKS_DONE: "done", _kernels.TICK_DECLINED: "declined",
+    _kernels.TICK_NOT_FINITE: "not_finite",
+}  # fmt: skip
 
 
 @dataclass(frozen=True)
@@ -184,3 +191,36 @@ class TossController:
         new = GraspState(g_so=g_so, V_so=V_so, q=q, qdot=qdot, t=t)
         system.remember_arm(new, DynamicsTerms(*arm))
         return tau, F_o, arm0, new
+
+    def tracking_ticks(
+        self, system: GraspedSystem, state: GraspState, tau_prev: Array, refs: Array,
+        inputs: tuple[list[float], tuple[Array, ...]], start: int, dt: float,
+        joint_gains: tuple[float, float], log: dict[str, Array], residuals: bool,
+    ) -> tuple[int, TicksStatus, Array, GraspState]:  # fmt: skip
+        """The ticks ``start, start + 1, ...`` of :func:`tosscatch.planning.toss.track_motion`
+        from ``state`` (at tick ``start``) as one compiled call
+        (:func:`tosscatch.control._kernels.track_ticks`, each tick :meth:`tracking_tick`'s),
+        writing their rows of ``log`` (arrays ``q, qdot, V, g_so, g_st, tau, F, res``) in
+        place; ``refs`` (N, ...) the plan's ``[V_so; Vdot_so; tau; q; qdot]`` at every tick's
+        midpoint, ``inputs`` the clock and the dough's inertias
+        (:meth:`~tosscatch.grasp.GraspedSystem.motion_inputs`).
+
+        Returns:
+            ``(stop, status, tau, state)``: the first tick not done and why (``done``: the
+            motion's last tick, which has no step; ``declined``: a tick the NumPy path must
+            do, :meth:`tracking_tick`'s ``None``; ``not_finite``: the state there), the
+            torques applied before it and the state there.
+        """
+        clock, inertias = inputs
+        args = system.loop_inputs(state, inertias)
+        kp, kv = (float(x) for x in joint_gains)
+        law = (np.ascontiguousarray(tau_prev, dtype=np.float64), refs, self.K_d, kp, kv, dt)
+        rows = tuple(log[k] for k in ("q", "qdot", "V", "g_so", "g_st", "tau", "F", "res"))
+        ticks = cast(Any, _kernels.track_ticks)  # mypy cannot count a variadic tuple's items
+        stop, status, g_so, V_so, q, qdot, tau, *arm = ticks(*args, *law, start, residuals, *rows)
+        why = _TICKS_STATUS[status]
+        if stop == start:
+            return stop, why, tau_prev, state
+        new = GraspState(g_so=g_so, V_so=V_so, q=q, qdot=qdot, t=clock[stop])
+        system.remember_arm(new, DynamicsTerms(*arm))
+        return stop, why, tau, new

@@ -29,7 +29,10 @@ from tosscatch._gauss import solve_in_place
 from tosscatch._validate import Array
 from tosscatch.robots.chain import dynamics_terms_unchecked
 
-__all__ = ["euler_pose", "kkt_solve", "rkmk4_step", "system_terms"]
+__all__ = [
+    "constraint_residuals", "euler_pose", "kkt_solve", "rkmk4_step", "rkmk4_step_from",
+    "stage_rates", "system_terms",
+]  # fmt: skip
 
 
 @njit(cache=True)
@@ -228,7 +231,7 @@ def _dexpinv(xi: Array, V: Array) -> Array:
 
 
 @njit(cache=True)
-def _stage(
+def stage_rates(
     g_st: Array, J: Array, Jdot: Array, M_r: Array, C: Array, N: Array, D_sel: Array,
     M_o: Array, I_dot: Array, mg: float, g_so: Array, y: Array, tau: Array, F: Array,
 ) -> bool:  # fmt: skip
@@ -275,10 +278,28 @@ def rkmk4_step(
     y0[:6] = V_so
     y0[6 : 6 + n] = q
     y0[6 + n :] = qdot
+    F0 = np.empty(6 + 2 * n)
+    ok = stage_rates(g_st0, J0, Jdot0, M0, C0, N0, D_sel, M_o3[0], I_dot3[0], mg, g_so, y0, tau, F0)
+    return rkmk4_step_from(
+        pl, ax, rv, ms, cm, it, tl, sp, gr, D_sel, M_o3, I_dot3, mg, g_to, Ad_ot, g_so, y0, F0,
+        ok, tau, h,
+    )  # fmt: skip
+
+
+@njit(cache=True)
+def rkmk4_step_from(
+    pl: Array, ax: Array, rv: Array, ms: Array, cm: Array, it: Array, tl: Array, sp: int,
+    gr: Array, D_sel: Array, M_o3: Array, I_dot3: Array, mg: float, g_to: Array,
+    Ad_ot: Array, g_so: Array, y0: Array, F0: Array, ok: bool, tau: Array, h: float,
+) -> tuple[int, Array, Array, Array, Array, Array, Array, Array, Array, Array, Array]:  # fmt: skip
+    """:func:`rkmk4_step` from ``y0 = [V_so; q; qdot]`` with the first stage's rates ``F0``
+    (``ok``: its KKT matrix was regular) already known: a tracking tick has solved that
+    stage's KKT system for the fingers' wrench (the same matrix, torques and right side)."""
+    n = (y0.shape[0] - 6) // 2
     F = np.empty((4, 6 + 2 * n))
+    F[0] = F0
     K = np.empty((4, 6))
     K[0] = y0[:6]
-    ok = _stage(g_st0, J0, Jdot0, M0, C0, N0, D_sel, M_o3[0], I_dot3[0], mg, g_so, y0, tau, F[0])
     for s, (frac, k) in enumerate(((0.5, 1), (0.5, 1), (1.0, 2))):
         xi = frac * h * K[s]
         y = y0 + frac * h * F[s]
@@ -286,7 +307,9 @@ def rkmk4_step(
         g_st, J, Jdot, M_r, C, N = dynamics_terms_unchecked(
             pl, ax, rv, ms, cm, it, tl, sp, gr, y[6 : 6 + n], y[6 + n :]
         )
-        ok &= _stage(g_st, J, Jdot, M_r, C, N, D_sel, M_o3[k], I_dot3[k], mg, g, y, tau, F[s + 1])
+        ok &= stage_rates(
+            g_st, J, Jdot, M_r, C, N, D_sel, M_o3[k], I_dot3[k], mg, g, y, tau, F[s + 1]
+        )
         K[s + 1] = _dexpinv(xi, y[:6])
     if not ok:
         e = np.empty((0, 0))
@@ -302,3 +325,90 @@ def rkmk4_step(
     )
     V_proj = Ad_ot @ (J @ y1[6 + n :])
     return 0, g_raw, y1, _compose(g_st, g_to), V_proj, g_st, J, Jdot, M_r, C, N
+
+
+@njit(cache=True)
+def _log_norm(R: Array, p: Array) -> float:
+    """``|log([R, p])^vee|`` of a rigid transform without the logarithm itself.
+
+    With ``theta`` in [0, pi] the angle and ``u`` the axis of ``R``, the twist ``[v; w]``
+    has ``w = theta u`` and ``p = V(w) v``; ``V`` is the identity along ``u`` and, on the
+    plane normal to ``u``, ``sin(theta)/theta`` plus ``(1 - cos(theta))/theta`` times a
+    quarter turn: it scales that plane by ``sin(theta/2) / (theta/2)``. So
+    ``|v|^2 = |p|^2 + (s^2 - 1) |p_perp|^2`` with ``s = (theta/2) / sin(theta/2)`` in
+    [1, pi/2], which needs only ``(u . p)^2``: from the skew part ``sin(theta) u`` below a
+    quarter turn (where a small ``sin`` blurs ``u`` only as ``s^2 - 1 ~ theta^2 / 12``
+    shrinks), from the symmetric part ``cos(theta) I + (1 - cos(theta)) u u^T`` above
+    (``1 - cos >= 1`` there, and near ``pi`` where ``sin`` loses the axis);
+    ``theta = atan2(|sin|, cos)`` is accurate at every angle.
+    """
+    a0 = 0.5 * (R[2, 1] - R[1, 2])
+    a1 = 0.5 * (R[0, 2] - R[2, 0])
+    a2 = 0.5 * (R[1, 0] - R[0, 1])
+    sin_t = np.sqrt(a0 * a0 + a1 * a1 + a2 * a2)
+    cos_t = 0.5 * (R[0, 0] + R[1, 1] + R[2, 2] - 1.0)
+    theta = np.arctan2(sin_t, cos_t)
+    pp = p[0] * p[0] + p[1] * p[1] + p[2] * p[2]
+    if cos_t >= 0.0:  # (u . p)^2 from the skew part
+        ap = a0 * p[0] + a1 * p[1] + a2 * p[2]
+        axial = ap * ap / (sin_t * sin_t) if sin_t > 0.0 else 0.0
+    else:  # (u . p)^2 = (p^T S p - cos |p|^2) / (1 - cos), S the symmetric part
+        Sp = 0.0
+        for i in range(3):
+            for j in range(3):
+                Sp += p[i] * 0.5 * (R[i, j] + R[j, i]) * p[j]
+        axial = (Sp - cos_t * pp) / (1.0 - cos_t)
+    half = 0.5 * theta
+    if half < 1e-4:  # s^2 - 1 = half^2 / 3 + O(half^4) (the next term below 1e-17)
+        s2m1 = half * half / 3.0
+    else:
+        s = half / np.sin(half)
+        s2m1 = s * s - 1.0
+    v2 = pp + s2m1 * max(pp - axial, 0.0)
+    return float(np.sqrt(v2 + theta * theta))
+
+
+@njit(cache=True)
+def constraint_residuals(
+    D: Array, g_to: Array, g_so: Array, g_st: Array, J: Array, V_so: Array, qdot: Array
+) -> tuple[float, float]:
+    """``(|A V| [m/s, rad/s], |log(g_to^-1 g_st^-1 g_so)| [m, rad])`` on all the grasp's
+    rows ``D`` (4k, 6): :meth:`~tosscatch.grasp.GraspedSystem.residuals`, compiled, with
+    ``A V = D (V_so - Ad_{g_ot} J qdot)`` (:func:`system_terms`' rows)."""
+    n = qdot.shape[0]
+    Ad = _relative_adjoint(g_so, g_st)
+    Jq = np.zeros(6)
+    for i in range(6):
+        for j in range(n):
+            Jq[i] += J[i, j] * qdot[j]
+    rel = np.empty(6)  # V_so - Ad_{g_ot} J qdot
+    for i in range(6):
+        s = V_so[i]
+        for k in range(6):
+            s -= Ad[i, k] * Jq[k]
+        rel[i] = s
+    vel = 0.0
+    for r in range(D.shape[0]):
+        s = 0.0
+        for k in range(6):
+            s += D[r, k] * rel[k]
+        vel += s * s
+    # g_to^-1 g_st^-1 g_so = g_to^-1 g_ts g_so: rotation R_to^T R_st^T R_so and position
+    # R_to^T (R_st^T (p_so - p_st) - p_to)
+    R_ts = np.empty((3, 3))
+    p_ts = np.empty(3)
+    for i in range(3):
+        for j in range(3):
+            R_ts[i, j] = g_st[0, i] * g_so[0, j] + g_st[1, i] * g_so[1, j] + g_st[2, i] * g_so[2, j]
+        p_ts[i] = 0.0
+        for k in range(3):
+            p_ts[i] += g_st[k, i] * (g_so[k, 3] - g_st[k, 3])
+    R = np.empty((3, 3))
+    p = np.empty(3)
+    for i in range(3):
+        for j in range(3):
+            R[i, j] = g_to[0, i] * R_ts[0, j] + g_to[1, i] * R_ts[1, j] + g_to[2, i] * R_ts[2, j]
+        p[i] = 0.0
+        for k in range(3):
+            p[i] += g_to[k, i] * (p_ts[k] - g_to[k, 3])
+    return float(np.sqrt(vel)), _log_norm(R, p)

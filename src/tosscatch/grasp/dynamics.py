@@ -50,10 +50,13 @@ from tosscatch.bodies.dough import Dough
 from tosscatch.errors import GraspError
 from tosscatch.grasp import _kernels
 
-# the compiled pieces other rooms' kernels call (the toss law's tracking tick)
+# the compiled pieces other rooms' kernels call (the toss law's tracking tick and loop)
+from tosscatch.grasp._kernels import constraint_residuals as constraint_residuals
 from tosscatch.grasp._kernels import euler_pose as euler_pose
 from tosscatch.grasp._kernels import kkt_solve as kkt_solve
 from tosscatch.grasp._kernels import rkmk4_step as rkmk4_step
+from tosscatch.grasp._kernels import rkmk4_step_from as rkmk4_step_from
+from tosscatch.grasp._kernels import stage_rates as stage_rates
 from tosscatch.grasp._kernels import system_terms as system_terms
 from tosscatch.grasp.contacts import Grasp, constraint_matrix
 from tosscatch.lie.fast import adjoint_transform, bracket, cross, inverse_se3
@@ -186,6 +189,7 @@ class GraspedSystem:
         self.n = robot.n
         self._rows = list(grasp.rows)
         self._D_sel = np.ascontiguousarray(grasp.D[self._rows])
+        self._D_all = np.array(grasp.D, dtype=float)  # writable: the loop kernel's signature
         self._rigid_M_o: Array | None = None
         if dough.is_rigid:
             self._rigid_M_o = dough.mass_matrix(0.0)
@@ -402,12 +406,44 @@ class GraspedSystem:
         control tick of ``dt`` [s] from ``state`` held over ``substeps`` RKMK4 steps: the
         chain, ``D_sel``, the dough's inertias at the state and at ``t + dt/2``, those of
         the substeps' stages, the weight, ``g_to``, ``Ad_ot``, the state and its arm terms."""
-        arm = self._arm_terms(state.q, state.qdot)
         return (
             *self._chain, self._D_sel, *self._tick_inertias(state.t, dt, substeps),
-            self._weight, self._g_to, self._Ad_ot,
+            self._weight, self._g_to, self._Ad_ot, *self._state_inputs(state),
+        )  # fmt: skip
+
+    def _state_inputs(self, state: GraspState) -> tuple[Array, ...]:
+        """``g_so, V_so, q, qdot`` and the arm's terms there, as the compiled ticks take them."""
+        arm = self._arm_terms(state.q, state.qdot)
+        return (
             state.g_so, state.V_so, state.q, state.qdot, arm.g_st, arm.J_body, arm.Jdot_body,
             arm.M, arm.C, arm.N,
+        )  # fmt: skip
+
+    def motion_inputs(
+        self, t0: float, ticks: int, dt: float, substeps: int
+    ) -> tuple[list[float], tuple[Array, ...]]:
+        """For ``ticks`` control ticks of ``dt`` [s] from ``t0`` [s], each held over
+        ``substeps`` RKMK4 steps: the clock at each tick (as the steps advance it) and the
+        dough's inertias of :meth:`tick_inputs` for every tick but the last, stacked (a
+        rigid dough's once, leading axis 1), for :func:`tosscatch.control._kernels.track_ticks`."""
+        h = dt / substeps
+        clock = [t0]
+        for _ in range(ticks - 1):
+            t = clock[-1]
+            for _ in range(substeps):
+                t = t + h  # the clock as GraspedSystem.step advances it
+            clock.append(t)
+        times = clock[:1] if self._rigid_stages is not None else clock[:-1]
+        per_tick = [self._tick_inertias(t, dt, substeps) for t in times]
+        return clock, tuple(np.stack([x[j] for x in per_tick]) for j in range(4))
+
+    def loop_inputs(self, state: GraspState, inertias: tuple[Array, ...]) -> tuple[Any, ...]:
+        """The grasp's arguments of :func:`tosscatch.control._kernels.track_ticks` from
+        ``state``: the chain, ``D_sel``, all the grasp's rows ``D``, ``inertias`` (from
+        :meth:`motion_inputs`), the weight, ``g_to``, ``Ad_ot``, the state, its arm terms."""
+        return (
+            *self._chain, self._D_sel, self._D_all, *inertias, self._weight, self._g_to,
+            self._Ad_ot, *self._state_inputs(state),
         )  # fmt: skip
 
     def _tick_inertias(self, t: float, dt: float, substeps: int) -> tuple[Array, ...]:

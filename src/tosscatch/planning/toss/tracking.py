@@ -22,6 +22,7 @@ DAE's multipliers under the applied torques) goes through
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from typing import Any, Literal, Protocol
 
@@ -112,7 +113,7 @@ def track_motion(
     substeps: int = 2,
     joint_gains: tuple[float, float] = (400.0, 40.0),
     residuals: bool = False,
-    fused: bool = True,
+    fused: bool | Literal["tick"] = True,
 ) -> tuple[dict[str, list[Any]], GraspState, bool]:
     """Track a sampled motion on the grasp DAE (module docstring): the toss's and the absorb's.
 
@@ -126,10 +127,11 @@ def track_motion(
         substeps: RKMK4 steps per control period.
         joint_gains: ``(K_p [1/s^2], K_v [1/s])`` of the null-space reference.
         residuals: also log the DAE's constraint residual at every tick (``"res"``).
-        fused: each tick as the controller's one compiled call (its ``tracking_tick``,
-            when it has one and the system is compiled); ``False``: the NumPy loop, the
-            reference the tests compare it with (the fused tick falls back to it where it
-            returns ``None``).
+        fused: ``True``: the ticks as the controller's one compiled call for a run of them
+            (its ``tracking_ticks``, when it has one and the system is compiled; else as
+            ``"tick"``); ``"tick"``: each tick as one compiled call (its ``tracking_tick``);
+            ``False``: the NumPy loop, the reference the tests compare them with (the
+            compiled ticks fall back to it for a tick they decline).
 
     Returns:
         ``(log, last state, finite)``: per tick ``q, qdot, V, g_so, g_st`` (up to the last
@@ -137,17 +139,21 @@ def track_motion(
         wrenches ``F``.
     """
     dt = float(motion.t[1] - motion.t[0])
-    kp, kv = joint_gains
-    keys = ("q", "qdot", "tau", "V", "F", "g_so", "g_st") + (("res",) if residuals else ())
-    log: dict[str, list[Any]] = {k: [] for k in keys}
-    tau = motion.tau[0]
     halfway = _midpoints(motion)
-    fast = getattr(controller, "tracking_tick", None) if fused and system.compiled else None
     ref_rows = np.ascontiguousarray(
         np.hstack([halfway[k].reshape(len(motion.t), -1) for k in _REFERENCE]), dtype=float
     )
+    compiled = bool(fused) and system.compiled
+    ticks = getattr(controller, "tracking_ticks", None) if compiled and fused is True else None
+    if ticks is not None:
+        loop = _Loop(system, controller, halfway, dt, substeps, joint_gains, residuals)
+        return loop.run(ticks, state, motion.tau[0], ref_rows)
+    keys = ("q", "qdot", "tau", "V", "F", "g_so", "g_st") + (("res",) if residuals else ())
+    log: dict[str, list[Any]] = {k: [] for k in keys}
+    tau = motion.tau[0]
+    fast = getattr(controller, "tracking_tick", None) if compiled else None
     for i in range(len(motion.t)):
-        if not all(np.isfinite(x).all() for x in (state.q, state.qdot, state.V_so)):
+        if not _finite(state):
             return log, state, False  # the log ends with the last finite state
         log["q"].append(state.q)
         log["qdot"].append(state.qdot)
@@ -162,33 +168,119 @@ def track_motion(
         done = fast(system, state, tau, ref_rows[i], dt, substeps, joint_gains) if fast else None
         if done is not None:
             tau, F_o, arm, state_next = done
-            log["g_st"].append(arm.g_st.copy())
-            if residuals:
-                log["res"].append(max(system.residuals(state, arm)))
-            log["tau"].append(tau)
-            log["F"].append(F_o)
-            state = state_next
-            continue
-        terms = system.terms(state)
-        # the tool pose of the terms' chain pass (robots.chain): fk(q) to round-off, one pass less
-        log["g_st"].append(terms.arm.g_st.copy())
+            g_st = arm.g_st.copy()
+            res = max(system.residuals(state, arm)) if residuals else math.nan
+        else:
+            ref = {k: x[i] for k, x in halfway.items()}
+            g_st, res, tau, F_o, state_next = _reference_tick(
+                system, controller, state, tau, ref, dt, substeps, joint_gains, residuals
+            )
+        log["g_st"].append(g_st)
         if residuals:
-            log["res"].append(max(system.residuals(state, terms.arm)))
-        mid = system.predict_euler(state, tau, 0.5 * dt)
-        mid_terms = system.terms(mid)
-        ref = {k: x[i] for k, x in halfway.items()}
-        tau_ref = ref["tau"] + mid_terms.arm.M @ (
-            kp * (ref["q"] - mid.q) + kv * (ref["qdot"] - mid.qdot)
-        )
-        cmd = controller.command(
-            mid_terms, mid.V_so, V_d=ref["V_so"], Vdot_d=ref["Vdot_so"], tau_ref=tau_ref
-        )
-        tau = np.asarray(cmd.tau, dtype=float)
+            log["res"].append(res)
         log["tau"].append(tau)
-        log["F"].append(system.solve(terms, tau).F_o)
-        for _ in range(substeps):
-            state, _ = system.step(state, tau, dt / substeps, drift=False)
+        log["F"].append(F_o)
+        state = state_next
     return log, state, True
+
+
+def _finite(state: GraspState) -> bool:
+    return all(np.isfinite(x).all() for x in (state.q, state.qdot, state.V_so))
+
+
+def _reference_tick(
+    system: GraspedSystem, controller: PlanController, state: GraspState, tau: Array,
+    ref: dict[str, Array], dt: float, substeps: int, joint_gains: tuple[float, float],
+    residuals: bool,
+) -> tuple[Array, float, Array, Array, GraspState]:  # fmt: skip
+    """One tick by the NumPy path (module docstring) from ``state`` under the previous
+    torques ``tau``, ``ref`` the plan at the tick's midpoint: ``(tool pose, residual (NaN
+    unless asked), the torques, the fingers' wrench, the state a tick later)``."""
+    kp, kv = joint_gains
+    terms = system.terms(state)
+    # the tool pose of the terms' chain pass (robots.chain): fk(q) to round-off, one pass less
+    g_st = terms.arm.g_st.copy()
+    res = max(system.residuals(state, terms.arm)) if residuals else math.nan
+    mid = system.predict_euler(state, tau, 0.5 * dt)
+    mid_terms = system.terms(mid)
+    tau_ref = ref["tau"] + mid_terms.arm.M @ (
+        kp * (ref["q"] - mid.q) + kv * (ref["qdot"] - mid.qdot)
+    )
+    cmd = controller.command(
+        mid_terms, mid.V_so, V_d=ref["V_so"], Vdot_d=ref["Vdot_so"], tau_ref=tau_ref
+    )
+    tau = np.asarray(cmd.tau, dtype=float)
+    F_o = system.solve(terms, tau).F_o
+    for _ in range(substeps):
+        state, _ = system.step(state, tau, dt / substeps, drift=False)
+    return g_st, res, tau, F_o, state
+
+
+class _Loop:
+    """:func:`track_motion` by a controller's ``tracking_ticks``: runs of ticks in one
+    compiled call each, the log in preallocated arrays, a declined tick by the NumPy path."""
+
+    def __init__(
+        self, system: GraspedSystem, controller: PlanController, halfway: dict[str, Array],
+        dt: float, substeps: int, joint_gains: tuple[float, float], residuals: bool,
+    ) -> None:  # fmt: skip
+        self.system, self.controller, self.halfway = system, controller, halfway
+        self.dt, self.substeps, self.gains, self.residuals = dt, substeps, joint_gains, residuals
+        N, n = len(halfway["q"]), system.n
+        self.N = N
+        self.log: dict[str, Array] = {
+            "q": np.empty((N, n)), "qdot": np.empty((N, n)), "tau": np.empty((N, n)),
+            "V": np.empty((N, 6)), "F": np.empty((N - 1, 6)), "g_so": np.empty((N, 4, 4)),
+            "g_st": np.empty((N, 4, 4)), "res": np.empty(N),
+        }  # fmt: skip
+
+    def run(
+        self, ticks: Any, state: GraspState, tau: Array, refs: Array
+    ) -> tuple[dict[str, list[Any]], GraspState, bool]:
+        system, N = self.system, self.N
+        inputs = system.motion_inputs(state.t, N, self.dt, self.substeps)
+        i = 0
+        while True:
+            i, why, tau, state = ticks(
+                system, state, tau, refs, inputs, i, self.dt, self.gains, self.log,
+                self.residuals,
+            )  # fmt: skip
+            if why == "not_finite":
+                return self._lists(i), state, False
+            if why == "done":
+                break
+            ref = {k: x[i] for k, x in self.halfway.items()}
+            self._state_row(i, state)
+            g_st, res, tau, F_o, state = _reference_tick(
+                system, self.controller, state, tau, ref, self.dt, self.substeps, self.gains,
+                self.residuals,
+            )  # fmt: skip
+            self._tick_row(i, g_st, res, tau, F_o)
+            i += 1
+            if i == N - 1 or not _finite(state):
+                break
+        if not _finite(state):
+            return self._lists(i), state, False
+        self._state_row(N - 1, state)  # the last tick: its state, no step
+        res = max(system.residuals(state)) if self.residuals else math.nan
+        self._tick_row(N - 1, system.robot.fk(state.q), res, tau, None)
+        return self._lists(N), state, True
+
+    def _state_row(self, i: int, state: GraspState) -> None:
+        log = self.log
+        log["q"][i], log["qdot"][i], log["V"][i] = state.q, state.qdot, state.V_so
+        log["g_so"][i] = state.g_so
+
+    def _tick_row(self, i: int, g_st: Array, res: float, tau: Array, F_o: Array | None) -> None:
+        log = self.log
+        log["g_st"][i], log["res"][i], log["tau"][i] = g_st, res, tau
+        if F_o is not None:
+            log["F"][i] = F_o
+
+    def _lists(self, rows: int) -> dict[str, list[Any]]:
+        """The first ``rows`` ticks' log as :func:`track_motion` returns it."""
+        keys = ("q", "qdot", "tau", "V", "F", "g_so", "g_st") + (("res",) if self.residuals else ())
+        return {k: list(self.log[k][: min(rows, len(self.log[k]))]) for k in keys}
 
 
 def track_plan(
