@@ -69,8 +69,9 @@ def paired_steps(monkeypatch: pytest.MonkeyPatch) -> Iterator[list[float]]:
         return new, report
 
     monkeypatch.setattr(GraspedSystem, "step", step)
-    # the tracking loop's steps, not its fused tick (which tests/toss_plan compares with them)
+    # the tracking loop's steps, not its compiled ticks (tests/toss_plan compares them with it)
     monkeypatch.setattr(TossController, "tracking_tick", lambda *_: None)
+    monkeypatch.setattr(TossController, "tracking_ticks", None)
     yield found
 
 
