@@ -21,7 +21,12 @@ the kernel with ``numpy.linalg.solve`` / ``inv`` / ``lstsq``.
 :func:`tracking_tick` is a whole 1 kHz tick of the tracking loop
 (:func:`tosscatch.planning.toss.track_motion`) around :func:`toss_torques`, on the grasp's
 kernels (:mod:`tosscatch.grasp.dynamics` names them), so that a tick does not return to
-Python; the tests compare it tick by tick with the NumPy loop.
+Python; its fingers' wrench comes from the KKT solve that is also its first RKMK4 stage
+(the same matrix, torques and right side), solved once. :func:`track_ticks` runs a motion's
+ticks through it in one call, the log and the constraint residual
+(:func:`~tosscatch.grasp.dynamics.constraint_residuals`) written into the caller's arrays,
+so that a motion does not return to Python until a tick it cannot do. The tests compare
+both tick by tick with the NumPy loop, and the loop with the per-tick call to the bit.
 """
 
 from __future__ import annotations

@@ -14,10 +14,15 @@ expressions: they compile faster):
 - :func:`rkmk4_step`: a whole RKMK4 step of :meth:`~tosscatch.grasp.GraspedSystem.step`,
   its four stages' arm terms by the compiled chain (:mod:`tosscatch.robots.chain`), then the
   two kernels above, the SE(3) exponential and ``dexp^-1`` on the dough's pose, and the
-  projection with the arm's terms at the new state.
+  projection with the arm's terms at the new state (:func:`rkmk4_step_from`: the same from
+  a first stage already solved);
+- :func:`constraint_residuals`: :meth:`~tosscatch.grasp.GraspedSystem.residuals` (the
+  velocity residual on all 4k rows and the norm of the pose error's logarithm), for the
+  compiled tracking loop's log.
 
 The tests compare the first two with the NumPy formulas of :mod:`tosscatch.grasp.contacts`
-and ``numpy.linalg.solve``, the step with the NumPy step on Pinocchio's terms.
+and ``numpy.linalg.solve``, the step with the NumPy step on Pinocchio's terms, the residuals
+with :meth:`~tosscatch.grasp.GraspedSystem.residuals` (Pinocchio's ``log6``).
 """
 
 from __future__ import annotations

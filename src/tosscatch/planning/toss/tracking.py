@@ -9,9 +9,12 @@ over ``substeps`` RKMK4 steps of :class:`~tosscatch.grasp.GraspedSystem`. The re
 that fixes the redundant arm's null space is the plan's torque plus a joint-space PD towards
 the plan's joint motion (``joint_gains``), scaled by the mass matrix.
 
-A controller with a ``tracking_tick`` (the toss law's) runs each tick as one compiled call
-(:func:`tosscatch.control._kernels.tracking_tick`); the NumPy loop here stays as the
-reference (``fused=False``) and takes the ticks that call declines (a singular system).
+A controller with a ``tracking_ticks`` (the toss law's) runs the motion's ticks as one
+compiled call (:func:`tosscatch.control._kernels.track_ticks`: each tick the one-tick kernel
+:func:`~tosscatch.control._kernels.tracking_tick`, the log written into preallocated arrays,
+the constraint residual compiled), which stops at a tick it cannot do (a singular system, a
+step not finite); that tick is done by the NumPy loop here and the call resumes after it. The
+per-tick call (``fused="tick"``) and the NumPy loop (``fused=False``, the reference) stay.
 
 The dough is released at the plan's release tick. Everything the result reports is
 recomputed from the logged states: the wrench the fingers really apply at each tick (the
