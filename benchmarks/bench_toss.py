@@ -12,19 +12,29 @@
   terms from :class:`Dough`, and ``Lambda`` from eq. (10) with explicit inverses.
 - extra keys: ``toss_wall_s`` (one default :func:`run_toss`), ``toss_simulated_s``,
   ``real_time_factor`` (simulated / wall), ``max_difference`` between the two evaluations.
+
+``tracking_loop``: a tick of the default planned toss's tracking (:func:`track_motion` with
+the residuals) when the motion's ticks are one compiled call, against one compiled call per
+tick (``fused="tick"``), in paired rounds; ``speedup`` their median ratio.
 """
 
 from __future__ import annotations
 
 import time
+from collections.abc import Callable
+from typing import Literal
 
 import numpy as np
 
-from benchmarks._timing import median_time
+from benchmarks._timing import median_time, paired_median_times
+from tosscatch.control.toss import TossController
 from tosscatch.grasp import SOFT_FINGER_BASIS, GraspedSystem, GraspState
 from tosscatch.lie import adjoint_inv, bracket
+from tosscatch.planning.toss import plan_toss, track_motion
 from tosscatch.robots import rodyman_right_arm
+from tosscatch.scenarios.pizza import PizzaConfig
 from tosscatch.scenarios.pizza.config import DEFAULT_Q0, PizzaParams, make_dough
+from tosscatch.scenarios.pizza.planned_toss import toss_problem
 from tosscatch.scenarios.pizza.toss import make_toss_grasp, run_toss
 
 
@@ -103,4 +113,33 @@ def bench_toss_phase() -> dict:
     }
 
 
-BENCHMARKS = {"toss_phase": bench_toss_phase}
+def bench_tracking_loop() -> dict:
+    """The default planned toss tracked with its constraint residuals (as ``track_plan``
+    does): its ticks as one compiled call against the baseline, one compiled call per tick
+    with the log and the residual in Python (``fused="tick"``), paired rounds; per tick."""
+    cfg = PizzaConfig()
+    setup = cfg.toss_setup()
+    robot = rodyman_right_arm(gravity=cfg.gravity)
+    dough = make_dough(cfg.dough)
+    grasp = make_toss_grasp(setup, dough)
+    problem = toss_problem(setup, robot, dough, grasp)
+    T = plan_toss(problem).toss
+    system = GraspedSystem(robot, dough, grasp, setup.gravity)
+    state = system.initial_state(T.q[0], T.qdot[0], t=float(T.t[0]))
+    law = TossController(setup.toss.K_d_matrix, problem.V_release)
+
+    def run(fused: bool | Literal["tick"]) -> Callable[[], object]:
+        return lambda: track_motion(system, T, law, state, residuals=True, fused=fused)
+
+    (loop, tick), ratio = paired_median_times([run(True), run("tick")], repeat=7, number=1)
+    ticks = len(T.t) - 1
+    return {
+        "median_s": loop / ticks,
+        "baseline": "one compiled call per tick, the log and the residual in Python",
+        "baseline_median_s": tick / ticks,
+        "speedup": 1.0 / ratio,
+        "ticks": ticks,
+    }
+
+
+BENCHMARKS = {"toss_phase": bench_toss_phase, "tracking_loop": bench_tracking_loop}
