@@ -94,5 +94,5 @@ def test_the_log_norm_is_exact_at_every_angle(seed: int) -> None:
         w = rng.normal(size=3)
         xi = np.concatenate((rng.normal(size=3), angle * w / np.linalg.norm(w)))
         T = exp_twist(xi)
-        got = _kernels._log_norm(np.ascontiguousarray(T[:3, :3]), np.ascontiguousarray(T[:3, 3]))
+        got = _kernels._log_norm(np.ascontiguousarray(T))
         assert abs(got - np.linalg.norm(xi)) < EXACT * max(1.0, np.linalg.norm(xi)), angle

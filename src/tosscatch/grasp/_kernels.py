@@ -41,16 +41,26 @@ __all__ = [
 
 
 @njit(cache=True)
-def _relative_adjoint(g_so: Array, g_st: Array) -> Array:
-    """``Ad_{g_ot}`` (6, 6) with ``g_ot = g_so^-1 g_st``: ``[[R, p^ R], [0, R]]``."""
-    R = np.empty((3, 3))
-    p = np.empty(3)
+def _inverse_times(g_a: Array, g_b: Array) -> Array:
+    """``g_a^-1 g_b`` (4, 4) of two rigid transforms: ``[R_a^T R_b, R_a^T (p_b - p_a)]``."""
+    out = np.zeros((4, 4))
     for i in range(3):
         for j in range(3):
-            R[i, j] = g_so[0, i] * g_st[0, j] + g_so[1, i] * g_st[1, j] + g_so[2, i] * g_st[2, j]
-        p[i] = 0.0
+            out[i, j] = g_a[0, i] * g_b[0, j] + g_a[1, i] * g_b[1, j] + g_a[2, i] * g_b[2, j]
+        s = 0.0
         for k in range(3):
-            p[i] += g_so[k, i] * (g_st[k, 3] - g_so[k, 3])
+            s += g_a[k, i] * (g_b[k, 3] - g_a[k, 3])
+        out[i, 3] = s
+    out[3, 3] = 1.0
+    return out
+
+
+@njit(cache=True)
+def _relative_adjoint(g_so: Array, g_st: Array) -> Array:
+    """``Ad_{g_ot}`` (6, 6) with ``g_ot = g_so^-1 g_st``: ``[[R, p^ R], [0, R]]``."""
+    g_ot = _inverse_times(g_so, g_st)
+    R = g_ot[:3, :3]
+    p = g_ot[:3, 3]
     Ad = np.zeros((6, 6))
     for i in range(3):
         for j in range(3):
@@ -333,8 +343,8 @@ def rkmk4_step_from(
 
 
 @njit(cache=True)
-def _log_norm(R: Array, p: Array) -> float:
-    """``|log([R, p])^vee|`` of a rigid transform without the logarithm itself.
+def _log_norm(g: Array) -> float:
+    """``|log(g)^vee|`` of a rigid transform ``g = [R, p]`` without the logarithm itself.
 
     With ``theta`` in [0, pi] the angle and ``u`` the axis of ``R``, the twist ``[v; w]``
     has ``w = theta u`` and ``p = V(w) v``; ``V`` is the identity along ``u`` and, on the
@@ -347,6 +357,7 @@ def _log_norm(R: Array, p: Array) -> float:
     (``1 - cos >= 1`` there, and near ``pi`` where ``sin`` loses the axis);
     ``theta = atan2(|sin|, cos)`` is accurate at every angle.
     """
+    R, p = g[:3, :3], g[:3, 3]
     a0 = 0.5 * (R[2, 1] - R[1, 2])
     a1 = 0.5 * (R[0, 2] - R[2, 0])
     a2 = 0.5 * (R[1, 0] - R[0, 1])
@@ -398,22 +409,4 @@ def constraint_residuals(
         for k in range(6):
             s += D[r, k] * rel[k]
         vel += s * s
-    # g_to^-1 g_st^-1 g_so = g_to^-1 g_ts g_so: rotation R_to^T R_st^T R_so and position
-    # R_to^T (R_st^T (p_so - p_st) - p_to)
-    R_ts = np.empty((3, 3))
-    p_ts = np.empty(3)
-    for i in range(3):
-        for j in range(3):
-            R_ts[i, j] = g_st[0, i] * g_so[0, j] + g_st[1, i] * g_so[1, j] + g_st[2, i] * g_so[2, j]
-        p_ts[i] = 0.0
-        for k in range(3):
-            p_ts[i] += g_st[k, i] * (g_so[k, 3] - g_st[k, 3])
-    R = np.empty((3, 3))
-    p = np.empty(3)
-    for i in range(3):
-        for j in range(3):
-            R[i, j] = g_to[0, i] * R_ts[0, j] + g_to[1, i] * R_ts[1, j] + g_to[2, i] * R_ts[2, j]
-        p[i] = 0.0
-        for k in range(3):
-            p[i] += g_to[k, i] * (p_ts[k] - g_to[k, 3])
-    return float(np.sqrt(vel)), _log_norm(R, p)
+    return float(np.sqrt(vel)), _log_norm(_inverse_times(g_to, _inverse_times(g_st, g_so)))
