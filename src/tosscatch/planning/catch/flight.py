@@ -26,6 +26,7 @@ import pinocchio as pin
 
 from tosscatch._validate import Array, nonnegative, positive, rotation, scalar, vector
 from tosscatch.errors import PlanningError
+from tosscatch.planning.catch._kernels.translation import catch_target as _catch_target
 
 __all__ = ["CatchTarget", "FlightPrediction", "ToolState", "Workspace"]
 
@@ -276,37 +277,16 @@ class FlightPrediction:
 
     def catch_target(self, l_h: float) -> CatchTarget:
         """Constants of the catch point ``g(t) = p_d(t) - l_h n(t)`` for the compiled planner,
-        ``l_h`` [m] below the centre of mass along the normal (see :class:`CatchTarget`)."""
-        R = self.R0.tolist()
-        n0 = (R[0][2], R[1][2], R[2][2])
-        a, c = self.inertia_xy, self.inertia_z
-        w0, w1, w2 = self.omega0.tolist()
-        L = (a * w0, a * w1, c * w2)  # body momentum
-        # precession pi / a with pi = R0 L (written out: a hot path of every replan)
-        w = [(R[i][0] * L[0] + R[i][1] * L[1] + R[i][2] * L[2]) / a for i in range(3)]
-        rate = math.sqrt(w[0] * w[0] + w[1] * w[1] + w[2] * w[2])
-        if rate > 0.0:
-            u = (w[0] / rate, w[1] / rate, w[2] / rate)
-            un = u[0] * n0[0] + u[1] * n0[1] + u[2] * n0[2]
-            n_par = (u[0] * un, u[1] * un, u[2] * un)
-            n_perp = (n0[0] - n_par[0], n0[1] - n_par[1], n0[2] - n_par[2])
-            n_cross = (
-                u[1] * n0[2] - u[2] * n0[1],
-                u[2] * n0[0] - u[0] * n0[2],
-                u[0] * n0[1] - u[1] * n0[0],
+        ``l_h`` [m] below the centre of mass along the normal (see :class:`CatchTarget`):
+        the precession ``pi / a`` with ``pi = R0 diag(a, a, c) omega0``, its rate and the parts
+        of ``n(0)`` along its axis, normal to it and the axis cross ``n(0)``. Compiled
+        (:func:`._kernels.translation.catch_target`: a hot path of every replan)."""
+        return CatchTarget._make(
+            _catch_target(
+                self.p0, self.v0, self.R0, self.omega0, self.gravity, self.inertia_xy,
+                self.inertia_z, float(l_h),
             )
-        else:
-            n_par, n_perp, n_cross = n0, (0.0, 0.0, 0.0), (0.0, 0.0, 0.0)
-        p0, v0 = self.p0.tolist(), self.v0.tolist()
-        return CatchTarget(
-            (p0[0], p0[1], p0[2]),
-            (v0[0], v0[1], v0[2]),
-            float(self.gravity),
-            (l_h * n_par[0], l_h * n_par[1], l_h * n_par[2]),
-            (l_h * n_perp[0], l_h * n_perp[1], l_h * n_perp[2]),
-            (l_h * n_cross[0], l_h * n_cross[1], l_h * n_cross[2]),
-            rate,
-        )
+        )  # fmt: skip
 
 
 @dataclass(frozen=True)

@@ -116,6 +116,7 @@ from tosscatch.planning.catch._kernels.translation import (
     reach_intervals,
     refine_root,
     scan_interval,
+    solve_free,
     target_axes,
     translation_solution,
     warm_translation,
@@ -534,43 +535,94 @@ def solve_translation(
         A :class:`TranslationSolution` (its status says whether there is a plan).
     """
     k = math.sqrt(beta / alpha)
+    target = tuple(consts)  # (a plain tuple: numba types a NamedTuple's fields slowly)
+    p, v, a = _vector(p0), _vector(v0), _vector(a0)
+    free = fixed_t_f is None and (warm_t_f is None or not math.isfinite(warm_t_f))
+    if free and workspace is None and reach is None:  # the window found by the kernel too
+        return _free(target, p, v, a, None, t_min, t_max, n_scan, k, alpha, beta, matched)
     status, window = admissible_window(consts, t_min, t_max, workspace)
     if status == "ok" and reach is not None:
         window = intersect_intervals(window, reach)
         status = "ok" if window else "unreachable"
     if status != "ok":
         return _solution(status, math.nan, k, alpha, beta, None, window, "", 0)
-    axes = target_axes(_vector(p0), _vector(v0), _vector(a0), _flat_target(consts))
-    f = _Cost(k, alpha, beta, axes, consts.rate, matched)
+    if free:
+        return _free(target, p, v, a, window, t_min, t_max, n_scan, k, alpha, beta, matched)
+    f = _Cost(k, alpha, beta, target_axes(p, v, a, _flat_target(consts)), consts.rate, matched)
     if fixed_t_f is not None:
         return _solution("ok", fixed_t_f[0], k, alpha, beta, f, window, fixed_t_f[1], 0)
-    if warm_t_f is not None and math.isfinite(warm_t_f):
-        warm = _warm(f, window, warm_t_f)
-        if warm is not None:
-            T, bound = warm
-            return _solution("ok", T, k, alpha, beta, f, window, bound, f.count)
+    assert warm_t_f is not None
+    warm = _warm(f, window, warm_t_f)
+    if warm is not None:
+        T, bound = warm
+        return _solution("ok", T, k, alpha, beta, f, window, bound, f.count)
     # the global scan of every window interval and the solution at its best, in one call
     coeffs, T, cost, slope, regime, finite, code, n = free_translation(
-        axes, np.array(window, dtype=float), n_scan, k, alpha, beta, consts.rate, X_SWITCH,
+        f.args[3], np.array(window, dtype=float), n_scan, k, alpha, beta, consts.rate, X_SWITCH,
         matched,
     )  # fmt: skip
-    return TranslationSolution(
+    return _new_solution(
         "ok" if finite else "solver_failed", T, k, alpha, beta, coeffs, regime, cost, slope,
         tuple(window), _BOUNDS[code], f.count + n,
     )  # fmt: skip
 
 
-def _vector(x: Array) -> Array:
-    """x as a float array (no copy of one already)."""
-    return np.asarray(x, dtype=float)
+def _free(
+    target: tuple[object, ...], p: Array, v: Array, a: Array,
+    window: list[tuple[float, float]] | None, t_min: float, t_max: float, n_scan: int,
+    k: float, alpha: float, beta: float, matched: bool,
+) -> TranslationSolution:  # fmt: skip
+    """The free final time's global minimiser over ``window`` (None: the descent window of
+    [t_min, t_max], found by the kernel) in one compiled call
+    (:func:`._kernels.translation.solve_free`)."""
+    coeffs = np.empty((3, 6))
+    code, T, cost, slope, regime, bound, n, lo = solve_free(
+        target, p, v, a, _NO_WINDOW if window is None else np.array(window, dtype=float),
+        t_min, t_max, n_scan, k, alpha, beta, X_SWITCH, matched, coeffs,
+    )  # fmt: skip
+    if code == 2:
+        return _solution("no_admissible_time", math.nan, k, alpha, beta, None, [], "", 0)
+    return _new_solution(
+        "solver_failed" if code else "ok", T, k, alpha, beta, coeffs, regime, cost, slope,
+        ((lo, t_max),) if window is None else tuple(window), _BOUNDS[bound], n,
+    )  # fmt: skip
 
 
 def _flat_target(consts: CatchTarget) -> Array:
-    """The catch point's constants as one array (16,), in :class:`CatchTarget`'s order."""
+    """The catch point's constants as one array (17,), in :class:`CatchTarget`'s order."""
     return np.array(
         consts.p0 + consts.v0 + (consts.gravity,) + consts.n_par + consts.n_perp
         + consts.n_cross + (consts.rate,)
     )  # fmt: skip
+
+
+_NO_WINDOW = np.empty((0, 2))  # solve_free's window argument: the descent window
+
+
+_F8 = np.dtype(float)
+
+
+def _vector(x: Array) -> Array:
+    """x as a float array (no copy of one already; the type test first: ``asarray`` costs a
+    tenth of a microsecond on the hot path)."""
+    return x if type(x) is np.ndarray and x.dtype is _F8 else np.asarray(x, dtype=float)
+
+
+def _new_solution(
+    status: str, t_f: float, k: float, alpha: float, beta: float, coefficients: Array,
+    regime: int, cost: float, slope: float, window: tuple[tuple[float, float], ...],
+    active_bound: str, evaluations: int,
+) -> TranslationSolution:  # fmt: skip
+    """A :class:`TranslationSolution` of these fields without the frozen dataclass's
+    ``__init__`` (one ``object.__setattr__`` per field: a third of a free-time solve's
+    Python time); the fields in the class's order, unchecked (the solver's own values)."""
+    sol = object.__new__(TranslationSolution)
+    object.__setattr__(sol, "__dict__", {
+        "status": status, "t_f": t_f, "k": k, "alpha": alpha, "beta": beta,
+        "coefficients": coefficients, "regime": regime, "cost": cost, "slope": slope,
+        "window": window, "active_bound": active_bound, "evaluations": evaluations,
+    })  # fmt: skip
+    return sol
 
 
 def _solution(
@@ -593,19 +645,8 @@ def _solution(
         coeffs, cost, slope, regime, finite = translation_solution(T, *f.args)
         if not finite:
             status = "solver_failed"
-    return TranslationSolution(
-        status=status,
-        t_f=T,
-        k=k,
-        alpha=alpha,
-        beta=beta,
-        coefficients=coeffs,
-        regime=regime,
-        cost=cost,
-        slope=slope,
-        window=tuple(window),
-        active_bound=bound,
-        evaluations=evaluations,
+    return _new_solution(
+        status, T, k, alpha, beta, coeffs, regime, cost, slope, tuple(window), bound, evaluations
     )
 
 

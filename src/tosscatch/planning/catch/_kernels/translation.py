@@ -20,6 +20,7 @@ from tosscatch._validate import Array
 __all__ = [
     "axis_solution",
     "axis_solution_matched",
+    "catch_target",
     "cost_slope",
     "end_matrix",
     "free_translation",
@@ -27,6 +28,7 @@ __all__ = [
     "reach_intervals",
     "refine_root",
     "scan_interval",
+    "solve_free",
     "target_axes",
     "translation_solution",
     "warm_translation",
@@ -514,6 +516,49 @@ def target_axes(p0: Array, v0: Array, a0: Array, target: Array) -> Array:
 
 
 @njit(cache=True)
+def catch_target(
+    p0: Array,
+    v0: Array,
+    R0: Array,
+    omega0: Array,
+    gravity: float,
+    a: float,
+    c: float,
+    l_h: float,
+) -> tuple:  # type: ignore[type-arg]
+    """The fields of ``catch.flight.CatchTarget`` (nested tuples: ``p0, v0, gravity, l_h
+    n_par, l_h n_perp, l_h n_cross, rate``) of the flight ``p0, v0`` (3,), ``R0`` (3, 3),
+    ``omega0`` (3,), gravity, inertias ``a`` (x, y) and ``c`` (z), ``l_h`` [m] below the
+    centre of mass: the precession ``w = R0 diag(a, a, c) omega0 / a``, its rate ``|w|`` and
+    the parts of ``n0 = R0 e3`` along ``u = w / |w|``, normal to it and ``u x n0``
+    (``FlightPrediction.catch_target``; the same operations in the same order as its
+    plain-float form in ``tests/planning/test_planning_kernels.py``)."""
+    n0 = (R0[0, 2], R0[1, 2], R0[2, 2])
+    L0, L1, L2 = a * omega0[0], a * omega0[1], c * omega0[2]  # body momentum
+    w0 = (R0[0, 0] * L0 + R0[0, 1] * L1 + R0[0, 2] * L2) / a
+    w1 = (R0[1, 0] * L0 + R0[1, 1] * L1 + R0[1, 2] * L2) / a
+    w2 = (R0[2, 0] * L0 + R0[2, 1] * L1 + R0[2, 2] * L2) / a
+    rate = math.sqrt(w0 * w0 + w1 * w1 + w2 * w2)
+    if rate > 0.0:
+        u0, u1, u2 = w0 / rate, w1 / rate, w2 / rate
+        un = u0 * n0[0] + u1 * n0[1] + u2 * n0[2]
+        par = (u0 * un, u1 * un, u2 * un)
+        perp = (n0[0] - par[0], n0[1] - par[1], n0[2] - par[2])
+        cross = (u1 * n0[2] - u2 * n0[1], u2 * n0[0] - u0 * n0[2], u0 * n0[1] - u1 * n0[0])
+    else:
+        par, perp, cross = n0, (0.0, 0.0, 0.0), (0.0, 0.0, 0.0)
+    return (
+        (p0[0], p0[1], p0[2]),
+        (v0[0], v0[1], v0[2]),
+        gravity,
+        (l_h * par[0], l_h * par[1], l_h * par[2]),
+        (l_h * perp[0], l_h * perp[1], l_h * perp[2]),
+        (l_h * cross[0], l_h * cross[1], l_h * cross[2]),
+        rate,
+    )
+
+
+@njit(cache=True)
 def free_translation(
     axes: Array, window: Array, n_scan: int, k: float, alpha: float, beta: float,
     rate: float, x_switch: float, matched: bool,
@@ -540,6 +585,56 @@ def free_translation(
         best_t, k, alpha, beta, axes, rate, x_switch, matched
     )  # fmt: skip
     return coeffs, best_t, cost, slope, regime, finite, bound, count
+
+
+@njit(cache=True)
+def solve_free(
+    target: tuple, p0: Array, v0: Array, a0: Array, window: Array, t_min: float,  # type: ignore[type-arg]
+    t_max: float, n_scan: int, k: float, alpha: float, beta: float, x_switch: float,
+    matched: bool, coefficients: Array,
+) -> tuple[int, float, float, float, int, int, int, float]:  # fmt: skip
+    """The free final time from the tool's p0, v0, a0 (3,) and the catch point's constants
+    ``target`` (``CatchTarget``'s fields as a plain tuple) in one call: :func:`target_axes`,
+    then :func:`free_translation` over the window's intervals (m, 2), or, when ``window`` has
+    no rows (no reach constraint), over the times in [t_min, t_max] at which the dough
+    descends (``catch.translation.admissible_window``).
+
+    Returns:
+        ``(status, T, J, dJ/dT, regime, bound, evaluations, lo)`` with the coefficients
+        written into ``coefficients`` (3, 6) (the caller's array: a returned one costs its
+        boxing on every call); status 0 for a finite solution, 1 for a solution that is not
+        finite, 2 for no admissible time (then nothing else is set); ``lo`` the lower end of
+        the descent window (nan for a given window).
+    """
+    lo = math.nan
+    w = window
+    if window.shape[0] == 0:
+        vz, gam = target[1][2], target[2]
+        if gam > 0.0:
+            lo = max(t_min, vz / gam)
+        elif vz <= 0.0:
+            lo = t_min
+        if not lo <= t_max:  # (nan: a rising dough without gravity)
+            return 2, math.nan, math.nan, math.nan, 0, 0, 0, lo
+        w = np.empty((1, 2))
+        w[0, 0] = lo
+        w[0, 1] = t_max
+    flat = np.empty(17)  # the target's fields in order, as target_axes takes them
+    for i in range(3):
+        flat[i] = target[0][i]
+        flat[3 + i] = target[1][i]
+        flat[7 + i] = target[3][i]
+        flat[10 + i] = target[4][i]
+        flat[13 + i] = target[5][i]
+    flat[6] = target[2]
+    flat[16] = target[6]
+    axes = target_axes(p0, v0, a0, flat)
+    out = free_translation(axes, w, n_scan, k, alpha, beta, target[6], x_switch, matched)
+    coeffs, T, cost, slope, regime, finite, bound, count = out
+    for i in range(3):
+        for j in range(6):
+            coefficients[i, j] = coeffs[i, j]
+    return 0 if finite else 1, T, cost, slope, regime, bound, count, lo
 
 
 @njit(cache=True)

@@ -1,0 +1,137 @@
+"""The planners' compiled fast paths against the implementations they replace, kept here as the
+reference: the same plans to the last bit where code only moved into one compiled call.
+
+- the catch target of a flight (:meth:`FlightPrediction.catch_target`, now one compiled call)
+  against its former plain-float arithmetic;
+- the free final time (:func:`solve_translation`: the window, the catch target's axes, the
+  scan and the solution in one compiled call) against the former composition of the
+  admissible window, :func:`target_axes` and :func:`free_translation`.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+from catch_cases import random_problem
+
+from tosscatch.planning import FlightPrediction
+from tosscatch.planning.catch import CatchTarget, solve_translation
+from tosscatch.planning.catch._kernels.translation import free_translation, target_axes
+from tosscatch.planning.catch.translation import (
+    X_SWITCH,
+    TranslationSolution,
+    admissible_window,
+)
+
+_BOUNDS = ("", "lower", "upper")
+
+
+def reference_catch_target(flight: FlightPrediction, l_h: float) -> CatchTarget:
+    """The former :meth:`FlightPrediction.catch_target`: plain floats, operation for operation."""
+    R = flight.R0.tolist()
+    n0 = (R[0][2], R[1][2], R[2][2])
+    a, c = flight.inertia_xy, flight.inertia_z
+    w0, w1, w2 = flight.omega0.tolist()
+    L = (a * w0, a * w1, c * w2)  # body momentum
+    w = [(R[i][0] * L[0] + R[i][1] * L[1] + R[i][2] * L[2]) / a for i in range(3)]
+    rate = math.sqrt(w[0] * w[0] + w[1] * w[1] + w[2] * w[2])
+    if rate > 0.0:
+        u = (w[0] / rate, w[1] / rate, w[2] / rate)
+        un = u[0] * n0[0] + u[1] * n0[1] + u[2] * n0[2]
+        n_par = (u[0] * un, u[1] * un, u[2] * un)
+        n_perp = (n0[0] - n_par[0], n0[1] - n_par[1], n0[2] - n_par[2])
+        n_cross = (
+            u[1] * n0[2] - u[2] * n0[1],
+            u[2] * n0[0] - u[0] * n0[2],
+            u[0] * n0[1] - u[1] * n0[0],
+        )
+    else:
+        n_par, n_perp, n_cross = n0, (0.0, 0.0, 0.0), (0.0, 0.0, 0.0)
+    p0, v0 = flight.p0.tolist(), flight.v0.tolist()
+    return CatchTarget(
+        (p0[0], p0[1], p0[2]),
+        (v0[0], v0[1], v0[2]),
+        float(flight.gravity),
+        (l_h * n_par[0], l_h * n_par[1], l_h * n_par[2]),
+        (l_h * n_perp[0], l_h * n_perp[1], l_h * n_perp[2]),
+        (l_h * n_cross[0], l_h * n_cross[1], l_h * n_cross[2]),
+        rate,
+    )
+
+
+def reference_free_translation(
+    alpha: float, p0, v0, a0, consts: CatchTarget, t_min: float, t_max: float,
+    workspace, matched: bool,
+) -> TranslationSolution:  # fmt: skip
+    """The former free-time :func:`solve_translation`: the window in Python, the axes from the
+    flat target, the compiled scan, the dataclass built field by field."""
+    beta = 1.0 - alpha
+    k = math.sqrt(beta / alpha)
+    status, window = admissible_window(consts, t_min, t_max, workspace)
+    if status != "ok":
+        nan = math.nan
+        return TranslationSolution(
+            status, nan, k, alpha, beta, np.full((3, 6), nan), 0, nan, nan, tuple(window), "", 0
+        )
+    flat = np.array(
+        consts.p0 + consts.v0 + (consts.gravity,) + consts.n_par + consts.n_perp
+        + consts.n_cross + (consts.rate,)
+    )  # fmt: skip
+    axes = target_axes(*(np.asarray(x, dtype=float) for x in (p0, v0, a0)), flat)
+    coeffs, T, cost, slope, regime, finite, code, n = free_translation(
+        axes, np.array(window, dtype=float), 16, k, alpha, beta, consts.rate, X_SWITCH, matched
+    )
+    return TranslationSolution(
+        "ok" if finite else "solver_failed", T, k, alpha, beta, coeffs, regime, cost, slope,
+        tuple(window), _BOUNDS[code], n,
+    )  # fmt: skip
+
+
+def _assert_same_solution(ours: TranslationSolution, ref: TranslationSolution) -> None:
+    for name in TranslationSolution.__dataclass_fields__:
+        a, b = getattr(ours, name), getattr(ref, name)
+        if isinstance(b, np.ndarray):
+            np.testing.assert_array_equal(a, b)
+        elif isinstance(b, float) and math.isnan(b):
+            assert math.isnan(a), name
+        else:
+            assert a == b, name
+
+
+def test_catch_target_is_the_former_plain_float_arithmetic_bit_for_bit() -> None:
+    rng = np.random.default_rng(180)
+    flights = [random_problem(rng).flight for _ in range(60)]
+    still = flights[0]
+    # no spin: the precession rate is zero (the branch without an axis)
+    flights.append(FlightPrediction(still.p0, still.v0, still.R0, [0.0, 0.0, 0.0], 9.81))
+    for flight in flights:
+        l_h = float(rng.uniform(0.0, 0.1))
+        ours = flight.catch_target(l_h)
+        assert isinstance(ours, CatchTarget)
+        assert ours == reference_catch_target(flight, l_h)
+    assert flights[-1].catch_target(0.02).rate == 0.0
+
+
+@pytest.mark.parametrize("matched", [False, True])
+@pytest.mark.parametrize("workspace", [False, True])
+def test_free_translation_is_the_former_composition_bit_for_bit(
+    matched: bool, workspace: bool
+) -> None:
+    rng = np.random.default_rng(181 + 2 * matched + workspace)
+    statuses = set()
+    for _ in range(80):
+        problem = random_problem(rng, workspace=workspace)
+        tool, alpha = problem.tool, problem.alpha
+        consts = problem.flight.catch_target(problem.l_h)
+        ws = None
+        if problem.workspace is not None:
+            ws = (tuple(float(x) for x in problem.workspace.center), problem.workspace.radius)
+        t_max = float(rng.choice([0.05, 3.0]))  # a short t_max: no admissible time at times
+        args = (tool.p, tool.v, tool.a, consts, 1e-3, t_max, ws)
+        ours = solve_translation(alpha, 1.0 - alpha, *args, matched=matched)
+        ref = reference_free_translation(alpha, *args, matched)
+        _assert_same_solution(ours, ref)
+        statuses.add(ours.status)
+    assert "ok" in statuses and len(statuses) >= 2  # both kinds of outcome were compared
