@@ -102,6 +102,7 @@ from __future__ import annotations
 import itertools
 import math
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
@@ -568,7 +569,7 @@ def solve_translation(
 
 
 def _free(
-    target: tuple[object, ...], p: Array, v: Array, a: Array,
+    target: tuple[Any, ...], p: Array, v: Array, a: Array,
     window: list[tuple[float, float]] | None, t_min: float, t_max: float, n_scan: int,
     k: float, alpha: float, beta: float, matched: bool,
 ) -> TranslationSolution:  # fmt: skip

@@ -11,6 +11,7 @@ Compilation and caching: see :mod:`tosscatch.planning.catch._kernels`.
 from __future__ import annotations
 
 import math
+from typing import Any
 
 import numpy as np
 from numba import njit
@@ -525,7 +526,7 @@ def catch_target(
     a: float,
     c: float,
     l_h: float,
-) -> tuple:  # type: ignore[type-arg]
+) -> tuple[Any, ...]:
     """The fields of ``catch.flight.CatchTarget`` (nested tuples: ``p0, v0, gravity, l_h
     n_par, l_h n_perp, l_h n_cross, rate``) of the flight ``p0, v0`` (3,), ``R0`` (3, 3),
     ``omega0`` (3,), gravity, inertias ``a`` (x, y) and ``c`` (z), ``l_h`` [m] below the
@@ -589,7 +590,7 @@ def free_translation(
 
 @njit(cache=True)
 def solve_free(
-    target: tuple, p0: Array, v0: Array, a0: Array, window: Array, t_min: float,  # type: ignore[type-arg]
+    target: tuple[Any, ...], p0: Array, v0: Array, a0: Array, window: Array, t_min: float,
     t_max: float, n_scan: int, k: float, alpha: float, beta: float, x_switch: float,
     matched: bool, coefficients: Array,
 ) -> tuple[int, float, float, float, int, int, int, float]:  # fmt: skip
