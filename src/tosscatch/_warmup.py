@@ -142,7 +142,7 @@ GROUPS: dict[str, tuple[Kernel, ...]] = {
         )),
         Kernel(f"{_CATCH}.translation", "solve_free", (
             types.Tuple((*(types.UniTuple(_f8, 3),) * 2, _f8, *(types.UniTuple(_f8, 3),) * 3, _f8)),
-            _RA1, _RA1, _RA1, _A2, _f8, _f8, _i8, _f8, _f8, _f8, _f8, _b1, _A2,
+            _RA1, _RA1, _RA1, _A2, _f8, _f8, _f8, _i8, _f8, _f8, _f8, _f8, _b1, _A2,
         )),
     ),
     "checks": (  # the residual checks, one call each for the translation and the rotation

@@ -4,8 +4,11 @@ reference: the same plans to the last bit where code only moved into one compile
 - the catch target of a flight (:meth:`FlightPrediction.catch_target`, now one compiled call)
   against its former plain-float arithmetic;
 - the free final time (:func:`solve_translation`: the window, the catch target's axes, the
-  scan and the solution in one compiled call) against the former composition of the
-  admissible window, :func:`target_axes` and :func:`free_translation`.
+  warm start, the scan and the solution in one compiled call) against the former composition
+  of the admissible window, :func:`target_axes`, :func:`warm_translation` and
+  :func:`free_translation`;
+- the plan's records (built without their dataclass ``__init__``) against their fields, and
+  the plan against its parts solved one by one through the public entry points.
 """
 
 from __future__ import annotations
@@ -16,9 +19,22 @@ import numpy as np
 import pytest
 from catch_cases import random_problem
 
-from tosscatch.planning import FlightPrediction
-from tosscatch.planning.catch import CatchTarget, solve_translation
-from tosscatch.planning.catch._kernels.translation import free_translation, target_axes
+from tosscatch.lie.fast import quat_to_rotation
+from tosscatch.planning import CatchPlan, CatchProblem, FlightPrediction, plan_catch
+from tosscatch.planning.catch import (
+    CatchTarget,
+    RotationProblem,
+    plan_residuals,
+    solve_rotation,
+    solve_translation,
+)
+from tosscatch.planning.catch._kernels.translation import (
+    free_translation,
+    target_axes,
+    translation_solution,
+    warm_translation,
+)
+from tosscatch.planning.catch.rotation import RotationSolution, _aligned
 from tosscatch.planning.catch.translation import (
     X_SWITCH,
     TranslationSolution,
@@ -135,3 +151,107 @@ def test_free_translation_is_the_former_composition_bit_for_bit(
         _assert_same_solution(ours, ref)
         statuses.add(ours.status)
     assert "ok" in statuses and len(statuses) >= 2  # both kinds of outcome were compared
+
+
+def reference_warm_translation(
+    alpha: float, p0, v0, a0, consts: CatchTarget, t_min: float, t_max: float,
+    workspace, t_guess: float,
+) -> TranslationSolution:  # fmt: skip
+    """The former warm-started :func:`solve_translation`: the window in Python, the axes from
+    the flat target, the compiled warm start and, where it declines, the compiled scan."""
+    beta = 1.0 - alpha
+    k = math.sqrt(beta / alpha)
+    _, window = admissible_window(consts, t_min, t_max, workspace)
+    flat = np.array(
+        consts.p0 + consts.v0 + (consts.gravity,) + consts.n_par + consts.n_perp
+        + consts.n_cross + (consts.rate,)
+    )  # fmt: skip
+    axes = target_axes(*(np.asarray(x, dtype=float) for x in (p0, v0, a0)), flat)
+    args = (k, alpha, beta, axes, consts.rate, X_SWITCH, False)
+    code, T, n = -1, math.nan, 0
+    if len(window) == 1:
+        code, T, n = warm_translation(*window[0], t_guess, *args)
+    if code < 0:
+        coeffs, T, cost, slope, regime, finite, code, m = free_translation(
+            axes, np.array(window, dtype=float), 16, *args[:3], consts.rate, X_SWITCH, False
+        )
+        n += m
+    else:
+        coeffs, cost, slope, regime, finite = translation_solution(T, *args)
+    return TranslationSolution(
+        "ok" if finite else "solver_failed", T, k, alpha, beta, coeffs, regime, cost, slope,
+        tuple(window), _BOUNDS[code], n,
+    )  # fmt: skip
+
+
+@pytest.mark.parametrize("workspace", [False, True])
+def test_warm_translation_is_the_former_composition_bit_for_bit(workspace: bool) -> None:
+    rng = np.random.default_rng(185 + workspace)
+    bounds = set()
+    for _ in range(80):
+        problem = random_problem(rng, workspace=workspace)
+        tool, alpha = problem.tool, problem.alpha
+        consts = problem.flight.catch_target(problem.l_h)
+        ws = None
+        if problem.workspace is not None:
+            ws = (tuple(float(x) for x in problem.workspace.center), problem.workspace.radius)
+        args = (tool.p, tool.v, tool.a, consts, 1e-3, 3.0, ws)
+        cold = solve_translation(alpha, 1.0 - alpha, *args)
+        if cold.status != "ok":
+            continue
+        # guesses near the optimum, at an end and far off (the scan decides)
+        guess = cold.t_f * float(rng.choice([1.0, 1.01, 0.7, 1.6]))
+        ours = solve_translation(alpha, 1.0 - alpha, *args, warm_t_f=guess)
+        _assert_same_solution(ours, reference_warm_translation(alpha, *args, guess))
+        bounds.add(ours.active_bound)
+    assert len(bounds) >= 2  # interior and end solutions were both compared
+
+
+def test_the_plan_records_built_without_init_have_exactly_their_fields() -> None:
+    rng = np.random.default_rng(187)
+    plans = [plan_catch(random_problem(rng, workspace=True)) for _ in range(6)]
+    plan = plans[0]
+    records = [(p, CatchPlan) for p in plans] + [
+        (p.translation, TranslationSolution) for p in plans
+    ]
+    records += [(p.rotation, RotationSolution) for p in plans if p.rotation is not None]
+    for record, cls in records:
+        assert type(record) is cls
+        assert set(vars(record)) - {"t_f_bound"} == set(cls.__dataclass_fields__)
+    again = plan.replan(plan.problem.flight, plan.problem.tool, 0.0)
+    assert set(vars(again.problem)) == set(CatchProblem.__dataclass_fields__)
+
+
+def test_the_plan_is_its_parts_solved_one_by_one() -> None:
+    # the plan's rotation is solve_rotation's on the RotationProblem built from the plan's
+    # catch time, and its residuals are those recomputed from the finished plan
+    rng = np.random.default_rng(188)
+    checked = 0
+    for _ in range(12):
+        problem = random_problem(rng, workspace=True)
+        plan = plan_catch(problem)
+        if plan.rotation is None:
+            continue
+        tool = problem.tool
+        rp = RotationProblem(
+            tool.R, tool.omega, tool.omega_dot, problem.flight.normal(plan.t_f), plan.t_f,
+            problem.alpha, 1.0 - problem.alpha,
+        )  # fmt: skip
+        rot = solve_rotation(rp, tol=1e-10)
+        assert rot.status == plan.rotation.status
+        np.testing.assert_array_equal(rot.unknowns, plan.rotation.unknowns)
+        np.testing.assert_array_equal(rot.coefficients, plan.rotation.coefficients)
+        assert rot.cost == plan.rotation.cost
+        assert plan_residuals(plan) == dict(plan.residuals)
+        checked += 1
+    assert checked >= 6
+
+
+def test_the_alignment_test_is_the_rotation_matrix_column() -> None:
+    rng = np.random.default_rng(189)
+    for _ in range(200):
+        q = rng.normal(size=4) * float(rng.uniform(0.1, 3.0))
+        q0 = rng.normal(size=3)
+        q0 /= np.linalg.norm(q0)
+        ref = float(q0 @ quat_to_rotation(q)[:, 2])
+        assert _aligned(q0, q) == pytest.approx(ref, rel=1e-14, abs=1e-15)

@@ -42,6 +42,7 @@ from tosscatch.planning.catch.problem import (
     FailedCheck,
     PlanStatus,
     TfBound,
+    frozen_record,
 )
 from tosscatch.planning.catch.residuals import end_target, first_failure, solution_residuals
 from tosscatch.planning.catch.rotation import (
@@ -489,19 +490,22 @@ def _solve(
             MappingProxyType({}), MappingProxyType(iterations),
             _translation_failure(problem, target, trans),
         )  # fmt: skip
-    rot = _rotation(problem, trans.t_f, None if warm is None else warm.rotation, elapsed)
+    n = problem.flight.normal(trans.t_f)  # (shared by the rotation and the end target)
+    rot = _rotation(problem, trans.t_f, n, None if warm is None else warm.rotation, elapsed)
     iterations["rotation_newton"] = rot.iterations
-    end = end_target(problem, trans.t_f)  # shared by the residuals and their tolerances
+    end = end_target(problem, trans.t_f, n)  # shared by the residuals and their tolerances
     residuals = solution_residuals(problem, trans, rot, end)
     if rot.status != "ok":
         reason: FailedCheck | None = _rotation_failure(rot)
     else:
         reason = first_failure(residuals, problem, trans, end)
     status = rot.status if reason is None or rot.status != "ok" else "solver_failed"
-    return CatchPlan(
-        cast(PlanStatus, status), trans.t_f, problem, trans, rot, trans.cost, rot.cost,
-        MappingProxyType(residuals), MappingProxyType(iterations), reason,
-    )  # fmt: skip
+    return frozen_record(CatchPlan, {
+        "status": status, "t_f": trans.t_f, "problem": problem, "translation": trans,
+        "rotation": rot, "cost_translation": trans.cost, "cost_rotation": rot.cost,
+        "residuals": MappingProxyType(residuals), "iterations": MappingProxyType(iterations),
+        "reason": reason, "clearance": None, "t_f_constraint": "", "committed_bound": None,
+    })  # fmt: skip
 
 
 _CLEARANCE_GRID = 24  # candidate catch times per window interval when the approach collides
@@ -639,7 +643,7 @@ def _translation(
     tool = problem.tool
     ws = None
     if problem.workspace is not None:
-        ws = (tuple(float(x) for x in problem.workspace.center), problem.workspace.radius)
+        ws = (tuple(problem.workspace.center.tolist()), problem.workspace.radius)
     alpha, beta = problem.weights
     return solve_translation(
         alpha, beta, tool.p, tool.v, tool.a, target, problem.t_min, problem.t_max, ws,
@@ -649,14 +653,13 @@ def _translation(
 
 
 def _rotation(
-    problem: CatchProblem, t_f: float, warm: RotationSolution | None, elapsed: float
+    problem: CatchProblem, t_f: float, n: Array, warm: RotationSolution | None, elapsed: float
 ) -> RotationSolution:
+    """The rotation at the catch time t_f [s] to the dough's normal n (3,) there."""
     tool = problem.tool
     alpha, beta = problem.weights
     spin = problem.end_spin(t_f) if problem.mode == "matched" else 0.0
-    rp = RotationProblem(
-        tool.R, tool.omega, tool.omega_dot, problem.flight.normal(t_f), t_f, alpha, beta, spin
-    )
+    rp = RotationProblem(tool.R, tool.omega, tool.omega_dot, n, t_f, alpha, beta, spin)
     P = setup_problem(rp)  # shared by the warm start and the solve
     warm_u = None if warm is None else shifted_unknowns(warm, elapsed, rp, P)
     if problem.mode == "matched":  # the dough's full angular velocity (tilt rates too)

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from typing import Literal
+from typing import Any, Literal, TypeVar
 
 from tosscatch._validate import Array, in_range, nonnegative, positive, scalar
 from tosscatch.errors import PlanningError
@@ -229,3 +229,21 @@ class TfBound:
             "constraint": self.constraint,
             "t_f_stationary": float(t) if math.isfinite(t) else None,
         }
+
+
+_T = TypeVar("_T")
+
+
+def frozen_record(cls: type[_T], fields: dict[str, Any]) -> _T:
+    """An instance of the frozen dataclass ``cls`` holding ``fields`` (every field, defaults
+    included), built without its ``__init__``.
+
+    A frozen dataclass sets each field through ``object.__setattr__`` (about 0.1 us a field):
+    for the planner's results (a dozen fields each, four per plan) that is a tenth of a
+    translation plan's time. For the solver's own values only (nothing is checked or
+    converted); ``tests/planning/test_fast_planners.py`` checks that the records of a plan
+    have exactly their class's fields.
+    """
+    record = object.__new__(cls)
+    object.__setattr__(record, "__dict__", fields)
+    return record

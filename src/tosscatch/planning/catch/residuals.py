@@ -74,10 +74,11 @@ class EndTarget(NamedTuple):
     omega_world: Array
 
 
-def end_target(problem: CatchProblem, T: float) -> EndTarget:
-    """The :class:`EndTarget` of ``problem`` at the catch time T [s]."""
+def end_target(problem: CatchProblem, T: float, n: Array | None = None) -> EndTarget:
+    """The :class:`EndTarget` of ``problem`` at the catch time T [s]; ``n``: the dough's normal
+    at T when the caller has it (``problem.flight.normal(T)``)."""
     flight = problem.flight
-    n = flight.normal(T)
+    n = flight.normal(T) if n is None else n
     g = flight.p(T) - problem.l_h * n  # problem.catch_point, sharing n
     omega = flight.omega(T)
     if problem.mode == "matched":

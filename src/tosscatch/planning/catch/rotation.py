@@ -123,6 +123,7 @@ from tosscatch._validate import Array
 from tosscatch.errors import PlanningError
 from tosscatch.lie.fast import quat_to_rotation, quat_to_rotation_batch
 from tosscatch.planning.catch._kernels.rotation import shift_unknowns
+from tosscatch.planning.catch.problem import frozen_record
 from tosscatch.planning.catch.rotation_continuation import continuation
 from tosscatch.planning.catch.rotation_envelope import envelope_violation
 from tosscatch.planning.catch.rotation_problem import RotationProblem
@@ -369,28 +370,28 @@ def finish(
         t_steps, h_steps, C = traj.t, traj.h, traj.C
         cost = cost_coefficients(P, traj)
         # the z-axis must be aligned, not anti-aligned, with the normal
-        if float(P.q0 @ quat_to_rotation(traj.X_end[_Q, 0])[:, 2]) <= 0.0:
+        if _aligned(P.q0, traj.X_end[_Q, 0]) <= 0.0:
             status = "solver_failed"
     mu = P.R0 @ (u[6] * P.e1 + u[7] * P.e2)
     if status != "ok" and violation:
         status = "outside_envelope"
-    return RotationSolution(
-        status=status,
-        T=P.T,
-        alpha=P.alpha,
-        beta=P.beta,
-        R0=P.R0,
-        n=P.n,
-        mu=mu,
-        unknowns=u,
-        cost=cost,
-        iterations=iterations,
-        end_residual=res,
-        t_steps=t_steps,
-        h_steps=h_steps,
-        coefficients=C,
-        envelope_violation=violation,
-        stage=stage,
-        omega_end_z=float(P.w_end[2]),
-        omega_end_xy=P.w_end[:2].copy(),
+    return frozen_record(RotationSolution, {
+        "status": status, "T": P.T, "alpha": P.alpha, "beta": P.beta, "R0": P.R0, "n": P.n,
+        "mu": mu, "unknowns": u, "cost": cost, "iterations": iterations,
+        "end_residual": res, "t_steps": t_steps, "h_steps": h_steps, "coefficients": C,
+        "envelope_violation": violation, "stage": stage, "omega_end_z": float(P.w_end[2]),
+        "omega_end_xy": P.w_end[:2].copy(),
+    })  # fmt: skip
+
+
+def _aligned(q0: Array, q: Array) -> float:
+    """``q0 . z`` with z the body z-axis at T of the quaternion q (4,) of any norm > 0: the
+    third column of :func:`tosscatch.lie.fast.quat_to_rotation`, on plain floats."""
+    w, x, y, z = q.tolist()
+    s = 1.0 / (w * w + x * x + y * y + z * z)
+    a0, a1, a2 = q0.tolist()
+    return (
+        a0 * 2.0 * s * (x * z + w * y)
+        + a1 * 2.0 * s * (y * z - w * x)
+        + a2 * (1.0 - 2.0 * s * (x * x + y * y))
     )

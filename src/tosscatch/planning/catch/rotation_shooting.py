@@ -21,6 +21,7 @@ from tosscatch.planning.catch._kernels.rotation import (
     newton_rotation,
     shoot_rotation,
 )
+from tosscatch.planning.catch.problem import frozen_record
 from tosscatch.planning.catch.rotation_problem import RotationProblem
 from tosscatch.planning.catch.rotation_system import (
     _DUAL_ORDER,
@@ -153,7 +154,10 @@ def shooting_problem(
     # or strided variants to compile)
     w0 = np.array(w0, dtype=float)
     dw0 = np.array(dw0, dtype=float)
-    return ShootingProblem(R0, w0, dw0, n, T, alpha, beta, q0, e1, e2, rec, w_end)
+    return frozen_record(ShootingProblem, {
+        "R0": R0, "w0": w0, "dw0": dw0, "n": n, "T": T, "alpha": alpha, "beta": beta,
+        "q0": q0, "e1": e1, "e2": e2, "rec": rec, "w_end": w_end,
+    })  # fmt: skip
 
 
 def rebase(u: Array, P: ShootingProblem, Q: ShootingProblem) -> Array:

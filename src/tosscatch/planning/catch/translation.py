@@ -112,7 +112,6 @@ from tosscatch.planning.catch._kernels.translation import (
     axis_solution_matched,
     cost_slope,
     end_matrix,
-    free_translation,
     g_functions,
     reach_intervals,
     refine_root,
@@ -120,9 +119,9 @@ from tosscatch.planning.catch._kernels.translation import (
     solve_free,
     target_axes,
     translation_solution,
-    warm_translation,
 )
 from tosscatch.planning.catch.flight import CatchTarget
+from tosscatch.planning.catch.problem import frozen_record
 
 __all__ = [
     "X_SWITCH",
@@ -475,27 +474,6 @@ class _Cost:
         return (t, c, s), _BOUNDS[bound]
 
 
-def _warm(f: _Cost, window: list[tuple[float, float]], t_guess: float) -> tuple[float, str] | None:
-    """Local solution from a previous catch time; None asks for the global scan.
-
-    Inside a single window interval: secant steps on dJ/dT from the guess until they bracket a
-    - to + sign change (a local minimiser), refined and accepted if it beats both interval
-    ends; a secant step out of the interval asks for the scan (its extrapolation may have
-    jumped over the minimiser). When the guess is outside, on or within 2 % of an end (the
-    previous plan caught at a window end, e.g. where the catch point enters the reach ball,
-    and the end has moved a little), an end is accepted first if it is a local minimiser
-    there (dJ/dT >= 0 at the lower end, <= 0 at the upper) and beats the other end.
-    """
-    if len(window) != 1:
-        return None
-    lo, hi = window[0]
-    code, T, n = warm_translation(lo, hi, t_guess, *f.args)  # (compiled, step for step)
-    f.count += n
-    if code < 0:
-        return None
-    return T, _BOUNDS[code]
-
-
 def solve_translation(
     alpha: float,
     beta: float,
@@ -521,9 +499,9 @@ def solve_translation(
         t_min, t_max: time limits [s].
         workspace: ``(center, radius)`` reach ball or None.
         warm_t_f: previous catch time [s] on this plan's clock: refine locally from it (see
-            :func:`_warm`), and fall back to the global scan unless the result is a local
-            minimiser that beats the window ends (a distinct, better interior minimum would be
-            missed: the cold plan is the global one).
+            :func:`._kernels.translation.warm_translation`), and fall back to the global scan
+            unless the result is a local minimiser that beats the window ends (a distinct,
+            better interior minimum would be missed: the cold plan is the global one).
         n_scan: grid points per window interval of the global scan.
         matched: the matched catch's end conditions (``p' = g', p'' = g''`` at t_f; see the
             module docstring), else the rest of ``stop``.
@@ -538,48 +516,34 @@ def solve_translation(
     k = math.sqrt(beta / alpha)
     target = tuple(consts)  # (a plain tuple: numba types a NamedTuple's fields slowly)
     p, v, a = _vector(p0), _vector(v0), _vector(a0)
-    free = fixed_t_f is None and (warm_t_f is None or not math.isfinite(warm_t_f))
-    if free and workspace is None and reach is None:  # the window found by the kernel too
-        return _free(target, p, v, a, None, t_min, t_max, n_scan, k, alpha, beta, matched)
+    guess = math.nan if warm_t_f is None or not math.isfinite(warm_t_f) else warm_t_f
+    args = (t_min, t_max, guess, n_scan, k, alpha, beta, matched)
+    if fixed_t_f is None and workspace is None and reach is None:  # the kernel's window
+        return _compiled(target, p, v, a, None, *args)
     status, window = admissible_window(consts, t_min, t_max, workspace)
     if status == "ok" and reach is not None:
         window = intersect_intervals(window, reach)
         status = "ok" if window else "unreachable"
     if status != "ok":
         return _solution(status, math.nan, k, alpha, beta, None, window, "", 0)
-    if free:
-        return _free(target, p, v, a, window, t_min, t_max, n_scan, k, alpha, beta, matched)
+    if fixed_t_f is None:
+        return _compiled(target, p, v, a, window, *args)
     f = _Cost(k, alpha, beta, target_axes(p, v, a, _flat_target(consts)), consts.rate, matched)
-    if fixed_t_f is not None:
-        return _solution("ok", fixed_t_f[0], k, alpha, beta, f, window, fixed_t_f[1], 0)
-    assert warm_t_f is not None
-    warm = _warm(f, window, warm_t_f)
-    if warm is not None:
-        T, bound = warm
-        return _solution("ok", T, k, alpha, beta, f, window, bound, f.count)
-    # the global scan of every window interval and the solution at its best, in one call
-    coeffs, T, cost, slope, regime, finite, code, n = free_translation(
-        f.args[3], np.array(window, dtype=float), n_scan, k, alpha, beta, consts.rate, X_SWITCH,
-        matched,
-    )  # fmt: skip
-    return _new_solution(
-        "ok" if finite else "solver_failed", T, k, alpha, beta, coeffs, regime, cost, slope,
-        tuple(window), _BOUNDS[code], f.count + n,
-    )  # fmt: skip
+    return _solution("ok", fixed_t_f[0], k, alpha, beta, f, window, fixed_t_f[1], 0)
 
 
-def _free(
+def _compiled(
     target: tuple[Any, ...], p: Array, v: Array, a: Array,
-    window: list[tuple[float, float]] | None, t_min: float, t_max: float, n_scan: int,
-    k: float, alpha: float, beta: float, matched: bool,
+    window: list[tuple[float, float]] | None, t_min: float, t_max: float, t_guess: float,
+    n_scan: int, k: float, alpha: float, beta: float, matched: bool,
 ) -> TranslationSolution:  # fmt: skip
-    """The free final time's global minimiser over ``window`` (None: the descent window of
-    [t_min, t_max], found by the kernel) in one compiled call
+    """The free final time over ``window`` (None: the descent window of [t_min, t_max], found
+    by the kernel), warm-started from ``t_guess`` (nan: none), in one compiled call
     (:func:`._kernels.translation.solve_free`)."""
     coeffs = np.empty((3, 6))
     code, T, cost, slope, regime, bound, n, lo = solve_free(
         target, p, v, a, _NO_WINDOW if window is None else np.array(window, dtype=float),
-        t_min, t_max, n_scan, k, alpha, beta, X_SWITCH, matched, coeffs,
+        t_min, t_max, t_guess, n_scan, k, alpha, beta, X_SWITCH, matched, coeffs,
     )  # fmt: skip
     if code == 2:
         return _solution("no_admissible_time", math.nan, k, alpha, beta, None, [], "", 0)
@@ -614,16 +578,13 @@ def _new_solution(
     regime: int, cost: float, slope: float, window: tuple[tuple[float, float], ...],
     active_bound: str, evaluations: int,
 ) -> TranslationSolution:  # fmt: skip
-    """A :class:`TranslationSolution` of these fields without the frozen dataclass's
-    ``__init__`` (one ``object.__setattr__`` per field: a third of a free-time solve's
-    Python time); the fields in the class's order, unchecked (the solver's own values)."""
-    sol = object.__new__(TranslationSolution)
-    object.__setattr__(sol, "__dict__", {
+    """A :class:`TranslationSolution` of the solver's own values
+    (:func:`.problem.frozen_record`)."""
+    return frozen_record(TranslationSolution, {
         "status": status, "t_f": t_f, "k": k, "alpha": alpha, "beta": beta,
         "coefficients": coefficients, "regime": regime, "cost": cost, "slope": slope,
         "window": window, "active_bound": active_bound, "evaluations": evaluations,
     })  # fmt: skip
-    return sol
 
 
 def _solution(

@@ -84,11 +84,12 @@ def _dense_into(C: Array, i: int, tau: float, X: Array, dX: Array) -> None:
     for s in range(n):
         X[s] = C[i, p1 - 1, s]
         dX[s] = (p1 - 1) * C[i, p1 - 1, s]
-    for k in range(p1 - 2, -1, -1):
+    for k in range(p1 - 2, 0, -1):  # (no branch in the loop over the states: it vectorises)
         for s in range(n):
             X[s] = X[s] * tau + C[i, k, s]
-            if k >= 1:
-                dX[s] = dX[s] * tau + k * C[i, k, s]
+            dX[s] = dX[s] * tau + k * C[i, k, s]
+    for s in range(n):
+        X[s] = X[s] * tau + C[i, 0, s]
 
 
 @njit(cache=True)
@@ -122,9 +123,13 @@ def rotation_check(
     dX = np.empty(20)
     f = np.empty(20)
     quat = 0.0
+    t_last = math.nan
     for s in range(t_steps.shape[0]):
         for d in dense:
             t = t_steps[s] + h_steps[s] * d
+            if t == t_last:  # a step's end is the next one's start: the same point again
+                continue
+            t_last = t
             i = _step_of(t_steps, t)
             _dense_into(C, i, t - t_steps[i], X, dX)
             _rhs_into(X, alpha, beta, f)

@@ -589,56 +589,6 @@ def free_translation(
 
 
 @njit(cache=True)
-def solve_free(
-    target: tuple[Any, ...], p0: Array, v0: Array, a0: Array, window: Array, t_min: float,
-    t_max: float, n_scan: int, k: float, alpha: float, beta: float, x_switch: float,
-    matched: bool, coefficients: Array,
-) -> tuple[int, float, float, float, int, int, int, float]:  # fmt: skip
-    """The free final time from the tool's p0, v0, a0 (3,) and the catch point's constants
-    ``target`` (``CatchTarget``'s fields as a plain tuple) in one call: :func:`target_axes`,
-    then :func:`free_translation` over the window's intervals (m, 2), or, when ``window`` has
-    no rows (no reach constraint), over the times in [t_min, t_max] at which the dough
-    descends (``catch.translation.admissible_window``).
-
-    Returns:
-        ``(status, T, J, dJ/dT, regime, bound, evaluations, lo)`` with the coefficients
-        written into ``coefficients`` (3, 6) (the caller's array: a returned one costs its
-        boxing on every call); status 0 for a finite solution, 1 for a solution that is not
-        finite, 2 for no admissible time (then nothing else is set); ``lo`` the lower end of
-        the descent window (nan for a given window).
-    """
-    lo = math.nan
-    w = window
-    if window.shape[0] == 0:
-        vz, gam = target[1][2], target[2]
-        if gam > 0.0:
-            lo = max(t_min, vz / gam)
-        elif vz <= 0.0:
-            lo = t_min
-        if not lo <= t_max:  # (nan: a rising dough without gravity)
-            return 2, math.nan, math.nan, math.nan, 0, 0, 0, lo
-        w = np.empty((1, 2))
-        w[0, 0] = lo
-        w[0, 1] = t_max
-    flat = np.empty(17)  # the target's fields in order, as target_axes takes them
-    for i in range(3):
-        flat[i] = target[0][i]
-        flat[3 + i] = target[1][i]
-        flat[7 + i] = target[3][i]
-        flat[10 + i] = target[4][i]
-        flat[13 + i] = target[5][i]
-    flat[6] = target[2]
-    flat[16] = target[6]
-    axes = target_axes(p0, v0, a0, flat)
-    out = free_translation(axes, w, n_scan, k, alpha, beta, target[6], x_switch, matched)
-    coeffs, T, cost, slope, regime, finite, bound, count = out
-    for i in range(3):
-        for j in range(6):
-            coefficients[i, j] = coeffs[i, j]
-    return 0 if finite else 1, T, cost, slope, regime, bound, count, lo
-
-
-@njit(cache=True)
 def _window_end(
     lo: float, hi: float, k: float, alpha: float, beta: float, axes: Array, rate: float,
     x_switch: float, matched: bool,
@@ -659,9 +609,17 @@ def warm_translation(
     lo: float, hi: float, t_guess: float, k: float, alpha: float, beta: float, axes: Array,
     rate: float, x_switch: float, matched: bool,
 ) -> tuple[int, float, int]:  # fmt: skip
-    """The local minimiser of J on [lo, hi] from a previous catch time (the method of
-    ``catch.translation._warm``): ``(bound, T, evaluations)``, bound 0 for an interior
-    minimiser, 1 or 2 for the lower or upper end, -1 when the global scan must decide."""
+    """The local minimiser of J on [lo, hi] from a previous catch time: ``(bound, T,
+    evaluations)``, bound 0 for an interior minimiser, 1 or 2 for the lower or upper end, -1
+    when the global scan must decide.
+
+    Inside the interval: secant steps on dJ/dT from the guess until they bracket a - to +
+    sign change (a local minimiser), refined and accepted if it beats both interval ends; a
+    secant step out of the interval asks for the scan (its extrapolation may have jumped over
+    the minimiser). When the guess is outside, on or within 2 % of an end (the previous plan
+    caught at a window end, e.g. where the catch point enters the reach ball, and the end has
+    moved a little), an end is accepted first if it is a local minimiser there (dJ/dT >= 0 at
+    the lower end, <= 0 at the upper) and beats the other end."""
     if not lo < t_guess < hi:
         code, T = _window_end(lo, hi, k, alpha, beta, axes, rate, x_switch, matched)
         return code, T, 2
@@ -715,3 +673,67 @@ def warm_translation(
         if c <= c_hi:
             return 0, t, count
     return -1, math.nan, count
+
+
+@njit(cache=True)
+def solve_free(
+    target: tuple[Any, ...], p0: Array, v0: Array, a0: Array, window: Array, t_min: float,
+    t_max: float, t_guess: float, n_scan: int, k: float, alpha: float, beta: float,
+    x_switch: float, matched: bool, coefficients: Array,
+) -> tuple[int, float, float, float, int, int, int, float]:  # fmt: skip
+    """The free final time from the tool's p0, v0, a0 (3,) and the catch point's constants
+    ``target`` (``CatchTarget``'s fields as a plain tuple) in one call: :func:`target_axes`,
+    then :func:`warm_translation` from ``t_guess`` (a previous catch time; nan for none) when
+    the window is one interval, and where that declines (or without a guess)
+    :func:`free_translation` over the window's intervals (m, 2), or, when ``window`` has no
+    rows (no reach constraint), over the times in [t_min, t_max] at which the dough descends
+    (``catch.translation.admissible_window``).
+
+    Returns:
+        ``(status, T, J, dJ/dT, regime, bound, evaluations, lo)`` with the coefficients
+        written into ``coefficients`` (3, 6) (the caller's array: a returned one costs its
+        boxing on every call); status 0 for a finite solution, 1 for a solution that is not
+        finite, 2 for no admissible time (then nothing else is set); ``lo`` the lower end of
+        the descent window (nan for a given window).
+    """
+    lo = math.nan
+    w = window
+    if window.shape[0] == 0:
+        vz, gam = target[1][2], target[2]
+        if gam > 0.0:
+            lo = max(t_min, vz / gam)
+        elif vz <= 0.0:
+            lo = t_min
+        if not lo <= t_max:  # (nan: a rising dough without gravity)
+            return 2, math.nan, math.nan, math.nan, 0, 0, 0, lo
+        w = np.empty((1, 2))
+        w[0, 0] = lo
+        w[0, 1] = t_max
+    flat = np.empty(17)  # the target's fields in order, as target_axes takes them
+    for i in range(3):
+        flat[i] = target[0][i]
+        flat[3 + i] = target[1][i]
+        flat[7 + i] = target[3][i]
+        flat[10 + i] = target[4][i]
+        flat[13 + i] = target[5][i]
+    flat[6] = target[2]
+    flat[16] = target[6]
+    axes = target_axes(p0, v0, a0, flat)
+    rate = target[6]
+    bound, T, count = -1, math.nan, 0
+    if t_guess == t_guess and w.shape[0] == 1:
+        bound, T, count = warm_translation(
+            w[0, 0], w[0, 1], t_guess, k, alpha, beta, axes, rate, x_switch, matched
+        )  # fmt: skip
+    if bound < 0:
+        out = free_translation(axes, w, n_scan, k, alpha, beta, rate, x_switch, matched)
+        coeffs, T, cost, slope, regime, finite, bound, n = out
+        count += n
+    else:
+        coeffs, cost, slope, regime, finite = translation_solution(
+            T, k, alpha, beta, axes, rate, x_switch, matched
+        )  # fmt: skip
+    for i in range(3):
+        for j in range(6):
+            coefficients[i, j] = coeffs[i, j]
+    return 0 if finite else 1, T, cost, slope, regime, bound, count, lo
