@@ -14,6 +14,7 @@ reference: the same plans to the last bit where code only moved into one compile
 from __future__ import annotations
 
 import math
+from dataclasses import replace
 
 import numpy as np
 import pytest
@@ -33,6 +34,15 @@ from tosscatch.planning.catch._kernels.translation import (
     target_axes,
     translation_solution,
     warm_translation,
+)
+from tosscatch.planning.catch.problem import FailedCheck
+from tosscatch.planning.catch.residuals import (
+    BC_TOL,
+    ODE_TOL,
+    STATIONARITY_TOL,
+    _norm,
+    end_target,
+    first_failure,
 )
 from tosscatch.planning.catch.rotation import RotationSolution, _aligned
 from tosscatch.planning.catch.translation import (
@@ -255,3 +265,54 @@ def test_the_alignment_test_is_the_rotation_matrix_column() -> None:
         q0 /= np.linalg.norm(q0)
         ref = float(q0 @ quat_to_rotation(q)[:, 2])
         assert _aligned(q0, q) == pytest.approx(ref, rel=1e-14, abs=1e-15)
+
+
+def reference_first_failure(res, problem, trans, e) -> FailedCheck | None:
+    """The former :func:`first_failure` (its tolerances built as dictionaries)."""
+    tool = problem.tool
+    T = trans.t_f
+    scale_p = max(1.0, _norm(tool.p), _norm(e.g))
+    scale_v = max(1.0, _norm(tool.v), _norm(tool.a) * T)
+    scale_w = max(1.0, _norm(tool.omega), _norm(tool.omega_dot) * T)
+    if problem.mode == "matched":
+        scale_v = max(scale_v, _norm(e.dg), _norm(e.ddg) * T)
+        scale_w = max(scale_w, _norm(e.omega_body))
+    limits = {
+        "bc0_p": scale_p, "bcf_p": scale_p, "bc0_v": scale_v, "bcf_v": scale_v,
+        "bc0_a": scale_v / trans.t_f, "bcf_a": scale_v / trans.t_f,
+        "bc0_R": 1.0, "bcf_normal": 1.0, "bc0_omega": scale_w, "bcf_omega": scale_w,
+        "bc0_omega_dot": scale_w / trans.t_f, "bcf_omega_dot": scale_w / trans.t_f,
+    }  # fmt: skip
+    tolerances = {key: BC_TOL * s for key, s in limits.items()}
+    for key in ("ode_translation", "ode_rotation", "quaternion_norm", "natural_yaw"):
+        tolerances[key] = ODE_TOL
+    tolerances["stationarity"] = STATIONARITY_TOL
+    for key, tol in tolerances.items():
+        value = res.get(key, math.nan)
+        if not value <= tol:
+            return FailedCheck(
+                key, value, tol, f"residual {key} = {value:.3g} above its tolerance {tol:.3g}"
+            )
+    return None
+
+
+@pytest.mark.parametrize("mode", ["stop", "matched"])
+def test_first_failure_is_the_former_test(mode: str) -> None:
+    # each residual in turn raised to just above, and to just below, its former tolerance
+    rng = np.random.default_rng(190)
+    for _ in range(4):
+        plan = plan_catch(replace(random_problem(rng, workspace=True), mode=mode))
+        if plan.rotation is None:
+            continue
+        e = end_target(plan.problem, plan.t_f)
+        args = (plan.problem, plan.translation, e)
+        base = dict(plan.residuals)
+        assert first_failure(base, *args) == reference_first_failure(base, *args)
+        for key in base:
+            reference = reference_first_failure({**base, key: math.inf}, *args)
+            assert reference is not None
+            for factor in (1.0 + 1e-12, 1.0 - 1e-12):
+                res = {**base, key: reference.tolerance * factor}
+                assert first_failure(res, *args) == reference_first_failure(res, *args)
+        del base["natural_yaw"]  # a missing residual fails
+        assert first_failure(base, *args) == reference_first_failure(base, *args)

@@ -319,10 +319,18 @@ class CatchPlan:
         if t_f_mode not in ("free", "fixed"):
             raise PlanningError("t_f_mode", f"must be 'free' or 'fixed', got {t_f_mode!r}")
         reach = self.problem.reach
-        problem = replace(
-            self.problem, flight=prediction, tool=tool_state,
-            reach=None if reach is None else reach.shifted(elapsed),
-        )  # fmt: skip
+        new = {
+            "flight": prediction, "tool": tool_state,
+            "reach": None if reach is None else reach.shifted(elapsed),
+        }  # fmt: skip
+        if (
+            type(self.problem) is CatchProblem
+            and isinstance(prediction, FlightPrediction)
+            and isinstance(tool_state, ToolState)
+        ):  # the other fields were checked when this plan's problem was built
+            problem = frozen_record(CatchProblem, {**vars(self.problem), **new})
+        else:
+            problem = replace(self.problem, **new)  # (raises the field's error)
         if t_f_mode == "fixed":
             return replan_committed(self, problem, elapsed)
         return plan_catch(problem, warm_start=self, elapsed=elapsed)

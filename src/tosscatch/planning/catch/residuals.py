@@ -173,17 +173,18 @@ def first_failure(
     if problem.mode == "matched":
         scale_v = max(scale_v, _norm(e.dg), _norm(e.ddg) * T)
         scale_w = max(scale_w, _norm(e.omega_body))
-    limits = {
-        "bc0_p": scale_p, "bcf_p": scale_p, "bc0_v": scale_v, "bcf_v": scale_v,
-        "bc0_a": scale_v / trans.t_f, "bcf_a": scale_v / trans.t_f,
-        "bc0_R": 1.0, "bcf_normal": 1.0, "bc0_omega": scale_w, "bcf_omega": scale_w,
-        "bc0_omega_dot": scale_w / trans.t_f, "bcf_omega_dot": scale_w / trans.t_f,
-    }  # fmt: skip
-    tolerances = {key: BC_TOL * s for key, s in limits.items()}
-    for key in ("ode_translation", "ode_rotation", "quaternion_norm", "natural_yaw"):
-        tolerances[key] = ODE_TOL
-    tolerances["stationarity"] = STATIONARITY_TOL
-    for key, tol in tolerances.items():
+    # (key, tolerance) in the order the checks are reported: the boundary conditions scaled by
+    # the problem's size, then the relative residuals
+    tp, tv, tw = BC_TOL * scale_p, BC_TOL * scale_v, BC_TOL * scale_w
+    ta, tdw = BC_TOL * (scale_v / T), BC_TOL * (scale_w / T)
+    tolerances = (
+        ("bc0_p", tp), ("bcf_p", tp), ("bc0_v", tv), ("bcf_v", tv), ("bc0_a", ta),
+        ("bcf_a", ta), ("bc0_R", BC_TOL), ("bcf_normal", BC_TOL), ("bc0_omega", tw),
+        ("bcf_omega", tw), ("bc0_omega_dot", tdw), ("bcf_omega_dot", tdw),
+        ("ode_translation", ODE_TOL), ("ode_rotation", ODE_TOL), ("quaternion_norm", ODE_TOL),
+        ("natural_yaw", ODE_TOL), ("stationarity", STATIONARITY_TOL),
+    )  # fmt: skip
+    for key, tol in tolerances:
         value = res.get(key, math.nan)
         if not value <= tol:
             return FailedCheck(

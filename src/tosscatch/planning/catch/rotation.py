@@ -112,6 +112,7 @@ reference of tests and benchmarks.
 
 from __future__ import annotations
 
+import bisect
 import logging
 import math
 from dataclasses import dataclass, field
@@ -335,15 +336,15 @@ def shifted_unknowns(
     if not prev.has_trajectory or prev.alpha != alpha or not 0.0 <= elapsed < prev.T:
         return None
     new = setup_problem(problem) if setup is None else setup
-    starts = prev.t_steps
-    i = min(max(int(np.searchsorted(starts, elapsed, side="right")) - 1, 0), len(starts) - 1)
+    starts = prev.t_steps.tolist()
+    i = min(max(bisect.bisect_right(starts, elapsed) - 1, 0), len(starts) - 1)
     frames = np.concatenate([prev.R0.ravel(), problem.R0.ravel()])
     u = shift_unknowns(
-        prev.coefficients[i], elapsed - float(starts[i]), frames, prev.n, prev.T - elapsed,
+        prev.coefficients[i], elapsed - starts[i], frames, prev.n, prev.T - elapsed,
         prev.omega_end_z, new.q0, new.w0, new.dw0, new.e1, new.e2, new.T, alpha, beta,
         X_SWITCH, float(new.w_end[2]),
     )  # fmt: skip
-    return u if np.isfinite(u).all() else None
+    return u if all(map(math.isfinite, u.tolist())) else None
 
 
 def finish(
