@@ -319,18 +319,16 @@ class CatchPlan:
         if t_f_mode not in ("free", "fixed"):
             raise PlanningError("t_f_mode", f"must be 'free' or 'fixed', got {t_f_mode!r}")
         reach = self.problem.reach
-        new = {
-            "flight": prediction, "tool": tool_state,
-            "reach": None if reach is None else reach.shifted(elapsed),
-        }  # fmt: skip
+        shifted = None if reach is None else reach.shifted(elapsed)
         if (
             type(self.problem) is CatchProblem
             and isinstance(prediction, FlightPrediction)
             and isinstance(tool_state, ToolState)
         ):  # the other fields were checked when this plan's problem was built
+            new = {"flight": prediction, "tool": tool_state, "reach": shifted}
             problem = frozen_record(CatchProblem, {**vars(self.problem), **new})
-        else:
-            problem = replace(self.problem, **new)  # (raises the field's error)
+        else:  # (raises the field's error)
+            problem = replace(self.problem, flight=prediction, tool=tool_state, reach=shifted)
         if t_f_mode == "fixed":
             return replan_committed(self, problem, elapsed)
         return plan_catch(problem, warm_start=self, elapsed=elapsed)
