@@ -40,9 +40,9 @@ from tosscatch.planning.catch.residuals import (
     BC_TOL,
     ODE_TOL,
     STATIONARITY_TOL,
-    _norm,
     end_target,
     first_failure,
+    scales,
 )
 from tosscatch.planning.catch.rotation import RotationSolution, _aligned
 from tosscatch.planning.catch.translation import (
@@ -140,6 +140,16 @@ def test_catch_target_is_the_former_plain_float_arithmetic_bit_for_bit() -> None
     assert flights[-1].catch_target(0.02).rate == 0.0
 
 
+def _translation_args(problem: CatchProblem, t_max: float) -> tuple[float, tuple]:
+    """alpha and the arguments of :func:`solve_translation` after the weights (t_min 1 ms)."""
+    tool = problem.tool
+    ws = None
+    if problem.workspace is not None:
+        ws = (tuple(float(x) for x in problem.workspace.center), problem.workspace.radius)
+    consts = problem.flight.catch_target(problem.l_h)
+    return problem.alpha, (tool.p, tool.v, tool.a, consts, 1e-3, t_max, ws)
+
+
 @pytest.mark.parametrize("matched", [False, True])
 @pytest.mark.parametrize("workspace", [False, True])
 def test_free_translation_is_the_former_composition_bit_for_bit(
@@ -148,14 +158,8 @@ def test_free_translation_is_the_former_composition_bit_for_bit(
     rng = np.random.default_rng(181 + 2 * matched + workspace)
     statuses = set()
     for _ in range(80):
-        problem = random_problem(rng, workspace=workspace)
-        tool, alpha = problem.tool, problem.alpha
-        consts = problem.flight.catch_target(problem.l_h)
-        ws = None
-        if problem.workspace is not None:
-            ws = (tuple(float(x) for x in problem.workspace.center), problem.workspace.radius)
         t_max = float(rng.choice([0.05, 3.0]))  # a short t_max: no admissible time at times
-        args = (tool.p, tool.v, tool.a, consts, 1e-3, t_max, ws)
+        alpha, args = _translation_args(random_problem(rng, workspace=workspace), t_max)
         ours = solve_translation(alpha, 1.0 - alpha, *args, matched=matched)
         ref = reference_free_translation(alpha, *args, matched)
         _assert_same_solution(ours, ref)
@@ -199,13 +203,7 @@ def test_warm_translation_is_the_former_composition_bit_for_bit(workspace: bool)
     rng = np.random.default_rng(185 + workspace)
     bounds = set()
     for _ in range(80):
-        problem = random_problem(rng, workspace=workspace)
-        tool, alpha = problem.tool, problem.alpha
-        consts = problem.flight.catch_target(problem.l_h)
-        ws = None
-        if problem.workspace is not None:
-            ws = (tuple(float(x) for x in problem.workspace.center), problem.workspace.radius)
-        args = (tool.p, tool.v, tool.a, consts, 1e-3, 3.0, ws)
+        alpha, args = _translation_args(random_problem(rng, workspace=workspace), 3.0)
         cold = solve_translation(alpha, 1.0 - alpha, *args)
         if cold.status != "ok":
             continue
@@ -269,14 +267,7 @@ def test_the_alignment_test_is_the_rotation_matrix_column() -> None:
 
 def reference_first_failure(res, problem, trans, e) -> FailedCheck | None:
     """The former :func:`first_failure` (its tolerances built as dictionaries)."""
-    tool = problem.tool
-    T = trans.t_f
-    scale_p = max(1.0, _norm(tool.p), _norm(e.g))
-    scale_v = max(1.0, _norm(tool.v), _norm(tool.a) * T)
-    scale_w = max(1.0, _norm(tool.omega), _norm(tool.omega_dot) * T)
-    if problem.mode == "matched":
-        scale_v = max(scale_v, _norm(e.dg), _norm(e.ddg) * T)
-        scale_w = max(scale_w, _norm(e.omega_body))
+    scale_p, scale_v, scale_w = scales(problem, trans.t_f, e)  # (unchanged)
     limits = {
         "bc0_p": scale_p, "bcf_p": scale_p, "bc0_v": scale_v, "bcf_v": scale_v,
         "bc0_a": scale_v / trans.t_f, "bcf_a": scale_v / trans.t_f,

@@ -155,6 +155,19 @@ def _norm(x: Array) -> float:
     return math.sqrt(float(x @ x))
 
 
+def scales(problem: CatchProblem, T: float, e: EndTarget) -> tuple[float, float, float]:
+    """The problem's sizes of position [m], velocity [m/s] and angular velocity [rad/s] (at
+    least 1) that scale the boundary-condition tolerances of :func:`first_failure`."""
+    tool = problem.tool
+    scale_p = max(1.0, _norm(tool.p), _norm(e.g))
+    scale_v = max(1.0, _norm(tool.v), _norm(tool.a) * T)
+    scale_w = max(1.0, _norm(tool.omega), _norm(tool.omega_dot) * T)
+    if problem.mode == "matched":
+        scale_v = max(scale_v, _norm(e.dg), _norm(e.ddg) * T)
+        scale_w = max(scale_w, _norm(e.omega_body))
+    return scale_p, scale_v, scale_w
+
+
 def first_failure(
     res: Mapping[str, float],
     problem: CatchProblem,
@@ -164,15 +177,9 @@ def first_failure(
     """The first recomputed residual above its tolerance (scaled by the problem's size), or
     None when the plan is verified (the success test of :func:`.plan.plan_catch`); ``end``:
     :func:`end_target` at t_f when the caller has it."""
-    tool = problem.tool
     T = trans.t_f
     e = end_target(problem, T) if end is None else end
-    scale_p = max(1.0, _norm(tool.p), _norm(e.g))
-    scale_v = max(1.0, _norm(tool.v), _norm(tool.a) * T)
-    scale_w = max(1.0, _norm(tool.omega), _norm(tool.omega_dot) * T)
-    if problem.mode == "matched":
-        scale_v = max(scale_v, _norm(e.dg), _norm(e.ddg) * T)
-        scale_w = max(scale_w, _norm(e.omega_body))
+    scale_p, scale_v, scale_w = scales(problem, T, e)
     # (key, tolerance) in the order the checks are reported: the boundary conditions scaled by
     # the problem's size, then the relative residuals
     tp, tv, tw = BC_TOL * scale_p, BC_TOL * scale_v, BC_TOL * scale_w
