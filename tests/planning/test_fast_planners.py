@@ -35,6 +35,7 @@ from tosscatch.planning.catch._kernels.translation import (
     translation_solution,
     warm_translation,
 )
+from tosscatch.planning.catch.plan import _rotation_problem
 from tosscatch.planning.catch.problem import FailedCheck
 from tosscatch.planning.catch.residuals import (
     BC_TOL,
@@ -307,3 +308,21 @@ def test_first_failure_is_the_former_test(mode: str) -> None:
                 assert first_failure(res, *args) == reference_first_failure(res, *args)
         del base["natural_yaw"]  # a missing residual fails
         assert first_failure(base, *args) == reference_first_failure(base, *args)
+
+
+@pytest.mark.parametrize("mode", ["stop", "matched"])
+def test_the_plans_rotation_problem_is_the_checked_one(mode: str) -> None:
+    rng = np.random.default_rng(191)
+    for _ in range(5):
+        problem = replace(random_problem(rng), mode=mode)
+        T = float(rng.uniform(0.1, 1.0))
+        n = problem.flight.normal(T)
+        ours = _rotation_problem(problem, T, n)
+        tool, spin = problem.tool, problem.end_spin(T) if mode == "matched" else 0.0
+        ref = RotationProblem(
+            tool.R, tool.omega, tool.omega_dot, n, T, problem.alpha, 1.0 - problem.alpha, spin
+        )  # fmt: skip
+        assert type(ours) is RotationProblem and vars(ours).keys() == vars(ref).keys()
+        for key, value in vars(ref).items():
+            np.testing.assert_array_equal(getattr(ours, key), value)
+            assert type(getattr(ours, key)) is type(value)

@@ -658,14 +658,25 @@ def _translation(
     )  # fmt: skip
 
 
+def _rotation_problem(problem: CatchProblem, t_f: float, n: Array) -> RotationProblem:
+    """The :class:`RotationProblem` at the catch time t_f [s] > 0 (a time of the window) to
+    the normal n (3,), from the problem's checked tool state and weights
+    (:func:`.problem.frozen_record`: its own checks, shapes and weights, hold already)."""
+    tool = problem.tool
+    alpha, beta = problem.weights
+    spin = problem.end_spin(t_f) if problem.mode == "matched" else 0.0
+    return frozen_record(RotationProblem, {
+        "R0": tool.R, "omega0": tool.omega, "omega_dot0": tool.omega_dot, "n": n,
+        "T": float(t_f), "alpha": alpha, "beta": beta, "omega_end_z": spin,
+        "omega_end_xy": np.zeros(2),
+    })  # fmt: skip
+
+
 def _rotation(
     problem: CatchProblem, t_f: float, n: Array, warm: RotationSolution | None, elapsed: float
 ) -> RotationSolution:
     """The rotation at the catch time t_f [s] to the dough's normal n (3,) there."""
-    tool = problem.tool
-    alpha, beta = problem.weights
-    spin = problem.end_spin(t_f) if problem.mode == "matched" else 0.0
-    rp = RotationProblem(tool.R, tool.omega, tool.omega_dot, n, t_f, alpha, beta, spin)
+    rp = _rotation_problem(problem, t_f, n)
     P = setup_problem(rp)  # shared by the warm start and the solve
     warm_u = None if warm is None else shifted_unknowns(warm, elapsed, rp, P)
     if problem.mode == "matched":  # the dough's full angular velocity (tilt rates too)
