@@ -90,10 +90,13 @@ sign change with a safeguarded secant (Illinois) method, compare J at those poin
 interval ends. Window ends are legitimate minimisers (then dJ/dT != 0 there and
 ``active_bound`` says which end).
 
-Implementation. The cost and slope, the scan, the refinement, the reach intervals and the
-assembly of the solution are compiled (:mod:`._kernels.translation`: plain loops over the
-formulas above, each checked against a plain-float implementation in the tests); this module
-keeps the problem set-up, the warm start and the vectorised basis used for sampling and
+Implementation. The cost and slope, the scan, the refinement, the warm start, the reach
+intervals and the assembly of the solution are compiled (:mod:`._kernels.translation`: plain
+loops over the formulas above, each checked against a plain-float implementation in the
+tests); a free final time is one compiled call from the tool state and the catch target's
+constants (:func:`._kernels.translation.solve_free`: the descent window, the warm start, the
+scan and the solution; a call's Python and numba's argument handling were most of its time).
+This module keeps the problem set-up and the vectorised basis used for sampling and
 verification.
 """
 
