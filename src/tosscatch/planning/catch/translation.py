@@ -520,9 +520,10 @@ def solve_translation(
     target = tuple(consts)  # (a plain tuple: numba types a NamedTuple's fields slowly)
     p, v, a = _vector(p0), _vector(v0), _vector(a0)
     guess = math.nan if warm_t_f is None or not math.isfinite(warm_t_f) else warm_t_f
-    args = (t_min, t_max, guess, n_scan, k, alpha, beta, matched)
     if fixed_t_f is None and workspace is None and reach is None:  # the kernel's window
-        return _compiled(target, p, v, a, None, *args)
+        return _compiled(
+            target, p, v, a, None, t_min, t_max, guess, n_scan, k, alpha, beta, matched
+        )
     status, window = admissible_window(consts, t_min, t_max, workspace)
     if status == "ok" and reach is not None:
         window = intersect_intervals(window, reach)
@@ -530,7 +531,9 @@ def solve_translation(
     if status != "ok":
         return _solution(status, math.nan, k, alpha, beta, None, window, "", 0)
     if fixed_t_f is None:
-        return _compiled(target, p, v, a, window, *args)
+        return _compiled(
+            target, p, v, a, window, t_min, t_max, guess, n_scan, k, alpha, beta, matched
+        )
     f = _Cost(k, alpha, beta, target_axes(p, v, a, _flat_target(consts)), consts.rate, matched)
     return _solution("ok", fixed_t_f[0], k, alpha, beta, f, window, fixed_t_f[1], 0)
 
@@ -542,7 +545,7 @@ def _compiled(
 ) -> TranslationSolution:  # fmt: skip
     """The free final time over ``window`` (None: the descent window of [t_min, t_max], found
     by the kernel), warm-started from ``t_guess`` (nan: none), in one compiled call
-    (:func:`._kernels.translation.solve_free`)."""
+    (:func:`._kernels.translation.solve_free`; the record built here, the hot path)."""
     coeffs = np.empty((3, 6))
     code, T, cost, slope, regime, bound, n, lo = solve_free(
         target, p, v, a, _NO_WINDOW if window is None else np.array(window, dtype=float),
@@ -550,10 +553,12 @@ def _compiled(
     )  # fmt: skip
     if code == 2:
         return _solution("no_admissible_time", math.nan, k, alpha, beta, None, [], "", 0)
-    return _new_solution(
-        "solver_failed" if code else "ok", T, k, alpha, beta, coeffs, regime, cost, slope,
-        ((lo, t_max),) if window is None else tuple(window), _BOUNDS[bound], n,
-    )  # fmt: skip
+    return frozen_record(TranslationSolution, {
+        "status": "solver_failed" if code else "ok", "t_f": T, "k": k, "alpha": alpha,
+        "beta": beta, "coefficients": coeffs, "regime": regime, "cost": cost, "slope": slope,
+        "window": ((lo, t_max),) if window is None else tuple(window),
+        "active_bound": _BOUNDS[bound], "evaluations": n,
+    })  # fmt: skip
 
 
 def _flat_target(consts: CatchTarget) -> Array:
