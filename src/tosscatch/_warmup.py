@@ -123,6 +123,13 @@ GROUPS: dict[str, tuple[Kernel, ...]] = {
         )),
         Kernel("tosscatch.planning.toss._kernels", "rk4_combine", (_A1, _f8, _A1, _A1, _A1, _A1)),
         Kernel("tosscatch.planning.toss._kernels", "magnus_rotation", (_A2, _A1, _f8, _f8, _i8)),
+        # the resolved rates' whole RK4 and the samples' qddot and torques on the arm's chain
+        Kernel("tosscatch.planning.toss._kernels", "integrate_rates", (
+            *_CHAIN, _A2, _A2, _A1, _A2, _b1, _A1, _A1, _A2, _A2, _A3, _A3,
+        )),
+        Kernel("tosscatch.planning.toss._kernels", "motion_torques", (
+            *_CHAIN, _A1, _A2, _A2, _A2, _A2, _A2, _A2,
+        )),
     ),
     "translation": (  # the free final time in one call, the solution at a fixed one
         Kernel(f"{_CATCH}.translation", "target_axes", (_RA1, _RA1, _RA1, _A1)),

@@ -29,6 +29,7 @@ from tosscatch.planning.catch.joint_window import (
 )
 from tosscatch.planning.catch.plan import _solve
 from tosscatch.planning.catch.plan_torques import plan_torques
+from tosscatch.planning.toss import resolve_motion
 from tosscatch.robots import rodyman_home_configuration, rodyman_right_arm
 
 REACH = JointReach(sigma_min=0.1, usage_max=0.9, step=0.02, span=0.5)  # test_joint_window's
@@ -88,6 +89,31 @@ def test_plan_torques_match_an_independent_integration(case) -> None:  # type: i
         k = len(m.t) // 2
         tau = pin.rnea(robot.model, robot.model.createData(), m.q[k], m.qdot[k], m.qddot[k])
         np.testing.assert_allclose(m.tau[k], tau, rtol=1e-12, atol=1e-9)
+
+
+def test_plan_table_resolves_to_the_reference_of_the_plans_twist_function(case) -> None:  # type: ignore[no-untyped-def]
+    """The plan's table (nearest sample, compiled on the chain) against the twist as a
+    function of ``(t, R)`` read at the nearest sample by Python's ``round``, on Pinocchio."""
+    robot, problem = case
+    q0 = arm_now(robot, problem, rodyman_home_configuration())
+    plan = _fixed_plan(problem, 0.17)
+    ours = plan_torques(robot, plan, q0, step=0.004).motion
+    t_half = np.linspace(0.0, plan.t_f, 2 * len(ours.t) - 1)
+    s = plan.sample_many(t_half)
+    read: list[int] = []
+
+    def twist(time: float, R: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        j = min(max(round(time / plan.t_f * (len(t_half) - 1)), 0), len(t_half) - 1)
+        read.append(j)
+        v_b, w = R.T @ s.v_world[j], s.omega_body[j]
+        dv = R.T @ s.a_world[j] - np.cross(w, v_b)
+        return np.concatenate((v_b, w)), np.concatenate((dv, s.omega_dot_body[j]))
+
+    ref = resolve_motion(robot, q0, np.eye(4), twist, ours.t, dough=None, gravity=0.0)
+    assert sorted(set(read)) == list(range(len(t_half)))  # every sample, midpoints too
+    for name in ("q", "qdot", "qddot", "tau"):
+        x, y = getattr(ours, name), getattr(ref, name)
+        assert np.abs(x - y).max() <= 1e-10 * max(1.0, float(np.abs(y).max())), name
 
 
 def test_torque_edge_matches_a_brute_force_scan(case) -> None:  # type: ignore[no-untyped-def]

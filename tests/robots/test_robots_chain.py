@@ -16,7 +16,13 @@ import pytest
 from robots_support import random_screw_robot
 
 from tosscatch.robots import Robot, load_robot
-from tosscatch.robots.chain import chain_of, dynamics_terms_unchecked, rnea_unchecked
+from tosscatch.robots.chain import (
+    chain_of,
+    dynamics_terms_unchecked,
+    rnea_into,
+    rnea_unchecked,
+    tool_velocity_into,
+)
 
 ARMS = ("rodyman", "panda", "ur5", "talos_left_arm")
 TERMS = ("g_st", "J_body", "Jdot_body", "M", "C", "N")
@@ -68,6 +74,25 @@ def test_rnea_equals_pinocchios_and_the_equation_of_motion(name: str) -> None:
         _close(tau, robot.inverse_dynamics(q, qdot, qddot))
         _, _, _, M, C, N = _terms(robot, q, qdot)
         _close(tau, M @ qddot + C @ qdot + N)
+
+
+@pytest.mark.parametrize("name", ARMS)
+def test_one_forward_pass_gives_the_tool_terms_and_rnea(name: str) -> None:
+    """:func:`tool_velocity_into` then :func:`rnea_into` against Pinocchio's ``g_st``,
+    ``J``, ``Jdot`` and RNEA at the same state."""
+    robot = _arm(name)
+    ch, n = robot.chain, robot.n
+    T, SV = np.empty((n, 4, 4)), np.empty((3, n, 6))
+    g, J, Jdot, tau = np.empty((4, 4)), np.empty((6, n)), np.empty((6, n)), np.empty(n)
+    for q, qdot, qddot in _random_states(robot, 50, seed=6):
+        tool_velocity_into(
+            ch.placements, ch.axes, ch.revolute, ch.tool, ch.support, q, qdot, T, *SV, g, J, Jdot
+        )
+        rnea_into(T, *SV, ch.mass, ch.com, ch.inertia, ch.gravity, qdot, qddot, tau)
+        ref = robot.dynamics_terms(q, qdot)
+        for ours, theirs in ((g, ref.g_st), (J, ref.J_body), (Jdot, ref.Jdot_body)):
+            _close(ours, theirs)
+        _close(tau, robot.inverse_dynamics(q, qdot, qddot))
 
 
 def _mass_derivatives(robot: Robot, q: np.ndarray, eps: float = 1e-6) -> np.ndarray:

@@ -30,7 +30,8 @@ arrays) compute, in the world frame, with twists ``[v; w]``:
 - kinematics only (:func:`tool_kinematics_into`, the inverse kinematics' descent): the
   same forward pass over the tool's joints, ``g_st`` and ``J_b``;
 - RNEA: ``a_i = a_{i-1} + S_i qddot_i + Sdot_i qdot_i``, ``f_i = Y_i a_i + ad*(V_i) Y_i V_i``,
-  ``tau_i = S_i . sum_{k >= i} f_k``.
+  ``tau_i = S_i . sum_{k >= i} f_k`` (:func:`rnea_unchecked`; :func:`tool_velocity_into`
+  then :func:`rnea_into` give ``Jdot`` and the torques at one state from one forward pass).
 
 The tests compare every term with Pinocchio on every arm of the catalogue and ``C`` with
 finite differences of ``M``.
@@ -52,8 +53,10 @@ __all__ = [
     "chain_of",
     "dynamics_terms_into",
     "dynamics_terms_unchecked",
+    "rnea_into",
     "rnea_unchecked",
     "tool_kinematics_into",
+    "tool_velocity_into",
 ]
 
 _AXIS_TOL = 1e-12  # [-] a joint's motion subspace must be a unit axis to rounding
@@ -374,6 +377,19 @@ def tool_kinematics_into(
                 J[r, j] = 0.0
 
 
+@njit(cache=True)
+def tool_velocity_into(
+    placements: Array, axes: Array, revolute: Array, tool: Array, support: int, q: Array,
+    qdot: Array, T: Array, S: Array, V: Array, Sdot: Array, g_st: Array, J: Array,
+    Jdot: Array,
+) -> None:  # fmt: skip
+    """Fill ``g_st`` (4, 4), ``J`` and ``Jdot`` (6, n) (Pinocchio ``LOCAL``) at
+    ``(q, qdot)``, and leave the forward pass in ``T`` (n, 4, 4), ``S``, ``V``, ``Sdot``
+    (n, 6) for :func:`rnea_into` at the same state."""
+    _forward(placements, axes, revolute, q, qdot, T, S, V, Sdot)
+    _tool_terms(T, S, V, tool, support, g_st, J, Jdot)
+
+
 # Rows are addressed by index, not by views: a view in a loop costs a reference count.
 
 
@@ -476,17 +492,14 @@ def dynamics_terms_unchecked(
 
 
 @njit(cache=True)
-def rnea_unchecked(
-    placements: Array, axes: Array, revolute: Array, mass: Array, com: Array,
-    inertia: Array, gravity: Array, q: Array, qdot: Array, qddot: Array,
-) -> Array:  # fmt: skip
-    """Joint torques ``tau = M qddot + C qdot + N`` (n,) by RNEA (module docstring)."""
-    n = q.shape[0]
-    T = np.empty((n, 4, 4))
-    S = np.empty((n, 6))
-    V = np.empty((n, 6))
-    Sdot = np.empty((n, 6))
-    _forward(placements, axes, revolute, q, qdot, T, S, V, Sdot)
+def rnea_into(
+    T: Array, S: Array, V: Array, Sdot: Array, mass: Array, com: Array, inertia: Array,
+    gravity: Array, qdot: Array, qddot: Array, tau: Array,
+) -> None:  # fmt: skip
+    """Fill ``tau`` (n,) with ``M qddot + C qdot + N`` by RNEA (module docstring) from a
+    forward pass already done at ``(q, qdot)`` (``T``, ``S``, ``V``, ``Sdot`` as
+    :func:`tool_velocity_into` leaves them)."""
+    n = qdot.shape[0]
     acc = np.zeros(6)
     acc[0], acc[1], acc[2] = -gravity[0], -gravity[1], -gravity[2]
     f = np.zeros((n, 6))
@@ -502,10 +515,25 @@ def rnea_unchecked(
         _dual_bracket(V[i], h, fv)
         for r in range(6):
             f[i, r] = _row_dot(Y, r, acc) + fv[r]
-    tau = np.empty(n)
     total = np.zeros(6)
     for i in range(n - 1, -1, -1):
         for r in range(6):
             total[r] += f[i, r]
         tau[i] = _row_dot(S, i, total)
+
+
+@njit(cache=True)
+def rnea_unchecked(
+    placements: Array, axes: Array, revolute: Array, mass: Array, com: Array,
+    inertia: Array, gravity: Array, q: Array, qdot: Array, qddot: Array,
+) -> Array:  # fmt: skip
+    """Joint torques ``tau = M qddot + C qdot + N`` (n,) by RNEA (module docstring)."""
+    n = q.shape[0]
+    T = np.empty((n, 4, 4))
+    S = np.empty((n, 6))
+    V = np.empty((n, 6))
+    Sdot = np.empty((n, 6))
+    _forward(placements, axes, revolute, q, qdot, T, S, V, Sdot)
+    tau = np.empty(n)
+    rnea_into(T, S, V, Sdot, mass, com, inertia, gravity, qdot, qddot, tau)
     return tau

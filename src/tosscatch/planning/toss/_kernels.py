@@ -8,6 +8,11 @@ and a LAPACK solve whose dispatch costs far more than the arithmetic on a 6 x n 
 time-dependent parts read from a table filled once for all the RK4's times
 (:class:`~tosscatch.planning.toss.joint_motion.TwistSamples`), and writes into the caller's
 arrays (no array is returned, so none is boxed); :func:`rk4_combine` ends the step in place.
+:func:`integrate_rates` is the whole RK4 loop in one call, the stages' poses and Jacobians
+from the arm's compiled chain (:func:`~tosscatch.robots.chain.tool_kinematics_into`, equal
+to Pinocchio's to rounding) instead of a Pinocchio call each; :func:`motion_torques` then
+gives every sample's ``qddot`` (the exact derivative of the weighted rates, with the chain's
+``Jdot``) and its RNEA torques from one forward pass per sample.
 
 :func:`magnus_rotation` is the fourth-order Magnus integration of the launch's body angular
 velocity (:meth:`~tosscatch.planning.toss.profile.TwistProfile.rotation_at_release`), 400
@@ -23,8 +28,18 @@ from numba import njit
 
 from tosscatch._gauss import solve_in_place
 from tosscatch._validate import Array
+from tosscatch.robots.chain import rnea_into, tool_kinematics_into, tool_velocity_into
 
-__all__ = ["magnus_rotation", "rk4_combine", "rk4_stage"]
+__all__ = [
+    "RATES_NON_FINITE",
+    "RATES_OK",
+    "RATES_SINGULAR",
+    "integrate_rates",
+    "magnus_rotation",
+    "motion_torques",
+    "rk4_combine",
+    "rk4_stage",
+]
 
 _SQRT3 = math.sqrt(3.0)
 _G1, _G2 = 0.5 - _SQRT3 / 6.0, 0.5 + _SQRT3 / 6.0  # Gauss points on [0, 1]
@@ -89,6 +104,125 @@ def rk4_combine(q: Array, h: float, k1: Array, k2: Array, k3: Array, k4: Array) 
         q[k] = q[k] + (h / 6.0) * (k1[k] + 2.0 * k2[k] + 2.0 * k3[k] + k4[k])
         finite = finite and math.isfinite(q[k])
     return finite
+
+
+RATES_OK, RATES_SINGULAR, RATES_NON_FINITE = 0, 1, 2
+""":func:`integrate_rates`' outcomes: done; ``J W^-1 J^T`` singular at a stage; ``q`` not
+finite after a step."""
+
+
+@njit(cache=True)
+def integrate_rates(
+    placements: Array, axes: Array, revolute: Array, mass: Array, com: Array,
+    inertia: Array, tool: Array, support: int, gravity: Array, R_to: Array, Ad_to: Array,
+    W_inv: Array, parts: Array, angular_world: bool, q0: Array, t: Array,
+    q_all: Array, qd_all: Array, g_st: Array, J_all: Array,
+) -> tuple[int, int]:  # fmt: skip
+    """Classical RK4 on the resolved rates from ``q0`` (n,) over the samples ``t`` (N,),
+    the chain's arrays first (``Chain.arrays()``; its dynamics fields unused) and ``parts``
+    the table at the samples, every step's midpoint, then every step's end (3N - 2 rows).
+    Fills ``q_all``, ``qd_all`` (N, n), ``g_st`` (N, 4, 4), ``J_all`` (N, 6, n) at the samples
+    (the rate at a sample is the next step's first stage) and returns ``(outcome, i)``:
+    :data:`RATES_OK`, or the failure and the sample where it happened (rows from ``i`` on
+    undefined)."""
+    n, N = q0.shape[0], t.shape[0]
+    T, S, E = np.empty((n, 4, 4)), np.empty((n, 6)), np.empty((2, 4, 4))
+    g, J = np.empty((4, 4)), np.empty((6, n))
+    k = np.empty((4, n))  # k2, k3, k4 and the stage point
+    q = q0.copy()
+    tool_kinematics_into(placements, axes, revolute, tool, support, q, T, S, E, g, J)
+    for i in range(N):
+        h = t[i + 1] - t[i] if i + 1 < N else 0.0
+        k1 = qd_all[i]  # the rate at the sample, the step's first stage
+        if not rk4_stage(g, J, R_to, Ad_to, W_inv, parts, i, angular_world, q, 0.5 * h, k1, k[3]):
+            return RATES_SINGULAR, i
+        q_all[i] = q
+        g_st[i] = g
+        J_all[i] = J
+        if i + 1 == N:
+            break
+        rows = (N + i, N + i, 2 * N + i - 1)  # the step's midpoint (twice) and end
+        steps = (0.5 * h, h, 0.0)
+        for s in range(3):
+            tool_kinematics_into(placements, axes, revolute, tool, support, k[3], T, S, E, g, J)
+            ok = rk4_stage(
+                g, J, R_to, Ad_to, W_inv, parts, rows[s], angular_world, q, steps[s], k[s], k[3]
+            )
+            if not ok:
+                return RATES_SINGULAR, i
+        if not rk4_combine(q, h, k1, k[0], k[1], k[2]):
+            return RATES_NON_FINITE, i + 1
+        tool_kinematics_into(placements, axes, revolute, tool, support, q, T, S, E, g, J)
+    return RATES_OK, N
+
+
+@njit(cache=True)
+def _weighted_acceleration(
+    J: Array, Jdot: Array, W_inv: Array, qdot: Array, V: Array, Vdot: Array, qddot: Array
+) -> bool:
+    """``qddot = J# (Vdot - Jdot qdot - J z) + z``, ``z = W^-1 Jdot^T lambda``,
+    ``lambda = (J W^-1 J^T)^-1 V`` (the module docstring of
+    :mod:`~tosscatch.planning.toss.joint_motion`); False: a zero pivot."""
+    n = J.shape[1]
+    JW = np.empty((6, n))
+    for a in range(6):
+        for c in range(n):
+            JW[a, c] = J[a, c] * W_inv[c]
+    A = np.empty((2, 6, 6))  # J W^-1 J^T, twice: each solve destroys its copy
+    for a in range(6):
+        for b in range(6):
+            s = 0.0
+            for c in range(n):
+                s += JW[a, c] * J[b, c]
+            A[0, a, b], A[1, a, b] = s, s
+    X = np.empty((6, 1))
+    for a in range(6):
+        X[a, 0] = V[a]
+    if not solve_in_place(A[0], X):
+        return False
+    z = np.empty(n)
+    for c in range(n):
+        s = 0.0
+        for a in range(6):
+            s += Jdot[a, c] * X[a, 0]
+        z[c] = W_inv[c] * s
+    for a in range(6):
+        s = Vdot[a]
+        for c in range(n):
+            s -= Jdot[a, c] * qdot[c] + J[a, c] * z[c]
+        X[a, 0] = s
+    if not solve_in_place(A[1], X):
+        return False
+    for c in range(n):
+        s = z[c]
+        for a in range(6):
+            s += JW[a, c] * X[a, 0]
+        qddot[c] = s
+    return True
+
+
+@njit(cache=True)
+def motion_torques(
+    placements: Array, axes: Array, revolute: Array, mass: Array, com: Array,
+    inertia: Array, tool: Array, support: int, gravity: Array, W_inv: Array, q: Array,
+    qdot: Array, V_t: Array, Vdot_t: Array, qddot: Array, tau: Array,
+) -> int:  # fmt: skip
+    """Fill ``qddot`` and the RNEA torques ``tau`` (N, n) (no load) of the weighted rates at
+    the samples ``q``, ``qdot`` (N, n) with the tool's body twist ``V_t`` and its rate
+    ``Vdot_t`` (N, 6), the chain's arrays first; returns the first sample whose
+    ``J W^-1 J^T`` is singular, or N."""
+    N, n = q.shape
+    T, SV = np.empty((n, 4, 4)), np.empty((3, n, 6))
+    g, J, Jdot = np.empty((4, 4)), np.empty((6, n)), np.empty((6, n))
+    for i in range(N):
+        tool_velocity_into(
+            placements, axes, revolute, tool, support, q[i], qdot[i], T, SV[0], SV[1], SV[2],
+            g, J, Jdot,
+        )  # fmt: skip
+        if not _weighted_acceleration(J, Jdot, W_inv, qdot[i], V_t[i], Vdot_t[i], qddot[i]):
+            return i
+        rnea_into(T, SV[0], SV[1], SV[2], mass, com, inertia, gravity, qdot[i], qddot[i], tau[i])
+    return N
 
 
 @njit(cache=True)

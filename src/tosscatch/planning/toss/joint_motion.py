@@ -17,11 +17,15 @@ classical RK4 on ``qdot(q, t)``.
 
 Cost. Only the RK4 is sequential (each stage's ``q`` needs the previous stage's rates): a
 profile that can fill its table for all the RK4's times at once (:class:`SampledTwist`: the
-toss's, the brake's and the absorb's) has its stages' algebra done by the compiled
-:func:`~._kernels.rk4_stage` between the Pinocchio kinematics calls, and the rate at a sample
-is the next step's first stage. ``qddot``, the load, the torques' reaction term and
-``sigma_min`` are then computed for all samples at once; only ``Jdot`` and RNEA stay one
-Pinocchio call per sample.
+toss's, the brake's, the absorb's and the catch plan's) is integrated by one compiled call
+(:func:`~._kernels.integrate_rates`: the stages' poses and Jacobians from the arm's compiled
+chain, :mod:`tosscatch.robots.chain`, equal to Pinocchio's to rounding), and the rate at a
+sample is the next step's first stage; ``qddot`` and the RNEA torques of every sample are a
+second call (:func:`~._kernels.motion_torques`, ``Jdot`` from the chain), the load, the
+torques' reaction term and ``sigma_min`` NumPy over all samples at once. The reference
+(``compiled=False``, and every :data:`TwistFunction`) is the same algorithm on Pinocchio: its
+kinematics per stage, the stage algebra by :func:`~._kernels.rk4_stage` (a table) or NumPy
+(a function), ``Jdot`` and RNEA one Pinocchio call per sample.
 
 Torques carry the dough's load: the fingers apply the body wrench
 ``F_o = M_o Vdot_so + phi_o`` (Satici eq. (9)) to the dough, so the arm feels its reaction at
@@ -42,7 +46,14 @@ from tosscatch._validate import Array
 from tosscatch.bodies.dough import Dough
 from tosscatch.errors import RobotError
 from tosscatch.lie import adjoint
-from tosscatch.planning.toss._kernels import rk4_combine, rk4_stage
+from tosscatch.planning.toss._kernels import (
+    RATES_NON_FINITE,
+    RATES_SINGULAR,
+    integrate_rates,
+    motion_torques,
+    rk4_combine,
+    rk4_stage,
+)
 from tosscatch.robots import Robot
 
 __all__ = [
@@ -261,6 +272,28 @@ def _integrate(
     return q_all, qd_all, g_st, J_all
 
 
+def _integrate_compiled(
+    robot: Robot, q0: Array, t: Array, rates: _Rates
+) -> tuple[Array, Array, Array, Array]:
+    """:func:`_integrate` of a table in one compiled call on the arm's chain."""
+    N, n = len(t), robot.n
+    q = np.array(q0, dtype=float)
+    if not np.isfinite(q).all():
+        raise RobotError("q", f"the resolved joint motion is not finite at t = {t[0]}")
+    q_all, qd_all = np.zeros((N, n)), np.zeros((N, n))
+    g_st, J_all = np.zeros((N, 4, 4)), np.zeros((N, 6, n))
+    assert rates.table is not None
+    outcome, i = integrate_rates(
+        *robot.chain.arrays(), rates.R_to, rates.Ad_to, rates.W_inv, rates.parts,
+        rates.table.angular_world, q, t, q_all, qd_all, g_st, J_all,
+    )  # fmt: skip
+    if outcome == RATES_SINGULAR:
+        raise np.linalg.LinAlgError("Singular matrix")
+    if outcome == RATES_NON_FINITE:
+        raise RobotError("q", f"the resolved joint motion is not finite at t = {t[i]}")
+    return q_all, qd_all, g_st, J_all
+
+
 def _accelerations(
     robot: Robot, q: Array, qd: Array, J: Array, W_inv: Array, V_t: Array, Vdot_t: Array
 ) -> Array:
@@ -275,6 +308,16 @@ def _accelerations(
     return np.asarray(np.einsum("nji,nj->ni", JW, np.linalg.solve(S, x[:, :, None])[:, :, 0]) + z)
 
 
+def _torques_compiled(
+    robot: Robot, q: Array, qd: Array, W_inv: Array, V_t: Array, Vdot_t: Array
+) -> tuple[Array, Array]:
+    """``(qddot, tau)`` (N, n) of :func:`_accelerations` and RNEA in one compiled call."""
+    qdd, tau = np.empty_like(q), np.empty_like(q)
+    if motion_torques(*robot.chain.arrays(), W_inv, q, qd, V_t, Vdot_t, qdd, tau) < len(q):
+        raise np.linalg.LinAlgError("Singular matrix")
+    return qdd, tau
+
+
 def resolve_motion(
     robot: Robot,
     q0: Array,
@@ -284,6 +327,7 @@ def resolve_motion(
     *,
     dough: Dough | None,
     gravity: float,
+    compiled: bool = True,
 ) -> JointMotion:
     """Integrate the joint motion that gives the dough the body twist ``twist`` on ``t``.
 
@@ -295,17 +339,23 @@ def resolve_motion(
         t: uniform sample times (N,) [s].
         dough: the load carried (None: the hand is empty, the dough has left).
         gravity: gamma [m/s^2] on the dough.
+        compiled: a :class:`SampledTwist` by the compiled kernels on the arm's chain
+            (False: the Pinocchio reference; module docstring).
     """
     t = np.asarray(t, dtype=float)
     W_inv = _weights(robot)
     rates = _Rates(twist, t, g_to, W_inv)
-    q, qd, g_st, J = _integrate(robot, q0, t, rates)
+    fast = compiled and rates.table is not None
+    q, qd, g_st, J = (_integrate_compiled if fast else _integrate)(robot, q0, t, rates)
     R_so = g_st[:, :3, :3] @ rates.R_to
     V_so, Vdot_so = rates.twists(R_so)
-    V_t = V_so @ rates.Ad_to.T
-    qdd = _accelerations(robot, q, qd, J, W_inv, V_t, Vdot_so @ rates.Ad_to.T)
-    rnea = robot.inverse_dynamics_unchecked
-    tau = np.array([rnea(*row) for row in zip(q, qd, qdd, strict=True)])
+    V_t, Vdot_t = V_so @ rates.Ad_to.T, Vdot_so @ rates.Ad_to.T
+    if fast:
+        qdd, tau = _torques_compiled(robot, q, qd, W_inv, V_t, Vdot_t)
+    else:
+        qdd = _accelerations(robot, q, qd, J, W_inv, V_t, Vdot_t)
+        rnea = robot.inverse_dynamics_unchecked
+        tau = np.array([rnea(*row) for row in zip(q, qd, qdd, strict=True)])
     F_o = np.zeros((len(t), 6))
     if dough is not None:  # the dough's reaction at the tool, J^T Ad_ot^T F_o
         F_o = _loads(dough, gravity, R_so, V_so, Vdot_so)
