@@ -155,6 +155,10 @@ GROUPS: dict[str, tuple[Kernel, ...]] = {
         Kernel("tosscatch.robots.ik", "_dls_chain", (
             *_CHAIN, _A1, _A1, _A2, _A1, _f8, _f8, _i8, _f8, _f8, _i8,
         )),
+        # the catch window's whole pose check (its descents, sigma_min, the weighted velocity)
+        Kernel("tosscatch.robots.joint_reach", "_reach_chain", (
+            *_CHAIN, _A1, _A1, _A2, _A1, _A1, _A1, _A1, _A1, _A1, _i8,
+        )),
     ),
 }  # fmt: skip
 
