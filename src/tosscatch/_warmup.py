@@ -131,6 +131,12 @@ GROUPS: dict[str, tuple[Kernel, ...]] = {
             *_CHAIN, _A1, _A2, _A2, _A2, _A2, _A2, _A2,
         )),
     ),
+    # the true dough's flight (bodies.flight: RKMK4 with the air's wrench, a whole block)
+    "flight": (
+        Kernel("tosscatch.bodies.flight", "rkmk4_flight", (
+            _A4, _A4, _A2, _A1, _b1, _A1, _f8, _f8, _f8, _A3, _A2,
+        )),
+    ),
     "translation": (  # the free final time in one call, the solution at a fixed one
         Kernel(f"{_CATCH}.translation", "target_axes", (_RA1, _RA1, _RA1, _A1)),
         Kernel(f"{_CATCH}.translation", "translation_solution", (
@@ -169,6 +175,7 @@ PLANNER_GROUPS = ("translation", "rotation_shoot", "checks")
 _COST = {
     "grasp": 15.5, "rotation_shoot": 9.7, "checks": 9.5, "translation": 2.3, "control": 6.6,
     "toss_plan": 1.3,
+    "flight": 3.5,
 }  # fmt: skip
 
 

@@ -29,6 +29,11 @@ external body wrench, on SO(3) x R^3 by the fourth-order Runge–Kutta–Munthe-
 ``R = R_k exp(theta^)``, ``theta' = J_r(theta)^-1 w``, classical RK4 on ``theta`` and on
 ``(p, v_body, w)``. It is the independent reference that :func:`predict` is tested against,
 and it accepts any :class:`InertialBody` (a full, non-axisymmetric time-varying inertia).
+Without a wrench, with a constant one or with the air's (:class:`AirWrench`: the disc
+aerodynamics of :mod:`tosscatch.bodies.aero` as data) the whole integration is one compiled
+call (:func:`rkmk4_flight`; the body's inertia, its rate and the disc's radius evaluated
+before it at every stage's time); ``compiled=False`` and any other wrench run the same
+steps in Python (Pinocchio's ``exp3`` and ``Jlog3``), the reference the tests compare with.
 """
 
 from __future__ import annotations
@@ -41,8 +46,10 @@ from typing import Any, Protocol, runtime_checkable
 
 import numpy as np
 import pinocchio as pin
+from numba import njit
 
 from tosscatch._validate import Array, positive, scalar, vector
+from tosscatch.bodies.aero import DiscAerodynamics, aero_wrench
 from tosscatch.bodies.dough import (
     GRAVITY,
     Dough,
@@ -263,6 +270,30 @@ class FlightTrajectory(DoughTrajectory):
         return self.status == "ok"
 
 
+@dataclass(frozen=True, eq=False)
+class AirWrench:
+    """The air's body wrench on a disc (:func:`~tosscatch.bodies.aero_wrench`'s eqs. (1)-(2))
+    as data, so that :func:`simulate_flight` can integrate it in its compiled loop; called, it
+    is :func:`~tosscatch.bodies.aero_wrench`'s callable.
+
+    Attributes:
+        aero: the aerodynamic model. shape: the disc's shape law (its ``radius(t)`` [m]).
+    """
+
+    aero: DiscAerodynamics
+    shape: Any
+
+    def __call__(self, t: float, state: DoughState) -> Array:
+        return aero_wrench(self.aero, self.shape)(t, state)
+
+    def parameters(self) -> Array:
+        """``(rho, C_D0, C_D90, C_La, C_Ma, C_Mq, C_Nr, wind (3,))`` (10,), the kernel's."""
+        a = self.aero
+        return np.array(
+            [a.air_density, a.c_d0, a.c_d90, a.c_l_alpha, a.c_m_alpha, a.c_m_q, a.c_n_r, *a.wind]
+        )
+
+
 def simulate_flight(
     body: InertialBody,
     state: DoughState,
@@ -270,6 +301,8 @@ def simulate_flight(
     dt: float,
     wrench: WrenchInput | Any | None = None,
     gravity: float = GRAVITY,
+    *,
+    compiled: bool = True,
 ) -> FlightTrajectory:
     """Integrate Satici eqs. (6)-(7) on SO(3) x R^3 with RKMK4 (see the module docstring).
 
@@ -279,8 +312,11 @@ def simulate_flight(
         duration: simulated time [s], > 0.
         dt: requested step [s], > 0; the step used divides ``duration`` evenly.
         wrench: external body wrench [f; tau] (6,) [N, N m]: ``None`` (free flight), a
-            constant (6,) array, or a callable ``wrench(t, state) -> (6,)``.
+            constant (6,) array, an :class:`AirWrench`, or a callable
+            ``wrench(t, state) -> (6,)``.
         gravity: gamma [m/s^2].
+        compiled: integrate by :func:`rkmk4_flight` when ``wrench`` allows it (False: the
+            Python reference).
 
     Returns:
         A :class:`FlightTrajectory`; ``status == "non_finite"`` if the state blew up.
@@ -296,7 +332,7 @@ def simulate_flight(
     h_req = positive(dt, "dt", BodyError)
     g = _gravity(gravity)
     m = positive(body.mass, "body.mass", BodyError)
-    deriv = _flight_rates(body, m, _wrench_source(wrench), g)
+    source = wrench if isinstance(wrench, AirWrench) else _wrench_source(wrench)
 
     n = max(1, math.ceil(T / h_req - 1e-9))
     h = T / n
@@ -308,19 +344,13 @@ def simulate_flight(
     xs[0, 3:6] = state.R.T @ state.v
     xs[0, 6:] = state.omega
 
-    status = "ok"
-    last = n
-    # Overflow is detected below and reported as a status, not as numpy warnings.
-    with np.errstate(over="ignore", invalid="ignore"):
-        for k in range(n):
-            R_new, x_new = _rkmk4_step(deriv, float(ts[k]), Rs[k], xs[k], h)
-            if not (np.all(np.isfinite(x_new)) and np.all(np.isfinite(R_new))):
-                status = "non_finite"
-                last = k
-                logger.warning("flight simulation became non-finite at t = %.6g s", ts[k])
-                break
-            Rs[k + 1] = R_new
-            xs[k + 1] = x_new
+    if compiled and (isinstance(source, AirWrench) or not callable(source)):
+        last = _integrate_compiled(body, m, source, g, ts, h, Rs, xs)
+    else:
+        last = _integrate_python(_flight_rates(body, m, source, g), ts, h, Rs, xs)
+    status = "ok" if last == n else "non_finite"
+    if last < n:
+        logger.warning("flight simulation became non-finite at t = %.6g s", ts[last])
 
     Rs, xs, ts = Rs[: last + 1], xs[: last + 1], ts[: last + 1]
     v_world = np.einsum("nij,nj->ni", Rs, xs[:, 3:6])
@@ -334,6 +364,58 @@ def simulate_flight(
         steps=last,
         dt=h,
     )
+
+
+def _integrate_python(rates: _Rates, ts: Array, h: float, Rs: Array, xs: Array) -> int:
+    """The reference RKMK4 steps into ``Rs``, ``xs`` from row 0; the steps that stayed finite."""
+    n = len(ts) - 1
+    # Overflow is detected below and reported as a status, not as numpy warnings.
+    with np.errstate(over="ignore", invalid="ignore"):
+        for k in range(n):
+            R_new, x_new = _rkmk4_step(rates, float(ts[k]), Rs[k], xs[k], h)
+            if not (np.all(np.isfinite(x_new)) and np.all(np.isfinite(R_new))):
+                return k
+            Rs[k + 1] = R_new
+            xs[k + 1] = x_new
+    return n
+
+
+def _stage_inertias(body: InertialBody, times: list[float]) -> tuple[Array, Array]:
+    """``I(t)`` and ``dI/dt(t)`` (N, 3, 3) at ``times``; a :class:`Dough`'s from its principal
+    moments, unchecked unless one is not positive (then its checked ``inertia`` raises)."""
+    if isinstance(body, Dough):
+        ac = np.array([body.principal_inertia_unchecked(t) for t in times]).reshape(-1, 2)
+        if np.all(ac > 0.0) and np.all(np.isfinite(ac)):
+            rates = np.array([body._principal_rate(t) for t in times]).reshape(-1, 2)
+            inertia, rate = np.zeros((len(times), 3, 3)), np.zeros((len(times), 3, 3))
+            for out, values in ((inertia, ac), (rate, rates)):
+                out[:, 0, 0], out[:, 1, 1], out[:, 2, 2] = values[:, 0], values[:, 0], values[:, 1]
+            return inertia, rate
+    inertia = np.array([body.inertia(t) for t in times], dtype=np.float64)
+    return inertia, np.array([body.inertia_rate(t) for t in times], dtype=np.float64)
+
+
+def _integrate_compiled(
+    body: InertialBody, m: float, source: AirWrench | Array, g: float, ts: Array, h: float,
+    Rs: Array, xs: Array,
+) -> int:  # fmt: skip
+    """:func:`_integrate_python` by :func:`rkmk4_flight`, the time-dependent inputs at each
+    step's three stage times (the reference's floats: ``t``, ``t + h/2``, ``t + h``)."""
+    n = len(ts) - 1
+    times = [(t, t + 0.5 * h, t + h) for t in ts[:-1].tolist()]
+    flat = [time for step in times for time in step]
+    inertia, rate = _stage_inertias(body, flat)
+    air = isinstance(source, AirWrench)
+    if isinstance(source, AirWrench):
+        radius = np.array([float(source.shape.radius(time)) for time in flat])
+        params, F = source.parameters(), np.zeros(6)
+    else:
+        radius, params, F = np.zeros(3 * n), np.zeros(10), np.asarray(source, dtype=np.float64)
+    I_stages, rate_stages = inertia.reshape(n, 3, 3, 3), rate.reshape(n, 3, 3, 3)
+    done = rkmk4_flight(
+        I_stages, rate_stages, radius.reshape(n, 3), params, air, F, m, g, h, Rs, xs
+    )
+    return int(done)
 
 
 _Rates = Callable[[float, Array, Array], Array]
@@ -393,3 +475,186 @@ def _rkmk4_step(rates: _Rates, t: float, R: Array, x: Array, h: float) -> tuple[
     theta = (h / 6.0) * (K1 + 2.0 * K2 + 2.0 * K3 + K4)
     x_new = x + (h / 6.0) * (d1 + 2.0 * d2 + 2.0 * d3 + d4)
     return R @ pin.exp3(theta), x_new
+
+
+# -- the compiled RKMK4 ------------------------------------------------------------------
+
+_PREC3 = float(np.finfo(float).eps) ** 0.25  # Pinocchio's TaylorSeriesExpansion precision<3>
+_EPS2 = float(np.finfo(float).eps) ** 2
+
+
+@njit(cache=True)
+def _exp3(v: Array, out: Array) -> None:
+    """``out = exp(v^)`` (3, 3): Pinocchio's ``exp3`` (Taylor series below ``eps^(1/4)``)."""
+    t2 = v[0] * v[0] + v[1] * v[1] + v[2] * v[2] + _EPS2
+    t = math.sqrt(t2)
+    if t > _PREC3:
+        a_xx, a_x, ct = (1.0 - math.cos(t)) / t2, math.sin(t) / t, math.cos(t)
+    else:
+        a_xx, a_x, ct = 0.5 - t2 / 24.0, 1.0 - t2 / 6.0, 1.0 - t2 / 2.0
+    for a in range(3):
+        for b in range(3):
+            out[a, b] = a_xx * v[a] * v[b]
+        out[a, a] += ct
+    out[0, 1] -= a_x * v[2]
+    out[1, 0] += a_x * v[2]
+    out[0, 2] += a_x * v[1]
+    out[2, 0] -= a_x * v[1]
+    out[1, 2] -= a_x * v[0]
+    out[2, 1] += a_x * v[0]
+
+
+@njit(cache=True)
+def _matmul3(A: Array, B: Array, out: Array) -> None:
+    for a in range(3):
+        for b in range(3):
+            out[a, b] = A[a, 0] * B[0, b] + A[a, 1] * B[1, b] + A[a, 2] * B[2, b]
+
+
+@njit(cache=True)
+def _rot_rate_into(theta: Array, x: Array, K: Array, i: int) -> None:
+    """``K[i] = J_r(theta)^-1 w`` (:func:`_rot_rate`), ``w = x[6:9]``: Pinocchio's ``Jlog3``
+    at the angle ``|theta|`` (the reference takes the log of ``exp(theta)``, equal to
+    rounding)."""
+    th = math.sqrt(theta[0] * theta[0] + theta[1] * theta[1] + theta[2] * theta[2])
+    if th < _PREC3:
+        alpha, diag = 1.0 / 12.0 + th * th / 720.0, 0.5 * (2.0 - th * th / 6.0)
+    else:
+        st, ct = math.sin(th), math.cos(th)
+        st_1mct = st / (1.0 - ct)
+        alpha, diag = 1.0 / (th * th) - st_1mct / (2.0 * th), 0.5 * (th * st_1mct)
+    w0, w1, w2 = x[6], x[7], x[8]
+    tw = alpha * (theta[0] * w0 + theta[1] * w1 + theta[2] * w2)
+    K[i, 0] = tw * theta[0] + diag * w0 + 0.5 * (theta[1] * w2 - theta[2] * w1)
+    K[i, 1] = tw * theta[1] + diag * w1 + 0.5 * (theta[2] * w0 - theta[0] * w2)
+    K[i, 2] = tw * theta[2] + diag * w2 + 0.5 * (theta[0] * w1 - theta[1] * w0)
+
+
+@njit(cache=True)
+def _air_into(air: Array, radius: float, R: Array, x: Array, F: Array) -> None:
+    """``F`` (6,): the body wrench ``[R^T F; R^T M]`` of :func:`~tosscatch.bodies.aero_wrench`
+    (its eqs. (1)-(2)) at ``x = [p; v_body; omega]``, ``air`` :meth:`AirWrench.parameters`."""
+    rho, cd0, cd90, cla, cma, cmq, cnr = air[0], air[1], air[2], air[3], air[4], air[5], air[6]
+    u, w, n = np.empty(3), np.empty(3), np.empty(3)
+    for a in range(3):
+        u[a] = R[a, 0] * x[3] + R[a, 1] * x[4] + R[a, 2] * x[5] - air[7 + a]
+        w[a] = R[a, 0] * x[6] + R[a, 1] * x[7] + R[a, 2] * x[8]
+        n[a] = R[a, 2]
+    V = math.sqrt(u[0] * u[0] + u[1] * u[1] + u[2] * u[2])
+    s = n[0] * u[0] + n[1] * u[1] + n[2] * u[2]
+    f = np.zeros(3)
+    if V >= 1e-12:  # F = O(V^2): zero at rest in the air (aero.force_unchecked)
+        h = -0.5 * (rho * math.pi * radius * radius)
+        cu = (cd0 * V + (cd90 - cd0 - cla) * s * s / V) * h
+        cn = cla * V * s * h
+        for a in range(3):
+            f[a] = cu * u[a] + cn * n[a]
+    d = 2.0 * radius
+    k = 0.5 * rho * math.pi * radius * radius * d
+    pitch = k * cma * s  # times n x u
+    nw = n[0] * w[0] + n[1] * w[1] + n[2] * w[2]
+    damp = k * 0.5 * d * V
+    tq, tr = damp * cmq, damp * cnr * nw  # times w - (n . w) n, and times n
+    M = np.empty(3)
+    M[0] = pitch * (n[1] * u[2] - n[2] * u[1]) + tq * (w[0] - nw * n[0]) + tr * n[0]
+    M[1] = pitch * (n[2] * u[0] - n[0] * u[2]) + tq * (w[1] - nw * n[1]) + tr * n[1]
+    M[2] = pitch * (n[0] * u[1] - n[1] * u[0]) + tq * (w[2] - nw * n[2]) + tr * n[2]
+    for a in range(3):
+        F[a] = R[0, a] * f[0] + R[1, a] * f[1] + R[2, a] * f[2]
+        F[3 + a] = R[0, a] * M[0] + R[1, a] * M[1] + R[2, a] * M[2]
+
+
+@njit(cache=True)
+def _flight_rates_into(
+    R: Array, x: Array, I: Array, I_dot: Array, F: Array, m: float, g: float, out: Array
+) -> None:
+    """``out = x'`` (9,) of :func:`_flight_rates` (Satici eqs. (6)-(7)) with the body
+    wrench ``F`` (6,): ``w' = I^-1 (tau - w x I w) + (w^ S + S^T w^)^v - tr(S) w``,
+    ``S = I^-1 dI/dt``, ``I^-1`` by the adjugate (as ``lie.fast.inv3``)."""
+    w0, w1, w2 = x[6], x[7], x[8]
+    for a in range(3):
+        out[a] = R[a, 0] * x[3] + R[a, 1] * x[4] + R[a, 2] * x[5]
+    out[3] = F[0] / m - (w1 * x[5] - w2 * x[4]) - g * R[2, 0]  # Satici eq. (7)
+    out[4] = F[1] / m - (w2 * x[3] - w0 * x[5]) - g * R[2, 1]
+    out[5] = F[2] / m - (w0 * x[4] - w1 * x[3]) - g * R[2, 2]
+    a, b, c = I[0, 0], I[0, 1], I[0, 2]
+    d, e, f = I[1, 0], I[1, 1], I[1, 2]
+    p, q, r = I[2, 0], I[2, 1], I[2, 2]
+    A, B, C = e * r - f * q, f * p - d * r, d * q - e * p
+    k = 1.0 / (a * A + b * B + c * C)
+    Iinv = np.empty((3, 3))
+    Iinv[0, 0], Iinv[0, 1], Iinv[0, 2] = A * k, (c * q - b * r) * k, (b * f - c * e) * k
+    Iinv[1, 0], Iinv[1, 1], Iinv[1, 2] = B * k, (a * r - c * p) * k, (c * d - a * f) * k
+    Iinv[2, 0], Iinv[2, 1], Iinv[2, 2] = C * k, (b * p - a * q) * k, (a * e - b * d) * k
+    S = np.empty((3, 3))
+    for i in range(3):
+        for j in range(3):
+            S[i, j] = Iinv[i, 0] * I_dot[0, j] + Iinv[i, 1] * I_dot[1, j] + Iinv[i, 2] * I_dot[2, j]
+    # (W S + S^T W)^vee, W = w^: entries (2, 1), (0, 2), (1, 0) (W's zero diagonal dropped)
+    m21 = -w1 * S[0, 1] + w0 * S[1, 1] - S[0, 2] * w2 + S[2, 2] * w0
+    m02 = -w2 * S[1, 2] + w1 * S[2, 2] + S[0, 0] * w1 - S[1, 0] * w0
+    m10 = w2 * S[0, 0] - w0 * S[2, 0] + S[1, 1] * w2 - S[2, 1] * w1
+    Iw0 = I[0, 0] * w0 + I[0, 1] * w1 + I[0, 2] * w2
+    Iw1 = I[1, 0] * w0 + I[1, 1] * w1 + I[1, 2] * w2
+    Iw2 = I[2, 0] * w0 + I[2, 1] * w1 + I[2, 2] * w2
+    t0 = F[3] - (w1 * Iw2 - w2 * Iw1)
+    t1 = F[4] - (w2 * Iw0 - w0 * Iw2)
+    t2 = F[5] - (w0 * Iw1 - w1 * Iw0)
+    tr = S[0, 0] + S[1, 1] + S[2, 2]
+    # Satici eq. (6)
+    out[6] = Iinv[0, 0] * t0 + Iinv[0, 1] * t1 + Iinv[0, 2] * t2 + m21 - tr * w0
+    out[7] = Iinv[1, 0] * t0 + Iinv[1, 1] * t1 + Iinv[1, 2] * t2 + m02 - tr * w1
+    out[8] = Iinv[2, 0] * t0 + Iinv[2, 1] * t1 + Iinv[2, 2] * t2 + m10 - tr * w2
+
+
+@njit(cache=True)
+def rkmk4_flight(
+    inertia: Array, inertia_rate: Array, radius: Array, air: Array, in_air: bool,
+    F_const: Array, m: float, g: float, h: float, Rs: Array, xs: Array,
+) -> int:  # fmt: skip
+    """The RKMK4 steps of :func:`_rkmk4_step` from ``Rs[0]``, ``xs[0]`` into ``Rs``
+    (n + 1, 3, 3) and ``xs`` (n + 1, 9), with the body's inertia and its rate
+    (n, 3 stage times, 3, 3) and the disc's radius (n, 3) at ``t``, ``t + h/2``, ``t + h`` of
+    each step, the air's wrench (``in_air``; ``air`` :meth:`AirWrench.parameters`) or the
+    constant body wrench ``F_const`` (6,); returns the steps that stayed finite."""
+    n = inertia.shape[0]
+    d = np.empty((4, 9))  # the stages' rates
+    K = np.empty((4, 3))  # the stages' rotation rates
+    xk, th, Rk, E, F = np.empty(9), np.empty(3), np.empty((3, 3)), np.empty((3, 3)), np.empty(6)
+    for a in range(6):
+        F[a] = F_const[a]
+    for k in range(n):
+        R, x = Rs[k], xs[k]
+        for i in range(4):
+            row = (i + 1) // 2  # the stage's time: t, t + h/2 (twice), t + h
+            c = h if i == 3 else 0.5 * h
+            for a in range(9):
+                xk[a] = x[a] if i == 0 else x[a] + c * d[i - 1, a]
+            if i == 0:
+                for a in range(3):
+                    K[0, a] = x[6 + a]
+                    for b in range(3):
+                        Rk[a, b] = R[a, b]
+            else:
+                for a in range(3):
+                    th[a] = c * K[i - 1, a]
+                _exp3(th, E)
+                _matmul3(R, E, Rk)
+                _rot_rate_into(th, xk, K, i)
+            if in_air:
+                _air_into(air, radius[k, row], Rk, xk, F)
+            _flight_rates_into(Rk, xk, inertia[k, row], inertia_rate[k, row], F, m, g, d[i])
+        finite = True
+        for a in range(9):
+            xs[k + 1, a] = x[a] + (h / 6.0) * (d[0, a] + 2.0 * d[1, a] + 2.0 * d[2, a] + d[3, a])
+            finite = finite and math.isfinite(xs[k + 1, a])
+        for a in range(3):
+            th[a] = (h / 6.0) * (K[0, a] + 2.0 * K[1, a] + 2.0 * K[2, a] + K[3, a])
+        _exp3(th, E)
+        _matmul3(R, E, Rs[k + 1])
+        for a in range(3):
+            for b in range(3):
+                finite = finite and math.isfinite(Rs[k + 1, a, b])
+        if not finite:
+            return k
+    return n

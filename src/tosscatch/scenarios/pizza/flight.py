@@ -90,6 +90,7 @@ from tosscatch.bodies import (
     aero_wrench,
     simulate_flight,
 )
+from tosscatch.bodies.flight import AirWrench
 from tosscatch.control.catch import (
     CatchGains,
     CatchReference,
@@ -792,17 +793,19 @@ class _FlightLoop:
     def _truth(self, m: int) -> DoughState:
         """The true dough state at the ``m``-th camera instant ``t_r + m / rate``.
 
-        Integrated by RKMK4 (:func:`tosscatch.bodies.simulate_flight`) with one step per
-        camera period, in blocks of ``_BLOCK`` periods, with the air's wrench when
+        Integrated by RKMK4 (:func:`tosscatch.bodies.simulate_flight`, its compiled loop) with
+        one step per camera period, in blocks of ``_BLOCK`` periods, with the air's wrench
+        (:class:`~tosscatch.bodies.flight.AirWrench`, ``self.wrench`` as data) when
         ``aero.enabled``; in a vacuum, at 5 ms steps, its error against the closed-form flight
         is below 4 um and 6 urad after 0.65 s.
         """
+        air = None if self.aero is None else AirWrench(self.aero, self.shape)
         while m >= len(self._truth_states):
             t0 = self.clock.now()
             last = self._truth_states[-1]
             h = self.steps_per_frame * self.dt
             traj = simulate_flight(
-                self.dough, last, _BLOCK * h, h, wrench=self.wrench, gravity=self.config.gravity
+                self.dough, last, _BLOCK * h, h, wrench=air, gravity=self.config.gravity
             )
             self.clock.add("flight", t0)
             if not traj.ok:
@@ -1060,8 +1063,9 @@ class _FlightLoop:
             return truth
         t0 = self.clock.now()
         span = t - truth.t
+        air = None if self.aero is None else AirWrench(self.aero, self.shape)
         final = simulate_flight(
-            self.dough, truth, span, span, wrench=self.wrench, gravity=self.config.gravity
+            self.dough, truth, span, span, wrench=air, gravity=self.config.gravity
         ).final
         self.clock.add("flight", t0)
         return final
