@@ -43,7 +43,13 @@ from tosscatch.robots.chain import tool_kinematics_into
 from tosscatch.robots.ik import _body_error, _dls_chain, _random_start, inverse_kinematics
 from tosscatch.robots.robot import Robot
 
-__all__ = ["PoseReach", "pose_reach", "velocity_limit_weights", "weighted_velocity"]
+__all__ = [
+    "PoseReach",
+    "pose_reach",
+    "velocity_limit_weights",
+    "weighted_velocity",
+    "weighted_velocity_into",
+]
 
 _E3 = np.array([0.0, 0.0, 1.0])
 _STALL_WINDOW = 10
@@ -135,30 +141,44 @@ def _target_chain(g_seed: Array, p: Array, z: Array, T: Array) -> None:
 
 
 @njit(cache=True)
-def _usage_chain(J: Array, V: Array, weights: Array, limits: Array) -> float:
-    """``max |qd*_i| / qdot_max,i`` of :func:`weighted_velocity` (inf, inadmissible: a zero
-    pivot, where NumPy's solve would raise)."""
+def weighted_velocity_into(J: Array, W_inv: Array, X: Array, qdot: Array) -> bool:
+    """:func:`weighted_velocity` compiled: ``qdot = W^-1 J^T (J W^-1 J^T)^-1 V`` (n,) with
+    ``W^-1 = diag(W_inv)`` (n,) and ``V`` the column ``X`` (6, 1), which the solve overwrites;
+    False (``qdot`` undefined): ``J W^-1 J^T`` has a zero pivot."""
     n = J.shape[1]
     JW = np.empty((6, n))
     for a in range(6):
         for k in range(n):
-            JW[a, k] = J[a, k] / weights[k]
-    A, x = np.empty((6, 6)), np.empty((6, 1))
+            JW[a, k] = J[a, k] * W_inv[k]
+    S = np.empty((6, 6))  # J W^-1 J^T
     for a in range(6):
-        x[a, 0] = V[a]
         for b in range(6):
-            acc = 0.0
+            s = 0.0
             for k in range(n):
-                acc += JW[a, k] * J[b, k]
-            A[a, b] = acc
-    if not solve_in_place(A, x):
+                s += JW[a, k] * J[b, k]
+            S[a, b] = s
+    if not solve_in_place(S, X):
+        return False
+    for k in range(n):
+        s = 0.0
+        for a in range(6):
+            s += JW[a, k] * X[a, 0]
+        qdot[k] = s
+    return True
+
+
+@njit(cache=True)
+def _usage_chain(J: Array, V: Array, W_inv: Array, limits: Array) -> float:
+    """``max |qd*_i| / qdot_max,i`` of :func:`weighted_velocity` (inf, inadmissible: a zero
+    pivot, where NumPy's solve would raise)."""
+    X, qd = np.empty((6, 1)), np.empty(J.shape[1])
+    for a in range(6):
+        X[a, 0] = V[a]
+    if not weighted_velocity_into(J, W_inv, X, qd):
         return math.inf
     usage = 0.0
-    for k in range(n):
-        qd = 0.0
-        for a in range(6):
-            qd += JW[a, k] * x[a, 0]
-        usage = max(usage, abs(qd) / limits[k])
+    for k in range(qd.shape[0]):
+        usage = max(usage, abs(qd[k]) / limits[k])
     return usage
 
 
@@ -166,7 +186,7 @@ def _usage_chain(J: Array, V: Array, weights: Array, limits: Array) -> float:
 def _reach_chain(
     placements: Array, axes: Array, revolute: Array, mass: Array, com: Array,
     inertia: Array, tool: Array, support: int, gravity: Array, lower: Array, upper: Array,
-    starts: Array, p: Array, z: Array, V: Array, q_seed: Array, weights: Array,
+    starts: Array, p: Array, z: Array, V: Array, q_seed: Array, W_inv: Array,
     limits: Array, stall: int,
 ) -> tuple[Array, bool, float, float]:  # fmt: skip
     """:func:`pose_reach` as one call, the chain's arrays first (``Chain.arrays()``):
@@ -195,7 +215,7 @@ def _reach_chain(
     if not (p_err <= _TOL_P and r_err <= _TOL_R):
         return best_q, False, math.nan, math.nan
     sigma = np.linalg.svd(J)[1][-1]
-    return best_q, True, sigma, _usage_chain(J, V, weights, limits)
+    return best_q, True, sigma, _usage_chain(J, V, W_inv, limits)
 
 
 @functools.lru_cache(maxsize=16)
@@ -254,8 +274,8 @@ def pose_reach(
         lim = robot.velocity_limits
         q, converged, sigma, usage = _reach_chain(
             *robot.chain.arrays(), lower, upper, _restart_starts(lower.tobytes(), upper.tobytes()),
-            np.array(p), np.array(z), np.array(V), np.array(q0), velocity_limit_weights(lim),
-            lim, _STALL_WINDOW,
+            np.array(p), np.array(z), np.array(V), np.array(q0),
+            1.0 / velocity_limit_weights(lim), lim, _STALL_WINDOW,
         )  # fmt: skip
     else:
         q, converged, sigma, usage = _pose_reach_reference(robot, p, z, V, q0)

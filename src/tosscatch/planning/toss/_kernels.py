@@ -29,6 +29,7 @@ from numba import njit
 from tosscatch._gauss import solve_in_place
 from tosscatch._validate import Array
 from tosscatch.robots.chain import rnea_into, tool_kinematics_into, tool_velocity_into
+from tosscatch.robots.joint_reach import weighted_velocity_into
 
 __all__ = [
     "RATES_NON_FINITE",
@@ -73,25 +74,10 @@ def rk4_stage(
         for b in range(6):
             s += Ad_to[a, b] * V[b, 0]
         X[a, 0] = s
-    JW = np.empty((6, n))
-    for a in range(6):
-        for k in range(n):
-            JW[a, k] = J[a, k] * W_inv[k]
-    S = np.empty((6, 6))  # J W^-1 J^T
-    for a in range(6):
-        for b in range(6):
-            s = 0.0
-            for k in range(n):
-                s += JW[a, k] * J[b, k]
-            S[a, b] = s
-    if not solve_in_place(S, X):
+    if not weighted_velocity_into(J, W_inv, X, qdot):
         return False
     for k in range(n):
-        s = 0.0
-        for a in range(6):
-            s += JW[a, k] * X[a, 0]
-        qdot[k] = s
-        q_next[k] = q[k] + c * s
+        q_next[k] = q[k] + c * qdot[k]
     return True
 
 
