@@ -249,20 +249,20 @@ def _coriolis_inertia(Y: Array, V: Array, P: Array, B: Array) -> None:
 
 
 @njit(cache=True)
-def _joint_motion(axis: Array, revolute: bool, q: float, E: Array) -> None:
-    """``E`` (4, 4): the joint's motion ``exp(S q)`` in its own frame (Rodrigues)."""
+def _joint_motion(axes: Array, revolute: Array, q: Array, i: int, E: Array) -> None:
+    """``E[0]`` (4, 4): joint ``i``'s motion ``exp(S q_i)`` in its own frame (Rodrigues)."""
     for a in range(4):
         for b in range(4):
-            E[a, b] = 1.0 if a == b else 0.0
-    x, y, z = axis[0], axis[1], axis[2]
-    if not revolute:
-        E[0, 3], E[1, 3], E[2, 3] = x * q, y * q, z * q
+            E[0, a, b] = 1.0 if a == b else 0.0
+    x, y, z, qi = axes[i, 0], axes[i, 1], axes[i, 2], q[i]
+    if not revolute[i]:
+        E[0, 0, 3], E[0, 1, 3], E[0, 2, 3] = x * qi, y * qi, z * qi
         return
-    s, c = np.sin(q), np.cos(q)
+    s, c = np.sin(qi), np.cos(qi)
     k = 1.0 - c
-    E[0, 0], E[0, 1], E[0, 2] = c + k * x * x, k * x * y - s * z, k * x * z + s * y
-    E[1, 0], E[1, 1], E[1, 2] = k * x * y + s * z, c + k * y * y, k * y * z - s * x
-    E[2, 0], E[2, 1], E[2, 2] = k * x * z - s * y, k * y * z + s * x, c + k * z * z
+    E[0, 0, 0], E[0, 0, 1], E[0, 0, 2] = c + k * x * x, k * x * y - s * z, k * x * z + s * y
+    E[0, 1, 0], E[0, 1, 1], E[0, 1, 2] = k * x * y + s * z, c + k * y * y, k * y * z - s * x
+    E[0, 2, 0], E[0, 2, 1], E[0, 2, 2] = k * x * z - s * y, k * y * z + s * x, c + k * z * z
 
 
 @njit(cache=True)
@@ -275,18 +275,31 @@ def _matmul4(A: Array, B: Array, out: Array) -> None:
 
 
 @njit(cache=True)
+def _matmul4_at(A: Array, ia: int, B: Array, ib: int, out: Array, io: int) -> None:
+    """``out[io] = A[ia] B[ib]`` of stacked (.., 4, 4) transforms, rows by index (as
+    :func:`_matmul4`, without its views)."""
+    for a in range(3):
+        for b in range(4):
+            out[io, a, b] = (
+                A[ia, a, 0] * B[ib, 0, b] + A[ia, a, 1] * B[ib, 1, b] + A[ia, a, 2] * B[ib, 2, b]
+            )
+        out[io, a, 3] += A[ia, a, 3]
+    out[io, 3, 0], out[io, 3, 1], out[io, 3, 2], out[io, 3, 3] = 0.0, 0.0, 0.0, 1.0
+
+
+@njit(cache=True)
 def _joint_frame(
     placements: Array, axes: Array, revolute: Array, q: Array, i: int, T: Array, S: Array,
     E: Array,
 ) -> None:  # fmt: skip
     """Joint ``i``'s frame ``T[i]`` (4, 4) from ``T[i - 1]`` and its world screw ``S[i]``
     (``E`` (2, 4, 4) scratch: the joint's motion, then the placement times it)."""
-    _joint_motion(axes[i], revolute[i], q[i], E[0])
+    _joint_motion(axes, revolute, q, i, E)
     if i == 0:
-        _matmul4(placements[0], E[0], T[0])
+        _matmul4_at(placements, 0, E, 0, T, 0)
     else:
-        _matmul4(placements[i], E[0], E[1])
-        _matmul4(T[i - 1], E[1], T[i])
+        _matmul4_at(placements, i, E, 0, E, 1)
+        _matmul4_at(T, i - 1, E, 1, T, i)
     ax0, ax1, ax2 = axes[i, 0], axes[i, 1], axes[i, 2]
     w0 = T[i, 0, 0] * ax0 + T[i, 0, 1] * ax1 + T[i, 0, 2] * ax2
     w1 = T[i, 1, 0] * ax0 + T[i, 1, 1] * ax1 + T[i, 1, 2] * ax2
