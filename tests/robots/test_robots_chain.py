@@ -22,6 +22,7 @@ from tosscatch.robots.chain import (
     rnea_into,
     rnea_unchecked,
     tool_velocity_into,
+    weighted_velocity_into,
 )
 
 ARMS = ("rodyman", "panda", "ur5", "talos_left_arm")
@@ -93,6 +94,19 @@ def test_one_forward_pass_gives_the_tool_terms_and_rnea(name: str) -> None:
         for ours, theirs in ((g, ref.g_st), (J, ref.J_body), (Jdot, ref.Jdot_body)):
             _close(ours, theirs)
         _close(tau, robot.inverse_dynamics(q, qdot, qddot))
+
+
+def test_weighted_velocity_is_the_least_weighted_norm_solution() -> None:
+    """Against the KKT system of ``min qdot^T W qdot`` subject to ``J qdot = V``."""
+    rng = np.random.default_rng(9)
+    for n in (6, 7, 9):
+        J, W_inv, V = rng.normal(size=(6, n)), rng.uniform(0.5, 30.0, n) ** 2, rng.normal(size=6)
+        qdot = np.empty(n)
+        assert weighted_velocity_into(J, W_inv, V.reshape(6, 1).copy(), qdot)
+        K = np.block([[np.diag(1.0 / W_inv), J.T], [J, np.zeros((6, 6))]])
+        ref = np.linalg.solve(K, np.concatenate((np.zeros(n), V)))[:n]
+        _close(qdot, ref, rel=1e-10)
+    assert not weighted_velocity_into(np.zeros((6, 7)), np.ones(7), np.ones((6, 1)), qdot)
 
 
 def _mass_derivatives(robot: Robot, q: np.ndarray, eps: float = 1e-6) -> np.ndarray:

@@ -31,7 +31,9 @@ arrays) compute, in the world frame, with twists ``[v; w]``:
   same forward pass over the tool's joints, ``g_st`` and ``J_b``;
 - RNEA: ``a_i = a_{i-1} + S_i qddot_i + Sdot_i qdot_i``, ``f_i = Y_i a_i + ad*(V_i) Y_i V_i``,
   ``tau_i = S_i . sum_{k >= i} f_k`` (:func:`rnea_unchecked`; :func:`tool_velocity_into`
-  then :func:`rnea_into` give ``Jdot`` and the torques at one state from one forward pass).
+  then :func:`rnea_into` give ``Jdot`` and the torques at one state from one forward pass);
+- the weighted minimum-norm joint velocity of a body twist, ``W^-1 J^T (J W^-1 J^T)^-1 V``
+  (:func:`weighted_velocity_into`: the toss's resolved rates and the catch pose check's).
 
 The tests compare every term with Pinocchio on every arm of the catalogue and ``C`` with
 finite differences of ``M``.
@@ -45,6 +47,7 @@ import numpy as np
 import pinocchio as pin
 from numba import njit
 
+from tosscatch._gauss import solve_in_place
 from tosscatch._validate import Array
 from tosscatch.errors import RobotError
 
@@ -57,6 +60,7 @@ __all__ = [
     "rnea_unchecked",
     "tool_kinematics_into",
     "tool_velocity_into",
+    "weighted_velocity_into",
 ]
 
 _AXIS_TOL = 1e-12  # [-] a joint's motion subspace must be a unit axis to rounding
@@ -502,6 +506,34 @@ def dynamics_terms_unchecked(
         g_st, J, Jdot, M, C, N,
     )  # fmt: skip
     return g_st, J, Jdot, M, C, N
+
+
+@njit(cache=True)
+def weighted_velocity_into(J: Array, W_inv: Array, X: Array, qdot: Array) -> bool:
+    """``qdot = W^-1 J^T (J W^-1 J^T)^-1 V`` (n,) (the compiled
+    :func:`~tosscatch.robots.joint_reach.weighted_velocity`) with ``W^-1 = diag(W_inv)`` (n,)
+    and ``V`` the column ``X`` (6, 1), which the solve overwrites; False (``qdot``
+    undefined): ``J W^-1 J^T`` has a zero pivot."""
+    n = J.shape[1]
+    JW = np.empty((6, n))
+    for a in range(6):
+        for k in range(n):
+            JW[a, k] = J[a, k] * W_inv[k]
+    S = np.empty((6, 6))  # J W^-1 J^T
+    for a in range(6):
+        for b in range(6):
+            s = 0.0
+            for k in range(n):
+                s += JW[a, k] * J[b, k]
+            S[a, b] = s
+    if not solve_in_place(S, X):
+        return False
+    for k in range(n):
+        s = 0.0
+        for a in range(6):
+            s += JW[a, k] * X[a, 0]
+        qdot[k] = s
+    return True
 
 
 @njit(cache=True)

@@ -36,10 +36,9 @@ import numpy as np
 import pinocchio as pin
 from numba import njit
 
-from tosscatch._gauss import solve_in_place
 from tosscatch._validate import Array
 from tosscatch.errors import RobotError
-from tosscatch.robots.chain import tool_kinematics_into
+from tosscatch.robots.chain import tool_kinematics_into, weighted_velocity_into
 from tosscatch.robots.ik import _body_error, _dls_chain, _random_start, inverse_kinematics
 from tosscatch.robots.robot import Robot
 
@@ -48,7 +47,6 @@ __all__ = [
     "pose_reach",
     "velocity_limit_weights",
     "weighted_velocity",
-    "weighted_velocity_into",
 ]
 
 _E3 = np.array([0.0, 0.0, 1.0])
@@ -138,33 +136,6 @@ def _target_chain(g_seed: Array, p: Array, z: Array, T: Array) -> None:
             T[a, b] = R[a, 0] * g_seed[0, b] + R[a, 1] * g_seed[1, b] + R[a, 2] * g_seed[2, b]
         T[a, 3], T[3, a] = p[a], 0.0
     T[3, 3] = 1.0
-
-
-@njit(cache=True)
-def weighted_velocity_into(J: Array, W_inv: Array, X: Array, qdot: Array) -> bool:
-    """:func:`weighted_velocity` compiled: ``qdot = W^-1 J^T (J W^-1 J^T)^-1 V`` (n,) with
-    ``W^-1 = diag(W_inv)`` (n,) and ``V`` the column ``X`` (6, 1), which the solve overwrites;
-    False (``qdot`` undefined): ``J W^-1 J^T`` has a zero pivot."""
-    n = J.shape[1]
-    JW = np.empty((6, n))
-    for a in range(6):
-        for k in range(n):
-            JW[a, k] = J[a, k] * W_inv[k]
-    S = np.empty((6, 6))  # J W^-1 J^T
-    for a in range(6):
-        for b in range(6):
-            s = 0.0
-            for k in range(n):
-                s += JW[a, k] * J[b, k]
-            S[a, b] = s
-    if not solve_in_place(S, X):
-        return False
-    for k in range(n):
-        s = 0.0
-        for a in range(6):
-            s += JW[a, k] * X[a, 0]
-        qdot[k] = s
-    return True
 
 
 @njit(cache=True)

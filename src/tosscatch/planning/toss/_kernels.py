@@ -28,8 +28,12 @@ from numba import njit
 
 from tosscatch._gauss import solve_in_place
 from tosscatch._validate import Array
-from tosscatch.robots.chain import rnea_into, tool_kinematics_into, tool_velocity_into
-from tosscatch.robots.joint_reach import weighted_velocity_into
+from tosscatch.robots.chain import (
+    rnea_into,
+    tool_kinematics_into,
+    tool_velocity_into,
+    weighted_velocity_into,
+)
 
 __all__ = [
     "RATES_NON_FINITE",

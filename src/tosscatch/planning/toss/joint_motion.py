@@ -342,7 +342,7 @@ def resolve_motion(
         compiled: a :class:`SampledTwist` by the compiled kernels on the arm's chain
             (False: the Pinocchio reference; module docstring).
     """
-    t = np.asarray(t, dtype=float)
+    t = np.ascontiguousarray(t, dtype=float)
     W_inv = _weights(robot)
     rates = _Rates(twist, t, g_to, W_inv)
     fast = compiled and rates.table is not None
