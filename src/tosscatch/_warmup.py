@@ -175,7 +175,7 @@ PLANNER_GROUPS = ("translation", "rotation_shoot", "checks")
 _COST = {
     "grasp": 15.5, "rotation_shoot": 9.7, "checks": 9.5, "translation": 2.3, "control": 6.6,
     "toss_plan": 1.3,
-    "flight": 3.5,
+    "flight": 3.1,
 }  # fmt: skip
 
 

@@ -60,6 +60,7 @@ __all__ = [
     "rnea_unchecked",
     "tool_kinematics_into",
     "tool_velocity_into",
+    "weighted_gram_solve",
     "weighted_velocity_into",
 ]
 
@@ -509,29 +510,32 @@ def dynamics_terms_unchecked(
 
 
 @njit(cache=True)
-def weighted_velocity_into(J: Array, W_inv: Array, X: Array, qdot: Array) -> bool:
-    """``qdot = W^-1 J^T (J W^-1 J^T)^-1 V`` (n,) (the compiled
-    :func:`~tosscatch.robots.joint_reach.weighted_velocity`) with ``W^-1 = diag(W_inv)`` (n,)
-    and ``V`` the column ``X`` (6, 1), which the solve overwrites; False (``qdot``
-    undefined): ``J W^-1 J^T`` has a zero pivot."""
+def weighted_gram_solve(J: Array, W_inv: Array, X: Array) -> bool:
+    """``X <- (J W^-1 J^T)^-1 X`` for ``J`` (6, n), ``W^-1 = diag(W_inv)`` (n,) and ``X``
+    (6, r); False (``X`` undefined): a zero pivot."""
     n = J.shape[1]
-    JW = np.empty((6, n))
-    for a in range(6):
-        for k in range(n):
-            JW[a, k] = J[a, k] * W_inv[k]
     S = np.empty((6, 6))  # J W^-1 J^T
     for a in range(6):
         for b in range(6):
             s = 0.0
             for k in range(n):
-                s += JW[a, k] * J[b, k]
+                s += J[a, k] * W_inv[k] * J[b, k]
             S[a, b] = s
-    if not solve_in_place(S, X):
+    return solve_in_place(S, X)
+
+
+@njit(cache=True)
+def weighted_velocity_into(J: Array, W_inv: Array, X: Array, qdot: Array) -> bool:
+    """``qdot = W^-1 J^T (J W^-1 J^T)^-1 V`` (n,) (the compiled
+    :func:`~tosscatch.robots.joint_reach.weighted_velocity`) with ``W^-1 = diag(W_inv)`` (n,)
+    and ``V`` the column ``X`` (6, 1), which the solve overwrites; False (``qdot``
+    undefined): ``J W^-1 J^T`` has a zero pivot."""
+    if not weighted_gram_solve(J, W_inv, X):
         return False
-    for k in range(n):
+    for k in range(J.shape[1]):
         s = 0.0
         for a in range(6):
-            s += JW[a, k] * X[a, 0]
+            s += J[a, k] * W_inv[k] * X[a, 0]
         qdot[k] = s
     return True
 

@@ -26,12 +26,12 @@ import math
 import numpy as np
 from numba import njit
 
-from tosscatch._gauss import solve_in_place
 from tosscatch._validate import Array
 from tosscatch.robots.chain import (
     rnea_into,
     tool_kinematics_into,
     tool_velocity_into,
+    weighted_gram_solve,
     weighted_velocity_into,
 )
 
@@ -154,21 +154,10 @@ def _weighted_acceleration(
     ``lambda = (J W^-1 J^T)^-1 V`` (the module docstring of
     :mod:`~tosscatch.planning.toss.joint_motion`); False: a zero pivot."""
     n = J.shape[1]
-    JW = np.empty((6, n))
-    for a in range(6):
-        for c in range(n):
-            JW[a, c] = J[a, c] * W_inv[c]
-    A = np.empty((2, 6, 6))  # J W^-1 J^T, twice: each solve destroys its copy
-    for a in range(6):
-        for b in range(6):
-            s = 0.0
-            for c in range(n):
-                s += JW[a, c] * J[b, c]
-            A[0, a, b], A[1, a, b] = s, s
     X = np.empty((6, 1))
     for a in range(6):
         X[a, 0] = V[a]
-    if not solve_in_place(A[0], X):
+    if not weighted_gram_solve(J, W_inv, X):  # lambda
         return False
     z = np.empty(n)
     for c in range(n):
@@ -181,13 +170,10 @@ def _weighted_acceleration(
         for c in range(n):
             s -= Jdot[a, c] * qdot[c] + J[a, c] * z[c]
         X[a, 0] = s
-    if not solve_in_place(A[1], X):
+    if not weighted_velocity_into(J, W_inv, X, qddot):
         return False
     for c in range(n):
-        s = z[c]
-        for a in range(6):
-            s += JW[a, c] * X[a, 0]
-        qddot[c] = s
+        qddot[c] += z[c]
     return True
 
 
