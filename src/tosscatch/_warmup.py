@@ -130,6 +130,19 @@ GROUPS: dict[str, tuple[Kernel, ...]] = {
         )),
         Kernel("tosscatch.planning.toss._kernels", "rk4_combine", (_A1, _f8, _A1, _A1, _A1, _A1)),
         Kernel("tosscatch.planning.toss._kernels", "magnus_rotation", (_A2, _A1, _f8, _f8, _i8)),
+        # the resolved rates' whole RK4 and the samples' qddot and torques on the arm's chain
+        Kernel("tosscatch.planning.toss._kernels", "integrate_rates", (
+            *_CHAIN, _A2, _A2, _A1, _A2, _b1, _A1, _A1, _A2, _A2, _A3, _A3,
+        )),
+        Kernel("tosscatch.planning.toss._kernels", "motion_torques", (
+            *_CHAIN, _A1, _A2, _A2, _A2, _A2, _A2, _A2,
+        )),
+    ),
+    # the true dough's flight (bodies.flight: RKMK4 with the air's wrench, a whole block)
+    "flight": (
+        Kernel("tosscatch.bodies.flight", "rkmk4_flight", (
+            _A4, _A4, _A2, _A1, _b1, _A1, _f8, _f8, _f8, _A3, _A2,
+        )),
     ),
     "translation": (  # the free final time in one call, the solution at a fixed one
         Kernel(f"{_CATCH}.translation", "target_axes", (_RA1, _RA1, _RA1, _A1)),
@@ -163,6 +176,10 @@ GROUPS: dict[str, tuple[Kernel, ...]] = {
         Kernel("tosscatch.robots.ik", "_dls_chain", (
             *_CHAIN, _A1, _A1, _A2, _A1, _f8, _f8, _i8, _f8, _f8, _i8,
         )),
+        # the catch window's whole pose check (its descents, sigma_min, the weighted velocity)
+        Kernel("tosscatch.robots.joint_reach", "_reach_chain", (
+            *_CHAIN, _A1, _A1, _A2, _A1, _A1, _A1, _A1, _A1, _A1, _i8,
+        )),
     ),
 }  # fmt: skip
 
@@ -173,6 +190,7 @@ PLANNER_GROUPS = ("translation", "rotation_shoot", "checks")
 _COST = {
     "grasp": 15.5, "rotation_shoot": 9.7, "checks": 9.5, "translation": 2.3, "control": 6.6,
     "toss_plan": 1.3,
+    "flight": 3.1,
 }  # fmt: skip
 
 # the friction requirement's compiled scan at fixed normals (tosscatch.grasp._friction_kernels;

@@ -30,7 +30,10 @@ arrays) compute, in the world frame, with twists ``[v; w]``:
 - kinematics only (:func:`tool_kinematics_into`, the inverse kinematics' descent): the
   same forward pass over the tool's joints, ``g_st`` and ``J_b``;
 - RNEA: ``a_i = a_{i-1} + S_i qddot_i + Sdot_i qdot_i``, ``f_i = Y_i a_i + ad*(V_i) Y_i V_i``,
-  ``tau_i = S_i . sum_{k >= i} f_k``.
+  ``tau_i = S_i . sum_{k >= i} f_k`` (:func:`rnea_unchecked`; :func:`tool_velocity_into`
+  then :func:`rnea_into` give ``Jdot`` and the torques at one state from one forward pass);
+- the weighted minimum-norm joint velocity of a body twist, ``W^-1 J^T (J W^-1 J^T)^-1 V``
+  (:func:`weighted_velocity_into`: the toss's resolved rates and the catch pose check's).
 
 The tests compare every term with Pinocchio on every arm of the catalogue and ``C`` with
 finite differences of ``M``.
@@ -44,6 +47,7 @@ import numpy as np
 import pinocchio as pin
 from numba import njit
 
+from tosscatch._gauss import solve_in_place
 from tosscatch._validate import Array
 from tosscatch.errors import RobotError
 
@@ -52,8 +56,12 @@ __all__ = [
     "chain_of",
     "dynamics_terms_into",
     "dynamics_terms_unchecked",
+    "rnea_into",
     "rnea_unchecked",
     "tool_kinematics_into",
+    "tool_velocity_into",
+    "weighted_gram_solve",
+    "weighted_velocity_into",
 ]
 
 _AXIS_TOL = 1e-12  # [-] a joint's motion subspace must be a unit axis to rounding
@@ -246,20 +254,20 @@ def _coriolis_inertia(Y: Array, V: Array, P: Array, B: Array) -> None:
 
 
 @njit(cache=True)
-def _joint_motion(axis: Array, revolute: bool, q: float, E: Array) -> None:
-    """``E`` (4, 4): the joint's motion ``exp(S q)`` in its own frame (Rodrigues)."""
+def _joint_motion(axes: Array, revolute: Array, q: Array, i: int, E: Array) -> None:
+    """``E[0]`` (4, 4): joint ``i``'s motion ``exp(S q_i)`` in its own frame (Rodrigues)."""
     for a in range(4):
         for b in range(4):
-            E[a, b] = 1.0 if a == b else 0.0
-    x, y, z = axis[0], axis[1], axis[2]
-    if not revolute:
-        E[0, 3], E[1, 3], E[2, 3] = x * q, y * q, z * q
+            E[0, a, b] = 1.0 if a == b else 0.0
+    x, y, z, qi = axes[i, 0], axes[i, 1], axes[i, 2], q[i]
+    if not revolute[i]:
+        E[0, 0, 3], E[0, 1, 3], E[0, 2, 3] = x * qi, y * qi, z * qi
         return
-    s, c = np.sin(q), np.cos(q)
+    s, c = np.sin(qi), np.cos(qi)
     k = 1.0 - c
-    E[0, 0], E[0, 1], E[0, 2] = c + k * x * x, k * x * y - s * z, k * x * z + s * y
-    E[1, 0], E[1, 1], E[1, 2] = k * x * y + s * z, c + k * y * y, k * y * z - s * x
-    E[2, 0], E[2, 1], E[2, 2] = k * x * z - s * y, k * y * z + s * x, c + k * z * z
+    E[0, 0, 0], E[0, 0, 1], E[0, 0, 2] = c + k * x * x, k * x * y - s * z, k * x * z + s * y
+    E[0, 1, 0], E[0, 1, 1], E[0, 1, 2] = k * x * y + s * z, c + k * y * y, k * y * z - s * x
+    E[0, 2, 0], E[0, 2, 1], E[0, 2, 2] = k * x * z - s * y, k * y * z + s * x, c + k * z * z
 
 
 @njit(cache=True)
@@ -272,18 +280,31 @@ def _matmul4(A: Array, B: Array, out: Array) -> None:
 
 
 @njit(cache=True)
+def _matmul4_at(A: Array, ia: int, B: Array, ib: int, out: Array, io: int) -> None:
+    """``out[io] = A[ia] B[ib]`` of stacked (.., 4, 4) transforms, rows by index (as
+    :func:`_matmul4`, without its views)."""
+    for a in range(3):
+        for b in range(4):
+            out[io, a, b] = (
+                A[ia, a, 0] * B[ib, 0, b] + A[ia, a, 1] * B[ib, 1, b] + A[ia, a, 2] * B[ib, 2, b]
+            )
+        out[io, a, 3] += A[ia, a, 3]
+    out[io, 3, 0], out[io, 3, 1], out[io, 3, 2], out[io, 3, 3] = 0.0, 0.0, 0.0, 1.0
+
+
+@njit(cache=True)
 def _joint_frame(
     placements: Array, axes: Array, revolute: Array, q: Array, i: int, T: Array, S: Array,
     E: Array,
 ) -> None:  # fmt: skip
     """Joint ``i``'s frame ``T[i]`` (4, 4) from ``T[i - 1]`` and its world screw ``S[i]``
     (``E`` (2, 4, 4) scratch: the joint's motion, then the placement times it)."""
-    _joint_motion(axes[i], revolute[i], q[i], E[0])
+    _joint_motion(axes, revolute, q, i, E)
     if i == 0:
-        _matmul4(placements[0], E[0], T[0])
+        _matmul4_at(placements, 0, E, 0, T, 0)
     else:
-        _matmul4(placements[i], E[0], E[1])
-        _matmul4(T[i - 1], E[1], T[i])
+        _matmul4_at(placements, i, E, 0, E, 1)
+        _matmul4_at(T, i - 1, E, 1, T, i)
     ax0, ax1, ax2 = axes[i, 0], axes[i, 1], axes[i, 2]
     w0 = T[i, 0, 0] * ax0 + T[i, 0, 1] * ax1 + T[i, 0, 2] * ax2
     w1 = T[i, 1, 0] * ax0 + T[i, 1, 1] * ax1 + T[i, 1, 2] * ax2
@@ -372,6 +393,19 @@ def tool_kinematics_into(
         else:
             for r in range(6):
                 J[r, j] = 0.0
+
+
+@njit(cache=True)
+def tool_velocity_into(
+    placements: Array, axes: Array, revolute: Array, tool: Array, support: int, q: Array,
+    qdot: Array, T: Array, S: Array, V: Array, Sdot: Array, g_st: Array, J: Array,
+    Jdot: Array,
+) -> None:  # fmt: skip
+    """Fill ``g_st`` (4, 4), ``J`` and ``Jdot`` (6, n) (Pinocchio ``LOCAL``) at
+    ``(q, qdot)``, and leave the forward pass in ``T`` (n, 4, 4), ``S``, ``V``, ``Sdot``
+    (n, 6) for :func:`rnea_into` at the same state."""
+    _forward(placements, axes, revolute, q, qdot, T, S, V, Sdot)
+    _tool_terms(T, S, V, tool, support, g_st, J, Jdot)
 
 
 # Rows are addressed by index, not by views: a view in a loop costs a reference count.
@@ -476,17 +510,45 @@ def dynamics_terms_unchecked(
 
 
 @njit(cache=True)
-def rnea_unchecked(
-    placements: Array, axes: Array, revolute: Array, mass: Array, com: Array,
-    inertia: Array, gravity: Array, q: Array, qdot: Array, qddot: Array,
-) -> Array:  # fmt: skip
-    """Joint torques ``tau = M qddot + C qdot + N`` (n,) by RNEA (module docstring)."""
-    n = q.shape[0]
-    T = np.empty((n, 4, 4))
-    S = np.empty((n, 6))
-    V = np.empty((n, 6))
-    Sdot = np.empty((n, 6))
-    _forward(placements, axes, revolute, q, qdot, T, S, V, Sdot)
+def weighted_gram_solve(J: Array, W_inv: Array, X: Array) -> bool:
+    """``X <- (J W^-1 J^T)^-1 X`` for ``J`` (6, n), ``W^-1 = diag(W_inv)`` (n,) and ``X``
+    (6, r); False (``X`` undefined): a zero pivot."""
+    n = J.shape[1]
+    S = np.empty((6, 6))  # J W^-1 J^T
+    for a in range(6):
+        for b in range(6):
+            s = 0.0
+            for k in range(n):
+                s += J[a, k] * W_inv[k] * J[b, k]
+            S[a, b] = s
+    return solve_in_place(S, X)
+
+
+@njit(cache=True)
+def weighted_velocity_into(J: Array, W_inv: Array, X: Array, qdot: Array) -> bool:
+    """``qdot = W^-1 J^T (J W^-1 J^T)^-1 V`` (n,) (the compiled
+    :func:`~tosscatch.robots.joint_reach.weighted_velocity`) with ``W^-1 = diag(W_inv)`` (n,)
+    and ``V`` the column ``X`` (6, 1), which the solve overwrites; False (``qdot``
+    undefined): ``J W^-1 J^T`` has a zero pivot."""
+    if not weighted_gram_solve(J, W_inv, X):
+        return False
+    for k in range(J.shape[1]):
+        s = 0.0
+        for a in range(6):
+            s += J[a, k] * W_inv[k] * X[a, 0]
+        qdot[k] = s
+    return True
+
+
+@njit(cache=True)
+def rnea_into(
+    T: Array, S: Array, V: Array, Sdot: Array, mass: Array, com: Array, inertia: Array,
+    gravity: Array, qdot: Array, qddot: Array, tau: Array,
+) -> None:  # fmt: skip
+    """Fill ``tau`` (n,) with ``M qddot + C qdot + N`` by RNEA (module docstring) from a
+    forward pass already done at ``(q, qdot)`` (``T``, ``S``, ``V``, ``Sdot`` as
+    :func:`tool_velocity_into` leaves them)."""
+    n = qdot.shape[0]
     acc = np.zeros(6)
     acc[0], acc[1], acc[2] = -gravity[0], -gravity[1], -gravity[2]
     f = np.zeros((n, 6))
@@ -502,10 +564,25 @@ def rnea_unchecked(
         _dual_bracket(V[i], h, fv)
         for r in range(6):
             f[i, r] = _row_dot(Y, r, acc) + fv[r]
-    tau = np.empty(n)
     total = np.zeros(6)
     for i in range(n - 1, -1, -1):
         for r in range(6):
             total[r] += f[i, r]
         tau[i] = _row_dot(S, i, total)
+
+
+@njit(cache=True)
+def rnea_unchecked(
+    placements: Array, axes: Array, revolute: Array, mass: Array, com: Array,
+    inertia: Array, gravity: Array, q: Array, qdot: Array, qddot: Array,
+) -> Array:  # fmt: skip
+    """Joint torques ``tau = M qddot + C qdot + N`` (n,) by RNEA (module docstring)."""
+    n = q.shape[0]
+    T = np.empty((n, 4, 4))
+    S = np.empty((n, 6))
+    V = np.empty((n, 6))
+    Sdot = np.empty((n, 6))
+    _forward(placements, axes, revolute, q, qdot, T, S, V, Sdot)
+    tau = np.empty(n)
+    rnea_into(T, S, V, Sdot, mass, com, inertia, gravity, qdot, qddot, tau)
     return tau
