@@ -127,6 +127,13 @@ GROUPS: dict[str, tuple[Kernel, ...]] = {
             *_CHAIN, _A2, _A3, _A3, _A4, _A4, _f8, _A2, _A2, _A2, _A1, _A1, _A1,
             _A2, _A2, _A2, _A2, _A2, _A1, _A1, _A1, _A2, _f8, _f8, _f8,
         )),
+        # the tracking loops' runs of ticks with their log (the dough's inertias per tick)
+        Kernel("tosscatch.control._kernels", "track_ticks", (
+            *_CHAIN, _A2, _A2, _A4, _A4, types.float64[:, :, :, :, ::1],
+            types.float64[:, :, :, :, ::1], _f8, _A2, _A2, _A2, _A1, _A1, _A1, _A2, _A2, _A2,
+            _A2, _A2, _A1, _A1, _A2, _A2, _f8, _f8, _f8, _i8, _b1, _A2, _A2, _A2, _A3, _A3,
+            _A2, _A2, _A1,
+        )),
     ),
     # the toss plan's resolved rates and Magnus rotation (tosscatch.planning.toss._kernels,
     # 1.7 CPU s, compiled in the process that tosses: a run calls them first)
@@ -136,6 +143,19 @@ GROUPS: dict[str, tuple[Kernel, ...]] = {
         )),
         Kernel("tosscatch.planning.toss._kernels", "rk4_combine", (_A1, _f8, _A1, _A1, _A1, _A1)),
         Kernel("tosscatch.planning.toss._kernels", "magnus_rotation", (_A2, _A1, _f8, _f8, _i8)),
+        # the resolved rates' whole RK4 and the samples' qddot and torques on the arm's chain
+        Kernel("tosscatch.planning.toss._kernels", "integrate_rates", (
+            *_CHAIN, _A2, _A2, _A1, _A2, _b1, _A1, _A1, _A2, _A2, _A3, _A3,
+        )),
+        Kernel("tosscatch.planning.toss._kernels", "motion_torques", (
+            *_CHAIN, _A1, _A2, _A2, _A2, _A2, _A2, _A2,
+        )),
+    ),
+    # the true dough's flight (bodies.flight: RKMK4 with the air's wrench, a whole block)
+    "flight": (
+        Kernel("tosscatch.bodies.flight", "rkmk4_flight", (
+            _A4, _A4, _A2, _A1, _b1, _A1, _f8, _f8, _f8, _A3, _A2,
+        )),
     ),
     "translation": (  # the free final time in one call, the solution at a fixed one
         Kernel(f"{_CATCH}.translation", "target_axes", (_RA1, _RA1, _RA1, _A1)),
@@ -151,6 +171,14 @@ GROUPS: dict[str, tuple[Kernel, ...]] = {
         Kernel(f"{_CATCH}.translation", "reach_intervals", (
             _A2, _f8, _f8, _f8, _f8, _A1, _f8, _i8,
         )),
+        # the catch target of a flight and the free final time from it in one call
+        Kernel(f"{_CATCH}.translation", "catch_target", (
+            _RA1, _RA1, _R2, _RA1, _f8, _f8, _f8, _f8,
+        )),
+        Kernel(f"{_CATCH}.translation", "solve_free", (
+            types.Tuple((*(types.UniTuple(_f8, 3),) * 2, _f8, *(types.UniTuple(_f8, 3),) * 3, _f8)),
+            _RA1, _RA1, _RA1, _A2, _f8, _f8, _f8, _i8, _f8, _f8, _f8, _f8, _b1, _A2,
+        )),
     ),
     "checks": (  # the residual checks, one call each for the translation and the rotation
         Kernel(f"{_CATCH}.checks", "translation_residuals", (
@@ -163,6 +191,10 @@ GROUPS: dict[str, tuple[Kernel, ...]] = {
         Kernel("tosscatch.robots.ik", "_dls_chain", (
             *_CHAIN, _A1, _A1, _A2, _A1, _f8, _f8, _i8, _f8, _f8, _i8,
         )),
+        # the catch window's whole pose check (its descents, sigma_min, the weighted velocity)
+        Kernel("tosscatch.robots.joint_reach", "_reach_chain", (
+            *_CHAIN, _A1, _A1, _A2, _A1, _A1, _A1, _A1, _A1, _A1, _i8,
+        )),
     ),
 }  # fmt: skip
 
@@ -173,7 +205,18 @@ PLANNER_GROUPS = ("translation", "rotation_shoot", "checks")
 _COST = {
     "grasp": 15.5, "rotation_shoot": 9.7, "checks": 9.5, "translation": 2.3, "control": 6.6,
     "toss_plan": 1.3,
+    "flight": 3.1,
 }  # fmt: skip
+
+# the friction requirement's compiled scan at fixed normals (tosscatch.grasp._friction_kernels;
+# the toss planner calls it first): its own group; 7.7-9.1 CPU s to compile, measured at load
+# averages 3-5 on the 2-core machine (the times above are on an idle one)
+GROUPS["friction"] = (
+    Kernel("tosscatch.grasp._friction_kernels", "fixed_normal_scan", (
+        _A2, _i8, _f8, _i8, _A1, _A1, _A2, _A2, _A2, _A2, _f8, _f8, _f8,
+    )),
+)  # fmt: skip
+_COST["friction"] = 8.5
 
 
 @dataclasses.dataclass(frozen=True)

@@ -74,6 +74,17 @@ def _polygon_mu(grasp, F_o, gamma, min_normal, sides, inscribed) -> float:
     return hi
 
 
+def assert_meets_cones(grasp, F, lam, mu, gamma, min_normal, rtol_equality) -> None:
+    """Forces ``lam`` (k, 4) meet P(mu), recomputed here with NumPy: ``D^T Lambda = F``
+    within ``rtol_equality`` of ``max(1, |F|)``, and every cone exactly."""
+    scale = max(1.0, float(np.abs(F).max()))
+    np.testing.assert_allclose(grasp.D.T @ lam.ravel(), F, atol=rtol_equality * scale)
+    fz = lam[:, 2]
+    assert np.all(fz >= min_normal)
+    assert np.all(np.hypot(lam[:, 0], lam[:, 1]) <= mu * fz)
+    assert np.all(np.abs(lam[:, 3]) <= gamma * fz)
+
+
 def _random_wrench(rng, grasp) -> np.ndarray:
     # a dough pushed up and spun: mostly along the normal, a yaw moment, some of the rest
     F = rng.normal(size=6) * [1.0, 1.0, 0.0, 0.05, 0.05, 0.0]
@@ -160,18 +171,19 @@ def test_certified_bisection_steps_change_no_answer(count, tilt, min_normal, mon
     # its steps at or above their ratio mu_c instead of a conic solve, and a sample checked
     # at the running mu first tries the last feasible forces shifted to its wrench; without
     # these certificates every step is solved. The answers, hence mu* and the worst sample,
-    # must be the same to the last bit, with fewer solves.
+    # must be the same to the last bit, with fewer solves (the conic bisection's
+    # certificates: method="bisection", also where the wrench fixes the normals).
     grasp = _grasp(count, tilt, seed=count)
     rng = np.random.default_rng(count)
     W = np.array([_random_wrench(rng, grasp) for _ in range(8)])
-    with_certificate = min_friction_along(grasp, W, GAMMA, min_normal)
+    with_certificate = min_friction_along(grasp, W, GAMMA, min_normal, method="bisection")
     no_certificate = (math.inf, np.full((grasp.k, 4), np.nan))
     monkeypatch.setattr(friction._Feasibility, "certificate", lambda *_: no_certificate)
     monkeypatch.setattr(friction._Feasibility, "cone_ratio", lambda *_: math.inf)
     monkeypatch.setattr(
         friction._Feasibility, "shifted_ratio", lambda *_: (math.inf, no_certificate[1])
     )
-    solved = min_friction_along(grasp, W, GAMMA, min_normal)
+    solved = min_friction_along(grasp, W, GAMMA, min_normal, method="bisection")
     assert with_certificate.status == solved.status == "ok"
     assert with_certificate.mu == solved.mu
     assert with_certificate.index == solved.index
@@ -189,11 +201,7 @@ def test_certificate_forces_meet_the_cones_at_their_ratio():
         F = _random_wrench(rng, grasp)
         mu_c, lam = problem.certificate(F, 0.8)
         assert math.isfinite(mu_c)
-        np.testing.assert_allclose(grasp.D.T @ lam.ravel(), F, atol=1e-9 * max(1.0, abs(F).max()))
-        fz = lam[:, 2]
-        assert np.all(fz >= 0.5)
-        assert np.all(np.hypot(lam[:, 0], lam[:, 1]) <= mu_c * fz)
-        assert np.all(np.abs(lam[:, 3]) <= GAMMA * fz)
+        assert_meets_cones(grasp, F, lam, mu_c, GAMMA, 0.5, 1e-9)
         assert mu_c >= _polygon_mu(grasp, F, GAMMA, 0.5, 16, inscribed=False) * (1 - 1e-6)
 
 

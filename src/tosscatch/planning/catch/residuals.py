@@ -74,10 +74,11 @@ class EndTarget(NamedTuple):
     omega_world: Array
 
 
-def end_target(problem: CatchProblem, T: float) -> EndTarget:
-    """The :class:`EndTarget` of ``problem`` at the catch time T [s]."""
+def end_target(problem: CatchProblem, T: float, n: Array | None = None) -> EndTarget:
+    """The :class:`EndTarget` of ``problem`` at the catch time T [s]; ``n``: the dough's normal
+    at T when the caller has it (``problem.flight.normal(T)``)."""
     flight = problem.flight
-    n = flight.normal(T)
+    n = flight.normal(T) if n is None else n
     g = flight.p(T) - problem.l_h * n  # problem.catch_point, sharing n
     omega = flight.omega(T)
     if problem.mode == "matched":
@@ -154,6 +155,19 @@ def _norm(x: Array) -> float:
     return math.sqrt(float(x @ x))
 
 
+def scales(problem: CatchProblem, T: float, e: EndTarget) -> tuple[float, float, float]:
+    """The problem's sizes of position [m], velocity [m/s] and angular velocity [rad/s] (at
+    least 1) that scale the boundary-condition tolerances of :func:`first_failure`."""
+    tool = problem.tool
+    scale_p = max(1.0, _norm(tool.p), _norm(e.g))
+    scale_v = max(1.0, _norm(tool.v), _norm(tool.a) * T)
+    scale_w = max(1.0, _norm(tool.omega), _norm(tool.omega_dot) * T)
+    if problem.mode == "matched":
+        scale_v = max(scale_v, _norm(e.dg), _norm(e.ddg) * T)
+        scale_w = max(scale_w, _norm(e.omega_body))
+    return scale_p, scale_v, scale_w
+
+
 def first_failure(
     res: Mapping[str, float],
     problem: CatchProblem,
@@ -163,26 +177,21 @@ def first_failure(
     """The first recomputed residual above its tolerance (scaled by the problem's size), or
     None when the plan is verified (the success test of :func:`.plan.plan_catch`); ``end``:
     :func:`end_target` at t_f when the caller has it."""
-    tool = problem.tool
     T = trans.t_f
     e = end_target(problem, T) if end is None else end
-    scale_p = max(1.0, _norm(tool.p), _norm(e.g))
-    scale_v = max(1.0, _norm(tool.v), _norm(tool.a) * T)
-    scale_w = max(1.0, _norm(tool.omega), _norm(tool.omega_dot) * T)
-    if problem.mode == "matched":
-        scale_v = max(scale_v, _norm(e.dg), _norm(e.ddg) * T)
-        scale_w = max(scale_w, _norm(e.omega_body))
-    limits = {
-        "bc0_p": scale_p, "bcf_p": scale_p, "bc0_v": scale_v, "bcf_v": scale_v,
-        "bc0_a": scale_v / trans.t_f, "bcf_a": scale_v / trans.t_f,
-        "bc0_R": 1.0, "bcf_normal": 1.0, "bc0_omega": scale_w, "bcf_omega": scale_w,
-        "bc0_omega_dot": scale_w / trans.t_f, "bcf_omega_dot": scale_w / trans.t_f,
-    }  # fmt: skip
-    tolerances = {key: BC_TOL * s for key, s in limits.items()}
-    for key in ("ode_translation", "ode_rotation", "quaternion_norm", "natural_yaw"):
-        tolerances[key] = ODE_TOL
-    tolerances["stationarity"] = STATIONARITY_TOL
-    for key, tol in tolerances.items():
+    scale_p, scale_v, scale_w = scales(problem, T, e)
+    # (key, tolerance) in the order the checks are reported: the boundary conditions scaled by
+    # the problem's size, then the relative residuals
+    tp, tv, tw = BC_TOL * scale_p, BC_TOL * scale_v, BC_TOL * scale_w
+    ta, tdw = BC_TOL * (scale_v / T), BC_TOL * (scale_w / T)
+    tolerances = (
+        ("bc0_p", tp), ("bcf_p", tp), ("bc0_v", tv), ("bcf_v", tv), ("bc0_a", ta),
+        ("bcf_a", ta), ("bc0_R", BC_TOL), ("bcf_normal", BC_TOL), ("bc0_omega", tw),
+        ("bcf_omega", tw), ("bc0_omega_dot", tdw), ("bcf_omega_dot", tdw),
+        ("ode_translation", ODE_TOL), ("ode_rotation", ODE_TOL), ("quaternion_norm", ODE_TOL),
+        ("natural_yaw", ODE_TOL), ("stationarity", STATIONARITY_TOL),
+    )  # fmt: skip
+    for key, tol in tolerances:
         value = res.get(key, math.nan)
         if not value <= tol:
             return FailedCheck(

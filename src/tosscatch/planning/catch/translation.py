@@ -90,10 +90,13 @@ sign change with a safeguarded secant (Illinois) method, compare J at those poin
 interval ends. Window ends are legitimate minimisers (then dJ/dT != 0 there and
 ``active_bound`` says which end).
 
-Implementation. The cost and slope, the scan, the refinement, the reach intervals and the
-assembly of the solution are compiled (:mod:`._kernels.translation`: plain loops over the
-formulas above, each checked against a plain-float implementation in the tests); this module
-keeps the problem set-up, the warm start and the vectorised basis used for sampling and
+Implementation. The cost and slope, the scan, the refinement, the warm start, the reach
+intervals and the assembly of the solution are compiled (:mod:`._kernels.translation`: plain
+loops over the formulas above, each checked against a plain-float implementation in the
+tests); a free final time is one compiled call from the tool state and the catch target's
+constants (:func:`._kernels.translation.solve_free`: the descent window, the warm start, the
+scan and the solution; a call's Python and numba's argument handling were most of its time).
+This module keeps the problem set-up and the vectorised basis used for sampling and
 verification.
 """
 
@@ -102,6 +105,7 @@ from __future__ import annotations
 import itertools
 import math
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
@@ -111,16 +115,16 @@ from tosscatch.planning.catch._kernels.translation import (
     axis_solution_matched,
     cost_slope,
     end_matrix,
-    free_translation,
     g_functions,
     reach_intervals,
     refine_root,
     scan_interval,
+    solve_free,
     target_axes,
     translation_solution,
-    warm_translation,
 )
 from tosscatch.planning.catch.flight import CatchTarget
+from tosscatch.planning.catch.problem import frozen_record
 
 __all__ = [
     "X_SWITCH",
@@ -473,27 +477,6 @@ class _Cost:
         return (t, c, s), _BOUNDS[bound]
 
 
-def _warm(f: _Cost, window: list[tuple[float, float]], t_guess: float) -> tuple[float, str] | None:
-    """Local solution from a previous catch time; None asks for the global scan.
-
-    Inside a single window interval: secant steps on dJ/dT from the guess until they bracket a
-    - to + sign change (a local minimiser), refined and accepted if it beats both interval
-    ends; a secant step out of the interval asks for the scan (its extrapolation may have
-    jumped over the minimiser). When the guess is outside, on or within 2 % of an end (the
-    previous plan caught at a window end, e.g. where the catch point enters the reach ball,
-    and the end has moved a little), an end is accepted first if it is a local minimiser
-    there (dJ/dT >= 0 at the lower end, <= 0 at the upper) and beats the other end.
-    """
-    if len(window) != 1:
-        return None
-    lo, hi = window[0]
-    code, T, n = warm_translation(lo, hi, t_guess, *f.args)  # (compiled, step for step)
-    f.count += n
-    if code < 0:
-        return None
-    return T, _BOUNDS[code]
-
-
 def solve_translation(
     alpha: float,
     beta: float,
@@ -519,9 +502,9 @@ def solve_translation(
         t_min, t_max: time limits [s].
         workspace: ``(center, radius)`` reach ball or None.
         warm_t_f: previous catch time [s] on this plan's clock: refine locally from it (see
-            :func:`_warm`), and fall back to the global scan unless the result is a local
-            minimiser that beats the window ends (a distinct, better interior minimum would be
-            missed: the cold plan is the global one).
+            :func:`._kernels.translation.warm_translation`), and fall back to the global scan
+            unless the result is a local minimiser that beats the window ends (a distinct,
+            better interior minimum would be missed: the cold plan is the global one).
         n_scan: grid points per window interval of the global scan.
         matched: the matched catch's end conditions (``p' = g', p'' = g''`` at t_f; see the
             module docstring), else the rest of ``stop``.
@@ -534,43 +517,82 @@ def solve_translation(
         A :class:`TranslationSolution` (its status says whether there is a plan).
     """
     k = math.sqrt(beta / alpha)
+    target = tuple(consts)  # (a plain tuple: numba types a NamedTuple's fields slowly)
+    p, v, a = _vector(p0), _vector(v0), _vector(a0)
+    guess = math.nan if warm_t_f is None or not math.isfinite(warm_t_f) else warm_t_f
+    if fixed_t_f is None and workspace is None and reach is None:  # the kernel's window
+        return _compiled(
+            target, p, v, a, None, t_min, t_max, guess, n_scan, k, alpha, beta, matched
+        )
     status, window = admissible_window(consts, t_min, t_max, workspace)
     if status == "ok" and reach is not None:
         window = intersect_intervals(window, reach)
         status = "ok" if window else "unreachable"
     if status != "ok":
         return _solution(status, math.nan, k, alpha, beta, None, window, "", 0)
-    axes = target_axes(_vector(p0), _vector(v0), _vector(a0), _flat_target(consts))
-    f = _Cost(k, alpha, beta, axes, consts.rate, matched)
-    if fixed_t_f is not None:
-        return _solution("ok", fixed_t_f[0], k, alpha, beta, f, window, fixed_t_f[1], 0)
-    if warm_t_f is not None and math.isfinite(warm_t_f):
-        warm = _warm(f, window, warm_t_f)
-        if warm is not None:
-            T, bound = warm
-            return _solution("ok", T, k, alpha, beta, f, window, bound, f.count)
-    # the global scan of every window interval and the solution at its best, in one call
-    coeffs, T, cost, slope, regime, finite, code, n = free_translation(
-        axes, np.array(window, dtype=float), n_scan, k, alpha, beta, consts.rate, X_SWITCH,
-        matched,
-    )  # fmt: skip
-    return TranslationSolution(
-        "ok" if finite else "solver_failed", T, k, alpha, beta, coeffs, regime, cost, slope,
-        tuple(window), _BOUNDS[code], f.count + n,
-    )  # fmt: skip
+    if fixed_t_f is None:
+        return _compiled(
+            target, p, v, a, window, t_min, t_max, guess, n_scan, k, alpha, beta, matched
+        )
+    f = _Cost(k, alpha, beta, target_axes(p, v, a, _flat_target(consts)), consts.rate, matched)
+    return _solution("ok", fixed_t_f[0], k, alpha, beta, f, window, fixed_t_f[1], 0)
 
 
-def _vector(x: Array) -> Array:
-    """x as a float array (no copy of one already)."""
-    return np.asarray(x, dtype=float)
+def _compiled(
+    target: tuple[Any, ...], p: Array, v: Array, a: Array,
+    window: list[tuple[float, float]] | None, t_min: float, t_max: float, t_guess: float,
+    n_scan: int, k: float, alpha: float, beta: float, matched: bool,
+) -> TranslationSolution:  # fmt: skip
+    """The free final time over ``window`` (None: the descent window of [t_min, t_max], found
+    by the kernel), warm-started from ``t_guess`` (nan: none), in one compiled call
+    (:func:`._kernels.translation.solve_free`; the record built here, the hot path)."""
+    coeffs = np.empty((3, 6))
+    code, T, cost, slope, regime, bound, n, lo = solve_free(
+        target, p, v, a, _NO_WINDOW if window is None else np.array(window, dtype=float),
+        t_min, t_max, t_guess, n_scan, k, alpha, beta, X_SWITCH, matched, coeffs,
+    )  # fmt: skip
+    if code == 2:
+        return _solution("no_admissible_time", math.nan, k, alpha, beta, None, [], "", 0)
+    return frozen_record(TranslationSolution, {
+        "status": "solver_failed" if code else "ok", "t_f": T, "k": k, "alpha": alpha,
+        "beta": beta, "coefficients": coeffs, "regime": regime, "cost": cost, "slope": slope,
+        "window": ((lo, t_max),) if window is None else tuple(window),
+        "active_bound": _BOUNDS[bound], "evaluations": n,
+    })  # fmt: skip
 
 
 def _flat_target(consts: CatchTarget) -> Array:
-    """The catch point's constants as one array (16,), in :class:`CatchTarget`'s order."""
+    """The catch point's constants as one array (17,), in :class:`CatchTarget`'s order."""
     return np.array(
         consts.p0 + consts.v0 + (consts.gravity,) + consts.n_par + consts.n_perp
         + consts.n_cross + (consts.rate,)
     )  # fmt: skip
+
+
+_NO_WINDOW = np.empty((0, 2))  # solve_free's window argument: the descent window
+
+
+_F8 = np.dtype(float)
+
+
+def _vector(x: Array) -> Array:
+    """x as a float array (no copy of one already; the type test first: ``asarray`` costs a
+    tenth of a microsecond on the hot path)."""
+    return x if type(x) is np.ndarray and x.dtype is _F8 else np.asarray(x, dtype=float)
+
+
+def _new_solution(
+    status: str, t_f: float, k: float, alpha: float, beta: float, coefficients: Array,
+    regime: int, cost: float, slope: float, window: tuple[tuple[float, float], ...],
+    active_bound: str, evaluations: int,
+) -> TranslationSolution:  # fmt: skip
+    """A :class:`TranslationSolution` of the solver's own values
+    (:func:`.problem.frozen_record`)."""
+    return frozen_record(TranslationSolution, {
+        "status": status, "t_f": t_f, "k": k, "alpha": alpha, "beta": beta,
+        "coefficients": coefficients, "regime": regime, "cost": cost, "slope": slope,
+        "window": window, "active_bound": active_bound, "evaluations": evaluations,
+    })  # fmt: skip
 
 
 def _solution(
@@ -593,19 +615,8 @@ def _solution(
         coeffs, cost, slope, regime, finite = translation_solution(T, *f.args)
         if not finite:
             status = "solver_failed"
-    return TranslationSolution(
-        status=status,
-        t_f=T,
-        k=k,
-        alpha=alpha,
-        beta=beta,
-        coefficients=coeffs,
-        regime=regime,
-        cost=cost,
-        slope=slope,
-        window=tuple(window),
-        active_bound=bound,
-        evaluations=evaluations,
+    return _new_solution(
+        status, T, k, alpha, beta, coeffs, regime, cost, slope, tuple(window), bound, evaluations
     )
 
 
