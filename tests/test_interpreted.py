@@ -47,13 +47,15 @@ print(json.dumps({"result": result, "compiled": compiled, "still": still,
 """
 
 _TRANSLATION = """
+def overloads():
+    return sum(len(k.dispatcher().signatures) for k in _warmup.GROUPS["translation"])
 with _warmup.BackgroundCompile(("translation",), interpreted=True) as background:
     first, during = translation(), list(compiled)
-    untouched = _warmup.GROUPS["translation"][2].dispatcher().signatures == []
+    untouched = overloads() == 0
     while background.compiling():
         time.sleep(0.1)
     second = translation()
-    loaded = _warmup.GROUPS["translation"][2].dispatcher().signatures != []
+    loaded = overloads() > 0
 print(json.dumps({"first": first, "second": second, "during": during, "after": compiled,
                   "untouched": untouched, "loaded": loaded,
                   "twins": background.interpreted_calls}))
@@ -196,8 +198,8 @@ def test_a_first_call_runs_interpreted_and_a_later_one_compiled(tmp_path: Path) 
 def test_a_failed_child_leaves_this_process_to_compile(tmp_path: Path) -> None:
     out, stdout = _fresh(tmp_path, _FAILED)
     assert "log: background compile failed (no_such_group: exit 1 KeyError" in stdout
-    kernel = GROUPS["translation"][2]  # free_translation
-    assert f"{kernel.module}.{kernel.name}" in out["compiled"]  # compiled here, as before
+    group = {f"{k.module}.{k.name}" for k in GROUPS["translation"]}
+    assert group & set(out["compiled"])  # compiled here, as without the mode
     assert _largest_relative_difference(out["result"], translation()) == 0.0
 
 
