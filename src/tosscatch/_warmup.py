@@ -88,10 +88,13 @@ class Kernel:
 
 
 #: The kernels of a default pizza run by group: kernels of a group share the numba functions
-#: they call, so a group is compiled in one process. Their compile times (the 2-core machine,
-#: empty cache, CPU seconds): grasp 15.5 (the serial chain 7.9 of it), rotation_shoot 9.7,
-#: checks 9.5 (the IK descent 6.5 of it), control 6.6 (the tracking tick 4.9), translation
-#: 2.3, toss_plan 1.3; a group compiles the chain's functions it calls into its own kernels.
+#: they call, so a group is compiled in one process. Their compile times (the idle 2-core
+#: machine, empty cache, one process in this order, seconds): grasp 27.3 (the serial chain's
+#: terms 12.7 and the grasp step 11.4 of it), control 13 (the tracking loop with its tick),
+#: checks 12.2 (the IK descent and the pose check 4.1 and 4.4), rotation_shoot 11.6 (the
+#: Newton iteration 8.0), friction 7.9, toss_plan 5.6, translation 3.5, flight 2.8: 87 s in
+#: all; a group compiles the chain's functions it calls into its own kernels, so a group
+#: alone costs more (toss_plan about 16 s of CPU on a loaded machine).
 GROUPS: dict[str, tuple[Kernel, ...]] = {
     "rotation_shoot": (  # the rotation's guess, Newton iteration and warm start's shift
         Kernel(f"{_CATCH}.rotation", "linear_guess", (
@@ -122,12 +125,9 @@ GROUPS: dict[str, tuple[Kernel, ...]] = {
         Kernel("tosscatch.control._kernels", "toss_torques", (
             _A2, _R2, _A1, _A1, _A1, _A1, _A2, _A1, _A2, _A1, _A2, _A1,
         )),
-        # the tracking loops' whole tick (the toss law, the grasp's look-ahead and RKMK4 steps)
-        Kernel("tosscatch.control._kernels", "tracking_tick", (
-            *_CHAIN, _A2, _A3, _A3, _A4, _A4, _f8, _A2, _A2, _A2, _A1, _A1, _A1,
-            _A2, _A2, _A2, _A2, _A2, _A1, _A1, _A1, _A2, _f8, _f8, _f8,
-        )),
-        # the tracking loops' runs of ticks with their log (the dough's inertias per tick)
+        # the tracking loops' runs of ticks with their log (each tick the toss law, the grasp's
+        # look-ahead and RKMK4 steps: control._kernels.tracking_tick, which a run calls only
+        # from here; the dough's inertias per tick)
         Kernel("tosscatch.control._kernels", "track_ticks", (
             *_CHAIN, _A2, _A2, _A4, _A4, types.float64[:, :, :, :, ::1],
             types.float64[:, :, :, :, ::1], _f8, _A2, _A2, _A2, _A1, _A1, _A1, _A2, _A2, _A2,
@@ -149,6 +149,13 @@ GROUPS: dict[str, tuple[Kernel, ...]] = {
         )),
         Kernel("tosscatch.planning.toss._kernels", "motion_torques", (
             *_CHAIN, _A1, _A2, _A2, _A2, _A2, _A2, _A2,
+        )),
+    ),
+    # the friction requirement's compiled scan at fixed normals (grasp._friction_kernels; the
+    # toss planner calls it first)
+    "friction": (
+        Kernel("tosscatch.grasp._friction_kernels", "fixed_normal_scan", (
+            _A2, _i8, _f8, _i8, _A1, _A1, _A2, _A2, _A2, _A2, _f8, _f8, _f8,
         )),
     ),
     # the true dough's flight (bodies.flight: RKMK4 with the air's wrench, a whole block)
@@ -203,20 +210,9 @@ PLANNER_GROUPS = ("translation", "rotation_shoot", "checks")
 
 #: Relative compile cost of each group (the CPU seconds above), for sharing out the work.
 _COST = {
-    "grasp": 15.5, "rotation_shoot": 9.7, "checks": 9.5, "translation": 2.3, "control": 6.6,
-    "toss_plan": 1.3,
-    "flight": 3.1,
+    "grasp": 27.3, "control": 13.0, "checks": 12.2, "rotation_shoot": 11.6, "friction": 7.9,
+    "toss_plan": 5.6, "translation": 3.5, "flight": 2.8,
 }  # fmt: skip
-
-# the friction requirement's compiled scan at fixed normals (tosscatch.grasp._friction_kernels;
-# the toss planner calls it first): its own group; 7.7-9.1 CPU s to compile, measured at load
-# averages 3-5 on the 2-core machine (the times above are on an idle one)
-GROUPS["friction"] = (
-    Kernel("tosscatch.grasp._friction_kernels", "fixed_normal_scan", (
-        _A2, _i8, _f8, _i8, _A1, _A1, _A2, _A2, _A2, _A2, _f8, _f8, _f8,
-    )),
-)  # fmt: skip
-_COST["friction"] = 8.5
 
 
 @dataclasses.dataclass(frozen=True)

@@ -198,6 +198,7 @@ class _Structure:
 
 
 _STRUCTURES: dict[bytes, _Structure] = {}  # by D's bytes: a run has a few grasps
+_STRUCTURES_KEPT = 32  # the oldest is dropped beyond it (a campaign's runs vary the grasp)
 _NULL_TOL = 1e-9  # [-] relative singular value (and normal component) counted as zero
 
 
@@ -218,6 +219,8 @@ def _structure(grasp: Grasp) -> _Structure:
         dual_map = np.zeros((6, D.shape[0]))
         dual_map[:, free] = np.linalg.pinv(D[free])
         pinv = np.linalg.pinv(Dt)  # (its values: those the conic path has always used)
+        if len(_STRUCTURES) >= _STRUCTURES_KEPT:
+            del _STRUCTURES[next(iter(_STRUCTURES))]
         _STRUCTURES[key] = _Structure(
             Dt, np.ascontiguousarray(pinv), np.ascontiguousarray(null), dual_map, fixed
         )

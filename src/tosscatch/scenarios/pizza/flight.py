@@ -87,7 +87,6 @@ from tosscatch.bodies import (
     DoughState,
     DoughTrajectory,
     ShapeLaw,
-    aero_wrench,
     simulate_flight,
 )
 from tosscatch.bodies.flight import AirWrench
@@ -511,7 +510,8 @@ class _FlightLoop:
         self.sigma_radius = cam.sigma_radius if cam.noise else 0.0
         air = setup.aero
         self.aero = air.model() if air.enabled else None
-        self.wrench = None if self.aero is None else aero_wrench(self.aero, self.shape)
+        # the air's wrench as data, for the compiled flight (callable as aero_wrench's closure)
+        self.wrench = None if self.aero is None else AirWrench(self.aero, self.shape)
         self.estimator = FlightEstimator(
             self.dough,
             gravity=setup.gravity,
@@ -795,17 +795,16 @@ class _FlightLoop:
 
         Integrated by RKMK4 (:func:`tosscatch.bodies.simulate_flight`, its compiled loop) with
         one step per camera period, in blocks of ``_BLOCK`` periods, with the air's wrench
-        (:class:`~tosscatch.bodies.flight.AirWrench`, ``self.wrench`` as data) when
+        (``self.wrench``, an :class:`~tosscatch.bodies.flight.AirWrench`) when
         ``aero.enabled``; in a vacuum, at 5 ms steps, its error against the closed-form flight
         is below 4 um and 6 urad after 0.65 s.
         """
-        air = None if self.aero is None else AirWrench(self.aero, self.shape)
         while m >= len(self._truth_states):
             t0 = self.clock.now()
             last = self._truth_states[-1]
             h = self.steps_per_frame * self.dt
             traj = simulate_flight(
-                self.dough, last, _BLOCK * h, h, wrench=air, gravity=self.config.gravity
+                self.dough, last, _BLOCK * h, h, wrench=self.wrench, gravity=self.config.gravity
             )
             self.clock.add("flight", t0)
             if not traj.ok:
@@ -1063,9 +1062,8 @@ class _FlightLoop:
             return truth
         t0 = self.clock.now()
         span = t - truth.t
-        air = None if self.aero is None else AirWrench(self.aero, self.shape)
         final = simulate_flight(
-            self.dough, truth, span, span, wrench=air, gravity=self.config.gravity
+            self.dough, truth, span, span, wrench=self.wrench, gravity=self.config.gravity
         ).final
         self.clock.add("flight", t0)
         return final
