@@ -38,6 +38,7 @@ steps in Python (Pinocchio's ``exp3`` and ``Jlog3``), the reference the tests co
 
 from __future__ import annotations
 
+import functools
 import logging
 import math
 from collections.abc import Callable
@@ -283,8 +284,12 @@ class AirWrench:
     aero: DiscAerodynamics
     shape: Any
 
+    @functools.cached_property
+    def _callable(self) -> Callable[[float, DoughState], Array]:
+        return aero_wrench(self.aero, self.shape)  # built once, not at every stage
+
     def __call__(self, t: float, state: DoughState) -> Array:
-        return aero_wrench(self.aero, self.shape)(t, state)
+        return self._callable(t, state)
 
     def parameters(self) -> Array:
         """``(rho, C_D0, C_D90, C_La, C_Ma, C_Mq, C_Nr, wind (3,))`` (10,), the kernel's."""
