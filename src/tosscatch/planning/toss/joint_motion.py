@@ -37,7 +37,8 @@ from __future__ import annotations
 
 from collections.abc import Callable
 from dataclasses import dataclass
-from typing import Protocol, runtime_checkable
+from functools import cached_property
+from typing import Protocol, cast, runtime_checkable
 
 import numpy as np
 from scipy.linalg.lapack import dgesv as _gesv
@@ -45,7 +46,7 @@ from scipy.linalg.lapack import dgesv as _gesv
 from tosscatch._validate import Array
 from tosscatch.bodies.dough import Dough
 from tosscatch.errors import RobotError
-from tosscatch.lie import adjoint
+from tosscatch.lie import fast
 from tosscatch.planning.toss._kernels import (
     RATES_NON_FINITE,
     RATES_SINGULAR,
@@ -95,13 +96,24 @@ class TwistSamples:
     def body(self, R_so: Array) -> tuple[Array, Array]:
         """``(V_so, Vdot_so)`` (N, 6) each at orientations ``R_so`` (N, 3, 3)."""
         Rt = np.swapaxes(R_so, 1, 2)
-        v_b = np.einsum("nij,nj->ni", Rt, self.v_world)
-        w_b, w_b_dot = self.w, self.w_dot
+        V, Vdot = np.empty((len(R_so), 6)), np.empty((len(R_so), 6))
+        v_b = V[:, :3] = np.einsum("nij,nj->ni", Rt, self.v_world)
         if self.angular_world:
-            w_b = np.einsum("nij,nj->ni", Rt, self.w)
-            w_b_dot = np.einsum("nij,nj->ni", Rt, self.w_dot)
-        a_b = np.einsum("nij,nj->ni", Rt, self.a_world) - np.cross(w_b, v_b)
-        return np.hstack((v_b, w_b)), np.hstack((a_b, w_b_dot))
+            V[:, 3:] = np.einsum("nij,nj->ni", Rt, self.w)
+            Vdot[:, 3:] = np.einsum("nij,nj->ni", Rt, self.w_dot)
+        else:
+            V[:, 3:], Vdot[:, 3:] = self.w, self.w_dot
+        Vdot[:, :3] = np.einsum("nij,nj->ni", Rt, self.a_world) - _cross_rows(V[:, 3:], v_b)
+        return V, Vdot
+
+
+def _cross_rows(a: Array, b: Array) -> Array:
+    """``a x b`` row by row (N, 3) (``np.cross``'s arithmetic without its dispatch)."""
+    out = np.empty(np.broadcast_shapes(a.shape, b.shape))
+    out[:, 0] = a[:, 1] * b[:, 2] - a[:, 2] * b[:, 1]
+    out[:, 1] = a[:, 2] * b[:, 0] - a[:, 0] * b[:, 2]
+    out[:, 2] = a[:, 0] * b[:, 1] - a[:, 1] * b[:, 0]
+    return out
 
 
 @runtime_checkable
@@ -128,7 +140,7 @@ class JointMotion:
         g_st: tool poses (N, 4, 4). V_st: tool body twists (N, 6).
         g_so: dough poses (N, 4, 4). V_so, Vdot_so: dough body twist and its rate (N, 6).
         F_o: the fingers' body wrench on the dough (N, 6) [N, N m] (zero without a load).
-        sigma_min: smallest singular value of the body Jacobian per sample (N,).
+        J_body: the tool's body Jacobian per sample (N, 6, n).
     """
 
     t: Array
@@ -142,7 +154,43 @@ class JointMotion:
     V_so: Array
     Vdot_so: Array
     F_o: Array
-    sigma_min: Array
+    J_body: Array
+
+    @cached_property
+    def sigma_min(self) -> Array:
+        """Smallest singular value of the body Jacobian per sample (N,) (computed when first
+        read: of the motions resolved, only the toss plan's checks read it)."""
+        return np.asarray(np.linalg.svd(self.J_body, compute_uv=False)[:, -1], dtype=float)
+
+
+@dataclass(frozen=True)
+class _Grip:
+    """The constant maps of the dough's pose in the tool frame ``g_to``: ``R_to``, ``Ad_to``
+    and ``Ad_to^-1`` (the same arithmetic as the checked :func:`tosscatch.lie.adjoint`)."""
+
+    R_to: Array
+    Ad_to: Array
+    Ad_to_inv: Array
+
+
+_GRIPS: dict[bytes, _Grip] = {}
+_GRIPS_MAX = 16  # distinct g_to kept (a run has one grasp and the identity)
+
+
+def _grip(g_to: Array) -> _Grip:
+    """:class:`_Grip` of ``g_to`` (4, 4), cached by its exact value: every motion of a run
+    is resolved in the same grasp, and the checked adjoint costs more than a small motion's
+    algebra."""
+    g = np.ascontiguousarray(g_to, dtype=float)
+    key = g.tobytes()
+    grip = _GRIPS.get(key)
+    if grip is None:
+        Ad_to = fast.adjoint_transform(g)
+        grip = _Grip(np.ascontiguousarray(g[:3, :3]), Ad_to, np.linalg.inv(Ad_to))
+        if len(_GRIPS) >= _GRIPS_MAX:
+            _GRIPS.clear()
+        _GRIPS[key] = grip
+    return grip
 
 
 def _weights(robot: Robot) -> Array:
@@ -187,8 +235,8 @@ def _loads(dough: Dough, gravity: float, R_so: Array, V_so: Array, Vdot_so: Arra
     I, mg = M_o[3:, 3:], dough.mass * gravity
     v, w = V_so[:, :3], V_so[:, 3:]
     phi = np.empty_like(V_so)
-    phi[:, :3] = dough.mass * np.cross(w, v) + mg * R_so[:, 2, :]
-    phi[:, 3:] = np.cross(w, w @ I.T)
+    phi[:, :3] = dough.mass * _cross_rows(w, v) + mg * R_so[:, 2, :]
+    phi[:, 3:] = _cross_rows(w, w @ I.T)
     return np.asarray(Vdot_so @ M_o.T + phi)
 
 
@@ -199,16 +247,18 @@ class _Rates:
     def __init__(self, twist: TwistFunction | SampledTwist, t: Array, g_to: Array, W_inv: Array):
         h = t[1:] - t[:-1]  # the same float arithmetic as the RK4's scalar times
         self.times = np.concatenate((t, t[:-1] + 0.5 * h, t[:-1] + h))
-        self.R_to = np.ascontiguousarray(g_to[:3, :3])
-        self.Ad_to = adjoint(g_to)
+        grip = _grip(g_to)
+        self.R_to, self.Ad_to, self.Ad_to_inv = grip.R_to, grip.Ad_to, grip.Ad_to_inv
         self.W_inv = W_inv
         self.table: TwistSamples | None = None
         self.call: TwistFunction | None = None
-        if isinstance(twist, SampledTwist):
-            self.table = twist.samples(self.times)
-            self.parts = np.ascontiguousarray(np.hstack((self.table.v_world, self.table.w)))
+        samples = getattr(twist, "samples", None)  # a SampledTwist (isinstance costs more)
+        if samples is None:
+            self.call = cast(TwistFunction, twist)
         else:
-            self.call = twist
+            self.table = table = samples(self.times)
+            self.parts = np.empty((len(self.times), 6))
+            self.parts[:, :3], self.parts[:, 3:] = table.v_world, table.w
 
     def stage(self, T: Array, J: Array, j: int, q: Array, c: float, out: Array, nxt: Array) -> None:
         """Write ``qdot`` at pose ``T``, body Jacobian ``J`` and time ``times[j]`` into
@@ -359,9 +409,8 @@ def resolve_motion(
     F_o = np.zeros((len(t), 6))
     if dough is not None:  # the dough's reaction at the tool, J^T Ad_ot^T F_o
         F_o = _loads(dough, gravity, R_so, V_so, Vdot_so)
-        tau = tau + np.einsum("nji,nj->ni", J, F_o @ np.linalg.inv(rates.Ad_to))
+        tau = tau + np.einsum("nji,nj->ni", J, F_o @ rates.Ad_to_inv)
     return JointMotion(
         t=t, q=q, qdot=qd, qddot=qdd, tau=tau, g_st=g_st, V_st=V_t, g_so=g_st @ g_to,
-        V_so=V_so, Vdot_so=Vdot_so, F_o=F_o,
-        sigma_min=np.asarray(np.linalg.svd(J, compute_uv=False)[:, -1], dtype=float),
+        V_so=V_so, Vdot_so=Vdot_so, F_o=F_o, J_body=J,
     )  # fmt: skip
