@@ -15,6 +15,13 @@ most ``mu``. Hence
 
 the same number as :func:`~tosscatch.grasp.min_friction_along` on all samples (to the
 per-sample precision of its method; the tests check it); only the cost changes.
+
+Where the wrench fixes the normal forces (fingers under the dough, :func:`normals_fixed`)
+the compiled scan is cheaper than the certificate: its shifted forces clear a sample below
+the running maximum in a fraction of the batched distribution's time (the default run's
+planned toss: 0.4-0.7 ms for the scan of its 1600 samples after the worst four, 7-12 ms for
+their certificate, at load 3-4). There the screen is that one scan, the worst few first,
+then the rest in time order (a neighbour's shifted forces clear the most samples).
 """
 
 from __future__ import annotations
@@ -26,7 +33,7 @@ from tosscatch._validate import Array
 from tosscatch.grasp import FrictionRequirement, Grasp, distribute_wrenches, min_friction_along
 from tosscatch.grasp.friction import FEASIBILITY_TOL
 
-__all__ = ["HEAD", "screened_min_friction"]
+__all__ = ["HEAD", "normals_fixed", "screened_min_friction"]
 
 HEAD = 4
 """Samples solved exactly first (the likeliest worst), which set the screen's ``mu``."""
@@ -68,6 +75,10 @@ def screened_min_friction(
     W = np.asarray(wrenches, dtype=float)
     if len(W) == 0:
         return min_friction_along(grasp, W.reshape(0, 6), gamma, min_normal)
+    if normals_fixed(grasp):  # the compiled scan: the worst few, then in time order
+        m = HEAD if resume is None else max(HEAD, resume.samples)
+        visit = np.concatenate((order[:m], np.sort(order[m:]))).astype(np.intp)
+        return _mapped(min_friction_along(grasp, W[visit], gamma, min_normal, resume=resume), visit)
     head = np.asarray(order[:HEAD])
     first = min_friction_along(grasp, W[head], gamma, min_normal, resume=resume)
     if first.status != "ok":
@@ -81,6 +92,28 @@ def screened_min_friction(
     if second.status != "ok" or second.mu > first.mu:
         return _mapped(second, idx, solves)
     return _mapped(first, head, solves)
+
+
+_NULL_TOL = 1e-9  # [-] relative singular value (and normal component) counted as zero
+_FIXED: dict[bytes, bool] = {}  # by D's bytes: a run has a grasp or two
+_FIXED_KEPT = 32
+
+
+def normals_fixed(grasp: Grasp) -> bool:
+    """Does the wrench fix the finger's normal forces, i.e. does no internal force (no
+    vector of the null space of ``D^T``) move one? Then the exact requirement of a wrench
+    has a compiled method (:mod:`tosscatch.grasp.friction`), cached by ``D``."""
+    D = np.ascontiguousarray(grasp.D, dtype=float)
+    key = D.tobytes() + bytes(str(D.shape), "ascii")
+    fixed = _FIXED.get(key)
+    if fixed is None:
+        _, sigma, Vt = np.linalg.svd(D.T)
+        null = Vt[int(np.sum(sigma > sigma[0] * _NULL_TOL)) :]  # (r, 4k)
+        fixed = bool(np.abs(null[:, 2::4]).max(initial=0.0) <= _NULL_TOL)
+        if len(_FIXED) >= _FIXED_KEPT:
+            _FIXED.clear()
+        _FIXED[key] = fixed
+    return fixed
 
 
 def _mapped(
