@@ -108,8 +108,8 @@ class TwistSamples:
 
 
 def _cross_rows(a: Array, b: Array) -> Array:
-    """``a x b`` row by row (N, 3) (``np.cross``'s arithmetic without its dispatch)."""
-    out = np.empty(np.broadcast_shapes(a.shape, b.shape))
+    """``a x b`` row by row, both (N, 3) (``np.cross``'s arithmetic without its dispatch)."""
+    out = np.empty(a.shape)
     out[:, 0] = a[:, 1] * b[:, 2] - a[:, 2] * b[:, 1]
     out[:, 1] = a[:, 2] * b[:, 0] - a[:, 0] * b[:, 2]
     out[:, 2] = a[:, 0] * b[:, 1] - a[:, 1] * b[:, 0]

@@ -38,7 +38,7 @@ from tosscatch._validate import Array
 from tosscatch.bodies.dough import DoughState
 from tosscatch.grasp import min_friction_along
 from tosscatch.planning.toss.friction_screen import screened_min_friction
-from tosscatch.planning.toss.joint_motion import JointMotion, resolve_motion
+from tosscatch.planning.toss.joint_motion import JointMotion, _cross_rows, resolve_motion
 from tosscatch.planning.toss.problem import TossProblem
 from tosscatch.planning.toss.profile import TwistProfile
 from tosscatch.planning.toss.release import BrakeProfile, Release, release_clearance
@@ -274,15 +274,15 @@ def _release(problem: TossProblem, toss: JointMotion, brake: JointMotion, T_b: f
     clearance = release_clearance(
         problem.grasp, problem.dough, state, brake.t[after], brake.g_st[after], problem.gravity
     )
-    # the hand's (dough-frame) world acceleration from the joint samples: R (Vdot_v + w x v)
+    # the hand's (dough-frame) world acceleration from the joint samples: R (Vdot_v + w x v),
+    # along the release normal n: (R^T n) . (Vdot_v + w x v), all samples at once
     n = R[:, 2]
-    acc = [
-        float(n @ (g[:3, :3] @ (Vd[:3] + np.cross(V[3:], V[:3]))))
-        for g, V, Vd in zip(brake.g_so[:-1], brake.V_so[:-1], brake.Vdot_so[:-1], strict=True)
-    ]
+    V, Vd = brake.V_so[:-1], brake.Vdot_so[:-1]
+    a_body = Vd[:, :3] + _cross_rows(V[:, 3:], V[:, :3])
+    acc = np.einsum("nij,nj->ni", brake.g_so[:-1, :3, :3], a_body) @ n
     opened = int(np.searchsorted(brake.t[after], state.t + problem.finger_opening_time))
     return Release(
-        hand_normal_acceleration=max(acc),
+        hand_normal_acceleration=float(np.max(acc)),
         finger_opening_time=problem.finger_opening_time,
         min_clearance_after_release=float(np.min(clearance)),
         clearance_at_fingers_open=float(clearance[min(opened, len(clearance) - 1)]),
