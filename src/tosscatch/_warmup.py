@@ -150,6 +150,8 @@ GROUPS: dict[str, tuple[Kernel, ...]] = {
         Kernel("tosscatch.planning.toss._kernels", "motion_torques", (
             *_CHAIN, _A1, _A2, _A2, _A2, _A2, _A2, _A2,
         )),
+        # the least singular value's sample over a plan's motions (JointMotion.least_sigma)
+        Kernel("tosscatch.planning.toss._kernels", "least_singular_sample", (_A3, _i8)),
     ),
     # the friction requirement's compiled scan at fixed normals (grasp._friction_kernels; the
     # toss planner calls it first)

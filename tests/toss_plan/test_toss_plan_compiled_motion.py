@@ -62,6 +62,7 @@ def test_the_toss_profile_resolves_to_the_reference_motion(toss) -> None:  # typ
                  dough=problem.dough, gravity=problem.gravity)  # fmt: skip
     _close(a, b)
     assert np.abs(a.qdot).max() > 1.0  # the test moves the arm
+    assert a.least_sigma() == float(np.min(a.sigma_min))  # the screened least, every SVD's
 
 
 def test_the_brake_and_absorb_profiles_resolve_to_the_reference_motion(toss) -> None:  # type: ignore[no-untyped-def]

@@ -16,6 +16,7 @@ from tosscatch.lie import adjoint
 from tosscatch.planning.toss import TwistProfile, resolve_motion
 from tosscatch.planning.toss._kernels import (
     _exp_so3,
+    least_singular_sample,
     magnus_rotation,
     rk4_combine,
     rk4_stage,
@@ -67,6 +68,22 @@ def test_rk4_stage_matches_the_weighted_pseudo_inverse(n: int, angular_world: bo
         ref = np.linalg.solve(K, np.concatenate((np.zeros(n), V_t)))[:n]
         assert np.abs(qdot - ref).max() <= 1e-9 * (1.0 + np.abs(ref).max())
         np.testing.assert_allclose(q_next, q + c * qdot, atol=1e-15, rtol=0)
+
+
+@pytest.mark.parametrize("shape", [(200, 6, 7), (37, 6, 6), (40, 6, 5), (3, 6, 9), (1, 6, 7)])
+@pytest.mark.parametrize("stride", [1, 16, 500])
+def test_least_singular_sample_is_the_least_of_numpys_svd(
+    shape: tuple[int, int, int], stride: int
+) -> None:
+    rng = np.random.default_rng(shape[0] + shape[2] + stride)
+    J = rng.normal(size=shape)
+    s = np.linspace(0.0, 1.0, shape[0])[:, None, None]
+    drift = np.ascontiguousarray(J[0] + 0.3 * s * (J[-1] - J[0]))  # a smooth path, its
+    for stack in (J, drift):  # least at an end or in between, every sample near the others
+        sigma = np.linalg.svd(stack, compute_uv=False)[:, -1]
+        k = least_singular_sample(stack, stride)
+        assert sigma[k] == pytest.approx(sigma.min(), rel=1e-12)
+    assert least_singular_sample(np.zeros((0, 6, 7)), stride) == -1
 
 
 def test_rk4_combine_matches_numpy() -> None:

@@ -40,6 +40,7 @@ __all__ = [
     "RATES_OK",
     "RATES_SINGULAR",
     "integrate_rates",
+    "least_singular_sample",
     "magnus_rotation",
     "motion_torques",
     "rk4_combine",
@@ -199,6 +200,109 @@ def motion_torques(
             return i
         rnea_into(T, SV[0], SV[1], SV[2], mass, com, inertia, gravity, qdot[i], qddot[i], tau[i])
     return N
+
+
+@njit(cache=True)
+def _gram(J: Array, G: Array) -> None:
+    """``G = J J^T`` (J: m <= n) or ``J^T J`` (m > n): the Gram of J's shorter side, (r, r)."""
+    m, n = J.shape
+    r = G.shape[0]
+    for a in range(r):
+        for b in range(a, r):
+            s = 0.0
+            if m <= n:
+                for k in range(n):
+                    s += J[a, k] * J[b, k]
+            else:
+                for k in range(m):
+                    s += J[k, a] * J[k, b]
+            G[a, b] = s
+            G[b, a] = s
+
+
+@njit(cache=True)
+def _least_eigenvalue(G: Array) -> float:
+    """The least eigenvalue of the symmetric ``G`` (r, r), overwritten, by cyclic Jacobi
+    rotations until the off-diagonal part is below 1e-16 of the diagonal (each eigenvalue
+    then within about 1e-16 of the largest)."""
+    r = G.shape[0]
+    for _ in range(60):
+        off, diag = 0.0, 0.0
+        for a in range(r):
+            diag += G[a, a] * G[a, a]
+            for b in range(a + 1, r):
+                off += G[a, b] * G[a, b]
+        if off <= 1e-32 * diag:
+            break
+        for p in range(r - 1):
+            for q in range(p + 1, r):
+                g = G[p, q]
+                if abs(g) <= 1e-18 * math.sqrt(abs(G[p, p] * G[q, q])):
+                    continue
+                theta = (G[q, q] - G[p, p]) / (2.0 * g)  # tan of the rotation: the smaller root
+                t = 1.0 / (abs(theta) + math.sqrt(theta * theta + 1.0))
+                t = -t if theta < 0.0 else t
+                c = 1.0 / math.sqrt(t * t + 1.0)
+                sn = t * c
+                for k in range(r):
+                    x, y = G[k, p], G[k, q]
+                    G[k, p], G[k, q] = c * x - sn * y, sn * x + c * y
+                for k in range(r):
+                    x, y = G[p, k], G[q, k]
+                    G[p, k], G[q, k] = c * x - sn * y, sn * x + c * y
+    lo = G[0, 0]
+    for a in range(1, r):
+        lo = min(lo, G[a, a])
+    return lo
+
+
+@njit(cache=True)
+def _exceeds(G: Array, shift: float) -> bool:
+    """Is ``G - shift I`` positive definite (its Cholesky factorisation, in place, has
+    positive pivots), i.e. every eigenvalue of the symmetric ``G`` above ``shift``?"""
+    r = G.shape[0]
+    for j in range(r):
+        d = G[j, j] - shift
+        for k in range(j):
+            d -= G[j, k] * G[j, k]
+        if not d > 0.0:
+            return False
+        d = math.sqrt(d)
+        G[j, j] = d
+        for i in range(j + 1, r):
+            s = G[i, j]
+            for k in range(j):
+                s -= G[i, k] * G[j, k]
+            G[i, j] = s / d
+    return True
+
+
+@njit(cache=True)
+def least_singular_sample(J_all: Array, stride: int) -> int:
+    """The sample of ``J_all`` (N, m, n) whose smallest singular value is least (-1 for
+    N = 0): each ``stride``-th sample's by :func:`_least_eigenvalue` of its Gram, then a
+    sample's only where the Gram shifted by the least so far is not positive definite (a
+    Cholesky factorisation; a sample above the least cannot be the least). Ties within the
+    Gram's rounding (relative ``1e-16`` times the squared condition number) may pick either."""
+    N, m, n = J_all.shape
+    G = np.empty((min(m, n), min(m, n)))
+    least, at = math.inf, -1  # the least eigenvalue of the Grams so far, and its sample
+    for i in range(0, N, stride):  # the strided samples first: a low least early skips most
+        _gram(J_all[i], G)
+        lam = _least_eigenvalue(G)
+        if lam < least or at < 0:
+            least, at = lam, i
+    for i in range(N):
+        if i % stride == 0:
+            continue
+        _gram(J_all[i], G)
+        if _exceeds(G, least):
+            continue
+        _gram(J_all[i], G)
+        lam = _least_eigenvalue(G)
+        if lam < least:
+            least, at = lam, i
+    return at
 
 
 @njit(cache=True)

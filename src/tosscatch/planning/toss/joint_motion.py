@@ -35,6 +35,7 @@ the tool, ``tau = RNEA(q, qdot, qddot) + J^T Ad_{g_ot}^T F_o`` (the power-conjug
 
 from __future__ import annotations
 
+import math
 from collections.abc import Callable
 from dataclasses import dataclass
 from functools import cached_property
@@ -51,6 +52,7 @@ from tosscatch.planning.toss._kernels import (
     RATES_NON_FINITE,
     RATES_SINGULAR,
     integrate_rates,
+    least_singular_sample,
     motion_torques,
     rk4_combine,
     rk4_stage,
@@ -127,6 +129,7 @@ class SampledTwist(Protocol):
 
 
 _SPEED_CAP = 1e3  # [rad/s] weight of a joint without a speed limit
+_SIGMA_STRIDE = 16  # samples between the exact ones that start least_singular_sample's screen
 _EYE6 = np.eye(6)
 
 
@@ -162,6 +165,15 @@ class JointMotion:
         read: of the motions resolved, only the toss plan's checks read it)."""
         return np.asarray(np.linalg.svd(self.J_body, compute_uv=False)[:, -1], dtype=float)
 
+    def least_sigma(self) -> float:
+        """``min(sigma_min)`` without every sample's SVD: the sample by the compiled
+        :func:`~._kernels.least_singular_sample` (a Cholesky test rules out most samples), its
+        value by LAPACK's SVD (as :attr:`sigma_min`'s); inf without samples."""
+        if self.J_body.shape[0] == 0:
+            return math.inf
+        k = least_singular_sample(np.ascontiguousarray(self.J_body, dtype=float), _SIGMA_STRIDE)
+        return float(np.linalg.svd(self.J_body[k], compute_uv=False)[-1])
+
 
 @dataclass(frozen=True)
 class _Grip:
@@ -186,7 +198,8 @@ def _grip(g_to: Array) -> _Grip:
     grip = _GRIPS.get(key)
     if grip is None:
         Ad_to = fast.adjoint_transform(g)
-        grip = _Grip(np.ascontiguousarray(g[:3, :3]), Ad_to, np.linalg.inv(Ad_to))
+        Ad_to_inv = np.asarray(np.linalg.inv(Ad_to), dtype=float)
+        grip = _Grip(np.ascontiguousarray(g[:3, :3]), Ad_to, Ad_to_inv)
         if len(_GRIPS) >= _GRIPS_MAX:
             _GRIPS.clear()
         _GRIPS[key] = grip

@@ -100,7 +100,7 @@ def _usage(
     parts = [toss] if brake is None else [toss, brake]
     cat = {k: np.concatenate([getattr(p, k) for p in parts]) for k in ("t", "q", "qdot", "tau")}
     limits = limit_usage(problem.robot, cat["t"], cat["q"], cat["qdot"], cat["tau"])
-    sigma = float(np.min(np.concatenate([p.sigma_min for p in parts])))
+    sigma = min(p.least_sigma() for p in parts)
     ratios = {
         "friction": 0.0,
         **limits.peak(),
