@@ -359,7 +359,9 @@ def plan_toss(problem: TossProblem, *, warm_start: TossPlan | None = None) -> To
         key = ("spin", T_s)
         if key not in cache:
             count[0] += 1
-            profile = TwistProfile.build(problem.V_release, R0, T_s, 1.0)
+            # up to T_s the launch has not started: its final velocity (a Magnus integration
+            # to the release) multiplies zero, so the spin-up is checked without it
+            profile = TwistProfile(problem.V_release, R0, T_s, 1.0, np.zeros(3))
             toss = _toss_motion(problem, profile, np.linspace(0.0, T_s, m + 1), problem.q0)
             spin_end[T_s] = toss.q[-1]
             cache[key] = _usage(problem, toss, None, early_exit=True).feasible
