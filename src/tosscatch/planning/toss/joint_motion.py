@@ -21,8 +21,11 @@ toss's, the brake's, the absorb's and the catch plan's) is integrated by one com
 (:func:`~._kernels.integrate_rates`: the stages' poses and Jacobians from the arm's compiled
 chain, :mod:`tosscatch.robots.chain`, equal to Pinocchio's to rounding), and the rate at a
 sample is the next step's first stage; ``qddot`` and the RNEA torques of every sample are a
-second call (:func:`~._kernels.motion_torques`, ``Jdot`` from the chain), the load, the
-torques' reaction term and ``sigma_min`` NumPy over all samples at once. The reference
+second call (:func:`~._kernels.motion_torques`, ``Jdot`` from the chain), the load and the
+torques' reaction term NumPy over all samples at once; ``sigma_min`` (an SVD per sample) is
+computed only when read, and its least over a motion (what the toss plan checks) by a
+compiled screen (:meth:`JointMotion.least_sigma`). The grasp's constant adjoints are
+computed once per ``g_to`` (:func:`_grip`). The reference
 (``compiled=False``, and every :data:`TwistFunction`) is the same algorithm on Pinocchio: its
 kinematics per stage, the stage algebra by :func:`~._kernels.rk4_stage` (a table) or NumPy
 (a function), ``Jdot`` and RNEA one Pinocchio call per sample.
