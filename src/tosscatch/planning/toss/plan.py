@@ -38,7 +38,7 @@ from tosscatch._validate import Array
 from tosscatch.bodies.dough import DoughState
 from tosscatch.grasp import min_friction_along
 from tosscatch.planning.toss.friction_screen import screened_min_friction
-from tosscatch.planning.toss.joint_motion import JointMotion, resolve_motion
+from tosscatch.planning.toss.joint_motion import JointMotion, _cross_rows, resolve_motion
 from tosscatch.planning.toss.problem import TossProblem
 from tosscatch.planning.toss.profile import TwistProfile
 from tosscatch.planning.toss.release import BrakeProfile, Release, release_clearance
@@ -100,7 +100,7 @@ def _usage(
     parts = [toss] if brake is None else [toss, brake]
     cat = {k: np.concatenate([getattr(p, k) for p in parts]) for k in ("t", "q", "qdot", "tau")}
     limits = limit_usage(problem.robot, cat["t"], cat["q"], cat["qdot"], cat["tau"])
-    sigma = float(np.min(np.concatenate([p.sigma_min for p in parts])))
+    sigma = min(p.least_sigma() for p in parts)
     ratios = {
         "friction": 0.0,
         **limits.peak(),
@@ -274,15 +274,15 @@ def _release(problem: TossProblem, toss: JointMotion, brake: JointMotion, T_b: f
     clearance = release_clearance(
         problem.grasp, problem.dough, state, brake.t[after], brake.g_st[after], problem.gravity
     )
-    # the hand's (dough-frame) world acceleration from the joint samples: R (Vdot_v + w x v)
+    # the hand's (dough-frame) world acceleration from the joint samples: R (Vdot_v + w x v),
+    # along the release normal n: (R^T n) . (Vdot_v + w x v), all samples at once
     n = R[:, 2]
-    acc = [
-        float(n @ (g[:3, :3] @ (Vd[:3] + np.cross(V[3:], V[:3]))))
-        for g, V, Vd in zip(brake.g_so[:-1], brake.V_so[:-1], brake.Vdot_so[:-1], strict=True)
-    ]
+    V, Vd = brake.V_so[:-1], brake.Vdot_so[:-1]
+    a_body = Vd[:, :3] + _cross_rows(V[:, 3:], V[:, :3])
+    acc = np.einsum("nij,nj->ni", brake.g_so[:-1, :3, :3], a_body) @ n
     opened = int(np.searchsorted(brake.t[after], state.t + problem.finger_opening_time))
     return Release(
-        hand_normal_acceleration=max(acc),
+        hand_normal_acceleration=float(np.max(acc)),
         finger_opening_time=problem.finger_opening_time,
         min_clearance_after_release=float(np.min(clearance)),
         clearance_at_fingers_open=float(clearance[min(opened, len(clearance) - 1)]),
@@ -359,7 +359,9 @@ def plan_toss(problem: TossProblem, *, warm_start: TossPlan | None = None) -> To
         key = ("spin", T_s)
         if key not in cache:
             count[0] += 1
-            profile = TwistProfile.build(problem.V_release, R0, T_s, 1.0)
+            # up to T_s the launch has not started: its final velocity (a Magnus integration
+            # to the release) multiplies zero, so the spin-up is checked without it
+            profile = TwistProfile(problem.V_release, R0, T_s, 1.0, np.zeros(3))
             toss = _toss_motion(problem, profile, np.linspace(0.0, T_s, m + 1), problem.q0)
             spin_end[T_s] = toss.q[-1]
             cache[key] = _usage(problem, toss, None, early_exit=True).feasible
