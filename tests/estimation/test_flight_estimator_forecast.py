@@ -62,3 +62,21 @@ def test_the_forecast_is_below_the_prediction_and_refuses_times_going_backwards(
         est.forecast_translation_covariance(times[::-1])
     with pytest.raises(EstimationError, match="frame_times"):
         est.forecast_translation_covariance([est.t - 0.01])
+
+
+@pytest.mark.parametrize("air", [False, True], ids=["vacuum", "air"])
+def test_fusing_its_own_prediction_is_predict_then_update(air: bool) -> None:
+    """``fuse_own_prediction`` (one propagation) against the public ``predict`` and ``update``
+    (two), frame after frame: the same estimate and covariance to the last bit."""
+    once, states, _ = _track(air)
+    twice, _, _ = _track(air)
+    for s in states:
+        once.fuse_own_prediction(s.t)
+        pred = twice.predict(s.t)
+        twice.update(s.t, pred.p, pred.R)
+        np.testing.assert_array_equal(once.covariance, twice.covariance)
+        np.testing.assert_array_equal(once.state.p, twice.state.p)
+        np.testing.assert_array_equal(once.state.R, twice.state.R)
+    assert once.accepted_count == twice.accepted_count == FRAMES
+    with pytest.raises(EstimationError, match="t"):
+        once.fuse_own_prediction(states[0].t)  # before the last frame fused

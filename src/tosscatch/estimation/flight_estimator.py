@@ -120,6 +120,11 @@ from tosscatch.errors import EstimationError
 from tosscatch.lie import fast
 
 _ROT_TOL = 1e-6  # orthonormality tolerance |R^T R - 1|_max for measured rotations
+# flat indices of the (9, 9) ``[p; v; c]`` covariance: the diagonals of its p-p block, of its
+# p-v and v-p blocks, and of its v-v block
+_AERO_PP = np.array([0, 10, 20])
+_AERO_PV = np.array([3, 13, 23, 27, 37, 47])
+_AERO_VV = np.array([30, 40, 50])
 
 
 def _rotation_flow(
@@ -482,11 +487,11 @@ class FlightEstimator:
 
         t = t0
         n_a = n0
+        ra_a = k_rho * float(shape.radius(t)) ** 2
         for _ in range(steps):
             t_mid, t_end = t + 0.5 * h, t + h
             n_m = normal(t_mid)
             n_b = normal(t_end)
-            ra_a = k_rho * float(shape.radius(t)) ** 2
             ra_m = k_rho * float(shape.radius(t_mid)) ** 2
             ra_b = k_rho * float(shape.radius(t_end)) ** 2
             p, v = x[:3], x[3:6]
@@ -505,17 +510,16 @@ class FlightEstimator:
             Gh = G * h
             Phi_k = I9 + Gh + 0.5 * (Gh @ Gh)
             P = Phi_k @ P @ Phi_k.T
-            if q > 0.0:
-                P[:3, :3] += (q * adt**3 / 3.0) * np.eye(3)
-                P[:3, 3:6] += (q * h * adt / 2.0) * np.eye(3)
-                P[3:6, :3] += (q * h * adt / 2.0) * np.eye(3)
-                P[3:6, 3:6] += (q * adt) * np.eye(3)
+            if q > 0.0:  # the white acceleration's noise on the diagonals of the p, v blocks
+                P.flat[_AERO_PP] += q * adt**3 / 3.0
+                P.flat[_AERO_PV] += q * h * adt / 2.0
+                P.flat[_AERO_VV] += q * adt
             x = [
                 *(p[i] + h * (v[i] + h * (a1[i] + a2[i] + a3[i]) / 6.0) for i in range(3)),
                 *(v[i] + h * (a1[i] + 2.0 * a2[i] + 2.0 * a3[i] + a4[i]) / 6.0 for i in range(3)),
                 *c,
             ]
-            t, n_a = t_end, n_b
+            t, n_a, ra_a = t_end, n_b, ra_b  # the next step starts where this one ends
         return np.array(x), 0.5 * (P + P.T)
 
     def _propagate_rotation(self, dt: float) -> tuple[Array, Array]:
@@ -587,6 +591,36 @@ class FlightEstimator:
         dt = tt - self._t
         x, Pt = self._propagate_translation(dt)
         R_prior, Pr = self._propagate_rotation(dt)
+        return self._fuse(tt, p, R, radius, (x, Pt, R_prior, Pr))
+
+    def fuse_own_prediction(self, t: float) -> None:
+        """:meth:`update` at ``t`` [s] with the measurement :meth:`predict` gives there (zero
+        innovations, no radius), from one propagation: ``predict`` then ``update`` would
+        propagate twice to the same prior (what :class:`CovarianceForecast` fuses).
+
+        Raises:
+            EstimationError: before the first update, or ``t`` not finite or before the last
+                measurement.
+        """
+        self._require_track()
+        tt = scalar(t, "t", EstimationError)
+        if tt < self._t_last_seen:
+            raise EstimationError(
+                "t", f"time stamps must not go backwards: {tt} < last {self._t_last_seen}"
+            )
+        self._t_last_seen = tt
+        dt = tt - self._t
+        x, Pt = self._propagate_translation(dt)
+        R_prior, Pr = self._propagate_rotation(dt)
+        self._fuse(tt, x[:3].copy(), R_prior.copy(), None, (x, Pt, R_prior, Pr))
+
+    def _fuse(
+        self, tt: float, p: Array, R: Array, radius: float | None,
+        prior: tuple[Array, Array, Array, Array],
+    ) -> UpdateResult:  # fmt: skip
+        """The gates and the Kalman updates of :meth:`update` from the propagated ``prior``
+        ``(x, P_t, R, P_r)`` at ``tt`` [s]."""
+        x, Pt, R_prior, Pr = prior
         # -- gates, one per part
         r_p = p - x[:3]
         S_p_inv = fast.inv3(Pt[:3, :3] + self._R_meas_p)
@@ -849,8 +883,7 @@ class CovarianceForecast:
             last = self.times[-1] if self.times else None
             if not math.isfinite(tk) or tk < twin.t or (last is not None and tk <= last):
                 raise EstimationError("frame_times", f"must increase from t = {twin.t:g} s")
-            pred = twin.predict(tk)
-            twin.update(tk, pred.p, pred.R)
+            twin.fuse_own_prediction(tk)  # = twin.update(tk, *twin.predict(tk)'s p, R)
             self.times.append(tk)
             self.covariances.append(twin._P_t[:6, :6].copy())
             self._pending = next(self._frames, None)
