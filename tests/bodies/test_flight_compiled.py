@@ -14,7 +14,12 @@ import pinocchio as pin
 import pytest
 
 from tosscatch.bodies import DiscAerodynamics, Dough, DoughState, aero_wrench
-from tosscatch.bodies.flight import AirWrench, FlightTrajectory, simulate_flight
+from tosscatch.bodies.flight import (
+    AirWrench,
+    FlightTrajectory,
+    flight_step_unchecked,
+    simulate_flight,
+)
 from tosscatch.bodies.shape import SpinStretchShape
 
 SHAPE = SpinStretchShape(0.15, 0.01, r_inf=0.2, tau=0.4, t0=1.0)
@@ -83,3 +88,21 @@ def test_a_blow_up_stops_both_at_the_same_step() -> None:
     ours = simulate_flight(*args, wrench=wrench)
     assert ours.status == "non_finite"
     _close(ours, simulate_flight(*args, wrench=wrench, compiled=False))
+
+
+@pytest.mark.parametrize("wrench", [None, AIR], ids=["vacuum", "air"])
+def test_one_unchecked_step_is_the_checked_flight_of_one_step(wrench: AirWrench | None) -> None:
+    """The control loop's one step from a camera instant against ``simulate_flight`` over
+    the same single step (to the bit) and against the Python RKMK4 (to rounding)."""
+    for h in (1e-4, 1e-3, 4e-3):
+        ours = flight_step_unchecked(STRETCH, _state(), h, wrench, 9.81)
+        assert ours is not None
+        whole = simulate_flight(STRETCH, _state(), h, h, wrench=wrench)
+        python = simulate_flight(STRETCH, _state(), h, h, wrench=wrench, compiled=False)
+        assert ours.t == whole.final.t
+        for name in ("p", "v", "R", "omega"):
+            np.testing.assert_array_equal(getattr(ours, name), getattr(whole.final, name))
+            np.testing.assert_allclose(getattr(ours, name), getattr(python, name)[-1], atol=1e-12)
+    fast_state = DoughState(p=np.zeros(3), v=np.array([1e200, 0.0, 0.0]), R=np.eye(3),
+                            omega=np.zeros(3), t=1.0)  # fmt: skip
+    assert flight_step_unchecked(STRETCH, fast_state, 1e-3, AIR, 9.81) is None  # drag overflows

@@ -20,6 +20,7 @@ from tosscatch.robots import Robot, load_robot
 from tosscatch.robots.ik import _random_start
 from tosscatch.robots.joint_reach import (
     PoseReach,
+    ReachArrays,
     pose_reach,
     velocity_limit_weights,
     weighted_velocity,
@@ -54,13 +55,18 @@ def _agree(a: PoseReach, b: PoseReach) -> None:
 
 @pytest.mark.parametrize("name", ARMS)
 def test_the_compiled_check_is_the_reference_check(name: str) -> None:
+    """The compiled check, gathering the robot's arrays itself or handed them once (the catch
+    window's use), against the reference."""
     robot = load_robot(name)
+    arrays = ReachArrays.of(robot)
     outcomes = set()
     for p, z, V, q_seed in _cases(robot, 40, seed=7):
         for sigma_min in (0.0, 0.15):
             ours = pose_reach(robot, p, z, V, q_seed, sigma_min)
+            held = pose_reach(robot, p, z, V, q_seed, sigma_min, arrays=arrays)
             ref = pose_reach(robot, p, z, V, q_seed, sigma_min, compiled=False)
             _agree(ours, ref)
+            _agree(held, ref)
             outcomes.add(ref.constraint)
     assert "" in outcomes and len(outcomes) >= 2  # both admissible and rejected poses
 

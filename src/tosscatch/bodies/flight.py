@@ -329,7 +329,8 @@ def simulate_flight(
     Raises:
         BodyError: bad ``body``, ``state``, ``duration``, ``dt``, ``wrench`` or ``gravity``.
     """
-    if not isinstance(body, InertialBody):
+    # a Dough first: the runtime Protocol check walks the protocol's attributes each call
+    if not isinstance(body, (Dough, InertialBody)):
         raise BodyError("body", "must have mass, inertia(t) and inertia_rate(t)")
     if not isinstance(state, DoughState):
         raise BodyError("state", f"must be a DoughState, got {type(state).__name__}")
@@ -341,18 +342,7 @@ def simulate_flight(
 
     n = max(1, math.ceil(T / h_req - 1e-9))
     h = T / n
-    ts: Array = state.t + h * np.arange(n + 1, dtype=np.float64)
-    Rs = np.empty((n + 1, 3, 3))
-    xs = np.empty((n + 1, 9))  # [p (world); v_body; omega (body)]
-    Rs[0] = state.R
-    xs[0, :3] = state.p
-    xs[0, 3:6] = state.R.T @ state.v
-    xs[0, 6:] = state.omega
-
-    if compiled and (isinstance(source, AirWrench) or not callable(source)):
-        last = _integrate_compiled(body, m, source, g, ts, h, Rs, xs)
-    else:
-        last = _integrate_python(_flight_rates(body, m, source, g), ts, h, Rs, xs)
+    ts, Rs, xs, last = _integrate(body, m, state, n, h, source, g, compiled)
     status = "ok" if last == n else "non_finite"
     if last < n:
         logger.warning("flight simulation became non-finite at t = %.6g s", ts[last])
@@ -369,6 +359,45 @@ def simulate_flight(
         steps=last,
         dt=h,
     )
+
+
+def flight_step_unchecked(
+    dough: Dough, state: DoughState, h: float, wrench: AirWrench | None, gravity: float
+) -> DoughState | None:
+    """``simulate_flight(dough, state, h, h, wrench, gravity).final`` (one compiled RKMK4
+    step of ``h`` [s]) without its input checks and trajectory arrays, for a loop that steps
+    from one state many times (the pizza flight's true dough at each control tick); None when
+    the step is not finite. The caller guarantees ``h > 0``, a finite ``gravity`` [m/s^2] and
+    valid ``dough`` and ``state``."""
+    source = np.zeros(6) if wrench is None else wrench
+    _, Rs, xs, last = _integrate(dough, dough.mass, state, 1, h, source, gravity, True)
+    if last < 1:
+        return None
+    v_world = np.einsum("nij,nj->ni", Rs[1:], xs[1:, 3:6])  # as simulate_flight's, one row
+    return _state_unchecked(
+        xs[1, :3].copy(), v_world[0], Rs[1].copy(), xs[1, 6:].copy(), state.t + h
+    )
+
+
+def _integrate(
+    body: InertialBody, m: float, state: DoughState, n: int, h: float,
+    source: AirWrench | WrenchInput | Array, g: float, compiled: bool,
+) -> tuple[Array, Array, Array, int]:  # fmt: skip
+    """``(t, R, x, last)``: ``n`` RKMK4 steps of ``h`` [s] from ``state``, the states
+    ``x = [p (world); v_body; omega (body)]`` (n + 1, 9), ``last`` the steps that stayed
+    finite."""
+    ts: Array = state.t + h * np.arange(n + 1, dtype=np.float64)
+    Rs = np.empty((n + 1, 3, 3))
+    xs = np.empty((n + 1, 9))
+    Rs[0] = state.R
+    xs[0, :3] = state.p
+    xs[0, 3:6] = state.R.T @ state.v
+    xs[0, 6:] = state.omega
+    if compiled and (isinstance(source, AirWrench) or not callable(source)):
+        last = _integrate_compiled(body, m, source, g, ts, h, Rs, xs)
+    else:
+        last = _integrate_python(_flight_rates(body, m, source, g), ts, h, Rs, xs)
+    return ts, Rs, xs, last
 
 
 def _integrate_python(rates: _Rates, ts: Array, h: float, Rs: Array, xs: Array) -> int:

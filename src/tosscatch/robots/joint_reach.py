@@ -44,6 +44,7 @@ from tosscatch.robots.robot import Robot
 
 __all__ = [
     "PoseReach",
+    "ReachArrays",
     "pose_reach",
     "velocity_limit_weights",
     "weighted_velocity",
@@ -216,6 +217,35 @@ def _pose_reach_reference(
     return ik.q, True, sigma, float(np.max(np.abs(qd) / lim))
 
 
+@dataclass(frozen=True)
+class ReachArrays:
+    """The robot's arrays :func:`pose_reach`'s compiled check reads, gathered once
+    (:meth:`of`) for a caller that checks many poses of one robot (the catch window).
+
+    Attributes:
+        chain: ``Chain.arrays()``. lower, upper: the joint position limits (n,).
+        starts: the IK's seeded restarts (k, n). W_inv: ``1 / velocity_limit_weights`` (n,).
+        velocity_limits: (n,) [rad/s].
+    """
+
+    chain: tuple[Array, Array, Array, Array, Array, Array, Array, int, Array]
+    lower: Array
+    upper: Array
+    starts: Array
+    W_inv: Array
+    velocity_limits: Array
+
+    @staticmethod
+    def of(robot: Robot) -> ReachArrays:
+        """The arrays of ``robot`` as they are now."""
+        lower, upper = robot.joint_limits
+        lim = robot.velocity_limits
+        return ReachArrays(
+            robot.chain.arrays(), lower, upper, _restart_starts(lower.tobytes(), upper.tobytes()),
+            1.0 / velocity_limit_weights(lim), lim,
+        )  # fmt: skip
+
+
 def pose_reach(
     robot: Robot,
     p_world: Any,
@@ -225,28 +255,28 @@ def pose_reach(
     sigma_min: float,
     *,
     compiled: bool = True,
+    arrays: ReachArrays | None = None,
 ) -> PoseReach:
     """Whether the tool at ``p_world`` (3,) [m] with z-axis ``z_world`` (3,) and body twist
     ``V_body`` (6,) [m/s, rad/s] is admissible (module docstring), IK from ``q_seed`` (n,);
-    ``compiled`` False: the Pinocchio reference (module docstring).
+    ``compiled`` False: the Pinocchio reference (module docstring). ``arrays``: the robot's
+    :class:`ReachArrays` when the caller holds them (else gathered here).
 
     Raises:
         RobotError: ``sigma_min`` negative.
     """
     if not sigma_min >= 0.0:
         raise RobotError("sigma_min", f"must be >= 0, got {sigma_min}")
-    p = np.asarray(p_world, dtype=float)
+    p = np.array(p_world, dtype=float)  # copies: the kernel reads contiguous arrays
     z = np.asarray(z_world, dtype=float)
     z = z / np.linalg.norm(z)
-    q0 = np.asarray(q_seed, dtype=float)
-    V = np.asarray(V_body, dtype=float)
+    q0 = np.array(q_seed, dtype=float)
+    V = np.array(V_body, dtype=float)
     if compiled:
-        lower, upper = robot.joint_limits
-        lim = robot.velocity_limits
+        a = ReachArrays.of(robot) if arrays is None else arrays
         q, converged, sigma, usage = _reach_chain(
-            *robot.chain.arrays(), lower, upper, _restart_starts(lower.tobytes(), upper.tobytes()),
-            np.array(p), np.array(z), np.array(V), np.array(q0),
-            1.0 / velocity_limit_weights(lim), lim, _STALL_WINDOW,
+            *a.chain, a.lower, a.upper, a.starts, p, z, V, q0, a.W_inv, a.velocity_limits,
+            _STALL_WINDOW,
         )  # fmt: skip
     else:
         q, converged, sigma, usage = _pose_reach_reference(robot, p, z, V, q0)

@@ -43,14 +43,16 @@ from dataclasses import dataclass
 import numpy as np
 
 from tosscatch._validate import Array
+from tosscatch.planning.catch.flight import CatchTarget
 from tosscatch.planning.catch.plan import _solve
 from tosscatch.planning.catch.plan_torques import plan_torques
 from tosscatch.planning.catch.problem import CatchProblem, ReachWindow
 from tosscatch.robots import Robot, inverse_kinematics
-from tosscatch.robots.joint_reach import PoseReach, pose_reach
+from tosscatch.robots.joint_reach import PoseReach, ReachArrays, pose_reach
 
 __all__ = ["JointReach", "JointWindows", "arm_now", "joint_window", "joint_windows"]
 
+_ZERO6 = np.zeros(6)  # the twist of the first, twist-free pose check (read only)
 _TORQUE_SAMPLES = 8
 """Least number of judged catch times per pose interval (a pose window narrower than ``step``
 is still sampled across)."""
@@ -87,15 +89,17 @@ class JointReach:
 
 
 def _check(
-    robot: Robot, problem: CatchProblem, T: float, q_seed: Array, reach: JointReach
-) -> PoseReach:
+    robot: Robot, problem: CatchProblem, T: float, q_seed: Array, reach: JointReach,
+    arrays: ReachArrays | None = None,
+) -> PoseReach:  # fmt: skip
     """The catch pose at ``T`` and, with a ``hold``, at ``T + hold`` (module docstring), IK
-    from ``q_seed``; the result at ``T`` unless the later pose fails."""
-    out = _check_at(robot, problem, T, q_seed, reach)
+    from ``q_seed``; the result at ``T`` unless the later pose fails. ``arrays``: the
+    robot's, gathered once per window (None: at each pose)."""
+    out = _check_at(robot, problem, T, q_seed, reach, arrays)
     hold = reach.hold_at(T) if out.ok else 0.0
     if hold <= 0.0:
         return out
-    later = _check_at(robot, problem, T + hold, out.q, reach)
+    later = _check_at(robot, problem, T + hold, out.q, reach, arrays)
     return (
         out
         if later.ok
@@ -104,12 +108,13 @@ def _check(
 
 
 def _check_at(
-    robot: Robot, problem: CatchProblem, T: float, q_seed: Array, reach: JointReach
-) -> PoseReach:
+    robot: Robot, problem: CatchProblem, T: float, q_seed: Array, reach: JointReach,
+    arrays: ReachArrays | None = None,
+) -> PoseReach:  # fmt: skip
     """The catch pose at ``T`` (module docstring), IK from ``q_seed``."""
     f = problem.flight
     p, z = problem.catch_point(T), f.normal(T)
-    first = pose_reach(robot, p, z, np.zeros(6), q_seed, 0.0)  # where the tool would be
+    first = pose_reach(robot, p, z, _ZERO6, q_seed, 0.0, arrays=arrays)  # where the tool would be
     if not first.ok:
         return first
     R_tool = robot.fk(first.q)[:3, :3]
@@ -117,7 +122,7 @@ def _check_at(
     if problem.mode == "matched":
         V[:3] = R_tool.T @ problem.catch_velocity(T)
         V[5] = problem.end_spin(T)
-    out = pose_reach(robot, p, z, V, first.q, reach.sigma_min)
+    out = pose_reach(robot, p, z, V, first.q, reach.sigma_min, arrays=arrays)
     if out.ok and out.velocity_usage > reach.usage_max:
         return PoseReach(False, "joint_velocity", out.q, out.sigma_min, out.velocity_usage)
     return out
@@ -161,13 +166,14 @@ def joint_windows(
     hi = min(problem.t_max, lo + reach.span)
     times = np.arange(lo, hi + 0.5 * reach.step, reach.step)
     q = np.asarray(q_seed, dtype=float)
+    arrays = ReachArrays.of(robot)
     samples: list[tuple[float, PoseReach]] = []
-    for T in times:
-        r = _check(robot, problem, float(T), q, reach)
+    for T in times.tolist():
+        r = _check(robot, problem, T, q, reach, arrays)
         if r.constraint != "joint_limits":
             q = r.q  # keep to the branch
-        samples.append((float(T), r))
-    pose = _edges(robot, problem, samples, reach)
+        samples.append((T, r))
+    pose = _edges(robot, problem, samples, reach, arrays)
     if not pose.intervals or not _judges_torque(robot, reach):
         return JointWindows(pose, pose)
     q_now = arm_now(robot, problem, q_seed)
@@ -176,7 +182,7 @@ def joint_windows(
 
 def _edges(
     robot: Robot, problem: CatchProblem, samples: list[tuple[float, PoseReach]],
-    reach: JointReach,
+    reach: JointReach, arrays: ReachArrays,
 ) -> ReachWindow:  # fmt: skip
     intervals: list[tuple[float, float]] = []
     lower: list[str] = []
@@ -188,10 +194,10 @@ def _edges(
             if prev is None:
                 start, why = T, "descends"
             else:
-                start, why = _bisect(robot, problem, prev, (T, r), reach)
+                start, why = _bisect(robot, problem, prev, (T, r), reach, arrays)
             lower.append(why)
         if not r.ok and start is not None and prev is not None:
-            end, why = _bisect(robot, problem, (T, r), prev, reach)
+            end, why = _bisect(robot, problem, (T, r), prev, reach, arrays)
             intervals.append((start, end))
             upper.append(why)
             start = None
@@ -203,7 +209,7 @@ def _edges(
 
 def _bisect(
     robot: Robot, problem: CatchProblem, bad: tuple[float, PoseReach],
-    good: tuple[float, PoseReach], reach: JointReach,
+    good: tuple[float, PoseReach], reach: JointReach, arrays: ReachArrays,
 ) -> tuple[float, str]:  # fmt: skip
     """The admissible edge between an inadmissible and an admissible sample, and the
     constraint that holds it (the inadmissible side's)."""
@@ -211,7 +217,7 @@ def _bisect(
     n = max(1, math.ceil(math.log2(abs(t_good - t_bad) / reach.tol)))
     for _ in range(n):
         t_mid = 0.5 * (t_bad + t_good)
-        r_mid = _check(robot, problem, t_mid, r_good.q, reach)
+        r_mid = _check(robot, problem, t_mid, r_good.q, reach, arrays)
         if r_mid.ok:
             t_good, r_good = t_mid, r_mid
         else:
@@ -240,8 +246,21 @@ def _torque_usage(
     robot: Robot, problem: CatchProblem, T: float, q_now: Array, reach: JointReach
 ) -> float:
     """The torque usage [-] of the fixed-time plan to the catch at ``T`` (nan: no plan)."""
+    return _usage_of(robot, *_plain(problem), T, q_now, reach)
+
+
+def _plain(problem: CatchProblem) -> tuple[CatchProblem, CatchTarget]:
+    """``problem`` without its window and approach (the fixed-time plans'), its target."""
     plain = dataclasses.replace(problem, reach=None, approach=None)
-    plan = _solve(plain, plain.flight.catch_target(plain.l_h), None, 0.0, (T, "fixed"))
+    return plain, plain.flight.catch_target(plain.l_h)
+
+
+def _usage_of(
+    robot: Robot, plain: CatchProblem, target: CatchTarget, T: float, q_now: Array,
+    reach: JointReach,
+) -> float:  # fmt: skip
+    """:func:`_torque_usage` from :func:`_plain`'s ``(plain, target)``, made once per cut."""
+    plan = _solve(plain, target, None, 0.0, (T, "fixed"))
     if not plan.ok:
         return math.nan
     return plan_torques(robot, plan, q_now, reach.torque_step).usage
@@ -252,15 +271,17 @@ def _torque_cut(
 ) -> ReachWindow:
     """The parts of ``window`` whose plans stay within the torque limits (module docstring)."""
 
+    plain, target = _plain(problem)  # one for every plan
+
     def ok(T: float) -> bool:  # a failed plan (nan) is inadmissible (module docstring)
-        return _torque_usage(robot, problem, T, q_now, reach) <= reach.torque_usage_max
+        return _usage_of(robot, plain, target, T, q_now, reach) <= reach.torque_usage_max
 
     intervals: list[tuple[float, float]] = []
     lower: list[str] = []
     upper: list[str] = []
     for (lo, hi), why_lo, why_hi in zip(window.intervals, window.lower, window.upper, strict=True):
         times = np.linspace(lo, hi, max(_TORQUE_SAMPLES, math.ceil((hi - lo) / reach.step) + 1))
-        good = [ok(float(T)) for T in times]
+        good = [ok(T) for T in times.tolist()]
         start: float | None = lo if good[0] else None
         why = why_lo
         for i in range(1, len(times)):

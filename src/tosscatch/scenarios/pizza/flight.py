@@ -89,7 +89,7 @@ from tosscatch.bodies import (
     ShapeLaw,
     simulate_flight,
 )
-from tosscatch.bodies.flight import AirWrench
+from tosscatch.bodies.flight import AirWrench, flight_step_unchecked
 from tosscatch.control.catch import (
     CatchGains,
     CatchReference,
@@ -1062,9 +1062,12 @@ class _FlightLoop:
             return truth
         t0 = self.clock.now()
         span = t - truth.t
-        final = simulate_flight(
-            self.dough, truth, span, span, wrench=self.wrench, gravity=self.config.gravity
-        ).final
+        g = self.config.gravity
+        final = flight_step_unchecked(self.dough, truth, span, self.wrench, g)
+        if final is None:  # not finite: the checked call, which reports it
+            final = simulate_flight(
+                self.dough, truth, span, span, wrench=self.wrench, gravity=g
+            ).final
         self.clock.add("flight", t0)
         return final
 
