@@ -418,13 +418,15 @@ def _stage_inertias(body: InertialBody, times: list[float]) -> tuple[Array, Arra
     """``I(t)`` and ``dI/dt(t)`` (N, 3, 3) at ``times``; a :class:`Dough`'s from its principal
     moments, unchecked unless one is not positive (then its checked ``inertia`` raises)."""
     if isinstance(body, Dough):
-        ac = np.array([body.principal_inertia_unchecked(t) for t in times]).reshape(-1, 2)
-        if np.all(ac > 0.0) and np.all(np.isfinite(ac)):
-            rates = np.array([body._principal_rate(t) for t in times]).reshape(-1, 2)
-            inertia, rate = np.zeros((len(times), 3, 3)), np.zeros((len(times), 3, 3))
-            for out, values in ((inertia, ac), (rate, rates)):
-                out[:, 0, 0], out[:, 1, 1], out[:, 2, 2] = values[:, 0], values[:, 0], values[:, 1]
-            return inertia, rate
+        ac = [body.principal_inertia_unchecked(t) for t in times]
+        if all(a > 0.0 and c > 0.0 and math.isfinite(a) and math.isfinite(c) for a, c in ac):
+            # (I_xx, I_zz, dI_xx/dt, dI_zz/dt) per time, on the diagonals of both
+            pairs = zip(ac, times, strict=True)
+            values = np.array([(*m, *body._principal_rate(t)) for m, t in pairs])
+            out = np.zeros((2, len(times), 3, 3))
+            out[:, :, 0, 0] = out[:, :, 1, 1] = values[:, 0::2].T
+            out[:, :, 2, 2] = values[:, 1::2].T
+            return out[0], out[1]
     inertia = np.array([body.inertia(t) for t in times], dtype=np.float64)
     return inertia, np.array([body.inertia_rate(t) for t in times], dtype=np.float64)
 
