@@ -120,6 +120,8 @@ GROUPS: dict[str, tuple[Kernel, ...]] = {
             *_CHAIN, _A2, _A3, _A3, _f8, _A2, _A2, _A2, _A1, _A1, _A1,
             _A2, _A2, _A2, _A2, _A2, _A1, _A1, _f8,
         )),
+        # the tool's manipulability index at every sample of a trajectory (the catch's report)
+        Kernel("tosscatch.robots.manipulability", "manipulability_along", (*_CHAIN, _A2, _A1)),
     ),
     "control": (
         Kernel("tosscatch.control._kernels", "toss_torques", (

@@ -23,6 +23,12 @@ central finite differences of :func:`dynamic_manipulability`.
 
 Where ``A`` is singular (fewer than six independent task directions), ``w = 0`` and ``w`` is
 not differentiable; the gradient is then returned as zeros.
+
+Along a trajectory (:func:`dynamic_manipulability_along`), one compiled call evaluates the
+index at every sample from the arm's chain (:mod:`tosscatch.robots.chain`: ``J`` and ``M`` of
+one forward pass), ``X = M^-1 J^T`` by Gaussian elimination and ``det(X^T X)`` by the same
+elimination, instead of two Pinocchio calls and four NumPy calls per sample; the per-sample
+:func:`dynamic_manipulability` stays its reference (the tests compare them).
 """
 
 from __future__ import annotations
@@ -33,14 +39,18 @@ from typing import Any
 
 import numpy as np
 import pinocchio as pin
+from numba import njit
 
 from tosscatch import _validate as v
+from tosscatch._gauss import solve_in_place
 from tosscatch._validate import Array
 from tosscatch.errors import RobotError
+from tosscatch.robots.chain import _forward, _mat_row, _row_dot, _tool_terms, _world_inertia
 from tosscatch.robots.robot import Robot
 
 __all__ = [
     "dynamic_manipulability",
+    "dynamic_manipulability_along",
     "dynamic_manipulability_gradient",
     "dynamic_manipulability_unchecked",
     "task_manipulability",
@@ -112,6 +122,110 @@ def dynamic_manipulability_unchecked(robot: Robot, q: Array, frame_id: int) -> f
     """
     J, Minv = _j_minv(robot, q, frame_id, slice(None))
     return task_manipulability(J @ Minv)
+
+
+@njit(cache=True)
+def _gram_root_in_place(X: Array) -> float:
+    """``sqrt(det(X^T X))`` of ``X`` (n, r), ``n >= r``, as ``prod |R_ii|`` of its Householder
+    QR (destroying ``X``): without forming ``X^T X``, whose condition number is the square of
+    ``X``'s; 0 where a column is exactly dependent on the earlier ones."""
+    n, r = X.shape
+    w = 1.0
+    for c in range(r):
+        norm2 = 0.0
+        for i in range(c, n):
+            norm2 += X[i, c] * X[i, c]
+        alpha = math.sqrt(norm2)
+        if alpha == 0.0:
+            return 0.0
+        w *= alpha  # |R_cc|
+        if X[c, c] > 0.0:  # reflect onto -sign(x_c) alpha e_c: no cancellation in v_c
+            alpha = -alpha
+        X[c, c] -= alpha  # v = x - alpha e_c, |v|^2 = 2 (norm2 - alpha x_c)
+        vv = 2.0 * (norm2 - alpha * (X[c, c] + alpha))
+        for j in range(c + 1, r):
+            d = 0.0
+            for i in range(c, n):
+                d += X[i, c] * X[i, j]
+            f = 2.0 * d / vv
+            for i in range(c, n):
+                X[i, j] -= f * X[i, c]
+    return w
+
+
+@njit(cache=True)
+def index_of_terms(J: Array, M: Array, X: Array) -> float:
+    """``w = sqrt(det(A))``, ``A = J M^-1 M^-1 J^T = X^T X`` with ``X = M^-1 J^T`` (n, 6),
+    of a body Jacobian ``J`` (6, n) and a mass matrix ``M`` (n, n), ``n >= 6``, which it
+    destroys (``X`` scratch)."""
+    X[:, :] = J.T
+    if not solve_in_place(M, X):  # a singular M: no index
+        return 0.0
+    return _gram_root_in_place(X)
+
+
+@njit(cache=True)
+def _mass_matrix_into(
+    T: Array, S: Array, mass: Array, com: Array, inertia: Array, M: Array
+) -> None:  # fmt: skip
+    """``M`` (n, n) by composite inertias, ``M_im = S_i . Yc_m S_m`` (the chain's CRBA without
+    its Coriolis and gravity terms), from the forward pass's ``T`` and ``S``."""
+    n = S.shape[0]
+    Yc, Y = np.zeros((6, 6)), np.empty((6, 6))
+    RI, u = np.empty((3, 3)), np.empty(6)
+    for m in range(n - 1, -1, -1):
+        _world_inertia(T[m], mass[m], com[m], inertia[m], RI, Y)
+        for a in range(6):
+            for b in range(6):
+                Yc[a, b] += Y[a, b]
+        _mat_row(Yc, S, m, u)
+        for i in range(m + 1):
+            M[i, m] = _row_dot(S, i, u)
+            M[m, i] = M[i, m]
+
+
+@njit(cache=True)
+def manipulability_along(
+    placements: Array, axes: Array, revolute: Array, mass: Array, com: Array,
+    inertia: Array, tool: Array, support: int, gravity: Array, q: Array, w: Array,
+) -> None:  # fmt: skip
+    """Fill ``w`` (N,) with the tool's index at every row of ``q`` (N, n) (module docstring;
+    the chain's arrays first, :meth:`~tosscatch.robots.chain.Chain.arrays`)."""
+    n = q.shape[1]
+    if n < 6:  # fewer joints than task rows: A is singular
+        w[:] = 0.0
+        return
+    zero = np.zeros(n)  # qdot: V and Sdot of the forward pass vanish
+    T, SV = np.empty((n, 4, 4)), np.empty((3, n, 6))
+    S, V, Sdot = SV[0], SV[1], SV[2]
+    g_st, J, Jdot = np.empty((4, 4)), np.empty((6, n)), np.empty((6, n))
+    M, X = np.empty((n, n)), np.empty((n, 6))
+    for s in range(q.shape[0]):
+        _forward(placements, axes, revolute, q[s], zero, T, S, V, Sdot)
+        _tool_terms(T, S, V, tool, support, g_st, J, Jdot)
+        _mass_matrix_into(T, S, mass, com, inertia, M)
+        w[s] = index_of_terms(J, M, X)
+
+
+def dynamic_manipulability_along(robot: Robot, q: Any, *, compiled: bool = True) -> Array:
+    """:func:`dynamic_manipulability` of the tool (all six rows) at every sample of a
+    trajectory ``q`` (N, n) [rad], shape (N,).
+
+    ``compiled=False``: the per-sample :func:`dynamic_manipulability` (the reference).
+
+    Raises:
+        RobotError: ``q`` not a finite (N, n) array.
+    """
+    qa = np.asarray(q, dtype=float)
+    if qa.ndim != 2 or qa.shape[1] != robot.n:
+        raise RobotError("q", f"must have shape (N, {robot.n}), got {qa.shape}")
+    if not np.all(np.isfinite(qa)):
+        raise RobotError("q", "must be finite")
+    if not compiled:
+        return np.array([dynamic_manipulability(robot, row) for row in qa], dtype=float)
+    w = np.empty(len(qa))
+    manipulability_along(*robot.chain.arrays(), np.ascontiguousarray(qa), w)
+    return w
 
 
 def dynamic_manipulability_gradient(

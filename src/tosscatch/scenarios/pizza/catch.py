@@ -37,7 +37,8 @@ from tosscatch._validate import Array
 from tosscatch.bodies import DoughState, predict
 from tosscatch.control.catch import z_axis_angle
 from tosscatch.grasp import Clearance, hand_clearance
-from tosscatch.robots import LimitUsage, Robot, dynamic_manipulability, limit_usage
+from tosscatch.robots import LimitUsage, Robot, limit_usage
+from tosscatch.robots.manipulability import dynamic_manipulability_along
 from tosscatch.scenarios.pizza.absorb import AbsorbResult, absorb_plan_summary
 from tosscatch.scenarios.pizza.config import PizzaConfig
 from tosscatch.scenarios.pizza.flight import FlightResult
@@ -582,7 +583,7 @@ def catch_phase(
     angle = math.degrees(z_axis_angle(T_tool[:3, :3], truth.R))
     d = flight.dough_true
     revolutions = float(np.trapezoid(d.omega[:, 2], d.t)) / (2.0 * math.pi)
-    w_toss = np.array([dynamic_manipulability(robot, q) for q in toss.q])
+    w_toss = dynamic_manipulability_along(robot, toss.q)
     w_all = np.concatenate((w_toss, arm.w))
     torque = np.concatenate((np.linalg.norm(toss.tau, axis=1), np.linalg.norm(arm.tau, axis=1)))
     c = flight.counts

@@ -248,12 +248,12 @@ def series_of(result: PizzaResult) -> dict[str, Array]:
     over the toss (``phase`` 0), the catch (1, against the current plan) and the absorb (2,
     against the absorb's plan)."""
     toss, flight, robot = result.toss, result.flight, result.robot
-    from tosscatch.robots import dynamic_manipulability
+    from tosscatch.robots.manipulability import dynamic_manipulability_along
 
     n = len(toss.t)
     t, rot, pos = [toss.t], [np.full(n, np.nan)], [np.full(n, np.nan)]
     torque = [np.linalg.norm(toss.tau, axis=1)]
-    manip = [np.array([dynamic_manipulability(robot, q) for q in toss.q])]
+    manip = [dynamic_manipulability_along(robot, toss.q)]
     phase = [np.zeros(n, dtype=np.int8)]
     if flight is not None and flight.arm.t.size > 0:
         a = flight.arm
@@ -273,7 +273,7 @@ def series_of(result: PizzaResult) -> dict[str, Array]:
         rot.append(np.linalg.norm(z_err, axis=1))
         pos.append(np.linalg.norm(ab.g_st[1:, :3, 3] - ab.g_st_planned[1:, :3, 3], axis=1))
         torque.append(np.linalg.norm(ab.tau[1:], axis=1))
-        manip.append(np.array([dynamic_manipulability(robot, q) for q in ab.q[1:]]))
+        manip.append(dynamic_manipulability_along(robot, ab.q[1:]))
         phase.append(np.full(len(ab.t) - 1, 2, dtype=np.int8))
     return {
         **_fig2a(result),
