@@ -18,6 +18,7 @@ from tosscatch.grasp import (
     distribute_wrenches,
     make_grasp,
 )
+from tosscatch.grasp.forces import finger_forces_along
 
 MU, GAMMA = 0.8, 0.005
 
@@ -54,3 +55,25 @@ def test_batched_distribution_equals_the_svd_reference_per_sample() -> None:
         np.testing.assert_allclose(along[i].lam, single.lam, rtol=1e-12, atol=1e-12)
         np.testing.assert_allclose(along[i].tangential_ratio, single.tangential_ratio, rtol=1e-12)
     assert distribute_wrench_along(grasp, np.zeros((0, 6)), MU, GAMMA) == []
+
+
+def test_forces_along_as_arrays_equal_the_list_of_samples() -> None:
+    grasp = make_grasp(
+        contact_frames_under_disc(RADIUS, THICKNESS, count=3, phase=0.1), grasp_offset(),
+        dough_radius=RADIUS,
+    )  # fmt: skip
+    rng = np.random.default_rng(11)
+    W = rng.normal(size=(60, 6))
+    W[:, 2] += 2.0  # some samples with a pulling finger: infinite ratios there
+    arrays = finger_forces_along(grasp, W, MU, GAMMA)
+    listed = distribute_wrench_along(grasp, W, MU, GAMMA)
+    assert len(arrays) == len(listed) == len(W)
+    assert np.any(arrays.normal <= 0.0) and np.any(np.isinf(arrays.tangential_ratio))
+    for i, ref in enumerate(listed):
+        got = arrays.at(i)
+        for name in ("lam", "normal", "tangential_ratio", "torsion_ratio"):
+            np.testing.assert_array_equal(getattr(got, name), getattr(ref, name))
+        assert got.wrench_residual == ref.wrench_residual
+        assert got.friction_ok(MU, GAMMA) == ref.friction_ok(MU, GAMMA)
+    empty = finger_forces_along(grasp, np.zeros((0, 6)), MU, GAMMA)
+    assert len(empty) == 0 and empty.normal.shape == (0, grasp.k)

@@ -30,7 +30,14 @@ import numpy as np
 from tosscatch._validate import Array
 from tosscatch.grasp.contacts import Grasp
 
-__all__ = ["FingerForces", "distribute_wrench", "distribute_wrench_along", "distribute_wrenches"]
+__all__ = [
+    "FingerForces",
+    "FingerForcesAlong",
+    "distribute_wrench",
+    "distribute_wrench_along",
+    "distribute_wrenches",
+    "finger_forces_along",
+]
 
 _ROUNDS = 3  # IRLS rounds; the weights settle after two on the toss of Satici Sec. VII
 _MIN_NORMAL_SCALE = 1e-3  # [-] floor of n_i relative to the mean normal force in the weights
@@ -63,6 +70,29 @@ class FingerForces:
         )
 
 
+@dataclass(frozen=True)
+class FingerForcesAlong:
+    """The :class:`FingerForces` of every sample of a trajectory, as arrays with a leading
+    sample axis (N): ``lam`` (N, k, 4), ``normal``, ``tangential_ratio``, ``torsion_ratio``
+    (N, k), ``wrench_residual`` (N,) (units as :class:`FingerForces`)."""
+
+    lam: Array
+    normal: Array
+    tangential_ratio: Array
+    torsion_ratio: Array
+    wrench_residual: Array
+
+    def __len__(self) -> int:
+        return len(self.lam)
+
+    def at(self, i: int) -> FingerForces:
+        """Sample ``i`` as a :class:`FingerForces`."""
+        return FingerForces(
+            self.lam[i], self.normal[i].copy(), self.tangential_ratio[i],
+            self.torsion_ratio[i], float(self.wrench_residual[i]),
+        )  # fmt: skip
+
+
 def distribute_wrench(grasp: Grasp, F_o: Array, mu: float, gamma: float) -> FingerForces:
     """Finger forces that realise the body wrench ``F_o`` (6,) [N, N m] (module docstring).
 
@@ -86,15 +116,32 @@ def distribute_wrench_along(
     return [_finger_forces(per, float(r)) for per, r in zip(lam, residual, strict=True)]
 
 
+def finger_forces_along(grasp: Grasp, F_o: Array, mu: float, gamma: float) -> FingerForcesAlong:
+    """:func:`distribute_wrench_along` as arrays: the ratios of all samples in one pass (the
+    list of :func:`distribute_wrench_along` is its reference)."""
+    W = np.asarray(F_o, dtype=float).reshape(-1, 6)
+    if len(W) == 0:
+        lam, residual = np.zeros((0, grasp.k, 4)), np.zeros(0)
+    else:
+        lam, residual = distribute_wrenches(grasp, W, mu, gamma)
+    return FingerForcesAlong(lam, lam[..., 2].copy(), *_ratios(lam), residual)
+
+
+def _ratios(lam: Array) -> tuple[Array, Array]:
+    """``|f_t| / f_n`` and ``|m_z| / f_n`` of forces ``lam`` (..., 4), inf where ``f_n <= 0``."""
+    n = lam[..., 2]
+    with np.errstate(divide="ignore", invalid="ignore"):
+        tang = np.where(n > 0.0, np.hypot(lam[..., 0], lam[..., 1]) / n, np.inf)
+        tors = np.where(n > 0.0, np.abs(lam[..., 3]) / n, np.inf)
+    return tang, tors
+
+
 def _finger_forces(per: Array, residual: float) -> FingerForces:
     """The :class:`FingerForces` of the forces ``per`` (k, 4)."""
-    n = per[:, 2]
-    with np.errstate(divide="ignore", invalid="ignore"):
-        tang = np.where(n > 0.0, np.hypot(per[:, 0], per[:, 1]) / n, np.inf)
-        tors = np.where(n > 0.0, np.abs(per[:, 3]) / n, np.inf)
+    tang, tors = _ratios(per)
     return FingerForces(
         lam=per,
-        normal=n.copy(),
+        normal=per[:, 2].copy(),
         tangential_ratio=tang,
         torsion_ratio=tors,
         wrench_residual=residual,

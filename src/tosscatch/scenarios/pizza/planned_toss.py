@@ -32,7 +32,8 @@ from tosscatch._validate import Array
 from tosscatch.bodies.dough import Dough
 from tosscatch.bodies.projectile import desired_release_twist
 from tosscatch.control.toss import TossController
-from tosscatch.grasp import FingerForces, Grasp, distribute_wrench_along
+from tosscatch.grasp import Grasp
+from tosscatch.grasp.forces import FingerForcesAlong, finger_forces_along
 from tosscatch.planning.toss import ExecutedToss, TossPlan, TossProblem, plan_toss, track_plan
 from tosscatch.planning.toss.speed_bound import release_speed_usage
 from tosscatch.robots import LimitUsage, Robot, limit_usage
@@ -164,11 +165,11 @@ def _peak_acceleration(t: Array, g_so: Array) -> float:
     return float(np.max(np.linalg.norm(a, axis=1)))
 
 
-def _finger_forces(forces: list[FingerForces], k: int, n: int) -> Array:
+def _finger_forces(forces: FingerForcesAlong, k: int, n: int) -> Array:
     """Per tick the distributed finger forces (N, k, 4); zeros at the release."""
     lam = np.zeros((n, k, 4))
-    for i, f in enumerate(forces[: n - 1]):
-        lam[i] = f.lam
+    m = min(len(forces), n - 1)
+    lam[:m] = forces.lam[:m]
     return lam
 
 
@@ -186,7 +187,7 @@ def _result(
     res = ex.constraint_residual if ex.constraint_residual is not None else np.zeros(0)
     res = np.concatenate((res, np.full(n - len(res), np.nan)))[:n]
     f = setup.fingers
-    forces = distribute_wrench_along(grasp, ex.F_o, f.mu, f.torsional_friction)
+    forces = finger_forces_along(grasp, ex.F_o, f.mu, f.torsional_friction)
     report = _report(setup, robot, dough, grasp, done, status, forces)
     return TossResult(
         status=status, t=t, q=ex.q, qdot=ex.qdot, tau=ex.tau, g_so=ex.g_so, g_st=ex.g_st,
@@ -220,7 +221,7 @@ def paper_target_bound(setup: TossSetup, robot: Robot, grasp: Grasp, q_release: 
 
 def _report(
     setup: TossSetup, robot: Robot, dough: Dough, grasp: Grasp, done: PlannedToss,
-    status: TossStatus, forces: list[FingerForces],
+    status: TossStatus, forces: FingerForcesAlong,
 ) -> TossReport:  # fmt: skip
     plan, ex, brake = done.plan, done.executed, done.brake
     base = _base_report(setup, ex, dough, grasp, status, forces)
@@ -244,9 +245,14 @@ def _report(
     )
 
 
+def _peak(values: Array) -> float:
+    """The largest of the samples' values, 0 without any."""
+    return float(np.max(values)) if values.size else 0.0
+
+
 def _base_report(
     setup: TossSetup, ex: ExecutedToss, dough: Dough, grasp: Grasp, status: TossStatus,
-    forces: list[FingerForces],
+    forces: FingerForcesAlong,
 ) -> TossReport:  # fmt: skip
     """The keys the paper's toss reports, from the executed planned toss."""
     tp, f = setup.toss, setup.fingers
@@ -270,23 +276,17 @@ def _base_report(
         constraint_stabilisation="post-step projection of the dough onto the hand",
         integrator="RKMK4 on SE(3) x R^20, torques held over each control period",
         hold_compensation=True,
-        min_normal_force=min((float(np.min(x.normal)) for x in forces), default=None),
+        min_normal_force=float(np.min(forces.normal)) if len(forces) else None,
         friction_ok=bool(mu_ok and ex.mu_required <= f.mu),
         mu=f.mu, torsional_friction=f.torsional_friction,
-        max_tangential_to_normal_ratio=max(
-            (float(np.max(x.tangential_ratio)) for x in forces), default=0.0
-        ),
-        max_torsion_to_normal_ratio=max(
-            (float(np.max(x.torsion_ratio)) for x in forces), default=0.0
-        ),
+        max_tangential_to_normal_ratio=_peak(forces.tangential_ratio),
+        max_torsion_to_normal_ratio=_peak(forces.torsion_ratio),
         friction_mu_lower_bound=friction_bound(setup, dough, grasp, V_cmd, duration),
         mu_required=ex.mu_required if mu_ok else None, mu_required_time=None,
         min_normal_force_allowed=f.min_normal_force, limit_usage=ex.limit_usage,
         peak_joint_torque=float(np.max(peak)), peak_joint_torques=peak,
         max_torque_residual=math.nan,
-        max_wrench_distribution_residual=max(
-            (float(x.wrench_residual) for x in forces), default=0.0
-        ),
+        max_wrench_distribution_residual=_peak(forces.wrench_residual),
         K_d=tp.K_d_matrix, release_tolerance=tp.release_tolerance,
         control_rate=tp.control_rate, substeps=tp.substeps, ticks=len(ex.t) - 1,
         l_h=setup.l_h, finger_positions_dough=grasp.g_oc[:, :3, 3],
