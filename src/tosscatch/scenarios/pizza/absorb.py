@@ -204,15 +204,31 @@ def landed_grasp(grasp: Grasp, g_st: Array, truth: DoughState, radius: float) ->
     return make_grasp(g_oc, g_to, dough_radius=radius)
 
 
-def speeds_by_differences(t: Array, g_so: Array) -> tuple[Array, Array]:
+def speeds_by_differences(
+    t: Array, g_so: Array, *, batched: bool = True
+) -> tuple[Array, Array]:  # fmt: skip
     """Per interval the dough's speed [m/s] and angular speed [rad/s] from its logged poses
-    ``g_so`` (N, 4, 4) at ``t`` (N,): ``|dp| / dt`` and ``|log(R_i^T R_{i+1})| / dt``."""
+    ``g_so`` (N, 4, 4) at ``t`` (N,): ``|dp| / dt`` and ``|log(R_i^T R_{i+1})| / dt``.
+
+    The rotation angle of ``R = R_i^T R_{i+1}`` is ``atan2(|vee(R - R^T)| / 2, (tr R - 1) / 2)``
+    for all intervals at once (accurate at small angles and near pi); ``batched=False``:
+    :func:`~tosscatch.lie.log_so3` per interval (the reference).
+    """
     dt = np.diff(t)
     v = np.linalg.norm(np.diff(g_so[:, :3, 3], axis=0), axis=1) / dt
-    w = np.array([
-        np.linalg.norm(log_so3(g_so[i, :3, :3].T @ g_so[i + 1, :3, :3])) for i in range(len(dt))
-    ]) / dt  # fmt: skip
-    return v, w
+    R = g_so[:, :3, :3]
+    if not batched:
+        w = np.array([
+            np.linalg.norm(log_so3(R[i].T @ R[i + 1])) for i in range(len(dt))
+        ]) / dt  # fmt: skip
+        return v, w
+    rel = np.einsum("nji,njk->nik", R[:-1], R[1:])  # R_i^T R_{i+1}
+    skew = np.stack(
+        (rel[:, 2, 1] - rel[:, 1, 2], rel[:, 0, 2] - rel[:, 2, 0], rel[:, 1, 0] - rel[:, 0, 1]),
+        axis=1,
+    )
+    cos = 0.5 * (np.einsum("nii->n", rel) - 1.0)
+    return v, np.arctan2(0.5 * np.linalg.norm(skew, axis=1), cos) / dt
 
 
 def _residual(state: GraspState, truth: DoughState) -> dict[str, float]:
