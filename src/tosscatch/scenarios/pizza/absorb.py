@@ -222,12 +222,12 @@ def speeds_by_differences(
             np.linalg.norm(log_so3(R[i].T @ R[i + 1])) for i in range(len(dt))
         ]) / dt  # fmt: skip
         return v, w
-    rel = np.einsum("nji,njk->nik", R[:-1], R[1:])  # R_i^T R_{i+1}
+    rel = np.matmul(R[:-1].transpose(0, 2, 1), R[1:])  # R_i^T R_{i+1}
     skew = np.stack(
         (rel[:, 2, 1] - rel[:, 1, 2], rel[:, 0, 2] - rel[:, 2, 0], rel[:, 1, 0] - rel[:, 0, 1]),
         axis=1,
     )
-    cos = 0.5 * (np.einsum("nii->n", rel) - 1.0)
+    cos = 0.5 * (rel[:, 0, 0] + rel[:, 1, 1] + rel[:, 2, 2] - 1.0)
     return v, np.arctan2(0.5 * np.linalg.norm(skew, axis=1), cos) / dt
 
 
