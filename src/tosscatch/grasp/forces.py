@@ -164,18 +164,18 @@ def distribute_wrenches(grasp: Grasp, F_o: Array, mu: float, gamma: float) -> tu
     W = np.asarray(F_o, dtype=float).reshape(-1, 6)
     k = grasp.k
     Dt = grasp.D.T  # (6, 4k)
+    # D^T W^-1 D = sum_j w_inv_j d_j d_j^T (d_j column j of D^T): all samples' Gram
+    # matrices as one product (N, 4k) @ (4k, 36) instead of N small ones
+    outer = (Dt[:, None, :] * Dt[None, :, :]).reshape(36, 4 * k).T
+    coef = np.array([mu * mu, mu * mu, 1.0, gamma * gamma])  # W^-1 per unit scale^2
     mean_normal = np.maximum(np.abs(W[:, 2]) / k, 1e-9)  # (N,)
     normals = np.repeat(mean_normal[:, None], k, axis=1)
     lam = np.zeros((len(W), 4 * k))
     for _ in range(_ROUNDS):
         scale = np.maximum(np.abs(normals), _MIN_NORMAL_SCALE * mean_normal[:, None])
-        w_inv = np.empty((len(W), 4 * k))  # inverse weights W^-1 per sample
-        w_inv[:, 0::4] = (mu * scale) ** 2
-        w_inv[:, 1::4] = (mu * scale) ** 2
-        w_inv[:, 2::4] = scale**2
-        w_inv[:, 3::4] = (gamma * scale) ** 2
-        DW = Dt[None] * w_inv[:, None, :]  # D^T W^-1, (N, 6, 4k)
-        y = np.linalg.solve(DW @ Dt.T, W[:, :, None])[:, :, 0]
+        w_inv = ((scale**2)[:, :, None] * coef).reshape(len(W), 4 * k)  # W^-1 per sample
+        gram = (w_inv @ outer).reshape(len(W), 6, 6)
+        y = np.linalg.solve(gram, W[:, :, None])[:, :, 0]
         lam = w_inv * (y @ Dt)
         normals = lam[:, 2::4]
     residual = np.linalg.norm(lam @ Dt.T - W, axis=1)
