@@ -28,7 +28,7 @@ def _as_float_array(x: Any, field: str, error: type[InputError]) -> Array:
 
 
 def _check_finite(arr: Array, field: str, error: type[InputError]) -> None:
-    if not np.all(np.isfinite(arr)):
+    if not np.isfinite(arr).all():  # the method: no np.all dispatch on hot paths
         raise error(field, "must be finite (no NaN or Inf)")
 
 
@@ -98,10 +98,12 @@ def matrix(
 def rotation(x: Any, field: str, error: type[InputError] = InputError, tol: float = 1e-6) -> Array:
     """A 3x3 rotation matrix: ``R^T R = I`` within ``tol`` (Frobenius) and ``det R = +1``."""
     R = matrix(x, (3, 3), field, error)
-    orth = float(np.linalg.norm(R.T @ R - np.eye(3)))
+    E = R.T @ R - np.eye(3)
+    orth = math.sqrt(float((E * E).sum()))  # Frobenius norm
     if orth > tol:
         raise error(field, f"must be orthonormal (|R^T R - I| <= {tol}), got {orth:.3g}")
-    det = float(np.linalg.det(R))
+    (a, b, c), (d, e, f), (g, h, i) = R.tolist()
+    det = a * (e * i - f * h) - b * (d * i - f * g) + c * (d * h - e * g)  # cofactors
     if det < 0.0:
         raise error(field, f"must have det(R) = +1 (a proper rotation), got {det:.6g}")
     return R
