@@ -122,6 +122,10 @@ GROUPS: dict[str, tuple[Kernel, ...]] = {
         )),
         # the tool's manipulability index at every sample of a trajectory (the catch's report)
         Kernel("tosscatch.robots.manipulability", "manipulability_along", (*_CHAIN, _A2, _A1)),
+        # the run folder's arm polyline and tool twists at every sample (its serialiser)
+        Kernel("tosscatch.scenarios.pizza.arm_samples", "arm_samples", (
+            _A3, _A2, types.boolean[::1], _A2, _i8, _A2, _A2, _A3, _A2,
+        )),
     ),
     "control": (
         Kernel("tosscatch.control._kernels", "toss_torques", (

@@ -82,9 +82,9 @@ def _replay_arrays(result: PizzaResult, fingers_tool: Array, phases: Array) -> d
     xy-plane, ``l_h`` below the dough's centre).
     """
     toss, flight, robot = result.toss, result.flight, result.robot
-    V_tool = [
-        np.array([robot.body_jacobian(q) @ qd for q, qd in zip(toss.q, toss.qdot, strict=True)])
-    ]
+    from tosscatch.scenarios.pizza.arm_samples import tool_twists_along
+
+    V_tool = [tool_twists_along(robot, toss.q, toss.qdot)]
     V_dough = [np.asarray(toss.V_so, dtype=float)]
     if flight is not None and len(flight.arm.V_tool) > 1:
         V_tool.append(flight.arm.V_tool[1:])
@@ -144,7 +144,9 @@ def trajectories_of(result: PizzaResult) -> dict[str, Array]:
             parts[key].append(value)
         optional = _planned_paths(result)
     out = {key: np.concatenate(value) for key, value in parts.items()}
-    out["arm_points_world"] = np.array([result.robot.joint_origins_world(q) for q in out["q"]])
+    from tosscatch.scenarios.pizza.arm_samples import joint_origins_along
+
+    out["arm_points_world"] = joint_origins_along(result.robot, out["q"])
     out.update(optional)
     out.update(_replay_arrays(result, fingers_tool, out["phase"]))
     out.update(_toss_joint_arrays(result))
@@ -165,12 +167,14 @@ def _absorb_arrays(result: PizzaResult, fingers_tool: Array, joints: int) -> dic
             "absorb_arm_points_world": np.zeros((0, joints, 3)),
             "absorb_finger_points_world": np.zeros((0, k, 3)),
         }  # fmt: skip
+    from tosscatch.scenarios.pizza.arm_samples import joint_origins_along
+
     R, p = a.g_st[:, :3, :3], a.g_st[:, :3, 3]
     return {
         "absorb_t": a.t, "absorb_q": a.q, "absorb_qdot": a.qdot, "absorb_tau": a.tau,
         "absorb_T_world_tool": a.g_st, "absorb_T_world_tool_planned": a.g_st_planned,
         "absorb_T_world_dough": a.g_so,
-        "absorb_arm_points_world": np.array([result.robot.joint_origins_world(q) for q in a.q]),
+        "absorb_arm_points_world": joint_origins_along(result.robot, a.q),
         "absorb_finger_points_world": p[:, None, :] + np.einsum("nij,kj->nki", R, fingers_tool),
     }  # fmt: skip
 
