@@ -36,14 +36,19 @@ def _reference(Dt: np.ndarray, F: np.ndarray, k: int) -> np.ndarray:
     return lam.reshape(k, 4)
 
 
-def test_batched_distribution_equals_the_svd_reference_per_sample() -> None:
+def _case(count: int, phase: float, seed: int, samples: int, push: float) -> tuple:
+    """A grasp of ``count`` fingers and random wrenches pushing by ``push`` [N] on average."""
     grasp = make_grasp(
-        contact_frames_under_disc(RADIUS, THICKNESS, count=4, phase=0.3), grasp_offset(),
+        contact_frames_under_disc(RADIUS, THICKNESS, count=count, phase=phase), grasp_offset(),
         dough_radius=RADIUS,
     )  # fmt: skip
-    rng = np.random.default_rng(7)
-    W = rng.normal(size=(40, 6))
-    W[:, 2] += 5.0  # mostly pushing fingers, a few near zero normal force
+    W = np.random.default_rng(seed).normal(size=(samples, 6))
+    W[:, 2] += push
+    return grasp, W
+
+
+def test_batched_distribution_equals_the_svd_reference_per_sample() -> None:
+    grasp, W = _case(4, 0.3, 7, 40, 5.0)  # mostly pushing fingers, a few near zero normal force
     lam, residual = distribute_wrenches(grasp, W, MU, GAMMA)
     along = distribute_wrench_along(grasp, W, MU, GAMMA)
     for i, F in enumerate(W):
@@ -58,13 +63,7 @@ def test_batched_distribution_equals_the_svd_reference_per_sample() -> None:
 
 
 def test_forces_along_as_arrays_equal_the_list_of_samples() -> None:
-    grasp = make_grasp(
-        contact_frames_under_disc(RADIUS, THICKNESS, count=3, phase=0.1), grasp_offset(),
-        dough_radius=RADIUS,
-    )  # fmt: skip
-    rng = np.random.default_rng(11)
-    W = rng.normal(size=(60, 6))
-    W[:, 2] += 2.0  # some samples with a pulling finger: infinite ratios there
+    grasp, W = _case(3, 0.1, 11, 60, 2.0)  # some pulling fingers: infinite ratios there
     arrays = finger_forces_along(grasp, W, MU, GAMMA)
     listed = distribute_wrench_along(grasp, W, MU, GAMMA)
     assert len(arrays) == len(listed) == len(W)

@@ -26,9 +26,12 @@ not differentiable; the gradient is then returned as zeros.
 
 Along a trajectory (:func:`dynamic_manipulability_along`), one compiled call evaluates the
 index at every sample from the arm's chain (:mod:`tosscatch.robots.chain`: ``J`` and ``M`` of
-one forward pass), ``X = M^-1 J^T`` by Gaussian elimination and ``det(X^T X)`` by the same
-elimination, instead of two Pinocchio calls and four NumPy calls per sample; the per-sample
-:func:`dynamic_manipulability` stays its reference (the tests compare them).
+one forward pass), ``X = M^-1 J^T`` by Gaussian elimination and ``w = |det R|`` of the
+Householder QR ``X = Q R`` (``det A = det(X^T X) = det(R)^2``; forming ``A`` squares the
+condition number of ``X``), instead of two Pinocchio calls and four NumPy calls per sample.
+Against exact rational arithmetic on the same ``J`` and ``M`` it is within about 2e-14
+(relative); the per-sample :func:`dynamic_manipulability` stays its reference (the tests
+compare them: the chain's and Pinocchio's terms alone move the index by up to about 2e-12).
 """
 
 from __future__ import annotations
