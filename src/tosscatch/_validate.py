@@ -98,8 +98,8 @@ def matrix(
 def rotation(x: Any, field: str, error: type[InputError] = InputError, tol: float = 1e-6) -> Array:
     """A 3x3 rotation matrix: ``R^T R = I`` within ``tol`` (Frobenius) and ``det R = +1``."""
     R = matrix(x, (3, 3), field, error)
-    E = R.T @ R - np.eye(3)
-    orth = math.sqrt(float((E * E).sum()))  # Frobenius norm
+    e = (R.T @ R - np.eye(3)).ravel()
+    orth = math.sqrt(float(e.dot(e)))  # the Frobenius norm, as numpy.linalg.norm sums it
     if orth > tol:
         raise error(field, f"must be orthonormal (|R^T R - I| <= {tol}), got {orth:.3g}")
     (a, b, c), (d, e, f), (g, h, i) = R.tolist()
