@@ -18,6 +18,7 @@ from tosscatch.grasp import (
     distribute_wrenches,
     make_grasp,
 )
+from tosscatch.grasp.forces import finger_forces_along
 
 MU, GAMMA = 0.8, 0.005
 
@@ -35,14 +36,19 @@ def _reference(Dt: np.ndarray, F: np.ndarray, k: int) -> np.ndarray:
     return lam.reshape(k, 4)
 
 
-def test_batched_distribution_equals_the_svd_reference_per_sample() -> None:
+def _case(count: int, phase: float, seed: int, samples: int, push: float) -> tuple:
+    """A grasp of ``count`` fingers and random wrenches pushing by ``push`` [N] on average."""
     grasp = make_grasp(
-        contact_frames_under_disc(RADIUS, THICKNESS, count=4, phase=0.3), grasp_offset(),
+        contact_frames_under_disc(RADIUS, THICKNESS, count=count, phase=phase), grasp_offset(),
         dough_radius=RADIUS,
     )  # fmt: skip
-    rng = np.random.default_rng(7)
-    W = rng.normal(size=(40, 6))
-    W[:, 2] += 5.0  # mostly pushing fingers, a few near zero normal force
+    W = np.random.default_rng(seed).normal(size=(samples, 6))
+    W[:, 2] += push
+    return grasp, W
+
+
+def test_batched_distribution_equals_the_svd_reference_per_sample() -> None:
+    grasp, W = _case(4, 0.3, 7, 40, 5.0)  # mostly pushing fingers, a few near zero normal force
     lam, residual = distribute_wrenches(grasp, W, MU, GAMMA)
     along = distribute_wrench_along(grasp, W, MU, GAMMA)
     for i, F in enumerate(W):
@@ -54,3 +60,19 @@ def test_batched_distribution_equals_the_svd_reference_per_sample() -> None:
         np.testing.assert_allclose(along[i].lam, single.lam, rtol=1e-12, atol=1e-12)
         np.testing.assert_allclose(along[i].tangential_ratio, single.tangential_ratio, rtol=1e-12)
     assert distribute_wrench_along(grasp, np.zeros((0, 6)), MU, GAMMA) == []
+
+
+def test_forces_along_as_arrays_equal_the_list_of_samples() -> None:
+    grasp, W = _case(3, 0.1, 11, 60, 2.0)  # some pulling fingers: infinite ratios there
+    arrays = finger_forces_along(grasp, W, MU, GAMMA)
+    listed = distribute_wrench_along(grasp, W, MU, GAMMA)
+    assert len(arrays) == len(listed) == len(W)
+    assert np.any(arrays.normal <= 0.0) and np.any(np.isinf(arrays.tangential_ratio))
+    for i, ref in enumerate(listed):
+        got = arrays.at(i)
+        for name in ("lam", "normal", "tangential_ratio", "torsion_ratio"):
+            np.testing.assert_array_equal(getattr(got, name), getattr(ref, name))
+        assert got.wrench_residual == ref.wrench_residual
+        assert got.friction_ok(MU, GAMMA) == ref.friction_ok(MU, GAMMA)
+    empty = finger_forces_along(grasp, np.zeros((0, 6)), MU, GAMMA)
+    assert len(empty) == 0 and empty.normal.shape == (0, grasp.k)
