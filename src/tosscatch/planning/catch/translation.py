@@ -518,12 +518,28 @@ def solve_translation(
     """
     k = math.sqrt(beta / alpha)
     target = tuple(consts)  # (a plain tuple: numba types a NamedTuple's fields slowly)
-    p, v, a = _vector(p0), _vector(v0), _vector(a0)
+    if type(p0) is _ND and type(v0) is _ND and type(a0) is _ND:  # float arrays: no copies
+        p, v, a = (p0, v0, a0) if p0.dtype is v0.dtype is a0.dtype is _F8 else _vectors(p0, v0, a0)
+    else:
+        p, v, a = _vectors(p0, v0, a0)
     guess = math.nan if warm_t_f is None or not math.isfinite(warm_t_f) else warm_t_f
     if fixed_t_f is None and workspace is None and reach is None:  # the kernel's window
-        return _compiled(
-            target, p, v, a, None, t_min, t_max, guess, n_scan, k, alpha, beta, matched
-        )
+        # the hot path (a replan's translation): one compiled call, the record built here
+        coeffs = np.empty((3, 6))
+        code, T, cost, slope, regime, bound, n, lo = solve_free(
+            target, p, v, a, _NO_WINDOW, t_min, t_max, guess, n_scan, k, alpha, beta,
+            X_SWITCH, matched, coeffs,
+        )  # fmt: skip
+        if code == 2:
+            return _solution("no_admissible_time", math.nan, k, alpha, beta, None, [], "", 0)
+        record = _new_record(TranslationSolution)  # (frozen_record inlined: a tenth of it)
+        _set_dict(record, "__dict__", {
+            "status": "solver_failed" if code else "ok", "t_f": T, "k": k, "alpha": alpha,
+            "beta": beta, "coefficients": coeffs, "regime": regime, "cost": cost,
+            "slope": slope, "window": ((lo, t_max),), "active_bound": _BOUNDS[bound],
+            "evaluations": n,
+        })  # fmt: skip
+        return record
     status, window = admissible_window(consts, t_min, t_max, workspace)
     if status == "ok" and reach is not None:
         window = intersect_intervals(window, reach)
@@ -539,25 +555,21 @@ def solve_translation(
 
 
 def _compiled(
-    target: tuple[Any, ...], p: Array, v: Array, a: Array,
-    window: list[tuple[float, float]] | None, t_min: float, t_max: float, t_guess: float,
-    n_scan: int, k: float, alpha: float, beta: float, matched: bool,
+    target: tuple[Any, ...], p: Array, v: Array, a: Array, window: list[tuple[float, float]],
+    t_min: float, t_max: float, t_guess: float, n_scan: int, k: float, alpha: float,
+    beta: float, matched: bool,
 ) -> TranslationSolution:  # fmt: skip
-    """The free final time over ``window`` (None: the descent window of [t_min, t_max], found
-    by the kernel), warm-started from ``t_guess`` (nan: none), in one compiled call
-    (:func:`._kernels.translation.solve_free`; the record built here, the hot path)."""
+    """The free final time over ``window``, warm-started from ``t_guess`` (nan: none), in one
+    compiled call (:func:`._kernels.translation.solve_free`)."""
     coeffs = np.empty((3, 6))
-    code, T, cost, slope, regime, bound, n, lo = solve_free(
-        target, p, v, a, _NO_WINDOW if window is None else np.array(window, dtype=float),
-        t_min, t_max, t_guess, n_scan, k, alpha, beta, X_SWITCH, matched, coeffs,
+    code, T, cost, slope, regime, bound, n, _ = solve_free(
+        target, p, v, a, np.array(window, dtype=float), t_min, t_max, t_guess, n_scan, k,
+        alpha, beta, X_SWITCH, matched, coeffs,
     )  # fmt: skip
-    if code == 2:
-        return _solution("no_admissible_time", math.nan, k, alpha, beta, None, [], "", 0)
     return frozen_record(TranslationSolution, {
         "status": "solver_failed" if code else "ok", "t_f": T, "k": k, "alpha": alpha,
         "beta": beta, "coefficients": coeffs, "regime": regime, "cost": cost, "slope": slope,
-        "window": ((lo, t_max),) if window is None else tuple(window),
-        "active_bound": _BOUNDS[bound], "evaluations": n,
+        "window": tuple(window), "active_bound": _BOUNDS[bound], "evaluations": n,
     })  # fmt: skip
 
 
@@ -573,12 +585,16 @@ _NO_WINDOW = np.empty((0, 2))  # solve_free's window argument: the descent windo
 
 
 _F8 = np.dtype(float)
+_ND = np.ndarray
+_new_record = object.__new__
+_set_dict = object.__setattr__
 
 
-def _vector(x: Array) -> Array:
-    """x as a float array (no copy of one already; the type test first: ``asarray`` costs a
-    tenth of a microsecond on the hot path)."""
-    return x if type(x) is np.ndarray and x.dtype is _F8 else np.asarray(x, dtype=float)
+def _vectors(p: Array, v: Array, a: Array) -> tuple[Array, Array, Array]:
+    """p, v, a as float arrays (no copy of one already)."""
+    return tuple(
+        x if type(x) is _ND and x.dtype is _F8 else np.asarray(x, dtype=float) for x in (p, v, a)
+    )  # type: ignore[return-value]
 
 
 def _new_solution(
