@@ -164,7 +164,7 @@ def _step_size(C: Array, eps: float, T: float) -> float:
     p = C.shape[0] - 1
     h = math.inf
     for b in range(len(_BLOCKS) + 1):
-        ck_pair = np.zeros(2)
+        ck0 = ck1 = 0.0  # the block's last two coefficients (scalars: no array per block)
         scale = 0.0
         if b < len(_BLOCKS) - 1:
             lo, hi = _BLOCKS[b], _BLOCKS[b + 1]
@@ -173,9 +173,10 @@ def _step_size(C: Array, eps: float, T: float) -> float:
                 for s in range(lo, hi):
                     scale = max(scale, abs(C[k, s, 0]) * Tk)
                 Tk *= T
-            for j in range(2):
-                for s in range(lo, hi):
-                    ck_pair[j] = max(ck_pair[j], abs(C[p - 1 + j, s, 0]))
+            for s in range(lo, hi):
+                ck0 = max(ck0, abs(C[p - 1, s, 0]))
+            for s in range(lo, hi):
+                ck1 = max(ck1, abs(C[p, s, 0]))
         elif b == len(_BLOCKS) - 1:  # coefficients k + 1 of |a|^2 + |b|^2 (Cauchy products)
             Tk = T
             for j, k in enumerate((0, 1, p - 1, p)):
@@ -187,17 +188,21 @@ def _step_size(C: Array, eps: float, T: float) -> float:
                 if j < 2:
                     scale = max(scale, total * Tk)
                     Tk *= T
+                elif j == 2:
+                    ck0 = total
                 else:
-                    ck_pair[j - 2] = total
+                    ck1 = total
         else:
             break
         if scale == 0.0:
             continue
         top = p if b == len(_BLOCKS) - 1 else p - 1  # the squares' pair is of order p, p + 1
-        for j in range(2):
-            ck = ck_pair[j] / scale
-            if ck > 0.0:
-                h = min(h, (eps / ck) ** (1.0 / (top + j)))
+        ck = ck0 / scale
+        if ck > 0.0:
+            h = min(h, (eps / ck) ** (1.0 / top))
+        ck = ck1 / scale
+        if ck > 0.0:
+            h = min(h, (eps / ck) ** (1.0 / (top + 1)))
     return h
 
 
@@ -224,9 +229,11 @@ def integrate_rotation(
         (N, K).
     """
     n, K = X0.shape
-    ts = np.empty(max_steps)
-    hs = np.empty(max_steps)
-    Cs = np.empty((max_steps, order + 1, n))
+    top = order if dual_order < 0 else min(dual_order, order)  # the derivative columns' order
+    cap = min(max_steps, 16)  # step records, doubled when full (not max_steps up front)
+    ts = np.empty(cap)
+    hs = np.empty(cap)
+    Cs = np.empty((cap, order + 1, n))
     X = X0.copy()
     t = 0.0
     for step in range(max_steps):
@@ -234,17 +241,22 @@ def integrate_rotation(
         h = min(_step_size(C, eps, T), T - t)
         if not (0.0 < h < math.inf):
             break
+        if step == cap:
+            cap = min(2 * cap, max_steps)
+            ts, hs, Cs = _grown(ts, cap), _grown(hs, cap), _grown_coefficients(Cs, cap)
         ts[step] = t
         hs[step] = h
         for k in range(order + 1):
             for s in range(n):
                 Cs[step, k, s] = C[k, s, 0]
-        # X(t + h) = sum_k h^k C_k (Horner)
+        # X(t + h) = sum_k h^k C_k (Horner; a derivative column's coefficients above its
+        # order are zero, so its Horner starts there: the same sum)
         total = 0.0
         for s in range(n):
             for j in range(K):
-                v = C[order, s, j]
-                for k in range(order - 1, -1, -1):
+                start = order if j == 0 else top
+                v = C[start, s, j]
+                for k in range(start - 1, -1, -1):
                     v = v * h + C[k, s, j]
                 X[s, j] = v
                 total += v
@@ -255,6 +267,27 @@ def integrate_rotation(
             m = step + 1
             return m, ts[:m].copy(), hs[:m].copy(), Cs[:m].copy(), X
     return 0, ts[:0].copy(), hs[:0].copy(), Cs[:0].copy(), X
+
+
+@njit(cache=True)
+def _grown(a: Array, cap: int) -> Array:
+    """The step records a (S,) enlarged to cap rows, the S rows kept (element loops: no
+    slice assignment to compile)."""
+    out = np.empty(cap)
+    for i in range(a.shape[0]):
+        out[i] = a[i]
+    return out
+
+
+@njit(cache=True)
+def _grown_coefficients(a: Array, cap: int) -> Array:
+    """The per-step coefficients a (S, p + 1, N) enlarged to cap steps, the S kept."""
+    out = np.empty((cap, a.shape[1], a.shape[2]))
+    for i in range(a.shape[0]):
+        for k in range(a.shape[1]):
+            for s in range(a.shape[2]):
+                out[i, k, s] = a[i, k, s]
+    return out
 
 
 @njit(cache=True)
