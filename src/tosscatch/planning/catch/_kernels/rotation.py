@@ -28,6 +28,7 @@ from numba import njit
 from tosscatch._gauss import solve_in_place
 from tosscatch._validate import Array
 from tosscatch.lie.fast import cross_xyz
+from tosscatch.planning.catch._kernels.dual_sums import dual_sums
 from tosscatch.planning.catch._kernels.quaternion import frame_times_quaternion
 from tosscatch.planning.catch._kernels.translation import axis_solution, end_matrix
 
@@ -106,23 +107,8 @@ def taylor_rotation(
         for r in range(R if Kk > 1 else 0):
             row, ia, ib = quad[r, 0], quad[r, 1], quad[r, 2]
             c = quad_coef[r]
-            s0 = 0.0
-            # product rule, the 8 derivative columns unrolled (kept in registers)
-            s1 = s2 = s3 = s4 = s5 = s6 = s7 = s8 = 0.0
-            for i in range(k + 1):
-                a = C[i, ia]
-                b = C[k - i, ib]
-                a0 = a[0]
-                b0 = b[0]
-                s0 += a0 * b0
-                s1 += a0 * b[1] + a[1] * b0
-                s2 += a0 * b[2] + a[2] * b0
-                s3 += a0 * b[3] + a[3] * b0
-                s4 += a0 * b[4] + a[4] * b0
-                s5 += a0 * b[5] + a[5] * b0
-                s6 += a0 * b[6] + a[6] * b0
-                s7 += a0 * b[7] + a[7] * b0
-                s8 += a0 * b[8] + a[8] * b0
+            # the product rule, the 8 derivative columns as one vector (:mod:`.dual_sums`)
+            s0, s1, s2, s3, s4, s5, s6, s7, s8 = dual_sums(C, k, ia, ib)
             out = nxt[row]
             out[0] += c * s0
             out[1] += c * s1
