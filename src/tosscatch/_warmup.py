@@ -179,7 +179,9 @@ GROUPS: dict[str, tuple[Kernel, ...]] = {
             _A2, _f8, _f8, _f8, _f8, _A1, _f8, _i8,
         )),
         # the catch target of a flight and the free final time from it in one call
-        Kernel(f"{_CATCH}.translation", "catch_target", (_RA1, _f8)),
+        Kernel(f"{_CATCH}.translation", "catch_target", (
+            _RA1, _RA1, _R2, _RA1, _f8, _f8, _f8, _f8,
+        )),
         Kernel(f"{_CATCH}.translation", "solve_free", (
             types.Tuple((*(types.UniTuple(_f8, 3),) * 2, _f8, *(types.UniTuple(_f8, 3),) * 3, _f8)),
             _RA1, _RA1, _RA1, _A2, _f8, _f8, _f8, _i8, _f8, _f8, _f8, _f8, _b1, _A2,

@@ -31,7 +31,6 @@ from tosscatch.planning.catch._kernels.translation import catch_target as _catch
 __all__ = ["CatchTarget", "FlightPrediction", "ToolState", "Workspace"]
 
 _E3 = np.array([0.0, 0.0, 1.0])
-_STATE_SIZE = 21  # FlightPrediction._state: p0, v0, R0 (row-major), omega0, gravity, a, c
 _new_tuple = tuple.__new__
 
 
@@ -104,31 +103,17 @@ class FlightPrediction:
 
     def __post_init__(self) -> None:
         set_ = object.__setattr__
-        p0 = vector(self.p0, 3, "dough.p", PlanningError)
-        v0 = vector(self.v0, 3, "dough.v", PlanningError)
-        R0 = _nearest_rotation(rotation(self.R0, "dough.R", PlanningError))
-        omega0 = vector(self.omega0, 3, "dough.omega", PlanningError)
-        gravity = nonnegative(self.gravity, "gravity", PlanningError)
-        a = positive(self.inertia_xy, "inertia_xy", PlanningError)
-        c = positive(self.inertia_z, "inertia_z", PlanningError)
-        # the fields in one frozen array (p0, v0, R0 row-major, omega0, gravity, a, c), the
-        # array fields views of it: the compiled catch target takes one argument, not seven
-        # (numba's argument handling was most of its time)
-        state = np.empty(_STATE_SIZE)
-        state[0:3] = p0
-        state[3:6] = v0
-        state[6:15] = R0.ravel()
-        state[15:18] = omega0
-        state[18], state[19], state[20] = gravity, a, c
-        state.flags.writeable = False
-        set_(self, "_state", state)
-        set_(self, "p0", state[0:3])
-        set_(self, "v0", state[3:6])
-        set_(self, "R0", state[6:15].reshape(3, 3))
-        set_(self, "omega0", state[15:18])
-        set_(self, "gravity", gravity)
-        set_(self, "inertia_xy", a)
-        set_(self, "inertia_z", c)
+        set_(self, "p0", _frozen_array(vector(self.p0, 3, "dough.p", PlanningError)))
+        set_(self, "v0", _frozen_array(vector(self.v0, 3, "dough.v", PlanningError)))
+        set_(
+            self,
+            "R0",
+            _frozen_array(_nearest_rotation(rotation(self.R0, "dough.R", PlanningError))),
+        )
+        set_(self, "omega0", _frozen_array(vector(self.omega0, 3, "dough.omega", PlanningError)))
+        set_(self, "gravity", nonnegative(self.gravity, "gravity", PlanningError))
+        set_(self, "inertia_xy", positive(self.inertia_xy, "inertia_xy", PlanningError))
+        set_(self, "inertia_z", positive(self.inertia_z, "inertia_z", PlanningError))
 
     @classmethod
     def from_state(cls, state: Any, inertia_body: Any, gravity: float = 9.81) -> FlightPrediction:
@@ -297,8 +282,11 @@ class FlightPrediction:
         the precession ``pi / a`` with ``pi = R0 diag(a, a, c) omega0``, its rate and the parts
         of ``n(0)`` along its axis, normal to it and the axis cross ``n(0)``. Compiled
         (:func:`._kernels.translation.catch_target`: a hot path of every replan)."""
-        # (tuple.__new__: the NamedTuple's _make checks the length again)
-        return _new_tuple(CatchTarget, _catch_target(self._state, float(l_h)))
+        fields = _catch_target(
+            self.p0, self.v0, self.R0, self.omega0, self.gravity, self.inertia_xy,
+            self.inertia_z, float(l_h),
+        )  # fmt: skip
+        return _new_tuple(CatchTarget, fields)  # (NamedTuple._make checks the length again)
 
 
 @dataclass(frozen=True)

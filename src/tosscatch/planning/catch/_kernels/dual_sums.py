@@ -25,7 +25,7 @@ from __future__ import annotations
 
 from typing import Any
 
-from llvmlite import ir
+from llvmlite import ir  # type: ignore[import-untyped]
 from numba import types
 from numba.core import cgutils
 from numba.extending import intrinsic, overload
@@ -104,6 +104,7 @@ def _vector_sums(typingctx: Any, C: Any, k: Any, ia: Any, ib: Any) -> Any:
 @overload(dual_sums)
 def _dual_sums_compiled(C: Any, k: Any, ia: Any, ib: Any) -> Any:
     def impl(C: Any, k: Any, ia: Any, ib: Any) -> Any:
-        return _vector_sums(C, k, ia, ib)
+        # (numba supplies the typing context, the first parameter of the intrinsic)
+        return _vector_sums(C, k, ia, ib)  # type: ignore[call-arg]
 
     return impl

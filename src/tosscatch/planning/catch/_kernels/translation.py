@@ -517,22 +517,28 @@ def target_axes(p0: Array, v0: Array, a0: Array, target: Array) -> Array:
 
 
 @njit(cache=True)
-def catch_target(state: Array, l_h: float) -> tuple[Any, ...]:
+def catch_target(
+    p0: Array,
+    v0: Array,
+    R0: Array,
+    omega0: Array,
+    gravity: float,
+    a: float,
+    c: float,
+    l_h: float,
+) -> tuple[Any, ...]:
     """The fields of ``catch.flight.CatchTarget`` (nested tuples: ``p0, v0, gravity, l_h
-    n_par, l_h n_perp, l_h n_cross, rate``) of the flight ``state`` (21,) (``p0, v0``, ``R0``
-    row-major, ``omega0``, gravity, inertias ``a`` (x, y) and ``c`` (z): the packed fields of
-    ``FlightPrediction``), ``l_h`` [m] below the centre of mass: the precession ``w = R0
-    diag(a, a, c) omega0 / a``, its rate ``|w|`` and the parts of ``n0 = R0 e3`` along ``u = w
-    / |w|``, normal to it and ``u x n0`` (``FlightPrediction.catch_target``; the same
-    operations in the same order as its plain-float form in
-    ``tests/planning/test_fast_planners.py``)."""
-    R = state[6:15]  # R0[i, j] = R[3 i + j]
-    n0 = (R[2], R[5], R[8])
-    a, c = state[19], state[20]
-    L0, L1, L2 = a * state[15], a * state[16], c * state[17]  # body momentum
-    w0 = (R[0] * L0 + R[1] * L1 + R[2] * L2) / a
-    w1 = (R[3] * L0 + R[4] * L1 + R[5] * L2) / a
-    w2 = (R[6] * L0 + R[7] * L1 + R[8] * L2) / a
+    n_par, l_h n_perp, l_h n_cross, rate``) of the flight ``p0, v0`` (3,), ``R0`` (3, 3),
+    ``omega0`` (3,), gravity, inertias ``a`` (x, y) and ``c`` (z), ``l_h`` [m] below the
+    centre of mass: the precession ``w = R0 diag(a, a, c) omega0 / a``, its rate ``|w|`` and
+    the parts of ``n0 = R0 e3`` along ``u = w / |w|``, normal to it and ``u x n0``
+    (``FlightPrediction.catch_target``; the same operations in the same order as its
+    plain-float form in ``tests/planning/test_planning_kernels.py``)."""
+    n0 = (R0[0, 2], R0[1, 2], R0[2, 2])
+    L0, L1, L2 = a * omega0[0], a * omega0[1], c * omega0[2]  # body momentum
+    w0 = (R0[0, 0] * L0 + R0[0, 1] * L1 + R0[0, 2] * L2) / a
+    w1 = (R0[1, 0] * L0 + R0[1, 1] * L1 + R0[1, 2] * L2) / a
+    w2 = (R0[2, 0] * L0 + R0[2, 1] * L1 + R0[2, 2] * L2) / a
     rate = math.sqrt(w0 * w0 + w1 * w1 + w2 * w2)
     if rate > 0.0:
         u0, u1, u2 = w0 / rate, w1 / rate, w2 / rate
@@ -543,9 +549,9 @@ def catch_target(state: Array, l_h: float) -> tuple[Any, ...]:
     else:
         par, perp, cross = n0, (0.0, 0.0, 0.0), (0.0, 0.0, 0.0)
     return (
-        (state[0], state[1], state[2]),
-        (state[3], state[4], state[5]),
-        state[18],
+        (p0[0], p0[1], p0[2]),
+        (v0[0], v0[1], v0[2]),
+        gravity,
         (l_h * par[0], l_h * par[1], l_h * par[2]),
         (l_h * perp[0], l_h * perp[1], l_h * perp[2]),
         (l_h * cross[0], l_h * cross[1], l_h * cross[2]),
