@@ -3,7 +3,7 @@ Taylor coefficients, steps and end states to the last bit.
 
 - the product-rule sums of the dual Taylor recursion as one 8-wide vector
   (:mod:`tosscatch.planning.catch._kernels.dual_sums`) against the scalar loop they replace
-  (the former :func:`taylor_rotation`, compiled here with the same flags), and against their
+  (kept here, compiled into the kernel's own code with its flags), and against their
   plain-Python form to rounding;
 - the step control without arrays, the derivative columns' Horner sums from their own order
   and the step records grown on demand (:func:`integrate_rotation`) against the former loop;
@@ -15,6 +15,7 @@ former ones too.
 from __future__ import annotations
 
 import math
+import types
 
 import numpy as np
 import numpy.typing as npt
@@ -42,84 +43,37 @@ _BLOCKS = (0, 3, 6, 9, 12, 15, 19)
 
 
 @njit(fastmath={"contract"})
-def former_taylor(
-    X0: Array,
-    order: int,
-    quad: IntArray,
-    quad_coef: Array,
-    lin: IntArray,
-    lin_coef: Array,
-    dual_order: int = -1,
-) -> Array:
-    n, K = X0.shape  # K = 1 or 9 (the callers' contract: no message formatting to compile)
-    top = order if dual_order < 0 else min(dual_order, order)
-    R = quad.shape[0]
-    C = np.zeros((order + 1, n, K))
-    for s in range(n):  # (element loops: a slice assignment costs seconds of compilation)
-        for j in range(K):
-            C[0, s, j] = X0[s, j]
-    for k in range(order):
-        nxt = C[k + 1]
-        Kk = K if k < top else 1  # the columns this order fills
-        if Kk == 1:
-            # four terms side by side, each summed over i in the same order as one at a time:
-            # four independent chains of additions instead of one (the same rounding)
-            for r0 in range(0, R, 4):
-                m = min(4, R - r0)  # (a short last block repeats its last term)
-                r1, r2, r3 = r0 + min(1, m - 1), r0 + min(2, m - 1), r0 + min(3, m - 1)
-                a0, a1, a2, a3 = quad[r0, 1], quad[r1, 1], quad[r2, 1], quad[r3, 1]
-                b0, b1, b2, b3 = quad[r0, 2], quad[r1, 2], quad[r2, 2], quad[r3, 2]
-                s0 = s1 = s2 = s3 = 0.0
-                for i in range(k + 1):
-                    x = C[i, :, 0]
-                    y = C[k - i, :, 0]
-                    s0 += x[a0] * y[b0]
-                    s1 += x[a1] * y[b1]
-                    s2 += x[a2] * y[b2]
-                    s3 += x[a3] * y[b3]
-                sums = (s0, s1, s2, s3)
-                for j in range(m):
-                    nxt[quad[r0 + j, 0], 0] += quad_coef[r0 + j] * sums[j]
-        for r in range(R if Kk > 1 else 0):
-            row, ia, ib = quad[r, 0], quad[r, 1], quad[r, 2]
-            c = quad_coef[r]
-            s0 = 0.0
-            # product rule, the 8 derivative columns unrolled (kept in registers)
-            s1 = s2 = s3 = s4 = s5 = s6 = s7 = s8 = 0.0
-            for i in range(k + 1):
-                a = C[i, ia]
-                b = C[k - i, ib]
-                a0 = a[0]
-                b0 = b[0]
-                s0 += a0 * b0
-                s1 += a0 * b[1] + a[1] * b0
-                s2 += a0 * b[2] + a[2] * b0
-                s3 += a0 * b[3] + a[3] * b0
-                s4 += a0 * b[4] + a[4] * b0
-                s5 += a0 * b[5] + a[5] * b0
-                s6 += a0 * b[6] + a[6] * b0
-                s7 += a0 * b[7] + a[7] * b0
-                s8 += a0 * b[8] + a[8] * b0
-            out = nxt[row]
-            out[0] += c * s0
-            out[1] += c * s1
-            out[2] += c * s2
-            out[3] += c * s3
-            out[4] += c * s4
-            out[5] += c * s5
-            out[6] += c * s6
-            out[7] += c * s7
-            out[8] += c * s8
-        for r in range(lin.shape[0]):
-            row, col = lin[r, 0], lin[r, 1]
-            c = lin_coef[r]
-            for j in range(Kk):
-                nxt[row, j] += c * C[k, col, j]
-        inv = 1.0 / (k + 1)
-        for s in range(n):
-            for j in range(Kk):
-                nxt[s, j] *= inv
-    return C
+def former_dual_sums(C: Array, k: int, ia: int, ib: int) -> tuple[float, ...]:
+    """The former scalar loop of :func:`taylor_rotation` (verbatim), the 8 derivative
+    columns unrolled."""
+    s0 = 0.0
+    # product rule, the 8 derivative columns unrolled (kept in registers)
+    s1 = s2 = s3 = s4 = s5 = s6 = s7 = s8 = 0.0
+    for i in range(k + 1):
+        a = C[i, ia]
+        b = C[k - i, ib]
+        a0 = a[0]
+        b0 = b[0]
+        s0 += a0 * b0
+        s1 += a0 * b[1] + a[1] * b0
+        s2 += a0 * b[2] + a[2] * b0
+        s3 += a0 * b[3] + a[3] * b0
+        s4 += a0 * b[4] + a[4] * b0
+        s5 += a0 * b[5] + a[5] * b0
+        s6 += a0 * b[6] + a[6] * b0
+        s7 += a0 * b[7] + a[7] * b0
+        s8 += a0 * b[8] + a[8] * b0
+    return s0, s1, s2, s3, s4, s5, s6, s7, s8
+
+
+#: the former :func:`taylor_rotation`: the kernel's own code with the scalar loop above in
+#: place of the vector sums, compiled with the kernel's flags
+former_taylor = njit(fastmath={"contract"})(
+    types.FunctionType(
+        taylor_rotation.py_func.__code__,
+        {**taylor_rotation.py_func.__globals__, "dual_sums": former_dual_sums},
+    )
+)
 
 
 @njit
@@ -245,17 +199,24 @@ def test_the_vector_sums_agree_with_their_plain_python_form() -> None:
             assert np.all(np.abs(ours - ref) <= 1e-14 * scale)
 
 
+def _initial_state(rng: np.random.Generator, K: int) -> tuple:
+    """A seeded envelope problem's shooting problem and the initial state (20, K) of its
+    linearised guess (random derivative columns for K = 9)."""
+    P = setup_problem(sample_envelope(rng))
+    u = initial_guess(P)
+    X0 = np.zeros((20, K))
+    X0[0:3, 0], X0[3:6, 0], X0[6:9, 0], X0[9:12, 0] = P.w0, P.dw0, u[:3], u[3:6]
+    X0[12:15, 0] = u[6] * P.e1 + u[7] * P.e2
+    X0[15, 0] = 1.0
+    X0[6:15, 1:] = rng.standard_normal((9, K - 1))
+    return P, X0
+
+
 def test_integration_is_the_former_loop_bit_for_bit() -> None:
     rng = np.random.default_rng(3)
     for _ in range(12):
-        P = setup_problem(sample_envelope(rng))
-        u = initial_guess(P)
+        P, X0 = _initial_state(rng, 9)
         rec = P.rec
-        X0 = np.zeros((20, 9))
-        X0[0:3, 0], X0[3:6, 0], X0[6:9, 0], X0[9:12, 0] = P.w0, P.dw0, u[:3], u[3:6]
-        X0[12:15, 0] = u[6] * P.e1 + u[7] * P.e2
-        X0[15, 0] = 1.0
-        X0[6:15, 1:] = rng.standard_normal((9, 8))
         for K, eps in ((9, 1e-8), (9, _EPS), (1, _EPS)):
             args = (X0[:, :K].copy(), float(P.T), eps, _ORDER, _MAX_STEPS, rec.quad,
                     rec.quad_coef, rec.lin, rec.lin_coef, _DUAL_ORDER)  # fmt: skip
@@ -268,13 +229,8 @@ def test_integration_is_the_former_loop_bit_for_bit() -> None:
 def test_a_long_integration_grows_its_step_records() -> None:
     """More steps than the first allocation (16) hold (a seeded envelope problem from its
     linearised guess: 69 steps, three growths): the records are kept across the growth."""
-    P = setup_problem(sample_envelope(np.random.default_rng(11)))
-    u = initial_guess(P)
+    P, X0 = _initial_state(np.random.default_rng(11), 1)
     rec = P.rec
-    X0 = np.zeros((20, 1))
-    X0[0:3, 0], X0[3:6, 0], X0[6:9, 0], X0[9:12, 0] = P.w0, P.dw0, u[:3], u[3:6]
-    X0[12:15, 0] = u[6] * P.e1 + u[7] * P.e2
-    X0[15, 0] = 1.0
     args = (X0, float(P.T), _EPS, _ORDER, _MAX_STEPS, rec.quad, rec.quad_coef, rec.lin,
             rec.lin_coef, -1)  # fmt: skip
     ours, ref = integrate_rotation(*args), former_integrate(*args)
