@@ -2,6 +2,8 @@ r"""Compiled hot loops of the catch planner (numba, ``cache=True``), by concept.
 
 - :mod:`.rotation`: the Taylor recursion, shooting map, Newton iteration and warm-start
   shift of the rotational BVP;
+- :mod:`.dual_sums`: the product-rule sums of the recursion's dual state as 8-wide vector
+  instructions (an LLVM intrinsic, the scalar code's operations lane by lane);
 - :mod:`.translation`: the closed-form cost, slope and window of the free final time;
 - :mod:`.checks`: the residual checks of a plan, written independently of the two above.
 
