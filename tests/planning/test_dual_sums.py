@@ -26,6 +26,7 @@ from tosscatch._validate import Array
 from tosscatch.planning.catch import sample_envelope
 from tosscatch.planning.catch._kernels.dual_sums import dual_sums
 from tosscatch.planning.catch._kernels.rotation import (
+    _dual_terms,
     integrate_rotation,
     taylor_rotation,
 )
@@ -66,14 +67,16 @@ def former_dual_sums(C: Array, k: int, ia: int, ib: int) -> tuple[float, ...]:
     return s0, s1, s2, s3, s4, s5, s6, s7, s8
 
 
+def _with(kernel, **replaced):  # type: ignore[no-untyped-def]
+    """The kernel's own code compiled with its flags, some of the functions it calls
+    replaced."""
+    fn = types.FunctionType(kernel.py_func.__code__, {**kernel.py_func.__globals__, **replaced})
+    return njit(**kernel.targetoptions)(fn)
+
+
 #: the former :func:`taylor_rotation`: the kernel's own code with the scalar loop above in
-#: place of the vector sums, compiled with the kernel's flags
-former_taylor = njit(fastmath={"contract"})(
-    types.FunctionType(
-        taylor_rotation.py_func.__code__,
-        {**taylor_rotation.py_func.__globals__, "dual_sums": former_dual_sums},
-    )
-)
+#: place of the vector sums
+former_taylor = _with(taylor_rotation, _dual_terms=_with(_dual_terms, dual_sums=former_dual_sums))
 
 
 @njit

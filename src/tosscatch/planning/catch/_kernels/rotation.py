@@ -49,6 +49,28 @@ __all__ = [
 
 
 @njit(cache=True, fastmath={"contract"})
+def _dual_terms(C: Array, k: int, quad: IntArray, quad_coef: Array) -> None:
+    """The quadratic terms of order k + 1 of a dual state (all 9 columns) into C[k + 1]: the
+    product rule, the 8 derivative columns as one vector (:mod:`.dual_sums`). (A function of
+    its own: inlined, it slowed the nominal column's loop of :func:`taylor_rotation`.)"""
+    nxt = C[k + 1]
+    for r in range(quad.shape[0]):
+        row, ia, ib = quad[r, 0], quad[r, 1], quad[r, 2]
+        c = quad_coef[r]
+        s0, s1, s2, s3, s4, s5, s6, s7, s8 = dual_sums(C, k, ia, ib)
+        out = nxt[row]
+        out[0] += c * s0
+        out[1] += c * s1
+        out[2] += c * s2
+        out[3] += c * s3
+        out[4] += c * s4
+        out[5] += c * s5
+        out[6] += c * s6
+        out[7] += c * s7
+        out[8] += c * s8
+
+
+@njit(cache=True, fastmath={"contract"})
 def taylor_rotation(
     X0: Array,
     order: int,
@@ -104,21 +126,8 @@ def taylor_rotation(
                 sums = (s0, s1, s2, s3)
                 for j in range(m):
                     nxt[quad[r0 + j, 0], 0] += quad_coef[r0 + j] * sums[j]
-        for r in range(R if Kk > 1 else 0):
-            row, ia, ib = quad[r, 0], quad[r, 1], quad[r, 2]
-            c = quad_coef[r]
-            # the product rule, the 8 derivative columns as one vector (:mod:`.dual_sums`)
-            s0, s1, s2, s3, s4, s5, s6, s7, s8 = dual_sums(C, k, ia, ib)
-            out = nxt[row]
-            out[0] += c * s0
-            out[1] += c * s1
-            out[2] += c * s2
-            out[3] += c * s3
-            out[4] += c * s4
-            out[5] += c * s5
-            out[6] += c * s6
-            out[7] += c * s7
-            out[8] += c * s8
+        if Kk > 1:
+            _dual_terms(C, k, quad, quad_coef)
         for r in range(lin.shape[0]):
             row, col = lin[r, 0], lin[r, 1]
             c = lin_coef[r]
