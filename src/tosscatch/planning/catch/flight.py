@@ -31,6 +31,7 @@ from tosscatch.planning.catch._kernels.translation import catch_target as _catch
 __all__ = ["CatchTarget", "FlightPrediction", "ToolState", "Workspace"]
 
 _E3 = np.array([0.0, 0.0, 1.0])
+_new_tuple = tuple.__new__
 
 
 def _frozen_array(x: Array) -> Array:
@@ -281,12 +282,11 @@ class FlightPrediction:
         the precession ``pi / a`` with ``pi = R0 diag(a, a, c) omega0``, its rate and the parts
         of ``n(0)`` along its axis, normal to it and the axis cross ``n(0)``. Compiled
         (:func:`._kernels.translation.catch_target`: a hot path of every replan)."""
-        return CatchTarget._make(
-            _catch_target(
-                self.p0, self.v0, self.R0, self.omega0, self.gravity, self.inertia_xy,
-                self.inertia_z, float(l_h),
-            )
+        fields = _catch_target(
+            self.p0, self.v0, self.R0, self.omega0, self.gravity, self.inertia_xy,
+            self.inertia_z, float(l_h),
         )  # fmt: skip
+        return _new_tuple(CatchTarget, fields)  # (NamedTuple._make checks the length again)
 
 
 @dataclass(frozen=True)

@@ -28,6 +28,7 @@ from numba import njit
 from tosscatch._gauss import solve_in_place
 from tosscatch._validate import Array
 from tosscatch.lie.fast import cross_xyz
+from tosscatch.planning.catch._kernels.dual_sums import dual_sums
 from tosscatch.planning.catch._kernels.quaternion import frame_times_quaternion
 from tosscatch.planning.catch._kernels.translation import axis_solution, end_matrix
 
@@ -45,6 +46,28 @@ __all__ = [
     "shoot_rotation",
     "taylor_rotation",
 ]
+
+
+@njit(cache=True, fastmath={"contract"})
+def _dual_terms(C: Array, k: int, quad: IntArray, quad_coef: Array) -> None:
+    """The quadratic terms of order k + 1 of a dual state (all 9 columns) into C[k + 1]: the
+    product rule, the 8 derivative columns as one vector (:mod:`.dual_sums`). (A function of
+    its own: inlined, it slowed the nominal column's loop of :func:`taylor_rotation`.)"""
+    nxt = C[k + 1]
+    for r in range(quad.shape[0]):
+        row, ia, ib = quad[r, 0], quad[r, 1], quad[r, 2]
+        c = quad_coef[r]
+        s0, s1, s2, s3, s4, s5, s6, s7, s8 = dual_sums(C, k, ia, ib)
+        out = nxt[row]
+        out[0] += c * s0
+        out[1] += c * s1
+        out[2] += c * s2
+        out[3] += c * s3
+        out[4] += c * s4
+        out[5] += c * s5
+        out[6] += c * s6
+        out[7] += c * s7
+        out[8] += c * s8
 
 
 @njit(cache=True, fastmath={"contract"})
@@ -103,36 +126,8 @@ def taylor_rotation(
                 sums = (s0, s1, s2, s3)
                 for j in range(m):
                     nxt[quad[r0 + j, 0], 0] += quad_coef[r0 + j] * sums[j]
-        for r in range(R if Kk > 1 else 0):
-            row, ia, ib = quad[r, 0], quad[r, 1], quad[r, 2]
-            c = quad_coef[r]
-            s0 = 0.0
-            # product rule, the 8 derivative columns unrolled (kept in registers)
-            s1 = s2 = s3 = s4 = s5 = s6 = s7 = s8 = 0.0
-            for i in range(k + 1):
-                a = C[i, ia]
-                b = C[k - i, ib]
-                a0 = a[0]
-                b0 = b[0]
-                s0 += a0 * b0
-                s1 += a0 * b[1] + a[1] * b0
-                s2 += a0 * b[2] + a[2] * b0
-                s3 += a0 * b[3] + a[3] * b0
-                s4 += a0 * b[4] + a[4] * b0
-                s5 += a0 * b[5] + a[5] * b0
-                s6 += a0 * b[6] + a[6] * b0
-                s7 += a0 * b[7] + a[7] * b0
-                s8 += a0 * b[8] + a[8] * b0
-            out = nxt[row]
-            out[0] += c * s0
-            out[1] += c * s1
-            out[2] += c * s2
-            out[3] += c * s3
-            out[4] += c * s4
-            out[5] += c * s5
-            out[6] += c * s6
-            out[7] += c * s7
-            out[8] += c * s8
+        if Kk > 1:
+            _dual_terms(C, k, quad, quad_coef)
         for r in range(lin.shape[0]):
             row, col = lin[r, 0], lin[r, 1]
             c = lin_coef[r]
@@ -164,7 +159,7 @@ def _step_size(C: Array, eps: float, T: float) -> float:
     p = C.shape[0] - 1
     h = math.inf
     for b in range(len(_BLOCKS) + 1):
-        ck_pair = np.zeros(2)
+        ck0 = ck1 = 0.0  # the block's last two coefficients (scalars: no array per block)
         scale = 0.0
         if b < len(_BLOCKS) - 1:
             lo, hi = _BLOCKS[b], _BLOCKS[b + 1]
@@ -173,9 +168,10 @@ def _step_size(C: Array, eps: float, T: float) -> float:
                 for s in range(lo, hi):
                     scale = max(scale, abs(C[k, s, 0]) * Tk)
                 Tk *= T
-            for j in range(2):
-                for s in range(lo, hi):
-                    ck_pair[j] = max(ck_pair[j], abs(C[p - 1 + j, s, 0]))
+            for s in range(lo, hi):
+                ck0 = max(ck0, abs(C[p - 1, s, 0]))
+            for s in range(lo, hi):
+                ck1 = max(ck1, abs(C[p, s, 0]))
         elif b == len(_BLOCKS) - 1:  # coefficients k + 1 of |a|^2 + |b|^2 (Cauchy products)
             Tk = T
             for j, k in enumerate((0, 1, p - 1, p)):
@@ -187,17 +183,21 @@ def _step_size(C: Array, eps: float, T: float) -> float:
                 if j < 2:
                     scale = max(scale, total * Tk)
                     Tk *= T
+                elif j == 2:
+                    ck0 = total
                 else:
-                    ck_pair[j - 2] = total
+                    ck1 = total
         else:
             break
         if scale == 0.0:
             continue
         top = p if b == len(_BLOCKS) - 1 else p - 1  # the squares' pair is of order p, p + 1
-        for j in range(2):
-            ck = ck_pair[j] / scale
-            if ck > 0.0:
-                h = min(h, (eps / ck) ** (1.0 / (top + j)))
+        ck = ck0 / scale
+        if ck > 0.0:
+            h = min(h, (eps / ck) ** (1.0 / top))
+        ck = ck1 / scale
+        if ck > 0.0:
+            h = min(h, (eps / ck) ** (1.0 / (top + 1)))
     return h
 
 
@@ -224,9 +224,11 @@ def integrate_rotation(
         (N, K).
     """
     n, K = X0.shape
-    ts = np.empty(max_steps)
-    hs = np.empty(max_steps)
-    Cs = np.empty((max_steps, order + 1, n))
+    top = order if dual_order < 0 else min(dual_order, order)  # the derivative columns' order
+    cap = min(max_steps, 16)  # step records, doubled when full (not max_steps up front)
+    ts = np.empty(cap)
+    hs = np.empty(cap)
+    Cs = np.empty((cap, order + 1, n))
     X = X0.copy()
     t = 0.0
     for step in range(max_steps):
@@ -234,17 +236,22 @@ def integrate_rotation(
         h = min(_step_size(C, eps, T), T - t)
         if not (0.0 < h < math.inf):
             break
+        if step == cap:
+            cap = min(2 * cap, max_steps)
+            ts, hs, Cs = _grown(ts, cap), _grown(hs, cap), _grown_coefficients(Cs, cap)
         ts[step] = t
         hs[step] = h
         for k in range(order + 1):
             for s in range(n):
                 Cs[step, k, s] = C[k, s, 0]
-        # X(t + h) = sum_k h^k C_k (Horner)
+        # X(t + h) = sum_k h^k C_k (Horner; a derivative column's coefficients above its
+        # order are zero, so its Horner starts there: the same sum)
         total = 0.0
         for s in range(n):
             for j in range(K):
-                v = C[order, s, j]
-                for k in range(order - 1, -1, -1):
+                start = order if j == 0 else top
+                v = C[start, s, j]
+                for k in range(start - 1, -1, -1):
                     v = v * h + C[k, s, j]
                 X[s, j] = v
                 total += v
@@ -255,6 +262,27 @@ def integrate_rotation(
             m = step + 1
             return m, ts[:m].copy(), hs[:m].copy(), Cs[:m].copy(), X
     return 0, ts[:0].copy(), hs[:0].copy(), Cs[:0].copy(), X
+
+
+@njit(cache=True)
+def _grown(a: Array, cap: int) -> Array:
+    """The step records a (S,) enlarged to cap rows, the S rows kept (element loops: no
+    slice assignment to compile)."""
+    out = np.empty(cap)
+    for i in range(a.shape[0]):
+        out[i] = a[i]
+    return out
+
+
+@njit(cache=True)
+def _grown_coefficients(a: Array, cap: int) -> Array:
+    """The per-step coefficients a (S, p + 1, N) enlarged to cap steps, the S kept."""
+    out = np.empty((cap, a.shape[1], a.shape[2]))
+    for i in range(a.shape[0]):
+        for k in range(a.shape[1]):
+            for s in range(a.shape[2]):
+                out[i, k, s] = a[i, k, s]
+    return out
 
 
 @njit(cache=True)
