@@ -20,6 +20,7 @@ import types
 import numpy as np
 import numpy.typing as npt
 import pytest
+from llvmlite import binding  # type: ignore[import-untyped]
 from numba import njit
 
 from tosscatch._validate import Array
@@ -40,6 +41,14 @@ from tosscatch.planning.catch.rotation_system import (
 )
 
 IntArray = npt.NDArray[np.intp]
+
+#: The vector sums always fuse their multiply-adds (``llvm.fma``); the former scalar loop
+#: fuses them only on a host with FMA instructions (``fastmath={"contract"}``), so the two
+#: are the same to the last bit there and agree to rounding elsewhere.
+bit_for_bit = pytest.mark.skipif(
+    "+fma" not in binding.get_host_cpu_features().flatten().split(","),
+    reason="the former scalar loop fuses multiply-adds only on a host with FMA",
+)
 _BLOCKS = (0, 3, 6, 9, 12, 15, 19)
 
 
@@ -173,6 +182,7 @@ def _table(alpha: float = 0.01) -> tuple:
     return rec.quad, rec.quad_coef, rec.lin, rec.lin_coef
 
 
+@bit_for_bit
 @pytest.mark.parametrize("K", [1, 9])
 def test_taylor_coefficients_are_the_former_scalar_loops_bit_for_bit(K: int) -> None:
     rng = np.random.default_rng(18)
@@ -215,6 +225,7 @@ def _initial_state(rng: np.random.Generator, K: int) -> tuple:
     return P, X0
 
 
+@bit_for_bit
 def test_integration_is_the_former_loop_bit_for_bit() -> None:
     rng = np.random.default_rng(3)
     for _ in range(12):
@@ -229,6 +240,7 @@ def test_integration_is_the_former_loop_bit_for_bit() -> None:
                 np.testing.assert_array_equal(a, b)
 
 
+@bit_for_bit
 def test_a_long_integration_grows_its_step_records() -> None:
     """More steps than the first allocation (16) hold (a seeded envelope problem from its
     linearised guess: 69 steps, three growths): the records are kept across the growth."""
