@@ -1,9 +1,9 @@
 r"""Compiling the numba kernels of a pizza run ahead of it, into numba's on-disk cache.
 
-A fresh environment compiles every kernel on its first call: about 21 s of CPU time on the
-2-core development machine for the 13 kernels a default ``tosscatch pizza`` calls (and the
-numba functions they call; the planner's 16 s of it); :data:`GROUPS` holds those and the
-workspace ball's window.
+A fresh environment compiles every kernel on its first call: the kernels a default
+``tosscatch pizza`` calls (and the numba functions they call, compiled into each kernel's
+module) take over a minute of CPU time on the 2-core development machine (:data:`_COST`, each
+group's measured time); :data:`GROUPS` holds those and the workspace ball's window.
 Compiled once, they are cached on disk (numba's ``cache=True``: ``__pycache__`` beside each
 kernel's file, numba's user-wide cache where that is not writable, or ``NUMBA_CACHE_DIR``)
 and later processes only load them. This module moves that
