@@ -1,25 +1,34 @@
-"""Gaussian elimination with partial pivoting as a numba kernel, shared by the compiled
+"""Gaussian elimination with partial pivoting as numba kernels, shared by the compiled
 kernels that solve small dense systems (the grasp's KKT system, the toss law's).
 
-LAPACK's ``gesv`` does the same pivoting; a kernel of its own avoids the call's overhead
-from inside other kernels. Each caller keeps its NumPy reference test.
+LAPACK's ``getrf`` / ``getrs`` do the same pivoting; kernels of their own avoid the call's
+overhead from inside other kernels. :func:`lu_factor_in_place` keeps the multipliers and the
+pivots, so that a matrix solved for several right sides (the tracking tick's KKT system
+under two torques) is factored once; :func:`solve_in_place` is the pair on one right side,
+the same operations in the same order as eliminating the right side along with the matrix.
+Each caller keeps its NumPy reference test.
 """
 
 from __future__ import annotations
 
+import numpy as np
+import numpy.typing as npt
 from numba import njit
 
 from tosscatch._validate import Array
 
-__all__ = ["solve_in_place"]
+__all__ = ["lu_factor_in_place", "lu_solve_in_place", "solve_in_place"]
+
+Pivots = npt.NDArray[np.int64]  # the row swapped into place at each step
 
 
 @njit(cache=True)
-def solve_in_place(K: Array, X: Array) -> bool:
-    """Overwrite ``X`` (m, r) with ``K^-1 X`` for ``K`` (m, m), destroying ``K``; ``False``
-    (``X`` then partly reduced) when a pivot is exactly zero."""
+def lu_factor_in_place(K: Array, piv: Pivots) -> bool:
+    """Overwrite ``K`` (m, m) with its LU factors (``U`` on and above the diagonal, the
+    multiplier of row ``i`` at column ``c`` below it, as it stood at step ``c``) and ``piv``
+    (m,) int with the row swapped into place at each step; ``False`` (``K`` partly reduced)
+    when a pivot is exactly zero."""
     m = K.shape[0]
-    r = X.shape[1]
     for c in range(m):
         p = c
         big = abs(K[c, c])
@@ -28,16 +37,34 @@ def solve_in_place(K: Array, X: Array) -> bool:
                 big, p = abs(K[i, c]), i
         if big == 0.0:
             return False
-        if p != c:
-            for j in range(m):
+        piv[c] = p
+        if p != c:  # the columns left of c keep each step's multipliers where they were made
+            for j in range(c, m):
                 K[c, j], K[p, j] = K[p, j], K[c, j]
-            for j in range(r):
-                X[c, j], X[p, j] = X[p, j], X[c, j]
         for i in range(c + 1, m):
             f = K[i, c] / K[c, c]
+            K[i, c] = f
             if f != 0.0:
                 for j in range(c + 1, m):
                     K[i, j] -= f * K[c, j]
+    return True
+
+
+@njit(cache=True)
+def lu_solve_in_place(K: Array, piv: Pivots, X: Array) -> None:
+    """Overwrite ``X`` (m, r) with ``K^-1 X`` from :func:`lu_factor_in_place`'s ``K, piv``:
+    each step's swap and elimination applied to ``X`` in the factorisation's order, then the
+    back substitution."""
+    m = K.shape[0]
+    r = X.shape[1]
+    for c in range(m):
+        p = piv[c]
+        if p != c:
+            for j in range(r):
+                X[c, j], X[p, j] = X[p, j], X[c, j]
+        for i in range(c + 1, m):
+            f = K[i, c]
+            if f != 0.0:
                 for j in range(r):
                     X[i, j] -= f * X[c, j]
     for c in range(m - 1, -1, -1):
@@ -46,4 +73,14 @@ def solve_in_place(K: Array, X: Array) -> bool:
             for k in range(c + 1, m):
                 s -= K[c, k] * X[k, j]
             X[c, j] = s / K[c, c]
+
+
+@njit(cache=True)
+def solve_in_place(K: Array, X: Array) -> bool:
+    """Overwrite ``X`` (m, r) with ``K^-1 X`` for ``K`` (m, m), destroying ``K``; ``False``
+    (``X`` untouched) when a pivot is exactly zero."""
+    piv = np.empty(K.shape[0], dtype=np.int64)
+    if not lu_factor_in_place(K, piv):
+        return False
+    lu_solve_in_place(K, piv, X)
     return True

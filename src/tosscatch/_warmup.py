@@ -130,9 +130,8 @@ GROUPS: dict[str, tuple[Kernel, ...]] = {
         # from here; the dough's inertias per tick)
         Kernel("tosscatch.control._kernels", "track_ticks", (
             *_CHAIN, _A2, _A2, _A4, _A4, types.float64[:, :, :, :, ::1],
-            types.float64[:, :, :, :, ::1], _f8, _A2, _A2, _A2, _A1, _A1, _A1, _A2, _A2, _A2,
-            _A2, _A2, _A1, _A1, _A2, _A2, _f8, _f8, _f8, _i8, _b1, _A2, _A2, _A2, _A3, _A3,
-            _A2, _A2, _A1,
+            types.float64[:, :, :, :, ::1], _f8, _A2, _A2, _A2, _A1, _A1, _A1, _A1, _A2, _A2,
+            _f8, _f8, _f8, _i8, _b1, _A2, _A2, _A2, _A3, _A3, _A2, _A2, _A1,
         )),
     ),
     # the toss plan's resolved rates and Magnus rotation (tosscatch.planning.toss._kernels,

@@ -39,12 +39,16 @@ from numba import njit
 from tosscatch._gauss import solve_in_place
 from tosscatch._validate import Array
 from tosscatch.grasp.dynamics import (
+    arm_at,
+    arm_slots,
     constraint_residuals,
     euler_pose,
-    kkt_solve,
+    kkt_factor,
+    kkt_solve_factored,
+    project,
     rkmk4_step_from,
     stage_rates,
-    system_terms,
+    system_terms_bias,
 )
 from tosscatch.robots.chain import dynamics_terms_unchecked
 
@@ -52,6 +56,8 @@ __all__ = [
     "TICKS_DONE",
     "TICK_DECLINED",
     "TICK_NOT_FINITE",
+    "tick_from",
+    "tick_workspace",
     "toss_torques",
     "track_ticks",
     "tracking_tick",
@@ -192,13 +198,16 @@ def toss_torques(
 
 
 @njit(cache=True)
-def _system_at(
-    D_sel: Array, M_o: Array, I_dot: Array, mg: float, arm: tuple, g_so: Array, V_so: Array,
-    qdot: Array,
-) -> tuple[Array, Array, Array, Array, Array]:  # fmt: skip
-    """:func:`tosscatch.grasp._kernels.system_terms` on the arm's terms ``arm``."""
-    g_st, J, Jdot, M_r, C, N = arm
-    return system_terms(D_sel, M_o, I_dot, mg, M_r, C, N, J, Jdot, g_st, g_so, V_so, qdot)
+def tick_workspace(n: int) -> tuple[tuple, Array, Array, Array]:
+    """What :func:`tick_from` writes into, allocated once per run of ticks: the arm's terms
+    at three states (:func:`~tosscatch.grasp.dynamics.arm_slots`: the tick's state, the
+    look-ahead and stages, the step's end) and the state's KKT factors ``K``, pivots and a
+    right side."""
+    size = 12 + n
+    return (
+        arm_slots(n, 3), np.empty((size, size)), np.empty(size, dtype=np.int64),
+        np.empty((size, 1)),
+    )  # fmt: skip
 
 
 @njit(cache=True)
@@ -206,59 +215,107 @@ def tracking_tick(
     pl: Array, ax: Array, rv: Array, ms: Array, cm: Array, it: Array, tl: Array, sp: int,
     gr: Array, D_sel: Array, M_o2: Array, I_dot2: Array, M_o_steps: Array, I_dot_steps: Array,
     mg: float, g_to: Array, Ad_ot: Array, g_so: Array, V_so: Array, q: Array, qdot: Array,
-    g_st0: Array, J0: Array, Jdot0: Array, M0: Array, C0: Array, N0: Array, tau_prev: Array,
-    ref: Array, K_d: Array, kp: float, kv: float, dt: float,
-) -> tuple[int, Array, Array, Array, Array, Array, Array, Array, Array, Array, Array, Array, Array]:  # fmt: skip  # noqa: E501
-    """One control tick of :func:`tosscatch.planning.toss.track_motion` in one call.
-
-    The grasp terms at the state, the Euler look-ahead ``h = dt/2`` under ``tau_prev`` and its
-    terms, the null-space reference ``tau_ref = tau_p + M_r (kp (q_p - q) + kv (qdot_p -
-    qdot))``, :func:`toss_torques` there, the fingers' wrench ``D_sel^T Lambda`` at the state
-    under the new torques, and the ``S`` projected RKMK4 substeps (``M_o_steps`` (S, 3, 6, 6)
-    and ``I_dot_steps`` (S, 3, 3, 3) their stage inertias; ``M_o2``, ``I_dot2``: the dough's
-    at the state and the look-ahead). ``ref`` = ``[V_so; Vdot_so; tau; q; qdot]`` of the plan
-    at the tick's midpoint.
+    tau_prev: Array, ref: Array, K_d: Array, kp: float, kv: float, dt: float,
+) -> tuple[int, Array, Array, Array, Array, Array, Array]:  # fmt: skip
+    """One control tick of :func:`tosscatch.planning.toss.track_motion` in one call: the
+    arm's terms at the state, then :func:`tick_from`.
 
     Returns:
-        ``(status, tau, F_o, g_so, V_so, q, qdot, g_st, J, Jdot, M, C, N)`` at the end of the
-        tick: status 0 (done), 1 (a singular KKT matrix or a rank-deficient law: the caller
-        redoes the tick by the NumPy path) or 2 (a substep not finite: ``V_so, q, qdot``
-        as integrated).
+        ``(status, tau, F_o, g_so, V_so, q, qdot)`` at the end of the tick (:func:`tick_from`).
+    """
+    work = tick_workspace(q.shape[0])
+    arm_at(pl, ax, rv, ms, cm, it, tl, sp, gr, q, qdot, work[0], 0)
+    st, _, tau, F_o, g, V, qq, qd = tick_from(
+        pl, ax, rv, ms, cm, it, tl, sp, gr, D_sel, M_o2, I_dot2, M_o_steps, I_dot_steps, mg,
+        g_to, Ad_ot, g_so, V_so, q, qdot, tau_prev, ref, K_d, kp, kv, dt, work, 0,
+    )  # fmt: skip
+    return st, tau, F_o, g, V, qq, qd
+
+
+@njit(cache=True)
+def _law_at_lookahead(
+    pl: Array, ax: Array, rv: Array, ms: Array, cm: Array, it: Array, tl: Array, sp: int,
+    gr: Array, D_sel: Array, M_o: Array, I_dot: Array, mg: float, g_so: Array, V_so: Array,
+    q: Array, qdot: Array, rates: Array, ref: Array, K_d: Array, kp: float, kv: float,
+    h: float, arms: tuple, k: int,
+) -> tuple[Array, bool]:  # fmt: skip
+    """The toss law at the Euler look-ahead ``h`` [s] from the state with rates ``rates``
+    (``[Vdot_so; qddot]``), the look-ahead's arm terms in slot ``k`` of ``arms``: the
+    null-space reference ``tau_p + M_r (kp (q_p - q) + kv (qdot_p - qdot))`` there and
+    :func:`toss_torques`; ``(tau, ok)``."""
+    n = q.shape[0]
+    g_m = euler_pose(g_so, V_so, h)  # predict_euler: g exp(h V), V + h Vdot, q + h qdot, ..
+    V_m = V_so + h * rates[:6]
+    q_m = q + h * qdot
+    qd_m = qdot + h * rates[6 : 6 + n]
+    arm_at(pl, ax, rv, ms, cm, it, tl, sp, gr, q_m, qd_m, arms, k)
+    G, J, Jd, Mr, B = arms[0][k], arms[1][k], arms[2][k], arms[3][k], arms[4][k]
+    Mm, Phim, Am, chim, phi_m = system_terms_bias(
+        D_sel, M_o, I_dot, mg, Mr, B, J, Jd, G, g_m, V_m, qd_m
+    )
+    corr = kp * (ref[12 + n : 12 + 2 * n] - q_m) + kv * (ref[12 + 2 * n : 12 + 3 * n] - qd_m)
+    tau_ref = ref[12 : 12 + n] + Mr @ corr
+    tau, _, _, _, ok = toss_torques(
+        K_d, M_o, phi_m, V_m, ref[:6], ref[6:12], Mm, Phim, Am, chim, Mr, tau_ref
+    )
+    return tau, ok
+
+
+@njit(cache=True)
+def tick_from(
+    pl: Array, ax: Array, rv: Array, ms: Array, cm: Array, it: Array, tl: Array, sp: int,
+    gr: Array, D_sel: Array, M_o2: Array, I_dot2: Array, M_o_steps: Array, I_dot_steps: Array,
+    mg: float, g_to: Array, Ad_ot: Array, g_so: Array, V_so: Array, q: Array, qdot: Array,
+    tau_prev: Array, ref: Array, K_d: Array, kp: float, kv: float, dt: float, work: tuple,
+    c: int,
+) -> tuple[int, int, Array, Array, Array, Array, Array, Array]:  # fmt: skip
+    """One control tick of :func:`tosscatch.planning.toss.track_motion` from the arm's terms
+    at the state, slot ``c`` of :func:`tick_workspace`'s ``work``.
+
+    The grasp terms at the state, whose KKT matrix is factored once for its two solves (the
+    Euler look-ahead ``h = dt/2`` under ``tau_prev``; the fingers' wrench ``D_sel^T Lambda``
+    under the new torques, which is also the first RKMK4 stage); :func:`_law_at_lookahead`;
+    the ``S`` projected RKMK4 substeps (``M_o_steps`` (S, 3, 6, 6) and ``I_dot_steps`` (S, 3,
+    3, 3) their stage inertias; ``M_o2``, ``I_dot2``: the dough's at the state and the
+    look-ahead). ``ref`` = ``[V_so; Vdot_so; tau; q; qdot]`` of the plan at the tick's
+    midpoint. The other two slots take the look-ahead's and stages' terms and the step's end.
+
+    Returns:
+        ``(status, slot, tau, F_o, g_so, V_so, q, qdot)`` at the end of the tick, the arm's
+        terms there in ``slot``: status 0 (done), 1 (a singular KKT matrix or a rank-deficient
+        law: the caller redoes the tick by the NumPy path) or 2 (a substep not finite); the
+        rest undefined unless 0.
     """
     n = q.shape[0]
-    arm0 = (g_st0, J0, Jdot0, M0, C0, N0)
-    M, Phi, A, chi, _ = _system_at(D_sel, M_o2[0], I_dot2[0], mg, arm0, g_so, V_so, qdot)
-    e = np.empty(0)
-    sol, regular = kkt_solve(M, A, Phi, chi, tau_prev)
-    if not regular:
-        return 1, e, e, g_so, V_so, q, qdot, g_st0, J0, Jdot0, M0, C0, N0
-    h = 0.5 * dt  # predict_euler: g exp(h V), V + h Vdot, q + h qdot, qdot + h qddot
-    g_m = euler_pose(g_so, V_so, h)
-    V_m = V_so + h * sol[:6]
-    q_m = q + h * qdot
-    qd_m = qdot + h * sol[6 : 6 + n]
-    arm_m = dynamics_terms_unchecked(pl, ax, rv, ms, cm, it, tl, sp, gr, q_m, qd_m)
-    Mm, Phim, Am, chim, phi_m = _system_at(D_sel, M_o2[1], I_dot2[1], mg, arm_m, g_m, V_m, qd_m)
-    M_rm = arm_m[3]
-    corr = kp * (ref[12 + n : 12 + 2 * n] - q_m) + kv * (ref[12 + 2 * n : 12 + 3 * n] - qd_m)
-    tau_ref = ref[12 : 12 + n] + M_rm @ corr
-    tau, _, _, _, ok = toss_torques(
-        K_d, M_o2[1], phi_m, V_m, ref[:6], ref[6:12], Mm, Phim, Am, chim, M_rm, tau_ref
+    arms, K, piv, x = work
+    G, J, Jd, Mr, B = arms[0], arms[1], arms[2], arms[3], arms[4]
+    M, Phi, A, chi, _ = system_terms_bias(
+        D_sel, M_o2[0], I_dot2[0], mg, Mr[c], B[c], J[c], Jd[c], G[c], g_so, V_so, qdot
     )
-    sol, regular = kkt_solve(M, A, Phi, chi, tau)
-    if not (ok and regular):
-        return 1, e, e, g_so, V_so, q, qdot, g_st0, J0, Jdot0, M0, C0, N0
+    e = np.empty(0)
+    if not kkt_factor(M, A, K, piv):
+        return 1, c, e, e, g_so, V_so, q, qdot
+    kkt_solve_factored(K, piv, Phi, chi, tau_prev, x)
+    scratch, end = (c + 1) % 3, (c + 2) % 3
+    tau, ok = _law_at_lookahead(
+        pl, ax, rv, ms, cm, it, tl, sp, gr, D_sel, M_o2[1], I_dot2[1], mg, g_so, V_so, q,
+        qdot, x[:, 0], ref, K_d, kp, kv, 0.5 * dt, arms, scratch,
+    )  # fmt: skip
+    if not ok:
+        return 1, c, e, e, g_so, V_so, q, qdot
+    kkt_solve_factored(K, piv, Phi, chi, tau, x)
     F_o = np.zeros(6)  # D_sel^T Lambda
     for r in range(6):
         for k in range(6):
-            F_o[k] += D_sel[r, k] * sol[6 + n + r]
+            F_o[k] += D_sel[r, k] * x[6 + n + r, 0]
     # that solve is the first substep's first stage (the state, its terms, tau): its rates
     first = np.empty(6 + 2 * n)
-    first[:6] = sol[:6]
-    first[6 : 6 + n] = qdot
-    first[6 + n :] = sol[6 : 6 + n]
+    for i in range(6):
+        first[i] = x[i, 0]
+    for i in range(n):
+        first[6 + i] = qdot[i]
+        first[6 + n + i] = x[6 + i, 0]
     g, V, qq, qd = g_so, V_so, q, qdot
-    arm = arm0
     h_s = dt / M_o_steps.shape[0]
     y0 = np.empty(6 + 2 * n)
     for s in range(M_o_steps.shape[0]):
@@ -268,19 +325,20 @@ def tracking_tick(
         ok = True
         if s > 0:  # rkmk4_step's first stage (one call site of the step: it compiles once)
             ok = stage_rates(
-                arm[0], arm[1], arm[2], arm[3], arm[4], arm[5], D_sel, M_o_steps[s, 0],
-                I_dot_steps[s, 0], mg, g, y0, tau, first,
+                G[c], J[c], Jd[c], Mr[c], B[c], D_sel, M_o_steps[s, 0], I_dot_steps[s, 0], mg,
+                g, y0, tau, first,
             )  # fmt: skip
-        st, g_raw, y1, g_proj, V_proj, g_st, J, Jdot, M_r, C, N = rkmk4_step_from(
-            pl, ax, rv, ms, cm, it, tl, sp, gr, D_sel, M_o_steps[s], I_dot_steps[s], mg, g_to,
-            Ad_ot, g, y0, first, ok, tau, h_s,
+        st, g_raw, y1 = rkmk4_step_from(
+            pl, ax, rv, ms, cm, it, tl, sp, gr, D_sel, M_o_steps[s], I_dot_steps[s], mg, g, y0,
+            first, ok, tau, h_s, arms, scratch,
         )  # fmt: skip
         if st != 0:
-            V, qq, qd = y1[:6].copy(), y1[6 : 6 + n].copy(), y1[6 + n :].copy()
-            return st, tau, F_o, g_raw, V, qq, qd, arm[0], arm[1], arm[2], arm[3], arm[4], arm[5]
-        g, V, qq, qd = g_proj, V_proj, y1[6 : 6 + n].copy(), y1[6 + n :].copy()
-        arm = (g_st, J, Jdot, M_r, C, N)
-    return 0, tau, F_o, g, V, qq, qd, arm[0], arm[1], arm[2], arm[3], arm[4], arm[5]
+            return st, c, tau, F_o, g_raw, y1[:6].copy(), q, qdot
+        qq, qd = y1[6 : 6 + n].copy(), y1[6 + n :].copy()
+        arm_at(pl, ax, rv, ms, cm, it, tl, sp, gr, qq, qd, arms, end)
+        g, V = project(G[end], J[end], qd, g_to, Ad_ot)
+        c, scratch, end = end, c, scratch  # the end's terms are the next substep's start
+    return 0, c, tau, F_o, g, V, qq, qd
 
 
 #: :func:`track_ticks`' statuses: every tick before the motion's last done; the tick at the
@@ -293,16 +351,16 @@ def track_ticks(
     pl: Array, ax: Array, rv: Array, ms: Array, cm: Array, it: Array, tl: Array, sp: int,
     gr: Array, D_sel: Array, D_all: Array, M_o2: Array, I_dot2: Array, M_o_steps: Array,
     I_dot_steps: Array, mg: float, g_to: Array, Ad_ot: Array, g_so: Array, V_so: Array,
-    q: Array, qdot: Array, g_st0: Array, J0: Array, Jdot0: Array, M0: Array, C0: Array,
-    N0: Array, tau_prev: Array, refs: Array, K_d: Array, kp: float, kv: float, dt: float,
-    start: int, residuals: bool, log_q: Array, log_qdot: Array, log_V: Array,
+    q: Array, qdot: Array, tau_prev: Array, refs: Array, K_d: Array, kp: float, kv: float,
+    dt: float, start: int, residuals: bool, log_q: Array, log_qdot: Array, log_V: Array,
     log_g_so: Array, log_g_st: Array, log_tau: Array, log_F: Array, log_res: Array,
 ) -> tuple[int, int, Array, Array, Array, Array, Array, Array, Array, Array, Array, Array, Array]:  # fmt: skip  # noqa: E501
     """The ticks ``start, start + 1, ...`` of :func:`tosscatch.planning.toss.track_motion`
-    in one call: :func:`tracking_tick` on each, its row of the log written in place.
+    in one call: :func:`tick_from` on each (its workspace allocated once here, each tick's
+    end terms the next one's start), its row of the log written in place.
 
     ``refs`` (N, 6 + 6 + 3n): the plan's ``[V_so; Vdot_so; tau; q; qdot]`` at every tick's
-    midpoint; ``M_o2 .. I_dot_steps``: :func:`tracking_tick`'s dough inertias for every tick
+    midpoint; ``M_o2 .. I_dot_steps``: :func:`tick_from`'s dough inertias for every tick
     (leading axis N - 1) or for all ticks (a rigid dough's, leading axis 1); ``D_all`` (4k,
     6): all the grasp's rows, for the residual ``max(|A V|, pose error)`` of a tick's state
     (:func:`~tosscatch.grasp.dynamics.constraint_residuals`, logged when ``residuals``).
@@ -313,13 +371,17 @@ def track_ticks(
     Returns:
         ``(stop, status, g_so, V_so, q, qdot, tau, g_st, J, Jdot, M, C, N)``: ``stop`` the
         first tick not done (rows ``start .. stop - 1`` written), the state there and its arm
-        terms, the torques of the tick before it; ``status`` :data:`TICKS_DONE` (``stop`` is
-        the motion's last tick, which has no step), :data:`TICK_DECLINED` (``stop`` needs
-        the NumPy path: a singular KKT matrix, a rank-deficient law, a step not finite) or
-        :data:`TICK_NOT_FINITE` (the state at ``stop``).
+        terms (:func:`~tosscatch.robots.chain.dynamics_terms_unchecked`), the torques of the
+        tick before it; ``status`` :data:`TICKS_DONE` (``stop`` is the motion's last tick,
+        which has no step), :data:`TICK_DECLINED` (``stop`` needs the NumPy path: a singular
+        KKT matrix, a rank-deficient law, a step not finite) or :data:`TICK_NOT_FINITE`
+        (the state at ``stop``).
     """
     rigid = M_o2.shape[0] == 1
-    arm = (g_st0, J0, Jdot0, M0, C0, N0)
+    work = tick_workspace(q.shape[0])
+    arms = work[0]
+    arm_at(pl, ax, rv, ms, cm, it, tl, sp, gr, q, qdot, arms, 0)
+    c = 0
     status = TICKS_DONE
     i = start
     while i < refs.shape[0] - 1:
@@ -327,11 +389,15 @@ def track_ticks(
         if not (finite and np.all(np.isfinite(V_so))):
             status = TICK_NOT_FINITE
             break
+        log_g_st[i] = arms[0][c]  # the state's, before the tick reuses its slots
+        if residuals:
+            vel, pose = constraint_residuals(D_all, g_to, g_so, arms[0][c], arms[1][c], V_so, qdot)
+            log_res[i] = max(vel, pose)
         k = 0 if rigid else i
-        st, tau, F_o, g1, V1, q1, qd1, g_st, J, Jdot, M_r, C, N = tracking_tick(
+        st, c1, tau, F_o, g1, V1, q1, qd1 = tick_from(
             pl, ax, rv, ms, cm, it, tl, sp, gr, D_sel, M_o2[k], I_dot2[k], M_o_steps[k],
-            I_dot_steps[k], mg, g_to, Ad_ot, g_so, V_so, q, qdot, arm[0], arm[1], arm[2],
-            arm[3], arm[4], arm[5], tau_prev, refs[i], K_d, kp, kv, dt,
+            I_dot_steps[k], mg, g_to, Ad_ot, g_so, V_so, q, qdot, tau_prev, refs[i], K_d, kp,
+            kv, dt, work, c,
         )  # fmt: skip
         if st != 0:
             status = TICK_DECLINED
@@ -340,14 +406,9 @@ def track_ticks(
         log_qdot[i] = qdot
         log_V[i] = V_so
         log_g_so[i] = g_so
-        log_g_st[i] = arm[0]
         log_tau[i] = tau
         log_F[i] = F_o
-        if residuals:
-            vel, pose = constraint_residuals(D_all, g_to, g_so, arm[0], arm[1], V_so, qdot)
-            log_res[i] = max(vel, pose)
-        g_so, V_so, q, qdot, tau_prev = g1, V1, q1, qd1, tau
-        arm = (g_st, J, Jdot, M_r, C, N)
+        g_so, V_so, q, qdot, tau_prev, c = g1, V1, q1, qd1, tau, c1
         i += 1
-    g_st, J, Jdot, M_r, C, N = arm
+    g_st, J, Jdot, M_r, C, N = dynamics_terms_unchecked(pl, ax, rv, ms, cm, it, tl, sp, gr, q, qdot)
     return i, status, g_so, V_so, q, qdot, tau_prev, g_st, J, Jdot, M_r, C, N

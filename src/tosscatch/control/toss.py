@@ -178,19 +178,17 @@ class TossController:
             not finite): the caller redoes it there, which keeps those cases' semantics.
         """
         args = system.tick_inputs(state, dt, substeps)
-        arm0 = DynamicsTerms(*args[-6:])
         kp, kv = (float(x) for x in joint_gains)
         law = (np.ascontiguousarray(tau_prev, dtype=np.float64), ref, self.K_d, kp, kv, dt)
         tick = cast(Any, _kernels.tracking_tick)  # mypy cannot count a variadic tuple's items
-        status, tau, F_o, g_so, V_so, q, qdot, *arm = tick(*args, *law)
+        status, tau, F_o, g_so, V_so, q, qdot = tick(*args, *law)
         if status != 0:
             return None
         t = state.t
         for _ in range(substeps):
             t = t + dt / substeps  # the clock as GraspedSystem.step advances it
         new = GraspState(g_so=g_so, V_so=V_so, q=q, qdot=qdot, t=t)
-        system.remember_arm(new, DynamicsTerms(*arm))
-        return tau, F_o, arm0, new
+        return tau, F_o, system.terms(state).arm, new
 
     def tracking_ticks(
         self, system: GraspedSystem, state: GraspState, tau_prev: Array, refs: Array,

@@ -30,13 +30,14 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from tosscatch._gauss import solve_in_place
+from tosscatch._gauss import Pivots, lu_factor_in_place, lu_solve_in_place
 from tosscatch._validate import Array
-from tosscatch.robots.chain import dynamics_terms_unchecked
+from tosscatch.robots.chain import dynamics_bias_into, dynamics_terms_unchecked
 
 __all__ = [
-    "constraint_residuals", "euler_pose", "kkt_solve", "rkmk4_step", "rkmk4_step_from",
-    "stage_rates", "system_terms",
+    "arm_at", "arm_slots", "constraint_residuals", "euler_pose", "kkt_factor", "kkt_solve",
+    "kkt_solve_factored", "project", "rkmk4_step", "rkmk4_step_from", "stage_rates",
+    "system_terms", "system_terms_bias",
 ]  # fmt: skip
 
 
@@ -115,6 +116,17 @@ def system_terms(
 ) -> tuple[Array, Array, Array, Array, Array]:  # fmt: skip
     """``(M, Phi, A, chi, phi_o)`` of Satici eq. (11) on the independent rows (module
     docstring); ``mg`` the dough's weight ``m gamma`` [N], ``I_dot`` its ``dI/dt``."""
+    bias = _bias_of(C, N, qdot)
+    return system_terms_bias(D_sel, M_o, I_dot, mg, M_r, bias, J, Jdot, g_st, g_so, V_so, qdot)
+
+
+@njit(cache=True)
+def system_terms_bias(
+    D_sel: Array, M_o: Array, I_dot: Array, mg: float, M_r: Array, bias: Array, J: Array,
+    Jdot: Array, g_st: Array, g_so: Array, V_so: Array, qdot: Array,
+) -> tuple[Array, Array, Array, Array, Array]:  # fmt: skip
+    """:func:`system_terms` from the arm's bias ``C qdot + N`` (n,) instead of ``C`` and ``N``
+    (:func:`tosscatch.robots.chain.dynamics_bias_into` computes it without ``C``)."""
     n = qdot.shape[0]
     phi_o = _dough_bias(M_o, I_dot, mg, g_so, V_so)
     M = np.zeros((6 + n, 6 + n))
@@ -124,11 +136,9 @@ def system_terms(
         for j in range(6):
             M[i, j] = M_o[i, j]
     for i in range(n):
-        acc = N[i]
         for j in range(n):
             M[6 + i, 6 + j] = M_r[i, j]
-            acc += C[i, j] * qdot[j]
-        Phi[6 + i] = acc
+        Phi[6 + i] = bias[i]
     Ad = _relative_adjoint(g_so, g_st)
     AdJ = np.zeros((6, n))  # Ad_{g_ot} J
     V_t = np.zeros(6)  # Ad_{g_ot} J qdot
@@ -161,26 +171,48 @@ def system_terms(
 
 
 @njit(cache=True)
-def kkt_solve(M: Array, A: Array, Phi: Array, chi: Array, tau: Array) -> tuple[Array, bool]:
-    """``([Vdot; Lambda], True)`` of ``[[M, -A^T], [-A, 0]] x = [[0; tau] - Phi; chi]``
-    (Satici eq. (11)) by Gaussian elimination with partial pivoting; ``(NaN, False)`` when a
-    pivot is exactly zero (where LAPACK's ``gesv`` reports a singular matrix)."""
+def kkt_factor(M: Array, A: Array, K: Array, piv: Pivots) -> bool:
+    """``K`` (nv + m, nv + m) the LU factors of ``[[M, -A^T], [-A, 0]]`` (Satici eq. (11)),
+    ``piv`` its pivots (:func:`tosscatch._gauss.lu_factor_in_place`); ``False`` when a pivot
+    is exactly zero (where LAPACK's ``gesv`` reports a singular matrix)."""
     nv = M.shape[0]
     m = A.shape[0]
-    size = nv + m
-    K = np.zeros((size, size))
-    x = np.empty((size, 1))
     for i in range(nv):
         for j in range(nv):
             K[i, j] = M[i, j]
-        x[i, 0] = -Phi[i] + (tau[i - 6] if i >= 6 else 0.0)
     for r in range(m):
         for j in range(nv):
             K[nv + r, j] = -A[r, j]
             K[j, nv + r] = -A[r, j]
+        for c in range(m):
+            K[nv + r, nv + c] = 0.0
+    return lu_factor_in_place(K, piv)
+
+
+@njit(cache=True)
+def kkt_solve_factored(K: Array, piv: Pivots, Phi: Array, chi: Array, tau: Array, x: Array) -> None:
+    """``x`` (nv + m, 1) = ``[Vdot; Lambda]`` under ``tau`` from :func:`kkt_factor`'s ``K``,
+    ``piv``: the right side ``[[0; tau] - Phi; chi]``, then the two triangular solves."""
+    nv = Phi.shape[0]
+    for i in range(nv):
+        x[i, 0] = -Phi[i] + (tau[i - 6] if i >= 6 else 0.0)
+    for r in range(chi.shape[0]):
         x[nv + r, 0] = chi[r]
-    if not solve_in_place(K, x):
+    lu_solve_in_place(K, piv, x)
+
+
+@njit(cache=True)
+def kkt_solve(M: Array, A: Array, Phi: Array, chi: Array, tau: Array) -> tuple[Array, bool]:
+    """``([Vdot; Lambda], True)`` of ``[[M, -A^T], [-A, 0]] x = [[0; tau] - Phi; chi]``
+    (Satici eq. (11)) by Gaussian elimination with partial pivoting; ``(NaN, False)`` when a
+    pivot is exactly zero (where LAPACK's ``gesv`` reports a singular matrix)."""
+    size = M.shape[0] + A.shape[0]
+    K = np.empty((size, size))
+    piv = np.empty(size, dtype=np.int64)
+    if not kkt_factor(M, A, K, piv):
         return np.full(size, np.nan), False
+    x = np.empty((size, 1))
+    kkt_solve_factored(K, piv, Phi, chi, tau, x)
     return x[:, 0].copy(), True
 
 
@@ -246,17 +278,56 @@ def _dexpinv(xi: Array, V: Array) -> Array:
 
 
 @njit(cache=True)
+def arm_slots(n: int, slots: int) -> tuple[Array, ...]:
+    """Room for the arm's terms at ``slots`` states, ``(g_st (slots, 4, 4), J, Jdot (slots,
+    6, n), M (slots, n, n), bias (slots, n))``, and the chain's scratch ``(T, SV, Y6, v6)``
+    (:func:`~tosscatch.robots.chain.dynamics_bias_into`): allocated once by a loop of steps."""
+    return (
+        np.empty((slots, 4, 4)), np.empty((slots, 6, n)), np.empty((slots, 6, n)),
+        np.empty((slots, n, n)), np.empty((slots, n)), np.empty((n, 4, 4)),
+        np.empty((4, n, 6)), np.empty((3, 6, 6)), np.empty((4, 6)),
+    )  # fmt: skip
+
+
+@njit(cache=True)
+def arm_at(
+    pl: Array, ax: Array, rv: Array, ms: Array, cm: Array, it: Array, tl: Array, sp: int,
+    gr: Array, q: Array, qdot: Array, work: tuple, k: int,
+) -> None:  # fmt: skip
+    """Slot ``k`` of :func:`arm_slots`' ``work`` = the arm's ``g_st, J, Jdot, M`` and bias
+    ``C qdot + N`` at ``(q, qdot)``."""
+    g, J, Jd, M, B, T, SV, Y6, v6 = work
+    dynamics_bias_into(
+        pl, ax, rv, ms, cm, it, tl, sp, gr, q, qdot, g[k], J[k], Jd[k], M[k], B[k], T, SV, Y6,
+        v6,
+    )  # fmt: skip
+
+
+@njit(cache=True)
+def _bias_of(C: Array, N: Array, qdot: Array) -> Array:
+    """``C qdot + N`` (n,), each row summed from ``N_i`` on."""
+    n = qdot.shape[0]
+    bias = np.empty(n)
+    for i in range(n):
+        acc = N[i]
+        for j in range(n):
+            acc += C[i, j] * qdot[j]
+        bias[i] = acc
+    return bias
+
+
+@njit(cache=True)
 def stage_rates(
-    g_st: Array, J: Array, Jdot: Array, M_r: Array, C: Array, N: Array, D_sel: Array,
-    M_o: Array, I_dot: Array, mg: float, g_so: Array, y: Array, tau: Array, F: Array,
+    g_st: Array, J: Array, Jdot: Array, M_r: Array, bias: Array, D_sel: Array, M_o: Array,
+    I_dot: Array, mg: float, g_so: Array, y: Array, tau: Array, F: Array,
 ) -> bool:  # fmt: skip
     """``F = [Vdot_so; qdot; qddot]`` at one integrator stage ``(g_so, y = [V_so; q; qdot])``
-    from the arm's terms there: :func:`system_terms` and :func:`kkt_solve` (``False``: the
-    KKT matrix is singular)."""
+    from the arm's terms there (``bias = C qdot + N``): :func:`system_terms_bias` and
+    :func:`kkt_solve` (``False``: the KKT matrix is singular)."""
     n = (y.shape[0] - 6) // 2
     V_so, qdot = y[:6], y[6 + n :]
-    M, Phi, A, chi, _ = system_terms(
-        D_sel, M_o, I_dot, mg, M_r, C, N, J, Jdot, g_st, g_so, V_so, qdot
+    M, Phi, A, chi, _ = system_terms_bias(
+        D_sel, M_o, I_dot, mg, M_r, bias, J, Jdot, g_st, g_so, V_so, qdot
     )
     sol, regular = kkt_solve(M, A, Phi, chi, tau)
     for i in range(6):
@@ -265,6 +336,13 @@ def stage_rates(
         F[6 + i] = qdot[i]
         F[6 + n + i] = sol[6 + i]
     return regular
+
+
+@njit(cache=True)
+def project(g_st: Array, J: Array, qdot: Array, g_to: Array, Ad_ot: Array) -> tuple[Array, Array]:
+    """The dough onto the hand (:mod:`tosscatch.grasp.dynamics`): ``(g_st g_to, Ad_ot J
+    qdot)``."""
+    return _compose(g_st, g_to), Ad_ot @ (J @ qdot)
 
 
 @njit(cache=True)
@@ -294,52 +372,60 @@ def rkmk4_step(
     y0[6 : 6 + n] = q
     y0[6 + n :] = qdot
     F0 = np.empty(6 + 2 * n)
-    ok = stage_rates(g_st0, J0, Jdot0, M0, C0, N0, D_sel, M_o3[0], I_dot3[0], mg, g_so, y0, tau, F0)
-    return rkmk4_step_from(
-        pl, ax, rv, ms, cm, it, tl, sp, gr, D_sel, M_o3, I_dot3, mg, g_to, Ad_ot, g_so, y0, F0,
-        ok, tau, h,
+    b0 = _bias_of(C0, N0, qdot)
+    ok = stage_rates(g_st0, J0, Jdot0, M0, b0, D_sel, M_o3[0], I_dot3[0], mg, g_so, y0, tau, F0)
+    work = arm_slots(n, 1)
+    st, g_raw, y1 = rkmk4_step_from(
+        pl, ax, rv, ms, cm, it, tl, sp, gr, D_sel, M_o3, I_dot3, mg, g_so, y0, F0, ok, tau, h,
+        work, 0,
     )  # fmt: skip
+    e = np.empty((0, 0))
+    if st != 0:
+        return st, g_raw, y1, e, y0, e, e, e, e, e, y0
+    g_st, J, Jdot, M_r, C, N = dynamics_terms_unchecked(
+        pl, ax, rv, ms, cm, it, tl, sp, gr, y1[6 : 6 + n], y1[6 + n :]
+    )
+    g_proj, V_proj = project(g_st, J, y1[6 + n :], g_to, Ad_ot)
+    return 0, g_raw, y1, g_proj, V_proj, g_st, J, Jdot, M_r, C, N
 
 
 @njit(cache=True)
 def rkmk4_step_from(
     pl: Array, ax: Array, rv: Array, ms: Array, cm: Array, it: Array, tl: Array, sp: int,
-    gr: Array, D_sel: Array, M_o3: Array, I_dot3: Array, mg: float, g_to: Array,
-    Ad_ot: Array, g_so: Array, y0: Array, F0: Array, ok: bool, tau: Array, h: float,
-) -> tuple[int, Array, Array, Array, Array, Array, Array, Array, Array, Array, Array]:  # fmt: skip
-    """:func:`rkmk4_step` from ``y0 = [V_so; q; qdot]`` with the first stage's rates ``F0``
-    (``ok``: its KKT matrix was regular) already known: a tracking tick has solved that
-    stage's KKT system for the fingers' wrench (the same matrix, torques and right side)."""
+    gr: Array, D_sel: Array, M_o3: Array, I_dot3: Array, mg: float, g_so: Array, y0: Array,
+    F0: Array, ok: bool, tau: Array, h: float, work: tuple, k: int,
+) -> tuple[int, Array, Array]:  # fmt: skip
+    """:func:`rkmk4_step` before the projection, from ``y0 = [V_so; q; qdot]`` with the first
+    stage's rates ``F0`` (``ok``: its KKT matrix was regular) already known (a tracking tick
+    has solved that stage's KKT system for the fingers' wrench: the same matrix, torques and
+    right side); the later stages' arm terms in slot ``k`` of :func:`arm_slots`' ``work``.
+
+    Returns:
+        ``(status, g_raw, y1)`` as :func:`rkmk4_step`'s first three.
+    """
     n = (y0.shape[0] - 6) // 2
     F = np.empty((4, 6 + 2 * n))
     F[0] = F0
     K = np.empty((4, 6))
     K[0] = y0[:6]
-    for s, (frac, k) in enumerate(((0.5, 1), (0.5, 1), (1.0, 2))):
+    G, Jw, Jdw, Mw, Bw = work[0], work[1], work[2], work[3], work[4]
+    for s, (frac, i) in enumerate(((0.5, 1), (0.5, 1), (1.0, 2))):
         xi = frac * h * K[s]
         y = y0 + frac * h * F[s]
         g = _compose(g_so, _exp_se3(xi))
-        g_st, J, Jdot, M_r, C, N = dynamics_terms_unchecked(
-            pl, ax, rv, ms, cm, it, tl, sp, gr, y[6 : 6 + n], y[6 + n :]
-        )
+        arm_at(pl, ax, rv, ms, cm, it, tl, sp, gr, y[6 : 6 + n], y[6 + n :], work, k)
         ok &= stage_rates(
-            g_st, J, Jdot, M_r, C, N, D_sel, M_o3[k], I_dot3[k], mg, g, y, tau, F[s + 1]
+            G[k], Jw[k], Jdw[k], Mw[k], Bw[k], D_sel, M_o3[i], I_dot3[i], mg, g, y, tau, F[s + 1]
         )
         K[s + 1] = _dexpinv(xi, y[:6])
     if not ok:
-        e = np.empty((0, 0))
-        return 1, e, y0, e, y0, e, e, e, e, e, y0
+        return 1, np.empty((0, 0)), y0
     xi = h / 6.0 * (K[0] + 2.0 * K[1] + 2.0 * K[2] + K[3])
     y1 = y0 + h / 6.0 * (F[0] + 2.0 * F[1] + 2.0 * F[2] + F[3])
     g_raw = _compose(g_so, _exp_se3(xi)) if np.all(np.isfinite(xi)) else np.full((4, 4), np.nan)
     if not (np.all(np.isfinite(g_raw)) and np.all(np.isfinite(y1))):
-        e = np.empty((0, 0))
-        return 2, g_raw, y1, e, y0, e, e, e, e, e, y0
-    g_st, J, Jdot, M_r, C, N = dynamics_terms_unchecked(
-        pl, ax, rv, ms, cm, it, tl, sp, gr, y1[6 : 6 + n], y1[6 + n :]
-    )
-    V_proj = Ad_ot @ (J @ y1[6 + n :])
-    return 0, g_raw, y1, _compose(g_st, g_to), V_proj, g_st, J, Jdot, M_r, C, N
+        return 2, g_raw, y1
+    return 0, g_raw, y1
 
 
 @njit(cache=True)

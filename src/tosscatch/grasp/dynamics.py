@@ -51,13 +51,17 @@ from tosscatch.errors import GraspError
 from tosscatch.grasp import _kernels
 
 # the compiled pieces other rooms' kernels call (the toss law's tracking tick and loop)
+from tosscatch.grasp._kernels import arm_at as arm_at
+from tosscatch.grasp._kernels import arm_slots as arm_slots
 from tosscatch.grasp._kernels import constraint_residuals as constraint_residuals
 from tosscatch.grasp._kernels import euler_pose as euler_pose
-from tosscatch.grasp._kernels import kkt_solve as kkt_solve
+from tosscatch.grasp._kernels import kkt_factor as kkt_factor
+from tosscatch.grasp._kernels import kkt_solve_factored as kkt_solve_factored
+from tosscatch.grasp._kernels import project as project
 from tosscatch.grasp._kernels import rkmk4_step as rkmk4_step
 from tosscatch.grasp._kernels import rkmk4_step_from as rkmk4_step_from
 from tosscatch.grasp._kernels import stage_rates as stage_rates
-from tosscatch.grasp._kernels import system_terms as system_terms
+from tosscatch.grasp._kernels import system_terms_bias as system_terms_bias
 from tosscatch.grasp.contacts import Grasp, constraint_matrix
 from tosscatch.lie.fast import adjoint_transform, bracket, cross, inverse_se3
 from tosscatch.robots.chain import dynamics_terms_unchecked
@@ -405,18 +409,11 @@ class GraspedSystem:
         """The grasp's arguments of :func:`tosscatch.control._kernels.tracking_tick` for a
         control tick of ``dt`` [s] from ``state`` held over ``substeps`` RKMK4 steps: the
         chain, ``D_sel``, the dough's inertias at the state and at ``t + dt/2``, those of
-        the substeps' stages, the weight, ``g_to``, ``Ad_ot``, the state and its arm terms."""
+        the substeps' stages, the weight, ``g_to``, ``Ad_ot`` and the state (the kernel
+        computes the arm's terms there)."""
         return (
             *self._chain, self._D_sel, *self._tick_inertias(state.t, dt, substeps),
-            self._weight, self._g_to, self._Ad_ot, *self._state_inputs(state),
-        )  # fmt: skip
-
-    def _state_inputs(self, state: GraspState) -> tuple[Array, ...]:
-        """``g_so, V_so, q, qdot`` and the arm's terms there, as the compiled ticks take them."""
-        arm = self._arm_terms(state.q, state.qdot)
-        return (
-            state.g_so, state.V_so, state.q, state.qdot, arm.g_st, arm.J_body, arm.Jdot_body,
-            arm.M, arm.C, arm.N,
+            self._weight, self._g_to, self._Ad_ot, state.g_so, state.V_so, state.q, state.qdot,
         )  # fmt: skip
 
     def motion_inputs(
@@ -440,10 +437,10 @@ class GraspedSystem:
     def loop_inputs(self, state: GraspState, inertias: tuple[Array, ...]) -> tuple[Any, ...]:
         """The grasp's arguments of :func:`tosscatch.control._kernels.track_ticks` from
         ``state``: the chain, ``D_sel``, all the grasp's rows ``D``, ``inertias`` (from
-        :meth:`motion_inputs`), the weight, ``g_to``, ``Ad_ot``, the state, its arm terms."""
+        :meth:`motion_inputs`), the weight, ``g_to``, ``Ad_ot`` and the state."""
         return (
             *self._chain, self._D_sel, self._D_all, *inertias, self._weight, self._g_to,
-            self._Ad_ot, *self._state_inputs(state),
+            self._Ad_ot, state.g_so, state.V_so, state.q, state.qdot,
         )  # fmt: skip
 
     def _tick_inertias(self, t: float, dt: float, substeps: int) -> tuple[Array, ...]:

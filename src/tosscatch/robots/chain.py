@@ -54,6 +54,7 @@ from tosscatch.errors import RobotError
 __all__ = [
     "Chain",
     "chain_of",
+    "dynamics_bias_into",
     "dynamics_terms_into",
     "dynamics_terms_unchecked",
     "rnea_into",
@@ -486,6 +487,60 @@ def dynamics_terms_into(
     _forward(placements, axes, revolute, q, qdot, T, S, V, Sdot)
     _tool_terms(T, S, V, tool, support, g_st, J, Jdot)
     _joint_space(T, S, V, Sdot, mass, com, inertia, gravity, M, C, N)
+
+
+@njit(cache=True)
+def _mass_and_bias(
+    T: Array, S: Array, V: Array, Sdot: Array, mass: Array, com: Array, inertia: Array,
+    gravity: Array, qdot: Array, M: Array, bias: Array, acc: Array, Y6: Array, v6: Array,
+) -> None:  # fmt: skip
+    """``M`` by composite inertias as :func:`_joint_space` (the same sums in the same order)
+    and ``bias = C qdot + N`` by RNEA at ``qddot = 0`` (:func:`rnea_into`'s recursion), one
+    backward pass sharing each link's ``Y_i`` (scratch: ``acc`` (n, 6), ``Y6`` (3, 6, 6),
+    ``v6`` (4, 6))."""
+    n = S.shape[0]
+    for r in range(6):  # acc_i = a_0 + sum_{k <= i} Sdot_k qdot_k
+        acc[0, r] = (-gravity[r] if r < 3 else 0.0) + Sdot[0, r] * qdot[0]
+    for i in range(1, n):
+        for r in range(6):
+            acc[i, r] = acc[i - 1, r] + Sdot[i, r] * qdot[i]
+    Yc, Y, RI = Y6[0], Y6[1], Y6[2]
+    u, h, fv, total = v6[0], v6[1], v6[2], v6[3]
+    for a in range(6):
+        total[a] = 0.0
+        for b in range(6):
+            Yc[a, b] = 0.0
+    for m in range(n - 1, -1, -1):
+        _world_inertia(T[m], mass[m], com[m], inertia[m], RI, Y)
+        for a in range(6):
+            for b in range(6):
+                Yc[a, b] += Y[a, b]
+        _mat_row(Y, V, m, h)  # f_m = Y_m acc_m + ad*(V_m) Y_m V_m
+        _dual_bracket(V[m], h, fv)
+        for r in range(6):
+            total[r] += _rows_dot(Y, r, acc, m) + fv[r]
+        bias[m] = _row_dot(S, m, total)
+        _mat_row(Yc, S, m, u)
+        for i in range(m + 1):
+            M[i, m] = _row_dot(S, i, u)
+            M[m, i] = M[i, m]
+
+
+@njit(cache=True)
+def dynamics_bias_into(
+    placements: Array, axes: Array, revolute: Array, mass: Array, com: Array,
+    inertia: Array, tool: Array, support: int, gravity: Array, q: Array, qdot: Array,
+    g_st: Array, J: Array, Jdot: Array, M: Array, bias: Array, T: Array, SV: Array,
+    Y6: Array, v6: Array,
+) -> None:  # fmt: skip
+    """Fill ``g_st``, ``J``, ``Jdot`` and ``M`` as :func:`dynamics_terms_into` does (to the
+    bit) and the bias ``C qdot + N`` (n,) by RNEA instead of ``C``: O(n) 6-vector products
+    where ``C`` takes O(n^2), for a caller that needs only ``C qdot`` (the grasp DAE's
+    stages). Scratch: ``T`` (n, 4, 4), ``SV`` (4, n, 6), ``Y6`` (3, 6, 6), ``v6`` (4, 6)."""
+    S, V, Sdot, acc = SV[0], SV[1], SV[2], SV[3]
+    _forward(placements, axes, revolute, q, qdot, T, S, V, Sdot)
+    _tool_terms(T, S, V, tool, support, g_st, J, Jdot)
+    _mass_and_bias(T, S, V, Sdot, mass, com, inertia, gravity, qdot, M, bias, acc, Y6, v6)
 
 
 @njit(cache=True)
