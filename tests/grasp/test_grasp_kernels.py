@@ -79,3 +79,58 @@ def test_kkt_solve_reports_a_singular_system() -> None:
         np.linalg.solve(np.block([[terms.M, -A.T], [-A, np.zeros((6, 6))]]), np.ones(19))
     with pytest.raises(np.linalg.LinAlgError):
         system.solve(dataclasses.replace(terms, A=A), np.zeros(7))
+
+
+@pytest.mark.parametrize("seed", range(3))
+def test_one_factorisation_solves_eq11_under_two_torques(seed: int) -> None:
+    """``kkt_factor`` once, ``kkt_solve_factored`` for two torques: each against
+    ``numpy.linalg.solve`` of the KKT matrix built here, and to the bit ``kkt_solve``."""
+    system = make_system()
+    rng = np.random.default_rng(20 + seed)
+    state = system.initial_state(*random_arm_state(rng, speed=2.0))
+    terms = system.terms(state)
+    K_ref = np.block([[terms.M, -terms.A.T], [-terms.A, np.zeros((6, 6))]])
+    K, piv, x = np.empty((19, 19)), np.empty(19, dtype=np.int64), np.empty((19, 1))
+    assert _kernels.kkt_factor(terms.M, terms.A, K, piv)
+    for tau in 10.0 * rng.normal(size=(2, 7)):
+        rhs = np.concatenate((np.concatenate((np.zeros(6), tau)) - terms.Phi, terms.chi))
+        ref = np.linalg.solve(K_ref, rhs)
+        _kernels.kkt_solve_factored(K, piv, terms.Phi, terms.chi, tau, x)
+        np.testing.assert_allclose(x[:, 0], ref, rtol=1e-10, atol=1e-10 * np.max(np.abs(ref)))
+        one, regular = _kernels.kkt_solve(terms.M, terms.A, terms.Phi, terms.chi, tau)
+        assert regular
+        np.testing.assert_array_equal(x[:, 0], one)
+
+
+def test_the_factorisation_reports_a_singular_system() -> None:
+    system = make_system()
+    terms = system.terms(system.initial_state(*random_arm_state(np.random.default_rng(4))))
+    A = terms.A.copy()
+    A[2] = A[5]
+    assert not _kernels.kkt_factor(terms.M, A, np.empty((19, 19)), np.empty(19, dtype=np.int64))
+
+
+@pytest.mark.parametrize("seed", range(3))
+def test_system_terms_from_the_chains_bias_equal_those_from_pinocchios_c_and_n(seed: int) -> None:
+    """``system_terms_bias`` on the compiled chain's RNEA bias and slot (``arm_slots``,
+    ``arm_at``) against ``system_terms`` on Pinocchio's ``C`` and ``N``."""
+    system = make_system(variable_shape=seed == 2)
+    rng = np.random.default_rng(30 + seed)
+    q, qdot = random_arm_state(rng, speed=2.0)
+    g_so, V_so = random_pose(rng), rng.normal(size=6)
+    D_sel = np.ascontiguousarray(system.grasp.D[list(system.grasp.rows)])
+    M_o, I_dot = system.dough.mass_matrix(0.01), system.dough.inertia_rate(0.01)
+    mg = system.dough.mass * 9.81
+    arm = system.robot.dynamics_terms(q, qdot)
+    ref = _kernels.system_terms(
+        D_sel, M_o, I_dot, mg, arm.M, arm.C, arm.N, arm.J_body, arm.Jdot_body, arm.g_st, g_so,
+        V_so, qdot,
+    )  # fmt: skip
+    work = _kernels.arm_slots(7, 2)
+    _kernels.arm_at(*system.robot.chain.arrays(), q, qdot, work, 1)
+    g_st, J, Jdot, M_r, bias = (x[1] for x in work[:5])
+    got = _kernels.system_terms_bias(
+        D_sel, M_o, I_dot, mg, M_r, bias, J, Jdot, g_st, g_so, V_so, qdot
+    )
+    for ours, theirs in zip(got, ref, strict=True):
+        np.testing.assert_allclose(ours, theirs, rtol=1e-12, atol=1e-11)

@@ -17,7 +17,9 @@ from robots_support import random_screw_robot
 
 from tosscatch.robots import Robot, load_robot
 from tosscatch.robots.chain import (
+    Chain,
     chain_of,
+    dynamics_bias_into,
     dynamics_terms_unchecked,
     rnea_into,
     rnea_unchecked,
@@ -94,6 +96,29 @@ def test_one_forward_pass_gives_the_tool_terms_and_rnea(name: str) -> None:
         for ours, theirs in ((g, ref.g_st), (J, ref.J_body), (Jdot, ref.Jdot_body)):
             _close(ours, theirs)
         _close(tau, robot.inverse_dynamics(q, qdot, qddot))
+
+
+def _bias_terms(ch: Chain, q: np.ndarray, qdot: np.ndarray) -> tuple[np.ndarray, ...]:
+    n = q.shape[0]
+    out = (np.empty((4, 4)), np.empty((6, n)), np.empty((6, n)), np.empty((n, n)), np.empty(n))
+    scratch = (np.empty((n, 4, 4)), np.empty((4, n, 6)), np.empty((3, 6, 6)), np.empty((4, 6)))
+    dynamics_bias_into(*ch.arrays(), q, qdot, *out, *scratch)
+    return out
+
+
+@pytest.mark.parametrize("name", ARMS)
+def test_the_bias_pass_gives_c_qdot_plus_n_and_the_same_terms(name: str) -> None:
+    """:func:`dynamics_bias_into`: ``g_st``, ``J``, ``Jdot``, ``M`` those of
+    :func:`dynamics_terms_unchecked` to the bit (the same sums), the bias by RNEA against
+    Pinocchio's nonlinear effects and the full pass's ``C qdot + N``."""
+    robot = _arm(name)
+    for q, qdot, _ in _random_states(robot, 100, seed=8):
+        g, J, Jdot, M, bias = _bias_terms(robot.chain, q, qdot)
+        ref = _terms(robot, q, qdot)
+        for ours, full in zip((g, J, Jdot, M), ref[:4], strict=True):
+            np.testing.assert_array_equal(ours, full)
+        _close(bias, ref[4] @ qdot + ref[5])
+        _close(bias, pin.nonLinearEffects(robot.model, robot.data, q, qdot))
 
 
 def test_weighted_velocity_is_the_least_weighted_norm_solution() -> None:
@@ -185,3 +210,4 @@ def test_prismatic_joints_and_a_frame_on_an_inner_link() -> None:
             q, qdot, qddot,
         )  # fmt: skip
         _close(tau, robot.inverse_dynamics(q, qdot, qddot))
+        _close(_bias_terms(ch, q, qdot)[4], ref.C @ qdot + ref.N)
