@@ -45,6 +45,7 @@ from tosscatch.grasp.dynamics import (
     euler_pose,
     kkt_factor,
     kkt_solve_factored,
+    kkt_space,
     project,
     rkmk4_step_from,
     stage_rates,
@@ -198,16 +199,13 @@ def toss_torques(
 
 
 @njit(cache=True)
-def tick_workspace(n: int) -> tuple[tuple, Array, Array, Array]:
+def tick_workspace(n: int) -> tuple[tuple, tuple]:
     """What :func:`tick_from` writes into, allocated once per run of ticks: the arm's terms
     at three states (:func:`~tosscatch.grasp.dynamics.arm_slots`: the tick's state, the
-    look-ahead and stages, the step's end) and the state's KKT factors ``K``, pivots and a
-    right side."""
-    size = 12 + n
-    return (
-        arm_slots(n, 3), np.empty((size, size)), np.empty(size, dtype=np.int64),
-        np.empty((size, 1)),
-    )  # fmt: skip
+    look-ahead and stages, the step's end) and a KKT system's room
+    (:func:`~tosscatch.grasp.dynamics.kkt_space`: the state's factors, kept for its two
+    solves, then the stages')."""
+    return arm_slots(n, 3), kkt_space(12 + n)
 
 
 @njit(cache=True)
@@ -254,7 +252,12 @@ def _law_at_lookahead(
         D_sel, M_o, I_dot, mg, Mr, B, J, Jd, G, g_m, V_m, qd_m
     )
     corr = kp * (ref[12 + n : 12 + 2 * n] - q_m) + kv * (ref[12 + 2 * n : 12 + 3 * n] - qd_m)
-    tau_ref = ref[12 : 12 + n] + Mr @ corr
+    tau_ref = np.empty(n)  # tau_p + M_r corr
+    for i in range(n):
+        s = ref[12 + i]
+        for j in range(n):
+            s += Mr[i, j] * corr[j]
+        tau_ref[i] = s
     tau, _, _, _, ok = toss_torques(
         K_d, M_o, phi_m, V_m, ref[:6], ref[6:12], Mm, Phim, Am, chim, Mr, tau_ref
     )
@@ -287,7 +290,8 @@ def tick_from(
         rest undefined unless 0.
     """
     n = q.shape[0]
-    arms, K, piv, x = work
+    arms, kkt = work
+    K, piv, x = kkt
     G, J, Jd, Mr, B = arms[0], arms[1], arms[2], arms[3], arms[4]
     M, Phi, A, chi, _ = system_terms_bias(
         D_sel, M_o2[0], I_dot2[0], mg, Mr[c], B[c], J[c], Jd[c], G[c], g_so, V_so, qdot
@@ -326,11 +330,11 @@ def tick_from(
         if s > 0:  # rkmk4_step's first stage (one call site of the step: it compiles once)
             ok = stage_rates(
                 G[c], J[c], Jd[c], Mr[c], B[c], D_sel, M_o_steps[s, 0], I_dot_steps[s, 0], mg,
-                g, y0, tau, first,
+                g, y0, tau, first, kkt,
             )  # fmt: skip
         st, g_raw, y1 = rkmk4_step_from(
             pl, ax, rv, ms, cm, it, tl, sp, gr, D_sel, M_o_steps[s], I_dot_steps[s], mg, g, y0,
-            first, ok, tau, h_s, arms, scratch,
+            first, ok, tau, h_s, arms, scratch, kkt,
         )  # fmt: skip
         if st != 0:
             return st, c, tau, F_o, g_raw, y1[:6].copy(), q, qdot

@@ -36,7 +36,7 @@ from tosscatch.robots.chain import dynamics_bias_into, dynamics_terms_unchecked
 
 __all__ = [
     "arm_at", "arm_slots", "constraint_residuals", "euler_pose", "kkt_factor", "kkt_solve",
-    "kkt_solve_factored", "project", "rkmk4_step", "rkmk4_step_from", "stage_rates",
+    "kkt_solve_factored", "kkt_space", "project", "rkmk4_step", "rkmk4_step_from", "stage_rates",
     "system_terms", "system_terms_bias",
 ]  # fmt: skip
 
@@ -317,32 +317,56 @@ def _bias_of(C: Array, N: Array, qdot: Array) -> Array:
 
 
 @njit(cache=True)
+def kkt_space(size: int) -> tuple[Array, Pivots, Array]:
+    """Room for one KKT system of ``size`` unknowns: its factors, pivots and a right side
+    (:func:`kkt_factor`, :func:`kkt_solve_factored`), allocated once by a loop of steps."""
+    return np.empty((size, size)), np.empty(size, dtype=np.int64), np.empty((size, 1))
+
+
+@njit(cache=True)
 def stage_rates(
     g_st: Array, J: Array, Jdot: Array, M_r: Array, bias: Array, D_sel: Array, M_o: Array,
-    I_dot: Array, mg: float, g_so: Array, y: Array, tau: Array, F: Array,
+    I_dot: Array, mg: float, g_so: Array, y: Array, tau: Array, F: Array, kkt: tuple,
 ) -> bool:  # fmt: skip
     """``F = [Vdot_so; qdot; qddot]`` at one integrator stage ``(g_so, y = [V_so; q; qdot])``
-    from the arm's terms there (``bias = C qdot + N``): :func:`system_terms_bias` and
-    :func:`kkt_solve` (``False``: the KKT matrix is singular)."""
+    from the arm's terms there (``bias = C qdot + N``): :func:`system_terms_bias` and the
+    KKT solve in :func:`kkt_space`'s ``kkt`` (``False``, ``F`` NaN: the KKT matrix is
+    singular)."""
     n = (y.shape[0] - 6) // 2
     V_so, qdot = y[:6], y[6 + n :]
     M, Phi, A, chi, _ = system_terms_bias(
         D_sel, M_o, I_dot, mg, M_r, bias, J, Jdot, g_st, g_so, V_so, qdot
     )
-    sol, regular = kkt_solve(M, A, Phi, chi, tau)
+    K, piv, x = kkt
+    if not kkt_factor(M, A, K, piv):
+        F[:] = np.nan
+        return False
+    kkt_solve_factored(K, piv, Phi, chi, tau, x)
     for i in range(6):
-        F[i] = sol[i]
+        F[i] = x[i, 0]
     for i in range(n):
         F[6 + i] = qdot[i]
-        F[6 + n + i] = sol[6 + i]
-    return regular
+        F[6 + n + i] = x[6 + i, 0]
+    return True
 
 
 @njit(cache=True)
 def project(g_st: Array, J: Array, qdot: Array, g_to: Array, Ad_ot: Array) -> tuple[Array, Array]:
     """The dough onto the hand (:mod:`tosscatch.grasp.dynamics`): ``(g_st g_to, Ad_ot J
     qdot)``."""
-    return _compose(g_st, g_to), Ad_ot @ (J @ qdot)
+    Jq = np.empty(6)
+    for i in range(6):
+        s = 0.0
+        for j in range(qdot.shape[0]):
+            s += J[i, j] * qdot[j]
+        Jq[i] = s
+    V = np.empty(6)
+    for i in range(6):
+        s = 0.0
+        for k in range(6):
+            s += Ad_ot[i, k] * Jq[k]
+        V[i] = s
+    return _compose(g_st, g_to), V
 
 
 @njit(cache=True)
@@ -373,11 +397,13 @@ def rkmk4_step(
     y0[6 + n :] = qdot
     F0 = np.empty(6 + 2 * n)
     b0 = _bias_of(C0, N0, qdot)
-    ok = stage_rates(g_st0, J0, Jdot0, M0, b0, D_sel, M_o3[0], I_dot3[0], mg, g_so, y0, tau, F0)
-    work = arm_slots(n, 1)
+    kkt = kkt_space(12 + n)
+    ok = stage_rates(
+        g_st0, J0, Jdot0, M0, b0, D_sel, M_o3[0], I_dot3[0], mg, g_so, y0, tau, F0, kkt
+    )
     st, g_raw, y1 = rkmk4_step_from(
         pl, ax, rv, ms, cm, it, tl, sp, gr, D_sel, M_o3, I_dot3, mg, g_so, y0, F0, ok, tau, h,
-        work, 0,
+        arm_slots(n, 1), 0, kkt,
     )  # fmt: skip
     e = np.empty((0, 0))
     if st != 0:
@@ -393,12 +419,13 @@ def rkmk4_step(
 def rkmk4_step_from(
     pl: Array, ax: Array, rv: Array, ms: Array, cm: Array, it: Array, tl: Array, sp: int,
     gr: Array, D_sel: Array, M_o3: Array, I_dot3: Array, mg: float, g_so: Array, y0: Array,
-    F0: Array, ok: bool, tau: Array, h: float, work: tuple, k: int,
+    F0: Array, ok: bool, tau: Array, h: float, work: tuple, k: int, kkt: tuple,
 ) -> tuple[int, Array, Array]:  # fmt: skip
     """:func:`rkmk4_step` before the projection, from ``y0 = [V_so; q; qdot]`` with the first
     stage's rates ``F0`` (``ok``: its KKT matrix was regular) already known (a tracking tick
     has solved that stage's KKT system for the fingers' wrench: the same matrix, torques and
-    right side); the later stages' arm terms in slot ``k`` of :func:`arm_slots`' ``work``.
+    right side); the later stages' arm terms in slot ``k`` of :func:`arm_slots`' ``work``,
+    their KKT solves in :func:`kkt_space`'s ``kkt``.
 
     Returns:
         ``(status, g_raw, y1)`` as :func:`rkmk4_step`'s first three.
@@ -415,8 +442,9 @@ def rkmk4_step_from(
         g = _compose(g_so, _exp_se3(xi))
         arm_at(pl, ax, rv, ms, cm, it, tl, sp, gr, y[6 : 6 + n], y[6 + n :], work, k)
         ok &= stage_rates(
-            G[k], Jw[k], Jdw[k], Mw[k], Bw[k], D_sel, M_o3[i], I_dot3[i], mg, g, y, tau, F[s + 1]
-        )
+            G[k], Jw[k], Jdw[k], Mw[k], Bw[k], D_sel, M_o3[i], I_dot3[i], mg, g, y, tau,
+            F[s + 1], kkt,
+        )  # fmt: skip
         K[s + 1] = _dexpinv(xi, y[:6])
     if not ok:
         return 1, np.empty((0, 0)), y0

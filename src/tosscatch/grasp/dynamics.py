@@ -57,6 +57,7 @@ from tosscatch.grasp._kernels import constraint_residuals as constraint_residual
 from tosscatch.grasp._kernels import euler_pose as euler_pose
 from tosscatch.grasp._kernels import kkt_factor as kkt_factor
 from tosscatch.grasp._kernels import kkt_solve_factored as kkt_solve_factored
+from tosscatch.grasp._kernels import kkt_space as kkt_space
 from tosscatch.grasp._kernels import project as project
 from tosscatch.grasp._kernels import rkmk4_step as rkmk4_step
 from tosscatch.grasp._kernels import rkmk4_step_from as rkmk4_step_from
