@@ -7,7 +7,8 @@ small products, whose dispatch costs far more than the arithmetic on these 6 x 1
 
 - ``F_o = M_o (Vdot_d - K_d (V_so - V_d)) + phi_o`` (Satici eq. (15));
 - ``Lambda`` from ``A_o^T Lambda = F_o``, ``A M^-1 Phi`` and ``A M^-1 A^T Lambda`` by Gaussian
-  elimination with partial pivoting (what LAPACK's ``gesv`` does);
+  elimination with partial pivoting (what LAPACK's ``gesv`` does) on ``M = diag(M_o, M_r)``
+  block by block, ``M_r`` factored once for these and ``G``;
 - ``G = A_r M_r^-1`` (``G^T = M_r^-1 A_r^T``, ``M_r`` symmetric) and the torque closest to
   ``tau_ref`` with ``G tau = rhs``: ``tau_ref`` plus the minimum-norm solution of
   ``G x = rhs - G tau_ref``, from the Householder QR of ``G^T = Q R``: ``x = Q R^-T r``
@@ -149,22 +150,30 @@ def toss_torques(
             s += M_o[i, j] * accel[j]
         F_o[i, 0] = s
     A_o_t = np.empty((6, 6))  # A_o^T
-    A_r_t = np.empty((n, 6))  # A_r^T
     for r in range(6):
         for j in range(6):
             A_o_t[j, r] = A[r, j]
-        for j in range(n):
-            A_r_t[j, r] = A[r, 6 + j]
     Lam, ok_o = _solve(A_o_t, F_o)
-    rhs_M = np.empty((nv, 2))  # [Phi, A^T Lambda]
+    # M^-1 [Phi, A^T Lambda] block by block (M = diag(M_o, M_r): partial pivoting on M does
+    # the same operations on each block), M_r's rows beside A_r^T: one factorisation of M_r
+    Mi = np.empty((nv, 2))  # [Phi, A^T Lambda], then M^-1 of it
+    Mi_r = np.empty((n, 2 + 6))  # its arm rows, then A_r^T; then M_r^-1 of them
     for i in range(nv):
-        rhs_M[i, 0] = Phi[i]
         s = 0.0
         for r in range(6):
             s += A[r, i] * Lam[r, 0]
-        rhs_M[i, 1] = s
-    Mi, ok_m = _solve(M, rhs_M)
-    Gt, ok_r = _solve(M_r, A_r_t)  # G^T = M_r^-1 A_r^T
+        if i < 6:
+            Mi[i, 0], Mi[i, 1] = Phi[i], s
+        else:
+            Mi_r[i - 6, 0], Mi_r[i - 6, 1] = Phi[i], s
+    for j in range(n):
+        for r in range(6):
+            Mi_r[j, 2 + r] = A[r, 6 + j]  # A_r^T
+    ok_m = solve_in_place(M[:6, :6].copy(), Mi[:6])
+    ok_r = solve_in_place(M_r.copy(), Mi_r)
+    for j in range(n):
+        Mi[6 + j, 0], Mi[6 + j, 1] = Mi_r[j, 0], Mi_r[j, 1]
+    Gt = Mi_r[:, 2:]  # G^T = M_r^-1 A_r^T
     rhs = np.empty(6)
     for r in range(6):
         s = 0.0
