@@ -1,12 +1,15 @@
-"""Gaussian elimination with partial pivoting as numba kernels, shared by the compiled
-kernels that solve small dense systems (the grasp's KKT system, the toss law's).
+"""Gaussian elimination with partial pivoting and Cholesky's factorisation as numba kernels,
+shared by the compiled kernels that solve small dense systems (the grasp's KKT system and its
+reduced mass matrix, the toss law's).
 
 LAPACK's ``getrf`` / ``getrs`` do the same pivoting; kernels of their own avoid the call's
 overhead from inside other kernels. :func:`lu_factor_in_place` keeps the multipliers and the
 pivots, so that a matrix solved for several right sides (the tracking tick's KKT system
 under two torques) is factored once; :func:`solve_in_place` is the pair on one right side,
 the same operations in the same order as eliminating the right side along with the matrix.
-Each caller keeps its NumPy reference test.
+:func:`cholesky_in_place` and :func:`cholesky_solve_in_place` are LAPACK's ``potrf`` /
+``potrs`` for a symmetric positive-definite matrix. Each caller keeps its NumPy reference
+test.
 """
 
 from __future__ import annotations
@@ -17,7 +20,10 @@ from numba import njit
 
 from tosscatch._validate import Array
 
-__all__ = ["lu_factor_in_place", "lu_solve_in_place", "solve_in_place"]
+__all__ = [
+    "cholesky_in_place", "cholesky_solve_in_place", "lu_factor_in_place", "lu_solve_in_place",
+    "solve_in_place",
+]  # fmt: skip
 
 Pivots = npt.NDArray[np.int64]  # the row swapped into place at each step
 
@@ -84,3 +90,43 @@ def solve_in_place(K: Array, X: Array) -> bool:
         return False
     lu_solve_in_place(K, piv, X)
     return True
+
+
+@njit(cache=True)
+def cholesky_in_place(H: Array) -> bool:
+    """Overwrite the lower triangle of the symmetric ``H`` (m, m) with ``L``, ``H = L L^T``;
+    ``False`` (``H`` partly overwritten) when a pivot is not positive: ``H`` is not positive
+    definite to rounding (a NaN entry is not reported: it propagates into ``L``, as a
+    non-finite matrix does through :func:`lu_factor_in_place`, for the caller's finiteness
+    check)."""
+    m = H.shape[0]
+    for j in range(m):
+        d = H[j, j]
+        for k in range(j):
+            d -= H[j, k] * H[j, k]
+        if d <= 0.0:
+            return False
+        d = np.sqrt(d)
+        H[j, j] = d
+        for i in range(j + 1, m):
+            s = H[i, j]
+            for k in range(j):
+                s -= H[i, k] * H[j, k]
+            H[i, j] = s / d
+    return True
+
+
+@njit(cache=True)
+def cholesky_solve_in_place(L: Array, x: Array) -> None:
+    """Overwrite ``x`` (m,) with ``H^-1 x`` from :func:`cholesky_in_place`'s ``L``."""
+    m = L.shape[0]
+    for i in range(m):  # L z = x
+        s = x[i]
+        for k in range(i):
+            s -= L[i, k] * x[k]
+        x[i] = s / L[i, i]
+    for i in range(m - 1, -1, -1):  # L^T x = z
+        s = x[i]
+        for k in range(i + 1, m):
+            s -= L[k, i] * x[k]
+        x[i] = s / L[i, i]

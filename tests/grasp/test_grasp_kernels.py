@@ -134,3 +134,39 @@ def test_system_terms_from_the_chains_bias_equal_those_from_pinocchios_c_and_n(s
     )
     for ours, theirs in zip(got, ref, strict=True):
         np.testing.assert_allclose(ours, theirs, rtol=1e-12, atol=1e-11)
+
+
+@pytest.mark.parametrize(("seed", "variable"), [(0, False), (1, True), (2, False)])
+def test_the_eliminated_constraint_gives_the_kkt_solution(seed: int, variable: bool) -> None:
+    """``attached_terms`` / ``attached_rates`` (the arm's ``n`` unknowns, the constraint
+    eliminated) against ``numpy.linalg.solve`` of the full KKT matrix of eq. (11) at a state
+    off the grasp, under two torques: the same accelerations, and the fingers' wrench
+    ``M_o Vdot_so + phi_o`` equal to ``D_sel^T Lambda``."""
+    system = make_system(variable_shape=variable)
+    rng = np.random.default_rng(40 + seed)
+    q, qdot = random_arm_state(rng, speed=2.0)
+    g_so, V_so = random_pose(rng), rng.normal(size=6)
+    D_sel = np.ascontiguousarray(system.grasp.D[list(system.grasp.rows)])
+    M_o, I_dot = system.dough.mass_matrix(0.01), system.dough.inertia_rate(0.01)
+    mg = system.dough.mass * 9.81
+    arm = system.robot.dynamics_terms(q, qdot)
+    M, Phi, A, chi, _ = _kernels.system_terms(
+        D_sel, M_o, I_dot, mg, arm.M, arm.C, arm.N, arm.J_body, arm.Jdot_body, arm.g_st, g_so,
+        V_so, qdot,
+    )  # fmt: skip
+    K = np.block([[M, -A.T], [-A, np.zeros((6, 6))]])
+    H, r0 = np.empty((7, 7)), np.empty(7)
+    AdJ, acc0, phi_o, ok = _kernels.attached_terms(
+        M_o, I_dot, mg, arm.M, arm.C @ qdot + arm.N, arm.J_body, arm.Jdot_body, arm.g_st, g_so,
+        V_so, qdot, H, r0,
+    )  # fmt: skip
+    assert ok
+    qddot, Vdot = np.empty(7), np.empty(6)
+    for tau in 20.0 * rng.normal(size=(2, 7)):
+        ref = np.linalg.solve(K, np.concatenate((np.concatenate((np.zeros(6), tau)) - Phi, chi)))
+        _kernels.attached_rates(H, r0, AdJ, acc0, tau, qddot, Vdot)
+        scale = np.max(np.abs(ref[:13]))
+        np.testing.assert_allclose(Vdot, ref[:6], rtol=1e-10, atol=1e-11 * scale)
+        np.testing.assert_allclose(qddot, ref[6:13], rtol=1e-10, atol=1e-11 * scale)
+        F_ref = D_sel.T @ ref[13:]
+        np.testing.assert_allclose(M_o @ Vdot + phi_o, F_ref, atol=1e-10 * np.abs(F_ref).max())

@@ -42,11 +42,10 @@ from tosscatch._validate import Array
 from tosscatch.grasp.dynamics import (
     arm_at,
     arm_slots,
+    attached_rates,
+    attached_terms,
     constraint_residuals,
     euler_pose,
-    kkt_factor,
-    kkt_solve_factored,
-    kkt_space,
     project,
     rkmk4_step_from,
     stage_rates,
@@ -211,10 +210,10 @@ def toss_torques(
 def tick_workspace(n: int) -> tuple[tuple, tuple]:
     """What :func:`tick_from` writes into, allocated once per run of ticks: the arm's terms
     at three states (:func:`~tosscatch.grasp.dynamics.arm_slots`: the tick's state, the
-    look-ahead and stages, the step's end) and a KKT system's room
-    (:func:`~tosscatch.grasp.dynamics.kkt_space`: the state's factors, kept for its two
+    look-ahead and stages, the step's end) and the room of the eliminated system
+    (:func:`~tosscatch.grasp.dynamics.attached_terms`: the state's factor, kept for its two
     solves, then the stages')."""
-    return arm_slots(n, 3), kkt_space(12 + n)
+    return arm_slots(n, 3), (np.empty((n, n)), np.empty(n))
 
 
 @njit(cache=True)
@@ -284,9 +283,11 @@ def tick_from(
     """One control tick of :func:`tosscatch.planning.toss.track_motion` from the arm's terms
     at the state, slot ``c`` of :func:`tick_workspace`'s ``work``.
 
-    The grasp terms at the state, whose KKT matrix is factored once for its two solves (the
-    Euler look-ahead ``h = dt/2`` under ``tau_prev``; the fingers' wrench ``D_sel^T Lambda``
-    under the new torques, which is also the first RKMK4 stage); :func:`_law_at_lookahead`;
+    The grasp DAE at the state with its constraint eliminated
+    (:func:`~tosscatch.grasp.dynamics.attached_terms`: the reduced mass matrix factored once
+    for its two solves, the Euler look-ahead ``h = dt/2`` under ``tau_prev`` and, under the
+    new torques, the first RKMK4 stage and the fingers' wrench ``D_sel^T Lambda = M_o
+    Vdot_so + phi_o``); :func:`_law_at_lookahead`;
     the ``S`` projected RKMK4 substeps (``M_o_steps`` (S, 3, 6, 6) and ``I_dot_steps`` (S, 3,
     3, 3) their stage inertias; ``M_o2``, ``I_dot2``: the dough's at the state and the
     look-ahead). ``ref`` = ``[V_so; Vdot_so; tau; q; qdot]`` of the plan at the tick's
@@ -294,40 +295,40 @@ def tick_from(
 
     Returns:
         ``(status, slot, tau, F_o, g_so, V_so, q, qdot)`` at the end of the tick, the arm's
-        terms there in ``slot``: status 0 (done), 1 (a singular KKT matrix or a rank-deficient
-        law: the caller redoes the tick by the NumPy path) or 2 (a substep not finite); the
-        rest undefined unless 0.
+        terms there in ``slot``: status 0 (done), 1 (a reduced mass matrix not positive
+        definite or a rank-deficient law: the caller redoes the tick by the NumPy path) or 2
+        (a substep not finite); the rest undefined unless 0.
     """
     n = q.shape[0]
-    arms, kkt = work
-    K, piv, x = kkt
+    arms, (H, r0) = work
     G, J, Jd, Mr, B = arms[0], arms[1], arms[2], arms[3], arms[4]
-    M, Phi, A, chi, _ = system_terms_bias(
-        D_sel, M_o2[0], I_dot2[0], mg, Mr[c], B[c], J[c], Jd[c], G[c], g_so, V_so, qdot
+    M_o = M_o2[0]
+    AdJ, acc0, phi_o, regular = attached_terms(
+        M_o, I_dot2[0], mg, Mr[c], B[c], J[c], Jd[c], G[c], g_so, V_so, qdot, H, r0
     )
     e = np.empty(0)
-    if not kkt_factor(M, A, K, piv):
+    if not regular:
         return 1, c, e, e, g_so, V_so, q, qdot
-    kkt_solve_factored(K, piv, Phi, chi, tau_prev, x)
+    rates = np.empty(6 + n)  # [Vdot_so; qddot] at the state, under tau_prev
+    attached_rates(H, r0, AdJ, acc0, tau_prev, rates[6:], rates[:6])
     scratch, end = (c + 1) % 3, (c + 2) % 3
     tau, ok = _law_at_lookahead(
         pl, ax, rv, ms, cm, it, tl, sp, gr, D_sel, M_o2[1], I_dot2[1], mg, g_so, V_so, q,
-        qdot, x[:, 0], ref, K_d, kp, kv, 0.5 * dt, arms, scratch,
+        qdot, rates, ref, K_d, kp, kv, 0.5 * dt, arms, scratch,
     )  # fmt: skip
     if not ok:
         return 1, c, e, e, g_so, V_so, q, qdot
-    kkt_solve_factored(K, piv, Phi, chi, tau, x)
-    F_o = np.zeros(6)  # D_sel^T Lambda
-    for r in range(6):
-        for k in range(6):
-            F_o[k] += D_sel[r, k] * x[6 + n + r, 0]
-    # that solve is the first substep's first stage (the state, its terms, tau): its rates
+    # under tau: the first substep's first stage (the state, its terms, tau), and the
+    # fingers' wrench F_o = D_sel^T Lambda = M_o Vdot_so + phi_o
     first = np.empty(6 + 2 * n)
+    attached_rates(H, r0, AdJ, acc0, tau, first[6 + n :], first[:6])
+    first[6 : 6 + n] = qdot
+    F_o = np.empty(6)
     for i in range(6):
-        first[i] = x[i, 0]
-    for i in range(n):
-        first[6 + i] = qdot[i]
-        first[6 + n + i] = x[6 + i, 0]
+        s = phi_o[i]
+        for k in range(6):
+            s += M_o[i, k] * first[k]
+        F_o[i] = s
     g, V, qq, qd = g_so, V_so, q, qdot
     h_s = dt / M_o_steps.shape[0]
     y0 = np.empty(6 + 2 * n)
@@ -338,12 +339,12 @@ def tick_from(
         ok = True
         if s > 0:  # rkmk4_step's first stage (one call site of the step: it compiles once)
             ok = stage_rates(
-                G[c], J[c], Jd[c], Mr[c], B[c], D_sel, M_o_steps[s, 0], I_dot_steps[s, 0], mg,
-                g, y0, tau, first, kkt,
+                G[c], J[c], Jd[c], Mr[c], B[c], M_o_steps[s, 0], I_dot_steps[s, 0], mg, g, y0,
+                tau, first, H, r0,
             )  # fmt: skip
         st, g_raw, y1 = rkmk4_step_from(
-            pl, ax, rv, ms, cm, it, tl, sp, gr, D_sel, M_o_steps[s], I_dot_steps[s], mg, g, y0,
-            first, ok, tau, h_s, arms, scratch, kkt,
+            pl, ax, rv, ms, cm, it, tl, sp, gr, M_o_steps[s], I_dot_steps[s], mg, g, y0, first,
+            ok, tau, h_s, arms, scratch, H, r0,
         )  # fmt: skip
         if st != 0:
             return st, c, tau, F_o, g_raw, y1[:6].copy(), q, qdot

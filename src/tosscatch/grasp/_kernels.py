@@ -8,21 +8,28 @@ expressions: they compile faster):
 - :func:`system_terms`: the dough's ``M_o`` and ``phi_o`` (Satici eq. (9)), ``M``, ``Phi``,
   the independent rows ``A = D_sel [I6, -Ad_{g_ot} J]`` and
   ``chi = D_sel ([V_so, Ad_{g_ot} J qdot] - Ad_{g_ot} Jdot qdot)`` (derivation in
-  :mod:`tosscatch.grasp.contacts`);
+  :mod:`tosscatch.grasp.contacts`; :func:`system_terms_bias`: the same from the arm's
+  bias ``C qdot + N``);
 - :func:`kkt_solve`: ``[[M, -A^T], [-A, 0]] [Vdot; Lambda] = [T - Phi; chi]`` by Gaussian
-  elimination with partial pivoting (what LAPACK's ``gesv`` does; the matrix is 19 x 19);
+  elimination with partial pivoting (what LAPACK's ``gesv`` does; the matrix is 19 x 19;
+  :func:`kkt_factor` and :func:`kkt_solve_factored`: the factors kept, for several torques);
+- :func:`attached_terms`, :func:`attached_rates`: the same solution with the constraint
+  eliminated (the object block ``A_o = D_sel`` is invertible), from the ``n`` x ``n``
+  reduced mass matrix ``M_r + (Ad J)^T M_o Ad J`` by Cholesky: the integrator's stages;
 - :func:`rkmk4_step`: a whole RKMK4 step of :meth:`~tosscatch.grasp.GraspedSystem.step`,
-  its four stages' arm terms by the compiled chain (:mod:`tosscatch.robots.chain`), then the
-  two kernels above, the SE(3) exponential and ``dexp^-1`` on the dough's pose, and the
-  projection with the arm's terms at the new state (:func:`rkmk4_step_from`: the same from
-  a first stage already solved);
+  its four stages' arm terms by the compiled chain (:mod:`tosscatch.robots.chain`; the later
+  three by :func:`~tosscatch.robots.chain.dynamics_bias_into`, into :func:`arm_slots`),
+  each stage's rates (:func:`stage_rates`), the SE(3) exponential and ``dexp^-1`` on the
+  dough's pose, and the projection with the arm's terms at the new state
+  (:func:`rkmk4_step_from`: the stages from a first one already solved);
 - :func:`constraint_residuals`: :meth:`~tosscatch.grasp.GraspedSystem.residuals` (the
   velocity residual on all 4k rows and the norm of the pose error's logarithm), for the
   compiled tracking loop's log.
 
-The tests compare the first two with the NumPy formulas of :mod:`tosscatch.grasp.contacts`
-and ``numpy.linalg.solve``, the step with the NumPy step on Pinocchio's terms, the residuals
-with :meth:`~tosscatch.grasp.GraspedSystem.residuals` (Pinocchio's ``log6``).
+The tests compare the system terms with the NumPy formulas of :mod:`tosscatch.grasp.contacts`,
+the solves (factored, eliminated) with ``numpy.linalg.solve`` of the KKT matrix, the step
+with the NumPy step on Pinocchio's terms, the residuals with
+:meth:`~tosscatch.grasp.GraspedSystem.residuals` (Pinocchio's ``log6``).
 """
 
 from __future__ import annotations
@@ -30,14 +37,20 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from tosscatch._gauss import Pivots, lu_factor_in_place, lu_solve_in_place
+from tosscatch._gauss import (
+    Pivots,
+    cholesky_in_place,
+    cholesky_solve_in_place,
+    lu_factor_in_place,
+    lu_solve_in_place,
+)
 from tosscatch._validate import Array
 from tosscatch.robots.chain import dynamics_bias_into, dynamics_terms_unchecked
 
 __all__ = [
-    "arm_at", "arm_slots", "constraint_residuals", "euler_pose", "kkt_factor", "kkt_solve",
-    "kkt_solve_factored", "kkt_space", "project", "rkmk4_step", "rkmk4_step_from", "stage_rates",
-    "system_terms", "system_terms_bias",
+    "arm_at", "arm_slots", "attached_rates", "attached_terms", "constraint_residuals",
+    "euler_pose", "kkt_factor", "kkt_solve", "kkt_solve_factored", "project", "rkmk4_step",
+    "rkmk4_step_from", "stage_rates", "system_terms", "system_terms_bias",
 ]  # fmt: skip
 
 
@@ -121,6 +134,96 @@ def system_terms(
 
 
 @njit(cache=True)
+def _hand_in_dough(
+    g_so: Array, g_st: Array, J: Array, Jdot: Array, V_so: Array, qdot: Array
+) -> tuple[Array, Array]:
+    """``(Ad_{g_ot} J, a_t - [V_so, V_t])``: the dough's body twist per joint rate of the
+    attached hand, and its body acceleration at ``qddot = 0`` (``V_t = Ad_{g_ot} J qdot``,
+    ``a_t = Ad_{g_ot} Jdot qdot``; derivation in :mod:`tosscatch.grasp.contacts`)."""
+    n = qdot.shape[0]
+    Ad = _relative_adjoint(g_so, g_st)
+    AdJ = np.zeros((6, n))  # Ad_{g_ot} J
+    V_t = np.zeros(6)  # Ad_{g_ot} J qdot
+    a_t = np.zeros(6)  # Ad_{g_ot} Jdot qdot
+    Jq = np.zeros(6)
+    Jdq = np.zeros(6)
+    for i in range(6):
+        for j in range(n):
+            Jq[i] += J[i, j] * qdot[j]
+            Jdq[i] += Jdot[i, j] * qdot[j]
+    for i in range(6):
+        for k in range(6):
+            for j in range(n):
+                AdJ[i, j] += Ad[i, k] * J[k, j]
+            V_t[i] += Ad[i, k] * Jq[k]
+            a_t[i] += Ad[i, k] * Jdq[k]
+    b = _bracket(V_so, V_t)
+    for i in range(6):
+        a_t[i] -= b[i]
+    return AdJ, a_t
+
+
+@njit(cache=True)
+def attached_terms(
+    M_o: Array, I_dot: Array, mg: float, M_r: Array, bias: Array, J: Array, Jdot: Array,
+    g_st: Array, g_so: Array, V_so: Array, qdot: Array, H: Array, r0: Array,
+) -> tuple[Array, Array, Array, bool]:  # fmt: skip
+    """Satici eq. (11) with the constraint eliminated: ``H`` (n, n) the Cholesky factor of
+    ``M_r + (Ad J)^T M_o Ad J`` and ``r0`` (n,) = ``bias + (Ad J)^T (M_o acc0 + phi_o)``,
+    so that ``qddot = H^-1 (tau - r0)`` and ``Vdot_so = Ad J qddot + acc0``; returns
+    ``(Ad J, acc0, phi_o, True)`` (``False``: ``H`` not positive definite).
+
+    The independent rows' object block ``A_o = D_sel`` is invertible, so ``A Vdot + chi = 0``
+    gives ``Vdot_so = Ad J qddot + acc0`` (:func:`_hand_in_dough`; ``D_sel^-1 chi = -acc0``),
+    the object's rows ``F_o = D_sel^T Lambda = M_o Vdot_so + phi_o`` and the arm's
+    ``M_r qddot + bias = tau + A_r^T Lambda = tau - (Ad J)^T F_o``: the KKT solution, from
+    the arm's ``n`` unknowns instead of ``12 + n``."""
+    n = qdot.shape[0]
+    phi_o = _dough_bias(M_o, I_dot, mg, g_so, V_so)
+    AdJ, acc0 = _hand_in_dough(g_so, g_st, J, Jdot, V_so, qdot)
+    W = np.empty((6, n))  # M_o Ad J
+    w = np.empty(6)  # M_o acc0 + phi_o
+    for i in range(6):
+        s = phi_o[i]
+        for k in range(6):
+            s += M_o[i, k] * acc0[k]
+        w[i] = s
+        for j in range(n):
+            s = 0.0
+            for k in range(6):
+                s += M_o[i, k] * AdJ[k, j]
+            W[i, j] = s
+    for i in range(n):
+        s = bias[i]
+        for k in range(6):
+            s += AdJ[k, i] * w[k]
+        r0[i] = s
+        for j in range(i + 1):
+            s = M_r[i, j]
+            for k in range(6):
+                s += AdJ[k, i] * W[k, j]
+            H[i, j] = s
+            H[j, i] = s
+    return AdJ, acc0, phi_o, cholesky_in_place(H)
+
+
+@njit(cache=True)
+def attached_rates(
+    H: Array, r0: Array, AdJ: Array, acc0: Array, tau: Array, qddot: Array, Vdot: Array
+) -> None:
+    """``qddot`` (n,) and ``Vdot_so`` (6,) under ``tau`` from :func:`attached_terms`."""
+    n = tau.shape[0]
+    for i in range(n):
+        qddot[i] = tau[i] - r0[i]
+    cholesky_solve_in_place(H, qddot)
+    for i in range(6):
+        s = acc0[i]
+        for j in range(n):
+            s += AdJ[i, j] * qddot[j]
+        Vdot[i] = s
+
+
+@njit(cache=True)
 def system_terms_bias(
     D_sel: Array, M_o: Array, I_dot: Array, mg: float, M_r: Array, bias: Array, J: Array,
     Jdot: Array, g_st: Array, g_so: Array, V_so: Array, qdot: Array,
@@ -139,29 +242,13 @@ def system_terms_bias(
         for j in range(n):
             M[6 + i, 6 + j] = M_r[i, j]
         Phi[6 + i] = bias[i]
-    Ad = _relative_adjoint(g_so, g_st)
-    AdJ = np.zeros((6, n))  # Ad_{g_ot} J
-    V_t = np.zeros(6)  # Ad_{g_ot} J qdot
-    a_t = np.zeros(6)  # Ad_{g_ot} Jdot qdot
-    Jq = np.zeros(6)
-    Jdq = np.zeros(6)
-    for i in range(6):
-        for j in range(n):
-            Jq[i] += J[i, j] * qdot[j]
-            Jdq[i] += Jdot[i, j] * qdot[j]
-    for i in range(6):
-        for k in range(6):
-            for j in range(n):
-                AdJ[i, j] += Ad[i, k] * J[k, j]
-            V_t[i] += Ad[i, k] * Jq[k]
-            a_t[i] += Ad[i, k] * Jdq[k]
-    b = _bracket(V_so, V_t)
+    AdJ, acc0 = _hand_in_dough(g_so, g_st, J, Jdot, V_so, qdot)
     A = np.zeros((6, 6 + n))
     chi = np.zeros(6)
     for r in range(6):
         for k in range(6):
             A[r, k] = D_sel[r, k]
-            chi[r] += D_sel[r, k] * (b[k] - a_t[k])
+            chi[r] += D_sel[r, k] * -acc0[k]  # chi = D_sel (b - a_t)
         for j in range(n):
             s = 0.0
             for k in range(6):
@@ -317,36 +404,25 @@ def _bias_of(C: Array, N: Array, qdot: Array) -> Array:
 
 
 @njit(cache=True)
-def kkt_space(size: int) -> tuple[Array, Pivots, Array]:
-    """Room for one KKT system of ``size`` unknowns: its factors, pivots and a right side
-    (:func:`kkt_factor`, :func:`kkt_solve_factored`), allocated once by a loop of steps."""
-    return np.empty((size, size)), np.empty(size, dtype=np.int64), np.empty((size, 1))
-
-
-@njit(cache=True)
 def stage_rates(
-    g_st: Array, J: Array, Jdot: Array, M_r: Array, bias: Array, D_sel: Array, M_o: Array,
-    I_dot: Array, mg: float, g_so: Array, y: Array, tau: Array, F: Array, kkt: tuple,
+    g_st: Array, J: Array, Jdot: Array, M_r: Array, bias: Array, M_o: Array, I_dot: Array,
+    mg: float, g_so: Array, y: Array, tau: Array, F: Array, H: Array, r0: Array,
 ) -> bool:  # fmt: skip
     """``F = [Vdot_so; qdot; qddot]`` at one integrator stage ``(g_so, y = [V_so; q; qdot])``
-    from the arm's terms there (``bias = C qdot + N``): :func:`system_terms_bias` and the
-    KKT solve in :func:`kkt_space`'s ``kkt`` (``False``, ``F`` NaN: the KKT matrix is
-    singular)."""
+    from the arm's terms there (``bias = C qdot + N``): :func:`attached_terms` (``H``,
+    ``r0`` its room) and :func:`attached_rates` (``False``, ``F`` NaN: ``H`` is not
+    positive definite)."""
     n = (y.shape[0] - 6) // 2
     V_so, qdot = y[:6], y[6 + n :]
-    M, Phi, A, chi, _ = system_terms_bias(
-        D_sel, M_o, I_dot, mg, M_r, bias, J, Jdot, g_st, g_so, V_so, qdot
+    AdJ, acc0, _, ok = attached_terms(
+        M_o, I_dot, mg, M_r, bias, J, Jdot, g_st, g_so, V_so, qdot, H, r0
     )
-    K, piv, x = kkt
-    if not kkt_factor(M, A, K, piv):
+    if not ok:
         F[:] = np.nan
         return False
-    kkt_solve_factored(K, piv, Phi, chi, tau, x)
-    for i in range(6):
-        F[i] = x[i, 0]
+    attached_rates(H, r0, AdJ, acc0, tau, F[6 + n :], F[:6])
     for i in range(n):
         F[6 + i] = qdot[i]
-        F[6 + n + i] = x[6 + i, 0]
     return True
 
 
@@ -372,8 +448,8 @@ def project(g_st: Array, J: Array, qdot: Array, g_to: Array, Ad_ot: Array) -> tu
 @njit(cache=True)
 def rkmk4_step(
     pl: Array, ax: Array, rv: Array, ms: Array, cm: Array, it: Array, tl: Array, sp: int,
-    gr: Array, D_sel: Array, M_o3: Array, I_dot3: Array, mg: float, g_to: Array,
-    Ad_ot: Array, g_so: Array, V_so: Array, q: Array, qdot: Array, g_st0: Array, J0: Array,
+    gr: Array, M_o3: Array, I_dot3: Array, mg: float, g_to: Array, Ad_ot: Array,
+    g_so: Array, V_so: Array, q: Array, qdot: Array, g_st0: Array, J0: Array,
     Jdot0: Array, M0: Array, C0: Array, N0: Array, tau: Array, h: float,
 ) -> tuple[int, Array, Array, Array, Array, Array, Array, Array, Array, Array, Array]:  # fmt: skip
     """One RKMK4 step of the grasp DAE (:meth:`GraspedSystem.step`), all four stages here.
@@ -397,13 +473,11 @@ def rkmk4_step(
     y0[6 + n :] = qdot
     F0 = np.empty(6 + 2 * n)
     b0 = _bias_of(C0, N0, qdot)
-    kkt = kkt_space(12 + n)
-    ok = stage_rates(
-        g_st0, J0, Jdot0, M0, b0, D_sel, M_o3[0], I_dot3[0], mg, g_so, y0, tau, F0, kkt
-    )
+    H, r0 = np.empty((n, n)), np.empty(n)
+    ok = stage_rates(g_st0, J0, Jdot0, M0, b0, M_o3[0], I_dot3[0], mg, g_so, y0, tau, F0, H, r0)
     st, g_raw, y1 = rkmk4_step_from(
-        pl, ax, rv, ms, cm, it, tl, sp, gr, D_sel, M_o3, I_dot3, mg, g_so, y0, F0, ok, tau, h,
-        arm_slots(n, 1), 0, kkt,
+        pl, ax, rv, ms, cm, it, tl, sp, gr, M_o3, I_dot3, mg, g_so, y0, F0, ok, tau, h,
+        arm_slots(n, 1), 0, H, r0,
     )  # fmt: skip
     e = np.empty((0, 0))
     if st != 0:
@@ -418,14 +492,14 @@ def rkmk4_step(
 @njit(cache=True)
 def rkmk4_step_from(
     pl: Array, ax: Array, rv: Array, ms: Array, cm: Array, it: Array, tl: Array, sp: int,
-    gr: Array, D_sel: Array, M_o3: Array, I_dot3: Array, mg: float, g_so: Array, y0: Array,
-    F0: Array, ok: bool, tau: Array, h: float, work: tuple, k: int, kkt: tuple,
+    gr: Array, M_o3: Array, I_dot3: Array, mg: float, g_so: Array, y0: Array, F0: Array,
+    ok: bool, tau: Array, h: float, work: tuple, k: int, H: Array, r0: Array,
 ) -> tuple[int, Array, Array]:  # fmt: skip
     """:func:`rkmk4_step` before the projection, from ``y0 = [V_so; q; qdot]`` with the first
     stage's rates ``F0`` (``ok``: its KKT matrix was regular) already known (a tracking tick
     has solved that stage's KKT system for the fingers' wrench: the same matrix, torques and
     right side); the later stages' arm terms in slot ``k`` of :func:`arm_slots`' ``work``,
-    their KKT solves in :func:`kkt_space`'s ``kkt``.
+    their :func:`stage_rates` in ``H``, ``r0``.
 
     Returns:
         ``(status, g_raw, y1)`` as :func:`rkmk4_step`'s first three.
@@ -442,8 +516,8 @@ def rkmk4_step_from(
         g = _compose(g_so, _exp_se3(xi))
         arm_at(pl, ax, rv, ms, cm, it, tl, sp, gr, y[6 : 6 + n], y[6 + n :], work, k)
         ok &= stage_rates(
-            G[k], Jw[k], Jdw[k], Mw[k], Bw[k], D_sel, M_o3[i], I_dot3[i], mg, g, y, tau,
-            F[s + 1], kkt,
+            G[k], Jw[k], Jdw[k], Mw[k], Bw[k], M_o3[i], I_dot3[i], mg, g, y, tau, F[s + 1], H,
+            r0,
         )  # fmt: skip
         K[s + 1] = _dexpinv(xi, y[:6])
     if not ok:

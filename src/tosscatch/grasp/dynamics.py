@@ -28,11 +28,15 @@ each step (before projection) is reported so that it can be judged.
 
 Computation: the arm's terms come from the compiled chain (:mod:`tosscatch.robots.chain`,
 one kernel for ``g_st``, ``J``, ``Jdot``, ``M``, ``C``, ``N``), and :meth:`GraspedSystem.step`
-is one kernel (:func:`tosscatch.grasp._kernels.rkmk4_step`: the four stages' arm terms,
-system terms and KKT solves, the RKMK4 update on the dough's pose, the projection and the
-arm's terms at the new state, which the next control tick reuses), so a step never returns
-to Python between stages. The NumPy path on Pinocchio's terms (``_compiled = False``) is
-kept as the independent reference the tests compare it with.
+is one kernel (:func:`tosscatch.grasp._kernels.rkmk4_step`: the four stages' arm terms
+(the later three with the bias ``C qdot + N`` by RNEA instead of ``C``), each stage's
+accelerations from the arm's ``n`` unknowns with the constraint eliminated (``A_o = D_sel``
+is invertible: :func:`~tosscatch.grasp._kernels.attached_terms`, the KKT solution of eq.
+(11) by a Cholesky factorisation of ``M_r + (Ad J)^T M_o Ad J``), the RKMK4 update on the
+dough's pose, the projection and the arm's terms at the new state, which the next control
+tick reuses), so a step never returns to Python between stages. The NumPy path on
+Pinocchio's terms (``_compiled = False``) is kept as the independent reference the tests
+compare it with.
 """
 
 from __future__ import annotations
@@ -53,11 +57,10 @@ from tosscatch.grasp import _kernels
 # the compiled pieces other rooms' kernels call (the toss law's tracking tick and loop)
 from tosscatch.grasp._kernels import arm_at as arm_at
 from tosscatch.grasp._kernels import arm_slots as arm_slots
+from tosscatch.grasp._kernels import attached_rates as attached_rates
+from tosscatch.grasp._kernels import attached_terms as attached_terms
 from tosscatch.grasp._kernels import constraint_residuals as constraint_residuals
 from tosscatch.grasp._kernels import euler_pose as euler_pose
-from tosscatch.grasp._kernels import kkt_factor as kkt_factor
-from tosscatch.grasp._kernels import kkt_solve_factored as kkt_solve_factored
-from tosscatch.grasp._kernels import kkt_space as kkt_space
 from tosscatch.grasp._kernels import project as project
 from tosscatch.grasp._kernels import rkmk4_step as rkmk4_step
 from tosscatch.grasp._kernels import rkmk4_step_from as rkmk4_step_from
@@ -384,7 +387,7 @@ class GraspedSystem:
         M_o3, I_dot3 = self._stage_inertias(t0, h)
         a0 = self._arm_terms(state.q, state.qdot)  # cached by the previous step
         status, g_raw, y1, g_proj, V_proj, *arm_terms = _kernels.rkmk4_step(
-            *self._chain, self._D_sel, M_o3, I_dot3, self._weight, self._g_to, self._Ad_ot,
+            *self._chain, M_o3, I_dot3, self._weight, self._g_to, self._Ad_ot,
             state.g_so, state.V_so, state.q, state.qdot, a0.g_st, a0.J_body, a0.Jdot_body,
             a0.M, a0.C, a0.N, np.ascontiguousarray(tau, float), h,
         )  # fmt: skip
