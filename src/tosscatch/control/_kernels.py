@@ -22,9 +22,15 @@ the kernel with ``numpy.linalg.solve`` / ``inv`` / ``lstsq``.
 :func:`tracking_tick` is a whole 1 kHz tick of the tracking loop
 (:func:`tosscatch.planning.toss.track_motion`) around :func:`toss_torques`, on the grasp's
 kernels (:mod:`tosscatch.grasp.dynamics` names them), so that a tick does not return to
-Python; its fingers' wrench comes from the KKT solve that is also its first RKMK4 stage
-(the same matrix, torques and right side), solved once. :func:`track_ticks` runs a motion's
-ticks through it in one call, the log and the constraint residual
+Python (:func:`tick_from`: the same from the arm's terms at the state, already computed).
+The state's accelerations come from the grasp DAE with its constraint eliminated
+(:func:`~tosscatch.grasp.dynamics.attached_terms`), factored once for the look-ahead under
+the previous torques and, under the new ones, the fingers' wrench and the first RKMK4 stage
+(the same matrix, torques and right side); the look-ahead's and the stages' arm terms take
+the bias ``C qdot + N`` by RNEA instead of ``C`` (:func:`~tosscatch.robots.chain.
+dynamics_bias_into`). :func:`track_ticks` runs a motion's ticks through it in one call, the
+arm's terms in slots allocated once (:func:`tick_workspace`; each tick's end its
+successor's start), the log and the constraint residual
 (:func:`~tosscatch.grasp.dynamics.constraint_residuals`) written into the caller's arrays,
 so that a motion does not return to Python until a tick it cannot do. The tests compare
 both tick by tick with the NumPy loop, and the loop with the per-tick call to the bit.
@@ -387,9 +393,9 @@ def track_ticks(
         first tick not done (rows ``start .. stop - 1`` written), the state there and its arm
         terms (:func:`~tosscatch.robots.chain.dynamics_terms_unchecked`), the torques of the
         tick before it; ``status`` :data:`TICKS_DONE` (``stop`` is the motion's last tick,
-        which has no step), :data:`TICK_DECLINED` (``stop`` needs the NumPy path: a singular
-        KKT matrix, a rank-deficient law, a step not finite) or :data:`TICK_NOT_FINITE`
-        (the state at ``stop``).
+        which has no step), :data:`TICK_DECLINED` (``stop`` needs the NumPy path: a reduced
+        mass matrix not positive definite, a rank-deficient law, a step not finite) or
+        :data:`TICK_NOT_FINITE` (the state at ``stop``).
     """
     rigid = M_o2.shape[0] == 1
     work = tick_workspace(q.shape[0])

@@ -174,8 +174,9 @@ class TossController:
 
         Returns:
             ``(tau, F_o, arm terms at state, new state)``, or ``None`` where the tick needs
-            the NumPy path (a singular KKT matrix, a rank-deficient ``G``, a step that is
-            not finite): the caller redoes it there, which keeps those cases' semantics.
+            the NumPy path (a reduced mass matrix not positive definite, a rank-deficient
+            ``G``, a step that is not finite): the caller redoes it there, which keeps those
+            cases' semantics.
         """
         args = system.tick_inputs(state, dt, substeps)
         kp, kv = (float(x) for x in joint_gains)

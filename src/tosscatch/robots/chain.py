@@ -23,6 +23,9 @@ arrays) compute, in the world frame, with twists ``[v; w]``:
   chain ``C_ij = S_i . (Yc_m Sdot_j + Bc_m S_j)``, ``m = max(i, j)``, ``Bc_m`` the sum of
   ``B_k`` for ``k >= m``; ``Mdot = C + C^T`` since ``B_k + B_k^T = Ydot_k``;
 - gravity ``N_i = S_i . Yc_i a_0`` with the base's acceleration ``a_0 = [-g; 0]``;
+- for a caller that needs only ``C qdot + N`` (the grasp DAE's stages):
+  :func:`dynamics_bias_into`, the same ``g_st``, ``J``, ``Jdot`` and ``M`` and the bias by
+  RNEA at ``qddot = 0`` (O(n) 6-vector products, where ``C`` takes O(n^2));
 - the tool pose ``g_st = T_k X_tool`` (``k`` the tool frame's joint), its body Jacobian
   (Pinocchio ``LOCAL``) ``J_j = Ad_{g_st}^-1 S_j`` for ``j <= k`` and the time variation
   ``Jdot_j = Ad_{g_st}^-1 ad(V_j - V_k) S_j`` (the derivative of ``Ad_{g_st}^-1`` adds
