@@ -9,6 +9,7 @@ against ``numpy.linalg.solve`` of the KKT matrix of Satici eq. (11) built here.
 from __future__ import annotations
 
 import dataclasses
+from typing import Any
 
 import numpy as np
 import pytest
@@ -114,18 +115,8 @@ def test_the_factorisation_reports_a_singular_system() -> None:
 def test_system_terms_from_the_chains_bias_equal_those_from_pinocchios_c_and_n(seed: int) -> None:
     """``system_terms_bias`` on the compiled chain's RNEA bias and slot (``arm_slots``,
     ``arm_at``) against ``system_terms`` on Pinocchio's ``C`` and ``N``."""
-    system = make_system(variable_shape=seed == 2)
-    rng = np.random.default_rng(30 + seed)
-    q, qdot = random_arm_state(rng, speed=2.0)
-    g_so, V_so = random_pose(rng), rng.normal(size=6)
-    D_sel = np.ascontiguousarray(system.grasp.D[list(system.grasp.rows)])
-    M_o, I_dot = system.dough.mass_matrix(0.01), system.dough.inertia_rate(0.01)
-    mg = system.dough.mass * 9.81
-    arm = system.robot.dynamics_terms(q, qdot)
-    ref = _kernels.system_terms(
-        D_sel, M_o, I_dot, mg, arm.M, arm.C, arm.N, arm.J_body, arm.Jdot_body, arm.g_st, g_so,
-        V_so, qdot,
-    )  # fmt: skip
+    case = _off_grasp_case(seed, variable=seed == 2)
+    system, q, qdot, g_so, V_so, D_sel, M_o, I_dot, mg, _, ref = case
     work = _kernels.arm_slots(7, 2)
     _kernels.arm_at(*system.robot.chain.arrays(), q, qdot, work, 1)
     g_st, J, Jdot, M_r, bias = (x[1] for x in work[:5])
@@ -142,18 +133,9 @@ def test_the_eliminated_constraint_gives_the_kkt_solution(seed: int, variable: b
     eliminated) against ``numpy.linalg.solve`` of the full KKT matrix of eq. (11) at a state
     off the grasp, under two torques: the same accelerations, and the fingers' wrench
     ``M_o Vdot_so + phi_o`` equal to ``D_sel^T Lambda``."""
-    system = make_system(variable_shape=variable)
+    case = _off_grasp_case(10 + seed, variable=variable)
+    _, _, qdot, g_so, V_so, D_sel, M_o, I_dot, mg, arm, (M, Phi, A, chi, _) = case
     rng = np.random.default_rng(40 + seed)
-    q, qdot = random_arm_state(rng, speed=2.0)
-    g_so, V_so = random_pose(rng), rng.normal(size=6)
-    D_sel = np.ascontiguousarray(system.grasp.D[list(system.grasp.rows)])
-    M_o, I_dot = system.dough.mass_matrix(0.01), system.dough.inertia_rate(0.01)
-    mg = system.dough.mass * 9.81
-    arm = system.robot.dynamics_terms(q, qdot)
-    M, Phi, A, chi, _ = _kernels.system_terms(
-        D_sel, M_o, I_dot, mg, arm.M, arm.C, arm.N, arm.J_body, arm.Jdot_body, arm.g_st, g_so,
-        V_so, qdot,
-    )  # fmt: skip
     K = np.block([[M, -A.T], [-A, np.zeros((6, 6))]])
     H, r0 = np.empty((7, 7)), np.empty(7)
     AdJ, acc0, phi_o, ok = _kernels.attached_terms(
@@ -170,3 +152,22 @@ def test_the_eliminated_constraint_gives_the_kkt_solution(seed: int, variable: b
         np.testing.assert_allclose(qddot, ref[6:13], rtol=1e-10, atol=1e-11 * scale)
         F_ref = D_sel.T @ ref[13:]
         np.testing.assert_allclose(M_o @ Vdot + phi_o, F_ref, atol=1e-10 * np.abs(F_ref).max())
+
+
+def _off_grasp_case(seed: int, variable: bool) -> tuple[Any, ...]:
+    """A random arm state and dough pose off the grasp, the dough's inertias, Pinocchio's arm
+    terms and :func:`system_terms` on them: ``(system, q, qdot, g_so, V_so, D_sel, M_o,
+    I_dot, mg, arm, (M, Phi, A, chi, phi_o))``."""
+    system = make_system(variable_shape=variable)
+    rng = np.random.default_rng(30 + seed)
+    q, qdot = random_arm_state(rng, speed=2.0)
+    g_so, V_so = random_pose(rng), rng.normal(size=6)
+    D_sel = np.ascontiguousarray(system.grasp.D[list(system.grasp.rows)])
+    M_o, I_dot = system.dough.mass_matrix(0.01), system.dough.inertia_rate(0.01)
+    mg = system.dough.mass * 9.81
+    arm = system.robot.dynamics_terms(q, qdot)
+    terms = _kernels.system_terms(
+        D_sel, M_o, I_dot, mg, arm.M, arm.C, arm.N, arm.J_body, arm.Jdot_body, arm.g_st, g_so,
+        V_so, qdot,
+    )  # fmt: skip
+    return system, q, qdot, g_so, V_so, D_sel, M_o, I_dot, mg, arm, terms
