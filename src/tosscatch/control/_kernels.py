@@ -236,10 +236,11 @@ def tracking_tick(
         ``(status, tau, F_o, g_so, V_so, q, qdot)`` at the end of the tick (:func:`tick_from`).
     """
     work = tick_workspace(q.shape[0])
-    arm_at(pl, ax, rv, ms, cm, it, tl, sp, gr, q, qdot, work[0], 0)
+    c = np.int64(0)  # the slot as track_ticks types it (a literal would compile another tick)
+    arm_at(pl, ax, rv, ms, cm, it, tl, sp, gr, q, qdot, work[0], c)
     st, _, tau, F_o, g, V, qq, qd = tick_from(
         pl, ax, rv, ms, cm, it, tl, sp, gr, D_sel, M_o2, I_dot2, M_o_steps, I_dot_steps, mg,
-        g_to, Ad_ot, g_so, V_so, q, qdot, tau_prev, ref, K_d, kp, kv, dt, work, 0,
+        g_to, Ad_ot, g_so, V_so, q, qdot, tau_prev, ref, K_d, kp, kv, dt, work, c,
     )  # fmt: skip
     return st, tau, F_o, g, V, qq, qd
 
@@ -400,8 +401,10 @@ def track_ticks(
     rigid = M_o2.shape[0] == 1
     work = tick_workspace(q.shape[0])
     arms = work[0]
-    arm_at(pl, ax, rv, ms, cm, it, tl, sp, gr, q, qdot, arms, 0)
-    c = 0
+    # the slot typed int64 from the start: a literal 0 would have the type inference compile
+    # tick_from once for it before the loop's int64 (twice the compile time)
+    c = np.int64(0)
+    arm_at(pl, ax, rv, ms, cm, it, tl, sp, gr, q, qdot, arms, c)
     status = TICKS_DONE
     i = start
     while i < refs.shape[0] - 1:

@@ -477,7 +477,7 @@ def rkmk4_step(
     ok = stage_rates(g_st0, J0, Jdot0, M0, b0, M_o3[0], I_dot3[0], mg, g_so, y0, tau, F0, H, r0)
     st, g_raw, y1 = rkmk4_step_from(
         pl, ax, rv, ms, cm, it, tl, sp, gr, M_o3, I_dot3, mg, g_so, y0, F0, ok, tau, h,
-        arm_slots(n, 1), 0, H, r0,
+        arm_slots(n, 1), np.int64(0), H, r0,  # int64 as the tick's slot: one compilation
     )  # fmt: skip
     e = np.empty((0, 0))
     if st != 0:
