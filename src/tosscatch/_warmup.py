@@ -117,7 +117,7 @@ GROUPS: dict[str, tuple[Kernel, ...]] = {
         # the arm's chain (robots.chain: _CHAIN its arrays) and the grasp DAE's compiled step
         Kernel("tosscatch.robots.chain", "dynamics_terms_unchecked", (*_CHAIN, _A1, _A1)),
         Kernel("tosscatch.grasp._kernels", "rkmk4_step", (
-            *_CHAIN, _A3, _A3, _f8, _A2, _A2, _A2, _A1, _A1, _A1,
+            *_CHAIN, _A2, _A3, _A3, _f8, _A2, _A2, _A2, _A1, _A1, _A1,
             _A2, _A2, _A2, _A2, _A2, _A1, _A1, _f8,
         )),
     ),

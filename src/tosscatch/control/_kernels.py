@@ -236,7 +236,8 @@ def tracking_tick(
         ``(status, tau, F_o, g_so, V_so, q, qdot)`` at the end of the tick (:func:`tick_from`).
     """
     work = tick_workspace(q.shape[0])
-    c = np.int64(0)  # the slot as track_ticks types it (a literal would compile another tick)
+    c: int = np.int64(0)  # type: ignore[assignment]  # typed as track_ticks' slot (a literal
+    # would compile another tick_from)
     arm_at(pl, ax, rv, ms, cm, it, tl, sp, gr, q, qdot, work[0], c)
     st, _, tau, F_o, g, V, qq, qd = tick_from(
         pl, ax, rv, ms, cm, it, tl, sp, gr, D_sel, M_o2, I_dot2, M_o_steps, I_dot_steps, mg,
@@ -346,12 +347,12 @@ def tick_from(
         ok = True
         if s > 0:  # rkmk4_step's first stage (one call site of the step: it compiles once)
             ok = stage_rates(
-                G[c], J[c], Jd[c], Mr[c], B[c], M_o_steps[s, 0], I_dot_steps[s, 0], mg, g, y0,
-                tau, first, H, r0,
+                G[c], J[c], Jd[c], Mr[c], B[c], D_sel, M_o_steps[s, 0], I_dot_steps[s, 0], mg,
+                g, y0, tau, first, H, r0,
             )  # fmt: skip
         st, g_raw, y1 = rkmk4_step_from(
-            pl, ax, rv, ms, cm, it, tl, sp, gr, M_o_steps[s], I_dot_steps[s], mg, g, y0, first,
-            ok, tau, h_s, arms, scratch, H, r0,
+            pl, ax, rv, ms, cm, it, tl, sp, gr, D_sel, M_o_steps[s], I_dot_steps[s], mg, g, y0,
+            first, ok, tau, h_s, arms, scratch, H, r0,
         )  # fmt: skip
         if st != 0:
             return st, c, tau, F_o, g_raw, y1[:6].copy(), q, qdot
@@ -403,7 +404,7 @@ def track_ticks(
     arms = work[0]
     # the slot typed int64 from the start: a literal 0 would have the type inference compile
     # tick_from once for it before the loop's int64 (twice the compile time)
-    c = np.int64(0)
+    c: int = np.int64(0)  # type: ignore[assignment]
     arm_at(pl, ax, rv, ms, cm, it, tl, sp, gr, q, qdot, arms, c)
     status = TICKS_DONE
     i = start

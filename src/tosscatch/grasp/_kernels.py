@@ -405,25 +405,33 @@ def _bias_of(C: Array, N: Array, qdot: Array) -> Array:
 
 @njit(cache=True)
 def stage_rates(
-    g_st: Array, J: Array, Jdot: Array, M_r: Array, bias: Array, M_o: Array, I_dot: Array,
-    mg: float, g_so: Array, y: Array, tau: Array, F: Array, H: Array, r0: Array,
+    g_st: Array, J: Array, Jdot: Array, M_r: Array, bias: Array, D_sel: Array, M_o: Array,
+    I_dot: Array, mg: float, g_so: Array, y: Array, tau: Array, F: Array, H: Array, r0: Array,
 ) -> bool:  # fmt: skip
     """``F = [Vdot_so; qdot; qddot]`` at one integrator stage ``(g_so, y = [V_so; q; qdot])``
     from the arm's terms there (``bias = C qdot + N``): :func:`attached_terms` (``H``,
-    ``r0`` its room) and :func:`attached_rates` (``False``, ``F`` NaN: ``H`` is not
-    positive definite)."""
+    ``r0`` its room) and :func:`attached_rates`; where ``H`` is not positive definite to
+    rounding (a diverging state), :func:`kkt_solve` of the full system (``False``, ``F``
+    NaN: its matrix is singular)."""
     n = (y.shape[0] - 6) // 2
     V_so, qdot = y[:6], y[6 + n :]
     AdJ, acc0, _, ok = attached_terms(
         M_o, I_dot, mg, M_r, bias, J, Jdot, g_st, g_so, V_so, qdot, H, r0
     )
-    if not ok:
-        F[:] = np.nan
-        return False
-    attached_rates(H, r0, AdJ, acc0, tau, F[6 + n :], F[:6])
     for i in range(n):
         F[6 + i] = qdot[i]
-    return True
+    if ok:
+        attached_rates(H, r0, AdJ, acc0, tau, F[6 + n :], F[:6])
+        return True
+    M, Phi, A, chi, _ = system_terms_bias(
+        D_sel, M_o, I_dot, mg, M_r, bias, J, Jdot, g_st, g_so, V_so, qdot
+    )
+    sol, regular = kkt_solve(M, A, Phi, chi, tau)
+    for i in range(6):
+        F[i] = sol[i]
+    for i in range(n):
+        F[6 + n + i] = sol[6 + i]
+    return regular
 
 
 @njit(cache=True)
@@ -448,8 +456,8 @@ def project(g_st: Array, J: Array, qdot: Array, g_to: Array, Ad_ot: Array) -> tu
 @njit(cache=True)
 def rkmk4_step(
     pl: Array, ax: Array, rv: Array, ms: Array, cm: Array, it: Array, tl: Array, sp: int,
-    gr: Array, M_o3: Array, I_dot3: Array, mg: float, g_to: Array, Ad_ot: Array,
-    g_so: Array, V_so: Array, q: Array, qdot: Array, g_st0: Array, J0: Array,
+    gr: Array, D_sel: Array, M_o3: Array, I_dot3: Array, mg: float, g_to: Array,
+    Ad_ot: Array, g_so: Array, V_so: Array, q: Array, qdot: Array, g_st0: Array, J0: Array,
     Jdot0: Array, M0: Array, C0: Array, N0: Array, tau: Array, h: float,
 ) -> tuple[int, Array, Array, Array, Array, Array, Array, Array, Array, Array, Array]:  # fmt: skip
     """One RKMK4 step of the grasp DAE (:meth:`GraspedSystem.step`), all four stages here.
@@ -474,10 +482,13 @@ def rkmk4_step(
     F0 = np.empty(6 + 2 * n)
     b0 = _bias_of(C0, N0, qdot)
     H, r0 = np.empty((n, n)), np.empty(n)
-    ok = stage_rates(g_st0, J0, Jdot0, M0, b0, M_o3[0], I_dot3[0], mg, g_so, y0, tau, F0, H, r0)
+    ok = stage_rates(
+        g_st0, J0, Jdot0, M0, b0, D_sel, M_o3[0], I_dot3[0], mg, g_so, y0, tau, F0, H, r0
+    )
+    slot: int = np.int64(0)  # type: ignore[assignment]  # int64 as the tick's: one compilation
     st, g_raw, y1 = rkmk4_step_from(
-        pl, ax, rv, ms, cm, it, tl, sp, gr, M_o3, I_dot3, mg, g_so, y0, F0, ok, tau, h,
-        arm_slots(n, 1), np.int64(0), H, r0,  # int64 as the tick's slot: one compilation
+        pl, ax, rv, ms, cm, it, tl, sp, gr, D_sel, M_o3, I_dot3, mg, g_so, y0, F0, ok, tau, h,
+        arm_slots(n, 1), slot, H, r0,
     )  # fmt: skip
     e = np.empty((0, 0))
     if st != 0:
@@ -492,8 +503,8 @@ def rkmk4_step(
 @njit(cache=True)
 def rkmk4_step_from(
     pl: Array, ax: Array, rv: Array, ms: Array, cm: Array, it: Array, tl: Array, sp: int,
-    gr: Array, M_o3: Array, I_dot3: Array, mg: float, g_so: Array, y0: Array, F0: Array,
-    ok: bool, tau: Array, h: float, work: tuple, k: int, H: Array, r0: Array,
+    gr: Array, D_sel: Array, M_o3: Array, I_dot3: Array, mg: float, g_so: Array, y0: Array,
+    F0: Array, ok: bool, tau: Array, h: float, work: tuple, k: int, H: Array, r0: Array,
 ) -> tuple[int, Array, Array]:  # fmt: skip
     """:func:`rkmk4_step` before the projection, from ``y0 = [V_so; q; qdot]`` with the first
     stage's rates ``F0`` (``ok``: its KKT matrix was regular) already known (a tracking tick
@@ -516,8 +527,8 @@ def rkmk4_step_from(
         g = _compose(g_so, _exp_se3(xi))
         arm_at(pl, ax, rv, ms, cm, it, tl, sp, gr, y[6 : 6 + n], y[6 + n :], work, k)
         ok &= stage_rates(
-            G[k], Jw[k], Jdw[k], Mw[k], Bw[k], M_o3[i], I_dot3[i], mg, g, y, tau, F[s + 1], H,
-            r0,
+            G[k], Jw[k], Jdw[k], Mw[k], Bw[k], D_sel, M_o3[i], I_dot3[i], mg, g, y, tau,
+            F[s + 1], H, r0,
         )  # fmt: skip
         K[s + 1] = _dexpinv(xi, y[:6])
     if not ok:

@@ -32,7 +32,8 @@ is one kernel (:func:`tosscatch.grasp._kernels.rkmk4_step`: the four stages' arm
 (the later three with the bias ``C qdot + N`` by RNEA instead of ``C``), each stage's
 accelerations from the arm's ``n`` unknowns with the constraint eliminated (``A_o = D_sel``
 is invertible: :func:`~tosscatch.grasp._kernels.attached_terms`, the KKT solution of eq.
-(11) by a Cholesky factorisation of ``M_r + (Ad J)^T M_o Ad J``), the RKMK4 update on the
+(11) by a Cholesky factorisation of ``M_r + (Ad J)^T M_o Ad J``; the full KKT solve where
+that matrix is not positive definite to rounding, a diverging state), the RKMK4 update on the
 dough's pose, the projection and the arm's terms at the new state, which the next control
 tick reuses), so a step never returns to Python between stages. The NumPy path on
 Pinocchio's terms (``_compiled = False``) is kept as the independent reference the tests
@@ -387,7 +388,7 @@ class GraspedSystem:
         M_o3, I_dot3 = self._stage_inertias(t0, h)
         a0 = self._arm_terms(state.q, state.qdot)  # cached by the previous step
         status, g_raw, y1, g_proj, V_proj, *arm_terms = _kernels.rkmk4_step(
-            *self._chain, M_o3, I_dot3, self._weight, self._g_to, self._Ad_ot,
+            *self._chain, self._D_sel, M_o3, I_dot3, self._weight, self._g_to, self._Ad_ot,
             state.g_so, state.V_so, state.q, state.qdot, a0.g_st, a0.J_body, a0.Jdot_body,
             a0.M, a0.C, a0.N, np.ascontiguousarray(tau, float), h,
         )  # fmt: skip
