@@ -171,3 +171,31 @@ def _off_grasp_case(seed: int, variable: bool) -> tuple[Any, ...]:
         V_so, qdot,
     )  # fmt: skip
     return system, q, qdot, g_so, V_so, D_sel, M_o, I_dot, mg, arm, terms
+
+
+def test_a_stage_whose_reduced_mass_matrix_is_indefinite_takes_the_full_kkt_solve() -> None:
+    """``stage_rates`` with an arm mass matrix made indefinite (the reduced matrix then fails
+    its Cholesky factorisation, as at a diverging state): the rates of the full KKT system,
+    against ``numpy.linalg.solve``."""
+    _, q, qdot, g_so, V_so, D_sel, M_o, I_dot, mg, arm, _ = _off_grasp_case(7, variable=False)
+    M_r = arm.M - 50.0 * np.eye(7)  # indefinite; the 19 x 19 KKT matrix stays regular
+    bias = arm.C @ qdot + arm.N
+    M, Phi, A, chi, _ = _kernels.system_terms_bias(
+        D_sel, M_o, I_dot, mg, M_r, bias, arm.J_body, arm.Jdot_body, arm.g_st, g_so, V_so, qdot
+    )
+    H, r0 = np.empty((7, 7)), np.empty(7)
+    assert not _kernels.attached_terms(
+        M_o, I_dot, mg, M_r, bias, arm.J_body, arm.Jdot_body, arm.g_st, g_so, V_so, qdot, H, r0
+    )[3]
+    tau = np.linspace(-5.0, 5.0, 7)
+    y, F = np.concatenate((V_so, q, qdot)), np.empty(20)
+    assert _kernels.stage_rates(
+        arm.g_st, arm.J_body, arm.Jdot_body, M_r, bias, D_sel, M_o, I_dot, mg, g_so, y, tau, F,
+        H, r0,
+    )  # fmt: skip
+    K = np.block([[M, -A.T], [-A, np.zeros((6, 6))]])
+    ref = np.linalg.solve(K, np.concatenate((np.concatenate((np.zeros(6), tau)) - Phi, chi)))
+    scale = np.abs(ref[:13]).max()
+    np.testing.assert_allclose(F[:6], ref[:6], rtol=1e-10, atol=1e-11 * scale)
+    np.testing.assert_array_equal(F[6:13], qdot)
+    np.testing.assert_allclose(F[13:], ref[6:13], rtol=1e-10, atol=1e-11 * scale)
