@@ -441,6 +441,20 @@ def _mat_row(A: Array, X: Array, j: int, out: Array) -> None:
 
 
 @njit(cache=True)
+def _composite_column(Yc: Array, Y: Array, S: Array, m: int, u: Array, M: Array) -> None:
+    """Link ``m``'s world inertia ``Y`` added to the composite ``Yc`` (links ``m .. n-1``),
+    ``u = Yc S_m``, and ``M_im = M_mi = S_i . u`` for ``i <= m``: one step of the composite
+    inertias' backward pass, shared by every routine that fills ``M``."""
+    for a in range(6):
+        for b in range(6):
+            Yc[a, b] += Y[a, b]
+    _mat_row(Yc, S, m, u)
+    for i in range(m + 1):
+        M[i, m] = _row_dot(S, i, u)
+        M[m, i] = M[i, m]
+
+
+@njit(cache=True)
 def _joint_space(
     T: Array, S: Array, V: Array, Sdot: Array, mass: Array, com: Array, inertia: Array,
     gravity: Array, M: Array, C: Array, N: Array,
@@ -455,11 +469,8 @@ def _joint_space(
     a0[0], a0[1], a0[2] = -gravity[0], -gravity[1], -gravity[2]
     for m in range(n - 1, -1, -1):
         _world_inertia(T[m], mass[m], com[m], inertia[m], RI, Y)
-        for a in range(6):
-            for b in range(6):
-                Yc[a, b] += Y[a, b]
+        _composite_column(Yc, Y, S, m, u, M)
         _coriolis_inertia(Y, V[m], P, Bc)
-        _mat_row(Yc, S, m, u)
         _mat_row(Yc, Sdot, m, F)
         _mat_row(Bc, S, m, tmp)
         for r in range(6):
@@ -467,8 +478,6 @@ def _joint_space(
             w[r] = Bc[0, r] * S[m, 0] + Bc[1, r] * S[m, 1] + Bc[2, r] * S[m, 2]
             w[r] += Bc[3, r] * S[m, 3] + Bc[4, r] * S[m, 4] + Bc[5, r] * S[m, 5]
         for i in range(m + 1):
-            M[i, m] = _row_dot(S, i, u)
-            M[m, i] = M[i, m]
             C[i, m] = _row_dot(S, i, F)
         for j in range(m):
             C[m, j] = _row_dot(Sdot, j, u) + _row_dot(S, j, w)
@@ -515,18 +524,12 @@ def _mass_and_bias(
             Yc[a, b] = 0.0
     for m in range(n - 1, -1, -1):
         _world_inertia(T[m], mass[m], com[m], inertia[m], RI, Y)
-        for a in range(6):
-            for b in range(6):
-                Yc[a, b] += Y[a, b]
         _mat_row(Y, V, m, h)  # f_m = Y_m acc_m + ad*(V_m) Y_m V_m
         _dual_bracket(V[m], h, fv)
         for r in range(6):
             total[r] += _rows_dot(Y, r, acc, m) + fv[r]
         bias[m] = _row_dot(S, m, total)
-        _mat_row(Yc, S, m, u)
-        for i in range(m + 1):
-            M[i, m] = _row_dot(S, i, u)
-            M[m, i] = M[i, m]
+        _composite_column(Yc, Y, S, m, u, M)
 
 
 @njit(cache=True)

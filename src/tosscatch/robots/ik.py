@@ -39,6 +39,7 @@ import pinocchio as pin
 from numba import njit
 
 from tosscatch import _validate as v
+from tosscatch._gauss import cholesky_in_place, cholesky_solve_in_place
 from tosscatch._validate import Array
 from tosscatch.errors import RobotError
 from tosscatch.robots.chain import tool_kinematics_into
@@ -183,29 +184,13 @@ def _body_error(g: Array, T_target: Array, R: Array, p: Array) -> tuple[float, f
 @njit(cache=True)
 def _spd_solve(A: Array, b: Array) -> Array:
     """``A^-1 b`` for a symmetric positive definite ``A`` by Cholesky (``A`` overwritten by
-    its factor ``L``; ``J J^T + lambda^2 I`` is one for ``lambda > 0`` or a full-rank ``J``)."""
-    m = b.shape[0]
-    for j in range(m):
-        d = A[j, j]
-        for k in range(j):
-            d -= A[j, k] * A[j, k]
-        A[j, j] = math.sqrt(d)
-        for i in range(j + 1, m):
-            s = A[i, j]
-            for k in range(j):
-                s -= A[i, k] * A[j, k]
-            A[i, j] = s / A[j, j]
-    y = np.empty(m)
-    for i in range(m):  # L y = b
-        s = b[i]
-        for k in range(i):
-            s -= A[i, k] * y[k]
-        y[i] = s / A[i, i]
-    for i in range(m - 1, -1, -1):  # L^T x = y
-        s = y[i]
-        for k in range(i + 1, m):
-            s -= A[k, i] * y[k]
-        y[i] = s / A[i, i]
+    its factor ``L``; ``J J^T + lambda^2 I`` is one for ``lambda > 0`` or a full-rank ``J``;
+    all NaN where a pivot is not positive)."""
+    y = b.copy()
+    if not cholesky_in_place(A):
+        y[:] = np.nan
+        return y
+    cholesky_solve_in_place(A, y)
     return y
 
 

@@ -48,7 +48,7 @@ from tosscatch import _validate as v
 from tosscatch._gauss import solve_in_place
 from tosscatch._validate import Array
 from tosscatch.errors import RobotError
-from tosscatch.robots.chain import _forward, _mat_row, _row_dot, _tool_terms, _world_inertia
+from tosscatch.robots.chain import _composite_column, _forward, _tool_terms, _world_inertia
 from tosscatch.robots.robot import Robot
 
 __all__ = [
@@ -178,13 +178,7 @@ def _mass_matrix_into(
     RI, u = np.empty((3, 3)), np.empty(6)
     for m in range(n - 1, -1, -1):
         _world_inertia(T[m], mass[m], com[m], inertia[m], RI, Y)
-        for a in range(6):
-            for b in range(6):
-                Yc[a, b] += Y[a, b]
-        _mat_row(Yc, S, m, u)
-        for i in range(m + 1):
-            M[i, m] = _row_dot(S, i, u)
-            M[m, i] = M[i, m]
+        _composite_column(Yc, Y, S, m, u, M)
 
 
 @njit(cache=True)
